@@ -1,0 +1,64 @@
+"""antires_sym: exact design of antiresonances by structural modification.
+
+The method of "Structural Modification to Achieve Antiresonance in
+Helicopters" (J. Aircraft): a design parameter (alpha, beta) that makes a chosen
+DOF antiresonant is a root of an exact polynomial g_k.  Models are assembled
+over the rationals, the polynomials come from Faddeev-LeVerrier exactly, and
+roots are certified with Arb (python-flint).
+"""
+
+from . import fe
+from .errors import (
+    AntiresError,
+    InputError,
+    InvalidValueError,
+    NoSolutionError,
+    NotSupportedError,
+    PrecisionError,
+    ResonanceError,
+    UnknownDOFError,
+    UnknownElementError,
+)
+from .impedance import Receptance, impedance, receptance_matrix
+from .leverrier import faddeev_leverrier, resolvent
+from .model import Element, Structure
+from .models import helicopter
+from .modification import Antiresonance, FloatResponse, Modification, alpha, antiresonance
+from .rational import as_rational
+from .response import ClassifiedRoot, DofResponse, RationalResponse
+from .roots import Root, isolate
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AntiresError",
+    "Antiresonance",
+    "ClassifiedRoot",
+    "DofResponse",
+    "Element",
+    "FloatResponse",
+    "InputError",
+    "InvalidValueError",
+    "Modification",
+    "NoSolutionError",
+    "NotSupportedError",
+    "PrecisionError",
+    "RationalResponse",
+    "Receptance",
+    "ResonanceError",
+    "Root",
+    "Structure",
+    "UnknownDOFError",
+    "UnknownElementError",
+    "alpha",
+    "antiresonance",
+    "as_rational",
+    "faddeev_leverrier",
+    "fe",
+    "helicopter",
+    "impedance",
+    "isolate",
+    "receptance_matrix",
+    "resolvent",
+    "__version__",
+]

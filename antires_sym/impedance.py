@@ -1,0 +1,167 @@
+"""Impedance Z(w) = -w^2 M + i w C + K and receptance solves (paper Eqs. 2-4).
+
+Exact: Z over QQ (undamped) or over the Gaussian rationals QQ_I (damped), as a
+SymPy DomainMatrix; with python-flint the QQ solves run in C (``fmpq_mat``).
+Only the receptance columns a method needs are computed -- R f and R[:, m], one
+elimination for the n + 1 right-hand sides -- unless the full inverse is asked
+for.  Float: the same in complex128/float64 with NumPy/SciPy.
+
+A singular Z (the structure resonates at w) raises :class:`ResonanceError`.
+"""
+
+import numpy as np
+import scipy.linalg
+from sympy import QQ, QQ_I
+from sympy.polys.matrices import DomainMatrix
+from sympy.polys.matrices._dfm import DFM
+from sympy.polys.matrices.exceptions import DMNonInvertibleMatrixError
+
+from .errors import ResonanceError
+from .rational import as_rational
+
+__all__ = [
+    "impedance",
+    "solve",
+    "Receptance",
+    "receptance_matrix",
+    "impedance_float",
+    "receptance_columns_float",
+]
+
+
+def impedance(structure, w):
+    """Exact impedance Z(w) of ``structure`` (Eq. 3).
+
+    Over QQ when the structure is undamped, over QQ_I (a + b i, a, b rational)
+    when it has a damping matrix.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> Z = impedance(helicopter(), 60)
+    >>> Z.shape, Z.domain
+    ((44, 44), QQ)
+    """
+    w = as_rational(w, "excitation frequency w", positive=True)
+    Z = structure.K - structure.M * (w * w)
+    if structure.damped:
+        Z = Z.convert_to(QQ_I) + structure.C.convert_to(QQ_I) * QQ_I(0, w)
+    return Z
+
+
+def solve(Z, B, *, what="Z(w)"):
+    """Solve Z X = B exactly (DomainMatrix in, DomainMatrix out).
+
+    Raises
+    ------
+    ResonanceError
+        When Z is singular; ``what`` names the matrix in the message.
+    """
+    if Z.domain == QQ and B.domain == QQ:
+        try:
+            X = Z.to_dfm().rep.solve(B.to_dfm().rep)
+        except ZeroDivisionError:
+            raise ResonanceError(f"{what} is singular: the structure resonates there") from None
+        return DomainMatrix.from_rep(DFM(X, (X.nrows(), X.ncols()), QQ))
+    K = Z.domain.unify(B.domain)
+    try:
+        return Z.convert_to(K).lu_solve(B.convert_to(K))
+    except DMNonInvertibleMatrixError:
+        raise ResonanceError(f"{what} is singular: the structure resonates there") from None
+
+
+class Receptance:
+    """Receptance columns of one structure at one frequency, computed on demand.
+
+    The host of Methods 1-3 is solved here once: ``response()`` is R f and
+    ``columns(dofs)`` is R[:, dofs]; columns already computed are reused, so
+    changing a modification or an appendant never solves Z again for them.
+
+    Parameters
+    ----------
+    structure : Structure
+    w : rational-like
+        Excitation frequency, rad/s.
+    """
+
+    def __init__(self, structure, w):
+        self.structure = structure
+        self.w = as_rational(w, "excitation frequency w", positive=True)
+        self.Z = impedance(structure, self.w)
+        self._cols = {}
+        self._x0 = None
+        self.solves = 0  # right-hand sides solved so far, for benchmarks and tests
+
+    def _what(self):
+        return f"Z(w) of {self.structure.name} at w={self.w} rad/s"
+
+    def _solve(self, B):
+        self.solves += B.shape[1]
+        return solve(self.Z, B, what=self._what())
+
+    def prepare(self, dofs):
+        """Solve for R f and the missing columns of ``dofs`` in one elimination."""
+        missing = [d for d in dict.fromkeys(dofs) if d not in self._cols]
+        N = self.structure.N
+        idx = [self.structure.dof_index(d) for d in missing]
+        rhs_cols = [] if self._x0 is not None else [self.structure.f.convert_to(self.Z.domain)]
+        if idx:
+            E = DomainMatrix.eye(N, self.Z.domain).extract(list(range(N)), idx)
+            rhs_cols.append(E)
+        if not rhs_cols:
+            return
+        B = rhs_cols[0] if len(rhs_cols) == 1 else rhs_cols[0].hstack(*rhs_cols[1:])
+        X = self._solve(B).to_dense()
+        start = 0
+        if self._x0 is None:
+            self._x0 = X.extract(list(range(N)), [0])
+            start = 1
+        for c, d in enumerate(missing):
+            self._cols[d] = X.extract(list(range(N)), [start + c])
+
+    def response(self):
+        """x0 = R f, the response of the unmodified structure (N x 1)."""
+        if self._x0 is None:
+            self.prepare([])
+        return self._x0
+
+    def columns(self, dofs):
+        """R[:, dofs] (N x len(dofs)); ``dofs`` are 1-based."""
+        dofs = list(dofs)
+        self.prepare(dofs)
+        if not dofs:
+            return DomainMatrix.zeros((self.structure.N, 0), self.Z.domain)
+        first = self._cols[dofs[0]]
+        return first.hstack(*(self._cols[d] for d in dofs[1:])) if len(dofs) > 1 else first
+
+
+def receptance_matrix(structure, w):
+    """The full receptance R = Z^-1, exact (only when it is really wanted)."""
+    Rc = Receptance(structure, w)
+    return Rc._solve(DomainMatrix.eye(structure.N, Rc.Z.domain))
+
+
+def impedance_float(structure, w):
+    """Z(w) in float64 (undamped) or complex128 (damped)."""
+    w = float(as_rational(w, "excitation frequency w", positive=True))
+    K = np.array(structure.K.to_Matrix(), dtype=float)
+    M = np.array(structure.M.to_Matrix(), dtype=float)
+    Z = K - w * w * M
+    if structure.damped:
+        Z = Z + 1j * w * np.array(structure.C.to_Matrix(), dtype=float)
+    return Z
+
+
+def receptance_columns_float(structure, w, dofs):
+    """Float (R f, R[:, dofs]) from one LU factorization of Z(w)."""
+    Z = impedance_float(structure, w)
+    idx = [structure.dof_index(d) for d in dofs]
+    B = np.zeros((structure.N, 1 + len(idx)), dtype=Z.dtype)
+    B[:, 0] = np.array(structure.f.to_Matrix(), dtype=float)[:, 0]
+    for c, i in enumerate(idx):
+        B[i, 1 + c] = 1
+    lu, piv = scipy.linalg.lu_factor(Z, check_finite=True)
+    if np.any(np.diag(lu) == 0):
+        raise ResonanceError(f"Z(w) of {structure.name} is singular at w={w} rad/s (float LU)")
+    X = scipy.linalg.lu_solve((lu, piv), B)
+    return X[:, 0], X[:, 1:]

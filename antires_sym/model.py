@@ -1,0 +1,194 @@
+"""The exact structure: M, K, C, load f, DOF labels and an element table.
+
+DOF numbers in this module's public API are the paper's, 1-based.  A
+:class:`Structure` is frozen; modified copies come from its ``with_*`` methods.
+"""
+
+from dataclasses import dataclass, field, replace
+
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
+
+from .errors import InputError, UnknownDOFError, UnknownElementError
+from .rational import as_rational
+
+__all__ = ["Element", "Structure", "PROPERTIES"]
+
+PROPERTIES = ("stiffness", "mass")
+"""Element properties that Method 1 scales by (1 + alpha): EI, or mass per length."""
+
+
+@dataclass(frozen=True)
+class Element:
+    """One entry of the element table.
+
+    Attributes
+    ----------
+    number : int
+        The element number (paper Fig. 1 numbering for the helicopter).
+    dofs : tuple of int
+        The element's global DOF, 1-based, in the order of its matrices' rows.
+    stiffness, mass : DomainMatrix
+        Base element matrices over QQ that scale with EI and with the mass per
+        length.  A stiffness that does not scale with EI (the centrifugal
+        stiffness of a rotor element) is not part of ``stiffness``.
+    properties : tuple of (str, rational) pairs
+        The element's defining values, e.g. ``(("EI1", ...), ("EI2", ...),
+        ("L", ...), ("m0", ...))``; reported scaled after a design.
+    kind : str
+        ``"beam"`` or ``"spring"``.
+    """
+
+    number: int
+    dofs: tuple
+    stiffness: DomainMatrix
+    mass: DomainMatrix
+    properties: tuple = ()
+    kind: str = "beam"
+
+    def property_values(self, prop):
+        """The defining values that scale with ``prop`` ("stiffness" or "mass")."""
+        keys = {"stiffness": ("EI1", "EI2", "k"), "mass": ("m0", "m1", "m")}[prop]
+        return tuple((name, v) for name, v in self.properties if name in keys and v != 0)
+
+    def base(self, prop):
+        """The base matrix that (1 + alpha) multiplies for ``prop``."""
+        return self.stiffness if prop == "stiffness" else self.mass
+
+
+@dataclass(frozen=True)
+class Structure:
+    """An undamped or damped linear structure over QQ, with its load.
+
+    Attributes
+    ----------
+    M, K : DomainMatrix
+        N x N mass and stiffness matrices over QQ, symmetric.
+    f : DomainMatrix
+        N x 1 load amplitude over QQ.
+    C : DomainMatrix or None
+        N x N damping matrix over QQ; ``None`` when undamped.
+    labels : tuple of str
+        One label per DOF, in DOF order (DOF k is ``labels[k - 1]``).
+    elements : tuple of Element
+        The element table, for modifications that name elements.
+    name : str
+        A short description.
+    """
+
+    M: DomainMatrix
+    K: DomainMatrix
+    f: DomainMatrix
+    C: DomainMatrix = None
+    labels: tuple = None
+    elements: tuple = ()
+    name: str = "structure"
+    _by_number: dict = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        N = self.M.shape[0]
+        for name, A in (("M", self.M), ("K", self.K), ("C", self.C)):
+            if A is None:
+                continue
+            if A.shape != (N, N):
+                raise InputError(f"{name} has shape {A.shape}, expected {(N, N)}")
+            if A.domain != QQ:
+                raise InputError(f"{name} must be over QQ, got {A.domain}")
+            if A != A.transpose():
+                raise InputError(f"{name} is not symmetric")
+        if self.f.shape != (N, 1) or self.f.domain != QQ:
+            raise InputError(f"the load f must be an {N} x 1 column over QQ, got {self.f.shape}")
+        labels = self.labels or tuple(f"DOF {k}" for k in range(1, N + 1))
+        if len(labels) != N:
+            raise InputError(f"{len(labels)} DOF labels for {N} DOF")
+        object.__setattr__(self, "labels", tuple(labels))
+        by_number = {}
+        for e in self.elements:
+            if e.number in by_number:
+                raise InputError(f"element number {e.number} appears twice")
+            for d in e.dofs:
+                if not 1 <= d <= N:
+                    raise UnknownDOFError(f"element {e.number} names DOF {d}; DOF are 1..{N}")
+            by_number[e.number] = e
+        object.__setattr__(self, "_by_number", by_number)
+
+    @property
+    def N(self):
+        """The number of DOF."""
+        return self.M.shape[0]
+
+    @property
+    def damped(self):
+        """True when the structure has a nonzero damping matrix."""
+        return self.C is not None and not self.C.is_zero_matrix
+
+    def dof_index(self, dof):
+        """0-based index of the paper's 1-based DOF number, checked."""
+        if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= self.N:
+            raise UnknownDOFError(f"DOF {dof!r} is not a DOF of {self.name} (DOF are 1..{self.N})")
+        return dof - 1
+
+    def element(self, number):
+        """The element with this number, or :class:`UnknownElementError`."""
+        try:
+            return self._by_number[number]
+        except (KeyError, TypeError):
+            known = sorted(self._by_number)
+            span = f"{known[0]}..{known[-1]}" if known else "none"
+            raise UnknownElementError(
+                f"element {number!r} is not an element of {self.name} (elements: {span})"
+            ) from None
+
+    def modification_matrix(self, elements, prop):
+        """The paper's D restricted to the DOF it touches (Eq. 8).
+
+        Returns ``(m, D_mm)``: the sorted 1-based DOF ``m`` the elements touch and
+        the sum of their base ``prop`` matrices on those DOF.  For ``"mass"`` this
+        is the base mass; Method 1 multiplies it by -w^2 for the impedance.
+        """
+        if prop not in PROPERTIES:
+            raise InputError(f"unknown property {prop!r}; choose one of {', '.join(PROPERTIES)}")
+        elems = [self.element(n) for n in elements]
+        if not elems:
+            raise InputError("a modification must name at least one element")
+        if len(set(elements)) != len(elements):
+            raise InputError(f"element list {list(elements)} names an element twice")
+        m = sorted({d for e in elems for d in e.dofs})
+        pos = {d: i for i, d in enumerate(m)}
+        rows = [[QQ(0)] * len(m) for _ in m]
+        for e in elems:
+            local = e.base(prop).to_list()
+            if all(v == 0 for row in local for v in row):
+                raise InputError(f"element {e.number} has no {prop} to modify")
+            for a, i in enumerate(e.dofs):
+                for b, j in enumerate(e.dofs):
+                    rows[pos[i]][pos[j]] += local[a][b]
+        return tuple(m), DomainMatrix(rows, (len(m), len(m)), QQ)
+
+    def with_load(self, f):
+        """A copy with another load column (DomainMatrix N x 1 or a sequence)."""
+        if not isinstance(f, DomainMatrix):
+            f = DomainMatrix([[as_rational(v, "load entry")] for v in f], (len(f), 1), QQ)
+        return replace(self, f=f)
+
+    def with_damping(self, C):
+        """A copy with damping matrix C (or ``None``)."""
+        return replace(self, C=C)
+
+    def with_scaled(self, elements, prop, alpha):
+        """A copy with ``prop`` of ``elements`` multiplied by (1 + alpha).
+
+        The element table keeps its base matrices; only M or K change.  Used to
+        check designs by a direct solve.
+        """
+        alpha = as_rational(alpha, "alpha")
+        m, D = self.modification_matrix(elements, prop)
+        idx = [d - 1 for d in m]
+        target = self.K if prop == "stiffness" else self.M
+        rows = target.to_list()
+        Dl = D.to_list()
+        for a, i in enumerate(idx):
+            for b, j in enumerate(idx):
+                rows[i][j] += alpha * Dl[a][b]
+        new = DomainMatrix(rows, target.shape, QQ)
+        return replace(self, K=new) if prop == "stiffness" else replace(self, M=new)

@@ -1,0 +1,5 @@
+"""Built-in structures."""
+
+from .helicopter import helicopter
+
+__all__ = ["helicopter"]

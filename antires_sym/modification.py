@@ -1,0 +1,252 @@
+"""Method 1: scale a property of chosen elements by (1 + alpha) (paper Eqs. 7-18).
+
+(Z + alpha D) y0 = f0, D the assembled base matrices of the modified elements
+(their elastic stiffness, or -w^2 times their mass).  With m the n DOF that D
+touches, u = y0[m], w = (R f0)[m] and G = R[m, m] D[m, m] the paper reduces this
+to (I + alpha G) u = w (Eq. 12) and inverts I + alpha G by Leverrier (Eq. 14).
+
+D has rank r < n in general (a beam's stiffness has two rigid-body modes, so two
+elements give r = 4 of n = 8), and so the polynomials have degree r, not n.
+Here D[m, m] = C F is factored exactly (F: the r nonzero rows of its reduced
+row echelon form, C: its r pivot columns), which turns Eq. 12 into the r x r
+system (I + alpha F R[m,m] C) v = F w, v = F u, and
+
+    y0(alpha) = R f0 - alpha R[:, m] C v(alpha),
+
+with v from Faddeev-LeVerrier on the r x r matrix.  Every coordinate is then
+g_k(alpha) / Delta(alpha), Delta(alpha) = det(I + alpha G), for all k at once.
+"""
+
+from dataclasses import dataclass
+
+import mpmath
+import numpy as np
+from sympy import QQ, Poly, Symbol
+from sympy.polys.matrices import DomainMatrix
+
+from .errors import InputError, NoSolutionError, NotSupportedError
+from .impedance import Receptance, receptance_columns_float
+from .leverrier import EXACT, FLOAT, resolvent
+from .model import PROPERTIES
+from .rational import as_rational
+from .response import RationalResponse
+
+__all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance"]
+
+alpha = Symbol("alpha")
+
+
+@dataclass(frozen=True)
+class Modification:
+    """Scale ``property`` of ``elements`` together by (1 + alpha).
+
+    Parameters
+    ----------
+    elements : tuple of int
+        Element numbers of the structure's element table.
+    property : {"stiffness", "mass"}
+        EI (the elastic stiffness) or the mass per length.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> r = Modification((12, 19)).response(helicopter(), w=60)
+    >>> r.rank, r.formal_degree, r.degree
+    (4, 8, 4)
+    """
+
+    elements: tuple
+    property: str = "stiffness"
+
+    def __post_init__(self):
+        object.__setattr__(self, "elements", tuple(self.elements))
+        if self.property not in PROPERTIES:
+            raise InputError(f"unknown property {self.property!r}; choose one of {', '.join(PROPERTIES)}")
+
+    def matrix(self, structure, w):
+        """(m, D[m, m]): the touched DOF (1-based) and the impedance change per unit alpha."""
+        m, D = structure.modification_matrix(self.elements, self.property)
+        if self.property == "mass":
+            w = as_rational(w, "excitation frequency w", positive=True)
+            D = D * (-(w * w))
+        return m, D
+
+    def describe(self):
+        els = ", ".join(str(e) for e in self.elements)
+        return f"{self.property} of element{'s' if len(self.elements) > 1 else ''} {els} scaled by (1 + alpha)"
+
+    def response(self, structure, w, *, receptance=None):
+        """The exact :class:`RationalResponse` x(alpha) of every DOF.
+
+        ``receptance`` (a :class:`~antires_sym.impedance.Receptance` of the same
+        structure and w) lets several modifications share the host's solves.
+        """
+        if structure.damped:
+            raise NotSupportedError(
+                "Method 1 on a damped structure: the exact engine handles C = 0 "
+                "(the paper's design examples); use the undamped model")
+        m, D = self.matrix(structure, w)
+        Rc = receptance if receptance is not None else Receptance(structure, w)
+        x0 = Rc.response()
+        Rm = Rc.columns(m)
+        N, n = structure.N, len(m)
+        idx = [d - 1 for d in m]
+        F, pivots = _rank_factor(D)
+        r = len(pivots)
+        if r == 0:
+            raise InputError(f"the modification ({self.describe()}) changes nothing: D = 0")
+        C = D.extract(list(range(n)), list(pivots))
+        G = F * Rm.extract(idx, list(range(n))) * C
+        wr = F * x0.extract(idx, [0])
+        Delta, U = resolvent(G.to_field(), wr, EXACT)
+        P = (Rm * C * U).to_list()  # N x r: coefficient of alpha^(j+1) is -P[:, j]
+        x0l = [row[0] for row in x0.to_list()]
+        g = []
+        for k in range(N):
+            coeffs = [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - P[k][j - 1] for j in range(1, r + 1)]
+            g.append(Poly.from_list(coeffs[::-1], alpha, domain=QQ))
+        return RationalResponse(
+            param=alpha,
+            Delta=Poly.from_list(Delta[::-1], alpha, domain=QQ),
+            g=tuple(g),
+            lower=QQ(-1),
+            rank=r,
+            formal_degree=n,
+            labels=structure.labels,
+            description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s",
+        )
+
+    def response_float(self, structure, w, *, reduce_rank=False, rtol=None):
+        """Method 1 in float64: float receptance, float Leverrier on G (the fast path).
+
+        By default G is the paper's n x n matrix R[m, m] D[m, m] (Eq. 12), so the
+        float polynomials have the formal degree n; their extra coefficients are
+        rounding noise, which gives spurious roots.  ``reduce_rank=True`` factors
+        D by its numerical rank first (singular values above ``rtol`` times the
+        largest, default n * eps).
+        """
+        m, D = self.matrix(structure, w)
+        Df = np.array(D.to_Matrix(), dtype=float)
+        x0, Rm = receptance_columns_float(structure, w, m)
+        idx = [d - 1 for d in m]
+        if reduce_rank:
+            Us, s, Vt = np.linalg.svd(Df)
+            tol = (rtol if rtol is not None else len(m) * np.finfo(float).eps) * s[0]
+            r = int(np.sum(s > tol))
+            Cf, Ff = Us[:, :r] * s[:r], Vt[:r]
+        else:
+            Cf, Ff = Df, np.eye(len(m))
+        G = Ff @ Rm[idx] @ Cf
+        Delta, U = resolvent(G, Ff @ x0[idx], FLOAT)
+        P = Rm @ Cf @ U
+        g = np.empty((structure.N, len(Delta)), dtype=np.result_type(P, x0))
+        g[:, 0] = x0 * Delta[0]
+        for j in range(1, len(Delta)):
+            g[:, j] = x0 * Delta[j] - P[:, j - 1]
+        return FloatResponse(np.array(Delta), g, lower=-1.0)
+
+    def designed_values(self, structure, alpha_value, dps=30):
+        """The scaled property values of each element at ``alpha_value``.
+
+        Returns a list of ``(element, name, base, designed)``: ``designed`` is
+        ``base * (1 + alpha)``, an mpmath number at ``dps`` digits (exact QQ when
+        ``alpha_value`` is rational).
+        """
+        out = []
+        for n in self.elements:
+            e = structure.element(n)
+            for name, base in e.property_values(self.property):
+                if isinstance(alpha_value, type(QQ(1))):
+                    out.append((n, name, base, base * (1 + alpha_value)))
+                    continue
+                with mpmath.workdps(dps):
+                    out.append((n, name, base, (1 + alpha_value) * mpmath.mpf(int(base.numerator)) / int(base.denominator)))
+        return out
+
+
+def _rank_factor(D):
+    """Exact rank factorization D = C F: F the nonzero rows of rref(D), pivots."""
+    R, pivots = D.to_field().rref()
+    r = len(pivots)
+    F = R.extract(list(range(r)), list(range(D.shape[1])))
+    return F, tuple(pivots)
+
+
+@dataclass(frozen=True)
+class FloatResponse:
+    """Float counterpart of :class:`~antires_sym.response.RationalResponse`.
+
+    ``Delta`` (ascending) and ``g`` (N x (deg + 1), ascending) as NumPy arrays.
+    """
+
+    Delta: np.ndarray
+    g: np.ndarray
+    lower: float = -1.0
+
+    @property
+    def degree(self):
+        return len(self.Delta) - 1
+
+    def roots(self, dof):
+        """numpy roots of g_dof (all of them, uncertified, unclassified)."""
+        c = np.trim_zeros(self.g[dof - 1], "b")
+        return np.polynomial.polynomial.polyroots(c) if len(c) > 1 else np.array([])
+
+    def poles(self):
+        return np.polynomial.polynomial.polyroots(self.Delta)
+
+    def at(self, p):
+        """The float response vector at parameter p."""
+        powers = p ** np.arange(len(self.Delta))
+        return (self.g @ powers) / (self.Delta @ powers)
+
+
+@dataclass(frozen=True)
+class Antiresonance:
+    """The answer to "make DOF k antiresonant": response, classified roots, designs.
+
+    Attributes
+    ----------
+    dof : int
+    response : DofResponse
+    roots : tuple of ClassifiedRoot
+        Every distinct root of g_k with its class.
+    poles : tuple of ClassifiedRoot
+    designs : tuple
+        For each realizable root, ``(root, designed_values)``.
+    """
+
+    dof: int
+    response: object
+    full: RationalResponse
+    roots: tuple
+    poles: tuple
+    designs: tuple
+
+    @property
+    def realizable(self):
+        return tuple(r for r in self.roots if r.cls == "antiresonance")
+
+    def best(self):
+        """The realizable root nearest to no change (smallest |p - p0|), or NoSolutionError."""
+        if not self.realizable:
+            raise NoSolutionError(f"DOF {self.dof} has no realizable antiresonance")
+        p0 = 0 if self.full.param == alpha else 1
+        return min(self.realizable, key=lambda r: abs(r.value - p0))
+
+
+def antiresonance(structure, modification, dof, w, *, dps=30):
+    """Make DOF ``dof`` antiresonant by Method 1: every root of g_dof, classified.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> a = antiresonance(helicopter(), Modification((12, 19)), 31, w=60, dps=6)
+    >>> [(r.text, r.cls) for r in a.roots]  # doctest: +SKIP
+    """
+    resp = modification.response(structure, w)
+    dr = resp[dof]
+    roots = dr.roots(dps)
+    designs = tuple((r, modification.designed_values(structure, r.value, dps)) for r in roots
+                    if r.cls == "antiresonance")
+    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs)

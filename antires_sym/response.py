@@ -1,0 +1,255 @@
+"""Responses that are rational functions of a design parameter (paper Eqs. 17, 40).
+
+x_k(p) = g_k(p) / Delta(p), exact over QQ, p = alpha (Method 1) or beta
+(Method 3).  Coefficients are ascending.  For each DOF the common factor of
+g_k and Delta is cancelled exactly; every root of g_k is classified exactly:
+
+``antiresonance``
+    real, above the realizability bound (alpha > -1, beta > 0), Delta != 0;
+``non-realizable``
+    complex, or at or below the bound;
+``cancelled``
+    a root of Delta as well: the modified structure resonates there, and the
+    root is never an antiresonance (the paper's criterion g_k = 0 alone would
+    accept it).
+"""
+
+from dataclasses import dataclass, field
+
+import flint
+import mpmath
+from sympy import QQ, Poly, Symbol, factor_list, latex
+
+from .errors import ResonanceError, UnknownDOFError
+from .rational import as_rational
+from .roots import compare, from_flint, isolate, to_flint
+
+__all__ = ["ClassifiedRoot", "DofResponse", "RationalResponse", "CLASSES"]
+
+CLASSES = ("antiresonance", "non-realizable", "cancelled")
+
+
+@dataclass(frozen=True)
+class ClassifiedRoot:
+    """A certified root of a numerator (or of Delta) with its class.
+
+    ``cls`` is one of :data:`CLASSES`, or ``"pole"`` for roots of Delta.
+    ``realizable`` says whether the parameter is physically admissible
+    (real and above the bound); for an antiresonance it is always True.
+    """
+
+    root: object
+    cls: str
+    realizable: bool
+
+    @property
+    def value(self):
+        return self.root.value
+
+    @property
+    def text(self):
+        return self.root.text
+
+
+def horner(poly, x):
+    """poly(x) in the current mpmath precision (ascending Horner, no order hazard)."""
+    acc = mpmath.mpf(0)
+    for c in poly.rep.to_list():  # descending domain elements
+        acc = acc * x + mpmath.mpf(int(c.numerator)) / int(c.denominator)
+    return acc
+
+
+def _poly_latex(p, param):
+    if p.is_zero:
+        return "0"
+    return latex(p.as_expr().factor()) if p.degree() > 1 else latex(p.as_expr())
+
+
+@dataclass(frozen=True)
+class DofResponse:
+    """x_k(p) for one DOF k: numerator and denominator after cancellation.
+
+    Attributes
+    ----------
+    dof : int
+        The paper's 1-based DOF number.
+    g : Poly
+        The numerator before cancellation (paper's g_k).
+    numerator, denominator : Poly
+        g_k / c and Delta / c with c = gcd(g_k, Delta).
+    cancelled : Poly
+        c, monic (1 when nothing cancels).
+    Delta : Poly
+        The common denominator before cancellation.
+    lower : QQ
+        Realizable parameters are real and > lower.
+    """
+
+    dof: int
+    g: Poly
+    numerator: Poly
+    denominator: Poly
+    cancelled: Poly
+    Delta: Poly
+    lower: object
+
+    @property
+    def identically_zero(self):
+        """True when x_k vanishes for every parameter value (e.g. by symmetry)."""
+        return self.g.is_zero
+
+    @property
+    def param(self):
+        return self.g.gen
+
+    def roots(self, dps=30):
+        """Every distinct root of g_k, certified to ``dps`` digits and classified.
+
+        The roots of the cancelled factor come first in the list order of the
+        real line like all others; each has class ``"cancelled"``.
+        """
+        if self.identically_zero:
+            return ()
+        fD = to_flint(self.Delta)
+        out = []
+        for r in isolate(self.g, dps):
+            if fD % r.factor == 0:
+                out.append(ClassifiedRoot(r, "cancelled", False))
+            elif r.is_real and compare(r, self.lower) > 0:
+                out.append(ClassifiedRoot(r, "antiresonance", True))
+            else:
+                out.append(ClassifiedRoot(r, "non-realizable", False))
+        return tuple(out)
+
+    def antiresonances(self, dps=30):
+        """Only the realizable antiresonances."""
+        return tuple(r for r in self.roots(dps) if r.cls == "antiresonance")
+
+    def factored(self):
+        """(numerator factors, cancelled factors, denominator factors) as SymPy factor lists."""
+        return tuple(factor_list(p.as_expr(), p.gen) if not p.is_zero else (0, [])
+                     for p in (self.numerator, self.cancelled, self.denominator))
+
+    def _repr_latex_(self):
+        a = self.param
+        if self.identically_zero:
+            return f"$x_{{{self.dof}}}({latex(a)}) = 0$"
+        num, den = _poly_latex(self.numerator, a), _poly_latex(self.denominator, a)
+        return f"$x_{{{self.dof}}}({latex(a)}) = \\frac{{{num}}}{{{den}}}$"
+
+
+@dataclass(frozen=True)
+class RationalResponse:
+    """x(p) = g(p) / Delta(p) for every DOF of a structure (paper Eq. 17 / 40).
+
+    Attributes
+    ----------
+    param : sympy.Symbol
+        ``alpha`` or ``beta``.
+    Delta : Poly
+        det(I + p G): the common denominator; its roots are the poles.
+    g : tuple of Poly
+        g[k - 1] is the numerator of DOF k (before cancellation).
+    lower : QQ
+        Realizable parameters are real and > lower (-1 for alpha, 0 for beta).
+    rank : int
+        rank of the modification (the degree bound of Delta and g).
+    formal_degree : int
+        The paper's degree: the size of G (the number of DOF touched).
+    labels : tuple of str
+        DOF labels, for reports.
+    description : str
+    """
+
+    param: Symbol
+    Delta: Poly
+    g: tuple
+    lower: object
+    rank: int
+    formal_degree: int
+    labels: tuple = ()
+    description: str = ""
+    _dof_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    @property
+    def N(self):
+        return len(self.g)
+
+    @property
+    def degree(self):
+        """The actual degree of Delta (<= rank <= formal_degree)."""
+        return self.Delta.degree()
+
+    def _index(self, dof):
+        if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= self.N:
+            raise UnknownDOFError(f"DOF {dof!r} is not a DOF of this response (DOF are 1..{self.N})")
+        return dof - 1
+
+    def __getitem__(self, dof):
+        """The :class:`DofResponse` of DOF ``dof`` (1-based), cancelled exactly."""
+        k = self._index(dof)
+        if dof not in self._dof_cache:
+            g = self.g[k]
+            if g.is_zero:
+                one = Poly(1, self.param, domain=QQ)
+                dr = DofResponse(dof, g, g, one, one, self.Delta, self.lower)
+            else:
+                fg, fD = to_flint(g), to_flint(self.Delta)
+                c = fg.gcd(fD)
+                c = c / c.leading_coefficient()
+                dr = DofResponse(dof, g, from_flint(fg / c, self.param),
+                                 from_flint(fD / c, self.param), from_flint(c, self.param),
+                                 self.Delta, self.lower)
+            self._dof_cache[dof] = dr
+        return self._dof_cache[dof]
+
+    def antiresonances(self, dof, dps=30):
+        """Classified roots of g_dof; see :meth:`DofResponse.roots`."""
+        return self[dof].roots(dps)
+
+    def poles(self, dps=30):
+        """Roots of Delta: the parameters at which the modified structure resonates."""
+        out = []
+        for r in isolate(self.Delta, dps):
+            ok = r.is_real and compare(r, self.lower) > 0
+            out.append(ClassifiedRoot(r, "pole", ok))
+        return tuple(out)
+
+    def at(self, p):
+        """The exact response vector (list of QQ, DOF order) at a rational p.
+
+        Raises :class:`ResonanceError` when Delta(p) = 0.
+        """
+        p = as_rational(p, str(self.param))
+        fD = to_flint(self.Delta)
+        fp = flint.fmpq(int(p.numerator), int(p.denominator))
+        d = fD(fp)
+        if d == 0:
+            raise ResonanceError(f"{self.param} = {p} is a pole: Delta({p}) = 0, the modified structure resonates")
+        return [QQ(int(v.p), int(v.q)) for v in (to_flint(gk)(fp) / d for gk in self.g)]
+
+    def evaluate(self, p, dps=30):
+        """The response vector as mpmath numbers at any (real or complex) p.
+
+        For a root from :meth:`antiresonances` this is how "x_k is zero to the
+        working precision" is checked; Horner's rule on ascending coefficients.
+        """
+        with mpmath.workdps(dps):
+            d = horner(self.Delta, p)
+            return [horner(gk, p) / d for gk in self.g]
+
+    def to_numpy(self):
+        """Float coefficients: (Delta, g) with g an N x (deg + 1) array, ascending."""
+        import numpy as np
+
+        deg = max([self.Delta.degree()] + [gk.degree() for gk in self.g if not gk.is_zero])
+        def row(p):
+            c = [float(x) for x in reversed(p.rep.to_list())] if not p.is_zero else []
+            return c + [0.0] * (deg + 1 - len(c))
+        return np.array(row(self.Delta)), np.array([row(gk) for gk in self.g])
+
+    def _repr_latex_(self):
+        a = latex(self.param)
+        return (f"$\\Delta({a}) = {_poly_latex(self.Delta, self.param)}$ "
+                f"(degree {self.degree}, rank {self.rank}, formal degree {self.formal_degree})")
+
