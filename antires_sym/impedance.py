@@ -9,9 +9,12 @@ for.  Float: the same in complex128/float64 with NumPy/SciPy.
 A singular Z (the structure resonates at w) raises :class:`ResonanceError`.
 """
 
+import warnings
+
 import numpy as np
 import scipy.linalg
 from sympy import QQ, QQ_I
+from sympy.external.gmpy import GROUND_TYPES
 from sympy.polys.matrices import DomainMatrix
 from sympy.polys.matrices._dfm import DFM
 from sympy.polys.matrices.exceptions import DMNonInvertibleMatrixError
@@ -57,7 +60,7 @@ def solve(Z, B, *, what="Z(w)"):
     ResonanceError
         When Z is singular; ``what`` names the matrix in the message.
     """
-    if Z.domain == QQ and B.domain == QQ:
+    if Z.domain == QQ and B.domain == QQ and GROUND_TYPES == "flint":
         try:
             X = Z.to_dfm().rep.solve(B.to_dfm().rep)
         except ZeroDivisionError:
@@ -160,8 +163,13 @@ def receptance_columns_float(structure, w, dofs):
     B[:, 0] = np.array(structure.f.to_Matrix(), dtype=float)[:, 0]
     for c, i in enumerate(idx):
         B[i, 1 + c] = 1
-    lu, piv = scipy.linalg.lu_factor(Z, check_finite=True)
-    if np.any(np.diag(lu) == 0):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", scipy.linalg.LinAlgWarning)
+        try:
+            lu, piv = scipy.linalg.lu_factor(Z, check_finite=True)
+        except scipy.linalg.LinAlgWarning:
+            lu = None
+    if lu is None or np.any(np.diag(lu) == 0):
         raise ResonanceError(f"Z(w) of {structure.name} is singular at w={w} rad/s (float LU)")
     X = scipy.linalg.lu_solve((lu, piv), B)
     return X[:, 0], X[:, 1:]

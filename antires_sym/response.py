@@ -203,9 +203,13 @@ class RationalResponse:
             self._dof_cache[dof] = dr
         return self._dof_cache[dof]
 
-    def antiresonances(self, dof, dps=30):
-        """Classified roots of g_dof; see :meth:`DofResponse.roots`."""
+    def roots(self, dof, dps=30):
+        """Every classified root of g_dof; see :meth:`DofResponse.roots`."""
         return self[dof].roots(dps)
+
+    def antiresonances(self, dof, dps=30):
+        """Only the realizable antiresonances of DOF ``dof``."""
+        return self[dof].antiresonances(dps)
 
     def poles(self, dps=30):
         """Roots of Delta: the parameters at which the modified structure resonates."""
