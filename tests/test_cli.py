@@ -1,0 +1,113 @@
+"""The antires CLI: the JSON contract of `alpha`, exit statuses 0 / 1 / 2, `paper`."""
+
+import json
+import subprocess
+import sys
+from fractions import Fraction
+
+import mpmath
+import pytest
+
+from antires_sym.cli import main
+from antires_sym.models import helicopter
+from antires_sym.modification import Modification
+
+
+def run(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_alpha_json_contract(capsys):
+    status, out, _ = run(capsys, "alpha", "--elements", "12", "19", "--dof", "31", "--dps", "20", "--json")
+    assert status == 0
+    d = json.loads(out)
+    for key in ("parameter", "dof", "numerator", "denominator", "cancelled_factor", "roots", "poles"):
+        assert key in d
+    assert d["parameter"] == "alpha" and d["dof"] == 31
+    assert (d["rank"], d["formal_degree"]) == (4, 8)
+    # exact coefficients, ascending, "p/q", after cancellation: they reproduce the engine's polynomials
+    dr = Modification((12, 19)).response(helicopter(), 60)[31]
+    for key, poly in (("numerator", dr.numerator), ("denominator", dr.denominator), ("cancelled_factor", dr.cancelled)):
+        assert all("/" in c for c in d[key])
+        assert [Fraction(c) for c in d[key]] == [Fraction(int(q.numerator), int(q.denominator))
+                                                  for q in reversed(poly.rep.to_list())]
+    classes = [r["class"] for r in d["roots"]]
+    assert classes == ["cancelled", "antiresonance", "cancelled", "antiresonance"]
+    for r in d["roots"]:
+        assert r["realizable"] == (r["class"] == "antiresonance")
+        digits = r["value"].lstrip("-").replace(".", "").lstrip("0")
+        assert len(digits) == 20  # --dps significant digits
+    best = d["roots"][-1]
+    assert best["value"].startswith("-0.76025257431149515")
+    assert [v["element"] for v in best["designed"]] == [12, 19]
+    assert mpmath.mpf(best["designed"][0]["value"]) == pytest.approx(1500000 * (1 + float(best["value"])))
+    assert len(d["poles"]) == 4
+
+
+def test_alpha_plain_output(capsys):
+    status, out, _ = run(capsys, "alpha", "--elements", "12", "19", "--dof", "31", "--dps", "12")
+    assert status == 0
+    assert "rank(D) = 4" in out and "formal degree = 8" in out
+    assert "-0.760252574311" in out and "antiresonance" in out and "cancelled" in out
+    assert "element 12: EI1 1500000 -> 359621.138533" in out
+
+
+def test_identically_zero_dof(capsys):
+    status, out, _ = run(capsys, "alpha", "--elements", "12", "19", "--dof", "34")
+    assert status == 0 and "identically zero" in out
+    status, out, _ = run(capsys, "alpha", "--elements", "12", "19", "--dof", "34", "--json")
+    assert json.loads(out)["identically_zero"] is True and json.loads(out)["roots"] == []
+
+
+def test_no_realizable_root_exits_1(capsys):
+    status, out, err = run(capsys, "alpha", "--elements", "12", "19", "--dof", "23", "--json")
+    assert status == 1 and "no realizable" in err
+    d = json.loads(out)  # the JSON is still printed, so the user sees why
+    assert d["roots"] and not any(r["realizable"] for r in d["roots"])
+
+
+@pytest.mark.parametrize("argv, culprit", [
+    (["alpha", "--elements", "12", "99", "--dof", "31"], "element 99"),
+    (["alpha", "--elements", "12", "19", "--dof", "45"], "DOF 45"),
+    (["alpha", "--elements", "12", "19", "--dof", "31", "--omega", "nan"], "--omega"),
+    (["alpha", "--elements", "12", "19", "--dof", "31", "--omega", "-60"], "--omega"),
+    (["alpha", "--elements", "12", "19", "--dof", "31", "--rotor-speed", "0"], "--rotor-speed"),
+    (["alpha", "--elements", "12", "19", "--dof", "31", "--dps", "0"], "--dps"),
+    (["alpha", "--elements", "21", "--dof", "31", "--property", "mass"], "no mass"),
+])
+def test_bad_input_exits_2(capsys, argv, culprit):
+    status, out, err = run(capsys, *argv)
+    assert status == 2 and culprit in err and out == ""
+
+
+def test_usage_error_exits_2(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["alpha", "--dof", "31"])
+    assert exc.value.code == 2
+
+
+def test_mass_and_frequency_options(capsys):
+    status, out, _ = run(capsys, "alpha", "--elements", "14", "17", "--dof", "31", "--property", "mass",
+                         "--omega", "55.5", "--rotor-speed", "27.75", "--json")
+    d = json.loads(out)
+    assert d["omega"] == "111/2" and d["rotor_speed"] == "111/4" and d["rank"] == 8
+    assert status in (0, 1)
+
+
+def test_paper_json(capsys):
+    status, out, _ = run(capsys, "paper", "--json", "--dps", "15")
+    assert status == 0
+    rows = json.loads(out)["examples"]
+    fig6 = [r for r in rows if r["figure"] == "Fig. 6"]
+    assert fig6[0]["printed"] == "-0.76" and fig6[0]["computed"].startswith("-0.76025")
+
+
+def test_module_entry_point():
+    p = subprocess.run([sys.executable, "-m", "antires_sym", "alpha", "--elements", "12", "19", "--dof", "31",
+                        "--dps", "8", "--json"], capture_output=True, text=True, check=False)
+    assert p.returncode == 0 and json.loads(p.stdout)["dof"] == 31
+    p = subprocess.run([sys.executable, "-m", "antires_sym", "alpha", "--elements", "7", "--dof", "99"],
+                       capture_output=True, text=True, check=False)
+    assert p.returncode == 2 and "DOF 99" in p.stderr
