@@ -1,0 +1,344 @@
+"""Method 3: design an appendant for an antiresonance (paper Eqs. 36-40), and Fig. 5's report.
+
+The appendant's impedance is a multiple of a base design,
+Y = beta (-w^2 M_A + K_A), beta > 0 (Eq. 37), so its boundary impedance is
+beta H_BB (Eq. 33 is homogeneous in Y) and the boundary system becomes
+x_B + beta G x_B = w (Eq. 39), G = R[B, B] H_BB: the form of Method 1's Eq. 12
+with beta for alpha.  As in :mod:`~antires_sym.modification`, H_BB = C F is
+factored exactly by its rank r, so that
+
+    (I + beta F R_BB C) v = F w,   v = F x_B,
+    x(beta) = R f - beta R[:, B] C v(beta)                        (Eq. 38)
+
+and every coordinate is g_k(beta) / Delta(beta), Delta = det(I + beta G), of
+degree r (not |B|).  The appendant's interior follows from Eq. 34, where beta
+cancels: u_I = -Y_II^-1 Y_IB x_B, a fixed linear map of the g_k of B.
+
+Appendants of a fixed design (``fixed``) are coupled to the host first: the
+host's receptance on the union of boundary DOF becomes R' [:, B] =
+R[:, B] (I + H_f R_BB)^-1 and its response x0' = R f - R[:, B] H_f x_B,f
+(push-through identity of (Z + E H_f E^T)^-1), and beta scales only the
+designed appendant.
+
+Roots are classified by :class:`~antires_sym.response.RationalResponse`:
+realizable means real, beta > 0 and Delta(beta) != 0.
+
+:func:`reduction` is the paper's Fig. 5 measure, 100 (1 - |x_mod| / |x_orig|).
+"""
+
+from dataclasses import dataclass
+
+import mpmath
+import numpy as np
+from sympy import QQ, Poly, Symbol
+from sympy.polys.matrices import DomainMatrix
+
+from .appendant import Appendant, _designs, combine, union_boundary
+from .errors import InputError, NotSupportedError, UnknownDOFError
+from .impedance import Receptance, receptance_columns_float, solve
+from .leverrier import EXACT, FLOAT, resolvent
+from .modification import Antiresonance, FloatResponse, _rank_factor
+from .models.helicopter import FUSELAGE_DOFS
+from .rational import as_rational
+from .response import RationalResponse
+
+__all__ = ["beta", "Design", "design_appendant", "Reduction", "reduction"]
+
+beta = Symbol("beta")
+
+
+@dataclass(frozen=True)
+class Design:
+    """Scale ``appendant`` by beta > 0 (Eq. 37); ``fixed`` appendants stay as given.
+
+    Parameters
+    ----------
+    appendant : Appendant
+        The base design (beta = 1).
+    fixed : tuple
+        Other appendants coupled at their own fixed design: :class:`Appendant`
+        objects or ``(appendant, scale)`` pairs.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> from antires_sym.appendant import beam
+    >>> s = helicopter()
+    >>> r = Design(beam(s, (29, 30), (37, 38), 4, "3e7", 1)).response(s, 60)
+    >>> r.param, r.rank, r.formal_degree, r.N
+    (beta, 4, 4, 50)
+    """
+
+    appendant: Appendant
+    fixed: tuple = ()
+
+    def __post_init__(self):
+        if not isinstance(self.appendant, Appendant):
+            raise InputError(f"Method 3 designs an Appendant, got {type(self.appendant).__name__}")
+        object.__setattr__(self, "fixed", tuple(self.fixed))
+        if self.fixed:
+            _designs(self.fixed)  # validates the entries
+
+    def describe(self):
+        extra = f", with {', '.join(a.name for a in _designs(self.fixed))} fixed" if self.fixed else ""
+        return f"{self.appendant.name} scaled by beta (beta M_A, beta K_A){extra}"
+
+    def _host(self, structure, w, receptance):
+        fixed = _designs(self.fixed) if self.fixed else ()
+        if structure.damped or self.appendant.damped or any(a.damped for a in fixed):
+            raise NotSupportedError(
+                "Method 3 on a damped structure or appendant: the paper sets C = 0 (Eq. 36); "
+                "use undamped models")
+        Rc = receptance if receptance is not None else Receptance(structure, w)
+        if Rc.structure is not structure:
+            raise InputError("the receptance given is not that of this structure")
+        for h in self.appendant.host_dofs:
+            try:
+                structure.dof_index(h)
+            except UnknownDOFError:
+                raise UnknownDOFError(f"{self.appendant.name} is attached to DOF {h!r}, which is not a DOF "
+                                      f"of {structure.name} (DOF are 1..{structure.N})") from None
+        return Rc
+
+    def _effective(self, Rc):
+        """(Bd, x0', R'[:, Bd], fixed interiors map): the host with the fixed appendants coupled."""
+        s, w = Rc.structure, Rc.w
+        Bd = tuple(sorted(self.appendant.host_dofs))
+        x0 = Rc.response()
+        if not self.fixed:
+            return Bd, x0, Rc.columns(Bd), None
+        fixed = _designs(self.fixed)
+        Bf, Hf = combine(fixed, w)
+        B = union_boundary(fixed + (self.appendant,))
+        pos = {h: i for i, h in enumerate(B)}
+        nB = len(B)
+        Hfl = [[QQ(0)] * nB for _ in B]
+        loc = Hf.to_list()
+        for a, p in enumerate(Bf):
+            for b, q in enumerate(Bf):
+                Hfl[pos[p]][pos[q]] = loc[a][b]
+        HfB = DomainMatrix(Hfl, (nB, nB), QQ)
+        RB = Rc.columns(B)
+        RBB = RB.extract([d - 1 for d in B], list(range(nB)))
+        what = f"the coupled impedance of {s.name} with the fixed appendants at w={w} rad/s"
+        A = DomainMatrix.eye(nB, QQ) + HfB * RBB              # I + H_f R_BB
+        xB = solve(DomainMatrix.eye(nB, QQ) + RBB * HfB, x0.extract([d - 1 for d in B], [0]), what=what)
+        x0p = x0 - RB * (HfB * xB)
+        Rp = RB * solve(A.transpose(), DomainMatrix.eye(nB, QQ), what=what).transpose()  # R[:, B] A^-1
+        cols = [pos[h] for h in Bd]
+        return Bd, x0p, Rp.extract(list(range(s.N)), cols), fixed
+
+    def response(self, structure, w, *, receptance=None):
+        """The exact :class:`RationalResponse` x(beta) (Eq. 40).
+
+        DOF 1..N are the host's; then the designed appendant's interior DOF,
+        then each fixed appendant's interior (the order of
+        :func:`~antires_sym.appendant.assemble_coupled` with the designed
+        appendant first).  ``receptance``: a Receptance of ``structure`` at w
+        to reuse (the host is solved once for any number of designs).
+
+        Raises
+        ------
+        ResonanceError
+            Z(w) of the host, the appendant's interior Y_II, or the coupling of
+            the fixed appendants is singular at w.
+        """
+        Rc = self._host(structure, w, receptance)
+        w = Rc.w
+        Bd, x0, RBd, fixed = self._effective(Rc)
+        _, H = combine([self.appendant], w)                   # over sorted Bd
+        n = len(Bd)
+        F, pivots = _rank_factor(H)
+        r = len(pivots)
+        if r == 0:
+            raise InputError(f"{self.appendant.name} has H_BB = 0 at w = {w} rad/s: beta changes nothing")
+        C = H.extract(list(range(n)), list(pivots))
+        idx = [d - 1 for d in Bd]
+        G = F * RBd.extract(idx, list(range(n))) * C
+        wr = F * x0.extract(idx, [0])
+        Delta, U = resolvent(G.to_field(), wr, EXACT)
+        P = (RBd * C * U).to_list()                           # coefficient of beta^(j+1) is -P[:, j]
+        x0l = [row[0] for row in x0.to_list()]
+        coeffs = []
+        for k in range(structure.N):
+            coeffs.append([x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - P[k][j - 1] for j in range(1, r + 1)])
+        pos = {d: k for k, d in enumerate(range(1, structure.N + 1))}
+        labels = list(structure.labels)
+        for a in (self.appendant,) + (fixed or ()):
+            coeffs.extend(_interior_numerators(a, w, coeffs, pos))
+            labels.extend(f"{a.name}: {a.labels[k - 1]}" for k in a.interior)
+        g = tuple(Poly.from_list(c[::-1], beta, domain=QQ) for c in coeffs)
+        return RationalResponse(
+            param=beta, Delta=Poly.from_list(Delta[::-1], beta, domain=QQ), g=g, lower=QQ(0),
+            rank=r, formal_degree=n, labels=tuple(labels),
+            description=f"{self.describe()} on {structure.name}, w = {w} rad/s")
+
+    def response_float(self, structure, w):
+        """Method 3 in float64: float receptance, float Schur complement, float Leverrier.
+
+        The fast path, host DOF only, without fixed appendants; G is factored
+        by the numerical rank of H_BB (singular values above |B| eps times the
+        largest).  Returns a :class:`~antires_sym.modification.FloatResponse`.
+        """
+        if self.fixed:
+            raise NotSupportedError("the float Method 3 path takes no fixed appendants")
+        wq = as_rational(w, "excitation frequency w", positive=True)
+        Bd = tuple(sorted(self.appendant.host_dofs))
+        a = self.appendant
+        Y = np.array(a.K.to_Matrix(), dtype=float) - float(wq) ** 2 * np.array(a.M.to_Matrix(), dtype=float)
+        I = [k - 1 for k in a.interior]
+        order = [a.boundary[i][0] - 1 for i in np.argsort(a.host_dofs)]
+        YBB = Y[np.ix_(order, order)]
+        H = YBB - Y[np.ix_(order, I)] @ np.linalg.solve(Y[np.ix_(I, I)], Y[np.ix_(I, order)]) if I else YBB
+        x0, RB = receptance_columns_float(structure, wq, Bd)
+        idx = [d - 1 for d in Bd]
+        Us, sv, Vt = np.linalg.svd(H)
+        rk = int(np.sum(sv > len(Bd) * np.finfo(float).eps * sv[0]))
+        Cf, Ff = Us[:, :rk] * sv[:rk], Vt[:rk]
+        Delta, U = resolvent(Ff @ RB[idx] @ Cf, Ff @ x0[idx], FLOAT)
+        P = RB @ Cf @ U
+        g = np.empty((structure.N, len(Delta)))
+        g[:, 0] = x0 * Delta[0]
+        for j in range(1, len(Delta)):
+            g[:, j] = x0 * Delta[j] - P[:, j - 1]
+        return FloatResponse(np.array(Delta), g, lower=0.0)
+
+    def designed_values(self, beta_value, dps=30):
+        """[(name, base, beta * base)] for the values that scale with beta (EI, m0, k, m, c).
+
+        Exact (QQ) for a rational ``beta_value``, else mpmath at ``dps`` digits.
+        """
+        out = []
+        for name, base in self.appendant.scaled_values():
+            if isinstance(beta_value, type(QQ(1))):
+                out.append((name, base, base * beta_value))
+                continue
+            with mpmath.workdps(dps):
+                out.append((name, base, beta_value * mpmath.mpf(int(base.numerator)) / int(base.denominator)))
+        return out
+
+
+def _interior_numerators(a, w, coeffs, pos):
+    """Numerators of u_I = -Y_II^-1 Y_IB x_B (Eq. 34) from the boundary numerators."""
+    YII, YIB, _, _ = a.partition(w)
+    if YII.shape[0] == 0:
+        return []
+    S = solve(YII, YIB, what=f"Y_II of {a.name} at w={w} rad/s (its interior, clamped at the "
+                              "boundary, resonates: H_BB is unbounded)").to_list()
+    rows = []
+    hosts = a.host_dofs
+    deg = len(coeffs[0])
+    for Srow in S:
+        c = [QQ(0)] * deg
+        for b, h in enumerate(hosts):
+            if Srow[b] == 0:
+                continue
+            for j, v in enumerate(coeffs[pos[h]]):
+                c[j] -= Srow[b] * v
+        rows.append(c)
+    return rows
+
+
+def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptance=None):
+    """Make DOF ``dof`` antiresonant by Method 3: every root of g_dof(beta), classified.
+
+    Returns a :class:`~antires_sym.modification.Antiresonance` whose
+    ``designs`` list, for each realizable root, the designed values
+    ``(name, base, beta * base)`` (EI and m0 of a beam); ``best()`` is the
+    realizable root nearest to the base design, beta = 1.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> from antires_sym.appendant import beam
+    >>> s = helicopter()
+    >>> a = design_appendant(s, beam(s, (29, 30), (37, 38), 4, "3e7", 1), 33, 60, dps=8)
+    >>> a.best().text
+    '0.89391405'
+    """
+    d = Design(appendant, fixed)
+    resp = d.response(structure, w, receptance=receptance)
+    dr = resp[dof]
+    roots = dr.roots(dps)
+    designs = tuple((r, d.designed_values(r.value, dps)) for r in roots if r.cls == "antiresonance")
+    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs)
+
+
+# -- Fig. 5: percent reduction -------------------------------------------------------------
+
+REDUCTION_STATUS = ("reduced", "increased", "unchanged", "both zero", "from zero")
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """Percent reduction of one DOF, 100 (1 - |x_mod| / |x_orig|) (paper Fig. 5).
+
+    ``percent`` is exact (QQ) for real responses, an mpmath number for complex
+    ones, and ``None`` when x_orig = 0 (``status`` "both zero" or "from zero").
+    ``status`` is one of "reduced", "increased" (flagged: percent < 0),
+    "unchanged", "both zero", "from zero".
+    """
+
+    dof: int
+    label: str
+    original: object
+    modified: object
+    percent: object
+    status: str
+
+    @property
+    def increased(self):
+        return self.status in ("increased", "from zero")
+
+
+def _abs(v, dps):
+    if isinstance(v, type(QQ(1))):
+        return abs(v)
+    try:
+        re, im = v.x, v.y  # QQ_I element
+    except AttributeError:
+        return abs(v)
+    if im == 0:
+        return abs(re)
+    with mpmath.workdps(dps):
+        return mpmath.hypot(_mpf(re), _mpf(im))
+
+
+def _mpf(q):
+    return mpmath.mpf(int(q.numerator)) / int(q.denominator)
+
+
+def reduction(original, modified, dofs=FUSELAGE_DOFS, labels=None, *, dps=30):
+    """Percent reduction per DOF (Fig. 5): 100 (1 - abs(x_mod) / abs(x_orig)).
+
+    Parameters
+    ----------
+    original, modified : sequence
+        Responses in DOF order (index k - 1 is DOF k), e.g. ``CoupledResponse.x0``
+        and ``CoupledResponse.x``.
+    dofs : sequence of int
+        The DOF reported (default the fuselage DOF 23-44).
+    labels : sequence of str, optional
+
+    Examples
+    --------
+    >>> from sympy import QQ
+    >>> [(r.dof, r.percent, r.status) for r in reduction([QQ(2), QQ(0), QQ(1)], [QQ(1), QQ(0), QQ(3, 2)], (1, 2, 3))]
+    [(1, 50, 'reduced'), (2, None, 'both zero'), (3, -50, 'increased')]
+    """
+    out = []
+    n = min(len(original), len(modified))
+    for k in dofs:
+        if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= n:
+            raise UnknownDOFError(f"DOF {k!r} is not in the response (DOF are 1..{n})")
+        o, m = _abs(original[k - 1], dps), _abs(modified[k - 1], dps)
+        lab = labels[k - 1] if labels else f"DOF {k}"
+        if o == 0:
+            out.append(Reduction(k, lab, original[k - 1], modified[k - 1], None,
+                                 "both zero" if m == 0 else "from zero"))
+            continue
+        with mpmath.workdps(dps):
+            pct = 100 * (1 - m / o)
+        status = "reduced" if pct > 0 else "increased" if pct < 0 else "unchanged"
+        out.append(Reduction(k, lab, original[k - 1], modified[k - 1], pct, status))
+    return tuple(out)
