@@ -242,7 +242,10 @@ def antiresonance(structure, modification, dof, w, *, dps=30):
     --------
     >>> from antires_sym.models import helicopter
     >>> a = antiresonance(helicopter(), Modification((12, 19)), 31, w=60, dps=6)
-    >>> [(r.text, r.cls) for r in a.roots]  # doctest: +SKIP
+    >>> [(r.text, r.cls) for r in a.roots]
+    [('-1.46900', 'cancelled'), ('-0.993563', 'antiresonance'), ('-0.986835', 'cancelled'), ('-0.760253', 'antiresonance')]
+    >>> a.best().text
+    '-0.760253'
     """
     resp = modification.response(structure, w)
     dr = resp[dof]
