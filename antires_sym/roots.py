@@ -7,8 +7,12 @@ precision is raised until every enclosure has a relative radius below
 10^-dps (:class:`PrecisionError` past a cap).  Rational roots (linear factors)
 are exact.  A real root is real exactly (Arb returns real roots with an exact
 zero imaginary part), and comparing a root with a rational bound is decided
-exactly: an irrational root is never equal to a rational, so its ball is
-refined until it excludes the bound.
+exactly: every real root carries a rational isolating interval [lo, hi]
+(its irreducible factor changes sign across it, checked exactly), and the
+sign of (root - bound) follows from the sign of the factor at the rational
+bound -- an irrational root is never equal to a rational.  Real roots are
+sorted by the same exact comparisons (clustered roots of different factors
+are separated by exact bisection), never by rounded midpoints.
 
 The value reported for a root is a decimal of ``dps`` significant digits (an
 mpmath number at that precision); ``radius`` bounds |value - root| rigorously.
@@ -18,6 +22,7 @@ one place that adapts to mpmath's changing ``polyroots`` order (descending in
 1.3, ``asc=`` in 1.4, ascending by default from 1.5).
 """
 
+import functools
 import inspect
 from dataclasses import dataclass
 
@@ -25,10 +30,10 @@ import flint
 import mpmath
 from sympy import QQ, Poly
 
-from .errors import PrecisionError
+from .errors import InvalidValueError, PrecisionError
 from .rational import as_rational
 
-__all__ = ["Root", "isolate", "to_flint", "from_flint", "compare", "mpmath_polyroots"]
+__all__ = ["Root", "isolate", "refine", "near", "to_flint", "from_flint", "compare", "mpmath_polyroots"]
 
 _MAX_BITS = 1 << 16
 
@@ -76,6 +81,12 @@ class Root:
         The irreducible factor over QQ the root belongs to (its minimal
         polynomial, up to a constant).
     dps : int
+    interval : tuple of two QQ, or None
+        For a real root: an exact isolating interval ``(lo, hi)``, lo <= root
+        <= hi, in which ``factor`` has no other root; for an irrational root
+        ``factor(lo)`` and ``factor(hi)`` have opposite signs (checked
+        exactly).  ``(exact, exact)`` for a rational root, ``None`` for a
+        non-real root.
     """
 
     value: object
@@ -87,6 +98,7 @@ class Root:
     exact: object
     factor: object
     dps: int
+    interval: tuple = None
 
     def __str__(self):
         m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""
@@ -97,7 +109,12 @@ def _decimal(x, dps):
     """Decimal text of an arb midpoint to dps significant digits."""
     if x.is_zero():
         return "0"
-    return mpmath.nstr(_arb_mid_mpf(x, dps + 10), dps, min_fixed=-4, max_fixed=dps, strip_zeros=False)
+    return _tidy(mpmath.nstr(_arb_mid_mpf(x, dps + 10), dps, min_fixed=-4, max_fixed=dps, strip_zeros=False))
+
+
+def _tidy(text):
+    """'-1.' (mpmath's 1-digit form) -> '-1'; '2.e+5' -> '2e+5'."""
+    return text.replace(".e", "e") if ".e" in text else text.rstrip(".") if text.endswith(".") else text
 
 
 def _arb_mid_mpf(x, dps):
@@ -113,33 +130,80 @@ def _make_root(ball, mult, factor, dps, exact=None):
 
 def _make_root_prec(ball, mult, factor, dps, exact):
     is_real = ball.imag.is_zero() and ball.imag.is_exact()
+    # ``value`` is parsed with guard digits so that it is the decimal ``text``
+    # to within 10^-(dps+10) (at dps digits the binary mpf could differ from
+    # the text in its dps-th digit); ``radius`` bounds both |value - root| and
+    # |text - root|.
     if exact is not None:
         text = _fmt_rational(exact, dps)
-        with mpmath.workdps(dps):
+        with mpmath.workdps(dps + 10):
             value = mpmath.mpf(int(exact.numerator)) / int(exact.denominator)
-        radius = _upper(abs(flint.arb(text) - flint.arb(flint.fmpq(int(exact.numerator), int(exact.denominator)))))
-        return Root(value, text, radius, ball, mult, True, exact, factor, dps)
+        qe = flint.fmpq(int(exact.numerator), int(exact.denominator))
+        radius = _upper(max(abs(flint.arb(text) - flint.arb(qe)), abs(_arb_of(value) - flint.arb(qe))))
+        return Root(value, text, radius, ball, mult, True, exact, factor, dps, (exact, exact))
     re_text = _decimal(ball.real, dps)
     if is_real:
         text = re_text
-        with mpmath.workdps(dps):
+        with mpmath.workdps(dps + 10):
             value = mpmath.mpf(text)
-        approx = flint.acb(flint.arb(text))
+        approx = [flint.acb(flint.arb(text)), flint.acb(_arb_of(value))]
+        interval = _isolating_interval(ball.real, factor)
     else:
         im_text = _decimal(ball.imag, dps)
         sign = "-" if im_text.startswith("-") else "+"
         text = f"{re_text} {sign} {im_text.lstrip('-')}j"
-        with mpmath.workdps(dps):
+        with mpmath.workdps(dps + 10):
             value = mpmath.mpc(re_text, im_text)
-        approx = flint.acb(flint.arb(re_text), flint.arb(im_text))
-    radius = _upper((approx - ball).abs_upper())
-    return Root(value, text, radius, ball, mult, is_real, None, factor, dps)
+        approx = [flint.acb(flint.arb(re_text), flint.arb(im_text)),
+                  flint.acb(_arb_of(value.real), _arb_of(value.imag))]
+        interval = None
+    radius = max(_upper((a - ball).abs_upper()) for a in approx)
+    return Root(value, text, radius, ball, mult, is_real, None, factor, dps, interval)
+
+
+def _arb_of(x):
+    """An mpmath mpf as an exact arb."""
+    man, exp = x.man_exp  # not mpmath.mpf(x): that would round x to the ambient precision
+    man = -int(man) if x < 0 else int(man)  # mpmath's man_exp gives |mantissa|
+    return flint.arb(flint.fmpz(int(man))) * flint.arb(2) ** int(exp) if man else flint.arb(0)
+
+
+def _fmpq_of_arb(x):
+    """The exact rational value of an exact arb (a midpoint or an endpoint)."""
+    man, exp = x.man_exp()
+    man, exp = int(man), int(exp)
+    return flint.fmpq(man * 2**exp) if exp >= 0 else flint.fmpq(man, 2**-exp)
+
+
+def _sign(q, x):
+    """Sign of the exact polynomial q at the rational x."""
+    v = q(x)
+    return (v > 0) - (v < 0)
+
+
+def _to_qq(x):
+    return QQ(int(x.p), int(x.q))
+
+
+def _isolating_interval(real_ball, factor):
+    """Exact rational [lo, hi] from the real ball of an irrational real root, checked.
+
+    Arb guarantees the ball isolates one root of the squarefree factor; the
+    sign change of the factor over the rational endpoints is verified here
+    exactly, so the interval is an isolating interval by itself.
+    """
+    lo, hi = _fmpq_of_arb(real_ball.lower()), _fmpq_of_arb(real_ball.upper())
+    if _sign(factor, lo) * _sign(factor, hi) >= 0:  # pragma: no cover - Arb's guarantee
+        raise PrecisionError(f"no sign change of {factor} over the enclosure [{lo}, {hi}]")
+    return _to_qq(lo), _to_qq(hi)
 
 
 def _upper(x):
     """An mpmath number >= the nonnegative arb x (Arb's upper bound is exact)."""
     man, exp = x.upper().mid().man_exp()
-    return mpmath.mpf((int(man), int(exp)))
+    man, exp = int(man), int(exp)
+    with mpmath.workprec(max(53, man.bit_length() + 2)):  # exact: no rounding down
+        return +mpmath.mpf((man, exp))
 
 
 def _fmt_rational(q, dps):
@@ -147,7 +211,7 @@ def _fmt_rational(q, dps):
         return "0"
     with mpmath.workdps(dps + 10):
         v = mpmath.mpf(int(q.numerator)) / int(q.denominator)
-    return mpmath.nstr(v, dps, min_fixed=-4, max_fixed=dps, strip_zeros=False)
+    return _tidy(mpmath.nstr(v, dps, min_fixed=-4, max_fixed=dps, strip_zeros=False))
 
 
 def _rel_ok(ball, dps):
@@ -190,12 +254,22 @@ def isolate(p, dps=30):
     ['-1.41421356237', '1.41421356237']
     >>> isolate([0, 0, 1, 1], dps=5)[1].multiplicity
     2
+
+    Clustered roots, here of (x^2 - 2)(x^2 - 2 - 10^-40), are isolated and
+    ordered exactly, whatever the digits asked for:
+
+    >>> from fractions import Fraction
+    >>> e = Fraction(1, 10**40)
+    >>> rs = isolate([4 + 2 * e, 0, -4 - e, 0, 1], dps=3)
+    >>> [r.text for r in rs]
+    ['-1.41', '-1.41', '1.41', '1.41']
+    >>> [r.factor(r.interval[0]) * r.factor(r.interval[1]) < 0 for r in rs]
+    [True, True, True, True]
     """
-    if dps < 1:
-        raise PrecisionError(f"dps must be a positive integer, got {dps!r}")
+    _check_dps(dps)
     fp = to_flint(p)
     if fp.is_zero():
-        raise ValueError("the zero polynomial has no isolated roots")
+        raise InvalidValueError("the zero polynomial has no isolated roots (every value is a root)")
     out = []
     _, factors = fp.factor()
     for q, e in factors:
@@ -207,33 +281,174 @@ def isolate(p, dps=30):
             continue
         balls, _ = _isolate_factor(q, dps)
         out.extend(_make_root(b, e, q, dps) for b in balls)
-    out.sort(key=lambda r: (not r.is_real, float(r.enclosure.real.mid()), float(r.enclosure.imag.mid())))
-    return out
+    real = sorted((r for r in out if r.is_real), key=functools.cmp_to_key(_cmp_real))
+    cplx = sorted((r for r in out if not r.is_real),
+                  key=lambda r: (_fmpq_of_arb(r.enclosure.real.mid()), _fmpq_of_arb(r.enclosure.imag.mid())))
+    return real + cplx
+
+
+def _check_dps(dps):
+    if isinstance(dps, bool) or not isinstance(dps, int) or dps < 1:
+        raise InvalidValueError(f"dps must be a positive integer, got {dps!r}")
+
+
+def _bisect(q, lo, hi, s_lo):
+    """Halve the isolating interval (lo, hi) of an irrational root of q, exactly."""
+    mid = (lo + hi) / 2
+    s = _sign(q, mid)  # != 0: an irreducible q of degree >= 2 has no rational root
+    return (lo, mid) if s != s_lo else (mid, hi)
+
+
+def _cmp_real(a, b):
+    """Exact order of two real roots (distinct roots of a squarefree product)."""
+    if a.exact is not None:
+        return -compare(b, a.exact) if b.exact is None else (a.exact > b.exact) - (a.exact < b.exact)
+    if b.exact is not None:
+        return compare(a, b.exact)
+    if a.factor == b.factor and a.interval == b.interval:
+        return 0
+    qa, qb = a.factor, b.factor
+    (alo, ahi), (blo, bhi) = ((flint.fmpq(int(x.numerator), int(x.denominator)) for x in r.interval)
+                              for r in (a, b))
+    sa, sb = _sign(qa, alo), _sign(qb, blo)
+    for _ in range(_MAX_BITS):
+        if ahi < blo:
+            return -1
+        if bhi < alo:
+            return 1
+        alo, ahi = _bisect(qa, alo, ahi, sa)
+        sa = _sign(qa, alo)
+        blo, bhi = _bisect(qb, blo, bhi, sb)
+        sb = _sign(qb, blo)
+    raise PrecisionError(f"cannot separate the real roots {a.text} and {b.text}")  # pragma: no cover
+
+
+def refine(root, dps):
+    """The same root, certified to ``dps`` digits (usually more than it had).
+
+    The new ball is chosen among the roots of ``root.factor`` at the new
+    precision as the only one that meets the old enclosure; the precision is
+    raised until exactly one does, so the identification is rigorous.
+
+    Examples
+    --------
+    >>> r = isolate([-2, 0, 1], dps=5)[1]
+    >>> refine(r, 40).text
+    '1.414213562373095048801688724209698078570'
+    """
+    _check_dps(dps)
+    if root.exact is not None:
+        return _make_root(flint.acb(flint.fmpq(int(root.exact.numerator), int(root.exact.denominator))),
+                          root.multiplicity, root.factor, dps, exact=root.exact)
+    balls, bits = _isolate_factor(root.factor, dps)
+    while True:
+        hits = [b for b in balls if b.overlaps(root.enclosure)]
+        if len(hits) == 1:
+            return _make_root(hits[0], root.multiplicity, root.factor, dps)
+        bits *= 2
+        if bits > _MAX_BITS:  # pragma: no cover - the old ball held exactly one root
+            raise PrecisionError(f"cannot identify the root {root.text} at {dps} digits")
+        with flint.ctx.workprec(bits):
+            balls = [c for c, _ in root.factor.numer().complex_roots()]
+
+
+def near(p, center, tol, dps=30):
+    """Is there a root of ``p`` within ``tol`` of ``center``?  Decided rigorously.
+
+    Parameters
+    ----------
+    p : polynomial as for :func:`isolate`
+    center : rational-like, or a pair (re, im) of rational-likes
+        The claimed root, read exactly (decimal text is exact).
+    tol : rational-like
+        Absolute tolerance, >= 0.
+    dps : int
+        Digits of the enclosures reported.
+
+    Returns
+    -------
+    (bool, list of Root)
+        Whether some root r has |r - center| <= tol, and the roots that do
+        (an empty list when none does).  Real roots and a real center are
+        decided exactly from their isolating intervals; a complex root is
+        decided on Arb balls refined until the ball lies inside or outside
+        the disc (:class:`PrecisionError` if that never happens, i.e. a root
+        exactly on the circle).
+
+    Examples
+    --------
+    >>> ok, hits = near([-2, 0, 1], "1.41421", "1e-5")
+    >>> ok, hits[0].text[:8]
+    (True, '1.414213')
+    >>> near([-2, 0, 1], "1.4142", "1e-5")[0]
+    False
+    """
+    if isinstance(center, tuple):
+        c_re, c_im = (as_rational(c, "claimed root") for c in center)
+    else:
+        c_re, c_im = as_rational(center, "claimed root"), QQ(0)
+    tol = as_rational(tol, "tolerance")
+    if tol < 0:
+        raise InvalidValueError(f"the tolerance must be >= 0, got {tol}")
+    hits = [r for r in isolate(p, dps) if _within(r, c_re, c_im, tol)]
+    return bool(hits), hits
+
+
+def _within(r, c_re, c_im, tol):
+    """|r - c| <= tol, exactly for real r and real c, else on refined Arb balls."""
+    if r.exact is not None:
+        d2 = (r.exact - c_re) ** 2 + c_im**2
+        return d2 <= tol**2
+    if r.is_real and c_im == 0:
+        return compare(r, c_re - tol) >= 0 and compare(r, c_re + tol) <= 0
+    c = flint.acb(flint.arb(flint.fmpq(int(c_re.numerator), int(c_re.denominator))),
+                  flint.arb(flint.fmpq(int(c_im.numerator), int(c_im.denominator))))
+    t = flint.arb(flint.fmpq(int(tol.numerator), int(tol.denominator)))
+    dps = r.dps
+    while dps * 3.33 < _MAX_BITS:
+        with flint.ctx.workprec(int(dps * 3.33) + 64):
+            d = (r.enclosure - c).abs_upper(), (r.enclosure - c).abs_lower()
+            if d[0] <= t:
+                return True
+            if d[1] > t:
+                return False
+        dps *= 2
+        r = refine(r, dps)
+    raise PrecisionError(f"cannot decide whether the root {r.text} lies within {tol} of {c_re} + {c_im}j")
 
 
 def compare(root, bound):
     """Sign of (root - bound) for a real root and a rational bound, decided exactly.
 
-    Returns -1, 0 or 1.  The ball is refined until it excludes ``bound`` (an
-    irrational root never equals a rational).
+    Returns -1, 0 or 1 (0 only for a rational root equal to ``bound``).  No
+    floating point is involved: with the isolating interval [lo, hi] of the
+    root (``factor(lo)``, ``factor(hi)`` of opposite signs), a bound outside
+    it is decided by the endpoints, and a bound inside by the sign of
+    ``factor(bound)`` -- nonzero, because an irreducible factor of degree >= 2
+    has no rational root -- against the sign at ``lo``.
+
+    Examples
+    --------
+    >>> r = isolate([-2, 0, 1], dps=3)[1]
+    >>> compare(r, "1.41421356237309"), compare(r, "1.41421356237310")
+    (1, -1)
+    >>> compare(isolate([1, 1], dps=3)[0], -1)
+    0
     """
     if not root.is_real:
-        raise ValueError("compare takes a real root")
+        raise InvalidValueError(f"compare takes a real root, got {root.text}")
     bound = as_rational(bound, "bound")
     if root.exact is not None:
         return (root.exact > bound) - (root.exact < bound)
+    lo, hi = root.interval
+    if bound <= lo:
+        return 1
+    if bound >= hi:
+        return -1
+    q = root.factor
     b = flint.fmpq(int(bound.numerator), int(bound.denominator))
-    ball = root.enclosure.real
-    bits = int(root.dps * 3.33) + 32
-    while ball.contains(b):
-        bits *= 2
-        if bits > _MAX_BITS:  # pragma: no cover - cannot happen for an isolated root
-            raise PrecisionError(f"cannot separate the root {root.text} from {bound}")
-        with flint.ctx.workprec(bits):
-            cands = [c.real for c, _ in root.factor.numer().complex_roots()
-                     if c.imag.is_zero() and c.real.overlaps(ball)]
-        ball = cands[0]
-    return 1 if ball > b else -1
+    s_lo = _sign(q, flint.fmpq(int(lo.numerator), int(lo.denominator)))
+    return 1 if _sign(q, b) == s_lo else -1
 
 
 def mpmath_polyroots(coeffs, dps=30, **kwargs):

@@ -1,0 +1,194 @@
+"""Certified roots: enclosures, multiplicities, clusters, extreme sizes, exact comparisons.
+
+Every enclosure claim is checked against an independent recomputation: the
+same polynomial isolated at twice the precision (its balls must lie inside the
+first ones) or a closed form evaluated by mpmath at many more digits.
+"""
+
+from fractions import Fraction
+
+import flint
+import mpmath
+import pytest
+
+from sympy import QQ
+
+from antires_sym.errors import InvalidValueError, PrecisionError
+from antires_sym.roots import compare, isolate, near, refine, to_flint
+
+
+def _poly(*factors):
+    """Product of ascending coefficient lists, as flint.fmpq_poly."""
+    p = flint.fmpq_poly([1])
+    for f in factors:
+        p *= to_flint(f)
+    return p
+
+
+def _contains(outer, inner):
+    """Every root of ``inner`` (a list) lies in exactly one enclosure of ``outer``."""
+    for r in inner:
+        hits = [o for o in outer if o.enclosure.contains(r.enclosure)]
+        assert len(hits) == 1, (r.text, [o.text for o in outer])
+        assert hits[0].multiplicity == r.multiplicity
+
+
+def _rel_radius_ok(r, dps):
+    # the requested precision: the Arb ball's relative radius is below 10^-dps
+    ball = r.enclosure
+    return (ball.real.rad() + ball.imag.rad()) < ball.abs_lower() * flint.arb(10) ** (-dps) or r.exact is not None
+
+
+EPS = Fraction(1, 10**40)
+QEPS = QQ(1, 10**40)
+
+
+@pytest.mark.parametrize("dps", [1, 5, 30, 200])
+def test_clustered_rational_roots_are_exact_and_ordered(dps):
+    rs = isolate(_poly([-1, 1], [-1 - EPS, 1]), dps)
+    assert [r.exact for r in rs] == [1, 1 + QEPS]
+    assert all(r.multiplicity == 1 and r.is_real for r in rs)
+    assert rs[0].interval == (1, 1) and rs[1].interval == (1 + QEPS, 1 + QEPS)
+
+
+@pytest.mark.parametrize("dps", [1, 3, 30, 200])
+def test_clustered_irrational_roots_are_separated_exactly(dps):
+    # (x^2 - 2)(x^2 - 2 - 1e-40): four real roots, two pairs 3.5e-41 apart
+    rs = isolate(_poly([-2, 0, 1], [-2 - EPS, 0, 1]), dps)
+    assert len(rs) == 4 and all(r.is_real and r.exact is None for r in rs)
+    assert [r.factor == to_flint([-2, 0, 1]) for r in rs] == [False, True, True, False], \
+        "the sqrt(2) pair sits between the sqrt(2 + eps) pair"
+    # order decided exactly: each consecutive pair separated by a rational
+    for a, b in zip(rs, rs[1:]):
+        lo, hi = a.interval, b.interval
+        assert compare(a, b.interval[1]) < 0 and compare(b, a.interval[0]) > 0, (lo, hi)
+    with mpmath.workdps(dps + 60):
+        truth = [-mpmath.sqrt(2 + mpmath.mpf(10) ** -40), -mpmath.sqrt(2), mpmath.sqrt(2),
+                 mpmath.sqrt(2 + mpmath.mpf(10) ** -40)]
+        for r, t in zip(rs, truth):
+            assert abs(r.value - t) <= r.radius
+            assert _rel_radius_ok(r, dps)
+
+
+def test_cluster_needs_the_digits_to_tell_them_apart():
+    rs = isolate(_poly([-2, 0, 1], [-2 - EPS, 0, 1]), 50)
+    assert rs[0].text != rs[1].text and rs[2].text != rs[3].text
+    assert isolate(_poly([-2, 0, 1], [-2 - EPS, 0, 1]), 30)[2].text == \
+        isolate(_poly([-2, 0, 1], [-2 - EPS, 0, 1]), 30)[3].text
+
+
+@pytest.mark.parametrize("m", [2, 7, 25])
+def test_high_multiplicity(m):
+    p = _poly(*([[-2, 0, 1]] * m), *([[3, 1]] * (m + 1)), [0, 1])
+    rs = isolate(p, 40)
+    assert [(r.text[:10], r.multiplicity) for r in rs] == [
+        ("-3.0000000", m + 1), ("-1.4142135", m), ("0", 1), ("1.41421356", m)]
+    assert rs[0].exact == -3 and rs[2].exact == 0
+    _contains(rs, isolate(p, 80))
+
+
+def test_zero_root_is_exact_with_its_multiplicity():
+    rs = isolate([0, 0, 0, 5, 1], 10)
+    assert [(r.exact, r.multiplicity) for r in rs] == [(-5, 1), (0, 3)]
+    assert rs[1].text == "0" and rs[1].radius == 0
+
+
+@pytest.mark.parametrize("scale", [10**400, Fraction(1, 10**400)])
+def test_huge_and_tiny_coefficients(scale):
+    # x^2 - 2 scale^2: roots +-sqrt(2) * scale, far outside float range
+    p = [-2 * scale * scale, 0, 1]
+    rs = isolate(p, 25)
+    with mpmath.workdps(60):
+        s = mpmath.mpf(scale.numerator) / scale.denominator if isinstance(scale, Fraction) else mpmath.mpf(scale)
+        for r, t in zip(rs, (-mpmath.sqrt(2) * s, mpmath.sqrt(2) * s)):
+            assert abs(r.value - t) <= r.radius
+            assert r.radius <= abs(t) * mpmath.mpf(10) ** -24  # 25 digits, rounding of the last included
+    assert compare(rs[1], 0) == 1 and compare(rs[0], 0) == -1
+
+
+def test_huge_coefficients_with_moderate_roots():
+    # 10^300 (x - 1/3)(x^2 + x + 1): the scale must not matter
+    p = _poly([-Fraction(1, 3), 1], [1, 1, 1]) * 10**300
+    rs = isolate(p, 30)
+    assert rs[0].exact == QQ(1, 3)
+    assert not rs[1].is_real and not rs[2].is_real
+    with mpmath.workdps(60):
+        w = mpmath.mpc(-0.5, mpmath.sqrt(3) / 2)
+        assert min(abs(r.value - w) for r in rs[1:]) <= max(r.radius for r in rs[1:])
+
+
+@pytest.mark.parametrize("dps", [1, 2, 15, 60, 200])
+def test_enclosures_contain_roots_at_twice_the_precision(dps):
+    p = _poly([-7, 3, 0, 1], [5, 0, 0, 0, 0, -1, 1], [-Fraction(2, 3), 1], [1, 0, 1])
+    rs = isolate(p, dps)
+    assert all(_rel_radius_ok(r, dps) for r in rs)
+    _contains(rs, isolate(p, 2 * dps))
+    # the reported decimal value is within the reported radius of the root
+    for r, r2 in zip(rs, isolate(p, 2 * dps)):
+        with mpmath.workdps(3 * dps + 20):
+            assert abs(r.value - r2.value) <= r.radius + r2.radius
+
+
+def test_text_has_the_requested_digits_and_is_the_value():
+    r = isolate([-2, 0, 1], dps=7)[1]
+    assert r.text == "1.414214"
+    with mpmath.workdps(40):
+        assert abs(r.value - mpmath.mpf("1.414214")) < mpmath.mpf(10) ** -15
+    assert isolate([-2, 0, 1], dps=1)[1].text == "1"
+
+
+def test_real_roots_are_real_exactly_and_complex_come_in_pairs():
+    rs = isolate([2, -2, 1], 20)  # 1 +- i
+    assert [r.is_real for r in rs] == [False, False]
+    assert rs[0].interval is None
+    assert {r.text for r in rs} == {"1.0000000000000000000 + 1.0000000000000000000j",
+                                    "1.0000000000000000000 - 1.0000000000000000000j"}
+    with pytest.raises(InvalidValueError, match="real root"):
+        compare(rs[0], 0)
+
+
+def test_compare_is_exact_at_the_boundary():
+    # a rational root exactly at the bound compares equal, an irrational never does
+    assert compare(isolate([1, 1], 5)[0], -1) == 0
+    r = isolate([-2, 0, 1], 3)[1]  # sqrt 2, enclosure much wider than the bound's distance
+    assert compare(r, Fraction(14142135623730950488, 10**19)) == 1
+    assert compare(r, Fraction(14142135623730950489, 10**19)) == -1
+
+
+def test_refine_identifies_the_same_root():
+    p = _poly([-2, 0, 1], [-2 - EPS, 0, 1])
+    for r in isolate(p, 3):
+        r2 = refine(r, 60)
+        assert r.enclosure.contains(r2.enclosure) and r2.factor == r.factor
+        assert _rel_radius_ok(r2, 60)
+
+
+def test_near_decides_claimed_roots():
+    ok, hits = near([-2, 0, 1], "-1.41421356", "1e-8")
+    assert ok and hits[0].text.startswith("-1.41421356")
+    assert not near([-2, 0, 1], "-1.41421356", "1e-9")[0]  # |sqrt2 - 1.41421356| = 2.4e-9
+    assert near([1, 1], "-1.5", "0.5")[0]  # exactly on the edge: <= tol
+    assert not near([1, 1], "-1.5", "0.4999")[0]
+    assert near([2, -2, 1], ("1", "1.00011"), "1.2e-4")[0]  # root 1 + i
+    assert not near([2, -2, 1], ("1", "1.00011"), "1e-4")[0]
+    # a complex root exactly on the circle: balls never decide it, and we say so
+    with pytest.raises(PrecisionError, match="within"):
+        near([2, -2, 1], ("1.00003", "-0.99996"), "5e-5")  # distance exactly 5e-5
+
+
+def test_bad_inputs_name_the_culprit():
+    with pytest.raises(InvalidValueError, match="zero polynomial"):
+        isolate([0, 0], 5)
+    with pytest.raises(InvalidValueError, match="dps"):
+        isolate([1, 1], 0)
+    with pytest.raises(InvalidValueError, match="tolerance"):
+        near([1, 1], 0, -1)
+    assert isolate([3], 5) == []
+
+
+def test_precision_cap_raises_precision_error(monkeypatch):
+    import antires_sym.roots as roots
+
+    monkeypatch.setattr(roots, "_MAX_BITS", 128)
+    with pytest.raises(PrecisionError, match="could not isolate"):
+        isolate([-2, 0, 1], 200)
