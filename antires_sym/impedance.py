@@ -68,7 +68,9 @@ def solve(Z, B, *, what="Z(w)"):
         return DomainMatrix.from_rep(DFM(X, (X.nrows(), X.ncols()), QQ))
     K = Z.domain.unify(B.domain)
     try:
-        return Z.convert_to(K).lu_solve(B.convert_to(K))
+        # dense both: SymPy 1.14's lu_solve fails (KeyError) on a sparse right-hand
+        # side such as the identity columns of Receptance.prepare over QQ_I
+        return Z.convert_to(K).to_dense().lu_solve(B.convert_to(K).to_dense())
     except DMNonInvertibleMatrixError:
         raise ResonanceError(f"{what} is singular: the structure resonates there") from None
 
