@@ -29,7 +29,7 @@ from .impedance import Receptance, receptance_columns_float
 from .leverrier import EXACT, FLOAT, resolvent
 from .model import PROPERTIES
 from .rational import as_rational
-from .response import RationalResponse
+from .response import ComplexRationalResponse, RationalResponse
 
 __all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance"]
 
@@ -78,13 +78,14 @@ class Modification:
     def response(self, structure, w, *, receptance=None):
         """The exact :class:`RationalResponse` x(alpha) of every DOF.
 
+        For a damped structure (Z over QQ_I) the result is a
+        :class:`~antires_sym.response.ComplexRationalResponse`: g_k and Delta
+        have Gaussian-rational coefficients, kept as (real, imaginary) pairs of
+        QQ polynomials; see :func:`antires_sym.damped.minimize_amplitude`.
+
         ``receptance`` (a :class:`~antires_sym.impedance.Receptance` of the same
         structure and w) lets several modifications share the host's solves.
         """
-        if structure.damped:
-            raise NotSupportedError(
-                "Method 1 on a damped structure: the exact engine handles C = 0 "
-                "(the paper's design examples); use the undamped model")
         m, D = self.matrix(structure, w)
         Rc = receptance if receptance is not None else Receptance(structure, w)
         x0 = Rc.response()
@@ -95,26 +96,23 @@ class Modification:
         r = len(pivots)
         if r == 0:
             raise InputError(f"the modification ({self.describe()}) changes nothing: D = 0")
-        C = D.extract(list(range(n)), list(pivots))
+        K = Rc.Z.domain  # QQ, or QQ_I when the structure is damped
+        C = D.extract(list(range(n)), list(pivots)).convert_to(K)
+        F = F.convert_to(K)
         G = F * Rm.extract(idx, list(range(n))) * C
         wr = F * x0.extract(idx, [0])
         Delta, U = resolvent(G.to_field(), wr, EXACT)
         P = (Rm * C * U).to_list()  # N x r: coefficient of alpha^(j+1) is -P[:, j]
         x0l = [row[0] for row in x0.to_list()]
-        g = []
-        for k in range(N):
-            coeffs = [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - P[k][j - 1] for j in range(1, r + 1)]
-            g.append(Poly.from_list(coeffs[::-1], alpha, domain=QQ))
-        return RationalResponse(
-            param=alpha,
-            Delta=Poly.from_list(Delta[::-1], alpha, domain=QQ),
-            g=tuple(g),
-            lower=QQ(-1),
-            rank=r,
-            formal_degree=n,
-            labels=structure.labels,
-            description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s",
-        )
+        g = [[x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - P[k][j - 1] for j in range(1, r + 1)]
+             for k in range(N)]
+        fields = dict(lower=QQ(-1), rank=r, formal_degree=n, labels=structure.labels,
+                      description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s")
+        if K == QQ:
+            return RationalResponse(param=alpha, Delta=_poly(Delta), g=tuple(_poly(c) for c in g), **fields)
+        return ComplexRationalResponse(
+            param=alpha, Delta=(_poly([c.x for c in Delta]), _poly([c.y for c in Delta])),
+            g=tuple((_poly([c.x for c in ck]), _poly([c.y for c in ck])) for ck in g), **fields)
 
     def response_float(self, structure, w, *, reduce_rank=False, rtol=None):
         """Method 1 in float64: float receptance, float Leverrier on G (the fast path).
@@ -162,6 +160,11 @@ class Modification:
                 with mpmath.workdps(dps):
                     out.append((n, name, base, (1 + alpha_value) * mpmath.mpf(int(base.numerator)) / int(base.denominator)))
         return out
+
+
+def _poly(coeffs):
+    """Ascending QQ coefficients as a Poly in alpha."""
+    return Poly.from_list(list(coeffs)[::-1], alpha, domain=QQ)
 
 
 def _rank_factor(D):
@@ -247,6 +250,10 @@ def antiresonance(structure, modification, dof, w, *, dps=30):
     >>> a.best().text
     '-0.760253'
     """
+    if structure.damped:
+        raise NotSupportedError(
+            f"{structure.name} is damped: x_{dof} has complex coefficients and a real alpha cannot in general "
+            "make it exactly zero; use antires_sym.damped.minimize_amplitude for the alpha of least amplitude")
     resp = modification.response(structure, w)
     dr = resp[dof]
     roots = dr.roots(dps)

@@ -24,7 +24,7 @@ from .errors import ResonanceError, UnknownDOFError
 from .rational import as_rational
 from .roots import compare, from_flint, isolate, to_flint
 
-__all__ = ["ClassifiedRoot", "DofResponse", "RationalResponse", "CLASSES"]
+__all__ = ["ClassifiedRoot", "DofResponse", "RationalResponse", "ComplexRationalResponse", "CLASSES"]
 
 CLASSES = ("antiresonance", "non-realizable", "cancelled")
 
@@ -256,4 +256,59 @@ class RationalResponse:
         a = latex(self.param)
         return (f"$\\Delta({a}) = {_poly_latex(self.Delta, self.param)}$ "
                 f"(degree {self.degree}, rank {self.rank}, formal degree {self.formal_degree})")
+
+
+@dataclass(frozen=True)
+class ComplexRationalResponse:
+    """x(p) = g(p) / Delta(p) with Gaussian-rational coefficients (a damped structure).
+
+    Each polynomial is a pair ``(re, im)`` of QQ polynomials, g = re + i im, so
+    that for a real parameter p, abs(x_k(p))^2 = (re^2 + im^2)(p) / |Delta|^2(p)
+    is a real rational function with exact QQ coefficients.
+
+    Attributes are those of :class:`RationalResponse`, with ``Delta`` a pair and
+    ``g`` a tuple of pairs.
+    """
+
+    param: Symbol
+    Delta: tuple
+    g: tuple
+    lower: object
+    rank: int
+    formal_degree: int
+    labels: tuple = ()
+    description: str = ""
+
+    @property
+    def N(self):
+        return len(self.g)
+
+    def _index(self, dof):
+        if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= self.N:
+            raise UnknownDOFError(f"DOF {dof!r} is not a DOF of this response (DOF are 1..{self.N})")
+        return dof - 1
+
+    def amplitude_squared(self, dof):
+        """(P, Q): abs(x_dof(p))^2 = P(p) / Q(p) for real p, exact QQ polynomials."""
+        re, im = self.g[self._index(dof)]
+        dre, dim = self.Delta
+        return re**2 + im**2, dre**2 + dim**2
+
+    def evaluate(self, p, dps=30):
+        """The complex response vector as mpmath numbers at a (real or complex) p."""
+        with mpmath.workdps(dps):
+            d = horner(self.Delta[0], p) + 1j * horner(self.Delta[1], p)
+            return [(horner(re, p) + 1j * horner(im, p)) / d for re, im in self.g]
+
+    def at(self, p):
+        """The exact response (list of QQ_I) at a rational p; ResonanceError at a pole."""
+        from sympy import QQ_I
+
+        p = as_rational(p, str(self.param))
+        def val(pair):
+            return QQ_I(pair[0].eval(p), pair[1].eval(p))
+        d = val(self.Delta)
+        if d == QQ_I.zero:
+            raise ResonanceError(f"{self.param} = {p} is a pole: Delta({p}) = 0")
+        return [val(pair) / d for pair in self.g]
 

@@ -1,0 +1,95 @@
+"""Damped designs: the real alpha of least abs(x_k), exact, checked against a float search."""
+
+import mpmath
+import numpy as np
+import pytest
+import scipy.optimize
+from sympy import QQ, QQ_I
+from sympy.polys.matrices import DomainMatrix
+
+from antires_sym import numeric
+from antires_sym.damped import minimize_amplitude
+from antires_sym.errors import NoSolutionError, NotSupportedError
+from antires_sym.impedance import Receptance
+from antires_sym.modification import Modification, antiresonance
+from antires_sym.models import helicopter
+from antires_sym.response import ComplexRationalResponse
+from structures import chain
+
+
+@pytest.fixture(scope="module")
+def damped():
+    return helicopter(damping=True)
+
+
+@pytest.fixture(scope="module")
+def resp(damped):
+    return Modification((12, 19)).response(damped, 60)
+
+
+def test_damped_response_is_complex_and_exact(damped, resp):
+    assert isinstance(resp, ComplexRationalResponse) and resp.rank == 4
+    direct = Receptance(damped.with_scaled((12, 19), "stiffness", "-1/2"), 60).response().to_Matrix()
+    assert resp.at("-1/2") == [QQ_I.from_sympy(v) for v in direct]
+    assert any(not im.is_zero for _, im in resp.g)
+
+
+def test_antiresonance_refuses_damped(damped):
+    with pytest.raises(NotSupportedError, match="minimize_amplitude"):
+        antiresonance(damped, Modification((12, 19)), 31, 60)
+
+
+def test_fuselage_zero_survives_rotor_damping(damped, resp):
+    """x_31 = R_F(31, 33) F_spring: the zero of the fuselage transfer does not see the rotor."""
+    d = minimize_amplitude(resp, 31, dps=20)
+    assert d.exact_zero and d.amplitude == 0
+    assert mpmath.nstr(d.value, 12) == "-0.760252574311"
+    y = numeric.response(damped, (12, 19), "stiffness", 60, float(d.value))
+    x0 = numeric.response(damped, (12, 19), "stiffness", 60, 0.0)
+    assert abs(y[30]) < 1e-8 * abs(x0[30])  # float solve of an exact zero, cond(Z) ~ 1e17
+
+
+def test_blade_dof_minimum_matches_float_search(damped, resp):
+    d = minimize_amplitude(resp, 21, dps=20)
+    assert not d.exact_zero and 0 < d.amplitude < d.original
+    a = float(d.value)
+
+    def amp(x):
+        return abs(numeric.response(damped, (12, 19), "stiffness", 60, x)[20])
+
+    # a local minimum of the oracle's amplitude, with the same value
+    assert amp(a) < amp(a - 1e-4) and amp(a) < amp(a + 1e-4)
+    assert amp(a) == pytest.approx(float(d.amplitude), rel=1e-6)
+    # and the global one over a grid of the realizable range (the grid sees the tie at -0.9964 too)
+    grid = np.linspace(-0.9999, 3, 2000)
+    sweep = np.abs(numeric.sweep(damped, (12, 19), "stiffness", 60, grid)[:, 20])
+    assert sweep.min() >= float(d.amplitude) * (1 - 1e-6)
+    for r, v in d.candidates:
+        assert v >= d.amplitude
+
+
+def test_damped_absorber_against_scalar_minimizer():
+    """Host (m1, k1) with a damped absorber (ma, ka, ca): the ka that minimizes abs(x_1)."""
+    s = chain([100, 9], [2, 1])
+    C = DomainMatrix([[QQ(0), QQ(0)], [QQ(0), QQ(1, 5)]], (2, 2), QQ)  # dashpot from absorber to ground
+    s = s.with_damping(C)
+    r = Modification((2,), "stiffness").response(s, 4)
+    d = minimize_amplitude(r, 1, dps=25)
+    f = lambda a: abs(numeric.response(s, (2,), "stiffness", 4, a)[0])  # noqa: E731
+    opt = scipy.optimize.minimize_scalar(f, bracket=(0.5, 0.8, 1.2), tol=1e-12)
+    assert float(d.value) == pytest.approx(opt.x, rel=1e-6)
+    assert float(d.amplitude) == pytest.approx(opt.fun, rel=1e-9)
+    assert d.reduction > 0
+
+
+def test_monotone_amplitude_has_no_interior_minimum():
+    s = chain([4], [1]).with_damping(DomainMatrix([[QQ(1)]], (1, 1), QQ))
+    r = Modification((1,), "stiffness").response(s, 1)
+    with pytest.raises(NoSolutionError, match="monotone"):
+        minimize_amplitude(r, 1)
+
+
+def test_undamped_response_works_too(heli):
+    r = Modification((12, 19)).response(heli, 60)
+    d = minimize_amplitude(r, 31, dps=15)
+    assert d.exact_zero and mpmath.nstr(d.value, 9) == "-0.760252574"
