@@ -191,7 +191,7 @@ def test_designed_values(heli):
     (lambda s: Modification(()).response(s, W), InputError, "at least one"),
     (lambda s: MOD.response(s, W)[45], UnknownDOFError, "DOF 45"),
     (lambda s: MOD.response(s, "nan"), InputError, "nan"),
-    (lambda s: MOD.response(helicopter(damping=True), W), NotSupportedError, "damped"),
+    (lambda s: antiresonance(helicopter(damping=True), MOD, 31, W), NotSupportedError, "damped"),
 ])
 def test_bad_input(heli, make, err, culprit):
     with pytest.raises(err, match=culprit):
