@@ -10,7 +10,7 @@ import sys
 
 import mpmath
 
-from . import __version__
+from . import __version__, appendant, fe
 from .errors import AntiresError, InputError, NoSolutionError
 from .models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from .modification import Modification, antiresonance
@@ -49,10 +49,41 @@ def build_parser():
     _common(pa)
     pa.set_defaults(run=_run_alpha)
 
+    pb = sub.add_parser("beta", help="Method 3: scale an attached beam by beta for an antiresonance",
+                        description="Method 3 (paper Eqs. 36-40): a uniform beam rigidly attached between two "
+                                    "host nodes, scaled by beta (beta EI, beta m0); the beta > 0 that make DOF k "
+                                    "antiresonant, on the built-in 44-DOF helicopter model.")
+    _beam_options(pb, required=True)
+    pb.add_argument("--dof", type=int, required=True,
+                    help="DOF to make antiresonant (1-based, as in the paper; the beam's interior DOF follow "
+                         "the host's: 45, 46, ... for the helicopter)")
+    _common(pb)
+    pb.set_defaults(run=_run_beta)
+
+    pt = sub.add_parser("attach", help="Method 2: attach appendants; original and modified response, percent reduction",
+                        description="Method 2 (paper Eqs. 19-35): couple appendants (a beam, absorbers, springs, "
+                                    "point masses) to the built-in 44-DOF helicopter model; print the original and "
+                                    "modified response and 100 (1 - |x_mod|/|x_orig|) per DOF (paper Fig. 5).")
+    _beam_options(pt, required=False)
+    pt.add_argument("--absorber", action="append", default=[], metavar="DOF:K:M",
+                    help="a spring-mass absorber (stiffness K, mass M) on host DOF; repeatable")
+    pt.add_argument("--spring", action="append", default=[], metavar="DOF[,DOF2]:K",
+                    help="a spring K from host DOF to ground, or between two host DOF; repeatable")
+    pt.add_argument("--point-mass", action="append", default=[], metavar="DOF:M",
+                    help="a point mass M on host DOF; repeatable")
+    pt.add_argument("--dofs", type=int, nargs="+", default=None, metavar="D",
+                    help="DOF reported (default the fuselage DOF 23-44)")
+    pt.add_argument("--frequencies", action="store_true",
+                    help="also print the natural frequencies of the coupled structure and of the host")
+    _common(pt)
+    pt.set_defaults(run=_run_attach)
+
     pp = sub.add_parser("paper", help="reproduce the paper's examples: printed value beside computed value",
                         description="The paper's numerical examples, with the printed and the computed values.")
     pp.add_argument("--dps", type=int, default=30, help="working digits (default 30)")
     pp.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    pp.add_argument("--markdown", action="store_true",
+                    help="print only the Markdown table (the README's 'Reproducing the paper' block)")
     pp.set_defaults(run=_run_paper)
     return parser
 
@@ -65,8 +96,34 @@ def _coeffs(poly):
 def _root_json(cr, dps):
     r = cr.root
     value = r.text.replace(" ", "") if not r.is_real else r.text
-    return {"value": value, "class": cr.cls, "realizable": cr.realizable, "real": r.is_real,
-            "multiplicity": r.multiplicity, "radius": mpmath.nstr(r.radius, 3)}
+    out = {"value": value, "class": cr.cls, "realizable": cr.realizable, "real": r.is_real,
+           "multiplicity": r.multiplicity, "radius": mpmath.nstr(r.radius, 3),
+           "enclosure": str(r.enclosure)}
+    if r.interval is not None:  # exact rational isolating interval of a real root
+        out["interval"] = [str(r.interval[0]), str(r.interval[1])]
+    return out
+
+
+def _sensitivities(s, mod, w, dof, a, Omega, dps):
+    """{id(classified root): RootSensitivity} for the non-cancelled roots of ``a`` (an Antiresonance)."""
+    from .sensitivity import sensitivity
+
+    sens = sensitivity(s, mod, w, dof, dps=min(dps, 15), rotor=(helicopter, Omega), response=a.full, roots=a.roots)
+    return {id(rs.root): rs for rs in sens}
+
+
+def _sensitivity_line(rs, param):
+    """One human line: the derivatives and how fragile the design is."""
+    if rs.infinite:
+        return "        sensitivity: infinite (a multiple root is not a differentiable function of the data)"
+    shown = ", ".join(f"d{param}/d{d.name.replace(' of element ', '(e').replace(' of ', '(') + (')' if ' of ' in d.name else '')}"
+                      f" = {mpmath.nstr(d.value, 6)}" for d in rs.derivatives)
+    worst = max(rs.derivatives, key=lambda d: abs(d.logarithmic))
+    what = "1 + alpha" if param == "alpha" else "beta"
+    frag = float(abs(worst.logarithmic))
+    note = "  FRAGILE" if frag > 10 else ""
+    return (f"        sensitivity: {shown}\n        a 1 % change of {worst.name} changes {what} by "
+            f"{frag:.3g} %{note}")
 
 
 def _factor_lines(poly, label):
@@ -95,6 +152,7 @@ def _run_alpha(args):
     a = antiresonance(s, mod, args.dof, w, dps=args.dps)
     dr, full = a.response, a.full
     designs = {id(r): d for r, d in a.designs}
+    sens = _sensitivities(s, mod, w, args.dof, a, Omega, args.dps) if not dr.identically_zero else {}
     if args.json:
         roots = []
         for cr in a.roots:
@@ -103,6 +161,8 @@ def _run_alpha(args):
                 obj["designed"] = [{"element": n, "name": name, "base": str(base),
                                     "value": mpmath.nstr(v, args.dps, strip_zeros=False)}
                                    for n, name, base, v in designs[id(cr)]]
+            if id(cr) in sens:
+                obj["sensitivity"] = sens[id(cr)].to_dict()
             roots.append(obj)
         out = {
             "parameter": str(full.param), "dof": args.dof, "model": s.name,
@@ -130,15 +190,214 @@ def _run_alpha(args):
         print(f"  roots of g_{args.dof} ({args.dps} digits):")
         for cr in a.roots:
             m = f" (multiplicity {cr.root.multiplicity})" if cr.root.multiplicity > 1 else ""
-            print(f"    alpha = {cr.text:<{args.dps + 8}} {cr.cls}{m}")
+            print(f"    alpha = {cr.text:<{args.dps + 8}} {cr.cls}{m}  (+/- {mpmath.nstr(cr.root.radius, 2)})")
             for n, name, base, v in designs.get(id(cr), ()):
                 print(f"        element {n}: {name} {base} -> {mpmath.nstr(v, min(args.dps, 12))}")
+            if id(cr) in sens and cr.cls == "antiresonance":
+                print(_sensitivity_line(sens[id(cr)], "alpha"))
         print("  poles (roots of Delta; the modified structure resonates at w):")
         for p in a.poles:
             print(f"    alpha = {p.text:<{args.dps + 8}} {'alpha > -1' if p.realizable else 'not realizable'}")
     if not a.realizable and not dr.identically_zero:
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance for {mod.describe()}")
     return 0
+
+
+def _beam_options(p, required):
+    p.add_argument("--beam", required=required, metavar="W1,T1:W2,T2",
+                   help="host (w, theta) DOF of the beam's two end nodes, e.g. 29,30:37,38 (paper Fig. 4)")
+    p.add_argument("--n-elements", type=int, default=4, help="beam elements (default 4)")
+    p.add_argument("--EI", default=None, help="beam bending stiffness EI, lb ft^2 (decimal text, read exactly)")
+    p.add_argument("--mass", default=None, help="beam mass per length m0, slug/ft (decimal text, read exactly)")
+    p.add_argument("--mass-model", choices=fe.MASS_MODELS, default="consistent",
+                   help="beam mass matrix (default consistent, as the paper's Table 1)")
+
+
+def _split(text, what, n):
+    parts = text.split(":")
+    if len(parts) != n or not all(p.strip() for p in parts):
+        raise InputError(f"{what} {text!r}: expected {n} fields separated by ':'")
+    return parts
+
+
+def _dof(text, what):
+    try:
+        return int(text)
+    except ValueError:
+        raise InputError(f"{what}: {text!r} is not a DOF number") from None
+
+
+def _beam_arg(s, args):
+    """The --beam appendant, checked (ends are host nodes, n >= 1, EI and mass > 0)."""
+    ends = []
+    for end in _split(args.beam, "--beam", 2):
+        pair = end.split(",")
+        if len(pair) != 2:
+            raise InputError(f"--beam {args.beam!r}: each end is 'w,theta' (two host DOF), got {end!r}")
+        ends.append(tuple(_dof(d, "--beam") for d in pair))
+    for opt, val in (("--EI", args.EI), ("--mass", args.mass)):
+        if val is None:
+            raise InputError(f"--beam needs {opt}")
+    return appendant.beam(s, ends[0], ends[1], args.n_elements, as_rational(args.EI, "--EI", positive=True),
+                          as_rational(args.mass, "--mass", positive=True), args.mass_model)
+
+
+def _setup(args):
+    w = as_rational(args.omega, "--omega", positive=True)
+    Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
+    if args.dps < 1:
+        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    return w, Omega, helicopter(Omega)
+
+
+def _dec(q, digits=15):
+    return mpmath.nstr(mpmath.mpf(int(q.numerator)) / int(q.denominator), digits)
+
+
+def _run_beta(args):
+    from .design import Design, design_appendant
+
+    w, Omega, s = _setup(args)
+    b = _beam_arg(s, args)
+    a = design_appendant(s, b, args.dof, w, dps=args.dps)
+    dr, full = a.response, a.full
+    sens = _sensitivities(s, Design(b), w, args.dof, a, Omega, args.dps) if not dr.identically_zero else {}
+    designs = {id(r): dict((name, v) for name, _, v in d) for r, d in a.designs}
+    base = dict(b.scaled_values())
+    if args.json:
+        roots = []
+        for cr in a.roots:
+            obj = _root_json(cr, args.dps)
+            if id(cr) in designs:
+                d = designs[id(cr)]
+                obj["designed"] = [{"name": n, "base": str(base[n]), "value": mpmath.nstr(v, args.dps, strip_zeros=False)}
+                                   for n, v in d.items()]
+                obj["EI"] = mpmath.nstr(d["EI"], args.dps, strip_zeros=False)
+                obj["mass"] = mpmath.nstr(d["m0"], args.dps, strip_zeros=False)
+            if id(cr) in sens:
+                obj["sensitivity"] = sens[id(cr)].to_dict()
+            roots.append(obj)
+        out = {
+            "parameter": str(full.param), "dof": args.dof, "model": s.name,
+            "elements": [], "property": "appendant (beta M_A, beta K_A)",
+            "appendant": {"kind": "beam", "ends": [list(p) for p in (b.host_dofs[:2], b.host_dofs[2:])],
+                          "length": str(b.property("L")), "n_elements": args.n_elements,
+                          "EI": str(base["EI"]), "mass": str(base["m0"]), "mass_model": args.mass_model},
+            "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+            "rank": full.rank, "formal_degree": full.formal_degree, "degree": full.degree,
+            "identically_zero": dr.identically_zero,
+            "numerator": _coeffs(dr.numerator), "denominator": _coeffs(dr.denominator),
+            "cancelled_factor": _coeffs(dr.cancelled),
+            "roots": roots, "poles": [_root_json(p, args.dps) for p in a.poles],
+        }
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"Method 3 on {s.name}, w = {w} rad/s")
+        print(f"  {Design(b).describe()}: L = {b.property('L')} ft, {args.n_elements} elements, "
+              f"EI = {base['EI']}, m0 = {base['m0']}, {args.mass_model} mass; DOF {args.dof} "
+              f"({full.labels[args.dof - 1]})")
+        print(f"  rank(H_BB) = {full.rank}  (degree of Delta = {full.degree}; |B| = {full.formal_degree})")
+        if dr.identically_zero:
+            print(f"  x_{args.dof} is identically zero: DOF {args.dof} is antiresonant for every beta")
+            return 0
+        print(f"  numerator degree {dr.g.degree()}, after cancelling a common factor of degree "
+              f"{dr.cancelled.degree()} with Delta: {dr.numerator.degree()} / {dr.denominator.degree()}")
+        print(f"  roots of g_{args.dof} ({args.dps} digits):")
+        for cr in a.roots:
+            m = f" (multiplicity {cr.root.multiplicity})" if cr.root.multiplicity > 1 else ""
+            print(f"    beta = {cr.text:<{args.dps + 8}} {cr.cls}{m}  (+/- {mpmath.nstr(cr.root.radius, 2)})")
+            if id(cr) in designs:
+                d = designs[id(cr)]
+                print(f"        EI = {mpmath.nstr(d['EI'], min(args.dps, 12))} lb ft^2, "
+                      f"m0 = {mpmath.nstr(d['m0'], min(args.dps, 12))} slug/ft")
+            if id(cr) in sens and cr.cls == "antiresonance":
+                print(_sensitivity_line(sens[id(cr)], "beta"))
+        print("  poles (roots of Delta; the coupled structure resonates at w):")
+        for p in a.poles:
+            print(f"    beta = {p.text:<{args.dps + 8}} {'beta > 0' if p.realizable else 'not realizable'}")
+    if not a.realizable and not dr.identically_zero:
+        raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance (beta > 0) for {b.name}")
+    return 0
+
+
+def _run_attach(args):
+    from .design import reduction
+    from .impedance import Receptance
+    from .models.helicopter import FUSELAGE_DOFS
+
+    w, Omega, s = _setup(args)
+    apps = [_beam_arg(s, args)] if args.beam else []
+    for text in args.absorber:
+        d, k, m = _split(text, "--absorber", 3)
+        apps.append(appendant.absorber(_dof(d, "--absorber"), k, m))
+    for text in args.spring:
+        ds, k = _split(text, "--spring", 2)
+        ds = [_dof(d, "--spring") for d in ds.split(",")]
+        if len(ds) > 2:
+            raise InputError(f"--spring {text!r}: one or two host DOF")
+        apps.append(appendant.spring(ds[0], k, ds[1] if len(ds) == 2 else None))
+    for text in args.point_mass:
+        d, m = _split(text, "--point-mass", 2)
+        apps.append(appendant.point_mass(_dof(d, "--point-mass"), m))
+    if not apps:
+        raise InputError("nothing to attach: give --beam, --absorber, --spring or --point-mass")
+    dofs = tuple(args.dofs) if args.dofs else FUSELAGE_DOFS
+    for d in dofs:
+        s.dof_index(d)
+    r = appendant.couple(Receptance(s, w), apps)
+    rep = reduction(r.x0, r.x, dofs, s.labels, dps=args.dps)
+    freqs = None
+    if args.frequencies:
+        freqs = (appendant.natural_frequencies(s, apps, dps=args.dps), appendant.natural_frequencies(s, dps=args.dps))
+
+    def num(v):
+        return _dec(v) if isinstance(v, type(r.w)) else str(v)
+
+    if args.json:
+        out = {
+            "model": s.name, "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+            "appendants": [{"name": a.name, "boundary": list(a.host_dofs), "interior": len(a.interior),
+                            "properties": {k: str(v) for k, v in a.properties}} for a in r.appendants],
+            "boundary": list(r.boundary),
+            "characteristic_det_I_plus_RH": num(r.characteristic()) if _all_invertible(r, w) else None,
+            "dofs": [{"dof": x.dof, "label": x.label, "original": num(x.original), "modified": num(x.modified),
+                      "original_exact": str(x.original), "modified_exact": str(x.modified),
+                      "percent_reduction": None if x.percent is None else mpmath.nstr(x.percent, 6),
+                      "status": x.status, "increased": x.increased} for x in rep],
+        }
+        if freqs:
+            out["natural_frequencies"] = {
+                name: [{"omega": mpmath.nstr(f.omega, args.dps), "hz": mpmath.nstr(f.hz, args.dps),
+                        "multiplicity": f.multiplicity} for f in fs]
+                for name, fs in (("coupled", freqs[0]), ("host", freqs[1]))}
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"Method 2 on {s.name}, w = {w} rad/s")
+    for a in r.appendants:
+        props = ", ".join(f"{k} = {v}" for k, v in a.properties)
+        print(f"  {a.name}: boundary DOF {', '.join(map(str, a.host_dofs))}; {len(a.interior)} interior DOF; {props}")
+    print(f"  boundary B = {', '.join(map(str, r.boundary))}; the host was solved once (R f and {len(r.boundary)} "
+          "receptance columns)")
+    print(f"  {'DOF':>4}  {'label':<22} {'original':>14} {'modified':>14} {'reduction':>10}")
+    for x in rep:
+        pct = "both zero" if x.status == "both zero" else "from zero" if x.percent is None \
+            else f"{float(x.percent):.1f} %"
+        flag = "  <- increased" if x.increased else ""
+        print(f"  {x.dof:>4}  {x.label:<22} {float(x.original):>14.6g} {float(x.modified):>14.6g} {pct:>10}{flag}")
+    if freqs:
+        print("  natural frequencies, coupled (host), rad/s and Hz:")
+        for i in range(max(len(freqs[0]), len(freqs[1]))):
+            c = freqs[0][i] if i < len(freqs[0]) else None
+            h = freqs[1][i] if i < len(freqs[1]) else None
+            def fmt(f):
+                return "" if f is None else f"{mpmath.nstr(f.omega, 8):>14} {mpmath.nstr(f.hz, 8):>12}" + \
+                    (f" (x{f.multiplicity})" if f.multiplicity > 1 else "")
+            print(f"    {fmt(c):<34} ({fmt(h).strip()})")
+    return 0
+
+
+def _all_invertible(r, w):
+    return all(a.partition(w)[0].shape[0] == 0 or a.partition(w)[0].det() != 0 for a in r.appendants)
 
 
 def _run_paper(args):
@@ -149,6 +408,8 @@ def _run_paper(args):
     rows = reproduce(args.dps)
     if args.json:
         print(json.dumps({"examples": [r.to_dict() for r in rows]}, indent=2))
+    elif args.markdown:
+        print(format_table(rows))
     else:
         print("The paper's examples: printed value beside the value of the literal model (SPEC §2)")
         print(format_table(rows))
