@@ -362,7 +362,8 @@ def _run_attach(args):
             "characteristic_det_I_plus_RH": num(r.characteristic()) if _all_invertible(r, w) else None,
             "dofs": [{"dof": x.dof, "label": x.label, "original": num(x.original), "modified": num(x.modified),
                       "original_exact": str(x.original), "modified_exact": str(x.modified),
-                      "percent_reduction": None if x.percent is None else mpmath.nstr(x.percent, 6),
+                      "percent_reduction": None if x.percent is None else
+                      _dec(x.percent, 6) if isinstance(x.percent, type(r.w)) else mpmath.nstr(x.percent, 6),
                       "status": x.status, "increased": x.increased} for x in rep],
         }
         if freqs:
