@@ -24,7 +24,7 @@ from .errors import ResonanceError, UnknownDOFError
 from .rational import as_rational
 from .roots import compare, from_flint, isolate, to_flint
 
-__all__ = ["ClassifiedRoot", "DofResponse", "RationalResponse", "ComplexRationalResponse", "CLASSES"]
+__all__ = ["ClassifiedRoot", "RootTable", "DofResponse", "RationalResponse", "ComplexRationalResponse", "CLASSES"]
 
 CLASSES = ("antiresonance", "non-realizable", "cancelled")
 
@@ -50,6 +50,61 @@ class ClassifiedRoot:
     def text(self):
         return self.root.text
 
+    def _repr_pretty_(self, p, cycle):
+        p.text(f"{self.text}  {self.cls}" + (f"  (x{self.root.multiplicity})" if self.root.multiplicity > 1 else ""))
+
+
+class RootTable(tuple):
+    """A tuple of :class:`ClassifiedRoot` that shows itself as a table (Jupyter, ``str``).
+
+    It is a plain tuple otherwise (``==``, indexing, unpacking); ``param`` names
+    the variable of the header.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> from antires_sym.modification import Modification
+    >>> t = Modification((12, 19)).response(helicopter(), 60)[31].roots(dps=8)
+    >>> for line in str(t).splitlines():
+    ...     print(line[:40].rstrip())
+    alpha         class           realizable
+    -1.4690011    cancelled       no
+    -0.99356311   antiresonance   yes
+    -0.98683540   cancelled       no
+    -0.76025257   antiresonance   yes
+    >>> t == tuple(t), t[3].cls
+    (True, 'antiresonance')
+    """
+
+    def __new__(cls, roots=(), param="p"):
+        self = super().__new__(cls, roots)
+        self.param = str(param)
+        return self
+
+    def _rows(self):
+        for r in self:
+            mult = f" (x{r.root.multiplicity})" if r.root.multiplicity > 1 else ""
+            yield r.text, r.cls + mult, "yes" if r.realizable else "no", mpmath.nstr(r.root.radius, 2)
+
+    def __str__(self):
+        rows = [(self.param, "class", "realizable", "radius")] + list(self._rows())
+        wv = max(len(a) for a, _, _, _ in rows)
+        wc = max(len(b) for _, b, _, _ in rows)
+        return "\n".join(f"{a:<{wv}}   {b:<{wc}}   {c:<10}   {d}".rstrip() for a, b, c, d in rows)
+
+    def _repr_pretty_(self, p, cycle):
+        p.text(str(self) if self else "(no roots)")
+
+    def _repr_html_(self):
+        colors = {"antiresonance": "#1b9e77", "cancelled": "#7570b3", "pole": "#d62728"}
+        head = "".join(f"<th>{h}</th>" for h in (self.param, "class", "realizable", "radius"))
+        body = "".join(
+            f"<tr><td style='font-family:monospace'>{v}</td>"
+            f"<td style='color:{colors.get(r.cls, '#555')}'>{c}</td>"
+            f"<td>{ok}</td><td>{rad}</td></tr>"
+            for r, (v, c, ok, rad) in zip(self, self._rows()))
+        return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>" if self else "<i>no roots</i>"
+
 
 def horner(poly, x):
     """poly(x) in the current mpmath precision (ascending Horner, no order hazard)."""
@@ -59,10 +114,55 @@ def horner(poly, x):
     return acc
 
 
-def _poly_latex(p, param):
+def _decimal_latex(q, digits):
+    """A rational as LaTeX decimal text, e.g. 1.92367 \\cdot 10^{-52}."""
+    if q == 1:
+        return "1"
+    t = mpmath.nstr(mpmath.mpf(int(q.p)) / int(q.q), digits, min_fixed=-4, max_fixed=6)
+    if "e" in t:
+        m, e = t.split("e")
+        t = f"{m} \\cdot 10^{{{int(e)}}}"
+    return t
+
+
+def _factors_latex(p, param, digits=6):
+    """(leading coefficient, [LaTeX of each monic irreducible factor, powers included]).
+
+    The factorization is exact (over QQ, python-flint); only the printed
+    coefficients are rounded to ``digits`` significant digits.
+    """
+    f = to_flint(p)
+    lc, factors = f.leading_coefficient(), f.factor()[1]  # factor()[0] is the content, not lc
+    a = latex(param)
+    out = []
+    for q, e in factors:
+        q = q / q.leading_coefficient()
+        terms = []
+        for i, c in reversed(list(enumerate(q.coeffs()))):
+            if c == 0:
+                continue
+            mono = "" if i == 0 else a if i == 1 else f"{a}^{{{i}}}"
+            mag = _decimal_latex(abs(c), digits)
+            body = mono if (mag == "1" and mono) else f"{mag}\\,{mono}" if mono else mag
+            terms.append(("-" if c < 0 else "+", body))
+        text = " ".join(f"{sg} {b}" for sg, b in terms).lstrip("+ ")
+        if text.startswith("- "):
+            text = "-" + text[2:]
+        text = f"\\left({text}\\right)" if len(terms) > 1 or e > 1 else text
+        out.append(text + (f"^{{{e}}}" if e > 1 else ""))
+    return lc, out
+
+
+def _poly_latex(p, param, digits=6, extra=""):
+    """p factored over QQ, coefficients shown to ``digits`` digits; ``extra`` appended (a grey factor)."""
     if p.is_zero:
         return "0"
-    return latex(p.as_expr().factor()) if p.degree() > 1 else latex(p.as_expr())
+    lc, fs = _factors_latex(p, param, digits)
+    c = _decimal_latex(lc, digits)
+    body = "\\,".join(fs) + extra
+    if not body:
+        return c
+    return body if c == "1" else f"-{body}" if c == "-1" else f"{c}\\,{body}"
 
 
 @dataclass(frozen=True)
@@ -109,7 +209,7 @@ class DofResponse:
         real line like all others; each has class ``"cancelled"``.
         """
         if self.identically_zero:
-            return ()
+            return RootTable((), self.param)
         fD = to_flint(self.Delta)
         out = []
         for r in isolate(self.g, dps):
@@ -119,11 +219,11 @@ class DofResponse:
                 out.append(ClassifiedRoot(r, "antiresonance", True))
             else:
                 out.append(ClassifiedRoot(r, "non-realizable", False))
-        return tuple(out)
+        return RootTable(out, self.param)
 
     def antiresonances(self, dps=30):
         """Only the realizable antiresonances."""
-        return tuple(r for r in self.roots(dps) if r.cls == "antiresonance")
+        return RootTable((r for r in self.roots(dps) if r.cls == "antiresonance"), self.param)
 
     def factored(self):
         """(numerator factors, cancelled factors, denominator factors) as SymPy factor lists."""
@@ -131,11 +231,20 @@ class DofResponse:
                      for p in (self.numerator, self.cancelled, self.denominator))
 
     def _repr_latex_(self):
+        """x_k = g_k / Delta, both factored; the common factor that cancels in grey.
+
+        Coefficients are shown to 6 digits (the factorization itself is exact).
+        """
         a = self.param
         if self.identically_zero:
             return f"$x_{{{self.dof}}}({latex(a)}) = 0$"
-        num, den = _poly_latex(self.numerator, a), _poly_latex(self.denominator, a)
-        return f"$x_{{{self.dof}}}({latex(a)}) = \\frac{{{num}}}{{{den}}}$"
+        grey = ""
+        if self.cancelled.degree() > 0:
+            grey = "\\,\\color{gray}{" + "\\,".join(_factors_latex(self.cancelled, a)[1]) + "}"
+        num = _poly_latex(self.numerator, a, extra=grey)
+        den = _poly_latex(self.denominator, a, extra=grey)
+        return (f"$x_{{{self.dof}}}({latex(a)}) = \\frac{{g_{{{self.dof}}}}}{{\\Delta}} "
+                f"\\approx \\frac{{{num}}}{{{den}}}$")
 
 
 @dataclass(frozen=True)
@@ -217,7 +326,7 @@ class RationalResponse:
         for r in isolate(self.Delta, dps):
             ok = r.is_real and compare(r, self.lower) > 0
             out.append(ClassifiedRoot(r, "pole", ok))
-        return tuple(out)
+        return RootTable(out, self.param)
 
     def at(self, p):
         """The exact response vector (list of QQ, DOF order) at a rational p.
@@ -253,8 +362,9 @@ class RationalResponse:
         return np.array(row(self.Delta)), np.array([row(gk) for gk in self.g])
 
     def _repr_latex_(self):
+        """Delta factored (coefficients to 6 digits), with degree, rank and formal degree."""
         a = latex(self.param)
-        return (f"$\\Delta({a}) = {_poly_latex(self.Delta, self.param)}$ "
+        return (f"$\\Delta({a}) \\approx {_poly_latex(self.Delta, self.param)}$ "
                 f"(degree {self.degree}, rank {self.rank}, formal degree {self.formal_degree})")
 
 

@@ -1,0 +1,665 @@
+"""Plots of responses and designs: the paper's Figs. 5-8 and the design curves behind them.
+
+Matplotlib's object-oriented API only: every function draws on the Axes it is
+given, or on a new :class:`matplotlib.figure.Figure` (never pyplot, no rcParams
+changed), and returns that Axes (``ax.figure`` is its Figure).  Nothing in the
+engine imports this module.
+
+- :func:`response_vs_dof` -- amplitude per DOF, original and modified, the
+  antiresonant DOF marked (paper Figs. 6-8);
+- :func:`percent_reduction` -- 100 (1 - abs(x_mod) / abs(x_orig)) per DOF,
+  increases in another colour (Fig. 5);
+- :func:`parameter_response` -- abs(x_k) against alpha or beta on a log scale,
+  antiresonances, cancelled roots and poles marked, the realizable range shaded;
+- :func:`frequency_response` -- abs(x_k(w)) against the excitation frequency on
+  a log scale, resonances and antiresonance dips marked, several structures;
+- :func:`paper_figures` -- all of the above for the paper's examples.
+
+Amplitudes are drawn in float64: they are pictures of exact results, not
+results.  The numbers written on the figures (roots, designs) are the exact
+engine's certified values.
+"""
+
+import mpmath
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+
+from .errors import InputError, UnknownDOFError
+from .models.helicopter import FUSELAGE_DOFS, PAPER_W
+
+__all__ = [
+    "response_vs_dof",
+    "percent_reduction",
+    "parameter_response",
+    "frequency_response",
+    "resonances",
+    "design_figure",
+    "coupled_figure",
+    "paper_figures",
+    "save_paper_figures",
+    "save",
+    "COLORS",
+]
+
+COLORS = {
+    "original": "#1f77b4",
+    "modified": "#d95f02",
+    "reduced": "#1f77b4",
+    "increased": "#d62728",
+    "antiresonance": "#1b9e77",
+    "non-realizable": "#7f7f7f",
+    "cancelled": "#7570b3",
+    "pole": "#d62728",
+    "realizable": "#1b9e77",
+}
+"""The colours of the plots (explicit, so no style state is read or changed)."""
+
+_MORE = ("#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d")
+
+
+def _axes(ax, figsize=(8.0, 4.5)):
+    if ax is not None:
+        return ax
+    fig = Figure(figsize=figsize, layout="constrained")
+    return fig.add_subplot()
+
+
+def _amplitude(v):
+    """abs(v) as a float for QQ, QQ_I, mpmath, Python and NumPy numbers."""
+    if hasattr(v, "x") and hasattr(v, "y") and not isinstance(v, (complex, np.generic)):
+        return float(np.hypot(float(v.x), float(v.y)))  # a QQ_I element
+    return float(abs(v))
+
+
+def _param_name(param):
+    s = str(param)
+    return {"alpha": "α", "beta": "β"}.get(s, s)
+
+
+def _mark_top(ax, x, **kw):
+    """Markers at data x, on the top edge of the axes."""
+    return ax.plot(x, [1.0] * len(x), transform=ax.get_xaxis_transform(), clip_on=False,
+                   linestyle="none", **kw)
+
+
+def _mark_bottom(ax, x, **kw):
+    return ax.plot(x, [0.0] * len(x), transform=ax.get_xaxis_transform(), clip_on=False,
+                   linestyle="none", **kw)
+
+
+# -- Figs. 6-8: amplitude per DOF -----------------------------------------------------------
+
+def response_vs_dof(original, modified=None, *, dofs=FUSELAGE_DOFS, antiresonant=(),
+                    labels=("original", "modified"), title=None, ax=None):
+    """Response amplitude against DOF number, original and modified (paper Figs. 6-8).
+
+    Parameters
+    ----------
+    original, modified : sequence
+        Response vectors in DOF order (index k - 1 is DOF k): QQ, QQ_I, mpmath
+        or float entries, e.g. ``RationalResponse.evaluate(0)`` and
+        ``.evaluate(root.value)``.  ``modified`` may be None.
+    dofs : sequence of int
+        The DOF on the x axis (default the helicopter's fuselage DOF 23-44;
+        odd: translations w in ft, even: rotations theta in rad).
+    antiresonant : sequence of int
+        DOF marked as antiresonant (a vertical line and a marker at zero).
+    labels : (str, str)
+    title : str, optional
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        Lines labelled ``labels[0]`` / ``labels[1]`` hold (DOF, amplitude);
+        the markers of the antiresonant DOF have gid ``"antiresonant"``.
+
+    Examples
+    --------
+    >>> ax = response_vs_dof([1, -2, 3], [1, 0, 1], dofs=(1, 2, 3), antiresonant=(2,))
+    >>> [(l.get_label(), [float(y) for y in l.get_ydata()]) for l in ax.lines[:2]]
+    [('original', [1.0, 2.0, 3.0]), ('modified', [1.0, 0.0, 1.0])]
+    """
+    ax = _axes(ax)
+    dofs = tuple(dofs)
+    vectors = [(original, labels[0], COLORS["original"], "o")]
+    if modified is not None:
+        vectors.append((modified, labels[1], COLORS["modified"], "s"))
+    for vec, lab, color, marker in vectors:
+        n = len(vec)
+        for k in dofs:
+            if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= n:
+                raise UnknownDOFError(f"DOF {k!r} is not in the response (DOF are 1..{n})")
+        ax.plot(dofs, [_amplitude(vec[k - 1]) for k in dofs], marker=marker, color=color,
+                label=lab, markersize=4.5, linewidth=1.4)
+    for i, k in enumerate(antiresonant):
+        if k not in dofs:
+            raise UnknownDOFError(f"antiresonant DOF {k!r} is not on the plot (DOF {dofs[0]}..{dofs[-1]})")
+        ax.axvline(k, color=COLORS["antiresonance"], linestyle=":", linewidth=1.2)
+        ax.plot([k], [0.0], marker="v", markersize=9, linestyle="none", color=COLORS["antiresonance"],
+                label="antiresonant DOF" if i == 0 else "_nolegend_", zorder=5, gid="antiresonant")
+        ax.annotate(f"DOF {k}", (k, 1.0), xycoords=("data", "axes fraction"), xytext=(0, 2),
+                    textcoords="offset points", ha="center", va="bottom", fontsize=8,
+                    color=COLORS["antiresonance"])
+    ax.set_xticks(dofs)
+    ax.tick_params(axis="x", labelsize=7)
+    ax.set_xlabel("DOF (odd: translation w, ft; even: rotation θ, rad)")
+    ax.set_ylabel("response amplitude |x|")
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10, pad=14 if antiresonant else 6)
+    return ax
+
+
+# -- Fig. 5: percent reduction ------------------------------------------------------------
+
+def percent_reduction(reductions, *, title=None, ax=None):
+    """Percent reduction per DOF as bars, increases in another colour (paper Fig. 5).
+
+    Parameters
+    ----------
+    reductions : sequence of design.Reduction
+        From :func:`antires_sym.design.reduction`.  A DOF whose original
+        response is zero (percent None) is written "0/0" (or "from 0") on the
+        axis instead of a bar.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``ax.patches`` are the bars, in DOF order, height = percent reduction.
+
+    Examples
+    --------
+    >>> from sympy import QQ
+    >>> from antires_sym.design import reduction
+    >>> red = reduction([QQ(2), QQ(1), QQ(0)], [QQ(1), QQ(3, 2), QQ(0)], (1, 2, 3))
+    >>> ax = percent_reduction(red)
+    >>> [(float(b.get_x() + b.get_width() / 2), float(b.get_height())) for b in ax.patches]
+    [(1.0, 50.0), (2.0, -50.0)]
+    """
+    ax = _axes(ax)
+    shown = [r for r in reductions if r.percent is not None]
+    x = [r.dof for r in shown]
+    h = [float(r.percent) for r in shown]
+    colors = [COLORS["increased"] if r.increased else COLORS["reduced"] for r in shown]
+    ax.bar(x, h, color=colors, width=0.7)
+    for r, v in zip(shown, h):
+        if r.increased:
+            ax.annotate(f"{v:.1f} %", (r.dof, v), xytext=(0, -3), textcoords="offset points",
+                        ha="center", va="top", fontsize=7, color=COLORS["increased"])
+    for r in reductions:
+        if r.percent is None:
+            ax.annotate("0/0" if r.status == "both zero" else "from 0", (r.dof, 0), xytext=(0, 3),
+                        textcoords="offset points", ha="center", va="bottom", fontsize=7, rotation=90)
+    ax.axhline(0, color="black", linewidth=0.8)
+    if h:
+        ax.set_ylim(min(min(h) * 1.8, -8), max(max(h) * 1.1, 5))
+    ax.set_xticks([r.dof for r in reductions])
+    ax.tick_params(axis="x", labelsize=7)
+    ax.set_xlabel("DOF")
+    ax.set_ylabel("percent reduction  100 (1 − |x_mod| / |x_orig|)")
+    ax.legend(handles=[Patch(color=COLORS["reduced"], label="reduced"),
+                       Patch(color=COLORS["increased"], label="increased")], fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+# -- amplitude against the design parameter -------------------------------------------------
+
+def _float_coeffs(poly):
+    """Ascending float coefficients of a SymPy Poly over QQ."""
+    return np.array([float(c) for c in reversed(poly.rep.to_list())] or [0.0])
+
+
+def _default_span(dr_roots, lower, p0):
+    pts = [float(lower), float(p0)] + [float(r.value) for r in dr_roots if r.cls == "antiresonance"]
+    lo, hi = min(pts), max(pts)
+    pad = 0.25 * (hi - lo) if hi > lo else 1.0
+    return lo - pad, hi + pad
+
+
+def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15, title=None, ax=None):
+    """abs(x_k) against the design parameter, log scale (Method 1: alpha, Method 3: beta).
+
+    Realizable antiresonances (green), non-realizable real roots (grey) and
+    cancelled roots of g_k (g_k = Delta = 0, violet crosses: not zeros of x_k)
+    are marked on the curve's axis; every real pole of the response (a root of
+    Delta) is a dashed red line; the realizable range (alpha > -1, beta > 0)
+    is shaded and the unmodified structure (alpha = 0, beta = 0) is a thin
+    black line.  The curve is x_k = numerator / denominator after the exact
+    cancellation, so it is finite at cancelled roots.
+
+    Parameters
+    ----------
+    response : RationalResponse or Antiresonance
+        An :class:`~antires_sym.modification.Antiresonance` uses its ``full``.
+    dof : int
+    lo, hi : float, optional
+        The parameter range; default: the realizable bound, the unmodified
+        value and every realizable antiresonance, with a 25 % margin.
+    samples : int
+        Grid points (the grid is refined geometrically next to each root and
+        pole, so the dips and spikes are drawn deep).
+    dps : int
+        Digits of the certified roots written in the legend.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The curve is the line labelled ``"|x_k|"``; markers are labelled by
+        class (``"antiresonance"``, ``"cancelled"``, ``"non-realizable"``),
+        pole lines ``"pole"``.
+    """
+    full = getattr(response, "full", response)
+    dr = full[dof]
+    ax = _axes(ax)
+    name = _param_name(full.param)
+    p0 = 0
+    roots = dr.roots(dps)
+    poles = full.poles(dps)
+    if lo is None or hi is None:
+        dlo, dhi = _default_span(roots, full.lower, p0)
+        lo = dlo if lo is None else lo
+        hi = dhi if hi is None else hi
+    if not hi > lo:
+        raise InputError(f"empty parameter range: lo = {lo}, hi = {hi}")
+    span = hi - lo
+    real_roots = [r for r in roots if r.root.is_real and lo <= float(r.value) <= hi]
+    real_poles = [float(p.value) for p in poles if p.root.is_real and lo <= float(p.value) <= hi]
+    special = [float(r.value) for r in real_roots] + real_poles
+    grid = [np.linspace(lo, hi, samples)]
+    for c in special:
+        offs = span * np.logspace(-9, -2, 30)
+        grid.append(c - offs)
+        grid.append(c + offs)
+    p = np.unique(np.clip(np.concatenate(grid), lo, hi))
+    p = p[~np.isin(p, special)]
+    label = f"|x_{dof}|"
+    if dr.identically_zero:
+        ax.text(0.5, 0.5, f"x_{dof} ≡ 0 for every {name}", transform=ax.transAxes, ha="center")
+    else:
+        num, den = _float_coeffs(dr.numerator), _float_coeffs(dr.denominator)
+        y = np.abs(np.polynomial.polynomial.polyval(p, num) / np.polynomial.polynomial.polyval(p, den))
+        # break the line at the poles of x_k so that it does not join +inf to +inf
+        for c in real_poles:
+            i = np.searchsorted(p, c)
+            p, y = np.insert(p, i, c), np.insert(y, i, np.nan)
+        ax.plot(p, y, color=COLORS["original"], linewidth=1.3, label=label)
+        ax.set_yscale("log")
+    ax.axvspan(max(float(full.lower), lo), hi, color=COLORS["realizable"], alpha=0.08, linewidth=0,
+               label=f"realizable ({name} > {full.lower})")
+    if lo <= p0 <= hi:
+        ax.axvline(p0, color="black", linewidth=0.7, label=f"unmodified ({name} = {p0})")
+    for i, c in enumerate(real_poles):
+        ax.axvline(c, color=COLORS["pole"], linestyle="--", linewidth=0.9,
+                   label="pole (Δ = 0)" if i == 0 else "_nolegend_")
+    style = {"antiresonance": dict(marker="v", markersize=10),
+             "non-realizable": dict(marker="v", markersize=7),
+             "cancelled": dict(marker="x", markersize=9, markeredgewidth=2)}
+    seen = set()
+    for r in real_roots:
+        v = float(r.value)
+        if r.cls == "antiresonance":  # one legend entry per realizable root, with its value
+            lab = f"antiresonance {name} = {mpmath.nstr(r.value, min(dps, 6))}"
+            ax.axvline(v, color=COLORS["antiresonance"], linestyle=":", linewidth=1.0)
+        else:
+            lab = r.cls if r.cls not in seen else "_nolegend_"
+        seen.add(r.cls)
+        _mark_bottom(ax, [v], color=COLORS[r.cls], label=lab, **style[r.cls])
+    ax.set_xlim(lo, hi)
+    ax.set_xlabel(f"design parameter {name}")
+    ax.set_ylabel(f"|x_{dof}({name})|")
+    ax.legend(fontsize=7, loc="best")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+# -- frequency response ---------------------------------------------------------------------
+
+def _float_matrices(structure):
+    K = np.array(structure.K.to_Matrix(), dtype=float)
+    M = np.array(structure.M.to_Matrix(), dtype=float)
+    C = np.array(structure.C.to_Matrix(), dtype=float) if structure.damped else None
+    f = np.array(structure.f.to_Matrix(), dtype=float)[:, 0]
+    return K, M, C, f
+
+
+def resonances(structure, lo=0.0, hi=np.inf, *, dof=None, rtol=1e-6):
+    """Undamped natural frequencies (rad/s) in [lo, hi], float64: det(K - w^2 M) = 0.
+
+    The generalized eigenvalues of (K, M) that are finite, real and
+    nonnegative (a massless DOF gives an infinite one): a float picture of
+    :func:`antires_sym.appendant.natural_frequencies`, which certifies them.
+    With ``dof``, only the resonances that x_dof shows: modes whose
+    participation phi_k (phi . f) / (phi . M phi) exceeds ``rtol`` times the
+    largest one (a mode the load does not excite, or that does not move DOF
+    k -- an antisymmetric mode under a symmetric load -- gives no peak).  The
+    default ``rtol`` sits well above the rounding of float eigenvectors (about
+    1e-9 relative on the helicopter, whose 1e10 interface spring makes K
+    ill-conditioned) and well below any peak visible on a plot.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> [round(float(w), 4) for w in resonances(helicopter(), 1, 40)]
+    [25.3195, 30.0, 31.6329]
+    >>> [round(float(w), 4) for w in resonances(helicopter(), 1, 40, dof=31)]
+    [25.3195, 31.6329]
+    """
+    K, M, _, f = _float_matrices(structure)
+    lam, phi = scipy.linalg.eig(K, M)
+    keep = np.isfinite(lam) & (np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam.real)))
+    lam, phi = lam[keep].real, phi[:, keep].real
+    if dof is not None:
+        k = structure.dof_index(dof)
+        part = np.abs(phi[k] * (f @ phi)) / np.abs(np.einsum("ij,ik,kj->j", phi, M, phi))
+        keep = part > rtol * part.max()
+        lam = lam[keep]
+    w = np.sqrt(np.clip(lam, 0, None))
+    return np.sort(w[(w >= lo) & (w <= hi)])
+
+
+def _frf(K, M, C, f, k, w):
+    """x_k at each w by direct solves (batched LAPACK)."""
+    Z = K[None, :, :] - (w ** 2)[:, None, None] * M[None, :, :]
+    if C is not None:
+        Z = Z + 1j * w[:, None, None] * C[None, :, :]
+    F = np.broadcast_to(f, (len(w), len(f)))[..., None]
+    return np.linalg.solve(Z, F)[:, k, 0]
+
+
+def _zeros(K, M, C, f, k, w, x, res):
+    """Antiresonance frequencies of x_k: sign changes that are not across a resonance."""
+    if np.iscomplexobj(x):  # damped: the dips are local minima of |x_k|
+        a = np.abs(x)
+        i = np.where((a[1:-1] < a[:-2]) & (a[1:-1] < a[2:]))[0] + 1
+        return w[i]
+    out = []
+    for i in np.where(np.sign(x[:-1]) * np.sign(x[1:]) < 0)[0]:
+        a, b = w[i], w[i + 1]
+        if np.any((res >= a) & (res <= b)):
+            continue
+        def g(s):
+            return _frf(K, M, C, f, k, np.array([s]))[0]
+        out.append(scipy.optimize.brentq(g, a, b, xtol=1e-12))
+    return np.array(out)
+
+
+def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAPER_W, title=None, ax=None):
+    """abs(x_k(w)) against the excitation frequency, log scale, for several structures.
+
+    Each structure is solved directly in float64 at every frequency (Z(w) x =
+    f, as :mod:`antires_sym.numeric`); its resonances (natural frequencies)
+    are marked with ``^`` on the top edge and its antiresonances of DOF k
+    (zeros of x_k) with ``v`` on the bottom edge, in the curve's colour.  The
+    excitation frequency ``w`` of the design is a dashed black line.
+
+    Parameters
+    ----------
+    structures : Structure, or sequence of (label, Structure), or dict
+        E.g. ``[("original", s), ("modified", s.with_scaled(...))]``; a
+        coupled structure from :func:`~antires_sym.appendant.assemble_coupled`.
+    dof : int
+    lo, hi : float
+        Frequency range, rad/s (lo > 0: a free-free structure has rigid-body
+        modes at w = 0).
+    samples : int
+    w : number or None
+        The design's excitation frequency, marked (default the paper's 60 rad/s).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        One line per structure, labelled with its label, data (w, |x_k|);
+        ``ax.antiresonances`` is not set -- the markers are the lines labelled
+        ``"<label>: antiresonance"`` and ``"<label>: resonance"``.
+    """
+    if hasattr(structures, "M"):
+        structures = [("", structures)]
+    elif isinstance(structures, dict):
+        structures = list(structures.items())
+    if not 0 < lo < hi:
+        raise InputError(f"frequency range must satisfy 0 < lo < hi, got lo = {lo}, hi = {hi}")
+    ax = _axes(ax)
+    palette = (COLORS["original"], COLORS["modified"]) + _MORE
+    base = np.geomspace(lo, hi, samples)
+    for i, (label, s) in enumerate(structures):
+        k = s.dof_index(dof)
+        color = palette[i % len(palette)]
+        K, M, C, f = _float_matrices(s)
+        res = resonances(s, lo, hi)
+        zeros = _zeros(K, M, C, f, k, base, _frf(K, M, C, f, k, base), res)
+        # refine next to each resonance and antiresonance so that peaks and dips are drawn deep
+        near = [r * (1 + sgn * np.logspace(-8, -2, 16)) for r in np.concatenate([res, zeros])
+                for sgn in (-1, 1)]
+        ws = np.unique(np.concatenate([base] + near)) if near else base
+        ws = ws[(ws >= lo) & (ws <= hi) & ~np.isin(ws, res)]
+        amp = np.abs(_frf(K, M, C, f, k, ws))
+        res = resonances(s, lo, hi, dof=dof)
+        for r in res:
+            j = np.searchsorted(ws, r)
+            ws, amp = np.insert(ws, j, r), np.insert(amp, j, np.nan)
+        name = label or s.name
+        ax.plot(ws, amp, color=color, linewidth=1.2, label=name)
+        _mark_top(ax, res, marker="^", markersize=6, color=color, label=f"{name}: resonance", gid="resonance")
+        _mark_bottom(ax, zeros, marker="v", markersize=7, color=color, label=f"{name}: antiresonance",
+                     gid="antiresonance")
+    if w is not None and lo <= float(w) <= hi:
+        ax.axvline(float(w), color="black", linestyle="--", linewidth=0.9, label=f"ω = {w} rad/s")
+    handles = [h for h in ax.lines if h.get_gid() not in ("resonance", "antiresonance")]
+    handles += [Line2D([], [], marker="^", linestyle="none", color="0.4", label="resonance (peak of x_k)"),
+                Line2D([], [], marker="v", linestyle="none", color="0.4", label="antiresonance (x_k = 0)")]
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(lo, hi)
+    ax.set_xlabel("excitation frequency ω (rad/s)")
+    ax.set_ylabel(f"|x_{dof}(ω)|")
+    ax.legend(handles=handles, fontsize=7, loc="best")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+# -- one design, one coupling ----------------------------------------------------------------
+
+def _zero_dofs(y, x0, dofs, dps):
+    """DOF whose modified response is zero to the working precision while the original is not."""
+    scale = max(_amplitude(y[k - 1]) for k in dofs)
+    tol = scale * 10.0 ** (-(dps // 2))
+    return tuple(k for k in dofs if _amplitude(y[k - 1]) <= tol and _amplitude(x0[k - 1]) > tol)
+
+
+def _default_dofs(full):
+    return FUSELAGE_DOFS if full.N >= FUSELAGE_DOFS[-1] else tuple(range(1, full.N + 1))
+
+
+def design_figure(result, *, dofs=None, dps=15, title=None):
+    """A design at a glance: abs(x_k) against its parameter, and the response per DOF at the design.
+
+    Parameters
+    ----------
+    result : Antiresonance
+        From :func:`~antires_sym.modification.antiresonance` (alpha) or
+        :func:`~antires_sym.design.design_appendant` (beta).
+    dofs : sequence of int, optional
+        DOF of the right panel (default the fuselage DOF 23-44 for the
+        helicopter, else every DOF of the response).
+    dps : int
+        Digits of the evaluation at the design.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: :func:`parameter_response`; right: :func:`response_vs_dof` at
+        ``result.best()`` (only the original when nothing is realizable).
+    """
+    full = result.full
+    dofs = tuple(dofs) if dofs is not None else _default_dofs(full)
+    fig = Figure(figsize=(12.0, 4.2), layout="constrained")
+    left, right = fig.subplots(1, 2)
+    name = _param_name(full.param)
+    parameter_response(result, result.dof, dps=dps, ax=left, title=f"DOF {result.dof} against {name}")
+    x0 = full.evaluate(0, dps)
+    if result.realizable:
+        best = result.best()
+        y = full.evaluate(best.value, dps)
+        response_vs_dof(x0, y, dofs=dofs, antiresonant=_zero_dofs(y, x0, dofs, dps),
+                        labels=("original", f"{name} = {mpmath.nstr(best.value, 6)}"), ax=right,
+                        title=f"response at the design nearest to no change ({name} = {mpmath.nstr(best.value, 6)})")
+    else:
+        response_vs_dof(x0, dofs=dofs, ax=right, title=f"original response (no realizable {name})")
+    fig.suptitle(title or full.description, fontsize=10)
+    return fig
+
+
+def coupled_figure(coupled, *, dofs=FUSELAGE_DOFS, labels=None, dps=15, title=None):
+    """Method 2 at a glance: original and modified response per DOF, and the percent reduction.
+
+    ``coupled`` is a :class:`~antires_sym.appendant.CoupledResponse`;
+    returns a :class:`matplotlib.figure.Figure` with two Axes.
+    """
+    from .design import reduction
+
+    fig = Figure(figsize=(12.0, 4.2), layout="constrained")
+    left, right = fig.subplots(1, 2)
+    response_vs_dof(coupled.x0, coupled.x, dofs=dofs, labels=("original", "with appendants"), ax=left,
+                    antiresonant=_zero_dofs(coupled.x, coupled.x0, dofs, dps))
+    percent_reduction(reduction(coupled.x0, coupled.x, dofs, labels, dps=dps), ax=right)
+    fig.suptitle(title or f"{', '.join(a.name for a in coupled.appendants)} at w = {coupled.w} rad/s", fontsize=10)
+    return fig
+
+
+# -- the paper's figures ---------------------------------------------------------------------
+
+PRINTED = {
+    "fig5": "reductions 6 % ... 56 %, one DOF +5 %",
+    "fig6": "stiffness reduced by 76 %",
+    "fig7": "EI = 2.628e7, m0 = 0.8760",
+    "fig8": "EI = 2.607e8, m0 = 8.690",
+}
+"""What the paper prints for each figure (SPEC §3), written on the figures beside our values."""
+
+
+def _fmt(x, n=4):
+    return mpmath.nstr(x, n)
+
+
+def _sci(x, n=4):
+    """2.682e7, not mpmath's 2.682e+7."""
+    return mpmath.nstr(x, n, min_fixed=0, max_fixed=0).replace("e+", "e")
+
+
+def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
+    """The paper's Figs. 5-8 and the design curves behind them, as Figures.
+
+    Parameters
+    ----------
+    structure : Structure, optional
+        The host (default the literal 44-DOF helicopter at Omega = 30 rad/s).
+    dps : int
+        Digits of the certified roots.
+    mass_model : str
+        Mass model of the attached beam (Figs. 5, 7, 8).
+
+    Returns
+    -------
+    dict of str to matplotlib.figure.Figure
+        ``fig5`` (percent reduction), ``fig6``, ``fig7``, ``fig8`` (response
+        per fuselage DOF, original and modified), ``fig6_alpha``,
+        ``fig7_beta``, ``fig8_beta`` (abs(x_k) against the design parameter),
+        ``fig6_frf``, ``fig7_frf``, ``fig8_frf`` (abs(x_k(w)) before and after).
+        Titles give the computed values beside the printed ones.
+    """
+    from .appendant import assemble_coupled, couple
+    from .design import design_appendant, reduction
+    from .impedance import Receptance
+    from .models.helicopter import PAPER_OMEGA, helicopter
+    from .modification import Modification, antiresonance
+    from .paper import FIG5_MASS, FIG78_MASS, paper_beam
+
+    s = structure if structure is not None else helicopter(PAPER_OMEGA)
+    w = PAPER_W
+    host = Receptance(s, w)
+    figs = {}
+
+    c5 = couple(host, [paper_beam(s, FIG5_MASS, mass_model)])
+    red = reduction(c5.x0, c5.x, FUSELAGE_DOFS, dps=dps)
+    shown = [r for r in red if r.percent is not None]
+    dec = [r for r in shown if not r.increased]
+    inc = ", ".join(f"DOF {r.dof} +{-float(r.percent):.1f} %" for r in shown if r.increased) or "no increase"
+    ax = percent_reduction(red, title=(
+        f"Fig. 5 — beam EI = 3e7, m0 = {FIG5_MASS} attached at DOF 29,30 and 37,38 ({mass_model} mass)\n"
+        f"computed: reductions {min(float(r.percent) for r in dec):.1f} % … {max(float(r.percent) for r in dec):.1f} %"
+        f", {inc}\npaper: {PRINTED['fig5']}"))
+    figs["fig5"] = ax.figure
+
+    a6 = antiresonance(s, Modification((12, 19), "stiffness"), 31, w, dps=dps)
+    b6 = a6.best()
+    x0 = a6.full.evaluate(0, dps)
+    y6 = a6.full.evaluate(b6.value, dps)
+    ax = response_vs_dof(x0, y6, antiresonant=_zero_dofs(y6, x0, FUSELAGE_DOFS, dps),
+                         labels=("original", f"EI of elements 12, 19 × (1 + α), α = {_fmt(b6.value)}"),
+                         title=f"Fig. 6 — elements 12 and 19 modified to make DOF 31 antiresonant\n"
+                               f"computed: α = {_fmt(b6.value, 6)}, stiffness reduced by "
+                               f"{-100 * float(b6.value):.1f} %\npaper: {PRINTED['fig6']}")
+    figs["fig6"] = ax.figure
+    figs["fig6_alpha"] = parameter_response(
+        a6, 31, dps=dps, title="Fig. 6 design: |x_31| against α (EI of elements 12, 19 scaled by 1 + α)").figure
+    s6 = s.with_scaled((12, 19), "stiffness", mpmath.nstr(b6.value, 15))
+    figs["fig6_frf"] = frequency_response(
+        [("original", s), (f"α = {_fmt(b6.value)}", s6)], 31, lo=10,
+        title="Fig. 6 design: frequency response of DOF 31, before and after").figure
+
+    for key, dof in (("fig7", 33), ("fig8", 35)):
+        base = paper_beam(s, FIG78_MASS, mass_model)
+        a = design_appendant(s, base, dof, w, dps=dps, receptance=host)
+        b = a.best()
+        x0 = a.full.evaluate(0, dps)
+        y = a.full.evaluate(b.value, dps)
+        values = dict((n, v) for n, _, v in a.designs[a.realizable.index(b)][1])
+        ax = response_vs_dof(
+            x0, y, antiresonant=_zero_dofs(y, x0, FUSELAGE_DOFS, dps),
+            labels=("original", f"beam β × (EI = 3e7, m0 = {FIG78_MASS}), β = {_fmt(b.value)}"),
+            title=f"Fig. {key[-1]} — a beam added to the fuselage to make DOF {dof} antiresonant ({mass_model} mass)\n"
+                  f"computed: β = {_fmt(b.value)}, EI = {_sci(values['EI'])}, m0 = {_fmt(values['m0'])}"
+                  f"\npaper: {PRINTED[key]}")
+        figs[key] = ax.figure
+        figs[f"{key}_beta"] = parameter_response(
+            a, dof, dps=dps, title=f"Fig. {key[-1]} design: |x_{dof}| against β (beam β EI, β m0)").figure
+        coupled = assemble_coupled(s, [(base, mpmath.nstr(b.value, 15))])
+        figs[f"{key}_frf"] = frequency_response(
+            [("original", s), (f"with the beam, β = {_fmt(b.value)}", coupled)], dof, lo=10,
+            title=f"Fig. {key[-1]} design: frequency response of DOF {dof}, before and after").figure
+    return figs
+
+
+def save_paper_figures(directory, *, dps=15, dpi=110, mass_model="consistent"):
+    """Write :func:`paper_figures` as ``<directory>/<name>.png``; returns the paths written."""
+    import os
+
+    try:
+        os.makedirs(directory, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create the plot directory {directory!r}: {exc.strerror}") from None
+    paths = []
+    for name, fig in paper_figures(dps=dps, mass_model=mass_model).items():
+        path = os.path.join(directory, f"{name}.png")
+        fig.savefig(path, dpi=dpi)
+        paths.append(path)
+    return paths
+
+
+def save(fig, path, *, dpi=110):
+    """``fig.savefig(path)``, with an unwritable path reported as InputError."""
+    try:
+        fig.savefig(path, dpi=dpi)
+    except OSError as exc:
+        raise InputError(f"cannot write the plot {path!r}: {exc.strerror}") from None
+    return path

@@ -1,0 +1,213 @@
+"""plots: the figures hold the engine's numbers (lines, markers, bars), and no global state changes.
+
+Content, not pixels: each test reads the data back from the returned Axes.
+"""
+
+import subprocess
+import sys
+
+import matplotlib
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+from sympy import QQ
+
+from antires_sym import numeric, plots
+from antires_sym.design import reduction
+from antires_sym.errors import InputError, UnknownDOFError
+from antires_sym.modification import Modification, antiresonance
+from structures import chain
+
+
+@pytest.fixture(autouse=True)
+def rcparams_unchanged():
+    """Every plot leaves matplotlib's global configuration as it found it."""
+    before = dict(matplotlib.rcParams)
+    yield
+    after = dict(matplotlib.rcParams)
+    assert {k: v for k, v in after.items() if before.get(k) != v} == {}
+
+
+def line(ax, label):
+    (found,) = [ln for ln in ax.lines if ln.get_label() == label]
+    return found
+
+
+def marker_xs(ax, prefix):
+    return sorted(x for ln in ax.lines if ln.get_label().startswith(prefix) for x in ln.get_xdata())
+
+
+def gid_xs(ax, gid):
+    return sorted(int(x) for ln in ax.lines if ln.get_gid() == gid for x in ln.get_xdata())
+
+
+def test_engine_does_not_import_matplotlib():
+    code = ("import sys, antires_sym, antires_sym.cli, antires_sym.design, antires_sym.paper; "
+            "sys.exit('matplotlib' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+def test_response_vs_dof_amplitudes_and_marks():
+    orig = [QQ(1), QQ(-2), QQ(3), QQ(-1, 2)]
+    mod = [QQ(2), QQ(0), QQ(-1), QQ(1, 4)]
+    ax = plots.response_vs_dof(orig, mod, dofs=(1, 2, 3, 4), antiresonant=(2,), labels=("a", "b"))
+    assert isinstance(ax.figure, Figure)
+    assert list(line(ax, "a").get_xdata()) == [1, 2, 3, 4]
+    assert list(line(ax, "a").get_ydata()) == [1.0, 2.0, 3.0, 0.5]
+    assert list(line(ax, "b").get_ydata()) == [2.0, 0.0, 1.0, 0.25]
+    assert gid_xs(ax, "antiresonant") == [2]
+    assert [t.get_text() for t in ax.texts] == ["DOF 2"]
+
+
+def test_response_vs_dof_draws_on_a_given_axes_and_checks_dofs():
+    fig = Figure()
+    ax0 = fig.add_subplot()
+    assert plots.response_vs_dof([1, 2], dofs=(1, 2), ax=ax0) is ax0
+    with pytest.raises(UnknownDOFError, match="DOF 3"):
+        plots.response_vs_dof([1, 2], dofs=(1, 3))
+    with pytest.raises(UnknownDOFError, match="antiresonant DOF 5"):
+        plots.response_vs_dof([1, 2], dofs=(1, 2), antiresonant=(5,))
+
+
+def test_amplitude_of_complex_entries():
+    from sympy import QQ_I
+    ax = plots.response_vs_dof([QQ_I(3, 4), 1j, -2.5], dofs=(1, 2, 3))
+    assert list(ax.lines[0].get_ydata()) == [5.0, 1.0, 2.5]
+
+
+def test_percent_reduction_bars_and_colours():
+    red = reduction([QQ(2), QQ(1), QQ(0), QQ(4)], [QQ(1), QQ(3, 2), QQ(0), QQ(4)], (1, 2, 3, 4))
+    ax = plots.percent_reduction(red)
+    bars = [(b.get_x() + b.get_width() / 2, b.get_height()) for b in ax.patches]
+    assert bars == [(1.0, 50.0), (2.0, -50.0), (4.0, 0.0)]
+    colours = [matplotlib.colors.to_hex(b.get_facecolor()) for b in ax.patches]
+    assert colours == [plots.COLORS["reduced"], plots.COLORS["increased"], plots.COLORS["reduced"]]
+    texts = [t.get_text() for t in ax.texts]
+    assert "0/0" in texts and "-50.0 %" in texts  # DOF 3 has no percentage; the increase is written
+
+
+@pytest.fixture(scope="module")
+def small():
+    """Three masses; the spring between masses 2 and 3 (element 3) is the design variable.
+
+    At w = 20 rad/s, x_2 = 0 at alpha = 1/3 and Delta = 0 at alpha = -7/15.
+    """
+    return chain(["1000", "400", "300"], ["2", "1", "1"])
+
+
+def test_parameter_response_marks_roots_and_poles(small):
+    a = antiresonance(small, Modification((3,), "stiffness"), 2, 20, dps=15)
+    ax = plots.parameter_response(a, 2, lo=-3, hi=5)
+    full = a.full
+    expect_anti = sorted(float(r.value) for r in a.roots if r.cls == "antiresonance" and -3 <= r.value <= 5)
+    assert expect_anti and marker_xs(ax, "antiresonance") == pytest.approx(expect_anti, rel=1e-14)
+    poles = sorted(float(p.value) for p in full.poles(15) if p.root.is_real and -3 <= p.value <= 5)
+    pole_lines = sorted(ln.get_xdata()[0] for ln in ax.lines if ln.get_linestyle() == "--")
+    assert poles and pole_lines == pytest.approx(poles, rel=1e-14)
+    (span,) = [p for p in ax.patches if p.get_label().startswith("realizable")]
+    assert span.get_x() == pytest.approx(-1.0)  # alpha > -1 shaded
+    # the curve is |x_1(alpha)|: compare with direct solves of the modified system (the oracle)
+    curve = line(ax, "|x_2|")
+    p, y = np.asarray(curve.get_xdata()), np.asarray(curve.get_ydata())
+    pick = np.isfinite(y) & (y > 1e-3 * np.nanmedian(y)) & (y < 1e3 * np.nanmedian(y))
+    for alpha, amp in list(zip(p[pick], y[pick]))[::150]:
+        direct = abs(numeric.response(small, (3,), "stiffness", 20, alpha)[1])
+        # float Horner on degree-1 polynomials vs an LU solve of a 3 x 3 system: both near eps
+        assert amp == pytest.approx(direct, rel=1e-9)
+    # the dip at each antiresonance is drawn deep, and the line is broken at the poles
+    for r in expect_anti:
+        near = np.abs(p - r) < 1e-6
+        assert np.nanmin(y[near]) < 1e-5 * np.nanmedian(y)
+    assert np.isnan(y).sum() == len(poles)
+
+
+def test_parameter_response_fig6(heli):
+    a = antiresonance(heli, Modification((12, 19)), 31, 60, dps=15)
+    ax = plots.parameter_response(a.full, 31)
+    assert marker_xs(ax, "antiresonance") == pytest.approx([-0.993563110972529, -0.760252574311495], rel=1e-13)
+    assert marker_xs(ax, "cancelled") == pytest.approx([-0.986835397855137], rel=1e-13)  # -1.469 is off the axis
+    assert ax.get_yscale() == "log"
+    assert ax.get_xlim()[0] < -1 < 0 < ax.get_xlim()[1]
+
+
+def test_parameter_response_identically_zero(heli):
+    ax = plots.parameter_response(Modification((12, 19)).response(heli, 60), 34)
+    assert "≡ 0" in ax.texts[0].get_text()
+
+
+def test_frequency_response_two_dof_closed_form():
+    # load on DOF 1: x_1 = (k2 - w^2 m2) / det, an antiresonance at w^2 = k2 / m2 = 400
+    s = chain(["1000", "400"], ["2", "1"])
+    ax = plots.frequency_response([("two masses", s)], 1, lo=1, hi=100, w=None)
+    assert marker_xs(ax, "two masses: antiresonance") == pytest.approx([20.0], rel=1e-10)
+    # resonances: det(K - w^2 M) = 2 w^4 - 2200 w^2 + 400000 = 0
+    lam = np.sort(np.roots([2, -2200, 400000]))
+    assert marker_xs(ax, "two masses: resonance") == pytest.approx(list(np.sqrt(lam)), rel=1e-10)
+    curve = line(ax, "two masses")
+    w, y = np.asarray(curve.get_xdata()), np.asarray(curve.get_ydata())
+    ok = np.isfinite(y)
+    exact = np.abs((400 - w[ok] ** 2) / (2 * w[ok] ** 4 - 2200 * w[ok] ** 2 + 400000))
+    assert y[ok] == pytest.approx(exact, rel=1e-8)
+    assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
+    with pytest.raises(InputError):
+        plots.frequency_response(s, 1, lo=0)
+
+
+def test_resonances_shown_only_when_the_mode_is_seen(heli):
+    # the symmetric load excites no antisymmetric mode, and DOF 34 (the rotation at the middle) sees none
+    all_w = plots.resonances(heli, 1, 150)
+    seen31 = plots.resonances(heli, 1, 150, dof=31)
+    assert set(np.round(seen31, 6)) < set(np.round(all_w, 6))
+    assert len(plots.resonances(heli, 1, 150, dof=34)) == 0
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return plots.paper_figures(dps=15)
+
+
+def test_paper_figures_names(paper):
+    assert set(paper) == {"fig5", "fig6", "fig7", "fig8", "fig6_alpha", "fig7_beta", "fig8_beta",
+                          "fig6_frf", "fig7_frf", "fig8_frf"}
+    assert all(isinstance(f, Figure) for f in paper.values())
+
+
+def test_paper_fig5_one_increase_at_dof_33(paper):
+    (ax,) = paper["fig5"].axes
+    bars = {round(b.get_x() + b.get_width() / 2): b.get_height() for b in ax.patches}
+    assert sorted(bars) == [k for k in range(23, 45) if k != 34]  # DOF 34: zero before and after
+    assert [k for k, h in bars.items() if h < 0] == [33]
+    assert 5 < min(h for h in bars.values() if h > 0) < 6 and 56 < max(bars.values()) < 58
+
+
+@pytest.mark.parametrize("key, marked", [("fig6", [31, 35]), ("fig7", [33]), ("fig8", [31, 35])])
+def test_paper_response_figures_mark_the_antiresonances(paper, key, marked):
+    (ax,) = paper[key].axes
+    assert gid_xs(ax, "antiresonant") == marked
+    orig, mod = ax.lines[0], ax.lines[1]
+    assert list(orig.get_xdata()) == list(range(23, 45))
+    y0, y = dict(zip(orig.get_xdata(), orig.get_ydata())), dict(zip(mod.get_xdata(), mod.get_ydata()))
+    for k in marked:
+        assert y[k] < 1e-12 * max(y.values()) and y0[k] > 1e-7
+    if key == "fig7":  # "all other DOF below the original"
+        assert all(y[k] < y0[k] for k in y if k not in (33, 34))
+    if key == "fig6":  # "DOF 23, 27 amplified"
+        assert y[23] > y0[23] and y[27] > y0[27]
+
+
+def test_paper_frf_dips_at_the_design_frequency(paper):
+    for key, dof in (("fig6_frf", 31), ("fig7_frf", 33), ("fig8_frf", 35)):
+        (ax,) = paper[key].axes
+        dips = [ln for ln in ax.lines if ln.get_label().endswith(": antiresonance")]
+        original, modified = dips
+        assert min(abs(x - 60) for x in modified.get_xdata()) < 1e-6  # the design makes w = 60 a zero
+        # the original's nearest zero: 59.05 rad/s for DOF 33 (why Fig. 5's DOF 33 is so sensitive)
+        assert min(abs(x - 60) for x in original.get_xdata()) > 0.5
+
+
+def test_save_reports_unwritable_paths(tmp_path):
+    ax = plots.response_vs_dof([1], dofs=(1,))
+    path = plots.save(ax.figure, tmp_path / "x.png")
+    assert (tmp_path / "x.png").stat().st_size > 0 and path == tmp_path / "x.png"
+    with pytest.raises(InputError, match="cannot write"):
+        plots.save(ax.figure, tmp_path / "missing" / "x.png")
