@@ -8,6 +8,20 @@ roots are certified with Arb (python-flint).
 """
 
 from . import fe
+from .appendant import (
+    Appendant,
+    CoupledResponse,
+    absorber,
+    assemble_coupled,
+    beam,
+    boundary_impedance,
+    characteristic_polynomial,
+    combine,
+    couple,
+    natural_frequencies,
+    point_mass,
+)
+from .design import Design, Reduction, beta, design_appendant, reduction
 from .errors import (
     AntiresError,
     InputError,
@@ -33,6 +47,22 @@ __version__ = "0.1.0"
 __all__ = [
     "AntiresError",
     "Antiresonance",
+    "Appendant",
+    "CoupledResponse",
+    "Design",
+    "Reduction",
+    "absorber",
+    "assemble_coupled",
+    "beam",
+    "beta",
+    "boundary_impedance",
+    "characteristic_polynomial",
+    "combine",
+    "couple",
+    "design_appendant",
+    "natural_frequencies",
+    "point_mass",
+    "reduction",
     "ClassifiedRoot",
     "DofResponse",
     "Element",
