@@ -203,6 +203,21 @@ class Design:
             g[:, j] = x0 * Delta[j] - P[:, j - 1]
         return FloatResponse(np.array(Delta), g, lower=0.0)
 
+    def designed(self, beta_value):
+        """The designed appendant beta M_A, beta K_A as an :class:`Appendant`.
+
+        ``beta_value`` is a rational-like number or a root from
+        :func:`design_appendant` (a ClassifiedRoot or Root); a root that is
+        not rational is taken at its certified decimal text (``dps`` digits),
+        so the appendant is exact and within the root's radius of the design.
+        """
+        root = getattr(beta_value, "root", beta_value)
+        if hasattr(root, "text") and hasattr(root, "exact"):
+            beta_value = root.exact if root.exact is not None else root.text
+            if not root.is_real:
+                raise InputError(f"beta = {root.text} is not real: no appendant")
+        return self.appendant.scaled(beta_value)
+
     def designed_values(self, beta_value, dps=30):
         """[(name, base, beta * base)] for the values that scale with beta (EI, m0, k, m, c).
 

@@ -18,6 +18,7 @@ from antires_sym.design import Design, beta, design_appendant, reduction
 from antires_sym.errors import InputError, NoSolutionError, NotSupportedError, UnknownDOFError
 from antires_sym.impedance import Receptance, impedance, solve
 from antires_sym.models import helicopter
+from antires_sym.rational import as_rational
 from antires_sym.response import RationalResponse
 
 W = 60
@@ -203,3 +204,19 @@ def test_scaled_boundary_impedance_is_linear(heli):
     assert boundary_impedance(b.scaled("0.876"), W) == boundary_impedance(b, W) * QQ(876, 1000)
     S = assemble_coupled(heli, [b.scaled(2)])
     assert S.N == 50
+
+
+def test_designed_appendant_by_direct_solve(heli, host):
+    """The designed beam (beta at 30 certified digits, an exact rational) attached and
+    solved directly: x_33 is zero to ~30 digits relative to the response."""
+    b = beam(heli, (29, 30), (37, 38), 4, "3e7", "1")
+    d = Design(b)
+    a = design_appendant(heli, b, 33, W, dps=30, receptance=host)
+    designed = d.designed(a.best())
+    EI = designed.property("EI")
+    assert EI / 30000000 == designed.property("m0") == as_rational(a.best().text)
+    S = assemble_coupled(heli, [designed])
+    x = [r[0] for r in solve(impedance(S, W), S.f).to_list()]
+    scale = max(abs(v) for v in x[22:44])
+    assert x[32] != 0 and abs(x[32]) < QQ(1, 10**26) * scale
+    assert d.designed(QQ(1, 2)).property("m0") == QQ(1, 2)
