@@ -6,6 +6,7 @@ names the culprit).  ``--json`` prints one JSON object on standard output.
 
 import argparse
 import json
+import os
 import sys
 
 import mpmath
@@ -31,6 +32,47 @@ def _common(p):
                    help=f"rotor speed Omega, rad/s (default {PAPER_OMEGA})")
     p.add_argument("--dps", type=int, default=30, help="significant digits of the roots (default 30)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    _model_options(p)
+
+
+def _model_options(p):
+    p.add_argument("--model", default=None, metavar="FILE",
+                   help="a user model instead of the built-in helicopter: .toml (beam chains, springs, masses, "
+                        "loads; or [matrices]), .npz (M, K, C, f, D_<n>) or a directory of .mtx files; "
+                        "--rotor-speed then does not apply (see antires_sym.io)")
+    p.add_argument("--digits", type=int, default=None, metavar="D",
+                   help="round the binary floats of .npz/.mtx models to D significant digits before the exact "
+                        "conversion (default: each float converted exactly)")
+    p.add_argument("--max-megabytes", type=float, default=None, metavar="MB",
+                   help="refuse an exact solve of a large model whose result is estimated above MB "
+                        "(default: $ANTIRES_MAX_MEGABYTES or 1024)")
+
+
+def _structure(args, Omega):
+    """The structure of a command: the --model file, or the built-in helicopter at Omega.
+
+    For a large model the work expected of the exact solve is reported on
+    stderr before it starts, and refused above --max-megabytes.
+    """
+    if getattr(args, "model", None) is None:
+        return helicopter(Omega)
+    from . import banded
+    from .impedance import impedance
+    from .io import load_structure
+
+    s = load_structure(args.model, digits=args.digits)
+    if s.N >= banded.BANDED_MIN_N:
+        w = as_rational(args.omega, "--omega", positive=True)
+        touched = {d for n in (getattr(args, "elements", None) or ()) for d in s.element(n).dofs}
+        e = banded.check(impedance(s, w), 1 + (len(touched) or 8), args.max_megabytes,
+                         what=f"Z(w) of {s.name} at w={w} rad/s")
+        print(f"antires: {s.name}: {e.describe()}", file=sys.stderr)
+    return s
+
+
+def _rotor(s, Omega):
+    """(helicopter, Omega) for dp/dOmega on the built-in model; None for a --model file (no rotor)."""
+    return (helicopter, Omega) if s.name.startswith("44-DOF helicopter") else None
 
 
 def build_parser():
@@ -78,6 +120,27 @@ def build_parser():
     _common(pt)
     pt.set_defaults(run=_run_attach)
 
+    pv = sub.add_parser("verify", help="is a claimed root really a root? decided rigorously, with its enclosure",
+                        description="Say whether a true root of a polynomial -- given by its exact ascending "
+                                    "coefficients (--poly), or g_k of a Method 1 (--elements) or Method 3 (--beam) "
+                                    "design -- lies within --tol of the claimed root.  Exit 0 if verified, 1 if "
+                                    "not, 2 on bad input.")
+    pv.add_argument("--poly", default=None, metavar="C0,C1,...",
+                    help="ascending exact coefficients, comma separated (decimal or p/q text, read exactly); "
+                         "write --poly=-2,0,1 when the first one is negative")
+    pv.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
+                    help="Method 1: element numbers modified together (as for 'alpha')")
+    pv.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
+                    help="Method 1: scale EI or the mass per length (default stiffness)")
+    _beam_options(pv, required=False)
+    pv.add_argument("--dof", type=int, default=None, help="the antiresonant DOF of the design (1-based)")
+    pv.add_argument("--root", required=True,
+                    help="the claimed root, decimal text read exactly; complex as 're+imj'")
+    pv.add_argument("--tol", default=None,
+                    help="absolute tolerance (default: half a unit in the last digit of --root)")
+    _common(pv)
+    pv.set_defaults(run=_run_verify)
+
     pp = sub.add_parser("paper", help="reproduce the paper's examples: printed value beside computed value",
                         description="The paper's numerical examples, with the printed and the computed values.")
     pp.add_argument("--dps", type=int, default=30, help="working digits (default 30)")
@@ -98,17 +161,22 @@ def _root_json(cr, dps):
     value = r.text.replace(" ", "") if not r.is_real else r.text
     out = {"value": value, "class": cr.cls, "realizable": cr.realizable, "real": r.is_real,
            "multiplicity": r.multiplicity, "radius": mpmath.nstr(r.radius, 3),
-           "enclosure": str(r.enclosure)}
+           "enclosure": _ball(r)}
     if r.interval is not None:  # exact rational isolating interval of a real root
         out["interval"] = [str(r.interval[0]), str(r.interval[1])]
     return out
+
+
+def _ball(r):
+    """The root's Arb ball as text, with enough digits to show its radius (< 10^-dps relative)."""
+    return r.enclosure.str(r.dps + 5, radius=True)
 
 
 def _sensitivities(s, mod, w, dof, a, Omega, dps):
     """{id(classified root): RootSensitivity} for the non-cancelled roots of ``a`` (an Antiresonance)."""
     from .sensitivity import sensitivity
 
-    sens = sensitivity(s, mod, w, dof, dps=min(dps, 15), rotor=(helicopter, Omega), response=a.full, roots=a.roots)
+    sens = sensitivity(s, mod, w, dof, dps=min(dps, 15), rotor=_rotor(s, Omega), response=a.full, roots=a.roots)
     return {id(rs.root): rs for rs in sens}
 
 
@@ -146,7 +214,7 @@ def _run_alpha(args):
     Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
-    s = helicopter(Omega)
+    s = _structure(args, Omega)
     s.dof_index(args.dof)
     mod = Modification(tuple(args.elements), args.property)
     a = antiresonance(s, mod, args.dof, w, dps=args.dps)
@@ -247,7 +315,7 @@ def _setup(args):
     Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
-    return w, Omega, helicopter(Omega)
+    return w, Omega, _structure(args, Omega)
 
 
 def _dec(q, digits=15):
@@ -401,6 +469,109 @@ def _all_invertible(r, w):
     return all(a.partition(w)[0].shape[0] == 0 or a.partition(w)[0].det() != 0 for a in r.appendants)
 
 
+def _claimed(text):
+    """(re, im) decimal texts of a claimed root 'x', 'a+bj' or 'a-bj'."""
+    import re
+
+    t = text.strip().replace(" ", "")
+    if not t.endswith("j"):
+        return t, "0"
+    m = re.fullmatch(r"([+-]?[0-9.]+(?:[eE][+-]?[0-9]+)?)([+-][0-9.]*(?:[eE][+-]?[0-9]+)?)j", t)
+    if not m:
+        raise InputError(f"--root {text!r}: expected a decimal number or 're+imj'")
+    im = m.group(2)
+    return m.group(1), (im + "1" if im in "+-" else im)
+
+
+def _half_ulp(*texts):
+    """Half a unit in the last decimal digit of the claimed root's texts."""
+    from decimal import Decimal, InvalidOperation
+
+    exps = []
+    for t in texts:
+        try:
+            exps.append(Decimal(t).as_tuple().exponent)
+        except InvalidOperation:
+            raise InputError(f"--root: {t!r} is not a decimal number") from None
+    from fractions import Fraction
+    return Fraction(10) ** min(exps) / 2
+
+
+def _run_verify(args):
+    from .roots import near
+
+    if args.dps < 1:
+        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    modes = [m for m, on in (("--poly", args.poly), ("--elements", args.elements), ("--beam", args.beam)) if on]
+    if len(modes) != 1:
+        raise InputError("give exactly one of --poly, --elements (Method 1) or --beam (Method 3)"
+                         + (f"; got {', '.join(modes)}" if modes else ""))
+    re_t, im_t = _claimed(args.root)
+    c_re, c_im = as_rational(re_t, "--root"), as_rational(im_t, "--root (imaginary part)")
+    tol = as_rational(args.tol, "--tol") if args.tol is not None else _half_ulp(re_t, im_t)
+    if tol < 0:
+        raise InputError(f"--tol must be >= 0, got {args.tol}")
+    classes = {}
+    if args.poly:
+        coeffs = [as_rational(c, f"--poly coefficient {i}") for i, c in enumerate(args.poly.split(","))]
+        if all(c == 0 for c in coeffs):
+            raise InputError("--poly is the zero polynomial: every number is a root")
+        poly, what = coeffs, "the polynomial"
+    else:
+        if args.dof is None:
+            raise InputError("--dof is required with --elements or --beam")
+        w, Omega, s = _setup(args)
+        s.dof_index(args.dof)
+        if args.elements:
+            resp = Modification(tuple(args.elements), args.property).response(s, w)
+        else:
+            from .design import Design
+
+            resp = Design(_beam_arg(s, args)).response(s, w)
+        dr = resp[args.dof]
+        if dr.identically_zero:
+            raise InputError(f"x_{args.dof} is identically zero: every {resp.param} is a root")
+        poly, what = dr.g, f"g_{args.dof}({resp.param}) of {resp.description}"
+        classes = {(str(r.root.factor), r.root.text): r.cls for r in dr.roots(args.dps)}
+    ok, hits = near(poly, (c_re, c_im), tol, args.dps)
+    from .roots import isolate
+
+    allr = isolate(poly, args.dps)
+    with mpmath.workdps(args.dps + 10):
+        c = mpmath.mpc(mpmath.mpf(int(c_re.numerator)) / int(c_re.denominator),
+                       mpmath.mpf(int(c_im.numerator)) / int(c_im.denominator))
+        nearest = min(allr, key=lambda r: abs(r.value - c), default=None)
+        dist = abs(nearest.value - c) if nearest is not None else None
+
+    def rj(r):
+        out = {"value": r.text.replace(" ", ""), "radius": mpmath.nstr(r.radius, 3), "enclosure": _ball(r),
+               "multiplicity": r.multiplicity, "real": r.is_real}
+        if r.interval is not None:
+            out["interval"] = [str(r.interval[0]), str(r.interval[1])]
+        cls = classes.get((str(r.factor), r.text))
+        if cls:
+            out["class"] = cls
+        return out
+
+    if args.json:
+        print(json.dumps({"verified": ok, "claimed": args.root, "tol": str(tol), "of": what,
+                          "within_tol": [rj(r) for r in hits],
+                          "nearest": rj(nearest) if nearest is not None else None,
+                          "distance": mpmath.nstr(dist, 6) if dist is not None else None}, indent=2))
+    else:
+        verdict = "verified" if ok else "NOT verified"
+        print(f"{verdict}: {'a' if ok else 'no'} root of {what} lies within {_dec(tol, 6)} of {args.root}")
+        for r in hits or ([nearest] if nearest is not None else []):
+            label = "root" if ok else "nearest root"
+            cls = classes.get((str(r.factor), r.text))
+            print(f"  {label} {r.text}{' (x%d)' % r.multiplicity if r.multiplicity > 1 else ''}"
+                  f"{' ' + cls if cls else ''}, |root - claimed| <= "
+                  f"{mpmath.nstr(abs(r.value - c) + r.radius, 3)}; Arb enclosure {_ball(r)}")
+            if r.interval is not None and r.exact is None:
+                print(f"    exact isolating interval [{r.interval[0]}, {r.interval[1]}]")
+    return 0 if ok else 1
+
+
 def _run_paper(args):
     from .paper import format_table, reproduce
 
@@ -421,7 +592,11 @@ def main(argv=None):
     """Run ``antires``; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    limit = getattr(args, "max_megabytes", None)
+    saved = os.environ.get("ANTIRES_MAX_MEGABYTES")
     try:
+        if limit is not None:  # banded.check reads it; restored below
+            os.environ["ANTIRES_MAX_MEGABYTES"] = str(limit)
         return args.run(args)
     except NoSolutionError as exc:
         print(f"antires: no solution: {exc}", file=sys.stderr)
@@ -432,6 +607,12 @@ def main(argv=None):
     except AntiresError as exc:
         print(f"antires: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        if limit is not None:
+            if saved is None:
+                os.environ.pop("ANTIRES_MAX_MEGABYTES", None)
+            else:
+                os.environ["ANTIRES_MAX_MEGABYTES"] = saved
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -277,7 +277,7 @@ def isolate(p, dps=30):
             c0, c1 = q.coeffs()
             r = -c0 / c1
             exact = QQ(int(r.p), int(r.q))
-            out.append(_make_root(flint.acb(r), e, q, dps, exact=exact))
+            out.append(_make_root(_exact_ball(r, dps), e, q, dps, exact=exact))
             continue
         balls, _ = _isolate_factor(q, dps)
         out.extend(_make_root(b, e, q, dps) for b in balls)
@@ -285,6 +285,16 @@ def isolate(p, dps=30):
     cplx = sorted((r for r in out if not r.is_real),
                   key=lambda r: (_fmpq_of_arb(r.enclosure.real.mid()), _fmpq_of_arb(r.enclosure.imag.mid())))
     return real + cplx
+
+
+def _exact_ball(q, dps):
+    """The rational q as an Arb ball at the working precision of dps digits.
+
+    flint.acb(q) rounds to the ambient precision (53 bits by default), which
+    would give a rational root a relative radius near 1e-16 whatever dps is.
+    """
+    with flint.ctx.workprec(int(dps * 3.33) + 64):
+        return flint.acb(q)
 
 
 def _check_dps(dps):
@@ -338,7 +348,7 @@ def refine(root, dps):
     """
     _check_dps(dps)
     if root.exact is not None:
-        return _make_root(flint.acb(flint.fmpq(int(root.exact.numerator), int(root.exact.denominator))),
+        return _make_root(_exact_ball(flint.fmpq(int(root.exact.numerator), int(root.exact.denominator)), dps),
                           root.multiplicity, root.factor, dps, exact=root.exact)
     balls, bits = _isolate_factor(root.factor, dps)
     while True:

@@ -36,7 +36,9 @@ def _contains(outer, inner):
 def _rel_radius_ok(r, dps):
     # the requested precision: the Arb ball's relative radius is below 10^-dps
     ball = r.enclosure
-    return (ball.real.rad() + ball.imag.rad()) < ball.abs_lower() * flint.arb(10) ** (-dps) or r.exact is not None
+    if r.exact == 0:
+        return ball.is_zero() and ball.is_exact()
+    return (ball.real.rad() + ball.imag.rad()) < ball.abs_lower() * flint.arb(10) ** (-dps)
 
 
 EPS = Fraction(1, 10**40)
@@ -192,3 +194,17 @@ def test_precision_cap_raises_precision_error(monkeypatch):
     monkeypatch.setattr(roots, "_MAX_BITS", 128)
     with pytest.raises(PrecisionError, match="could not isolate"):
         isolate([-2, 0, 1], 200)
+
+
+@pytest.mark.parametrize("dps", [20, 60, 200])
+def test_rational_roots_have_balls_at_the_requested_precision(dps):
+    # 1/3 is not a binary fraction: its ball must still be 10^-dps tight (it was 53 bits once)
+    rs = isolate([1, -3], dps)
+    assert rs[0].exact == QQ(1, 3)
+    assert _rel_radius_ok_ball(rs[0], dps)
+    assert _rel_radius_ok_ball(refine(rs[0], 2 * dps), 2 * dps)
+
+
+def _rel_radius_ok_ball(r, dps):
+    ball = r.enclosure
+    return (ball.real.rad() + ball.imag.rad()) < ball.abs_lower() * flint.arb(10) ** (-dps)
