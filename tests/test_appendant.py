@@ -82,6 +82,7 @@ def test_beam_coupling_equals_direct_solve(heli, host, model):
     x, Ztot = direct(heli, [b], W)
     assert r.full() == x
     assert r.boundary == (29, 30, 37, 38)
+    assert [r.x[d - 1] for d in r.boundary] == r.x_B
     assert len(r.interior) == 1 and len(r.interior[0]) == 6
     # Eq. 34 from the Schur pieces equals the bordered solve's interior
     YII, YIB, _, _ = b.partition(W)
