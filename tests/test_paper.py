@@ -169,9 +169,6 @@ def test_cli_beta_text(capsys):
     assert status == 0 and "beta = 8.70894331" in out and "EI = 261268299." in out
 
 
-@pytest.mark.xfail(reason="known bug (sensitivity.py, called by the CLI since 1e71050): the sensitivity at the "
-                          "non-realizable root beta = -1.448 of g_23 is never certified (PrecisionError), so the "
-                          "CLI exits 2 instead of 1; remove this mark when fixed", strict=True)
 def test_cli_beta_no_solution_exit_1(capsys):
     status, _, err = run(capsys, "beta", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "1", "--dof", "23")
     assert status == 1 and "no realizable antiresonance" in err
@@ -228,3 +225,19 @@ def test_cli_coupled_impedance_singular_exit_2(capsys, host):
     k = -1 / host.columns([31]).to_list()[30][0]
     status, _, err = run(capsys, "attach", "--spring", f"31:{k}")
     assert status == 2 and "coupled impedance" in err and "singular" in err
+
+
+def test_finite_difference_matches_implicit_differentiation(heli, host):
+    """The paper table's d beta / d w (central difference of exact designs) agrees with
+    sensitivity.py's exact implicit differentiation to the O(delta^2) of the difference."""
+    from antires_sym.design import Design
+    from antires_sym.paper import _sensitivity
+    from antires_sym.sensitivity import sensitivity
+
+    for dof in (33, 35):
+        d = Design(paper_beam(heli, "1"))
+        a = design_appendant(heli, d.appendant, dof, W, dps=20, receptance=host)
+        (rs,) = sensitivity(heli, d, W, dof, dps=12, response=a.full, roots=a.realizable)
+        exact = float(rs["w"].text)
+        fd = float(_sensitivity(heli, dof, "consistent", QQ(W), 25))
+        assert abs(fd - exact) < 1e-6 * abs(exact)
