@@ -195,7 +195,7 @@ class Appendant:
         """The defining values that scale with beta, as (name, base) pairs."""
         return tuple((k, v) for k, v in self.properties if k in _SCALED)
 
-    def property(self, name):
+    def value(self, name):
         """The defining value ``name`` (e.g. ``"EI"``), or InputError."""
         for k, v in self.properties:
             if k == name:

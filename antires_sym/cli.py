@@ -349,7 +349,7 @@ def _run_beta(args):
             "parameter": str(full.param), "dof": args.dof, "model": s.name,
             "elements": [], "property": "appendant (beta M_A, beta K_A)",
             "appendant": {"kind": "beam", "ends": [list(p) for p in (b.host_dofs[:2], b.host_dofs[2:])],
-                          "length": str(b.property("L")), "n_elements": args.n_elements,
+                          "length": str(b.value("L")), "n_elements": args.n_elements,
                           "EI": str(base["EI"]), "mass": str(base["m0"]), "mass_model": args.mass_model},
             "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
             "rank": full.rank, "formal_degree": full.formal_degree, "degree": full.degree,
@@ -361,7 +361,7 @@ def _run_beta(args):
         print(json.dumps(out, indent=2))
     else:
         print(f"Method 3 on {s.name}, w = {w} rad/s")
-        print(f"  {Design(b).describe()}: L = {b.property('L')} ft, {args.n_elements} elements, "
+        print(f"  {Design(b).describe()}: L = {b.value('L')} ft, {args.n_elements} elements, "
               f"EI = {base['EI']}, m0 = {base['m0']}, {args.mass_model} mass; DOF {args.dof} "
               f"({full.labels[args.dof - 1]})")
         print(f"  rank(H_BB) = {full.rank}  (degree of Delta = {full.degree}; |B| = {full.formal_degree})")

@@ -213,10 +213,10 @@ def test_designed_appendant_by_direct_solve(heli, host):
     d = Design(b)
     a = design_appendant(heli, b, 33, W, dps=30, receptance=host)
     designed = d.designed(a.best())
-    EI = designed.property("EI")
-    assert EI / 30000000 == designed.property("m0") == as_rational(a.best().text)
+    EI = designed.value("EI")
+    assert EI / 30000000 == designed.value("m0") == as_rational(a.best().text)
     S = assemble_coupled(heli, [designed])
     x = [r[0] for r in solve(impedance(S, W), S.f).to_list()]
     scale = max(abs(v) for v in x[22:44])
     assert x[32] != 0 and abs(x[32]) < QQ(1, 10**26) * scale
-    assert d.designed(QQ(1, 2)).property("m0") == QQ(1, 2)
+    assert d.designed(QQ(1, 2)).value("m0") == QQ(1, 2)
