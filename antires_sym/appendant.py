@@ -323,6 +323,14 @@ def absorber(dof, k, m, *, c=None, name=None):
 
     Local DOF 1 is the absorber mass (interior), local DOF 2 the attachment.
     Undamped and tuned (k/m = w^2) it makes host DOF ``dof`` antiresonant.
+
+    Examples
+    --------
+    >>> a = absorber(33, k=2000, m=1)
+    >>> a.interior, a.host_dofs, dict(a.properties)
+    ((1,), (33,), {'k': 2000, 'm': 1})
+    >>> boundary_impedance(a, 60).to_Matrix()   # -w^2 m k / (k - w^2 m)
+    Matrix([[4500]])
     """
     k = as_rational(k, "absorber stiffness k", positive=True)
     m = as_rational(m, "absorber mass m", positive=True)
@@ -335,14 +343,30 @@ def absorber(dof, k, m, *, c=None, name=None):
 
 
 def point_mass(dof, m, *, name=None):
-    """A point mass m on host DOF ``dof`` (no interior DOF)."""
+    """A point mass m on host DOF ``dof`` (no interior DOF).
+
+    Examples
+    --------
+    >>> boundary_impedance(point_mass(33, 2), 60).to_Matrix()
+    Matrix([[-7200]])
+    """
     m = as_rational(m, "point mass m", positive=True)
     return Appendant(DomainMatrix([[m]], (1, 1), QQ), DomainMatrix([[QQ(0)]], (1, 1), QQ), ((1, dof),),
                      labels=("point mass",), name=name or f"point mass on DOF {dof}", properties=(("m", m),))
 
 
 def spring(dof1, k, dof2=None, *, name=None):
-    """A linear spring k between host DOF ``dof1`` and ``dof2``, or to ground (``dof2=None``)."""
+    """A linear spring k between host DOF ``dof1`` and ``dof2``, or to ground (``dof2=None``).
+
+    Examples
+    --------
+    >>> spring(29, 10, 37).host_dofs, spring(29, 10).host_dofs
+    ((29, 37), (29,))
+    >>> boundary_impedance(spring(29, 10, 37), 60).to_Matrix()
+    Matrix([
+    [ 10, -10],
+    [-10,  10]])
+    """
     k = as_rational(k, "spring stiffness k", positive=True)
     if dof2 is None:
         return Appendant(DomainMatrix([[QQ(0)]], (1, 1), QQ), DomainMatrix([[k]], (1, 1), QQ), ((1, dof1),),
@@ -411,6 +435,14 @@ def combine(appendants, w):
 
     ``appendants`` holds :class:`Appendant` objects or ``(appendant, scale)``
     pairs (the appendant with scale x M_A, K_A, C_A).
+
+    Examples
+    --------
+    >>> B, H = combine([spring(29, 10, 33), (point_mass(33, 1), 2)], 60)
+    >>> B, H.to_Matrix()
+    ((29, 33), Matrix([
+    [ 10,   -10],
+    [-10, -7190]]))
     """
     designs = _designs(appendants)
     B = union_boundary(designs)
@@ -602,6 +634,13 @@ def assemble_coupled(structure, appendants):
     :meth:`CoupledResponse.full`).  The load stays on the host.  This is the
     direct route that Method 2 avoids; it is what the tests check Method 2/3
     against, and what :func:`natural_frequencies` uses.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> S = assemble_coupled(helicopter(), [absorber(33, 10, 1)])
+    >>> S.N, S.labels[-1]
+    (45, 'absorber on DOF 33: absorber mass w')
     """
     designs = _designs(appendants)
     N = structure.N
@@ -654,6 +693,15 @@ def characteristic_polynomial(structure, appendants=()):
     or no-rotary beam, a spring end) are condensed statically first, which is
     exact: det(K - lambda M) = det(K_bb) det(K_c - lambda M_aa).  P is the
     characteristic polynomial of M_aa^-1 K_c (monic).  Undamped only.
+
+    Examples
+    --------
+    >>> from sympy import QQ
+    >>> from sympy.polys.matrices import DomainMatrix
+    >>> host = Structure(M=DomainMatrix([[QQ(1)]], (1, 1), QQ), K=DomainMatrix([[QQ(5)]], (1, 1), QQ),
+    ...                  f=DomainMatrix([[QQ(1)]], (1, 1), QQ))
+    >>> characteristic_polynomial(host, [absorber(1, 2, "0.5")]).as_expr()
+    lambda**2 - 11*lambda + 20
     """
     s = assemble_coupled(structure, appendants) if appendants else structure
     if s.damped:
