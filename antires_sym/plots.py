@@ -217,9 +217,13 @@ def _float_coeffs(poly):
     return np.array([float(c) for c in reversed(poly.rep.to_list())] or [0.0])
 
 
-def _default_span(dr_roots, lower, p0):
+def _default_span(dr_roots, poles, lower, p0):
+    """The bound, p = 0 and the realizable roots; realizable poles close by; a 25 % margin."""
     pts = [float(lower), float(p0)] + [float(r.value) for r in dr_roots if r.cls == "antiresonance"]
     lo, hi = min(pts), max(pts)
+    width = hi - lo if hi > lo else 1.0
+    near = [float(p.value) for p in poles if p.realizable and lo - width / 2 <= float(p.value) <= hi + width / 2]
+    lo, hi = min([lo] + near), max([hi] + near)
     pad = 0.25 * (hi - lo) if hi > lo else 1.0
     return lo - pad, hi + pad
 
@@ -242,7 +246,8 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
     dof : int
     lo, hi : float, optional
         The parameter range; default: the realizable bound, the unmodified
-        value and every realizable antiresonance, with a 25 % margin.
+        value, every realizable antiresonance and the realizable poles close
+        to them, with a 25 % margin.
     samples : int
         Grid points (the grid is refined geometrically next to each root and
         pole, so the dips and spikes are drawn deep).
@@ -264,7 +269,7 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
     roots = dr.roots(dps)
     poles = full.poles(dps)
     if lo is None or hi is None:
-        dlo, dhi = _default_span(roots, full.lower, p0)
+        dlo, dhi = _default_span(roots, poles, full.lower, p0)
         lo = dlo if lo is None else lo
         hi = dhi if hi is None else hi
     if not hi > lo:

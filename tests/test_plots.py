@@ -201,7 +201,7 @@ def test_paper_frf_dips_at_the_design_frequency(paper):
         dips = [ln for ln in ax.lines if ln.get_label().endswith(": antiresonance")]
         original, modified = dips
         assert min(abs(x - 60) for x in modified.get_xdata()) < 1e-6  # the design makes w = 60 a zero
-        # the original's nearest zero: 59.05 rad/s for DOF 33 (why Fig. 5's DOF 33 is so sensitive)
+        # the original's nearest zero: 60.95 rad/s for DOF 33 (why Fig. 5's DOF 33 is so sensitive)
         assert min(abs(x - 60) for x in original.get_xdata()) > 0.5
 
 
