@@ -88,6 +88,7 @@ def build_parser():
     pa.add_argument("--dof", type=int, required=True, help="DOF to make antiresonant (1-based, as in the paper)")
     pa.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
                     help="scale EI (stiffness) or the mass per length (mass); default stiffness")
+    _plot_option(pa, "|x_k| against alpha, and the response per DOF at the design")
     _common(pa)
     pa.set_defaults(run=_run_alpha)
 
@@ -99,6 +100,7 @@ def build_parser():
     pb.add_argument("--dof", type=int, required=True,
                     help="DOF to make antiresonant (1-based, as in the paper; the beam's interior DOF follow "
                          "the host's: 45, 46, ... for the helicopter)")
+    _plot_option(pb, "|x_k| against beta, and the response per DOF at the design")
     _common(pb)
     pb.set_defaults(run=_run_beta)
 
@@ -117,6 +119,7 @@ def build_parser():
                     help="DOF reported (default the fuselage DOF 23-44)")
     pt.add_argument("--frequencies", action="store_true",
                     help="also print the natural frequencies of the coupled structure and of the host")
+    _plot_option(pt, "original and modified response per DOF, and the percent reduction (paper Fig. 5)")
     _common(pt)
     pt.set_defaults(run=_run_attach)
 
@@ -147,6 +150,10 @@ def build_parser():
     pp.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     pp.add_argument("--markdown", action="store_true",
                     help="print only the Markdown table (the README's 'Reproducing the paper' block)")
+    pp.add_argument("--plots", default=None, metavar="DIR",
+                    help="also write the paper's figures as PNG files in DIR (created if needed): fig5.png ... "
+                         "fig8.png, the design curves fig6_alpha, fig7_beta, fig8_beta and the frequency "
+                         "responses fig6_frf, fig7_frf, fig8_frf")
     pp.set_defaults(run=_run_paper)
     return parser
 
@@ -198,7 +205,8 @@ def _factor_lines(poly, label):
     """Human summary of the irreducible factors of a polynomial (monic, 6 digits)."""
     if poly.is_zero:
         return [f"  {label} = 0"]
-    lc, factors = to_flint(poly).factor()
+    f = to_flint(poly)
+    lc, factors = f.leading_coefficient(), f.factor()[1]  # factor()[0] is the content, not lc
     parts = []
     for q, e in factors:
         qm = q / q.leading_coefficient()
@@ -207,6 +215,27 @@ def _factor_lines(poly, label):
                          for i, c in enumerate(qm.coeffs()) if c != 0)
         parts.append(f"({terms.lstrip('+ ')})" + (f"^{e}" if e > 1 else ""))
     return [f"  {label} = {mpmath.nstr(mpmath.mpf(int(lc.p)) / int(lc.q), 6)} * " + " * ".join(parts)]
+
+
+def _plot_option(p, what):
+    p.add_argument("--plot", default=None, metavar="FILE",
+                   help=f"also write a figure to FILE (PNG; another extension picks another format): {what}")
+
+
+def _write_plot(args, make):
+    """--plot FILE: write ``make(plots)``; matplotlib is imported only when a plot is asked for."""
+    if getattr(args, "plot", None):
+        from . import plots
+
+        plots.save(make(plots), args.plot)
+        print(f"antires: wrote {args.plot}", file=sys.stderr)
+
+
+def _shown_dofs(args, s):
+    """DOF of the per-DOF panels: the fuselage for the built-in helicopter, else every DOF."""
+    from .models.helicopter import FUSELAGE_DOFS
+
+    return FUSELAGE_DOFS if getattr(args, "model", None) is None else tuple(range(1, s.N + 1))
 
 
 def _run_alpha(args):
@@ -221,6 +250,7 @@ def _run_alpha(args):
     dr, full = a.response, a.full
     designs = {id(r): d for r, d in a.designs}
     sens = _sensitivities(s, mod, w, args.dof, a, Omega, args.dps) if not dr.identically_zero else {}
+    _write_plot(args, lambda plots: plots.design_figure(a, dofs=_shown_dofs(args, s), dps=min(args.dps, 30)))
     if args.json:
         roots = []
         for cr in a.roots:
@@ -330,6 +360,7 @@ def _run_beta(args):
     a = design_appendant(s, b, args.dof, w, dps=args.dps)
     dr, full = a.response, a.full
     sens = _sensitivities(s, Design(b), w, args.dof, a, Omega, args.dps) if not dr.identically_zero else {}
+    _write_plot(args, lambda plots: plots.design_figure(a, dofs=_shown_dofs(args, s), dps=min(args.dps, 30)))
     designs = {id(r): dict((name, v) for name, _, v in d) for r, d in a.designs}
     base = dict(b.scaled_values())
     if args.json:
@@ -414,6 +445,7 @@ def _run_attach(args):
         s.dof_index(d)
     r = appendant.couple(Receptance(s, w), apps)
     rep = reduction(r.x0, r.x, dofs, s.labels, dps=args.dps)
+    _write_plot(args, lambda plots: plots.coupled_figure(r, dofs=dofs, labels=s.labels, dps=min(args.dps, 30)))
     freqs = None
     if args.frequencies:
         freqs = (appendant.natural_frequencies(s, apps, dps=args.dps), appendant.natural_frequencies(s, dps=args.dps))
@@ -578,6 +610,12 @@ def _run_paper(args):
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
     rows = reproduce(args.dps)
+    if args.plots:
+        from .plots import save_paper_figures
+
+        paths = save_paper_figures(args.plots, dps=min(args.dps, 30))
+        print(f"antires: wrote {len(paths)} figures to {args.plots}: "
+              f"{', '.join(os.path.basename(p) for p in paths)}", file=sys.stderr)
     if args.json:
         print(json.dumps({"examples": [r.to_dict() for r in rows]}, indent=2))
     elif args.markdown:

@@ -211,3 +211,56 @@ def test_save_reports_unwritable_paths(tmp_path):
     assert (tmp_path / "x.png").stat().st_size > 0 and path == tmp_path / "x.png"
     with pytest.raises(InputError, match="cannot write"):
         plots.save(ax.figure, tmp_path / "missing" / "x.png")
+
+
+# -- the CLI's --plot / --plots ----------------------------------------------------------------
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def test_cli_alpha_without_plot_does_not_import_matplotlib():
+    code = ("import sys; from antires_sym.cli import main; "
+            "status = main(['alpha', '--elements', '12', '19', '--dof', '31', '--dps', '8']); "
+            "sys.exit(10 * status + ('matplotlib' in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+
+
+def test_cli_alpha_plot(tmp_path, capsys):
+    from antires_sym.cli import main
+
+    out = tmp_path / "alpha.png"
+    assert main(["alpha", "--elements", "12", "19", "--dof", "31", "--dps", "12", "--plot", str(out)]) == 0
+    text, err = capsys.readouterr()
+    assert out.read_bytes()[:8] == PNG and f"wrote {out}" in err
+    # the factored form prints the leading coefficient (flint's factor() gives the content instead)
+    dr = Modification((12, 19)).response(__import__("antires_sym").helicopter(), 60)[31]
+    lc = float(dr.numerator.LC())
+    assert f"g_31 / gcd = {lc:.5e}".replace("e-0", "e-") in text
+    assert "gcd(g, Delta) = 1.0 * (1.44966 + 2.45584 a + 1.0 a^2)" in text
+
+
+def test_cli_beta_and_attach_plot(tmp_path, capsys):
+    from antires_sym.cli import main
+
+    b, t = tmp_path / "beta.png", tmp_path / "attach.png"
+    assert main(["beta", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "1", "--dof", "33", "--dps", "10",
+                 "--plot", str(b)]) == 0
+    assert main(["attach", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "0.5", "--plot", str(t)]) == 0
+    assert b.read_bytes()[:8] == PNG and t.read_bytes()[:8] == PNG
+    assert main(["alpha", "--elements", "12", "19", "--dof", "31", "--plot", str(tmp_path / "no" / "x.png")]) == 2
+    assert "cannot write the plot" in capsys.readouterr().err
+
+
+def test_cli_paper_plots(tmp_path, capsys):
+    from antires_sym.cli import main
+
+    d = tmp_path / "figs"
+    assert main(["paper", "--dps", "15", "--json", "--plots", str(d)]) == 0
+    out, err = capsys.readouterr()
+    assert __import__("json").loads(out)["examples"]  # stdout stays one JSON object
+    names = sorted(p.name for p in d.iterdir())
+    assert names == sorted(f"{n}.png" for n in ("fig5", "fig6", "fig7", "fig8", "fig6_alpha", "fig7_beta",
+                                                  "fig8_beta", "fig6_frf", "fig7_frf", "fig8_frf"))
+    assert all((d / n).read_bytes()[:8] == PNG for n in names)
+    assert "wrote 10 figures" in err
