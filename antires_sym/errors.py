@@ -16,6 +16,7 @@ __all__ = [
     "NoSolutionError",
     "PrecisionError",
     "NotSupportedError",
+    "WorkLimitError",
 ]
 
 
@@ -57,3 +58,7 @@ class PrecisionError(AntiresError):
 
 class NotSupportedError(InputError):
     """The combination of options is valid in principle but not implemented."""
+
+
+class WorkLimitError(NotSupportedError):
+    """An exact computation would exceed its configured size limit (the estimate names it)."""

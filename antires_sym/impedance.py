@@ -19,6 +19,7 @@ from sympy.polys.matrices import DomainMatrix
 from sympy.polys.matrices._dfm import DFM
 from sympy.polys.matrices.exceptions import DMNonInvertibleMatrixError
 
+from . import banded
 from .errors import ResonanceError
 from .rational import as_rational
 
@@ -60,6 +61,8 @@ def solve(Z, B, *, what="Z(w)"):
     ResonanceError
         When Z is singular; ``what`` names the matrix in the message.
     """
+    if Z.domain == QQ and B.domain == QQ and banded.use_banded(Z):
+        return banded.solve_banded(Z, B, what=what)  # large and banded: O(N b (b + m)), see banded.py
     if Z.domain == QQ and B.domain == QQ and GROUND_TYPES == "flint":
         try:
             X = Z.to_dfm().rep.solve(B.to_dfm().rep)
@@ -87,20 +90,34 @@ class Receptance:
     structure : Structure
     w : rational-like
         Excitation frequency, rad/s.
+    max_megabytes : float, optional
+        Refuse (:class:`~antires_sym.errors.WorkLimitError`) an exact solve of a
+        large Z (N >= :data:`~antires_sym.banded.BANDED_MIN_N`) whose result is
+        estimated above this size; default :data:`~antires_sym.banded.DEFAULT_MAX_MEGABYTES`.
+    report : callable, optional
+        Called with a one-line :class:`~antires_sym.banded.WorkEstimate`
+        description before each large exact solve starts.
     """
 
-    def __init__(self, structure, w):
+    def __init__(self, structure, w, *, max_megabytes=None, report=None):
         self.structure = structure
         self.w = as_rational(w, "excitation frequency w", positive=True)
         self.Z = impedance(structure, self.w)
         self._cols = {}
         self._x0 = None
         self.solves = 0  # right-hand sides solved so far, for benchmarks and tests
+        self.max_megabytes = max_megabytes
+        self.report = report
+        self.estimate = None  # the WorkEstimate of the last large solve
 
     def _what(self):
         return f"Z(w) of {self.structure.name} at w={self.w} rad/s"
 
     def _solve(self, B):
+        if self.structure.N >= banded.BANDED_MIN_N:
+            self.estimate = banded.check(self.Z, B.shape[1], self.max_megabytes, what=self._what())
+            if self.report is not None:
+                self.report(self.estimate.describe())
         self.solves += B.shape[1]
         return solve(self.Z, B, what=self._what())
 

@@ -1,0 +1,375 @@
+"""Exact solves of large banded (sparse) impedances over QQ, with a work estimate.
+
+A beam chain's impedance Z(w) = K - w^2 M is banded: an element couples the
+four DOF (w1, theta1, w2, theta2), so the half-bandwidth is 3 with the
+natural numbering.  A dense exact solve (``fmpq_mat.solve``, also with
+``algorithm="dixon"``) costs O(N^3) operations on numbers of ~N digits and
+takes about 15 s at N = 1000; this module solves Z X = B in O(N b (b + m))
+operations instead (b the bandwidth, m the number of right-hand sides), which
+is what :class:`~antires_sym.impedance.Receptance` needs: R f and a few
+columns R[:, dofs].
+
+Algorithm (fraction-free, integer only, no gcd in the elimination):
+
+1. Rows are reordered by reverse Cuthill-McKee when that narrows the band
+   (the helicopter's hub spring couples DOF 11 and 33, for instance).
+2. Each row of [Z | B] is multiplied by the lcm of its denominators, giving
+   an integer system A X = B' with the same solution.
+3. Bareiss elimination restricted to the band.  Bareiss' step
+   a_ij <- (p_k a_ij - a_ik a_kj) / p_(k-1) (exact division, p_k the k-th
+   pivot) keeps every entry a minor of A, so entries grow linearly (about
+   N x digits per entry) instead of doubling.  A row that has a zero in the
+   pivot column is only multiplied by p_k / p_(k-1); over the steps it stays
+   outside the band these factors telescope to p_(k-1) / p_s, so such rows
+   are scaled once, lazily, when the band reaches them.  A zero pivot (Z is
+   indefinite above the first natural frequency) is handled by a row
+   exchange inside the band; no pivot anywhere in the column means Z is
+   singular.
+4. Fraction-free back substitution: y = det(A) x is an integer vector
+   (Cramer), y_i = (det b'_i - sum_j u_ij y_j) / u_ii exactly.
+5. x = y / det, reduced once per entry.
+
+The exact result is large: every entry of R is a ratio of two numbers of up
+to ``det_digits`` digits (Hadamard's bound on det A).  :func:`estimate`
+reports N, the bandwidth, the digit growth and the size of the result
+*before* any work is done, and :func:`check` refuses a solve whose result
+would exceed a configurable limit (:class:`~antires_sym.errors.WorkLimitError`).
+"""
+
+import math
+import os
+from dataclasses import dataclass
+
+import flint
+import numpy as np
+import scipy.sparse
+from scipy.sparse.csgraph import reverse_cuthill_mckee
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
+from sympy.polys.matrices._dfm import DFM
+
+from .errors import InputError, ResonanceError, WorkLimitError
+
+__all__ = [
+    "DEFAULT_MAX_MEGABYTES",
+    "BANDED_MIN_N",
+    "WorkEstimate",
+    "estimate",
+    "check",
+    "solve_banded",
+    "use_banded",
+]
+
+DEFAULT_MAX_MEGABYTES = 1024
+"""Default limit on the estimated size of an exact solution (MB of numerators
+and denominators).  N = 1000 beam chain, 9 columns: about 35 MB."""
+
+BANDED_MIN_N = 120
+"""Below this size the dense flint solve is as fast and is used instead."""
+
+_BYTES_PER_DIGIT = math.log2(10) / 8
+
+
+def _rows(Z):
+    """Z as a list of {col: QQ} dicts (sparse rows)."""
+    sdm = Z.to_sdm() if hasattr(Z, "to_sdm") else Z.to_sparse().rep
+    N = Z.shape[0]
+    return [dict(sdm.get(i, {})) for i in range(N)]
+
+
+def _bands(rows, order=None):
+    """(lower, upper) half-bandwidths of the rows, optionally in a symmetric order."""
+    lo = up = 0
+    if order is None:
+        for i, r in enumerate(rows):
+            if r:
+                lo, up = max(lo, i - min(r)), max(up, max(r) - i)
+        return lo, up
+    pos = np.empty(len(order), dtype=np.int64)
+    pos[order] = np.arange(len(order))
+    for i, r in enumerate(rows):
+        if r:
+            cols = [pos[j] for j in r]
+            lo, up = max(lo, pos[i] - min(cols)), max(up, max(cols) - pos[i])
+    return int(lo), int(up)
+
+
+def _ordering(rows):
+    """A symmetric permutation (new position -> old index) and its bandwidths.
+
+    Reverse Cuthill-McKee on the pattern of Z + Z^T, kept only when it narrows
+    the band; otherwise the identity.
+    """
+    N = len(rows)
+    natural = _bands(rows)
+    if N < 3:
+        return None, natural
+    r = [i for i, row in enumerate(rows) for _ in row]
+    c = [j for row in rows for j in row]
+    P = scipy.sparse.coo_matrix((np.ones(len(r)), (r, c)), shape=(N, N)).tocsr()
+    perm = reverse_cuthill_mckee(P + P.T, symmetric_mode=True)
+    bands = _bands(rows, perm)
+    if max(bands) < max(natural):
+        return [int(p) for p in perm], bands
+    return None, natural
+
+
+@dataclass(frozen=True)
+class WorkEstimate:
+    """What an exact solve Z X = B will cost, known before it starts.
+
+    Attributes
+    ----------
+    N : int
+        Size of Z.
+    columns : int
+        Number of right-hand sides (R f and the receptance columns).
+    lower, upper : int
+        Half-bandwidths of Z in the order the banded solver uses.
+    entry_digits : int
+        Largest number of decimal digits of an entry of a row of Z scaled to
+        integers (the input size).
+    det_digits : int
+        Hadamard's bound on the digits of det Z (integer-scaled): every
+        entry of the solution is a ratio of numbers of at most about this
+        many digits, which is the digit growth (about N x entry_digits / 2
+        for a beam chain, against entry_digits at the input).
+    megabytes : float
+        Estimated size of the exact solution: columns x N entries, each a
+        numerator and a denominator of det_digits digits.
+    method : str
+        ``"banded"`` or ``"dense"`` (see :func:`use_banded`).
+    """
+
+    N: int
+    columns: int
+    lower: int
+    upper: int
+    entry_digits: int
+    det_digits: int
+    megabytes: float
+    method: str
+
+    def describe(self):
+        """One line for a user, printed before a long solve."""
+        return (f"exact solve: N = {self.N}, {self.columns} right-hand side(s), {self.method} "
+                f"(half-bandwidths {self.lower}/{self.upper}); entries of up to {self.entry_digits} digits "
+                f"grow to up to {self.det_digits} digits (Hadamard bound); result about "
+                f"{self.megabytes:.1f} MB")
+
+
+def _scaled_int_rows(rows):
+    """Each row times the lcm of its denominators: (integer rows, scale per row)."""
+    out, scales = [], []
+    for r in rows:
+        d = 1
+        for v in r.values():
+            q = int(v.denominator)
+            if q != 1:
+                d = d * q // math.gcd(d, q)
+        out.append({j: int(v.numerator) * (d // int(v.denominator)) for j, v in r.items()})
+        scales.append(d)
+    return out, scales
+
+
+def use_banded(Z, bands=None):
+    """True when the banded solver is the better choice for Z (large and narrow band)."""
+    N = Z.shape[0]
+    if N < BANDED_MIN_N:
+        return False
+    if bands is None:
+        _, bands = _ordering(_rows(Z))
+    return sum(bands) + 1 <= N // 8
+
+
+def estimate(Z, columns):
+    """The :class:`WorkEstimate` of solving Z X = B with ``columns`` right-hand sides.
+
+    Costs O(nnz(Z)): the bandwidth, the integer scaling of each row and the
+    log of Hadamard's bound prod_i ||A_i||_2.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> from antires_sym.impedance import impedance
+    >>> e = estimate(impedance(helicopter(), 60), 9)
+    >>> e.N, e.method, e.det_digits > 100
+    (44, 'dense', True)
+    """
+    rows = _rows(Z)
+    _, bands = _ordering(rows)
+    ints, _ = _scaled_int_rows(rows)
+    entry = 1
+    log10_det = 0.0
+    for r in ints:
+        if not r:
+            continue
+        big = max(abs(v) for v in r.values())
+        entry = max(entry, len(str(big)))
+        # log10 ||r||_2 without overflow: scale by the largest entry
+        e = big.bit_length()
+        s = sum((abs(v) / 2.0 ** (e - 1)) ** 2 for v in r.values()) if e > 1000 else \
+            sum(float(v) ** 2 for v in r.values())
+        log10_det += (0.5 * math.log10(s) + ((e - 1) * math.log10(2) if e > 1000 else 0.0))
+    det_digits = max(1, int(math.ceil(log10_det)))
+    N = Z.shape[0]
+    mb = 2 * N * columns * det_digits * _BYTES_PER_DIGIT / 1e6
+    method = "banded" if (Z.domain == QQ and use_banded(Z, bands)) else "dense"
+    return WorkEstimate(N, columns, bands[0], bands[1], entry, det_digits, mb, method)
+
+
+def check(Z, columns, max_megabytes=None, *, what="Z(w)"):
+    """The estimate, or :class:`WorkLimitError` when it exceeds ``max_megabytes``.
+
+    ``max_megabytes=None`` uses the environment variable
+    ``ANTIRES_MAX_MEGABYTES`` when set (the CLI's ``--max-megabytes`` sets it
+    for one command), else :data:`DEFAULT_MAX_MEGABYTES`; ``float("inf")``
+    disables the limit.
+    """
+    limit = max_megabytes
+    if limit is None:
+        env = os.environ.get("ANTIRES_MAX_MEGABYTES")
+        try:
+            limit = float(env) if env else DEFAULT_MAX_MEGABYTES
+        except ValueError:
+            raise InputError(f"ANTIRES_MAX_MEGABYTES={env!r} is not a number") from None
+    e = estimate(Z, columns)
+    if e.megabytes > limit:
+        raise WorkLimitError(
+            f"{what}: {e.describe()}, above the limit of {limit} MB; use the float path "
+            f"(antires_sym.sparse) or raise the limit (max_megabytes / --max-megabytes)")
+    return e
+
+
+def solve_banded(Z, B, *, what="Z(w)"):
+    """Solve Z X = B exactly over QQ for a banded (sparse) Z; the module docstring's algorithm.
+
+    Parameters
+    ----------
+    Z : DomainMatrix over QQ, N x N (any format; sparse is cheapest)
+    B : DomainMatrix over QQ, N x m
+
+    Returns
+    -------
+    DomainMatrix over QQ (flint-backed when available), N x m.
+
+    Raises
+    ------
+    ResonanceError
+        Z is singular; ``what`` names it.
+
+    Examples
+    --------
+    >>> from sympy import QQ
+    >>> from sympy.polys.matrices import DomainMatrix
+    >>> Z = DomainMatrix({0: {0: QQ(0), 1: QQ(1)}, 1: {0: QQ(1), 1: QQ(1, 2)}}, (2, 2), QQ)
+    >>> solve_banded(Z, DomainMatrix({0: {0: QQ(1)}}, (2, 1), QQ)).to_Matrix().T
+    Matrix([[-1/2, 1]])
+    """
+    if Z.domain != QQ or B.domain != QQ:
+        raise InputError(f"the banded solver works over QQ, got {Z.domain} and {B.domain}")
+    N, m = Z.shape[0], B.shape[1]
+    if Z.shape != (N, N) or B.shape[0] != N:
+        raise InputError(f"shapes {Z.shape} and {B.shape} do not match")
+    rows = _rows(Z)
+    brows = _rows(B)
+    order, (lo, _) = _ordering(rows)
+    if order is not None:
+        pos = {old: new for new, old in enumerate(order)}
+        rows = [{pos[j]: v for j, v in rows[old].items()} for old in order]
+        brows = [brows[old] for old in order]
+    # integer rows of [Z | B], one scale per row
+    full = [dict(r) for r in rows]
+    for i, b in enumerate(brows):
+        for j, v in b.items():
+            full[i][N + j] = v
+    ints, _ = _scaled_int_rows(full)
+    fz = flint.fmpz
+    A, Bv = [], []
+    for r in ints:
+        A.append({j: fz(v) for j, v in r.items() if j < N and v != 0})
+        Bv.append([fz(r.get(N + c, 0)) for c in range(m)])
+    stamp = [-1] * N       # row i holds a^(stamp[i]); p[-1] = 1
+    piv = {-1: fz(1)}
+
+    def bring(i, k):
+        # row i to a^(k-1): multiply by p_(k-1) / p_stamp (Bareiss' telescoped scaling)
+        s = stamp[i]
+        if s == k - 1:
+            return
+        num, den = piv[k - 1], piv[s]
+        A[i] = {j: v * num // den for j, v in A[i].items()}
+        Bv[i] = [v * num // den if v else v for v in Bv[i]]
+        stamp[i] = k - 1
+
+    for k in range(N):
+        hi = min(N, k + lo + 1)
+        bring(k, k)
+        if not A[k].get(k):
+            for i in range(k + 1, hi):
+                if A[i].get(k):
+                    bring(i, k)
+                    A[k], A[i] = A[i], A[k]
+                    Bv[k], Bv[i] = Bv[i], Bv[k]
+                    break
+            else:
+                raise ResonanceError(f"{what} is singular: the structure resonates there")
+        rk, bk = A[k], Bv[k]
+        pk, pprev = rk[k], piv[k - 1]
+        tail = [(j, v) for j, v in rk.items() if j > k]
+        for i in range(k + 1, hi):
+            aik = A[i].get(k)
+            if not aik:
+                continue
+            bring(i, k)
+            ri = A[i]
+            aik = ri.pop(k)
+            new = {j: v * pk for j, v in ri.items()}
+            for j, v in tail:
+                new[j] = new.get(j, 0) - aik * v
+            A[i] = {j: v // pprev for j, v in new.items() if v}
+            bi = Bv[i]
+            Bv[i] = [(pk * bi[c] - aik * bk[c]) // pprev for c in range(m)]
+            stamp[i] = k
+        piv[k] = pk
+    det = piv[N - 1]
+    Y = _back_substitute(A, Bv, det, m)
+    return _rational_matrix(Y, det, order, N, m)
+
+
+def _back_substitute(A, Bv, det, m):
+    """y = det x from the fraction-free triangle: y_i = (det b_i - sum_j u_ij y_j) / u_ii."""
+    N = len(A)
+    Y = [None] * N
+    for i in range(N - 1, -1, -1):
+        ri = A[i]
+        acc = [det * v for v in Bv[i]]
+        for j, u in ri.items():
+            if j > i:
+                yj = Y[j]
+                for c in range(m):
+                    if yj[c]:
+                        acc[c] -= u * yj[c]
+        pi = ri[i]
+        Y[i] = [a // pi for a in acc]
+    return Y
+
+
+def _rational_matrix(Y, det, order, N, m):
+    """x = y / det as a flint-backed DomainMatrix, rows back in the caller's order."""
+    X = flint.fmpq_mat(N, m)
+    fq = flint.fmpq
+    # det carries the row scales (prod of the lcms), and most y share that factor
+    # with it: dividing it out first (one gcd, then a cheap divisibility test per
+    # entry) makes the per-entry gcd of fmpq's canonical form act on smaller numbers
+    first = next((v for y in Y for v in y if v), None)
+    G = flint.fmpz(1) if first is None else flint.fmpz.gcd(det, first)
+    detG = det // G
+    for new in range(N):
+        old = order[new] if order is not None else new
+        y = Y[new]
+        for c in range(m):
+            v = y[c]
+            if v:
+                X[old, c] = fq(v // G, detG) if v % G == 0 else fq(v, det)
+    return DomainMatrix.from_rep(DFM(X, (N, m), QQ))
