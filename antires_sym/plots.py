@@ -150,7 +150,7 @@ def response_vs_dof(original, modified=None, *, dofs=FUSELAGE_DOFS, antiresonant
     ax.set_xlabel("DOF (odd: translation w, ft; even: rotation θ, rad)")
     ax.set_ylabel("response amplitude |x|")
     ax.set_ylim(bottom=0)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper center")  # fuselage responses are smallest mid-fuselage
     if title:
         ax.set_title(title, fontsize=10, pad=14 if antiresonant else 6)
     return ax

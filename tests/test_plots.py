@@ -264,3 +264,15 @@ def test_cli_paper_plots(tmp_path, capsys):
                                                   "fig8_beta", "fig6_frf", "fig7_frf", "fig8_frf"))
     assert all((d / n).read_bytes()[:8] == PNG for n in names)
     assert "wrote 10 figures" in err
+
+
+def test_readme_shows_the_figure_and_links_every_notebook():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text()
+    assert "](docs/fig6.png)" in readme
+    png = (root / "docs" / "fig6.png").read_bytes()
+    assert png[:8] == PNG and len(png) < 100_000
+    for nb in sorted((root / "notebooks").glob("*.ipynb")):
+        assert f"](notebooks/{nb.name})" in readme
