@@ -36,15 +36,21 @@ def sparse_matrix(N, parts):
     >>> A.rep.fmt, A.to_Matrix().tolist()
     ('sparse', [[2, -2, 0], [-2, 5, -3], [0, -3, 3]])
     """
-    rows = {}
+    rows, lists, zero = {}, {}, QQ(0)
     for dofs, Me in parts:
-        local = Me.to_list() if isinstance(Me, DomainMatrix) else Me
+        if isinstance(Me, DomainMatrix):  # elements of a uniform chain share one matrix object
+            local = lists.get(id(Me))
+            if local is None:
+                local = lists[id(Me)] = (Me, Me.to_list())
+            local = local[1]
+        else:
+            local = Me
         for a, i in enumerate(dofs):
             row, lrow = rows.setdefault(i, {}), local[a]
             for b, j in enumerate(dofs):
                 v = lrow[b]
                 if v:
-                    row[j] = row.get(j, QQ(0)) + v
+                    row[j] = row.get(j, zero) + v
     clean = {}
     for i, row in rows.items():
         r = {j: v for j, v in row.items() if v}
@@ -110,10 +116,20 @@ def beam_elements(nodes, EI1, EI2, L, m0, *, first=1, mass_model="consistent", n
     if n < 1:
         raise InputError(f"{name}: a beam chain needs at least two nodes, got {len(nodes)}")
     cols = [_values(f"{name}: {k}", v, n) for k, v in (("EI1", EI1), ("EI2", EI2), ("L", L), ("m0", m0))]
-    cache, out = {}, []
+    cache, out, seen = {}, [], {}
     for j in range(n):
-        vals = tuple(as_rational(c[j], f"{name}: {k} of element {first + j}")
-                     for c, k in zip(cols, ("EI1", "EI2", "L", "m0")))
+        raw = tuple(c[j] for c in cols)
+        try:
+            vals = seen.get(raw)
+        except TypeError:  # an unhashable value: converted below, and rejected there
+            vals = None
+        if vals is None:
+            vals = tuple(as_rational(v, f"{name}: {k} of element {first + j}")
+                         for v, k in zip(raw, ("EI1", "EI2", "L", "m0")))
+            try:
+                seen[raw] = vals
+            except TypeError:
+                pass
         key = vals
         if key not in cache:
             try:
