@@ -90,6 +90,9 @@ def build_parser():
                     help="scale EI (stiffness) or the mass per length (mass); default stiffness")
     _plot_option(pa, "|x_k| against alpha, and the response per DOF at the design")
     _common(pa)
+    pa.add_argument("--damping", action="store_true",
+                    help="rotor aerodynamic damping on (built-in model): print the realizable alpha of least "
+                         "abs(x_k) beside the undamped design; a --model with a C matrix is treated the same way")
     pa.set_defaults(run=_run_alpha)
 
     pb = sub.add_parser("beta", help="Method 3: scale an attached beam by beta for an antiresonance",
@@ -246,6 +249,10 @@ def _run_alpha(args):
     s = _structure(args, Omega)
     s.dof_index(args.dof)
     mod = Modification(tuple(args.elements), args.property)
+    if args.damping and getattr(args, "model", None) is None:
+        s = helicopter(Omega, damping=True)
+    if s.damped:
+        return _run_alpha_damped(args, s, mod, w, Omega)
     a = antiresonance(s, mod, args.dof, w, dps=args.dps)
     dr, full = a.response, a.full
     designs = {id(r): d for r, d in a.designs}
@@ -298,6 +305,54 @@ def _run_alpha(args):
             print(f"    alpha = {p.text:<{args.dps + 8}} {'alpha > -1' if p.realizable else 'not realizable'}")
     if not a.realizable and not dr.identically_zero:
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance for {mod.describe()}")
+    return 0
+
+
+def _run_alpha_damped(args, s, mod, w, Omega):
+    """Method 1 with damping: the alpha of least abs(x_k), beside the undamped design."""
+    from .damped import minimize_amplitude
+
+    undamped = antiresonance(s.with_damping(None), mod, args.dof, w, dps=args.dps)
+    resp = mod.response(s, w)
+    try:
+        d = minimize_amplitude(resp, args.dof, dps=args.dps)
+    except NoSolutionError as exc:
+        d, why = None, str(exc)
+    dig = min(args.dps, 12)
+
+    def num(x):
+        return None if x is None else mpmath.nstr(x, dig)
+
+    if args.json:
+        out = {"parameter": "alpha", "dof": args.dof, "model": s.name, "elements": list(mod.elements),
+               "property": mod.property, "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+               "damped": None if d is None else {
+                   "value": d.root.text, "radius": mpmath.nstr(d.root.radius, 3),
+                   "amplitude": num(d.amplitude), "original_amplitude": num(d.original),
+                   "reduction_percent": num(d.reduction), "exact_zero": d.exact_zero,
+                   "global_minimum": d.global_minimum,
+                   "boundary": {k: num(v) for k, v in d.boundary},
+                   "local_minima": [{"value": r.text, "amplitude": num(v)} for r, v in d.candidates]},
+               "undamped": {"roots": [_root_json(cr, args.dps) for cr in undamped.roots]}}
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"Method 1 on {s.name}, w = {w} rad/s")
+        print(f"  {mod.describe()}; DOF {args.dof} ({s.labels[args.dof - 1]})")
+        print("  damped: the realizable alpha that minimizes abs(x_k) (exact: roots of P'Q - PQ')")
+        if d is None:
+            print(f"    none: {why}")
+        else:
+            kind = "exact zero (survives the damping)" if d.exact_zero else "least amplitude"
+            print(f"    alpha = {d.root.text}  {kind}")
+            print(f"    abs(x_{args.dof}) = {num(d.amplitude)} (unmodified {num(d.original)}): "
+                  f"reduction {mpmath.nstr(d.reduction, 6)} %")
+            if not d.global_minimum:
+                print("    (an end of the range has a smaller limit: this is the best local minimum)")
+        print("  undamped design (same model, C = 0):")
+        for cr in undamped.roots:
+            print(f"    alpha = {cr.text:<{args.dps + 8}} {cr.cls}")
+    if d is None:
+        raise NoSolutionError(why)
     return 0
 
 

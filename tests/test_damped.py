@@ -93,3 +93,18 @@ def test_undamped_response_works_too(heli):
     r = Modification((12, 19)).response(heli, 60)
     d = minimize_amplitude(r, 31, dps=15)
     assert d.exact_zero and mpmath.nstr(d.value, 9) == "-0.760252574"
+
+
+def test_cli_damping(capsys):
+    import json
+
+    from antires_sym.cli import main
+
+    assert main(["alpha", "--elements", "12", "19", "--dof", "21", "--damping", "--dps", "12", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["damped"]["value"] == "-0.853674987696" and d["damped"]["exact_zero"] is False
+    assert float(d["damped"]["reduction_percent"]) == pytest.approx(96.5957, abs=1e-4)
+    assert [r["class"] for r in d["undamped"]["roots"]].count("antiresonance") == 2
+    assert main(["alpha", "--elements", "12", "19", "--dof", "31", "--damping"]) == 0
+    out = capsys.readouterr().out
+    assert "exact zero (survives the damping)" in out and "undamped design" in out
