@@ -188,7 +188,7 @@ def percent_reduction(reductions, *, title=None, ax=None):
     h = [float(r.percent) for r in shown]
     colors = [COLORS["increased"] if r.increased else COLORS["reduced"] for r in shown]
     ax.bar(x, h, color=colors, width=0.7)
-    for r, v in zip(shown, h):
+    for r, v in zip(shown, h, strict=True):
         if r.increased:
             ax.annotate(f"{v:.1f} %", (r.dof, v), xytext=(0, -3), textcoords="offset points",
                         ha="center", va="top", fontsize=7, color=COLORS["increased"])
@@ -239,9 +239,15 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
     black line.  The curve is x_k = numerator / denominator after the exact
     cancellation, so it is finite at cancelled roots.
 
+    For a damped structure (a
+    :class:`~antires_sym.response.ComplexRationalResponse`) the curve is
+    abs(x_k) = sqrt(P / Q) and the marker is the realizable parameter of
+    least amplitude (:func:`antires_sym.damped.minimize_amplitude`), gid
+    ``"minimum"``.
+
     Parameters
     ----------
-    response : RationalResponse or Antiresonance
+    response : RationalResponse, ComplexRationalResponse or Antiresonance
         An :class:`~antires_sym.modification.Antiresonance` uses its ``full``.
     dof : int
     lo, hi : float, optional
@@ -258,10 +264,23 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
     -------
     matplotlib.axes.Axes
         The curve is the line labelled ``"|x_k|"``; markers are labelled by
-        class (``"antiresonance"``, ``"cancelled"``, ``"non-realizable"``),
-        pole lines ``"pole"``.
+        class (``"antiresonance ..."`` with the value, ``"cancelled"``,
+        ``"non-realizable"``), the first pole line ``"pole (Δ = 0)"``.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> from antires_sym.modification import Modification
+    >>> x = Modification((12, 19)).response(helicopter(), 60)
+    >>> ax = parameter_response(x, 31)
+    >>> [l.get_label() for l in ax.lines if l.get_label().startswith(("antires", "cancelled"))]
+    ['antiresonance α = -0.993563', 'cancelled', 'antiresonance α = -0.760253']
+    >>> ax.get_yscale(), [float(v) for v in ax.get_xlim()]
+    ('log', [-1.25, 0.25])
     """
     full = getattr(response, "full", response)
+    if not hasattr(full, "poles"):  # a ComplexRationalResponse: a damped structure
+        return _damped_parameter_response(full, dof, lo=lo, hi=hi, samples=samples, dps=dps, title=title, ax=ax)
     dr = full[dof]
     ax = _axes(ax)
     name = _param_name(full.param)
@@ -317,6 +336,50 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
             lab = r.cls if r.cls not in seen else "_nolegend_"
         seen.add(r.cls)
         _mark_bottom(ax, [v], color=COLORS[r.cls], label=lab, **style[r.cls])
+    ax.set_xlim(lo, hi)
+    ax.set_xlabel(f"design parameter {name}")
+    ax.set_ylabel(f"|x_{dof}({name})|")
+    ax.legend(fontsize=7, loc="best")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+def _damped_parameter_response(full, dof, *, lo, hi, samples, dps, title, ax):
+    """abs(x_k) = sqrt(P / Q) of a damped design, its least-amplitude parameter marked."""
+    from .damped import minimize_amplitude
+    from .errors import NoSolutionError
+
+    ax = _axes(ax)
+    name = _param_name(full.param)
+    P, Q = full.amplitude_squared(dof)
+    try:
+        best = minimize_amplitude(full, dof, dps=dps)
+    except NoSolutionError:
+        best = None
+    if lo is None or hi is None:
+        pts = [float(full.lower), 0.0] + ([float(best.value)] if best is not None else [])
+        pad = 0.25 * (max(pts) - min(pts))
+        lo = min(pts) - pad if lo is None else lo
+        hi = max(pts) + pad if hi is None else hi
+    if not hi > lo:
+        raise InputError(f"empty parameter range: lo = {lo}, hi = {hi}")
+    p = np.linspace(lo, hi, samples)
+    if best is not None and lo <= float(best.value) <= hi:  # refine next to the minimum
+        offs = (hi - lo) * np.logspace(-9, -2, 30)
+        p = np.unique(np.clip(np.concatenate([p, float(best.value) - offs, float(best.value) + offs]), lo, hi))
+    pc, qc = _float_coeffs(P), _float_coeffs(Q)
+    y = np.sqrt(np.abs(np.polynomial.polynomial.polyval(p, pc) / np.polynomial.polynomial.polyval(p, qc)))
+    ax.plot(p, y, color=COLORS["original"], linewidth=1.3, label=f"|x_{dof}| (damped)")
+    ax.set_yscale("log")
+    ax.axvspan(max(float(full.lower), lo), hi, color=COLORS["realizable"], alpha=0.08, linewidth=0,
+               label=f"realizable ({name} > {full.lower})")
+    if lo <= 0 <= hi:
+        ax.axvline(0, color="black", linewidth=0.7, label=f"unmodified ({name} = 0)")
+    if best is not None:
+        kind = "exact zero" if best.exact_zero else "least amplitude"
+        _mark_bottom(ax, [float(best.value)], color=COLORS["antiresonance"], marker="v", markersize=10,
+                     label=f"{kind} {name} = {mpmath.nstr(best.value, min(dps, 6))}", gid="minimum")
     ax.set_xlim(lo, hi)
     ax.set_xlabel(f"design parameter {name}")
     ax.set_ylabel(f"|x_{dof}({name})|")
@@ -423,8 +486,23 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
     -------
     matplotlib.axes.Axes
         One line per structure, labelled with its label, data (w, |x_k|);
-        ``ax.antiresonances`` is not set -- the markers are the lines labelled
-        ``"<label>: antiresonance"`` and ``"<label>: resonance"``.
+        the markers are the lines labelled ``"<label>: antiresonance"`` and
+        ``"<label>: resonance"`` (x data: their frequencies).  Only the
+        resonances x_k shows are marked (see :func:`resonances`).
+
+    Examples
+    --------
+    Two masses, load on the first: x_1 = 0 at w^2 = k_2 / m_2 = 400.
+
+    >>> from sympy import QQ
+    >>> from sympy.polys.matrices import DomainMatrix
+    >>> K = DomainMatrix([[QQ(1400), QQ(-400)], [QQ(-400), QQ(400)]], (2, 2), QQ)
+    >>> M = DomainMatrix([[QQ(2), QQ(0)], [QQ(0), QQ(1)]], (2, 2), QQ)
+    >>> from antires_sym.model import Structure
+    >>> s = Structure(M=M, K=K, f=DomainMatrix([[QQ(1)], [QQ(0)]], (2, 1), QQ))
+    >>> ax = frequency_response([("two masses", s)], 1, lo=1, hi=100, w=None)
+    >>> [round(float(x), 6) for l in ax.lines if l.get_label() == "two masses: antiresonance" for x in l.get_xdata()]
+    [20.0]
     """
     if hasattr(structures, "M"):
         structures = [("", structures)]

@@ -10,13 +10,13 @@ import matplotlib
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
+from structures import chain
 from sympy import QQ
 
 from antires_sym import numeric, plots
 from antires_sym.design import reduction
 from antires_sym.errors import InputError, UnknownDOFError
 from antires_sym.modification import Modification, antiresonance
-from structures import chain
 
 
 @pytest.fixture(autouse=True)
@@ -110,7 +110,7 @@ def test_parameter_response_marks_roots_and_poles(small):
     curve = line(ax, "|x_2|")
     p, y = np.asarray(curve.get_xdata()), np.asarray(curve.get_ydata())
     pick = np.isfinite(y) & (y > 1e-3 * np.nanmedian(y)) & (y < 1e3 * np.nanmedian(y))
-    for alpha, amp in list(zip(p[pick], y[pick]))[::150]:
+    for alpha, amp in list(zip(p[pick], y[pick], strict=True))[::150]:
         direct = abs(numeric.response(small, (3,), "stiffness", 20, alpha)[1])
         # float Horner on degree-1 polynomials vs an LU solve of a 3 x 3 system: both near eps
         assert amp == pytest.approx(direct, rel=1e-9)
@@ -186,7 +186,8 @@ def test_paper_response_figures_mark_the_antiresonances(paper, key, marked):
     assert gid_xs(ax, "antiresonant") == marked
     orig, mod = ax.lines[0], ax.lines[1]
     assert list(orig.get_xdata()) == list(range(23, 45))
-    y0, y = dict(zip(orig.get_xdata(), orig.get_ydata())), dict(zip(mod.get_xdata(), mod.get_ydata()))
+    y0, y = dict(zip(orig.get_xdata(), orig.get_ydata(), strict=True)), \
+        dict(zip(mod.get_xdata(), mod.get_ydata(), strict=True))
     for k in marked:
         assert y[k] < 1e-12 * max(y.values()) and y0[k] > 1e-7
     if key == "fig7":  # "all other DOF below the original"
@@ -198,6 +199,7 @@ def test_paper_response_figures_mark_the_antiresonances(paper, key, marked):
 def test_paper_frf_dips_at_the_design_frequency(paper):
     for key, dof in (("fig6_frf", 31), ("fig7_frf", 33), ("fig8_frf", 35)):
         (ax,) = paper[key].axes
+        assert ax.get_ylabel() == f"|x_{dof}(ω)|"
         dips = [ln for ln in ax.lines if ln.get_label().endswith(": antiresonance")]
         original, modified = dips
         assert min(abs(x - 60) for x in modified.get_xdata()) < 1e-6  # the design makes w = 60 a zero
@@ -276,3 +278,35 @@ def test_readme_shows_the_figure_and_links_every_notebook():
     assert png[:8] == PNG and len(png) < 100_000
     for nb in sorted((root / "notebooks").glob("*.ipynb")):
         assert f"](notebooks/{nb.name})" in readme
+
+
+def test_parameter_response_damped_marks_the_least_amplitude():
+    from antires_sym.damped import minimize_amplitude
+    from antires_sym.models import helicopter
+
+    r = Modification((12, 19)).response(helicopter(damping=True), 60)
+    ax = plots.parameter_response(r, 31)
+    best = minimize_amplitude(r, 31, dps=15)
+    assert gid_xs_float(ax, "minimum") == pytest.approx([float(best.value)], rel=1e-14)
+    curve = line(ax, "|x_31| (damped)")
+    y = np.asarray(curve.get_ydata())
+    assert np.all(np.isfinite(y)) and y.min() < 1e-4 * np.median(y)  # damping leaves this fuselage zero exact
+
+
+def gid_xs_float(ax, gid):
+    return sorted(float(x) for ln in ax.lines if ln.get_gid() == gid for x in ln.get_xdata())
+
+
+def test_design_and_coupled_figures(heli):
+    from antires_sym.appendant import beam, couple
+    from antires_sym.impedance import Receptance
+
+    a = antiresonance(heli, Modification((12, 19)), 31, 60, dps=15)
+    fig = plots.design_figure(a)
+    left, right = fig.axes
+    assert marker_xs(left, "antiresonance") == pytest.approx([-0.993563110972529, -0.760252574311495], rel=1e-13)
+    assert gid_xs(right, "antiresonant") == [31, 35]
+    c = couple(Receptance(heli, 60), [beam(heli, (29, 30), (37, 38), 4, "3e7", "0.5")])
+    left, right = plots.coupled_figure(c).axes
+    assert [round(b.get_x() + b.get_width() / 2) for b in right.patches if b.get_height() < 0] == [33]
+    assert list(left.lines[1].get_ydata()) == pytest.approx([abs(float(c.x[k - 1])) for k in range(23, 45)])
