@@ -102,7 +102,7 @@ class RootTable(tuple):
             f"<tr><td style='font-family:monospace'>{v}</td>"
             f"<td style='color:{colors.get(r.cls, '#555')}'>{c}</td>"
             f"<td>{ok}</td><td>{rad}</td></tr>"
-            for r, (v, c, ok, rad) in zip(self, self._rows()))
+            for r, (v, c, ok, rad) in zip(self, self._rows(), strict=True))
         return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>" if self else "<i>no roots</i>"
 
 
