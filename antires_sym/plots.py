@@ -147,7 +147,8 @@ def response_vs_dof(original, modified=None, *, dofs=FUSELAGE_DOFS, antiresonant
                     color=COLORS["antiresonance"])
     ax.set_xticks(dofs)
     ax.tick_params(axis="x", labelsize=7)
-    ax.set_xlabel("DOF (odd: translation w, ft; even: rotation θ, rad)")
+    ax.set_xlabel("fuselage DOF (odd: translation w, ft; even: rotation θ, rad)" if dofs == FUSELAGE_DOFS
+                  else "DOF")
     ax.set_ylabel("response amplitude |x|")
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=8, loc="upper center")  # fuselage responses are smallest mid-fuselage
