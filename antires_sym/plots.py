@@ -2,8 +2,8 @@
 
 Matplotlib's object-oriented API only: every function draws on the Axes it is
 given, or on a new :class:`matplotlib.figure.Figure` (never pyplot, no rcParams
-changed), and returns that Axes (``ax.figure`` is its Figure).  Nothing in the
-engine imports this module.
+changed), and returns that Axes (``ax.figure`` is its Figure); the two-panel
+and paper functions return Figures.  Nothing in the engine imports this module.
 
 - :func:`response_vs_dof` -- amplitude per DOF, original and modified, the
   antiresonant DOF marked (paper Figs. 6-8);
@@ -13,7 +13,10 @@ engine imports this module.
   antiresonances, cancelled roots and poles marked, the realizable range shaded;
 - :func:`frequency_response` -- abs(x_k(w)) against the excitation frequency on
   a log scale, resonances and antiresonance dips marked, several structures;
-- :func:`paper_figures` -- all of the above for the paper's examples.
+- :func:`design_figure`, :func:`coupled_figure` -- one Figure of two panels for
+  a Method 1/3 design or a Method 2 coupling (what ``antires ... --plot`` writes);
+- :func:`paper_figures` -- all of the above for the paper's examples
+  (``antires paper --plots DIR`` writes them with :func:`save_paper_figures`).
 
 Amplitudes are drawn in float64: they are pictures of exact results, not
 results.  The numbers written on the figures (roots, designs) are the exact
