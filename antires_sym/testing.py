@@ -40,12 +40,15 @@ from dataclasses import dataclass
 import mpmath
 import numpy as np
 
+import flint
+
 from . import numeric, pencil
 from .errors import InputError, ResonanceError
 from .rational import as_rational
+from .roots import isolate, to_flint
 
 __all__ = ["Row", "Report", "CrossCheck", "check_coefficients", "check_response", "check_roots",
-           "cross_check", "root_tolerance", "float_roots_leverrier"]
+           "cross_check", "root_tolerance", "float_roots_leverrier", "polynomial_roots"]
 
 EPS = np.finfo(float).eps
 
@@ -148,7 +151,8 @@ def _dofs(resp, dofs, N):
     return tuple(dofs)
 
 
-def check_coefficients(structure, modification, w, float_response, *, dofs=None, rtol=None, condition=None):
+def check_coefficients(structure, modification, w, float_response, *, dofs=None, rtol=None, condition=None,
+                       response=None):
     """Float polynomial coefficients (Delta and g_k, ascending) against the exact ones.
 
     Parameters
@@ -172,7 +176,7 @@ def check_coefficients(structure, modification, w, float_response, *, dofs=None,
     largest exact g_k norm when g_k = 0): a normwise relative error.
     """
     Delta, g = (float_response.Delta, float_response.g) if hasattr(float_response, "Delta") else float_response
-    resp = modification.response(structure, w)
+    resp = response if response is not None else modification.response(structure, w)
     n = resp.formal_degree
     kappa = condition if condition is not None else _cond(numeric.impedance(structure, w))
     tol = (rtol if rtol is not None else 100 * n * EPS) * kappa
@@ -192,16 +196,17 @@ def check_coefficients(structure, modification, w, float_response, *, dofs=None,
                   f"tol = {tol:.3g} = C eps x cond(Z(w)) = {kappa:.3g}")
 
 
-def check_response(structure, modification, w, func, params, *, dofs=None, rtol=None, condition=None):
+def check_response(structure, modification, w, func, params, *, dofs=None, rtol=None, condition=None,
+                   response=None):
     """A float response function ``func(p) -> array (N,)`` against the exact x(p).
 
     ``params`` are read exactly (decimal text or floats through their repr);
     ``func`` receives them as floats.  A pole of the exact response (Delta(p) =
     0) is reported as a row with infinite error.  The tolerance at each p is
     C eps cond(Z + p D) (2-norm), C = 100 N, unless ``rtol`` / ``condition``
-    are given.
+    are given.  ``response``: the exact response, when already computed.
     """
-    resp = modification.response(structure, w)
+    resp = response if response is not None else modification.response(structure, w)
     Z = numeric.impedance(structure, w)
     D = _float_D(structure, modification, w)
     ks = [k - 1 for k in _dofs(resp, dofs, structure.N)]
@@ -239,9 +244,9 @@ def root_tolerance(root, poly, delta):
         az = abs(z)
         num = sum(abs(ci) * az**i for i, ci in enumerate(c))
         dm = mpmath.polyval(list(reversed(_derivative(c, m))), z) if m <= len(c) - 1 else 0
-        if az == 0:  # an exact zero root: the coefficient c_m decides it
-            kappa = num / abs(c[m]) if c[m] else mpmath.inf
-            return float(min(1.0, (delta * kappa) ** (1.0 / m)))
+        if az == 0:  # an exact zero root: c_0..c_{m-1} = 0, perturbed by delta sum|c_i|, against c_m
+            kappa = sum(abs(ci) for ci in c) / abs(c[m]) if c[m] else mpmath.inf
+            return float(min(mpmath.mpf(1), (delta * kappa) ** (mpmath.mpf(1) / m)))
         kappa = mpmath.factorial(m) * num / (az**m * abs(dm)) if dm else mpmath.inf
         return float(max(1, az) * min(mpmath.mpf(1), (delta * kappa) ** (mpmath.mpf(1) / m)))
 
@@ -254,7 +259,7 @@ def _derivative(c, m):
 
 
 def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, condition=None,
-                classes=None, dps=30, huge=None):
+                classes=None, dps=30, huge=None, response=None):
     """Float roots of g_dof against the certified exact roots, matched one to one.
 
     Parameters
@@ -274,7 +279,7 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
     Each exact root of multiplicity m is matched to its m nearest unmatched
     float roots (exact roots with the smallest tolerance first).
     """
-    resp = modification.response(structure, w)
+    resp = response if response is not None else modification.response(structure, w)
     dr = resp[dof]
     kappa = condition if condition is not None else _cond(numeric.impedance(structure, w))
     delta = (rtol if rtol is not None else 100 * resp.formal_degree * EPS) * kappa
@@ -289,7 +294,10 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
         ze = complex(cr.root.value)
         for j in range(cr.root.multiplicity):
             if not left:
-                rows.append(Row(f"{cr.text[:18]} ({cr.cls}) unmatched", float("inf"), tol, cr.text[:14], "-"))
+                # a root whose tolerance reaches max(1, |r|) cannot be resolved by float data at all
+                # (delta kappa >= 1, e.g. a nearly vanishing leading coefficient): not a disagreement
+                err = 0.0 if tol >= max(1.0, abs(ze)) else float("inf")
+                rows.append(Row(f"{cr.text[:18]} ({cr.cls}) unmatched", err, tol, cr.text[:14], "-"))
                 continue
             i = int(np.argmin([abs(z - ze) for z in left]))
             z = left.pop(i)
@@ -301,6 +309,25 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
         rows.append(Row(f"extra float root {z:.6g}", 0.0 if abs(z) >= big else float("inf"), 0.0, "-", f"{z:.6g}"))
     return Report(f"roots of g_{dof} ({resp.description})", tuple(rows),
                   f"tol = max(1,|r|) (delta kappa_m(r))^(1/m), delta = C eps x cond(Z(w)) = {delta:.3g}")
+
+
+def polynomial_roots(c, delta):
+    """Roots of a float polynomial (ascending ``c``) whose coefficients are accurate to ``delta``.
+
+    Trailing coefficients with |c_i| <= delta max |c| are indistinguishable
+    from zero at that accuracy and are dropped before the companion-matrix
+    solve: keeping a rounding-level leading coefficient would put a root near
+    -c_{d-1}/c_d ~ 1/delta and, through the companion matrix's backward error
+    (relative to the largest root), spoil the small roots by ~ eps/delta.
+    """
+    c = np.asarray(c)
+    if c.size == 0 or not np.any(c):
+        return np.array([], dtype=complex)
+    big = np.max(np.abs(c))
+    d = len(c) - 1
+    while d > 0 and abs(c[d]) <= delta * big:
+        d -= 1
+    return np.polynomial.polynomial.polyroots(c[: d + 1]) if d > 0 else np.array([], dtype=complex)
 
 
 def float_roots_leverrier(structure, modification, w):
@@ -369,7 +396,9 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
 
     For each DOF in ``dofs`` (default: all host DOF): the certified roots of
     g_k against the roots of the float Leverrier polynomials and against the
-    finite eigenvalues of the bordered pencil (:mod:`~antires_sym.pencil`);
+    finite eigenvalues of the bordered pencil (:mod:`~antires_sym.pencil`)
+    (Leverrier roots by :func:`polynomial_roots`, which drops leading
+    coefficients below the stated accuracy);
     the real roots of x_k found by brentq on direct float solves
     (:mod:`~antires_sym.numeric`'s matrices for Method 1; a coupled dense
     solve for Method 3), each bracketed between the midpoints to its
@@ -393,25 +422,26 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
     ks = _dofs(resp, dofs, structure.N)
     lev = float_roots_leverrier(structure, modification, w)
     method3 = hasattr(modification, "appendant")
+    kappa = _cond(numeric.impedance(structure, w))
+    delta = 100 * resp.formal_degree * EPS * kappa
     reports = {}
     rows_l, rows_p, rows_b = [], [], []
     lo = float(resp.lower)
     for k in ks:
         if resp[k].identically_zero:
             continue
-        rep = check_roots(structure, modification, w, k, lev.roots(k), dps=dps)
+        rep = check_roots(structure, modification, w, k, polynomial_roots(lev.g[k - 1], delta), dps=dps,
+                          condition=kappa, response=resp)
         rows_l += [Row(f"DOF {k}: {r.where}", r.error, r.tolerance, r.exact, r.got) for r in rep.rows]
         pr = pencil.method3(structure, modification.appendant, w, k) if method3 else \
             pencil.method1(structure, modification.elements, modification.property, w, k)
-        rep = check_roots(structure, modification, w, k, pr.finite, dps=dps)
+        rep = check_roots(structure, modification, w, k, pr.finite, dps=dps, condition=kappa, response=resp)
         rows_p += [Row(f"DOF {k}: {r.where}", r.error, r.tolerance, r.exact, r.got) for r in rep.rows]
     reports["leverrier"] = Report("float Leverrier roots vs exact", tuple(rows_l), "see check_roots")
     reports["pencil"] = Report("bordered-pencil eigenvalues vs exact", tuple(rows_p), "see check_roots")
     # brute force: each real root of odd multiplicity is bracketed by the midpoints to its
     # neighbouring critical points (real roots of g_k and real poles of x_k), so the direct
     # float solve changes sign exactly once inside and brentq must find it there
-    kappa = _cond(numeric.impedance(structure, w))
-    delta = 100 * resp.formal_degree * EPS * kappa
     if not method3:
         Zf, Df = numeric.impedance(structure, w), numeric.modification_matrix(
             structure, tuple(modification.elements), modification.property, w)
@@ -421,7 +451,8 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
         if dr.identically_zero:
             continue
         crit = sorted({float(r.root.value) for r in dr.roots(dps) if r.root.is_real}
-                      | {float(p.value) for p in _real_roots(dr.denominator, dps)})
+                      | {float(p.value) for p in _real_roots(dr.denominator, dps)}
+                      | ({0.0} if method3 else set()))  # the coupled solve is singular at beta = 0 (beta Y_II)
         for cr in dr.roots(dps):
             if not cr.root.is_real or cr.cls == "cancelled" or cr.root.multiplicity % 2 == 0:
                 continue
@@ -443,8 +474,13 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
                 rows_b.append(Row(f"DOF {k}: {cr.text[:18]}", abs(found - z), tol, cr.text[:14], f"{found:.12g}"))
     reports["brute-force roots"] = Report("brute-force (direct solves, brentq) vs exact real roots", tuple(rows_b),
                                           f"tol as check_roots, delta = {delta:.3g}")
-    if params is None:
-        params = [lo + 0.5, lo + 1.25, lo + 3] if not method3 else ["0.5", "1", "2"]
+    if params is None:  # three values above the bound, moved off the poles (exactly)
+        params = []
+        for p in ([lo + 0.5, lo + 1.25, lo + 3] if not method3 else ["0.5", "1", "2"]):
+            p = as_rational(p)
+            while to_flint(resp.Delta)(flint.fmpq(int(p.numerator), int(p.denominator))) == 0:
+                p += as_rational("1/997")
+            params.append(p)
     if method3:
         def func(p):
             return _method3_oracle(structure, modification.appendant, w, p)
@@ -452,13 +488,11 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
         def func(p):
             return numeric.response(structure, tuple(modification.elements), modification.property, float(w), p)
     reports["brute-force response"] = check_response(structure, modification, w, func,
-                                                     [as_rational(p) for p in params], dofs=ks)
+                                                     [as_rational(p) for p in params], dofs=ks, response=resp)
     return CrossCheck(reports)
 
 
 def _real_roots(poly, dps):
-    from .roots import isolate
-
     return [r for r in isolate(poly, dps) if r.is_real] if poly.degree() > 0 else []
 
 

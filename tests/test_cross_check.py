@@ -1,0 +1,209 @@
+"""Property-based cross-checks on random small structures (hypothesis).
+
+* the exact engine equals SymPy's direct solve over QQ(alpha) / QQ(beta):
+  equality of rational functions, compared with ==;
+* the certified roots agree with the float Leverrier route, the bordered
+  pencil and brute-force direct solves within condition-scaled tolerances
+  (:func:`antires_sym.testing.cross_check`);
+* enclosures contain the roots recomputed at twice the precision;
+* the classes are consistent with exact evaluation.
+
+Strategies are in ``tests/strategies.py``; the number of examples comes from
+its profile (``ANTIRES_HYPOTHESIS_PROFILE=ci`` by default).  Set
+``ANTIRES_CROSS_CHECK_STATS=path.json`` to get the number of cases run and
+the worst disagreements seen.
+"""
+
+import json
+import os
+
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
+
+from antires_sym.design import Design, beta
+from antires_sym.errors import InputError, ResonanceError
+from antires_sym.impedance import impedance
+from antires_sym.modification import alpha
+from antires_sym.roots import compare, isolate, to_flint
+from antires_sym.testing import check_coefficients, cross_check
+from strategies import appendants, examples, frequencies, modifications, structures
+
+STATS = {"cases": {}, "worst_ratio": {}, "worst_error": {}}
+
+
+def _record(test, ratio=None, error=None):
+    STATS["cases"][test] = STATS["cases"].get(test, 0) + 1
+    if ratio is not None:
+        STATS["worst_ratio"][test] = max(STATS["worst_ratio"].get(test, 0.0), ratio)
+    if error is not None:
+        STATS["worst_error"][test] = max(STATS["worst_error"].get(test, 0.0), error)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _stats():
+    yield
+    path = os.environ.get("ANTIRES_CROSS_CHECK_STATS")
+    if path:
+        with open(path, "w") as fh:
+            json.dump(STATS, fh, indent=2)
+
+
+def _nonresonant(structure, w):
+    Z = impedance(structure, w)
+    return Z.det() != 0
+
+
+@st.composite
+def method1_cases(draw):
+    s = draw(structures())
+    w = draw(frequencies)
+    assume(_nonresonant(s, w))
+    return s, draw(modifications(s)), w
+
+
+@st.composite
+def method3_cases(draw):
+    s = draw(structures(max_n=4, max_elements=3))
+    w = draw(frequencies)
+    assume(_nonresonant(s, w))
+    a = draw(appendants(s))
+    YII = a.partition(w)[0]
+    assume(YII.shape[0] == 0 or YII.det() != 0)
+    return s, Design(a), w
+
+
+def _response(mod, s, w):
+    try:
+        return mod.response(s, w)
+    except InputError:  # D = 0 or H_BB = 0 at this w: nothing to design
+        assume(False)
+
+
+def _direct(T, f, var):
+    """Solve T(var) y = f over the field QQ(var), exactly."""
+    K = QQ.frac_field(var)
+    A = DomainMatrix([[K.from_sympy(v) for v in row] for row in T], (len(T), len(T)), K)
+    b = DomainMatrix([[K.from_sympy(v)] for v in f], (len(f), 1), K)
+    return K, A.lu_solve(b)
+
+
+def _check_rational_functions(resp, K, y, N):
+    D = K.from_sympy(resp.Delta.as_expr())
+    assert D != K.zero
+    for k in range(N):
+        assert K.from_sympy(resp.g[k].as_expr()) / D == y.to_list()[k][0], f"DOF {k + 1}"
+
+
+@given(method1_cases())
+@examples(250)
+def test_method1_equals_direct_solve_over_QQ_alpha(case):
+    s, mod, w = case
+    resp = _response(mod, s, w)
+    m, Dm = mod.matrix(s, w)
+    Z = impedance(s, w).to_Matrix()
+    T = Z.copy()
+    for a, i in enumerate(m):
+        for b, j in enumerate(m):
+            T[i - 1, j - 1] += alpha * Dm.to_Matrix()[a, b]
+    K, y = _direct(T.tolist(), [v[0] for v in s.f.to_Matrix().tolist()], alpha)
+    _check_rational_functions(resp, K, y, s.N)
+    # and Delta is det(I + alpha G) = det(Z + alpha D) / det(Z), exactly
+    detT = DomainMatrix([[K.from_sympy(v) for v in row] for row in T.tolist()], (s.N, s.N), K).det()
+    assert K.from_sympy(resp.Delta.as_expr()) == detT / K.from_sympy(Z.det())
+    assert resp.degree <= resp.rank <= resp.formal_degree
+    _record("method1 exact == QQ(alpha) solve")
+
+
+@given(method3_cases())
+@examples(120)
+def test_method3_equals_direct_solve_over_QQ_beta(case):
+    s, d, w = case
+    resp = _response(d, s, w)
+    a = d.appendant
+    N, nI = s.N, len(a.interior)
+    Y = a.impedance(w).to_Matrix()
+    glob = {}
+    for loc, host in a.boundary:
+        glob[loc - 1] = host - 1
+    for j, loc in enumerate(a.interior):
+        glob[loc - 1] = N + j
+    Z = impedance(s, w).to_Matrix()
+    T = [[(Z[i, j] if i < N and j < N else 0) for j in range(N + nI)] for i in range(N + nI)]
+    for p in range(a.n):
+        for q in range(a.n):
+            T[glob[p]][glob[q]] += beta * Y[p, q]
+    f = [v[0] for v in s.f.to_Matrix().tolist()] + [0] * nI
+    K, y = _direct(T, f, beta)
+    _check_rational_functions(resp, K, y, N + nI)
+    _record("method3 exact == QQ(beta) solve")
+
+
+def _cross(s, mod, w, test):
+    c = cross_check(s, mod, w)
+    ratio = c.worst
+    _record(test, ratio, c.worst_error)
+    c.assert_ok()
+    return c
+
+
+@given(method1_cases())
+@examples(150)
+def test_method1_float_routes_agree_with_exact(case):
+    s, mod, w = case
+    _response(mod, s, w)
+    _cross(s, mod, w, "method1 cross-check (leverrier, pencil, brute force)")
+    rep = check_coefficients(s, mod, w, mod.response_float(s, w, reduce_rank=True))
+    _record("method1 float coefficients", rep.worst.ratio if rep.worst else 0.0, rep.worst_error)
+    rep.assert_ok()
+
+
+@given(method3_cases())
+@examples(80)
+def test_method3_float_routes_agree_with_exact(case):
+    s, d, w = case
+    _response(d, s, w)
+    _cross(s, d, w, "method3 cross-check (leverrier, pencil, brute force)")
+
+
+@given(method1_cases(), st.integers(3, 40))
+@examples(120)
+def test_enclosures_contain_roots_at_twice_the_precision(case, dps):
+    s, mod, w = case
+    resp = _response(mod, s, w)
+    for k in range(1, s.N + 1):
+        g = resp.g[k - 1]
+        if g.is_zero:
+            continue
+        rs, rs2 = isolate(g, dps), isolate(g, 2 * dps)
+        assert sum(r.multiplicity for r in rs) == g.degree()
+        for r2 in rs2:
+            hits = [r for r in rs if r.enclosure.contains(r2.enclosure)]
+            assert len(hits) == 1 and hits[0].multiplicity == r2.multiplicity
+    _record("enclosures at 2x precision")
+
+
+@given(method1_cases())
+@examples(120)
+def test_classes_are_consistent_with_exact_evaluation(case):
+    s, mod, w = case
+    resp = _response(mod, s, w)
+    for k in range(1, s.N + 1):
+        dr = resp[k]
+        for cr in dr.roots(15):
+            r = cr.root
+            on_delta = to_flint(resp.Delta) % r.factor == 0
+            assert (cr.cls == "cancelled") == on_delta
+            if cr.cls == "antiresonance":
+                assert r.is_real and compare(r, -1) == 1
+                if r.exact is not None:  # rational root: x_k is exactly zero there
+                    assert resp.at(r.exact)[k - 1] == 0
+            if cr.cls == "non-realizable" and r.is_real:
+                assert compare(r, -1) <= 0
+            if r.exact is not None and cr.cls == "cancelled":
+                with pytest.raises(ResonanceError):
+                    resp.at(r.exact)
+    _record("classes vs exact evaluation")
+

@@ -1,0 +1,117 @@
+"""Sweeps: every point equals the per-frequency exact roots; the host is solved once per frequency."""
+
+import io
+import json
+import os
+
+import pytest
+
+from antires_sym import sweep as sweep_mod
+from antires_sym.appendant import beam
+from antires_sym.cli import main
+from antires_sym.design import Design, design_appendant
+from antires_sym.errors import InputError
+from antires_sym.models import helicopter
+from antires_sym.modification import Modification, antiresonance
+from antires_sym.sweep import ProgressBar, frequencies, plot_locus, sweep, sweep_rotor_speed
+
+EXAMPLE = os.path.join(os.path.dirname(__file__), "..", "examples", "cantilever.toml")
+
+
+def same(points_roots, reference):
+    """Equal certified roots: the same exact factor, the same class, the same decimal text."""
+    assert [(str(r.root.factor), r.cls, r.text) for r in points_roots] == \
+        [(str(r.root.factor), r.cls, r.text) for r in reference]
+
+
+def test_method1_sweep_equals_per_frequency_roots(heli):
+    mod = Modification((12, 19))
+    ws = frequencies("50", "70", 3)
+    (locus,) = sweep(heli, mod, 31, ws, dps=12)
+    assert [p.w for p in locus.points] == ws and locus.param == "alpha"
+    for p, w in zip(locus.points, ws):
+        same(p.roots, antiresonance(heli, mod, 31, w, dps=12).roots)
+
+
+def test_method3_sweep_equals_per_frequency_roots(heli):
+    b = beam(heli, (29, 30), (37, 38), 4, "3e7", 1)
+    (locus,) = sweep(heli, Design(b), 33, ["55", "60"], dps=10)
+    assert locus.param == "beta"
+    for p in locus.points:
+        same(p.roots, design_appendant(heli, b, 33, p.w, dps=10).roots)
+
+
+def test_host_solved_once_per_frequency(heli, monkeypatch):
+    made = []
+    real = sweep_mod.Receptance
+
+    class Counting(real):
+        def __init__(self, *a, **k):
+            super().__init__(*a, **k)
+            made.append(self)
+
+    monkeypatch.setattr(sweep_mod, "Receptance", Counting)
+    designs = [Modification((12, 19)), Modification((12,), "mass"), Design(beam(heli, (29, 30), (37, 38), 4, "3e7", 1))]
+    loci = sweep(heli, designs, [31, 35], ["58", "60", "62"], dps=8)
+    assert len(loci) == 6 and len(made) == 3  # one host per frequency, shared by 3 designs x 2 DOF
+    touched = {25, 26, 27, 28, 39, 40, 41, 42} | {29, 30, 37, 38}
+    assert all(rc.solves == 1 + len(touched) for rc in made)  # f and each column once
+    (ref,) = sweep(heli, designs[1], 35, ["60"], dps=8)
+    same(loci[3].points[1].roots, ref.points[0].roots)  # (design 1, DOF 35) at w = 60
+
+
+def test_host_resonance_is_a_note(heli):
+    (locus,) = sweep(heli, Modification((12, 19)), 31, ["30", "60"], dps=8)  # 30 rad/s: the rotor's flap mode
+    assert locus.points[0].roots == () and locus.points[0].note.startswith("host resonance")
+    assert locus.points[1].realizable
+
+
+def test_rotor_speed_sweep(heli):
+    (locus,) = sweep_rotor_speed(helicopter, Modification((12, 19)), 31, ["30"], harmonic=2, dps=10)
+    assert locus.variable == "Omega" and locus.points[0].w == 60
+    same(locus.points[0].roots, antiresonance(heli, Modification((12, 19)), 31, 60, dps=10).roots)
+    with pytest.raises(InputError, match="harmonic"):
+        sweep_rotor_speed(helicopter, Modification((12, 19)), 31, ["30"], harmonic=0)
+
+
+def test_table_json_plot(heli):
+    (locus,) = sweep(heli, Modification((12, 19)), 31, ["55", "60"], dps=8)
+    t = locus.table()
+    assert "-0.76025257" in t and "2 cancelled" in t
+    d = json.loads(json.dumps(locus.to_dict()))
+    assert d["points"][1]["w"] == "60" and d["points"][1]["realizable"][-1] == "-0.76025257"
+    ax = plot_locus(locus)
+    labels = [ln.get_label() for ln in ax.get_lines()]
+    assert "realizable antiresonance" in labels
+    x, y = next(ln for ln in ax.get_lines() if ln.get_label() == "realizable antiresonance").get_data()
+    assert list(x) == [55.0, 55.0, 60.0, 60.0] and y[-1] == pytest.approx(-0.76025257, abs=1e-8)
+
+
+def test_progress_bar_and_frequencies():
+    buf = io.StringIO()
+    bar = ProgressBar(buf, width=10, every=2)
+    for i in range(1, 6):
+        bar(i, 5, f"w = {i}")
+    lines = buf.getvalue().splitlines()
+    assert lines[0].startswith("sweep [##........] 1/5") and lines[-1].startswith("sweep [##########] 5/5")
+    assert len(lines) == 4  # 1, 2, 4, 5: not a terminal, so every 2nd point and the ends, no \r
+    assert frequencies("1", "2", 3) == [1, frequencies("3/2", "3/2", 1)[0], 2]
+    with pytest.raises(InputError, match="upwards"):
+        frequencies(2, 1, 3)
+
+
+def test_cli_sweep(capsys, tmp_path):
+    png = str(tmp_path / "locus.png")
+    status = main(["sweep", "--elements", "12", "19", "--dof", "31", "--omega-range", "55", "60", "--points", "2",
+                   "--dps", "8", "--json", "--plot", png, "--no-progress"])
+    out, err = capsys.readouterr()
+    assert status == 0 and os.path.getsize(png) > 0
+    d = json.loads(out)
+    assert d["parameter"] == "alpha" and [p["w"] for p in d["points"]] == ["55", "60"]
+    status = main(["sweep", "--model", EXAMPLE, "--elements", "2", "3", "--dof", "7", "--omega-range", "40", "60",
+                   "--points", "3", "--dps", "8", "--progress"])
+    out, err = capsys.readouterr()
+    assert status == 0 and "cantilever" in out and "sweep [" in err
+    assert main(["sweep", "--elements", "12", "--beam", "29,30:37,38", "--dof", "31", "--omega-range", "1", "2"]) == 2
+    assert main(["sweep", "--model", EXAMPLE, "--elements", "2", "--dof", "7", "--rotor-speed-range", "1", "2"]) == 2
+    assert "no rotor speed" in capsys.readouterr().err
