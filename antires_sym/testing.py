@@ -67,7 +67,9 @@ class Row:
     def ratio(self):
         if self.error == 0:
             return 0.0
-        return float("inf") if self.tolerance == 0 else float(self.error / self.tolerance)
+        if self.tolerance == 0 or not np.isfinite(self.error):
+            return float("inf")
+        return float(self.error / self.tolerance)
 
 
 @dataclass(frozen=True)
@@ -175,6 +177,7 @@ def check_coefficients(structure, modification, w, float_response, *, dofs=None,
     Each polynomial's error is ||c_float - c_exact||_inf / ||c_exact||_inf (the
     largest exact g_k norm when g_k = 0): a normwise relative error.
     """
+    w = as_rational(w, "excitation frequency w", positive=True)
     Delta, g = (float_response.Delta, float_response.g) if hasattr(float_response, "Delta") else float_response
     resp = response if response is not None else modification.response(structure, w)
     n = resp.formal_degree
@@ -206,6 +209,7 @@ def check_response(structure, modification, w, func, params, *, dofs=None, rtol=
     C eps cond(Z + p D) (2-norm), C = 100 N, unless ``rtol`` / ``condition``
     are given.  ``response``: the exact response, when already computed.
     """
+    w = as_rational(w, "excitation frequency w", positive=True)
     resp = response if response is not None else modification.response(structure, w)
     Z = numeric.impedance(structure, w)
     D = _float_D(structure, modification, w)
@@ -279,6 +283,7 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
     Each exact root of multiplicity m is matched to its m nearest unmatched
     float roots (exact roots with the smallest tolerance first).
     """
+    w = as_rational(w, "excitation frequency w", positive=True)
     resp = response if response is not None else modification.response(structure, w)
     dr = resp[dof]
     kappa = condition if condition is not None else _cond(numeric.impedance(structure, w))
@@ -418,6 +423,7 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
     >>> c.ok, c.worst < 1, c.worst_error < 1e-9
     (True, True, True)
     """
+    w = as_rational(w, "excitation frequency w", positive=True)
     resp = modification.response(structure, w)
     ks = _dofs(resp, dofs, structure.N)
     lev = float_roots_leverrier(structure, modification, w)
