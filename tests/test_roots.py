@@ -208,3 +208,96 @@ def test_rational_roots_have_balls_at_the_requested_precision(dps):
 def _rel_radius_ok_ball(r, dps):
     ball = r.enclosure
     return (ball.real.rad() + ball.imag.rad()) < ball.abs_lower() * flint.arb(10) ** (-dps)
+
+
+# -- exact decisions at the boundary (realizability, cancellation, identically zero) -------------
+
+from sympy import Poly, Symbol  # noqa: E402
+
+from antires_sym.response import RationalResponse  # noqa: E402
+
+
+def _response(g_factors, delta_factors, param="alpha", lower=-1):
+    x = Symbol(param)
+    g = Poly(1, x, domain=QQ)
+    for f in g_factors:
+        g *= Poly(f, x, domain=QQ)
+    D = Poly(1, x, domain=QQ)
+    for f in delta_factors:
+        D *= Poly(f, x, domain=QQ)
+    return RationalResponse(param=x, Delta=D, g=(g,), lower=QQ(lower), rank=D.degree(),
+                            formal_degree=D.degree())
+
+
+def test_alpha_classes_at_and_near_the_bound():
+    a = Symbol("alpha")
+    e = QQ(1, 10**30)
+    r = _response([a + 1,                     # exactly at alpha = -1: not realizable (zero stiffness)
+                   a + 1 + QQ(1, 10**50),     # just below: not realizable
+                   a + 1 - QQ(1, 10**50),     # just above: realizable
+                   (a + 1) ** 2 - 2 * e * e,  # -1 +- sqrt(2) 1e-30, irrational: one on each side
+                   2 * a - 1,                 # 1/2: realizable
+                   a**2 - 2],                 # +-sqrt 2: roots of Delta too -> cancelled
+                  [a - 3, a**2 - 2])
+    got = [(c.root.exact, c.cls) for c in r[1].roots(10)]
+    classes = [c for _, c in got]
+    assert classes == ["cancelled", "non-realizable", "non-realizable", "non-realizable", "antiresonance",
+                       "antiresonance", "antiresonance", "cancelled"]
+    assert got[3] == (QQ(-1), "non-realizable")
+    assert got[2] == (QQ(-1) - QQ(1, 10**50), "non-realizable")
+    assert got[4] == (QQ(-1) + QQ(1, 10**50), "antiresonance")
+    assert got[1][0] is None and got[5][0] is None  # -1 -+ sqrt(2) 1e-30 on either side of the bound
+    # at 10 digits the two irrational roots print as -1.000000000 and cannot be told from the bound by
+    # their digits: the class comes from the exact interval and the sign of the factor
+    near = [c for c in r[1].roots(10) if c.root.exact is None and c.root.factor.degree() == 2
+            and c.root.factor(QQ(-1)) != 0 and c.cls != "cancelled"]
+    assert [c.text for c in near] == ["-1.000000000", "-1.000000000"]
+    assert [c.cls for c in near] == ["non-realizable", "antiresonance"]
+    assert [p.realizable for p in r.poles(10)] == [False, True, True]  # -sqrt2, sqrt2, 3
+
+
+def test_beta_classes_at_and_near_zero():
+    b = Symbol("beta")
+    r = _response([b, b - QQ(1, 10**40), b**2 - 2 * QQ(1, 10**80), b + 5], [b - 1, b], "beta", 0)
+    got = [(c.text[:6], c.cls) for c in r[1].roots(5)]
+    assert got == [("-5.000", "non-realizable"), ("-1.414", "non-realizable"), ("0", "cancelled"),
+                   ("1.0000", "antiresonance"), ("1.4142", "antiresonance")]
+    r2 = _response([b, b - 1], [b - 2], "beta", 0)
+    assert [(c.root.exact, c.cls) for c in r2[1].roots(5)] == [(0, "non-realizable"), (1, "antiresonance")]
+    assert [p.realizable for p in _response([b], [b, b - 2], "beta", 0).poles(5)] == [False, True]
+
+
+def test_identically_zero_is_exact():
+    a = Symbol("alpha")
+    r = RationalResponse(param=a, Delta=Poly(a + 2, a, domain=QQ), g=(Poly(0, a, domain=QQ),), lower=QQ(-1),
+                         rank=1, formal_degree=1)
+    assert r[1].identically_zero and tuple(r[1].roots(5)) == ()
+    # a numerator with tiny but nonzero coefficients is not zero
+    r = RationalResponse(param=a, Delta=Poly(a + 2, a, domain=QQ), g=(Poly(QQ(1, 10**300), a, domain=QQ),),
+                         lower=QQ(-1), rank=1, formal_degree=1)
+    assert not r[1].identically_zero
+
+
+def test_structure_whose_g_has_a_root_exactly_at_alpha_minus_1():
+    """Scaling the only spring to DOF 2 by (1 + alpha): at alpha = -1 DOF 2 is disconnected from the load."""
+    from antires_sym.modification import Modification
+    from structures import chain
+
+    s = chain([2, 3], [1, 1], load=[1, 0])  # spring 2 joins DOF 1 and DOF 2; load on DOF 1
+    r = Modification((2,)).response(s, QQ(1, 2))
+    roots = r[2].roots(20)
+    assert [(c.root.exact, c.cls) for c in roots] == [(-1, "non-realizable")]
+    assert r.at(-1)[1] == 0 and r.at(-1)[0] != 0  # exactly zero there, and alpha = -1 is not a pole
+
+
+def test_design_whose_g_has_a_root_exactly_at_beta_0():
+    """A tuned absorber (k2 = w^2 m2) already makes DOF 1 antiresonant: beta = 0 is a root, not a design."""
+    from antires_sym.appendant import point_mass
+    from antires_sym.design import Design
+    from structures import chain
+
+    s = chain([2, 1], [1, 4], load=[1, 0])  # k2 / m2 = 1/4 = w^2 at w = 1/2
+    r = Design(point_mass(2, 1)).response(s, QQ(1, 2))
+    cls = {c.root.exact: c.cls for c in r[1].roots(20) if c.root.exact is not None}
+    assert cls[0] == "non-realizable"
+    assert r.at(0)[0] == 0
