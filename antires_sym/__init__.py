@@ -32,8 +32,10 @@ from .errors import (
     ResonanceError,
     UnknownDOFError,
     UnknownElementError,
+    WorkLimitError,
 )
 from .impedance import Receptance, impedance, receptance_matrix
+from .io import load_structure
 from .leverrier import faddeev_leverrier, resolvent
 from .model import Element, Structure
 from .models import helicopter
@@ -80,6 +82,8 @@ __all__ = [
     "Structure",
     "UnknownDOFError",
     "UnknownElementError",
+    "WorkLimitError",
+    "load_structure",
     "alpha",
     "antiresonance",
     "as_rational",

@@ -261,3 +261,25 @@ def test_cli_model(capsys, tmp_path):
     assert "element 9" in capsys.readouterr().err
     assert main(["alpha", "--model", EXAMPLE, "--elements", "1", "--dof", "99"]) == 2
     assert "DOF 99" in capsys.readouterr().err
+
+
+def test_bad_matrix_market(tmp_path):
+    d = tmp_path / "mm"
+    d.mkdir()
+    (d / "M.mtx").write_text("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 nonsense\n")
+    scipy.io.mmwrite(str(d / "K.mtx"), np.eye(2))
+    with pytest.raises(InputError, match="not a valid Matrix Market file"):
+        load_structure(str(d), load={1: 1})
+    scipy.io.mmwrite(str(d / "M.mtx"), np.array([[1.0, 0.5], [0.25, 1.0]]))
+    with pytest.raises(InputError, match=r"M is not symmetric: entry \(1, 2\) is 1/2 but \(2, 1\) is 1/4"):
+        load_structure(str(d), load={1: 1})
+    scipy.io.mmwrite(str(d / "M.mtx"), np.eye(2))
+    with pytest.raises(UnknownDOFError, match="DOF 3"):
+        load_structure(str(d), load={3: 1})
+    (d / "X.mtx").write_text((d / "K.mtx").read_text())
+    with pytest.raises(InputError, match="unknown matrix file"):
+        load_structure(str(d), load={1: 1})
+    (d / "X.mtx").unlink()
+    (d / "M.mtx").unlink()
+    with pytest.raises(InputError, match="no M.mtx"):
+        load_structure(str(d), load={1: 1})
