@@ -507,7 +507,6 @@ def _run_beta(args):
 def _run_attach(args):
     from .design import reduction
     from .impedance import Receptance
-    from .models.helicopter import FUSELAGE_DOFS
 
     w, Omega, s = _setup(args)
     apps = [_beam_arg(s, args)] if args.beam else []
@@ -525,7 +524,7 @@ def _run_attach(args):
         apps.append(appendant.point_mass(_dof(d, "--point-mass"), m))
     if not apps:
         raise InputError("nothing to attach: give --beam, --absorber, --spring or --point-mass")
-    dofs = tuple(args.dofs) if args.dofs else FUSELAGE_DOFS
+    dofs = tuple(args.dofs) if args.dofs else _shown_dofs(args, s)  # every DOF of a --model
     for d in dofs:
         s.dof_index(d)
     r = appendant.couple(Receptance(s, w), apps)

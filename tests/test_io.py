@@ -283,3 +283,13 @@ def test_bad_matrix_market(tmp_path):
     (d / "M.mtx").unlink()
     with pytest.raises(InputError, match="no M.mtx"):
         load_structure(str(d), load={1: 1})
+
+
+def test_cli_other_commands_take_model(capsys):
+    assert main(["attach", "--model", EXAMPLE, "--absorber", "7:1800:1", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["model"] == "cantilever"
+    assert main(["beta", "--model", EXAMPLE, "--beam", "1,2:5,6", "--EI", "1e6", "--mass", "0.5", "--dof", "7",
+                 "--dps", "10", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [r["class"] for r in d["roots"]].count("antiresonance") == 2
