@@ -303,7 +303,7 @@ def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, pro
                  for a, d in enumerate(designs) for b, k in enumerate(dofs))
 
 
-def plot_locus(locus, *, ax=None, show_other=True, title=None):
+def plot_locus(locus, *, ax=None, show_other=True, title=None, ylim="auto"):
     """The locus p*(x) as points: realizable antiresonances, and the other real roots of g_k.
 
     Matplotlib's object-oriented API only (a new ``Figure`` when ``ax`` is
@@ -311,7 +311,11 @@ def plot_locus(locus, *, ax=None, show_other=True, title=None):
     green dots, non-realizable real roots grey rings, cancelled roots (also
     roots of Delta: the modified structure resonates) violet crosses; the
     realizable bound (alpha = -1 or beta = 0) is a dashed line and frequencies
-    where the host resonates are thin red lines.  Returns the Axes.
+    where the host resonates are thin red lines.
+
+    ``ylim="auto"`` frames the realizable antiresonances and the bound (other
+    roots far away are then outside the frame); ``None`` leaves matplotlib's
+    limits; a pair sets them.  Returns the Axes.
     """
     from matplotlib.figure import Figure
 
@@ -320,10 +324,13 @@ def plot_locus(locus, *, ax=None, show_other=True, title=None):
     if ax is None:
         ax = Figure(figsize=(8.0, 4.5), layout="constrained").add_subplot()
     xs = {c: ([], []) for c in ("antiresonance", "non-realizable", "cancelled")}
+    labelled = False
     for p in locus.points:
         x = float(p.x)
         if p.note and p.note != "identically zero":
-            ax.axvline(x, color=COLORS["pole"], lw=0.6, alpha=0.6)
+            ax.axvline(x, color=COLORS["pole"], lw=0.6, alpha=0.6,
+                       label=None if labelled else "resonance (no design there)")
+            labelled = True
         for r in p.roots:
             if not r.root.is_real:
                 continue
@@ -343,5 +350,11 @@ def plot_locus(locus, *, ax=None, show_other=True, title=None):
     ax.set_xlabel("excitation frequency ω (rad/s)" if locus.variable == "w"
                   else f"rotor speed Ω (rad/s), ω = {locus.harmonic}Ω")
     ax.set_title(title or f"{sym}* for DOF {locus.dof}: {locus.description}", fontsize=9)
+    if ylim == "auto" and a[1]:
+        lo, hi = min(a[1] + [bound]), max(a[1] + [bound])
+        pad = 0.08 * (hi - lo or 1.0)
+        ax.set_ylim(lo - pad, hi + pad)
+    elif ylim not in ("auto", None):
+        ax.set_ylim(*ylim)
     ax.legend(fontsize=8, loc="best")
     return ax
