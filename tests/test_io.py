@@ -293,3 +293,27 @@ def test_cli_other_commands_take_model(capsys):
                  "--dps", "10", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert [r["class"] for r in d["roots"]].count("antiresonance") == 2
+
+
+def test_effect_of_the_float_conversion_on_the_roots(tmp_path):
+    # README "User models": the antiresonances of the example, saved as floats, move by ~1e-18
+    # (exact conversion), ~1e-16 (digits=15), ~1e-14 (digits=12) from those of the decimal model
+    import mpmath
+
+    s = load_structure(EXAMPLE)
+    D = np.zeros((8, 8))
+    for n in (2, 3):
+        e = s.element(n)
+        for a, i in enumerate(e.dofs):
+            for b, j in enumerate(e.dofs):
+                D[i - 1, j - 1] += float(e.stiffness.to_Matrix()[a, b])
+    p = str(tmp_path / "c.npz")
+    np.savez(p, M=np.array(s.M.to_Matrix(), dtype=float), K=np.array(s.K.to_Matrix(), dtype=float),
+             f=np.array(s.f.to_Matrix(), dtype=float)[:, 0], D_9=D)
+    ref = [r.value for r in Modification((2, 3)).response(s, 60).antiresonances(7, dps=30)]
+    shift = {}
+    for d in (None, 15, 12):
+        got = [r.value for r in Modification((9,)).response(load_structure(p, digits=d), 60).antiresonances(7, dps=30)]
+        assert len(got) == len(ref) == 3
+        shift[d] = max(abs(a - b) for a, b in zip(got, ref))
+    assert 0 < shift[None] < mpmath.mpf("1e-17") and shift[15] < mpmath.mpf("1e-15") < shift[12] < mpmath.mpf("1e-13")
