@@ -77,6 +77,13 @@ class PencilRoots:
         is then meaningless and empty.
     scale : float
         ||A|| / ||B||, the natural size of the parameter for this pencil.
+    errors : numpy.ndarray
+        For each finite eigenvalue, eps * kappa_i * scale: the first-order
+        change of p_i under a perturbation of the unit-norm pencil of size
+        eps, with kappa_i = (1 + |p'_i|) ||x_i|| ||y_i|| / |y_i^H B' x_i| the
+        eigenvalue condition number (x_i, y_i its right and left
+        eigenvectors, A' = A / ||A||, B' = B / ||B||, p' = p / scale).  QZ is
+        backward stable, so |error of p_i| <~ c n errors[i] with a modest c.
     """
 
     finite: np.ndarray
@@ -84,6 +91,7 @@ class PencilRoots:
     n_infinite: int
     singular: bool
     scale: float
+    errors: np.ndarray = None
 
     def real(self, imag_tol=None):
         """The finite eigenvalues with |Im p| <= imag_tol * max(1, |p|) (default sqrt(eps)), as floats."""
@@ -150,12 +158,17 @@ def eigenvalues(Z, D, f, dof, *, zero_tol=1e-9, rng=None):
     if _identically_zero(Z, D, f, dof, zero_tol, nA / nB, rng):
         return PencilRoots(np.array([], dtype=complex), np.zeros((2, 0)), 0, True, nA / nB)
     # QZ on the pencil scaled to unit norm; homogeneous pairs keep infinity representable
-    ab = scipy.linalg.eig(A / nA, B / nB, right=False, homogeneous_eigvals=True)
-    a, b = ab
+    An, Bn = A / nA, B / nB
+    (a, b), vl, vr = scipy.linalg.eig(An, Bn, left=True, right=True, homogeneous_eigvals=True)
     finite = np.abs(b) > np.sqrt(_EPS) * np.abs(a)
-    p = (a[finite] / b[finite]) * (nA / nB)
-    p = p[np.lexsort((p.imag, p.real))]
-    return PencilRoots(p, np.vstack([a, b]), int(np.sum(~finite)), False, nA / nB)
+    idx = np.where(finite)[0]
+    pn = a[idx] / b[idx]
+    kappa = np.array([(1 + abs(pn[j])) * np.linalg.norm(vr[:, i]) * np.linalg.norm(vl[:, i])
+                      / abs(vl[:, i].conj() @ Bn @ vr[:, i]) for j, i in enumerate(idx)])
+    p = pn * (nA / nB)
+    order = np.lexsort((p.imag, p.real))
+    return PencilRoots(p[order], np.vstack([a, b]), int(np.sum(~finite)), False, nA / nB,
+                       errors=(_EPS * kappa * (nA / nB))[order])
 
 
 def _identically_zero(Z, D, f, dof, tol, scale, rng):

@@ -99,3 +99,29 @@ def test_real_filter_and_scale(heli):
 def test_unknown_element_is_named(heli):
     with pytest.raises(UnknownElementError, match="element 99"):
         pencil.method1(heli, (12, 99), "stiffness", 60, 31)
+
+
+@pytest.mark.parametrize("dof", [1, 23, 30, 31, 33, 40])
+def test_error_is_within_the_eigenvalue_condition_estimate(heli, resp, dof):
+    """QZ is backward stable: |p_pencil - p_exact| <= c n eps kappa(p), here with c n = 10 (N + 1).
+
+    A far tighter check than cond(Z): the observed errors are below 1 % of eps kappa on this model,
+    so a relative slip of 1e-7 in the pencil's data (below) is caught.
+    """
+    pr = pencil.method1(heli, (12, 19), "stiffness", 60, dof)
+    exact = [complex(c.root.value) for c in resp[dof].roots(30)]
+    for z, err in zip(pr.finite, pr.errors):
+        assert min(abs(z - e) for e in exact) <= 10 * (heli.N + 1) * err
+
+
+def test_the_condition_estimate_catches_a_small_slip(heli, resp, monkeypatch):
+    orig = pencil.bordered_pencil
+
+    def slipped(Z, D, f, dof):
+        A, B = orig(Z, D, f, dof)
+        return A, B * (1 + 1e-7)
+
+    monkeypatch.setattr(pencil, "bordered_pencil", slipped)
+    pr = pencil.method1(heli, (12, 19), "stiffness", 60, 31)
+    exact = [complex(c.root.value) for c in resp[31].roots(30)]
+    assert any(min(abs(z - e) for e in exact) > 10 * (heli.N + 1) * err for z, err in zip(pr.finite, pr.errors))
