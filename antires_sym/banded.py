@@ -198,6 +198,9 @@ def estimate(Z, columns):
     """
     rows = _rows(Z)
     _, bands = _ordering(rows)
+    if Z.domain != QQ:  # QQ_I (damped): bound the modulus through the real and imaginary parts
+        rows = [{(j, k): part for j, v in r.items() for k, part in enumerate((v.x, v.y)) if part}
+                for r in rows]
     ints, _ = _scaled_int_rows(rows)
     entry = 1
     log10_det = 0.0
@@ -206,14 +209,13 @@ def estimate(Z, columns):
             continue
         big = max(abs(v) for v in r.values())
         entry = max(entry, len(str(big)))
-        # log10 ||r||_2 without overflow: scale by the largest entry
-        e = big.bit_length()
-        s = sum((abs(v) / 2.0 ** (e - 1)) ** 2 for v in r.values()) if e > 1000 else \
-            sum(float(v) ** 2 for v in r.values())
-        log10_det += (0.5 * math.log10(s) + ((e - 1) * math.log10(2) if e > 1000 else 0.0))
+        # log10 ||r||_2 (Hadamard), in floats without overflow: shift the integers down first
+        shift = max(0, big.bit_length() - 500)
+        s2 = sum(float(abs(v) >> shift) ** 2 for v in r.values())
+        log10_det += 0.5 * math.log10(s2) + shift * math.log10(2)
     det_digits = max(1, int(math.ceil(log10_det)))
     N = Z.shape[0]
-    mb = 2 * N * columns * det_digits * _BYTES_PER_DIGIT / 1e6
+    mb = 2 * N * columns * det_digits * _BYTES_PER_DIGIT / 1e6 * (1 if Z.domain == QQ else 2)  # QQ_I: re, im
     method = "banded" if (Z.domain == QQ and use_banded(Z, bands)) else "dense"
     return WorkEstimate(N, columns, bands[0], bands[1], entry, det_digits, mb, method)
 

@@ -121,3 +121,20 @@ def test_zero_pivots_exchange_rows():
     Z = DomainMatrix(rows, (N, N), QQ)
     B = DomainMatrix({0: {0: QQ(1)}, N - 1: {1: QQ(-2, 5)}}, (N, 2), QQ)
     assert as_fmpq(banded.solve_banded(Z, B)) == dense_solve(Z, B)
+
+
+def test_damped_large_model_uses_the_dense_path_with_an_estimate():
+    # Z over QQ_I: the banded solver is QQ only; the estimate bounds the modulus from both parts
+    from antires_sym import fe
+    from antires_sym.models.chain import sparse_matrix
+
+    s = beam_chain(62)
+    s2 = s.with_damping(sparse_matrix(s.N, [([s.N - 2], [[fe.as_rational("0.5")]])]))
+    Z = impedance(s2, 60)
+    e, e0 = banded.estimate(Z, 3), banded.estimate(impedance(s, 60), 3)
+    assert Z.domain.is_QQ_I and e.method == "dense" and e0.method == "banded"
+    assert e.megabytes == pytest.approx(2 * e0.megabytes, rel=0.05)
+    rc = Receptance(s2, 60)
+    x = rc.response()
+    assert x.domain.is_QQ_I and rc.estimate.method == "dense"
+    assert (Z * x).to_Matrix() == s2.f.convert_to(Z.domain).to_Matrix()  # the exact solution
