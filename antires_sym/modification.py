@@ -230,6 +230,14 @@ class Antiresonance:
     def realizable(self):
         return tuple(r for r in self.roots if r.cls == "antiresonance")
 
+    def _repr_html_(self):
+        """Jupyter: the DOF's response (factored) and its root and pole tables."""
+        head = f"<p><b>DOF {self.dof}</b>: {self.full.description}</p>"
+        latex = self.response._repr_latex_()
+        roots = self.roots._repr_html_() if hasattr(self.roots, "_repr_html_") else str(self.roots)
+        poles = self.poles._repr_html_() if hasattr(self.poles, "_repr_html_") else str(self.poles)
+        return f"{head}<p>{latex}</p><p>roots of g_{self.dof}:</p>{roots}<p>poles:</p>{poles}"
+
     def best(self):
         """The realizable root nearest to no change (smallest |p - p0|), or NoSolutionError."""
         if not self.realizable:

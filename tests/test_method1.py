@@ -206,3 +206,9 @@ def test_resonant_host_is_an_error():
     with pytest.raises(ResonanceError):
         Modification((1,)).response(s1, 2)
     assert Modification((1,)).response(s, 3).rank == 1
+
+
+def test_antiresonance_shows_itself_in_jupyter(heli):
+    a = antiresonance(heli, MOD, 31, W, dps=8)
+    html = a._repr_html_()
+    assert "DOF 31" in html and "-0.76025257" in html and "cancelled" in html and "<table" in html
