@@ -99,19 +99,19 @@ element, spring or mass touches.
 
 import math
 import os
-import tomllib
 from fractions import Fraction
 
 import numpy as np
 import scipy.io
 import scipy.sparse
+import tomllib
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from . import fe
 from .errors import InputError, InvalidValueError, UnknownDOFError
 from .model import Element, Structure
-from .models.chain import beam_elements, sparse_matrix
+from .models.chain import beam_elements, from_elements
 from .rational import as_rational
 
 __all__ = ["load_structure", "load_matrix", "from_toml", "from_npz", "from_matrix_market",
@@ -173,7 +173,7 @@ def _to_domain(A, digits, where):
                                     "matrices must be finite (no NaN or infinity)")
     rows, cache = {}, {}
     integer = v.dtype.kind in "iub"
-    for i, j, x in zip(r.tolist(), c.tolist(), v.tolist()):
+    for i, j, x in zip(r.tolist(), c.tolist(), v.tolist(), strict=True):
         if x == 0:
             continue
         q = cache.get(x)
@@ -562,7 +562,7 @@ def from_toml(path, digits=None, *, load=None):
             if e is None or n not in beam_nodes:
                 raise InputError(f"{path}: {what}: element {n!r} is not a beam element of the model")
             # consistent nodal loads; those on fixed DOF (0) go to the support
-            for d, v in zip(beam_nodes[n], fe.line_load(q, dict(e.properties)["L"])):
+            for d, v in zip(beam_nodes[n], fe.line_load(q, dict(e.properties)["L"]), strict=True):
                 if d:
                     loads.append((d, v))
     if not elements:
@@ -580,8 +580,6 @@ def from_toml(path, digits=None, *, load=None):
         loads = [(_dof(path, "a load", d, N), as_rational(v, f"load on DOF {d}")) for d, v in load.items()]
     if not loads:
         raise InputError(f"{path}: no [[load]] or [[line_load]]: the structure is not excited")
-    from .models.chain import from_elements
-
     lab = tuple(labels.get(d, f"DOF {d}") for d in range(1, N + 1))
     C = [([d for d in ds], Ce) for ds, Ce in C_parts]
     return from_elements(N, elements, loads, C_parts=C, labels=lab, name=name)
@@ -652,7 +650,7 @@ def load_structure(path, digits=None, *, load=None):
 
     Examples
     --------
-    >>> import importlib.resources, pathlib
+    >>> import pathlib
     >>> s = load_structure(pathlib.Path(__file__).parent.parent / "examples" / "cantilever.toml")
     >>> s.N, [e.number for e in s.elements][:3]
     (8, [1, 2, 3])

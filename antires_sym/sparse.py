@@ -263,7 +263,7 @@ def _schur(appendant, w):
 
 def _combined(appendants, w, N):
     parts = [_schur(a, w) for a in appendants]
-    for a, (hosts, _) in zip(appendants, parts):
+    for a, (hosts, _) in zip(appendants, parts, strict=True):
         for h in hosts:
             if isinstance(h, bool) or not isinstance(h, int) or not 1 <= h <= N:
                 raise UnknownDOFError(f"{a.name} is attached to DOF {h!r}, which is not a host DOF (1..{N})")

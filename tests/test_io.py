@@ -315,5 +315,5 @@ def test_effect_of_the_float_conversion_on_the_roots(tmp_path):
     for d in (None, 15, 12):
         got = [r.value for r in Modification((9,)).response(load_structure(p, digits=d), 60).antiresonances(7, dps=30)]
         assert len(got) == len(ref) == 3
-        shift[d] = max(abs(a - b) for a, b in zip(got, ref))
+        shift[d] = max(abs(a - b) for a, b in zip(got, ref, strict=True))
     assert 0 < shift[None] < mpmath.mpf("1e-17") and shift[15] < mpmath.mpf("1e-15") < shift[12] < mpmath.mpf("1e-13")

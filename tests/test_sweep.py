@@ -29,7 +29,7 @@ def test_method1_sweep_equals_per_frequency_roots(heli):
     ws = frequencies("50", "70", 3)
     (locus,) = sweep(heli, mod, 31, ws, dps=12)
     assert [p.w for p in locus.points] == ws and locus.param == "alpha"
-    for p, w in zip(locus.points, ws):
+    for p, w in zip(locus.points, ws, strict=True):
         same(p.roots, antiresonance(heli, mod, 31, w, dps=12).roots)
 
 

@@ -63,7 +63,7 @@ def sparse_vector(N, parts):
     """An N x 1 sparse DomainMatrix over QQ from ``(dofs, values)`` pairs (0-based)."""
     col = {}
     for dofs, values in parts:
-        for i, v in zip(dofs, values):
+        for i, v in zip(dofs, values, strict=True):
             col[i] = col.get(i, QQ(0)) + as_rational(v, "load")
     return DomainMatrix({i: {0: v} for i, v in col.items() if v}, (N, 1), QQ)
 
@@ -125,7 +125,7 @@ def beam_elements(nodes, EI1, EI2, L, m0, *, first=1, mass_model="consistent", n
             vals = None
         if vals is None:
             vals = tuple(as_rational(v, f"{name}: {k} of element {first + j}")
-                         for v, k in zip(raw, ("EI1", "EI2", "L", "m0")))
+                         for v, k in zip(raw, ("EI1", "EI2", "L", "m0"), strict=True))
             try:
                 seen[raw] = vals
             except TypeError:
@@ -143,7 +143,7 @@ def beam_elements(nodes, EI1, EI2, L, m0, *, first=1, mass_model="consistent", n
             raise InputError(f"{name}, element {first + j}: every DOF is fixed")
         if len(keep) < 4:
             Ke, Me = _restrict(Ke, keep), _restrict(Me, keep)
-        props = tuple(zip(("EI1", "EI2", "L", "m0"), vals))
+        props = tuple(zip(("EI1", "EI2", "L", "m0"), vals, strict=True))
         out.append(Element(first + j, tuple(dofs[a] for a in keep), Ke, Me, props))
     return tuple(out)
 
@@ -199,8 +199,8 @@ def beam_chain(n_elements, EI1="1500000", EI2=0, L=4, m0=1, *, clamped=True, loa
     elif load == "uniform":
         acc = {}
         Lq = as_rational(L, "L")
-        for a, b in zip(nodes[:-1], nodes[1:]):
-            for d, v in zip(a + b, fe.line_load(q, Lq)):
+        for a, b in zip(nodes[:-1], nodes[1:], strict=True):
+            for d, v in zip(a + b, fe.line_load(q, Lq), strict=True):
                 if d:
                     acc[d] = acc.get(d, QQ(0)) + v
         f = sorted(acc.items())
