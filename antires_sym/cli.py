@@ -82,7 +82,8 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     pa = sub.add_parser("alpha", help="Method 1: scale EI or mass of elements by (1 + alpha) for an antiresonance",
-                        description="Method 1 (paper Eqs. 7-18) on the built-in 44-DOF helicopter model.")
+                        description="Method 1 (paper Eqs. 7-18) on the built-in 44-DOF helicopter model "
+                                    "or a --model file.")
     pa.add_argument("--elements", type=int, nargs="+", required=True, metavar="E",
                     help="element numbers modified together (paper Fig. 1 numbering)")
     pa.add_argument("--dof", type=int, required=True, help="DOF to make antiresonant (1-based, as in the paper)")
@@ -98,7 +99,7 @@ def build_parser():
     pb = sub.add_parser("beta", help="Method 3: scale an attached beam by beta for an antiresonance",
                         description="Method 3 (paper Eqs. 36-40): a uniform beam rigidly attached between two "
                                     "host nodes, scaled by beta (beta EI, beta m0); the beta > 0 that make DOF k "
-                                    "antiresonant, on the built-in 44-DOF helicopter model.")
+                                    "antiresonant, on the built-in 44-DOF helicopter model or a --model file.")
     _beam_options(pb, required=True)
     pb.add_argument("--dof", type=int, required=True,
                     help="DOF to make antiresonant (1-based, as in the paper; the beam's interior DOF follow "
