@@ -56,8 +56,7 @@ def case_float(n_el, dense):
 
     from antires_sym import Modification
     from antires_sym.appendant import beam
-    from antires_sym.sparse import (SparseModel, SparseReceptance, couple, design_response,
-                                    modification_response)
+    from antires_sym.sparse import SparseModel, SparseReceptance, couple, design_response, modification_response
 
     out = {"case": "float", "N": 2 * n_el}
     t = time.perf_counter()
@@ -132,7 +131,7 @@ def case_exact(n_el, dense, dixon):
     mod = Modification((mid, mid + 1))
     m, _ = mod.matrix(s, 60)
     msgs = []
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rc = Receptance(s, 60, report=msgs.append)
     rc.prepare(m)  # f and the 6 columns in one elimination
     out["exact solve (banded, 1 + 6 columns)"] = time.perf_counter() - t0
@@ -146,6 +145,7 @@ def case_exact(n_el, dense, dixon):
     roots = resp[s.N - 1].roots(15)
     out["cancel + certified roots of the tip DOF"] = time.perf_counter() - t
     out["exact total"] = time.perf_counter() - t0
+    out["exact total, CPU time (process_time)"] = time.process_time() - c0
     out["tip DOF antiresonances"] = ", ".join(r.text for r in roots if r.cls == "antiresonance") or "none"
     out["rss peak MB"] = _rss_mb()
     algs = (["default"] if dense else []) + (["dixon"] if dixon else [])
