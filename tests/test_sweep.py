@@ -115,3 +115,12 @@ def test_cli_sweep(capsys, tmp_path):
     assert main(["sweep", "--elements", "12", "--beam", "29,30:37,38", "--dof", "31", "--omega-range", "1", "2"]) == 2
     assert main(["sweep", "--model", EXAMPLE, "--elements", "2", "--dof", "7", "--rotor-speed-range", "1", "2"]) == 2
     assert "no rotor speed" in capsys.readouterr().err
+
+
+def test_cli_rotor_speed_sweep(capsys):
+    status = main(["sweep", "--elements", "12", "19", "--dof", "31", "--rotor-speed-range", "30", "32",
+                   "--points", "2", "--harmonic", "2", "--dps", "8", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert status == 0 and d["variable"] == "Omega" and d["harmonic"] == 2
+    assert [(p["Omega"], p["w"]) for p in d["points"]] == [("30", "60"), ("32", "64")]
+    assert d["points"][0]["realizable"][-1] == "-0.76025257"
