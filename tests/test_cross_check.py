@@ -144,6 +144,12 @@ def test_method3_equals_direct_solve_over_QQ_beta(case):
 def _cross(s, mod, w, test):
     c = cross_check(s, mod, w)
     ratio = c.worst
+    if ratio > STATS["worst_ratio"].get(test, -1.0):
+        route, rep = max(((k, r) for k, r in c.reports.items() if r.worst is not None),
+                         key=lambda kr: kr[1].worst.ratio, default=(None, None))
+        STATS.setdefault("worst_case", {})[test] = {
+            "route": route, "row": str(rep.worst) if rep else None, "structure": repr(s), "w": str(w),
+            "modification": repr(mod)}
     _record(test, ratio, c.worst_error)
     c.assert_ok()
     return c

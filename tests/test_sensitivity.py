@@ -131,3 +131,26 @@ def test_certified_enclosures_and_dict(heli):
             if d.value != 0:
                 assert d.radius < abs(d.value) * mpmath.mpf(10) ** -29
         assert set(rs.to_dict()) == {"infinite", "fragility", "derivatives"}
+
+
+def test_cli_prints_and_returns_the_sensitivities(capsys):
+    import json
+
+    from antires_sym.cli import main
+
+    assert main(["alpha", "--elements", "12", "19", "--dof", "31", "--dps", "12", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    for r in d["roots"]:
+        if r["class"] == "cancelled":
+            assert "sensitivity" not in r  # Delta = 0 there: no derivative
+            continue
+        names = [x["name"] for x in r["sensitivity"]["derivatives"]]
+        assert names == ["w", "Omega", "EI1 of element 12", "EI1 of element 19"]
+        assert "enclosure" in r and "interval" in r
+    best = d["roots"][-1]["sensitivity"]["derivatives"][0]
+    assert best["value"].startswith("0.01926191")  # d alpha / d w of the Fig. 6 design, per rad/s
+    assert main(["alpha", "--elements", "12", "19", "--dof", "31", "--dps", "12"]) == 0
+    out = capsys.readouterr().out
+    assert "sensitivity: dalpha/dw = 0.0192619" in out and "a 1 % change of w changes 1 + alpha by 4.82 %" in out
+    assert main(["beta", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "1", "--dof", "33", "--dps", "10"]) == 0
+    assert "FRAGILE" in capsys.readouterr().out  # 1 % in w moves beta by 30 %
