@@ -42,7 +42,8 @@ from .models import helicopter
 from .modification import Antiresonance, FloatResponse, Modification, alpha, antiresonance
 from .rational import as_rational
 from .response import ClassifiedRoot, DofResponse, RationalResponse
-from .roots import Root, isolate
+from .roots import Root, compare, isolate, near, refine
+from .sensitivity import Derivative, RootSensitivity, sensitivity
 
 __version__ = "0.1.0"
 
@@ -79,6 +80,8 @@ __all__ = [
     "Receptance",
     "ResonanceError",
     "Root",
+    "RootSensitivity",
+    "Derivative",
     "Structure",
     "UnknownDOFError",
     "UnknownElementError",
@@ -92,6 +95,10 @@ __all__ = [
     "helicopter",
     "impedance",
     "isolate",
+    "compare",
+    "near",
+    "refine",
+    "sensitivity",
     "receptance_matrix",
     "resolvent",
     "__version__",
