@@ -17,6 +17,7 @@ with v from Faddeev-LeVerrier on the r x r matrix.  Every coordinate is then
 g_k(alpha) / Delta(alpha), Delta(alpha) = det(I + alpha G), for all k at once.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mpmath
@@ -102,17 +103,25 @@ class Modification:
         G = F * Rm.extract(idx, list(range(n))) * C
         wr = F * x0.extract(idx, [0])
         Delta, U = resolvent(G.to_field(), wr, EXACT)
-        P = (Rm * C * U).to_list()  # N x r: coefficient of alpha^(j+1) is -P[:, j]
+        CU = (C * U).to_list()  # n x r; row k of R[:, m] C U gives -coefficients of alpha^(j+1)
         x0l = [row[0] for row in x0.to_list()]
-        g = [[x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - P[k][j - 1] for j in range(1, r + 1)]
-             for k in range(N)]
+        Rrows = Rm.to_list()
+
+        def coeffs(k):  # numerator of DOF k+1: x0_k Delta(alpha) - alpha (R[k, m] C U)(alpha)
+            Pk = [sum((Rrows[k][i] * CU[i][j] for i in range(n)), K.zero) for j in range(r)]
+            return [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - Pk[j - 1] for j in range(1, r + 1)]
+
         fields = dict(lower=QQ(-1), rank=r, formal_degree=n, labels=structure.labels,
                       description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s")
         if K == QQ:
-            return RationalResponse(param=alpha, Delta=_poly(Delta), g=tuple(_poly(c) for c in g), **fields)
+            return RationalResponse(param=alpha, Delta=_poly(Delta),
+                                    g=Numerators(N, lambda k: _poly(coeffs(k))), **fields)
+        def pair(k):
+            ck = coeffs(k)
+            return _poly([c.x for c in ck]), _poly([c.y for c in ck])
         return ComplexRationalResponse(
             param=alpha, Delta=(_poly([c.x for c in Delta]), _poly([c.y for c in Delta])),
-            g=tuple((_poly([c.x for c in ck]), _poly([c.y for c in ck])) for ck in g), **fields)
+            g=Numerators(N, pair), **fields)
 
     def response_float(self, structure, w, *, reduce_rank=False, rtol=None):
         """Method 1 in float64: float receptance, float Leverrier on G (the fast path).
@@ -160,6 +169,41 @@ class Modification:
                 with mpmath.workdps(dps):
                     out.append((n, name, base, (1 + alpha_value) * mpmath.mpf(int(base.numerator)) / int(base.denominator)))
         return out
+
+
+class Numerators(Sequence):
+    """The numerators g_1..g_N, each built on first access and then kept.
+
+    A large model asks for a few DOF; building all N numerators (each a row of
+    R[:, m] C U with big rationals) would cost N times as much.  Behaves as a
+    tuple: indexing (0-based, like ``g[k - 1]`` for DOF k), iteration, ``==``.
+    """
+
+    def __init__(self, N, build):
+        self._N, self._build, self._cache = N, build, {}
+
+    def __len__(self):
+        return self._N
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return tuple(self[i] for i in range(*k.indices(self._N)))
+        if k < 0:
+            k += self._N
+        if not 0 <= k < self._N:
+            raise IndexError(k)
+        if k not in self._cache:
+            self._cache[k] = self._build(k)
+        return self._cache[k]
+
+    def __eq__(self, other):
+        return isinstance(other, Sequence) and len(other) == self._N and all(a == b for a, b in zip(self, other))
+
+    def __hash__(self):
+        return hash(tuple(self))
+
+    def __repr__(self):
+        return f"Numerators({self._N} DOF, {len(self._cache)} built)"
 
 
 def _poly(coeffs):
