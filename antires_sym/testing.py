@@ -263,7 +263,7 @@ def _derivative(c, m):
 
 
 def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, condition=None,
-                classes=None, dps=30, huge=None, response=None):
+                classes=None, dps=30, huge=None, response=None, estimates=None):
     """Float roots of g_dof against the certified exact roots, matched one to one.
 
     Parameters
@@ -279,6 +279,14 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
         "infinite" (rounding of an infinite eigenvalue or of a vanishing
         leading coefficient) with error 0; below it they are failures.
         Default 1e6 max(1, largest exact root).
+    estimates : sequence of float, optional
+        The float route's own first-order error estimate for each float root
+        (e.g. :attr:`antires_sym.pencil.PencilRoots.errors`, eps times the
+        eigenvalue condition number).  The tolerance of the exact root it is
+        matched to becomes max(tolerance, 10 n estimate): a route is held to
+        its own conditioning where that is worse than the polynomial's (a QZ
+        eigenvalue can be worse conditioned than the same number as a root of
+        g_k, e.g. at a cancelled root).
 
     Each exact root of multiplicity m is matched to its m nearest unmatched
     float roots (exact roots with the smallest tolerance first).
@@ -293,6 +301,8 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
         return Report(f"roots of g_{dof}: identically zero", rows, f"delta = {delta:.3g}")
     exact = [r for r in dr.roots(dps) if classes is None or r.cls in classes]
     left = [complex(z) for z in float_roots]
+    est = list(estimates) if estimates is not None else [0.0] * len(left)
+    wide = 10 * (resp.formal_degree if resp.formal_degree else 1)
     pending = sorted(((root_tolerance(r.root, dr.g, delta), r) for r in exact), key=lambda t: t[0])
     rows = []
     for tol, cr in pending:
@@ -305,8 +315,9 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
                 rows.append(Row(f"{cr.text[:18]} ({cr.cls}) unmatched", err, tol, cr.text[:14], "-"))
                 continue
             i = int(np.argmin([abs(z - ze) for z in left]))
-            z = left.pop(i)
-            rows.append(Row(f"{cr.text[:18]} ({cr.cls})", abs(z - ze), tol, cr.text[:14], f"{z:.10g}"))
+            z, e = left.pop(i), est.pop(i)
+            rows.append(Row(f"{cr.text[:18]} ({cr.cls})", abs(z - ze), max(tol, wide * e), cr.text[:14],
+                            f"{z:.10g}"))
     big = huge if huge is not None else 1e6 * max([1.0] + [abs(complex(r.root.value)) for r in exact])
     for z in left:
         if classes is not None and abs(z) < big:
@@ -441,7 +452,8 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
         rows_l += [Row(f"DOF {k}: {r.where}", r.error, r.tolerance, r.exact, r.got) for r in rep.rows]
         pr = pencil.method3(structure, modification.appendant, w, k) if method3 else \
             pencil.method1(structure, modification.elements, modification.property, w, k)
-        rep = check_roots(structure, modification, w, k, pr.finite, dps=dps, condition=kappa, response=resp)
+        rep = check_roots(structure, modification, w, k, pr.finite, dps=dps, condition=kappa, response=resp,
+                          estimates=pr.errors)
         rows_p += [Row(f"DOF {k}: {r.where}", r.error, r.tolerance, r.exact, r.got) for r in rep.rows]
     reports["leverrier"] = Report("float Leverrier roots vs exact", tuple(rows_l), "see check_roots")
     reports["pencil"] = Report("bordered-pencil eigenvalues vs exact", tuple(rows_p), "see check_roots")
