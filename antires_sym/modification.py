@@ -22,8 +22,7 @@ from dataclasses import dataclass
 
 import mpmath
 import numpy as np
-from sympy import QQ, Poly, Symbol
-from sympy.polys.matrices import DomainMatrix
+from sympy import QQ, Symbol
 
 from .errors import InputError, NoSolutionError, NotSupportedError
 from .impedance import Receptance, receptance_columns_float
@@ -31,10 +30,14 @@ from .leverrier import EXACT, FLOAT, resolvent
 from .model import PROPERTIES
 from .rational import as_rational
 from .response import ComplexRationalResponse, RationalResponse
+from .roots import poly_from_coeffs
 
 __all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance"]
 
 alpha = Symbol("alpha")
+
+_EAGER_ROWS = 200
+"""Models with at most this many DOF get all numerators' rows in one matrix product."""
 
 
 @dataclass(frozen=True)
@@ -103,12 +106,17 @@ class Modification:
         G = F * Rm.extract(idx, list(range(n))) * C
         wr = F * x0.extract(idx, [0])
         Delta, U = resolvent(G.to_field(), wr, EXACT)
-        CU = (C * U).to_list()  # n x r; row k of R[:, m] C U gives -coefficients of alpha^(j+1)
+        CU = C * U  # n x r; row k of R[:, m] C U gives -coefficients of alpha^(j+1)
         x0l = [row[0] for row in x0.to_list()]
-        Rrows = Rm.to_list()
+        # A small model takes all rows in one product (in C with flint); a large one
+        # builds a row when its DOF is asked for (the full product of big rationals
+        # would cost N rows for the few DOF a user wants).
+        P = (Rm * CU).to_list() if N <= _EAGER_ROWS else None
+        Rrows, CUl = (None, None) if P is not None else (Rm.to_list(), CU.to_list())
 
         def coeffs(k):  # numerator of DOF k+1: x0_k Delta(alpha) - alpha (R[k, m] C U)(alpha)
-            Pk = [sum((Rrows[k][i] * CU[i][j] for i in range(n)), K.zero) for j in range(r)]
+            Pk = P[k] if P is not None else [sum((Rrows[k][i] * CUl[i][j] for i in range(n)), K.zero)
+                                             for j in range(r)]
             return [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - Pk[j - 1] for j in range(1, r + 1)]
 
         fields = dict(lower=QQ(-1), rank=r, formal_degree=n, labels=structure.labels,
@@ -167,7 +175,8 @@ class Modification:
                     out.append((n, name, base, base * (1 + alpha_value)))
                     continue
                 with mpmath.workdps(dps):
-                    out.append((n, name, base, (1 + alpha_value) * mpmath.mpf(int(base.numerator)) / int(base.denominator)))
+                    b = mpmath.mpf(int(base.numerator)) / int(base.denominator)
+                    out.append((n, name, base, (1 + alpha_value) * b))
         return out
 
 
@@ -197,7 +206,7 @@ class Numerators(Sequence):
         return self._cache[k]
 
     def __eq__(self, other):
-        return isinstance(other, Sequence) and len(other) == self._N and all(a == b for a, b in zip(self, other))
+        return isinstance(other, Sequence) and len(other) == self._N and all(a == b for a, b in zip(self, other, strict=True))
 
     def __hash__(self):
         return hash(tuple(self))
@@ -208,7 +217,7 @@ class Numerators(Sequence):
 
 def _poly(coeffs):
     """Ascending QQ coefficients as a Poly in alpha."""
-    return Poly.from_list(list(coeffs)[::-1], alpha, domain=QQ)
+    return poly_from_coeffs(coeffs, alpha)
 
 
 def _rank_factor(D):
@@ -297,8 +306,9 @@ def antiresonance(structure, modification, dof, w, *, dps=30):
     --------
     >>> from antires_sym.models import helicopter
     >>> a = antiresonance(helicopter(), Modification((12, 19)), 31, w=60, dps=6)
-    >>> [(r.text, r.cls) for r in a.roots]
-    [('-1.46900', 'cancelled'), ('-0.993563', 'antiresonance'), ('-0.986835', 'cancelled'), ('-0.760253', 'antiresonance')]
+    >>> [(r.text, r.cls) for r in a.roots]  # doctest: +NORMALIZE_WHITESPACE
+    [('-1.46900', 'cancelled'), ('-0.993563', 'antiresonance'),
+     ('-0.986835', 'cancelled'), ('-0.760253', 'antiresonance')]
     >>> a.best().text
     '-0.760253'
     """

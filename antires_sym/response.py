@@ -22,7 +22,7 @@ from sympy import QQ, Poly, Symbol, factor_list, latex
 
 from .errors import ResonanceError, UnknownDOFError
 from .rational import as_rational
-from .roots import compare, from_flint, isolate, to_flint
+from .roots import compare, from_flint, isolate, isolate_factors, to_flint
 
 __all__ = ["ClassifiedRoot", "RootTable", "DofResponse", "RationalResponse", "ComplexRationalResponse", "CLASSES"]
 
@@ -192,6 +192,7 @@ class DofResponse:
     cancelled: Poly
     Delta: Poly
     lower: object
+    _cache: dict = field(default=None, repr=False, compare=False)
 
     @property
     def identically_zero(self):
@@ -210,9 +211,11 @@ class DofResponse:
         """
         if self.identically_zero:
             return RootTable((), self.param)
+        # g = (g / c) c: factor the two parts (c is shared by many DOF, and its roots are cached)
+        num, can = to_flint(self.numerator), to_flint(self.cancelled)
         fD = to_flint(self.Delta)
         out = []
-        for r in isolate(self.g, dps):
+        for r in isolate_factors(num.factor()[1] + can.factor()[1], dps, cache=self._cache):
             if fD % r.factor == 0:
                 out.append(ClassifiedRoot(r, "cancelled", False))
             elif r.is_real and compare(r, self.lower) > 0:
@@ -279,6 +282,7 @@ class RationalResponse:
     labels: tuple = ()
     description: str = ""
     _dof_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    _root_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def N(self):
@@ -301,14 +305,14 @@ class RationalResponse:
             g = self.g[k]
             if g.is_zero:
                 one = Poly(1, self.param, domain=QQ)
-                dr = DofResponse(dof, g, g, one, one, self.Delta, self.lower)
+                dr = DofResponse(dof, g, g, one, one, self.Delta, self.lower, self._root_cache)
             else:
                 fg, fD = to_flint(g), to_flint(self.Delta)
                 c = fg.gcd(fD)
                 c = c / c.leading_coefficient()
                 dr = DofResponse(dof, g, from_flint(fg / c, self.param),
                                  from_flint(fD / c, self.param), from_flint(c, self.param),
-                                 self.Delta, self.lower)
+                                 self.Delta, self.lower, self._root_cache)
             self._dof_cache[dof] = dr
         return self._dof_cache[dof]
 
@@ -323,7 +327,7 @@ class RationalResponse:
     def poles(self, dps=30):
         """Roots of Delta: the parameters at which the modified structure resonates."""
         out = []
-        for r in isolate(self.Delta, dps):
+        for r in isolate(self.Delta, dps, cache=self._root_cache):
             ok = r.is_real and compare(r, self.lower) > 0
             out.append(ClassifiedRoot(r, "pole", ok))
         return RootTable(out, self.param)

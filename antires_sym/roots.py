@@ -24,27 +24,48 @@ one place that adapts to mpmath's changing ``polyroots`` order (descending in
 
 import functools
 import inspect
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import flint
 import mpmath
 from sympy import QQ, Poly
+from sympy.external.gmpy import GROUND_TYPES
+from sympy.polys.polyclasses import DMP, DUP_Flint
 
 from .errors import InvalidValueError, PrecisionError
 from .rational import as_rational
 
-__all__ = ["Root", "isolate", "refine", "near", "to_flint", "from_flint", "compare", "mpmath_polyroots"]
+_FLINT_QQ = GROUND_TYPES == "flint"
+
+__all__ = [
+    "Root",
+    "isolate",
+    "isolate_factors",
+    "poly_from_coeffs",
+    "refine",
+    "near",
+    "to_flint",
+    "from_flint",
+    "compare",
+    "mpmath_polyroots",
+]
 
 _MAX_BITS = 1 << 16
 
 
 def to_flint(p):
-    """A SymPy Poly (or ascending coefficient list) over QQ as ``flint.fmpq_poly``."""
+    """A SymPy Poly (or ascending coefficient list) over QQ as ``flint.fmpq_poly``.
+
+    Always a new object (``fmpq_poly`` is mutable).
+    """
     if isinstance(p, flint.fmpq_poly):
         return p
     if isinstance(p, Poly):
         if p.get_domain() != QQ:
             p = p.set_domain(QQ)
+        rep = getattr(p.rep, "_rep", None)
+        if isinstance(rep, flint.fmpq_poly):  # SymPy with flint ground types holds one already
+            return flint.fmpq_poly(rep)
         coeffs = p.rep.to_list()[::-1]
     else:
         coeffs = [as_rational(c, "coefficient") for c in p]
@@ -53,8 +74,14 @@ def to_flint(p):
 
 def from_flint(p, gen):
     """``flint.fmpq_poly`` as a SymPy Poly in ``gen`` over QQ."""
-    coeffs = [QQ(int(c.p), int(c.q)) for c in p.coeffs()]
-    return Poly.from_list(list(reversed(coeffs)) or [QQ(0)], gen, domain=QQ)
+    if _FLINT_QQ:  # SymPy's QQ polynomials are flint's: wrap a copy, no conversion
+        return Poly.new(DUP_Flint.from_rep(flint.fmpq_poly(p), QQ), gen)
+    return poly_from_coeffs([QQ(int(c.p), int(c.q)) for c in p.coeffs()], gen)
+
+
+def poly_from_coeffs(coeffs, gen):
+    """A Poly over QQ from *ascending* QQ coefficients (no option processing: a hot path)."""
+    return Poly.new(DMP.from_list(list(coeffs)[::-1] or [QQ(0)], 0, QQ), gen)
 
 
 @dataclass(frozen=True)
@@ -233,7 +260,7 @@ def _isolate_factor(q, dps):
     raise PrecisionError(f"could not isolate the roots of {q} to {dps} digits within {_MAX_BITS} bits")
 
 
-def isolate(p, dps=30):
+def isolate(p, dps=30, *, cache=None):
     """All distinct roots of an exact polynomial, certified to ``dps`` digits.
 
     Parameters
@@ -270,21 +297,47 @@ def isolate(p, dps=30):
     fp = to_flint(p)
     if fp.is_zero():
         raise InvalidValueError("the zero polynomial has no isolated roots (every value is a root)")
-    out = []
-    _, factors = fp.factor()
+    return isolate_factors(fp.factor()[1], dps, cache=cache)
+
+
+def isolate_factors(factors, dps=30, *, cache=None):
+    """The roots of a polynomial given by its factors ``[(q, e), ...]`` over QQ.
+
+    Factors are merged by their monic form (multiplicities add), so the
+    factor lists of g/c and of c can be passed together for g.  ``cache`` (a
+    dict) keeps the roots of each irreducible factor at each dps: the factor
+    that 42 of the helicopter's numerators share with Delta is isolated once.
+    """
+    _check_dps(dps)
+    merged = {}
     for q, e in factors:
-        if q.degree() == 1:
-            c0, c1 = q.coeffs()
-            r = -c0 / c1
-            exact = QQ(int(r.p), int(r.q))
-            out.append(_make_root(_exact_ball(r, dps), e, q, dps, exact=exact))
+        if q.degree() < 1:
             continue
-        balls, _ = _isolate_factor(q, dps)
-        out.extend(_make_root(b, e, q, dps) for b in balls)
+        q = q / q.leading_coefficient()
+        key = repr(q)
+        merged[key] = (q, merged.get(key, (q, 0))[1] + e)
+    out = []
+    for key, (q, e) in merged.items():
+        roots = cache.get((key, dps)) if cache is not None else None
+        if roots is None:
+            roots = _factor_roots(q, dps)
+            if cache is not None:
+                cache[(key, dps)] = roots
+        out.extend(r if e == 1 else replace(r, multiplicity=e) for r in roots)
     real = sorted((r for r in out if r.is_real), key=functools.cmp_to_key(_cmp_real))
     cplx = sorted((r for r in out if not r.is_real),
                   key=lambda r: (_fmpq_of_arb(r.enclosure.real.mid()), _fmpq_of_arb(r.enclosure.imag.mid())))
     return real + cplx
+
+
+def _factor_roots(q, dps):
+    """Roots (multiplicity 1) of one irreducible factor q."""
+    if q.degree() == 1:
+        c0, c1 = q.coeffs()
+        r = -c0 / c1
+        return [_make_root(_exact_ball(r, dps), 1, q, dps, exact=QQ(int(r.p), int(r.q)))]
+    balls, _ = _isolate_factor(q, dps)
+    return [_make_root(b, 1, q, dps) for b in balls]
 
 
 def _exact_ball(q, dps):
@@ -311,6 +364,11 @@ def _bisect(q, lo, hi, s_lo):
 
 def _cmp_real(a, b):
     """Exact order of two real roots (distinct roots of a squarefree product)."""
+    ar, br = a.enclosure.real, b.enclosure.real
+    if ar < br:  # Arb's comparisons are rigorous: true only when certain
+        return -1
+    if ar > br:
+        return 1
     if a.exact is not None:
         return -compare(b, a.exact) if b.exact is None else (a.exact > b.exact) - (a.exact < b.exact)
     if b.exact is not None:
