@@ -14,9 +14,12 @@ stated condition number, printed in the report:
 
 * coefficients and responses: the 2-norm condition number of the impedance
   the float route solves (Z(w) for coefficients, Z + p D at each sampled p
-  for responses) -- a backward-stable solve loses at most that factor;
+  for responses) -- a backward-stable solve loses at most that factor; for
+  Method 3 plus that of the appendant's float Schur complement
+  (:func:`data_condition`);
 * roots: the condition of each root as a root of the exact polynomial g_k,
-  kappa(r) = sum_i |c_i| |r|^i / (|r| |g_k'(r)|) (Wilkinson), times cond(Z):
+  kappa(r) = sum_i |c_i| |r|^i / (|r| |g_k'(r)|) (Wilkinson), times the data
+  condition (:func:`data_condition`):
   a relative error delta in the coefficients moves a simple root by about
   kappa * delta relative.  A root of multiplicity m moves by about
   (delta * kappa_m)^(1/m) with kappa_m built from g_k^(m) (the m-th
@@ -48,7 +51,7 @@ from .rational import as_rational
 from .roots import isolate, to_flint
 
 __all__ = ["Row", "Report", "CrossCheck", "check_coefficients", "check_response", "check_roots",
-           "cross_check", "root_tolerance", "float_roots_leverrier", "polynomial_roots"]
+           "cross_check", "root_tolerance", "float_roots_leverrier", "polynomial_roots", "data_condition"]
 
 EPS = np.finfo(float).eps
 
@@ -147,6 +150,27 @@ def _cond(A):
     return float(np.linalg.cond(A))
 
 
+def data_condition(structure, modification, w):
+    """The condition number that scales the accuracy of the float data of a route.
+
+    Method 1: cond(Z(w)) (2-norm), what a backward-stable solve of the host
+    loses.  Method 3 adds the float Schur complement H_BB = Y_BB - Y_BI
+    Y_II^-1 Y_IB of the appendant: its error relative to ||H_BB|| is about
+    eps cond(Y_II) ||Y|| / ||H_BB||, so that term is added.
+    """
+    kappa = _cond(numeric.impedance(structure, w))
+    if hasattr(modification, "appendant"):
+        a = modification.appendant
+        wf = float(w)
+        Y = np.array(a.K.to_Matrix(), dtype=float) - wf * wf * np.array(a.M.to_Matrix(), dtype=float)
+        interior = [k - 1 for k in a.interior]
+        if interior:
+            _, H = pencil.boundary_impedance(a, w)
+            nH = np.linalg.norm(H, 2)
+            kappa += _cond(Y[np.ix_(interior, interior)]) * np.linalg.norm(Y, 2) / nH if nH else np.inf
+    return kappa
+
+
 def _dofs(resp, dofs, N):
     if dofs is None:
         return tuple(range(1, N + 1))
@@ -172,7 +196,7 @@ def check_coefficients(structure, modification, w, float_response, *, dofs=None,
     rtol : float, optional
         Replaces C * eps (C = 100 n).
     condition : float, optional
-        Replaces cond(Z(w)).
+        Replaces :func:`data_condition` (cond(Z(w)) for Method 1).
 
     Each polynomial's error is ||c_float - c_exact||_inf / ||c_exact||_inf (the
     largest exact g_k norm when g_k = 0): a normwise relative error.
@@ -181,7 +205,7 @@ def check_coefficients(structure, modification, w, float_response, *, dofs=None,
     Delta, g = (float_response.Delta, float_response.g) if hasattr(float_response, "Delta") else float_response
     resp = response if response is not None else modification.response(structure, w)
     n = resp.formal_degree
-    kappa = condition if condition is not None else _cond(numeric.impedance(structure, w))
+    kappa = condition if condition is not None else data_condition(structure, modification, w)
     tol = (rtol if rtol is not None else 100 * n * EPS) * kappa
     items = [("Delta", resp.Delta, np.asarray(Delta))]
     items += [(f"g_{k}", resp.g[k - 1], np.asarray(g)[k - 1]) for k in _dofs(resp, dofs, structure.N)]
@@ -196,7 +220,7 @@ def check_coefficients(structure, modification, w, float_response, *, dofs=None,
         err = float(np.max(np.abs(cf - ce)) / scale)
         rows.append(Row(name, err, tol, f"deg {len(ce) - 1}", f"{m} coeffs"))
     return Report(f"coefficients of {resp.description}", tuple(rows),
-                  f"tol = {tol:.3g} = C eps x cond(Z(w)) = {kappa:.3g}")
+                  f"tol = {tol:.3g} = C eps x condition {kappa:.3g} (see data_condition)")
 
 
 def check_response(structure, modification, w, func, params, *, dofs=None, rtol=None, condition=None,
@@ -294,7 +318,7 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
     w = as_rational(w, "excitation frequency w", positive=True)
     resp = response if response is not None else modification.response(structure, w)
     dr = resp[dof]
-    kappa = condition if condition is not None else _cond(numeric.impedance(structure, w))
+    kappa = condition if condition is not None else data_condition(structure, modification, w)
     delta = (rtol if rtol is not None else 100 * resp.formal_degree * EPS) * kappa
     if dr.identically_zero:
         rows = tuple(Row(f"extra root {complex(z):.6g} (g = 0)", float("inf"), 0.0) for z in float_roots)
@@ -324,7 +348,7 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
             continue  # a root of an excluded class
         rows.append(Row(f"extra float root {z:.6g}", 0.0 if abs(z) >= big else float("inf"), 0.0, "-", f"{z:.6g}"))
     return Report(f"roots of g_{dof} ({resp.description})", tuple(rows),
-                  f"tol = max(1,|r|) (delta kappa_m(r))^(1/m), delta = C eps x cond(Z(w)) = {delta:.3g}")
+                  f"tol = max(1,|r|) (delta kappa_m(r))^(1/m), delta = C eps x data condition = {delta:.3g}")
 
 
 def polynomial_roots(c, delta):
@@ -439,7 +463,7 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
     ks = _dofs(resp, dofs, structure.N)
     lev = float_roots_leverrier(structure, modification, w)
     method3 = hasattr(modification, "appendant")
-    kappa = _cond(numeric.impedance(structure, w))
+    kappa = data_condition(structure, modification, w)
     delta = 100 * resp.formal_degree * EPS * kappa
     reports = {}
     rows_l, rows_p, rows_b = [], [], []

@@ -27,7 +27,7 @@ def test_right_float_coefficients_pass_and_wrong_ones_fail():
     assert not bad.ok and bad.worst.where == "g_2"
     with pytest.raises(AssertionError, match="FAILED") as exc:
         bad.assert_ok()
-    assert "g_2" in str(exc.value) and "cond(Z(w))" in str(exc.value)
+    assert "g_2" in str(exc.value) and "condition" in str(exc.value)
 
 
 def test_stated_condition_scales_the_tolerance():
