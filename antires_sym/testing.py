@@ -230,19 +230,21 @@ def check_response(structure, modification, w, func, params, *, dofs=None, rtol=
     ``params`` are read exactly (decimal text or floats through their repr);
     ``func`` receives them as floats.  A pole of the exact response (Delta(p) =
     0) is reported as a row with infinite error.  The tolerance at each p is
-    C eps cond(Z + p D) (2-norm), C = 100 N, unless ``rtol`` / ``condition``
+    C eps cond(Z + p D) (2-norm; for Method 3 plus the Schur complement's term
+    of :func:`data_condition`), C = 100 N, unless ``rtol`` / ``condition``
     are given.  ``response``: the exact response, when already computed.
     """
     w = as_rational(w, "excitation frequency w", positive=True)
     resp = response if response is not None else modification.response(structure, w)
     Z = numeric.impedance(structure, w)
     D = _float_D(structure, modification, w)
+    extra = data_condition(structure, modification, w) - _cond(Z)  # Method 3: the Schur complement's term
     ks = [k - 1 for k in _dofs(resp, dofs, structure.N)]
     rows = []
     for p in params:
         pq = as_rational(p, str(resp.param))
         pf = _fl(pq)
-        kappa = condition if condition is not None else _cond(Z + pf * D)
+        kappa = condition if condition is not None else _cond(Z + pf * D) + extra
         tol = (rtol if rtol is not None else 100 * structure.N * EPS) * kappa
         try:
             exact = np.array([_fl(v) for v in resp.at(pq)])[: structure.N]
@@ -546,6 +548,17 @@ def _bracketed_root(y, a, b):
         ya, yb = y(a), y(b)
         if not ya * yb < 0:
             return None
-        return scipy.optimize.brentq(y, a, b, xtol=1e-15, rtol=4 * EPS)
+        return scipy.optimize.brentq(y, a, b, xtol=1e-15, rtol=4 * EPS, maxiter=1000)
     except np.linalg.LinAlgError:  # exactly singular in float: the bracket met a pole
         return None
+    except RuntimeError:  # brentq's iteration cap: finish by plain bisection on the float signs
+        ya = y(a)
+        for _ in range(200):
+            m = (a + b) / 2
+            if m in (a, b):
+                break
+            ym = y(m)
+            if ym == 0:
+                return m
+            a, b, ya = (m, b, ym) if (ym > 0) == (ya > 0) else (a, m, ya)
+        return (a + b) / 2
