@@ -283,6 +283,7 @@ class RationalResponse:
     description: str = ""
     _dof_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     _root_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    """Roots per (irreducible factor, dps), and (Delta / c, c) per common factor c."""
 
     @property
     def N(self):
@@ -310,8 +311,11 @@ class RationalResponse:
                 fg, fD = to_flint(g), to_flint(self.Delta)
                 c = fg.gcd(fD)
                 c = c / c.leading_coefficient()
-                dr = DofResponse(dof, g, from_flint(fg / c, self.param),
-                                 from_flint(fD / c, self.param), from_flint(c, self.param),
+                key = ("gcd", repr(c))  # most DOF share one c (the factor the load does not excite)
+                if key not in self._root_cache:
+                    self._root_cache[key] = (from_flint(fD / c, self.param), from_flint(c, self.param))
+                den, can = self._root_cache[key]
+                dr = DofResponse(dof, g, from_flint(fg / c, self.param), den, can,
                                  self.Delta, self.lower, self._root_cache)
             self._dof_cache[dof] = dr
         return self._dof_cache[dof]
