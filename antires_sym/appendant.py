@@ -40,6 +40,7 @@ polynomial det(I + R H) det(Z) det(Y_II) in lambda = w^2.  Units: lb, ft, s.
 
 from dataclasses import dataclass, replace
 
+import flint
 import mpmath
 from sympy import QQ, QQ_I, Poly, Symbol
 from sympy.polys.matrices import DomainMatrix
@@ -49,7 +50,7 @@ from .errors import InputError, InvalidValueError, NotSupportedError, ResonanceE
 from .impedance import Receptance, solve
 from .model import Structure
 from .rational import as_rational
-from .roots import isolate
+from .roots import compare, isolate
 
 __all__ = [
     "Appendant",
@@ -729,6 +730,10 @@ class NaturalFrequency:
     omega: object
     hz: object
     multiplicity: int
+    omega_enclosure: object = None
+    """An Arb ball that contains the true w = sqrt(lambda), rad/s (from lambda's ball)."""
+    hz_enclosure: object = None
+    """An Arb ball that contains w / (2 pi), Hz."""
 
     @property
     def rigid(self):
@@ -751,9 +756,12 @@ def natural_frequencies(structure, appendants=(), dps=30):
     P = characteristic_polynomial(structure, appendants)
     out = []
     for r in isolate(P, dps):
-        if not r.is_real or r.value < 0:
+        if not r.is_real or compare(r, 0) < 0:  # decided exactly
             continue  # not expected for symmetric M > 0, K >= 0; kept out of the list
+        with flint.ctx.workprec(int(dps * 3.33) + 64):
+            om_ball = r.enclosure.real.nonnegative_part().sqrt()
+            hz_ball = om_ball / (2 * flint.arb.pi())
         with mpmath.workdps(dps):
             om = mpmath.sqrt(r.value)
-            out.append(NaturalFrequency(r, om, om / (2 * mpmath.pi), r.multiplicity))
+            out.append(NaturalFrequency(r, om, om / (2 * mpmath.pi), r.multiplicity, om_ball, hz_ball))
     return tuple(out)

@@ -347,3 +347,21 @@ def test_bad_appendants():
         couple(None, [point_mass(3, 1)])
     with pytest.raises(InputError, match="no appendant"):
         combine([], 60)
+
+
+def test_natural_frequencies_carry_enclosures():
+    """w = sqrt(lambda) has its own rigorous ball, containing the reported value."""
+    import flint
+    import mpmath
+
+    from antires_sym.appendant import natural_frequencies
+    from antires_sym.models import helicopter
+
+    nfs = natural_frequencies(helicopter(), dps=20)
+    assert nfs[0].rigid and nfs[0].omega_enclosure.contains(0)
+    for nf in nfs[1:6]:
+        assert nf.omega_enclosure.rad() < flint.arb(10) ** -15 * nf.omega_enclosure.mid()
+        # the 20-digit value and the ball's midpoint agree far below float resolution
+        assert abs(float(nf.omega_enclosure.mid()) - float(nf.omega)) <= 1e-15 * float(nf.omega)
+        with mpmath.workdps(20):
+            assert abs(nf.hz - nf.omega / (2 * mpmath.pi)) < 1e-15
