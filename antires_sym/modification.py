@@ -30,7 +30,7 @@ from .leverrier import EXACT, FLOAT, resolvent
 from .model import PROPERTIES
 from .rational import as_rational
 from .response import ComplexRationalResponse, RationalResponse
-from .roots import poly_from_coeffs
+from .roots import nearest, poly_from_coeffs
 
 __all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance"]
 
@@ -296,7 +296,8 @@ class Antiresonance:
         if not self.realizable:
             raise NoSolutionError(f"DOF {self.dof} has no realizable antiresonance")
         p0 = 0 if self.full.param == alpha else 1
-        return min(self.realizable, key=lambda r: abs(r.value - p0))
+        by_root = {id(r.root): r for r in self.realizable}
+        return by_root[id(nearest([r.root for r in self.realizable], p0))]
 
 
 def antiresonance(structure, modification, dof, w, *, dps=30):

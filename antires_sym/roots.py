@@ -44,6 +44,7 @@ __all__ = [
     "poly_from_coeffs",
     "refine",
     "near",
+    "nearest",
     "to_flint",
     "from_flint",
     "compare",
@@ -418,6 +419,33 @@ def refine(root, dps):
             raise PrecisionError(f"cannot identify the root {root.text} at {dps} digits")
         with flint.ctx.workprec(bits):
             balls = [c for c, _ in root.factor.numer().complex_roots()]
+
+
+def nearest(roots, p0):
+    """The real root nearest to the rational p0, decided in ball arithmetic.
+
+    The distances |r - p0| are compared as Arb balls, refined (``refine``)
+    until the least is separated from the others.  Roots at exactly the same
+    distance on either side of p0 (r1 + r2 = 2 p0, which no ball separates)
+    are a tie after four doublings of the digits, resolved to the smaller
+    root.  Returns one of the given roots (not a refined copy).
+    """
+    original = list(roots)
+    if not original:
+        raise InvalidValueError("nearest() of no roots")
+    q = as_rational(p0, "p0")
+    c = flint.arb(flint.fmpq(int(q.numerator), int(q.denominator)))
+    work, dps = original, max(r.dps for r in original)
+    for _ in range(5):
+        with flint.ctx.workprec(int(dps * 3.33) + 64):
+            dist = [abs(r.enclosure.real - c) for r in work]
+        i = min(range(len(work)), key=lambda j: float(dist[j].mid()))
+        if all(j == i or dist[i] < dist[j] for j in range(len(work))):
+            return original[i]
+        dps *= 2
+        work = [refine(r, dps) if r.exact is None else r for r in work]
+    tied = [r for r, d in zip(original, dist, strict=True) if d.overlaps(dist[i])]
+    return min(tied, key=functools.cmp_to_key(_cmp_real))
 
 
 def near(p, center, tol, dps=30):

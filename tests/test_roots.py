@@ -301,3 +301,21 @@ def test_design_whose_g_has_a_root_exactly_at_beta_0():
     cls = {c.root.exact: c.cls for c in r[1].roots(20) if c.root.exact is not None}
     assert cls[0] == "non-realizable"
     assert r.at(0)[0] == 0
+
+
+def test_nearest_is_decided_by_balls_and_ties_go_to_the_smaller_root():
+    from fractions import Fraction
+
+    from antires_sym.roots import isolate, nearest
+
+    rs = isolate([-2, 0, 1], dps=10)  # -sqrt 2 and sqrt 2 are exactly as far from 0
+    assert nearest(rs, 0).text == "-1.414213562"
+    assert nearest(rs, "1/10").text == "1.414213562"
+    # (x^2 - 2)(x - 1.4142136) at 3 digits: from p0 = 1.41421358 the distances are
+    # 1.76e-8 (sqrt 2) and 2.0e-8 (the rational root); the balls must be refined
+    c = Fraction("1.4142136")
+    rs = isolate([2 * c, -2, -c, 1], dps=3)
+    pos = [r for r in rs if r.value > 0]
+    assert len(pos) == 2
+    assert nearest(pos, "1.41421358").exact is None  # sqrt 2
+    assert Fraction(str(nearest(pos, "1.41421361").exact)) == c
