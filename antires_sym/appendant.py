@@ -46,7 +46,7 @@ from sympy import QQ, QQ_I, Poly, Symbol
 from sympy.polys.matrices import DomainMatrix
 
 from . import fe
-from .errors import InputError, InvalidValueError, NotSupportedError, ResonanceError, UnknownDOFError
+from .errors import InputError, InvalidValueError, NotSupportedError, UnknownDOFError
 from .impedance import Receptance, solve
 from .model import Structure
 from .rational import as_rational
@@ -608,7 +608,7 @@ def couple(host, appendants):
     f = [K.zero] * nB
     off = nB
     interior = []
-    for a, (YII, YIB, YBI, YBB), nI in zip(designs, parts, sizes):
+    for a, (_YII, _YIB, YBI, YBB), nI in zip(designs, parts, sizes):
         idx = [pos[h] for h in a.host_dofs]
         u = Xl[off:off + nI]
         YBBl, YBIl = YBB.convert_to(K).to_list(), YBI.convert_to(K).to_list()

@@ -16,7 +16,7 @@ from .errors import AntiresError, InputError, NoSolutionError
 from .models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from .modification import Modification, antiresonance
 from .rational import as_rational
-from .roots import from_flint, to_flint
+from .roots import to_flint
 
 __all__ = ["main", "build_parser"]
 
@@ -225,8 +225,10 @@ def _sensitivity_line(rs, param):
     """One human line: the derivatives and how fragile the design is."""
     if rs.infinite:
         return "        sensitivity: infinite (a multiple root is not a differentiable function of the data)"
-    shown = ", ".join(f"d{param}/d{d.name.replace(' of element ', '(e').replace(' of ', '(') + (')' if ' of ' in d.name else '')}"
-                      f" = {mpmath.nstr(d.value, 6)}" for d in rs.derivatives)
+    def short(name):  # "EI1 of element 12" -> "EI1(e12)", "w" -> "w"
+        return name.replace(" of element ", "(e").replace(" of ", "(") + (")" if " of " in name else "")
+
+    shown = ", ".join(f"d{param}/d{short(d.name)} = {mpmath.nstr(d.value, 6)}" for d in rs.derivatives)
     worst = max(rs.derivatives, key=lambda d: abs(d.logarithmic))
     what = "1 + alpha" if param == "alpha" else "beta"
     frag = float(abs(worst.logarithmic))
@@ -314,7 +316,8 @@ def _run_alpha(args):
     else:
         print(f"Method 1 on {s.name}, w = {w} rad/s")
         print(f"  {mod.describe()}; DOF {args.dof} ({s.labels[args.dof - 1]})")
-        print(f"  rank(D) = {full.rank}  (degree of Delta = {full.degree}; the paper's formal degree = {full.formal_degree})")
+        print(f"  rank(D) = {full.rank}  (degree of Delta = {full.degree}; "
+              f"the paper's formal degree = {full.formal_degree})")
         if dr.identically_zero:
             print(f"  x_{args.dof} is identically zero: DOF {args.dof} is antiresonant for every alpha")
             return 0
@@ -455,7 +458,8 @@ def _run_beta(args):
             obj = _root_json(cr, args.dps)
             if id(cr) in designs:
                 d = designs[id(cr)]
-                obj["designed"] = [{"name": n, "base": str(base[n]), "value": mpmath.nstr(v, args.dps, strip_zeros=False)}
+                obj["designed"] = [{"name": n, "base": str(base[n]),
+                                    "value": mpmath.nstr(v, args.dps, strip_zeros=False)}
                                    for n, v in d.items()]
                 obj["EI"] = mpmath.nstr(d["EI"], args.dps, strip_zeros=False)
                 obj["mass"] = mpmath.nstr(d["m0"], args.dps, strip_zeros=False)
@@ -681,7 +685,7 @@ def _run_verify(args):
         for r in hits or ([nearest] if nearest is not None else []):
             label = "root" if ok else "nearest root"
             cls = classes.get((str(r.factor), r.text))
-            print(f"  {label} {r.text}{' (x%d)' % r.multiplicity if r.multiplicity > 1 else ''}"
+            print(f"  {label} {r.text}{f' (x{r.multiplicity})' if r.multiplicity > 1 else ''}"
                   f"{' ' + cls if cls else ''}, |root - claimed| <= "
                   f"{mpmath.nstr(abs(r.value - c) + r.radius, 3)}; Arb enclosure {_ball(r)}")
             if r.interval is not None and r.exact is None:

@@ -185,7 +185,8 @@ def minimize_amplitude(response, dof, *, p0=0, dps=30):
     with mpmath.workdps(dps):
         reduction = 100 * (1 - amp / orig)
     boundary = (("lower", _limit_at(fP, fQ, lower, dps)), ("infinity", _limit_inf(fP, fQ, dps)))
-    cand_out = tuple((r, _sqrt_mpf(b, dps)) for r, _, b in sorted(balls, key=lambda t: float(t[0].enclosure.real.mid())))
+    ordered = sorted(balls, key=lambda t: float(t[0].enclosure.real.mid()))
+    cand_out = tuple((r, _sqrt_mpf(b, dps)) for r, _, b in ordered)
     glob = best[1] or all(v is None or v >= amp for _, v in boundary)
     return DampedDesign(dof, best[0], amp, orig, reduction, best[1], cand_out, boundary, glob)
 

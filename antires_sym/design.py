@@ -37,8 +37,8 @@ from .appendant import Appendant, _designs, combine, union_boundary
 from .errors import InputError, NotSupportedError, UnknownDOFError
 from .impedance import Receptance, receptance_columns_float, solve
 from .leverrier import EXACT, FLOAT, resolvent
-from .modification import Antiresonance, FloatResponse, _rank_factor
 from .models.helicopter import FUSELAGE_DOFS
+from .modification import Antiresonance, FloatResponse, _rank_factor
 from .rational import as_rational
 from .response import RationalResponse
 

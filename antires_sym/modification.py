@@ -206,7 +206,9 @@ class Numerators(Sequence):
         return self._cache[k]
 
     def __eq__(self, other):
-        return isinstance(other, Sequence) and len(other) == self._N and all(a == b for a, b in zip(self, other, strict=True))
+        if not isinstance(other, Sequence) or len(other) != self._N:
+            return False
+        return all(a == b for a, b in zip(self, other, strict=True))
 
     def __hash__(self):
         return hash(tuple(self))

@@ -81,11 +81,12 @@ def fig6(dps=30, structure=None, w=PAPER_W):
             "Fig. 6", "abs(x_mod)/abs(x_orig) at DOF 23, 27", "amplified (> 1)", amp, "-",
             "both amplified, as printed" if all(abs(y[k - 1]) > abs(x0[k - 1]) for k in (23, 27))
             else "not both amplified: differs from the paper"))
-        for n, name, base, value in a.designs[a.realizable.index(best)][1][:1]:
+        for _, name, base, value in a.designs[a.realizable.index(best)][1][:1]:
             base = mpmath.mpf(int(base.numerator)) / int(base.denominator)
             rows.append(PaperRow(
                 "Fig. 6", f"{name} of elements 12 and 19 after the change (lb ft^2)",
-                mpmath.nstr(base * (1 + printed), 6, max_fixed=15), _num(value, 8), _num(value - base * (1 + printed), 3),
+                mpmath.nstr(base * (1 + printed), 6, max_fixed=15), _num(value, 8),
+                _num(value - base * (1 + printed), 3),
                 "printed value derived from alpha = -0.76"))
     return rows
 

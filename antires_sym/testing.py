@@ -40,13 +40,12 @@ Method 1 (:class:`~antires_sym.modification.Modification`) and Method 3
 
 from dataclasses import dataclass
 
+import flint
 import mpmath
 import numpy as np
 
-import flint
-
 from . import numeric, pencil
-from .errors import InputError, ResonanceError
+from .errors import ResonanceError
 from .rational import as_rational
 from .roots import isolate, to_flint
 
@@ -333,7 +332,7 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
     rows = []
     for tol, cr in pending:
         ze = complex(cr.root.value)
-        for j in range(cr.root.multiplicity):
+        for _ in range(cr.root.multiplicity):
             if not left:
                 # a root whose tolerance reaches max(1, |r|) cannot be resolved by float data at all
                 # (delta kappa >= 1, e.g. a nearly vanishing leading coefficient): not a disagreement
@@ -383,7 +382,8 @@ def _method3_oracle(structure, appendant, w, beta):
     """Brute force for Method 3: the coupled host + beta * appendant system, one dense solve."""
     wf = float(w)
     Z = numeric.impedance(structure, wf)
-    Y = beta * (np.array(appendant.K.to_Matrix(), dtype=float) - wf * wf * np.array(appendant.M.to_Matrix(), dtype=float))
+    KA = np.array(appendant.K.to_Matrix(), dtype=float)
+    Y = beta * (KA - wf * wf * np.array(appendant.M.to_Matrix(), dtype=float))
     N, n = structure.N, appendant.n
     pos = {loc - 1: host - 1 for loc, host in appendant.boundary}
     interior = [k - 1 for k in appendant.interior]

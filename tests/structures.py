@@ -28,7 +28,8 @@ def chain(ks, ms, load=None, name="spring-mass chain"):
         K_parts.append(([d - 1 for d in dofs], Ke))
     for i, m in enumerate(ms):
         Me = DomainMatrix([[as_rational(m)]], (1, 1), QQ)
-        elements.append(Element(100 + i, (i + 1,), DomainMatrix.zeros((1, 1), QQ), Me, (("m", as_rational(m)),), "mass"))
+        zero = DomainMatrix.zeros((1, 1), QQ)
+        elements.append(Element(100 + i, (i + 1,), zero, Me, (("m", as_rational(m)),), "mass"))
         M_parts.append(([i], Me))
     f = load if load is not None else [1] + [0] * (n - 1)
     return Structure(M=fe.assemble(n, M_parts), K=fe.assemble(n, K_parts),

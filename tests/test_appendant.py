@@ -33,8 +33,8 @@ from antires_sym.errors import (
 )
 from antires_sym.impedance import Receptance, impedance, solve
 from antires_sym.model import Element, Structure
-from antires_sym.modification import Modification
 from antires_sym.models import helicopter
+from antires_sym.modification import Modification
 
 W = 60
 

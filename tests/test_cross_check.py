@@ -20,6 +20,7 @@ import os
 import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
+from strategies import appendants, examples, frequencies, modifications, structures
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
@@ -29,7 +30,6 @@ from antires_sym.impedance import impedance
 from antires_sym.modification import alpha
 from antires_sym.roots import compare, isolate, to_flint
 from antires_sym.testing import check_coefficients, cross_check
-from strategies import appendants, examples, frequencies, modifications, structures
 
 STATS = {"cases": {}, "worst_ratio": {}, "worst_error": {}}
 

@@ -4,6 +4,7 @@ import mpmath
 import numpy as np
 import pytest
 import scipy.optimize
+from structures import chain
 from sympy import QQ, QQ_I
 from sympy.polys.matrices import DomainMatrix
 
@@ -11,10 +12,9 @@ from antires_sym import numeric
 from antires_sym.damped import minimize_amplitude
 from antires_sym.errors import NoSolutionError, NotSupportedError
 from antires_sym.impedance import Receptance
-from antires_sym.modification import Modification, antiresonance
 from antires_sym.models import helicopter
+from antires_sym.modification import Modification, antiresonance
 from antires_sym.response import ComplexRationalResponse
-from structures import chain
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +64,7 @@ def test_blade_dof_minimum_matches_float_search(damped, resp):
     grid = np.linspace(-0.9999, 3, 2000)
     sweep = np.abs(numeric.sweep(damped, (12, 19), "stiffness", 60, grid)[:, 20])
     assert sweep.min() >= float(d.amplitude) * (1 - 1e-6)
-    for r, v in d.candidates:
+    for _, v in d.candidates:
         assert v >= d.amplitude
 
 

@@ -2,15 +2,13 @@
 
 import numpy as np
 import pytest
+from structures import chain
 from sympy import QQ, QQ_I, Matrix
 
 from antires_sym import numeric
 from antires_sym.errors import InvalidValueError, ResonanceError
-from antires_sym.impedance import (Receptance, impedance, impedance_float, receptance_columns_float,
-                                   receptance_matrix)
+from antires_sym.impedance import Receptance, impedance, impedance_float, receptance_columns_float, receptance_matrix
 from antires_sym.models import helicopter
-
-from structures import chain
 
 
 def rel(a, b):

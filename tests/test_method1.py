@@ -3,15 +3,15 @@
 import mpmath
 import numpy as np
 import pytest
-from sympy import QQ, Matrix, Poly, Rational, Symbol, cancel
+from structures import chain
+from sympy import QQ, Matrix, Poly, Rational, cancel
 
 from antires_sym import numeric
 from antires_sym.errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError, UnknownElementError
-from antires_sym.impedance import Receptance, solve
-from antires_sym.modification import Modification, alpha, antiresonance
+from antires_sym.impedance import Receptance
 from antires_sym.models import helicopter
+from antires_sym.modification import Modification, alpha, antiresonance
 from antires_sym.roots import mpmath_polyroots
-from structures import chain
 
 W = 60
 MOD = Modification((12, 19), "stiffness")

@@ -1,11 +1,10 @@
 """The 44-DOF helicopter model: shapes, symmetry, the element table, Omega dependence."""
 
 import pytest
-from sympy import Matrix, QQ, Rational, zeros
+from sympy import QQ, Matrix, Rational, zeros
 
 from antires_sym.errors import InputError, UnknownDOFError, UnknownElementError
 from antires_sym.models import helicopter
-from antires_sym.models.helicopter import TABLE_1
 
 
 def mirror():

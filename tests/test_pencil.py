@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from structures import chain
 
 from antires_sym import numeric, pencil
 from antires_sym.appendant import beam
@@ -10,7 +11,6 @@ from antires_sym.errors import UnknownElementError
 from antires_sym.models import helicopter
 from antires_sym.modification import Modification
 from antires_sym.testing import check_roots, polynomial_roots
-from structures import chain
 
 MOD = Modification((12, 19))
 

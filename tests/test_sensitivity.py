@@ -9,6 +9,7 @@ rad/s, and p''' is of the same order here).
 
 import mpmath
 import pytest
+from structures import chain
 from sympy import QQ
 
 from antires_sym.appendant import beam
@@ -17,7 +18,6 @@ from antires_sym.models import helicopter
 from antires_sym.modification import Modification
 from antires_sym.roots import isolate
 from antires_sym.sensitivity import sensitivity
-from structures import chain
 
 H = QQ(1, 10**8)
 
@@ -76,9 +76,10 @@ def test_property_sensitivities_match_differences_and_euler(heli):
                     for d in rs.derivatives if "element" in d.name)
         assert abs(total + (1 + p)) < mpmath.mpf(10) ** -20
     # centred difference on EI1 of element 12 alone: rebuild the structure with that element's EI changed
+    from dataclasses import replace
+
     from antires_sym import fe
     from antires_sym.model import Element
-    from dataclasses import replace
 
     def with_ei(q):
         e = heli.element(12)

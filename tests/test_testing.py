@@ -2,15 +2,22 @@
 
 import numpy as np
 import pytest
+from structures import chain
 
 from antires_sym import numeric, pencil
 from antires_sym.appendant import beam
 from antires_sym.design import Design
 from antires_sym.models import helicopter
 from antires_sym.modification import Modification
-from antires_sym.testing import (Report, Row, check_coefficients, check_response, check_roots, cross_check,
-                                 polynomial_roots)
-from structures import chain
+from antires_sym.testing import (
+    Report,
+    Row,
+    check_coefficients,
+    check_response,
+    check_roots,
+    cross_check,
+    polynomial_roots,
+)
 
 S = chain([3, 2, 1], [1, 2, 1], load=[0, 0, 1])
 MOD = Modification((2,))  # the spring between DOF 1 and 2
