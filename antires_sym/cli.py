@@ -197,6 +197,16 @@ def _coeffs(poly):
     return [str(c) if c.q != 1 else f"{c.p}/1" for c in to_flint(poly).coeffs()] or ["0/1"]
 
 
+def _polynomial_json(a, dps):
+    """The keys `alpha` and `beta` share: degrees, exact coefficients after cancellation, poles."""
+    full, dr = a.full, a.response
+    return {"rank": full.rank, "formal_degree": full.formal_degree, "degree": full.degree,
+            "identically_zero": dr.identically_zero,
+            "numerator": _coeffs(dr.numerator), "denominator": _coeffs(dr.denominator),
+            "cancelled_factor": _coeffs(dr.cancelled),
+            "poles": [_root_json(p, dps) for p in a.poles]}
+
+
 def _root_json(cr, dps):
     r = cr.root
     value = r.text.replace(" ", "") if not r.is_real else r.text
@@ -306,11 +316,7 @@ def _run_alpha(args):
             "parameter": str(full.param), "dof": args.dof, "model": s.name,
             "elements": list(mod.elements), "property": mod.property,
             "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
-            "rank": full.rank, "formal_degree": full.formal_degree, "degree": full.degree,
-            "identically_zero": dr.identically_zero,
-            "numerator": _coeffs(dr.numerator), "denominator": _coeffs(dr.denominator),
-            "cancelled_factor": _coeffs(dr.cancelled),
-            "roots": roots, "poles": [_root_json(p, args.dps) for p in a.poles],
+            **_polynomial_json(a, args.dps), "roots": roots,
         }
         print(json.dumps(out, indent=2))
     else:
@@ -473,11 +479,7 @@ def _run_beta(args):
                           "length": str(b.value("L")), "n_elements": args.n_elements,
                           "EI": str(base["EI"]), "mass": str(base["m0"]), "mass_model": args.mass_model},
             "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
-            "rank": full.rank, "formal_degree": full.formal_degree, "degree": full.degree,
-            "identically_zero": dr.identically_zero,
-            "numerator": _coeffs(dr.numerator), "denominator": _coeffs(dr.denominator),
-            "cancelled_factor": _coeffs(dr.cancelled),
-            "roots": roots, "poles": [_root_json(p, args.dps) for p in a.poles],
+            **_polynomial_json(a, args.dps), "roots": roots,
         }
         print(json.dumps(out, indent=2))
     else:
