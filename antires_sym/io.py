@@ -104,7 +104,11 @@ from fractions import Fraction
 import numpy as np
 import scipy.io
 import scipy.sparse
-import tomllib
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10: the same parser as the tomli package
+    import tomli as tomllib
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 

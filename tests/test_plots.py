@@ -105,7 +105,9 @@ def test_parameter_response_marks_roots_and_poles(small):
     pole_lines = sorted(ln.get_xdata()[0] for ln in ax.lines if ln.get_linestyle() == "--")
     assert poles and pole_lines == pytest.approx(poles, rel=1e-14)
     (span,) = [p for p in ax.patches if p.get_label().startswith("realizable")]
-    assert span.get_x() == pytest.approx(-1.0)  # alpha > -1 shaded
+    # alpha > -1 shaded (axvspan gives a Rectangle from matplotlib 3.9 on, a Polygon before)
+    left = span.get_x() if hasattr(span, "get_x") else np.min(np.asarray(span.get_xy())[:, 0])
+    assert left == pytest.approx(-1.0)
     # the curve is |x_1(alpha)|: compare with direct solves of the modified system (the oracle)
     curve = line(ax, "|x_2|")
     p, y = np.asarray(curve.get_xdata()), np.asarray(curve.get_ydata())
@@ -146,8 +148,14 @@ def test_frequency_response_two_dof_closed_form():
     curve = line(ax, "two masses")
     w, y = np.asarray(curve.get_xdata()), np.asarray(curve.get_ydata())
     ok = np.isfinite(y)
-    exact = np.abs((400 - w[ok] ** 2) / (2 * w[ok] ** 4 - 2200 * w[ok] ** 2 + 400000))
-    assert y[ok] == pytest.approx(exact, rel=1e-8)
+    det = 2 * w[ok] ** 4 - 2200 * w[ok] ** 2 + 400000
+    exact = np.abs((400 - w[ok] ** 2) / det)
+    # a float solve of Z(w) x = f has |error| <~ eps cond(Z(w)) ||x||, and cond grows without
+    # bound at the resonances the sweep passes close to (x_2 = 400 / det bounds ||x|| with x_1)
+    K, M = np.array([[1400.0, -400.0], [-400.0, 400.0]]), np.diag([2.0, 1.0])
+    cond = np.array([np.linalg.cond(K - x * x * M) for x in w[ok]])
+    norm = np.maximum(exact, np.abs(400 / det))
+    assert np.all(np.abs(y[ok] - exact) <= 100 * np.finfo(float).eps * cond * norm)
     assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
     with pytest.raises(InputError):
         plots.frequency_response(s, 1, lo=0)
