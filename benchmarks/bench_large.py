@@ -22,7 +22,7 @@ against a dense LAPACK solve (``scipy.linalg.lu_factor``) of the same columns.
 **Exact (item 3).**  ``Receptance`` on the same chain: f and the 6 columns of
 the DOF two elements touch in one banded fraction-free elimination
 (``antires_sym.banded``), then Method 1 (``Modification.response``: Delta and
-all N g_k) and the certified roots of the tip DOF; the banded solve is
+the g_k built on demand) and the certified roots of the tip DOF; the banded solve is
 compared (==) with flint's dense ``fmpq_mat.solve`` where that is run.
 Speed is measured here, never asserted in a test (STYLE B6).
 """
@@ -140,7 +140,7 @@ def case_exact(n_el, dense, dixon):
     out["digits of R f at the tip (num/den)"] = f"{len(str(x.p))}/{len(str(x.q))}"
     t = time.perf_counter()
     resp = mod.response(s, 60, receptance=rc)
-    out["Method 1 after the solve (Leverrier, N g_k)"] = time.perf_counter() - t
+    out["Method 1 after the solve (Leverrier; g_k on demand)"] = time.perf_counter() - t
     t = time.perf_counter()
     roots = resp[s.N - 1].roots(15)
     out["cancel + certified roots of the tip DOF"] = time.perf_counter() - t
