@@ -26,6 +26,7 @@ from .rational import as_rational
 __all__ = [
     "impedance",
     "solve",
+    "ColumnCache",
     "Receptance",
     "receptance_matrix",
     "impedance_float",
@@ -78,7 +79,42 @@ def solve(Z, B, *, what="Z(w)"):
         raise ResonanceError(f"{what} is singular: the structure resonates there") from None
 
 
-class Receptance:
+class ColumnCache:
+    """R f and R[:, dofs] solved on demand and kept: the protocol of the receptance objects.
+
+    Subclasses hold ``structure``, ``_x0 = None``, ``_cols = {}`` and give the
+    representation: ``_rhs(with_f, idx)`` (the right-hand sides: f first when
+    asked, then the unit columns of the 0-based ``idx``), ``_solve(B)``,
+    ``_split(X)`` (its columns as a list) and ``_stack(cols)``.
+    """
+
+    def prepare(self, dofs):
+        """Solve for R f and the missing columns of ``dofs`` (1-based) in one solve."""
+        missing = [d for d in dict.fromkeys(dofs) if d not in self._cols]
+        idx = [self.structure.dof_index(d) for d in missing]
+        with_f = self._x0 is None
+        if not idx and not with_f:
+            return
+        cols = self._split(self._solve(self._rhs(with_f, idx)))
+        if with_f:
+            self._x0 = cols.pop(0)
+        for d, col in zip(missing, cols, strict=True):
+            self._cols[d] = col
+
+    def response(self):
+        """x0 = R f, the response of the unmodified structure."""
+        if self._x0 is None:
+            self.prepare([])
+        return self._x0
+
+    def columns(self, dofs):
+        """R[:, dofs] (N x len(dofs)); ``dofs`` are 1-based."""
+        dofs = list(dofs)
+        self.prepare(dofs)
+        return self._stack([self._cols[d] for d in dofs])
+
+
+class Receptance(ColumnCache):
     """Receptance columns of one structure at one frequency, computed on demand.
 
     The host of Methods 1-3 is solved here once: ``response()`` is R f and
@@ -121,40 +157,20 @@ class Receptance:
         self.solves += B.shape[1]
         return solve(self.Z, B, what=self._what())
 
-    def prepare(self, dofs):
-        """Solve for R f and the missing columns of ``dofs`` in one elimination."""
-        missing = [d for d in dict.fromkeys(dofs) if d not in self._cols]
-        N = self.structure.N
-        idx = [self.structure.dof_index(d) for d in missing]
-        rhs_cols = [] if self._x0 is not None else [self.structure.f.convert_to(self.Z.domain)]
-        if idx:
-            E = DomainMatrix.eye(N, self.Z.domain).extract(list(range(N)), idx)
-            rhs_cols.append(E)
-        if not rhs_cols:
-            return
-        B = rhs_cols[0] if len(rhs_cols) == 1 else rhs_cols[0].hstack(*rhs_cols[1:])
-        X = self._solve(B).to_dense()
-        start = 0
-        if self._x0 is None:
-            self._x0 = X.extract(list(range(N)), [0])
-            start = 1
-        for c, d in enumerate(missing):
-            self._cols[d] = X.extract(list(range(N)), [start + c])
+    def _rhs(self, with_f, idx):
+        N, K = self.structure.N, self.Z.domain
+        parts = ([self.structure.f.convert_to(K)] if with_f else []) + \
+            ([DomainMatrix.eye(N, K).extract(list(range(N)), idx)] if idx else [])
+        return parts[0] if len(parts) == 1 else parts[0].hstack(*parts[1:])
 
-    def response(self):
-        """x0 = R f, the response of the unmodified structure (N x 1)."""
-        if self._x0 is None:
-            self.prepare([])
-        return self._x0
+    def _split(self, X):
+        X, rows = X.to_dense(), list(range(self.structure.N))
+        return [X.extract(rows, [c]) for c in range(X.shape[1])]
 
-    def columns(self, dofs):
-        """R[:, dofs] (N x len(dofs)); ``dofs`` are 1-based."""
-        dofs = list(dofs)
-        self.prepare(dofs)
-        if not dofs:
+    def _stack(self, cols):
+        if not cols:
             return DomainMatrix.zeros((self.structure.N, 0), self.Z.domain)
-        first = self._cols[dofs[0]]
-        return first.hstack(*(self._cols[d] for d in dofs[1:])) if len(dofs) > 1 else first
+        return cols[0].hstack(*cols[1:]) if len(cols) > 1 else cols[0]
 
 
 def receptance_matrix(structure, w):

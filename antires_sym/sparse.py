@@ -31,6 +31,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .errors import InputError, ResonanceError, UnknownDOFError
+from .impedance import ColumnCache
 from .leverrier import FLOAT, resolvent
 from .modification import FloatResponse
 from .rational import as_rational
@@ -102,7 +103,7 @@ class SparseModel:
         return Z.tocsc()
 
 
-class SparseReceptance:
+class SparseReceptance(ColumnCache):
     """Receptance columns of a large structure at one frequency, from one sparse LU.
 
     The float counterpart of :class:`~antires_sym.impedance.Receptance`:
@@ -145,37 +146,19 @@ class SparseReceptance:
             raise ResonanceError(f"Z(w) of {self.structure.name} is numerically singular at w={self.w} rad/s")
         return X
 
-    def prepare(self, dofs):
-        """Solve for R f and the missing columns of ``dofs`` in one call."""
-        missing = [d for d in dict.fromkeys(dofs) if d not in self._cols]
-        idx = [self.structure.dof_index(d) for d in missing]
-        k0 = 1 if self._x0 is None else 0
-        if not idx and not k0:
-            return
-        B = np.zeros((self.structure.N, k0 + len(idx)), dtype=self.dtype)
-        if k0:
+    def _rhs(self, with_f, idx):
+        B = np.zeros((self.structure.N, int(with_f) + len(idx)), dtype=self.dtype)
+        if with_f:
             B[:, 0] = self.model.f
         for c, i in enumerate(idx):
-            B[i, k0 + c] = 1
-        X = self._solve(B)
-        if k0:
-            self._x0 = X[:, 0].copy()
-        for c, d in enumerate(missing):
-            self._cols[d] = X[:, k0 + c].copy()
+            B[i, int(with_f) + c] = 1
+        return B
 
-    def response(self):
-        """x0 = R f (N,)."""
-        if self._x0 is None:
-            self.prepare([])
-        return self._x0
+    def _split(self, X):
+        return [X[:, c].copy() for c in range(X.shape[1])]
 
-    def columns(self, dofs):
-        """R[:, dofs] (N x len(dofs)), 1-based DOF."""
-        dofs = list(dofs)
-        self.prepare(dofs)
-        if not dofs:
-            return np.zeros((self.structure.N, 0), dtype=self.dtype)
-        return np.column_stack([self._cols[d] for d in dofs])
+    def _stack(self, cols):
+        return np.column_stack(cols) if cols else np.zeros((self.structure.N, 0), dtype=self.dtype)
 
 
 def _rank_split(D, rtol=None):
