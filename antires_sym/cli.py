@@ -197,6 +197,21 @@ def _coeffs(poly):
     return [str(c) if c.q != 1 else f"{c.p}/1" for c in to_flint(poly).coeffs()] or ["0/1"]
 
 
+def _print_roots(a, param, bound, which, dps, sens, design_lines):
+    """The text table of `alpha`/`beta`: each root with class and radius, its design, its
+    sensitivity, then the poles."""
+    for cr in a.roots:
+        m = f" (multiplicity {cr.root.multiplicity})" if cr.root.multiplicity > 1 else ""
+        print(f"    {param} = {cr.text:<{dps + 8}} {cr.cls}{m}  (+/- {mpmath.nstr(cr.root.radius, 2)})")
+        for line in design_lines(cr):
+            print(line)
+        if id(cr) in sens and cr.cls == "antiresonance":
+            print(_sensitivity_line(sens[id(cr)], param))
+    print(f"  poles (roots of Delta; the {which} structure resonates at w):")
+    for p in a.poles:
+        print(f"    {param} = {p.text:<{dps + 8}} {bound if p.realizable else 'not realizable'}")
+
+
 def _polynomial_json(a, dps):
     """The keys `alpha` and `beta` share: degrees, exact coefficients after cancellation, poles."""
     full, dr = a.full, a.response
@@ -333,16 +348,9 @@ def _run_alpha(args):
         for line in _factor_lines(dr.numerator, f"g_{args.dof} / gcd") + _factor_lines(dr.cancelled, "gcd(g, Delta)"):
             print(line)
         print(f"  roots of g_{args.dof} ({args.dps} digits):")
-        for cr in a.roots:
-            m = f" (multiplicity {cr.root.multiplicity})" if cr.root.multiplicity > 1 else ""
-            print(f"    alpha = {cr.text:<{args.dps + 8}} {cr.cls}{m}  (+/- {mpmath.nstr(cr.root.radius, 2)})")
-            for n, name, base, v in designs.get(id(cr), ()):
-                print(f"        element {n}: {name} {base} -> {mpmath.nstr(v, min(args.dps, 12))}")
-            if id(cr) in sens and cr.cls == "antiresonance":
-                print(_sensitivity_line(sens[id(cr)], "alpha"))
-        print("  poles (roots of Delta; the modified structure resonates at w):")
-        for p in a.poles:
-            print(f"    alpha = {p.text:<{args.dps + 8}} {'alpha > -1' if p.realizable else 'not realizable'}")
+        _print_roots(a, "alpha", "alpha > -1", "modified", args.dps, sens, lambda cr: [
+            f"        element {n}: {name} {base} -> {mpmath.nstr(v, min(args.dps, 12))}"
+            for n, name, base, v in designs.get(id(cr), ())])
     if not a.realizable and not dr.identically_zero:
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance for {mod.describe()}")
     return 0
@@ -494,18 +502,10 @@ def _run_beta(args):
         print(f"  numerator degree {dr.g.degree()}, after cancelling a common factor of degree "
               f"{dr.cancelled.degree()} with Delta: {dr.numerator.degree()} / {dr.denominator.degree()}")
         print(f"  roots of g_{args.dof} ({args.dps} digits):")
-        for cr in a.roots:
-            m = f" (multiplicity {cr.root.multiplicity})" if cr.root.multiplicity > 1 else ""
-            print(f"    beta = {cr.text:<{args.dps + 8}} {cr.cls}{m}  (+/- {mpmath.nstr(cr.root.radius, 2)})")
-            if id(cr) in designs:
-                d = designs[id(cr)]
-                print(f"        EI = {mpmath.nstr(d['EI'], min(args.dps, 12))} lb ft^2, "
-                      f"m0 = {mpmath.nstr(d['m0'], min(args.dps, 12))} slug/ft")
-            if id(cr) in sens and cr.cls == "antiresonance":
-                print(_sensitivity_line(sens[id(cr)], "beta"))
-        print("  poles (roots of Delta; the coupled structure resonates at w):")
-        for p in a.poles:
-            print(f"    beta = {p.text:<{args.dps + 8}} {'beta > 0' if p.realizable else 'not realizable'}")
+        dig = min(args.dps, 12)
+        _print_roots(a, "beta", "beta > 0", "coupled", args.dps, sens, lambda cr: [
+            f"        EI = {mpmath.nstr(designs[id(cr)]['EI'], dig)} lb ft^2, "
+            f"m0 = {mpmath.nstr(designs[id(cr)]['m0'], dig)} slug/ft"] if id(cr) in designs else [])
     if not a.realizable and not dr.identically_zero:
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance (beta > 0) for {b.name}")
     return 0

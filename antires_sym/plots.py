@@ -340,6 +340,11 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
             lab = r.cls if r.cls not in seen else "_nolegend_"
         seen.add(r.cls)
         _mark_bottom(ax, [v], color=COLORS[r.cls], label=lab, **style[r.cls])
+    return _finish_parameter_axes(ax, lo, hi, name, dof, title)
+
+
+def _finish_parameter_axes(ax, lo, hi, name, dof, title):
+    """Range, labels, legend and title of an abs(x_k)-against-parameter plot."""
     ax.set_xlim(lo, hi)
     ax.set_xlabel(f"design parameter {name}")
     ax.set_ylabel(f"|x_{dof}({name})|")
@@ -384,13 +389,7 @@ def _damped_parameter_response(full, dof, *, lo, hi, samples, dps, title, ax):
         kind = "exact zero" if best.exact_zero else "least amplitude"
         _mark_bottom(ax, [float(best.value)], color=COLORS["antiresonance"], marker="v", markersize=10,
                      label=f"{kind} {name} = {mpmath.nstr(best.value, min(dps, 6))}", gid="minimum")
-    ax.set_xlim(lo, hi)
-    ax.set_xlabel(f"design parameter {name}")
-    ax.set_ylabel(f"|x_{dof}({name})|")
-    ax.legend(fontsize=7, loc="best")
-    if title:
-        ax.set_title(title, fontsize=10)
-    return ax
+    return _finish_parameter_axes(ax, lo, hi, name, dof, title)
 
 
 # -- frequency response ---------------------------------------------------------------------

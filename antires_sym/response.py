@@ -106,6 +106,13 @@ class RootTable(tuple):
         return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>" if self else "<i>no roots</i>"
 
 
+def _dof_index(dof, N):
+    """0-based index of a 1-based DOF of an N-DOF response, checked."""
+    if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= N:
+        raise UnknownDOFError(f"DOF {dof!r} is not a DOF of this response (DOF are 1..{N})")
+    return dof - 1
+
+
 def horner(poly, x):
     """poly(x) in the current mpmath precision (ascending Horner, no order hazard)."""
     acc = mpmath.mpf(0)
@@ -295,9 +302,7 @@ class RationalResponse:
         return self.Delta.degree()
 
     def _index(self, dof):
-        if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= self.N:
-            raise UnknownDOFError(f"DOF {dof!r} is not a DOF of this response (DOF are 1..{self.N})")
-        return dof - 1
+        return _dof_index(dof, self.N)
 
     def __getitem__(self, dof):
         """The :class:`DofResponse` of DOF ``dof`` (1-based), cancelled exactly."""
@@ -402,9 +407,7 @@ class ComplexRationalResponse:
         return len(self.g)
 
     def _index(self, dof):
-        if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= self.N:
-            raise UnknownDOFError(f"DOF {dof!r} is not a DOF of this response (DOF are 1..{self.N})")
-        return dof - 1
+        return _dof_index(dof, self.N)
 
     def amplitude_squared(self, dof):
         """(P, Q): abs(x_dof(p))^2 = P(p) / Q(p) for real p, exact QQ polynomials."""

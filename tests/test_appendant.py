@@ -39,16 +39,6 @@ from antires_sym.modification import Modification
 W = 60
 
 
-@pytest.fixture(scope="module")
-def heli():
-    return helicopter()
-
-
-@pytest.fixture(scope="module")
-def host(heli):
-    return Receptance(heli, W)
-
-
 def direct(structure, designs, w):
     """Scatter host Z and every appendant's Y into one matrix and solve it (no Method 2)."""
     N = structure.N

@@ -24,16 +24,6 @@ from antires_sym.response import RationalResponse
 W = 60
 
 
-@pytest.fixture(scope="module")
-def heli():
-    return helicopter()
-
-
-@pytest.fixture(scope="module")
-def host(heli):
-    return Receptance(heli, W)
-
-
 def scattered(structure, a, w, fixed=()):
     """(Z_host + scattered fixed Y, scattered Y of ``a``): the assembled pencil, by hand."""
     designs = (a,) + tuple(fixed)

@@ -17,23 +17,11 @@ from antires_sym import fe
 from antires_sym.appendant import couple
 from antires_sym.cli import main
 from antires_sym.design import design_appendant, reduction
-from antires_sym.impedance import Receptance
-from antires_sym.models import helicopter
 from antires_sym.paper import fig5, fig7, fig8, format_table, paper_beam, reproduce
 
 W = 60
 README = Path(__file__).resolve().parent.parent / "README.md"
 BEGIN, END = "<!-- paper-table:begin -->", "<!-- paper-table:end -->"
-
-
-@pytest.fixture(scope="module")
-def heli():
-    return helicopter()
-
-
-@pytest.fixture(scope="module")
-def host(heli):
-    return Receptance(heli, W)
 
 
 def betas(heli, host, dof):

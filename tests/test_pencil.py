@@ -8,16 +8,10 @@ from antires_sym import numeric, pencil
 from antires_sym.appendant import beam
 from antires_sym.design import Design
 from antires_sym.errors import UnknownElementError
-from antires_sym.models import helicopter
 from antires_sym.modification import Modification
 from antires_sym.testing import check_roots, polynomial_roots
 
 MOD = Modification((12, 19))
-
-
-@pytest.fixture(scope="module")
-def heli():
-    return helicopter()
 
 
 @pytest.fixture(scope="module")

@@ -36,11 +36,6 @@ def _close(a, b, rel=1e-7):
     return abs(a - b) <= rel * max(abs(b), mpmath.mpf(10) ** -12)
 
 
-@pytest.fixture(scope="module")
-def heli():
-    return helicopter()
-
-
 @pytest.mark.parametrize("dof, prop", [(31, "stiffness"), (1, "stiffness"), (31, "mass")])
 def test_dalpha_dw_matches_centred_difference(heli, dof, prop):
     mod = Modification((12, 19), prop)
