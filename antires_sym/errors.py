@@ -17,6 +17,7 @@ __all__ = [
     "PrecisionError",
     "NotSupportedError",
     "WorkLimitError",
+    "MissingDependencyError",
 ]
 
 
@@ -62,3 +63,7 @@ class NotSupportedError(InputError):
 
 class WorkLimitError(NotSupportedError):
     """An exact computation would exceed its configured size limit (the estimate names it)."""
+
+
+class MissingDependencyError(NotSupportedError):
+    """An optional library (an extra such as ``antires_sym[dask]``) is needed and not installed."""

@@ -1,0 +1,145 @@
+"""``antires alpha``."""
+
+import json
+
+import mpmath
+
+from ..errors import InputError, NoSolutionError
+from ..models.helicopter import helicopter
+from ..modification import Modification, antiresonance
+from ..rational import as_rational
+from ._common import (
+    common_options,
+    factor_lines,
+    plot_option,
+    polynomial_json,
+    print_roots,
+    root_json,
+    sensitivities,
+    shown_dofs,
+    structure,
+    write_plot,
+)
+
+
+def add_parser(subparsers):
+    pa = subparsers.add_parser(
+        "alpha", help="Method 1: scale EI or mass of elements by (1 + alpha) for an antiresonance",
+        description="Method 1 (paper Eqs. 7-18) on the built-in 44-DOF helicopter model "
+                    "or a --model file.")
+    pa.add_argument("--elements", type=int, nargs="+", required=True, metavar="E",
+                    help="element numbers modified together (paper Fig. 1 numbering)")
+    pa.add_argument("--dof", type=int, required=True, help="DOF to make antiresonant (1-based, as in the paper)")
+    pa.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
+                    help="scale EI (stiffness) or the mass per length (mass); default stiffness")
+    plot_option(pa, "|x_k| against alpha, and the response per DOF at the design")
+    common_options(pa)
+    pa.add_argument("--damping", action="store_true",
+                    help="rotor aerodynamic damping on (built-in model): print the realizable alpha of least "
+                         "abs(x_k) beside the undamped design; a --model with a C matrix is treated the same way")
+    pa.set_defaults(run=run)
+
+
+def run(args):
+    w = as_rational(args.omega, "--omega", positive=True)
+    Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
+    if args.dps < 1:
+        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    s = structure(args, Omega)
+    s.dof_index(args.dof)
+    mod = Modification(tuple(args.elements), args.property)
+    if args.damping and getattr(args, "model", None) is None:
+        s = helicopter(Omega, damping=True)
+    if s.damped:
+        return _run_alpha_damped(args, s, mod, w, Omega)
+    a = antiresonance(s, mod, args.dof, w, dps=args.dps)
+    dr, full = a.response, a.full
+    designs = {id(r): d for r, d in a.designs}
+    sens = sensitivities(s, mod, w, args.dof, a, Omega, args.dps) if not dr.identically_zero else {}
+    write_plot(args, lambda plots: plots.design_figure(a, dofs=shown_dofs(args, s), dps=min(args.dps, 30)))
+    if args.json:
+        roots = []
+        for cr in a.roots:
+            obj = root_json(cr, args.dps)
+            if id(cr) in designs:
+                obj["designed"] = [{"element": n, "name": name, "base": str(base),
+                                    "value": mpmath.nstr(v, args.dps, strip_zeros=False)}
+                                   for n, name, base, v in designs[id(cr)]]
+            if id(cr) in sens:
+                obj["sensitivity"] = sens[id(cr)].to_dict()
+            roots.append(obj)
+        out = {
+            "parameter": str(full.param), "dof": args.dof, "model": s.name,
+            "elements": list(mod.elements), "property": mod.property,
+            "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+            **polynomial_json(a, args.dps), "roots": roots,
+        }
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"Method 1 on {s.name}, w = {w} rad/s")
+        print(f"  {mod.describe()}; DOF {args.dof} ({s.labels[args.dof - 1]})")
+        print(f"  rank(D) = {full.rank}  (degree of Delta = {full.degree}; "
+              f"the paper's formal degree = {full.formal_degree})")
+        if dr.identically_zero:
+            print(f"  x_{args.dof} is identically zero: DOF {args.dof} is antiresonant for every alpha")
+            return 0
+        print(f"  numerator degree {dr.g.degree()}, after cancelling a common factor of degree "
+              f"{dr.cancelled.degree()} with Delta: {dr.numerator.degree()} / {dr.denominator.degree()}")
+        print("  factored (monic factors, 6 digits; a = alpha):")
+        for line in factor_lines(dr.numerator, f"g_{args.dof} / gcd") + factor_lines(dr.cancelled, "gcd(g, Delta)"):
+            print(line)
+        print(f"  roots of g_{args.dof} ({args.dps} digits):")
+        print_roots(a, "alpha", "alpha > -1", "modified", args.dps, sens, lambda cr: [
+            f"        element {n}: {name} {base} -> {mpmath.nstr(v, min(args.dps, 12))}"
+            for n, name, base, v in designs.get(id(cr), ())])
+    if not a.realizable and not dr.identically_zero:
+        raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance for {mod.describe()}")
+    return 0
+
+
+def _run_alpha_damped(args, s, mod, w, Omega):
+    """Method 1 with damping: the alpha of least abs(x_k), beside the undamped design."""
+    from ..damped import minimize_amplitude
+
+    undamped = antiresonance(s.with_damping(None), mod, args.dof, w, dps=args.dps)
+    resp = mod.response(s, w)
+    try:
+        d = minimize_amplitude(resp, args.dof, dps=args.dps)
+    except NoSolutionError as exc:
+        d, why = None, str(exc)
+    dig = min(args.dps, 12)
+
+    def num(x):
+        return None if x is None else mpmath.nstr(x, dig)
+
+    if args.json:
+        out = {"parameter": "alpha", "dof": args.dof, "model": s.name, "elements": list(mod.elements),
+               "property": mod.property, "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+               "damped": None if d is None else {
+                   "value": d.root.text, "radius": mpmath.nstr(d.root.radius, 3),
+                   "amplitude": num(d.amplitude), "original_amplitude": num(d.original),
+                   "reduction_percent": num(d.reduction), "exact_zero": d.exact_zero,
+                   "global_minimum": d.global_minimum,
+                   "boundary": {k: num(v) for k, v in d.boundary},
+                   "local_minima": [{"value": r.text, "amplitude": num(v)} for r, v in d.candidates]},
+               "undamped": {"roots": [root_json(cr, args.dps) for cr in undamped.roots]}}
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"Method 1 on {s.name}, w = {w} rad/s")
+        print(f"  {mod.describe()}; DOF {args.dof} ({s.labels[args.dof - 1]})")
+        print("  damped: the realizable alpha that minimizes abs(x_k) (exact: roots of P'Q - PQ')")
+        if d is None:
+            print(f"    none: {why}")
+        else:
+            kind = "exact zero (survives the damping)" if d.exact_zero else "least amplitude"
+            print(f"    alpha = {d.root.text}  {kind}")
+            print(f"    abs(x_{args.dof}) = {num(d.amplitude)} (unmodified {num(d.original)}): "
+                  f"reduction {mpmath.nstr(d.reduction, 6)} %")
+            if not d.global_minimum:
+                print("    (an end of the range has a smaller limit: this is the best local minimum)")
+        print("  undamped design (same model, C = 0):")
+        for cr in undamped.roots:
+            print(f"    alpha = {cr.text:<{args.dps + 8}} {cr.cls}")
+    if d is None:
+        raise NoSolutionError(why)
+    return 0

@@ -1,0 +1,44 @@
+"""``antires paper``."""
+
+import json
+import os
+import sys
+
+from ..errors import InputError
+
+
+def add_parser(subparsers):
+    pp = subparsers.add_parser(
+        "paper", help="reproduce the paper's examples: printed value beside computed value",
+        description="The paper's numerical examples, with the printed and the computed values.")
+    pp.add_argument("--dps", type=int, default=30, help="working digits (default 30)")
+    pp.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    pp.add_argument("--markdown", action="store_true",
+                    help="print only the Markdown table (the README's 'Reproducing the paper' block)")
+    pp.add_argument("--plots", default=None, metavar="DIR",
+                    help="also write the paper's figures as PNG files in DIR (created if needed): fig5.png ... "
+                         "fig8.png, the design curves fig6_alpha, fig7_beta, fig8_beta and the frequency "
+                         "responses fig6_frf, fig7_frf, fig8_frf")
+    pp.set_defaults(run=run)
+
+
+def run(args):
+    from ..paper import format_table, reproduce
+
+    if args.dps < 1:
+        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    rows = reproduce(args.dps)
+    if args.plots:
+        from ..plots import save_paper_figures
+
+        paths = save_paper_figures(args.plots, dps=min(args.dps, 30))
+        print(f"antires: wrote {len(paths)} figures to {args.plots}: "
+              f"{', '.join(os.path.basename(p) for p in paths)}", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"examples": [r.to_dict() for r in rows]}, indent=2))
+    elif args.markdown:
+        print(format_table(rows))
+    else:
+        print("The paper's examples: printed value beside the value of the literal model (SPEC §2)")
+        print(format_table(rows))
+    return 0

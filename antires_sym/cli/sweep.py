@@ -1,0 +1,81 @@
+"""``antires sweep``."""
+
+import argparse
+import json
+import sys
+
+from ..errors import InputError, NoSolutionError
+from ..models.helicopter import PAPER_OMEGA, helicopter
+from ..modification import Modification
+from ..rational import as_rational
+from ._common import beam_arg, beam_options, model_options, plot_option, structure, write_plot
+
+
+def add_parser(subparsers):
+    ps = subparsers.add_parser(
+        "sweep", help="the locus alpha*(w) or beta*(w) over frequencies or rotor speeds: "
+                      "table, JSON, plot",
+        description="Sweep the excitation frequency (--omega-range) or the rotor speed "
+                    "(--rotor-speed-range, w = n Omega) and report, at each point, the "
+                    "certified roots of g_k: Method 1 (--elements) or Method 3 (--beam). "
+                    "The host is solved once per point.  Exit 1 if no point has a realizable "
+                    "antiresonance.")
+    ps.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
+                    help="Method 1: element numbers modified together")
+    ps.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
+                    help="Method 1: scale EI or the mass per length (default stiffness)")
+    beam_options(ps, required=False)
+    ps.add_argument("--dof", type=int, required=True, help="DOF to make antiresonant (1-based)")
+    rng = ps.add_mutually_exclusive_group(required=True)
+    rng.add_argument("--omega-range", nargs=2, metavar=("START", "STOP"),
+                     help="excitation frequencies w from START to STOP rad/s (decimal text, exact)")
+    rng.add_argument("--rotor-speed-range", nargs=2, metavar=("START", "STOP"),
+                     help="rotor speeds Omega from START to STOP rad/s with w = n Omega (built-in model)")
+    ps.add_argument("--harmonic", type=int, default=2, help="n of w = n Omega (default 2: the paper's 2/rev)")
+    ps.add_argument("--rotor-speed", default=str(PAPER_OMEGA),
+                    help=f"rotor speed of a frequency sweep of the built-in model (default {PAPER_OMEGA})")
+    ps.add_argument("--points", type=int, default=21, help="sweep points, equally spaced (default 21)")
+    ps.add_argument("--dps", type=int, default=15, help="significant digits of the roots (default 15)")
+    ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                    help="a progress bar on stderr (default: when stderr is a terminal)")
+    plot_option(ps, "the locus: the roots against the swept variable")
+    model_options(ps)
+    ps.set_defaults(run=run)
+
+
+def run(args):
+    from ..design import Design
+    from ..errors import NotSupportedError
+    from ..sweep import ProgressBar, frequencies, sweep, sweep_rotor_speed
+
+    if args.dps < 1:
+        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    if bool(args.elements) == bool(args.beam):
+        raise InputError("give exactly one of --elements (Method 1) or --beam (Method 3)")
+    show = args.progress if args.progress is not None else sys.stderr.isatty()
+    bar = ProgressBar() if show else None
+    if args.rotor_speed_range:
+        if args.model is not None:
+            raise NotSupportedError("--rotor-speed-range needs the built-in helicopter (a --model file has "
+                                    "no rotor speed); sweep --omega-range instead")
+        Omegas = frequencies(*args.rotor_speed_range, args.points)
+        s = helicopter(Omegas[0])
+    else:
+        ws = frequencies(*args.omega_range, args.points)
+        args.omega = str(ws[0])  # for the work estimate of a large --model
+        s = structure(args, as_rational(args.rotor_speed, "--rotor-speed", positive=True))
+    design = Modification(tuple(args.elements), args.property) if args.elements else Design(beam_arg(s, args))
+    if args.rotor_speed_range:
+        (locus,) = sweep_rotor_speed(helicopter, design, args.dof, Omegas, harmonic=args.harmonic,
+                                     dps=args.dps, progress=bar)
+    else:
+        (locus,) = sweep(s, design, args.dof, ws, dps=args.dps, progress=bar)
+    if args.json:
+        print(json.dumps({"model": s.name, **locus.to_dict()}, indent=2))
+    else:
+        print(locus.table())
+    write_plot(args, lambda plots: locus.plot().figure)
+    if not any(p.realizable or p.note == "identically zero" for p in locus.points):
+        raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance at any point of the sweep")
+    return 0

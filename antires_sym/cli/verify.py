@@ -1,0 +1,137 @@
+"""``antires verify``."""
+
+import json
+
+import mpmath
+
+from ..errors import InputError
+from ..modification import Modification
+from ..rational import as_rational
+from ._common import ball, beam_arg, beam_options, common_options, dec, setup
+
+
+def add_parser(subparsers):
+    pv = subparsers.add_parser(
+        "verify", help="is a claimed root really a root? decided rigorously, with its enclosure",
+        description="Say whether a true root of a polynomial -- given by its exact ascending "
+                    "coefficients (--poly), or g_k of a Method 1 (--elements) or Method 3 (--beam) "
+                    "design -- lies within --tol of the claimed root.  Exit 0 if verified, 1 if "
+                    "not, 2 on bad input.")
+    pv.add_argument("--poly", default=None, metavar="C0,C1,...",
+                    help="ascending exact coefficients, comma separated (decimal or p/q text, read exactly); "
+                         "write --poly=-2,0,1 when the first one is negative")
+    pv.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
+                    help="Method 1: element numbers modified together (as for 'alpha')")
+    pv.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
+                    help="Method 1: scale EI or the mass per length (default stiffness)")
+    beam_options(pv, required=False)
+    pv.add_argument("--dof", type=int, default=None, help="the antiresonant DOF of the design (1-based)")
+    pv.add_argument("--root", required=True,
+                    help="the claimed root, decimal text read exactly; complex as 're+imj'")
+    pv.add_argument("--tol", default=None,
+                    help="absolute tolerance (default: half a unit in the last digit of --root)")
+    common_options(pv)
+    pv.set_defaults(run=run)
+
+
+def _claimed(text):
+    """(re, im) decimal texts of a claimed root 'x', 'a+bj' or 'a-bj'."""
+    import re
+
+    t = text.strip().replace(" ", "")
+    if not t.endswith("j"):
+        return t, "0"
+    m = re.fullmatch(r"([+-]?[0-9.]+(?:[eE][+-]?[0-9]+)?)([+-][0-9.]*(?:[eE][+-]?[0-9]+)?)j", t)
+    if not m:
+        raise InputError(f"--root {text!r}: expected a decimal number or 're+imj'")
+    im = m.group(2)
+    return m.group(1), (im + "1" if im in "+-" else im)
+
+
+def _half_ulp(*texts):
+    """Half a unit in the last decimal digit of the claimed root's texts."""
+    from decimal import Decimal, InvalidOperation
+
+    exps = []
+    for t in texts:
+        try:
+            exps.append(Decimal(t).as_tuple().exponent)
+        except InvalidOperation:
+            raise InputError(f"--root: {t!r} is not a decimal number") from None
+    from fractions import Fraction
+    return Fraction(10) ** min(exps) / 2
+
+
+def run(args):
+    from ..roots import near
+
+    if args.dps < 1:
+        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    modes = [m for m, on in (("--poly", args.poly), ("--elements", args.elements), ("--beam", args.beam)) if on]
+    if len(modes) != 1:
+        raise InputError("give exactly one of --poly, --elements (Method 1) or --beam (Method 3)"
+                         + (f"; got {', '.join(modes)}" if modes else ""))
+    re_t, im_t = _claimed(args.root)
+    c_re, c_im = as_rational(re_t, "--root"), as_rational(im_t, "--root (imaginary part)")
+    tol = as_rational(args.tol, "--tol") if args.tol is not None else _half_ulp(re_t, im_t)
+    if tol < 0:
+        raise InputError(f"--tol must be >= 0, got {args.tol}")
+    classes = {}
+    if args.poly:
+        coeffs = [as_rational(c, f"--poly coefficient {i}") for i, c in enumerate(args.poly.split(","))]
+        if all(c == 0 for c in coeffs):
+            raise InputError("--poly is the zero polynomial: every number is a root")
+        poly, what = coeffs, "the polynomial"
+    else:
+        if args.dof is None:
+            raise InputError("--dof is required with --elements or --beam")
+        w, Omega, s = setup(args)
+        s.dof_index(args.dof)
+        if args.elements:
+            resp = Modification(tuple(args.elements), args.property).response(s, w)
+        else:
+            from ..design import Design
+
+            resp = Design(beam_arg(s, args)).response(s, w)
+        dr = resp[args.dof]
+        if dr.identically_zero:
+            raise InputError(f"x_{args.dof} is identically zero: every {resp.param} is a root")
+        poly, what = dr.g, f"g_{args.dof}({resp.param}) of {resp.description}"
+        classes = {(str(r.root.factor), r.root.text): r.cls for r in dr.roots(args.dps)}
+    ok, hits = near(poly, (c_re, c_im), tol, args.dps)
+    from ..roots import isolate
+
+    allr = isolate(poly, args.dps)
+    with mpmath.workdps(args.dps + 10):
+        c = mpmath.mpc(mpmath.mpf(int(c_re.numerator)) / int(c_re.denominator),
+                       mpmath.mpf(int(c_im.numerator)) / int(c_im.denominator))
+        nearest = min(allr, key=lambda r: abs(r.value - c), default=None)
+        dist = abs(nearest.value - c) if nearest is not None else None
+
+    def rj(r):
+        out = {"value": r.text.replace(" ", ""), "radius": mpmath.nstr(r.radius, 3), "enclosure": ball(r),
+               "multiplicity": r.multiplicity, "real": r.is_real}
+        if r.interval is not None:
+            out["interval"] = [str(r.interval[0]), str(r.interval[1])]
+        cls = classes.get((str(r.factor), r.text))
+        if cls:
+            out["class"] = cls
+        return out
+
+    if args.json:
+        print(json.dumps({"verified": ok, "claimed": args.root, "tol": str(tol), "of": what,
+                          "within_tol": [rj(r) for r in hits],
+                          "nearest": rj(nearest) if nearest is not None else None,
+                          "distance": mpmath.nstr(dist, 6) if dist is not None else None}, indent=2))
+    else:
+        verdict = "verified" if ok else "NOT verified"
+        print(f"{verdict}: {'a' if ok else 'no'} root of {what} lies within {dec(tol, 6)} of {args.root}")
+        for r in hits or ([nearest] if nearest is not None else []):
+            label = "root" if ok else "nearest root"
+            cls = classes.get((str(r.factor), r.text))
+            print(f"  {label} {r.text}{f' (x{r.multiplicity})' if r.multiplicity > 1 else ''}"
+                  f"{' ' + cls if cls else ''}, |root - claimed| <= "
+                  f"{mpmath.nstr(abs(r.value - c) + r.radius, 3)}; Arb enclosure {ball(r)}")
+            if r.interval is not None and r.exact is None:
+                print(f"    exact isolating interval [{r.interval[0]}, {r.interval[1]}]")
+    return 0 if ok else 1

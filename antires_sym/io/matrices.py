@@ -1,0 +1,213 @@
+"""Matrices to an exact :class:`Structure`: floats to rationals, shape and symmetry checks.
+
+Shared by every reader of :mod:`antires_sym.io` (the package docstring says how binary
+floats become rationals).
+"""
+
+import math
+from fractions import Fraction
+
+import numpy as np
+import scipy.sparse
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
+
+from ..errors import InputError, InvalidValueError, UnknownDOFError
+from ..model import Element, Structure
+from ..rational import as_rational
+
+__all__ = ["float_to_rational", "from_matrices", "with_modification_matrix"]
+
+
+def float_to_rational(x, digits=None, where="value"):
+    """A binary float as an exact rational, or rounded to ``digits`` significant digits first.
+
+    Examples
+    --------
+    >>> float_to_rational(0.1)
+    3602879701896397/36028797018963968
+    >>> float_to_rational(0.1, digits=15)
+    1/10
+    """
+    x = float(x)
+    if not math.isfinite(x):
+        raise InvalidValueError(f"{where} is {x!r}: matrices must be finite")
+    if digits is None:
+        p, q = x.as_integer_ratio()
+        return QQ(p, q)
+    fr = Fraction(f"{x:.{digits - 1}e}")
+    return QQ(fr.numerator, fr.denominator)
+
+
+def check_digits(digits):
+    if digits is not None and (isinstance(digits, bool) or not isinstance(digits, int) or not 1 <= digits <= 17):
+        raise InvalidValueError(f"digits must be an integer 1..17 or None (exact), got {digits!r}")
+
+
+def to_domain(A, digits, where):
+    """numpy array / scipy sparse / list -> sparse DomainMatrix over QQ, exactly (or rounded)."""
+    if scipy.sparse.issparse(A):
+        C = scipy.sparse.coo_matrix(A)
+        shape, r, c, v = C.shape, C.row, C.col, C.data
+    else:
+        a = np.asarray(A)
+        if a.ndim == 1:
+            a = a.reshape(-1, 1)
+        if a.ndim != 2:
+            raise InputError(f"{where} has {a.ndim} dimensions, expected a matrix")
+        shape = a.shape
+        r, c = np.nonzero(a)
+        v = a[r, c]
+    if v.dtype.kind == "c":
+        if np.any(v.imag != 0):
+            raise InputError(f"{where} is complex: M, K, C, f and D must be real")
+        v = v.real
+    if v.dtype.kind not in "iuf b":
+        raise InputError(f"{where} has entries of type {v.dtype}, expected numbers")
+    if v.dtype.kind == "f":
+        bad = ~np.isfinite(v)
+        if np.any(bad):
+            k = int(np.argmax(bad))
+            raise InvalidValueError(f"{where}: entry ({int(r[k]) + 1}, {int(c[k]) + 1}) is {float(v[k])}; "
+                                    "matrices must be finite (no NaN or infinity)")
+    rows, cache = {}, {}
+    integer = v.dtype.kind in "iub"
+    for i, j, x in zip(r.tolist(), c.tolist(), v.tolist(), strict=True):
+        if x == 0:
+            continue
+        q = cache.get(x)
+        if q is None:
+            q = QQ(int(x)) if integer else float_to_rational(x, digits, where)
+            cache[x] = q
+        rows.setdefault(i, {})[j] = rows.get(i, {}).get(j, QQ(0)) + q
+    return DomainMatrix(rows, tuple(int(n) for n in shape), QQ)
+
+
+def check_symmetric(A, name, where):
+    rows = A.rep.to_sdm() if hasattr(A.rep, "to_sdm") else A.to_sparse().rep
+    for i, row in rows.items():
+        for j, v in row.items():
+            w = rows.get(j, {}).get(i, QQ(0))
+            if w != v:
+                raise InputError(f"{where}: {name} is not symmetric: entry ({i + 1}, {j + 1}) is {v} "
+                                 f"but ({j + 1}, {i + 1}) is {w}")
+
+
+def d_number(key, where):
+    try:
+        return int(key[2:])
+    except ValueError:
+        raise InputError(f"{where}: modification matrix {key!r} must be named D_<element number>") from None
+
+
+def from_matrices(M, K, f=None, C=None, *, D=None, labels=None, name="user model", where=None,
+                  digits=None, load=None):
+    """A :class:`Structure` from matrices (arrays, scipy sparse or DomainMatrix), checked.
+
+    Parameters
+    ----------
+    M, K, C : array-like or DomainMatrix
+        N x N, symmetric; C optional.
+    f : array-like, optional
+        Length-N load; or give ``load``.
+    D : dict, optional
+        ``{element number: N x N symmetric matrix}``: modification matrices
+        (:func:`with_modification_matrix`).
+    load : dict, optional
+        ``{dof: value}`` (1-based): the load, when ``f`` is not given.
+    digits : int, optional
+        Round floats to this many significant digits before the exact
+        conversion (module docstring); ``None`` converts them exactly.
+    where : str
+        The source, for messages (e.g. the file name).
+    """
+    check_digits(digits)
+    where = where or name
+    mats = {}
+    for key, A in (("M", M), ("K", K), ("C", C)):
+        if A is None:
+            continue
+        Aq = A if isinstance(A, DomainMatrix) else to_domain(A, digits, f"{where}: {key}")
+        r, c = Aq.shape
+        if r != c:
+            raise InputError(f"{where}: {key} is {r} x {c}, not square")
+        mats[key] = Aq
+    if "M" not in mats or "K" not in mats:
+        raise InputError(f"{where}: the mass matrix M and the stiffness matrix K are required")
+    N = mats["K"].shape[0]
+    for key, Aq in mats.items():
+        if Aq.shape != (N, N):
+            raise InputError(f"{where}: {key} is {Aq.shape[0]} x {Aq.shape[1]} but K is {N} x {N}")
+        check_symmetric(Aq, key, where)
+    if f is not None:
+        fq = f if isinstance(f, DomainMatrix) else to_domain(f, digits, f"{where}: f")
+        if fq.shape == (1, N) and N != 1:
+            fq = fq.transpose()
+        if fq.shape != (N, 1):
+            raise InputError(f"{where}: the load f has shape {fq.shape}, expected {N} entries (N = {N})")
+        if load:
+            raise InputError(f"{where}: both a load vector f and point loads are given")
+    elif load:
+        col = {}
+        for dof, value in load.items():
+            if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= N:
+                raise UnknownDOFError(f"{where}: a load names DOF {dof!r}; DOF are 1..{N}")
+            col[dof - 1] = {0: as_rational(value, f"load on DOF {dof}")}
+        fq = DomainMatrix(col, (N, 1), QQ)
+    else:
+        raise InputError(f"{where}: no load: give f (a vector of N = {N} entries) or point loads")
+    if labels is not None:
+        labels = tuple(str(x) for x in labels)
+        if len(labels) != N:
+            raise InputError(f"{where}: {len(labels)} DOF labels for N = {N} DOF")
+    s = Structure(M=mats["M"], K=mats["K"], f=fq, C=mats.get("C"), labels=labels, name=name)
+    for n, Dn in sorted((D or {}).items()):
+        Dq = Dn if isinstance(Dn, DomainMatrix) else to_domain(Dn, digits, f"{where}: D_{n}")
+        s = with_modification_matrix(s, Dq, n, where=f"{where}: D_{n}")
+    return s
+
+
+def with_modification_matrix(structure, D, number=None, *, where=None):
+    """A copy of ``structure`` with D as element ``number`` (a modification direction).
+
+    D is N x N and symmetric (or n x n with ``dofs``); the element carries D
+    restricted to the DOF it touches as both its base stiffness and its base
+    mass, so ``Modification((number,), "stiffness")`` scales K by alpha D and
+    ``"mass"`` scales M by alpha D (then -w^2 alpha D enters the impedance).
+    ``number`` defaults to one more than the largest element number.
+
+    Examples
+    --------
+    >>> from antires_sym.models.chain import beam_chain
+    >>> s = beam_chain(2)
+    >>> D = DomainMatrix({0: {0: QQ(5)}}, (4, 4), QQ)
+    >>> s2 = with_modification_matrix(s, D)
+    >>> e = s2.element(3); e.dofs, e.kind
+    ((1,), 'matrix')
+    """
+    where = where or "the modification matrix D"
+    N = structure.N
+    if not isinstance(D, DomainMatrix):
+        D = to_domain(D, None, where)
+    if D.shape != (N, N):
+        raise InputError(f"{where} is {D.shape[0]} x {D.shape[1]}, expected {N} x {N} (the model's N)")
+    if D.domain != QQ:
+        raise InputError(f"{where} must be over QQ, got {D.domain}")
+    check_symmetric(D, "D", where)
+    rows = D.rep.to_sdm() if hasattr(D.rep, "to_sdm") else D.to_sparse().rep
+    touched = sorted({i for i, row in rows.items() for j, v in row.items() if v} |
+                     {j for row in rows.values() for j, v in row.items() if v})
+    if not touched:
+        raise InputError(f"{where} is zero: it modifies nothing")
+    local = DomainMatrix([[rows.get(i, {}).get(j, QQ(0)) for j in touched] for i in touched],
+                         (len(touched), len(touched)), QQ)
+    numbers = [e.number for e in structure.elements]
+    if number is None:
+        number = max(numbers, default=0) + 1
+    if isinstance(number, bool) or not isinstance(number, int):
+        raise InputError(f"{where}: the element number must be an integer, got {number!r}")
+    if number in numbers:
+        raise InputError(f"{where}: element number {number} is already an element of {structure.name}")
+    e = Element(number, tuple(d + 1 for d in touched), local, local, (), "matrix")
+    return Structure(M=structure.M, K=structure.K, f=structure.f, C=structure.C, labels=structure.labels,
+                     elements=tuple(structure.elements) + (e,), name=structure.name)

@@ -1,0 +1,42 @@
+"""Matrix Market models: a directory of ``M.mtx``, ``K.mtx``, optional ``C.mtx``, ``f.mtx``, ``D_<n>.mtx``."""
+
+import os
+
+import scipy.io
+
+from ..errors import InputError
+from .matrices import check_digits, d_number, from_matrices
+
+__all__ = ["from_matrix_market"]
+
+
+def mmread(path):
+    try:
+        return scipy.io.mmread(path)
+    except FileNotFoundError:
+        raise
+    except (ValueError, OSError, IndexError) as exc:
+        raise InputError(f"{path} is not a valid Matrix Market file: {exc}") from None
+
+
+def from_matrix_market(directory, digits=None, *, load=None):
+    """A structure from a directory holding M.mtx, K.mtx, optional C.mtx, f.mtx, D_<n>.mtx."""
+    check_digits(digits)
+    directory = os.fspath(directory)
+    found = {}
+    for name in sorted(os.listdir(directory)):
+        stem, ext = os.path.splitext(name)
+        if ext.lower() == ".mtx":
+            found[stem] = os.path.join(directory, name)
+    missing = [k for k in ("M", "K") if k not in found]
+    if missing:
+        raise InputError(f"{directory}: no {' or '.join(k + '.mtx' for k in missing)} "
+                         f"(Matrix Market files found: {', '.join(sorted(found)) or 'none'})")
+    arrays = {k: mmread(p) for k, p in found.items() if k in ("M", "K", "C", "f")}
+    D = {d_number(k, directory): mmread(p) for k, p in found.items() if k.startswith("D_")}
+    unknown = [k for k in found if k not in ("M", "K", "C", "f") and not k.startswith("D_")]
+    if unknown:
+        raise InputError(f"{directory}: unknown matrix file(s) {', '.join(u + '.mtx' for u in unknown)} "
+                         "(expected M, K, C, f, D_<element number>)")
+    return from_matrices(arrays["M"], arrays["K"], arrays.get("f"), arrays.get("C"), D=D, digits=digits,
+                         where=directory, name=os.path.basename(os.path.normpath(directory)), load=load)

@@ -1,0 +1,286 @@
+"""TOML models: beam chains, springs, point masses, dampers and loads by DOF number, or ``[matrices]``.
+
+TOML numbers are read as *text* (``tomllib``'s ``parse_float`` hook), so every
+number stays exact.
+
+TOML schema (units lb, ft, s, slug, rad/s)
+------------------------------------------
+::
+
+    name = "cantilever"          # optional
+    dofs = 8                     # optional: N; default the largest DOF named
+    mass_model = "consistent"    # optional default: consistent | consistent-no-rotary | lumped
+
+    [[chain]]                    # beam elements along a chain of nodes (Euler-Bernoulli, paper Table 1)
+    nodes = [[0, 0], [1, 2], [3, 4], [5, 6], [7, 8]]   # (w, theta) DOF per node, 1-based; 0 = fixed
+    first_element = 1            # optional: element numbers first_element, +1, ...; default next free
+    EI1 = 1.5e6                  # lb ft^2, a scalar or one value per element
+    EI2 = 0                      # optional: EI(xi) = EI1 + EI2 xi
+    L = 4                        # ft, scalar or list
+    m0 = 1                       # slug/ft, scalar or list
+    mass_model = "lumped"        # optional, overrides the default
+    label = "beam"               # optional: DOF labels "beam node 1 w", ...
+
+    [[spring]]                   # stiffness k between two DOF, or from one DOF to ground
+    element = 10                 # optional element number (default next free)
+    dofs = [7]                   # or [7, 9]
+    k = 1e4
+
+    [[mass]]                     # point mass m on one DOF
+    element = 11
+    dof = 7
+    m = 0.5
+
+    [[damper]]                   # viscous damper c (C matrix; not an element)
+    dofs = [7]
+    c = 2
+
+    [[load]]                     # point force amplitude on one DOF
+    dof = 7
+    value = 1
+
+    [[line_load]]                # uniform line load q on beam elements (consistent nodal loads)
+    elements = [1, 2, 3, 4]
+    q = 1
+
+    [matrices]                   # instead of (or besides nothing but) loads: matrix files
+    M = "M.mtx"                  # relative to the TOML file; .mtx or .npy
+    K = "K.mtx"
+    C = "C.mtx"                  # optional
+    f = "f.mtx"                  # optional ([[load]] tables may give the load instead)
+    D = { 1 = "D1.mtx" }         # optional modification matrices, element number -> file
+"""
+
+import os
+
+import numpy as np
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10: the same parser as the tomli package
+    import tomli as tomllib
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
+
+from .. import fe
+from ..errors import InputError, UnknownDOFError
+from ..model import Element
+from ..models.chain import beam_elements, from_elements
+from ..rational import as_rational
+from .matrices import check_digits, d_number, from_matrices
+from .mtx import mmread
+
+__all__ = ["from_toml"]
+
+
+_TOP = {"name", "dofs", "mass_model", "chain", "spring", "mass", "damper", "load", "line_load", "matrices"}
+
+
+_KEYS = {
+    "chain": {"nodes", "first_element", "EI1", "EI2", "L", "m0", "mass_model", "label"},
+    "spring": {"element", "dofs", "k"},
+    "mass": {"element", "dof", "m"},
+    "damper": {"dofs", "c"},
+    "load": {"dof", "value"},
+    "line_load": {"elements", "q"},
+    "matrices": {"M", "K", "C", "f", "D"},
+}
+
+
+def _table(where, kind, k, item):
+    if not isinstance(item, dict):
+        raise InputError(f"{where}: [[{kind}]] entries must be tables, got {item!r}")
+    unknown = sorted(set(item) - _KEYS[kind])
+    if unknown:
+        raise InputError(f"{where}: [[{kind}]] #{k + 1} has unknown key(s) {', '.join(unknown)} "
+                         f"(allowed: {', '.join(sorted(_KEYS[kind]))})")
+    return item
+
+
+def _need(where, kind, k, item, key):
+    if key not in item:
+        raise InputError(f"{where}: [[{kind}]] #{k + 1} needs {key!r}")
+    return item[key]
+
+
+def _dof(where, what, d, N=None):
+    if isinstance(d, bool) or not isinstance(d, int) or d < 1:
+        raise UnknownDOFError(f"{where}: {what} names DOF {d!r}; DOF numbers are integers >= 1")
+    if N is not None and d > N:
+        raise UnknownDOFError(f"{where}: {what} names DOF {d}, but the model has dofs = {N}")
+    return d
+
+
+def from_toml(path, digits=None, *, load=None):
+    """A structure from a TOML description (schema in the module docstring), exactly."""
+    check_digits(digits)
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as fh:
+            doc = tomllib.load(fh, parse_float=str)  # decimal text, read exactly by as_rational
+    except FileNotFoundError:
+        raise InputError(f"model file {path} does not exist") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path} is not valid TOML: {exc}") from None
+    unknown = sorted(set(doc) - _TOP)
+    if unknown:
+        raise InputError(f"{path}: unknown key(s) {', '.join(unknown)} (allowed: {', '.join(sorted(_TOP))})")
+    name = str(doc.get("name", os.path.splitext(os.path.basename(path))[0]))
+    if "matrices" in doc:
+        return _toml_matrices(path, doc, name, digits, load)
+    N = doc.get("dofs")
+    if N is not None and (isinstance(N, bool) or not isinstance(N, int) or N < 1):
+        raise InputError(f"{path}: dofs must be a positive integer, got {N!r}")
+    default_mass = doc.get("mass_model", "consistent")
+    if default_mass not in fe.MASS_MODELS:
+        raise InputError(f"{path}: unknown mass_model {default_mass!r}; choose one of {', '.join(fe.MASS_MODELS)}")
+    elements, labels, C_parts, loads, beam_nodes = [], {}, [], [], {}
+
+    def number(requested, what):
+        n = requested if requested is not None else max((e.number for e in elements), default=0) + 1
+        if isinstance(n, bool) or not isinstance(n, int):
+            raise InputError(f"{path}: {what}: element number must be an integer, got {n!r}")
+        if any(e.number == n for e in elements):
+            raise InputError(f"{path}: {what}: element number {n} is used twice")
+        return n
+
+    for k, c in enumerate(doc.get("chain", [])):
+        c = _table(path, "chain", k, c)
+        what = f"[[chain]] #{k + 1}"
+        nodes = _need(path, "chain", k, c, "nodes")
+        if not isinstance(nodes, list):
+            raise InputError(f"{path}: {what}: nodes must be a list of [w, theta] pairs")
+        for nd in nodes:
+            if not isinstance(nd, list) or len(nd) != 2:
+                raise InputError(f"{path}: {what}: node {nd!r} must be a [w, theta] pair (0 = fixed)")
+            for d in nd:
+                if d != 0:
+                    _dof(path, what, d, N)
+        mm = c.get("mass_model", default_mass)
+        if mm not in fe.MASS_MODELS:
+            raise InputError(f"{path}: {what}: unknown mass_model {mm!r}; choose one of {', '.join(fe.MASS_MODELS)}")
+        first = number(c.get("first_element"), what)
+        els = beam_elements(nodes, _need(path, "chain", k, c, "EI1"), c.get("EI2", 0),
+                            _need(path, "chain", k, c, "L"), _need(path, "chain", k, c, "m0"),
+                            first=first, mass_model=mm, name=f"{path}: {what}")
+        for j, e in enumerate(els):
+            number(e.number, what)
+            elements.append(e)
+            beam_nodes[e.number] = tuple(nodes[j]) + tuple(nodes[j + 1])  # with 0 = fixed, for line loads
+        label = c.get("label", f"chain {k + 1}")
+        for i, (dw, dt) in enumerate(nodes):
+            for d, comp in ((dw, "w"), (dt, "theta")):
+                if d:
+                    labels.setdefault(d, f"{label} node {i} {comp}")
+    for k, sp in enumerate(doc.get("spring", [])):
+        sp = _table(path, "spring", k, sp)
+        what = f"[[spring]] #{k + 1}"
+        dofs = _need(path, "spring", k, sp, "dofs")
+        if not isinstance(dofs, list) or len(dofs) not in (1, 2):
+            raise InputError(f"{path}: {what}: dofs must be [dof] (to ground) or [dof1, dof2], got {dofs!r}")
+        dofs = tuple(_dof(path, what, d, N) for d in dofs)
+        if len(dofs) == 2 and dofs[0] == dofs[1]:
+            raise InputError(f"{path}: {what}: a spring between DOF {dofs[0]} and itself")
+        kq = as_rational(_need(path, "spring", k, sp, "k"), f"{path}: {what}: k", positive=True)
+        Ke = fe.spring(kq) if len(dofs) == 2 else DomainMatrix([[kq]], (1, 1), QQ)
+        elements.append(Element(number(sp.get("element"), what), dofs, Ke,
+                                DomainMatrix.zeros(Ke.shape, QQ).to_dense(), (("k", kq),), "spring"))
+    for k, ms in enumerate(doc.get("mass", [])):
+        ms = _table(path, "mass", k, ms)
+        what = f"[[mass]] #{k + 1}"
+        d = _dof(path, what, _need(path, "mass", k, ms, "dof"), N)
+        mq = as_rational(_need(path, "mass", k, ms, "m"), f"{path}: {what}: m", positive=True)
+        elements.append(Element(number(ms.get("element"), what), (d,), DomainMatrix([[QQ(0)]], (1, 1), QQ),
+                                DomainMatrix([[mq]], (1, 1), QQ), (("m", mq),), "mass"))
+    for k, dp in enumerate(doc.get("damper", [])):
+        dp = _table(path, "damper", k, dp)
+        what = f"[[damper]] #{k + 1}"
+        dofs = _need(path, "damper", k, dp, "dofs")
+        if not isinstance(dofs, list) or len(dofs) not in (1, 2):
+            raise InputError(f"{path}: {what}: dofs must be [dof] (to ground) or [dof1, dof2], got {dofs!r}")
+        dofs = tuple(_dof(path, what, d, N) for d in dofs)
+        cq = as_rational(_need(path, "damper", k, dp, "c"), f"{path}: {what}: c", positive=True)
+        C_parts.append((dofs, fe.spring(cq) if len(dofs) == 2 else DomainMatrix([[cq]], (1, 1), QQ)))
+    for k, ld in enumerate(doc.get("load", [])):
+        ld = _table(path, "load", k, ld)
+        what = f"[[load]] #{k + 1}"
+        d = _dof(path, what, _need(path, "load", k, ld, "dof"), N)
+        loads.append((d, as_rational(_need(path, "load", k, ld, "value"), f"{path}: {what}: value")))
+    by_number = {e.number: e for e in elements}
+    for k, ll in enumerate(doc.get("line_load", [])):
+        ll = _table(path, "line_load", k, ll)
+        what = f"[[line_load]] #{k + 1}"
+        q = as_rational(_need(path, "line_load", k, ll, "q"), f"{path}: {what}: q")
+        els = _need(path, "line_load", k, ll, "elements")
+        if not isinstance(els, list) or not els:
+            raise InputError(f"{path}: {what}: elements must be a non-empty list of beam element numbers")
+        for n in els:
+            e = by_number.get(n)
+            if e is None or n not in beam_nodes:
+                raise InputError(f"{path}: {what}: element {n!r} is not a beam element of the model")
+            # consistent nodal loads; those on fixed DOF (0) go to the support
+            for d, v in zip(beam_nodes[n], fe.line_load(q, dict(e.properties)["L"]), strict=True):
+                if d:
+                    loads.append((d, v))
+    if not elements:
+        raise InputError(f"{path}: no [[chain]], [[spring]] or [[mass]]: the model is empty")
+    named = {d for e in elements for d in e.dofs} | {d for d, _ in loads} | {d for ds, _ in C_parts for d in ds}
+    N = N if N is not None else max(named)
+    touched = {d for e in elements for d in e.dofs}
+    loose = [d for d in range(1, N + 1) if d not in touched]
+    if loose:
+        raise UnknownDOFError(f"{path}: DOF {', '.join(map(str, loose[:10]))}{' ...' if len(loose) > 10 else ''} "
+                              f"of 1..{N} belong to no chain, spring or mass (check the DOF numbering)")
+    if load:
+        if loads:
+            raise InputError(f"{path}: the file has [[load]] tables and other point loads were given too")
+        loads = [(_dof(path, "a load", d, N), as_rational(v, f"load on DOF {d}")) for d, v in load.items()]
+    if not loads:
+        raise InputError(f"{path}: no [[load]] or [[line_load]]: the structure is not excited")
+    lab = tuple(labels.get(d, f"DOF {d}") for d in range(1, N + 1))
+    C = [([d for d in ds], Ce) for ds, Ce in C_parts]
+    return from_elements(N, elements, loads, C_parts=C, labels=lab, name=name)
+
+
+def _toml_matrices(path, doc, name, digits, load):
+    base = os.path.dirname(os.path.abspath(path))
+    mt = doc["matrices"]
+    if not isinstance(mt, dict):
+        raise InputError(f"{path}: [matrices] must be a table of file names")
+    unknown = sorted(set(mt) - _KEYS["matrices"])
+    if unknown:
+        raise InputError(f"{path}: [matrices] has unknown key(s) {', '.join(unknown)} (allowed: M, K, C, f, D)")
+    other = sorted(set(doc) - {"name", "matrices", "load"})
+    if other:
+        raise InputError(f"{path}: with [matrices] only 'name' and [[load]] are allowed, found {', '.join(other)}")
+
+    def read(rel, what):
+        if not isinstance(rel, str):
+            raise InputError(f"{path}: [matrices] {what} must be a file name, got {rel!r}")
+        p = os.path.join(base, rel)
+        ext = os.path.splitext(p)[1].lower()
+        try:
+            if ext == ".mtx":
+                return mmread(p)
+            if ext == ".npy":
+                return np.load(p, allow_pickle=False)
+        except FileNotFoundError:
+            raise InputError(f"{path}: [matrices] {what}: file {p} does not exist") from None
+        raise InputError(f"{path}: [matrices] {what}: {rel!r} must be a .mtx or .npy file")
+
+    arrays = {k: read(mt[k], k) for k in ("M", "K", "C", "f") if k in mt}
+    Dt = mt.get("D", {})
+    if not isinstance(Dt, dict):
+        raise InputError(f"{path}: [matrices] D must be a table {{element number = file}}")
+    D = {d_number("D_" + str(k), path): read(v, f"D.{k}") for k, v in Dt.items()}
+    loads = {}
+    for k, ld in enumerate(doc.get("load", [])):
+        ld = _table(path, "load", k, ld)
+        d = _dof(path, f"[[load]] #{k + 1}", _need(path, "load", k, ld, "dof"))
+        loads[d] = loads.get(d, 0) + as_rational(_need(path, "load", k, ld, "value"), f"{path}: load value")
+    if load:
+        if loads:
+            raise InputError(f"{path}: the file has [[load]] tables and other point loads were given too")
+        loads = dict(load)
+    return from_matrices(arrays.get("M"), arrays.get("K"), arrays.get("f"), arrays.get("C"), D=D,
+                         digits=digits, where=path, name=name, load=loads or None)
