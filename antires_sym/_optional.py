@@ -8,10 +8,10 @@ Examples
 --------
 >>> require("math", "none").pi > 3
 True
->>> require("no_such_module_xyz", "dask")
+>>> require("no_such_module_xyz", "dask")  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-antires_sym.errors.MissingDependencyError: this needs the optional package 'no_such_module_xyz': pip install "antires_sym[dask]"
+antires_sym.errors.MissingDependencyError: ... 'no_such_module_xyz': pip install "antires_sym[dask]"
 """
 
 import importlib

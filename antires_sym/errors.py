@@ -2,8 +2,11 @@
 
 Every error the package raises is an :class:`AntiresError`; each subclass names
 the kind of culprit (a DOF, an element, a value, a singular matrix), and each
-message names the culprit itself.  The CLI maps :class:`InputError` to exit
-status 2 and :class:`NoSolutionError` to exit status 1.
+message names the culprit itself.  Each class carries the CLI's exit status
+(``exit_status``): 2 for :class:`InputError` (bad input) and for every other
+expected failure, 1 for :class:`NoSolutionError` (the input is fine, the
+design has no realizable solution).  Anything else that escapes the CLI is an
+internal error (exit status 3, "please report").
 """
 
 __all__ = [
@@ -18,11 +21,16 @@ __all__ = [
     "NotSupportedError",
     "WorkLimitError",
     "MissingDependencyError",
+    "OutputError",
+    "UsageError",
 ]
 
 
 class AntiresError(Exception):
     """Base class of every error raised by antires_sym."""
+
+    #: The ``antires`` exit status of this kind of failure.
+    exit_status = 2
 
 
 class InputError(AntiresError, ValueError):
@@ -52,6 +60,8 @@ class ResonanceError(InputError):
 class NoSolutionError(AntiresError):
     """The design has no realizable root: the CLI exits with status 1."""
 
+    exit_status = 1
+
 
 class PrecisionError(AntiresError):
     """The requested precision could not be certified."""
@@ -67,3 +77,11 @@ class WorkLimitError(NotSupportedError):
 
 class MissingDependencyError(NotSupportedError):
     """An optional library (an extra such as ``antires_sym[dask]``) is needed and not installed."""
+
+
+class OutputError(InputError):
+    """An output path cannot be written (a directory, a missing or read-only folder, a bad extension)."""
+
+
+class UsageError(InputError):
+    """The command line itself is malformed (argparse's usage errors)."""

@@ -726,26 +726,47 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
     return figs
 
 
-def save_paper_figures(directory, *, dps=15, dpi=110, mass_model="consistent"):
-    """Write :func:`paper_figures` as ``<directory>/<name>.png``; returns the paths written."""
+#: The figures of :func:`paper_figures`, in the order :func:`save_paper_figures` writes them.
+PAPER_FIGURES = ("fig5", "fig6", "fig6_alpha", "fig6_frf", "fig7", "fig7_beta", "fig7_frf",
+                 "fig8", "fig8_beta", "fig8_frf")
+
+
+def paper_figure_paths(directory):
+    """The files :func:`save_paper_figures` writes in ``directory``, checked (and the folder made).
+
+    Call it before the work: a target that is a directory, or a folder that
+    cannot be written, is an :class:`~antires_sym.errors.OutputError` at once.
+    """
     import os
 
-    try:
-        os.makedirs(directory, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"cannot create the plot directory {directory!r}: {exc.strerror}") from None
-    paths = []
-    for name, fig in paper_figures(dps=dps, mass_model=mass_model).items():
-        path = os.path.join(directory, f"{name}.png")
-        fig.savefig(path, dpi=dpi)
-        paths.append(path)
-    return paths
+    from ._output import check_directory, check_output
+
+    check_directory(directory, what="plot directory")
+    return [check_output(os.path.join(directory, f"{name}.png"), what="--plots", suffixes=(".png",))
+            for name in PAPER_FIGURES]
+
+
+def save_paper_figures(directory, *, dps=15, dpi=110, mass_model="consistent"):
+    """Write :func:`paper_figures` as ``<directory>/<name>.png``, all or none; returns the paths written.
+
+    The paths are checked before the figures are computed; the files are
+    written under temporary names and renamed together once all are complete
+    (:class:`antires_sym._output.FileSet`), so a failure leaves no partial set.
+    """
+    from ._output import FileSet
+
+    paths = paper_figure_paths(directory)
+    figs = paper_figures(dps=dps, mass_model=mass_model)
+    with FileSet() as files:
+        for name, path in zip(PAPER_FIGURES, paths, strict=True):
+            files.figure(figs[name], path, dpi=dpi)
+    return files.written
 
 
 def save(fig, path, *, dpi=110):
-    """``fig.savefig(path)``, with an unwritable path reported as InputError."""
-    try:
-        fig.savefig(path, dpi=dpi)
-    except OSError as exc:
-        raise InputError(f"cannot write the plot {path!r}: {exc.strerror}") from None
+    """Write ``fig`` to ``path`` atomically (a temporary file renamed); an unwritable path is an
+    :class:`~antires_sym.errors.OutputError`.  Returns ``path``."""
+    from ._output import FIGURE_SUFFIXES, check_output, save_figure
+
+    save_figure(fig, check_output(path, what="plot", suffixes=FIGURE_SUFFIXES), dpi=dpi)
     return path

@@ -83,9 +83,8 @@ def test_bad_input_exits_2(capsys, argv, culprit):
 
 
 def test_usage_error_exits_2(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["alpha", "--dof", "31"])
-    assert exc.value.code == 2
+    assert main(["alpha", "--dof", "31"]) == 2  # main returns the status; it does not raise SystemExit
+    assert "--elements" in capsys.readouterr().err
 
 
 def test_mass_and_frequency_options(capsys):

@@ -259,7 +259,8 @@ def test_cli_beta_and_attach_plot(tmp_path, capsys):
     assert main(["attach", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "0.5", "--plot", str(t)]) == 0
     assert b.read_bytes()[:8] == PNG and t.read_bytes()[:8] == PNG
     assert main(["alpha", "--elements", "12", "19", "--dof", "31", "--plot", str(tmp_path / "no" / "x.png")]) == 2
-    assert "cannot write the plot" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "cannot write" in err and "does not exist" in err  # refused at parse time, before any work
 
 
 def test_cli_paper_plots(tmp_path, capsys):

@@ -5,56 +5,154 @@ One module per command (``alpha``, ``beta``, ``attach``, ``verify``, ``sweep``,
 and printers they share are in ``_common``.  :func:`build_parser` only collects
 them.
 
-Exit status: 0 success, 1 no realizable solution, 2 bad input (the message
-names the culprit).  ``--json`` prints one JSON object on standard output.
+Exit status (one error path, :func:`main`, for every command):
+
+- 0: success;
+- 1: no realizable solution (:class:`~antires_sym.errors.NoSolutionError`), or
+  ``verify``'s "not verified";
+- 2: bad input (every other :class:`~antires_sym.errors.AntiresError`, and
+  argparse's usage errors): one line ``antires: error: ...`` naming the culprit;
+- 3: an internal error (any other exception): one line ``antires: internal
+  error: ... (please report)``; the traceback only with ``--debug``;
+- 130: interrupted (SIGINT, Ctrl-C): ``antires: interrupted``; what was
+  finished and printed is kept.
+
+With ``--json`` standard output is one JSON object; on a failure it carries
+``{"error": {"type": ..., "message": ..., "exit": N}}`` (added to the command's
+own object when it printed one, as ``alpha`` does for "no realizable root").
 """
 
+import argparse
+import contextlib
+import io
+import json
 import os
 import sys
+import traceback
 
 from .. import __version__
-from ..errors import AntiresError, InputError, NoSolutionError
+from ..errors import AntiresError, UsageError
 from . import alpha, attach, beta, paper, sweep, verify
 from ._common import Parser
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_NO_SOLUTION", "EXIT_INPUT", "EXIT_INTERNAL",
+           "EXIT_INTERRUPTED"]
 
 #: The commands, in the order ``antires --help`` lists them.
 COMMANDS = (alpha, beta, attach, verify, sweep, paper)
 
+EXIT_OK, EXIT_NO_SOLUTION, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
 
 def build_parser():
     """The argparse parser of ``antires``."""
-    parser = Parser(prog="antires", description="Exact design of antiresonances by structural modification.")
+    parser = Parser(prog="antires", description="Exact design of antiresonances by structural modification.",
+                    epilog="Exit status: 0 success, 1 no realizable solution, 2 bad input, 3 internal error "
+                           "(please report), 130 interrupted.")
     parser.add_argument("--version", action="version", version=f"antires_sym {__version__}")
+    parser.add_argument("--debug", action="store_true", help="print the traceback of an error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for command in COMMANDS:
         command.add_parser(sub)
+    for p in sub.choices.values():  # `antires CMD ... --debug` too, for every command
+        if "--debug" not in p._option_string_actions:
+            p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                           help="print the traceback of an error")
     return parser
 
 
-def main(argv=None):
-    """Run ``antires``; returns the exit status."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    limit = getattr(args, "max_megabytes", None)
+def _one_line(text):
+    return " ".join(str(text).split())
+
+
+def _failure(exc):
+    """(exit status, JSON type name, message, stderr line) of an exception that ended a command."""
+    if isinstance(exc, KeyboardInterrupt):
+        return EXIT_INTERRUPTED, "Interrupted", "interrupted", "antires: interrupted"
+    msg = _one_line(exc)
+    if isinstance(exc, AntiresError):
+        status = exc.exit_status
+        kind = "no solution" if status == EXIT_NO_SOLUTION else "error"
+        return status, type(exc).__name__, msg, f"antires: {kind}: {msg}"
+    msg = f"{type(exc).__name__}{': ' + msg if msg else ''}"
+    return (EXIT_INTERNAL, type(exc).__name__, msg,
+            f"antires: internal error: {msg} (please report; --debug prints the traceback)")
+
+
+def _emit_json(buffered, error, out):
+    """The command's JSON output with the error object added (or after it, if it is not one object)."""
+    if error is None:
+        out.write(buffered)
+        return
+    text = buffered.strip()
+    if text:
+        try:
+            obj = json.loads(text)
+        except ValueError:
+            obj = None
+        if isinstance(obj, dict) and "error" not in obj:
+            obj["error"] = error
+            out.write(json.dumps(obj, indent=2) + "\n")
+            return
+        out.write(buffered if buffered.endswith("\n") else buffered + "\n")
+    out.write(json.dumps({"error": error}, indent=2) + "\n")
+
+
+@contextlib.contextmanager
+def _max_megabytes(limit):
+    """--max-megabytes for one command: banded.check reads $ANTIRES_MAX_MEGABYTES; restored after."""
     saved = os.environ.get("ANTIRES_MAX_MEGABYTES")
+    if limit is not None:
+        os.environ["ANTIRES_MAX_MEGABYTES"] = str(limit)
     try:
-        if limit is not None:  # banded.check reads it; restored below
-            os.environ["ANTIRES_MAX_MEGABYTES"] = str(limit)
-        return args.run(args)
-    except NoSolutionError as exc:
-        print(f"antires: no solution: {exc}", file=sys.stderr)
-        return 1
-    except InputError as exc:
-        print(f"antires: error: {exc}", file=sys.stderr)
-        return 2
-    except AntiresError as exc:
-        print(f"antires: error: {exc}", file=sys.stderr)
-        return 2
+        yield
     finally:
         if limit is not None:
             if saved is None:
                 os.environ.pop("ANTIRES_MAX_MEGABYTES", None)
             else:
                 os.environ["ANTIRES_MAX_MEGABYTES"] = saved
+
+
+def main(argv=None):
+    """Run ``antires``; returns the exit status (module docstring), never raises.
+
+    A usage error (an unknown option, a missing argument, an output path
+    refused at parse time) prints the usage and returns 2; ``--help`` and
+    ``--version`` print and return 0.
+    """
+    argv = sys.argv[1:] if argv is None else [os.fspath(a) for a in argv]
+    debug = "--debug" in argv
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as exc:
+        exc.parser.print_usage(sys.stderr)
+        print(f"{exc.parser.prog}: error: {_one_line(exc)}", file=sys.stderr)
+        if "--json" in argv:
+            print(json.dumps({"error": {"type": "UsageError", "message": _one_line(exc), "exit": EXIT_INPUT}},
+                             indent=2))
+        return EXIT_INPUT
+    except SystemExit as exc:  # --help, --version
+        return exc.code if isinstance(exc.code, int) else EXIT_OK
+    want_json = bool(getattr(args, "json", False))
+    out = sys.stdout
+    buffer = io.StringIO() if want_json else None
+    error = None
+    try:
+        with _max_megabytes(getattr(args, "max_megabytes", None)), \
+                (contextlib.redirect_stdout(buffer) if want_json else contextlib.nullcontext()):
+            status = args.run(args)
+        status = EXIT_OK if status is None else status
+    except (Exception, KeyboardInterrupt) as exc:  # the one error path: every failure ends here
+        status, kind, message, line = _failure(exc)
+        if debug:
+            traceback.print_exc(file=sys.stderr)
+        with contextlib.suppress(Exception):
+            sys.stdout.flush()
+        print(line, file=sys.stderr)
+        if want_json:
+            error = {"type": kind, "message": message, "exit": status}
+    if want_json:
+        _emit_json(buffer.getvalue(), error, out)
+    return status

@@ -1,19 +1,31 @@
 """Options, model set-up and printers shared by the ``antires`` commands."""
 
 import argparse
+import re
 import sys
 
 import mpmath
 
 from .. import appendant, fe
-from ..errors import InputError
+from ..errors import InputError, UsageError
 from ..models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from ..rational import as_rational
 from ..roots import to_flint
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse exits with status 2 on bad usage already; keep its messages."""
+    """argparse with usage errors as :class:`UsageError` (``main`` reports them, exit status 2), and
+    negative numbers in any notation (``--EI -3e7``, ``--poly -2,0,1``) taken as values, not options."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse's own pattern (-1, -1.5) misses -3e7 and -2,0,1; no option of antires starts with a digit
+        self._negative_number_matcher = re.compile(r"^-\.?[0-9]")
+
+    def error(self, message):
+        exc = UsageError(message)
+        exc.parser = self
+        raise exc
 
 
 def common_options(p):
@@ -47,9 +59,9 @@ def structure(args, Omega):
     """
     if getattr(args, "model", None) is None:
         return helicopter(Omega)
+    from .. import banded
     from ..impedance import impedance
     from ..io import load_structure
-    from .. import banded
 
     s = load_structure(args.model, digits=args.digits)
     if s.N >= banded.BANDED_MIN_N:
@@ -152,13 +164,32 @@ def factor_lines(poly, label):
     return [f"  {label} = {mpmath.nstr(mpmath.mpf(int(lc.p)) / int(lc.q), 6)} * " + " * ".join(parts)]
 
 
+def output_file(what, suffixes=None, default_suffix=None):
+    """An argparse ``type`` for an output file: checked at parse time, before any work
+    (:func:`antires_sym._output.check_output`); the value is the path that will be written."""
+    from .._output import check_output
+    from ..errors import OutputError
+
+    def convert(text):
+        try:
+            return check_output(text, what="", suffixes=suffixes, default_suffix=default_suffix)
+        except OutputError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = what.lstrip("-")  # argparse names the type in some messages
+    return convert
+
+
 def plot_option(p, what):
-    p.add_argument("--plot", default=None, metavar="FILE",
-                   help=f"also write a figure to FILE (PNG; another extension picks another format): {what}")
+    from .._output import FIGURE_SUFFIXES
+
+    p.add_argument("--plot", default=None, metavar="FILE", type=output_file("--plot", FIGURE_SUFFIXES, ".png"),
+                   help=f"also write a figure to FILE (PNG, also without an extension; .pdf, .svg, ... pick "
+                        f"another format): {what}")
 
 
 def write_plot(args, make):
-    """--plot FILE: write ``make(plots)``; matplotlib is imported only when a plot is asked for."""
+    """--plot FILE: write ``make(plots)`` atomically; matplotlib is imported only when a plot is asked for."""
     if getattr(args, "plot", None):
         from .. import plots
 

@@ -27,6 +27,10 @@ def run(args):
 
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    if args.plots:  # every target checked before the work
+        from ..plots import paper_figure_paths
+
+        paper_figure_paths(args.plots)
     rows = reproduce(args.dps)
     if args.plots:
         from ..plots import save_paper_figures
