@@ -1,0 +1,200 @@
+"""The spill-over guard: certified natural frequencies of modified structures and the margins to targets.
+
+The independent route is the exact one of :mod:`antires_sym.appendant`: the
+characteristic polynomial of the assembled modified structure (exact over QQ,
+massless DOF condensed exactly), its real roots certified by Arb.  At a
+rational design the exact natural frequencies must lie in the guard's balls,
+mode for mode; at an algebraic design (a certified root) the exact ones at the
+root's decimal text (within the root's radius, so inside the guard's balls of
+the design) must too.
+"""
+
+import flint
+import pytest
+from hypothesis import given
+from strategies import appendants, examples, modifications, structures
+from sympy import QQ
+
+from antires_sym.appendant import absorber, assemble_coupled, beam, natural_frequencies, point_mass
+from antires_sym.design import Design, design_appendant
+from antires_sym.errors import InputError, InvalidValueError, NotSupportedError
+from antires_sym.models import helicopter
+from antires_sym.models.chain import beam_chain
+from antires_sym.modification import Modification, antiresonance
+from antires_sym.roots import isolate
+from antires_sym.spillover import REJECTED, Guard, Margin, Spillover, float_margins, margins
+
+
+def exact_omegas(structure, appendants=()):
+    """Every natural frequency (rad/s, multiplicity counted) of the structure, exact route, as arb balls."""
+    out = []
+    for nf in natural_frequencies(structure, appendants, dps=25):
+        out.extend([nf.omega_enclosure] * nf.multiplicity)
+    return out
+
+
+def assert_modes_contain(sp, omegas):
+    """The guard's mode k encloses the k-th exact natural frequency, for every mode."""
+    assert len(sp.modes) == len(omegas)
+    for mode, exact in zip(sp.modes, omegas):
+        assert mode.omega.overlaps(exact), (mode.mode, mode.omega, exact)
+        # the guard's balls are tight: relative radius well below the 1e-6 a margin in % needs
+        if float(exact.mid()) > 1:
+            assert float(mode.omega.rad()) < 1e-8 * float(exact.mid())
+
+
+@pytest.fixture(scope="module")
+def guard(heli):
+    return Guard(heli)
+
+
+def test_method1_rational_design_matches_the_exact_spectrum(heli, guard):
+    sp = guard.margins([Modification((12, 19))], ["-0.76"], [60, 120])
+    assert sp.certified
+    assert_modes_contain(sp, exact_omegas(heli.with_scaled((12, 19), "stiffness", "-0.76")))
+    m60, m120 = sp.margins
+    assert (m60.below.mode, m60.above.mode) == (6, 7)
+    assert m60.below.omega < 60 < m60.above.omega and m120.below.omega < 120 < m120.above.omega
+    # the least margin is that of the nearer neighbour, enclosed
+    for m in sp.margins:
+        assert m.percent.overlaps(abs(m.nearest.margin))
+
+
+def test_method1_mass_group(heli, guard):
+    sp = guard.margins([Modification((14,), "mass")], ["1/2"], [60])
+    assert_modes_contain(sp, exact_omegas(heli.with_scaled((14,), "mass", "1/2")))
+
+
+def test_algebraic_design_from_a_certified_root(heli, guard):
+    mod = Modification((12, 19))
+    best = antiresonance(heli, mod, 31, w=60, dps=30).best()
+    sp = guard.margins([mod], [best], [60])
+    # the exact spectrum at the root's 30-digit text, which lies within the root's ball
+    assert_modes_contain(sp, exact_omegas(heli.with_scaled((12, 19), "stiffness", best.text)))
+    assert sp.margins[0].nearest is sp.margins[0].above  # 65.085 rad/s, 8.5 % above 60
+
+
+def test_method3_appendant_adds_its_interior_modes(heli, guard):
+    b = beam(heli, (29, 30), (37, 38), 4, "3e7", 1)
+    a = design_appendant(heli, b, 33, 60, dps=20)
+    sp = guard.margins([Design(b)], [a.best()], [60])
+    assert guard.pencil([Design(b)]).N == heli.N + 6
+    exact = exact_omegas(heli, [b.scaled(a.best().text)])
+    assert_modes_contain(sp, exact)
+
+
+def test_two_groups_mixed_kinds(heli, guard):
+    b = point_mass(33, 2)
+    sp = guard.margins([Modification((12, 19)), b], ["-1/2", "3/2"], [60])
+    s = heli.with_scaled((12, 19), "stiffness", "-1/2")
+    assert_modes_contain(sp, exact_omegas(s, [b.scaled("3/2")]))
+
+
+def test_fixed_appendants_of_a_design_are_part_of_the_host(heli, guard):
+    fixed = absorber(23, 3000, 1)
+    d = Design(point_mass(33, 1), fixed=(fixed,))
+    sp = guard.margins([d], [2], [60])
+    assert_modes_contain(sp, exact_omegas(heli, [point_mass(33, 2), fixed]))
+
+
+def test_massless_dof_modes_without_mass_are_left_out():
+    # lumped mass: every rotation is massless; the exact route condenses them, the guard's pencil
+    # has theta = 0 there (an infinite lambda) and keeps only the modes with mass
+    s = beam_chain(6, mass_model="lumped")
+    sp = margins(s, [Modification((2, 3))], ["1/3"], [30])
+    assert_modes_contain(sp, exact_omegas(s.with_scaled((2, 3), "stiffness", "1/3")))
+    assert len(sp.modes) == 6 < s.N
+
+
+@given(st_data=structures(min_n=2, max_n=4).flatmap(
+    lambda s: modifications(s).flatmap(lambda m: appendants(s).map(lambda a: (s, m, a)))))
+@examples(15)
+def test_random_structures_against_the_exact_spectrum(st_data):
+    s, mod, app = st_data
+    sp = margins(s, [mod, app], ["1/2", "2"], [1])
+    scaled = s.with_scaled(mod.elements, mod.property, "1/2")
+    omegas = exact_omegas(scaled, [app.scaled(2)])
+    assert len(sp.modes) == len(omegas)
+    for mode, exact in zip(sp.modes, omegas):
+        assert mode.omega.overlaps(exact)
+
+
+def test_band_rejects_and_accepts(heli, guard):
+    mod = Modification((12, 19))
+    best = antiresonance(heli, mod, 31, w=60, dps=20).best()
+    near = guard.margins([mod], [best], [60], band=10)   # 65.085 rad/s is 8.5 % above 60
+    far = guard.margins([mod], [best], [60], band=5)
+    assert near.rejected and near.reason == REJECTED
+    assert not far.rejected and far.reason == ""
+    assert near.margins[0].within(10) is True and far.margins[0].within(5) is False
+    assert near.worst is near.margins[0]
+
+
+def test_undecided_band_edge_is_rejected_conservatively():
+    ball = flint.arb(5, "1e-3")
+    m = Margin(QQ(60), None, None, ball)
+    assert m.within(5) is None
+    sp = Spillover(("x",), (m,), QQ(5), certified=True, undecided=True)
+    assert sp.rejected and "undecided" in sp.reason
+
+
+def test_float_fast_path_agrees_and_is_labelled(heli, guard):
+    mod = Modification((12, 19))
+    cert = guard.margins([mod], ["-0.76"], [60, 120])
+    fl = guard.float_margins([mod], [-0.76], [60, 120])
+    assert not fl.certified and not fl.modes[0].certified
+    assert len(fl.modes) == len(cert.modes)
+    tau = (60**2 + 120**2) / 2
+    for a, b in zip(fl.modes, cert.modes):
+        # LAPACK's generalized eigensolver on M x = theta (K + tau M) x: absolute error in theta
+        # ~ n eps ||theta|| = n eps / tau, so in lambda = 1/theta - tau ~ n eps (lambda + tau)^2 / tau;
+        # 1e-8 (lambda + tau) is that with (lambda + tau) / tau <= 1e3 and a margin of ~1e3 on n eps
+        assert abs(a.lam - float(b.lam.mid())) <= 1e-8 * (abs(a.lam) + tau)
+    assert float_margins(heli, [mod], [-0.76], [60]).margins[0].nearest.mode == 7
+
+
+def test_to_dict(guard):
+    d = guard.margins([Modification((12, 19))], ["-0.76"], [60], band=1).to_dict()
+    assert d["certified"] and not d["rejected"] and d["band"] == "1"
+    t = d["targets"][0]
+    assert t["w"] == "60" and t["above"]["mode"] == 7 and t["above"]["omega"] == "65.0971"
+    assert t["margin_percent"] == "8.49521"  # 6 digits of the certified 8.4952146...
+
+
+@pytest.mark.parametrize("value, match", [
+    ("-1", "not realizable"), ("-3/2", "not realizable"), (float("nan"), "finite"),
+])
+def test_unrealizable_values_are_refused(guard, value, match):
+    with pytest.raises(InvalidValueError, match=match):
+        guard.margins([Modification((12, 19))], [value], [60])
+
+
+def test_bad_input_names_the_culprit(heli, guard):
+    with pytest.raises(InvalidValueError, match="beta of group 1"):
+        guard.margins([point_mass(33, 1)], [0], [60])
+    with pytest.raises(InputError, match="2 parameter values for 1"):
+        guard.margins([Modification((12, 19))], [0, 1], [60])
+    with pytest.raises(InputError, match="no target"):
+        guard.margins([Modification((12, 19))], [0], [])
+    with pytest.raises(InputError, match="Modification"):
+        guard.margins(["12,19"], [0], [60])
+    with pytest.raises(InvalidValueError, match="band"):
+        guard.margins([Modification((12, 19))], [0], [60], band=-1)
+    with pytest.raises(InvalidValueError, match="not real"):
+        guard.margins([Modification((12, 19))], [isolate([1, 0, 1], dps=10)[0]], [60])
+    with pytest.raises(NotSupportedError, match="damped"):
+        Guard(helicopter(damping=True))
+
+    class Measured:  # a host known by receptances only
+        M = K = None
+    with pytest.raises(NotSupportedError, match="mass and stiffness"):
+        Guard(Measured())
+
+
+def test_coupled_structure_with_absorber_is_the_same_as_assembled(heli, guard):
+    a = absorber(31, 3600, 1)
+    sp = guard.margins([a], ["1"], [60])
+    s = assemble_coupled(heli, [a])
+    assert_modes_contain(sp, exact_omegas(s))
+    m = sp.margins[0]
+    assert m.percent.overlaps(abs(m.nearest.margin))
