@@ -41,9 +41,6 @@ import os
 from dataclasses import dataclass
 
 import flint
-import numpy as np
-import scipy.sparse
-from scipy.sparse.csgraph import reverse_cuthill_mckee
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 from sympy.polys.matrices._dfm import DFM
@@ -85,13 +82,14 @@ def _bands(rows, order=None):
             if r:
                 lo, up = max(lo, i - min(r)), max(up, max(r) - i)
         return lo, up
-    pos = np.empty(len(order), dtype=np.int64)
-    pos[order] = np.arange(len(order))
+    pos = [0] * len(order)
+    for new, old in enumerate(order):
+        pos[old] = new
     for i, r in enumerate(rows):
         if r:
             cols = [pos[j] for j in r]
             lo, up = max(lo, pos[i] - min(cols)), max(up, max(cols) - pos[i])
-    return int(lo), int(up)
+    return lo, up
 
 
 def _ordering(rows):
@@ -104,9 +102,12 @@ def _ordering(rows):
     natural = _bands(rows)
     if N < 3:
         return None, natural
+    import scipy.sparse  # lazily, as everywhere: `import antires_sym` does not load SciPy
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
     r = [i for i, row in enumerate(rows) for _ in row]
     c = [j for row in rows for j in row]
-    P = scipy.sparse.coo_matrix((np.ones(len(r)), (r, c)), shape=(N, N)).tocsr()
+    P = scipy.sparse.coo_matrix(([1.0] * len(r), (r, c)), shape=(N, N)).tocsr()
     perm = reverse_cuthill_mckee(P + P.T, symmetric_mode=True)
     bands = _bands(rows, perm)
     if max(bands) < max(natural):

@@ -29,7 +29,6 @@ realizable means real, beta > 0 and Delta(beta) != 0.
 from dataclasses import dataclass
 
 import mpmath
-import numpy as np
 from sympy import QQ, Poly, Symbol
 from sympy.polys.matrices import DomainMatrix
 
@@ -180,6 +179,7 @@ class Design:
         by the numerical rank of H_BB (singular values above |B| eps times the
         largest).  Returns a :class:`~antires_sym.modification.FloatResponse`.
         """
+        import numpy as np
         if self.fixed:
             raise NotSupportedError("the float Method 3 path takes no fixed appendants")
         wq = as_rational(w, "excitation frequency w", positive=True)

@@ -11,8 +11,6 @@ A singular Z (the structure resonates at w) raises :class:`ResonanceError`.
 
 import warnings
 
-import numpy as np
-import scipy.linalg
 from sympy import QQ, QQ_I
 from sympy.external.gmpy import GROUND_TYPES
 from sympy.polys.matrices import DomainMatrix
@@ -181,6 +179,7 @@ def receptance_matrix(structure, w):
 
 def impedance_float(structure, w):
     """Z(w) in float64 (undamped) or complex128 (damped)."""
+    import numpy as np
     w = float(as_rational(w, "excitation frequency w", positive=True))
     K = np.array(structure.K.to_Matrix(), dtype=float)
     M = np.array(structure.M.to_Matrix(), dtype=float)
@@ -192,6 +191,9 @@ def impedance_float(structure, w):
 
 def receptance_columns_float(structure, w, dofs):
     """Float (R f, R[:, dofs]) from one LU factorization of Z(w)."""
+    import numpy as np
+    import scipy.linalg  # lazily: `import antires_sym` stays cheap (SciPy costs ~0.3 s)
+
     Z = impedance_float(structure, w)
     idx = [structure.dof_index(d) for d in dofs]
     B = np.zeros((structure.N, 1 + len(idx)), dtype=Z.dtype)

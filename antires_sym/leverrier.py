@@ -20,8 +20,6 @@ SymPy DomainMatrix over a field (QQ, QQ_I; exact), :data:`FLOAT` on NumPy
 arrays (float64/complex128).
 """
 
-import numpy as np
-
 __all__ = ["faddeev_leverrier", "resolvent", "EXACT", "FLOAT"]
 
 
@@ -74,6 +72,8 @@ class _Float:
 
     @staticmethod
     def eye(G):
+        import numpy as np  # lazily: `import antires_sym` does not load NumPy
+
         return np.eye(G.shape[0], dtype=G.dtype)
 
     @staticmethod
@@ -82,7 +82,7 @@ class _Float:
 
     @staticmethod
     def trace(A):
-        return np.trace(A)
+        return A.trace()
 
     @staticmethod
     def shift(A, c, eye):
@@ -167,5 +167,7 @@ def resolvent(G, w, backend=EXACT):
             return Delta, None
         U = cols[0].hstack(*cols[1:]) if n > 1 else cols[0]
     else:
+        import numpy as np
+
         U = np.column_stack(cols) if n else np.zeros((0, 0), dtype=G.dtype)
     return Delta, U

@@ -21,7 +21,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mpmath
-import numpy as np
 from sympy import QQ, Symbol
 
 from .errors import InputError, NoSolutionError, NotSupportedError
@@ -140,6 +139,7 @@ class Modification:
         D by its numerical rank first (singular values above ``rtol`` times the
         largest, default n * eps).
         """
+        import numpy as np
         m, D = self.matrix(structure, w)
         Df = np.array(D.to_Matrix(), dtype=float)
         x0, Rm = receptance_columns_float(structure, w, m)
@@ -237,8 +237,8 @@ class FloatResponse:
     ``Delta`` (ascending) and ``g`` (N x (deg + 1), ascending) as NumPy arrays.
     """
 
-    Delta: np.ndarray
-    g: np.ndarray
+    Delta: object  # numpy.ndarray (NumPy is imported lazily)
+    g: object
     lower: float = -1.0
 
     @property
@@ -247,14 +247,17 @@ class FloatResponse:
 
     def roots(self, dof):
         """numpy roots of g_dof (all of them, uncertified, unclassified)."""
+        import numpy as np
         c = np.trim_zeros(self.g[dof - 1], "b")
         return np.polynomial.polynomial.polyroots(c) if len(c) > 1 else np.array([])
 
     def poles(self):
+        import numpy as np
         return np.polynomial.polynomial.polyroots(self.Delta)
 
     def at(self, p):
         """The float response vector at parameter p."""
+        import numpy as np
         powers = p ** np.arange(len(self.Delta))
         return (self.g @ powers) / (self.Delta @ powers)
 

@@ -57,8 +57,6 @@ element, spring or mass touches.
 
 import os
 
-import numpy as np
-
 from ..errors import InputError
 from .matrices import check_digits, float_to_rational, from_matrices, to_domain, with_modification_matrix
 from .mtx import from_matrix_market, mmread
@@ -71,6 +69,7 @@ __all__ = ["load_structure", "load_matrix", "from_toml", "from_npz", "from_matri
 
 def load_matrix(path, digits=None, *, key="D"):
     """One exact matrix from ``.mtx``, ``.npy`` or ``.npz`` (array ``key``)."""
+    import numpy as np
     check_digits(digits)
     path = os.fspath(path)
     ext = os.path.splitext(path)[1].lower()

@@ -5,10 +5,9 @@ floats become rationals).
 """
 
 import math
+import sys
 from fractions import Fraction
 
-import numpy as np
-import scipy.sparse
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
@@ -46,8 +45,10 @@ def check_digits(digits):
 
 def to_domain(A, digits, where):
     """numpy array / scipy sparse / list -> sparse DomainMatrix over QQ, exactly (or rounded)."""
-    if scipy.sparse.issparse(A):
-        C = scipy.sparse.coo_matrix(A)
+    import numpy as np
+    sp = sys.modules.get("scipy.sparse")  # a SciPy sparse matrix exists only once SciPy is loaded
+    if sp is not None and sp.issparse(A):
+        C = sp.coo_matrix(A)
         shape, r, c, v = C.shape, C.row, C.col, C.data
     else:
         a = np.asarray(A)

@@ -2,8 +2,6 @@
 
 import os
 
-import scipy.io
-
 from ..errors import InputError
 from .matrices import check_digits, d_number, from_matrices
 
@@ -11,6 +9,8 @@ __all__ = ["from_matrix_market"]
 
 
 def mmread(path):
+    import scipy.io  # lazily: `import antires_sym` does not load SciPy
+
     try:
         return scipy.io.mmread(path)
     except FileNotFoundError:

@@ -2,9 +2,6 @@
 
 import os
 
-import numpy as np
-import scipy.sparse
-
 from ..errors import InputError, UnknownDOFError
 from .matrices import check_digits, d_number, from_matrices
 
@@ -17,6 +14,7 @@ def from_npz(path, digits=None, *, load=None):
     Sparse matrices can be stored as COO triplets ``K_row``, ``K_col``,
     ``K_data`` (0-based indices) with ``N`` (the number of DOF).
     """
+    import numpy as np
     check_digits(digits)
     path = os.fspath(path)
     try:
@@ -42,6 +40,8 @@ def from_npz(path, digits=None, *, load=None):
                 if r.size and (r.min() < 0 or c.min() < 0 or r.max() >= N or c.max() >= N):
                     raise UnknownDOFError(f"{path}: {key} has an index outside 0..{N - 1} (N = {N})")
                 shape = (N, 1) if key == "f" else (N, N)
+                import scipy.sparse  # lazily: only COO triplets need it
+
                 arrays[key] = scipy.sparse.coo_matrix((v, (r, c)), shape=shape)
                 used |= {f"{key}_row", f"{key}_col", f"{key}_data", "N"}
         labels = [str(x) for x in z["labels"]] if "labels" in files else None

@@ -53,8 +53,6 @@ TOML schema (units lb, ft, s, slug, rad/s)
 
 import os
 
-import numpy as np
-
 try:
     import tomllib
 except ModuleNotFoundError:  # Python 3.10: the same parser as the tomli package
@@ -255,6 +253,7 @@ def _toml_matrices(path, doc, name, digits, load):
         raise InputError(f"{path}: with [matrices] only 'name' and [[load]] are allowed, found {', '.join(other)}")
 
     def read(rel, what):
+        import numpy as np
         if not isinstance(rel, str):
             raise InputError(f"{path}: [matrices] {what} must be a file name, got {rel!r}")
         p = os.path.join(base, rel)
