@@ -28,7 +28,7 @@ from .impedance import Receptance, receptance_columns_float
 from .leverrier import EXACT, FLOAT, resolvent
 from .model import PROPERTIES
 from .rational import as_rational
-from .response import ComplexRationalResponse, RationalResponse
+from .response import ComplexRationalResponse, RationalResponse, _dof_index, as_points, ratio_rows
 from .roots import nearest, poly_from_coeffs
 
 __all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance"]
@@ -256,10 +256,38 @@ class FloatResponse:
         return np.polynomial.polynomial.polyroots(self.Delta)
 
     def at(self, p):
-        """The float response vector at parameter p."""
+        """The float response vector at one parameter value p (see :meth:`at_float` for many)."""
         import numpy as np
         powers = p ** np.arange(len(self.Delta))
         return (self.g @ powers) / (self.Delta @ powers)
+
+    def at_float(self, points, dofs=None, *, bound=False):
+        """g_k(p) / Delta(p) at many p: shape (len(dofs), len(points)), the package's convention.
+
+        ``dofs`` are 1-based (default all).  The coefficients are already
+        float, so this is Horner's rule on them (no cancellation is possible
+        in float); ``bound=True`` adds the relative bound of
+        :func:`~antires_sym.response.ratio_rows` for *these* coefficients (it
+        does not include their own error).
+
+        Examples
+        --------
+        >>> from antires_sym.models import helicopter
+        >>> fr = Modification((12, 19)).response_float(helicopter(), 60, reduce_rank=True)
+        >>> fr.at_float([-0.5, 0.0, 0.5], dofs=[31]).shape
+        (1, 3)
+        """
+        import numpy as np
+
+        x = as_points(points)
+        rows = np.arange(self.g.shape[0]) if dofs is None else \
+            np.array([_dof_index(d, self.g.shape[0]) for d in dofs], dtype=np.int64)
+        width = max(self.g.shape[1], len(self.Delta))
+        A = np.zeros((len(rows) + 1, width), dtype=np.result_type(self.g, self.Delta))
+        A[:-1, :self.g.shape[1]] = self.g[rows]
+        A[-1, :len(self.Delta)] = self.Delta
+        y, rel = ratio_rows(A, len(rows), np.full(len(rows), len(rows)), x, bound)
+        return (y, rel) if bound else y
 
 
 @dataclass(frozen=True)

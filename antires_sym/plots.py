@@ -216,11 +216,6 @@ def percent_reduction(reductions, *, title=None, ax=None):
 
 # -- amplitude against the design parameter -------------------------------------------------
 
-def _float_coeffs(poly):
-    """Ascending float coefficients of a SymPy Poly over QQ."""
-    return np.array([float(c) for c in reversed(poly.rep.to_list())] or [0.0])
-
-
 def _default_span(dr_roots, poles, lower, p0):
     """The bound, p = 0 and the realizable roots; realizable poles close by; a 25 % margin."""
     pts = [float(lower), float(p0)] + [float(r.value) for r in dr_roots if r.cls == "antiresonance"]
@@ -312,8 +307,7 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
     if dr.identically_zero:
         ax.text(0.5, 0.5, f"x_{dof} ≡ 0 for every {name}", transform=ax.transAxes, ha="center")
     else:
-        num, den = _float_coeffs(dr.numerator), _float_coeffs(dr.denominator)
-        y = np.abs(np.polynomial.polynomial.polyval(p, num) / np.polynomial.polynomial.polyval(p, den))
+        y = np.abs(dr.at_float(p))  # the cancelled form: finite at cancelled roots
         # break the line at the poles of x_k so that it does not join +inf to +inf
         for c in real_poles:
             i = np.searchsorted(p, c)
@@ -361,7 +355,6 @@ def _damped_parameter_response(full, dof, *, lo, hi, samples, dps, title, ax):
 
     ax = _axes(ax)
     name = _param_name(full.param)
-    P, Q = full.amplitude_squared(dof)
     try:
         best = minimize_amplitude(full, dof, dps=dps)
     except NoSolutionError:
@@ -377,8 +370,7 @@ def _damped_parameter_response(full, dof, *, lo, hi, samples, dps, title, ax):
     if best is not None and lo <= float(best.value) <= hi:  # refine next to the minimum
         offs = (hi - lo) * np.logspace(-9, -2, 30)
         p = np.unique(np.clip(np.concatenate([p, float(best.value) - offs, float(best.value) + offs]), lo, hi))
-    pc, qc = _float_coeffs(P), _float_coeffs(Q)
-    y = np.sqrt(np.abs(np.polynomial.polynomial.polyval(p, pc) / np.polynomial.polynomial.polyval(p, qc)))
+    y = np.abs(full.at_float(p, dofs=[dof])[0])
     ax.plot(p, y, color=COLORS["original"], linewidth=1.3, label=f"|x_{dof}| (damped)")
     ax.set_yscale("log")
     ax.axvspan(max(float(full.lower), lo), hi, color=COLORS["realizable"], alpha=0.08, linewidth=0,

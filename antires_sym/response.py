@@ -12,6 +12,24 @@ g_k and Delta is cancelled exactly; every root of g_k is classified exactly:
     a root of Delta as well: the modified structure resonates there, and the
     root is never an antiresonance (the paper's criterion g_k = 0 alone would
     accept it).
+
+Float evaluation (the convention every response of the package follows)
+------------------------------------------------------------------------
+``at_float(points, dofs=None)`` evaluates a response at many parameter
+values at once in float64 (complex128 for complex points or coefficients)
+and returns a NumPy array of shape ``(len(dofs), len(points))``: row i is
+DOF ``dofs[i]`` (1-based; ``None``: every DOF in order), column j is
+``points[j]``.  A one-DOF response (:class:`DofResponse`) returns shape
+``(len(points),)``.  ``points`` is one-dimensional here (one parameter); a
+response of several parameters takes ``points`` of shape
+``(len(points), n_parameters)`` and keeps the same output shape.  Exact
+responses are evaluated from the *cancelled* form n_k / d_k (g_k and Delta
+with their common factor removed exactly), so a cancelled pole costs no
+digits; a pole gives inf, and an identically zero DOF is 0 everywhere.  ``bound=True`` also returns an array of the same
+shape with a rigorous-to-first-order bound on each value's relative error
+(:meth:`DofResponse.at_float` says how it is derived); the values are within
+1e-10 relative of the exact response wherever that bound is, i.e. away from
+the poles and zeros of x_k.
 """
 
 from dataclasses import dataclass, field
@@ -20,11 +38,12 @@ import flint
 import mpmath
 from sympy import QQ, Poly, Symbol, factor_list, latex
 
-from .errors import ResonanceError, UnknownDOFError
+from .errors import InputError, ResonanceError, UnknownDOFError
 from .rational import as_rational
 from .roots import compare, from_flint, isolate, isolate_factors, to_flint
 
-__all__ = ["ClassifiedRoot", "RootTable", "DofResponse", "RationalResponse", "ComplexRationalResponse", "CLASSES"]
+__all__ = ["ClassifiedRoot", "RootTable", "DofResponse", "RationalResponse", "ComplexRationalResponse", "CLASSES",
+           "ratio_rows"]
 
 CLASSES = ("antiresonance", "non-realizable", "cancelled")
 
@@ -172,6 +191,163 @@ def _poly_latex(p, param, digits=6, extra=""):
     return body if c == "1" else f"-{body}" if c == "-1" else f"{c}\\,{body}"
 
 
+_U = 2.0 ** -53
+"""Unit roundoff of float64."""
+
+
+def _scaled_coeffs(poly):
+    """(c, e): float64 ascending coefficients with poly = 2**e * sum_i c_i p**i, max |c_i| in [1, 2).
+
+    Each c_i is the correctly rounded quotient of the exact (shifted)
+    numerator and denominator (Python's int true division), so no coefficient
+    overflows or underflows whatever the size of the exact rationals.
+    """
+    import numpy as np
+
+    f = to_flint(poly)
+    if f.is_zero():
+        return np.zeros(1), 0
+    num, den = f.numer().coeffs(), int(f.denom())
+    top = max(c.bit_length() for c in num if c)  # fmpz.bit_length: of abs(c)
+    e = top - 1 - den.bit_length()
+    c = [(int(v) << max(0, -e)) / (den << max(0, e)) for v in num]
+    m = max(abs(x) for x in c)
+    if m >= 2.0:  # den's leading bits above the numerator's: one binade off
+        c, e = [x / 2 for x in c], e + 1
+    elif m < 1.0:
+        c, e = [x * 2 for x in c], e - 1
+    return np.array(c), e
+
+
+def _horner(C, x, out):
+    """Rows of ascending coefficients C (k x (d + 1)) at the points x (m,) into out (k x m): Horner's rule."""
+    import numpy as np
+
+    d = C.shape[1] - 1
+    if d == 0:
+        out[...] = C[:, :1]
+        return out
+    np.multiply(C[:, d:d + 1], x, out=out)
+    out += C[:, d - 1:d]
+    for i in range(d - 2, -1, -1):
+        out *= x
+        out += C[:, i:i + 1]
+    return out
+
+
+_CHUNK = 4096
+"""Points per block of :func:`ratio_rows`: the k x block work arrays stay in cache."""
+
+
+def as_points(points):
+    """A 1-D float64 (or complex128) array of parameter values."""
+    import numpy as np
+
+    x = np.asarray(points)
+    if x.ndim == 0:
+        x = x.reshape(1)
+    if x.ndim != 1:
+        raise InputError(f"at_float takes a 1-D array of parameter values, got shape {x.shape}")
+    if not (np.issubdtype(x.dtype, np.floating) or np.issubdtype(x.dtype, np.complexfloating)
+            or np.issubdtype(x.dtype, np.integer)):
+        raise InputError(f"at_float takes real or complex numbers, got dtype {x.dtype}")
+    return x.astype(np.complex128 if np.iscomplexobj(x) else np.float64, copy=False)
+
+
+def _stack(coefs):
+    """Ascending coefficient vectors as the rows of one zero-padded matrix."""
+    import numpy as np
+
+    width = max(len(c) for c in coefs)
+    A = np.zeros((len(coefs), width), dtype=np.result_type(*coefs))
+    for i, c in enumerate(coefs):
+        A[i, :len(c)] = c
+    return A
+
+
+def ratio_rows(A, k, idx, x, bound=False):
+    """Rows 0..k-1 of A over rows idx of A, evaluated at x: (values k x m, relative bounds or None).
+
+    A holds ascending float coefficients (real or complex), numerators in its
+    first k rows, denominators after; ``idx[i]`` is the row of the
+    denominator of numerator i.  Horner's rule, a block of points at a time
+    (the work arrays stay in cache).  The bound is the first-order one of
+    :meth:`DofResponse.at_float`: gamma_(2 deg + 2) (kappa_n + kappa_d) + u,
+    with u replaced by 4u for complex arithmetic (a complex product is within
+    sqrt(2) gamma_2 of exact, Higham, Lemma 3.5).  Float responses of other
+    modules (and of other parameters) evaluate through this function too.
+    """
+    import numpy as np
+
+    m = x.shape[0]
+    dtype = np.result_type(A, x)
+    y = np.empty((k, m), dtype=dtype)
+    rel = np.empty((k, m)) if bound else None
+    if bound:
+        u = _U * (4 if np.iscomplexobj(A) or np.iscomplexobj(x) else 1)
+        deg = A.shape[1] - 1
+        gam = (2 * deg + 2) * u / (1 - (2 * deg + 2) * u)
+        Aabs = np.abs(A)
+    work = np.empty((A.shape[0], min(m, _CHUNK)), dtype=dtype)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for a in range(0, m, _CHUNK):
+            b = min(m, a + _CHUNK)
+            v = _horner(A, x[a:b], work[:, :b - a])
+            np.divide(v[:k], v[idx], out=y[:, a:b])
+            if bound:
+                kap = _horner(Aabs, np.abs(x[a:b]), np.empty((A.shape[0], b - a))) / np.abs(v)
+                np.multiply(kap[:k] + kap[idx], gam, out=rel[:, a:b])
+                rel[:, a:b] += u
+    if bound:
+        rel[~np.isfinite(rel)] = np.inf
+    return y, rel
+
+
+def _quotients(nums, dens, x, bound):
+    """n_k(x) / d_k(x) for lists of exact polynomials, d shared by many k: (values, bounds or None).
+
+    Each polynomial is a Poly or a ``(re, im)`` pair of Polys (Gaussian
+    coefficients).  Each distinct denominator (by identity: the DofResponse of
+    DOF that cancel the same factor share one Poly object) is evaluated once.
+    The scale 2**(e_n - e_d) is folded into the numerator's coefficients when
+    that stays in range (|e| < 960), else applied to the row of results.
+    """
+    import numpy as np
+
+    def scaled(q):
+        if not isinstance(q, tuple):
+            return _scaled_coeffs(q)
+        (cr, er), (ci, ei) = _scaled_coeffs(q[0]), _scaled_coeffs(q[1])
+        if not ci.any():
+            return cr, er
+        if not cr.any():
+            return 1j * ci, ei
+        e = max(er, ei)
+        c = np.zeros(max(len(cr), len(ci)), dtype=complex)
+        c[:len(cr)] += np.ldexp(cr, er - e)
+        c[:len(ci)] += 1j * np.ldexp(ci, ei - e)
+        return c, e
+
+    k = len(nums)
+    dkeys, dpos, dcoef, dexp = {}, [], [], []
+    for d in dens:
+        if id(d) not in dkeys:
+            c, e = scaled(d)
+            dkeys[id(d)] = len(dcoef)
+            dcoef.append(c)
+            dexp.append(e)
+        dpos.append(dkeys[id(d)])
+    ns = [scaled(n) for n in nums]
+    A = _stack([c for c, _ in ns] + dcoef)
+    shift = np.array([e - dexp[j] for (_, e), j in zip(ns, dpos, strict=True)], dtype=np.int64)
+    inside = np.abs(shift) < 960
+    A[:k][inside] = A[:k][inside] * np.ldexp(1.0, shift[inside, None])
+    y, rel = ratio_rows(A, k, k + np.array(dpos, dtype=np.int64), x, bound)
+    if not inside.all():
+        y[~inside] = y[~inside] * np.ldexp(1.0, shift[~inside, None])
+    return y, rel
+
+
 @dataclass(frozen=True)
 class DofResponse:
     """x_k(p) for one DOF k: numerator and denominator after cancellation.
@@ -230,6 +406,67 @@ class DofResponse:
             else:
                 out.append(ClassifiedRoot(r, "non-realizable", False))
         return RootTable(out, self.param)
+
+    def at_float(self, points, *, bound=False):
+        """x_k at many parameter values in float64: numerator / denominator after cancellation.
+
+        Parameters
+        ----------
+        points : array_like, shape (m,)
+            Real (float64) or complex (complex128) parameter values.
+        bound : bool
+            Also return a bound on the relative error of each value.
+
+        Returns
+        -------
+        numpy.ndarray, shape (m,)
+            inf at a pole (a root of the cancelled denominator); 0 everywhere
+            when x_k is identically zero.  With ``bound=True``, ``(values,
+            rel)``.
+
+        Notes
+        -----
+        Accuracy.  Each exact coefficient is rounded once to float64 (after an
+        exact power-of-two scaling, so none overflows), then n and d are
+        evaluated by Horner's rule.  For n of degree d_n, the computed value
+        satisfies |n^(p) - n(p)| <= gamma_(2 d_n + 1) sum_i |n_i| |p|^i
+        (Higham, *Accuracy and Stability of Numerical Algorithms*, Eq. 5.3,
+        with the coefficient rounding folded in), and likewise for d, so that
+        the relative error of x_k(p) is at most
+
+            rel(p) = gamma_(2 deg + 2) (kappa_n(p) + kappa_d(p)) + u,
+            kappa_q(p) = sum_i |q_i| |p|^i / |q(p)|,
+
+        u = 2^-53, gamma_j = j u / (1 - j u), deg the larger degree; this is
+        the ``rel`` returned (to first order in u).  kappa is O(1) away from
+        the roots of n and d and grows like 1 / distance near them: away from
+        the poles and zeros of x_k (kappa < 10^4, for the low degrees of
+        Methods 1 and 3) the relative error is below 1e-10, which
+        ``tests/test_at_float.py`` checks against exact rational evaluation.
+        Evaluating the raw g_k / Delta instead would lose about
+        log10(kappa) digits more next to a cancelled root (up to 8 on the
+        paper's helicopter), which is why the cancelled form is used.
+
+        Examples
+        --------
+        >>> from antires_sym.models import helicopter
+        >>> from antires_sym.modification import Modification
+        >>> x31 = Modification((12, 19)).response(helicopter(), 60)[31]
+        >>> y = x31.at_float([-0.5, 0.0, 0.5])
+        >>> x0 = float(x31.g.eval(0))                 # x_31 of the unmodified structure (Delta(0) = 1)
+        >>> y.shape, bool(abs(y[1] - x0) <= 1e-15 * abs(x0))
+        ((3,), True)
+        >>> bool(abs(x31.at_float(-0.7602525743114954)[0]) < 1e-20)      # the antiresonance
+        True
+        """
+        import numpy as np
+
+        x = as_points(points)
+        if self.identically_zero:
+            y = np.zeros(x.shape[0], dtype=x.dtype)
+            return (y, np.zeros(x.shape[0])) if bound else y
+        y, rel = _quotients([self.numerator], [self.denominator], x, bound)
+        return (y[0], rel[0]) if bound else y[0]
 
     def antiresonances(self, dps=30):
         """Only the realizable antiresonances."""
@@ -364,6 +601,54 @@ class RationalResponse:
             d = horner(self.Delta, p)
             return [horner(gk, p) / d for gk in self.g]
 
+    def at_float(self, points, dofs=None, *, bound=False):
+        """x_k(p) for the DOF ``dofs`` at many parameter values p, in float64.
+
+        Parameters
+        ----------
+        points : array_like, shape (m,)
+            Real or complex parameter values.
+        dofs : sequence of int, optional
+            1-based DOF; default every DOF (1..N).
+        bound : bool
+            Also return the relative error bound of each value.
+
+        Returns
+        -------
+        numpy.ndarray, shape (len(dofs), m)
+            Row i is DOF ``dofs[i]``, evaluated from its cancelled form n_k / d_k
+            (see :meth:`DofResponse.at_float` for the accuracy: within 1e-10
+            relative away from poles and zeros).  With ``bound=True``,
+            ``(values, rel)`` of the same shape.
+
+        Each DOF is cancelled once (``self[k]``, cached); numerators are
+        evaluated as one matrix and each distinct denominator once (most DOF
+        share one), so all 44 DOF of the helicopter at 10^5 points take a few
+        tens of milliseconds.
+
+        Examples
+        --------
+        >>> from antires_sym.models import helicopter
+        >>> from antires_sym.modification import Modification
+        >>> x = Modification((12, 19)).response(helicopter(), 60)
+        >>> x.at_float([-0.5, 0.5]).shape, x.at_float([-0.5, 0.5], dofs=[31, 35]).shape
+        ((44, 2), (2, 2))
+        """
+        import numpy as np
+
+        x = as_points(points)
+        dofs = list(range(1, self.N + 1)) if dofs is None else list(dofs)
+        rs = [self[d] for d in dofs]
+        live = [i for i, r in enumerate(rs) if not r.identically_zero]
+        y = np.zeros((len(dofs), x.shape[0]), dtype=x.dtype)
+        rel = np.zeros((len(dofs), x.shape[0])) if bound else None
+        if live:
+            v, b = _quotients([rs[i].numerator for i in live], [rs[i].denominator for i in live], x, bound)
+            y[live] = v
+            if bound:
+                rel[live] = b
+        return (y, rel) if bound else y
+
     def to_numpy(self):
         """Float coefficients: (Delta, g) with g an N x (deg + 1) array, ascending."""
         import numpy as np
@@ -420,6 +705,29 @@ class ComplexRationalResponse:
         with mpmath.workdps(dps):
             d = horner(self.Delta[0], p) + 1j * horner(self.Delta[1], p)
             return [(horner(re, p) + 1j * horner(im, p)) / d for re, im in self.g]
+
+    def at_float(self, points, dofs=None, *, bound=False):
+        """x_k(p) for the DOF ``dofs`` at many parameter values, complex128, shape (len(dofs), m).
+
+        g_k / Delta as they are (a damped response is not cancelled); the
+        accuracy is that of :meth:`DofResponse.at_float` with 4u for u
+        (complex arithmetic).  ``bound=True`` also returns the relative error
+        bounds.
+        """
+        import numpy as np
+
+        x = as_points(points)
+        dofs = list(range(1, self.N + 1)) if dofs is None else list(dofs)
+        gs = [self.g[self._index(d)] for d in dofs]
+        live = [i for i, g in enumerate(gs) if not (g[0].is_zero and g[1].is_zero)]
+        y = np.zeros((len(dofs), x.shape[0]), dtype=complex)
+        rel = np.zeros((len(dofs), x.shape[0])) if bound else None
+        if live:
+            v, b = _quotients([gs[i] for i in live], [self.Delta] * len(live), x, bound)
+            y[live] = v
+            if bound:
+                rel[live] = b
+        return (y, rel) if bound else y
 
     def at(self, p):
         """The exact response (list of QQ_I) at a rational p; ResonanceError at a pole."""
