@@ -20,7 +20,10 @@ has no DOF k component); the other N + 1 - deg g_k eigenvalues are infinite
 Method 1: D is the impedance change per unit alpha of the modified elements.
 Method 3: D = E H_BB E^T, the appendant's boundary impedance (the float
 Schur complement Y_BB - Y_BI Y_II^-1 Y_IB at w) scattered to the host DOF,
-p = beta.
+p = beta.  Frequency (:func:`frequencies`): Z = K, D = -M, p = lambda = w^2,
+so the finite eigenvalues are the zeros of N_k(lambda) = e_k^T adj(K -
+lambda M) f, the antiresonance frequencies of DOF k squared, with the
+cancelled pairs among them (:mod:`antires_sym.zeros` tells them apart exactly).
 
 Like :mod:`~antires_sym.numeric`, this module imports no engine module (only
 :mod:`~antires_sym.errors`; the structure's exact data are read and converted
@@ -48,9 +51,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .errors import UnknownElementError
+from .errors import NotSupportedError, UnknownElementError
 
-__all__ = ["PencilRoots", "eigenvalues", "method1", "method3", "bordered_pencil"]
+__all__ = ["PencilRoots", "eigenvalues", "method1", "method3", "frequencies", "bordered_pencil"]
 
 _EPS = np.finfo(float).eps
 
@@ -272,3 +275,32 @@ def method3(structure, appendant, w, dof, **kwargs):
     D[np.ix_(idx, idx)] = H
     f = _f(structure.f)[:, 0]
     return eigenvalues(Z, D, f, dof, **kwargs)
+
+
+def frequencies(structure, dof, *, input=None, **kwargs):
+    """The zeros lambda = w^2 of x_k(w) (or of the receptance R[dof, input]) from the bordered pencil.
+
+    The pencil ([[K, f], [e_k^T, 0]], [[M, 0], [0, 0]]) in lambda: its finite
+    eigenvalues are the roots of N_k(lambda) = e_k^T adj(K - lambda M) f with
+    their multiplicities, the cancelled pairs included (a root shared with
+    det(K - lambda M): t = 0 in the eigenvector, a mode that the load does not
+    excite or that DOF k does not see).  Undamped structures only (a damped one
+    is a quadratic pencil).  Keyword arguments go to :func:`eigenvalues`.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> lam = frequencies(helicopter(), 31).real()
+    >>> np.sqrt(lam[(lam > 2500) & (lam < 10000)]).round(4)
+    array([52.0303, 73.9631, 77.8857, 96.5949])
+    """
+    if structure.C is not None and np.any(_f(structure.C)):
+        raise NotSupportedError(f"the float frequency pencil of a damped structure ({structure.name}) is quadratic; "
+                                "antires_sym.zeros handles damping exactly")
+    structure.dof_index(dof)
+    if input is None:
+        f = _f(structure.f)[:, 0]
+    else:
+        f = np.zeros(structure.N)
+        f[structure.dof_index(input)] = 1.0
+    return eigenvalues(_f(structure.K), -_f(structure.M), f, dof, **kwargs)

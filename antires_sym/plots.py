@@ -12,7 +12,8 @@ and paper functions return Figures.  Nothing in the engine imports this module.
 - :func:`parameter_response` -- abs(x_k) against alpha or beta on a log scale,
   antiresonances, cancelled roots and poles marked, the realizable range shaded;
 - :func:`frequency_response` -- abs(x_k(w)) against the excitation frequency on
-  a log scale, resonances and antiresonance dips marked, several structures;
+  a log scale, several structures, the exact resonances, antiresonances and
+  cancelled pairs marked (:mod:`antires_sym.zeros`);
 - :func:`design_figure`, :func:`coupled_figure` -- one Figure of two panels for
   a Method 1/3 design or a Method 2 coupling (what ``antires ... --plot`` writes);
 - :func:`paper_figures` -- all of the above for the paper's examples
@@ -26,7 +27,6 @@ engine's certified values.
 import mpmath
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
@@ -394,19 +394,22 @@ def _float_matrices(structure):
     return K, M, C, f
 
 
-def resonances(structure, lo=0.0, hi=np.inf, *, dof=None, rtol=1e-6):
-    """Undamped natural frequencies (rad/s) in [lo, hi], float64: det(K - w^2 M) = 0.
+def resonances(structure, lo=0.0, hi=np.inf, *, dof=None, rtol=1e-6, exact=True):
+    """Undamped natural frequencies (rad/s) in [lo, hi]: det(K - w^2 M) = 0, as floats for plotting.
 
-    The generalized eigenvalues of (K, M) that are finite, real and
-    nonnegative (a massless DOF gives an infinite one): a float picture of
-    :func:`antires_sym.appendant.natural_frequencies`, which certifies them.
-    With ``dof``, only the resonances that x_dof shows: modes whose
-    participation phi_k (phi . f) / (phi . M phi) exceeds ``rtol`` times the
-    largest one (a mode the load does not excite, or that does not move DOF
-    k -- an antisymmetric mode under a symmetric load -- gives no peak).  The
-    default ``rtol`` sits well above the rounding of float eigenvectors (about
-    1e-9 relative on the helicopter, whose 1e10 interface spring makes K
-    ill-conditioned) and well below any peak visible on a plot.
+    Exact by default: the certified roots of det(K - lambda M)
+    (:func:`antires_sym.appendant.natural_frequencies`), or with ``dof`` the
+    poles that x_dof shows after the exact cancellation
+    (:func:`antires_sym.zeros.response`): a mode that the load does not
+    excite, or that does not move DOF k (an antisymmetric mode under a
+    symmetric load), cancels exactly and gives no peak.  A damped structure's
+    damping is left out here (its resonances are those of the undamped
+    structure).
+
+    ``exact=False`` (a float-only picture) takes the generalized eigenvalues
+    of (K, M) in float64 that are finite, real and nonnegative, and with
+    ``dof`` keeps the modes whose participation phi_k (phi . f) / (phi . M
+    phi) exceeds ``rtol`` times the largest one.
 
     Examples
     --------
@@ -416,6 +419,14 @@ def resonances(structure, lo=0.0, hi=np.inf, *, dof=None, rtol=1e-6):
     >>> [round(float(w), 4) for w in resonances(helicopter(), 1, 40, dof=31)]
     [25.3195, 31.6329]
     """
+    if exact:
+        from .zeros import Frequency, natural_frequencies, response
+
+        s = structure.with_damping(None) if structure.damped else structure
+        band = dict(lo=_qq_or_none(lo), hi=_qq_or_none(hi))
+        found = response(s, dof).poles(dps=15, **band) if dof is not None \
+            else natural_frequencies(s, dps=15, **band)
+        return np.array(sorted(float(f) for f in found if isinstance(f, Frequency)))
     K, M, _, f = _float_matrices(structure)
     lam, phi = scipy.linalg.eig(K, M)
     keep = np.isfinite(lam) & (np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam.real)))
@@ -429,6 +440,11 @@ def resonances(structure, lo=0.0, hi=np.inf, *, dof=None, rtol=1e-6):
     return np.sort(w[(w >= lo) & (w <= hi)])
 
 
+def _qq_or_none(x):
+    """A float range end as an exact rational (its shortest decimal), None for 0 / infinity."""
+    return None if x is None or not np.isfinite(x) else repr(float(x))
+
+
 def _frf(K, M, C, f, k, w):
     """x_k at each w by direct solves (batched LAPACK)."""
     Z = K[None, :, :] - (w ** 2)[:, None, None] * M[None, :, :]
@@ -438,31 +454,61 @@ def _frf(K, M, C, f, k, w):
     return np.linalg.solve(Z, F)[:, k, 0]
 
 
-def _zeros(K, M, C, f, k, w, x, res):
-    """Antiresonance frequencies of x_k: sign changes that are not across a resonance."""
-    if np.iscomplexobj(x):  # damped: the dips are local minima of |x_k|
-        a = np.abs(x)
-        i = np.where((a[1:-1] < a[:-2]) & (a[1:-1] < a[2:]))[0] + 1
-        return w[i]
-    out = []
-    for i in np.where(np.sign(x[:-1]) * np.sign(x[1:]) < 0)[0]:
-        a, b = w[i], w[i + 1]
-        if np.any((res >= a) & (res <= b)):
-            continue
-        def g(s):
-            return _frf(K, M, C, f, k, np.array([s]))[0]
-        out.append(scipy.optimize.brentq(g, a, b, xtol=1e-12))
-    return np.array(out)
+def _exact_markers(structure, dof, lo, hi):
+    """(resonances, antiresonances, cancelled, damped zeros) in [lo, hi], from the exact roots.
+
+    Undamped: the certified poles, zeros and cancelled pairs of x_k
+    (:mod:`antires_sym.zeros`).  Damped: the exact real zeros as
+    antiresonances, and Re w of the complex poles and zeros (the peaks and
+    dips sit there when the damping is light).
+    """
+    from .zeros import Frequency, response
+
+    sp = response(structure, dof).spectrum(dps=15, lo=_qq_or_none(lo), hi=_qq_or_none(hi))
+
+    def real(items):
+        return np.array([float(f) for f in items if isinstance(f, Frequency)])
+
+    def re(items):
+        return np.array([float(f.w_enclosure.real.mid()) for f in items if not isinstance(f, Frequency)])
+
+    def band(x):
+        return x[(x >= lo) & (x <= hi)]
+
+    res = np.sort(np.concatenate([real(sp.poles), band(re(sp.poles))]))
+    return res, real(sp.antiresonances), real(sp.cancelled), np.sort(band(re(sp.other_zeros)))
 
 
-def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAPER_W, title=None, ax=None):
+def _float_markers(structure, dof, lo, hi, rtol=1e-6):
+    """The same from float64 alone: the bordered pencil's real zeros (:func:`antires_sym.pencil.frequencies`)
+    and the eigenvalues of (K, M); a zero within 1e-6 (relative) of a mode x_k does not show is called cancelled."""
+    from .pencil import frequencies
+
+    res = resonances(structure, lo, hi, dof=dof, rtol=rtol, exact=False)
+    modes = resonances(structure, lo, hi, exact=False)
+    hidden = np.array([m for m in modes if not np.any(np.abs(res - m) <= 1e-9 * max(m, 1.0))])
+    lam = frequencies(structure, dof).real()
+    z = np.sqrt(lam[lam >= 0])
+    z = z[(z >= lo) & (z <= hi)]
+    near = np.array([bool(len(hidden)) and bool(np.any(np.abs(hidden - x) <= 1e-6 * max(x, 1.0))) for x in z],
+                    dtype=bool)
+    return res, z[~near], z[near], np.array([])
+
+
+def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAPER_W, title=None, ax=None,
+                       exact=True):
     """abs(x_k(w)) against the excitation frequency, log scale, for several structures.
 
-    Each structure is solved directly in float64 at every frequency (Z(w) x =
-    f, as :mod:`antires_sym.numeric`); its resonances (natural frequencies)
-    are marked with ``^`` on the top edge and its antiresonances of DOF k
-    (zeros of x_k) with ``v`` on the bottom edge, in the curve's colour.  The
-    excitation frequency ``w`` of the design is a dashed black line.
+    The curve of each structure is solved directly in float64 at every
+    frequency (Z(w) x = f, as :mod:`antires_sym.numeric`): a picture.  The
+    markers are the exact engine's (:mod:`antires_sym.zeros`): its resonances
+    (the natural frequencies x_k shows) with ``^`` on the top edge, its
+    antiresonances (exact zeros of x_k, also those closer to a resonance than
+    any grid step) with ``v`` on the bottom edge, and its cancelled pairs (a
+    mode that the load does not excite or that DOF k does not see: no peak and
+    no zero) with ``x`` on the bottom edge, in the curve's colour.  A damped
+    structure's complex zeros are hollow ``v`` at Re w.  The excitation
+    frequency ``w`` of the design is a dashed black line.
 
     Parameters
     ----------
@@ -476,14 +522,18 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
     samples : int
     w : number or None
         The design's excitation frequency, marked (default the paper's 60 rad/s).
+    exact : bool
+        False: markers from float64 only (the bordered pencil in lambda and
+        the eigenvalues of (K, M), :func:`_float_markers`), for a picture of a
+        model that should not be solved exactly.
 
     Returns
     -------
     matplotlib.axes.Axes
         One line per structure, labelled with its label, data (w, |x_k|);
-        the markers are the lines labelled ``"<label>: antiresonance"`` and
-        ``"<label>: resonance"`` (x data: their frequencies).  Only the
-        resonances x_k shows are marked (see :func:`resonances`).
+        the markers are the lines labelled ``"<label>: antiresonance"``,
+        ``"<label>: resonance"``, ``"<label>: cancelled"`` (and
+        ``"<label>: damped zero"``), x data: their frequencies.
 
     Examples
     --------
@@ -496,7 +546,7 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
     >>> from antires_sym.model import Structure
     >>> s = Structure(M=M, K=K, f=DomainMatrix([[QQ(1)], [QQ(0)]], (2, 1), QQ))
     >>> ax = frequency_response([("two masses", s)], 1, lo=1, hi=100, w=None)
-    >>> [round(float(x), 6) for l in ax.lines if l.get_label() == "two masses: antiresonance" for x in l.get_xdata()]
+    >>> [float(x) for l in ax.lines if l.get_label() == "two masses: antiresonance" for x in l.get_xdata()]
     [20.0]
     """
     if hasattr(structures, "M"):
@@ -512,15 +562,13 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
         k = s.dof_index(dof)
         color = palette[i % len(palette)]
         K, M, C, f = _float_matrices(s)
-        res = resonances(s, lo, hi)
-        zeros = _zeros(K, M, C, f, k, base, _frf(K, M, C, f, k, base), res)
-        # refine next to each resonance and antiresonance so that peaks and dips are drawn deep
-        near = [r * (1 + sgn * np.logspace(-8, -2, 16)) for r in np.concatenate([res, zeros])
-                for sgn in (-1, 1)]
+        res, zeros, cancelled, damped_zeros = (_exact_markers if exact else _float_markers)(s, dof, lo, hi)
+        # refine next to each marked frequency so that peaks and dips are drawn deep
+        special = np.concatenate([res, zeros, cancelled, damped_zeros])
+        near = [r * (1 + sgn * np.logspace(-8, -2, 16)) for r in special for sgn in (-1, 1)]
         ws = np.unique(np.concatenate([base] + near)) if near else base
-        ws = ws[(ws >= lo) & (ws <= hi) & ~np.isin(ws, res)]
+        ws = ws[(ws >= lo) & (ws <= hi) & ~np.isin(ws, np.concatenate([res, cancelled]))]
         amp = np.abs(_frf(K, M, C, f, k, ws))
-        res = resonances(s, lo, hi, dof=dof)
         for r in res:
             j = np.searchsorted(ws, r)
             ws, amp = np.insert(ws, j, r), np.insert(amp, j, np.nan)
@@ -529,11 +577,22 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
         _mark_top(ax, res, marker="^", markersize=6, color=color, label=f"{name}: resonance", gid="resonance")
         _mark_bottom(ax, zeros, marker="v", markersize=7, color=color, label=f"{name}: antiresonance",
                      gid="antiresonance")
+        _mark_bottom(ax, cancelled, marker="x", markersize=7, markeredgewidth=1.6, color=color,
+                     label=f"{name}: cancelled", gid="cancelled")
+        if len(damped_zeros):
+            _mark_bottom(ax, damped_zeros, marker="v", markersize=7, markerfacecolor="none", color=color,
+                         label=f"{name}: damped zero", gid="damped zero")
     if w is not None and lo <= float(w) <= hi:
         ax.axvline(float(w), color="black", linestyle="--", linewidth=0.9, label=f"ω = {w} rad/s")
-    handles = [h for h in ax.lines if h.get_gid() not in ("resonance", "antiresonance")]
+    marks = ("resonance", "antiresonance", "cancelled", "damped zero")
+    handles = [h for h in ax.lines if h.get_gid() not in marks]
     handles += [Line2D([], [], marker="^", linestyle="none", color="0.4", label="resonance (peak of x_k)"),
-                Line2D([], [], marker="v", linestyle="none", color="0.4", label="antiresonance (x_k = 0)")]
+                Line2D([], [], marker="v", linestyle="none", color="0.4", label="antiresonance (x_k = 0)"),
+                Line2D([], [], marker="x", linestyle="none", color="0.4",
+                       label="cancelled pair (mode not excited or not seen)")]
+    if any(h.get_gid() == "damped zero" for h in ax.lines):
+        handles.append(Line2D([], [], marker="v", markerfacecolor="none", linestyle="none", color="0.4",
+                              label="damped zero (Re ω)"))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlim(lo, hi)

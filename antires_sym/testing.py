@@ -49,7 +49,7 @@ from .errors import ResonanceError
 from .rational import as_rational
 from .roots import isolate, to_flint
 
-__all__ = ["Row", "Report", "CrossCheck", "check_coefficients", "check_response", "check_roots",
+__all__ = ["Row", "Report", "CrossCheck", "check_coefficients", "check_response", "check_roots", "check_frequencies",
            "cross_check", "root_tolerance", "float_roots_leverrier", "polynomial_roots", "data_condition"]
 
 EPS = np.finfo(float).eps
@@ -328,21 +328,9 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
     left = [complex(z) for z in float_roots]
     est = list(estimates) if estimates is not None else [0.0] * len(left)
     wide = 10 * (resp.formal_degree if resp.formal_degree else 1)
-    pending = sorted(((root_tolerance(r.root, dr.g, delta), r) for r in exact), key=lambda t: t[0])
-    rows = []
-    for tol, cr in pending:
-        ze = complex(cr.root.value)
-        for _ in range(cr.root.multiplicity):
-            if not left:
-                # a root whose tolerance reaches max(1, |r|) cannot be resolved by float data at all
-                # (delta kappa >= 1, e.g. a nearly vanishing leading coefficient): not a disagreement
-                err = 0.0 if tol >= max(1.0, abs(ze)) else float("inf")
-                rows.append(Row(f"{cr.text[:18]} ({cr.cls}) unmatched", err, tol, cr.text[:14], "-"))
-                continue
-            i = int(np.argmin([abs(z - ze) for z in left]))
-            z, e = left.pop(i), est.pop(i)
-            rows.append(Row(f"{cr.text[:18]} ({cr.cls})", abs(z - ze), max(tol, wide * e), cr.text[:14],
-                            f"{z:.10g}"))
+    pending = sorted(((root_tolerance(r.root, dr.g, delta), f"{r.text[:18]} ({r.cls})", r.root, r.text[:14])
+                      for r in exact), key=lambda t: t[0])
+    rows = _match(pending, left, est, wide)
     big = huge if huge is not None else 1e6 * max([1.0] + [abs(complex(r.root.value)) for r in exact])
     for z in left:
         if classes is not None and abs(z) < big:
@@ -350,6 +338,87 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
         rows.append(Row(f"extra float root {z:.6g}", 0.0 if abs(z) >= big else float("inf"), 0.0, "-", f"{z:.6g}"))
     return Report(f"roots of g_{dof} ({resp.description})", tuple(rows),
                   f"tol = max(1,|r|) (delta kappa_m(r))^(1/m), delta = C eps x data condition = {delta:.3g}")
+
+
+def _match(pending, left, est, wide, copies=1):
+    """Match each exact root (multiplicity m) to its m * copies nearest unmatched float roots.
+
+    ``pending`` holds ``(tolerance, where, root, text)``, the smallest
+    tolerance first; the matched float roots are removed from ``left`` (and
+    their estimates from ``est``); a row's tolerance is max(tolerance,
+    wide * estimate).
+    """
+    rows = []
+    for tol, where, root, text in pending:
+        ze = complex(root.value)
+        for _ in range(root.multiplicity * copies):
+            if not left:
+                # a root whose tolerance reaches max(1, |r|) cannot be resolved by float data at all
+                # (delta kappa >= 1, e.g. a nearly vanishing leading coefficient): not a disagreement
+                err = 0.0 if tol >= max(1.0, abs(ze)) else float("inf")
+                rows.append(Row(f"{where} unmatched", err, tol, text, "-"))
+                continue
+            i = int(np.argmin([abs(z - ze) for z in left]))
+            z, e = left.pop(i), est.pop(i)
+            rows.append(Row(where, abs(z - ze), max(tol, wide * e), text, f"{z:.10g}"))
+    return rows
+
+
+def check_frequencies(structure, dof, float_zeros, estimates, *, input=None, variable="lambda", dps=30,
+                      huge=None, response=None):
+    """Float zeros of x_k(w) (or of the receptance R[dof, input]) against the exact ones, one to one.
+
+    Every root of N_k = e_k^T adj(K - lambda M) f *before* cancellation --
+    the antiresonances, the zeros at no real frequency and the cancelled pairs
+    (:mod:`antires_sym.zeros`) -- must be matched by a float zero within its
+    tolerance, and no float zero may be left over: a float route that does not
+    cancel (a bordered pencil, a state-space transmission-zero routine) finds
+    the antiresonances plus exactly the cancelled pairs.
+
+    Parameters
+    ----------
+    float_zeros : sequence of complex
+        lambda = w^2 (``variable="lambda"``), or s = i w (``variable="s"``,
+        e.g. ``control.zeros`` of the state-space form): each exact lambda is
+        then matched twice, by s = +-i sqrt(lambda), compared as lambda = -s^2.
+    estimates : sequence of float
+        The route's first-order error bound for each float zero (in its own
+        variable): eps times the eigenvalue condition number times the scale
+        of its pencil (:attr:`antires_sym.pencil.PencilRoots.errors` for the
+        bordered pencil).  The tolerance of a match is 10 n times it (n the
+        size of the structure), in lambda: 2 |s| times it for s.
+    huge : float, optional
+        Unmatched float zeros above it are the rounding of infinite
+        eigenvalues (error 0); default 1e6 times the largest exact |lambda|.
+    """
+    from .zeros import response as frequency_response
+
+    x = response if response is not None else frequency_response(structure, dof, input=input)
+    left = [complex(z) for z in float_zeros]
+    est = [float(e) for e in estimates]
+    if len(est) != len(left):
+        raise ValueError(f"{len(est)} estimates for {len(left)} float zeros")
+    copies = 1
+    if variable == "s":
+        est = [2 * abs(z) * e for z, e in zip(left, est)]
+        left = [-(z * z) for z in left]
+        copies = 2
+    elif variable != "lambda":
+        raise ValueError(f"variable must be 'lambda' or 's', got {variable!r}")
+    wide = 10 * max(1, structure.N)
+    if x.identically_zero:
+        rows = tuple(Row(f"extra zero {z:.6g} (x_k = 0)", float("inf"), 0.0) for z in left)
+        return Report(f"zeros of x_{dof}: identically zero", rows)
+    pending = []
+    for kind, poly in (("zero", x.numerator), ("cancelled", x.cancelled)):
+        if poly.degree() > 0:
+            pending += [(0.0, f"{r.text[:18]} ({kind})", r, r.text[:14]) for r in isolate(poly, dps)]
+    exact = [abs(complex(r.value)) for _, _, r, _ in pending]
+    rows = _match(pending, left, est, wide, copies)
+    big = huge if huge is not None else 1e6 * max([1.0] + exact)
+    for z in left:
+        rows.append(Row(f"extra float zero {z:.6g}", 0.0 if abs(z) >= big else float("inf"), 0.0, "-", f"{z:.6g}"))
+    return Report(f"zeros of {x.describe()}", tuple(rows), f"tol = {wide} x the route's own estimate")
 
 
 def polynomial_roots(c, delta):

@@ -1,0 +1,941 @@
+"""Frequency as the unknown: the exact zeros and poles of a response x_k(w).
+
+For a structure (M, K, C, f) under the load f e^{iwt} the steady response is
+x(w) = Z(w)^-1 f with Z = K - w^2 M + i w C (paper Eqs. 2-4).  Undamped, with
+lambda = w^2, Cramer's rule gives every coordinate as one ratio of exact
+polynomials over QQ,
+
+    x_k(lambda) = N_k(lambda) / Delta(lambda),      Delta = det(K - lambda M),
+    N_k(lambda) = -det [[K - lambda M, f], [e_k^T, 0]] = e_k^T adj(K - lambda M) f,      (Z1)
+
+and the transfer receptance R[k, j] (the response at DOF k to a unit force at
+DOF j) is the same with f = e_j.  The roots of N_k are the antiresonance
+frequencies of DOF k, the roots of Delta its natural frequencies.
+
+**Construction.**  Delta and N_k are determinants of a matrix pencil
+A + lambda B, and the coefficient of lambda^j in det(A + lambda B) is a sum of
+products of j x j minors of B with complementary minors of A: it vanishes for
+j > rank B.  So d = rank M bounds the degree of both (the border row and
+column of Z1 do not depend on lambda), and d + 1 values determine them.  The
+pencil is scaled to integers (L K, L M, L = the lcm of the denominators), its
+determinants at the d + 1 integer points -d/2 .. d/2 are computed exactly by
+python-flint (``fmpz_mat.det``, multimodular, in C), and Newton interpolation
+over QQ gives the polynomials -- exactly, with no conditioning question: the
+hub spring of the helicopter (10^10 lb/ft, which costs a float solve about
+ten digits) costs nothing here.
+
+**Cancellation.**  c = gcd(N_k, Delta) is taken exactly (monic).  A root of c
+is a natural frequency whose mode the load does not excite or DOF k does not
+see (phi_k (phi^T f) = 0): a *cancelled pair*, neither a resonance of x_k nor
+an antiresonance.  Cancelled pairs are reported on their own, never dropped;
+the roots of N_k / c are the antiresonances, those of Delta / c the
+resonances that x_k shows.
+
+**Certified frequencies.**  Every root lambda is isolated by
+:func:`antires_sym.roots.isolate` (Arb balls, exact multiplicities from the
+factorization over QQ, exact comparisons); w = sqrt(lambda) in rad/s and
+w / (2 pi) in Hz are printed *correctly rounded* to ``dps`` significant digits:
+the ball of w is narrowed until both of its ends round to the same decimal,
+so the printed digits are those of the true value, and ``radius`` bounds
+|printed - true|.  lambda = 0 (a rigid-body mode) is exact.  Zeros with
+lambda < 0 or complex lambda are zeros at no real frequency and are listed
+apart.
+
+**Damped** (C != 0): with s = i w, det(K + s C + s^2 M) and the numerators
+are polynomials in s over QQ (degree <= N + rank M, the same interpolation);
+in w their coefficients are Gaussian rationals (QQ_I), c_j i^j.  A zero at a
+real frequency w0 > 0 needs s = +-i w0, i.e. an irreducible factor q(s) =
+r(s^2) over QQ with r(-w0^2) = 0: decided exactly per factor, so damped
+structures keep their exact real antiresonances (the helicopter's fuselage,
+driven only through the hub spring, keeps every zero of DOF 31 when the
+rotor is damped).  The other zeros and the poles are complex frequencies
+w = -i s, certified.
+
+**Independent check** (driving point, f = e_k): N_kk(lambda) is the
+determinant of K - lambda M with row and column k removed, the characteristic
+polynomial of the structure with DOF k grounded (the constrained-eigenvalue
+theorem): :func:`grounded` builds that structure, and the tests compare
+:func:`antires_sym.appendant.characteristic_polynomial` of it with N_kk,
+exactly.
+
+Examples
+--------
+>>> from antires_sym.models import helicopter
+>>> x = response(helicopter(), 31)
+>>> x.numerator.degree(), x.denominator.degree(), x.cancelled.degree()
+(20, 22, 22)
+>>> sp = x.spectrum(dps=10, lo=40, hi=100)
+>>> [f.w for f in sp.antiresonances], [f.w for f in sp.cancelled]
+(['52.03028691', '77.88566097', '96.59491227'], ['40.80964097', '73.96305787'])
+"""
+
+from dataclasses import dataclass, field, replace
+from fractions import Fraction
+from math import lcm
+
+import flint
+import mpmath
+from sympy import QQ, Symbol
+
+from .appendant import lam
+from .errors import InputError, InvalidValueError, PrecisionError
+from .model import Structure
+from .rational import as_rational
+from .roots import _fmpq_of_arb, _fmt_rational, compare, from_flint, isolate, refine, to_flint
+
+__all__ = [
+    "lam",
+    "w",
+    "Frequency",
+    "ComplexFrequency",
+    "Spectrum",
+    "FrequencyResponse",
+    "DampedFrequencyResponse",
+    "response",
+    "determinant",
+    "grounded",
+    "frequency",
+    "natural_frequencies",
+]
+
+w = Symbol("w")
+"""The excitation frequency w (rad/s): the variable of a damped response."""
+
+_GUARD = 8
+"""Extra digits of the root enclosures, so that w and Hz usually round at the first try."""
+
+
+# -- exact construction ----------------------------------------------------------------------
+
+def _integer_rows(A, scale):
+    return [[int(v * scale) for v in row] for row in A.to_list()]
+
+
+def _denominators(A):
+    out = 1
+    for row in A.to_list():
+        for v in row:
+            out = lcm(out, int(v.denominator))
+    return out
+
+
+class _Pencil:
+    """The integer pencil L K, L M (L C) of a structure and its evaluation points.
+
+    Evaluations are memoized per right-hand side, so the determinant Delta is
+    computed once for every DOF asked of the same pencil.
+    """
+
+    def __init__(self, structure):
+        self.structure = structure
+        self.damped = structure.damped
+        mats = [structure.K, structure.M] + ([structure.C] if self.damped else [])
+        L = 1
+        for A in mats:
+            L = lcm(L, _denominators(A))
+        self.L = L
+        ints = [flint.fmpz_mat(_integer_rows(A, L)) if structure.N else flint.fmpz_mat(0, 0) for A in mats]
+        self.K, self.M = ints[0], ints[1]
+        self.C = ints[2] if self.damped else None
+        rank_M = self.M.rank()
+        N = structure.N
+        # deg det(K + s C + s^2 M) <= 2 m + c over the m columns taken from M (m <= rank M) and the
+        # c from C (m + c <= N): at most N + rank M.  Undamped (in lambda): rank M.
+        self.degree = N + rank_M if self.damped else rank_M
+        d = self.degree
+        self.points = [flint.fmpz(t) for t in range(-(d // 2), d - d // 2 + 1)]
+        self._Delta = None
+
+    def at(self, t):
+        """The integer matrix of the pencil at the point t (lambda, or s when damped)."""
+        if self.damped:
+            return self.K + self.C * t + self.M * (t * t)
+        return self.K - self.M * t
+
+    def delta(self):
+        """det of the integer pencil as an exact polynomial (L^N Delta)."""
+        if self._Delta is None:
+            self._Delta = _interpolate(self.points, [self.at(t).det() for t in self.points])
+        return self._Delta
+
+    def bordered(self, column, k):
+        """-det [[A(t), column], [e_k^T, 0]] as an exact polynomial (column: N integers, k 0-based)."""
+        N = self.structure.N
+        values = []
+        for t in self.points:
+            A = self.at(t)
+            B = flint.fmpz_mat(N + 1, N + 1)
+            for i in range(N):
+                for j in range(N):
+                    B[i, j] = A[i, j]
+                B[i, N] = column[i]
+            B[N, k] = 1
+            values.append(-B.det())
+        return _interpolate(self.points, values)
+
+
+def _interpolate(xs, ys):
+    """The polynomial of degree < len(xs) through (xs, ys), exactly (Newton, over QQ)."""
+    c = [flint.fmpq(y) for y in ys]
+    n = len(c)
+    for j in range(1, n):
+        for i in range(n - 1, j - 1, -1):
+            c[i] = (c[i] - c[i - 1]) / (xs[i] - xs[i - j])
+    p = flint.fmpq_poly([c[-1]])
+    for i in range(n - 2, -1, -1):
+        p = p * flint.fmpq_poly([-xs[i], 1]) + c[i]
+    return p
+
+
+def _load_column(structure, input):
+    """(integer column, its scale Lf): f (or e_input) times the lcm of its denominators."""
+    N = structure.N
+    if input is not None:
+        j = structure.dof_index(input)
+        return [1 if i == j else 0 for i in range(N)], 1
+    f = [row[0] for row in structure.f.to_list()]
+    Lf = 1
+    for v in f:
+        Lf = lcm(Lf, int(v.denominator))
+    return [int(v * Lf) for v in f], Lf
+
+
+def determinant(structure):
+    """Delta = det(Z) as an exact polynomial: det(K - lambda M) over QQ, or det(K + s C + s^2 M) when damped.
+
+    The true determinant (leading coefficient included), by interpolation of
+    exact integer determinants at rank M + 1 points (module docstring).
+
+    Examples
+    --------
+    >>> from sympy import QQ
+    >>> from sympy.polys.matrices import DomainMatrix
+    >>> M = DomainMatrix([[QQ(2), QQ(0)], [QQ(0), QQ(1)]], (2, 2), QQ)
+    >>> K = DomainMatrix([[QQ(1400), QQ(-400)], [QQ(-400), QQ(400)]], (2, 2), QQ)
+    >>> s = Structure(M=M, K=K, f=DomainMatrix([[QQ(1)], [QQ(0)]], (2, 1), QQ))
+    >>> determinant(s).as_expr()
+    2*lambda**2 - 2200*lambda + 400000
+    """
+    p = _Pencil(structure)
+    return from_flint(p.delta() / flint.fmpq(p.L) ** structure.N, w if p.damped else lam)
+
+
+def response(structure, dof, *, input=None, pencil=None):
+    """x_k as an exact rational function of frequency (Eq. Z1), common factors cancelled.
+
+    Parameters
+    ----------
+    structure : Structure
+        Undamped (a :class:`FrequencyResponse` in lambda = w^2) or damped (a
+        :class:`DampedFrequencyResponse` in w, over QQ_I).
+    dof : int
+        The response DOF k (1-based).
+    input : int, optional
+        The transfer receptance R[k, input]: the response to a unit force at
+        DOF ``input`` instead of the structure's load f.
+    pencil : optional
+        The evaluated pencil of ``structure`` from an earlier call
+        (``FrequencyResponse.pencil``), so that Delta is not computed again.
+
+    Examples
+    --------
+    Two masses m1 = 2, m2 = 1 on springs k1 = 1000 (to ground), k2 = 400, load
+    on mass 1: x_1 vanishes at w^2 = k2 / m2 = 400.
+
+    >>> from sympy import QQ
+    >>> from sympy.polys.matrices import DomainMatrix
+    >>> M = DomainMatrix([[QQ(2), QQ(0)], [QQ(0), QQ(1)]], (2, 2), QQ)
+    >>> K = DomainMatrix([[QQ(1400), QQ(-400)], [QQ(-400), QQ(400)]], (2, 2), QQ)
+    >>> s = Structure(M=M, K=K, f=DomainMatrix([[QQ(1)], [QQ(0)]], (2, 1), QQ))
+    >>> x = response(s, 1)
+    >>> x.numerator.as_expr(), x.denominator.as_expr()
+    (200 - lambda/2, lambda**2 - 1100*lambda + 200000)
+    >>> [f.w for f in x.spectrum(dps=6).antiresonances]
+    ['20.0000']
+    >>> x.at(10)            # exact, at w = 10 rad/s
+    3/2000
+    """
+    if not isinstance(structure, Structure):
+        raise InputError(f"a Structure is expected, got {type(structure).__name__}")
+    k = structure.dof_index(dof)
+    if input is not None:
+        structure.dof_index(input)
+    p = pencil if pencil is not None else _Pencil(structure)
+    if p.structure is not structure:
+        raise InputError("the pencil given belongs to another structure")
+    column, Lf = _load_column(structure, input)
+    Delta = p.delta()
+    if Delta.is_zero():
+        raise InputError(f"det Z is identically zero for {structure.name}: some combination of DOF has "
+                         "neither mass, damping nor stiffness (a mechanism), so x(w) is undefined at every w")
+    # x_k = (-det bordered) / det A with A = L Z, bordered column Lf f: x_k = (L / Lf) (-det B) / det A
+    Nk = p.bordered(column, k) * flint.fmpq(p.L, Lf)
+    lc = Delta.leading_coefficient()
+    Nk, Delta = Nk / lc, Delta / lc
+    cls = DampedFrequencyResponse if p.damped else FrequencyResponse
+    return cls._build(structure, dof, input, Nk, Delta, p)
+
+
+# -- certified, correctly rounded frequencies ------------------------------------------------------
+
+def _round_sig(q, dps):
+    """q (a Fraction) rounded to dps significant digits, to nearest (ties to even), exactly."""
+    if q == 0:
+        return Fraction(0)
+    a = abs(q)
+    e = len(str(a.numerator)) - len(str(a.denominator))
+    while Fraction(10) ** e > a:
+        e -= 1
+    while Fraction(10) ** (e + 1) <= a:
+        e += 1
+    unit = Fraction(10) ** (e + 1 - dps)
+    n = round(a / unit)
+    return (n * unit) if q > 0 else -(n * unit)
+
+
+def _round_up(q, digits=2):
+    """A decimal >= q >= 0 with ``digits`` significant digits (for radii: never below the bound)."""
+    if q == 0:
+        return Fraction(0)
+    r = _round_sig(q, digits)
+    if r < q:
+        e = len(str(r.numerator)) - len(str(r.denominator))
+        while Fraction(10) ** e > r:
+            e -= 1
+        r += Fraction(10) ** (e + 1 - digits)
+    return r
+
+
+def _frac(x):
+    return Fraction(int(x.p), int(x.q))
+
+
+def _rounded(ball, dps):
+    """(decimal, bound) when every point of the real ball rounds to one decimal, else None.
+
+    ``decimal`` (a Fraction of dps significant digits) is then the correctly
+    rounded value of every number in the ball, and ``bound`` >= |decimal - x|.
+    """
+    lo, hi = _frac(_fmpq_of_arb(ball.lower())), _frac(_fmpq_of_arb(ball.upper()))
+    r = _round_sig(lo, dps)
+    if _round_sig(hi, dps) != r:
+        return None
+    return r, max(abs(r - lo), abs(hi - r))
+
+
+def _text(q, dps):
+    return _fmt_rational(QQ(q.numerator, q.denominator), dps)
+
+
+def _mpf_up(q):
+    """The Fraction q >= 0 as an mpmath number >= q (rounded up: a bound stays a bound)."""
+    return mpmath.mpf(mpmath.libmp.from_rational(q.numerator, q.denominator, 64, "u"))
+
+
+def _exact_sqrt(q):
+    """sqrt(q) as a Fraction when q >= 0 is the square of a rational, else None."""
+    n, d = flint.fmpz(q.numerator), flint.fmpz(q.denominator)
+    if n.is_square() and d.is_square():
+        return Fraction(int(n.isqrt()), int(d.isqrt()))
+    return None
+
+
+@dataclass(frozen=True)
+class Frequency:
+    """A real frequency, certified: lambda = w^2 a certified root, w and Hz correctly rounded.
+
+    Attributes
+    ----------
+    root : roots.Root
+        The root lambda (rad^2/s^2), with its Arb ball, isolating interval and
+        multiplicity (for a damped response: the root lambda = w^2 of the
+        factor r(-lambda), q(s) = r(s^2), that puts s = +-i w on the axis).
+    kind : str
+        ``"antiresonance"``, ``"cancelled"`` (a pole-zero pair that cancels
+        exactly) or ``"pole"`` (a natural frequency).
+    w, hz : str
+        sqrt(lambda) in rad/s and sqrt(lambda) / (2 pi) in Hz, correctly
+        rounded to ``dps`` significant digits.
+    radius, hz_radius : mpmath.mpf
+        Rigorous bounds on |w - true w| (rad/s) and |hz - true Hz|.
+    radius_text : str
+        ``radius`` as a decimal of two digits, rounded up.
+    lam_text : str
+        lambda correctly rounded to ``dps`` digits.
+    w_enclosure, hz_enclosure : flint.arb
+        Balls that contain the true w and Hz.
+    dps : int
+    """
+
+    root: object
+    kind: str
+    w: str
+    hz: str
+    radius: object
+    hz_radius: object
+    radius_text: str
+    lam_text: str
+    w_enclosure: object
+    hz_enclosure: object
+    dps: int
+
+    @property
+    def multiplicity(self):
+        return self.root.multiplicity
+
+    @property
+    def rigid(self):
+        """True for lambda = 0 exactly: a rigid-body mode (a pole), or a zero of the static response."""
+        return self.root.exact is not None and self.root.exact == 0
+
+    @property
+    def value(self):
+        """w as an mpmath number (the decimal ``w``)."""
+        with mpmath.workdps(self.dps + 5):
+            return mpmath.mpf(self.w)
+
+    def __float__(self):
+        return float(self.value)
+
+    def name(self):
+        """``"rigid-body mode"`` for a pole at lambda = 0, ``"static"`` for a zero there, else ``""``."""
+        if not self.rigid:
+            return ""
+        return "rigid-body mode" if self.kind in ("pole", "cancelled") else "static (w = 0)"
+
+    def to_dict(self):
+        """The JSON form: ``w``, ``hz`` (decimal strings), ``radius``, ``multiplicity``, ..."""
+        out = {"w": self.w, "hz": self.hz, "radius": self.radius_text,
+               "multiplicity": self.multiplicity, "lambda": self.lam_text}
+        if self.rigid:
+            out["rigid"] = True
+        return out
+
+    def __str__(self):
+        m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""
+        tag = f"  {self.name()}" if self.rigid else ""
+        return f"{self.w} rad/s  {self.hz} Hz{m}{tag}"
+
+
+def frequency(root, kind, dps):
+    """The :class:`Frequency` of a certified root lambda >= 0 (decided exactly), at ``dps`` digits."""
+    if not root.is_real or compare(root, 0) < 0:
+        raise InvalidValueError(f"lambda = {root.text} is not a real frequency (lambda < 0 or complex)")
+    if root.exact is not None:
+        q = Fraction(int(root.exact.numerator), int(root.exact.denominator))
+        ex = _exact_sqrt(q)
+    else:
+        q, ex = None, None
+    r, digits = root, max(root.dps, dps + _GUARD)
+    for _ in range(12):
+        prec = int(digits * 3.33) + 64
+        with flint.ctx.workprec(prec):
+            if q is not None:
+                lam_ball = flint.arb(flint.fmpq(q.numerator, q.denominator))
+            else:
+                if r.dps < digits:
+                    r = refine(r, digits)
+                lam_ball = r.enclosure.real
+            w_ball = flint.arb(flint.fmpq(ex.numerator, ex.denominator)) if ex is not None \
+                else lam_ball.nonnegative_part().sqrt()
+            hz_ball = w_ball / (2 * flint.arb.pi())
+            lam_r = (_round_sig(q, dps), abs(_round_sig(q, dps) - q)) if q is not None else _rounded(lam_ball, dps)
+            w_r = (_round_sig(ex, dps), abs(_round_sig(ex, dps) - ex)) if ex is not None else _rounded(w_ball, dps)
+            hz_r = (Fraction(0), Fraction(0)) if (ex is not None and ex == 0) else _rounded(hz_ball, dps)
+        if lam_r is not None and w_r is not None and hz_r is not None:
+            wb, hb = _round_up(w_r[1], 2), _round_up(hz_r[1], 2)
+            return Frequency(root, kind, _text(w_r[0], dps), _text(hz_r[0], dps), _mpf_up(wb), _mpf_up(hb),
+                             _text(wb, 2) if wb else "0", _text(lam_r[0], dps), w_ball, hz_ball, dps)
+        digits *= 2
+    raise PrecisionError(f"cannot round w = sqrt({root.text}) to {dps} digits")  # pragma: no cover
+
+
+@dataclass(frozen=True)
+class ComplexFrequency:
+    """A frequency off the real axis: a damped zero or pole, or an undamped zero with lambda < 0 or complex.
+
+    Attributes
+    ----------
+    root : roots.Root
+        The certified root it comes from: in s = i w (damped), or in lambda
+        (undamped, or a damped factor r(s^2) read as r(-lambda)).
+    kind : str
+        ``"zero"``, ``"cancelled"`` or ``"pole"``.
+    w, hz : str
+        w (rad/s) and w / (2 pi) (Hz) as ``"re + im j"`` text, each part to
+        ``dps`` significant digits; undamped, w = sqrt(lambda) (principal branch).
+    radius : mpmath.mpf
+        A rigorous bound on |w - true w|, rad/s.
+    lam_text : str
+        lambda = w^2 as text.
+    w_enclosure : flint.acb
+        A ball that contains the true w.
+    """
+
+    root: object
+    kind: str
+    w: str
+    hz: str
+    radius: object
+    radius_text: str
+    lam_text: str
+    w_enclosure: object
+    dps: int
+
+    @property
+    def multiplicity(self):
+        return self.root.multiplicity
+
+    def to_dict(self):
+        return {"w": self.w, "hz": self.hz, "radius": self.radius_text,
+                "multiplicity": self.multiplicity, "lambda": self.lam_text}
+
+    def __str__(self):
+        m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""
+        return f"w = {self.w} rad/s  (lambda = {self.lam_text}){m}"
+
+
+def _part_text(x, dps):
+    """(text, bound): the real ball x to dps digits (its midpoint rounded) and a bound on the error."""
+    if x.is_zero():
+        return "0", Fraction(0)
+    d = _round_sig(_frac(_fmpq_of_arb(x.mid())), dps)
+    lo, hi = _frac(_fmpq_of_arb(x.lower())), _frac(_fmpq_of_arb(x.upper()))
+    return _text(d, dps), max(abs(d - lo), abs(hi - d))
+
+
+def _complex_text(z, dps):
+    """(text, bound) of a complex ball, ``"re + im j"``; the bound covers both parts."""
+    (re, b1), (im, b2) = _part_text(z.real, dps), _part_text(z.imag, dps)
+    if im == "0":
+        return re, b1
+    sign = "-" if im.startswith("-") else "+"
+    return f"{re} {sign} {im.lstrip('-')}j", b1 + b2
+
+
+def _complex_frequency(w_ball, root, kind, dps):
+    """The :class:`ComplexFrequency` of the ball ``w_ball`` of w (computed from ``root``)."""
+    with flint.ctx.workprec(int((dps + _GUARD) * 3.33) + 64):
+        hz = w_ball / (2 * flint.arb.pi())
+        lam_ball = w_ball * w_ball
+    wt, wb = _complex_text(w_ball, dps)
+    ht, _ = _complex_text(hz, dps)
+    lt, _ = _complex_text(lam_ball, dps)
+    bound = _round_up(wb, 2)
+    return ComplexFrequency(root, kind, wt, ht, _mpf_up(bound), _text(bound, 2) if bound else "0", lt,
+                            w_ball, dps)
+
+
+# -- the spectrum of one response --------------------------------------------------------------------
+
+class _Table(tuple):
+    """A tuple of frequencies that prints as a table."""
+
+    def __str__(self):
+        if not self:
+            return "(none)"
+        return "\n".join(str(f) for f in self)
+
+    def _repr_pretty_(self, p, cycle):
+        p.text(str(self))
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """The certified zeros and poles of one response, in a frequency range.
+
+    Attributes
+    ----------
+    antiresonances : tuple of Frequency
+        Real frequencies where x_k = 0 exactly (roots of N_k / c), ascending.
+    cancelled : tuple of Frequency or ComplexFrequency
+        The cancelled pairs (roots of c = gcd(N_k, Delta)): natural
+        frequencies x_k does not show.  Neither peaks nor zeros.
+    poles : tuple of Frequency or ComplexFrequency
+        The natural frequencies x_k shows (roots of Delta / c): its resonances.
+    other_zeros : tuple of ComplexFrequency
+        Zeros at no real frequency: lambda < 0 or complex (undamped), or the
+        complex zeros of a damped response.  They are outside any range
+        filter (which applies to real frequencies, or to Re w when damped).
+    lo, hi : QQ or None
+        The range (rad/s) the lists were filtered to.
+    """
+
+    antiresonances: tuple
+    cancelled: tuple
+    poles: tuple
+    other_zeros: tuple
+    lo: object = None
+    hi: object = None
+
+    def __str__(self):
+        out = []
+        for title, items in (("antiresonances", self.antiresonances), ("cancelled pairs", self.cancelled),
+                             ("poles (resonances)", self.poles), ("zeros at no real frequency", self.other_zeros)):
+            out.append(f"{title}:")
+            out.extend(f"  {f}" for f in items)
+            if not items:
+                out.append("  (none)")
+        return "\n".join(out)
+
+    def _repr_pretty_(self, p, cycle):
+        p.text(str(self))
+
+    def _repr_html_(self):
+        colors = {"antiresonance": "#1b9e77", "cancelled": "#7570b3", "pole": "#d62728", "zero": "#555"}
+        rows = []
+        for items in (self.antiresonances, self.cancelled, self.poles, self.other_zeros):
+            for f in items:
+                tag = f.name() if isinstance(f, Frequency) and f.rigid else ""
+                rows.append(f"<tr><td style='color:{colors.get(f.kind, '#555')}'>{f.kind}</td>"
+                            f"<td style='font-family:monospace'>{f.w}</td><td style='font-family:monospace'>"
+                            f"{f.hz}</td><td>{f.multiplicity}</td><td>{tag}</td></tr>")
+        head = "".join(f"<th>{h}</th>" for h in ("kind", "w (rad/s)", "Hz", "multiplicity", ""))
+        return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+
+
+def _range(lo, hi):
+    lo = None if lo is None else as_rational(lo, "lower end of the frequency range")
+    hi = None if hi is None else as_rational(hi, "upper end of the frequency range")
+    if lo is not None and lo < 0:
+        raise InvalidValueError(f"the frequency range must start at w >= 0, got {lo}")
+    if lo is not None and hi is not None and hi < lo:
+        raise InvalidValueError(f"empty frequency range: lo = {lo} > hi = {hi}")
+    return lo, hi
+
+
+def _in_range(root, lo, hi):
+    """lo <= sqrt(lambda) <= hi for a root lambda >= 0, decided exactly (lambda against lo^2, hi^2)."""
+    return (lo is None or compare(root, lo * lo) >= 0) and (hi is None or compare(root, hi * hi) <= 0)
+
+
+def _real_frequency(root):
+    return root.is_real and compare(root, 0) >= 0
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """x_k(lambda) = numerator / denominator exactly, lambda = w^2 (undamped; Eq. Z1).
+
+    Attributes
+    ----------
+    dof : int
+        The response DOF k (1-based).
+    input : int or None
+        The input DOF j of a transfer receptance R[k, j]; None for the load f.
+    numerator, denominator : sympy.Poly
+        In ``lam`` over QQ, after cancellation: x_k = numerator / denominator
+        exactly, the denominator monic.
+    cancelled : sympy.Poly
+        The monic common factor c = gcd(N_k, Delta) that cancelled (1 when none).
+    structure : Structure
+    """
+
+    dof: int
+    input: object
+    numerator: object
+    denominator: object
+    cancelled: object
+    structure: object = field(repr=False)
+    pencil: object = field(default=None, repr=False, compare=False)
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    variable = lam
+
+    @classmethod
+    def _build(cls, structure, dof, input, Nk, Delta, pencil):
+        if Nk.is_zero():
+            one = flint.fmpq_poly([1])
+            return cls(dof, input, from_flint(Nk, lam), from_flint(one, lam), from_flint(one, lam), structure, pencil)
+        c = Nk.gcd(Delta)
+        c = c / c.leading_coefficient()
+        return cls(dof, input, from_flint(Nk / c, lam), from_flint(Delta / c, lam), from_flint(c, lam),
+                   structure, pencil)
+
+    @property
+    def identically_zero(self):
+        """True when x_k vanishes at every frequency (e.g. a DOF on a plane of symmetry)."""
+        return self.numerator.is_zero
+
+    @property
+    def damped(self):
+        return False
+
+    def describe(self):
+        s = self.structure
+        what = f"R[{self.dof}, {self.input}] (unit force at DOF {self.input})" if self.input is not None \
+            else "x_k under the load f"
+        return f"DOF {self.dof} ({s.labels[self.dof - 1]}) of {s.name}: {what}"
+
+    def _roots(self, name, dps):
+        key = (name, dps)
+        if key not in self._cache:
+            poly = getattr(self, name)
+            self._cache[key] = isolate(poly, dps + _GUARD) if not poly.is_zero and poly.degree() > 0 else []
+        return self._cache[key]
+
+    def spectrum(self, dps=30, lo=None, hi=None):
+        """The certified :class:`Spectrum` (antiresonances, cancelled pairs, poles) in [lo, hi] rad/s.
+
+        ``lo``, ``hi`` (rational-like, read exactly) filter the real
+        frequencies, decided exactly; zeros at no real frequency are always
+        listed.
+        """
+        lo, hi = _range(lo, hi)
+        sets = {}
+        for kind, name in (("antiresonance", "numerator"), ("cancelled", "cancelled"), ("pole", "denominator")):
+            real, other = [], []
+            for r in self._roots(name, dps):
+                if _real_frequency(r):
+                    if _in_range(r, lo, hi):
+                        real.append(frequency(r, kind, dps))
+                else:  # lambda < 0 or complex: w = sqrt(lambda), principal branch
+                    with flint.ctx.workprec(int((dps + _GUARD) * 3.33) + 64):
+                        wz = r.enclosure.sqrt()
+                    other.append(_complex_frequency(wz, r, "zero" if kind == "antiresonance" else kind, dps))
+            sets[kind] = (real, other)
+        return Spectrum(_Table(sets["antiresonance"][0]), _Table(sets["cancelled"][0] + sets["cancelled"][1]),
+                        _Table(sets["pole"][0] + sets["pole"][1]), _Table(sets["antiresonance"][1]), lo, hi)
+
+    def antiresonances(self, dps=30, lo=None, hi=None):
+        """The antiresonance frequencies of x_k in [lo, hi] (certified), ascending."""
+        return self.spectrum(dps, lo, hi).antiresonances
+
+    def poles(self, dps=30, lo=None, hi=None):
+        """The natural frequencies x_k shows (its resonances), ascending."""
+        return self.spectrum(dps, lo, hi).poles
+
+    def at(self, w):
+        """x_k at the frequency w (rad/s, rational-like, read exactly), exact over QQ.
+
+        Raises :class:`~antires_sym.errors.ResonanceError` at a pole.
+        """
+        from .errors import ResonanceError
+
+        q = as_rational(w, "frequency w")
+        x = flint.fmpq(int(q.numerator), int(q.denominator)) ** 2
+        d = _flint(self.denominator)(x)
+        if d == 0:
+            raise ResonanceError(f"w = {q} rad/s is a natural frequency x_{self.dof} shows: it resonates there")
+        v = _flint(self.numerator)(x) / d
+        return QQ(int(v.p), int(v.q))
+
+    def full(self):
+        """(N_k, Delta): numerator and denominator *before* cancellation (monic Delta)."""
+        return self.numerator * self.cancelled, self.denominator * self.cancelled
+
+    def to_float(self):
+        """Float ascending coefficients (numerator, denominator) in lambda, for plotting."""
+        import numpy as np
+
+        return (np.array([float(c) for c in _flint(self.numerator).coeffs()] or [0.0]),
+                np.array([float(c) for c in _flint(self.denominator).coeffs()]))
+
+
+_flint = to_flint
+
+
+# -- damped: s = i w --------------------------------------------------------------------------------
+
+def _even_part(q):
+    """r with q(s) = r(s^2) when q is even (q(-s) = q(s)), else None."""
+    c = q.coeffs()
+    if any(c[i] != 0 for i in range(1, len(c), 2)):
+        return None
+    return flint.fmpq_poly(c[0::2])
+
+
+def _in_w(p):
+    """p(s) at s = i w: the (real, imaginary) parts as QQ polynomials in w (coefficients c_j i^j)."""
+    c = p.coeffs()
+    re = [c[j] * (-1) ** (j // 2) if j % 2 == 0 else 0 for j in range(len(c))]
+    im = [c[j] * (-1) ** (j // 2) if j % 2 == 1 else 0 for j in range(len(c))]
+    return from_flint(flint.fmpq_poly(re), w), from_flint(flint.fmpq_poly(im), w)
+
+
+@dataclass(frozen=True)
+class DampedFrequencyResponse:
+    """x_k(w) of a damped structure: a rational function of w over QQ_I, cancelled exactly.
+
+    Held as polynomials in s = i w over QQ (``numerator_s``, ``denominator_s``,
+    ``cancelled_s``: det(K + s C + s^2 M) and the bordered determinants);
+    :attr:`numerator` and :attr:`denominator` are the same in w, as pairs
+    (real part, imaginary part) of QQ polynomials (coefficients c_j i^j).
+    """
+
+    dof: int
+    input: object
+    numerator_s: object
+    denominator_s: object
+    cancelled_s: object
+    structure: object = field(repr=False)
+    pencil: object = field(default=None, repr=False, compare=False)
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    variable = w
+
+    @classmethod
+    def _build(cls, structure, dof, input, Nk, Delta, pencil):
+        s = Symbol("s")
+        if Nk.is_zero():
+            one = flint.fmpq_poly([1])
+            return cls(dof, input, from_flint(Nk, s), from_flint(one, s), from_flint(one, s), structure, pencil)
+        c = Nk.gcd(Delta)
+        c = c / c.leading_coefficient()
+        return cls(dof, input, from_flint(Nk / c, s), from_flint(Delta / c, s), from_flint(c, s), structure, pencil)
+
+    @property
+    def identically_zero(self):
+        return self.numerator_s.is_zero
+
+    @property
+    def damped(self):
+        return True
+
+    @property
+    def numerator(self):
+        """The numerator in w: (real, imaginary) QQ polynomials."""
+        return _in_w(_flint(self.numerator_s))
+
+    @property
+    def denominator(self):
+        return _in_w(_flint(self.denominator_s))
+
+    @property
+    def cancelled(self):
+        return _in_w(_flint(self.cancelled_s))
+
+    describe = FrequencyResponse.describe
+
+    def _factor_roots(self, name, dps):
+        """[(how, roots, e)] per irreducible factor q^e of a polynomial in s, decided exactly.
+
+        ``how`` is ``"lambda"`` for q(s) = r(s^2) (roots of r(-lambda), lambda =
+        w^2: real frequencies where lambda >= 0) and ``"s"`` otherwise (no root
+        on the imaginary axis but s = 0: q irreducible and not even has no
+        pair +-i w0, w0 > 0).
+        """
+        key = (name, dps)
+        if key not in self._cache:
+            out = []
+            poly = getattr(self, name)
+            if not poly.is_zero and poly.degree() > 0:
+                for q, e in _flint(poly).factor()[1]:
+                    r = _even_part(q) if q.degree() > 1 else (flint.fmpq_poly([0, 1]) if q.coeffs()[0] == 0 else None)
+                    if q.degree() == 1 and q.coeffs()[0] == 0:  # s = 0: w = 0, lambda = 0
+                        out.append(("lambda", isolate(flint.fmpq_poly([0, 1]), dps + _GUARD), e))
+                    elif r is not None:
+                        rl = flint.fmpq_poly([c * (-1) ** i for i, c in enumerate(r.coeffs())])
+                        out.append(("lambda", isolate(rl, dps + _GUARD), e))
+                    else:
+                        out.append(("s", isolate(q, dps + _GUARD), e))
+            self._cache[key] = out
+        return self._cache[key]
+
+    def _classify(self, name, kind, dps, lo, hi):
+        """(real frequencies, complex frequencies w = -i s with Re w >= 0) of the roots of ``name``."""
+        real, other = [], []
+        label = "zero" if kind == "antiresonance" else kind
+        prec = int((dps + _GUARD) * 3.33) + 64
+        for how, roots, e in self._factor_roots(name, dps):
+            for r in roots:
+                r = replace(r, multiplicity=r.multiplicity * e)
+                if how == "lambda" and _real_frequency(r):
+                    if _in_range(r, lo, hi):
+                        real.append(frequency(r, kind, dps))
+                    continue
+                with flint.ctx.workprec(prec):
+                    if how == "lambda":  # s^2 = -lambda: both roots s, w = -i s
+                        s0 = (-r.enclosure).sqrt()
+                        balls = [s0, -s0]
+                    else:
+                        balls = [r.enclosure]
+                    ws = [b * flint.acb(0, -1) for b in balls]
+                for wz in ws:
+                    if wz.real < 0:  # Re w < 0: the mirror image -conj(w) is listed instead
+                        continue
+                    re = float(wz.real.mid())
+                    if (lo is None or re >= float(lo)) and (hi is None or re <= float(hi)):
+                        other.append(_complex_frequency(wz, r, label, dps))
+        real.sort(key=lambda f: float(f.w_enclosure.mid()))
+        other.sort(key=lambda f: (float(f.w_enclosure.real.mid()), float(f.w_enclosure.imag.mid())))
+        return real, other
+
+    def spectrum(self, dps=30, lo=None, hi=None):
+        """As :meth:`FrequencyResponse.spectrum`; complex frequencies w = -i s with Re w >= 0."""
+        lo, hi = _range(lo, hi)
+        za, zo = self._classify("numerator_s", "antiresonance", dps, lo, hi)
+        ca, co = self._classify("cancelled_s", "cancelled", dps, lo, hi)
+        pa, po = self._classify("denominator_s", "pole", dps, lo, hi)
+        return Spectrum(_Table(za), _Table(ca + co), _Table(pa + po), _Table(zo), lo, hi)
+
+    def antiresonances(self, dps=30, lo=None, hi=None):
+        return self.spectrum(dps, lo, hi).antiresonances
+
+    def poles(self, dps=30, lo=None, hi=None):
+        return self.spectrum(dps, lo, hi).poles
+
+    def at(self, w_value):
+        """x_k at the real frequency w (rational-like, exact), a QQ_I number."""
+        from sympy import QQ_I
+
+        from .errors import ResonanceError
+
+        q = as_rational(w_value, "frequency w")
+        def val(p):
+            re, im = _in_w(_flint(p))
+            return QQ_I(re.eval(q), im.eval(q))
+        d = val(self.denominator_s)
+        if d == QQ_I.zero:
+            raise ResonanceError(f"w = {q} rad/s is a pole of x_{self.dof}")
+        return val(self.numerator_s) / d
+
+
+def natural_frequencies(structure, dps=30, lo=None, hi=None):
+    """The natural frequencies of an undamped structure as :class:`Frequency` objects, in [lo, hi] rad/s.
+
+    The certified roots lambda >= 0 of det(K - lambda M) from
+    :func:`antires_sym.appendant.natural_frequencies` (massless DOF condensed
+    exactly), with w and Hz correctly rounded to ``dps`` digits; rigid-body
+    modes (lambda = 0) have ``rigid`` True.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> [str(f) for f in natural_frequencies(helicopter(), dps=6, hi=30)]
+    ['0 rad/s  0 Hz (x2)  rigid-body mode', '25.3195 rad/s  4.02973 Hz', '30.0000 rad/s  4.77465 Hz']
+    """
+    from .appendant import natural_frequencies as certified
+
+    lo, hi = _range(lo, hi)
+    return _Table(frequency(nf.lam, "pole", dps) for nf in certified(structure, dps=dps + _GUARD)
+                  if _in_range(nf.lam, lo, hi))
+
+
+# -- structures for the checks ---------------------------------------------------------------------
+
+def grounded(structure, dof):
+    """The structure with DOF ``dof`` fixed (its row and column removed): the constrained pencil.
+
+    By Cramer's rule the driving-point receptance R[k, k] = det(Z with row and
+    column k removed) / det(Z), so the driving-point antiresonances of DOF k
+    are the natural frequencies of ``grounded(structure, k)`` (up to the pairs
+    that cancel).  The DOF after k move down by one; the load keeps its other
+    entries and the element table is dropped.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> grounded(helicopter(), 31).N
+    43
+    """
+    k = structure.dof_index(dof)
+    keep = [i for i in range(structure.N) if i != k]
+
+    def cut(A):
+        return None if A is None else A.extract(keep, keep)
+
+    f = structure.f.extract(keep, [0])
+    labels = tuple(structure.labels[i] for i in keep)
+    return Structure(M=cut(structure.M), K=cut(structure.K), f=f, C=cut(structure.C), labels=labels,
+                     name=f"{structure.name} with DOF {dof} grounded")

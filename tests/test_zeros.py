@@ -1,0 +1,381 @@
+"""antires_sym.zeros: exact zeros and poles of x_k(w), against independent constructions.
+
+Exact results are compared with ==: against exact solves of Z(w) x = f at rational w (a different
+algorithm: elimination, not determinants and interpolation), against the characteristic polynomial
+of the structure with DOF k grounded (the constrained-eigenvalue theorem, through M^-1 K and
+charpoly), against closed forms.  The float routes (the bordered pencil in lambda, and
+python-control / Slycot's transmission zeros of the state-space form) are held to their own
+first-order error bounds, and must find exactly the antiresonances plus the cancelled pairs.
+"""
+
+from fractions import Fraction
+
+import control  # the `control` extra is part of `test`: CI installs it, so this import never skips
+import flint
+import mpmath
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from strategies import examples, frequencies, structures
+from structures import chain
+from sympy import QQ, QQ_I
+from sympy.polys.matrices import DomainMatrix
+
+from antires_sym import pencil, zeros
+from antires_sym.appendant import absorber, assemble_coupled, beam, characteristic_polynomial
+from antires_sym.errors import InputError, InvalidValueError, ResonanceError, UnknownDOFError
+from antires_sym.impedance import Receptance, solve
+from antires_sym.model import Structure
+from antires_sym.models import helicopter
+from antires_sym.models.chain import beam_chain
+from antires_sym.roots import isolate, to_flint
+from antires_sym.testing import check_frequencies
+
+EPS = np.finfo(float).eps
+
+
+def monic(p):
+    f = to_flint(p)
+    return f / f.leading_coefficient()
+
+
+def exact_solve(s, w, input=None):
+    """x(w) by exact elimination (impedance.solve: flint fmpq_mat or SymPy lu_solve), no determinants."""
+    if input is None:
+        return [row[0] for row in Receptance(s, w).response().to_list()]
+    return [row[0] for row in Receptance(s, w).columns([input]).to_list()]
+
+
+# -- closed forms --------------------------------------------------------------------------------
+
+def test_two_masses_closed_form():
+    # m1 = 2, m2 = 1, k1 = 1000 (ground), k2 = 400, load on mass 1:
+    # x_1 = (400 - lambda) / (2 lambda^2 - 2200 lambda + 400000), x_2 = 400 / (same)
+    s = chain(["1000", "400"], ["2", "1"])
+    x1, x2 = zeros.response(s, 1), zeros.response(s, 2)
+    assert x1.numerator.all_coeffs() == [QQ(-1, 2), 200] and x1.denominator.all_coeffs() == [1, -1100, 200000]
+    assert x2.numerator.all_coeffs() == [200] and x1.cancelled.all_coeffs() == [1]
+    sp = x1.spectrum(dps=20)
+    assert [f.w for f in sp.antiresonances] == ["20.000000000000000000"]
+    assert sp.antiresonances[0].root.exact == 400 and sp.antiresonances[0].radius == 0
+    # poles: lambda = 550 -+ sqrt(102500) = 550 -+ 50 sqrt(41)
+    with mpmath.workdps(40):
+        lam = [550 - 50 * mpmath.sqrt(41), 550 + 50 * mpmath.sqrt(41)]
+        assert [f.w for f in sp.poles] == [mpmath.nstr(mpmath.sqrt(v), 20, strip_zeros=False) for v in lam]
+    assert zeros.determinant(s).all_coeffs() == [2, -2200, 400000]
+
+
+def test_exact_value_equals_an_exact_solve(heli):
+    x = zeros.response(heli, 31)
+    for w in ("60", "52", "96.59", "3/7", "1000"):
+        assert x.at(w) == exact_solve(heli, w)[30]
+    n, d = x.full()
+    assert monic(d) == monic(zeros.determinant(heli))
+    with pytest.raises(ResonanceError):  # w = 1 is the natural frequency of one mass on one spring
+        zeros.response(chain(["1"], ["1"]), 1).at(1)
+
+
+@given(s=structures(max_n=5), w=frequencies, data=st.data())
+@examples(40)
+def test_random_structures_exact(s, w, data):
+    k = data.draw(st.integers(1, s.N))
+    j = data.draw(st.one_of(st.none(), st.integers(1, s.N)))
+    x = zeros.response(s, k, input=j)
+    try:
+        ref = exact_solve(s, w, j)[k - 1]
+    except ResonanceError:  # Z(w) is singular: w^2 is a pole of x_k, or a cancelled pair (x_k stays finite)
+        n, d = x.full()
+        assert d.eval(w * w) == 0
+        if x.cancelled.eval(w * w) == 0 and x.denominator.eval(w * w) != 0:
+            assert x.at(w) == x.numerator.eval(w * w) / x.denominator.eval(w * w)
+        else:
+            with pytest.raises(ResonanceError):
+                x.at(w)
+        return
+    assert x.at(w) == ref
+    # the transfer receptance is symmetric: R[k, j] == R[j, k], exactly
+    if j is not None:
+        y = zeros.response(s, j, input=k)
+        assert (y.numerator, y.denominator) == (x.numerator, x.denominator)
+    # cancellation is exact and complete: numerator and denominator coprime, the cancelled factor divides Delta
+    num, den, c = (to_flint(p) for p in (x.numerator, x.denominator, x.cancelled))
+    if not x.identically_zero:  # (x_k = 0 is reported as 0 / 1)
+        assert num.gcd(den).degree() == 0
+        assert monic(zeros.determinant(s)) == den * c
+
+
+# -- the constrained-eigenvalue theorem and interlacing ---------------------------------------------
+
+def driving_point_checks(s, k):
+    """N_kk * c = char. polynomial of s with DOF k grounded; Delta = char. polynomial of s; interlacing."""
+    x = zeros.response(s, k, input=k)
+    N, D = x.full()
+    assert monic(N) == to_flint(characteristic_polynomial(zeros.grounded(s, k)))
+    assert monic(D) == to_flint(characteristic_polynomial(s))
+    # after cancellation poles p and zeros z of R[k, k] interlace strictly: p1 < z1 < p2 < ... < z_{n-1} < p_n,
+    # all simple.  Decided exactly: the roots of num * den are isolated and sorted exactly, and each is
+    # attributed to num or den by exact divisibility of its irreducible factor.
+    num, den = to_flint(x.numerator), to_flint(x.denominator)
+    seq = []
+    for r in isolate(num * den, 10):
+        assert r.is_real and r.multiplicity == 1
+        seq.append("z" if num % r.factor == 0 else "p")
+    assert seq == ["p"] + ["z", "p"] * (len(seq) // 2), seq
+    return x
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5])
+def test_spring_mass_chains(n):
+    ks = [str(Fraction(3 + i, 2 + i % 3)) for i in range(n)]
+    ms = [str(Fraction(1 + (i * 7) % 5, 3)) for i in range(n)]
+    s = chain(ks, ms)
+    for k in range(1, n + 1):
+        driving_point_checks(s, k)
+
+
+@pytest.mark.parametrize("clamped", [True, False])
+def test_beam_chains(clamped):
+    s = beam_chain(3, EI1="1/3", L=2, m0="3/4", clamped=clamped)
+    for k in range(1, s.N + 1):
+        x = driving_point_checks(s, k)
+        if not clamped:  # free-free: lambda = 0 (the rigid-body modes) is a pole of every driving point, named
+            pole = x.spectrum(dps=10).poles[0]
+            assert pole.rigid and pole.name() == "rigid-body mode"
+
+
+@given(s=structures(max_n=5), data=st.data())
+@examples(40)
+def test_random_driving_points(s, data):
+    driving_point_checks(s, data.draw(st.integers(1, s.N)))
+
+
+def test_helicopter_driving_point_31(heli):
+    driving_point_checks(heli, 31)
+
+
+# -- the helicopter ----------------------------------------------------------------------------------
+
+def test_helicopter_dof_31(heli):
+    x = zeros.response(heli, 31)
+    assert (x.numerator.degree(), x.denominator.degree(), x.cancelled.degree()) == (20, 22, 22)
+    sp = x.spectrum(dps=30)
+    # every cancelled pair is a natural frequency of the helicopter, never an antiresonance
+    D = to_flint(zeros.determinant(heli))
+    assert all(D % f.root.factor == 0 for f in sp.cancelled)
+    assert not any(D % f.root.factor == 0 for f in sp.antiresonances)
+    # the rigid pitch of the fuselage (not excited by the symmetric load) and the rotor's 1/rev mode cancel
+    assert sp.cancelled[0].rigid and sp.cancelled[0].name() == "rigid-body mode"
+    assert sp.cancelled[1].root.exact == 900 and sp.cancelled[1].w == "30." + "0" * 28
+    assert sp.poles[0].rigid  # heave
+    assert len(sp.antiresonances) == 19 and len(sp.other_zeros) == 1
+    near = [f for f in sp.antiresonances if 50 < float(f) < 100]
+    assert [f.w[:12] for f in near] == ["52.030286914", "77.885660972", "96.594912266"]
+    # each is a sign change of the exact response (exact values at rationals on either side)
+    for f in near:
+        lo_, hi_ = f.w_enclosure.lower(), f.w_enclosure.upper()
+        a = x.at(QQ(*_ratio(lo_)) - QQ(1, 10**25))
+        b = x.at(QQ(*_ratio(hi_)) + QQ(1, 10**25))
+        assert a * b < 0
+    # DOF 34, the rotation at the plane of symmetry, never moves
+    assert zeros.response(heli, 34).identically_zero
+
+
+def _ratio(arb):
+    man, exp = arb.man_exp()
+    man, exp = int(man), int(exp)
+    return (man * 2**exp, 1) if exp >= 0 else (man, 2**-exp)
+
+
+def test_range_is_decided_exactly():
+    s = chain(["1000", "400"], ["2", "1"])
+    x = zeros.response(s, 1)
+    assert len(x.antiresonances(lo=20, hi=20)) == 1          # w = 20 exactly, both ends included
+    assert len(x.antiresonances(lo="20.0000000000000000000001")) == 0
+    assert len(x.antiresonances(hi="19.9999999999999999999999")) == 0
+    with pytest.raises(InvalidValueError):
+        x.spectrum(lo=6, hi=5)
+    with pytest.raises(InvalidValueError):
+        x.spectrum(lo=-1)
+
+
+def test_correctly_rounded_text(heli):
+    # the printed w and Hz are the true values rounded to dps digits: compare with 80-digit values
+    x = zeros.response(heli, 31)
+    for dps in (3, 8, 17):
+        sp = x.spectrum(dps=dps, hi=300)
+        for f in list(sp.antiresonances) + list(sp.poles):
+            if f.rigid:
+                continue
+            r = f.root if f.root.dps >= 90 else __import__("antires_sym.roots", fromlist=["refine"]).refine(f.root, 90)
+            with mpmath.workdps(90):
+                wv = mpmath.sqrt(r.value)
+                want_w = mpmath.nstr(wv, dps, min_fixed=-4, max_fixed=dps, strip_zeros=False).rstrip(".")
+                want_hz = mpmath.nstr(wv / (2 * mpmath.pi), dps, min_fixed=-4, max_fixed=dps,
+                                      strip_zeros=False).rstrip(".")
+                assert f.w == want_w and f.hz == want_hz
+                assert abs(mpmath.mpf(f.w) - wv) <= f.radius and abs(mpmath.mpf(f.hz) - wv / (2 * mpmath.pi)) \
+                    <= f.hz_radius
+
+
+def test_multiplicities_and_static_zero():
+    # two identical, uncoupled masses, load on both: the double natural frequency appears once in x_1
+    # (the other mode is cancelled), and a transfer from a DOF with no path gives x identically zero
+    M = DomainMatrix([[QQ(1), QQ(0)], [QQ(0), QQ(1)]], (2, 2), QQ)
+    K = DomainMatrix([[QQ(4), QQ(0)], [QQ(0), QQ(4)]], (2, 2), QQ)
+    s = Structure(M=M, K=K, f=DomainMatrix([[QQ(1)], [QQ(1)]], (2, 1), QQ))
+    sp = zeros.response(s, 1).spectrum(dps=5)
+    assert [f.w for f in sp.poles] == ["2.0000"] and [f.w for f in sp.cancelled] == ["2.0000"]
+    assert zeros.response(s, 1, input=2).identically_zero
+    # two free masses on one spring (K singular), load on DOF 1: the rigid-body pole at lambda = 0 is named
+    Kf = DomainMatrix([[QQ(1), QQ(-1)], [QQ(-1), QQ(1)]], (2, 2), QQ)
+    sf = Structure(M=M, K=Kf, f=DomainMatrix([[QQ(1)], [QQ(0)]], (2, 1), QQ))
+    sp = zeros.response(sf, 1).spectrum(dps=5)
+    assert sp.poles[0].rigid and [f.w for f in sp.poles] == ["0", "1.4142"]
+    assert [f.w for f in sp.antiresonances] == ["1.0000"]
+
+
+def test_zero_at_no_real_frequency():
+    # K = [[2, -3], [-3, 5]] (positive definite), M = I: adj(K - lambda I) = [[5 - lambda, 3], [3, 2 - lambda]],
+    # so x_1 has the numerator (5 - lambda) f_1 + 3 f_2: 11 - lambda for f = (1, 2), -4 - lambda for f = (1, -3)
+    M = DomainMatrix([[QQ(1), QQ(0)], [QQ(0), QQ(1)]], (2, 2), QQ)
+    K = DomainMatrix([[QQ(2), QQ(-3)], [QQ(-3), QQ(5)]], (2, 2), QQ)
+    s = Structure(M=M, K=K, f=DomainMatrix([[QQ(1)], [QQ(2)]], (2, 1), QQ))
+    assert zeros.response(s, 1).numerator.all_coeffs() == [-1, 11]
+    s2 = s.with_load([1, -3])  # a zero at lambda = -4: w = 2i, at no real frequency
+    sp = zeros.response(s2, 1).spectrum(dps=6)
+    assert sp.antiresonances == () and len(sp.other_zeros) == 1
+    assert sp.other_zeros[0].lam_text == "-4.00000" and sp.other_zeros[0].w == "0 + 2.00000j"
+
+
+# -- damped ------------------------------------------------------------------------------------------
+
+def test_damped_value_equals_an_exact_solve():
+    s = chain(["1000", "400"], ["2", "1"])
+    C = DomainMatrix([[QQ(3), QQ(-1)], [QQ(-1), QQ(1)]], (2, 2), QQ)
+    sd = s.with_damping(C)
+    x = zeros.response(sd, 2)
+    assert x.damped and x.numerator_s.degree() == 1  # N_2 = 400 + s (the damper between the masses)
+    for w in ("1/3", "20", "37"):
+        assert x.at(w) == exact_solve(sd, w)[1]
+    re, im = x.numerator  # (400 + i w) / det M, det M = 2 (the denominator is monic)
+    assert re.all_coeffs() == [200] and im.all_coeffs() == [QQ(1, 2), 0]
+    assert x.spectrum(dps=8).antiresonances == ()
+
+
+def test_damped_helicopter_keeps_the_fuselage_zeros(heli):
+    # the rotor damping cannot reach the fuselage: x_31 = 0 exactly where the fuselage transfer vanishes
+    und = zeros.response(heli, 31).spectrum(dps=20, hi=100)
+    dam = zeros.response(helicopter(damping=True), 31).spectrum(dps=20, hi=100)
+    kept = [f.w for f in dam.antiresonances]
+    assert kept == ["23.671432870264166569", "77.885660972434271740"]
+    assert set(kept) < {f.w for f in und.antiresonances}
+    # ... while the rotor's own zeros (52.03, 96.59) move off the axis
+    assert any(abs(complex(f.w.replace(" ", "")) - 50.02 - 14.11j) < 0.01 for f in dam.other_zeros)
+
+
+# -- the float routes -------------------------------------------------------------------------------
+
+def state_space(s, dof, input=None):
+    """(A, B, C, D) of M x'' + K x = f u, y = x_dof, in float (needs M invertible)."""
+    N = s.N
+    K = np.array(s.K.to_Matrix(), dtype=float)
+    M = np.array(s.M.to_Matrix(), dtype=float)
+    f = np.array(s.f.to_Matrix(), dtype=float)[:, 0] if input is None else np.eye(N)[input - 1]
+    Mi = np.linalg.solve(M, np.column_stack([K, f]))
+    A = np.block([[np.zeros((N, N)), np.eye(N)], [-Mi[:, :N], np.zeros((N, N))]])
+    B = np.concatenate([np.zeros(N), Mi[:, N]])[:, None]
+    Cm = np.zeros((1, 2 * N))
+    Cm[0, dof - 1] = 1.0
+    return A, B, Cm, np.zeros((1, 1)), np.linalg.cond(M)
+
+
+def rosenbrock_estimates(A, B, C, D, zs, cond_M):
+    """First-order error bounds of the transmission zeros s of (A, B, C, D) as eigenvalues of the
+    system pencil P(s) = [[A - s I, B], [C, D]] (what AB08ND reduces and QZ solves).
+
+    A backward perturbation E of P (||E|| <~ eps ||[A B; C D]||, plus the rounding of M^-1 K that
+    forms A: eps cond(M) ||A||) moves a simple zero by |u^H E v| / |u^H F v| <= ||E|| / |u^H F v|,
+    with u, v the unit left and right null vectors of P(s) (two steps of inverse iteration at the
+    float zero) and F = diag(I, 0) the pencil's s-part.  That bound is the estimate."""
+    n = A.shape[0]
+    P0 = np.block([[A, B], [C, D]]).astype(complex)
+    F = np.zeros_like(P0)
+    F[:n, :n] = np.eye(n)
+    scale = EPS * (np.linalg.norm(P0, 2) + cond_M * np.linalg.norm(A, 2))
+    rng = np.random.default_rng(7)
+    out = []
+    for z in zs:
+        P = P0 - z * F
+        u = v = rng.standard_normal(P.shape[0]) + 0j
+        try:
+            for _ in range(2):
+                v = np.linalg.solve(P, v)
+                v /= np.linalg.norm(v)
+                u = np.linalg.solve(P.conj().T, u)
+                u /= np.linalg.norm(u)
+        except np.linalg.LinAlgError:  # P(z) exactly singular in float: its singular vectors
+            U, _, Vh = np.linalg.svd(P)
+            u, v = U[:, -1], Vh[-1].conj()
+        out.append(scale / max(abs(u.conj() @ F @ v), EPS))
+    return np.array(out)
+
+
+def float_routes_agree(s, dof, input=None):
+    x = zeros.response(s, dof, input=input)
+    pr = pencil.frequencies(s, dof, input=input)
+    check_frequencies(s, dof, pr.finite, pr.errors, input=input, response=x).assert_ok()
+    A, B, C, D, cm = state_space(s, dof, input)
+    zs = control.zeros(control.ss(A, B, C, D))
+    check_frequencies(s, dof, zs, rosenbrock_estimates(A, B, C, D, zs, cm), input=input, variable="s",
+                      response=x).assert_ok()
+    # the counts: each route finds deg N_k zeros, i.e. the antiresonances and the cancelled pairs
+    n, _ = x.full()
+    assert len(pr.finite) == n.degree() and len(zs) == 2 * n.degree()
+    return x
+
+
+def test_float_routes_on_the_helicopter(heli):
+    x = float_routes_agree(heli, 31)
+    assert x.cancelled.degree() == 22  # 22 of the 42 float zeros of each route are cancelled pairs
+
+
+@pytest.mark.parametrize("dof, input", [(1, None), (2, None), (3, 1), (6, 2)])
+def test_float_routes_on_a_beam(dof, input):
+    float_routes_agree(beam_chain(3, EI1="1/3", L=2, m0="3/4"), dof, input)
+
+
+@given(s=structures(max_n=5), data=st.data())
+@examples(30)
+def test_float_routes_on_random_structures(s, data):
+    k = data.draw(st.integers(1, s.N))
+    x = zeros.response(s, k)
+    n, _ = x.full()
+    if x.identically_zero or any(r.multiplicity > 1 for r in isolate(n, 5)):
+        return  # a multiple zero moves like eps^(1/m): first-order bounds do not apply to it
+    float_routes_agree(s, k)
+
+
+def test_coupled_structure_absorber(heli):
+    # Method 2's coupled structure: an absorber tuned to k/m = 60^2 on DOF 33 makes w = 60 an exact zero of x_33
+    sc = assemble_coupled(heli, [absorber(33, k=3600, m=1)])
+    x = float_routes_agree(sc, 33)
+    first = x.antiresonances(dps=10, lo=59, hi=61)[0]
+    assert first.w == "60.00000000" and first.root.exact == 3600
+
+
+def test_the_float_check_can_fail(heli):
+    # the cross-check is not vacuous: a lost cancelled pair, or one zero moved by 1e-4 (relative; its tolerance
+    # there is 440 x the pencil's first-order bound, 8e-6 relative: the 1e10 hub spring dominates ||A||), fails
+    x = zeros.response(heli, 31)
+    pr = pencil.frequencies(heli, 31)
+    assert check_frequencies(heli, 31, pr.finite, pr.errors, response=x).ok
+    c = 900.0  # the cancelled pair at w = 30 rad/s
+    i = int(np.argmin(np.abs(pr.finite - c)))
+    lost = np.delete(pr.finite, i), np.delete(pr.errors, i)
+    assert not check_frequencies(heli, 31, *lost, response=x).ok
+    j = int(np.argmin(np.abs(pr.finite - 52.0302869148 ** 2)))
+    moved = pr.finite.copy()
+    moved[j] *= 1 + 1e-4
+    report = check_frequencies(heli, 31, moved, pr.errors, response=x)
+    assert not report.ok and "2707.15" in str(report.worst.where)
