@@ -11,7 +11,6 @@ first-order error bounds, and must find exactly the antiresonances plus the canc
 from fractions import Fraction
 
 import control  # the `control` extra is part of `test`: CI installs it, so this import never skips
-import flint
 import mpmath
 import numpy as np
 import pytest
@@ -19,13 +18,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 from strategies import examples, frequencies, structures
 from structures import chain
-from sympy import QQ, QQ_I
+from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from antires_sym import pencil, zeros
-from antires_sym.appendant import absorber, assemble_coupled, beam, characteristic_polynomial
+from antires_sym.appendant import absorber, assemble_coupled, characteristic_polynomial
 from antires_sym.errors import InputError, InvalidValueError, ResonanceError, UnknownDOFError
-from antires_sym.impedance import Receptance, solve
+from antires_sym.impedance import Receptance
 from antires_sym.model import Structure
 from antires_sym.models import helicopter
 from antires_sym.models.chain import beam_chain
@@ -379,3 +378,21 @@ def test_the_float_check_can_fail(heli):
     moved[j] *= 1 + 1e-4
     report = check_frequencies(heli, 31, moved, pr.errors, response=x)
     assert not report.ok and "2707.15" in str(report.worst.where)
+
+
+def test_bad_input_is_named():
+    s = chain(["1000", "400"], ["2", "1"])
+    with pytest.raises(UnknownDOFError, match="DOF 3"):
+        zeros.response(s, 3)
+    with pytest.raises(UnknownDOFError, match="DOF 0"):
+        zeros.response(s, 1, input=0)
+    with pytest.raises(InputError, match="Structure"):
+        zeros.response("helicopter", 1)
+    # a DOF with neither mass nor stiffness: det(K - lambda M) = 0 for every lambda
+    M = DomainMatrix([[QQ(1), QQ(0)], [QQ(0), QQ(0)]], (2, 2), QQ)
+    K = DomainMatrix([[QQ(1), QQ(0)], [QQ(0), QQ(0)]], (2, 2), QQ)
+    mech = Structure(M=M, K=K, f=DomainMatrix([[QQ(1)], [QQ(0)]], (2, 1), QQ), name="mechanism")
+    with pytest.raises(InputError, match="identically zero for mechanism"):
+        zeros.response(mech, 1)
+    with pytest.raises(InvalidValueError):
+        zeros.response(s, 1).spectrum(lo="nan")
