@@ -31,13 +31,13 @@ Algorithm (fraction-free, integer only, no gcd in the elimination):
 
 The exact result is large: every entry of R is a ratio of two numbers of up
 to ``det_digits`` digits (Hadamard's bound on det A).  :func:`estimate`
-reports N, the bandwidth, the digit growth and the size of the result
-*before* any work is done, and :func:`check` refuses a solve whose result
-would exceed a configurable limit (:class:`~antires_sym.errors.WorkLimitError`).
+reports N, the bandwidth, the digit growth, the size of the result and the
+expected time *before* any work is done, and :func:`check` refuses a solve
+above the limits in force (:mod:`antires_sym.work`: ``--max-seconds``,
+``--max-megabytes``; :class:`~antires_sym.errors.WorkLimitError`).
 """
 
 import math
-import os
 from dataclasses import dataclass
 
 import flint
@@ -45,6 +45,7 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 from sympy.polys.matrices._dfm import DFM
 
+from . import work
 from .errors import InputError, ResonanceError, WorkLimitError
 
 __all__ = [
@@ -57,9 +58,18 @@ __all__ = [
     "use_banded",
 ]
 
-DEFAULT_MAX_MEGABYTES = 1024
+DEFAULT_MAX_MEGABYTES = work.DEFAULT_MAX_MEGABYTES
 """Default limit on the estimated size of an exact solution (MB of numerators
 and denominators).  N = 1000 beam chain, 9 columns: about 35 MB."""
+
+# Time models of the two exact solvers, fitted on the reference machine (work.REFERENCE) to
+# beam chains of N = 200..800 with 7 right-hand sides (benchmarks/bench_large.py prints them
+# beside the measured times).  Banded Bareiss: N lo (lo + up + 1 + m) updates of entries whose
+# size grows to det_digits, each costing about (digits / 1000)^1.4 (GMP multiplication and exact
+# division at these sizes).  Dense flint (Dixon lifting): N^2 m det_digits word operations.
+_BANDED_SECONDS = 5.2e-6
+_BANDED_POWER = 1.4
+_DENSE_SECONDS = 2.7e-10
 
 BANDED_MIN_N = 120
 """Below this size the dense flint solve is as fast and is used instead."""
@@ -140,6 +150,9 @@ class WorkEstimate:
         numerator and a denominator of det_digits digits.
     method : str
         ``"banded"`` or ``"dense"`` (see :func:`use_banded`).
+    seconds : float
+        Expected CPU time of the solve (a model fitted on
+        :data:`antires_sym.work.REFERENCE`; see :mod:`antires_sym.work`).
     """
 
     N: int
@@ -150,13 +163,32 @@ class WorkEstimate:
     det_digits: int
     megabytes: float
     method: str
+    seconds: float = 0.0
+
+    @property
+    def task(self):
+        return f"exact {self.method} solve (N = {self.N}, {self.columns} right-hand side(s))"
 
     def describe(self):
         """One line for a user, printed before a long solve."""
         return (f"exact solve: N = {self.N}, {self.columns} right-hand side(s), {self.method} "
                 f"(half-bandwidths {self.lower}/{self.upper}); entries of up to {self.entry_digits} digits "
                 f"grow to up to {self.det_digits} digits (Hadamard bound); result about "
-                f"{self.megabytes:.1f} MB")
+                f"{self.megabytes:.1f} MB, about {work._duration(self.seconds)} (estimate)")
+
+    def with_method(self, method):
+        """The estimate of the same solve by ``method`` (``"banded"`` or ``"dense"``)."""
+        from dataclasses import replace
+
+        return replace(self, method=method, seconds=_seconds(method, self.N, self.lower, self.upper,
+                                                             self.columns, self.det_digits))
+
+
+def _seconds(method, N, lower, upper, columns, det_digits):
+    if method == "banded":
+        return _BANDED_SECONDS * N * max(lower, 1) * (lower + upper + 1 + columns) * \
+            (det_digits / 1000) ** _BANDED_POWER
+    return _DENSE_SECONDS * N * N * columns * det_digits
 
 
 def _scaled_int_rows(rows):
@@ -218,39 +250,42 @@ def estimate(Z, columns):
     N = Z.shape[0]
     mb = 2 * N * columns * det_digits * _BYTES_PER_DIGIT / 1e6 * (1 if Z.domain == QQ else 2)  # QQ_I: re, im
     method = "banded" if (Z.domain == QQ and use_banded(Z, bands)) else "dense"
-    return WorkEstimate(N, columns, bands[0], bands[1], entry, det_digits, mb, method)
+    return WorkEstimate(N, columns, bands[0], bands[1], entry, det_digits, mb, method,
+                        _seconds(method, N, bands[0], bands[1], columns, det_digits))
 
 
-def check(Z, columns, max_megabytes=None, *, what="Z(w)"):
-    """The estimate, or :class:`WorkLimitError` when it exceeds ``max_megabytes``.
+def check(Z, columns, max_megabytes=None, *, what="Z(w)", method=None, max_seconds=None):
+    """The estimate, or :class:`~antires_sym.errors.WorkLimitError` when it exceeds a limit.
 
-    ``max_megabytes=None`` uses the environment variable
-    ``ANTIRES_MAX_MEGABYTES`` when set (the CLI's ``--max-megabytes`` sets it
-    for one command), else :data:`DEFAULT_MAX_MEGABYTES`; ``float("inf")``
-    disables the limit.
+    The limits are those in force (:func:`antires_sym.work.current_limits`:
+    ``work.limits``, the CLI's ``--max-seconds`` / ``--max-megabytes``,
+    ``$ANTIRES_MAX_SECONDS`` / ``$ANTIRES_MAX_MEGABYTES``, default 1024 MB and
+    no time limit) unless given here; ``float("inf")`` disables one.
+    ``method`` (``"banded"``/``"dense"``) estimates that solver instead of
+    the one :func:`use_banded` would pick.  An estimate of
+    :data:`antires_sym.work.REPORT_SECONDS` or more is reported.
     """
-    limit = max_megabytes
-    if limit is None:
-        env = os.environ.get("ANTIRES_MAX_MEGABYTES")
-        try:
-            limit = float(env) if env else DEFAULT_MAX_MEGABYTES
-        except ValueError:
-            raise InputError(f"ANTIRES_MAX_MEGABYTES={env!r} is not a number") from None
     e = estimate(Z, columns)
-    if e.megabytes > limit:
-        raise WorkLimitError(
-            f"{what}: {e.describe()}, above the limit of {limit} MB; use the float path "
-            f"(antires_sym.sparse) or raise the limit (max_megabytes / --max-megabytes)")
-    return e
+    if method is not None and method != e.method:
+        e = e.with_method(method)
+    try:
+        return work.check(e, max_seconds=max_seconds, max_megabytes=max_megabytes)
+    except WorkLimitError as exc:
+        raise WorkLimitError(f"{what}: {exc}; use the float path (antires_sym.sparse) or raise the "
+                             "limit") from None
 
 
-def solve_banded(Z, B, *, what="Z(w)"):
+def solve_banded(Z, B, *, what="Z(w)", progress=None):
     """Solve Z X = B exactly over QQ for a banded (sparse) Z; the module docstring's algorithm.
 
     Parameters
     ----------
     Z : DomainMatrix over QQ, N x N (any format; sparse is cheapest)
     B : DomainMatrix over QQ, N x m
+    progress : antires_sym.work.Progress, optional
+        Told the fraction done as the elimination, the back substitution and
+        the reduction to lowest terms proceed (weights from their measured
+        shares: 35 %, 20 %, 45 %).
 
     Returns
     -------
@@ -305,7 +340,10 @@ def solve_banded(Z, B, *, what="Z(w)"):
         Bv[i] = [v * num // den if v else v for v in Bv[i]]
         stamp[i] = k - 1
 
+    step = max(1, N // 100)
     for k in range(N):
+        if progress is not None and k % step == 0:
+            progress.update(0.35 * k / N)
         hi = min(N, k + lo + 1)
         bring(k, k)
         if not A[k].get(k):
@@ -336,15 +374,18 @@ def solve_banded(Z, B, *, what="Z(w)"):
             stamp[i] = k
         piv[k] = pk
     det = piv[N - 1]
-    Y = _back_substitute(A, Bv, det, m)
-    return _rational_matrix(Y, det, order, N, m)
+    Y = _back_substitute(A, Bv, det, m, progress)
+    return _rational_matrix(Y, det, order, N, m, progress)
 
 
-def _back_substitute(A, Bv, det, m):
+def _back_substitute(A, Bv, det, m, progress=None):
     """y = det x from the fraction-free triangle: y_i = (det b_i - sum_j u_ij y_j) / u_ii."""
     N = len(A)
     Y = [None] * N
+    step = max(1, N // 50)
     for i in range(N - 1, -1, -1):
+        if progress is not None and i % step == 0:
+            progress.update(0.35 + 0.2 * (N - i) / N)
         ri = A[i]
         acc = [det * v for v in Bv[i]]
         for j, u in ri.items():
@@ -358,7 +399,7 @@ def _back_substitute(A, Bv, det, m):
     return Y
 
 
-def _rational_matrix(Y, det, order, N, m):
+def _rational_matrix(Y, det, order, N, m, progress=None):
     """x = y / det as a flint-backed DomainMatrix, rows back in the caller's order."""
     X = flint.fmpq_mat(N, m)
     fq = flint.fmpq
@@ -368,7 +409,10 @@ def _rational_matrix(Y, det, order, N, m):
     first = next((v for y in Y for v in y if v), None)
     G = flint.fmpz(1) if first is None else flint.fmpz.gcd(det, first)
     detG = det // G
+    step = max(1, N // 50)
     for new in range(N):
+        if progress is not None and new % step == 0:
+            progress.update(0.55 + 0.45 * new / N)
         old = order[new] if order is not None else new
         y = Y[new]
         for c in range(m):

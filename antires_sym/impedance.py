@@ -17,8 +17,8 @@ from sympy.polys.matrices import DomainMatrix
 from sympy.polys.matrices._dfm import DFM
 from sympy.polys.matrices.exceptions import DMNonInvertibleMatrixError
 
-from . import banded
-from .errors import ResonanceError
+from . import banded, work
+from .errors import InputError, ResonanceError
 from .rational import as_rational
 
 __all__ = [
@@ -52,17 +52,54 @@ def impedance(structure, w):
     return Z
 
 
-def solve(Z, B, *, what="Z(w)"):
+SOLVERS = ("auto", "dense", "banded")
+"""The exact solvers of :func:`solve`: ``auto`` picks banded for a large narrow band (banded.use_banded)."""
+
+
+def solve(Z, B, *, what="Z(w)", method="auto", max_megabytes=None, report=None):
     """Solve Z X = B exactly (DomainMatrix in, DomainMatrix out).
+
+    A large Z (N >= :data:`~antires_sym.banded.BANDED_MIN_N`) is estimated
+    first (:func:`antires_sym.banded.check`: refused above the limits in
+    force, reported when long, see :mod:`antires_sym.work`), and the banded
+    solver reports its progress.
+
+    Parameters
+    ----------
+    method : {"auto", "dense", "banded"}
+        ``banded`` (fraction-free elimination in the band, QQ only) or
+        ``dense`` (flint's ``fmpq_mat.solve``, or SymPy over QQ_I); ``auto``
+        takes banded for a large narrow band.
+    max_megabytes : float, optional
+        A size limit for this solve instead of the one in force.
+    report : callable, optional
+        Called with the :class:`~antires_sym.banded.WorkEstimate` before a
+        large solve starts.
 
     Raises
     ------
     ResonanceError
         When Z is singular; ``what`` names the matrix in the message.
     """
-    if Z.domain == QQ and B.domain == QQ and banded.use_banded(Z):
-        return banded.solve_banded(Z, B, what=what)  # large and banded: O(N b (b + m)), see banded.py
-    if Z.domain == QQ and B.domain == QQ and GROUND_TYPES == "flint":
+    if method not in SOLVERS:
+        raise InputError(f"unknown exact solver {method!r}; choose one of {', '.join(SOLVERS)}")
+    exact_qq = Z.domain == QQ and B.domain == QQ
+    if method == "banded" and not exact_qq:
+        raise InputError(f"the banded solver works over QQ; {what} is over {Z.domain} (use dense or auto)")
+    est = None
+    if Z.shape[0] >= banded.BANDED_MIN_N:
+        est = banded.check(Z, B.shape[1], max_megabytes, what=what,
+                           method=None if method == "auto" else method)
+        if report is not None:
+            report(est)
+        if method == "auto":
+            method = est.method
+    elif method == "auto":
+        method = "dense"
+    if method == "banded":  # large and banded: O(N b (b + m)), see banded.py
+        with work.Progress(est or banded.estimate(Z, B.shape[1]).with_method("banded")) as progress:
+            return banded.solve_banded(Z, B, what=what, progress=progress)
+    if exact_qq and GROUND_TYPES == "flint":
         try:
             X = Z.to_dfm().rep.solve(B.to_dfm().rep)
         except ZeroDivisionError:
@@ -131,10 +168,15 @@ class Receptance(ColumnCache):
     report : callable, optional
         Called with a one-line :class:`~antires_sym.banded.WorkEstimate`
         description before each large exact solve starts.
+    method : {"auto", "dense", "banded"}
+        The exact solver (:func:`solve`).
     """
 
-    def __init__(self, structure, w, *, max_megabytes=None, report=None):
+    def __init__(self, structure, w, *, max_megabytes=None, report=None, method="auto"):
+        if method not in SOLVERS:
+            raise InputError(f"unknown exact solver {method!r}; choose one of {', '.join(SOLVERS)}")
         self.structure = structure
+        self.method = method
         self.w = as_rational(w, "excitation frequency w", positive=True)
         self.Z = impedance(structure, self.w)
         self._cols = {}
@@ -148,12 +190,15 @@ class Receptance(ColumnCache):
         return f"Z(w) of {self.structure.name} at w={self.w} rad/s"
 
     def _solve(self, B):
-        if self.structure.N >= banded.BANDED_MIN_N:
-            self.estimate = banded.check(self.Z, B.shape[1], self.max_megabytes, what=self._what())
+        def report(estimate):
+            self.estimate = estimate
             if self.report is not None:
-                self.report(self.estimate.describe())
+                self.report(estimate.describe())
+
+        X = solve(self.Z, B, what=self._what(), method=self.method, max_megabytes=self.max_megabytes,
+                  report=report)
         self.solves += B.shape[1]
-        return solve(self.Z, B, what=self._what())
+        return X
 
     def _rhs(self, with_f, idx):
         N, K = self.structure.N, self.Z.domain

@@ -30,7 +30,7 @@ import os
 import sys
 import traceback
 
-from .. import __version__
+from .. import __version__, work
 from ..errors import AntiresError, UsageError
 from . import alpha, attach, beta, paper, sweep, verify
 from ._common import Parser
@@ -98,22 +98,6 @@ def _emit_json(buffered, error, out):
     out.write(json.dumps({"error": error}, indent=2) + "\n")
 
 
-@contextlib.contextmanager
-def _max_megabytes(limit):
-    """--max-megabytes for one command: banded.check reads $ANTIRES_MAX_MEGABYTES; restored after."""
-    saved = os.environ.get("ANTIRES_MAX_MEGABYTES")
-    if limit is not None:
-        os.environ["ANTIRES_MAX_MEGABYTES"] = str(limit)
-    try:
-        yield
-    finally:
-        if limit is not None:
-            if saved is None:
-                os.environ.pop("ANTIRES_MAX_MEGABYTES", None)
-            else:
-                os.environ["ANTIRES_MAX_MEGABYTES"] = saved
-
-
 def main(argv=None):
     """Run ``antires``; returns the exit status (module docstring), never raises.
 
@@ -140,7 +124,8 @@ def main(argv=None):
     buffer = io.StringIO() if want_json else None
     error = None
     try:
-        with _max_megabytes(getattr(args, "max_megabytes", None)), \
+        with work.limits(max_seconds=getattr(args, "max_seconds", None),  # --max-seconds, --max-megabytes
+                         max_megabytes=getattr(args, "max_megabytes", None)), \
                 (contextlib.redirect_stdout(buffer) if want_json else contextlib.nullcontext()):
             status = args.run(args)
         status = EXIT_OK if status is None else status

@@ -6,7 +6,7 @@ import sys
 
 import mpmath
 
-from .. import appendant, fe
+from .. import appendant, fe, work
 from ..errors import InputError, UsageError
 from ..models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from ..rational import as_rational
@@ -49,6 +49,10 @@ def model_options(p):
     p.add_argument("--max-megabytes", type=float, default=None, metavar="MB",
                    help="refuse an exact solve of a large model whose result is estimated above MB "
                         "(default: $ANTIRES_MAX_MEGABYTES or 1024)")
+    p.add_argument("--max-seconds", type=float, default=None, metavar="S",
+                   help="refuse exact work estimated above S seconds of CPU time (default: $ANTIRES_MAX_SECONDS "
+                        "or no limit); work estimated above a few seconds prints its estimate and its progress "
+                        "on stderr")
 
 
 def structure(args, Omega):
@@ -69,7 +73,8 @@ def structure(args, Omega):
         touched = {d for n in (getattr(args, "elements", None) or ()) for d in s.element(n).dofs}
         e = banded.check(impedance(s, w), 1 + (len(touched) or 8), args.max_megabytes,
                          what=f"Z(w) of {s.name} at w={w} rad/s")
-        print(f"antires: {s.name}: {e.describe()}", file=sys.stderr)
+        if e.seconds < work.REPORT_SECONDS:  # a longer one was reported by the check
+            print(f"antires: {s.name}: {e.describe()}", file=sys.stderr)
     return s
 
 

@@ -1,0 +1,254 @@
+"""Long work says so: an estimate before it starts, progress while it runs, limits that refuse it.
+
+Exact work on a large model can take minutes (the result itself is large: at
+N = 1000 a receptance entry is a ratio of two ~4350-digit integers).  Every
+long task of the package goes through this module, in three steps:
+
+1. **Estimate** before any work: an object with ``seconds`` (expected CPU
+   time on the reference machine, :data:`REFERENCE`), ``megabytes`` (the size
+   of the result and working set) and ``describe()`` (one line for a user).
+   :class:`Estimate` is the generic one; :class:`~antires_sym.banded.WorkEstimate`
+   carries the numbers of an exact solve (bandwidth, digit growth) and has
+   the same three members.
+2. **Check** it: :func:`check` raises :class:`~antires_sym.errors.WorkLimitError`
+   when it exceeds the limits in force (:func:`limits`, the CLI's
+   ``--max-seconds`` / ``--max-megabytes``, or ``$ANTIRES_MAX_SECONDS`` /
+   ``$ANTIRES_MAX_MEGABYTES``), and reports the estimate (standard error by
+   default, see :func:`reporting`) when it is above :data:`REPORT_SECONDS`.
+3. **Progress**: :func:`start` does step 2 and returns a :class:`Progress`;
+   the task calls ``progress.update(fraction)`` as it goes (cheap: a line is
+   written at most every :data:`INTERVAL` seconds, and only for reported
+   work) and uses it as a context manager, which writes the final time.
+
+How another module uses it::
+
+    from . import work
+
+    est = work.Estimate("exact search over 400 points", seconds=40.0, megabytes=120.0)
+    with work.start(est) as progress:
+        for i, point in enumerate(points):
+            ...
+            progress.update((i + 1) / len(points))
+
+Estimates are models fitted to measurements on the reference machine
+(``benchmarks/bench_large.py`` prints them beside the measured times); they
+are a guide to the order of magnitude (within about 2x on an idle machine;
+other load makes the work slower, not the estimate).
+"""
+
+import contextlib
+import contextvars
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+
+from .errors import InputError, WorkLimitError
+
+__all__ = ["Estimate", "Progress", "limits", "current_limits", "check", "start", "reporting", "REPORT_SECONDS",
+           "INTERVAL", "REFERENCE", "DEFAULT_MAX_MEGABYTES"]
+
+REPORT_SECONDS = 3.0
+"""Work estimated at or above this many seconds prints its estimate and its progress."""
+
+INTERVAL = 2.0
+"""Least time between two progress lines, seconds."""
+
+REFERENCE = "2-core x86-64 machine of benchmarks/README.md (Python 3.11, python-flint 0.9)"
+"""Where the estimates' constants were measured."""
+
+DEFAULT_MAX_MEGABYTES = 1024
+"""Default limit on the estimated size of exact work (MB); no default time limit."""
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The expected cost of a task, known before it starts.
+
+    Attributes
+    ----------
+    task : str
+        What is done, for a user ("exact banded solve of Z(w) of ..., N = 1000").
+    seconds : float
+        Expected CPU time on :data:`REFERENCE`.
+    megabytes : float
+        Expected size of the result and working set.
+    detail : str
+        The numbers behind the estimate (sizes, digits), optional.
+
+    Examples
+    --------
+    >>> Estimate("a long task", 12.5, 300).describe()
+    'a long task: about 12 s and 300 MB (estimate)'
+    """
+
+    task: str
+    seconds: float
+    megabytes: float
+    detail: str = ""
+
+    def describe(self):
+        """One line for a user, printed before a long task."""
+        extra = f"; {self.detail}" if self.detail else ""
+        return f"{self.task}: about {_duration(self.seconds)} and {self.megabytes:.0f} MB (estimate){extra}"
+
+
+def _duration(s):
+    if s < 1:
+        return f"{s:.2g} s"
+    if s < 120:
+        return f"{s:.0f} s"
+    if s < 7200:
+        return f"{s / 60:.0f} min"
+    return f"{s / 3600:.1f} h"
+
+
+_LIMITS = contextvars.ContextVar("antires_work_limits", default=(None, None))
+_REPORT = contextvars.ContextVar("antires_work_report", default="stderr")
+
+
+@contextlib.contextmanager
+def limits(*, max_seconds=None, max_megabytes=None):
+    """Limits for the work done inside the ``with`` block (``None``: keep the one in force).
+
+    ``float("inf")`` removes a limit.  The CLI's ``--max-seconds`` and
+    ``--max-megabytes`` set them for one command.
+
+    Examples
+    --------
+    >>> with limits(max_seconds=10):  # doctest: +ELLIPSIS
+    ...     check(Estimate("a 40 s task", 40, 1))
+    Traceback (most recent call last):
+    ...
+    antires_sym.errors.WorkLimitError: a 40 s task: about 40 s and 1 MB (estimate), above the limit of 10 s ...
+    """
+    old = _LIMITS.get()
+    for name, v in (("max_seconds", max_seconds), ("max_megabytes", max_megabytes)):
+        if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or math.isnan(v) or v <= 0):
+            raise InputError(f"{name} must be a positive number, got {v!r}")
+    token = _LIMITS.set((old[0] if max_seconds is None else float(max_seconds),
+                         old[1] if max_megabytes is None else float(max_megabytes)))
+    try:
+        yield
+    finally:
+        _LIMITS.reset(token)
+
+
+def _env(name):
+    text = os.environ.get(name)
+    if not text:
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        raise InputError(f"{name}={text!r} is not a number") from None
+    if math.isnan(v) or v <= 0:
+        raise InputError(f"{name}={text!r} must be a positive number")
+    return v
+
+
+def current_limits():
+    """(max_seconds, max_megabytes) in force: :func:`limits`, else the environment, else (inf, default)."""
+    sec, mb = _LIMITS.get()
+    if sec is None:
+        sec = _env("ANTIRES_MAX_SECONDS")
+    if mb is None:
+        mb = _env("ANTIRES_MAX_MEGABYTES")
+    return (math.inf if sec is None else sec), (DEFAULT_MAX_MEGABYTES if mb is None else mb)
+
+
+@contextlib.contextmanager
+def reporting(to):
+    """Where estimates and progress lines go inside the block.
+
+    ``to`` is ``"stderr"`` (the default), ``None`` (silent), a file object, or
+    a callable taking one line (e.g. ``list.append``).
+    """
+    token = _REPORT.set(to)
+    try:
+        yield
+    finally:
+        _REPORT.reset(token)
+
+
+def _emit(line, *, end="\n"):
+    to = _REPORT.get()
+    if to is None:
+        return
+    if callable(to) and not hasattr(to, "write"):
+        to(line)
+        return
+    stream = sys.stderr if to == "stderr" else to
+    try:
+        stream.write(f"antires: {line}{end}")
+        stream.flush()
+    except (OSError, ValueError):  # a closed or broken stream: reporting is best effort
+        pass
+
+
+def check(estimate, *, max_seconds=None, max_megabytes=None):
+    """``estimate`` if it is within the limits, else :class:`~antires_sym.errors.WorkLimitError`.
+
+    Explicit ``max_seconds`` / ``max_megabytes`` take precedence over the
+    limits in force (:func:`current_limits`).  An estimate at or above
+    :data:`REPORT_SECONDS` is reported before the work starts.
+    """
+    sec, mb = current_limits()
+    sec = sec if max_seconds is None else max_seconds
+    mb = mb if max_megabytes is None else max_megabytes
+    if estimate.seconds > sec:
+        raise WorkLimitError(f"{estimate.describe()}, above the limit of {sec:g} s "
+                             "(--max-seconds / work.limits(max_seconds=...))")
+    if estimate.megabytes > mb:
+        raise WorkLimitError(f"{estimate.describe()}, above the limit of {mb:g} MB "
+                             "(--max-megabytes / work.limits(max_megabytes=...))")
+    if estimate.seconds >= REPORT_SECONDS:
+        _emit(estimate.describe())
+    return estimate
+
+
+class Progress:
+    """Progress of one task: ``update(fraction)`` while it runs; a context manager.
+
+    Silent unless the estimate was reported (at or above :data:`REPORT_SECONDS`).
+    Lines are "task: 40 % after 12 s, about 18 s left", at most one every
+    :data:`INTERVAL` seconds; leaving the block writes "task: done in 31 s".
+    """
+
+    def __init__(self, estimate, *, quiet=None):
+        self.estimate = estimate
+        self.quiet = (estimate.seconds < REPORT_SECONDS) if quiet is None else quiet
+        self.t0 = self._last = time.perf_counter()
+        self.fraction = 0.0
+
+    @property
+    def _task(self):
+        return getattr(self.estimate, "task", None) or "exact work"
+
+    def update(self, fraction):
+        """The task is ``fraction`` (0..1) done."""
+        self.fraction = fraction
+        if self.quiet:
+            return
+        now = time.perf_counter()
+        if now - self._last < INTERVAL:
+            return
+        self._last = now
+        spent = now - self.t0
+        left = spent * (1 - fraction) / fraction if fraction > 0 else self.estimate.seconds
+        _emit(f"{self._task}: {100 * fraction:.0f} % after {_duration(spent)}, about {_duration(left)} left")
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, tb):
+        if not self.quiet and kind is None:
+            _emit(f"{self._task}: done in {_duration(time.perf_counter() - self.t0)}")
+        return False
+
+
+def start(estimate, *, max_seconds=None, max_megabytes=None):
+    """:func:`check` the estimate (refuse or report it) and return its :class:`Progress`."""
+    check(estimate, max_seconds=max_seconds, max_megabytes=max_megabytes)
+    return Progress(estimate)

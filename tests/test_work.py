@@ -1,0 +1,97 @@
+"""The long-work mechanism (antires_sym.work): limits refuse, estimates and progress are reported.
+
+Nothing here measures speed (STYLE B6): the estimates' numbers are only
+compared with the limits, never with a clock.
+"""
+
+import pytest
+
+from antires_sym import banded, work
+from antires_sym.cli import main
+from antires_sym.errors import InputError, WorkLimitError
+from antires_sym.impedance import Receptance
+from antires_sym.models.chain import beam_chain
+
+
+def test_limits_refuse_and_restore():
+    e = work.Estimate("a task", seconds=50.0, megabytes=10.0)
+    assert work.check(e, max_seconds=100) is e
+    with work.limits(max_seconds=20):
+        with pytest.raises(WorkLimitError, match="a task.*above the limit of 20 s"):
+            work.check(e)
+        with work.limits(max_megabytes=5):  # nested: the time limit stays in force
+            assert work.current_limits() == (20.0, 5.0)
+            with pytest.raises(WorkLimitError, match="above the limit of 5 MB"):
+                work.check(work.Estimate("small", 1.0, 10.0))
+        assert work.current_limits()[1] == work.DEFAULT_MAX_MEGABYTES
+    assert work.current_limits()[0] == float("inf")
+    with work.limits(max_seconds=float("inf")):
+        work.check(work.Estimate("huge", 1e9, 1.0))
+
+
+@pytest.mark.parametrize("bad", [0, -1, float("nan"), "10", True])
+def test_limits_must_be_positive_numbers(bad):
+    with pytest.raises(InputError, match="max_seconds"):
+        with work.limits(max_seconds=bad):
+            pass
+
+
+def test_environment_limits(monkeypatch):
+    monkeypatch.setenv("ANTIRES_MAX_SECONDS", "2.5")
+    monkeypatch.setenv("ANTIRES_MAX_MEGABYTES", "64")
+    assert work.current_limits() == (2.5, 64.0)
+    with work.limits(max_seconds=7):  # an explicit limit wins over the environment
+        assert work.current_limits() == (7.0, 64.0)
+    monkeypatch.setenv("ANTIRES_MAX_SECONDS", "soon")
+    with pytest.raises(InputError, match="ANTIRES_MAX_SECONDS='soon'"):
+        work.current_limits()
+
+
+def test_report_above_the_threshold_only():
+    lines = []
+    with work.reporting(lines.append):
+        work.check(work.Estimate("quick", work.REPORT_SECONDS / 10, 1.0))
+        assert lines == []
+        work.check(work.Estimate("slow", 10 * work.REPORT_SECONDS, 1.0))
+    assert len(lines) == 1 and lines[0].startswith("slow: about")
+
+
+def test_progress_lines(monkeypatch):
+    monkeypatch.setattr(work, "INTERVAL", 0.0)
+    lines = []
+    with work.reporting(lines.append):
+        with work.start(work.Estimate("slow", 10 * work.REPORT_SECONDS, 1.0)) as p:
+            p.update(0.25)
+            p.update(0.5)
+        with work.start(work.Estimate("quick", 0.01, 1.0)) as p:  # not reported: silent
+            p.update(0.5)
+    assert lines[0].startswith("slow: about")
+    assert lines[1].startswith("slow: 25 % after") and "left" in lines[1]
+    assert lines[2].startswith("slow: 50 % after")
+    assert lines[3].startswith("slow: done in")
+    assert len(lines) == 4
+
+
+def test_receptance_refused_before_any_work():
+    s = beam_chain(150)  # N = 300: the banded exact path, estimated first
+    rc = Receptance(s, 60)
+    with work.limits(max_seconds=1e-6):
+        with pytest.raises(WorkLimitError, match=r"Z\(w\) of .*exact solve: N = 300.*above the limit of 1e-06 s"):
+            rc.response()
+    assert rc.solves == 0 and rc._x0 is None
+    e = banded.estimate(rc.Z, 7)
+    assert e.method == "banded" and e.seconds > 0 and e.with_method("dense").seconds > 0
+
+
+def test_cli_max_seconds(tmp_path, capsys):
+    n = 150
+    nodes = ", ".join(f"[{2 * i - 1 if i else 0}, {2 * i if i else 0}]" for i in range(n + 1))
+    model = tmp_path / "chain.toml"
+    model.write_text(f'name = "chain"\n[[chain]]\nnodes = [{nodes}]\nEI1 = 1.5e6\nEI2 = 0\nL = 4\nm0 = 1\n'
+                     f'[[load]]\ndof = {2 * n - 1}\nvalue = 1\n')
+    status = main(["alpha", "--model", str(model), "--elements", "75", "76", "--dof", str(2 * n - 1),
+                   "--max-seconds", "0.000001"])
+    err = capsys.readouterr().err
+    assert status == 2 and "above the limit of 1e-06 s" in err and "N = 300" in err
+    status = main(["alpha", "--model", str(model), "--elements", "75", "--dof", "1", "--max-seconds", "-3"])
+    assert status == 2 and "max_seconds must be a positive number" in capsys.readouterr().err
