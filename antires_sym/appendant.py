@@ -47,7 +47,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from . import fe
 from .errors import InputError, InvalidValueError, NotSupportedError, UnknownDOFError
-from .impedance import Receptance, solve
+from .impedance import solve
 from .model import Structure
 from .rational import as_rational
 from .roots import compare, isolate
@@ -62,6 +62,7 @@ __all__ = [
     "boundary_impedance",
     "combine",
     "couple",
+    "is_host",
     "CoupledResponse",
     "assemble_coupled",
     "characteristic_polynomial",
@@ -225,6 +226,19 @@ def _node_pairs(host):
     return edges
 
 
+def _end(host, end):
+    """A beam end as a (w, theta) pair of host DOF, checked."""
+    try:
+        pair = tuple(int(d) for d in end)
+    except (TypeError, ValueError):
+        raise InputError(f"a beam end must be a (w, theta) pair of host DOF, got {end!r}") from None
+    if len(pair) != 2:
+        raise InputError(f"a beam end must be a (w, theta) pair of host DOF, got {end!r}")
+    for d in pair:
+        host.dof_index(d)
+    return pair
+
+
 def beam_length(host, end1, end2):
     """Distance along the host's beam line between two host nodes.
 
@@ -239,17 +253,7 @@ def beam_length(host, end1, end2):
     >>> beam_length(helicopter(), (37, 38), (29, 30))
     (16, (29, 30), (37, 38))
     """
-    ends = []
-    for end in (end1, end2):
-        try:
-            pair = tuple(int(d) for d in end)
-        except (TypeError, ValueError):
-            raise InputError(f"a beam end must be a (w, theta) pair of host DOF, got {end!r}") from None
-        if len(pair) != 2:
-            raise InputError(f"a beam end must be a (w, theta) pair of host DOF, got {end!r}")
-        for d in pair:
-            host.dof_index(d)
-        ends.append(pair)
+    ends = [_end(host, end1), _end(host, end2)]
     edges = _node_pairs(host)
     for pair in ends:
         if pair not in edges:
@@ -272,7 +276,7 @@ def beam_length(host, end1, end2):
     return (abs(d), ends[0], ends[1]) if d > 0 else (abs(d), ends[1], ends[0])
 
 
-def beam(host, end1, end2, n_elements, EI, mass, mass_model="consistent", *, name=None):
+def beam(host, end1, end2, n_elements, EI, mass, mass_model="consistent", *, name=None, length=None):
     """A uniform beam rigidly attached between two host nodes (paper Fig. 4).
 
     w and theta are shared with the host at both ends; the beam's length is
@@ -291,6 +295,12 @@ def beam(host, end1, end2, n_elements, EI, mass, mass_model="consistent", *, nam
         Bending stiffness (lb ft^2) and mass per length (slug/ft), > 0.
     mass_model : str
         One of :data:`antires_sym.fe.MASS_MODELS`.
+    length : rational-like, optional
+        The beam's length (ft), for a host without an element table (a matrix
+        model, measured receptances): the ends are then taken in the order
+        given, ``end1`` at x = 0, and their rotations must be measured about
+        the same axis.  By default the length is the host's distance between
+        the two nodes (:func:`beam_length`).
 
     Examples
     --------
@@ -298,6 +308,8 @@ def beam(host, end1, end2, n_elements, EI, mass, mass_model="consistent", *, nam
     >>> b = beam(helicopter(), (29, 30), (37, 38), 4, "3e7", "0.5")
     >>> b.n, b.interior, b.host_dofs
     (10, (3, 4, 5, 6, 7, 8), (29, 30, 37, 38))
+    >>> beam(helicopter(), (29, 30), (37, 38), 4, "3e7", "0.5", length=16) == b
+    True
     """
     if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 1:
         raise InvalidValueError(f"the number of beam elements must be an integer >= 1, got {n_elements!r}")
@@ -305,7 +317,12 @@ def beam(host, end1, end2, n_elements, EI, mass, mass_model="consistent", *, nam
     mass = as_rational(mass, "beam mass per length", positive=True)
     if mass_model not in fe.MASS_MODELS:
         raise InputError(f"unknown mass model {mass_model!r}; choose one of {', '.join(fe.MASS_MODELS)}")
-    L, a, b = beam_length(host, end1, end2)
+    if length is None:
+        L, a, b = beam_length(host, end1, end2)
+    else:
+        L, a, b = as_rational(length, "beam length", positive=True), _end(host, end1), _end(host, end2)
+        if a == b:
+            raise InputError(f"both beam ends are host DOF {a[0]},{a[1]}: the beam has no length")
     n, Le = n_elements, L / n_elements
     Ke, Me = fe.beam_stiffness(EI, 0, Le), fe.beam_mass(mass, Le, mass_model)
     N = 2 * (n + 1)
@@ -512,6 +529,24 @@ class CoupledResponse:
         return (DomainMatrix.eye(len(B), K) + G).det()
 
 
+def is_host(host):
+    """True when ``host`` follows the host protocol of Methods 2 and 3.
+
+    The protocol (written once in :class:`~antires_sym.impedance.ColumnCache`):
+    ``host.w`` (rad/s, exact), ``host.response()`` (R f, N x 1),
+    ``host.columns(dofs)`` (R[:, dofs], 1-based DOF) and ``host.structure``
+    (``N``, ``dof_index``, ``labels``, ``name``, ``damped``).  Methods 2 and 3
+    use nothing else, so a host need not be a model: measured receptances
+    serve as well.
+
+    >>> from antires_sym.models import helicopter
+    >>> from antires_sym.impedance import Receptance
+    >>> is_host(Receptance(helicopter(), 60)), is_host(helicopter())
+    (True, False)
+    """
+    return all(hasattr(host, name) for name in ("w", "response", "columns", "structure"))
+
+
 def couple(host, appendants):
     """Couple ``appendants`` to the host and solve (Eqs. 24-25, 30, 34).
 
@@ -519,7 +554,9 @@ def couple(host, appendants):
     ----------
     host : Receptance
         The host solved once at w (``Receptance(structure, w)``): its R f and
-        receptance columns are cached and reused by every later coupling.
+        receptance columns are cached and reused by every later coupling.  Any
+        object of the host protocol (:func:`is_host`) will do, e.g. measured
+        receptances (:class:`~antires_sym.measured.MeasuredReceptance`).
     appendants : sequence
         :class:`Appendant` objects or ``(appendant, scale)`` pairs.
 
@@ -547,8 +584,9 @@ def couple(host, appendants):
     >>> host.solves == n
     True
     """
-    if not isinstance(host, Receptance):
-        raise InputError(f"the host must be a Receptance (the host solved at w), got {type(host).__name__}")
+    if not is_host(host):
+        raise InputError(f"the host must be a Receptance (the host solved at w) or another object of the host "
+                         f"protocol (w, response(), columns(dofs), structure), got {type(host).__name__}")
     designs = _designs(appendants)
     s = host.structure
     for a in designs:

@@ -23,6 +23,10 @@ __all__ = [
     "MissingDependencyError",
     "OutputError",
     "UsageError",
+    "FileFormatError",
+    "MissingDataError",
+    "UnitError",
+    "FrequencyLineError",
 ]
 
 
@@ -85,3 +89,23 @@ class OutputError(InputError):
 
 class UsageError(InputError):
     """The command line itself is malformed (argparse's usage errors)."""
+
+
+class FileFormatError(InputError):
+    """A file is not what its format says: a corrupt record, a wrong dataset or card type."""
+
+
+class MissingDataError(InputError, LookupError):
+    """Data a computation needs are not in the file: measured entries R[i, j], a reference, a matrix.
+
+    The message lists every missing item, not only the first.
+    """
+
+
+class UnitError(InputError):
+    """A quantity's kind or unit is unclear or inconsistent (a function type that is not a
+    receptance, mobility or accelerance; displacement in one file and velocity in the next)."""
+
+
+class FrequencyLineError(InputError):
+    """The excitation frequency is not one of the measured frequency lines (within the tolerance)."""

@@ -84,6 +84,7 @@ class Structure:
     elements: tuple = ()
     name: str = "structure"
     _by_number: dict = field(default=None, init=False, repr=False, compare=False)
+    _by_label: dict = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         N = self.M.shape[0]
@@ -127,6 +128,36 @@ class Structure:
         if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= self.N:
             raise UnknownDOFError(f"DOF {dof!r} is not a DOF of {self.name} (DOF are 1..{self.N})")
         return dof - 1
+
+    def dof_number(self, dof):
+        """The 1-based number of a DOF given by its number or its label.
+
+        ``dof`` is a DOF number (int, or its text ``"7"``), checked as by
+        :meth:`dof_index`, or a label of :attr:`labels` (``"1001:3"`` for
+        grid 1001, component 3 of a Nastran model).
+
+        Examples
+        --------
+        >>> from antires_sym.models import helicopter
+        >>> s = helicopter()
+        >>> s.dof_number("31"), s.dof_number(s.labels[30])
+        (31, 31)
+        """
+        if isinstance(dof, str):
+            text = dof.strip()
+            if text in self._label_numbers():
+                return self._label_numbers()[text]
+            try:
+                dof = int(text)
+            except ValueError:
+                raise UnknownDOFError(f"DOF {text!r} is not a DOF of {self.name}: neither a DOF number "
+                                      f"(1..{self.N}) nor a DOF label ({_some(self.labels)})") from None
+        return self.dof_index(dof) + 1
+
+    def _label_numbers(self):
+        if self._by_label is None:
+            object.__setattr__(self, "_by_label", {lab: k for k, lab in enumerate(self.labels, 1)})
+        return self._by_label
 
     def element(self, number):
         """The element with this number, or :class:`UnknownElementError`."""
@@ -192,3 +223,9 @@ class Structure:
                 rows[i][j] += alpha * Dl[a][b]
         new = DomainMatrix(rows, target.shape, QQ)
         return replace(self, K=new) if prop == "stiffness" else replace(self, M=new)
+
+
+def _some(labels, n=3):
+    """The first few labels, for a message."""
+    shown = ", ".join(repr(x) for x in labels[:n])
+    return shown + (", ..." if len(labels) > n else "")

@@ -39,13 +39,21 @@ def common_options(p):
 
 
 def model_options(p):
+    from ..io import FORMATS
+
     p.add_argument("--model", default=None, metavar="FILE",
                    help="a user model instead of the built-in helicopter: .toml (beam chains, springs, masses, "
-                        "loads; or [matrices]), .npz (M, K, C, f, D_<n>) or a directory of .mtx files; "
-                        "--rotor-speed then does not apply (see antires_sym.io)")
+                        "loads; or [matrices]), .npz (M, K, C, f, D_<n>), a directory of .mtx files, Nastran "
+                        "DMIG cards (.pch, .bdf, .dat) or OP4 (.op4), an Abaqus <job>_STIF<n>.mtx/_MASS<n>.mtx "
+                        "pair; --rotor-speed then does not apply (see antires_sym.io)")
+    p.add_argument("--format", default=None, choices=tuple(FORMATS), dest="model_format",
+                   help="the --model file's format (default: from its extension)")
+    p.add_argument("--load", action="append", default=[], metavar="DOF[=F]",
+                   help="a point load F (default 1) on DOF (a number or a label such as 1001:3), for a --model "
+                        "file without a load (Nastran, Abaqus, matrices without f); repeatable")
     p.add_argument("--digits", type=int, default=None, metavar="D",
-                   help="round the binary floats of .npz/.mtx models to D significant digits before the exact "
-                        "conversion (default: each float converted exactly)")
+                   help="round the binary floats of .npz/.mtx/binary OP4 models to D significant digits before "
+                        "the exact conversion (default: each float converted exactly; text values are exact)")
     p.add_argument("--max-megabytes", type=float, default=None, metavar="MB",
                    help="refuse an exact solve of a large model whose result is estimated above MB "
                         "(default: $ANTIRES_MAX_MEGABYTES or 1024)")
@@ -67,7 +75,10 @@ def structure(args, Omega):
     from ..impedance import impedance
     from ..io import load_structure
 
-    s = load_structure(args.model, digits=args.digits)
+    # one design frequency: a structural damping matrix K4 is C = K4 / w there (a sweep has none)
+    w = None if getattr(args, "omega_range", None) else as_rational(args.omega, "--omega", positive=True)
+    s = load_structure(args.model, digits=args.digits, load=load_arg(args) or None,
+                       format=getattr(args, "model_format", None), w=w)
     if s.N >= banded.BANDED_MIN_N:
         w = as_rational(args.omega, "--omega", positive=True)
         touched = {d for n in (getattr(args, "elements", None) or ()) for d in s.element(n).dofs}
@@ -206,12 +217,31 @@ def shown_dofs(args, s):
     """DOF of the per-DOF panels: the fuselage for the built-in helicopter, else every DOF."""
     from ..models.helicopter import FUSELAGE_DOFS
 
-    return FUSELAGE_DOFS if getattr(args, "model", None) is None else tuple(range(1, s.N + 1))
+    if getattr(args, "model", None) is None and getattr(args, "frf", None) is None:
+        return FUSELAGE_DOFS
+    return tuple(range(1, s.N + 1))
+
+
+def load_arg(args):
+    """--load DOF[=F] ...: {DOF token: F text}, the DOF still to be resolved on the model."""
+    out = {}
+    for text in getattr(args, "load", None) or ():
+        dof, _, value = text.partition("=")
+        if not dof.strip():
+            raise InputError(f"--load {text!r}: expected DOF or DOF=F")
+        if dof.strip() in out:
+            raise InputError(f"--load: two loads on DOF {dof.strip()}")
+        out[dof.strip()] = as_rational(value, f"--load {text!r}") if value.strip() else 1
+    return out
 
 
 def beam_options(p, required):
     p.add_argument("--beam", required=required, metavar="W1,T1:W2,T2",
-                   help="host (w, theta) DOF of the beam's two end nodes, e.g. 29,30:37,38 (paper Fig. 4)")
+                   help="host (w, theta) DOF of the beam's two end nodes, e.g. 29,30:37,38 (paper Fig. 4); "
+                        "DOF labels are written node:dir, e.g. 1001:3,1001:5:1002:3,1002:5")
+    p.add_argument("--length", default=None, metavar="L",
+                   help="the beam's length (ft), for a host without an element table (a matrix model, measured "
+                        "FRFs); default the host's distance between the two nodes")
     p.add_argument("--n-elements", type=int, default=4, help="beam elements (default 4)")
     p.add_argument("--EI", default=None, help="beam bending stiffness EI, lb ft^2 (decimal text, read exactly)")
     p.add_argument("--mass", default=None, help="beam mass per length m0, slug/ft (decimal text, read exactly)")
@@ -226,26 +256,77 @@ def split_fields(text, what, n):
     return parts
 
 
-def dof_number(text, what):
+def dof_arg(s, text, what):
+    """The 1-based host DOF of a DOF given as a number or a label (``1001:3``), checked on ``s``."""
+    from ..errors import UnknownDOFError
+
     try:
-        return int(text)
-    except ValueError:
-        raise InputError(f"{what}: {text!r} is not a DOF number") from None
+        return s.dof_number(str(text))
+    except UnknownDOFError as exc:
+        raise UnknownDOFError(f"{what}: {exc}") from None
 
 
 def beam_arg(s, args):
     """The --beam appendant, checked (ends are host nodes, n >= 1, EI and mass > 0)."""
-    ends = []
-    for end in split_fields(args.beam, "--beam", 2):
-        pair = end.split(",")
-        if len(pair) != 2:
-            raise InputError(f"--beam {args.beam!r}: each end is 'w,theta' (two host DOF), got {end!r}")
-        ends.append(tuple(dof_number(d, "--beam") for d in pair))
+    tokens = [t.strip() for t in re.split(r"[,:]", args.beam)]
+    if len(tokens) == 8:  # four DOF labels node:dir
+        tokens = [f"{tokens[i]}:{tokens[i + 1]}" for i in range(0, 8, 2)]
+    if len(tokens) != 4 or not all(tokens):
+        raise InputError(f"--beam {args.beam!r}: expected W1,T1:W2,T2 (four host DOF: numbers, or labels "
+                         "node:dir)")
+    d = [dof_arg(s, t, "--beam") for t in tokens]
     for opt, val in (("--EI", args.EI), ("--mass", args.mass)):
         if val is None:
             raise InputError(f"--beam needs {opt}")
-    return appendant.beam(s, ends[0], ends[1], args.n_elements, as_rational(args.EI, "--EI", positive=True),
-                          as_rational(args.mass, "--mass", positive=True), args.mass_model)
+    length = None if getattr(args, "length", None) is None else as_rational(args.length, "--length", positive=True)
+    if length is None and not getattr(s, "elements", ()):
+        raise InputError(f"--beam on {s.name}: the host has no element table to measure the beam's length "
+                         "between its ends; give --length L")
+    return appendant.beam(s, (d[0], d[1]), (d[2], d[3]), args.n_elements,
+                          as_rational(args.EI, "--EI", positive=True),
+                          as_rational(args.mass, "--mass", positive=True), args.mass_model, length=length)
+
+
+def appendant_options(p, *, beam_required=False):
+    """--beam (with its --EI, --mass, ...), --absorber, --spring, --point-mass: the appendant kinds."""
+    beam_options(p, required=beam_required)
+    p.add_argument("--absorber", action="append", default=[], metavar="DOF:K:M",
+                   help="a spring-mass absorber (stiffness K, mass M) on host DOF; repeatable")
+    p.add_argument("--spring", action="append", default=[], metavar="DOF[,DOF2]:K",
+                   help="a spring K from host DOF to ground, or between two host DOF; repeatable")
+    p.add_argument("--point-mass", action="append", default=[], metavar="DOF:M",
+                   help="a point mass M on host DOF; repeatable")
+
+
+def appendants_arg(s, args):
+    """The appendants of --beam, --absorber, --spring and --point-mass, in that order.
+
+    The values are the last ':'-separated fields, so a DOF may be a label
+    (``--point-mass 1001:3:2.5`` is 2.5 slug on DOF 1001:3).
+    """
+    apps = [beam_arg(s, args)] if getattr(args, "beam", None) else []
+    for text in args.absorber:
+        d, k, m = _fields_from_right(text, "--absorber", 2)
+        apps.append(appendant.absorber(dof_arg(s, d, "--absorber"), k, m))
+    for text in args.spring:
+        ds, k = _fields_from_right(text, "--spring", 1)
+        ds = [x.strip() for x in ds.split(",")]
+        if len(ds) > 2 or not all(ds):
+            raise InputError(f"--spring {text!r}: one or two host DOF, separated by ','")
+        d = [dof_arg(s, x, "--spring") for x in ds]
+        apps.append(appendant.spring(d[0], k, d[1] if len(d) == 2 else None))
+    for text in args.point_mass:
+        d, m = _fields_from_right(text, "--point-mass", 1)
+        apps.append(appendant.point_mass(dof_arg(s, d, "--point-mass"), m))
+    return apps
+
+
+def _fields_from_right(text, what, n):
+    """DOF part and the last ``n`` ':'-separated values of an appendant option."""
+    parts = text.rsplit(":", n)
+    if len(parts) != n + 1 or not all(p.strip() for p in parts):
+        raise InputError(f"{what} {text!r}: expected {n + 1} fields separated by ':' (the DOF first)")
+    return [p.strip() for p in parts]
 
 
 def setup(args):
@@ -254,6 +335,72 @@ def setup(args):
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
     return w, Omega, structure(args, Omega)
+
+
+def frf_options(p):
+    """--frf (measured FRFs as the host) and how its data are taken: for methods that need only receptances."""
+    p.add_argument("--frf", default=None, metavar="FILE.uff",
+                   help="measured FRFs (UFF dataset 58, ASCII, or 58b, binary) as the host instead of a model: "
+                        "Methods 2 and 3 from the measured receptances R[i, j] only; --omega picks the line "
+                        "(w / 2 pi within a relative 1e-6), --load the excited reference DOF")
+    p.add_argument("--interpolate", choices=("nearest", "linear"), default=None,
+                   help="--frf: when --omega is not a measured line, take the nearest line anyway, or "
+                        "interpolate linearly in frequency (default: refuse)")
+    p.add_argument("--reciprocity", action="store_true",
+                   help="--frf: use R[j, i] for a missing R[i, j] (a reciprocal structure)")
+
+
+def setup_host(args):
+    """(w, Omega, s, host): the model and its Receptance, or the measured host of --frf.
+
+    For --frf the host's DOF are the response DOF with every entry the
+    appendants' boundary and the load need (``s`` is ``host.structure``); the
+    appendant options are read once against the data to learn that boundary.
+    """
+    from ..impedance import Receptance
+
+    frf = getattr(args, "frf", None)
+    if frf is None:
+        w, Omega, s = setup(args)
+        return w, Omega, s, Receptance(s, w, max_megabytes=getattr(args, "max_megabytes", None))
+    if args.model is not None:
+        raise InputError("give either --model or --frf, not both")
+    w = as_rational(args.omega, "--omega", positive=True)
+    Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
+    if args.dps < 1:
+        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    from ..io import load_frf
+    from ..measured import MeasuredDOFs
+
+    rec = load_frf(frf, digits=args.digits).at(w, interpolate=args.interpolate)
+    load = load_arg(args)
+    if not load:
+        raise InputError(f"--frf {frf}: give --load DOF[=F], the excited reference DOF of the design "
+                         f"(DOF of the data: {', '.join(rec.dofs[:8])}{', ...' if len(rec.dofs) > 8 else ''})")
+    view = MeasuredDOFs(rec, rec.dofs, args.reciprocity, list(load))
+    columns = [rec.dofs[h - 1] for a in appendants_arg(view, args) for h in a.host_dofs]
+    host = rec.host(load, columns=columns, reciprocity=args.reciprocity)
+    return w, Omega, host.structure, host
+
+
+def measured(host):
+    """True for a host of measured data (--frf)."""
+    return hasattr(host, "data") and hasattr(host, "reciprocity")
+
+
+def frf_json(host):
+    """The --frf block of the JSON output: the data and how exact the design is."""
+    return {"file": host.data.name, "conversion": host.data.conversion, "exactness": host.summary(),
+            "reciprocity": host.reciprocity, "dofs": list(host.data.dofs),
+            "load": {k: str(v) for k, v in host.load.items()}}
+
+
+def dof_json(s, host, dof):
+    """{"dof": number, "label": label} of a host DOF; for --frf the number is the data's (1-based)."""
+    if measured(host) and dof <= s.N:
+        lab = s.labels[dof - 1]
+        return {"dof": host.data.dofs.index(lab) + 1, "label": lab}
+    return {"dof": dof}
 
 
 def dec(q, digits=15):

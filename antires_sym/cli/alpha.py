@@ -10,6 +10,7 @@ from ..modification import Modification, antiresonance
 from ..rational import as_rational
 from ._common import (
     common_options,
+    dof_arg,
     factor_lines,
     plot_option,
     polynomial_json,
@@ -29,7 +30,8 @@ def add_parser(subparsers):
                     "or a --model file.")
     pa.add_argument("--elements", type=int, nargs="+", required=True, metavar="E",
                     help="element numbers modified together (paper Fig. 1 numbering)")
-    pa.add_argument("--dof", type=int, required=True, help="DOF to make antiresonant (1-based, as in the paper)")
+    pa.add_argument("--dof", required=True,
+                    help="DOF to make antiresonant (1-based, as in the paper, or a label such as 1001:3)")
     pa.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
                     help="scale EI (stiffness) or the mass per length (mass); default stiffness")
     plot_option(pa, "|x_k| against alpha, and the response per DOF at the design")
@@ -46,7 +48,7 @@ def run(args):
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
     s = structure(args, Omega)
-    s.dof_index(args.dof)
+    args.dof = dof_arg(s, args.dof, "--dof")
     mod = Modification(tuple(args.elements), args.property)
     if args.damping and getattr(args, "model", None) is None:
         s = helicopter(Omega, damping=True)

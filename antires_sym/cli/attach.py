@@ -5,17 +5,20 @@ import json
 import mpmath
 
 from .. import appendant
-from ..errors import InputError
+from ..errors import InputError, NotSupportedError
 from ._common import (
-    beam_arg,
-    beam_options,
+    appendant_options,
+    appendants_arg,
     common_options,
     dec,
-    dof_number,
+    dof_arg,
+    dof_json,
+    frf_json,
+    frf_options,
+    measured,
     plot_option,
-    setup,
+    setup_host,
     shown_dofs,
-    split_fields,
     write_plot,
 )
 
@@ -24,53 +27,44 @@ def add_parser(subparsers):
     pt = subparsers.add_parser(
         "attach", help="Method 2: attach appendants; original and modified response, percent reduction",
         description="Method 2 (paper Eqs. 19-35): couple appendants (a beam, absorbers, springs, "
-                    "point masses) to the built-in 44-DOF helicopter model; print the original and "
-                    "modified response and 100 (1 - |x_mod|/|x_orig|) per DOF (paper Fig. 5).")
-    beam_options(pt, required=False)
-    pt.add_argument("--absorber", action="append", default=[], metavar="DOF:K:M",
-                    help="a spring-mass absorber (stiffness K, mass M) on host DOF; repeatable")
-    pt.add_argument("--spring", action="append", default=[], metavar="DOF[,DOF2]:K",
-                    help="a spring K from host DOF to ground, or between two host DOF; repeatable")
-    pt.add_argument("--point-mass", action="append", default=[], metavar="DOF:M",
-                    help="a point mass M on host DOF; repeatable")
-    pt.add_argument("--dofs", type=int, nargs="+", default=None, metavar="D",
-                    help="DOF reported (default the fuselage DOF 23-44)")
+                    "point masses) to the built-in 44-DOF helicopter model, a --model file or measured "
+                    "FRFs (--frf); print the original and modified response and 100 (1 - |x_mod|/|x_orig|) "
+                    "per DOF (paper Fig. 5).")
+    appendant_options(pt)
+    pt.add_argument("--dofs", nargs="+", default=None, metavar="D",
+                    help="DOF reported, numbers or labels (default the fuselage DOF 23-44; every DOF of a "
+                         "--model or --frf host)")
     pt.add_argument("--frequencies", action="store_true",
-                    help="also print the natural frequencies of the coupled structure and of the host")
+                    help="also print the natural frequencies of the coupled structure and of the host (a model)")
     plot_option(pt, "original and modified response per DOF, and the percent reduction (paper Fig. 5)")
     common_options(pt)
+    frf_options(pt)
     pt.set_defaults(run=run)
 
 
 def run(args):
     from ..design import reduction
-    from ..impedance import Receptance
 
-    w, Omega, s = setup(args)
-    apps = [beam_arg(s, args)] if args.beam else []
-    for text in args.absorber:
-        d, k, m = split_fields(text, "--absorber", 3)
-        apps.append(appendant.absorber(dof_number(d, "--absorber"), k, m))
-    for text in args.spring:
-        ds, k = split_fields(text, "--spring", 2)
-        ds = [dof_number(d, "--spring") for d in ds.split(",")]
-        if len(ds) > 2:
-            raise InputError(f"--spring {text!r}: one or two host DOF")
-        apps.append(appendant.spring(ds[0], k, ds[1] if len(ds) == 2 else None))
-    for text in args.point_mass:
-        d, m = split_fields(text, "--point-mass", 2)
-        apps.append(appendant.point_mass(dof_number(d, "--point-mass"), m))
+    w, Omega, s, host = setup_host(args)
+    apps = appendants_arg(s, args)
     if not apps:
         raise InputError("nothing to attach: give --beam, --absorber, --spring or --point-mass")
-    dofs = tuple(args.dofs) if args.dofs else shown_dofs(args, s)  # every DOF of a --model
-    for d in dofs:
-        s.dof_index(d)
-    r = appendant.couple(Receptance(s, w), apps)
+    # every DOF of a --model or --frf host by default
+    dofs = tuple(dof_arg(s, d, "--dofs") for d in args.dofs) if args.dofs else shown_dofs(args, s)
+    r = appendant.couple(host, apps)
     rep = reduction(r.x0, r.x, dofs, s.labels, dps=args.dps)
     write_plot(args, lambda plots: plots.coupled_figure(r, dofs=dofs, labels=s.labels, dps=min(args.dps, 30)))
     freqs = None
     if args.frequencies:
+        if measured(host):
+            raise NotSupportedError("--frequencies needs a model: measured FRFs give the response at the measured "
+                                    "lines, not the coupled structure's natural frequencies")
         freqs = (appendant.natural_frequencies(s, apps, dps=args.dps), appendant.natural_frequencies(s, dps=args.dps))
+    data_sens = {}
+    if measured(host):
+        from ..measured import data_sensitivity
+
+        data_sens = {x.dof: data_sensitivity(host, apps, x.dof, dps=min(args.dps, 15)) for x in rep}
 
     def num(v):
         return dec(v) if isinstance(v, type(r.w)) else str(v)
@@ -78,15 +72,19 @@ def run(args):
     if args.json:
         out = {
             "model": s.name, "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+            **({"frf": frf_json(host)} if measured(host) else {}),
             "appendants": [{"name": a.name, "boundary": list(a.host_dofs), "interior": len(a.interior),
                             "properties": {k: str(v) for k, v in a.properties}} for a in r.appendants],
             "boundary": list(r.boundary),
             "characteristic_det_I_plus_RH": num(r.characteristic()) if _all_invertible(r, w) else None,
-            "dofs": [{"dof": x.dof, "label": x.label, "original": num(x.original), "modified": num(x.modified),
-                      "original_exact": str(x.original), "modified_exact": str(x.modified),
+            "dofs": [{"dof": x.dof, "label": x.label, **dof_json(s, host, x.dof), "original": num(x.original),
+                      "modified": num(x.modified), "original_exact": str(x.original),
+                      "modified_exact": str(x.modified),
                       "percent_reduction": None if x.percent is None else
                       dec(x.percent, 6) if isinstance(x.percent, type(r.w)) else mpmath.nstr(x.percent, 6),
-                      "status": x.status, "increased": x.increased} for x in rep],
+                      "status": x.status, "increased": x.increased,
+                      **({"data_sensitivity": data_sens[x.dof].to_dict()} if x.dof in data_sens else {})}
+                     for x in rep],
         }
         if freqs:
             out["natural_frequencies"] = {
@@ -96,17 +94,27 @@ def run(args):
         print(json.dumps(out, indent=2))
         return 0
     print(f"Method 2 on {s.name}, w = {w} rad/s")
+    if measured(host):
+        print(f"  {host.summary()}")
     for a in r.appendants:
         props = ", ".join(f"{k} = {v}" for k, v in a.properties)
         print(f"  {a.name}: boundary DOF {', '.join(map(str, a.host_dofs))}; {len(a.interior)} interior DOF; {props}")
-    print(f"  boundary B = {', '.join(map(str, r.boundary))}; the host was solved once (R f and {len(r.boundary)} "
-          "receptance columns)")
-    print(f"  {'DOF':>4}  {'label':<22} {'original':>14} {'modified':>14} {'reduction':>10}")
+    what = "the measured entries R f and" if measured(host) else "the host was solved once (R f and"
+    print(f"  boundary B = {', '.join(s.labels[d - 1] if measured(host) else str(d) for d in r.boundary)}; "
+          f"{what} {len(r.boundary)} receptance columns)")
+    print(f"  {'DOF':>4}  {'label':<22} {'original':>14} {'modified':>14} {'reduction':>10}"
+          + ("  data sensitivity (relative)" if data_sens else ""))
     for x in rep:
         pct = "both zero" if x.status == "both zero" else "from zero" if x.percent is None \
             else f"{float(x.percent):.1f} %"
         flag = "  <- increased" if x.increased else ""
-        print(f"  {x.dof:>4}  {x.label:<22} {float(x.original):>14.6g} {float(x.modified):>14.6g} {pct:>10}{flag}")
+        ds = data_sens.get(x.dof)
+        cond = "" if ds is None else f"  {mpmath.nstr(ds.relative, 3) if ds.relative is not None else 'x = 0':>8}"
+        n = dof_json(s, host, x.dof)["dof"]
+        print(f"  {n:>4}  {x.label:<22} {_show(x.original):>14} {_show(x.modified):>14} {pct:>10}{cond}{flag}")
+    if data_sens:
+        print("  data sensitivity: a relative error eps in the measured entries moves x by up to (this) x eps, "
+              "to first order")
     if freqs:
         print("  natural frequencies, coupled (host), rad/s and Hz:")
         for i in range(max(len(freqs[0]), len(freqs[1]))):
@@ -117,6 +125,15 @@ def run(args):
                     (f" (x{f.multiplicity})" if f.multiplicity > 1 else "")
             print(f"    {fmt(c):<34} ({fmt(h).strip()})")
     return 0
+
+
+def _show(v):
+    """A response value for the table: real, or complex as its modulus with the phase in degrees."""
+    try:
+        return f"{float(v):.6g}"
+    except TypeError:
+        z = complex(float(v.x), float(v.y))
+        return f"{abs(z):.4g}<{float(mpmath.degrees(mpmath.arg(z))):.0f}d"
 
 
 def _all_invertible(r, w):

@@ -4,45 +4,113 @@ import json
 
 import mpmath
 
-from ..errors import NoSolutionError
+from ..errors import InputError, NoSolutionError, NotSupportedError
 from ._common import (
-    beam_arg,
-    beam_options,
+    appendant_options,
+    appendants_arg,
     common_options,
+    dof_json,
+    frf_json,
+    frf_options,
+    measured,
     plot_option,
     polynomial_json,
     print_roots,
     root_json,
     sensitivities,
-    setup,
+    setup_host,
     shown_dofs,
     write_plot,
 )
 
+UNITS = {"EI": "lb ft^2", "m0": "slug/ft", "k": "lb/ft", "m": "slug", "c": "lb s/ft"}
+"""Units of the defining values that beta scales (the package's lb, ft, s, slug)."""
+
+KINDS = {"beam": "beam", "absorber": "absorber", "spring": "spring", "point mass": "point-mass"}
+
 
 def add_parser(subparsers):
     pb = subparsers.add_parser(
-        "beta", help="Method 3: scale an attached beam by beta for an antiresonance",
-        description="Method 3 (paper Eqs. 36-40): a uniform beam rigidly attached between two "
-                    "host nodes, scaled by beta (beta EI, beta m0); the beta > 0 that make DOF k "
-                    "antiresonant, on the built-in 44-DOF helicopter model or a --model file.")
-    beam_options(pb, required=True)
-    pb.add_argument("--dof", type=int, required=True,
-                    help="DOF to make antiresonant (1-based, as in the paper; the beam's interior DOF follow "
-                         "the host's: 45, 46, ... for the helicopter)")
+        "beta", help="Method 3: scale an appendant (beam, absorber, spring, point mass) by beta for an antiresonance",
+        description="Method 3 (paper Eqs. 36-40): one appendant -- a uniform beam rigidly attached between two "
+                    "host nodes (--beam), a spring-mass absorber (--absorber), a spring (--spring) or a point "
+                    "mass (--point-mass) -- scaled as a whole by beta (beta M_A, beta K_A); the beta > 0 that make "
+                    "DOF k antiresonant, on the built-in 44-DOF helicopter model, a --model file or measured "
+                    "FRFs (--frf).")
+    appendant_options(pb)
+    pb.add_argument("--dof", required=True,
+                    help="DOF to make antiresonant: a host DOF (1-based, as in the paper, or a label such as "
+                         "1001:3), or an interior DOF of the appendant, numbered after the host's: N + 1, N + 2, "
+                         "... in the appendant's interior order (45, 46, ... for a beam on the helicopter: the "
+                         "w and theta of the beam's first interior node, ...)")
     plot_option(pb, "|x_k| against beta, and the response per DOF at the design")
     common_options(pb)
+    frf_options(pb)
     pb.set_defaults(run=run)
+
+
+def designed_appendant(s, args):
+    """The one appendant of --beam, --absorber, --spring or --point-mass that beta scales."""
+    apps = appendants_arg(s, args)
+    if len(apps) != 1:
+        raise InputError(f"beta scales one appendant: give exactly one of --beam, --absorber, --spring or "
+                         f"--point-mass (got {len(apps)})")
+    return apps[0]
+
+
+def design_dof(s, a, text, what="--dof"):
+    """A host DOF (number or label) or an interior DOF of appendant ``a`` (N + 1, ..., or its label)."""
+    from ..errors import UnknownDOFError
+
+    interior = [f"{a.name}: {a.labels[k - 1]}" for k in a.interior]
+    t = str(text).strip()
+    if t in interior:
+        return s.N + 1 + interior.index(t)
+    if t.isdigit() and s.N < int(t) <= s.N + len(interior):
+        return int(t)
+    try:
+        return s.dof_number(t)
+    except UnknownDOFError as exc:
+        raise UnknownDOFError(f"{what}: {exc}; the interior DOF of {a.name} are {s.N + 1}.."
+                              f"{s.N + len(interior)}" if interior else f"{what}: {exc}") from None
+
+
+def kind(a):
+    return next(v for k, v in KINDS.items() if a.name.startswith(k))
+
+
+def appendant_json(s, a, args):
+    """The designed appendant in --json: its kind, where it is attached, its base values."""
+    props = {k: str(v) for k, v in a.properties}
+    host = [s.labels[h - 1] if ":" in s.labels[h - 1] else h for h in a.host_dofs]
+    out = {"kind": kind(a), "name": a.name, "boundary": host, "properties": props}
+    if out["kind"] == "beam":
+        out.update({"ends": [host[:2], host[2:]], "length": props["L"], "n_elements": args.n_elements,
+                    "EI": props["EI"], "mass": props["m0"], "mass_model": args.mass_model})
+    return out
 
 
 def run(args):
     from ..design import Design, design_appendant
 
-    w, Omega, s = setup(args)
-    b = beam_arg(s, args)
-    a = design_appendant(s, b, args.dof, w, dps=args.dps)
+    w, Omega, s, host = setup_host(args)
+    b = designed_appendant(s, args)
+    dof = design_dof(s, b, args.dof)
+    if measured(host) and host.structure.damped:
+        raise NotSupportedError(f"{host.data.name}: the measured receptances are complex (damped) at w = {w}: "
+                                "Method 3 needs real receptances (a real beta cannot in general zero a complex "
+                                "x_k); Method 2 (attach) takes complex data")
+    a = design_appendant(s, b, dof, w, dps=args.dps, receptance=host)
     dr, full = a.response, a.full
-    sens = sensitivities(s, Design(b), w, args.dof, a, Omega, args.dps) if not dr.identically_zero else {}
+    sens, data_sens = {}, {}
+    if not dr.identically_zero and measured(host):
+        from ..measured import data_sensitivity
+
+        if dof <= s.N:
+            data_sens = {id(cr): data_sensitivity(host, [b], dof, beta=cr.root.value, dps=min(args.dps, 15))
+                         for cr in a.realizable if cr.root.multiplicity == 1}
+    elif not dr.identically_zero and dof <= s.N:
+        sens = sensitivities(s, Design(b), w, dof, a, Omega, args.dps)
     write_plot(args, lambda plots: plots.design_figure(a, dofs=shown_dofs(args, s), dps=min(args.dps, 30)))
     designs = {id(r): dict((name, v) for name, _, v in d) for r, d in a.designs}
     base = dict(b.scaled_values())
@@ -55,26 +123,30 @@ def run(args):
                 obj["designed"] = [{"name": n, "base": str(base[n]),
                                     "value": mpmath.nstr(v, args.dps, strip_zeros=False)}
                                    for n, v in d.items()]
-                obj["EI"] = mpmath.nstr(d["EI"], args.dps, strip_zeros=False)
-                obj["mass"] = mpmath.nstr(d["m0"], args.dps, strip_zeros=False)
+                if "EI" in d:
+                    obj["EI"] = mpmath.nstr(d["EI"], args.dps, strip_zeros=False)
+                    obj["mass"] = mpmath.nstr(d["m0"], args.dps, strip_zeros=False)
             if id(cr) in sens:
                 obj["sensitivity"] = sens[id(cr)].to_dict()
+            if id(cr) in data_sens:
+                obj["data_sensitivity"] = data_sens[id(cr)].to_dict()
             roots.append(obj)
         out = {
-            "parameter": str(full.param), "dof": args.dof, "model": s.name,
+            "parameter": str(full.param), "dof": dof_json(s, host, dof)["dof"], "model": s.name,
             "elements": [], "property": "appendant (beta M_A, beta K_A)",
-            "appendant": {"kind": "beam", "ends": [list(p) for p in (b.host_dofs[:2], b.host_dofs[2:])],
-                          "length": str(b.value("L")), "n_elements": args.n_elements,
-                          "EI": str(base["EI"]), "mass": str(base["m0"]), "mass_model": args.mass_model},
+            "appendant": appendant_json(s, b, args),
             "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+            **({"frf": frf_json(host), "dof_label": s.labels[dof - 1]} if measured(host) and dof <= s.N else {}),
             **polynomial_json(a, args.dps), "roots": roots,
         }
         print(json.dumps(out, indent=2))
     else:
         print(f"Method 3 on {s.name}, w = {w} rad/s")
-        print(f"  {Design(b).describe()}: L = {b.value('L')} ft, {args.n_elements} elements, "
-              f"EI = {base['EI']}, m0 = {base['m0']}, {args.mass_model} mass; DOF {args.dof} "
-              f"({full.labels[args.dof - 1]})")
+        if measured(host):
+            print(f"  {host.summary()}")
+        vals = ", ".join(f"{k} = {v}" for k, v in b.properties if k in UNITS or k == "L")
+        extra = f", {args.n_elements} elements, {args.mass_model} mass" if kind(b) == "beam" else ""
+        print(f"  {Design(b).describe()}: {vals}{extra}; DOF {args.dof} ({full.labels[dof - 1]})")
         print(f"  rank(H_BB) = {full.rank}  (degree of Delta = {full.degree}; |B| = {full.formal_degree})")
         if dr.identically_zero:
             print(f"  x_{args.dof} is identically zero: DOF {args.dof} is antiresonant for every beta")
@@ -83,9 +155,17 @@ def run(args):
               f"{dr.cancelled.degree()} with Delta: {dr.numerator.degree()} / {dr.denominator.degree()}")
         print(f"  roots of g_{args.dof} ({args.dps} digits):")
         dig = min(args.dps, 12)
-        print_roots(a, "beta", "beta > 0", "coupled", args.dps, sens, lambda cr: [
-            f"        EI = {mpmath.nstr(designs[id(cr)]['EI'], dig)} lb ft^2, "
-            f"m0 = {mpmath.nstr(designs[id(cr)]['m0'], dig)} slug/ft"] if id(cr) in designs else [])
+
+        def lines(cr):
+            if id(cr) not in designs:
+                return []
+            out = ["        " + ", ".join(f"{n} = {mpmath.nstr(v, dig)} {UNITS[n]}"
+                                          for n, v in designs[id(cr)].items())]
+            if id(cr) in data_sens:
+                out.append(f"        data: {data_sens[id(cr)].text()}")
+            return out
+
+        print_roots(a, "beta", "beta > 0", "coupled", args.dps, sens, lines)
     if not a.realizable and not dr.identically_zero:
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance (beta > 0) for {b.name}")
     return 0

@@ -8,7 +8,8 @@ from ..errors import InputError, NoSolutionError
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..modification import Modification
 from ..rational import as_rational
-from ._common import beam_arg, beam_options, model_options, plot_option, structure, write_plot
+from ._common import beam_arg, beam_options, dof_arg, model_options, plot_option, structure, write_plot
+from .beta import design_dof
 
 
 def add_parser(subparsers):
@@ -25,7 +26,7 @@ def add_parser(subparsers):
     ps.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
                     help="Method 1: scale EI or the mass per length (default stiffness)")
     beam_options(ps, required=False)
-    ps.add_argument("--dof", type=int, required=True, help="DOF to make antiresonant (1-based)")
+    ps.add_argument("--dof", required=True, help="DOF to make antiresonant (1-based, or a label such as 1001:3)")
     rng = ps.add_mutually_exclusive_group(required=True)
     rng.add_argument("--omega-range", nargs=2, metavar=("START", "STOP"),
                      help="excitation frequencies w from START to STOP rad/s (decimal text, exact)")
@@ -65,6 +66,7 @@ def run(args):
         ws = frequencies(*args.omega_range, args.points)
         args.omega = str(ws[0])  # for the work estimate of a large --model
         s = structure(args, as_rational(args.rotor_speed, "--rotor-speed", positive=True))
+    args.dof = dof_arg(s, args.dof, "--dof") if args.elements else design_dof(s, beam_arg(s, args), args.dof)
     design = Modification(tuple(args.elements), args.property) if args.elements else Design(beam_arg(s, args))
     if args.rotor_speed_range:
         (locus,) = sweep_rotor_speed(helicopter, design, args.dof, Omegas, harmonic=args.harmonic,

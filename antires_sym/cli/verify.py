@@ -7,16 +7,17 @@ import mpmath
 from ..errors import InputError
 from ..modification import Modification
 from ..rational import as_rational
-from ._common import ball, beam_arg, beam_options, common_options, dec, setup
+from ._common import appendant_options, ball, common_options, dec, frf_options, setup_host
 
 
 def add_parser(subparsers):
     pv = subparsers.add_parser(
         "verify", help="is a claimed root really a root? decided rigorously, with its enclosure",
         description="Say whether a true root of a polynomial -- given by its exact ascending "
-                    "coefficients (--poly), or g_k of a Method 1 (--elements) or Method 3 (--beam) "
-                    "design -- lies within --tol of the claimed root.  Exit 0 if verified, 1 if "
-                    "not, 2 on bad input.")
+                    "coefficients (--poly), or g_k of a Method 1 (--elements) or Method 3 design (one "
+                    "appendant: --beam, --absorber, --spring or --point-mass, on a model or measured FRFs, "
+                    "--frf) -- lies within --tol of the claimed root.  Exit 0 if verified, 1 if not, 2 on "
+                    "bad input.")
     pv.add_argument("--poly", default=None, metavar="C0,C1,...",
                     help="ascending exact coefficients, comma separated (decimal or p/q text, read exactly); "
                          "write --poly=-2,0,1 when the first one is negative")
@@ -24,13 +25,16 @@ def add_parser(subparsers):
                     help="Method 1: element numbers modified together (as for 'alpha')")
     pv.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
                     help="Method 1: scale EI or the mass per length (default stiffness)")
-    beam_options(pv, required=False)
-    pv.add_argument("--dof", type=int, default=None, help="the antiresonant DOF of the design (1-based)")
+    appendant_options(pv)
+    pv.add_argument("--dof", default=None,
+                    help="the antiresonant DOF of the design (1-based or a label; for Method 3 also an interior "
+                         "DOF of the appendant, N + 1, ...)")
     pv.add_argument("--root", required=True,
                     help="the claimed root, decimal text read exactly; complex as 're+imj'")
     pv.add_argument("--tol", default=None,
                     help="absolute tolerance (default: half a unit in the last digit of --root)")
     common_options(pv)
+    frf_options(pv)
     pv.set_defaults(run=run)
 
 
@@ -67,10 +71,14 @@ def run(args):
 
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
-    modes = [m for m, on in (("--poly", args.poly), ("--elements", args.elements), ("--beam", args.beam)) if on]
+    method3 = bool(args.beam or args.absorber or args.spring or args.point_mass)
+    modes = [m for m, on in (("--poly", args.poly), ("--elements", args.elements),
+                             ("an appendant", method3)) if on]
     if len(modes) != 1:
-        raise InputError("give exactly one of --poly, --elements (Method 1) or --beam (Method 3)"
-                         + (f"; got {', '.join(modes)}" if modes else ""))
+        raise InputError("give exactly one of --poly, --elements (Method 1) or one appendant (--beam, --absorber, "
+                         "--spring or --point-mass: Method 3)" + (f"; got {', '.join(modes)}" if modes else ""))
+    if args.elements and getattr(args, "frf", None):
+        raise InputError("--elements (Method 1) needs a model's element table; with --frf give an appendant")
     re_t, im_t = _claimed(args.root)
     c_re, c_im = as_rational(re_t, "--root"), as_rational(im_t, "--root (imaginary part)")
     tol = as_rational(args.tol, "--tol") if args.tol is not None else _half_ulp(re_t, im_t)
@@ -84,16 +92,19 @@ def run(args):
         poly, what = coeffs, "the polynomial"
     else:
         if args.dof is None:
-            raise InputError("--dof is required with --elements or --beam")
-        w, Omega, s = setup(args)
-        s.dof_index(args.dof)
+            raise InputError("--dof is required with --elements or an appendant")
+        w, Omega, s, host = setup_host(args)
         if args.elements:
-            resp = Modification(tuple(args.elements), args.property).response(s, w)
+            dof = s.dof_number(args.dof)
+            resp = Modification(tuple(args.elements), args.property).response(s, w, receptance=host)
         else:
             from ..design import Design
+            from .beta import design_dof, designed_appendant
 
-            resp = Design(beam_arg(s, args)).response(s, w)
-        dr = resp[args.dof]
+            a = designed_appendant(s, args)
+            dof = design_dof(s, a, args.dof)
+            resp = Design(a).response(s, w, receptance=host)
+        dr = resp[dof]
         if dr.identically_zero:
             raise InputError(f"x_{args.dof} is identically zero: every {resp.param} is a root")
         poly, what = dr.g, f"g_{args.dof}({resp.param}) of {resp.description}"

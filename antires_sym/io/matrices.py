@@ -8,14 +8,19 @@ import math
 import sys
 from fractions import Fraction
 
-from sympy import QQ
+from sympy import QQ, QQ_I
 from sympy.polys.matrices import DomainMatrix
 
-from ..errors import InputError, InvalidValueError, UnknownDOFError
+from ..errors import InputError, InvalidValueError, NotSupportedError, UnknownDOFError
 from ..model import Element, Structure
 from ..rational import as_rational
 
-__all__ = ["float_to_rational", "from_matrices", "with_modification_matrix"]
+__all__ = ["float_to_rational", "from_matrices", "with_modification_matrix", "labelled_matrices",
+           "labelled_structure", "ROLES"]
+
+ROLES = {"K": "stiffness K", "M": "mass M", "B": "viscous damping B", "K4": "structural damping K4",
+         "P": "load P"}
+"""The matrices of a labelled (Nastran, Abaqus) model, by role."""
 
 
 def float_to_rational(x, digits=None, where="value"):
@@ -84,8 +89,111 @@ def to_domain(A, digits, where):
     return DomainMatrix(rows, tuple(int(n) for n in shape), QQ)
 
 
+def sparse_rows(A):
+    """The nonzero entries of a DomainMatrix as ``{row: {col: value}}`` (0-based)."""
+    return A.rep.to_sdm() if hasattr(A.rep, "to_sdm") else A.to_sparse().rep
+
+
+def labelled_matrices(entries, where, extra=()):
+    """Matrices given entry by entry on labelled DOF, assembled exactly.
+
+    Parameters
+    ----------
+    entries : dict
+        ``{key: (name, {(row, col): value}, symmetric)}``: rows and columns are
+        DOF keys that sort in the model's DOF order (``(node, component)``
+        pairs); values exact (QQ or QQ_I).  With ``symmetric`` the entries
+        are one triangle (or both) of a symmetric matrix: every (i, j) also
+        sets (j, i), and an entry given on both sides must agree.
+    extra : iterable
+        More DOF keys to include (e.g. the rows of a load).
+
+    Returns
+    -------
+    (dofs, {key: DomainMatrix})
+        The sorted DOF keys and one N x N matrix per key (QQ, or QQ_I when
+        an entry is complex).
+
+    Examples
+    --------
+    >>> dofs, m = labelled_matrices({"K": ("K", {((2, 1), (1, 1)): QQ(-1), ((1, 1), (1, 1)): QQ(2)}, True)}, "f")
+    >>> dofs, m["K"].to_Matrix().tolist()
+    ([(1, 1), (2, 1)], [[2, -1], [-1, 0]])
+    """
+    dofs = sorted({d for _, e, _ in entries.values() for pair in e for d in pair} | set(extra))
+    pos = {d: k for k, d in enumerate(dofs)}
+    N, out = len(dofs), {}
+    gauss = type(QQ_I(0, 1))
+    for key, (name, e, symmetric) in entries.items():
+        rows = {}
+        for (i, j), v in e.items():
+            if symmetric and i != j and (j, i) in e and e[(j, i)] != v:
+                raise InputError(f"{where}: {name} is not symmetric: entry ({_lab(i)}, {_lab(j)}) is {v} but "
+                                 f"({_lab(j)}, {_lab(i)}) is {e[(j, i)]}")
+            if v == 0:
+                continue
+            rows.setdefault(pos[i], {})[pos[j]] = v
+            if symmetric:
+                rows.setdefault(pos[j], {})[pos[i]] = v
+        cplx = any(isinstance(v, gauss) for row in rows.values() for v in row.values())
+        if cplx:
+            rows = {i: {j: v if isinstance(v, gauss) else QQ_I(v, 0) for j, v in row.items()}
+                    for i, row in rows.items()}
+        out[key] = DomainMatrix(rows, (N, N), QQ_I if cplx else QQ)
+    return dofs, out
+
+
+def labelled_structure(path, entries, load, w, name, labels_of=None):
+    """A Structure from matrices given entry by entry on (node, component) DOF.
+
+    ``entries`` is ``{role: (matrix name, {(row, col): value}, symmetric)}``
+    with the roles of :data:`ROLES` (K and M required; B viscous damping, K4
+    structural damping, P a one-column load); :func:`labelled_matrices`
+    assembles them.  DOF are labelled ``"node:component"`` (or by
+    ``labels_of(dofs)``).  A nonzero K4 needs the design frequency ``w``:
+    it becomes C = K4 / w, exact at that w (i w C = i K4).
+    """
+    square = {r: e for r, e in entries.items() if r != "P"}
+    dofs, mats = labelled_matrices(square, path, extra=[i for i, _ in entries["P"][1]] if "P" in entries else ())
+    labels = tuple(f"{g}:{c}" for g, c in dofs) if labels_of is None else labels_of(dofs)
+    for role, A in mats.items():
+        if A.domain != QQ:
+            bad = next((i, j) for i, row in sparse_rows(A).items() for j, v in row.items() if v.y != 0)
+            raise NotSupportedError(f"{path}: {ROLES[role]} {entries[role][0]} is complex (entry "
+                                    f"{labels[bad[0]]}, {labels[bad[1]]} = {A[bad[0], bad[1]].element}); "
+                                    "complex stiffness is structural damping: give it as K4")
+    C = mats.get("B")
+    K4 = mats.get("K4")
+    if K4 is not None and not K4.is_zero_matrix:
+        if w is None:
+            raise NotSupportedError(
+                f"{path}: structural damping {entries['K4'][0]} (i K4 at every frequency) is exact in this "
+                "package only at one design frequency w, as C = K4 / w; give w (the CLI passes --omega)")
+        wq = as_rational(w, "the design frequency w", positive=True)
+        C = K4 * (1 / wq) if C is None else C + K4 * (1 / wq)
+    f = None
+    if "P" in entries:
+        pname, pe, _ = entries["P"]
+        cols = sorted({c for _, c in pe})
+        if len(cols) != 1:
+            raise NotSupportedError(f"{path}: the load {pname} has {len(cols)} columns "
+                                    f"({', '.join(f'{g}:{c}' for g, c in cols)}); give one load vector")
+        pos = {d: k for k, d in enumerate(dofs)}
+        col = {}
+        for (i, _), v in pe.items():
+            if isinstance(v, type(QQ_I(0, 1))):
+                raise NotSupportedError(f"{path}: the load {pname} is complex at {i[0]}:{i[1]}")
+            col[pos[i]] = {0: v}
+        f = DomainMatrix(col, (len(dofs), 1), QQ)
+    return from_matrices(mats["M"], mats["K"], f, C, labels=labels, name=name, where=path, load=load)
+
+
+def _lab(d):
+    return ":".join(str(x) for x in d) if isinstance(d, tuple) else str(d)
+
+
 def check_symmetric(A, name, where):
-    rows = A.rep.to_sdm() if hasattr(A.rep, "to_sdm") else A.to_sparse().rep
+    rows = sparse_rows(A)
     for i, row in rows.items():
         for j, v in row.items():
             w = rows.get(j, {}).get(i, QQ(0))
@@ -115,7 +223,8 @@ def from_matrices(M, K, f=None, C=None, *, D=None, labels=None, name="user model
         ``{element number: N x N symmetric matrix}``: modification matrices
         (:func:`with_modification_matrix`).
     load : dict, optional
-        ``{dof: value}`` (1-based): the load, when ``f`` is not given.
+        ``{dof: value}`` (DOF 1-based, or labels of ``labels``): the load,
+        when ``f`` is not given.
     digits : int, optional
         Round floats to this many significant digits before the exact
         conversion (module docstring); ``None`` converts them exactly.
@@ -140,6 +249,10 @@ def from_matrices(M, K, f=None, C=None, *, D=None, labels=None, name="user model
         if Aq.shape != (N, N):
             raise InputError(f"{where}: {key} is {Aq.shape[0]} x {Aq.shape[1]} but K is {N} x {N}")
         check_symmetric(Aq, key, where)
+    if labels is not None:
+        labels = tuple(str(x) for x in labels)
+        if len(labels) != N:
+            raise InputError(f"{where}: {len(labels)} DOF labels for N = {N} DOF")
     if f is not None:
         fq = f if isinstance(f, DomainMatrix) else to_domain(f, digits, f"{where}: f")
         if fq.shape == (1, N) and N != 1:
@@ -150,17 +263,20 @@ def from_matrices(M, K, f=None, C=None, *, D=None, labels=None, name="user model
             raise InputError(f"{where}: both a load vector f and point loads are given")
     elif load:
         col = {}
+        lab = {x: k for k, x in enumerate(labels or (), 1)}
         for dof, value in load.items():
-            if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= N:
-                raise UnknownDOFError(f"{where}: a load names DOF {dof!r}; DOF are 1..{N}")
-            col[dof - 1] = {0: as_rational(value, f"load on DOF {dof}")}
+            d = lab.get(dof.strip()) if isinstance(dof, str) else dof
+            if d is None and isinstance(dof, str) and dof.strip().isdigit():
+                d = int(dof)
+            if isinstance(d, bool) or not isinstance(d, int) or not 1 <= d <= N:
+                raise UnknownDOFError(f"{where}: a load names DOF {dof!r}; DOF are 1..{N}"
+                                      + (" or a DOF label" if labels is not None else ""))
+            if d - 1 in col:
+                raise InputError(f"{where}: two loads on DOF {dof!r}")
+            col[d - 1] = {0: as_rational(value, f"load on DOF {dof}")}
         fq = DomainMatrix(col, (N, 1), QQ)
     else:
         raise InputError(f"{where}: no load: give f (a vector of N = {N} entries) or point loads")
-    if labels is not None:
-        labels = tuple(str(x) for x in labels)
-        if len(labels) != N:
-            raise InputError(f"{where}: {len(labels)} DOF labels for N = {N} DOF")
     s = Structure(M=mats["M"], K=mats["K"], f=fq, C=mats.get("C"), labels=labels, name=name)
     for n, Dn in sorted((D or {}).items()):
         Dq = Dn if isinstance(Dn, DomainMatrix) else to_domain(Dn, digits, f"{where}: D_{n}")
@@ -195,7 +311,7 @@ def with_modification_matrix(structure, D, number=None, *, where=None):
     if D.domain != QQ:
         raise InputError(f"{where} must be over QQ, got {D.domain}")
     check_symmetric(D, "D", where)
-    rows = D.rep.to_sdm() if hasattr(D.rep, "to_sdm") else D.to_sparse().rep
+    rows = sparse_rows(D)
     touched = sorted({i for i, row in rows.items() for j, v in row.items() if v} |
                      {j for row in rows.values() for j, v in row.items() if v})
     if not touched:
