@@ -518,17 +518,22 @@ class MeasuredReceptance:
                             self.domain)
 
     def summary(self):
-        """One paragraph: what the design is exact for, and where the data were taken."""
+        """One paragraph: what the design is exact for, and where the data were taken.
+
+        Counts the entries read so far (R f, and the columns a design asked for).
+        """
+        self.response()
         pairs = sorted(p for p in self.used if p is not None)
         notes = [self.data.lines[p] for p in pairs if self.data.lines and p in self.data.lines]
         exact_lines = [n for n in notes if n[0] is not None]
         worst = max((n[1] for n in notes), default=mpmath.mpf(0))
         where = (f"at the measured line{'s' if len({n[0] for n in exact_lines}) > 1 else ''} "
                  f"{', '.join(sorted({mpmath.nstr(_mpf(n[0]), 10) for n in exact_lines}))} Hz "
-                 f"(relative distance to w / 2 pi at most {mpmath.nstr(worst, 3)})") if exact_lines else \
-            "interpolated linearly to w / 2 pi"
+                 f"(relative distance to w / 2 pi at most {mpmath.nstr(worst, 3)})") if exact_lines else ""
+        if len(exact_lines) < len(notes):
+            where += ("; " if where else "") + "interpolated linearly to w / 2 pi between lines"
         recip = sorted(self.reciprocal)
-        return (f"exact for the data as given: {len(pairs)} measured entries R[i, j] of {self.data.name} "
+        return (f"exact for the data as given: {len(pairs)} measured entries R[i, j] of {self.data.name} read "
                 f"({self.data.conversion}), {where}"
                 + (f"; by reciprocity R[{recip[0][0]}, {recip[0][1]}] = R[{recip[0][1]}, {recip[0][0]}]"
                    + (f" and {len(recip) - 1} more" if len(recip) > 1 else "") if recip else ""))
@@ -543,7 +548,8 @@ class DataSensitivity:
     ``absolute`` = sum over the measured entries e of abs(dq/de) abs(e): a
     relative error eps in every entry changes q by at most ``absolute`` * eps.
     ``relative`` = ``absolute`` / abs(q) (None when q = 0).  ``entries`` is
-    the number of measured entries q depends on.
+    the number of measured entries q depends on; ``gradient`` maps each
+    measured pair (response, reference) to dq/dR (mpmath numbers).
     """
 
     quantity: str
@@ -551,6 +557,7 @@ class DataSensitivity:
     absolute: object
     relative: object
     entries: int
+    gradient: dict = None
 
     def to_dict(self, digits=6):
         return {"quantity": self.quantity, "entries": self.entries,
@@ -683,7 +690,7 @@ def data_sensitivity(host, appendants, dof, *, beta=None, designed=0, dps=30):
         absolute = sum((abs(g) * size[key] for key, g in grads.items()), mpmath.mpf(0))
         if beta is None:
             rel = absolute / abs(xk) if xk != 0 else None
-            return DataSensitivity(f"x_{klab}", xk, absolute, rel, len(grads))
+            return DataSensitivity(f"x_{klab}", xk, absolute, rel, len(grads), grads)
         LdX = Ld * X
         dbeta = -sum((RkB[p] * LdX[p] for p in range(nB)), mpmath.mpf(0))
         RLdX = RBB * LdX
@@ -692,4 +699,5 @@ def data_sensitivity(host, appendants, dof, *, beta=None, designed=0, dps=30):
             raise NotSupportedError(f"beta = {mpmath.nstr(b, 10)} is a multiple root: it has no derivative "
                                     "with respect to the data")
         absolute_beta = absolute / abs(dbeta)
-        return DataSensitivity("beta", b, absolute_beta, absolute_beta / abs(b), len(grads))
+        return DataSensitivity("beta", b, absolute_beta, absolute_beta / abs(b), len(grads),
+                               {key: -g / dbeta for key, g in grads.items()})

@@ -272,8 +272,8 @@ def beam_arg(s, args):
     if len(tokens) == 8:  # four DOF labels node:dir
         tokens = [f"{tokens[i]}:{tokens[i + 1]}" for i in range(0, 8, 2)]
     if len(tokens) != 4 or not all(tokens):
-        raise InputError(f"--beam {args.beam!r}: expected W1,T1:W2,T2 (four host DOF: numbers, or labels "
-                         "node:dir)")
+        raise InputError(f"--beam {args.beam!r}: expected W1,T1:W2,T2, 2 fields (the two ends) separated by ':', "
+                         "each two host DOF: numbers, or labels node:dir as in 1001:3,1001:5:1002:3,1002:5")
     d = [dof_arg(s, t, "--beam") for t in tokens]
     for opt, val in (("--EI", args.EI), ("--mass", args.mass)):
         if val is None:
@@ -282,9 +282,11 @@ def beam_arg(s, args):
     if length is None and not getattr(s, "elements", ()):
         raise InputError(f"--beam on {s.name}: the host has no element table to measure the beam's length "
                          "between its ends; give --length L")
+    lab = _dof_name(s)
     return appendant.beam(s, (d[0], d[1]), (d[2], d[3]), args.n_elements,
                           as_rational(args.EI, "--EI", positive=True),
-                          as_rational(args.mass, "--mass", positive=True), args.mass_model, length=length)
+                          as_rational(args.mass, "--mass", positive=True), args.mass_model, length=length,
+                          name=None if length is None else f"beam {lab(d[0])},{lab(d[1])}:{lab(d[2])},{lab(d[3])}")
 
 
 def appendant_options(p, *, beam_required=False):
@@ -305,20 +307,34 @@ def appendants_arg(s, args):
     (``--point-mass 1001:3:2.5`` is 2.5 slug on DOF 1001:3).
     """
     apps = [beam_arg(s, args)] if getattr(args, "beam", None) else []
+    lab = _dof_name(s)
     for text in args.absorber:
         d, k, m = _fields_from_right(text, "--absorber", 2)
-        apps.append(appendant.absorber(dof_arg(s, d, "--absorber"), k, m))
+        d = dof_arg(s, d, "--absorber")
+        apps.append(appendant.absorber(d, k, m, name=f"absorber on DOF {lab(d)}"))
     for text in args.spring:
         ds, k = _fields_from_right(text, "--spring", 1)
         ds = [x.strip() for x in ds.split(",")]
         if len(ds) > 2 or not all(ds):
             raise InputError(f"--spring {text!r}: one or two host DOF, separated by ','")
         d = [dof_arg(s, x, "--spring") for x in ds]
-        apps.append(appendant.spring(d[0], k, d[1] if len(d) == 2 else None))
+        name = f"spring DOF {lab(d[0])}-{lab(d[1])}" if len(d) == 2 else f"spring DOF {lab(d[0])} to ground"
+        apps.append(appendant.spring(d[0], k, d[1] if len(d) == 2 else None, name=name))
     for text in args.point_mass:
         d, m = _fields_from_right(text, "--point-mass", 1)
-        apps.append(appendant.point_mass(dof_arg(s, d, "--point-mass"), m))
+        d = dof_arg(s, d, "--point-mass")
+        apps.append(appendant.point_mass(d, m, name=f"point mass on DOF {lab(d)}"))
     return apps
+
+
+def _dof_name(s):
+    """How an appendant's name shows a host DOF: its label when labels are node:component, else its number."""
+    labels = getattr(s, "labels", None) or ()
+
+    def name(d):
+        text = labels[d - 1] if d <= len(labels) else ""
+        return text if re.fullmatch(r"\d+:\d+", text) else str(d)
+    return name
 
 
 def _fields_from_right(text, what, n):

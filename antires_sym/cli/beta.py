@@ -146,7 +146,8 @@ def run(args):
             print(f"  {host.summary()}")
         vals = ", ".join(f"{k} = {v}" for k, v in b.properties if k in UNITS or k == "L")
         extra = f", {args.n_elements} elements, {args.mass_model} mass" if kind(b) == "beam" else ""
-        print(f"  {Design(b).describe()}: {vals}{extra}; DOF {args.dof} ({full.labels[dof - 1]})")
+        label = full.labels[dof - 1]
+        print(f"  {Design(b).describe()}: {vals}{extra}; DOF {args.dof}{f' ({label})' if label != args.dof else ''}")
         print(f"  rank(H_BB) = {full.rank}  (degree of Delta = {full.degree}; |B| = {full.formal_degree})")
         if dr.identically_zero:
             print(f"  x_{args.dof} is identically zero: DOF {args.dof} is antiresonant for every beta")

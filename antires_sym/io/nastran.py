@@ -23,10 +23,10 @@ both sides must agree.  The cards are split into fields by pyNastran
 not the doubles nearest to them.
 
 The matrices are named after the punch's convention, K<x>, M<x>, B<x>,
-K4<x>, P<x> for one suffix x (``AAX`` by default in ``PARAM,EXTOUT``
-output: KAAX, MAAX, BAAX (viscous damping), K4AAX (structural damping),
-PAX (load)); the suffix is found from the file (one K and one M with the same
-suffix), or given (``suffix="AAX"``).  The DOF are the (grid, component)
+K4<x> and the load P<x> for one suffix x (``PARAM,EXTOUT`` output names
+them KAAX, MAAX, BAAX (viscous damping), K4AAX (structural damping) and PAX
+(the load: the suffix without its leading A)); the suffix is found from the
+file (one K and one M with the same suffix), or given (``suffix="AAX"``).  The DOF are the (grid, component)
 pairs of the matrices in Nastran's internal order (grid, then component),
 labelled ``"grid:component"`` (``"1001:3"``; a scalar point is ``"5001:0"``),
 which ``--dof 1001:3`` accepts beside the 1-based index.
@@ -234,6 +234,8 @@ def _pick(names, suffix, where, kind):
                 + (f"; choose the suffix x among {', '.join(repr(c) for c in cands)}" if cands else ""))
         suffix = cands[0]
     roles = {r: r + suffix for r in ROLES if r + suffix in names}
+    if "P" not in roles and suffix.startswith("A") and "P" + suffix[1:] in names:
+        roles["P"] = "P" + suffix[1:]  # EXTOUT's load: PAX beside KAAX (K_AA and P_A of the matrix name AX)
     missing = [f"{r + suffix} ({ROLES[r]})" for r in ("K", "M") if r not in roles]
     if missing:
         raise MissingDataError(f"{where}: no {' and no '.join(missing)} among the {kind} matrices "

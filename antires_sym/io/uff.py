@@ -116,10 +116,16 @@ def _blocks(data, path):
                 raise FileFormatError(f"{path}: binary dataset {kind} declares {nbytes} bytes, the file has "
                                       f"{n - p} left")
             out.append((kind, True, [idline] + header, None))
-            end = delim.search(data, p + nbytes)
-            if end is None:
-                raise FileFormatError(f"{path}: binary dataset {kind} has no closing -1")
-            pos = end.end()
+            # the closing -1 follows the bytes directly (or after a line break); the byte count is the one
+            # record 7 implies, or the id line's (pyuff 2.5 writes num_pts * 8 there for any data case)
+            sizes = [nbytes] + ([_nbytes(header[6])] if kind == 58 and len(header) > 6 else [])
+            q = next((c for size in dict.fromkeys(x for x in sizes if x is not None)
+                      for c in (p + size, p + size + 1, p + size + 2) if data[c:c + 6].strip() == b"-1"
+                      and data[p + size:c].strip() == b""), None)
+            if q is None:
+                raise FileFormatError(f"{path}: binary dataset {kind} has no closing -1 after its "
+                                      f"{' or '.join(str(x) for x in dict.fromkeys(sizes) if x is not None)} bytes")
+            pos = q + 6
             continue
         end = delim.search(data, eol + 1 if eol >= 0 else n)
         if end is None:
@@ -128,6 +134,19 @@ def _blocks(data, path):
         out.append((kind, False, lines, lines[12:] if kind == 58 else None))
         pos = end.end()
     return out
+
+
+def _nbytes(record7):
+    """The bytes of a 58b dataset's values from its record 7 (data type, points, spacing)."""
+    try:
+        ord_type, npts, even = int(record7[0:10]), int(record7[10:20]), int(record7[20:30])
+    except ValueError:
+        return None
+    per = {2: 1, 4: 1, 5: 2, 6: 2}.get(ord_type)
+    if per is None:
+        return None
+    size = 4 if ord_type in (2, 5) else 8
+    return npts * (per + (0 if even else 1)) * size
 
 
 def _text_values(lines, ord_type, even, where):
@@ -324,7 +343,9 @@ def write_uff(path, functions, *, binary=False, mode="overwrite"):
             ref_dir=int(fd), x=np.asarray(x, dtype=float), data=y, abscissa_spacing=0,
             abscissa_spec_data_type=18, ordinate_spec_data_type=num[kind], orddenom_spec_data_type=13,
             abscissa_axis_units_lab="Hz"))
+    if mode == "overwrite":  # pyuff 2.5 truncates a binary set's header in "overwrite": start empty, "add"
+        open(path, "w").close()
     uff = pyuff.UFF(os.fspath(path))
-    uff.write_sets(sets, mode=mode)
+    uff.write_sets(sets, mode="add")
     return path
 

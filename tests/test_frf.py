@@ -1,0 +1,311 @@
+"""Model-free design from measured FRFs (UFF 58/58b): the round trip model -> receptances -> file -> designs.
+
+The designs from the file equal the designs on the model exactly when the data were written exactly (a
+model whose receptances are integers), and to the data precision otherwise (a tolerance from the design's
+own data sensitivity).  Bad files give named errors, exit status 2.
+"""
+
+import json
+import os
+from dataclasses import replace
+
+import mpmath
+import numpy as np
+import pytest
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
+
+from antires_sym.appendant import absorber, beam, couple, point_mass, spring
+from antires_sym.cli import main
+from antires_sym.design import Design, design_appendant
+from antires_sym.errors import FileFormatError, FrequencyLineError, InputError, MissingDataError, UnitError
+from antires_sym.impedance import Receptance
+from antires_sym.io import load_frf
+from antires_sym.measured import FRFData, data_sensitivity
+from antires_sym.model import Structure
+from antires_sym.models.chain import beam_chain
+from antires_sym.rational import as_rational
+
+pyuff = pytest.importorskip("pyuff")
+from antires_sym.io.uff import write_uff  # noqa: E402  (needs pyuff)
+
+
+def run(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def unimodular():
+    """4 DOF, M = I, K = Z + I with Z = K - M unimodular: at w = 1 every receptance is an integer
+    (R = Z^-1 has entries min(i, j)), so a file holds the data exactly.  DOF labelled node:3."""
+    Z = [[2, -1, 0, 0], [-1, 2, -1, 0], [0, -1, 2, -1], [0, 0, -1, 1]]
+    K = DomainMatrix([[QQ(Z[i][j] + (i == j)) for j in range(4)] for i in range(4)], (4, 4), QQ)
+    f = DomainMatrix([[QQ(0)], [QQ(0)], [QQ(0)], [QQ(1)]], (4, 1), QQ)
+    return Structure(M=DomainMatrix.eye(4, QQ), K=K, f=f, labels=tuple(f"{n}:3" for n in range(1, 5)),
+                     name="unimodular chain")
+
+
+W1 = QQ(1)
+LINE1 = 0.159155  # Hz: 1 / (2 pi) = 0.1591549..., within 4e-7 relative, as a 6-digit ASCII abscissa
+
+
+def write_model(path, s, w, line, *, kind="receptance", binary=False, pairs=None):
+    """The model's exact receptances at w written as UFF at the lines (line - 1%, line, line + 1%)."""
+    R = Receptance(s, w).columns(range(1, s.N + 1)).to_list()
+    fns = []
+    for i in range(1, s.N + 1):
+        for j in range(1, s.N + 1):
+            if pairs is not None and (i, j) not in pairs:
+                continue
+            v = R[i - 1][j - 1]
+            x = float(v) if kind == "receptance" else -float(v * w * w) if kind == "accelerance" \
+                else 1j * float(v * w)
+            fns.append((i, 3, j, 3, kind, [line * 0.99, line, line * 1.01], [x, x, x]))
+    return write_uff(path, fns, binary=binary)
+
+
+def appendants_on(s, host_dof):
+    """One of each kind, on host DOF given by label (a measured host numbers its DOF its own way)."""
+    d = host_dof
+    return {
+        "point mass": point_mass(d("2:3"), "3/7"),
+        "grounded spring": spring(d("2:3"), 3),
+        "spring between DOF": spring(d("1:3"), 2, d("3:3")),
+        "absorber": absorber(d("2:3"), 5, 2),
+        "beam": beam(s, (d("1:3"), d("2:3")), (d("3:3"), d("4:3")), 2, "1/3", "1/5", length=2),
+    }
+
+
+@pytest.fixture(scope="module")
+def model():
+    return unimodular()
+
+
+@pytest.mark.parametrize("kind, binary", [("receptance", False), ("receptance", True), ("mobility", False),
+                                          ("accelerance", True)])
+def test_round_trip_exact_designs(tmp_path, model, kind, binary):
+    path = write_model(tmp_path / f"m.{'58b' if binary else 'uff'}", model, W1, LINE1, kind=kind, binary=binary)
+    data = load_frf(path)
+    assert data.dofs == model.labels and {fn.kind for fn in data.functions} == {kind}
+    rec = data.at(W1)
+    mhost = Receptance(model, W1)
+    for name, a_model in appendants_on(model, model.dof_number).items():
+        columns = [model.labels[h - 1] for h in a_model.host_dofs]
+        host = rec.host({"4:3": 1}, columns=columns)
+        a = appendants_on(host.structure, host.structure.dof_number)[name]
+        rows = [model.dof_number(lab) for lab in host.structure.labels]
+        # Method 2: the coupled response, entry by entry, exactly
+        x, xm = couple(host, [a]).x, couple(mhost, [a_model]).x
+        assert x == [xm[r - 1] for r in rows], name
+        # Method 3: the same g_k(beta), Delta(beta) and roots, exactly
+        for lab in ("1:3", "4:3"):
+            k = host.structure.dof_number(lab)
+            r, rm = Design(a).response(host.structure, W1, receptance=host), Design(a_model).response(model, W1)
+            assert r[k].g == rm[model.dof_number(lab)].g and r.Delta == rm.Delta, (name, lab)
+
+
+def test_exact_host_protocol_without_a_file():
+    s = beam_chain(2)
+    w = as_rational("60")
+    host = FRFData.from_structure(s, [w], dofs=(1, 2, 3, 4)).at(w).host({"3": 1})
+    a_exact = design_appendant(s, absorber(1, 1000, 1), 3, w, dps=20)
+    a = design_appendant(host.structure, absorber(1, 1000, 1), 3, w, dps=20, receptance=host)
+    assert a.response.g == a_exact.response.g and [r.text for r in a.roots] == [r.text for r in a_exact.roots]
+    assert host.solves == 0  # data, not a solve
+
+
+def test_designs_to_the_data_precision(tmp_path):
+    # a general model: its receptances have no short decimal; the ASCII file holds 12 digits, 58b the doubles
+    s = beam_chain(2)
+    w = as_rational("20")
+    with mpmath.workdps(30):
+        line = float(mpmath.mpf(20) / (2 * mpmath.pi))
+    exact = design_appendant(s, absorber(1, 1000, 1), 3, w, dps=30).best()
+    for binary, rounding in ((False, 5e-12), (True, 2 ** -53)):
+        path = write_model(tmp_path / f"g{binary}.uff", s, w, line, binary=binary)
+        host = load_frf(path).at(w).host({"3:3": 1}, columns=["1:3"])
+        a = absorber(host.structure.dof_number("1:3"), 1000, 1)
+        k = host.structure.dof_number("3:3")
+        got = design_appendant(host.structure, a, k, w, dps=30, receptance=host).best()
+        sens = data_sensitivity(host, [a], k, beta=got.root.value)
+        with mpmath.workdps(30):
+            rel = abs(got.root.value - exact.root.value) / abs(exact.root.value)
+        # each entry is within a relative `rounding` of the model's; to first order beta moves by at most
+        # sens.relative * rounding; a factor 2 covers the second-order terms of so small a perturbation
+        assert rel <= 2 * sens.relative * rounding, (binary, rel, sens.relative)
+        assert rel > 0 or binary  # the 12-digit file really is not the model
+
+
+def test_data_sensitivity_is_the_derivative():
+    s = beam_chain(2)
+    w = QQ(20)
+    rec = FRFData.from_structure(s, [w], dofs=(1, 2, 3, 4)).at(w)
+    host = rec.host({"3": 1}, columns=["1"])
+    a = absorber(1, 1000, 1)
+    beta = design_appendant(host.structure, a, 3, w, dps=40, receptance=host).best().root.value
+    sens = data_sensitivity(host, [a], 3, beta=beta, dps=40)
+    # Euler: scaling every receptance by c scales the design beta by 1/c, so sum_e (dbeta/de) e = -beta
+    with mpmath.workdps(40):
+        euler = sum(g * mpmath.mpf(int(rec.entries[e].numerator)) / int(rec.entries[e].denominator)
+                    for e, g in sens.gradient.items())
+        assert abs(euler + beta) < mpmath.mpf(10) ** -30 * abs(beta)
+    # and one entry perturbed exactly: the exact designs' difference quotient is the gradient
+    key, h = ("3", "1"), QQ(1, 10**25)
+    rec2 = replace(rec, entries={**rec.entries, key: rec.entries[key] * (1 + h)})
+    host2 = rec2.host({"3": 1}, columns=["1"])
+    beta2 = design_appendant(host2.structure, a, 3, w, dps=40, receptance=host2).best().root.value
+    with mpmath.workdps(40):
+        fd = (beta2 - beta) / (mpmath.mpf(int(h.numerator)) / int(h.denominator) * float(rec.entries[key]))
+        assert abs(fd - sens.gradient[key]) < mpmath.mpf(10) ** -15 * abs(sens.gradient[key])
+    # Method 2: the coupled response's gradient, by the same exact difference quotient
+    xs = data_sensitivity(host, [a], 3)
+    x, x2 = couple(host, [a]).x[2], couple(host2, [a]).x[2]
+    with mpmath.workdps(40):
+        fd = mpmath.mpf(int(((x2 - x) / (rec.entries[key] * h)).numerator)) / \
+            int(((x2 - x) / (rec.entries[key] * h)).denominator)
+        assert abs(fd - xs.gradient[key]) < mpmath.mpf(10) ** -15 * abs(xs.gradient[key])
+
+
+def test_missing_entries_listed_and_reciprocity(tmp_path, model):
+    upper = {(i, j) for i in range(1, 5) for j in range(1, 5) if i <= j}
+    path = write_model(tmp_path / "upper.uff", model, W1, LINE1, pairs=upper)
+    rec = load_frf(path).at(W1)
+    host = rec.host({"4:3": 1}, rows=model.labels)
+    with pytest.raises(MissingDataError, match=r"R\[2:3, 1:3\], R\[3:3, 1:3\], R\[4:3, 1:3\]"):
+        host.columns([1])
+    host = rec.host({"4:3": 1}, rows=model.labels, reciprocity=True)
+    a, am = point_mass(1, 2), point_mass(1, 2)
+    assert couple(host, [a]).x == couple(Receptance(model, W1), [am]).x
+    assert "by reciprocity" in host.summary()
+
+
+def test_frequency_lines(tmp_path, model):
+    path = write_model(tmp_path / "m.uff", model, W1, LINE1)
+    data = load_frf(path)
+    with pytest.raises(FrequencyLineError, match="not a measured line"):
+        data.at(QQ(11, 10))
+    near = data.at(QQ(11, 10), interpolate="nearest")
+    assert near.lines[("1:3", "1:3")][0] == as_rational("0.160747")  # line * 1.01 = 0.16074655, written to 6 digits
+    lin = data.at(QQ(1001, 1000), interpolate="linear")
+    assert lin.entries[("2:3", "3:3")] == 2  # the three lines carry the same value
+
+
+def uff_set(path, **over):
+    fields = dict(func_type=4, rsp_node=1, rsp_dir=3, ref_node=1, ref_dir=3, x=np.array([0.1, 0.2]),
+                  data=np.array([1.0, 2.0]), abscissa_spacing=0, abscissa_spec_data_type=18,
+                  ordinate_spec_data_type=8, orddenom_spec_data_type=13)
+    fields.update(over)
+    return pyuff.prepare_58(**fields)
+
+
+@pytest.mark.parametrize("sets, error, match", [
+    ([dict(func_type=2)], UnitError, "auto spectrum"),
+    ([dict(ordinate_spec_data_type=0)], UnitError, "the kind is not guessed"),
+    ([dict(abscissa_spec_data_type=17)], UnitError, "the abscissa is time"),
+    ([dict(ref_node=0)], MissingDataError, "no reference node"),
+    ([dict(ordinate_axis_units_lab="m/N"), dict(rsp_node=2, ordinate_axis_units_lab="mm/N")], UnitError,
+     "unit mismatch"),
+    ([dict(abscissa_axis_units_lab="RPM")], UnitError, "must be in Hz"),
+    ([dict(), dict()], InputError, r"R\[1:3, 1:3\] is given twice"),
+])
+def test_bad_files_named_errors(tmp_path, capsys, sets, error, match):
+    path = str(tmp_path / "bad.uff")
+    pyuff.UFF(path).write_sets([uff_set(path, **s) for s in sets], mode="overwrite")
+    with pytest.raises(error, match=match):
+        load_frf(path)
+    status, _, err = run(capsys, "attach", "--frf", path, "--load", "1:3", "--point-mass", "1:3:1")
+    assert status == 2 and "error" in err
+
+
+def test_wrong_dataset_type_and_corrupt_files(tmp_path, capsys):
+    nodes = str(tmp_path / "nodes.uff")
+    pyuff.UFF(nodes).write_sets([pyuff.prepare_15(node_nums=[1, 2], def_cs=[0, 0], disp_cs=[0, 0], color=[1, 1],
+                                                  x=[0.0, 1.0], y=[0.0, 0.0], z=[0.0, 0.0])], mode="overwrite")
+    with pytest.raises(FileFormatError, match="has no dataset 58"):
+        load_frf(nodes)
+    good = str(tmp_path / "good.uff")
+    pyuff.UFF(good).write_sets([uff_set(good)], mode="overwrite")
+    text = open(good).read()
+    for name, body in (("cut.uff", text[: len(text) // 2]), ("junk.uff", "not a universal file\n\x00\x01"),
+                       ("bad.uff", text.replace("1.00000000000e+00", "1.0000000x000e+00"))):
+        path = str(tmp_path / name)
+        with open(path, "w") as fh:
+            fh.write(body)
+        with pytest.raises(FileFormatError):
+            load_frf(path)
+        status, _, err = run(capsys, "beta", "--frf", path, "--load", "1:3", "--point-mass", "1:3:1",
+                             "--dof", "1:3")
+        assert status == 2 and name in err
+    (tmp_path / "x.csv").write_text("0.1, 1.0\n")
+    with pytest.raises(InputError, match="unknown FRF format '.csv'"):
+        load_frf(tmp_path / "x.csv")
+
+
+def test_cli_attach_beta_verify_on_measured_frfs(tmp_path, capsys, model):
+    path = write_model(tmp_path / "m.uff", model, W1, LINE1, kind="accelerance")
+    common = ["--frf", path, "--omega", "1", "--load", "4:3"]
+    status, out, _ = run(capsys, "attach", *common, "--absorber", "2:3:5:2", "--spring", "1:3,3:3:2", "--json")
+    assert status == 0
+    d = json.loads(out)
+    xm = couple(Receptance(model, W1), [absorber(2, 5, 2), spring(1, 2, 3)]).x
+    assert [r["modified_exact"] for r in d["dofs"]] == [str(v) for v in xm]
+    assert [r["label"] for r in d["dofs"]] == list(model.labels)
+    assert "exact for the data as given" in d["frf"]["exactness"] and "data_sensitivity" in d["dofs"][0]
+    status, out, _ = run(capsys, "attach", *common, "--point-mass", "2:3:3/7", "--dofs", "1:3", "4")
+    assert status == 0 and "exact for the data as given" in out and "data sensitivity" in out
+    # beta with every appendant kind; numbers and labels name the same DOF
+    for opt in (["--point-mass", "2:3:3/7"], ["--absorber", "2:3:5:2"], ["--spring", "1:3,3:3:2"],
+                ["--beam", "1:3,2:3:3:3,4:3", "--length", "2", "--EI", "1/3", "--mass", "1/5", "--n-elements",
+                 "2"]):
+        status, out, _ = run(capsys, "beta", *common, *opt, "--dof", "1:3", "--dps", "15", "--json")
+        assert status in (0, 1), opt
+        d = json.loads(out)
+        apps = appendants_on(model, model.dof_number)
+        a = {"--point-mass": apps["point mass"], "--absorber": apps["absorber"],
+             "--spring": apps["spring between DOF"], "--beam": apps["beam"]}[opt[0]]
+        exact = design_appendant(model, a, 1, W1, dps=15)
+        assert [r["value"] for r in d["roots"]] == [r.text.replace(" ", "") for r in exact.roots], opt
+        assert d["dof"] == 1 and d["dof_label"] == "1:3"
+        for r in d["roots"]:
+            if r["class"] == "antiresonance":
+                assert "data_sensitivity" in r
+                status, out, _ = run(capsys, "verify", *common, *opt, "--dof", "1", "--root", r["value"])
+                assert status == 0 and "verified" in out
+
+
+def test_cli_missing_load_and_rows(tmp_path, capsys, model):
+    path = write_model(tmp_path / "m.uff", model, W1, LINE1, pairs={(i, 1) for i in range(1, 5)})
+    status, _, err = run(capsys, "attach", "--frf", path, "--omega", "1", "--point-mass", "1:3:1")
+    assert status == 2 and "--load" in err
+    status, _, err = run(capsys, "attach", "--frf", path, "--omega", "1", "--load", "1:3", "--point-mass", "2:3:1")
+    assert status == 2 and "R[1:3, 2:3]" in err  # the boundary column 2:3 was never excited
+    status, _, err = run(capsys, "beta", "--frf", path, "--load", "1:3", "--point-mass", "1:3:1", "--omega", "2",
+                         "--dof", "1:3")
+    assert status == 2 and "not a measured line" in err
+
+
+def test_example_file_is_reproducible_and_gives_the_models_design(tmp_path):
+    import importlib.util
+
+    root = os.path.join(os.path.dirname(__file__), "..", "examples")
+    spec = importlib.util.spec_from_file_location("make_frf", os.path.join(root, "make_cantilever_frf.py"))
+    make = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make)
+    path = make.main(str(tmp_path / "again.uff"))
+    with open(path, "rb") as a, open(os.path.join(root, "cantilever_frf.uff"), "rb") as b:
+        assert a.read() == b.read()
+    from antires_sym.io import load_structure
+
+    s = load_structure(os.path.join(root, "cantilever.toml"))
+    with mpmath.workdps(30):
+        w = as_rational(mpmath.nstr(2 * mpmath.pi * mpmath.mpf("4.77465"), 25))  # the line, as written
+    host = load_frf(path).at(w).host({"4:3": 1}, columns=["2:3"])
+    a = absorber(host.structure.dof_number("2:3"), "2e4", 10)
+    got = design_appendant(host.structure, a, host.structure.dof_number("4:3"), w, dps=20,
+                           receptance=host).best()
+    exact = design_appendant(s, absorber(3, "2e4", 10), 7, w, dps=20).best()
+    kappa = data_sensitivity(host, [a], host.structure.dof_number("4:3"), beta=got.root.value).relative
+    with mpmath.workdps(20):
+        rel = abs(got.root.value - exact.root.value) / exact.root.value
+    assert 0 < rel <= 2 * kappa * 5e-12  # 12 significant digits: relative rounding <= 5e-12 per entry
