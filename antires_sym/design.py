@@ -39,7 +39,7 @@ from .leverrier import EXACT, FLOAT, resolvent
 from .models.helicopter import FUSELAGE_DOFS
 from .modification import Antiresonance, FloatResponse, _rank_factor
 from .rational import as_rational
-from .response import RationalResponse
+from .response import ComplexRationalResponse, RationalResponse
 
 __all__ = ["beta", "Design", "design_appendant", "Reduction", "reduction"]
 
@@ -84,10 +84,10 @@ class Design:
 
     def _host(self, structure, w, receptance):
         fixed = _designs(self.fixed) if self.fixed else ()
-        if structure.damped or self.appendant.damped or any(a.damped for a in fixed):
+        if self.appendant.damped or any(a.damped for a in fixed) or (structure.damped and fixed):
             raise NotSupportedError(
-                "Method 3 on a damped structure or appendant: the paper sets C = 0 (Eq. 36); "
-                "use undamped models")
+                "Method 3 with a damped appendant, or fixed appendants on a damped host: the paper sets "
+                "C = 0 (Eq. 36); use undamped appendants")
         Rc = receptance if receptance is not None else Receptance(structure, w)
         if Rc.structure is not structure:
             raise InputError("the receptance given is not that of this structure")
@@ -130,6 +130,11 @@ class Design:
     def response(self, structure, w, *, receptance=None):
         """The exact :class:`RationalResponse` x(beta) (Eq. 40).
 
+        For a damped host (complex receptances: a model with C, or measured
+        FRFs) the result is a
+        :class:`~antires_sym.response.ComplexRationalResponse`, for
+        :func:`antires_sym.damped.minimize_amplitude`.
+
         DOF 1..N are the host's; then the designed appendant's interior DOF,
         then each fixed appendant's interior (the order of
         :func:`~antires_sym.appendant.assemble_coupled` with the designed
@@ -151,7 +156,9 @@ class Design:
         r = len(pivots)
         if r == 0:
             raise InputError(f"{self.appendant.name} has H_BB = 0 at w = {w} rad/s: beta changes nothing")
-        C = H.extract(list(range(n)), list(pivots))
+        K = x0.domain  # QQ, or QQ_I for a damped host (complex receptances)
+        C = H.extract(list(range(n)), list(pivots)).convert_to(K)
+        F = F.convert_to(K)
         idx = [d - 1 for d in Bd]
         G = F * RBd.extract(idx, list(range(n))) * C
         wr = F * x0.extract(idx, [0])
@@ -166,11 +173,16 @@ class Design:
         for a in (self.appendant,) + (fixed or ()):
             coeffs.extend(_interior_numerators(a, w, coeffs, pos))
             labels.extend(f"{a.name}: {a.labels[k - 1]}" for k in a.interior)
+        fields = dict(lower=QQ(0), rank=r, formal_degree=n, labels=tuple(labels),
+                      description=f"{self.describe()} on {structure.name}, w = {w} rad/s")
+        if K != QQ:  # damped host: g_k and Delta over QQ_I, kept as (real, imaginary) QQ polynomials
+            def pair(c):  # an interior numerator can hold plain QQ zeros beside QQ_I values
+                return (Poly.from_list([getattr(v, "x", v) for v in c][::-1], beta, domain=QQ),
+                        Poly.from_list([getattr(v, "y", QQ(0)) for v in c][::-1], beta, domain=QQ))
+            return ComplexRationalResponse(param=beta, Delta=pair(Delta), g=tuple(pair(c) for c in coeffs),
+                                           **fields)
         g = tuple(Poly.from_list(c[::-1], beta, domain=QQ) for c in coeffs)
-        return RationalResponse(
-            param=beta, Delta=Poly.from_list(Delta[::-1], beta, domain=QQ), g=g, lower=QQ(0),
-            rank=r, formal_degree=n, labels=tuple(labels),
-            description=f"{self.describe()} on {structure.name}, w = {w} rad/s")
+        return RationalResponse(param=beta, Delta=Poly.from_list(Delta[::-1], beta, domain=QQ), g=g, **fields)
 
     def response_float(self, structure, w):
         """Method 3 in float64: float receptance, float Schur complement, float Leverrier.
@@ -273,6 +285,11 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
     """
     d = Design(appendant, fixed)
     resp = d.response(structure, w, receptance=receptance)
+    if isinstance(resp, ComplexRationalResponse):
+        raise NotSupportedError(
+            f"{structure.name} is damped: x_{dof} has complex coefficients and a real beta cannot in general make "
+            "it exactly zero; use antires_sym.damped.minimize_amplitude(Design(...).response(...), dof) for the "
+            "beta of least amplitude")
     dr = resp[dof]
     roots = dr.roots(dps)
     designs = tuple((r, d.designed_values(r.value, dps)) for r in roots if r.cls == "antiresonance")

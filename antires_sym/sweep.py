@@ -34,7 +34,7 @@ import mpmath
 from sympy import QQ
 
 from .design import Design
-from .errors import InputError, ResonanceError
+from .errors import InputError, NotSupportedError, ResonanceError
 from .impedance import Receptance
 from .modification import Modification
 from .rational import as_rational
@@ -215,6 +215,10 @@ def _at(structure, designs, dofs, x, w, dps, receptance_options):
         except ResonanceError as exc:
             out.append([LocusPoint(x, w, (), f"resonance: {exc}") for _ in dofs])
             continue
+        if not hasattr(resp, "__getitem__"):  # a damped structure: complex g_k, no real root to follow
+            raise NotSupportedError(f"{structure.name} is damped: x_k has complex coefficients and a real "
+                                    "parameter cannot in general make it zero; sweep an undamped model, or use "
+                                    "antires_sym.damped.minimize_amplitude at each frequency")
         row = []
         for k in dofs:
             dr = resp[k]

@@ -175,8 +175,10 @@ def test_reduction_complex():
 def test_method3_errors(heli, host):
     with pytest.raises(NotSupportedError):
         Design(absorber(33, 10, 1, c=1)).response(heli, W)
-    with pytest.raises(NotSupportedError):
-        Design(point_mass(33, 1)).response(helicopter(damping=True), W)
+    # a damped host gives complex g_k (for damped.minimize_amplitude); design_appendant's roots need real ones
+    assert type(Design(point_mass(33, 1)).response(helicopter(damping=True), W)).__name__ == "ComplexRationalResponse"
+    with pytest.raises(NotSupportedError, match="minimize_amplitude"):
+        design_appendant(helicopter(damping=True), point_mass(33, 1), 33, W)
     with pytest.raises(UnknownDOFError, match="DOF 99"):
         Design(point_mass(99, 1)).response(heli, W, receptance=host)
     with pytest.raises(InputError):

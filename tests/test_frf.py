@@ -309,3 +309,70 @@ def test_example_file_is_reproducible_and_gives_the_models_design(tmp_path):
     with mpmath.workdps(20):
         rel = abs(got.root.value - exact.root.value) / exact.root.value
     assert 0 < rel <= 2 * kappa * 5e-12  # 12 significant digits: relative rounding <= 5e-12 per entry
+
+
+def test_complex_measured_data_method2_exact_method3_refused(tmp_path, capsys):
+    s = beam_chain(2)
+    C = DomainMatrix({0: {0: QQ(3)}, 2: {2: QQ(1, 2)}}, (4, 4), QQ)
+    sd = s.with_damping(C)  # a damped structure: complex receptances over QQ_I
+    w = QQ(20)
+    rec = FRFData.from_structure(sd, [w], dofs=(1, 2, 3, 4)).at(w)
+    assert rec.complex
+    host = rec.host({"3": 1})
+    a = absorber(1, 1000, 1)
+    assert couple(host, [a]).x == couple(Receptance(sd, w), [a]).x
+    assert data_sensitivity(host, [a], 3).relative is not None
+    R = Receptance(sd, w).columns([1, 3]).to_list()
+    fns = [(i, 3, j, 3, "receptance", [3.0, float(w) / (2 * np.pi), 3.4],
+            [complex(float(R[i - 1][c].x), float(R[i - 1][c].y))] * 3)
+           for i in (1, 2, 3, 4) for c, j in enumerate((1, 3))]
+    path = write_uff(tmp_path / "damped.uff", fns, binary=True)
+    status, out, _ = run(capsys, "attach", "--frf", str(path), "--omega", "20", "--load", "3:3", "--absorber",
+                         "1:3:1000:1")
+    assert status == 0 and "<" in out  # complex responses shown as modulus < phase
+    # Method 3 on complex data: the beta of least amplitude; the file holds the model's receptances as
+    # doubles (relative error 1e-16 per entry), so the design is the model's to the 10 digits asked for
+    status, out, _ = run(capsys, "beta", "--frf", str(path), "--omega", "20", "--load", "3:3", "--absorber",
+                         "1:3:1000:1", "--dof", "3:3", "--dps", "10", "--json")
+    assert status == 0
+    from antires_sym.damped import minimize_amplitude
+
+    exact = minimize_amplitude(Design(a).response(sd, w), 3, dps=10)
+    got = json.loads(out)["damped"]
+    assert got["value"] == exact.root.text and not got["exact_zero"]
+    assert got["reduction_percent"] == mpmath.nstr(exact.reduction, 10)
+
+
+def test_method3_on_a_damped_host_is_exact():
+    # x(beta) of a damped host from Design.response equals the assembled coupled structure's direct
+    # solve at a rational beta, exactly, at host and interior DOF (the complex branch of Method 3)
+    from sympy import I
+
+    from antires_sym.appendant import assemble_coupled
+
+    s = beam_chain(2).with_damping(DomainMatrix({0: {0: QQ(3)}, 2: {2: QQ(1, 2)}}, (4, 4), QQ))
+    a = absorber(1, 1000, 1)
+    r = Design(a).response(s, 20)
+    b = QQ(7, 3)
+    x = Receptance(assemble_coupled(s, [a.scaled(b)]), 20).response().to_list()
+    for k in (1, 3, 5):
+        (re, im), (dre, dim) = r.g[k - 1], r.Delta
+        got = (re.eval(b) + I * im.eval(b)) / (dre.eval(b) + I * dim.eval(b))
+        assert (got - (x[k - 1][0].x + I * x[k - 1][0].y)).expand() == 0
+
+
+def test_damped_host_named_errors_for_real_root_commands(tmp_path, capsys):
+    # verify and sweep follow real roots of real g_k: a damped model is refused by name (exit 2), not a crash
+    path = tmp_path / "d.toml"
+    path.write_text('name = "damped"\n[[chain]]\nnodes = [[0, 0], [1, 2], [3, 4]]\nEI1 = 1.5e6\nL = 4\nm0 = 1\n'
+                    '[[damper]]\ndofs = [1]\nc = 3\n[[load]]\ndof = 3\nvalue = 1\n')
+    for argv in (["verify", "--absorber", "1:1000:1", "--dof", "3", "--root", "480", "--omega", "20"],
+                 ["verify", "--elements", "1", "--dof", "3", "--root", "1", "--omega", "20"],
+                 ["sweep", "--elements", "1", "--dof", "3", "--omega-range", "10", "20", "--points", "2"],
+                 ["sweep", "--beam", "1,2:3,4", "--EI", "1e5", "--mass", "1", "--dof", "3", "--omega-range", "10",
+                  "20", "--points", "2"]):
+        status, _, err = run(capsys, *argv, "--model", str(path))
+        assert status == 2 and "damped" in err, argv
+    status, out, _ = run(capsys, "beta", "--model", str(path), "--absorber", "1:1000:1", "--dof", "3", "--omega",
+                         "20", "--dps", "10")
+    assert status == 0 and "least amplitude" in out and "beta = 480.0044168" in out

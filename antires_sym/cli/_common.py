@@ -52,8 +52,9 @@ def model_options(p):
                    help="a point load F (default 1) on DOF (a number or a label such as 1001:3), for a --model "
                         "file without a load (Nastran, Abaqus, matrices without f); repeatable")
     p.add_argument("--digits", type=int, default=None, metavar="D",
-                   help="round the binary floats of .npz/.mtx/binary OP4 models to D significant digits before "
-                        "the exact conversion (default: each float converted exactly; text values are exact)")
+                   help="round the binary floats of .npz/.mtx/binary OP4 models (and of UFF 58b FRFs) to D "
+                        "significant digits before the exact conversion (default: each float converted exactly; "
+                        "text values are exact)")
     p.add_argument("--max-megabytes", type=float, default=None, metavar="MB",
                    help="refuse an exact solve of a large model whose result is estimated above MB "
                         "(default: $ANTIRES_MAX_MEGABYTES or 1024)")

@@ -93,15 +93,19 @@ def run(args):
                 for name, fs in (("coupled", freqs[0]), ("host", freqs[1]))}
         print(json.dumps(out, indent=2))
         return 0
+    def name(d):
+        return s.labels[d - 1] if measured(host) else str(d)
+
     print(f"Method 2 on {s.name}, w = {w} rad/s")
     if measured(host):
         print(f"  {host.summary()}")
     for a in r.appendants:
         props = ", ".join(f"{k} = {v}" for k, v in a.properties)
-        print(f"  {a.name}: boundary DOF {', '.join(map(str, a.host_dofs))}; {len(a.interior)} interior DOF; {props}")
-    what = "the measured entries R f and" if measured(host) else "the host was solved once (R f and"
-    print(f"  boundary B = {', '.join(s.labels[d - 1] if measured(host) else str(d) for d in r.boundary)}; "
-          f"{what} {len(r.boundary)} receptance columns)")
+        print(f"  {a.name}: boundary DOF {', '.join(name(d) for d in a.host_dofs)}; {len(a.interior)} interior DOF; "
+              f"{props}")
+    what = "read from the measured entries" if measured(host) else "the host was solved once"
+    print(f"  boundary B = {', '.join(name(d) for d in r.boundary)}; {what} (R f and {len(r.boundary)} "
+          "receptance columns)")
     print(f"  {'DOF':>4}  {'label':<22} {'original':>14} {'modified':>14} {'reduction':>10}"
           + ("  data sensitivity (relative)" if data_sens else ""))
     for x in rep:

@@ -4,7 +4,7 @@ import json
 
 import mpmath
 
-from ..errors import InputError, NoSolutionError, NotSupportedError
+from ..errors import InputError, NoSolutionError
 from ._common import (
     appendant_options,
     appendants_arg,
@@ -96,10 +96,8 @@ def run(args):
     w, Omega, s, host = setup_host(args)
     b = designed_appendant(s, args)
     dof = design_dof(s, b, args.dof)
-    if measured(host) and host.structure.damped:
-        raise NotSupportedError(f"{host.data.name}: the measured receptances are complex (damped) at w = {w}: "
-                                "Method 3 needs real receptances (a real beta cannot in general zero a complex "
-                                "x_k); Method 2 (attach) takes complex data")
+    if s.damped:  # complex receptances: a damped model, or measured FRFs
+        return _run_beta_damped(args, s, host, b, dof, w, Omega)
     a = design_appendant(s, b, dof, w, dps=args.dps, receptance=host)
     dr, full = a.response, a.full
     sens, data_sens = {}, {}
@@ -169,4 +167,57 @@ def run(args):
         print_roots(a, "beta", "beta > 0", "coupled", args.dps, sens, lines)
     if not a.realizable and not dr.identically_zero:
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance (beta > 0) for {b.name}")
+    return 0
+
+
+def _run_beta_damped(args, s, host, b, dof, w, Omega):
+    """Method 3 on a damped host (complex receptances): the beta of least abs(x_k), decided exactly."""
+    from ..damped import minimize_amplitude
+    from ..design import Design
+
+    design = Design(b)
+    resp = design.response(s, w, receptance=host)
+    try:
+        d = minimize_amplitude(resp, dof, p0=0, dps=args.dps)
+    except NoSolutionError as exc:
+        d, why = None, str(exc)
+    dig = min(args.dps, 12)
+
+    def num(x):
+        return None if x is None else mpmath.nstr(x, dig)
+
+    values = [] if d is None else design.designed_values(d.root.value, args.dps)
+    if args.json:
+        out = {"parameter": "beta", "dof": dof_json(s, host, dof)["dof"], "model": s.name,
+               "appendant": appendant_json(s, b, args), "omega": str(w), "rotor_speed": str(Omega),
+               "dps": args.dps,
+               **({"frf": frf_json(host), "dof_label": s.labels[dof - 1]} if measured(host) and dof <= s.N else {}),
+               "damped": None if d is None else {
+                   "value": d.root.text, "radius": mpmath.nstr(d.root.radius, 3),
+                   "amplitude": num(d.amplitude), "original_amplitude": num(d.original),
+                   "reduction_percent": num(d.reduction), "exact_zero": d.exact_zero,
+                   "global_minimum": d.global_minimum, "boundary": {k: num(v) for k, v in d.boundary},
+                   "designed": [{"name": n, "base": str(base), "value": mpmath.nstr(v, args.dps)}
+                                for n, base, v in values],
+                   "local_minima": [{"value": r.text, "amplitude": num(v)} for r, v in d.candidates]}}
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"Method 3 on {s.name}, w = {w} rad/s (damped: complex receptances)")
+        if measured(host):
+            print(f"  {host.summary()}")
+        print(f"  {design.describe()}; DOF {args.dof}")
+        print("  damped: the realizable beta that minimizes abs(x_k) (exact: roots of P'Q - PQ'; "
+              "a real beta cannot in general zero a complex x_k)")
+        if d is None:
+            print(f"    none: {why}")
+        else:
+            kind = "exact zero (survives the damping)" if d.exact_zero else "least amplitude"
+            print(f"    beta = {d.root.text}  {kind}")
+            print("        " + ", ".join(f"{n} = {mpmath.nstr(v, dig)} {UNITS[n]}" for n, _, v in values))
+            print(f"    abs(x_{args.dof}) = {num(d.amplitude)} (without the appendant {num(d.original)}): "
+                  f"reduction {mpmath.nstr(d.reduction, 6)} %")
+            if not d.global_minimum:
+                print("    (an end of the range has a smaller limit: this is the best local minimum)")
+    if d is None:
+        raise NoSolutionError(why)
     return 0

@@ -4,7 +4,7 @@ import json
 
 import mpmath
 
-from ..errors import InputError
+from ..errors import InputError, NotSupportedError
 from ..modification import Modification
 from ..rational import as_rational
 from ._common import appendant_options, ball, common_options, dec, frf_options, setup_host
@@ -104,6 +104,9 @@ def run(args):
             a = designed_appendant(s, args)
             dof = design_dof(s, a, args.dof)
             resp = Design(a).response(s, w, receptance=host)
+        if not hasattr(resp, "__getitem__"):
+            raise NotSupportedError(f"{s.name} is damped: g_{args.dof} has complex coefficients; verify takes the real "
+                                    "polynomials of an undamped design (damped designs: antires_sym.damped)")
         dr = resp[dof]
         if dr.identically_zero:
             raise InputError(f"x_{args.dof} is identically zero: every {resp.param} is a root")
