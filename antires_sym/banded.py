@@ -56,6 +56,7 @@ __all__ = [
     "check",
     "solve_banded",
     "use_banded",
+    "eliminate",
 ]
 
 DEFAULT_MAX_MEGABYTES = work.DEFAULT_MAX_MEGABYTES
@@ -327,8 +328,44 @@ def solve_banded(Z, B, *, what="Z(w)", progress=None):
     for r in ints:
         A.append({j: fz(v) for j, v in r.items() if j < N and v != 0})
         Bv.append([fz(r.get(N + c, 0)) for c in range(m)])
+    Y, det = eliminate(A, Bv, lo, fz(1), what=what, progress=progress)
+    return _rational_matrix(Y, det, order, N, m, progress)
+
+
+def eliminate(A, Bv, lo, one, *, what="Z(w)", progress=None):
+    """Steps 3-4 of the module docstring over any exact integral domain: (Y, det) with Y = det A^-1 B.
+
+    Parameters
+    ----------
+    A : list of dict
+        The N rows of A as ``{column: entry}`` (nonzero entries only), lower
+        half-bandwidth ``lo``; changed in place.
+    Bv : list of list
+        The N rows of B (m entries each); changed in place.
+    one : ring element
+        The ring's one: ``flint.fmpz(1)`` (integer solves) or
+        ``flint.fmpz_poly([1])`` (polynomial entries: :mod:`antires_sym.zeros`
+        eliminates K - lambda M over ZZ[lambda] once instead of solving at
+        many lambda).  Entries need +, -, *, exact ``//`` and truthiness.
+    progress : antires_sym.work.Progress, optional
+        Told the fraction done (the elimination up to 35 %, the back
+        substitution up to 55 %: :func:`solve_banded`'s shares).
+
+    Returns
+    -------
+    (Y, det)
+        ``det`` is det A up to the sign of the row exchanges, and ``Y`` (rows
+        as lists) is ``det`` A^-1 B: an element of the ring (Cramer), with the
+        same sign, so Y / det is A^-1 B.
+
+    Raises
+    ------
+    ResonanceError
+        A is singular (no pivot in a column); ``what`` names it.
+    """
+    N, m = len(A), len(Bv[0]) if Bv else 0
     stamp = [-1] * N       # row i holds a^(stamp[i]); p[-1] = 1
-    piv = {-1: fz(1)}
+    piv = {-1: one}
 
     def bring(i, k):
         # row i to a^(k-1): multiply by p_(k-1) / p_stamp (Bareiss' telescoped scaling)
@@ -374,8 +411,7 @@ def solve_banded(Z, B, *, what="Z(w)", progress=None):
             stamp[i] = k
         piv[k] = pk
     det = piv[N - 1]
-    Y = _back_substitute(A, Bv, det, m, progress)
-    return _rational_matrix(Y, det, order, N, m, progress)
+    return _back_substitute(A, Bv, det, m, progress), det
 
 
 def _back_substitute(A, Bv, det, m, progress=None):

@@ -496,7 +496,7 @@ def _float_markers(structure, dof, lo, hi, rtol=1e-6):
 
 
 def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAPER_W, title=None, ax=None,
-                       exact=True):
+                       exact=True, input=None):
     """abs(x_k(w)) against the excitation frequency, log scale, for several structures.
 
     The curve of each structure is solved directly in float64 at every
@@ -526,6 +526,9 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
         False: markers from float64 only (the bordered pencil in lambda and
         the eigenvalues of (K, M), :func:`_float_markers`), for a picture of a
         model that should not be solved exactly.
+    input : int, optional
+        Draw the receptance R[dof, input] (a unit force at DOF ``input``)
+        instead of the response to each structure's load.
 
     Returns
     -------
@@ -560,6 +563,9 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
     base = np.geomspace(lo, hi, samples)
     for i, (label, s) in enumerate(structures):
         k = s.dof_index(dof)
+        if input is not None:
+            j = s.dof_index(input)
+            s = s.with_load([1 if r == j else 0 for r in range(s.N)])
         color = palette[i % len(palette)]
         K, M, C, f = _float_matrices(s)
         res, zeros, cancelled, damped_zeros = (_exact_markers if exact else _float_markers)(s, dof, lo, hi)
@@ -596,6 +602,11 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlim(lo, hi)
+    if hi / lo < 100:  # two decades or less: plain numbers on the minor ticks too (20, 30, ...; not 5.9 x 10^1)
+        from matplotlib.ticker import LogFormatter
+
+        for axis_formatter in (ax.xaxis.set_major_formatter, ax.xaxis.set_minor_formatter):
+            axis_formatter(LogFormatter(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
     ax.set_xlabel("excitation frequency ω (rad/s)")
     ax.set_ylabel(f"|x_{dof}(ω)|")
     ax.legend(handles=handles, fontsize=7, loc="best")

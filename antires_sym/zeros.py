@@ -104,6 +104,9 @@ w = Symbol("w")
 _GUARD = 8
 """Extra digits of the root enclosures, so that w and Hz usually round at the first try."""
 
+_BANDED_MIN_N = 24
+"""From this size a narrow-band pencil is eliminated over ZZ[lambda] instead of interpolated."""
+
 
 # -- exact construction ----------------------------------------------------------------------
 
@@ -120,13 +123,21 @@ def _denominators(A):
 
 
 class _Pencil:
-    """The integer pencil L K, L M (L C) of a structure and its evaluation points.
+    """The integer pencil L K, L M (L C) of a structure, and its two exact routes.
 
-    Evaluations are memoized per right-hand side, so the determinant Delta is
-    computed once for every DOF asked of the same pencil.
+    *Banded* (the band of K, M, C, after reverse Cuthill-McKee, is narrow):
+    one fraction-free elimination of [L Z(lambda) | f] over ZZ[lambda]
+    (:func:`antires_sym.banded.eliminate` with polynomial entries) gives
+    det(L Z) and y = adj(L Z) f, every DOF's numerator at once, in
+    O(N b^2) polynomial operations.  *Dense*: determinants at ``degree`` + 1
+    integer points and interpolation (module docstring).  Results are
+    memoized per load column, so Delta is computed once for every DOF of
+    one pencil.
     """
 
-    def __init__(self, structure):
+    def __init__(self, structure, *, method=None):
+        from . import banded
+
         self.structure = structure
         self.damped = structure.damped
         mats = [structure.K, structure.M] + ([structure.C] if self.damped else [])
@@ -134,17 +145,27 @@ class _Pencil:
         for A in mats:
             L = lcm(L, _denominators(A))
         self.L = L
-        ints = [flint.fmpz_mat(_integer_rows(A, L)) if structure.N else flint.fmpz_mat(0, 0) for A in mats]
+        self.rows = [_integer_rows(A, L) for A in mats]
+        N = structure.N
+        pattern = [{j for A in self.rows for j, v in enumerate(A[i]) if v} for i in range(N)]
+        self.order, bands = banded._ordering([dict.fromkeys(r, 1) for r in pattern])
+        self.lower = bands[0]
+        if method is None:
+            method = "banded" if N >= _BANDED_MIN_N and sum(bands) + 1 <= N // 4 else "dense"
+        if method not in ("banded", "dense"):
+            raise InputError(f"unknown method {method!r}: 'banded' or 'dense'")
+        self.method = method
+        ints = [flint.fmpz_mat(A) if N else flint.fmpz_mat(0, 0) for A in self.rows]
         self.K, self.M = ints[0], ints[1]
         self.C = ints[2] if self.damped else None
         rank_M = self.M.rank()
-        N = structure.N
         # deg det(K + s C + s^2 M) <= 2 m + c over the m columns taken from M (m <= rank M) and the
         # c from C (m + c <= N): at most N + rank M.  Undamped (in lambda): rank M.
         self.degree = N + rank_M if self.damped else rank_M
         d = self.degree
         self.points = [flint.fmpz(t) for t in range(-(d // 2), d - d // 2 + 1)]
         self._Delta = None
+        self._solved = {}
 
     def at(self, t):
         """The integer matrix of the pencil at the point t (lambda, or s when damped)."""
@@ -153,16 +174,24 @@ class _Pencil:
         return self.K - self.M * t
 
     def delta(self):
-        """det of the integer pencil as an exact polynomial (L^N Delta)."""
+        """det of the integer pencil as an exact polynomial (L^N Delta; its sign is the route's)."""
         if self._Delta is None:
-            self._Delta = _interpolate(self.points, [self.at(t).det() for t in self.points])
+            if self.method == "banded":
+                self._eliminate((0,) * self.structure.N)
+            else:
+                self._Delta = _interpolate(self.points, [self.at(t).det() for t in self.points])
         return self._Delta
 
-    def bordered(self, column, k):
-        """-det [[A(t), column], [e_k^T, 0]] as an exact polynomial (column: N integers, k 0-based)."""
+    def numerator(self, column, k):
+        """e_k^T adj(A) column as an exact polynomial (A the integer pencil; column: N integers, k 0-based).
+
+        The sign is that of :meth:`delta`: their ratio is (A^-1 column)_k.
+        """
+        if self.method == "banded":
+            return self._eliminate(tuple(column))[k]
         N = self.structure.N
         values = []
-        for t in self.points:
+        for t in self.points:  # -det [[A(t), column], [e_k^T, 0]] = e_k^T adj(A(t)) column
             A = self.at(t)
             B = flint.fmpz_mat(N + 1, N + 1)
             for i in range(N):
@@ -172,6 +201,42 @@ class _Pencil:
             B[N, k] = 1
             values.append(-B.det())
         return _interpolate(self.points, values)
+
+    def _eliminate(self, column):
+        """y = adj(A) column for every DOF (and det A) by one elimination over ZZ[lambda] (or ZZ[s])."""
+        from . import banded
+        from .errors import ResonanceError
+
+        if column in self._solved:
+            return self._solved[column]
+        N, P = self.structure.N, flint.fmpz_poly
+        order = self.order if self.order is not None else list(range(N))
+        pos = {old: new for new, old in enumerate(order)}
+        Kr, Mr = self.rows[0], self.rows[1]
+        Cr = self.rows[2] if self.damped else None
+        A = []
+        for old in order:
+            row = {}
+            for j in range(N):
+                if self.damped:
+                    c = [Kr[old][j], Cr[old][j], Mr[old][j]]
+                else:
+                    c = [Kr[old][j], -Mr[old][j]]
+                if any(c):
+                    row[pos[j]] = P(c)
+            A.append(row)
+        Bv = [[P([column[old]])] for old in order]
+        try:
+            Y, det = banded.eliminate(A, Bv, self.lower, P([1]), what="Z")
+        except ResonanceError:
+            det, Y = P([]), None
+        if self._Delta is None:
+            self._Delta = flint.fmpq_poly(det)
+        elif flint.fmpq_poly(det) != self._Delta:  # pragma: no cover - the row exchanges depend on A alone
+            raise PrecisionError("two eliminations of one pencil disagree on its determinant")
+        out = [flint.fmpq_poly(Y[pos[i]][0]) if Y is not None else flint.fmpq_poly([]) for i in range(N)]
+        self._solved[column] = out
+        return out
 
 
 def _interpolate(xs, ys):
@@ -220,7 +285,7 @@ def determinant(structure):
     return from_flint(p.delta() / flint.fmpq(p.L) ** structure.N, w if p.damped else lam)
 
 
-def response(structure, dof, *, input=None, pencil=None):
+def response(structure, dof, *, input=None, pencil=None, method=None):
     """x_k as an exact rational function of frequency (Eq. Z1), common factors cancelled.
 
     Parameters
@@ -236,6 +301,11 @@ def response(structure, dof, *, input=None, pencil=None):
     pencil : optional
         The evaluated pencil of ``structure`` from an earlier call
         (``FrequencyResponse.pencil``), so that Delta is not computed again.
+    method : {None, "banded", "dense"}
+        The exact route (see ``_Pencil``): one elimination over ZZ[lambda] in
+        the band, or determinants at rank M + 1 points and interpolation;
+        default: banded for N >= 24 with a narrow band.  Both give the same
+        polynomials (the tests compare them with ==).
 
     Examples
     --------
@@ -260,16 +330,16 @@ def response(structure, dof, *, input=None, pencil=None):
     k = structure.dof_index(dof)
     if input is not None:
         structure.dof_index(input)
-    p = pencil if pencil is not None else _Pencil(structure)
+    p = pencil if pencil is not None else _Pencil(structure, method=method)
     if p.structure is not structure:
         raise InputError("the pencil given belongs to another structure")
     column, Lf = _load_column(structure, input)
+    # x_k = (e_k^T adj(A) Lf f) / det A with A = L Z: x_k = (L / Lf) numerator / det A
+    Nk = p.numerator(column, k) * flint.fmpq(p.L, Lf)
     Delta = p.delta()
     if Delta.is_zero():
         raise InputError(f"det Z is identically zero for {structure.name}: some combination of DOF has "
                          "neither mass, damping nor stiffness (a mechanism), so x(w) is undefined at every w")
-    # x_k = (-det bordered) / det A with A = L Z, bordered column Lf f: x_k = (L / Lf) (-det B) / det A
-    Nk = p.bordered(column, k) * flint.fmpq(p.L, Lf)
     lc = Delta.leading_coefficient()
     Nk, Delta = Nk / lc, Delta / lc
     cls = DampedFrequencyResponse if p.damped else FrequencyResponse

@@ -396,3 +396,24 @@ def test_bad_input_is_named():
         zeros.response(mech, 1)
     with pytest.raises(InvalidValueError):
         zeros.response(s, 1).spectrum(lo="nan")
+
+
+@pytest.mark.parametrize("make, dof", [(lambda: beam_chain(14), 27), (lambda: beam_chain(14, clamped=False), 1),
+                                       (lambda: helicopter(damping=True), 21)])
+def test_banded_and_dense_routes_agree(make, dof):
+    # one elimination over ZZ[lambda] in the band, against determinants at rank M + 1 points: equal polynomials
+    s = make()
+    b, d = (zeros.response(s, dof, method=m) for m in ("banded", "dense"))
+    if s.damped:
+        assert (b.numerator_s, b.denominator_s, b.cancelled_s) == (d.numerator_s, d.denominator_s, d.cancelled_s)
+    else:
+        assert (b.numerator, b.denominator, b.cancelled) == (d.numerator, d.denominator, d.cancelled)
+    assert zeros.response(s, dof).pencil.method == ("banded" if s.N >= 24 and not s.damped else "dense")
+
+
+@given(s=structures(max_n=5), data=st.data())
+@examples(20)
+def test_routes_agree_on_random_structures(s, data):
+    k = data.draw(st.integers(1, s.N))
+    b, d = (zeros.response(s, k, method=m) for m in ("banded", "dense"))
+    assert (b.numerator, b.denominator, b.cancelled) == (d.numerator, d.denominator, d.cancelled)

@@ -1,7 +1,7 @@
 """The ``antires`` console script (also ``python -m antires_sym``).
 
 One module per command (``alpha``, ``beta``, ``attach``, ``verify``, ``sweep``,
-``paper``), each with ``add_parser(subparsers)`` and ``run(args)``; the options
+``zeros``, ``model``, ``paper``), each with ``add_parser(subparsers)`` and ``run(args)``; the options
 and printers they share are in ``_common``.  :func:`build_parser` only collects
 them.
 
@@ -32,14 +32,14 @@ import traceback
 
 from .. import __version__, work
 from ..errors import AntiresError, UsageError
-from . import alpha, attach, beta, paper, sweep, verify
+from . import alpha, attach, beta, model, paper, sweep, verify, zeros
 from ._common import Parser
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_NO_SOLUTION", "EXIT_INPUT", "EXIT_INTERNAL",
            "EXIT_INTERRUPTED"]
 
 #: The commands, in the order ``antires --help`` lists them.
-COMMANDS = (alpha, beta, attach, verify, sweep, paper)
+COMMANDS = (alpha, beta, attach, verify, sweep, zeros, model, paper)
 
 EXIT_OK, EXIT_NO_SOLUTION, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 

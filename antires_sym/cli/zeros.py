@@ -1,0 +1,192 @@
+"""``antires zeros``: the exact antiresonance frequencies of one response (:mod:`antires_sym.zeros`)."""
+
+import json
+
+from ..errors import InputError, InvalidValueError
+from ..rational import as_rational
+from ._common import beam_arg, beam_options, coeffs, model_options, plot_option, write_plot
+
+
+def add_parser(subparsers):
+    pz = subparsers.add_parser(
+        "zeros", help="exact antiresonance frequencies (zeros of x_k(w)), cancelled pairs and resonances",
+        description="The response x_k(w) of DOF k to the load f (or the receptance R[k, J] with --input J) as "
+                    "an exact rational function of lambda = w^2, common factors cancelled: every antiresonance "
+                    "frequency and natural frequency certified, the cancelled pairs (modes the load does not "
+                    "excite or DOF k does not see) listed apart.  On the built-in helicopter, a --model file, "
+                    "a Method 1 design (--elements E ... --alpha A) or a beam attached and scaled by beta "
+                    "(--beam ... --beta B).")
+    pz.add_argument("--dof", type=int, required=True, help="the response DOF k (1-based, as in the paper)")
+    pz.add_argument("--input", type=int, default=None, metavar="J",
+                    help="the transfer receptance R[k, J]: a unit force at DOF J instead of the load f")
+    pz.add_argument("--range", nargs=2, default=None, metavar=("LO", "HI"),
+                    help="only the frequencies in [LO, HI] rad/s (decided exactly; decimal text read exactly)")
+    pz.add_argument("--dps", type=int, default=30, help="significant digits of w and Hz (default 30)")
+    pz.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    pz.add_argument("--rotor-speed", default="30", help="rotor speed Omega of the built-in helicopter, rad/s")
+    pz.add_argument("--damping", action="store_true",
+                    help="the built-in helicopter with its rotor aerodynamic damping: x_k(w) over QQ_I; the exact "
+                         "real zeros that survive it are the antiresonances, the others complex")
+    pz.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
+                    help="a Method 1 design: the elements whose property is scaled by (1 + alpha), with --alpha")
+    pz.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
+                    help="the property --alpha scales (default stiffness)")
+    pz.add_argument("--alpha", default=None, help="the design's alpha (> -1; decimal text read exactly)")
+    beam_options(pz, required=False)
+    pz.add_argument("--beta", default=None,
+                    help="scale of the --beam (beta EI, beta m0; > 0; default 1: the beam as given, Method 2)")
+    plot_option(pz, "|x_k(w)| with the exact antiresonances, resonances and cancelled pairs marked "
+                    "(the unmodified structure beside a design)")
+    model_options(pz)
+    pz.set_defaults(run=run)
+
+
+def build(args):
+    """(structure, original or None, description of the design): the structure the command looks at."""
+    from ..appendant import assemble_coupled
+    from ..io import load_structure
+    from ..models.helicopter import helicopter
+
+    if args.model is not None:
+        if args.damping:
+            raise InputError("--damping is the built-in helicopter's rotor damping; a --model file brings its own C")
+        s = load_structure(args.model, digits=args.digits)
+    else:
+        s = helicopter(as_rational(args.rotor_speed, "--rotor-speed", positive=True), damping=args.damping)
+    original, what = s, []
+    if (args.elements is None) != (args.alpha is None):
+        raise InputError("a Method 1 design needs both --elements and --alpha")
+    if args.elements is not None:
+        a = as_rational(args.alpha, "--alpha")
+        if a <= -1:
+            raise InvalidValueError(f"--alpha must be > -1 (the property is scaled by 1 + alpha > 0), got {args.alpha}")
+        s = s.with_scaled(tuple(args.elements), args.property, a)
+        els = ", ".join(str(e) for e in args.elements)
+        what.append(f"{args.property} of element{'s' if len(args.elements) > 1 else ''} {els} scaled by (1 + alpha), "
+                    f"alpha = {args.alpha.strip()}")
+    if args.beta is not None and args.beam is None:
+        raise InputError("--beta scales a --beam (give --beam W1,T1:W2,T2 --EI EI --mass M0)")
+    if args.beam is not None:
+        b = beam_arg(s, args)
+        beta = as_rational(args.beta if args.beta is not None else 1, "--beta", positive=True)
+        s = assemble_coupled(s, [(b, beta)])
+        what.append(f"{b.name} (EI = {args.EI}, m0 = {args.mass}) scaled by beta = "
+                    f"{args.beta.strip() if args.beta is not None else 1}")
+    return s, (original if what else None), "; ".join(what)
+
+
+def _frequency_lines(items, dps, unit_width):
+    from ..zeros import Frequency
+
+    for f in items:
+        m = f"  x{f.multiplicity}" if f.multiplicity > 1 else ""
+        if isinstance(f, Frequency):
+            tag = f"  {f.name()}" if f.rigid else ""
+            yield f"    {f.w:<{unit_width}} {f.hz:<{unit_width}} +/- {f.radius_text}{m}{tag}"
+        else:
+            yield f"    w = {f.w}  (lambda = {f.lam_text}){m}"
+
+
+def _coefficient_strings(x):
+    """Exact ascending coefficients as "p/q" (in lambda), or "p/q" / "p/qj" (in w, damped: c_j i^j)."""
+    if not x.damped:
+        return coeffs(x.numerator), coeffs(x.denominator), coeffs(x.cancelled)
+
+    def in_w(pair):
+        re, im = (coeffs(p) for p in pair)
+        n = max(len(re), len(im))
+        re += ["0/1"] * (n - len(re))
+        im += ["0/1"] * (n - len(im))
+        return [i + "j" if r == "0/1" and i != "0/1" else r for r, i in zip(re, im)]
+
+    return in_w(x.numerator), in_w(x.denominator), in_w(x.cancelled)
+
+
+def run(args):
+    from .. import zeros
+
+    if args.dps < 1:
+        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    lo, hi = args.range if args.range is not None else (None, None)
+    s, original, design = build(args)
+    x = zeros.response(s, args.dof, input=args.input)
+    sp = x.spectrum(dps=args.dps, lo=lo, hi=hi)
+    if args.plot:
+        plot_lo, plot_hi = _plot_range(sp, lo, hi)
+        # the unmodified structure beside a design (when DOF k is one of its DOF: not a beam's interior)
+        curves = [("design" if original is not None else "", s)]
+        if original is not None and args.dof <= original.N and args.input is None:
+            curves.insert(0, ("original", original))
+        title = f"x_{args.dof}(ω) of {s.name}" + (f"\n{design}" if design else "")
+        if args.input is not None:
+            title = f"R[{args.dof}, {args.input}](ω) of {s.name}" + (f"\n{design}" if design else "")
+        write_plot(args, lambda plots: plots.frequency_response(curves, args.dof, input=args.input, lo=plot_lo,
+                                                                hi=plot_hi, w=None, title=title).figure)
+    num, den, can = _coefficient_strings(x)
+    if args.json:
+        out = {"dof": args.dof, "input": args.input, "model": s.name, "design": design or None,
+               "variable": "w" if x.damped else "lambda", "damped": x.damped, "dps": args.dps,
+               "range": [str(v) for v in (sp.lo, sp.hi)] if args.range else None,
+               "identically_zero": x.identically_zero,
+               "numerator": num, "denominator": den, "cancelled_factor": can,
+               "antiresonances": [f.to_dict() for f in sp.antiresonances],
+               "cancelled": [f.to_dict() for f in sp.cancelled],
+               "poles": [f.to_dict() for f in sp.poles],
+               "other_zeros": [f.to_dict() for f in sp.other_zeros]}
+        print(json.dumps(out, indent=2))
+        return 0
+    k = args.dof
+    what = f"R[{k}, {args.input}] (unit force at DOF {args.input})" if args.input is not None else "load f"
+    print(f"x_{k}(w) of {s.name}: DOF {k} ({s.labels[k - 1]}), {what}")
+    if design:
+        print(f"  design: {design}")
+    if x.identically_zero:
+        print(f"  x_{k} is identically zero: DOF {k} does not move at any frequency")
+        return 0
+    var = "w (exact over QQ_I)" if x.damped else "lambda = w^2 (exact over QQ)"
+    dn, dd, dc = ((p.degree() for p in (x.numerator_s, x.denominator_s, x.cancelled_s)) if x.damped
+                  else (p.degree() for p in (x.numerator, x.denominator, x.cancelled)))
+    print(f"  x_{k} = numerator / denominator in {var}: degrees {dn} / {dd} after cancelling a common factor "
+          f"of degree {dc}")
+    band = f" in [{sp.lo}, {sp.hi}] rad/s" if args.range else ""
+    width = args.dps + 8
+    head = f"    {'w (rad/s)':<{width}} {'Hz':<{width}} radius (rad/s)"
+    print(f"  antiresonances (x_{k} = 0){band}, {args.dps} digits, correctly rounded:")
+    print(head)
+    for line in _frequency_lines(sp.antiresonances, args.dps, width):
+        print(line)
+    if not sp.antiresonances:
+        print("    (none)")
+    print(f"  cancelled pairs{band}: natural frequencies the load does not excite or DOF {k} does not see "
+          "(neither a resonance nor an antiresonance of x_k):")
+    for line in _frequency_lines(sp.cancelled, args.dps, width):
+        print(line)
+    if not sp.cancelled:
+        print("    (none)")
+    print(f"  natural frequencies x_{k} shows (poles: its resonances){band}:")
+    for line in _frequency_lines(sp.poles, args.dps, width):
+        print(line)
+    if not sp.poles:
+        print("    (none)")
+    if sp.other_zeros:
+        print("  zeros at no real frequency (" + ("complex w" if x.damped else "lambda < 0 or complex") + "):")
+        for line in _frequency_lines(sp.other_zeros, args.dps, width):
+            print(line)
+    return 0
+
+
+def _plot_range(sp, lo, hi):
+    """The plotted band: --range, else around the lowest dozen nonzero frequencies of the spectrum."""
+    if lo is not None and hi is not None:
+        a, b = float(as_rational(lo)), float(as_rational(hi))
+        return (a if a > 0 else b / 1000), b
+    from ..zeros import Frequency
+
+    def where(f):  # w, or Re w of a complex (damped) frequency
+        return float(f) if isinstance(f, Frequency) else float(f.w_enclosure.real.mid())
+
+    ws = sorted(v for v in (where(f) for f in list(sp.antiresonances) + list(sp.poles) + list(sp.cancelled))
+                if v > 0)[:12]
+    if not ws:
+        return 1.0, 100.0
+    return ws[0] / 2, ws[-1] * 1.3

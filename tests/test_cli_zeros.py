@@ -1,0 +1,181 @@
+"""`antires zeros` and `antires model`: the JSON contract, the text, designs, exit statuses 0 / 2."""
+
+import json
+from fractions import Fraction
+
+import mpmath
+import pytest
+
+from antires_sym import zeros
+from antires_sym.appendant import assemble_coupled, beam
+from antires_sym.cli import main
+from antires_sym.models import helicopter
+from antires_sym.roots import to_flint
+
+
+def run(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def exact(poly):
+    return [Fraction(int(c.p), int(c.q)) for c in to_flint(poly).coeffs()]
+
+
+def test_zeros_json_contract(capsys, heli):
+    status, out, _ = run(capsys, "zeros", "--dof", "31", "--dps", "20", "--json")
+    assert status == 0
+    d = json.loads(out)
+    for key in ("dof", "input", "numerator", "denominator", "cancelled_factor", "antiresonances", "cancelled",
+                "poles"):
+        assert key in d
+    assert d["dof"] == 31 and d["input"] is None and d["variable"] == "lambda"
+    x = zeros.response(heli, 31)
+    for key, poly in (("numerator", x.numerator), ("denominator", x.denominator), ("cancelled_factor", x.cancelled)):
+        assert all("/" in c for c in d[key]) and [Fraction(c) for c in d[key]] == exact(poly)
+    sp = x.spectrum(dps=20)
+    assert [a["w"] for a in d["antiresonances"]] == [f.w for f in sp.antiresonances]
+    for key in ("antiresonances", "cancelled", "poles"):
+        for item in d[key]:
+            assert set(item) >= {"w", "hz", "radius", "multiplicity"}
+    first = d["antiresonances"][0]
+    assert first["w"] == "23.671432870264166569" and len(first["w"].replace(".", "")) == 20
+    assert mpmath.mpf(first["radius"]) < mpmath.mpf("1e-17")
+    assert d["cancelled"][0]["rigid"] and d["cancelled"][1]["w"] == "30.000000000000000000"
+    assert d["poles"][0]["rigid"] and len(d["poles"]) == 22 and len(d["cancelled"]) == 22
+
+
+def test_zeros_text_and_range(capsys):
+    status, out, _ = run(capsys, "zeros", "--dof", "31", "--dps", "12", "--range", "50", "100")
+    assert status == 0
+    assert "52.0302869148" in out and "96.5949122664" in out and "23.67" not in out
+    assert "cancelled pairs" in out and "73.9630578676" in out
+    assert "degrees 20 / 22 after cancelling a common factor of degree 22" in out
+
+
+def test_zeros_transfer_receptance(capsys, heli):
+    status, out, _ = run(capsys, "zeros", "--dof", "33", "--input", "31", "--json", "--dps", "10")
+    assert status == 0
+    d = json.loads(out)
+    x = zeros.response(heli, 33, input=31)
+    assert d["input"] == 31 and [Fraction(c) for c in d["numerator"]] == exact(x.numerator)
+    # reciprocity: R[33, 31] = R[31, 33]
+    _, out2, _ = run(capsys, "zeros", "--dof", "31", "--input", "33", "--json", "--dps", "10")
+    assert json.loads(out2)["numerator"] == d["numerator"]
+
+
+def test_zeros_on_a_method1_design(capsys, heli):
+    # the Fig. 6 design (alpha to 15 digits): w = 60 rad/s is an antiresonance of DOF 31, to those digits
+    status, out, _ = run(capsys, "zeros", "--dof", "31", "--elements", "12", "19", "--alpha", "-0.760252574311495",
+                         "--range", "59", "61", "--json", "--dps", "12")
+    assert status == 0
+    d = json.loads(out)
+    assert [a["w"] for a in d["antiresonances"]] == ["60.0000000000"]
+    s = heli.with_scaled((12, 19), "stiffness", "-0.760252574311495")
+    assert [Fraction(c) for c in d["numerator"]] == exact(zeros.response(s, 31).numerator)
+
+
+def test_zeros_on_a_beam_design(capsys, heli):
+    status, out, _ = run(capsys, "zeros", "--dof", "33", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "1",
+                         "--beta", "0.893914", "--range", "59", "61", "--dps", "9", "--json")
+    assert status == 0
+    d = json.loads(out)
+    sc = assemble_coupled(heli, [(beam(heli, (29, 30), (37, 38), 4, "3e7", 1), "0.893914")])
+    assert [Fraction(c) for c in d["denominator"]] == exact(zeros.response(sc, 33).denominator)
+    assert [a["w"][:6] for a in d["antiresonances"]] == ["60.000"]
+    assert "beta = 0.893914" in d["design"]
+
+
+def test_zeros_damped(capsys):
+    status, out, _ = run(capsys, "zeros", "--dof", "31", "--damping", "--range", "20", "60", "--json", "--dps", "10")
+    assert status == 0
+    d = json.loads(out)
+    assert d["damped"] and d["variable"] == "w"
+    # coefficients c_j i^j: real for even j, imaginary ("...j") for odd j
+    assert all(c.endswith("j") == (j % 2 == 1) for j, c in enumerate(d["numerator"]) if not c.startswith("0/"))
+    assert [a["w"] for a in d["antiresonances"]] == ["23.67143287"]
+    assert any(z["w"].startswith("50.02120398 + ") for z in d["other_zeros"])
+
+
+def test_zeros_plot(capsys, tmp_path):
+    path = tmp_path / "frf.png"
+    status, _, err = run(capsys, "zeros", "--dof", "31", "--elements", "12", "19", "--alpha", "-0.76",
+                         "--plot", str(path), "--dps", "6")
+    assert status == 0 and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and "wrote" in err
+
+
+def test_zeros_identically_zero(capsys):
+    status, out, _ = run(capsys, "zeros", "--dof", "34")
+    assert status == 0 and "identically zero" in out
+    status, out, _ = run(capsys, "zeros", "--dof", "34", "--json")
+    d = json.loads(out)
+    assert d["identically_zero"] and d["antiresonances"] == [] and d["numerator"] == ["0/1"]
+
+
+@pytest.mark.parametrize("argv, culprit", [
+    (["--dof", "45"], "DOF 45"),
+    (["--dof", "31", "--input", "0"], "DOF 0"),
+    (["--dof", "31", "--alpha", "-0.5"], "--elements and --alpha"),
+    (["--dof", "31", "--elements", "12", "--alpha", "-1"], "--alpha must be > -1"),
+    (["--dof", "31", "--elements", "99", "--alpha", "0.1"], "element 99"),
+    (["--dof", "31", "--beta", "2"], "--beta scales a --beam"),
+    (["--dof", "31", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "1", "--beta", "-1"], "--beta"),
+    (["--dof", "31", "--range", "10", "abc"], "frequency range"),
+    (["--dof", "31", "--range", "10", "5"], "empty frequency range"),
+    (["--dof", "31", "--dps", "0"], "--dps"),
+    (["--dof", "7", "--model", "examples/cantilever.toml", "--damping"], "--damping"),
+    (["--dof", "1", "--model", "no/such/file.toml"], "no/such/file.toml"),
+])
+def test_zeros_bad_input_exits_2(capsys, argv, culprit):
+    status, _, err = run(capsys, "zeros", *argv)
+    assert status == 2 and culprit in err
+
+
+def test_model_text(capsys):
+    status, out, _ = run(capsys, "model", "--dps", "8", "--range", "0", "32")
+    assert status == 0
+    assert "44-DOF helicopter" in out and "N = 44 DOF, 21 elements" in out
+    assert "12750000" in out and "-3750000" in out and "0.296" in out and "10000000000" in out
+    assert "fuselage node 5 w" in out and "rigid-body mode" in out
+    assert "25.319523" in out and "30.000000" in out and "31.632902" in out and "40.80" not in out
+
+
+def test_model_json(capsys, heli):
+    status, out, _ = run(capsys, "model", "--json", "--dps", "10")
+    assert status == 0
+    d = json.loads(out)
+    assert d["N"] == 44 and len(d["dofs"]) == 44 and d["dofs"][30] == {"dof": 31, "label": "fuselage node 5 w"}
+    e16 = next(e for e in d["elements"] if e["number"] == 16)
+    assert e16["dofs"] == [33, 34, 35, 36] and e16["properties"] == {"EI1": "12750000", "EI2": "-3750000",
+                                                                        "L": "4", "m0": "16"}
+    assert next(e for e in d["elements"] if e["number"] == 21)["kind"] == "spring"
+    assert sum(Fraction(v["value"]) for v in d["load"]) == 2 * 25  # a unit line load on two 25 ft blades
+    nf = d["natural_frequencies"]
+    assert nf[0]["rigid"] and nf[0]["multiplicity"] == 2 and len(nf) == 43
+    assert [f["w"] for f in nf[1:4]] == ["25.31952279", "30.00000000", "31.63290195"]
+
+
+def test_model_user_file_and_matrix_elements(capsys, tmp_path):
+    status, out, _ = run(capsys, "model", "--model", "examples/cantilever.toml", "--json")
+    assert status == 0
+    d = json.loads(out)
+    assert d["N"] == 8 and {e["kind"] for e in d["elements"]} == {"beam", "spring", "mass"}
+    # an element that came from a modification matrix D_<n> names that matrix
+    import numpy as np
+
+    s = helicopter()
+    K, M = (np.array(A.to_Matrix(), dtype=float) for A in (s.K, s.M))
+    D = np.zeros((44, 44))
+    D[30, 30] = 1.0
+    path = tmp_path / "m.npz"
+    np.savez(path, K=K, M=M, f=np.array(s.f.to_Matrix(), dtype=float)[:, 0], D_7=D)
+    status, out, _ = run(capsys, "model", "--model", str(path), "--json", "--range", "0", "30")
+    assert status == 0
+    d = json.loads(out)
+    assert d["elements"] == [{"number": 7, "kind": "matrix", "dofs": [31], "properties": {}, "matrix": "D_7"}]
+
+
+def test_model_bad_input(capsys):
+    assert run(capsys, "model", "--dps", "0")[0] == 2
+    assert run(capsys, "model", "--model", "nope.toml")[0] == 2
