@@ -104,6 +104,9 @@ w = Symbol("w")
 _GUARD = 8
 """Extra digits of the root enclosures, so that w and Hz usually round at the first try."""
 
+_BYTES_PER_DIGIT = 0.4152
+"""log2(10) / 8: bytes per decimal digit of an integer."""
+
 _BANDED_MIN_N = 24
 """From this size a narrow-band pencil is eliminated over ZZ[lambda] instead of interpolated."""
 
@@ -173,36 +176,80 @@ class _Pencil:
             return self.K + self.C * t + self.M * (t * t)
         return self.K - self.M * t
 
-    def delta(self):
+    def estimate(self, column):
+        """The :class:`~antires_sym.work.Estimate` of Delta and the numerator for ``column`` (what is not memoized).
+
+        Time models fitted on the reference machine (beam chains N = 40..160 and
+        the helicopter; within about 2x): dense, 9e-9 N^1.6 (d + 1) H s per
+        determinant sweep (d + 1 points, H the digits of Hadamard's bound on the
+        integer pencil's coefficients); banded, 1.4e-8 N^2.5 H (b + 1) / 4 (d + 1) / (N + 1)
+        s (b the lower half-bandwidth).  Memory: the banded route keeps every
+        DOF's numerator, N (d + 1) H digits; the dense one two polynomials.
+        """
+        from . import work
+
+        N, d = self.structure.N, self.degree
+        H = max(1.0, self._hadamard_digits())
+        if self.method == "banded":
+            todo = tuple(column) not in self._solved
+            seconds = 1.4e-8 * N**2.5 * H * (self.lower + 1) / 4 * (d + 1) / (N + 1) if todo else 0.0
+            mb = N * (d + 1) * H * _BYTES_PER_DIGIT / 1e6 if todo else 0.0
+        else:
+            sweeps = (self._Delta is None) + 1
+            seconds = sweeps * 9e-9 * N**1.6 * (d + 1) * H
+            mb = 2 * (d + 1) * H * _BYTES_PER_DIGIT / 1e6 + 3 * N * N * H / N * _BYTES_PER_DIGIT / 1e6
+        what = "s = i w" if self.damped else "lambda = w^2"
+        return work.Estimate(f"exact zeros of {self.structure.name} ({self.method}, N = {N}, in {what})",
+                             seconds, mb, f"degree <= {d}, coefficients of up to about {H:.0f} digits")
+
+    def _hadamard_digits(self):
+        """log10 of prod_i (||K_i|| + ||C_i|| + ||M_i||) over the integer rows, times the degree's growth."""
+        import math
+
+        total = 0.0
+        for i in range(self.structure.N):
+            norm = sum(math.sqrt(sum(float(v) ** 2 for v in A[i] if v)) for A in self.rows)
+            if norm:
+                total += math.log10(norm)
+        return total + self.degree * math.log10(max(2, self.degree))  # the points' powers, up to (d/2)^d
+
+    def delta(self, progress=None):
         """det of the integer pencil as an exact polynomial (L^N Delta; its sign is the route's)."""
         if self._Delta is None:
             if self.method == "banded":
-                self._eliminate((0,) * self.structure.N)
+                self._eliminate((0,) * self.structure.N, progress)
             else:
-                self._Delta = _interpolate(self.points, [self.at(t).det() for t in self.points])
+                values = []
+                for i, t in enumerate(self.points):
+                    values.append(self.at(t).det())
+                    if progress is not None:
+                        progress.update((i + 1) / len(self.points))
+                self._Delta = _interpolate(self.points, values)
         return self._Delta
 
-    def numerator(self, column, k):
+    def numerator(self, column, k, progress=None):
         """e_k^T adj(A) column as an exact polynomial (A the integer pencil; column: N integers, k 0-based).
 
         The sign is that of :meth:`delta`: their ratio is (A^-1 column)_k.
         """
         if self.method == "banded":
-            return self._eliminate(tuple(column))[k]
+            return self._eliminate(tuple(column), progress)[k]
         N = self.structure.N
         values = []
-        for t in self.points:  # -det [[A(t), column], [e_k^T, 0]] = e_k^T adj(A(t)) column
+        for i, t in enumerate(self.points):  # -det [[A(t), column], [e_k^T, 0]] = e_k^T adj(A(t)) column
             A = self.at(t)
             B = flint.fmpz_mat(N + 1, N + 1)
-            for i in range(N):
+            for r in range(N):
                 for j in range(N):
-                    B[i, j] = A[i, j]
-                B[i, N] = column[i]
+                    B[r, j] = A[r, j]
+                B[r, N] = column[r]
             B[N, k] = 1
             values.append(-B.det())
+            if progress is not None:
+                progress.update((i + 1) / len(self.points))
         return _interpolate(self.points, values)
 
-    def _eliminate(self, column):
+    def _eliminate(self, column, progress=None):
         """y = adj(A) column for every DOF (and det A) by one elimination over ZZ[lambda] (or ZZ[s])."""
         from . import banded
         from .errors import ResonanceError
@@ -227,7 +274,7 @@ class _Pencil:
             A.append(row)
         Bv = [[P([column[old]])] for old in order]
         try:
-            Y, det = banded.eliminate(A, Bv, self.lower, P([1]), what="Z")
+            Y, det = banded.eliminate(A, Bv, self.lower, P([1]), what="Z", progress=_Scaled(progress, 1 / 0.55))
         except ResonanceError:
             det, Y = P([]), None
         if self._Delta is None:
@@ -237,6 +284,17 @@ class _Pencil:
         out = [flint.fmpq_poly(Y[pos[i]][0]) if Y is not None else flint.fmpq_poly([]) for i in range(N)]
         self._solved[column] = out
         return out
+
+
+class _Scaled:
+    """A progress that reports ``start + factor * fraction`` (banded.eliminate reports 0 .. 0.55)."""
+
+    def __init__(self, progress, factor, start=0.0):
+        self.progress, self.factor, self.start = progress, factor, start
+
+    def update(self, fraction):
+        if self.progress is not None:
+            self.progress.update(min(1.0, self.start + fraction * self.factor))
 
 
 def _interpolate(xs, ys):
@@ -334,9 +392,13 @@ def response(structure, dof, *, input=None, pencil=None, method=None):
     if p.structure is not structure:
         raise InputError("the pencil given belongs to another structure")
     column, Lf = _load_column(structure, input)
-    # x_k = (e_k^T adj(A) Lf f) / det A with A = L Z: x_k = (L / Lf) numerator / det A
-    Nk = p.numerator(column, k) * flint.fmpq(p.L, Lf)
-    Delta = p.delta()
+    from . import work
+
+    with work.start(p.estimate(column)) as progress:
+        share = 0.5 if p.method == "dense" and p._Delta is None else 1.0  # two determinant sweeps, or one
+        # x_k = (e_k^T adj(A) Lf f) / det A with A = L Z: x_k = (L / Lf) numerator / det A
+        Nk = p.numerator(column, k, _Scaled(progress, share)) * flint.fmpq(p.L, Lf)
+        Delta = p.delta(_Scaled(progress, 1 - share, share))
     if Delta.is_zero():
         raise InputError(f"det Z is identically zero for {structure.name}: some combination of DOF has "
                          "neither mass, damping nor stiffness (a mechanism), so x(w) is undefined at every w")
