@@ -376,3 +376,33 @@ def test_damped_host_named_errors_for_real_root_commands(tmp_path, capsys):
     status, out, _ = run(capsys, "beta", "--model", str(path), "--absorber", "1:1000:1", "--dof", "3", "--omega",
                          "20", "--dps", "10")
     assert status == 0 and "least amplitude" in out and "beta = 480.0044168" in out
+
+
+def test_measured_host_equals_the_model_on_random_structures():
+    # the host protocol over exact "measurements" (every R[i, j]) gives Methods 2 and 3 of the model itself,
+    # polynomial for polynomial, on random structures and appendants (tests/strategies.py)
+    from hypothesis import assume, given
+    from hypothesis import strategies as st
+    from strategies import appendants, examples, frequencies, structures
+
+    from antires_sym.errors import ResonanceError
+
+    @examples(20)
+    @given(st.data())
+    def check(data):
+        s = data.draw(structures())
+        a = data.draw(appendants(s))
+        w = data.draw(frequencies)
+        try:
+            rm = Design(a).response(s, w)
+            xm = couple(Receptance(s, w), [a]).x
+        except ResonanceError:
+            assume(False)
+        f = [row[0] for row in s.f.to_list()]
+        host = FRFData.from_structure(s, [w]).at(w).host({str(i + 1): v for i, v in enumerate(f) if v})
+        assert host.structure.labels == tuple(str(k) for k in range(1, s.N + 1))
+        r = Design(a).response(host.structure, w, receptance=host)
+        assert r.Delta == rm.Delta and tuple(r.g) == tuple(rm.g)
+        assert couple(host, [a]).x == xm
+
+    check()

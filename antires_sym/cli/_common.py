@@ -71,6 +71,9 @@ def structure(args, Omega):
     stderr before it starts, and refused above --max-megabytes.
     """
     if getattr(args, "model", None) is None:
+        if getattr(args, "load", None):
+            raise InputError("--load is for a --model file (or --frf) without a load; the built-in helicopter "
+                             "has its rotor load")
         return helicopter(Omega)
     from .. import banded
     from ..impedance import impedance
