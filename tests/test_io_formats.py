@@ -300,3 +300,13 @@ def test_structure_dof_labels():
     assert s.dof_number("7:2") == 2 and s.dof_number("1") == 1 and s.dof_number(2) == 2
     with pytest.raises(InputError, match="'7:3' is not a DOF"):
         s.dof_number("7:3")
+
+
+def test_model_and_zeros_commands_read_nastran_with_load_and_labels(tmp_path, capsys):
+    path = write(tmp_path / "chain.pch", dmig_small(CHAIN.K, "KAAX") + dmig_small(CHAIN.M, "MAAX"))
+    status, out, _ = run(capsys, "model", "--model", path, "--load", "102:3", "--json")
+    assert status == 0 and [d["label"] for d in json.loads(out)["dofs"]] == ["101:3", "101:5", "102:3", "102:5"]
+    by_label = run(capsys, "zeros", "--model", path, "--load", "102:3", "--dof", "101:3", "--input", "102:5",
+                   "--json")
+    by_number = run(capsys, "zeros", "--model", path, "--load", "102:3", "--dof", "1", "--input", "4", "--json")
+    assert by_label[0] == 0 and json.loads(by_label[1]) == json.loads(by_number[1])

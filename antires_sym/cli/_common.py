@@ -77,12 +77,10 @@ def structure(args, Omega):
         return helicopter(Omega)
     from .. import banded
     from ..impedance import impedance
-    from ..io import load_structure
 
     # one design frequency: a structural damping matrix K4 is C = K4 / w there (a sweep has none)
     w = None if getattr(args, "omega_range", None) else as_rational(args.omega, "--omega", positive=True)
-    s = load_structure(args.model, digits=args.digits, load=load_arg(args) or None,
-                       format=getattr(args, "model_format", None), w=w)
+    s = model_file(args, w)
     if s.N >= banded.BANDED_MIN_N:
         w = as_rational(args.omega, "--omega", positive=True)
         touched = {d for n in (getattr(args, "elements", None) or ()) for d in s.element(n).dofs}
@@ -91,6 +89,15 @@ def structure(args, Omega):
         if e.seconds < work.REPORT_SECONDS:  # a longer one was reported by the check
             print(f"antires: {s.name}: {e.describe()}", file=sys.stderr)
     return s
+
+
+def model_file(args, w=None):
+    """The --model file, read with --digits, --format and --load (``w``: the one design frequency, for a
+    structural damping matrix K4, taken as C = K4 / w)."""
+    from ..io import load_structure
+
+    return load_structure(args.model, digits=args.digits, load=load_arg(args) or None,
+                          format=getattr(args, "model_format", None), w=w)
 
 
 def rotor(s, Omega):

@@ -4,7 +4,7 @@ import json
 
 from ..errors import InputError
 from ..rational import as_rational
-from ._common import model_options
+from ._common import model_file, model_options
 
 #: The element table's columns: the defining values of beams, springs and point masses.
 COLUMNS = ("EI1", "EI2", "L", "m0", "k", "m", "c")
@@ -56,14 +56,13 @@ def _cell(v):
 
 
 def run(args):
-    from ..io import load_structure
     from ..models.helicopter import helicopter
     from ..zeros import natural_frequencies
 
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
     if args.model is not None:
-        s = load_structure(args.model, digits=args.digits)
+        s = model_file(args)
     else:
         s = helicopter(as_rational(args.rotor_speed, "--rotor-speed", positive=True))
     lo, hi = args.range if args.range is not None else (None, None)

@@ -4,7 +4,7 @@ import json
 
 from ..errors import InputError, InvalidValueError
 from ..rational import as_rational
-from ._common import beam_arg, beam_options, coeffs, model_options, plot_option, write_plot
+from ._common import beam_arg, beam_options, coeffs, dof_arg, model_file, model_options, plot_option, write_plot
 
 
 def add_parser(subparsers):
@@ -16,8 +16,9 @@ def add_parser(subparsers):
                     "excite or DOF k does not see) listed apart.  On the built-in helicopter, a --model file, "
                     "a Method 1 design (--elements E ... --alpha A) or a beam attached and scaled by beta "
                     "(--beam ... --beta B).")
-    pz.add_argument("--dof", type=int, required=True, help="the response DOF k (1-based, as in the paper)")
-    pz.add_argument("--input", type=int, default=None, metavar="J",
+    pz.add_argument("--dof", required=True, help="the response DOF k (1-based, as in the paper, or a label such as "
+                                                  "1001:3)")
+    pz.add_argument("--input", default=None, metavar="J",
                     help="the transfer receptance R[k, J]: a unit force at DOF J instead of the load f")
     pz.add_argument("--range", nargs=2, default=None, metavar=("LO", "HI"),
                     help="only the frequencies in [LO, HI] rad/s (decided exactly; decimal text read exactly)")
@@ -44,13 +45,12 @@ def add_parser(subparsers):
 def build(args):
     """(structure, original or None, description of the design): the structure the command looks at."""
     from ..appendant import assemble_coupled
-    from ..io import load_structure
     from ..models.helicopter import helicopter
 
     if args.model is not None:
         if args.damping:
             raise InputError("--damping is the built-in helicopter's rotor damping; a --model file brings its own C")
-        s = load_structure(args.model, digits=args.digits)
+        s = model_file(args)
     else:
         s = helicopter(as_rational(args.rotor_speed, "--rotor-speed", positive=True), damping=args.damping)
     original, what = s, []
@@ -109,6 +109,8 @@ def run(args):
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
     lo, hi = args.range if args.range is not None else (None, None)
     s, original, design = build(args)
+    args.dof = dof_arg(s, args.dof, "--dof")
+    args.input = None if args.input is None else dof_arg(s, args.input, "--input")
     x = zeros.response(s, args.dof, input=args.input)
     sp = x.spectrum(dps=args.dps, lo=lo, hi=hi)
     if args.plot:
