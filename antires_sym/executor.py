@@ -48,7 +48,6 @@ import hashlib
 import json
 import os
 import sys
-import tempfile
 import time
 import uuid
 from dataclasses import dataclass
@@ -204,7 +203,7 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
     todo = [b for b in batches if b.key not in skip]
     state = {"done": 0, "skipped": len(batches) - len(todo), "started": time.monotonic()}
     total = len(batches)
-    if workers is None and scheduler is None:
+    if workers is None:
         workers = default_workers()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
         raise InputError(f"the number of workers must be an integer >= 0, got {workers!r}")
@@ -269,7 +268,7 @@ def _run_dask(fn, context, todo, workers, scheduler, finished, report, timeout):
             tag = uuid.uuid4().hex[:8]
             pending = {client.submit(fn, ctx, b.payload, key=f"antires-{tag}-{b.key}", pure=False): b
                        for b in todo}
-            for fut in distributed.as_completed(list(pending)):
+            for fut in distributed.as_completed(list(pending), loop=client.loop):
                 b = pending.pop(fut)
                 result = fut.result()  # re-raises the task's exception
                 fut.release()
@@ -301,18 +300,10 @@ def fingerprint(parameters):
 
 def _write_atomic(path, text):
     """Write ``text`` to ``path`` through a temporary file in the same folder, renamed when complete."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    from ._output import atomic_write
+
+    with atomic_write(path) as fh:
+        fh.write(text)
 
 
 class Checkpoint:
@@ -375,6 +366,9 @@ class Checkpoint:
         if os.path.exists(manifest):
             raise InputError(f"{self.directory!r} already holds a run ({self.MANIFEST}); continue it with "
                              f"--resume {self.directory}, or give another --out")
+        from ._output import check_directory
+
+        check_directory(self.directory, what="--out")
         os.makedirs(self.folder, exist_ok=True)
         _write_atomic(manifest, json.dumps({"kind": kind, "fingerprint": self.fingerprint, "batches": total,
                                             "parameters": parameters}, indent=1, sort_keys=True) + "\n")
@@ -391,7 +385,7 @@ class Checkpoint:
     def save(self, key, records):
         """Write one batch's records (JSON-ready dicts) atomically."""
         os.makedirs(self.folder, exist_ok=True)
-        _write_atomic(self._path(key), "".join(json.dumps(r, sort_keys=True) + "\n" for r in records))
+        _write_atomic(self._path(key), "".join(json.dumps(r) + "\n" for r in records))
 
     def load(self, key):
         """The records of a finished batch."""

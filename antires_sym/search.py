@@ -75,15 +75,16 @@ from sympy.polys.matrices import DomainMatrix
 from . import executor
 from .appendant import _node_pairs, absorber, beam, beam_length, combine, point_mass, spring
 from .design import Design
-from .errors import InputError, PrecisionError, ResonanceError, UnknownElementError
+from .errors import InputError, NotSupportedError, PrecisionError, ResonanceError, UnknownElementError
 from .impedance import Receptance
 from .model import PROPERTIES
 from .modification import Modification, _rank_factor
 from .rational import as_rational
 from .roots import _MAX_BITS
 from .sensitivity import _dH
+from .spillover import Guard
 
-__all__ = ["APPENDANTS", "RANKS", "Bases", "Candidate", "Point", "Row", "SearchResult", "candidates",
+__all__ = ["APPENDANTS", "RANKS", "MARGINS", "Bases", "Candidate", "Point", "Row", "SearchResult", "candidates",
            "element_range", "mirrors", "points", "search", "evaluate_batch", "BATCH_SIZE"]
 
 APPENDANTS = ("beam", "mass", "spring", "absorber")
@@ -91,6 +92,9 @@ APPENDANTS = ("beam", "mass", "spring", "absorber")
 
 RANKS = ("change", "margin", "sensitivity")
 """Ranking keys of :meth:`SearchResult.ranked`."""
+
+MARGINS = ("certified", "float", "none")
+"""How :func:`search` computes the margins to resonance (:mod:`~antires_sym.spillover`)."""
 
 BATCH_SIZE = 16
 """Candidates per batch (a task): large enough that a host solve is shared, small enough to spread."""
@@ -514,6 +518,7 @@ class _Context:
     points: tuple
     dps: int
     max_megabytes: object = None
+    margins: str = "certified"
 
 
 _BUILT = {}
@@ -549,9 +554,10 @@ def evaluate_batch(ctx, payload):
         host = _BatchHost(s, w, sorted(need), ctx.max_megabytes)
     except ResonanceError as exc:
         return [_noted(point, c, k, f"host resonance: {exc}") for c in cands for k in ctx.dofs]
+    guard = Guard(s) if ctx.margins != "none" else None
     rows = []
     for c, d in zip(cands, designs):
-        rows.extend(_evaluate(ctx, point, s, host, c, d))
+        rows.extend(_evaluate(ctx, point, s, host, guard, c, d))
     return rows
 
 
@@ -565,13 +571,13 @@ def _noted(point, c, k, note):
     return Row(**_base_row(point, c, k), note=note)
 
 
-def _evaluate(ctx, point, s, host, c, d):
+def _evaluate(ctx, point, s, host, guard, c, d):
     w, dps = point.w, ctx.dps
     try:
         resp = d.response(s, w, receptance=host)
     except ResonanceError as exc:
         return [_noted(point, c, k, f"resonance: {exc}") for k in ctx.dofs]
-    deriv = None
+    deriv = margin = None
     rows = []
     for k in ctx.dofs:
         dr = resp[k]
@@ -588,12 +594,44 @@ def _evaluate(ctx, point, s, host, c, d):
             if cr.cls == "antiresonance":
                 if deriv is None:
                     deriv = _WDerivative(host, d, s, w, ctx.dofs)
+                    margin = _Margins(guard, d, w, ctx.margins) if guard is not None else None
                 extra["designed"] = _designed(d, s, cr.value, dps)
                 extra["sensitivity"] = deriv.at(k, cr, resp, dps)
+                if margin is not None:
+                    extra["margin"], extra["resonance"] = margin.at(cr)
             rows.append(Row(**_base_row(point, c, k), root=i, cls=cr.cls, realizable=cr.realizable,
                             value=r.text.replace(" ", "") if not r.is_real else r.text,
                             multiplicity=r.multiplicity, radius=mpmath.nstr(r.radius, 3), **extra))
     return rows
+
+
+class _Margins:
+    """The margin to the nearest natural frequency of the modified structure, per root of one candidate.
+
+    :meth:`antires_sym.spillover.Guard.margins` (``kind="certified"``) or
+    :meth:`~antires_sym.spillover.Guard.float_margins` (``"float"``) on the
+    candidate's pencil, built once; a root shared by several DOF (the same
+    root of the same factor: symmetric DOF, or every fuselage DOF under a
+    rotor change) is checked once.
+    """
+
+    def __init__(self, guard, design, w, kind):
+        self.guard, self.pencil, self.w, self.kind = guard, guard.pencil([design]), w, kind
+        self._done = {}
+
+    def at(self, cr):
+        """(margin %, nearest natural frequency rad/s) as text, 6 digits."""
+        key = (repr(cr.root.factor), cr.root.text)
+        if key not in self._done:
+            check = self.guard.margins if self.kind == "certified" else self.guard.float_margins
+            (m,) = check(self.pencil, [cr], [self.w]).margins
+            near = m.nearest
+            if self.kind == "certified":
+                pct = m.percent.str(6, radius=False) if m.percent.is_finite() else "inf"
+            else:
+                pct = f"{m.percent:.6g}"
+            self._done[key] = (pct, None if near is None else near.text)
+        return self._done[key]
 
 
 def _designed(d, s, value, dps):
@@ -887,8 +925,8 @@ def model_digest(structure):
 
 
 def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, harmonic=2, dps=15,
-           batch_size=BATCH_SIZE, workers=0, scheduler=None, out=None, resume=False, progress=None, note=None,
-           max_megabytes=None, on_batch=None):
+           margins="certified", batch_size=BATCH_SIZE, workers=0, scheduler=None, out=None, resume=False,
+           progress=None, note=None, max_megabytes=None, on_batch=None):
     """Evaluate every candidate at every target; the rows of all (candidate, target, root).
 
     Parameters
@@ -907,6 +945,10 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         ``factory(Omega)`` at each.
     dps : int
         Digits of the roots, designed values and sensitivities.
+    margins : {"certified", "float", "none"}
+        The margin to the nearest natural frequency of each design
+        (:mod:`~antires_sym.spillover`): certified enclosures, the float fast
+        path (uncertified, ~10 x faster), or none.
     batch_size : int
         Candidates per batch (one task, one host solve).
     workers, scheduler :
@@ -942,13 +984,19 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         structure.dof_index(k)
     if isinstance(dps, bool) or not isinstance(dps, int) or dps < 1:
         raise InputError(f"dps must be a positive integer, got {dps!r}")
+    if margins not in MARGINS:
+        raise InputError(f"unknown margins {margins!r}; choose from {', '.join(MARGINS)}")
+    if structure.damped:
+        raise NotSupportedError(f"{structure.name} is damped: a real alpha or beta cannot in general make a DOF "
+                                "exactly zero; search an undamped model")
     pts = points(ws, Omegas, harmonic)
     if Omegas is not None and factory is None:
         raise InputError("a rotor-speed search needs the factory that builds the model at each Omega")
-    ctx = _Context(structure if Omegas is None else None, factory, candidates, dofs, pts, dps, max_megabytes)
+    ctx = _Context(structure if Omegas is None else None, factory, candidates, dofs, pts, dps, max_megabytes,
+                   margins)
     batches = [executor.Batch(f"p{p.index:04d}-c{ch[0]:06d}", (p.index, ch))
                for p in pts for ch in executor.chunks([c.index for c in candidates], batch_size)]
-    params = _parameters(structure, factory, candidates, dofs, pts, dps, batch_size)
+    params = _parameters(structure, factory, candidates, dofs, pts, dps, batch_size, margins)
     checkpoint = None
     if out is not None:
         checkpoint = executor.Checkpoint(out, "search", params, len(batches), resume=resume)
@@ -975,10 +1023,10 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     return result(report)
 
 
-def _parameters(structure, factory, candidates, dofs, pts, dps, batch_size):
+def _parameters(structure, factory, candidates, dofs, pts, dps, batch_size, margins):
     bases = {json.dumps(c.bases.to_dict(), sort_keys=True) for c in candidates if c.bases is not None}
     model = model_digest(structure) if factory is None else \
         f"{getattr(factory, '__module__', '')}.{getattr(factory, '__qualname__', factory)}"
     return {"model": model, "candidates": [c.name for c in candidates], "dofs": list(dofs),
             "points": [[str(p.w), None if p.Omega is None else str(p.Omega)] for p in pts],
-            "dps": dps, "batch_size": batch_size, "bases": sorted(bases)}
+            "dps": dps, "batch_size": batch_size, "bases": sorted(bases), "margins": margins}

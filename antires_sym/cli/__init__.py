@@ -1,8 +1,8 @@
 """The ``antires`` console script (also ``python -m antires_sym``).
 
 One module per command (``alpha``, ``beta``, ``attach``, ``verify``, ``sweep``,
-``zeros``, ``model``, ``paper``), each with ``add_parser(subparsers)`` and ``run(args)``; the options
-and printers they share are in ``_common``.  :func:`build_parser` only collects
+``search``, ``zeros``, ``model``, ``paper``), each with ``add_parser(subparsers)`` and ``run(args)``; the
+options and printers they share are in ``_common``.  :func:`build_parser` only collects
 them.
 
 Exit status (one error path, :func:`main`, for every command):
@@ -32,14 +32,14 @@ import traceback
 
 from .. import __version__, work
 from ..errors import AntiresError, UsageError
-from . import alpha, attach, beta, model, paper, sweep, verify, zeros
+from . import alpha, attach, beta, model, paper, search, sweep, verify, zeros
 from ._common import Parser
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_NO_SOLUTION", "EXIT_INPUT", "EXIT_INTERNAL",
            "EXIT_INTERRUPTED"]
 
 #: The commands, in the order ``antires --help`` lists them.
-COMMANDS = (alpha, beta, attach, verify, sweep, zeros, model, paper)
+COMMANDS = (alpha, beta, attach, verify, sweep, search, zeros, model, paper)
 
 EXIT_OK, EXIT_NO_SOLUTION, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 

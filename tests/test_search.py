@@ -1,0 +1,314 @@
+"""antires search: candidates, results equal to independent runs, executors, resume, bad input."""
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+import mpmath
+import pytest
+
+from antires_sym import executor
+from antires_sym.cli import main
+from antires_sym.design import design_appendant
+from antires_sym.errors import InputError, NotSupportedError, UnknownDOFError, UnknownElementError
+from antires_sym.io import load_structure
+from antires_sym.models.chain import beam_chain
+from antires_sym.modification import antiresonance
+from antires_sym.search import (
+    Bases,
+    Row,
+    candidates,
+    element_range,
+    evaluate_batch,
+    mirrors,
+    search,
+)
+from antires_sym.sensitivity import sensitivity
+from antires_sym.spillover import Guard
+
+ROOT = os.path.join(os.path.dirname(__file__), "..")
+EXAMPLE = os.path.join(ROOT, "examples", "cantilever.toml")
+
+
+@pytest.fixture(scope="module")
+def cantilever():
+    return load_structure(EXAMPLE)
+
+
+@pytest.fixture(scope="module")
+def small(cantilever):
+    """Every kind of candidate on the cantilever: Method 1 pairs, beams, masses, springs, absorbers."""
+    cands = candidates(cantilever, max_size=2, elements=(2, 3, 4, 5, 6), appendants=("beam", "mass", "spring",
+                                                                                      "absorber"),
+                       bases=Bases(EI="1e6", m0="0.5", n_elements=2, span=8, spring="2e4", absorber=(900, 1)))
+    return cands, search(cantilever, cands, dofs=[3, 7], ws=["40", "60"], dps=12)
+
+
+def test_candidates_of_the_helicopter(heli):
+    cands = candidates(heli, max_size=2)
+    # 21 elements have a stiffness (20 beams, the hub spring), 20 a mass: C(21,1)+C(21,2) + C(20,1)+C(20,2)
+    assert len(cands) == 21 + 210 + 20 + 190
+    assert [c.index for c in cands] == list(range(len(cands)))
+    assert cands[0].name == "stiffness of element 1" and cands[1].name == "mass of element 1"
+    assert {c.elements for c in cands if c.property == "mass"} >= {(12, 19)}
+    assert not any(21 in c.elements for c in cands if c.property == "mass")
+    assert len({(c.elements, c.property) for c in cands}) == len(cands)
+
+
+def test_mirror_pairs(heli):
+    m = mirrors(heli)
+    assert {e: m[e] for e in range(11, 21)} == {11: 20, 12: 19, 13: 18, 14: 17, 15: 16, 16: 15, 17: 14,
+                                                18: 13, 19: 12, 20: 11}
+    assert m[1] == 10 and m[5] == 6 and 21 not in m  # the rotor about the hub; the spring has no mirror
+    cands = candidates(heli, max_size=2, elements=element_range(heli, "11-15"), properties=("stiffness",),
+                       pairs_symmetric=True)
+    assert [c.elements for c in cands][:5] == [(11, 20), (12, 19), (13, 18), (14, 17), (15, 16)]
+    assert len(cands) == 5 + 10 and all(len(c.elements) in (2, 4) for c in cands)
+    free = beam_chain(4, clamped=False)  # 4 equal elements: 1 <-> 4, 2 <-> 3
+    assert mirrors(free) == {1: 4, 4: 1, 2: 3, 3: 2}
+    tapered = beam_chain(4, clamped=False, EI2="1e5")  # EI1 + EI2 xi is not its own mirror image
+    assert mirrors(tapered) == {}
+
+
+def test_appendant_candidates(cantilever):
+    cands = candidates(cantilever, elements=(2, 3, 4), method1=False, appendants=("beam", "mass"),
+                       bases=Bases(span=8))
+    names = [c.name for c in cands]
+    # nodes (1,2), (3,4), (5,6), (7,8) of elements 2-4: beams of 4 and 8 ft; masses on the w DOF
+    assert names == ["beam 1,2:3,4", "beam 1,2:5,6", "beam 3,4:5,6", "beam 3,4:7,8", "beam 5,6:7,8",
+                     "point mass on DOF 1", "point mass on DOF 3", "point mass on DOF 5", "point mass on DOF 7"]
+
+
+def test_search_equals_independent_runs(cantilever, small):
+    """Every row equals Method 1 / Method 3 run candidate by candidate, and the sensitivity and the margin
+    their own modules' results."""
+    cands, res = small
+    kinds = {c.kind for c in cands}
+    assert kinds == {"modification", "beam", "mass", "spring", "absorber"}
+    guard = Guard(cantilever)
+    checked = 0
+    for c in cands:
+        d = c.design(cantilever)
+        for w in ("40", "60"):
+            for k in (3, 7):
+                rows = [r for r in res.rows if r.candidate == c.index and r.dof == k and r.w == w]
+                if c.kind == "modification":
+                    a = antiresonance(cantilever, d, k, w, dps=12)
+                else:
+                    a = design_appendant(cantilever, d.appendant, k, w, dps=12)
+                expect = [(x.text.replace(" ", "") if not x.root.is_real else x.text, x.cls) for x in a.roots]
+                assert [(r.value, r.cls) for r in rows if r.root is not None] == expect, (c.name, w, k)
+                if not expect:
+                    assert len(rows) == 1 and rows[0].note in ("no root", "identically zero")
+                good = [r for r in rows if r.cls == "antiresonance"]
+                sens = [x for x in sensitivity(cantilever, d, w, k, dps=12, response=a.full, roots=a.roots)
+                        if x.root.cls == "antiresonance"]
+                for r, (root, designed), sx in zip(good, a.designs, sens, strict=True):
+                    assert r.designed == _designed(designed, 12)
+                    # two certified balls of dp/dw: the decimal texts agree within the radii
+                    assert abs(mpmath.mpf(r.sensitivity) - sx["w"].value) <= 2 * sx["w"].radius + \
+                        abs(sx["w"].value) * mpmath.mpf(10) ** -11
+                    (m,) = guard.margins([d], [root], [w]).margins
+                    assert r.margin == m.percent.str(6, radius=False) and r.resonance == m.nearest.text
+                    checked += 1
+    assert checked > 50
+
+
+def _designed(values, dps):
+    """The (name, text) pairs of designed_values: Method 1 (element, name, base, value), Method 3 (name, base,
+    value)."""
+    return tuple((f"{v[1]} of element {v[0]}" if len(v) == 4 else v[0], mpmath.nstr(v[-1], dps)) for v in values)
+
+
+def test_rows_round_trip_and_files(small):
+    cands, res = small
+    assert all(Row.from_dict(json.loads(json.dumps(r.to_dict()))) == r for r in res.rows)
+    assert [r.order for r in res.rows] == sorted(r.order for r in res.rows)
+    lines = res.to_jsonl().splitlines()
+    csv_lines = res.to_csv().splitlines()
+    assert len(lines) == len(res.rows) == len(csv_lines) - 1 and csv_lines[0].startswith("point,candidate")
+
+
+def test_ranking(small):
+    _, res = small
+    by_change = res.ranked("change")
+    assert by_change and all(r.cls == "antiresonance" for r in by_change)
+    keys = [abs(mpmath.mpf(r.value)) for r in by_change]
+    assert keys == sorted(keys)
+    margins = [mpmath.mpf(r.margin) for r in res.ranked("margin")]
+    assert margins == sorted(margins, reverse=True)
+    sens = [abs(mpmath.mpf(r.sensitivity)) for r in res.ranked("sensitivity") if r.sensitivity != "inf"]
+    assert sens == sorted(sens)
+    with pytest.raises(InputError, match="unknown ranking"):
+        res.ranked("cost")
+
+
+def test_the_paper_choice_is_found(heli):
+    cands = candidates(heli, max_size=1, elements=element_range(heli, "11-15"), properties=("stiffness",),
+                       pairs_symmetric=True)
+    res = search(heli, cands, dofs=[31], ws=[60], dps=10, margins="float")
+    pair = [r for r in res.rows if r.elements == (12, 19) and r.cls == "antiresonance"]
+    assert [r.value for r in pair] == ["-0.9935631110", "-0.7602525743"]
+    assert pair[1].designed == (("EI1 of element 12", "359621.1385"), ("EI1 of element 19", "359621.1385"))
+
+
+@pytest.mark.parametrize("margins", ["float"])
+def test_serial_equals_local_cluster(cantilever, margins):
+    pytest.importorskip("distributed")
+    cands = candidates(cantilever, max_size=2, appendants=("mass", "absorber"), bases=Bases(absorber=(900, 1)))
+    kw = dict(dofs=[5, 7], ws=["45", "60"], dps=10, margins=margins, batch_size=3)
+    serial = search(cantilever, cands, workers=0, **kw)
+    dask = search(cantilever, cands, workers=2, **kw)
+    assert dask.report.mode == "local cluster" and dask.report.workers == 2
+    assert dask.report.done == serial.report.done == len(range(0, len(cands), 3)) * 2
+    assert dask.rows == serial.rows and dask.to_csv() == serial.to_csv()
+
+
+_KILLED = """
+import os, signal, sys
+sys.path.insert(0, {root!r})
+from antires_sym.io import load_structure
+from antires_sym.search import candidates, search
+s = load_structure({example!r})
+done = []
+def progress(i, n, text):
+    done.append(i)
+    if len(done) == 3:
+        os.kill(os.getpid(), signal.SIGKILL)  # killed mid-run: no cleanup at all
+search(s, candidates(s, max_size=2), dofs=[5, 7], ws=["60"], dps=10, margins="float", batch_size=4,
+       out={out!r}, progress=progress)
+"""
+
+
+def test_resume_after_a_killed_run(cantilever, tmp_path):
+    out = str(tmp_path / "run")
+    proc = subprocess.run([sys.executable, "-c", _KILLED.format(root=ROOT, example=EXAMPLE, out=out)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == -9, proc.stderr
+    cands = candidates(cantilever, max_size=2)
+    kept = set(os.listdir(os.path.join(out, "batches")))
+    assert len(kept) == 3 and all(name.endswith(".jsonl") for name in kept)
+    assert not any(name.startswith(".") for name in os.listdir(os.path.join(out, "batches")))
+    kw = dict(dofs=[5, 7], ws=["60"], dps=10, margins="float", batch_size=4)
+    resumed = search(cantilever, cands, out=out, resume=True, **kw)
+    assert resumed.report.skipped == 3 and resumed.report.done == resumed.report.total - 3
+    fresh = search(cantilever, cands, **kw)
+    assert resumed.rows == fresh.rows and resumed.ranked() == fresh.ranked()
+    again = search(cantilever, cands, out=out, resume=True, **kw)  # all finished: nothing computed
+    assert again.report.done == 0 and again.rows == fresh.rows
+    with pytest.raises(InputError, match="different search"):
+        search(cantilever, cands, out=out, resume=True, **{**kw, "dps": 11})
+    with pytest.raises(InputError, match="already holds a run"):
+        search(cantilever, cands, out=out, **kw)
+
+
+def test_interrupt_keeps_finished_batches(cantilever, tmp_path):
+    cands = candidates(cantilever, max_size=2)
+    calls = []
+
+    def progress(i, n, text):
+        calls.append(i)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    out = str(tmp_path / "run")
+    with pytest.raises(executor.Interrupted) as info:
+        search(cantilever, cands, dofs=[7], ws=["60"], dps=8, margins="none", batch_size=5, out=out,
+               progress=progress)
+    part = info.value.result
+    assert not part.report.complete and part.report.done == 2
+    assert {r.candidate for r in part.rows} == set(range(10))
+    assert len(os.listdir(os.path.join(out, "batches"))) == 2
+
+
+def test_bad_input(cantilever, heli):
+    with pytest.raises(InputError, match="candidate set is empty"):
+        candidates(cantilever, elements=(5,), properties=("mass",))  # the tip spring has no mass
+    with pytest.raises(UnknownElementError, match="element range 3-9: 7, 8, 9 are not elements"):
+        element_range(cantilever, "3-9")
+    with pytest.raises(InputError, match="A-B"):
+        element_range(cantilever, "9-3")
+    with pytest.raises(UnknownDOFError):
+        search(cantilever, candidates(cantilever), dofs=[99], ws=["60"])
+    with pytest.raises(InputError, match="unknown appendant"):
+        candidates(cantilever, appendants=("rocket",))
+    with pytest.raises(InputError, match="empty"):
+        search(cantilever, (), dofs=[7], ws=["60"])
+    from antires_sym.models import helicopter
+
+    with pytest.raises(NotSupportedError, match="damped"):
+        search(helicopter(damping=True), candidates(heli), dofs=[31], ws=["60"])
+
+
+def test_unreachable_scheduler_fails_fast(cantilever):
+    pytest.importorskip("distributed")
+    started = time.monotonic()
+    with pytest.raises(InputError, match="cannot reach the Dask scheduler at 'tcp://127.0.0.1:9'"):
+        search(cantilever, candidates(cantilever), dofs=[7], ws=["60"], scheduler="tcp://127.0.0.1:9")
+    assert time.monotonic() - started < 30  # CONNECT_TIMEOUT (5 s) plus Dask's start-up, not a hang
+
+
+def test_serial_without_dask_says_so(monkeypatch, cantilever):
+    monkeypatch.setattr(executor, "available", lambda name: False)
+    notes = []
+    res = search(cantilever, candidates(cantilever), dofs=[7], ws=["60"], margins="none", workers=2,
+                 note=notes.append)
+    assert res.report.mode == "serial" and "dask is not installed" in notes[0]
+
+
+def test_batch_task_is_one_host_solve(cantilever, monkeypatch):
+    import antires_sym.search as search_mod
+
+    made = []
+    real = search_mod.Receptance
+
+    class Counting(real):
+        def __init__(self, *a, **k):
+            super().__init__(*a, **k)
+            made.append(self)
+
+    monkeypatch.setattr(search_mod, "Receptance", Counting)
+    cands = candidates(cantilever, max_size=2)
+    ctx = search_mod._Context(cantilever, None, cands, (3, 7), search_mod.points(["60"]), 8, None, "none")
+    rows = evaluate_batch(ctx, (0, tuple(c.index for c in cands[:6])))
+    touched = {d for c in cands[:6] for n in c.elements for d in cantilever.element(n).dofs} | {3, 7}
+    assert len(made) == 1 and made[0].solves == 1 + len(touched) == 8  # R f and DOF 1-7: one elimination
+    assert {r.candidate for r in rows} == set(range(6))
+
+
+def test_cli_choices_are_the_modules():
+    import antires_sym.cli.search as cli
+    import antires_sym.search as mod
+
+    assert (cli.APPENDANTS, cli.RANKS, cli.MARGINS, cli.BATCH_SIZE) == \
+        (mod.APPENDANTS, mod.RANKS, mod.MARGINS, mod.BATCH_SIZE)
+
+
+def test_cli_search(capsys, tmp_path):
+    out = str(tmp_path / "out")
+    args = ["search", "--model", EXAMPLE, "--dof", "5-7", "--max-size", "2", "--appendants", "mass",
+            "--workers", "0", "--dps", "10", "--top", "3", "--margins", "float"]
+    assert main(args + ["--json", "--out", out]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["candidates"] > 20 and d["workers"] == 0 and d["complete"] and len(d["results"]) == 3
+    assert [t["dof"] for t in d["targets"]] == [5, 6, 7] and d["targets"][0]["w"] == "60"
+    first = d["results"][0]
+    for key in ("elements", "property", "dof", "w", "value", "class", "designed", "margin", "sensitivity"):
+        assert key in first or (key in ("elements", "property") and "appendant" in first)
+    assert sorted(os.listdir(out)) == ["batches", "manifest.json", "results.csv", "results.jsonl"]
+    rows = [json.loads(line) for line in open(os.path.join(out, "results.jsonl"))]
+    assert len(rows) == d["rows"] and sum(r["class"] == "antiresonance" for r in rows) == d["realizable"]
+    assert main(args + ["--resume", out]) == 0
+    text = capsys.readouterr().out
+    assert "ranked by change" in text and "resumed" in text and " 1  " in text
+    assert main(args + ["--out", out]) == 2
+    assert "already holds a run" in capsys.readouterr().err
+    assert main(["search", "--model", EXAMPLE, "--dof", "7", "--elements-from", "3-9", "--workers", "0"]) == 2
+    assert "7, 8, 9 are not elements" in capsys.readouterr().err
+    assert main(["search", "--dof", "31", "--property", "none", "--workers", "0"]) == 2
+    assert "empty" in capsys.readouterr().err
+    started = time.monotonic()
+    assert main(["search", "--model", EXAMPLE, "--dof", "7", "--scheduler", "tcp://127.0.0.1:9"]) == 2
+    assert "cannot reach the Dask scheduler" in capsys.readouterr().err and time.monotonic() - started < 30
