@@ -16,8 +16,8 @@ reference DOF j, frequency lines f in Hz), each a receptance, mobility or
 accelerance (read by :func:`antires_sym.io.load_frf`).  :meth:`FRFData.at`
 takes them at one excitation frequency w (rad/s): the line nearest to
 f = w / (2 pi) within a relative ``LINE_TOLERANCE`` (1e-6: files store Hz to
-a few digits), else a :class:`~antires_sym.errors.FrequencyLineError` unless
-``interpolate`` says how ("nearest": that line anyway; "linear": linear in f
+a few digits), else a :class:`~antires_sym.errors.FrequencyLineError` (when a
+design needs that function) unless ``interpolate`` says how ("nearest": that line anyway; "linear": linear in f
 between the two lines around w / (2 pi), at that frequency rounded to 30
 digits).  Mobility H_v = i w R and accelerance H_a = -w^2 R are converted to
 receptance explicitly, R = H_v / (i w) = -H_a / w^2, at the design w: the
@@ -235,12 +235,18 @@ class FRFData:
             raise InputError(f"interpolate must be None, 'nearest' or 'linear', got {interpolate!r}")
         with mpmath.workdps(40):
             f_star = mpmath.mpf(int(w.numerator)) / int(w.denominator) / (2 * mpmath.pi)
-        entries, where = {}, {}
+        entries, where, offline = {}, {}, {}
         for key, fn in self._by_pair.items():
-            v, note = _value_at(fn, f_star, interpolate, w)
+            try:
+                v, note = _value_at(fn, f_star, interpolate, w)
+            except FrequencyLineError as exc:  # raised again if a design needs this entry
+                offline[key] = str(exc)
+                continue
             entries[key] = fn.receptance(v, w)
             where[key] = note
-        return Receptances(w, entries, self.dofs, self.name, where, self.conversion)
+        if not entries:
+            raise FrequencyLineError(next(iter(offline.values())))
+        return Receptances(w, entries, self.dofs, self.name, where, self.conversion, offline)
 
 
 def _hz(w):
@@ -298,6 +304,10 @@ class Receptances:
         ``{(response, reference): (line in Hz or None when interpolated,
         relative distance to w / (2 pi))}``.
     conversion : str
+    offline : dict
+        ``{(response, reference): why}`` for the measured functions without a
+        line at w: a design that needs one raises
+        :class:`~antires_sym.errors.FrequencyLineError` with that reason.
     """
 
     w: object
@@ -306,6 +316,14 @@ class Receptances:
     name: str = "measured FRFs"
     lines: dict = None
     conversion: str = "exact"
+    offline: dict = field(default_factory=dict)
+
+    def check_lines(self, pairs):
+        """FrequencyLineError if a measured pair that would give one of ``pairs`` has no line at w."""
+        for p in pairs:
+            for q in (p, p[::-1]):
+                if q in self.offline and q not in self.entries:
+                    raise FrequencyLineError(self.offline[q])
 
     @property
     def complex(self):
@@ -382,6 +400,7 @@ class Receptances:
         else:
             rows = tuple(dict.fromkeys(self.label(r) for r in rows))
         if not rows:
+            self.check_lines(self.missing(self.dofs, need, reciprocity))
             raise MissingDataError(f"{self.name}: no response DOF has every entry R[i, j] for j in "
                                    f"{', '.join(need)}" + _missing_text(self, self.dofs, need, reciprocity))
         return MeasuredReceptance(self, rows, f, reciprocity)
@@ -428,6 +447,7 @@ class MeasuredDOFs:
         """The host's 1-based DOF of a DOF given by label or by its number in the data."""
         lab = self.data.label(dof)
         if lab not in self._pos:
+            self.data.check_lines(self.data.missing([lab], self._needed, self._reciprocity))
             raise MissingDataError(
                 f"DOF {lab} is not a response DOF of the host: {self.name} lacks entries it needs"
                 + (_missing_text(self.data, [lab], self._needed, self._reciprocity) or
@@ -464,6 +484,7 @@ class MeasuredReceptance:
 
     def _column(self, label):
         miss = self.data.missing(self.structure.labels, [label], self.reciprocity)
+        self.data.check_lines(miss)
         if miss:
             raise MissingDataError(f"{self.data.name}: the design needs R[:, {label}] and the data lack "
                                    + ", ".join(f"R[{i}, {j}]" for i, j in miss)
@@ -481,6 +502,7 @@ class MeasuredReceptance:
         """Check that every entry of R[:, columns] and of the load exists; list all that do not."""
         labels = [self.structure.labels[d - 1] if isinstance(d, int) else self.data.label(d) for d in columns]
         miss = self.data.missing(self.structure.labels, labels + list(self.load), self.reciprocity)
+        self.data.check_lines(miss)
         if miss:
             raise MissingDataError(f"{self.data.name}: the design needs entries the data lack: "
                                    + ", ".join(f"R[{i}, {j}]" for i, j in miss))
@@ -506,6 +528,7 @@ class MeasuredReceptance:
             labels.append(self.structure.labels[d - 1])
         miss = self.data.missing(self.structure.labels, [lab for lab in labels if lab not in self._cols],
                                  self.reciprocity)
+        self.data.check_lines(miss)
         if miss:
             raise MissingDataError(f"{self.data.name}: the design needs entries the data lack: "
                                    + ", ".join(f"R[{i}, {j}]" for i, j in miss)

@@ -406,3 +406,37 @@ def test_measured_host_equals_the_model_on_random_structures():
         assert couple(host, [a]).x == xm
 
     check()
+
+
+def _dataset58(ord_type, even, values, x0="1.00000e+00", dx="5.00000e-01", num=8, den=13, rsp=(7, -3), ref=(7, 3)):
+    """One dataset 58 written by hand in the documented format (records 1-12), for the cases pyuff's writer
+    does not produce (single precision, even spacing)."""
+    n = len(values) // ({2: 1, 4: 1, 5: 2, 6: 2}[ord_type] + (0 if even else 1))
+    head = ["    -1", "    58", *["NONE"] * 5,
+            f"{4:5d}{0:10d}{0:5d}{0:10d} {'NONE':>10}{rsp[0]:10d}{rsp[1]:4d} {'NONE':>10}{ref[0]:10d}{ref[1]:4d}",
+            f"{ord_type:10d}{n:10d}{int(even):10d}{x0:>13}{dx:>13}{'0.00000e+00':>13}",
+            *(f"{t:10d}{0:5d}{0:5d}{0:5d} {'NONE':<20} {u:<20}" for t, u in ((18, "Hz"), (num, "NONE"),
+                                                                                (den, "NONE"), (0, "NONE")))]
+    width, per_line = (13, 6) if ord_type in (2, 5) else (20, 4)
+    data = ["".join(f"{v:>{width}}" for v in values[i:i + per_line]) for i in range(0, len(values), per_line)]
+    return "\n".join(head + data + ["    -1"]) + "\n"
+
+
+def test_hand_written_single_precision_and_even_spacing(tmp_path):
+    # real single precision, even spacing (6E13.5): x = 1.0, 1.5, 2.0 from record 7's text; the response
+    # direction -3 flips the sign; complex double, even (4E20.12); every value exact from its text
+    text = _dataset58(2, True, ["1.25000e-03", "-2.50000e-03", "3.12500e-04"]) + \
+        _dataset58(6, True, ["1.00000000000e+00", "-5.00000000000e-01", "2.00000000000e+00", "0.00000000000e+00"],
+                   num=11, rsp=(8, 3), x0="1.00000e+00", dx="2.50000e-01")
+    path = tmp_path / "hand.uff"
+    path.write_text(text)
+    data = load_frf(path)
+    (fa, fb) = sorted(data.functions, key=lambda f: f.response)
+    assert fa.response == "7:3" and fa.lines == (1, QQ(3, 2), 2)
+    assert fa.values == (QQ(-1, 800), QQ(1, 400), QQ(-1, 3200))  # sign of the -Z response folded in
+    assert fb.kind == "mobility" and fb.lines == (1, QQ(5, 4)) and fb.values[1] == 2
+    # at w = 2 pi * 1.5 Hz only the first function has a line: the other is offline, named if a design needs it
+    rec = data.at(3 * QQ(314159265358979, 10**14))
+    assert rec.entries == {("7:3", "7:3"): QQ(1, 400)} and ("8:3", "7:3") in rec.offline
+    with pytest.raises(FrequencyLineError, match=r"not a measured line of R\[8:3, 7:3\]"):
+        rec.host({"7:3": 1}, rows=["7:3", "8:3"]).response()
