@@ -377,12 +377,18 @@ def frf_options(p):
                    help="--frf: use R[j, i] for a missing R[i, j] (a reciprocal structure)")
 
 
-def setup_host(args):
+def setup_host(args, columns=None):
     """(w, Omega, s, host): the model and its Receptance, or the measured host of --frf.
 
     For --frf the host's DOF are the response DOF with every entry the
-    appendants' boundary and the load need (``s`` is ``host.structure``); the
-    appendant options are read once against the data to learn that boundary.
+    design's boundary and the load need (``s`` is ``host.structure``).  The
+    boundary is ``columns(view)``: the host DOF (1-based numbers on ``view``,
+    a host over every DOF of the data, which resolves DOF numbers and labels
+    as ``host.structure`` does) whose receptance columns the design needs; by
+    default those of the appendant options (--beam, --absorber, --spring,
+    --point-mass), read once against the data.  A command with other design
+    options (``solve``) passes its own, then reads its options again against
+    ``s``, whose DOF numbers are the host's.
     """
     from ..impedance import Receptance
 
@@ -405,8 +411,8 @@ def setup_host(args):
         raise InputError(f"--frf {frf}: give --load DOF[=F], the excited reference DOF of the design "
                          f"(DOF of the data: {', '.join(rec.dofs[:8])}{', ...' if len(rec.dofs) > 8 else ''})")
     view = MeasuredDOFs(rec, rec.dofs, args.reciprocity, list(load))
-    columns = [rec.dofs[h - 1] for a in appendants_arg(view, args) for h in a.host_dofs]
-    host = rec.host(load, columns=columns, reciprocity=args.reciprocity)
+    dofs = columns(view) if columns is not None else [h for a in appendants_arg(view, args) for h in a.host_dofs]
+    host = rec.host(load, columns=[rec.dofs[h - 1] for h in dofs], reciprocity=args.reciprocity)
     return w, Omega, host.structure, host
 
 
