@@ -417,3 +417,39 @@ def test_routes_agree_on_random_structures(s, data):
     k = data.draw(st.integers(1, s.N))
     b, d = (zeros.response(s, k, method=m) for m in ("banded", "dense"))
     assert (b.numerator, b.denominator, b.cancelled) == (d.numerator, d.denominator, d.cancelled)
+
+
+# -- the FRF markers come from the exact roots ---------------------------------------------------------
+
+def marker_xs(ax, label):
+    return [float(x) for ln in ax.lines if ln.get_label() == label for x in ln.get_xdata()]
+
+
+def test_plot_marks_a_zero_next_to_a_resonance():
+    # load on mass 1 (k1 = 100 to ground), a light mass m2 = 1/100 on k2 = 1/100: x_1 = 0 at w = 1 exactly,
+    # and a resonance at w = 0.99995, 5e-5 away: inside one step of any plotting grid (a sign-change search
+    # skips the interval that holds a resonance, and loses the zero with it)
+    from antires_sym import plots
+
+    s = chain(["100", "1/100"], ["1", "1/100"])
+    ax = plots.frequency_response([("light absorber", s)], 1, lo=0.5, hi=2, samples=300, w=None)
+    assert marker_xs(ax, "light absorber: antiresonance") == [1.0]
+    (res,) = marker_xs(ax, "light absorber: resonance")
+    assert 0 < 1 - res < 1e-4
+    with mpmath.workdps(30):  # the marker is the certified root of (1 - lambda)(100.01 - lambda) = 1/100
+        lam = (mpmath.mpf("101.01") - mpmath.sqrt(mpmath.mpf("101.01") ** 2 - 400)) / 2
+        assert abs(res - float(mpmath.sqrt(lam))) < 1e-14
+
+
+def test_plot_marks_cancelled_pairs(heli):
+    from antires_sym import plots
+
+    ax = plots.frequency_response([("helicopter", heli)], 31, lo=10, hi=100, w=None)
+    assert marker_xs(ax, "helicopter: cancelled") == pytest.approx([30.0, 40.8096409723, 73.9630578676], rel=1e-10)
+    assert marker_xs(ax, "helicopter: antiresonance") == pytest.approx(
+        [23.6714328703, 52.0302869148, 77.8856609724, 96.5949122664], rel=1e-10)
+    # the float-only markers (exact=False) find the same zeros to float accuracy, and call the cancelled ones so
+    fl = plots.frequency_response([("helicopter", heli)], 31, lo=10, hi=100, w=None, exact=False)
+    assert marker_xs(fl, "helicopter: antiresonance") == pytest.approx(marker_xs(ax, "helicopter: antiresonance"),
+                                                                        rel=1e-8)
+    assert marker_xs(fl, "helicopter: cancelled") == pytest.approx(marker_xs(ax, "helicopter: cancelled"), rel=1e-8)

@@ -159,8 +159,7 @@ def run(args):
         print(line)
     if not sp.antiresonances:
         print("    (none)")
-    print(f"  cancelled pairs{band}: natural frequencies the load does not excite or DOF {k} does not see "
-          "(neither a resonance nor an antiresonance of x_k):")
+    print(f"  cancelled pairs{band}: modes the load does not excite or DOF {k} does not see (no peak, no zero):")
     for line in _frequency_lines(sp.cancelled, args.dps, width):
         print(line)
     if not sp.cancelled:
