@@ -111,7 +111,7 @@ def _ordering(rows):
     """
     N = len(rows)
     natural = _bands(rows)
-    if N < 3:
+    if N < 3 or max(natural) <= 3:  # a beam chain's band (3) is as narrow as reordering makes it
         return None, natural
     import scipy.sparse  # lazily, as everywhere: `import antires_sym` does not load SciPy
     from scipy.sparse.csgraph import reverse_cuthill_mckee

@@ -182,7 +182,8 @@ class Design:
             return ComplexRationalResponse(param=beta, Delta=pair(Delta), g=tuple(pair(c) for c in coeffs),
                                            **fields)
         g = tuple(Poly.from_list(c[::-1], beta, domain=QQ) for c in coeffs)
-        return RationalResponse(param=beta, Delta=Poly.from_list(Delta[::-1], beta, domain=QQ), g=g, **fields)
+        return RationalResponse(param=beta, Delta=Poly.from_list(Delta[::-1], beta, domain=QQ), g=g,
+                                engine=getattr(Rc, "engine", ""), **fields)
 
     def response_float(self, structure, w):
         """Method 3 in float64: float receptance, float Schur complement, float Leverrier.

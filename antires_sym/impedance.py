@@ -189,6 +189,17 @@ class Receptance(ColumnCache):
     def _what(self):
         return f"Z(w) of {self.structure.name} at w={self.w} rad/s"
 
+    @property
+    def engine(self):
+        """The solver of its exact solves, ``"dense"`` or ``"banded"`` (known before the first)."""
+        if self.method != "auto":
+            return self.method
+        if self.estimate is not None:
+            return self.estimate.method
+        if self.structure.N < banded.BANDED_MIN_N or self.Z.domain != QQ:
+            return "dense"
+        return "banded" if banded.use_banded(self.Z) else "dense"
+
     def _solve(self, B):
         def report(estimate):
             self.estimate = estimate

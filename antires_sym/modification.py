@@ -31,7 +31,10 @@ from .rational import as_rational
 from .response import ComplexRationalResponse, RationalResponse, _dof_index, as_points, ratio_rows
 from .roots import nearest, poly_from_coeffs
 
-__all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance"]
+__all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES"]
+
+ENGINES = ("auto", "dense", "banded", "multimodular")
+"""The exact engines of Method 1 (:meth:`Modification.response`)."""
 
 alpha = Symbol("alpha")
 
@@ -78,7 +81,7 @@ class Modification:
         els = ", ".join(str(e) for e in self.elements)
         return f"{self.property} of element{'s' if len(self.elements) > 1 else ''} {els} scaled by (1 + alpha)"
 
-    def response(self, structure, w, *, receptance=None):
+    def response(self, structure, w, *, receptance=None, engine="auto", dofs=None):
         """The exact :class:`RationalResponse` x(alpha) of every DOF.
 
         For a damped structure (Z over QQ_I) the result is a
@@ -88,9 +91,32 @@ class Modification:
 
         ``receptance`` (a :class:`~antires_sym.impedance.Receptance` of the same
         structure and w) lets several modifications share the host's solves.
+
+        ``engine`` (:data:`ENGINES`): ``"dense"`` or ``"banded"`` solve the
+        host's receptance columns exactly with that solver
+        (:func:`~antires_sym.impedance.solve`); ``"multimodular"`` finds Delta
+        and the numerators of ``dofs`` modulo word-size primes without them
+        (:mod:`~antires_sym.multimodular`: large banded models, undamped);
+        ``"auto"`` takes multimodular for an undamped narrow-band model of at
+        least :data:`~antires_sym.multimodular.MULTIMODULAR_MIN_N` DOF when no
+        ``receptance`` is given, else the receptance with the solver
+        :func:`~antires_sym.impedance.solve` picks.  Every engine gives the
+        same response (==); ``response.engine`` says which one ran.
+        ``dofs`` (1-based) are the DOF whose numerators the multimodular engine
+        computes at once (default all; the others on first access, one run
+        each); the receptance engines build any numerator on first access.
         """
+        from . import multimodular
+
+        if receptance is None:
+            engine = choose_engine(structure, w, engine)
+        elif engine not in ENGINES:
+            raise InputError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+        if engine == "multimodular":
+            return multimodular.response(structure, self, w, dofs=dofs)
         m, D = self.matrix(structure, w)
-        Rc = receptance if receptance is not None else Receptance(structure, w)
+        Rc = receptance if receptance is not None else \
+            Receptance(structure, w, method="auto" if engine == "auto" else engine)
         x0 = Rc.response()
         Rm = Rc.columns(m)
         N, n = structure.N, len(m)
@@ -121,8 +147,8 @@ class Modification:
         fields = dict(lower=QQ(-1), rank=r, formal_degree=n, labels=structure.labels,
                       description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s")
         if K == QQ:
-            return RationalResponse(param=alpha, Delta=_poly(Delta),
-                                    g=Numerators(N, lambda k: _poly(coeffs(k))), **fields)
+            return RationalResponse(param=alpha, Delta=_poly(Delta), g=Numerators(N, lambda k: _poly(coeffs(k))),
+                                    engine=getattr(Rc, "engine", ""), **fields)
         def pair(k):
             ck = coeffs(k)
             return _poly([c.x for c in ck]), _poly([c.y for c in ck])
@@ -180,23 +206,69 @@ class Modification:
         return out
 
 
+def choose_engine(structure, w, engine="auto"):
+    """The engine :meth:`Modification.response` runs for ``engine`` (one of :data:`ENGINES`).
+
+    ``"auto"`` is ``"multimodular"`` for an undamped structure of at least
+    :data:`~antires_sym.multimodular.MULTIMODULAR_MIN_N` DOF whose impedance
+    has a narrow band (:func:`~antires_sym.banded.use_banded`), else
+    ``"dense"`` (a damped structure: Z over QQ_I, which only the dense
+    solver takes); any other name is returned as it is (checked).
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> from antires_sym.models.chain import beam_chain
+    >>> choose_engine(helicopter(), 60), choose_engine(beam_chain(200), 60)
+    ('dense', 'multimodular')
+    """
+    if engine not in ENGINES:
+        raise InputError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+    if engine != "auto":
+        return engine
+    from . import banded, multimodular
+
+    if structure.damped or structure.N < min(multimodular.MULTIMODULAR_MIN_N, banded.BANDED_MIN_N):
+        return "dense"
+    from .impedance import impedance
+
+    Z = impedance(structure, w)
+    if multimodular.use_multimodular(Z):
+        return "multimodular"
+    return "banded" if banded.use_banded(Z) else "dense"
+
+
 class Numerators(Sequence):
     """The numerators g_1..g_N, each built on first access and then kept.
 
     A large model asks for a few DOF; building all N numerators (each a row of
     R[:, m] C U with big rationals) would cost N times as much.  Behaves as a
     tuple: indexing (0-based, like ``g[k - 1]`` for DOF k), iteration, ``==``.
+    ``build_many(indices) -> {index: numerator}``, when given, builds the
+    missing ones of a slice or an iteration together (the multimodular engine
+    does all of them in one run).
     """
 
-    def __init__(self, N, build):
-        self._N, self._build, self._cache = N, build, {}
+    def __init__(self, N, build, build_many=None):
+        self._N, self._build, self._build_many, self._cache = N, build, build_many, {}
 
     def __len__(self):
         return self._N
 
+    def _fill(self, indices):
+        missing = [i for i in indices if i not in self._cache]
+        if self._build_many is not None and len(missing) > 1:
+            self._cache.update(self._build_many(missing))
+
+    def __iter__(self):
+        self._fill(range(self._N))
+        return (self[i] for i in range(self._N))
+
     def __getitem__(self, k):
         if isinstance(k, slice):
-            return tuple(self[i] for i in range(*k.indices(self._N)))
+            idx = range(*k.indices(self._N))
+            self._fill(idx)
+            return tuple(self[i] for i in idx)
         if k < 0:
             k += self._N
         if not 0 <= k < self._N:
@@ -333,8 +405,11 @@ class Antiresonance:
         return by_root[id(nearest([r.root for r in self.realizable], p0))]
 
 
-def antiresonance(structure, modification, dof, w, *, dps=30):
+def antiresonance(structure, modification, dof, w, *, dps=30, engine="auto"):
     """Make DOF ``dof`` antiresonant by Method 1: every root of g_dof, classified.
+
+    ``engine`` is that of :meth:`Modification.response` (only DOF ``dof``'s
+    numerator is computed by the multimodular engine).
 
     Examples
     --------
@@ -350,7 +425,7 @@ def antiresonance(structure, modification, dof, w, *, dps=30):
         raise NotSupportedError(
             f"{structure.name} is damped: x_{dof} has complex coefficients and a real alpha cannot in general "
             "make it exactly zero; use antires_sym.damped.minimize_amplitude for the alpha of least amplitude")
-    resp = modification.response(structure, w)
+    resp = modification.response(structure, w, engine=engine, dofs=[dof])
     dr = resp[dof]
     roots = dr.roots(dps)
     designs = tuple((r, modification.designed_values(structure, r.value, dps)) for r in roots

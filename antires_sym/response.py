@@ -515,6 +515,12 @@ class RationalResponse:
     labels : tuple of str
         DOF labels, for reports.
     description : str
+    engine : str
+        The exact engine that computed it: ``"dense"`` or ``"banded"`` (the
+        receptance solve of :class:`~antires_sym.impedance.Receptance`) or
+        ``"multimodular"`` (:mod:`~antires_sym.multimodular`); ``""`` for a
+        host that is not solved here (measured receptances).  Not compared by
+        ``==`` (every engine gives the same response).
     """
 
     param: Symbol
@@ -525,6 +531,7 @@ class RationalResponse:
     formal_degree: int
     labels: tuple = ()
     description: str = ""
+    engine: str = field(default="", compare=False)
     _dof_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     _root_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     """Roots per (irreducible factor, dps), and (Delta / c, c) per common factor c."""

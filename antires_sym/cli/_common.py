@@ -64,31 +64,62 @@ def model_options(p):
                         "on stderr")
 
 
-def structure(args, Omega):
+ENGINE_HELP = ("exact engine: dense or banded (exact receptance columns, flint's dense solve or the fraction-free "
+               "banded elimination), multimodular (Method 1 only: Delta and g_k modulo word-size primes, "
+               "undamped narrow-band models), auto (default: multimodular for an undamped narrow-band model "
+               "of >= 120 DOF, else dense); the engine used is printed on stderr and under 'engine' in --json")
+
+RECEPTANCE_ENGINE_HELP = ("exact solver of the host's receptance columns: dense (flint's fmpq_mat.solve), banded "
+                          "(fraction-free elimination in the band, undamped models) or auto (default: banded for a "
+                          "narrow band of >= 120 DOF, else dense); the engine used is printed on stderr")
+
+
+def engine_option(p, choices):
+    """--engine: every engine of Method 1, or (Methods 2 and 3) the receptance solvers only."""
+    p.add_argument("--engine", choices=choices, default="auto",
+                   help=ENGINE_HELP if "multimodular" in choices else RECEPTANCE_ENGINE_HELP)
+
+
+def announce_engine(args, s, engine):
+    """The engine a command runs, on stderr (for a --model file, or an --engine given explicitly)."""
+    if getattr(args, "model", None) is not None or getattr(args, "engine", "auto") != "auto":
+        print(f"antires: engine: {engine}", file=sys.stderr)
+
+
+def structure(args, Omega, *, announce=True):
     """The structure of a command: the --model file, or the built-in helicopter at Omega.
 
-    For a large model the work expected of the exact solve is reported on
-    stderr before it starts, and refused above --max-megabytes.
+    For a large model the work expected of the exact receptance solve is
+    reported on stderr before it starts, and refused above the limits
+    (``announce=False``: a command whose engine does no such solve reports
+    its own estimate).
     """
     if getattr(args, "model", None) is None:
         if getattr(args, "load", None):
             raise InputError("--load is for a --model file (or --frf) without a load; the built-in helicopter "
                              "has its rotor load")
         return helicopter(Omega)
-    from .. import banded
-    from ..impedance import impedance
-
     # one design frequency: a structural damping matrix K4 is C = K4 / w there (a sweep has none)
     w = None if getattr(args, "omega_range", None) else as_rational(args.omega, "--omega", positive=True)
     s = model_file(args, w)
-    if s.N >= banded.BANDED_MIN_N:
-        w = as_rational(args.omega, "--omega", positive=True)
-        touched = {d for n in (getattr(args, "elements", None) or ()) for d in s.element(n).dofs}
-        e = banded.check(impedance(s, w), 1 + (len(touched) or 8), args.max_megabytes,
-                         what=f"Z(w) of {s.name} at w={w} rad/s")
-        if e.seconds < work.REPORT_SECONDS:  # a longer one was reported by the check
-            print(f"antires: {s.name}: {e.describe()}", file=sys.stderr)
+    if announce:
+        announce_solve(args, s, as_rational(args.omega, "--omega", positive=True), getattr(args, "engine", None))
     return s
+
+
+def announce_solve(args, s, w, method=None):
+    """Estimate (stderr) and check the exact receptance solve of a large model before it starts."""
+    from .. import banded
+    from ..impedance import impedance
+
+    if s.N < banded.BANDED_MIN_N:
+        return
+    touched = {d for n in (getattr(args, "elements", None) or ()) for d in s.element(n).dofs}
+    e = banded.check(impedance(s, w), 1 + (len(touched) or 8), args.max_megabytes,
+                     what=f"Z(w) of {s.name} at w={w} rad/s",
+                     method=method if method in ("dense", "banded") else None)
+    if e.seconds < work.REPORT_SECONDS:  # a longer one was reported by the check
+        print(f"antires: {s.name}: {e.describe()}", file=sys.stderr)
 
 
 def model_file(args, w=None):
@@ -151,10 +182,22 @@ def ball(r):
     return r.enclosure.str(r.dps + 5, radius=True)
 
 
+SENSITIVITY_MAX_N = 400
+"""Above this many DOF `alpha` and `beta` skip the sensitivities: they need every DOF's numerator
+of two responses (the load and a unit load at the DOF), which costs N times the design itself."""
+
+
 def sensitivities(s, mod, w, dof, a, Omega, dps):
-    """{id(classified root): RootSensitivity} for the non-cancelled roots of ``a`` (an Antiresonance)."""
+    """{id(classified root): RootSensitivity} for the non-cancelled roots of ``a`` (an Antiresonance).
+
+    Empty, with a note on stderr, above :data:`SENSITIVITY_MAX_N` DOF.
+    """
     from ..sensitivity import sensitivity
 
+    if s.N > SENSITIVITY_MAX_N:
+        print(f"antires: sensitivities skipped: {s.name} has {s.N} DOF (> {SENSITIVITY_MAX_N}); they need every "
+              "DOF's numerator of two responses", file=sys.stderr)
+        return {}
     sens = sensitivity(s, mod, w, dof, dps=min(dps, 15), rotor=rotor(s, Omega), response=a.full, roots=a.roots)
     return {id(rs.root): rs for rs in sens}
 
@@ -356,12 +399,12 @@ def _fields_from_right(text, what, n):
     return [p.strip() for p in parts]
 
 
-def setup(args):
+def setup(args, *, announce=True):
     w = as_rational(args.omega, "--omega", positive=True)
     Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
-    return w, Omega, structure(args, Omega)
+    return w, Omega, structure(args, Omega, announce=announce)
 
 
 def frf_options(p):
@@ -377,7 +420,7 @@ def frf_options(p):
                    help="--frf: use R[j, i] for a missing R[i, j] (a reciprocal structure)")
 
 
-def setup_host(args, columns=None):
+def setup_host(args, columns=None, *, announce=True):
     """(w, Omega, s, host): the model and its Receptance, or the measured host of --frf.
 
     For --frf the host's DOF are the response DOF with every entry the
@@ -394,8 +437,10 @@ def setup_host(args, columns=None):
 
     frf = getattr(args, "frf", None)
     if frf is None:
-        w, Omega, s = setup(args)
-        return w, Omega, s, Receptance(s, w, max_megabytes=getattr(args, "max_megabytes", None))
+        w, Omega, s = setup(args, announce=announce)
+        engine = getattr(args, "engine", "auto")  # --engine: the receptance solver (multimodular needs none)
+        return w, Omega, s, Receptance(s, w, max_megabytes=getattr(args, "max_megabytes", None),
+                                       method=engine if engine in ("dense", "banded") else "auto")
     if args.model is not None:
         raise InputError("give either --model or --frf, not both")
     w = as_rational(args.omega, "--omega", positive=True)

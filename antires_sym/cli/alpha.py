@@ -6,11 +6,14 @@ import mpmath
 
 from ..errors import InputError, NoSolutionError
 from ..models.helicopter import helicopter
-from ..modification import Modification, antiresonance
+from ..modification import ENGINES, Modification, antiresonance, choose_engine
 from ..rational import as_rational
 from ._common import (
+    announce_engine,
+    announce_solve,
     common_options,
     dof_arg,
+    engine_option,
     factor_lines,
     plot_option,
     polynomial_json,
@@ -36,6 +39,7 @@ def add_parser(subparsers):
                     help="scale EI (stiffness) or the mass per length (mass); default stiffness")
     plot_option(pa, "|x_k| against alpha, and the response per DOF at the design")
     common_options(pa)
+    engine_option(pa, ENGINES)
     pa.add_argument("--damping", action="store_true",
                     help="rotor aerodynamic damping on (built-in model): print the realizable alpha of least "
                          "abs(x_k) beside the undamped design; a --model with a C matrix is treated the same way")
@@ -47,14 +51,18 @@ def run(args):
     Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
-    s = structure(args, Omega)
+    s = structure(args, Omega, announce=False)
     args.dof = dof_arg(s, args.dof, "--dof")
     mod = Modification(tuple(args.elements), args.property)
     if args.damping and getattr(args, "model", None) is None:
         s = helicopter(Omega, damping=True)
+    engine = choose_engine(s, w, args.engine)
+    if engine != "multimodular" and getattr(args, "model", None) is not None:
+        announce_solve(args, s, w, engine)
+    announce_engine(args, s, engine)
     if s.damped:
-        return _run_alpha_damped(args, s, mod, w, Omega)
-    a = antiresonance(s, mod, args.dof, w, dps=args.dps)
+        return _run_alpha_damped(args, s, mod, w, Omega, engine)
+    a = antiresonance(s, mod, args.dof, w, dps=args.dps, engine=engine)
     dr, full = a.response, a.full
     designs = {id(r): d for r, d in a.designs}
     sens = sensitivities(s, mod, w, args.dof, a, Omega, args.dps) if not dr.identically_zero else {}
@@ -73,7 +81,7 @@ def run(args):
         out = {
             "parameter": str(full.param), "dof": args.dof, "model": s.name,
             "elements": list(mod.elements), "property": mod.property,
-            "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+            "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps, "engine": full.engine,
             **polynomial_json(a, args.dps), "roots": roots,
         }
         print(json.dumps(out, indent=2))
@@ -99,12 +107,16 @@ def run(args):
     return 0
 
 
-def _run_alpha_damped(args, s, mod, w, Omega):
+def _run_alpha_damped(args, s, mod, w, Omega, engine):
     """Method 1 with damping: the alpha of least abs(x_k), beside the undamped design."""
     from ..damped import minimize_amplitude
 
-    undamped = antiresonance(s.with_damping(None), mod, args.dof, w, dps=args.dps)
-    resp = mod.response(s, w)
+    if engine == "multimodular":
+        raise InputError("--engine multimodular works on undamped models (Z over QQ); this one is damped: "
+                         "use --engine auto, dense or banded")
+    undamped = antiresonance(s.with_damping(None), mod, args.dof, w, dps=args.dps,
+                             engine=args.engine if engine == "dense" and args.engine == "dense" else "auto")
+    resp = mod.response(s, w, engine=engine)
     try:
         d = minimize_amplitude(resp, args.dof, dps=args.dps)
     except NoSolutionError as exc:

@@ -6,13 +6,16 @@ import mpmath
 
 from .. import appendant
 from ..errors import InputError, NotSupportedError
+from ..impedance import SOLVERS
 from ._common import (
+    announce_engine,
     appendant_options,
     appendants_arg,
     common_options,
     dec,
     dof_arg,
     dof_json,
+    engine_option,
     frf_json,
     frf_options,
     measured,
@@ -39,6 +42,7 @@ def add_parser(subparsers):
     plot_option(pt, "original and modified response per DOF, and the percent reduction (paper Fig. 5)")
     common_options(pt)
     frf_options(pt)
+    engine_option(pt, SOLVERS)
     pt.set_defaults(run=run)
 
 
@@ -46,6 +50,8 @@ def run(args):
     from ..design import reduction
 
     w, Omega, s, host = setup_host(args)
+    if not measured(host):
+        announce_engine(args, s, host.engine)
     apps = appendants_arg(s, args)
     if not apps:
         raise InputError("nothing to attach: give --beam, --absorber, --spring or --point-mass")

@@ -5,11 +5,14 @@ import json
 import mpmath
 
 from ..errors import InputError, NoSolutionError
+from ..impedance import SOLVERS
 from ._common import (
+    announce_engine,
     appendant_options,
     appendants_arg,
     common_options,
     dof_json,
+    engine_option,
     frf_json,
     frf_options,
     measured,
@@ -46,6 +49,7 @@ def add_parser(subparsers):
     plot_option(pb, "|x_k| against beta, and the response per DOF at the design")
     common_options(pb)
     frf_options(pb)
+    engine_option(pb, SOLVERS)
     pb.set_defaults(run=run)
 
 
@@ -96,6 +100,8 @@ def run(args):
     w, Omega, s, host = setup_host(args)
     b = designed_appendant(s, args)
     dof = design_dof(s, b, args.dof)
+    if not measured(host):
+        announce_engine(args, s, host.engine)
     if s.damped:  # complex receptances: a damped model, or measured FRFs
         return _run_beta_damped(args, s, host, b, dof, w, Omega)
     a = design_appendant(s, b, dof, w, dps=args.dps, receptance=host)
@@ -133,7 +139,7 @@ def run(args):
             "parameter": str(full.param), "dof": dof_json(s, host, dof)["dof"], "model": s.name,
             "elements": [], "property": "appendant (beta M_A, beta K_A)",
             "appendant": appendant_json(s, b, args),
-            "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+            "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps, "engine": full.engine,
             **({"frf": frf_json(host), "dof_label": s.labels[dof - 1]} if measured(host) and dof <= s.N else {}),
             **polynomial_json(a, args.dps), "roots": roots,
         }

@@ -5,9 +5,20 @@ import json
 import mpmath
 
 from ..errors import InputError, NotSupportedError
-from ..modification import Modification
+from ..modification import ENGINES, Modification, choose_engine
 from ..rational import as_rational
-from ._common import appendant_options, ball, common_options, dec, frf_options, setup_host
+from ._common import (
+    announce_engine,
+    announce_solve,
+    appendant_options,
+    ball,
+    common_options,
+    dec,
+    engine_option,
+    frf_options,
+    measured,
+    setup_host,
+)
 
 
 def add_parser(subparsers):
@@ -35,6 +46,7 @@ def add_parser(subparsers):
                     help="absolute tolerance (default: half a unit in the last digit of --root)")
     common_options(pv)
     frf_options(pv)
+    engine_option(pv, ENGINES)
     pv.set_defaults(run=run)
 
 
@@ -93,14 +105,28 @@ def run(args):
     else:
         if args.dof is None:
             raise InputError("--dof is required with --elements or an appendant")
-        w, Omega, s, host = setup_host(args)
+        w, Omega, s, host = setup_host(args, announce=False)
+        if args.engine == "multimodular" and not args.elements:
+            raise InputError("--engine multimodular is Method 1's (--elements); an appendant (Method 3) uses "
+                             "auto, dense or banded")
         if args.elements:
             dof = s.dof_number(args.dof)
-            resp = Modification(tuple(args.elements), args.property).response(s, w, receptance=host)
+            mod = Modification(tuple(args.elements), args.property)
+            engine = "measured" if measured(host) else choose_engine(s, w, args.engine)
+            if engine in ("dense", "banded") and getattr(args, "model", None) is not None:
+                announce_solve(args, s, w, engine)
+            if engine != "measured":
+                announce_engine(args, s, engine)
+            resp = mod.response(s, w, engine=engine, dofs=[dof]) if engine == "multimodular" else \
+                mod.response(s, w, receptance=host)
         else:
             from ..design import Design
             from .beta import design_dof, designed_appendant
 
+            if not measured(host):
+                if getattr(args, "model", None) is not None:
+                    announce_solve(args, s, w, args.engine)
+                announce_engine(args, s, host.engine)
             a = designed_appendant(s, args)
             dof = design_dof(s, a, args.dof)
             resp = Design(a).response(s, w, receptance=host)

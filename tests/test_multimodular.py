@@ -1,0 +1,154 @@
+"""The multimodular engine gives exactly (==) what the receptance engines give.
+
+Compared with the dense and banded engines (exact receptance columns over QQ,
+an independent route: no prime, no CRT) on the helicopter (all 44 DOF), on a
+moderate beam chain, on random structures (tests/strategies.py, which also
+exercise exact zero pivots of indefinite Z), and on hand-made systems that
+force the engine's rare paths: a prime dividing det Z, a pivot that vanishes
+modulo one prime only.  Large N is measured in benchmarks/bench_large.py, not
+here.
+"""
+
+import math
+
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+from strategies import examples, frequencies, modifications, structures
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
+
+from antires_sym import multimodular, work
+from antires_sym.errors import InputError, NotSupportedError, ResonanceError, WorkLimitError
+from antires_sym.impedance import impedance
+from antires_sym.model import Element, Structure
+from antires_sym.models import helicopter
+from antires_sym.models.chain import beam_chain
+from antires_sym.modification import Modification, antiresonance, choose_engine
+
+
+def _same(a, b, dofs):
+    assert a.Delta == b.Delta
+    assert (a.rank, a.formal_degree, a.lower, a.param) == (b.rank, b.formal_degree, b.lower, b.param)
+    for d in dofs:
+        assert a.g[d - 1] == b.g[d - 1], f"DOF {d}"
+
+
+@pytest.mark.parametrize("mod", [Modification((12, 19)), Modification((12, 19), "mass"), Modification((3, 4, 5))])
+def test_helicopter_all_dofs(heli, mod):
+    ref = mod.response(heli, 60, engine="dense")
+    x = mod.response(heli, 60, engine="multimodular")
+    assert x.engine == "multimodular" and ref.engine == "dense"
+    assert x == ref  # every numerator, rank, degrees, labels (the engine name is not compared)
+
+
+def test_helicopter_other_frequency_and_rotor_speed():
+    s = helicopter(Omega=27)
+    mod = Modification((20, 21))
+    assert mod.response(s, 41, engine="multimodular") == mod.response(s, 41, engine="dense")
+
+
+def test_chain_against_banded():
+    s = beam_chain(110)  # N = 220: the banded exact solver and auto's multimodular
+    mod = Modification((55, 56))
+    tip, mid = s.N - 1, 110
+    assert choose_engine(s, 60) == "multimodular"
+    x = mod.response(s, 60, dofs=[tip, mid])
+    ref = mod.response(s, 60, engine="banded")
+    assert x.engine == "multimodular" and ref.engine == "banded"
+    _same(x, ref, [tip, mid])
+    # a DOF not asked for is built on first access, by a run of its own
+    assert x.g[0] == ref.g[0]
+    mm, bd = (antiresonance(s, mod, tip, 60, dps=12, engine=e) for e in ("auto", "banded"))
+    assert [(r.text, r.cls) for r in mm.roots] == [(r.text, r.cls) for r in bd.roots]
+
+
+@st.composite
+def cases(draw):
+    s = draw(structures())
+    w = draw(frequencies)
+    assume(impedance(s, w).det() != 0)
+    return s, draw(modifications(s)), w
+
+
+@examples(60)
+@given(cases())
+def test_random_structures(case):
+    s, mod, w = case
+    try:
+        ref = mod.response(s, w, engine="dense")
+    except InputError:  # D = 0: nothing to design
+        assume(False)
+    assert mod.response(s, w, engine="multimodular") == ref
+
+
+def _structure(K, M, f, element_dofs):
+    N = len(K)
+    Kd = DomainMatrix([[QQ(v) for v in row] for row in K], (N, N), QQ)
+    Md = DomainMatrix([[QQ(v) for v in row] for row in M], (N, N), QQ)
+    n = len(element_dofs)
+    Ke = DomainMatrix([[QQ(2 if i == j else -1) for j in range(n)] for i in range(n)], (n, n), QQ)
+    e = Element(1, tuple(element_dofs), Ke, DomainMatrix.zeros((n, n), QQ), (("k", QQ(1)),), "spring")
+    return Structure(M=Md, K=Kd, f=DomainMatrix([[QQ(v)] for v in f], (N, 1), QQ), elements=(e,), name="hand-made")
+
+
+def test_prime_dividing_det_z_is_replaced():
+    p1 = multimodular.primes(1)[0]
+    # Z = K - M at w = 1 is diag(p1, 3, 5) + coupling: det Z = p1 * 15 - ... chosen so that p1 | det Z
+    K = [[p1 + 1, 0, 0], [0, 4, 1], [0, 1, 6]]
+    s = _structure(K, [[1, 0, 0], [0, 1, 0], [0, 0, 1]], [1, 1, 1], (1, 2))
+    assert int(impedance(s, 1).det()) % p1 == 0
+    mod = Modification((1,))
+    assert mod.response(s, 1, engine="multimodular") == mod.response(s, 1, engine="dense")
+
+
+def test_pivot_zero_modulo_one_prime_and_exactly():
+    p1 = multimodular.primes(1)[0]
+    mod = Modification((1,))
+    # Z[0, 0] = p1: zero modulo the first prime only (a row exchange in that lane)
+    s = _structure([[p1 + 1, 1], [1, 2]], [[1, 0], [0, 1]], [1, 2], (1, 2))
+    assert mod.response(s, 1, engine="multimodular") == mod.response(s, 1, engine="dense")
+    # Z[0, 0] = 0 exactly: a row exchange in every lane
+    s = _structure([[1, 1], [1, 2]], [[1, 0], [0, 1]], [1, 2], (1, 2))
+    assert impedance(s, 1).to_Matrix()[0, 0] == 0
+    assert mod.response(s, 1, engine="multimodular") == mod.response(s, 1, engine="dense")
+
+
+def test_bound_covers_the_coefficients(heli):
+    # P = det(S Z) Delta: every coefficient (and those of every Q_k) lies below Hadamard's bound
+    mod = Modification((12, 19))
+    x = mod.response(heli, 60, engine="multimodular")
+    m, D = mod.matrix(heli, 60)
+    sy = multimodular._integer_system(impedance(heli, 60), [d - 1 for d in m], D, heli.f)
+    Z = impedance(heli, 60)
+    scale = 1
+    Dl, fl = D.to_list(), heli.f.to_list()
+    for i, row in enumerate(Z.to_list()):  # S: the lcm of the denominators of each row of [Z | D | f]
+        extra = Dl[m.index(i + 1)] if i + 1 in m else []
+        scale *= math.lcm(*[int(v.denominator) for v in list(row) + list(extra) + [fl[i][0]]])
+    detA = Z.to_dfm().det() * scale
+    worst = max(abs(QQ.from_sympy(c) * detA) for p in [x.Delta] + list(x.g) for c in p.all_coeffs())
+    assert 0 < math.log2(worst) < sy.bound_bits
+
+
+def test_errors_and_limits(heli):
+    mod = Modification((12, 19))
+    with pytest.raises(NotSupportedError, match="damped"):
+        mod.response(helicopter(damping=True), 60, engine="multimodular")
+    with pytest.raises(InputError, match="unknown engine"):
+        mod.response(heli, 60, engine="fast")
+    s = _structure([[2, -1], [-1, 2]], [[1, 0], [0, 1]], [1, 0], (1, 2))  # natural frequencies 1 and sqrt(3)
+    with pytest.raises(ResonanceError):
+        Modification((1,)).response(s, 1, engine="multimodular")
+    with work.limits(max_seconds=1e-9), pytest.raises(WorkLimitError, match="multimodular"):
+        mod.response(beam_chain(80), 60, engine="multimodular")
+    e = multimodular.estimate(beam_chain(80), Modification((40, 41)), 60, dofs=[159])
+    assert e.primes * (multimodular.PRIME_BITS - 0.01) >= e.bound_bits and e.N == 160 and e.rhs == 7
+
+
+def test_choose_engine(heli):
+    assert choose_engine(heli, 60) == "dense"
+    assert choose_engine(helicopter(damping=True), 60) == "dense"
+    assert choose_engine(beam_chain(100), 60) == "multimodular"
+    assert choose_engine(heli, 60, "banded") == "banded"
+    assert Modification((12, 19)).response(heli, 60, engine="banded") == Modification((12, 19)).response(heli, 60)
