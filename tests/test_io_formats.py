@@ -310,3 +310,10 @@ def test_model_and_zeros_commands_read_nastran_with_load_and_labels(tmp_path, ca
                    "--json")
     by_number = run(capsys, "zeros", "--model", path, "--load", "102:3", "--dof", "1", "--input", "4", "--json")
     assert by_label[0] == 0 and json.loads(by_label[1]) == json.loads(by_number[1])
+
+
+def test_search_takes_dof_labels(tmp_path, capsys):
+    path = write(tmp_path / "chain.pch", dmig_small(CHAIN.K, "KAAX") + dmig_small(CHAIN.M, "MAAX"))
+    outs = [run(capsys, "search", "--model", path, "--load", "102:3", "--dof", d, "--omega", "30", "--appendants",
+                "mass", "--property", "none", "--workers", "0", "--json", "--no-progress") for d in ("102:3", "3")]
+    assert outs[0][:2] == outs[1][:2] and "--dof" not in outs[0][2]

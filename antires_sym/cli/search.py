@@ -94,7 +94,10 @@ def _dofs(texts, s):
             try:
                 lo, hi = int(a), int(b) if sep else int(a)
             except ValueError:
-                raise InputError(f"--dof {text!r}: expected a DOF number or a range A-B") from None
+                try:  # a DOF label, such as 1001:3 of a Nastran model
+                    lo = hi = s.dof_number(part.strip())
+                except InputError:
+                    raise InputError(f"--dof {text!r}: expected a DOF number, a DOF label or a range A-B") from None
             if hi < lo:
                 raise InputError(f"--dof {text!r}: the range runs downwards")
             for k in range(lo, hi + 1):
