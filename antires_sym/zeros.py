@@ -101,6 +101,9 @@ __all__ = [
 w = Symbol("w")
 """The excitation frequency w (rad/s): the variable of a damped response."""
 
+s_ = Symbol("s")
+"""s = i w, in which a damped response is held (real coefficients)."""
+
 _GUARD = 8
 """Extra digits of the root enclosures, so that w and Hz usually round at the first try."""
 
@@ -404,8 +407,18 @@ def response(structure, dof, *, input=None, pencil=None, method=None):
                          "neither mass, damping nor stiffness (a mechanism), so x(w) is undefined at every w")
     lc = Delta.leading_coefficient()
     Nk, Delta = Nk / lc, Delta / lc
-    cls = DampedFrequencyResponse if p.damped else FrequencyResponse
-    return cls._build(structure, dof, input, Nk, Delta, p)
+    cls, gen = (DampedFrequencyResponse, s_) if p.damped else (FrequencyResponse, lam)
+    return cls(dof, input, *_cancel(Nk, Delta, gen), structure, p)
+
+
+def _cancel(Nk, Delta, gen):
+    """(N / c, Delta / c, c) as Polys in ``gen``, c = gcd(N, Delta) monic; (0, 1, 1) when N = 0."""
+    if Nk.is_zero():
+        one = from_flint(flint.fmpq_poly([1]), gen)
+        return from_flint(Nk, gen), one, one
+    c = Nk.gcd(Delta)
+    c = c / c.leading_coefficient()
+    return from_flint(Nk / c, gen), from_flint(Delta / c, gen), from_flint(c, gen)
 
 
 # -- certified, correctly rounded frequencies ------------------------------------------------------
@@ -774,16 +787,6 @@ class FrequencyResponse:
 
     variable = lam
 
-    @classmethod
-    def _build(cls, structure, dof, input, Nk, Delta, pencil):
-        if Nk.is_zero():
-            one = flint.fmpq_poly([1])
-            return cls(dof, input, from_flint(Nk, lam), from_flint(one, lam), from_flint(one, lam), structure, pencil)
-        c = Nk.gcd(Delta)
-        c = c / c.leading_coefficient()
-        return cls(dof, input, from_flint(Nk / c, lam), from_flint(Delta / c, lam), from_flint(c, lam),
-                   structure, pencil)
-
     @property
     def identically_zero(self):
         """True when x_k vanishes at every frequency (e.g. a DOF on a plane of symmetry)."""
@@ -857,7 +860,7 @@ class FrequencyResponse:
         return self.numerator * self.cancelled, self.denominator * self.cancelled
 
     def to_float(self):
-        """Float ascending coefficients (numerator, denominator) in lambda, for plotting."""
+        """Float ascending coefficients (numerator, denominator) in the variable (lambda; s when damped)."""
         import numpy as np
 
         return (np.array([float(c) for c in _flint(self.numerator).coeffs()] or [0.0]),
@@ -886,58 +889,36 @@ def _in_w(p):
 
 
 @dataclass(frozen=True)
-class DampedFrequencyResponse:
+class DampedFrequencyResponse(FrequencyResponse):
     """x_k(w) of a damped structure: a rational function of w over QQ_I, cancelled exactly.
 
-    Held as polynomials in s = i w over QQ (``numerator_s``, ``denominator_s``,
-    ``cancelled_s``: det(K + s C + s^2 M) and the bordered determinants);
-    :attr:`numerator` and :attr:`denominator` are the same in w, as pairs
-    (real part, imaginary part) of QQ polynomials (coefficients c_j i^j).
+    The same attributes as :class:`FrequencyResponse`, with ``numerator``,
+    ``denominator`` and ``cancelled`` polynomials in s = i w over QQ (real
+    coefficients: det(K + s C + s^2 M) and e_k^T adj(K + s C + s^2 M) f);
+    :attr:`numerator_w`, :attr:`denominator_w`, :attr:`cancelled_w` are the
+    same in w over QQ_I, as pairs (real part, imaginary part) of QQ
+    polynomials (the coefficient of w^j is c_j i^j: real for even j,
+    imaginary for odd j).  Multiplicities are in w.
     """
 
-    dof: int
-    input: object
-    numerator_s: object
-    denominator_s: object
-    cancelled_s: object
-    structure: object = field(repr=False)
-    pencil: object = field(default=None, repr=False, compare=False)
-    _cache: dict = field(default_factory=dict, repr=False, compare=False)
-
-    variable = w
-
-    @classmethod
-    def _build(cls, structure, dof, input, Nk, Delta, pencil):
-        s = Symbol("s")
-        if Nk.is_zero():
-            one = flint.fmpq_poly([1])
-            return cls(dof, input, from_flint(Nk, s), from_flint(one, s), from_flint(one, s), structure, pencil)
-        c = Nk.gcd(Delta)
-        c = c / c.leading_coefficient()
-        return cls(dof, input, from_flint(Nk / c, s), from_flint(Delta / c, s), from_flint(c, s), structure, pencil)
-
-    @property
-    def identically_zero(self):
-        return self.numerator_s.is_zero
+    variable = s_
 
     @property
     def damped(self):
         return True
 
     @property
-    def numerator(self):
+    def numerator_w(self):
         """The numerator in w: (real, imaginary) QQ polynomials."""
-        return _in_w(_flint(self.numerator_s))
+        return _in_w(_flint(self.numerator))
 
     @property
-    def denominator(self):
-        return _in_w(_flint(self.denominator_s))
+    def denominator_w(self):
+        return _in_w(_flint(self.denominator))
 
     @property
-    def cancelled(self):
-        return _in_w(_flint(self.cancelled_s))
-
-    describe = FrequencyResponse.describe
+    def cancelled_w(self):
+        return _in_w(_flint(self.cancelled))
 
     def _factor_roots(self, name, dps):
         """[(how, roots, e)] per irreducible factor q^e of a polynomial in s, decided exactly.
@@ -953,7 +934,7 @@ class DampedFrequencyResponse:
             poly = getattr(self, name)
             if not poly.is_zero and poly.degree() > 0:
                 for q, e in _flint(poly).factor()[1]:
-                    r = _even_part(q) if q.degree() > 1 else (flint.fmpq_poly([0, 1]) if q.coeffs()[0] == 0 else None)
+                    r = _even_part(q) if q.degree() > 1 else None
                     if q.degree() == 1 and q.coeffs()[0] == 0:  # s = 0: w = 0, lambda = 0
                         out.append(("lambda", isolate(flint.fmpq_poly([0, 1]), dps + _GUARD), e))
                     elif r is not None:
@@ -996,16 +977,10 @@ class DampedFrequencyResponse:
     def spectrum(self, dps=30, lo=None, hi=None):
         """As :meth:`FrequencyResponse.spectrum`; complex frequencies w = -i s with Re w >= 0."""
         lo, hi = _range(lo, hi)
-        za, zo = self._classify("numerator_s", "antiresonance", dps, lo, hi)
-        ca, co = self._classify("cancelled_s", "cancelled", dps, lo, hi)
-        pa, po = self._classify("denominator_s", "pole", dps, lo, hi)
+        za, zo = self._classify("numerator", "antiresonance", dps, lo, hi)
+        ca, co = self._classify("cancelled", "cancelled", dps, lo, hi)
+        pa, po = self._classify("denominator", "pole", dps, lo, hi)
         return Spectrum(_Table(za), _Table(ca + co), _Table(pa + po), _Table(zo), lo, hi)
-
-    def antiresonances(self, dps=30, lo=None, hi=None):
-        return self.spectrum(dps, lo, hi).antiresonances
-
-    def poles(self, dps=30, lo=None, hi=None):
-        return self.spectrum(dps, lo, hi).poles
 
     def at(self, w_value):
         """x_k at the real frequency w (rational-like, exact), a QQ_I number."""
@@ -1017,10 +992,10 @@ class DampedFrequencyResponse:
         def val(p):
             re, im = _in_w(_flint(p))
             return QQ_I(re.eval(q), im.eval(q))
-        d = val(self.denominator_s)
+        d = val(self.denominator)
         if d == QQ_I.zero:
             raise ResonanceError(f"w = {q} rad/s is a pole of x_{self.dof}")
-        return val(self.numerator_s) / d
+        return val(self.numerator) / d
 
 
 def natural_frequencies(structure, dps=30, lo=None, hi=None):

@@ -254,10 +254,10 @@ def test_damped_value_equals_an_exact_solve():
     C = DomainMatrix([[QQ(3), QQ(-1)], [QQ(-1), QQ(1)]], (2, 2), QQ)
     sd = s.with_damping(C)
     x = zeros.response(sd, 2)
-    assert x.damped and x.numerator_s.degree() == 1  # N_2 = 400 + s (the damper between the masses)
+    assert x.damped and x.numerator.degree() == 1  # N_2 = 400 + s (the damper between the masses)
     for w in ("1/3", "20", "37"):
         assert x.at(w) == exact_solve(sd, w)[1]
-    re, im = x.numerator  # (400 + i w) / det M, det M = 2 (the denominator is monic)
+    re, im = x.numerator_w  # (400 + i w) / det M, det M = 2 (the denominator is monic)
     assert re.all_coeffs() == [200] and im.all_coeffs() == [QQ(1, 2), 0]
     assert x.spectrum(dps=8).antiresonances == ()
 
@@ -404,10 +404,7 @@ def test_banded_and_dense_routes_agree(make, dof):
     # one elimination over ZZ[lambda] in the band, against determinants at rank M + 1 points: equal polynomials
     s = make()
     b, d = (zeros.response(s, dof, method=m) for m in ("banded", "dense"))
-    if s.damped:
-        assert (b.numerator_s, b.denominator_s, b.cancelled_s) == (d.numerator_s, d.denominator_s, d.cancelled_s)
-    else:
-        assert (b.numerator, b.denominator, b.cancelled) == (d.numerator, d.denominator, d.cancelled)
+    assert (b.numerator, b.denominator, b.cancelled) == (d.numerator, d.denominator, d.cancelled)
     assert zeros.response(s, dof).pencil.method == ("banded" if s.N >= 24 and not s.damped else "dense")
 
 

@@ -99,7 +99,7 @@ def _coefficient_strings(x):
         im += ["0/1"] * (n - len(im))
         return [i + "j" if r == "0/1" and i != "0/1" else r for r, i in zip(re, im)]
 
-    return in_w(x.numerator), in_w(x.denominator), in_w(x.cancelled)
+    return in_w(x.numerator_w), in_w(x.denominator_w), in_w(x.cancelled_w)
 
 
 def run(args):
@@ -146,8 +146,7 @@ def run(args):
         print(f"  x_{k} is identically zero: DOF {k} does not move at any frequency")
         return 0
     var = "w (exact over QQ_I)" if x.damped else "lambda = w^2 (exact over QQ)"
-    dn, dd, dc = ((p.degree() for p in (x.numerator_s, x.denominator_s, x.cancelled_s)) if x.damped
-                  else (p.degree() for p in (x.numerator, x.denominator, x.cancelled)))
+    dn, dd, dc = (p.degree() for p in (x.numerator, x.denominator, x.cancelled))
     print(f"  x_{k} = numerator / denominator in {var}: degrees {dn} / {dd} after cancelling a common factor "
           f"of degree {dc}")
     band = f" in [{sp.lo}, {sp.hi}] rad/s" if args.range else ""
