@@ -22,7 +22,12 @@ determinants at the d + 1 integer points -d/2 .. d/2 are computed exactly by
 python-flint (``fmpz_mat.det``, multimodular, in C), and Newton interpolation
 over QQ gives the polynomials -- exactly, with no conditioning question: the
 hub spring of the helicopter (10^10 lb/ft, which costs a float solve about
-ten digits) costs nothing here.
+ten digits) costs nothing here.  A long model with a narrow band (after
+reverse Cuthill-McKee) is instead eliminated once over ZZ[lambda], fraction
+free inside the band (:func:`antires_sym.banded.eliminate` with polynomial
+entries): det(L Z) and adj(L Z) f for every DOF at once, in O(N b^2)
+polynomial operations.  The two routes give equal polynomials (tests).  The
+work is estimated, reported and limited through :mod:`antires_sym.work`.
 
 **Cancellation.**  c = gcd(N_k, Delta) is taken exactly (monic).  A root of c
 is a natural frequency whose mode the load does not excite or DOF k does not
@@ -42,14 +47,15 @@ lambda < 0 or complex lambda are zeros at no real frequency and are listed
 apart.
 
 **Damped** (C != 0): with s = i w, det(K + s C + s^2 M) and the numerators
-are polynomials in s over QQ (degree <= N + rank M, the same interpolation);
-in w their coefficients are Gaussian rationals (QQ_I), c_j i^j.  A zero at a
-real frequency w0 > 0 needs s = +-i w0, i.e. an irreducible factor q(s) =
-r(s^2) over QQ with r(-w0^2) = 0: decided exactly per factor, so damped
-structures keep their exact real antiresonances (the helicopter's fuselage,
-driven only through the hub spring, keeps every zero of DOF 31 when the
-rotor is damped).  The other zeros and the poles are complex frequencies
-w = -i s, certified.
+are polynomials in s over QQ (degree <= N + rank M, by the same routes); in w
+their coefficients are Gaussian rationals (QQ_I), c_j i^j.  A zero at a real
+frequency w0 > 0 needs s = +-i w0, i.e. an irreducible factor q(s) = r(s^2)
+over QQ with r(-w0^2) = 0: decided exactly per factor, so a damped structure
+keeps the exact real antiresonances the damping cannot reach (the
+helicopter's DOF 31 keeps its fuselage zeros, 23.67 and 77.89 rad/s, when the
+rotor is damped, and its hub zeros, 52.03 and 96.59 rad/s, move off the
+axis).  The other zeros and the poles are complex frequencies w = -i s,
+certified.
 
 **Independent check** (driving point, f = e_k): N_kk(lambda) is the
 determinant of K - lambda M with row and column k removed, the characteristic
@@ -200,13 +206,13 @@ class _Pencil:
         else:
             sweeps = (self._Delta is None) + 1
             seconds = sweeps * 9e-9 * N**1.6 * (d + 1) * H
-            mb = 2 * (d + 1) * H * _BYTES_PER_DIGIT / 1e6 + 3 * N * N * H / N * _BYTES_PER_DIGIT / 1e6
+            mb = 2 * (d + 1) * H * _BYTES_PER_DIGIT / 1e6
         what = "s = i w" if self.damped else "lambda = w^2"
         return work.Estimate(f"exact zeros of {self.structure.name} ({self.method}, N = {N}, in {what})",
                              seconds, mb, f"degree <= {d}, coefficients of up to about {H:.0f} digits")
 
     def _hadamard_digits(self):
-        """log10 of prod_i (||K_i|| + ||C_i|| + ||M_i||) over the integer rows, times the degree's growth."""
+        """log10 of prod_i (||K_i|| + ||C_i|| + ||M_i||) over the integer rows, plus the points' powers (d/2)^d."""
         import math
 
         total = 0.0
@@ -214,7 +220,7 @@ class _Pencil:
             norm = sum(math.sqrt(sum(float(v) ** 2 for v in A[i] if v)) for A in self.rows)
             if norm:
                 total += math.log10(norm)
-        return total + self.degree * math.log10(max(2, self.degree))  # the points' powers, up to (d/2)^d
+        return total + self.degree * math.log10(max(2, self.degree))
 
     def delta(self, progress=None):
         """det of the integer pencil as an exact polynomial (L^N Delta; its sign is the route's)."""
@@ -329,8 +335,8 @@ def _load_column(structure, input):
 def determinant(structure):
     """Delta = det(Z) as an exact polynomial: det(K - lambda M) over QQ, or det(K + s C + s^2 M) when damped.
 
-    The true determinant (leading coefficient included), by interpolation of
-    exact integer determinants at rank M + 1 points (module docstring).
+    The true determinant (leading coefficient included), in lambda (in s = i w
+    when damped), by either exact route of :func:`response`.
 
     Examples
     --------
@@ -342,8 +348,12 @@ def determinant(structure):
     >>> determinant(s).as_expr()
     2*lambda**2 - 2200*lambda + 400000
     """
+    from . import work
+
     p = _Pencil(structure)
-    return from_flint(p.delta() / flint.fmpq(p.L) ** structure.N, w if p.damped else lam)
+    with work.start(p.estimate((0,) * structure.N)) as progress:
+        Delta = p.delta(progress)
+    return from_flint(Delta / flint.fmpq(p.L) ** structure.N, s_ if p.damped else lam)
 
 
 def response(structure, dof, *, input=None, pencil=None, method=None):
@@ -353,7 +363,7 @@ def response(structure, dof, *, input=None, pencil=None, method=None):
     ----------
     structure : Structure
         Undamped (a :class:`FrequencyResponse` in lambda = w^2) or damped (a
-        :class:`DampedFrequencyResponse` in w, over QQ_I).
+        :class:`DampedFrequencyResponse`: in s = i w over QQ, and in w over QQ_I).
     dof : int
         The response DOF k (1-based).
     input : int, optional
@@ -699,9 +709,9 @@ class Spectrum:
     poles : tuple of Frequency or ComplexFrequency
         The natural frequencies x_k shows (roots of Delta / c): its resonances.
     other_zeros : tuple of ComplexFrequency
-        Zeros at no real frequency: lambda < 0 or complex (undamped), or the
-        complex zeros of a damped response.  They are outside any range
-        filter (which applies to real frequencies, or to Re w when damped).
+        Zeros at no real frequency: lambda < 0 or complex (undamped: always
+        listed, whatever the range), or the complex zeros of a damped response
+        (w = -i s with Re w >= 0, filtered by Re w).
     lo, hi : QQ or None
         The range (rad/s) the lists were filtered to.
     """
@@ -849,10 +859,10 @@ class FrequencyResponse:
 
         q = as_rational(w, "frequency w")
         x = flint.fmpq(int(q.numerator), int(q.denominator)) ** 2
-        d = _flint(self.denominator)(x)
+        d = to_flint(self.denominator)(x)
         if d == 0:
             raise ResonanceError(f"w = {q} rad/s is a natural frequency x_{self.dof} shows: it resonates there")
-        v = _flint(self.numerator)(x) / d
+        v = to_flint(self.numerator)(x) / d
         return QQ(int(v.p), int(v.q))
 
     def full(self):
@@ -863,11 +873,9 @@ class FrequencyResponse:
         """Float ascending coefficients (numerator, denominator) in the variable (lambda; s when damped)."""
         import numpy as np
 
-        return (np.array([float(c) for c in _flint(self.numerator).coeffs()] or [0.0]),
-                np.array([float(c) for c in _flint(self.denominator).coeffs()]))
+        return (np.array([float(c) for c in to_flint(self.numerator).coeffs()] or [0.0]),
+                np.array([float(c) for c in to_flint(self.denominator).coeffs()]))
 
-
-_flint = to_flint
 
 
 # -- damped: s = i w --------------------------------------------------------------------------------
@@ -910,15 +918,15 @@ class DampedFrequencyResponse(FrequencyResponse):
     @property
     def numerator_w(self):
         """The numerator in w: (real, imaginary) QQ polynomials."""
-        return _in_w(_flint(self.numerator))
+        return _in_w(to_flint(self.numerator))
 
     @property
     def denominator_w(self):
-        return _in_w(_flint(self.denominator))
+        return _in_w(to_flint(self.denominator))
 
     @property
     def cancelled_w(self):
-        return _in_w(_flint(self.cancelled))
+        return _in_w(to_flint(self.cancelled))
 
     def _factor_roots(self, name, dps):
         """[(how, roots, e)] per irreducible factor q^e of a polynomial in s, decided exactly.
@@ -933,7 +941,7 @@ class DampedFrequencyResponse(FrequencyResponse):
             out = []
             poly = getattr(self, name)
             if not poly.is_zero and poly.degree() > 0:
-                for q, e in _flint(poly).factor()[1]:
+                for q, e in to_flint(poly).factor()[1]:
                     r = _even_part(q) if q.degree() > 1 else None
                     if q.degree() == 1 and q.coeffs()[0] == 0:  # s = 0: w = 0, lambda = 0
                         out.append(("lambda", isolate(flint.fmpq_poly([0, 1]), dps + _GUARD), e))
@@ -990,7 +998,7 @@ class DampedFrequencyResponse(FrequencyResponse):
 
         q = as_rational(w_value, "frequency w")
         def val(p):
-            re, im = _in_w(_flint(p))
+            re, im = _in_w(to_flint(p))
             return QQ_I(re.eval(q), im.eval(q))
         d = val(self.denominator)
         if d == QQ_I.zero:

@@ -398,14 +398,20 @@ def test_bad_input_is_named():
         zeros.response(s, 1).spectrum(lo="nan")
 
 
+def _damped_chain():
+    s = beam_chain(14)
+    return s.with_damping(s.K * QQ(1, 1000) + s.M * QQ(1, 10))  # Rayleigh damping: x_k over QQ_I
+
+
 @pytest.mark.parametrize("make, dof", [(lambda: beam_chain(14), 27), (lambda: beam_chain(14, clamped=False), 1),
-                                       (lambda: helicopter(damping=True), 21)])
+                                       (_damped_chain, 13)])
 def test_banded_and_dense_routes_agree(make, dof):
-    # one elimination over ZZ[lambda] in the band, against determinants at rank M + 1 points: equal polynomials
+    # one elimination over ZZ[lambda] (ZZ[s] when damped) in the band, against determinants at rank M + 1
+    # (N + rank M) points and interpolation: equal polynomials
     s = make()
     b, d = (zeros.response(s, dof, method=m) for m in ("banded", "dense"))
     assert (b.numerator, b.denominator, b.cancelled) == (d.numerator, d.denominator, d.cancelled)
-    assert zeros.response(s, dof).pencil.method == ("banded" if s.N >= 24 and not s.damped else "dense")
+    assert zeros.response(s, dof).pencil.method == "banded"  # N >= 24, half-bandwidth 3: the default
 
 
 @given(s=structures(max_n=5), data=st.data())
