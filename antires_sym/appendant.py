@@ -50,7 +50,7 @@ from .errors import InputError, InvalidValueError, NotSupportedError, UnknownDOF
 from .impedance import solve
 from .model import Structure
 from .rational import as_rational
-from .roots import compare, isolate
+from .roots import compare, isolate, refine, rounded
 
 __all__ = [
     "Appendant",
@@ -313,8 +313,8 @@ def beam(host, end1, end2, n_elements, EI, mass, mass_model="consistent", *, nam
     """
     if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 1:
         raise InvalidValueError(f"the number of beam elements must be an integer >= 1, got {n_elements!r}")
-    EI = as_rational(EI, "beam EI", positive=True)
-    mass = as_rational(mass, "beam mass per length", positive=True)
+    EI = as_rational(EI, "beam EI", positive=True, bounded=True)
+    mass = as_rational(mass, "beam mass per length", positive=True, bounded=True)
     if mass_model not in fe.MASS_MODELS:
         raise InputError(f"unknown mass model {mass_model!r}; choose one of {', '.join(fe.MASS_MODELS)}")
     if length is None:
@@ -350,11 +350,11 @@ def absorber(dof, k, m, *, c=None, name=None):
     >>> boundary_impedance(a, 60).to_Matrix()   # -w^2 m k / (k - w^2 m)
     Matrix([[4500]])
     """
-    k = as_rational(k, "absorber stiffness k", positive=True)
-    m = as_rational(m, "absorber mass m", positive=True)
+    k = as_rational(k, "absorber stiffness k", positive=True, bounded=True)
+    m = as_rational(m, "absorber mass m", positive=True, bounded=True)
     K = fe.spring(k)
     M = DomainMatrix([[m, QQ(0)], [QQ(0), QQ(0)]], (2, 2), QQ)
-    C = None if c is None else fe.spring(as_rational(c, "absorber damping c", positive=True))
+    C = None if c is None else fe.spring(as_rational(c, "absorber damping c", positive=True, bounded=True))
     props = (("k", k), ("m", m)) + ((("c", C[0, 0].element),) if C is not None else ())
     return Appendant(M, K, ((2, dof),), C=C, labels=("absorber mass w", "absorber attachment"),
                      name=name or f"absorber on DOF {dof}", properties=props)
@@ -368,7 +368,7 @@ def point_mass(dof, m, *, name=None):
     >>> boundary_impedance(point_mass(33, 2), 60).to_Matrix()
     Matrix([[-7200]])
     """
-    m = as_rational(m, "point mass m", positive=True)
+    m = as_rational(m, "point mass m", positive=True, bounded=True)
     return Appendant(DomainMatrix([[m]], (1, 1), QQ), DomainMatrix([[QQ(0)]], (1, 1), QQ), ((1, dof),),
                      labels=("point mass",), name=name or f"point mass on DOF {dof}", properties=(("m", m),))
 
@@ -385,7 +385,7 @@ def spring(dof1, k, dof2=None, *, name=None):
     [ 10, -10],
     [-10,  10]])
     """
-    k = as_rational(k, "spring stiffness k", positive=True)
+    k = as_rational(k, "spring stiffness k", positive=True, bounded=True)
     if dof2 is None:
         return Appendant(DomainMatrix([[QQ(0)]], (1, 1), QQ), DomainMatrix([[k]], (1, 1), QQ), ((1, dof1),),
                          labels=("spring end",), name=name or f"spring DOF {dof1} to ground",
@@ -799,7 +799,16 @@ def natural_frequencies(structure, appendants=(), dps=30):
         with flint.ctx.workprec(int(dps * 3.33) + 64):
             om_ball = r.enclosure.real.nonnegative_part().sqrt()
             hz_ball = om_ball / (2 * flint.arb.pi())
-        with mpmath.workdps(dps):
-            om = mpmath.sqrt(r.value)
-            out.append(NaturalFrequency(r, om, om / (2 * mpmath.pi), r.multiplicity, om_ball, hz_ball))
+
+        def omega_at(d, r=r):
+            if r.exact is not None:  # at the working precision, not the dps of r's ball
+                return flint.arb(flint.fmpq(int(r.exact.numerator), int(r.exact.denominator))).sqrt()
+            return (r if d <= r.dps else refine(r, d)).enclosure.real.nonnegative_part().sqrt()
+
+        # correctly rounded to dps digits from refined balls (sqrt of the dps-digit lambda is rounded twice)
+        om_text = rounded(omega_at, dps)
+        hz_text = rounded(lambda d: omega_at(d) / (2 * flint.arb.pi()), dps)
+        with mpmath.workdps(dps + 10):
+            om, hz = mpmath.mpf(om_text), mpmath.mpf(hz_text)
+        out.append(NaturalFrequency(r, om, hz, r.multiplicity, om_ball, hz_ball))
     return tuple(out)

@@ -57,6 +57,11 @@ class DampedDesign:
     global_minimum : bool
         False when an end of the range has a smaller limit: then ``root`` is the
         best local minimum and the infimum is approached, not attained, at that end.
+    tied : tuple of Root
+        The other minimizers whose amplitude equals ``amplitude`` (exact zeros,
+        or balls that still overlap at 8 times the working precision, as for
+        mirror-image minima); ``root`` is the one nearest to p0.  Empty when the
+        minimum is unique.
     """
 
     dof: int
@@ -68,6 +73,7 @@ class DampedDesign:
     candidates: tuple
     boundary: tuple
     global_minimum: bool = True
+    tied: tuple = ()
 
     @property
     def value(self):
@@ -165,21 +171,24 @@ def minimize_amplitude(response, dof, *, p0=0, dps=30):
     r0 = as_q(p0)
     zeros = [r for r, z in cands if z]
     bits = int(dps * 3.33) + 64
+    tied = []
     while True:
         balls = [(r, z, flint.arb(0) if z else _ratio_ball(fP, fQ, r, bits)) for r, z in cands]
         if zeros:  # amplitude exactly 0: of these, the least change from p0
-            best = min((t for t in balls if t[1]), key=lambda t: abs(t[0].value - mpmath.mpf(int(r0.p)) / int(r0.q)))
+            tied = [t for t in balls if t[1]]
+            best = min(tied, key=lambda t: abs(t[0].value - mpmath.mpf(int(r0.p)) / int(r0.q)))
             break
         best = min(balls, key=lambda t: float(t[2].mid()))
         if all(t is best or best[2] < t[2] for t in balls):
             break
         if bits > 8 * (int(dps * 3.33) + 64):
             # equal to within ~4 dps digits: a tie (it happens, e.g. mirror-image minima);
-            # of the tied points take the least change from p0
+            # of the tied points take the least change from p0, and say which others tie
             tied = [t for t in balls if t[2].overlaps(best[2])]
             best = min(tied, key=lambda t: abs(t[0].value - mpmath.mpf(int(r0.p)) / int(r0.q)))
             break
         bits *= 2
+    tied = tuple(t[0] for t in sorted(tied, key=lambda t: float(t[0].enclosure.real.mid())) if t is not best)
     orig = _sqrt_mpf(_arb_poly(fP)(flint.arb(r0)) / _arb_poly(fQ)(flint.arb(r0)), dps)
     amp = _sqrt_mpf(best[2], dps)
     with mpmath.workdps(dps):
@@ -188,7 +197,7 @@ def minimize_amplitude(response, dof, *, p0=0, dps=30):
     ordered = sorted(balls, key=lambda t: float(t[0].enclosure.real.mid()))
     cand_out = tuple((r, _sqrt_mpf(b, dps)) for r, _, b in ordered)
     glob = best[1] or all(v is None or v >= amp for _, v in boundary)
-    return DampedDesign(dof, best[0], amp, orig, reduction, best[1], cand_out, boundary, glob)
+    return DampedDesign(dof, best[0], amp, orig, reduction, best[1], cand_out, boundary, glob, tied)
 
 
 def _is_local_min(S, root, bits):

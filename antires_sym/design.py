@@ -37,7 +37,7 @@ from .errors import InputError, NotSupportedError, UnknownDOFError
 from .impedance import Receptance, receptance_columns_float, solve
 from .leverrier import EXACT, FLOAT, resolvent
 from .models.helicopter import FUSELAGE_DOFS
-from .modification import Antiresonance, FloatResponse, _rank_factor
+from .modification import Antiresonance, FloatResponse, _rank_factor, design_value
 from .rational import as_rational
 from .response import ComplexRationalResponse, RationalResponse
 
@@ -293,7 +293,8 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
             "beta of least amplitude")
     dr = resp[dof]
     roots = dr.roots(dps)
-    designs = tuple((r, d.designed_values(r.value, dps)) for r in roots if r.cls == "antiresonance")
+    designs = tuple((r, d.designed_values(design_value(r.root, resp.lower, dps), dps)) for r in roots
+                    if r.cls == "antiresonance")
     return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs)
 
 

@@ -154,8 +154,8 @@ def centrifugal_tension(m0, Omega, R, x1, L):
     """Coefficients (t0, t1, t2) of the blade tension on an element, in xi.
 
     A rotating blade of uniform mass per length m0, speed Omega and radius R
-    carries T(r) = m0 Omega^2 (R^2 - r^2)/2 at distance r from the hub (SPEC
-    §2).  With the element starting at signed coordinate x1 (hub at 0) and
+    carries T(r) = m0 Omega^2 (R^2 - r^2)/2 at distance r from the hub
+    (docs/model.md §2).  With the element starting at signed coordinate x1 (hub at 0) and
     r^2 = (x1 + xi L)^2 the tension is a quadratic in xi on either blade.
     """
     m0, Omega, R = as_rational(m0, "m0"), as_rational(Omega, "rotor speed Omega"), as_rational(R, "R")

@@ -29,7 +29,7 @@ from .leverrier import EXACT, FLOAT, resolvent
 from .model import PROPERTIES
 from .rational import as_rational
 from .response import ComplexRationalResponse, RationalResponse, _dof_index, as_points, ratio_rows
-from .roots import nearest, poly_from_coeffs
+from .roots import nearest, offset, poly_from_coeffs
 
 __all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES"]
 
@@ -428,6 +428,20 @@ def antiresonance(structure, modification, dof, w, *, dps=30, engine="auto"):
     resp = modification.response(structure, w, engine=engine, dofs=[dof])
     dr = resp[dof]
     roots = dr.roots(dps)
-    designs = tuple((r, modification.designed_values(structure, r.value, dps)) for r in roots
-                    if r.cls == "antiresonance")
+    designs = tuple((r, modification.designed_values(structure, design_value(r.root, resp.lower, dps), dps))
+                    for r in roots if r.cls == "antiresonance")
     return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs)
+
+
+def design_value(root, lower, dps):
+    """A realizable root as an mpmath number whose distance to ``lower`` is certified to ``dps`` digits.
+
+    The designed values (base (1 + alpha), beta base) come from this, not from
+    the root's ``dps``-digit text: at alpha = -1 + 1e-24 the text
+    "-1.000000000" would give a designed EI of 0.  Exact (QQ) for a rational
+    root.
+    """
+    if root.exact is not None:
+        return root.exact
+    d = offset(root, lower, dps + 2)
+    return mpmath.fadd(int(lower.numerator) / mpmath.mpf(int(lower.denominator)), d, exact=True)

@@ -1,6 +1,6 @@
-"""The paper's numerical examples (SPEC §3): printed values beside computed ones.
+"""The paper's numerical examples (docs/model.md §3): printed values beside computed ones.
 
-The model is built literally as SPEC §2 states it; nothing is tuned to the
+The model is built literally as docs/model.md §2 states it; nothing is tuned to the
 printed numbers.  Each example returns :class:`PaperRow` records: the quantity,
 the value printed in the paper (rounded as printed), the value this package
 computes, their difference, and a note on the cause where it is known.

@@ -692,7 +692,7 @@ PRINTED = {
     "fig7": "EI = 2.628e7, m0 = 0.8760",
     "fig8": "EI = 2.607e8, m0 = 8.690",
 }
-"""What the paper prints for each figure (SPEC §3), written on the figures beside our values."""
+"""What the paper prints for each figure (docs/model.md §3), written on the figures beside our values."""
 
 
 def _fmt(x, n=4):

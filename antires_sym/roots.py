@@ -32,7 +32,7 @@ from sympy import QQ, Poly
 from sympy.external.gmpy import GROUND_TYPES
 from sympy.polys.polyclasses import DMP, DUP_Flint
 
-from .errors import InvalidValueError, PrecisionError
+from .errors import InvalidValueError, PrecisionError, WorkLimitError
 from .rational import as_rational
 
 _FLINT_QQ = GROUND_TYPES == "flint"
@@ -48,10 +48,25 @@ __all__ = [
     "to_flint",
     "from_flint",
     "compare",
+    "offset",
+    "rounded",
+    "MAX_DPS",
     "mpmath_polyroots",
 ]
 
 _MAX_BITS = 1 << 16
+
+MAX_DPS = 1000
+
+MAX_CLUSTER_BITS = 1000
+"""Roots of one irreducible factor that agree to more bits than this are refused (WorkLimitError)
+before isolation: Arb's root isolation takes time growing about as the 8th power of those bits
+(0.2 s at 660, 3 s at 960, minutes at 1300 for a quadratic, measured), and such clusters come
+from input values of absurdly different magnitudes (1e400 beside 1)."""
+
+_CLUSTER_MAX_DEGREE = 16
+"""The most significant digits a root is certified to (refinements double the digits a few times
+and must stay below the precision cap of 2^16 bits, about 19700 digits)."""
 
 
 def to_flint(p):
@@ -248,9 +263,57 @@ def _rel_ok(ball, dps):
     return rad < mag * flint.arb(10) ** (-dps)
 
 
+def _cluster_bits(zp):
+    """Estimated bits to which the closest roots of the squarefree integer polynomial zp agree (0: no cluster).
+
+    Float roots (numpy, on the coefficients scaled by the largest) find the
+    candidates: pairs closer than 1e-6 relative.  Their true distance is below
+    what floats resolve; it follows from the exact discriminant,
+    disc = lc^(2d-2) prod_{i<j} (r_i - r_j)^2, divided by the pairs that floats
+    do resolve.  Only for degree <= 16 (the discriminant is cheap, the float
+    roots accurate enough); a guard against hostile input, not a bound.
+    """
+    import math
+
+    import numpy as np
+
+    d = zp.degree()
+    if d < 2 or d > _CLUSTER_MAX_DEGREE:
+        return 0
+    c = [int(x) for x in zp.coeffs()]
+    shift = max(max(abs(x).bit_length() for x in c) - 60, 0)  # a common scale: the roots do not change
+    scaled = [float(x >> shift) for x in c]
+    with np.errstate(all="ignore"):
+        r = np.roots(scaled[::-1])
+    if len(r) != d or not np.all(np.isfinite(r)):
+        return 0
+    scale = max(float(np.abs(r).max()), 1e-300)
+    tiny, log_other = 0, 0.0
+    for i in range(d):
+        for j in range(i + 1, d):
+            gap = abs(r[i] - r[j])
+            if gap < 1e-6 * max(abs(r[i]), abs(r[j]), 1e-300):
+                tiny += 1
+            else:
+                log_other += 2 * math.log2(gap)
+    if not tiny:
+        return 0
+    disc = int(zp.discriminant())
+    if disc == 0:
+        return 0
+    log_tiny = math.log2(abs(disc)) - (2 * d - 2) * math.log2(abs(c[-1])) - log_other  # log2 prod tiny gaps^2
+    return max(0, int(-(log_tiny / (2 * tiny)) + math.log2(scale)))
+
+
 def _isolate_factor(q, dps):
     """Balls of the roots of an irreducible q (degree >= 2), relative radius < 10^-dps."""
     zp = q.numer()
+    bits = _cluster_bits(zp)
+    if bits > MAX_CLUSTER_BITS:
+        raise WorkLimitError(
+            f"a factor of degree {zp.degree()} has roots that agree to about {int(bits / 3.32)} digits (estimated "
+            f"from its discriminant); isolating them would take very long (limit {MAX_CLUSTER_BITS} bits). Such "
+            "clusters come from input values of very different magnitudes")
     bits = int(dps * 3.33) + 32
     while bits <= _MAX_BITS:
         with flint.ctx.workprec(bits):
@@ -351,9 +414,10 @@ def _exact_ball(q, dps):
         return flint.acb(q)
 
 
-def _check_dps(dps):
-    if isinstance(dps, bool) or not isinstance(dps, int) or dps < 1:
-        raise InvalidValueError(f"dps must be a positive integer, got {dps!r}")
+def _check_dps(dps, cap=MAX_DPS):
+    """dps asked for by a caller: 1..MAX_DPS (internal refinements go further: ``cap=None``)."""
+    if isinstance(dps, bool) or not isinstance(dps, int) or dps < 1 or (cap is not None and dps > cap):
+        raise InvalidValueError(f"dps must be an integer 1..{cap or 'any'}, got {dps!r}")
 
 
 def _bisect(q, lo, hi, s_lo):
@@ -405,7 +469,7 @@ def refine(root, dps):
     >>> refine(r, 40).text
     '1.414213562373095048801688724209698078570'
     """
-    _check_dps(dps)
+    _check_dps(dps, cap=None)
     if root.exact is not None:
         return _make_root(_exact_ball(flint.fmpq(int(root.exact.numerator), int(root.exact.denominator)), dps),
                           root.multiplicity, root.factor, dps, exact=root.exact)
@@ -545,6 +609,100 @@ def compare(root, bound):
     b = flint.fmpq(int(bound.numerator), int(bound.denominator))
     s_lo = _sign(q, flint.fmpq(int(lo.numerator), int(lo.denominator)))
     return 1 if _sign(q, b) == s_lo else -1
+
+
+def offset(root, p0, dps):
+    """``root - p0`` for a real root and a rational p0, to ``dps`` significant digits, certified.
+
+    Values derived from a root (the designed ``1 + alpha``, a logarithmic
+    sensitivity) need the root's distance to a bound to ``dps`` digits, not the
+    root itself: alpha = -1 + 1e-24 printed to 10 digits is "-1.000000000",
+    from which 1 + alpha would be 0.  The root is refined until the ball of
+    ``root - p0`` has a relative radius below 10^-dps.
+
+    Returns an mpmath ``mpf`` with at least ``dps + 10`` digits of precision
+    (exactly 0 for a rational root equal to p0).
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> e = Fraction(1, 10**30)
+    >>> r = isolate([-1 + e**2, 0, 1], dps=5)[0]     # x^2 = 1 - 1e-60: the root -1 + 5e-61 ...
+    >>> r.text, mpmath.nstr(offset(r, -1, 5), 5)
+    ('-1.0000', '5.0e-61')
+    """
+    if not root.is_real:
+        raise InvalidValueError(f"offset takes a real root, got {root.text}")
+    _check_dps(dps, cap=None)
+    q = as_rational(p0, "p0")
+    if root.exact is not None:
+        with mpmath.workdps(dps + 10):
+            d = root.exact - q
+            return mpmath.mpf(int(d.numerator)) / int(d.denominator)
+    c = flint.fmpq(int(q.numerator), int(q.denominator))
+    work, r = max(root.dps, dps + 5), root
+    while work * 3.33 < _MAX_BITS:
+        if work > r.dps:
+            r = refine(root, work)
+        with flint.ctx.workprec(int(work * 3.33) + 64):
+            d = r.enclosure.real - flint.arb(c)
+            if d.rad() < abs(d).lower() * flint.arb(10) ** (-dps):
+                man, exp = d.mid().man_exp()
+                with mpmath.workprec(max(int(man).bit_length(), int((dps + 10) * 3.33))):
+                    return +mpmath.mpf((int(man), int(exp)))
+        work *= 2
+    raise PrecisionError(f"could not certify the distance of the root {root.text} to {q} to {dps} digits")
+
+
+def _round_sig(x, digits):
+    """(m, e): the exact rational x != 0 rounded to ``digits`` significant digits, x ~ m 10^e, half-even."""
+    from fractions import Fraction
+
+    x = Fraction(int(x.p), int(x.q))
+    e = len(str(abs(x.numerator))) - len(str(x.denominator))  # 10^(e-1) < |x| < 10^(e+1)
+    while abs(x) >= Fraction(10) ** e:
+        e += 1
+    while abs(x) < Fraction(10) ** (e - 1):
+        e -= 1
+    e -= digits  # now 10^(digits-1) <= |x| / 10^e < 10^digits
+    m = round(x / Fraction(10) ** e)
+    if abs(m) == 10**digits:
+        m, e = m // 10, e + 1
+    return m, e
+
+
+def rounded(ball_at, digits, start=None):
+    """The number enclosed by ``ball_at(dps)`` (an arb for each dps), correctly rounded to ``digits`` digits.
+
+    A value computed from a certified root (w = sqrt(lambda), a ratio) and then
+    printed to ``digits`` digits is rounded twice and can be off by nearly one
+    unit in the last digit.  Here the enclosure is refined until both of its
+    ends round to the same ``digits``-digit decimal, which is then the
+    correctly rounded value (rounding is monotonic).  Returns the decimal text
+    ``"<m>e<e>"`` (``"0"`` for an exact zero); past the precision cap (a value
+    exactly half way between two decimals) the midpoint's rounding is returned.
+
+    Examples
+    --------
+    >>> r = isolate([-2, 0, 1], dps=5)[1]
+    >>> rounded(lambda d: refine(r, d).enclosure.real.sqrt(), 12)    # 2^(1/4), not sqrt of "1.4142"
+    '118920711500e-11'
+    """
+    work = start or digits + 10
+    while True:
+        with flint.ctx.workprec(int(work * 3.33) + 64):
+            b = ball_at(work)
+            if b.is_zero() and b.is_exact():
+                return "0"
+            lo, hi = _fmpq_of_arb(b.lower()), _fmpq_of_arb(b.upper())
+        if lo != 0 and hi != 0 and (lo > 0) == (hi > 0):
+            a, z = _round_sig(lo, digits), _round_sig(hi, digits)
+            if a == z or work * 3.33 * 2 >= _MAX_BITS:
+                m, e = a if a == z else _round_sig((lo + hi) / 2, digits)
+                return f"{m}e{e}"
+        elif work * 3.33 * 2 >= _MAX_BITS:
+            return "0"
+        work *= 2
 
 
 def mpmath_polyroots(coeffs, dps=30, **kwargs):

@@ -60,7 +60,7 @@ from . import fe
 from .errors import InputError, NotSupportedError, PrecisionError
 from .impedance import solve
 from .rational import as_rational
-from .roots import _MAX_BITS, refine, to_flint
+from .roots import _MAX_BITS, offset, refine, to_flint
 
 __all__ = ["Derivative", "RootSensitivity", "sensitivity"]
 
@@ -175,6 +175,8 @@ def _property_derivatives(element, prop):
     """[(name, value, d base matrix / d value)] for the scaling values of one element, exact."""
     vals = element.property_values(prop)
     base = element.base(prop)
+    if not vals:  # a D_<n> matrix element has no defining values: only w (and Omega) move the root
+        return []
     if len(vals) == 1:
         name, v = vals[0]
         return [(name, v, base * (1 / v))]
@@ -334,8 +336,11 @@ def sensitivity(structure, modification, w, dof, *, dps=15, rotor=None, response
         if r.multiplicity > 1:
             out.append(RootSensitivity(cr, (), True))
             continue
-        with mpmath.workdps(dps + 10):
-            pml = r.value - (mpmath.mpf(int(lower.numerator)) / int(lower.denominator))
+        if r.is_real:  # p - lower certified to dps digits, not from the dps-digit text (0 at p = -1 + 1e-24)
+            pml = offset(r, lower, dps)
+        else:
+            with mpmath.workdps(dps + 10):
+                pml = r.value - (mpmath.mpf(int(lower.numerator)) / int(lower.denominator))
         ders = tuple(_make(name, _certified_ratio(r, Nq, den, dps), base, pml, dps)
                      for name, base, Nq in numerators)
         out.append(RootSensitivity(cr, ders))

@@ -50,11 +50,13 @@ def frequencies(start, stop, points):
     >>> frequencies("40", "80", 5)
     [40, 50, 60, 70, 80]
     """
-    a = as_rational(start, "start of the sweep", positive=True)
-    b = as_rational(stop, "end of the sweep", positive=True)
+    a = as_rational(start, "start of the sweep", positive=True, bounded=True)
+    b = as_rational(stop, "end of the sweep", positive=True, bounded=True)
     if isinstance(points, bool) or not isinstance(points, int) or points < 1:
         raise InputError(f"the number of sweep points must be an integer >= 1, got {points!r}")
     if points == 1:
+        if a != b:  # one point cannot span start..stop: say so instead of dropping stop
+            raise InputError(f"one sweep point cannot run from {a} to {b}: give 2 or more points (or start = stop)")
         return [a]
     if b <= a:
         raise InputError(f"the sweep must run upwards: start {a} >= stop {b}")

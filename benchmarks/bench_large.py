@@ -24,7 +24,7 @@ the DOF two elements touch in one banded fraction-free elimination
 (``antires_sym.banded``), then Method 1 (``Modification.response``: Delta and
 the g_k built on demand) and the certified roots of the tip DOF; the banded solve is
 compared (==) with flint's dense ``fmpq_mat.solve`` where that is run.
-Speed is measured here, never asserted in a test (STYLE B6).
+Speed is measured here, never asserted in a test.
 """
 
 import argparse

@@ -31,7 +31,7 @@ baseline is reported as a lower bound "> cap", with what it finished by then
 and an extrapolation where one is meaningful.  Whatever (a) and (b) finish is
 compared with the engine *exactly* (g_k * Delta_ref == g_ref * Delta in
 QQ[alpha]), so the benchmark is also a correctness check.  Speed is measured
-here, never asserted in a test (STYLE B6).
+here, never asserted in a test.
 """
 
 import argparse

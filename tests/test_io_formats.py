@@ -192,7 +192,7 @@ def test_op4_ascii_dense_and_sparse_exact_and_binary(tmp_path):
     from pyNastran.op4.op4 import read_op4, write_op4
     from scipy.sparse import coo_matrix
 
-    K = np.array([[2.0, -1, 0], [-1, 2, -1], [0, -1, 1 / 3]])
+    K = np.array([[2.0, -1, 0], [-1, 2, -1 / 3], [0, -1 / 3, 1 / 3]])  # positive definite (minors 2, 3, 7/9)
     M = np.diag([0.1, 0.25, 0.5])
     write_op4(str(tmp_path / "d.op4"), {"KAAX": (6, K), "MAAX": (6, M)}, is_binary=False)
     write_op4(str(tmp_path / "s.op4"), {"KAAX": (6, coo_matrix(K)), "MAAX": (6, coo_matrix(M))}, is_binary=False)

@@ -180,8 +180,12 @@ def test_designed_values(heli):
     a = antiresonance(heli, MOD, 31, W, dps=20)
     root, values = a.designs[-1]
     assert [(n, name) for n, name, _, _ in values] == [(12, "EI1"), (19, "EI1")]
-    with mpmath.workdps(20):
-        assert values[0][3] == (1 + root.value) * 1500000
+    # from the certified root, not its 20-digit text: within 10^-20 relative of base (1 + alpha) at 40 digits
+    from antires_sym.roots import refine
+
+    with mpmath.workdps(40):
+        want = (1 + refine(root.root, 40).value) * 1500000
+        assert abs(values[0][3] - want) <= abs(want) * mpmath.mpf(10) ** -20
     assert MOD.designed_values(heli, QQ(-1, 2))[0][3] == QQ(750000)
 
 

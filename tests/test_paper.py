@@ -1,4 +1,4 @@
-"""The paper's Figs. 5, 7 and 8 (SPEC §3): printed values beside the literal model's.
+"""The paper's Figs. 5, 7 and 8 (docs/model.md §3): printed values beside the literal model's.
 
 The model is never tuned to the printed numbers.  What is asserted is what the
 literal model gives (certified digits), how far that is from the printed

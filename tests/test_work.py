@@ -1,6 +1,6 @@
 """The long-work mechanism (antires_sym.work): limits refuse, estimates and progress are reported.
 
-Nothing here measures speed (STYLE B6): the estimates' numbers are only
+Nothing here measures speed (benchmarks do that): the estimates' numbers are only
 compared with the limits, never with a clock.
 """
 

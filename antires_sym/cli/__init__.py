@@ -15,7 +15,9 @@ Exit status (one error path, :func:`main`, for every command):
 - 3: an internal error (any other exception): one line ``antires: internal
   error: ... (please report)``; the traceback only with ``--debug``;
 - 130: interrupted (SIGINT, Ctrl-C): ``antires: interrupted``; what was
-  finished and printed is kept.
+  finished and printed is kept;
+- 141: standard output was closed early (``antires paper | head``), quietly, as
+  for a program stopped by SIGPIPE.
 
 With ``--json`` standard output is one JSON object; on a failure it carries
 ``{"error": {"type": ..., "message": ..., "exit": N}}`` (added to the command's
@@ -36,12 +38,12 @@ from . import alpha, attach, beta, model, paper, search, sweep, verify, zeros
 from ._common import Parser
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_NO_SOLUTION", "EXIT_INPUT", "EXIT_INTERNAL",
-           "EXIT_INTERRUPTED"]
+           "EXIT_INTERRUPTED", "EXIT_PIPE"]
 
 #: The commands, in the order ``antires --help`` lists them.
 COMMANDS = (alpha, beta, attach, verify, sweep, search, zeros, model, paper)
 
-EXIT_OK, EXIT_NO_SOLUTION, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_OK, EXIT_NO_SOLUTION, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PIPE = 0, 1, 2, 3, 130, 141
 
 
 def build_parser():
@@ -98,6 +100,13 @@ def _emit_json(buffered, error, out):
     out.write(json.dumps({"error": error}, indent=2) + "\n")
 
 
+def _silence_stdout():
+    """Point stdout at /dev/null so that the interpreter's final flush does not fail again."""
+    with contextlib.suppress(Exception):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+
+
 def main(argv=None):
     """Run ``antires``; returns the exit status (module docstring), never raises.
 
@@ -129,6 +138,9 @@ def main(argv=None):
                 (contextlib.redirect_stdout(buffer) if want_json else contextlib.nullcontext()):
             status = args.run(args)
         status = EXIT_OK if status is None else status
+    except BrokenPipeError:  # `antires ... | head`: the reader left; not an error of ours
+        _silence_stdout()
+        return EXIT_PIPE
     except (Exception, KeyboardInterrupt) as exc:  # the one error path: every failure ends here
         status, kind, message, line = _failure(exc)
         if debug:

@@ -12,6 +12,9 @@ from ..models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from ..rational import as_rational
 from ..roots import to_flint
 
+#: The most elements of a --beam appendant (its interior DOF are solved exactly, densely).
+MAX_BEAM_ELEMENTS = 200
+
 
 class Parser(argparse.ArgumentParser):
     """argparse with usage errors as :class:`UsageError` (``main`` reports them, exit status 2), and
@@ -28,12 +31,49 @@ class Parser(argparse.ArgumentParser):
         raise exc
 
 
+def dps_arg(text):
+    """argparse ``type`` of --dps: an integer 1..MAX_DPS (the message says the maximum)."""
+    from ..roots import MAX_DPS
+
+    try:
+        d = int(text)
+    except ValueError:
+        d = None
+    if d is None or not 1 <= d <= MAX_DPS:
+        raise argparse.ArgumentTypeError(f"must be an integer 1..{MAX_DPS} (significant digits), got {text!r}")
+    return d
+
+
+def positive_arg(what, *, integer=False, minimum=None, maximum=None, infinite=False):
+    """argparse ``type`` of a positive number (--max-megabytes, --points, --n-elements, ...), checked at parse."""
+    import math
+
+    def convert(text):
+        try:
+            v = int(text) if integer else float(text)
+        except ValueError:
+            v = None
+        lo = minimum if minimum is not None else (1 if integer else 0)
+        ok = v is not None and (math.isfinite(v) or (infinite and v == math.inf)) \
+            and (v >= lo if integer or minimum is not None else v > lo) and (maximum is None or v <= maximum)
+        if not ok:
+            kind = "an integer" if integer else "a number"
+            rng = f">= {lo}" if integer or minimum is not None else "> 0"
+            raise argparse.ArgumentTypeError(f"must be {kind} {rng}"
+                                             f"{f' and <= {maximum}' if maximum is not None else ''}, got {text!r}")
+        return v
+
+    convert.__name__ = what
+    return convert
+
+
 def common_options(p):
     p.add_argument("--omega", default=str(PAPER_W),
                    help=f"excitation frequency w, rad/s (default {PAPER_W}); decimal text is read exactly")
-    p.add_argument("--rotor-speed", default=str(PAPER_OMEGA),
-                   help=f"rotor speed Omega, rad/s (default {PAPER_OMEGA})")
-    p.add_argument("--dps", type=int, default=30, help="significant digits of the roots (default 30)")
+    p.add_argument("--rotor-speed", default=None,
+                   help=f"rotor speed Omega of the built-in helicopter, rad/s (default {PAPER_OMEGA}); "
+                        "refused with --model")
+    p.add_argument("--dps", type=dps_arg, default=30, help="significant digits of the roots (default 30)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     model_options(p)
 
@@ -51,11 +91,13 @@ def model_options(p):
     p.add_argument("--load", action="append", default=[], metavar="DOF[=F]",
                    help="a point load F (default 1) on DOF (a number or a label such as 1001:3), for a --model "
                         "file without a load (Nastran, Abaqus, matrices without f); repeatable")
-    p.add_argument("--digits", type=int, default=None, metavar="D",
+    p.add_argument("--digits", type=positive_arg("--digits", integer=True, maximum=17), default=None, metavar="D",
                    help="round the binary floats of .npz/.mtx/binary OP4 models (and of UFF 58b FRFs) to D "
                         "significant digits before the exact conversion (default: each float converted exactly; "
                         "text values are exact)")
-    p.add_argument("--max-megabytes", type=float, default=None, metavar="MB",
+    p.add_argument("--allow-outside", action="store_true",
+                   help="let a TOML model's [matrices] name files outside the model's folder")
+    p.add_argument("--max-megabytes", type=positive_arg("--max-megabytes", infinite=True), default=None, metavar="MB",
                    help="refuse an exact solve of a large model whose result is estimated above MB "
                         "(default: $ANTIRES_MAX_MEGABYTES or 1024)")
     p.add_argument("--max-seconds", type=float, default=None, metavar="S",
@@ -86,6 +128,33 @@ def announce_engine(args, s, engine):
         print(f"antires: engine: {engine}", file=sys.stderr)
 
 
+def model_only(args, *options):
+    """Refuse options that apply only to a --model file when there is none (they would be silently ignored)."""
+    if getattr(args, "model", None) is not None:
+        return
+    for opt in options:
+        value = getattr(args, opt.lstrip("-").replace("-", "_"), None)
+        if value not in (None, False):
+            raise InputError(f"{opt} applies to a --model file; the built-in helicopter is exact and has none")
+
+
+def rotor_speed(args):
+    """Omega (exact) for the built-in helicopter; None with a --model file, which has no rotor
+    (an explicit --rotor-speed is then refused, not ignored)."""
+    if getattr(args, "model", None) is not None:
+        if getattr(args, "rotor_speed", None) is not None:
+            raise InputError("--rotor-speed applies to the built-in helicopter; a --model file has no rotor")
+        return None
+    model_only(args, "--digits", "--allow-outside")
+    text = args.rotor_speed if getattr(args, "rotor_speed", None) is not None else str(PAPER_OMEGA)
+    return as_rational(text, "--rotor-speed", positive=True, bounded=True)
+
+
+def omega(args):
+    """--omega, exact and within the supported magnitudes."""
+    return as_rational(args.omega, "--omega", positive=True, bounded=True)
+
+
 def structure(args, Omega, *, announce=True):
     """The structure of a command: the --model file, or the built-in helicopter at Omega.
 
@@ -100,10 +169,10 @@ def structure(args, Omega, *, announce=True):
                              "has its rotor load")
         return helicopter(Omega)
     # one design frequency: a structural damping matrix K4 is C = K4 / w there (a sweep has none)
-    w = None if getattr(args, "omega_range", None) else as_rational(args.omega, "--omega", positive=True)
+    w = None if getattr(args, "omega_range", None) else omega(args)
     s = model_file(args, w)
     if announce:
-        announce_solve(args, s, as_rational(args.omega, "--omega", positive=True), getattr(args, "engine", None))
+        announce_solve(args, s, omega(args), getattr(args, "engine", None))
     return s
 
 
@@ -128,7 +197,8 @@ def model_file(args, w=None):
     from ..io import load_structure
 
     return load_structure(args.model, digits=args.digits, load=load_arg(args) or None,
-                          format=getattr(args, "model_format", None), w=w)
+                          format=getattr(args, "model_format", None), w=w,
+                          allow_outside=getattr(args, "allow_outside", False))
 
 
 def rotor(s, Omega):
@@ -231,7 +301,8 @@ def factor_lines(poly, label):
                          f"{'' if i == 0 else ' a' if i == 1 else f' a^{i}'}"
                          for i, c in enumerate(qm.coeffs()) if c != 0)
         parts.append(f"({terms.lstrip('+ ')})" + (f"^{e}" if e > 1 else ""))
-    return [f"  {label} = {mpmath.nstr(mpmath.mpf(int(lc.p)) / int(lc.q), 6)} * " + " * ".join(parts)]
+    const = mpmath.nstr(mpmath.mpf(int(lc.p)) / int(lc.q), 6)
+    return [f"  {label} = {const}" + "".join(f" * {p}" for p in parts)]  # a constant alone: no dangling "*"
 
 
 def output_file(what, suffixes=None, default_suffix=None):
@@ -296,7 +367,8 @@ def beam_options(p, required):
     p.add_argument("--length", default=None, metavar="L",
                    help="the beam's length (ft), for a host without an element table (a matrix model, measured "
                         "FRFs); default the host's distance between the two nodes")
-    p.add_argument("--n-elements", type=int, default=4, help="beam elements (default 4)")
+    p.add_argument("--n-elements", type=positive_arg("--n-elements", integer=True, maximum=MAX_BEAM_ELEMENTS),
+                   default=4, help=f"beam elements (default 4, at most {MAX_BEAM_ELEMENTS})")
     p.add_argument("--EI", default=None, help="beam bending stiffness EI, lb ft^2 (decimal text, read exactly)")
     p.add_argument("--mass", default=None, help="beam mass per length m0, slug/ft (decimal text, read exactly)")
     p.add_argument("--mass-model", choices=fe.MASS_MODELS, default="consistent",
@@ -332,14 +404,16 @@ def beam_arg(s, args):
     for opt, val in (("--EI", args.EI), ("--mass", args.mass)):
         if val is None:
             raise InputError(f"--beam needs {opt}")
-    length = None if getattr(args, "length", None) is None else as_rational(args.length, "--length", positive=True)
+    length = None if getattr(args, "length", None) is None else \
+        as_rational(args.length, "--length", positive=True, bounded=True)
     if length is None and not getattr(s, "elements", ()):
         raise InputError(f"--beam on {s.name}: the host has no element table to measure the beam's length "
                          "between its ends; give --length L")
     lab = _dof_name(s)
     return appendant.beam(s, (d[0], d[1]), (d[2], d[3]), args.n_elements,
-                          as_rational(args.EI, "--EI", positive=True),
-                          as_rational(args.mass, "--mass", positive=True), args.mass_model, length=length,
+                          as_rational(args.EI, "--EI", positive=True, bounded=True),
+                          as_rational(args.mass, "--mass", positive=True, bounded=True), args.mass_model,
+                          length=length,
                           name=None if length is None else f"beam {lab(d[0])},{lab(d[1])}:{lab(d[2])},{lab(d[3])}")
 
 
@@ -400,10 +474,8 @@ def _fields_from_right(text, what, n):
 
 
 def setup(args, *, announce=True):
-    w = as_rational(args.omega, "--omega", positive=True)
-    Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
-    if args.dps < 1:
-        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    """(w, Omega, structure) of a command; Omega is None for a --model file."""
+    w, Omega = omega(args), rotor_speed(args)
     return w, Omega, structure(args, Omega, announce=announce)
 
 
@@ -443,10 +515,10 @@ def setup_host(args, columns=None, *, announce=True):
                                        method=engine if engine in ("dense", "banded") else "auto")
     if args.model is not None:
         raise InputError("give either --model or --frf, not both")
-    w = as_rational(args.omega, "--omega", positive=True)
-    Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
-    if args.dps < 1:
-        raise InputError(f"--dps must be a positive integer, got {args.dps}")
+    if getattr(args, "rotor_speed", None) is not None:
+        raise InputError("--rotor-speed applies to the built-in helicopter; --frf data have no rotor")
+    model_only(args, "--allow-outside")
+    w, Omega = omega(args), None
     from ..io import load_frf
     from ..measured import MeasuredDOFs
 
@@ -479,6 +551,10 @@ def dof_json(s, host, dof):
         lab = s.labels[dof - 1]
         return {"dof": host.data.dofs.index(lab) + 1, "label": lab}
     return {"dof": dof}
+
+
+def json_rotor_speed(Omega):
+    return None if Omega is None else str(Omega)
 
 
 def dec(q, digits=15):

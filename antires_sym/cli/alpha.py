@@ -7,7 +7,6 @@ import mpmath
 from ..errors import InputError, NoSolutionError
 from ..models.helicopter import helicopter
 from ..modification import ENGINES, Modification, antiresonance, choose_engine
-from ..rational import as_rational
 from ._common import (
     announce_engine,
     announce_solve,
@@ -15,13 +14,14 @@ from ._common import (
     dof_arg,
     engine_option,
     factor_lines,
+    json_rotor_speed,
     plot_option,
     polynomial_json,
     print_roots,
     root_json,
     sensitivities,
+    setup,
     shown_dofs,
-    structure,
     write_plot,
 )
 
@@ -47,11 +47,7 @@ def add_parser(subparsers):
 
 
 def run(args):
-    w = as_rational(args.omega, "--omega", positive=True)
-    Omega = as_rational(args.rotor_speed, "--rotor-speed", positive=True)
-    if args.dps < 1:
-        raise InputError(f"--dps must be a positive integer, got {args.dps}")
-    s = structure(args, Omega, announce=False)
+    w, Omega, s = setup(args, announce=False)
     args.dof = dof_arg(s, args.dof, "--dof")
     mod = Modification(tuple(args.elements), args.property)
     if args.damping and getattr(args, "model", None) is None:
@@ -81,7 +77,7 @@ def run(args):
         out = {
             "parameter": str(full.param), "dof": args.dof, "model": s.name,
             "elements": list(mod.elements), "property": mod.property,
-            "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps, "engine": full.engine,
+            "omega": str(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps, "engine": full.engine,
             **polynomial_json(a, args.dps), "roots": roots,
         }
         print(json.dumps(out, indent=2))
@@ -128,12 +124,12 @@ def _run_alpha_damped(args, s, mod, w, Omega, engine):
 
     if args.json:
         out = {"parameter": "alpha", "dof": args.dof, "model": s.name, "elements": list(mod.elements),
-               "property": mod.property, "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+               "property": mod.property, "omega": str(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
                "damped": None if d is None else {
                    "value": d.root.text, "radius": mpmath.nstr(d.root.radius, 3),
                    "amplitude": num(d.amplitude), "original_amplitude": num(d.original),
                    "reduction_percent": num(d.reduction), "exact_zero": d.exact_zero,
-                   "global_minimum": d.global_minimum,
+                   "global_minimum": d.global_minimum, "tied_with": [r.text for r in d.tied],
                    "boundary": {k: num(v) for k, v in d.boundary},
                    "local_minima": [{"value": r.text, "amplitude": num(v)} for r, v in d.candidates]},
                "undamped": {"roots": [root_json(cr, args.dps) for cr in undamped.roots]}}
@@ -149,6 +145,10 @@ def _run_alpha_damped(args, s, mod, w, Omega, engine):
             print(f"    alpha = {d.root.text}  {kind}")
             print(f"    abs(x_{args.dof}) = {num(d.amplitude)} (unmodified {num(d.original)}): "
                   f"reduction {mpmath.nstr(d.reduction, 6)} %")
+            if d.tied:
+                others = ", ".join(r.text for r in d.tied)
+                print(f"    (a tie: alpha = {others} {'has' if len(d.tied) == 1 else 'have'} the same least "
+                      "amplitude; shown is the one nearest alpha = 0)")
             if not d.global_minimum:
                 print("    (an end of the range has a smaller limit: this is the best local minimum)")
         print("  undamped design (same model, C = 0):")

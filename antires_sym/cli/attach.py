@@ -18,6 +18,7 @@ from ._common import (
     engine_option,
     frf_json,
     frf_options,
+    json_rotor_speed,
     measured,
     plot_option,
     setup_host,
@@ -77,7 +78,7 @@ def run(args):
 
     if args.json:
         out = {
-            "model": s.name, "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps,
+            "model": s.name, "omega": str(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
             **({"frf": frf_json(host)} if measured(host) else {}),
             "appendants": [{"name": a.name, "boundary": list(a.host_dofs), "interior": len(a.interior),
                             "properties": {k: str(v) for k, v in a.properties}} for a in r.appendants],
@@ -116,7 +117,7 @@ def run(args):
           + ("  data sensitivity (relative)" if data_sens else ""))
     for x in rep:
         pct = "both zero" if x.status == "both zero" else "from zero" if x.percent is None \
-            else f"{float(x.percent):.1f} %"
+            else _percent(x.percent)
         flag = "  <- increased" if x.increased else ""
         ds = data_sens.get(x.dof)
         cond = "" if ds is None else f"  {mpmath.nstr(ds.relative, 3) if ds.relative is not None else 'x = 0':>8}"
@@ -144,6 +145,15 @@ def _show(v):
     except TypeError:
         z = complex(float(v.x), float(v.y))
         return f"{abs(z):.4g}<{float(mpmath.degrees(mpmath.arg(z))):.0f}d"
+
+
+def _percent(p):
+    """A percentage to 0.1, never "-0.0": a change that rounds to zero is shown to 2 significant digits."""
+    v = float(p)
+    text = f"{v:.1f}"
+    if float(text) == 0:
+        text = "0.0" if v == 0 else f"{v:.2g}"
+    return f"{text} %"
 
 
 def _all_invertible(r, w):

@@ -15,6 +15,7 @@ from ._common import (
     engine_option,
     frf_json,
     frf_options,
+    json_rotor_speed,
     measured,
     plot_option,
     polynomial_json,
@@ -139,7 +140,7 @@ def run(args):
             "parameter": str(full.param), "dof": dof_json(s, host, dof)["dof"], "model": s.name,
             "elements": [], "property": "appendant (beta M_A, beta K_A)",
             "appendant": appendant_json(s, b, args),
-            "omega": str(w), "rotor_speed": str(Omega), "dps": args.dps, "engine": full.engine,
+            "omega": str(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps, "engine": full.engine,
             **({"frf": frf_json(host), "dof_label": s.labels[dof - 1]} if measured(host) and dof <= s.N else {}),
             **polynomial_json(a, args.dps), "roots": roots,
         }

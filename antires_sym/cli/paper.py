@@ -4,16 +4,17 @@ import json
 import os
 import sys
 
-from ..errors import InputError
+from ._common import dps_arg
 
 
 def add_parser(subparsers):
     pp = subparsers.add_parser(
         "paper", help="reproduce the paper's examples: printed value beside computed value",
         description="The paper's numerical examples, with the printed and the computed values.")
-    pp.add_argument("--dps", type=int, default=30, help="working digits (default 30)")
-    pp.add_argument("--json", action="store_true", help="print one JSON object instead of text")
-    pp.add_argument("--markdown", action="store_true",
+    pp.add_argument("--dps", type=dps_arg, default=30, help="working digits (default 30)")
+    fmt = pp.add_mutually_exclusive_group()
+    fmt.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    fmt.add_argument("--markdown", action="store_true",
                     help="print only the Markdown table (the README's 'Reproducing the paper' block)")
     pp.add_argument("--plots", default=None, metavar="DIR",
                     help="also write the paper's figures as PNG files in DIR (created if needed): fig5.png ... "
@@ -25,8 +26,6 @@ def add_parser(subparsers):
 def run(args):
     from ..paper import format_table, reproduce
 
-    if args.dps < 1:
-        raise InputError(f"--dps must be a positive integer, got {args.dps}")
     if args.plots:  # every target checked before the work
         from ..plots import paper_figure_paths
 
@@ -43,6 +42,6 @@ def run(args):
     elif args.markdown:
         print(format_table(rows))
     else:
-        print("The paper's examples: printed value beside the value of the literal model (SPEC §2)")
+        print("The paper's examples: printed value beside the value of the literal model (docs/model.md §2)")
         print(format_table(rows))
     return 0

@@ -7,9 +7,22 @@ import sys
 from ..errors import InputError, NoSolutionError
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..modification import Modification
-from ..rational import as_rational
-from ._common import beam_arg, beam_options, dof_arg, model_options, plot_option, structure, write_plot
+from ._common import (
+    beam_arg,
+    beam_options,
+    dof_arg,
+    dps_arg,
+    model_options,
+    plot_option,
+    positive_arg,
+    rotor_speed,
+    structure,
+    write_plot,
+)
 from .beta import design_dof
+
+#: The most points of one sweep (each is an exact solve and a root isolation).
+MAX_POINTS = 100_000
 
 
 def add_parser(subparsers):
@@ -32,11 +45,14 @@ def add_parser(subparsers):
                      help="excitation frequencies w from START to STOP rad/s (decimal text, exact)")
     rng.add_argument("--rotor-speed-range", nargs=2, metavar=("START", "STOP"),
                      help="rotor speeds Omega from START to STOP rad/s with w = n Omega (built-in model)")
-    ps.add_argument("--harmonic", type=int, default=2, help="n of w = n Omega (default 2: the paper's 2/rev)")
-    ps.add_argument("--rotor-speed", default=str(PAPER_OMEGA),
-                    help=f"rotor speed of a frequency sweep of the built-in model (default {PAPER_OMEGA})")
-    ps.add_argument("--points", type=int, default=21, help="sweep points, equally spaced (default 21)")
-    ps.add_argument("--dps", type=int, default=15, help="significant digits of the roots (default 15)")
+    ps.add_argument("--harmonic", type=positive_arg("--harmonic", integer=True), default=2,
+                    help="n of w = n Omega (default 2: the paper's 2/rev)")
+    ps.add_argument("--rotor-speed", default=None,
+                    help=f"rotor speed of a frequency sweep of the built-in model (default {PAPER_OMEGA}); "
+                         "refused with --model")
+    ps.add_argument("--points", type=positive_arg("--points", integer=True, minimum=2, maximum=MAX_POINTS),
+                    default=21, help=f"sweep points, equally spaced (default 21; 2..{MAX_POINTS})")
+    ps.add_argument("--dps", type=dps_arg, default=15, help="significant digits of the roots (default 15)")
     ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="a progress bar on stderr (default: when stderr is a terminal)")
@@ -50,8 +66,6 @@ def run(args):
     from ..errors import NotSupportedError
     from ..sweep import ProgressBar, frequencies, sweep, sweep_rotor_speed
 
-    if args.dps < 1:
-        raise InputError(f"--dps must be a positive integer, got {args.dps}")
     if bool(args.elements) == bool(args.beam):
         raise InputError("give exactly one of --elements (Method 1) or --beam (Method 3)")
     show = args.progress if args.progress is not None else sys.stderr.isatty()
@@ -60,12 +74,15 @@ def run(args):
         if args.model is not None:
             raise NotSupportedError("--rotor-speed-range needs the built-in helicopter (a --model file has "
                                     "no rotor speed); sweep --omega-range instead")
+        if args.rotor_speed is not None:
+            raise InputError("--rotor-speed does not apply to a --rotor-speed-range sweep (Omega is swept)")
+        rotor_speed(args)  # refuses --digits, --allow-outside without a --model
         Omegas = frequencies(*args.rotor_speed_range, args.points)
         s = helicopter(Omegas[0])
     else:
         ws = frequencies(*args.omega_range, args.points)
         args.omega = str(ws[0])  # for the work estimate of a large --model
-        s = structure(args, as_rational(args.rotor_speed, "--rotor-speed", positive=True))
+        s = structure(args, rotor_speed(args))
     args.dof = dof_arg(s, args.dof, "--dof") if args.elements else design_dof(s, beam_arg(s, args), args.dof)
     design = Modification(tuple(args.elements), args.property) if args.elements else Design(beam_arg(s, args))
     if args.rotor_speed_range:

@@ -78,11 +78,68 @@ def _half_ulp(*texts):
     return Fraction(10) ** min(exps) / 2
 
 
+def _distance_bounds(r, c_re, c_im, tol, verified):
+    """Exact rational bounds (lo, hi) on |root - claimed|, refined until they show the verdict.
+
+    Verified: refined until hi <= tol (the root lies within tol, decided exactly
+    by ``near``; the bound printed must say so too).  Not verified: until
+    lo > tol.  A handful of doublings of the digits; the bounds are rigorous
+    whatever the number of rounds.
+    """
+    import flint
+
+    from ..roots import _fmpq_of_arb, refine
+
+    t = flint.fmpq(int(tol.numerator), int(tol.denominator))
+    if r.exact is not None:
+        d2 = (r.exact - c_re) ** 2 + c_im**2
+        d = mpmath.sqrt(mpmath.mpf(int(d2.numerator)) / int(d2.denominator))
+        return flint.fmpq(*_ratio(d, down=True)), flint.fmpq(*_ratio(d, down=False))
+    c = flint.acb(flint.arb(flint.fmpq(int(c_re.numerator), int(c_re.denominator))),
+                  flint.arb(flint.fmpq(int(c_im.numerator), int(c_im.denominator))))
+    dps = r.dps
+    for _ in range(6):
+        with flint.ctx.workprec(int(dps * 3.33) + 64):
+            d = r.enclosure - c
+            lo, hi = _fmpq_of_arb(d.abs_lower()), _fmpq_of_arb(d.abs_upper())
+        if (verified and hi <= t) or (not verified and lo > t):
+            break
+        dps *= 2
+        r = refine(r, dps)
+    return lo, hi
+
+
+def _ratio(x, down):
+    """An mpmath number as (p, q) just below (down) or above it: 1e-20 relative."""
+    from fractions import Fraction
+
+    with mpmath.workdps(40):
+        f = Fraction(mpmath.nstr(x * (1 - mpmath.mpf(10) ** -20 if down else 1 + mpmath.mpf(10) ** -20), 30))
+    return f.numerator, f.denominator
+
+
+def _bound_text(q, up):
+    """A positive exact rational to 3 significant digits, rounded up (an upper bound) or down."""
+    from fractions import Fraction
+
+    x = Fraction(int(q.p), int(q.q))
+    if x == 0:
+        return "0"
+    e = len(str(x.numerator)) - len(str(x.denominator)) - 3
+    while x / Fraction(10) ** e >= 1000:
+        e += 1
+    while x / Fraction(10) ** e < 100:
+        e -= 1
+    y = x / Fraction(10) ** e
+    m = -(-y.numerator // y.denominator) if up else y.numerator // y.denominator
+    if m == 1000:
+        m, e = 100, e + 1
+    return mpmath.nstr(mpmath.mpf(m) * mpmath.mpf(10) ** e, 3)  # m has 3 digits: printed as they are
+
+
 def run(args):
     from ..roots import near
 
-    if args.dps < 1:
-        raise InputError(f"--dps must be a positive integer, got {args.dps}")
     method3 = bool(args.beam or args.absorber or args.spring or args.point_mass)
     modes = [m for m, on in (("--poly", args.poly), ("--elements", args.elements),
                              ("an appendant", method3)) if on]
@@ -146,7 +203,8 @@ def run(args):
         c = mpmath.mpc(mpmath.mpf(int(c_re.numerator)) / int(c_re.denominator),
                        mpmath.mpf(int(c_im.numerator)) / int(c_im.denominator))
         nearest = min(allr, key=lambda r: abs(r.value - c), default=None)
-        dist = abs(nearest.value - c) if nearest is not None else None
+    shown = hits or ([nearest] if nearest is not None else [])
+    bounds = {id(r): _distance_bounds(r, c_re, c_im, tol, ok) for r in shown}
 
     def rj(r):
         out = {"value": r.text.replace(" ", ""), "radius": mpmath.nstr(r.radius, 3), "enclosure": ball(r),
@@ -162,16 +220,19 @@ def run(args):
         print(json.dumps({"verified": ok, "claimed": args.root, "tol": str(tol), "of": what,
                           "within_tol": [rj(r) for r in hits],
                           "nearest": rj(nearest) if nearest is not None else None,
-                          "distance": mpmath.nstr(dist, 6) if dist is not None else None}, indent=2))
+                          "distance": None if nearest is None else
+                          [_bound_text(b, up) for b, up in zip(_distance_bounds(nearest, c_re, c_im, tol, ok),
+                                                               (False, True), strict=True)]}, indent=2))
     else:
         verdict = "verified" if ok else "NOT verified"
         print(f"{verdict}: {'a' if ok else 'no'} root of {what} lies within {dec(tol, 6)} of {args.root}")
-        for r in hits or ([nearest] if nearest is not None else []):
+        for r in shown:
             label = "root" if ok else "nearest root"
             cls = classes.get((str(r.factor), r.text))
+            lo, hi = bounds[id(r)]
+            evidence = f"<= {_bound_text(hi, True)}" if ok else f">= {_bound_text(lo, False)}"
             print(f"  {label} {r.text}{f' (x{r.multiplicity})' if r.multiplicity > 1 else ''}"
-                  f"{' ' + cls if cls else ''}, |root - claimed| <= "
-                  f"{mpmath.nstr(abs(r.value - c) + r.radius, 3)}; Arb enclosure {ball(r)}")
+                  f"{' ' + cls if cls else ''}, |root - claimed| {evidence}; Arb enclosure {ball(r)}")
             if r.interval is not None and r.exact is None:
                 print(f"    exact isolating interval [{r.interval[0]}, {r.interval[1]}]")
     return 0 if ok else 1

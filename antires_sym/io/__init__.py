@@ -71,7 +71,7 @@ from .abaqus import from_abaqus, is_abaqus_name
 from .matrices import check_digits, float_to_rational, from_matrices, to_domain, with_modification_matrix
 from .mtx import from_matrix_market, mmread
 from .nastran import from_dmig, from_op4
-from .npz import from_npz
+from .npz import from_npz, read_npy, read_npz
 from .toml import from_toml
 from .uff import from_uff
 
@@ -82,7 +82,6 @@ __all__ = ["load_structure", "load_frf", "FRF_FORMATS", "from_uff", "load_matrix
 
 def load_matrix(path, digits=None, *, key="D"):
     """One exact matrix from ``.mtx``, ``.npy`` or ``.npz`` (array ``key``)."""
-    import numpy as np
     check_digits(digits)
     path = os.fspath(path)
     ext = os.path.splitext(path)[1].lower()
@@ -90,12 +89,12 @@ def load_matrix(path, digits=None, *, key="D"):
         if ext == ".mtx":
             A = mmread(path)
         elif ext == ".npy":
-            A = np.load(path, allow_pickle=False)
+            A = read_npy(path)
         elif ext == ".npz":
-            with np.load(path, allow_pickle=False) as z:
-                if key not in z.files:
-                    raise InputError(f"{path} has no array {key!r} (arrays: {', '.join(z.files)})")
-                A = z[key]
+            z = read_npz(path)
+            if key not in z:
+                raise InputError(f"{path} has no array {key!r} (arrays: {', '.join(sorted(z))})")
+            A = z[key]
         else:
             raise InputError(f"{path}: a matrix file must be .mtx, .npy or .npz, got {ext or 'no extension'!r}")
     except FileNotFoundError:
@@ -137,7 +136,7 @@ def model_format(path):
                      ".mtx files or an Abaqus _STIF/_MASS .mtx pair, or name the format (--format)")
 
 
-def load_structure(path, digits=None, *, load=None, format=None, w=None):
+def load_structure(path, digits=None, *, load=None, format=None, w=None, allow_outside=False):
     """Load a user model: TOML, NumPy, Matrix Market, Nastran (DMIG, OP4) or Abaqus matrices.
 
     Parameters
@@ -156,6 +155,10 @@ def load_structure(path, digits=None, *, load=None, format=None, w=None):
     w : rational-like, optional
         The design frequency, for a Nastran K4 or Abaqus ``_DMPS`` structural
         damping matrix (taken as C = K4 / w, exact at that w).
+    allow_outside : bool
+        Let a TOML ``[matrices]`` table name files outside the TOML file's
+        folder (``../``, absolute paths, symbolic links out of it); refused by
+        default, so that a model file cannot make the program read elsewhere.
 
     Returns
     -------
@@ -182,7 +185,7 @@ def load_structure(path, digits=None, *, load=None, format=None, w=None):
             raise InputError(f"{path}: a Matrix Market model is a directory of M.mtx, K.mtx (C.mtx, f.mtx)")
         return from_matrix_market(path, digits, load=load)
     if format == "toml":
-        return from_toml(path, digits, load=load)
+        return from_toml(path, digits, load=load, allow_outside=allow_outside)
     if format == "npz":
         return from_npz(path, digits, load=load)
     if format == "nastran":

@@ -16,11 +16,20 @@ from ..model import Element, Structure
 from ..rational import as_rational
 
 __all__ = ["float_to_rational", "from_matrices", "with_modification_matrix", "labelled_matrices",
-           "labelled_structure", "ROLES"]
+           "labelled_structure", "ROLES", "check_physical"]
 
 ROLES = {"K": "stiffness K", "M": "mass M", "B": "viscous damping B", "K4": "structural damping K4",
          "P": "load P"}
 """The matrices of a labelled (Nastran, Abaqus) model, by role."""
+
+#: Bytes an exact entry (a rational in a sparse row) takes, for the size check of a file's matrices.
+BYTES_PER_EXACT_ENTRY = 200
+
+#: Above this size the definiteness of M and K is checked by a sparse elimination instead of eigenvalues.
+DENSE_CHECK_MAX_N = 2000
+
+#: Relative tolerance of the definiteness check: float files carry rounding in rigid-body modes.
+DEFINITE_RTOL = 1e-9
 
 
 def float_to_rational(x, digits=None, where="value"):
@@ -76,6 +85,7 @@ def to_domain(A, digits, where):
             k = int(np.argmax(bad))
             raise InvalidValueError(f"{where}: entry ({int(r[k]) + 1}, {int(c[k]) + 1}) is {float(v[k])}; "
                                     "matrices must be finite (no NaN or infinity)")
+    check_entries(len(v), where)
     rows, cache = {}, {}
     integer = v.dtype.kind in "iub"
     for i, j, x in zip(r.tolist(), c.tolist(), v.tolist(), strict=True):
@@ -192,6 +202,106 @@ def _lab(d):
     return ":".join(str(x) for x in d) if isinstance(d, tuple) else str(d)
 
 
+def megabytes_limit(max_megabytes=None):
+    """The size limit in force (MB): ``max_megabytes``, else :func:`antires_sym.work.current_limits`."""
+    from ..work import current_limits
+
+    return current_limits()[1] if max_megabytes is None else max_megabytes
+
+
+def check_entries(count, where, max_megabytes=None):
+    """Refuse a matrix whose exact form (``count`` nonzero rationals) is estimated above --max-megabytes."""
+    from ..errors import WorkLimitError
+
+    limit = megabytes_limit(max_megabytes)
+    mb = count * BYTES_PER_EXACT_ENTRY / 1e6
+    if mb > limit:
+        raise WorkLimitError(f"{where}: {count} nonzero entries, about {mb:.0f} MB as exact rationals, above the "
+                             f"limit of {limit} MB (--max-megabytes)")
+
+
+def check_physical(M, K, where):
+    """M and K of a structure: positive semidefinite, M nonzero, and every DOF with mass or stiffness.
+
+    A mass matrix with a negative eigenvalue (negative kinetic energy) or a
+    stiffness matrix with one (negative strain energy) is not a structure; a
+    DOF with neither mass nor stiffness makes Z(w) singular at every w.  M
+    may be singular (massless rotations of lumped or rotary-free beams) and K
+    too (rigid-body modes of a free structure).  Matrices read from float
+    files carry rounding, so eigenvalues down to -1e-9 times the largest are
+    taken for zero (:data:`DEFINITE_RTOL`).
+
+    Raises
+    ------
+    InvalidValueError
+        Naming the matrix and the DOF (or the least eigenvalue).
+    """
+    N = K.shape[0]
+    rows = {name: (A.rep.to_sdm() if hasattr(A.rep, "to_sdm") else A.to_sparse().rep) for name, A in
+            (("M", M), ("K", K))}
+    if not any(rows["M"].values()):
+        raise InvalidValueError(f"{where}: the mass matrix M is zero")
+    diag = {name: {i: r.get(i, {}).get(i, QQ(0)) for i in r} for name, r in rows.items()}
+    for name in ("M", "K"):
+        for i, v in sorted(diag[name].items()):
+            if v < 0:
+                raise InvalidValueError(f"{where}: {name} has a negative diagonal entry {v} at DOF {i + 1}: "
+                                        f"{name} must be positive semidefinite")
+    carried = {i for d in diag.values() for i, v in d.items() if v}
+    if len(carried) < N:  # the first DOF without either lies within len(carried) + 1 steps, even for a huge N
+        i = next(i for i in range(N) if i not in carried)
+        raise InvalidValueError(f"{where}: DOF {i + 1} has neither mass nor stiffness (zero diagonal of M and K): "
+                                f"Z(w) is singular at every w (N = {N})")
+    for name in ("M", "K"):
+        _check_semidefinite(rows[name], N, name, where)
+
+
+def _check_semidefinite(rows, N, name, where):
+    """Refuse a symmetric matrix (sparse rows) with an eigenvalue below -DEFINITE_RTOL * its norm."""
+    entries = [(i, j, float(v)) for i, r in rows.items() for j, v in r.items() if v]
+    scale = max((abs(v) for _, _, v in entries), default=0.0)
+    if scale == 0:
+        return
+    if N <= DENSE_CHECK_MAX_N:
+        import numpy as np
+
+        A = np.zeros((N, N))
+        for i, j, v in entries:
+            A[i, j] = v
+        eig = np.linalg.eigvalsh(A)
+        lam = float(eig[0])
+        if lam < -DEFINITE_RTOL * float(np.abs(eig).max()):
+            raise InvalidValueError(f"{where}: {name} is not positive semidefinite: its least eigenvalue is "
+                                    f"{lam:.6g} (a {'mass' if name == 'M' else 'stiffness'} matrix has none < 0)")
+        return
+    # large and sparse: LDL^T in the natural order, in floats, with a work budget (banded models pass)
+    work, budget, tol = 0, 20 * (len(entries) + N), DEFINITE_RTOL * scale
+    a = {}
+    for i, j, v in entries:
+        a.setdefault(i, {})[j] = v
+    for k in range(N):
+        row = a.pop(k, {})
+        d = row.pop(k, 0.0)
+        rest = [(j, v) for j, v in row.items() if j > k]
+        if d < -tol:
+            raise InvalidValueError(f"{where}: {name} is not positive semidefinite: the elimination meets a "
+                                    f"negative pivot {d:.6g} at DOF {k + 1}")
+        if d <= tol:
+            continue  # a (numerically) zero pivot: a rigid-body or massless direction
+        for i, vi in rest:
+            ri = a.setdefault(i, {})
+            ri.pop(k, None)
+            f = vi / d
+            for j, vj in rest:
+                if j >= i:
+                    ri[j] = ri.get(j, 0.0) - f * vj
+                    if j != i:
+                        a.setdefault(j, {})[i] = ri[j]
+            work += len(rest)
+        if work > budget:
+            return  # fill-in beyond the budget: not checked (the diagonal checks above still hold)
+
+
 def check_symmetric(A, name, where):
     rows = sparse_rows(A)
     for i, row in rows.items():
@@ -249,6 +359,7 @@ def from_matrices(M, K, f=None, C=None, *, D=None, labels=None, name="user model
         if Aq.shape != (N, N):
             raise InputError(f"{where}: {key} is {Aq.shape[0]} x {Aq.shape[1]} but K is {N} x {N}")
         check_symmetric(Aq, key, where)
+    check_physical(mats["M"], mats["K"], where)  # before anything of size N is built
     if labels is not None:
         labels = tuple(str(x) for x in labels)
         if len(labels) != N:
@@ -259,6 +370,8 @@ def from_matrices(M, K, f=None, C=None, *, D=None, labels=None, name="user model
             fq = fq.transpose()
         if fq.shape != (N, 1):
             raise InputError(f"{where}: the load f has shape {fq.shape}, expected {N} entries (N = {N})")
+        if fq.is_zero_matrix:  # as a TOML model without a load: nothing is excited, every x_k is 0
+            raise InputError(f"{where}: the load f is zero: the structure is not excited")
         if load:
             raise InputError(f"{where}: both a load vector f and point loads are given")
     elif load:
@@ -273,8 +386,10 @@ def from_matrices(M, K, f=None, C=None, *, D=None, labels=None, name="user model
                                       + (" or a DOF label" if labels is not None else ""))
             if d - 1 in col:
                 raise InputError(f"{where}: two loads on DOF {dof!r}")
-            col[d - 1] = {0: as_rational(value, f"load on DOF {dof}")}
+            col[d - 1] = {0: as_rational(value, f"load on DOF {dof}", bounded=True)}
         fq = DomainMatrix(col, (N, 1), QQ)
+        if fq.is_zero_matrix:
+            raise InputError(f"{where}: the point loads are all zero: the structure is not excited")
     else:
         raise InputError(f"{where}: no load: give f (a vector of N = {N} entries) or point loads")
     s = Structure(M=mats["M"], K=mats["K"], f=fq, C=mats.get("C"), labels=labels, name=name)

@@ -3,19 +3,32 @@
 import os
 
 from ..errors import InputError
-from .matrices import check_digits, d_number, from_matrices
+from .matrices import check_digits, d_number, from_matrices, megabytes_limit
 
 __all__ = ["from_matrix_market"]
 
 
-def mmread(path):
+def mmread(path, max_megabytes=None):
+    """``scipy.io.mmread`` with the header checked first: the declared entries within the size limit."""
     import scipy.io  # lazily: `import antires_sym` does not load SciPy
 
+    from ..errors import WorkLimitError
+
+    limit = megabytes_limit(max_megabytes)
     try:
+        rows, cols, entries, fmt, field, _ = scipy.io.mminfo(path)
+        stored = rows * cols if fmt == "array" else entries
+        if field in ("pattern",) or field not in ("real", "integer", "complex"):
+            raise InputError(f"{path}: Matrix Market field {field!r}; M, K, C, f and D must be real numbers")
+        if stored * 24 / 1e6 > limit:  # index, index, value
+            raise WorkLimitError(f"{path}: declares {rows} x {cols} with {stored} stored entries, above the "
+                                 f"limit of {limit} MB (--max-megabytes)")
         return scipy.io.mmread(path)
     except FileNotFoundError:
         raise
-    except (ValueError, OSError, IndexError) as exc:
+    except (InputError, WorkLimitError):
+        raise
+    except (ValueError, OSError, IndexError, OverflowError, TypeError) as exc:
         raise InputError(f"{path} is not a valid Matrix Market file: {exc}") from None
 
 

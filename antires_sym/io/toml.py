@@ -44,7 +44,8 @@ TOML schema (units lb, ft, s, slug, rad/s)
     q = 1
 
     [matrices]                   # instead of (or besides nothing but) loads: matrix files
-    M = "M.mtx"                  # relative to the TOML file; .mtx or .npy
+    M = "M.mtx"                  # relative to the TOML file, inside its folder (allow_outside=True
+                                 # / --allow-outside for others); .mtx or .npy
     K = "K.mtx"
     C = "C.mtx"                  # optional
     f = "f.mtx"                  # optional ([[load]] tables may give the load instead)
@@ -65,8 +66,9 @@ from ..errors import InputError, UnknownDOFError
 from ..model import Element
 from ..models.chain import beam_elements, from_elements
 from ..rational import as_rational
-from .matrices import check_digits, d_number, from_matrices
+from .matrices import check_digits, check_physical, d_number, from_matrices
 from .mtx import mmread
+from .npz import read_npy
 
 __all__ = ["from_toml"]
 
@@ -109,8 +111,12 @@ def _dof(where, what, d, N=None):
     return d
 
 
-def from_toml(path, digits=None, *, load=None):
-    """A structure from a TOML description (schema in the module docstring), exactly."""
+def from_toml(path, digits=None, *, load=None, allow_outside=False):
+    """A structure from a TOML description (schema in the module docstring), exactly.
+
+    ``[matrices]`` files must lie in the TOML file's folder (or below it)
+    unless ``allow_outside`` is true.
+    """
     check_digits(digits)
     path = os.fspath(path)
     try:
@@ -118,14 +124,16 @@ def from_toml(path, digits=None, *, load=None):
             doc = tomllib.load(fh, parse_float=str)  # decimal text, read exactly by as_rational
     except FileNotFoundError:
         raise InputError(f"model file {path} does not exist") from None
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, ValueError) as exc:  # ValueError: Python's int limit
         raise InputError(f"{path} is not valid TOML: {exc}") from None
+    except OSError as exc:
+        raise InputError(f"cannot read the model file {path}: {exc.strerror or exc}") from None
     unknown = sorted(set(doc) - _TOP)
     if unknown:
         raise InputError(f"{path}: unknown key(s) {', '.join(unknown)} (allowed: {', '.join(sorted(_TOP))})")
     name = str(doc.get("name", os.path.splitext(os.path.basename(path))[0]))
     if "matrices" in doc:
-        return _toml_matrices(path, doc, name, digits, load)
+        return _toml_matrices(path, doc, name, digits, load, allow_outside)
     N = doc.get("dofs")
     if N is not None and (isinstance(N, bool) or not isinstance(N, int) or N < 1):
         raise InputError(f"{path}: dofs must be a positive integer, got {N!r}")
@@ -179,7 +187,7 @@ def from_toml(path, digits=None, *, load=None):
         dofs = tuple(_dof(path, what, d, N) for d in dofs)
         if len(dofs) == 2 and dofs[0] == dofs[1]:
             raise InputError(f"{path}: {what}: a spring between DOF {dofs[0]} and itself")
-        kq = as_rational(_need(path, "spring", k, sp, "k"), f"{path}: {what}: k", positive=True)
+        kq = as_rational(_need(path, "spring", k, sp, "k"), f"{path}: {what}: k", positive=True, bounded=True)
         Ke = fe.spring(kq) if len(dofs) == 2 else DomainMatrix([[kq]], (1, 1), QQ)
         elements.append(Element(number(sp.get("element"), what), dofs, Ke,
                                 DomainMatrix.zeros(Ke.shape, QQ).to_dense(), (("k", kq),), "spring"))
@@ -187,7 +195,7 @@ def from_toml(path, digits=None, *, load=None):
         ms = _table(path, "mass", k, ms)
         what = f"[[mass]] #{k + 1}"
         d = _dof(path, what, _need(path, "mass", k, ms, "dof"), N)
-        mq = as_rational(_need(path, "mass", k, ms, "m"), f"{path}: {what}: m", positive=True)
+        mq = as_rational(_need(path, "mass", k, ms, "m"), f"{path}: {what}: m", positive=True, bounded=True)
         elements.append(Element(number(ms.get("element"), what), (d,), DomainMatrix([[QQ(0)]], (1, 1), QQ),
                                 DomainMatrix([[mq]], (1, 1), QQ), (("m", mq),), "mass"))
     for k, dp in enumerate(doc.get("damper", [])):
@@ -197,18 +205,18 @@ def from_toml(path, digits=None, *, load=None):
         if not isinstance(dofs, list) or len(dofs) not in (1, 2):
             raise InputError(f"{path}: {what}: dofs must be [dof] (to ground) or [dof1, dof2], got {dofs!r}")
         dofs = tuple(_dof(path, what, d, N) for d in dofs)
-        cq = as_rational(_need(path, "damper", k, dp, "c"), f"{path}: {what}: c", positive=True)
+        cq = as_rational(_need(path, "damper", k, dp, "c"), f"{path}: {what}: c", positive=True, bounded=True)
         C_parts.append((dofs, fe.spring(cq) if len(dofs) == 2 else DomainMatrix([[cq]], (1, 1), QQ)))
     for k, ld in enumerate(doc.get("load", [])):
         ld = _table(path, "load", k, ld)
         what = f"[[load]] #{k + 1}"
         d = _dof(path, what, _need(path, "load", k, ld, "dof"), N)
-        loads.append((d, as_rational(_need(path, "load", k, ld, "value"), f"{path}: {what}: value")))
+        loads.append((d, as_rational(_need(path, "load", k, ld, "value"), f"{path}: {what}: value", bounded=True)))
     by_number = {e.number: e for e in elements}
     for k, ll in enumerate(doc.get("line_load", [])):
         ll = _table(path, "line_load", k, ll)
         what = f"[[line_load]] #{k + 1}"
-        q = as_rational(_need(path, "line_load", k, ll, "q"), f"{path}: {what}: q")
+        q = as_rational(_need(path, "line_load", k, ll, "q"), f"{path}: {what}: q", bounded=True)
         els = _need(path, "line_load", k, ll, "elements")
         if not isinstance(els, list) or not els:
             raise InputError(f"{path}: {what}: elements must be a non-empty list of beam element numbers")
@@ -225,23 +233,31 @@ def from_toml(path, digits=None, *, load=None):
     named = {d for e in elements for d in e.dofs} | {d for d, _ in loads} | {d for ds, _ in C_parts for d in ds}
     N = N if N is not None else max(named)
     touched = {d for e in elements for d in e.dofs}
-    loose = [d for d in range(1, N + 1) if d not in touched]
+    # the first loose DOF lie within len(touched) + 10 of 1, however large N is (dofs = 10**11)
+    loose = [] if len(touched) >= N else \
+        [d for d in range(1, min(N, len(touched) + 10) + 1) if d not in touched][:10]
     if loose:
         raise UnknownDOFError(f"{path}: DOF {', '.join(map(str, loose[:10]))}{' ...' if len(loose) > 10 else ''} "
                               f"of 1..{N} belong to no chain, spring or mass (check the DOF numbering)")
     if load:
         if loads:
             raise InputError(f"{path}: the file has [[load]] tables and other point loads were given too")
-        loads = [(_dof(path, "a load", d, N), as_rational(v, f"load on DOF {d}")) for d, v in load.items()]
+        loads = [(_dof(path, "a load", d, N), as_rational(v, f"load on DOF {d}", bounded=True))
+                 for d, v in load.items()]
     if not loads:
         raise InputError(f"{path}: no [[load]] or [[line_load]]: the structure is not excited")
     lab = tuple(labels.get(d, f"DOF {d}") for d in range(1, N + 1))
     C = [([d for d in ds], Ce) for ds, Ce in C_parts]
-    return from_elements(N, elements, loads, C_parts=C, labels=lab, name=name)
+    s = from_elements(N, elements, loads, C_parts=C, labels=lab, name=name)
+    if s.f.is_zero_matrix:
+        raise InputError(f"{path}: the loads add up to zero: the structure is not excited")
+    check_physical(s.M, s.K, path)  # e.g. EI1 + EI2 xi < 0 somewhere makes K indefinite
+    return s
 
 
-def _toml_matrices(path, doc, name, digits, load):
+def _toml_matrices(path, doc, name, digits, load, allow_outside=False):
     base = os.path.dirname(os.path.abspath(path))
+    real_base = os.path.realpath(base)
     mt = doc["matrices"]
     if not isinstance(mt, dict):
         raise InputError(f"{path}: [matrices] must be a table of file names")
@@ -253,16 +269,19 @@ def _toml_matrices(path, doc, name, digits, load):
         raise InputError(f"{path}: with [matrices] only 'name' and [[load]] are allowed, found {', '.join(other)}")
 
     def read(rel, what):
-        import numpy as np
         if not isinstance(rel, str):
             raise InputError(f"{path}: [matrices] {what} must be a file name, got {rel!r}")
         p = os.path.join(base, rel)
+        real = os.path.realpath(p)  # symbolic links followed: a link out of the folder is outside
+        if not allow_outside and os.path.commonpath([real_base, real]) != real_base:
+            raise InputError(f"{path}: [matrices] {what}: {rel!r} lies outside the model's folder {base} "
+                             "(pass allow_outside=True, or --allow-outside, to read it)")
         ext = os.path.splitext(p)[1].lower()
         try:
             if ext == ".mtx":
                 return mmread(p)
             if ext == ".npy":
-                return np.load(p, allow_pickle=False)
+                return read_npy(p)
         except FileNotFoundError:
             raise InputError(f"{path}: [matrices] {what}: file {p} does not exist") from None
         raise InputError(f"{path}: [matrices] {what}: {rel!r} must be a .mtx or .npy file")

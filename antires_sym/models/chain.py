@@ -124,7 +124,7 @@ def beam_elements(nodes, EI1, EI2, L, m0, *, first=1, mass_model="consistent", n
         except TypeError:  # an unhashable value: converted below, and rejected there
             vals = None
         if vals is None:
-            vals = tuple(as_rational(v, f"{name}: {k} of element {first + j}")
+            vals = tuple(as_rational(v, f"{name}: {k} of element {first + j}", bounded=True)
                          for v, k in zip(raw, ("EI1", "EI2", "L", "m0"), strict=True))
             try:
                 seen[raw] = vals
@@ -141,6 +141,11 @@ def beam_elements(nodes, EI1, EI2, L, m0, *, first=1, mass_model="consistent", n
         keep = [a for a, d in enumerate(dofs) if d != 0]
         if not keep:
             raise InputError(f"{name}, element {first + j}: every DOF is fixed")
+        free = [dofs[a] for a in keep]
+        if len(set(free)) != len(free):  # a node joined to itself, or one DOF used twice
+            twice = sorted({d for d in free if free.count(d) > 1})
+            raise InputError(f"{name}, element {first + j}: joins node {nodes[j]} to node {nodes[j + 1]}, "
+                             f"which share DOF {', '.join(map(str, twice))}: a beam element needs two distinct nodes")
         if len(keep) < 4:
             Ke, Me = _restrict(Ke, keep), _restrict(Me, keep)
         props = tuple(zip(("EI1", "EI2", "L", "m0"), vals, strict=True))

@@ -1,4 +1,4 @@
-"""The 44-DOF elastic line helicopter model (Rutkowski), exactly as in SPEC §2.
+"""The 44-DOF elastic line helicopter model (Rutkowski), exactly as in docs/model.md §2.
 
 Rotor: beam elements 1-10 on DOF 2j-1 .. 2j+2, one continuous line of two
 blades (R = 25 ft) through the hub at rotor node 6 (DOF 11, 12), with the
