@@ -78,7 +78,7 @@ from .design import Design
 from .errors import InputError, NotSupportedError, PrecisionError, ResonanceError, UnknownElementError
 from .impedance import Receptance
 from .model import PROPERTIES
-from .modification import Modification, _rank_factor
+from .modification import Modification, _rank_factor, design_value
 from .rational import as_rational
 from .roots import _MAX_BITS
 from .sensitivity import _dH
@@ -595,7 +595,8 @@ def _evaluate(ctx, point, s, host, guard, c, d):
                 if deriv is None:
                     deriv = _WDerivative(host, d, s, w, ctx.dofs)
                     margin = _Margins(guard, d, w, ctx.margins) if guard is not None else None
-                extra["designed"] = _designed(d, s, cr.value, dps)
+                # from the certified root, not its dps-digit text (as alpha/beta: near alpha = -1 they differ)
+                extra["designed"] = _designed(d, s, design_value(r, resp.lower, dps), dps)
                 extra["sensitivity"] = deriv.at(k, cr, resp, dps)
                 if margin is not None:
                     extra["margin"], extra["resonance"] = margin.at(cr)
