@@ -150,6 +150,7 @@ class Appendant:
         if len(labels) != n:
             raise InputError(f"{self.name}: {len(labels)} labels for {n} DOF")
         object.__setattr__(self, "labels", tuple(labels))
+        object.__setattr__(self, "_condensed", {})  # w -> Y_II^-1 Y_IB (not a field: not compared)
 
     @property
     def n(self):
@@ -185,6 +186,28 @@ class Appendant:
         I = [k - 1 for k in self.interior]
         B = [a - 1 for a, _ in self.boundary]
         return Y.extract(I, I), Y.extract(I, B), Y.extract(B, I), Y.extract(B, B)
+
+    def condensation(self, w):
+        """S = Y_II^-1 Y_IB at w (interior x boundary, boundary order): u_I = -S x_B (Eq. 34).
+
+        Solved once per w and kept (the last two frequencies): H_BB, the
+        interior's numerators and the sensitivities all need it, and for a
+        long appendant it is a large exact solve.
+
+        Raises
+        ------
+        ResonanceError
+            Y_II is singular: the interior, clamped at the boundary, resonates.
+        """
+        w = as_rational(w, "excitation frequency w", positive=True)
+        if w not in self._condensed:
+            YII, YIB, _, _ = self.partition(w)
+            S = solve(YII, YIB, what=f"Y_II of {self.name} at w={w} rad/s (its interior, clamped at the "
+                                     "boundary, resonates: H_BB is unbounded)")
+            while len(self._condensed) >= 2:
+                self._condensed.pop(next(iter(self._condensed)))
+            self._condensed[w] = S
+        return self._condensed[w]
 
     def scaled(self, beta):
         """The appendant with beta M_A, beta K_A, beta C_A (Eq. 37), beta > 0."""
@@ -415,9 +438,7 @@ def boundary_impedance(appendant, w):
     YII, YIB, YBI, YBB = appendant.partition(w)
     if YII.shape[0] == 0:
         return YBB
-    S = solve(YII, YIB, what=f"Y_II of {appendant.name} at w={as_rational(w)} rad/s (its interior, "
-                             "clamped at the boundary, resonates: H_BB is unbounded)")
-    return YBB - YBI * S
+    return YBB - YBI * appendant.condensation(w)
 
 
 def _entries(appendants):

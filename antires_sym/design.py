@@ -37,9 +37,10 @@ from .errors import InputError, NotSupportedError, UnknownDOFError
 from .impedance import Receptance, receptance_columns_float, solve
 from .leverrier import EXACT, FLOAT, resolvent
 from .models.helicopter import FUSELAGE_DOFS
-from .modification import Antiresonance, FloatResponse, _rank_factor, design_value
+from .modification import Antiresonance, FloatResponse, Numerators, _rank_factor, design_value
 from .rational import as_rational
 from .response import ComplexRationalResponse, RationalResponse
+from .roots import poly_from_coeffs
 
 __all__ = ["beta", "Design", "design_appendant", "Reduction", "reduction"]
 
@@ -163,26 +164,41 @@ class Design:
         G = F * RBd.extract(idx, list(range(n))) * C
         wr = F * x0.extract(idx, [0])
         Delta, U = resolvent(G.to_field(), wr, EXACT)
-        P = (RBd * C * U).to_list()                           # coefficient of beta^(j+1) is -P[:, j]
         x0l = [row[0] for row in x0.to_list()]
-        coeffs = []
-        for k in range(structure.N):
-            coeffs.append([x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - P[k][j - 1] for j in range(1, r + 1)])
-        pos = {d: k for k, d in enumerate(range(1, structure.N + 1))}
+        Rrows, CUl = RBd.to_list(), (C * U).to_list()       # coefficient of beta^(j+1) of row k: -(R[k, B] C U)_j
+        host = {}
+
+        def host_row(k):  # numerator of host DOF k + 1, built when first needed
+            if k not in host:
+                Pk = [sum((Rrows[k][i] * CUl[i][j] for i in range(n)), K.zero) for j in range(r)]
+                host[k] = [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - Pk[j - 1] for j in range(1, r + 1)]
+            return host[k]
+
         labels = list(structure.labels)
+        parts = []  # (appendant, first index, count): the interior DOF follow the host's
         for a in (self.appendant,) + (fixed or ()):
-            coeffs.extend(_interior_numerators(a, w, coeffs, pos))
+            parts.append(_Interior(a, w, len(labels), host_row))
             labels.extend(f"{a.name}: {a.labels[k - 1]}" for k in a.interior)
+
+        def row(k):
+            if k < structure.N:
+                return host_row(k)
+            part = next(p for p in parts if p.first <= k < p.first + p.count)
+            return part.row(k - part.first)
+
         fields = dict(lower=QQ(0), rank=r, formal_degree=n, labels=tuple(labels),
                       description=f"{self.describe()} on {structure.name}, w = {w} rad/s")
         if K != QQ:  # damped host: g_k and Delta over QQ_I, kept as (real, imaginary) QQ polynomials
+            coeffs = [row(k) for k in range(len(labels))]
             def pair(c):  # an interior numerator can hold plain QQ zeros beside QQ_I values
                 return (Poly.from_list([getattr(v, "x", v) for v in c][::-1], beta, domain=QQ),
                         Poly.from_list([getattr(v, "y", QQ(0)) for v in c][::-1], beta, domain=QQ))
             return ComplexRationalResponse(param=beta, Delta=pair(Delta), g=tuple(pair(c) for c in coeffs),
                                            **fields)
-        g = tuple(Poly.from_list(c[::-1], beta, domain=QQ) for c in coeffs)
-        return RationalResponse(param=beta, Delta=Poly.from_list(Delta[::-1], beta, domain=QQ), g=g,
+        # numerators built on first access: an appendant of hundreds of elements has as many interior
+        # DOF, each a combination of big rationals, and a design usually asks for one host DOF
+        g = Numerators(len(labels), lambda k: poly_from_coeffs(row(k), beta))
+        return RationalResponse(param=beta, Delta=poly_from_coeffs(Delta, beta), g=g,
                                 engine=getattr(Rc, "engine", ""), **fields)
 
     def response_float(self, structure, w):
@@ -246,25 +262,32 @@ class Design:
         return out
 
 
-def _interior_numerators(a, w, coeffs, pos):
-    """Numerators of u_I = -Y_II^-1 Y_IB x_B (Eq. 34) from the boundary numerators."""
-    YII, YIB, _, _ = a.partition(w)
-    if YII.shape[0] == 0:
-        return []
-    S = solve(YII, YIB, what=f"Y_II of {a.name} at w={w} rad/s (its interior, clamped at the "
-                              "boundary, resonates: H_BB is unbounded)").to_list()
-    rows = []
-    hosts = a.host_dofs
-    deg = len(coeffs[0])
-    for Srow in S:
-        c = [QQ(0)] * deg
-        for b, h in enumerate(hosts):
+class _Interior:
+    """Numerators of an appendant's interior, u_I = -Y_II^-1 Y_IB x_B (Eq. 34), from the boundary ones.
+
+    Y_II^-1 Y_IB is solved when the first interior DOF is asked for (a long appendant's interior
+    is a large exact solve), and each row is built when asked for.
+    """
+
+    def __init__(self, a, w, first, host_row):
+        self.a, self.w, self.first, self.count, self.host_row = a, w, first, len(a.interior), host_row
+        self._S = None
+
+    def row(self, t):
+        a = self.a
+        if self._S is None:
+            self._S = a.condensation(self.w).to_list()
+        Srow = self._S[t]
+        c = None
+        for b, h in enumerate(a.host_dofs):
             if Srow[b] == 0:
                 continue
-            for j, v in enumerate(coeffs[pos[h]]):
+            hb = self.host_row(h - 1)
+            if c is None:
+                c = [QQ(0)] * len(hb)
+            for j, v in enumerate(hb):
                 c[j] -= Srow[b] * v
-        rows.append(c)
-    return rows
+        return c if c is not None else [QQ(0)] * len(self.host_row(0))
 
 
 def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptance=None):

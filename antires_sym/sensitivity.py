@@ -55,10 +55,10 @@ import flint
 import mpmath
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
+from sympy.polys.matrices._dfm import DFM
 
 from . import fe
 from .errors import InputError, NotSupportedError, PrecisionError
-from .impedance import solve
 from .rational import as_rational
 from .roots import _MAX_BITS, offset, refine, to_flint
 
@@ -197,9 +197,19 @@ def _dH(appendant, w, dY):
     I = [k - 1 for k in appendant.interior]
     if not I:
         return dY.extract(Bl, Bl)
-    Y = appendant.impedance(w)
-    S = solve(Y.extract(I, I), Y.extract(I, Bl), what=f"Y_II of {appendant.name} at w={w}")
+    order = sorted(range(len(appendant.boundary)), key=lambda b: appendant.boundary[b][1])
+    S = appendant.condensation(w)  # solved once per w for H_BB, the interior and every derivative
+    S = S.extract(list(range(S.shape[0])), order)
     dBB, dBI, dIB, dII = dY.extract(Bl, Bl), dY.extract(Bl, I), dY.extract(I, Bl), dY.extract(I, I)
+    if S.domain.is_QQ and dY.domain.is_QQ:
+        # over a common denominator each: integer products in C (flint's fmpz_mat), one division at
+        # the end, instead of n_I^2 |B| products of big rationals (a long beam's interior)
+        Sn, d = S.to_dfm().rep.numer_denom()
+        Dn, e = dII.to_dfm().rep.numer_denom()
+        nB = S.shape[1]
+        quad = DomainMatrix.from_rep(DFM(flint.fmpq_mat(Sn.transpose() * (Dn * Sn)) / (d * d * e), (nB, nB), QQ))
+        St = S.transpose()
+        return dBB - dBI * S - St * dIB + quad
     St = S.transpose()
     return dBB - dBI * S - St * dIB + St * dII * S
 
