@@ -87,6 +87,26 @@ def test_zeros_on_a_beam_design(capsys, heli):
     assert "beta = 0.893914" in d["design"]
 
 
+def test_zeros_with_an_absorber(capsys, heli):
+    """An undamped absorber (k, m) pins its host DOF at w^2 = k/m whatever the host (H_BB is infinite there):
+    lambda = 3600, w = 60 is an exact antiresonance of DOF 33 with the absorber, and not without it."""
+    status, out, _ = run(capsys, "zeros", "--dof", "33", "--absorber", "33:3600:1", "--range", "50", "70",
+                         "--dps", "12", "--json")
+    assert status == 0
+    d = json.loads(out)
+    def sixty(doc):
+        return [a for a in doc["antiresonances"] if Fraction(a["w"]) == 60]
+    assert len(sixty(d)) == 1 and "absorber on DOF 33 attached" in d["design"]
+    # scaled by beta = 2 (k and m doubled): the same k/m, the same pinned frequency, other poles
+    status, out2, _ = run(capsys, "zeros", "--dof", "33", "--absorber", "33:3600:1", "--beta", "2", "--range",
+                          "50", "70", "--dps", "12", "--json")
+    d2 = json.loads(out2)
+    assert status == 0 and len(sixty(d2)) == 1 and "beta = 2" in d2["design"]
+    assert d2["denominator"] != d["denominator"]
+    status, out3, _ = run(capsys, "zeros", "--dof", "33", "--range", "50", "70", "--dps", "12", "--json")
+    assert sixty(json.loads(out3)) == []
+
+
 def test_zeros_damped(capsys):
     status, out, _ = run(capsys, "zeros", "--dof", "31", "--damping", "--range", "20", "60", "--json", "--dps", "10")
     assert status == 0
@@ -119,7 +139,8 @@ def test_zeros_identically_zero(capsys):
     (["--dof", "31", "--alpha", "-0.5"], "--elements and --alpha"),
     (["--dof", "31", "--elements", "12", "--alpha", "-1"], "--alpha must be > -1"),
     (["--dof", "31", "--elements", "99", "--alpha", "0.1"], "element 99"),
-    (["--dof", "31", "--beta", "2"], "--beta scales a --beam"),
+    (["--dof", "31", "--beta", "2"], "--beta scales one appendant"),
+    (["--dof", "31", "--point-mass", "33:1", "--spring", "31:5", "--beta", "2"], "got 2"),
     (["--dof", "31", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "1", "--beta", "-1"], "--beta"),
     (["--dof", "31", "--range", "10", "abc"], "frequency range"),
     (["--dof", "31", "--range", "10", "5"], "empty frequency range"),

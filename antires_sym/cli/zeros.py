@@ -4,7 +4,16 @@ import json
 
 from ..errors import InputError, InvalidValueError
 from ..rational import as_rational
-from ._common import beam_arg, beam_options, coeffs, dof_arg, model_file, model_options, plot_option, write_plot
+from ._common import (
+    appendant_options,
+    appendants_arg,
+    coeffs,
+    dof_arg,
+    model_file,
+    model_options,
+    plot_option,
+    write_plot,
+)
 
 
 def add_parser(subparsers):
@@ -14,8 +23,9 @@ def add_parser(subparsers):
                     "an exact rational function of lambda = w^2, common factors cancelled: every antiresonance "
                     "frequency and natural frequency certified, the cancelled pairs (modes the load does not "
                     "excite or DOF k does not see) listed apart.  On the built-in helicopter, a --model file, "
-                    "a Method 1 design (--elements E ... --alpha A) or a beam attached and scaled by beta "
-                    "(--beam ... --beta B).")
+                    "a Method 1 design (--elements E ... --alpha A), appendants attached as given (Method 2: "
+                    "--beam, --absorber, --spring, --point-mass, repeatable) or one appendant scaled by beta "
+                    "(Method 3: --beta B).")
     pz.add_argument("--dof", required=True, help="the response DOF k (1-based, as in the paper, or a label such as "
                                                   "1001:3)")
     pz.add_argument("--input", default=None, metavar="J",
@@ -33,9 +43,11 @@ def add_parser(subparsers):
     pz.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
                     help="the property --alpha scales (default stiffness)")
     pz.add_argument("--alpha", default=None, help="the design's alpha (> -1; decimal text read exactly)")
-    beam_options(pz, required=False)
+    appendant_options(pz)
     pz.add_argument("--beta", default=None,
-                    help="scale of the --beam (beta EI, beta m0; > 0; default 1: the beam as given, Method 2)")
+                    help="scale of the one appendant given (--beam: beta EI, beta m0; --absorber, --spring, "
+                         "--point-mass: beta times its stiffness and mass; > 0); without --beta every appendant "
+                         "is attached as given (Method 2)")
     plot_option(pz, "|x_k(w)| with the exact antiresonances, resonances and cancelled pairs marked "
                     "(the unmodified structure beside a design)")
     model_options(pz)
@@ -64,14 +76,15 @@ def build(args):
         els = ", ".join(str(e) for e in args.elements)
         what.append(f"{args.property} of element{'s' if len(args.elements) > 1 else ''} {els} scaled by (1 + alpha), "
                     f"alpha = {args.alpha.strip()}")
-    if args.beta is not None and args.beam is None:
-        raise InputError("--beta scales a --beam (give --beam W1,T1:W2,T2 --EI EI --mass M0)")
-    if args.beam is not None:
-        b = beam_arg(s, args)
-        beta = as_rational(args.beta if args.beta is not None else 1, "--beta", positive=True)
-        s = assemble_coupled(s, [(b, beta)])
-        what.append(f"{b.name} (EI = {args.EI}, m0 = {args.mass}) scaled by beta = "
-                    f"{args.beta.strip() if args.beta is not None else 1}")
+    apps = appendants_arg(s, args)
+    if args.beta is not None and len(apps) != 1:
+        raise InputError(f"--beta scales one appendant: give exactly one of --beam, --absorber, --spring or "
+                         f"--point-mass (got {len(apps)})")
+    if apps:
+        beta = as_rational(args.beta, "--beta", positive=True) if args.beta is not None else 1
+        s = assemble_coupled(s, [(a, beta) for a in apps])
+        what.append("; ".join(a.name for a in apps) + (f" scaled by beta = {args.beta.strip()}"
+                                                        if args.beta is not None else " attached"))
     return s, (original if what else None), "; ".join(what)
 
 
