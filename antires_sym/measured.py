@@ -403,7 +403,7 @@ class Receptances:
             self.check_lines(self.missing(self.dofs, need, reciprocity))
             raise MissingDataError(f"{self.name}: no response DOF has every entry R[i, j] for j in "
                                    f"{', '.join(need)}" + _missing_text(self, self.dofs, need, reciprocity))
-        return MeasuredReceptance(self, rows, f, reciprocity)
+        return MeasuredReceptance(self, rows, f, reciprocity, needed=need)
 
 
 def _missing_text(data, rows, cols, reciprocity):
@@ -464,12 +464,13 @@ class MeasuredReceptance:
     all.  ``used`` collects the measured pairs read, for :func:`data_sensitivity`.
     """
 
-    def __init__(self, data, rows, load, reciprocity=False):
+    def __init__(self, data, rows, load, reciprocity=False, *, needed=None):
         self.data = data
         self.w = data.w
         self.load = dict(load)
         self.reciprocity = reciprocity
-        self.structure = MeasuredDOFs(data, rows, reciprocity, list(load))
+        # needed: the columns the host was built for, named when a DOF's row lacks one of them
+        self.structure = MeasuredDOFs(data, rows, reciprocity, list(needed or load))
         self.domain = QQ_I if data.complex else QQ
         self.used = set()
         self.reciprocal = set()  # (i, j) taken as R[j, i]
