@@ -13,6 +13,8 @@ means *fixed* (clamped, grounded): the element matrices lose those rows and
 columns.  ``beam_chain`` generates the common case, a uniform chain.
 """
 
+from collections.abc import Sequence
+
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
@@ -21,7 +23,8 @@ from ..errors import InputError, InvalidValueError, UnknownDOFError
 from ..model import Element, Structure
 from ..rational import as_rational
 
-__all__ = ["sparse_matrix", "sparse_vector", "beam_elements", "from_elements", "beam_chain"]
+__all__ = ["sparse_matrix", "sparse_vector", "beam_elements", "from_elements", "beam_chain", "ChainTable",
+           "beam_chain_float"]
 
 
 def sparse_matrix(N, parts):
@@ -215,3 +218,143 @@ def beam_chain(n_elements, EI1="1500000", EI2=0, L=4, m0=1, *, clamped=True, loa
     kind = "cantilever" if clamped else "free-free beam"
     return from_elements(N, elements, f, labels=labels,
                          name=name or f"{kind} of {n_elements} elements ({N} DOF)")
+
+
+# -- large chains for the float path ---------------------------------------------------------
+
+class _Lazy(Sequence):
+    """A read-only sequence whose items are made on access (a chain's labels, its element table)."""
+
+    def __init__(self, n, item):
+        self._n, self._item = n, item
+
+    def __len__(self):
+        return self._n
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return tuple(self._item(i) for i in range(*k.indices(self._n)))
+        if k < 0:
+            k += self._n
+        if not 0 <= k < self._n:
+            raise IndexError(k)
+        return self._item(k)
+
+
+class ChainTable:
+    """A uniform beam chain's DOF numbering and element table, without its assembled matrices.
+
+    What the float path (:mod:`antires_sym.sparse`) and Methods 1-3 ask of a
+    structure besides M, K and f -- ``N``, ``dof_index``, ``labels``,
+    ``element(n)``, ``modification_matrix`` (exact, element-sized) -- for a
+    chain too large to assemble exactly (N = 10^6: the exact assembly alone
+    takes about half a minute).  Elements are made on demand, exactly as
+    :func:`beam_chain` makes them (same numbering, fixed DOF removed).
+    """
+
+    damped = False
+
+    def __init__(self, n_elements, EI1, EI2, L, m0, clamped, mass_model, name):
+        self.n_elements, self.clamped, self.mass_model = n_elements, clamped, mass_model
+        self.values = (EI1, EI2, L, m0)
+        self.N = 2 * n_elements + (0 if clamped else 2)
+        self.name = name
+        first = 1 if clamped else 0
+        self.labels = _Lazy(self.N, lambda k: f"node {k // 2 + first} {('w', 'theta')[k % 2]}")
+        self.elements = _Lazy(n_elements, lambda k: self.element(k + 1))
+
+    def _node(self, i):
+        if self.clamped:
+            return (0, 0) if i == 0 else (2 * i - 1, 2 * i)
+        return (2 * i + 1, 2 * i + 2)
+
+    def dof_index(self, dof):
+        """0-based index of a 1-based DOF, checked (as :meth:`Structure.dof_index`)."""
+        if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= self.N:
+            raise UnknownDOFError(f"DOF {dof!r} is not a DOF of {self.name} (DOF are 1..{self.N})")
+        return dof - 1
+
+    def element(self, number):
+        """Element ``number`` (1..n_elements), exact, as in :func:`beam_chain`."""
+        from ..errors import UnknownElementError
+
+        if isinstance(number, bool) or not isinstance(number, int) or not 1 <= number <= self.n_elements:
+            raise UnknownElementError(f"element {number!r} is not an element of {self.name} "
+                                      f"(elements: 1..{self.n_elements})")
+        EI1, EI2, L, m0 = self.values
+        return beam_elements([self._node(number - 1), self._node(number)], EI1, EI2, L, m0, first=number,
+                             mass_model=self.mass_model, name="beam chain")[0]
+
+    modification_matrix = Structure.modification_matrix  # the same D from the same element table
+
+
+def beam_chain_float(n_elements, EI1="1500000", EI2=0, L=4, m0=1, *, clamped=True, load="tip", q=1,
+                     mass_model="consistent", name=None):
+    """The chain of :func:`beam_chain` assembled in float64, directly as SciPy sparse matrices.
+
+    For the float path only (:mod:`antires_sym.sparse`): the exact element
+    matrices are rounded once to float64 and scattered with NumPy straight
+    into the seven diagonals of the band (16 strided additions), so N = 10^6
+    takes a fraction of a second instead of the exact assembly's half minute.  Exact work
+    uses :func:`beam_chain`.  Each entry differs from ``SparseModel.from_structure
+    (beam_chain(...))``'s by at most the rounding of the sum of two rounded
+    element entries (a few units in the last place).
+
+    Returns
+    -------
+    antires_sym.sparse.SparseModel
+        ``structure`` is a :class:`ChainTable` (numbering, labels, element
+        table), M and K are CSC float64, f an array.
+
+    Examples
+    --------
+    >>> m = beam_chain_float(3)
+    >>> m.N, m.K.shape, m.structure.element(2).dofs
+    (6, (6, 6), (1, 2, 3, 4))
+    """
+    import numpy as np
+    import scipy.sparse
+
+    from ..sparse import SparseModel
+
+    if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 1:
+        raise InvalidValueError(f"n_elements must be an integer >= 1, got {n_elements!r}")
+    vals = tuple(as_rational(v, k) for v, k in zip((EI1, EI2, L, m0), ("EI1", "EI2", "L", "m0"), strict=True))
+    try:
+        Ke = fe.beam_stiffness(vals[0], vals[1], vals[2])
+        Me = fe.beam_mass(vals[3], vals[2], mass_model)
+    except InvalidValueError as exc:
+        raise InvalidValueError(f"beam chain: {exc}") from None
+    table = ChainTable(n_elements, *vals, clamped, mass_model,
+                       name or f"{'cantilever' if clamped else 'free-free beam'} of {n_elements} elements "
+                               f"({2 * n_elements + (0 if clamped else 2)} DOF, float)")
+    N = table.N
+    first = 1 if clamped else 0                     # element 1 of a cantilever has its first node clamped
+
+    def assemble(Ae):
+        # scatter straight into the 7 diagonals (scipy's DIA layout: entry (i, i + d) at data[d, i + d]);
+        # element j (0-based) puts local (a, b) at (2j + a, 2j + b), shifted by -2 when clamped
+        a_loc = np.array(Ae.to_Matrix().tolist(), dtype=float)
+        shift = -2 if clamped else 0
+        data = np.zeros((7, N))
+        for a in range(4):
+            for b in range(4):
+                j0 = first if clamped and (a < 2 or b < 2) else 0
+                start = 2 * j0 + shift + b
+                data[b - a + 3, start:2 * n_elements + shift + b:2] += a_loc[a, b]
+        A = scipy.sparse.dia_matrix((data, np.arange(-3, 4)), shape=(N, N)).tocsr()
+        # symmetric: the CSR arrays of A are the CSC arrays of A^T = A (no transposing conversion)
+        return scipy.sparse.csc_matrix((A.data, A.indices, A.indptr), shape=(N, N))
+
+    dofs = np.arange(n_elements)[:, None] * 2 + np.arange(4)[None] + (-2 if clamped else 0)
+    f = np.zeros(N)
+    if load == "tip":
+        f[N - 2] = float(as_rational(q, "q"))
+    elif load == "uniform":
+        fl = np.array([float(v) for v in fe.line_load(q, vals[2])])
+        np.add.at(f, dofs[dofs[:, 0] >= 0].ravel(), np.tile(fl, int((dofs[:, 0] >= 0).sum())))
+        if clamped:  # the first element's free end: its node-1 entries
+            f[0:2] += fl[2:]
+    else:
+        raise InputError(f"load must be 'tip' or 'uniform', got {load!r}")
+    return SparseModel(table, assemble(Me), assemble(Ke), None, f)
