@@ -26,7 +26,6 @@ engine's certified values.
 
 import mpmath
 import numpy as np
-import scipy.linalg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
@@ -428,6 +427,8 @@ def resonances(structure, lo=0.0, hi=np.inf, *, dof=None, rtol=1e-6, exact=True)
             else natural_frequencies(s, dps=15, **band)
         return np.array(sorted(float(f) for f in found if isinstance(f, Frequency)))
     K, M, _, f = _float_matrices(structure)
+    import scipy.linalg  # lazily: a figure without float resonances does not load SciPy
+
     lam, phi = scipy.linalg.eig(K, M)
     keep = np.isfinite(lam) & (np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam.real)))
     lam, phi = lam[keep].real, phi[:, keep].real
@@ -704,6 +705,23 @@ def _sci(x, n=4):
     return mpmath.nstr(x, n, min_fixed=0, max_fixed=0).replace("e+", "e")
 
 
+def _paper_axes():
+    """One Axes on a Figure of the default size without a layout engine (see :func:`_fit`)."""
+    return Figure(figsize=(8.0, 4.5)).add_subplot()
+
+
+def _fit(ax):
+    """Fixed margins for a single-Axes figure of 8 x 4.5 in, the top one from the title's lines.
+
+    The paper's ten figures share one shape, so their margins are known in
+    advance: a layout engine (constrained layout) would measure every text
+    for each figure before drawing it, which costs as much as the drawing.
+    """
+    lines = ax.get_title().count("\n") + 1 if ax.get_title() else 0
+    ax.figure.subplots_adjust(left=0.095, right=0.985, bottom=0.12, top=0.97 - 0.052 * lines)
+    return ax.figure
+
+
 def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
     """The paper's Figs. 5-8 and the design curves behind them, as Figures.
 
@@ -724,6 +742,17 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
         ``fig7_beta``, ``fig8_beta`` (abs(x_k) against the design parameter),
         ``fig6_frf``, ``fig7_frf``, ``fig8_frf`` (abs(x_k(w)) before and after).
         Titles give the computed values beside the printed ones.
+
+    Notes
+    -----
+    The frequency responses mark their resonances and antiresonances from
+    float64 (``frequency_response(..., exact=False)``: the bordered pencil,
+    within ~1e-12 rad/s of the exact frequencies on these models); the exact
+    markers would cost three times the rest of the figures (the certified
+    spectra of six 44- and 50-DOF pencils), and ``antires zeros`` gives the
+    same frequencies exactly.  All ten figures share one shape, so their
+    margins are fixed (:func:`_fit`) instead of a layout engine measuring
+    every text before drawing.
     """
     from .appendant import assemble_coupled, couple
     from .design import design_appendant, reduction
@@ -742,28 +771,29 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
     shown = [r for r in red if r.percent is not None]
     dec = [r for r in shown if not r.increased]
     inc = ", ".join(f"DOF {r.dof} +{-float(r.percent):.1f} %" for r in shown if r.increased) or "no increase"
-    ax = percent_reduction(red, title=(
+    ax = percent_reduction(red, ax=_paper_axes(), title=(
         f"Fig. 5 — beam EI = 3e7, m0 = {FIG5_MASS} attached at DOF 29,30 and 37,38 ({mass_model} mass)\n"
         f"computed: reductions {min(float(r.percent) for r in dec):.1f} % … {max(float(r.percent) for r in dec):.1f} %"
         f", {inc}\npaper: {PRINTED['fig5']}"))
-    figs["fig5"] = ax.figure
+    figs["fig5"] = _fit(ax)
 
     a6 = antiresonance(s, Modification((12, 19), "stiffness"), 31, w, dps=dps)
     b6 = a6.best()
     x0 = a6.full.evaluate(0, dps)
     y6 = a6.full.evaluate(b6.value, dps)
-    ax = response_vs_dof(x0, y6, antiresonant=_zero_dofs(y6, x0, FUSELAGE_DOFS, dps),
+    ax = response_vs_dof(x0, y6, antiresonant=_zero_dofs(y6, x0, FUSELAGE_DOFS, dps), ax=_paper_axes(),
                          labels=("original", f"EI of elements 12, 19 × (1 + α), α = {_fmt(b6.value)}"),
                          title=f"Fig. 6 — elements 12 and 19 modified to make DOF 31 antiresonant\n"
                                f"computed: α = {_fmt(b6.value, 6)}, stiffness reduced by "
                                f"{-100 * float(b6.value):.1f} %\npaper: {PRINTED['fig6']}")
-    figs["fig6"] = ax.figure
-    figs["fig6_alpha"] = parameter_response(
-        a6, 31, dps=dps, title="Fig. 6 design: |x_31| against α (EI of elements 12, 19 scaled by 1 + α)").figure
+    figs["fig6"] = _fit(ax)
+    figs["fig6_alpha"] = _fit(parameter_response(
+        a6, 31, dps=dps, ax=_paper_axes(),
+        title="Fig. 6 design: |x_31| against α (EI of elements 12, 19 scaled by 1 + α)"))
     s6 = s.with_scaled((12, 19), "stiffness", mpmath.nstr(b6.value, 15))
-    figs["fig6_frf"] = frequency_response(
-        [("original", s), (f"α = {_fmt(b6.value)}", s6)], 31, lo=10,
-        title="Fig. 6 design: frequency response of DOF 31, before and after").figure
+    figs["fig6_frf"] = _fit(frequency_response(
+        [("original", s), (f"α = {_fmt(b6.value)}", s6)], 31, lo=10, ax=_paper_axes(), exact=False,
+        title="Fig. 6 design: frequency response of DOF 31, before and after"))
 
     for key, dof in (("fig7", 33), ("fig8", 35)):
         base = paper_beam(s, FIG78_MASS, mass_model)
@@ -773,18 +803,18 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
         y = a.full.evaluate(b.value, dps)
         values = dict((n, v) for n, _, v in a.designs[a.realizable.index(b)][1])
         ax = response_vs_dof(
-            x0, y, antiresonant=_zero_dofs(y, x0, FUSELAGE_DOFS, dps),
+            x0, y, antiresonant=_zero_dofs(y, x0, FUSELAGE_DOFS, dps), ax=_paper_axes(),
             labels=("original", f"beam β × (EI = 3e7, m0 = {FIG78_MASS}), β = {_fmt(b.value)}"),
             title=f"Fig. {key[-1]} — a beam added to the fuselage to make DOF {dof} antiresonant ({mass_model} mass)\n"
                   f"computed: β = {_fmt(b.value)}, EI = {_sci(values['EI'])}, m0 = {_fmt(values['m0'])}"
                   f"\npaper: {PRINTED[key]}")
-        figs[key] = ax.figure
-        figs[f"{key}_beta"] = parameter_response(
-            a, dof, dps=dps, title=f"Fig. {key[-1]} design: |x_{dof}| against β (beam β EI, β m0)").figure
+        figs[key] = _fit(ax)
+        figs[f"{key}_beta"] = _fit(parameter_response(
+            a, dof, dps=dps, ax=_paper_axes(), title=f"Fig. {key[-1]} design: |x_{dof}| against β (beam β EI, β m0)"))
         coupled = assemble_coupled(s, [(base, mpmath.nstr(b.value, 15))])
-        figs[f"{key}_frf"] = frequency_response(
-            [("original", s), (f"with the beam, β = {_fmt(b.value)}", coupled)], dof, lo=10,
-            title=f"Fig. {key[-1]} design: frequency response of DOF {dof}, before and after").figure
+        figs[f"{key}_frf"] = _fit(frequency_response(
+            [("original", s), (f"with the beam, β = {_fmt(b.value)}", coupled)], dof, lo=10, ax=_paper_axes(),
+            exact=False, title=f"Fig. {key[-1]} design: frequency response of DOF {dof}, before and after"))
     return figs
 
 
