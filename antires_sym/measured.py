@@ -246,7 +246,7 @@ class FRFData:
             where[key] = note
         if not entries:
             raise FrequencyLineError(next(iter(offline.values())))
-        return Receptances(w, entries, self.dofs, self.name, where, self.conversion, offline)
+        return Receptances(w, entries, self.dofs, self.name, where, self.conversion, offline, self, interpolate)
 
 
 def _hz(w):
@@ -317,6 +317,9 @@ class Receptances:
     lines: dict = None
     conversion: str = "exact"
     offline: dict = field(default_factory=dict)
+    origin: object = None
+    """The :class:`FRFData` these were taken from (for :meth:`MeasuredReceptance.at`)."""
+    interpolate: str = None
 
     def check_lines(self, pairs):
         """FrequencyLineError if a measured pair that would give one of ``pairs`` has no line at w."""
@@ -477,6 +480,18 @@ class MeasuredReceptance:
         self._x0 = None
         self._cols = {}
         self.solves = 0  # always 0: the host is data
+
+    def at(self, w):
+        """The same host (rows, load, reciprocity) at another excitation frequency w, from the same data.
+
+        For designs with targets at several frequencies (``antires solve``):
+        the DOF numbers stay those of this host.
+        """
+        if self.data.origin is None:
+            raise InputError(f"{self.data.name}: these receptances were given at one frequency only")
+        rec = self.data.origin.at(w, interpolate=self.data.interpolate)
+        return MeasuredReceptance(rec, self.structure.labels, self.load, self.reciprocity,
+                                  needed=self.structure._needed)
 
     def _value(self, v):
         if self.domain == QQ:

@@ -440,3 +440,13 @@ def test_hand_written_single_precision_and_even_spacing(tmp_path):
     assert rec.entries == {("7:3", "7:3"): QQ(1, 400)} and ("8:3", "7:3") in rec.offline
     with pytest.raises(FrequencyLineError, match=r"not a measured line of R\[8:3, 7:3\]"):
         rec.host({"7:3": 1}, rows=["7:3", "8:3"]).response()
+
+
+def test_host_at_another_frequency_keeps_its_dofs(tmp_path, model):
+    s = beam_chain(2)
+    data = FRFData.from_structure(s, [QQ(20), QQ(30)], dofs=(1, 2, 3, 4))
+    host = data.at(20).host({"3": 1}, columns=["1"])
+    other = host.at(30)
+    assert other.w == 30 and other.structure.labels == host.structure.labels
+    a = absorber(1, 1000, 1)
+    assert couple(other, [a]).x == couple(Receptance(s, 30), [a]).x
