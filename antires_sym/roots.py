@@ -147,6 +147,35 @@ class Root:
         m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""
         return f"{self.text}{m}"
 
+    def __reduce__(self):
+        """Pickling (for Dask workers): flint's Arb ball and factor as exact (mantissa, exponent) pairs
+        and coefficients; rebuilt with the same midpoint and factor, the radius rounded up by at most one
+        unit of its 30-bit mantissa (still an enclosure)."""
+        return (_unpickle_root, (self.value, self.text, self.radius, _acb_state(self.enclosure), self.multiplicity,
+                                 self.is_real, self.exact, [flint.fmpq(c) for c in self.factor.coeffs()], self.dps,
+                                 self.interval))
+
+
+def _arb_state(x):
+    """An arb as exact ((mid mantissa, exponent), (radius mantissa, exponent)) integers."""
+    (m, e), (rm, re) = x.mid().man_exp(), x.rad().man_exp()
+    return (int(m), int(e)), (int(rm), int(re))
+
+
+def _acb_state(z):
+    return _arb_state(z.real), _arb_state(z.imag)
+
+
+def _arb_from(state):
+    (m, e), (rm, re) = state
+    with flint.ctx.workprec(max(64, abs(m).bit_length() + 8)):  # the midpoint exactly, not rounded
+        return flint.arb((m, e), (rm, re))
+
+
+def _unpickle_root(value, text, radius, enclosure, multiplicity, is_real, exact, factor, dps, interval):
+    ball = flint.acb(_arb_from(enclosure[0]), _arb_from(enclosure[1]))
+    return Root(value, text, radius, ball, multiplicity, is_real, exact, flint.fmpq_poly(factor), dps, interval)
+
 
 def _decimal(x, dps):
     """Decimal text of an arb midpoint to dps significant digits."""

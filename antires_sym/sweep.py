@@ -1,16 +1,35 @@
 """Sweeps: the antiresonant parameter alpha*(w) or beta*(w) over a range of frequencies.
 
-For each excitation frequency w of a sweep the host is solved once
-(:class:`~antires_sym.impedance.Receptance`: R f and the receptance columns
-of every DOF the designs touch, one elimination), and every design of the
-sweep -- Method 1 modifications (:class:`~antires_sym.modification.Modification`)
-and Method 3 appendants (:class:`~antires_sym.design.Design`) -- reuses those
-columns; then each DOF's numerator g_k is cancelled against Delta and its
-roots are certified and classified exactly, as by
-:func:`~antires_sym.modification.antiresonance` at that w.  The exact structure
-(M, K over QQ) is built once for a frequency sweep; a rotor-speed sweep
-(w = n Omega, the rotor's n/rev forcing) rebuilds it at each Omega, because the
-centrifugal stiffness depends on Omega.
+At each point of a sweep every design -- Method 1 modifications
+(:class:`~antires_sym.modification.Modification`) and Method 3 appendants
+(:class:`~antires_sym.design.Design`) -- gets its exact response from the
+host's receptance at that frequency, and only the requested DOF's numerators
+g_k are built, cancelled against Delta and their roots certified and
+classified, as by :func:`~antires_sym.modification.antiresonance` at that w.
+The host's receptance comes by one of two exact routes:
+
+``solve``
+    Z(w) solved once per point (:class:`~antires_sym.impedance.Receptance`:
+    R f and the columns every design touches, one elimination), shared by
+    all designs and DOF.
+``pencil``
+    Z = A0 - t A1 along the sweep (t = w^2 for a frequency sweep; for a
+    rotor-speed sweep with K(Omega) = K0 + Omega^2 K2 and w = n Omega,
+    t = Omega^2 and A1 = n^2 M - K2), so the receptance entries the designs
+    and DOF need are adj(Z(t))_ij / det Z(t), polynomials in t built once
+    from N + 1 exact solves (:class:`_Pencil`); each point then evaluates
+    them (one integer matrix-vector product) on the DOF it needs only, and
+    the designs run on that restricted host (:class:`_Restricted`: x_k for
+    the kept DOF depends on nothing else).  The same rationals, so the same
+    roots, at a fraction of a solve's cost; chosen for undamped models of at
+    most 200 DOF when a sweep has more than 2 (N + 1) points.
+
+The points are independent: they run in batches on the executor of
+:mod:`~antires_sym.executor` (serially by default, or on Dask with
+``workers``/``scheduler``), and Ctrl-C keeps the points finished
+(``Interrupted.loci``).  The exact structure (M, K over QQ) is built once for
+a frequency sweep; a rotor-speed sweep without the pencil rebuilds it at each
+Omega (the centrifugal stiffness depends on Omega).
 
 The result, a :class:`Locus` per (design, DOF), is the locus of the roots in
 the (w, p) plane: :meth:`Locus.table` (text), :meth:`Locus.to_dict` (JSON),
@@ -27,15 +46,20 @@ Examples
 [['-0.993996', '-0.778979'], ['-0.993563', '-0.760253']]
 """
 
-import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from math import lcm
 
+import flint
 import mpmath
 from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
+from sympy.polys.matrices._dfm import DFM
 
+from . import executor
 from .design import Design
-from .errors import InputError, NotSupportedError, ResonanceError
-from .impedance import Receptance
+from .errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError
+from .executor import ProgressBar
+from .impedance import Receptance, solve
 from .modification import Modification
 from .rational import as_rational
 
@@ -147,30 +171,6 @@ class Locus:
         return plot_locus(self, ax=ax, **kw)
 
 
-class ProgressBar:
-    """A plain-text progress bar on a stream (stderr by default): ``progress(i, n, text)``.
-
-    Writes ``\\r`` updates when the stream is a terminal, otherwise one line
-    every ``every`` points (no control characters in logs).  No dependency.
-    """
-
-    def __init__(self, stream=None, width=30, every=10):
-        self.stream = stream if stream is not None else sys.stderr
-        self.width, self.every = width, every
-        self.tty = getattr(self.stream, "isatty", lambda: False)()
-
-    def __call__(self, i, n, text=""):
-        if not self.tty and i not in (1, n) and i % self.every:
-            return
-        k = self.width * i // max(n, 1)
-        msg = f"sweep [{'#' * k}{'.' * (self.width - k)}] {i}/{n} {text}"
-        if self.tty:
-            self.stream.write("\r" + msg + ("\n" if i == n else ""))
-        else:
-            self.stream.write(msg + "\n")
-        self.stream.flush()
-
-
 def _designs(designs):
     out = []
     for d in (designs if isinstance(designs, (list, tuple)) else [designs]):
@@ -189,6 +189,24 @@ def _dofs(dofs):
     return list(dofs) if isinstance(dofs, (list, tuple)) else [dofs]
 
 
+def _check_dofs(structure, designs, dofs):
+    """Every DOF is a host DOF, or an interior DOF (numbered after the host's) of every design's appendants."""
+    for k in dofs:
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise UnknownDOFError(f"DOF {k!r} is not a DOF number (1-based)")
+        for d in designs:
+            extra = 0 if isinstance(d, Modification) else \
+                sum(len(a.interior) for a in [d.appendant] + _fixed(d))
+            if k > structure.N + extra:
+                raise UnknownDOFError(f"DOF {k} is not a DOF of {structure.name} (DOF are 1..{structure.N}"
+                                      + (f", and {structure.N + 1}..{structure.N + extra} inside the appendants"
+                                         if extra else "") + ")")
+
+
+def _fixed(d):
+    return [a[0] if isinstance(a, tuple) else a for a in d.fixed]
+
+
 def _needed(structure, designs, w):
     """Every host DOF whose receptance column a design needs at w (for one elimination)."""
     need = []
@@ -197,10 +215,31 @@ def _needed(structure, designs, w):
             need.extend(d.matrix(structure, w)[0])
         else:
             need.extend(sorted(d.appendant.host_dofs))
-            for a in d.fixed:
-                a = a[0] if isinstance(a, tuple) else a
+            for a in _fixed(d):
                 need.extend(a.host_dofs)
     return need
+
+
+def _points(designs, dofs, x, w, responses, dps):
+    """The LocusPoints of every (design, dof) from ``responses(design)`` (a response, or a note string)."""
+    out = []
+    for d in designs:
+        resp = responses(d)
+        if isinstance(resp, str):
+            out.append([LocusPoint(x, w, (), resp) for _ in dofs])
+            continue
+        resp, pos = resp
+        if not hasattr(resp, "__getitem__"):  # a damped structure: complex g_k, no real root to follow
+            raise NotSupportedError("the structure is damped: x_k has complex coefficients and a real "
+                                    "parameter cannot in general make it zero; sweep an undamped model, or use "
+                                    "antires_sym.damped.minimize_amplitude at each frequency")
+        row = []
+        for k in dofs:
+            dr = resp[pos(k)]
+            row.append(LocusPoint(x, w, (), "identically zero") if dr.identically_zero
+                       else LocusPoint(x, w, dr.roots(dps)))
+        out.append(row)
+    return out
 
 
 def _at(structure, designs, dofs, x, w, dps, receptance_options):
@@ -210,31 +249,287 @@ def _at(structure, designs, dofs, x, w, dps, receptance_options):
         rc.prepare(_needed(structure, designs, w))
     except ResonanceError as exc:
         return [[LocusPoint(x, w, (), f"host resonance: {exc}") for _ in dofs] for _ in designs]
-    out = []
-    for d in designs:
+
+    def responses(d):
         try:
-            resp = d.response(structure, w, receptance=rc)
+            return d.response(structure, w, receptance=rc), (lambda k: k)
         except ResonanceError as exc:
-            out.append([LocusPoint(x, w, (), f"resonance: {exc}") for _ in dofs])
+            return f"resonance: {exc}"
+    return _points(designs, dofs, x, w, responses, dps)
+
+
+# -- the pencil route: the host's receptance entries as rational functions, built once ------------
+
+_PENCIL_MAX_N = 200
+"""Largest model for which the pencil route is chosen (its set-up is N + 1 exact solves)."""
+
+
+class _Pencil:
+    """The receptance entries a sweep needs, as exact rational functions of one variable t.
+
+    Along a frequency sweep Z = K - t M (t = w^2); along a rotor-speed sweep of
+    a model with K(Omega) = K0 + Omega^2 K2 and w = n Omega,
+    Z = K0 - t (n^2 M - K2) (t = Omega^2).  Either way Z(t) = A0 - t A1, so
+    by Cramer's rule every entry of R(t) = Z(t)^-1 is adj(Z(t))_ij / det Z(t),
+    polynomials of degree <= N - 1 and <= N: N + 1 exact solves at integer t
+    and one exact Vandermonde solve give them (on the ``rows`` and ``cols``
+    the designs and DOF need: R f and R[:, cols] on ``rows``).  A sweep point
+    then costs len(rows) (1 + len(cols)) polynomial evaluations instead of a
+    solve of Z, and the entries are the same rationals (exactly), so every
+    root is the same as by a solve at that point.  ``coeffs`` holds
+    picklable coefficient lists (the pencil goes to Dask workers).
+    """
+
+    def __init__(self, A0, A1, f, rows, cols, what):
+        self.rows, self.cols, self.what = tuple(rows), tuple(cols), what
+        N = A0.shape[0]
+        # integer pencil L Z(t) = L A0 - t L A1 and load Lf f: adj(L Z) and det(L Z) have integer coefficients
+        L = 1
+        for A in (A0, A1):
+            for row in A.to_list():
+                for v in row:
+                    L = lcm(L, int(v.denominator))
+        Lf = 1
+        for (v,) in f.to_list():
+            Lf = lcm(Lf, int(v.denominator))
+        self.scale = (QQ(L), QQ(L, Lf))  # R = L adj / det,  R f = (L / Lf) adj (Lf f) / det
+        A0, A1, f = A0 * QQ(L), A1 * QQ(L), f * QQ(Lf)
+        B = f.hstack(DomainMatrix.eye(N, QQ).extract(list(range(N)), [c - 1 for c in self.cols])) \
+            if self.cols else f
+        ridx = [r - 1 for r in self.rows]
+        ts, values, t = [], [], 0
+        while len(ts) < N + 1:  # integer points 0, 1, -1, 2, -2, ...; a singular Z(t) is skipped
+            Z = A0 - A1 * QQ(t)
+            det = Z.det()
+            if det != 0:
+                X = solve(Z, B, what=what).extract(ridx, list(range(B.shape[1]))).to_list()
+                ts.append(QQ(t))
+                values.append([det] + [det * v for row in X for v in row])  # integers: det(LZ) (LZ)^-1 B
+            t = -t if t > 0 else 1 - t
+        # the polynomials (degree <= N) through those values: one exact Vandermonde solve, integer results
+        V = DomainMatrix([[tj ** i for i in range(N + 1)] for tj in ts], (N + 1, N + 1), QQ)
+        C = solve(V, DomainMatrix(values, (N + 1, len(values[0])), QQ), what="the Vandermonde matrix").to_list()
+        if any(c.denominator != 1 for row in C for c in row):  # pragma: no cover - Cramer's rule
+            raise ArithmeticError("an adjugate of the integer pencil has a non-integer coefficient")
+        self.coeffs = [[int(C[i][j]) for i in range(N + 1)] for j in range(len(values[0]))]
+        self._C = None
+
+    def at(self, t):
+        """R f and R[:, cols] on ``rows`` at t, an exact (len(rows) x (1 + len(cols))) flint.fmpq_mat.
+
+        Every polynomial is evaluated at t = p / q homogeneously (times q^N),
+        as one integer matrix-vector product in C; the entries are the ratios
+        to det Z(t), one fraction each.  ResonanceError when det Z(t) = 0.
+        """
+        if self._C is None:
+            self._C = flint.fmpz_mat(self.coeffs)
+        C, (sR, sf) = self._C, self.scale
+        p, q = int(t.numerator), int(t.denominator)
+        d = C.ncols() - 1
+        y = C * flint.fmpz_mat([[p ** i * q ** (d - i)] for i in range(d + 1)])
+        det = y[0, 0]
+        if det == 0:
+            raise ResonanceError(f"{self.what} is singular: the structure resonates there")
+        n, width = len(self.rows), 1 + len(self.cols)
+        sR, sf = flint.fmpq(int(sR.numerator), int(sR.denominator)), flint.fmpq(int(sf.numerator), int(sf.denominator))
+        X = flint.fmpq_mat(n, width)
+        for e in range(1, C.nrows()):
+            i, j = divmod(e - 1, width)
+            X[i, j] = flint.fmpq(y[e, 0], det) * (sf if j == 0 else sR)
+        return X
+
+
+class _Restricted:
+    """The DOF ``rows`` of a structure, renumbered 1..n: what Methods 1 and 3 read of their host.
+
+    x_k(p) for k in ``rows`` depends on the host only through R f and
+    R[:, m] on those rows (m, the modified or boundary DOF, among them), so a
+    response computed on this view equals, DOF for DOF, the response of the
+    whole structure.  ``pos`` maps a DOF of the structure to its number here.
+    """
+
+    damped = False
+
+    def __init__(self, structure, rows):
+        self.base, self.rows = structure, tuple(rows)
+        self.pos = {d: i + 1 for i, d in enumerate(self.rows)}
+        self.N, self.name = len(self.rows), structure.name
+        self.labels = tuple(structure.labels[d - 1] for d in self.rows)
+
+    def dof_index(self, dof):
+        if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= self.N:
+            raise UnknownDOFError(f"DOF {dof!r} is not a DOF of the restricted {self.name}")
+        return dof - 1
+
+    def number(self, dof):
+        """The number here of a DOF of a response on the whole structure (an appendant's interior DOF,
+        numbered after the host's, keeps its place after the kept DOF)."""
+        return self.pos[dof] if dof <= self.base.N else self.N + dof - self.base.N
+
+    def element(self, number):
+        return self.base.element(number)
+
+    def modification_matrix(self, elements, prop):
+        m, D = self.base.modification_matrix(elements, prop)
+        return tuple(self.pos[d] for d in m), D
+
+    def design(self, d):
+        """``d`` with its appendants attached to the renumbered DOF (a Modification is unchanged)."""
+        if isinstance(d, Modification):
+            return d
+
+        def moved(a):
+            return replace(a, boundary=tuple((loc, self.pos[h]) for loc, h in a.boundary))
+        fixed = tuple((moved(f[0]), f[1]) if isinstance(f, tuple) else moved(f) for f in d.fixed)
+        return Design(moved(d.appendant), fixed)
+
+
+class _Domain:
+    domain = QQ
+
+
+class _PointHost:
+    """The host protocol on the restricted DOF at one point: ``response()``, ``columns(dofs)``."""
+
+    Z = _Domain()
+
+    def __init__(self, structure, w, cols, X):
+        self.structure, self.w, self.X = structure, w, X
+        self._col = {c: j + 1 for j, c in enumerate(cols)}
+
+    def _take(self, idx):
+        n = self.X.nrows()
+        A = flint.fmpq_mat(n, len(idx))
+        for i in range(n):
+            for a, j in enumerate(idx):
+                A[i, a] = self.X[i, j]
+        return DomainMatrix.from_rep(DFM(A, (n, len(idx)), QQ))
+
+    def response(self):
+        return self._take([0])
+
+    def columns(self, dofs):
+        return self._take([self._col[self.structure.rows[d - 1]] for d in dofs])
+
+
+def _pencil_at(ctx, x, w):
+    """The LocusPoints of every (design, dof) at one point by the pencil route."""
+    view = ctx.view
+    try:
+        values = ctx.pencil.at(w * w if ctx.variable == "w" else x * x)
+    except ResonanceError:  # the words of a solve at that point (Receptance)
+        what = f"Z(w) of {view.name} at w={w} rad/s"
+        return [[LocusPoint(x, w, (), f"host resonance: {what} is singular: the structure resonates there")
+                 for _ in ctx.dofs] for _ in ctx.designs]
+    host = _PointHost(view, w, ctx.pencil.cols, values)
+
+    def responses(d):
+        try:
+            return view.design(d).response(view, w, receptance=host), view.number
+        except ResonanceError as exc:
+            return f"resonance: {exc}"
+    return _points(ctx.designs, ctx.dofs, x, w, responses, ctx.dps)
+
+
+def _rotor_pencil(factory, harmonic, Omega):
+    """(A0, A1, f, structure) with Z(t) = A0 - t A1 at t = Omega^2, or None when K, M, f are not of that form."""
+    s1, s2, s3 = (factory(Omega * c) for c in (1, 2, 3))
+    if s1.damped or s2.M != s1.M or s3.M != s1.M or s2.f != s1.f or s3.f != s1.f:
+        return None
+    O2 = Omega * Omega
+    K2 = (s2.K - s1.K) * (1 / (3 * O2))
+    K0 = s1.K - K2 * O2
+    if s3.K != K0 + K2 * (9 * O2):
+        return None
+    return K0, s1.M * (harmonic * harmonic) - K2, s1.f, s1
+
+
+# -- the sweep, on the executor ------------------------------------------------------------
+
+@dataclass(frozen=True)
+class _Context:
+    """What every batch of a sweep shares (sent to each Dask worker once)."""
+
+    variable: str
+    structure: object
+    factory: object
+    harmonic: int
+    designs: tuple
+    dofs: tuple
+    xs: tuple
+    dps: int
+    max_megabytes: object
+    pencil: object = None
+    view: object = None
+
+
+def _batch(ctx, indices):
+    """[(point index, [[LocusPoint per DOF] per design])] of one batch of points (the executor's task)."""
+    out = []
+    for i in indices:
+        x = ctx.xs[i]
+        w = x if ctx.variable == "w" else ctx.harmonic * x
+        if ctx.pencil is not None:
+            out.append((i, _pencil_at(ctx, x, w)))
             continue
-        if not hasattr(resp, "__getitem__"):  # a damped structure: complex g_k, no real root to follow
-            raise NotSupportedError(f"{structure.name} is damped: x_k has complex coefficients and a real "
-                                    "parameter cannot in general make it zero; sweep an undamped model, or use "
-                                    "antires_sym.damped.minimize_amplitude at each frequency")
-        row = []
-        for k in dofs:
-            dr = resp[k]
-            row.append(LocusPoint(x, w, (), "identically zero") if dr.identically_zero
-                       else LocusPoint(x, w, dr.roots(dps)))
-        out.append(row)
+        s = ctx.structure if ctx.variable == "w" else ctx.factory(x)
+        out.append((i, _at(s, list(ctx.designs), list(ctx.dofs), x, w, ctx.dps,
+                           {"max_megabytes": ctx.max_megabytes})))
     return out
 
 
-def _describe(d, structure):
-    return f"{d.describe()} on {structure.name}"
+BATCH_POINTS = 25
+"""Sweep points per batch (one task) when the sweep runs on Dask."""
 
 
-def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=None):
+def _route(route, structure, designs, npoints):
+    if route not in ("auto", "pencil", "solve"):
+        raise InputError(f"unknown route {route!r}; choose auto, pencil or solve")
+    possible = not structure.damped and structure.N <= _PENCIL_MAX_N
+    if route == "pencil" and not possible:
+        raise NotSupportedError(f"the pencil route needs an undamped model of at most {_PENCIL_MAX_N} DOF")
+    return route == "pencil" or (route == "auto" and possible and npoints > 2 * (structure.N + 1))
+
+
+def _run(ctx, progress, workers, scheduler, batch_size, note):
+    """Run the points of ``ctx`` on the executor; the points by (design, dof), in the order of xs."""
+    n = len(ctx.xs)
+    size = batch_size or (BATCH_POINTS if (workers or scheduler) else n or 1)
+    batches = [executor.Batch(f"x{ch[0]:06d}", ch) for ch in executor.chunks(range(n), size)]
+    done, state = {}, {"points": 0}
+
+    def on_result(batch, rows):
+        for i, row in rows:
+            done[i] = row
+            state["points"] += 1
+            if progress is not None:
+                x = ctx.xs[i]
+                progress(state["points"], n, f"{ctx.variable} = {_dec(x)}")
+
+    def loci():
+        idx = sorted(done)
+        return [[[done[i][a][b] for i in idx] for b in range(len(ctx.dofs))] for a in range(len(ctx.designs))]
+
+    try:
+        executor.run(_batch, ctx, batches, workers=workers, scheduler=scheduler, on_result=on_result, note=note)
+    except executor.Interrupted as exc:
+        exc.points = loci()
+        raise
+    return loci()
+
+
+def _dec(q):
+    return mpmath.nstr(mpmath.mpf(int(q.numerator)) / int(q.denominator), 6)
+
+
+def _loci(pts, designs, dofs, variable, param_desc, harmonic, dps):
+    return tuple(Locus(variable, "alpha" if isinstance(d, Modification) else "beta", k, param_desc(d),
+                       tuple(pts[a][b]), harmonic, dps)
+                 for a, d in enumerate(designs) for b, k in enumerate(dofs))
+
+
+def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=None, workers=0, scheduler=None,
+          batch_size=None, route="auto", note=None):
     """alpha*(w) / beta*(w) over the frequencies ``ws``: one :class:`Locus` per (design, DOF).
 
     Parameters
@@ -242,7 +537,7 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
     structure : Structure
         Built once and reused at every frequency.
     designs : Modification, Design or Appendant, or a sequence of them
-        All share the host solve at each frequency.
+        All share the host at each frequency.
     dofs : int or sequence of int
         The DOF to make antiresonant (1-based).
     ws : sequence of rational-like
@@ -253,34 +548,62 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
         ``progress(i, n, text)`` after each frequency (e.g. :class:`ProgressBar`).
     max_megabytes : float, optional
         Passed to each :class:`Receptance` (large exact models).
+    workers, scheduler : optional
+        Where the points run (:func:`antires_sym.executor.run`): 0 (default)
+        serially in this process, N a local Dask cluster of N workers, or a
+        scheduler address; points go in batches of :data:`BATCH_POINTS`.
+    route : {"auto", "pencil", "solve"}
+        ``"solve"``: the host solved at each point.  ``"pencil"``: the
+        receptance entries the designs and DOF need, as exact rational
+        functions of w^2 built once (:class:`_Pencil`, N + 1 solves), then
+        evaluated at each point -- the same rationals.  ``"auto"``: the pencil
+        for an undamped model of at most 200 DOF when there are more than
+        2 (N + 1) points.
 
     Returns
     -------
     tuple of Locus
         In the order (design 0, dof 0), (design 0, dof 1), ..., (design 1, dof 0), ...
+
+    Raises
+    ------
+    antires_sym.executor.Interrupted
+        On Ctrl-C; ``exc.loci`` holds the loci of the points finished.
     """
     designs, dofs = _designs(designs), _dofs(dofs)
     ws = [as_rational(w, "excitation frequency w", positive=True) for w in ws]
-    pts = [[[] for _ in dofs] for _ in designs]
-    opts = {"max_megabytes": max_megabytes}
-    for i, w in enumerate(ws, 1):
-        for a, row in enumerate(_at(structure, designs, dofs, w, w, dps, opts)):
-            for b, p in enumerate(row):
-                pts[a][b].append(p)
-        if progress is not None:
-            progress(i, len(ws), f"w = {mpmath.nstr(mpmath.mpf(int(w.numerator)) / int(w.denominator), 6)}")
-    return tuple(Locus("w", "alpha" if isinstance(d, Modification) else "beta", k, _describe(d, structure),
-                       tuple(pts[a][b]), None, dps)
-                 for a, d in enumerate(designs) for b, k in enumerate(dofs))
+    _check_dofs(structure, designs, dofs)
+    pencil = view = None
+    if ws and _route(route, structure, designs, len(ws)):
+        rows = sorted({k for k in dofs if k <= structure.N} | set(_needed(structure, designs, ws[0])))
+        cols = sorted(set(_needed(structure, designs, ws[0])))
+        pencil = _Pencil(structure.K, structure.M, structure.f, rows, cols, f"Z(w) of {structure.name}")
+        view = _Restricted(structure, rows)
+    ctx = _Context("w", structure, None, None, tuple(designs), tuple(dofs), tuple(ws), dps, max_megabytes,
+                   pencil, view)
+
+    def describe(d):
+        return f"{d.describe()} on {structure.name}"
+    try:
+        pts = _run(ctx, progress, workers, scheduler, batch_size, note)
+    except executor.Interrupted as exc:
+        exc.loci = _loci(exc.points, designs, dofs, "w", describe, None, dps)
+        raise
+    return _loci(pts, designs, dofs, "w", describe, None, dps)
 
 
-def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, progress=None, max_megabytes=None):
+def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, progress=None, max_megabytes=None,
+                      workers=0, scheduler=None, batch_size=None, route="auto", note=None):
     """alpha*/beta* over rotor speeds Omega with w = harmonic x Omega (the rotor's n/rev forcing).
 
     ``factory(Omega)`` builds the structure at each Omega (e.g.
     :func:`~antires_sym.models.helicopter.helicopter`: the centrifugal
     stiffness depends on Omega); the host is solved once per Omega for all
-    designs.  Returns one :class:`Locus` per (design, DOF), ``variable="Omega"``.
+    designs, or, by the pencil route (see :func:`sweep`), its entries are
+    rational functions of Omega^2 when K(Omega) = K0 + Omega^2 K2 with M and f
+    fixed (checked exactly at three speeds).  Returns one :class:`Locus` per
+    (design, DOF), ``variable="Omega"``; the other parameters are those of
+    :func:`sweep`.
 
     Examples
     --------
@@ -293,20 +616,33 @@ def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, pro
         raise InputError(f"the harmonic n (w = n Omega) must be an integer >= 1, got {harmonic!r}")
     designs, dofs = _designs(designs), _dofs(dofs)
     Omegas = [as_rational(O, "rotor speed Omega", positive=True) for O in Omegas]
-    pts = [[[] for _ in dofs] for _ in designs]
-    opts = {"max_megabytes": max_megabytes}
-    name = None
-    for i, O in enumerate(Omegas, 1):
-        s = factory(O)
-        name = name or s.name
-        for a, row in enumerate(_at(s, designs, dofs, O, harmonic * O, dps, opts)):
-            for b, p in enumerate(row):
-                pts[a][b].append(p)
-        if progress is not None:
-            progress(i, len(Omegas), f"Omega = {mpmath.nstr(mpmath.mpf(int(O.numerator)) / int(O.denominator), 6)}")
-    return tuple(Locus("Omega", "alpha" if isinstance(d, Modification) else "beta", k,
-                       f"{d.describe()} on {name} (w = {harmonic} Omega)", tuple(pts[a][b]), harmonic, dps)
-                 for a, d in enumerate(designs) for b, k in enumerate(dofs))
+    first = factory(Omegas[0]) if Omegas else None
+    if first is not None:
+        _check_dofs(first, designs, dofs)
+    pencil = view = None
+    if Omegas and _route(route, first, designs, len(Omegas)):
+        parts = _rotor_pencil(factory, harmonic, Omegas[0])
+        if parts is None:
+            if route == "pencil":
+                raise NotSupportedError("the pencil route needs K(Omega) = K0 + Omega^2 K2 with M and f fixed")
+        else:
+            A0, A1, f, s1 = parts
+            need = _needed(s1, designs, harmonic * Omegas[0])
+            rows, cols = sorted({k for k in dofs if k <= s1.N} | set(need)), sorted(set(need))
+            pencil = _Pencil(A0, A1, f, rows, cols, f"Z(w) of {s1.name}")
+            view = _Restricted(s1, rows)
+    ctx = _Context("Omega", None, factory, harmonic, tuple(designs), tuple(dofs), tuple(Omegas), dps,
+                   max_megabytes, pencil, view)
+    name = first.name if first is not None else ""
+
+    def describe(d):
+        return f"{d.describe()} on {name} (w = {harmonic} Omega)"
+    try:
+        pts = _run(ctx, progress, workers, scheduler, batch_size, note)
+    except executor.Interrupted as exc:
+        exc.loci = _loci(exc.points, designs, dofs, "Omega", describe, harmonic, dps)
+        raise
+    return _loci(pts, designs, dofs, "Omega", describe, harmonic, dps)
 
 
 def plot_locus(locus, *, ax=None, show_other=True, title=None, ylim="auto"):

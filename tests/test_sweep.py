@@ -10,7 +10,7 @@ from antires_sym import sweep as sweep_mod
 from antires_sym.appendant import beam
 from antires_sym.cli import main
 from antires_sym.design import Design, design_appendant
-from antires_sym.errors import InputError
+from antires_sym.errors import InputError, UnknownDOFError
 from antires_sym.models import helicopter
 from antires_sym.modification import Modification, antiresonance
 from antires_sym.sweep import ProgressBar, frequencies, plot_locus, sweep, sweep_rotor_speed
@@ -115,6 +115,9 @@ def test_cli_sweep(capsys, tmp_path):
     assert main(["sweep", "--elements", "12", "--beam", "29,30:37,38", "--dof", "31", "--omega-range", "1", "2"]) == 2
     assert main(["sweep", "--model", EXAMPLE, "--elements", "2", "--dof", "7", "--rotor-speed-range", "1", "2"]) == 2
     assert "no rotor speed" in capsys.readouterr().err
+    assert main(["sweep", "--model", EXAMPLE, "--elements", "2", "--dof", "7", "--omega-range", "40", "60",
+                 "--scheduler", "tcp://127.0.0.1:9"]) == 2
+    assert "cannot reach the Dask scheduler" in capsys.readouterr().err
 
 
 def test_cli_rotor_speed_sweep(capsys):
@@ -124,3 +127,81 @@ def test_cli_rotor_speed_sweep(capsys):
     assert status == 0 and d["variable"] == "Omega" and d["harmonic"] == 2
     assert [(p["Omega"], p["w"]) for p in d["points"]] == [("30", "60"), ("32", "64")]
     assert d["points"][0]["realizable"][-1] == "-0.76025257"
+
+
+# -- the pencil route, the executor ------------------------------------------------------------
+
+def roots_of(locus):
+    return [([(str(r.root.factor), r.cls, r.text, r.root.multiplicity) for r in p.roots], p.note, p.x, p.w)
+            for p in locus.points]
+
+
+@pytest.mark.parametrize("make", [lambda s: Modification((12, 19)), lambda s: Modification((13, 18), "mass"),
+                                  lambda s: Design(beam(s, (29, 30), (37, 38), 2, "3e7", 1))])
+def test_pencil_route_equals_a_solve_per_point(heli, make):
+    d = make(heli)
+    ws = ["30", "55", "60", "241/4"]  # 30 rad/s: the host resonates (the rotor's flap mode)
+    dofs = [31, 33] + ([45] if isinstance(d, Design) else [])  # 45: the beam's first interior w
+    by_pencil = sweep(heli, d, dofs, ws, dps=10, route="pencil")
+    by_solve = sweep(heli, d, dofs, ws, dps=10, route="solve")
+    assert [roots_of(a) for a in by_pencil] == [roots_of(b) for b in by_solve]
+    assert by_pencil[0].points[0].note.startswith("host resonance") and by_pencil[0].points[2].realizable
+
+
+def test_rotor_speed_pencil_equals_a_structure_per_speed():
+    d = Modification((12, 19))
+    Os = ["29", "30", "61/2"]
+    (a,) = sweep_rotor_speed(helicopter, d, 31, Os, dps=10, route="pencil")
+    (b,) = sweep_rotor_speed(helicopter, d, 31, Os, dps=10, route="solve")
+    assert roots_of(a) == roots_of(b) and a.points[1].w == 60
+
+
+def test_route_choice_and_bad_dofs(heli, monkeypatch):
+    from antires_sym.io import load_structure
+
+    made = []
+    real = sweep_mod._Pencil
+
+    class Counting(real):
+        def __init__(self, *a, **k):
+            super().__init__(*a, **k)
+            made.append(self)
+
+    monkeypatch.setattr(sweep_mod, "_Pencil", Counting)
+    s = load_structure(EXAMPLE)  # 8 DOF
+    sweep(s, Modification((2,)), 7, frequencies("40", "60", 2 * 9), dps=6)
+    assert made == []                                 # 18 points of an 8-DOF model: a solve per point
+    (a,) = sweep(s, Modification((2,)), 7, frequencies("40", "60", 2 * 9 + 1), dps=6)
+    assert len(made) == 1 and made[0].rows == (1, 2, 3, 4, 7)  # only the rows needed: element 2's and DOF 7
+    (b,) = sweep(s, Modification((2,)), 7, frequencies("40", "60", 2 * 9 + 1), dps=6, route="solve")
+    assert roots_of(a) == roots_of(b)
+    with pytest.raises(UnknownDOFError, match="DOF 45 is not a DOF of 44-DOF"):
+        sweep(heli, Modification((12, 19)), 45, ["60"])
+    with pytest.raises(InputError, match="route"):
+        sweep(heli, Modification((12, 19)), 31, ["60"], route="fast")
+
+
+def test_sweep_on_a_local_cluster_equals_serial(heli):
+    pytest.importorskip("distributed")
+    ds = [Modification((12, 19)), Design(beam(heli, (29, 30), (37, 38), 2, "3e7", 1))]
+    ws = frequencies("58", "62", 5)
+    serial = sweep(heli, ds, [31, 35], ws, dps=8)
+    dask = sweep(heli, ds, [31, 35], ws, dps=8, workers=2, batch_size=2)
+    assert [roots_of(a) for a in dask] == [roots_of(b) for b in serial]
+
+
+def test_interrupted_sweep_keeps_the_points_finished(heli):
+    from antires_sym.executor import Interrupted
+
+    seen = []
+
+    def progress(i, n, text):
+        seen.append(i)
+        if i == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(Interrupted) as info:
+        sweep(heli, Modification((12, 19)), 31, frequencies("55", "60", 6), dps=6, progress=progress,
+              batch_size=1)
+    (locus,) = info.value.loci
+    assert [p.x for p in locus.points] == frequencies("55", "60", 6)[:3]

@@ -2,6 +2,7 @@
 
 import argparse
 import json
+import os
 import sys
 
 from ..errors import InputError, NoSolutionError, NotSupportedError
@@ -135,7 +136,15 @@ def _directory(args):
     return None, False
 
 
+_ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+"""The margins' only float work is a small eigensolver per design (LAPACK through SciPy); a threaded BLAS
+costs it ~10x on a loaded machine, and the search's parallelism is its Dask workers (one thread each, as
+Dask sets them), so the command asks for one BLAS thread unless the user set these."""
+
+
 def run(args):
+    for name in _ONE_THREAD:  # before NumPy is first imported (building the parser does not import it)
+        os.environ.setdefault(name, "1")
     from .. import executor
     from ..search import Bases, candidates, search
 

@@ -32,8 +32,9 @@ def add_parser(subparsers):
         description="Sweep the excitation frequency (--omega-range) or the rotor speed "
                     "(--rotor-speed-range, w = n Omega) and report, at each point, the "
                     "certified roots of g_k: Method 1 (--elements) or Method 3 (--beam). "
-                    "The host is solved once per point.  Exit 1 if no point has a realizable "
-                    "antiresonance.")
+                    "The host is solved once per point (or, for many points, its receptance entries are "
+                    "built once as exact rational functions of w^2).  --workers / --scheduler run the points "
+                    "on Dask.  Exit 1 if no point has a realizable antiresonance.")
     ps.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
                     help="Method 1: element numbers modified together")
     ps.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
@@ -56,12 +57,18 @@ def add_parser(subparsers):
     ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="a progress bar on stderr (default: when stderr is a terminal)")
+    ex = ps.add_mutually_exclusive_group()
+    ex.add_argument("--workers", type=int, default=0, metavar="N",
+                    help="run the points on a local Dask cluster of N workers (default 0: serially, here)")
+    ex.add_argument("--scheduler", default=None, metavar="ADDR",
+                    help="run the points on an existing Dask scheduler, e.g. tcp://HOST:8786")
     plot_option(ps, "the locus: the roots against the swept variable")
     model_options(ps)
     ps.set_defaults(run=run)
 
 
 def run(args):
+    from .. import executor
     from ..design import Design
     from ..errors import NotSupportedError
     from ..sweep import ProgressBar, frequencies, sweep, sweep_rotor_speed
@@ -85,16 +92,29 @@ def run(args):
         s = structure(args, rotor_speed(args))
     args.dof = dof_arg(s, args.dof, "--dof") if args.elements else design_dof(s, beam_arg(s, args), args.dof)
     design = Modification(tuple(args.elements), args.property) if args.elements else Design(beam_arg(s, args))
-    if args.rotor_speed_range:
-        (locus,) = sweep_rotor_speed(helicopter, design, args.dof, Omegas, harmonic=args.harmonic,
-                                     dps=args.dps, progress=bar)
-    else:
-        (locus,) = sweep(s, design, args.dof, ws, dps=args.dps, progress=bar)
-    if args.json:
-        print(json.dumps({"model": s.name, **locus.to_dict()}, indent=2))
-    else:
-        print(locus.table())
+    if args.workers < 0:
+        raise InputError(f"--workers must be an integer >= 0, got {args.workers}")
+    run_on = dict(dps=args.dps, progress=bar, workers=args.workers, scheduler=args.scheduler,
+                  note=lambda msg: print(f"antires: {msg}", file=sys.stderr))
+    try:
+        if args.rotor_speed_range:
+            (locus,) = sweep_rotor_speed(helicopter, design, args.dof, Omegas, harmonic=args.harmonic, **run_on)
+        else:
+            (locus,) = sweep(s, design, args.dof, ws, **run_on)
+    except executor.Interrupted as exc:  # print the points finished; main() then exits 130
+        (locus,) = exc.loci
+        _show(args, s, locus, complete=False)
+        print(f"antires: interrupted: {len(locus.points)} of {args.points} points finished (shown)", file=sys.stderr)
+        raise
+    _show(args, s, locus)
     write_plot(args, lambda plots: locus.plot().figure)
     if not any(p.realizable or p.note == "identically zero" for p in locus.points):
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance at any point of the sweep")
     return 0
+
+
+def _show(args, s, locus, complete=True):
+    if args.json:
+        print(json.dumps({"model": s.name, **locus.to_dict(), "complete": complete}, indent=2))
+    else:
+        print(locus.table() + ("" if complete else "\n  [INTERRUPTED: the points finished so far]"))
