@@ -479,7 +479,7 @@ def _batch(ctx, indices):
 
 
 BATCH_POINTS = 25
-"""Sweep points per batch (one task) when the sweep runs on Dask."""
+"""Sweep points per batch (one task) when the sweep runs on Dask (serially: one point a batch)."""
 
 
 def _route(route, structure, designs, npoints):
@@ -494,7 +494,8 @@ def _route(route, structure, designs, npoints):
 def _run(ctx, progress, workers, scheduler, batch_size, note):
     """Run the points of ``ctx`` on the executor; the points by (design, dof), in the order of xs."""
     n = len(ctx.xs)
-    size = batch_size or (BATCH_POINTS if (workers or scheduler) else n or 1)
+    # serially one point a batch (progress and Ctrl-C per point), on Dask BATCH_POINTS (fewer round trips)
+    size = batch_size or (BATCH_POINTS if (workers or scheduler) else 1)
     batches = [executor.Batch(f"x{ch[0]:06d}", ch) for ch in executor.chunks(range(n), size)]
     done, state = {}, {"points": 0}
 
