@@ -1,11 +1,11 @@
-"""Benchmark of ``antires search`` and ``antires sweep`` on the executor (issue 11 item 7, issue 13 item 4).
+"""Benchmark of ``antires search`` and ``antires sweep`` on the executor: throughput, scaling, overhead.
 
 Run from anywhere (the package need not be installed)::
 
     python benchmarks/bench_search.py            # about 10 minutes on 2 loaded cores
     python benchmarks/bench_search.py --quick    # a subset of every figure, about 2 minutes
 
-Search (issue 11's goal): every subset of size <= 2 of the helicopter's 21
+Search (the search's goal): every subset of size <= 2 of the helicopter's 21
 elements x each property it has (441 candidates: the hub spring has no mass)
 x the 22 fuselage DOF at w = 60, every root certified, designed values,
 certified dp/dw, margins; serially (``workers=0``), on a LocalCluster of 1 and
@@ -15,7 +15,7 @@ seconds, candidates and designs (candidate x DOF) per second, the speed-up.
 The task overhead per batch is measured on empty batches: serial, and Dask's
 round trip per task on 1 and 2 workers.
 
-Sweep (issue 13 item 4): a 10,000-point frequency sweep of Method 1 (elements
+Sweep (the sweep's goal): a 10,000-point frequency sweep of Method 1 (elements
 12 and 19, DOF 31, w = 50..70) by the pencil route (the host's receptance
 entries built once as rational functions of w^2) against a solve per point
 (timed on 500 points: its cost is linear in the points), serially and on 2
