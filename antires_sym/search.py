@@ -65,6 +65,7 @@ import hashlib
 import io
 import itertools
 import json
+import math
 from dataclasses import dataclass, field
 
 import flint
@@ -75,7 +76,14 @@ from sympy.polys.matrices import DomainMatrix
 from . import executor
 from .appendant import _node_pairs, absorber, beam, beam_length, combine, point_mass, spring
 from .design import Design
-from .errors import InputError, NotSupportedError, PrecisionError, ResonanceError, UnknownElementError
+from .errors import (
+    InputError,
+    NotSupportedError,
+    PrecisionError,
+    ResonanceError,
+    UnknownElementError,
+    WorkLimitError,
+)
 from .impedance import Receptance
 from .model import PROPERTIES
 from .modification import Modification, _rank_factor, design_value
@@ -316,6 +324,11 @@ def _beam_ends(structure, elements, span):
     return sorted(set(out))
 
 
+MAX_CANDIDATES = 100_000
+"""The most Method 1 candidates one search makes (each is an exact response and a root isolation
+at every target)."""
+
+
 def candidates(structure, *, max_size=1, elements=None, properties=PROPERTIES, pairs_symmetric=False,
                appendants=(), bases=None, method1=True):
     """Every candidate change, in a fixed order (their ``index``).
@@ -364,10 +377,16 @@ def candidates(structure, *, max_size=1, elements=None, properties=PROPERTIES, p
     out = []
     if method1:
         pair = mirrors(structure) if pairs_symmetric else {}
+        count = 0
         for prop in properties:
             have = [n for n in els if not _zero(structure.element(n).base(prop))]
             units = sorted({tuple(sorted({n, pair.get(n, n)})) for n in have
                             if not _zero(structure.element(pair.get(n, n)).base(prop))})
+            count += sum(math.comb(len(units), k) for k in range(1, min(max_size, len(units)) + 1))
+            if count > MAX_CANDIDATES:  # counted before any is made: subsets grow as C(units, size)
+                raise WorkLimitError(f"subsets of up to {max_size} of {len(units)} units make {count} Method 1 "
+                                     f"candidates, above {MAX_CANDIDATES}; lower --max-size or narrow the "
+                                     "element set (--elements-from)")
             for size in range(1, min(max_size, len(units)) + 1):
                 for combo in itertools.combinations(units, size):
                     out.append((size, combo, prop))

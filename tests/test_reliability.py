@@ -406,3 +406,32 @@ def test_docs_cite_what_the_repository_has():
             assert not re.search(r"\bSPEC §|\bSTYLE B\d|\(issue \d", text), name  # not in the repository
             cited |= set(re.findall(r"docs/model\.md (§\d+)", text))
     assert cited and cited <= sections
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["search", "--dof", "31", "--workers", "0", "--max-size", "100"], "Method 1 candidates, above 100000"),
+    (["search", "--dof", "31", "--workers", "0", "--omega", "1e-400"], "outside the supported range"),
+    (["search", "--dof", "31", "--workers", "0", "--rotor-speed-range", "20", "40", "--points", "10000000"],
+     "--points"),
+    (["zeros", "--dof", "31", "--elements", "12", "19", "--alpha", "1e400"], "outside the supported range"),
+    (["zeros", "--model", EXAMPLE, "--dof", "7", "--rotor-speed", "3"], "a --model file has no rotor"),
+    (["model", "--model", EXAMPLE, "--rotor-speed", "3"], "a --model file has no rotor"),
+    (["model", "--rotor-speed", "1e-400"], "outside the supported range"),
+])
+def test_other_commands_bound_their_input(capsys, argv, msg):
+    t = time.process_time()
+    status, _, err = run(capsys, *argv)
+    assert status == 2 and msg in err, err
+    assert time.process_time() - t < 30
+
+
+def test_search_candidate_count_is_checked_before_they_are_made():
+    from antires_sym.models import helicopter
+    from antires_sym.search import MAX_CANDIDATES, candidates
+
+    s = helicopter()
+    assert len(candidates(s, max_size=2, elements=tuple(range(11, 21)))) == 2 * (10 + 45)  # stiffness, mass
+    t = time.process_time()
+    with pytest.raises(WorkLimitError, match=f"above {MAX_CANDIDATES}"):
+        candidates(s, max_size=20)  # 2^21 - 1 subsets: refused from their count
+    assert time.process_time() - t < 5

@@ -4,7 +4,7 @@ import json
 
 from ..errors import InputError
 from ..rational import as_rational
-from ._common import model_file, model_options
+from ._common import model_file, model_options, rotor_speed
 
 #: The element table's columns: the defining values of beams, springs and point masses.
 COLUMNS = ("EI1", "EI2", "L", "m0", "k", "m", "c")
@@ -16,7 +16,8 @@ def add_parser(subparsers):
         description="Look inside the built-in helicopter or a --model file: the element table (number, kind, "
                     "DOF, EI1, EI2, L, m0, or the matrix an element came from), the DOF labels, the load and "
                     "the natural frequencies (certified, correctly rounded).")
-    pm.add_argument("--rotor-speed", default="30", help="rotor speed Omega of the built-in helicopter, rad/s")
+    pm.add_argument("--rotor-speed", default=None,
+                    help="rotor speed Omega of the built-in helicopter, rad/s (default 30); refused with --model")
     pm.add_argument("--dps", type=int, default=12, help="significant digits of the natural frequencies (default 12)")
     pm.add_argument("--range", nargs=2, default=None, metavar=("LO", "HI"),
                     help="only the natural frequencies in [LO, HI] rad/s")
@@ -62,9 +63,10 @@ def run(args):
     if args.dps < 1:
         raise InputError(f"--dps must be a positive integer, got {args.dps}")
     if args.model is not None:
+        rotor_speed(args)  # refuses an explicit --rotor-speed: a --model file has no rotor
         s = model_file(args)
     else:
-        s = helicopter(as_rational(args.rotor_speed, "--rotor-speed", positive=True))
+        s = helicopter(rotor_speed(args))
     lo, hi = args.range if args.range is not None else (None, None)
     und = s.with_damping(None) if s.damped else s
     nfs = natural_frequencies(und, dps=args.dps, lo=lo, hi=hi)

@@ -8,7 +8,8 @@ import sys
 from ..errors import InputError, NoSolutionError, NotSupportedError
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..rational import as_rational
-from ._common import model_options, split_fields, structure
+from ._common import model_options, positive_arg, rotor_speed, split_fields, structure
+from .sweep import MAX_POINTS
 
 RESULTS = ("results.jsonl", "results.csv")
 """The files ``--out DIR`` gets beside its checkpoint (every row, canonical order)."""
@@ -36,9 +37,11 @@ def add_parser(subparsers):
                     help="target frequencies w, rad/s (default 60); decimal text is read exactly")
     tg.add_argument("--rotor-speed-range", nargs=2, metavar=("START", "STOP"),
                     help="target rotor speeds Omega from START to STOP with w = n Omega (built-in model)")
-    ps.add_argument("--points", type=int, default=5, help="rotor speeds of --rotor-speed-range (default 5)")
-    ps.add_argument("--harmonic", type=int, default=2, help="n of w = n Omega (default 2)")
-    ps.add_argument("--rotor-speed", default=str(PAPER_OMEGA),
+    ps.add_argument("--points", type=positive_arg("--points", integer=True, maximum=MAX_POINTS), default=5,
+                    help="rotor speeds of --rotor-speed-range (default 5)")
+    ps.add_argument("--harmonic", type=positive_arg("--harmonic", integer=True), default=2,
+                    help="n of w = n Omega (default 2)")
+    ps.add_argument("--rotor-speed", default=None,
                     help=f"rotor speed of the built-in model for --omega targets (default {PAPER_OMEGA})")
     ps.add_argument("--max-size", type=int, default=1, metavar="S",
                     help="Method 1: subsets of 1..S elements (or mirror pairs) modified together (default 1)")
@@ -117,9 +120,9 @@ def _setup(args):
                                     "rotor speed); give --omega")
         Omegas = frequencies(*args.rotor_speed_range, args.points)
         return helicopter(Omegas[0]), helicopter, None, Omegas
-    ws = [as_rational(w, "--omega", positive=True) for w in (args.omega or ["60"])]
+    ws = [as_rational(w, "--omega", positive=True, bounded=True) for w in (args.omega or ["60"])]
     args.omega = str(ws[0])  # the work estimate of a large --model
-    return structure(args, as_rational(args.rotor_speed, "--rotor-speed", positive=True)), None, ws, None
+    return structure(args, rotor_speed(args)), None, ws, None
 
 
 def _directory(args):

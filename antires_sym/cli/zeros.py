@@ -12,6 +12,7 @@ from ._common import (
     model_file,
     model_options,
     plot_option,
+    rotor_speed,
     write_plot,
 )
 
@@ -34,7 +35,8 @@ def add_parser(subparsers):
                     help="only the frequencies in [LO, HI] rad/s (decided exactly; decimal text read exactly)")
     pz.add_argument("--dps", type=int, default=30, help="significant digits of w and Hz (default 30)")
     pz.add_argument("--json", action="store_true", help="print one JSON object instead of text")
-    pz.add_argument("--rotor-speed", default="30", help="rotor speed Omega of the built-in helicopter, rad/s")
+    pz.add_argument("--rotor-speed", default=None,
+                    help="rotor speed Omega of the built-in helicopter, rad/s (default 30); refused with --model")
     pz.add_argument("--damping", action="store_true",
                     help="the built-in helicopter with its rotor aerodynamic damping: x_k(w) over QQ_I; the exact "
                          "real zeros that survive it are the antiresonances, the others complex")
@@ -62,14 +64,15 @@ def build(args):
     if args.model is not None:
         if args.damping:
             raise InputError("--damping is the built-in helicopter's rotor damping; a --model file brings its own C")
+        rotor_speed(args)  # refuses an explicit --rotor-speed: a --model file has no rotor
         s = model_file(args)
     else:
-        s = helicopter(as_rational(args.rotor_speed, "--rotor-speed", positive=True), damping=args.damping)
+        s = helicopter(rotor_speed(args), damping=args.damping)
     original, what = s, []
     if (args.elements is None) != (args.alpha is None):
         raise InputError("a Method 1 design needs both --elements and --alpha")
     if args.elements is not None:
-        a = as_rational(args.alpha, "--alpha")
+        a = as_rational(args.alpha, "--alpha", bounded=True)
         if a <= -1:
             raise InvalidValueError(f"--alpha must be > -1 (the property is scaled by 1 + alpha > 0), got {args.alpha}")
         s = s.with_scaled(tuple(args.elements), args.property, a)
@@ -81,7 +84,7 @@ def build(args):
         raise InputError(f"--beta scales one appendant: give exactly one of --beam, --absorber, --spring or "
                          f"--point-mass (got {len(apps)})")
     if apps:
-        beta = as_rational(args.beta, "--beta", positive=True) if args.beta is not None else 1
+        beta = as_rational(args.beta, "--beta", positive=True, bounded=True) if args.beta is not None else 1
         s = assemble_coupled(s, [(a, beta) for a in apps])
         what.append("; ".join(a.name for a in apps) + (f" scaled by beta = {args.beta.strip()}"
                                                         if args.beta is not None else " attached"))
