@@ -12,8 +12,11 @@ from ..models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from ..rational import as_rational
 from ..roots import to_flint
 
-#: The most elements of a --beam appendant (its interior DOF are solved exactly, densely).
-MAX_BEAM_ELEMENTS = 200
+#: The most elements of a --beam appendant.  Its interior is solved exactly by the banded solver,
+#: estimated first (500 elements: about 10 s, printed with its progress) and refused above
+#: --max-seconds / --max-megabytes; this bound only keeps the matrices built before that estimate
+#: small.
+MAX_BEAM_ELEMENTS = 2000
 
 
 class Parser(argparse.ArgumentParser):

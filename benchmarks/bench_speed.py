@@ -1,0 +1,438 @@
+"""Speed, round 2: every figure of issue 13 beside the previous engine and the float reference, in one run.
+
+Run from anywhere::
+
+    python benchmarks/bench_speed.py              # about 5 minutes on 2 cores
+    python benchmarks/bench_speed.py --quick      # smaller sizes, no previous-code runs (a smoke test)
+
+Sections (each case runs in its own subprocess, so that its peak RSS is its own
+and a slow baseline can be stopped at ``--cap`` seconds):
+
+1. **Exact Method 1 on beam chains** (``models.chain.beam_chain``, two middle
+   elements' stiffness, the tip DOF): the multimodular engine (now the default
+   for these models) beside the banded receptance engine (the previous default,
+   still ``engine="banded"``) and the sparse float path; the results of the two
+   exact engines are compared with ``==``, the float roots with the certified
+   ones; the exponent is the least-squares slope of log CPU time against log N.
+2. **Start-up**: ``import antires_sym`` against ``import sympy`` (fresh
+   interpreters, bytecode caches warm, interleaved, CPU time of the child) and
+   ``antires alpha --elements 12 19 --dof 31``, beside the previous code.
+3. **Vectorised float evaluation**: ``at_float`` on 10^5 values of one DOF and
+   of all 44 DOF of the helicopter, beside the previous per-point loop
+   (``FloatResponse.at``) and the float brute force (``numeric.sweep``: one
+   dense solve per point); accuracy against exact rational evaluation.
+4. **Large float model built in float**: the 10^6-DOF chain end to end
+   (``beam_chain_float`` -> ``SparseReceptance`` -> Methods 1, 2, 3) beside the
+   previous route (exact assembly, then ``SparseModel.from_structure``).
+5. **Long work**: Method 3 with a 300-element beam (``antires beta``) beside the
+   previous code; the estimates printed before the work beside the times.
+6. **``antires paper --plots``** beside the previous code.
+
+"The previous code" is the package as it was before issue 13
+(``--previous``, default the commit before its first change), extracted with
+``git archive`` into a temporary folder.  Times are CPU time of the process
+(``time.process_time`` or the child's rusage) unless marked wall; the load
+average is printed at the start and the end of each section (the 2 cores are
+shared).  Speed is never asserted in a test (STYLE B6).
+"""
+
+import argparse
+import json
+import math
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, ROOT)
+
+PREVIOUS = "33b78d61d983e069ec9d3b89857b6baa1cef6ab3"
+"""main before issue 13 (the parent of 'Lazy imports', the first change)."""
+
+
+def _load():
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def _rss_mb():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def _quiet():
+    from antires_sym import work
+
+    return work.reporting(None)
+
+
+# -- workers (run in a subprocess) -----------------------------------------------------------
+
+def w_exact(engine, n_el):
+    sys.set_int_max_str_digits(0)  # the coefficients are compared as text: ~10^4-digit numbers
+    from antires_sym import Modification, multimodular, work
+    from antires_sym.models.chain import beam_chain
+
+    s = beam_chain(n_el)
+    mod = Modification((n_el // 2, n_el // 2 + 1))
+    tip = s.N - 1
+    lines = []
+    est = multimodular.estimate(s, mod, 60, dofs=[tip]) if engine == "multimodular" else None
+    c0, t0 = time.process_time(), time.perf_counter()
+    with work.reporting(lines.append):
+        x = mod.response(s, 60, engine=engine, dofs=[tip])
+        g = x.g[tip - 1]
+        roots = x[tip].roots(15)
+    out = {"cpu": time.process_time() - c0, "wall": time.perf_counter() - t0, "rss": _rss_mb(),
+           "estimate": est.seconds if est else None, "reported": lines[:1],
+           "Delta": [str(c) for c in x.Delta.all_coeffs()], "g": [str(c) for c in g.all_coeffs()],
+           "roots": [r.text for r in roots if r.root.is_real]}
+    if est:
+        out["primes"] = est.primes
+    return out
+
+
+def w_float_chain(n_el):
+    import numpy as np
+
+    from antires_sym import Modification
+    from antires_sym.models.chain import beam_chain_float
+    from antires_sym.sparse import SparseReceptance, modification_response
+
+    c0 = time.process_time()
+    m = beam_chain_float(n_el)
+    r = modification_response(SparseReceptance(m, 60), Modification((n_el // 2, n_el // 2 + 1)))
+    roots = r.roots(m.N - 1)
+    real = sorted(float(z.real) for z in roots if abs(z.imag) < 1e-9 * max(1, abs(z)))
+    return {"cpu": time.process_time() - c0, "rss": _rss_mb(), "roots": real, "finite": bool(np.isfinite(r.g).all())}
+
+
+def w_at_float(points):
+    import numpy as np
+    from sympy import QQ
+
+    from antires_sym import Modification, helicopter, numeric
+    from antires_sym.models.helicopter import PAPER_W
+
+    s = helicopter()
+    mod = Modification((12, 19))
+    x = mod.response(s, 60)
+    a = np.linspace(-0.999, 1.0, points)
+    dr = x[31]
+    dr.at_float(a[:10])
+    x.at_float(a[:10])
+
+    def best(f, reps):
+        ts = []
+        for _ in range(reps):
+            c = time.perf_counter()
+            f()
+            ts.append(time.perf_counter() - c)
+        return min(ts), statistics.median(ts)
+
+    one = best(lambda: dr.at_float(a), 15)
+    every = best(lambda: x.at_float(a), 5)
+    fr = mod.response_float(s, 60, reduce_rank=True)
+    m = 10000
+    c = time.perf_counter()
+    for p in a[:m]:
+        fr.at(p)
+    loop = (time.perf_counter() - c) / m
+    m2 = 300
+    c = time.perf_counter()
+    numeric.sweep(s, mod.elements, mod.property, PAPER_W, a[:m2])
+    brute = (time.perf_counter() - c) / m2
+    # accuracy: exact rational evaluation at the float points (dyadic rationals), away from poles
+    pts = np.linspace(-0.999, 1.0, 201)
+    y = x.at_float(pts)
+    worst = 0.0
+    poles = [float(r.value) for r in x.poles(15) if r.root.is_real]
+    for j, p in enumerate(pts):
+        if min(abs(p - q) for q in poles) < 1e-3:
+            continue
+        ex = np.array([float(v) for v in x.at(QQ(*float(p).as_integer_ratio()))])
+        nz = ex != 0
+        worst = max(worst, float(np.max(np.abs(y[nz, j] - ex[nz]) / np.abs(ex[nz]))))
+    return {"one": one, "all": every, "loop_per_point": loop, "brute_per_point": brute, "points": points,
+            "worst_rel": worst}
+
+
+def w_float_1e6(n_el, previous):
+    import numpy as np
+
+    from antires_sym import Modification
+    from antires_sym.appendant import beam
+    from antires_sym.sparse import SparseModel, SparseReceptance, couple, design_response, modification_response
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    if previous:  # the route before issue 13: exact assembly, then the float conversion
+        from antires_sym.models.chain import beam_chain
+
+        s = beam_chain(n_el)
+        m = SparseModel.from_structure(s)
+        host = s
+    else:
+        from antires_sym.models.chain import beam_chain_float
+
+        m = beam_chain_float(n_el)
+        host = m.structure
+    build = time.perf_counter() - t0
+    rc = SparseReceptance(m, 60)
+    mid = n_el // 2
+    r1 = modification_response(rc, Modification((mid, mid + 1)))
+    r1.roots(m.N - 1)
+    node = 2 * mid - 1
+    app = beam(host, (node, node + 1), (node + 16, node + 17), 4, "3e6", 1, length=32)
+    r3 = design_response(rc, app)
+    c2 = couple(rc, [app])
+    x1 = r3.at(1.0)
+    return {"wall": time.perf_counter() - t0, "cpu": time.process_time() - c0, "build_wall": build,
+            "rss": _rss_mb(), "m2_vs_m3": float(np.linalg.norm(c2.x - x1) / np.linalg.norm(c2.x))}
+
+
+# -- the driver ------------------------------------------------------------------------------
+
+def _worker(name, *args, cap=None, env=None, python_path=None):
+    """Run a worker in a subprocess: its JSON result, or {"error": ...}; None when stopped at the cap."""
+    e = dict(os.environ, **(env or {}))
+    e["PYTHONPATH"] = python_path or ROOT
+    try:
+        p = subprocess.run([sys.executable, os.path.abspath(__file__), "--worker", json.dumps([name, *args])],
+                           capture_output=True, text=True, timeout=cap, env=e)
+    except subprocess.TimeoutExpired:
+        return None
+    if p.returncode:
+        return {"error": (p.stderr.strip().splitlines() or ["?"])[-1]}
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def _child(cmd, *, cap=None, python_path=ROOT, cwd=None, codes=(0, 1)):
+    """(CPU seconds of the child, wall seconds, stderr) of a command; None at the cap."""
+    env = dict(os.environ, PYTHONPATH=python_path)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)  # bytecode caches warm, as after an installation
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    try:
+        p = subprocess.run([sys.executable, "-X", f"pycache_prefix={tempfile.gettempdir()}/antires_bench_pyc",
+                            *cmd], capture_output=True, text=True, timeout=cap, env=env, cwd=cwd)
+    except subprocess.TimeoutExpired:
+        return None
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    if p.returncode not in codes:
+        raise RuntimeError(f"{cmd}: exit {p.returncode}: {p.stderr.strip()[-300:]}")
+    return cpu, wall, p.stderr
+
+
+def _previous_tree(rev):
+    """The package at ``rev`` in a temporary folder (git archive), or None without git."""
+    d = tempfile.mkdtemp(prefix="antires_previous_")
+    try:
+        tar = subprocess.run(["git", "-C", ROOT, "archive", rev, "antires_sym"], capture_output=True, check=True)
+        subprocess.run(["tar", "-x", "-C", d], input=tar.stdout, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return d
+
+
+def _secs(v):
+    if v is None:
+        return "-"
+    return f"{v * 1e3:.3g} ms" if v < 1 else f"{v:.3g} s"
+
+
+def _table(rows, head):
+    w = [max(len(str(r[i])) for r in rows + [head]) for i in range(len(head))]
+    print("  " + "  ".join(f"{h:<{w[i]}}" for i, h in enumerate(head)))
+    print("  " + "  ".join("-" * x for x in w))
+    for r in rows:
+        print("  " + "  ".join(f"{str(c):<{w[i]}}" for i, c in enumerate(r)))
+
+
+def section_exact(a, goals):
+    print(f"\n1. Exact Method 1, beam chain (two middle elements, tip DOF); load {_load()}")
+    sizes = [250, 500] if a.quick else [500, 1000, 2000, 4000, 5000]
+    rows, mm = [], {}
+    for n_el in sizes:
+        N = 2 * n_el
+        r = _worker("exact", "multimodular", n_el)
+        b = _worker("exact", "banded", n_el, cap=a.cap) if N <= a.banded_max else None
+        f = _worker("float_chain", n_el)
+        same = "-"
+        if b is not None and "error" not in b and "error" not in r:
+            same = "==" if (b["Delta"], b["g"]) == (r["Delta"], r["g"]) else "DIFFER"
+        froots = "-"
+        if "error" not in r and f and "error" not in f:
+            cert = [float(x) for x in r["roots"]]
+            d = [min(abs(c - x) for x in f["roots"]) for c in cert] if f["roots"] else []
+            froots = f"{max(d):.1e}" if d else "-"
+        mm[N] = r.get("cpu")
+        banded = _secs(b["cpu"]) if b and "error" not in b else (f"> {a.cap:.0f} s (stopped)" if N <= a.banded_max
+                                                                   else "not run")
+        rows.append((N, _secs(r.get("cpu")), _secs(r.get("wall")), _secs(r.get("estimate")), r.get("primes", "-"),
+                     f"{r.get('rss', 0):.0f} MB", banded, same, _secs(f.get("cpu") if f else None), froots))
+        print(f"    N = {N}: multimodular {_secs(r.get('cpu'))}, banded {banded}  (load {_load()})", flush=True)
+    _table(rows, ("N", "multimodular CPU", "wall", "estimate", "primes", "RSS", "banded (previous) CPU",
+                  "exact agree", "float path CPU", "float vs certified roots"))
+    ns = [n for n in sorted(mm) if mm[n] and n >= 1000]
+    if len(ns) >= 2:
+        xs, ys = [math.log(n) for n in ns], [math.log(mm[n]) for n in ns]
+        xb, yb = statistics.mean(xs), statistics.mean(ys)
+        slope = sum((x - xb) * (y - yb) for x, y in zip(xs, ys)) / sum((x - xb) ** 2 for x in xs)
+        print(f"  exponent (least squares, N = {ns[0]}..{ns[-1]}): {slope:.2f}")
+        goals.append(("exact N = 1000 < 1 s", mm.get(1000), 1.0))
+        goals.append(("exact N = 4000 < 20 s", mm.get(4000), 20.0))
+        goals.append(("exact N = 5000 runs", mm.get(5000), math.inf))
+        goals.append(("exponent <= 2", slope, 2.0))
+
+
+def section_startup(a, goals, prev):
+    print(f"\n2. Start-up (fresh interpreters, warm bytecode caches, interleaved); load {_load()}")
+    reps = 5 if a.quick else 15
+    codes = [("sympy", ["-c", "import sympy"], ROOT), ("antires_sym", ["-c", "import antires_sym"], ROOT)]
+    if prev:
+        codes.append(("antires_sym (previous)", ["-c", "import antires_sym"], prev))
+    cli = ["-m", "antires_sym", "alpha", "--elements", "12", "19", "--dof", "31"]
+    codes.append(("antires alpha --elements 12 19 --dof 31", cli, ROOT))
+    if prev:
+        codes.append(("antires alpha ... (previous)", cli, prev))
+    res = {name: [] for name, _, _ in codes}
+    for _ in range(reps):
+        for name, cmd, path in codes:
+            cpu, wall, _ = _child(cmd, python_path=path)
+            res[name].append((cpu, wall))
+    rows = []
+    for name, v in res.items():
+        cpus, walls = [c for c, _ in v], [w for _, w in v]
+        rows.append((name, _secs(statistics.median(cpus)), _secs(min(cpus)), _secs(statistics.median(walls)),
+                     _secs(min(walls))))
+    _table(rows, ("command", "CPU median", "CPU min", "wall median", "wall min"))
+    med = {n: statistics.median([c for c, _ in v]) for n, v in res.items()}
+    ratio = med["antires_sym"] / med["sympy"]
+    print(f"  import antires_sym / import sympy: {ratio:.2f} (CPU medians)"
+          + (f"; previous {med['antires_sym (previous)'] / med['sympy']:.2f}" if prev else ""))
+    goals.append(("import antires_sym <= 1.2 x import sympy", ratio, 1.2))
+    wall = statistics.median([w for _, w in res["antires alpha --elements 12 19 --dof 31"]])
+    goals.append(("antires alpha --elements 12 19 --dof 31 < 0.8 s wall", wall, 0.8))
+
+
+def section_at_float(a, goals):
+    print(f"\n3. Vectorised float evaluation (helicopter, elements 12 and 19, w = 60); load {_load()}")
+    r = _worker("at_float", 10000 if a.quick else 100000)
+    n = r["points"]
+    rows = [
+        (f"at_float, one DOF, {n} values", _secs(r["one"][0]), _secs(r["one"][1])),
+        (f"at_float, all 44 DOF, {n} values each", _secs(r["all"][0]), _secs(r["all"][1])),
+        (f"previous: FloatResponse.at loop, {n} points", _secs(r["loop_per_point"] * n), "per point "
+         + _secs(r["loop_per_point"])),
+        (f"float brute force numeric.sweep, {n} points", _secs(r["brute_per_point"] * n), "per point "
+         + _secs(r["brute_per_point"])),
+    ]
+    _table(rows, ("what", "min (wall)", "median / note"))
+    print(f"  largest relative error against exact rational evaluation, 201 points, all DOF, >= 1e-3 from "
+          f"a pole: {r['worst_rel']:.1e}")
+    goals.append(("at_float 1e5 values, one DOF < 5 ms", r["one"][0] * 1e5 / n, 5e-3))
+    goals.append(("at_float 1e5 values, 44 DOF < 0.1 s", r["all"][0] * 1e5 / n, 0.1))
+    goals.append(("at_float relative error <= 1e-10 away from poles", r["worst_rel"], 1e-10))
+
+
+def section_float_1e6(a, goals):
+    n_el = 50000 if a.quick else 500000
+    print(f"\n4. Float path, {2 * n_el}-DOF chain end to end; load {_load()}")
+    now = _worker("float_1e6", n_el, False)
+    old = _worker("float_1e6", n_el, True, cap=a.cap) if not a.quick else None
+    rows = [("built in float (beam_chain_float)", _secs(now["wall"]), _secs(now["cpu"]), _secs(now["build_wall"]),
+             f"{now['rss']:.0f} MB")]
+    if old is not None and "error" not in old:
+        rows.append(("previous: exact assembly + from_structure", _secs(old["wall"]), _secs(old["cpu"]),
+                     _secs(old["build_wall"]), f"{old['rss']:.0f} MB"))
+    elif not a.quick:
+        rows.append(("previous: exact assembly + from_structure", f"> {a.cap:.0f} s (stopped)", "-", "-", "-"))
+    _table(rows, ("route", "wall", "CPU", "of which the model (wall)", "peak RSS"))
+    print(f"  Method 2 x(beta = 1) vs Method 3 x(1): relative {now['m2_vs_m3']:.1e}")
+    if not a.quick:
+        goals.append((f"{2 * n_el}-DOF float chain end to end < 15 s (wall)", now["wall"], 15.0))
+
+
+def section_long(a, goals, prev):
+    n = 60 if a.quick else 300
+    print(f"\n5. Long work: Method 3 with a {n}-element beam (antires beta); load {_load()}")
+    cmd = ["-m", "antires_sym", "beta", "--beam", "29,30:37,38", "--n-elements", str(n), "--EI", "3e7",
+           "--mass", "1", "--dof", "33", "--dps", "12"]
+    now = _child(cmd)
+    rows = [("now", _secs(now[0]), _secs(now[1]))]
+    if prev and not a.quick:
+        old = _child(cmd, cap=a.cap, python_path=prev)
+        rows.append(("previous", _secs(old[0]) if old else f"> {a.cap:.0f} s (stopped)", _secs(old[1]) if old else "-"))
+    _table(rows, ("code", "CPU", "wall"))
+    said = [ln for ln in now[2].splitlines() if ln.startswith("antires:")]
+    print("  what it printed on stderr:" if said else "  (nothing printed on stderr: every part estimated below 3 s)")
+    for ln in said[:6]:
+        print(f"    {ln}")
+    refused = _child(["-m", "antires_sym", "beta", "--beam", "29,30:37,38", "--n-elements", "500", "--EI", "3e7",
+                      "--mass", "1", "--dof", "33", "--max-seconds", "1"], codes=(2,))
+    print(f"  with --max-seconds 1 and 500 elements: refused after {_secs(refused[1])} wall: "
+          f"{refused[2].strip().splitlines()[-1][:160]}")
+
+
+def section_paper(a, goals, prev):
+    print(f"\n6. antires paper --plots DIR; load {_load()}")
+    reps = 1 if a.quick else 3
+    rows, walls = [], []
+    for label, path in (("now", ROOT), ("previous", prev)):
+        if path is None or (a.quick and label == "previous"):
+            continue
+        runs = []
+        for _ in range(reps):
+            with tempfile.TemporaryDirectory() as d:
+                runs.append(_child(["-m", "antires_sym", "paper", "--plots", d], cap=a.cap, python_path=path))
+        runs = [r for r in runs if r]
+        walls.append(statistics.median(w for _, w, _ in runs))
+        rows.append((label, _secs(min(c for c, _, _ in runs)), _secs(statistics.median(w for _, w, _ in runs)),
+                     _secs(min(w for _, w, _ in runs))))
+    _table(rows, ("code", "CPU min", "wall median", "wall min"))
+    if walls:
+        goals.append(("antires paper --plots < 4 s (wall median)", walls[0], 4.0))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--quick", action="store_true", help="small sizes, no previous-code runs")
+    ap.add_argument("--cap", type=float, default=150.0, help="seconds after which a baseline is stopped")
+    ap.add_argument("--banded-max", type=int, default=2000, help="largest N of the banded (previous) engine")
+    ap.add_argument("--previous", default=PREVIOUS, help="git revision of the previous code")
+    ap.add_argument("--only", default=None, help="comma-separated section numbers to run (default all)")
+    a = ap.parse_args(argv)
+    if a.worker:
+        name, *args = json.loads(a.worker)
+        print(json.dumps(globals()[f"w_{name}"](*args)))
+        return 0
+    print(f"Issue 13 benchmark; Python {sys.version.split()[0]}, {os.cpu_count()} cores, load average {_load()}")
+    prev = None if a.quick else _previous_tree(a.previous)
+    if not a.quick:
+        print(f"previous code: {a.previous[:10]} " + (f"in {prev}" if prev else "(git archive failed: not run)"))
+    goals = []
+    only = set(a.only.split(",")) if a.only else None
+    for k, f in (("1", lambda: section_exact(a, goals)), ("2", lambda: section_startup(a, goals, prev)),
+                 ("3", lambda: section_at_float(a, goals)), ("4", lambda: section_float_1e6(a, goals)),
+                 ("5", lambda: section_long(a, goals, prev)), ("6", lambda: section_paper(a, goals, prev))):
+        if only is None or k in only:
+            f()
+    print(f"\nGoals (load average at the end {_load()})")
+    for what, value, limit in goals:
+        if value is None:
+            print(f"  {what}: not measured")
+            continue
+        ok = value <= limit
+        shown = f"{value:.2g}" if value < 1e-3 else f"{value:.3g}"
+        print(f"  {what}: {shown} -> {'MET' if ok else 'MISSED'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
