@@ -29,7 +29,9 @@ ever forming a big rational:
    Faddeev-LeVerrier (:mod:`~antires_sym.leverrier`'s recursion, division by
    k in F_p), g_k = x0_k Delta - alpha R[k, m] C U(alpha), and P = det(A0)
    Delta, Q_k = det(A0) g_k mod p.  A prime that divides det(A0) (Z is
-   singular mod p) or a denominator of C, F is replaced by another.
+   singular mod p) or a denominator of C, F is replaced by another; when
+   primes whose product exceeds 2 H all divide det(A0), det(A0) = 0 and Z is
+   singular (:class:`~antires_sym.errors.ResonanceError`), decided exactly.
 3. **Chinese remaindering** of the coefficients over enough primes that
    their product M exceeds 2 H, with H Hadamard's bound on every
    coefficient (Cauchy's estimate on |alpha| = 1 and Hadamard's inequality
@@ -631,18 +633,21 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
     rows_out = list(sy.m_pos) + rows_k             # the n modified rows, then the DOF asked for
     with work.start(est, max_seconds=max_seconds, max_megabytes=max_megabytes) as progress:
         good_p, good_res = [], []
-        bits, target = 0.0, math.ceil(sy.bound_bits * (1 + 1e-9)) + 2
+        bits, singular_bits, target = 0.0, 0.0, math.ceil(sy.bound_bits * (1 + 1e-9)) + 2
         offset = 0
         while bits < target:
+            if singular_bits >= target:
+                # det(A0) is divisible by primes whose product exceeds 2 H >= 2 |det(A0)|: it is 0
+                raise ResonanceError(f"Z(w) of {structure.name} is singular at w={w} rad/s: the structure "
+                                     "resonates there")
             batch = primes(offset + min(lanes, max(1, math.ceil((target - bits) / (PRIME_BITS - 0.01)))))[offset:]
             offset += len(batch)
-            if offset > 20 * count + 100:  # pragma: no cover - Z singular modulo every prime means det Z = 0
-                raise ResonanceError(f"Z(w) of {structure.name} at w={w} rad/s is singular")
             P = np.array(batch, dtype=np.float64)
             done = min(1.0, bits / target)
             ok, det, X = _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress,
                                     (done, min(1.0, done + len(batch) * (PRIME_BITS - 0.01) / target)))
             X = X[:, back]
+            singular_bits += sum(math.log2(batch[i]) for i in np.nonzero(~ok)[0])
             Delta, G, bad = _method1_mod(X[:n], X[n:], Cq, Fq, r, P)
             ok &= ~bad  # p divides det(A0) (Z singular mod p) or a denominator of C, F: not used
             if not ok.any():
