@@ -42,8 +42,8 @@ ever forming a big rational:
    so the symmetric residue modulo M *is* c: the result is exact, not
    probabilistic (no early termination, no random primes).
 
-This is not the evaluation at r + 1 points followed by interpolation that
-issue 13 suggests: modulo p the receptance columns do not depend on alpha,
+This is not an evaluation at r + 1 points followed by interpolation (the
+other multimodular route to Delta and g_k): modulo p the receptance columns do not depend on alpha,
 so one elimination per prime with 1 + n right-hand sides replaces r + 1
 eliminations per prime (with r = 4, n = 6 that is about 2.5 times less
 work); the reconstruction is the same.  The cost is O(N) primes x N steps x

@@ -1,4 +1,4 @@
-"""Speed, round 2: every figure of issue 13 beside the previous engine and the float reference, in one run.
+"""Speed, round 2: every speed figure beside the previous engine and the float reference, in one run.
 
 Run from anywhere::
 
@@ -28,12 +28,12 @@ and a slow baseline can be stopped at ``--cap`` seconds):
    previous code; the estimates printed before the work beside the times.
 6. **``antires paper --plots``** beside the previous code.
 
-"The previous code" is the package as it was before issue 13
+"The previous code" is the package as it was before these changes
 (``--previous``, default the commit before its first change), extracted with
 ``git archive`` into a temporary folder.  Times are CPU time of the process
 (``time.process_time`` or the child's rusage) unless marked wall; the load
 average is printed at the start and the end of each section (the 2 cores are
-shared).  Speed is never asserted in a test (STYLE B6).
+shared).  Speed is never asserted in a test.
 """
 
 import argparse
@@ -52,7 +52,7 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
 
 PREVIOUS = "33b78d61d983e069ec9d3b89857b6baa1cef6ab3"
-"""main before issue 13 (the parent of 'Lazy imports', the first change)."""
+"""main before the speed changes (the parent of 'Lazy imports', the first of them)."""
 
 
 def _load():
@@ -168,7 +168,7 @@ def w_float_1e6(n_el, previous):
     from antires_sym.sparse import SparseModel, SparseReceptance, couple, design_response, modification_response
 
     t0, c0 = time.perf_counter(), time.process_time()
-    if previous:  # the route before issue 13: exact assembly, then the float conversion
+    if previous:  # the route before: exact assembly, then the float conversion
         from antires_sym.models.chain import beam_chain
 
         s = beam_chain(n_el)
@@ -412,7 +412,7 @@ def main(argv=None):
         name, *args = json.loads(a.worker)
         print(json.dumps(globals()[f"w_{name}"](*args)))
         return 0
-    print(f"Issue 13 benchmark; Python {sys.version.split()[0]}, {os.cpu_count()} cores, load average {_load()}")
+    print(f"Speed benchmark; Python {sys.version.split()[0]}, {os.cpu_count()} cores, load average {_load()}")
     prev = None if a.quick else _previous_tree(a.previous)
     if not a.quick:
         print(f"previous code: {a.previous[:10]} " + (f"in {prev}" if prev else "(git archive failed: not run)"))

@@ -1,8 +1,8 @@
 """`import antires_sym` stays cheap: the heavy and optional libraries are imported where they are used.
 
 SciPy costs ~0.3 s, matplotlib ~0.3 s, NumPy ~0.1 s of start-up; SymPy (~0.45 s)
-is the one the engine cannot do without, and the goal of issue 13 is
-`import antires_sym` <= 1.2 x `import sympy` (measured in benchmarks/bench_startup.py).
+is the one the engine cannot do without, and the goal is `import antires_sym` <= 1.2 x
+`import sympy` (measured by benchmarks/bench_speed.py).
 Each check runs in a fresh interpreter, so what other tests imported does not count.
 
 If this fails after your change: move the import into the function that uses
