@@ -38,11 +38,9 @@ Examples
 
 import os
 import re
-from fractions import Fraction
 
-from sympy import QQ
-
-from ..errors import FileFormatError, InputError, MissingDataError
+from ..errors import FileFormatError, InputError, InvalidValueError, MissingDataError
+from ..rational import as_rational
 from .matrices import check_digits, labelled_structure
 
 __all__ = ["from_abaqus", "abaqus_files", "read_abaqus_matrix", "is_abaqus_name"]
@@ -107,13 +105,13 @@ def read_abaqus_matrix(path):
         except ValueError:
             raise FileFormatError(f"{path}, line {n}: node and DOF numbers must be integers, got "
                                   f"{', '.join(parts[:4])}") from None
-        try:
-            fr = Fraction(parts[4].replace("D", "E").replace("d", "e"))
-        except (ValueError, ZeroDivisionError):
-            raise FileFormatError(f"{path}, line {n}: the value {parts[4]!r} is not a number") from None
+        try:  # exact from the text; as_rational bounds the digits and the exponent
+            v = as_rational(parts[4].replace("D", "E").replace("d", "e"), f"{path}, line {n}: the value")
+        except InvalidValueError as exc:
+            raise FileFormatError(str(exc)) from None
         if (i, j) in entries:
             raise FileFormatError(f"{path}, line {n}: entry ({i[0]}:{i[1]}, {j[0]}:{j[1]}) is given twice")
-        entries[(i, j)] = QQ(fr.numerator, fr.denominator)
+        entries[(i, j)] = v
     if not entries:
         raise FileFormatError(f"{path} has no matrix entries")
     return entries

@@ -72,12 +72,12 @@ Examples
 import os
 import re
 import struct
-from fractions import Fraction
 
 from sympy import QQ, QQ_I
 
 from .._optional import require
-from ..errors import FileFormatError, InputError, MissingDataError, NotSupportedError
+from ..errors import FileFormatError, InputError, InvalidValueError, MissingDataError, NotSupportedError
+from ..rational import as_rational
 from .matrices import ROLES, check_digits, labelled_structure, sparse_rows, to_domain
 
 __all__ = ["from_dmig", "from_op4", "nastran_number", "read_dmig", "read_op4_text", "is_op4_text"]
@@ -105,8 +105,10 @@ def nastran_number(text, where="value"):
         raise FileFormatError(f"{where} {text.strip()!r} is not a number")
     sign, mant, e1, e2 = m.groups()
     exp = e1 if e1 is not None else e2
-    fr = Fraction(sign + mant) * (Fraction(10) ** int(exp) if exp else 1)
-    return QQ(fr.numerator, fr.denominator)
+    try:  # as_rational bounds the work: no exponent or digit string beyond MAX_DIGITS
+        return as_rational(f"{sign}{mant}" + (f"e{exp}" if exp else ""), where)
+    except InvalidValueError as exc:
+        raise FileFormatError(str(exc)) from None
 
 
 # -- DMIG -------------------------------------------------------------------------
