@@ -182,9 +182,9 @@ def test_structural_damping_k4_at_the_design_frequency(tmp_path):
     ("DMIG    KAAX           0       6       3\nDMIG    KAAX       1       1               1       1      1.     2.\n"
      "DMIG    MAAX           0       6       1\nDMIG    MAAX       1       1               1       1      1.\n",
      NotSupportedError, "complex"),
-    ("DMIG    KAAX           0       6       1\nDMIG    KAAX       1       1               1       1 1.+9999999\n"
+    ("DMIG    KAAX           0       6       1\nDMIG    KAAX       1       1               1       11.+99999\n"
      "DMIG    MAAX           0       6       1\nDMIG    MAAX       1       1               1       1      1.\n",
-     FileFormatError, "exponent .* is beyond"),  # refused at once, not a 10^7-digit integer
+     FileFormatError, "exponent .* is beyond"),  # refused at once, not a 10^5-digit integer
 ])
 def test_dmig_bad_input_named_errors(tmp_path, text, error, match):
     with pytest.raises(error, match=match):
