@@ -182,7 +182,8 @@ def test_structural_damping_k4_at_the_design_frequency(tmp_path):
     ("DMIG    KAAX           0       6       3\nDMIG    KAAX       1       1               1       1      1.     2.\n"
      "DMIG    MAAX           0       6       1\nDMIG    MAAX       1       1               1       1      1.\n",
      NotSupportedError, "complex"),
-    ("DMIG    KAAX           0       6       1\nDMIG    KAAX       1       1               1       11.+99999\n"
+    ("DMIG    KAAX           0       6       1\n" + "".join(f"{x:>8}" for x in ("DMIG    ", "KAAX", 1, 1, "", 1, 1,
+                                                                            "1.+99999")) + "\n"
      "DMIG    MAAX           0       6       1\nDMIG    MAAX       1       1               1       1      1.\n",
      FileFormatError, "exponent .* is beyond"),  # refused at once, not a 10^5-digit integer
 ])
