@@ -396,7 +396,7 @@ def option_values(draw, option):
     if option in ("--points",):
         return [draw(st.sampled_from(["2", "3", "1", "0", "1000001", "x"]))]
     if option == "--n-elements":
-        return [draw(st.sampled_from(["1", "2", "4", "0", "500", "-1"]))]
+        return [draw(st.sampled_from(["1", "2", "4", "0", "100000", "-1"]))]
     if option in ("--omega-range", "--rotor-speed-range", "--range"):
         return [draw(numbers), draw(numbers)]
     if option == "--beam":

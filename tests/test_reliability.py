@@ -115,7 +115,9 @@ def test_npy_in_matrices_with_objects(tmp_path):
     (["alpha", "--elements", "12", "19", "--dof", "31", "--omega", "1e-400"], "outside the supported range"),
     (["alpha", "--elements", "12", "19", "--dof", "31", "--omega", "1e100000000"], "exponent"),
     (["alpha", "--elements", "12", "19", "--dof", "31", "--omega", "1" * 30000], "more than 20000 digits"),
-    (["beta", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "1", "--dof", "33", "--n-elements", "5000"],
+    (["beta", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "1", "--dof", "33", "--n-elements", "500",
+      "--max-seconds", "1"], "above the limit of 1 s"),  # estimated first (work.check): about 20 s here
+    (["beta", "--beam", "29,30:37,38", "--EI", "3e7", "--mass", "1", "--dof", "33", "--n-elements", "100000"],
      "--n-elements"),
     (["attach", "--point-mass", "100000000000:1"], "DOF 100000000000"),
     (["attach", "--absorber", "33:1e400:1"], "outside the supported range"),
