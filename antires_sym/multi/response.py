@@ -1,0 +1,417 @@
+"""The several-parameter response x_k(p_1..p_p) = g_k / Delta, exact over QQ (paper Eq. 17, generalized).
+
+With p parameter groups (:mod:`.groups`), group i changing the impedance by
+p_i D_i on the DOF m_i it touches, the modified structure at w is
+Z + sum_i p_i E_i D_i E_i^T.  Each D_i = C_i F_i is factored exactly by its
+rank r_i (as :mod:`~antires_sym.modification` does for one group), and the
+factors are stacked on the union m of the touched DOF:
+
+    C = [C_1 .. C_p]  (n x r),   F = [F_1; ..; F_p]  (r x n),   P = diag(p_1 I_r1, .., p_p I_rp),
+
+so that sum_i p_i D_i = C P F and, by the push-through identity (Woodbury),
+
+    x(p) = R f - R[:, m] C u(p),   u(p) = P (I + G P)^-1 F w0,   G = F R[m, m] C,  w0 = (R f)[m].
+
+Hence Delta(p) = det(I + G P) and g_k(p) = x0_k Delta(p) - (R[k, m] C) y(p),
+y = P adj(I + G P) F w0.  Delta and each y_j have degree at most r_i in p_i
+(a minor of I + G P takes at most r_i columns that contain p_i, and the
+factor p_i of y_j cancels one of them), so they are fixed by their values on
+the grid prod_i {0, 1, -1, 2, ..}^(r_i + 1): the host is solved once (R f and
+R[:, m]), each grid point costs one exact r x r determinant and solve (flint
+``fmpq_mat``; Cramer's rule at a grid point where Delta = 0), and the
+coefficients follow by exact tensor-product interpolation.  The numerator of
+every DOF is then a combination of the same r + 1 polynomials.
+
+Polynomials are python-flint ``fmpq_mpoly`` in the variables ``alpha<i>`` /
+``beta<i>`` (lexicographic order); the common factor of g_k and Delta is
+cancelled exactly (``fmpq_mpoly.gcd``).  For p = 1 the result is exactly
+(``==``) today's Method 1 / Method 3 response (Delta and g are intrinsic:
+det(I + p R D) and x_k Delta, whatever the factorization of D).
+
+What the engine needs from a host (the receptance protocol of
+:class:`~antires_sym.impedance.ColumnCache`): ``host.w``, ``host.response()``
+(R f), ``host.columns(dofs)`` (R[:, dofs]) and ``host.structure`` for N,
+``dof_index`` and ``labels`` -- and, for Method 1 groups only, the element
+table.  Appendant groups use receptances only.
+"""
+
+import itertools
+from dataclasses import dataclass, field
+
+import flint
+import numpy as np
+from sympy import QQ
+
+from ..errors import InputError, ResonanceError, UnknownDOFError
+from ..impedance import Receptance
+from ..rational import as_rational
+from ..roots import poly_from_coeffs
+from .groups import as_groups, impedance_changes
+
+__all__ = ["MultiResponse", "DofMultiResponse", "multi_response", "context", "to_fmpq", "grid_nodes"]
+
+
+def to_fmpq(q):
+    """A QQ (SymPy/flint rational) or int as ``flint.fmpq``."""
+    if isinstance(q, flint.fmpq):
+        return q
+    return flint.fmpq(int(q.numerator), int(q.denominator))
+
+
+def context(names):
+    """The ``fmpq_mpoly`` context of the parameters (lexicographic order)."""
+    return flint.fmpq_mpoly_ctx.get(tuple(names), "lex")
+
+
+def grid_nodes(d):
+    """d + 1 distinct small integers 0, 1, -1, 2, -2, ... (interpolation nodes of degree d)."""
+    out = [0]
+    k = 1
+    while len(out) < d + 1:
+        out.append(k)
+        if len(out) < d + 1:
+            out.append(-k)
+        k += 1
+    return [flint.fmpq(v) for v in out]
+
+
+def _inverse_vandermonde(nodes):
+    n = len(nodes)
+    V = flint.fmpq_mat(n, n, [x**e for x in nodes for e in range(n)])
+    return V.inv()
+
+
+def _interpolate(values, degrees, nodes=None):
+    """Coefficient tensor {exponents: fmpq} from values on the grid {node indices: fmpq}.
+
+    ``nodes[i]`` are the nodes of axis i (default :func:`grid_nodes`).
+    """
+    nodes = nodes or [grid_nodes(d) for d in degrees]
+    invs = [_inverse_vandermonde(n) for n in nodes]
+    T = values
+    for ax, d in enumerate(degrees):
+        new = {}
+        lines = {}
+        for key, v in T.items():
+            lines.setdefault(key[:ax] + key[ax + 1:], [None] * (d + 1))[key[ax]] = v
+        Vi = invs[ax]
+        for rest, line in lines.items():
+            for e in range(d + 1):
+                c = flint.fmpq(0)
+                for j in range(d + 1):
+                    if line[j]:
+                        c += Vi[e, j] * line[j]
+                if c:
+                    new[rest[:ax] + (e,) + rest[ax:]] = c
+        T = new
+    return T
+
+
+@dataclass(frozen=True)
+class DofMultiResponse:
+    """x_k(p) of one DOF after cancellation: numerator / denominator = g_k / Delta.
+
+    Attributes
+    ----------
+    dof : int
+    g : fmpq_mpoly
+        The numerator before cancellation.
+    numerator, denominator : fmpq_mpoly
+        g_k / c and Delta / c, c = gcd(g_k, Delta) (monic in the lex order).
+    cancelled : fmpq_mpoly
+        c (1 when nothing cancels): the modified structure resonates on c = 0
+        while g_k vanishes there -- a spurious component, never a design.
+    """
+
+    dof: int
+    g: object
+    numerator: object
+    denominator: object
+    cancelled: object
+
+    @property
+    def identically_zero(self):
+        return self.g.is_zero()
+
+
+@dataclass(frozen=True)
+class MultiResponse:
+    """x(p) = g(p) / Delta(p) for every DOF at one w, exact multivariate polynomials over QQ.
+
+    Built by :func:`multi_response`.
+
+    Attributes
+    ----------
+    groups : tuple of Group
+    w : QQ
+    Delta : fmpq_mpoly
+        det(I + G P): the common denominator; Delta(0) = 1.
+    ranks : tuple of int
+        rank(D_i): the degree bound of Delta and every g_k in p_i.
+    ctx : fmpq_mpoly_ctx
+        Variables ``groups[i].name``.
+    N : int
+    labels : tuple of str
+    description : str
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> from antires_sym.modification import Modification
+    >>> x = multi_response(helicopter(), 60, [Modification((12, 19)), Modification((14, 17), "mass")])
+    >>> x.params, x.ranks, x.Delta.degrees()
+    (('alpha1', 'alpha2'), (4, 8), (4, 8))
+    >>> x[31].numerator.degrees(), x[31].cancelled.degrees()
+    ((2, 4), (2, 4))
+    """
+
+    groups: tuple
+    w: object
+    Delta: object
+    ranks: tuple
+    ctx: object
+    N: int
+    labels: tuple
+    description: str
+    _x0: tuple = field(repr=False, compare=False, default=())
+    _Y: tuple = field(repr=False, compare=False, default=())
+    _rows: object = field(repr=False, compare=False, default=None)
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def params(self):
+        """Parameter names, in group order."""
+        return tuple(g.name for g in self.groups)
+
+    @property
+    def p(self):
+        return len(self.groups)
+
+    def _index(self, dof):
+        if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= self.N:
+            raise UnknownDOFError(f"DOF {dof!r} is not a DOF of this response (host DOF are 1..{self.N})")
+        return dof - 1
+
+    def g(self, dof):
+        """g_k (before cancellation), fmpq_mpoly."""
+        k = self._index(dof)
+        key = ("g", dof)
+        if key not in self._cache:
+            c = self._rows(k)
+            gk = self.Delta * self._x0[k]
+            for cj, Yj in zip(c, self._Y):
+                if cj:
+                    gk -= Yj * cj
+            self._cache[key] = gk
+        return self._cache[key]
+
+    def __getitem__(self, dof):
+        """The :class:`DofMultiResponse` of DOF ``dof`` (1-based), cancelled exactly."""
+        key = ("dof", dof)
+        if key not in self._cache:
+            gk = self.g(dof)
+            if gk.is_zero():
+                one = self.ctx.constant(1)
+                dr = DofMultiResponse(dof, gk, gk, one, one)
+            else:
+                c = gk.gcd(self.Delta)
+                lc = c.leading_coefficient()
+                c = c / lc
+                dr = DofMultiResponse(dof, gk, gk / c, self.Delta / c, c)
+            self._cache[key] = dr
+        return self._cache[key]
+
+    def at(self, point):
+        """The exact response vector (list of QQ, DOF order) at a rational point.
+
+        Raises :class:`ResonanceError` when Delta = 0 there.
+        """
+        pt = self._point(point)
+        d = self.Delta(*pt)
+        if d == 0:
+            raise ResonanceError(f"{self._fmt(pt)} is a pole: Delta = 0, the modified structure resonates at "
+                                 f"w = {self.w} rad/s")
+        return [QQ(int(v.p), int(v.q)) for v in (self.g(k)(*pt) / d for k in range(1, self.N + 1))]
+
+    def _point(self, point):
+        point = tuple(point)
+        if len(point) != self.p:
+            raise InputError(f"a point has {self.p} coordinates ({', '.join(self.params)}), got {len(point)}")
+        return [to_fmpq(as_rational(v, n)) for v, n in zip(point, self.params)]
+
+    def _fmt(self, pt):
+        return ", ".join(f"{n} = {v}" for n, v in zip(self.params, pt))
+
+    def at_float(self, points, dofs=None):
+        """x_k at many points in float64, vectorised, from the cancelled form.
+
+        Parameters
+        ----------
+        points : array_like, shape (n_points, p) (or (p,) for one point)
+        dofs : sequence of int, optional
+            1-based DOF (default every host DOF).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_points, len(dofs)) (or (len(dofs),) for one point)
+
+        Accuracy: numerator and denominator are sums of terms c_j p^e_j in
+        float64, each with a relative error below (n_terms + p deg) eps (the
+        coefficients rounded once, the monomials and the sum by a stable
+        product and sum), so |x - x_float| <= 2 u (S_num / |num| + S_den / |den|)
+        |x| with u = (n_terms + p deg + 1) eps and S = sum |c_j p^e_j| (the
+        condition of the sum); ``tests/test_multi.py`` checks it against the
+        exact values.  Near a pole (den -> 0) the relative error grows as
+        S_den / |den|.
+        """
+        P = np.asarray(points, dtype=float)
+        single = P.ndim == 1
+        P = np.atleast_2d(P)
+        if P.shape[1] != self.p:
+            raise InputError(f"points have {self.p} coordinates ({', '.join(self.params)}), got {P.shape[1]}")
+        if not np.all(np.isfinite(P)):
+            raise InputError("points must be finite")
+        dofs = tuple(range(1, self.N + 1)) if dofs is None else tuple(dofs)
+        out = np.empty((P.shape[0], len(dofs)))
+        for c, k in enumerate(dofs):
+            dr = self[k]
+            out[:, c] = _eval_float(dr.numerator, P) / _eval_float(dr.denominator, P)
+        return out[0] if single else out
+
+    def to_response(self, gen=None):
+        """For p = 1: the :class:`~antires_sym.response.RationalResponse` in one variable (``gen``).
+
+        Equal (``==``) to Method 1's / Method 3's response of the same group
+        (Delta and every host numerator).
+        """
+        from ..design import beta as beta_symbol
+        from ..modification import alpha as alpha_symbol
+        from ..modification import Numerators
+        from ..response import RationalResponse
+
+        if self.p != 1:
+            raise InputError(f"to_response is for one parameter; this response has {self.p}")
+        g0 = self.groups[0]
+        gen = gen or (alpha_symbol if g0.kind == "alpha" else beta_symbol)
+
+        return RationalResponse(
+            param=gen, Delta=_uni_poly(self.Delta, gen),
+            g=Numerators(self.N, lambda k: _uni_poly(self.g(k + 1), gen)), lower=g0.lower,
+            rank=self.ranks[0], formal_degree=self.ranks[0], labels=self.labels, description=self.description)
+
+
+def _univariate(f):
+    """Ascending coefficients of a one-variable fmpq_mpoly."""
+    if f.is_zero():
+        return []
+    d = f.degrees()[0]
+    c = [flint.fmpq(0)] * (d + 1)
+    for (e,), v in zip(f.monoms(), f.coeffs()):
+        c[e] = v
+    return c
+
+
+def _uni_poly(f, gen):
+    return poly_from_coeffs([QQ(int(c.p), int(c.q)) for c in _univariate(f)], gen)
+
+
+def _eval_float(f, P):
+    """A fmpq_mpoly at the rows of P in float64: sum_j c_j prod_i P[:, i]^e_ij."""
+    if f.is_zero():
+        return np.zeros(P.shape[0])
+    E = np.array(f.monoms(), dtype=np.int64)
+    c = np.array([float(v) for v in f.coeffs()])
+    return (np.prod(P[:, None, :] ** E[None, :, :], axis=2)) @ c
+
+
+def multi_response(host, w=None, groups=()):
+    """The exact :class:`MultiResponse` of ``groups`` on ``host`` at w.
+
+    Parameters
+    ----------
+    host : Structure or receptance host
+        A :class:`~antires_sym.model.Structure` (then ``w`` is required and
+        the host is solved here) or an object with the receptance protocol
+        (``host.w``, ``host.response()``, ``host.columns(dofs)``,
+        ``host.structure``), e.g. :class:`~antires_sym.impedance.Receptance`.
+    w : rational-like, optional
+        Excitation frequency (rad/s) when ``host`` is a Structure.
+    groups : sequence
+        Modification (alpha), Appendant or Design (beta) objects, or Groups.
+
+    Raises
+    ------
+    ResonanceError
+        The host resonates at w (Z(w) singular), or an appendant's interior does.
+    InputError
+        A group that changes nothing, groups that are not independent.
+    """
+    if not hasattr(host, "columns"):
+        if w is None:
+            raise InputError("multi_response(structure, w, groups): the excitation frequency w is needed")
+        host = Receptance(host, w)
+    elif w is not None and as_rational(w, "w", positive=True) != host.w:
+        raise InputError(f"w = {w} differs from the host's w = {host.w}")
+    groups = as_groups(groups)
+    changes = impedance_changes(groups, host)
+    s = host.structure
+    m = sorted({d for mi, _, _, _ in changes for d in mi})
+    pos = {d: i for i, d in enumerate(m)}
+    n = len(m)
+    x0 = [to_fmpq(r[0]) for r in host.response().to_list()]
+    Rm = host.columns(m)
+    Rml = Rm.to_list()
+    cols, rows, blocks = [], [], []
+    for b, (mi, _, C, F) in enumerate(changes):
+        Cl, Fl = C.to_list(), F.to_list()
+        for j in range(len(Fl)):
+            col = [flint.fmpq(0)] * n
+            row = [flint.fmpq(0)] * n
+            for a, d in enumerate(mi):
+                col[pos[d]] = to_fmpq(Cl[a][j])
+                row[pos[d]] = to_fmpq(Fl[j][a])
+            cols.append(col)
+            rows.append(row)
+            blocks.append(b)
+    r = len(blocks)
+    ranks = tuple(blocks.count(b) for b in range(len(groups)))
+    Cm = flint.fmpq_mat(n, r, [cols[j][i] for i in range(n) for j in range(r)])
+    Fm = flint.fmpq_mat(r, n, [v for row in rows for v in row])
+    Rmm = flint.fmpq_mat(n, n, [to_fmpq(Rml[d - 1][j]) for d in m for j in range(n)])
+    G = Fm * Rmm * Cm
+    b = Fm * flint.fmpq_mat(n, 1, [x0[d - 1] for d in m])
+    values_D, values_Y = {}, [dict() for _ in range(r)]
+    node_lists = [grid_nodes(d) for d in ranks]
+    for idx in itertools.product(*[range(d + 1) for d in ranks]):
+        pt = [node_lists[i][idx[i]] for i in range(len(ranks))]
+        scale = [pt[blocks[j]] for j in range(r)]
+        A = flint.fmpq_mat(r, r, [(1 if i == j else 0) + G[i, j] * scale[j] for i in range(r) for j in range(r)])
+        d = A.det()
+        u = _adjugate_times(A, b, d)
+        values_D[idx] = d
+        for j in range(r):
+            values_Y[j][idx] = scale[j] * u[j]
+    ctx = context([g.name for g in groups])
+    Delta = ctx.from_dict(_interpolate(values_D, ranks))
+    Y = tuple(ctx.from_dict(_interpolate(v, ranks)) for v in values_Y)
+
+    def row_of(k):  # R[k, m] C: the coefficients of y in g_k
+        return [sum((to_fmpq(Rml[k][i]) * Cm[i, j] for i in range(n) if Rml[k][i]), flint.fmpq(0))
+                for j in range(r)]
+
+    desc = "; ".join(g.describe() for g in groups)
+    return MultiResponse(groups, host.w, Delta, ranks, ctx, s.N, tuple(s.labels),
+                         f"{desc} on {s.name}, w = {host.w} rad/s", tuple(x0), Y, row_of)
+
+
+def _adjugate_times(A, b, d):
+    """adj(A) b exactly: d A^-1 b when d = det A != 0, else Cramer's rule column by column."""
+    r = A.nrows()
+    if d != 0:
+        u = A.solve(b)
+        return [u[j, 0] * d for j in range(r)]
+    out = []
+    for j in range(r):  # adj(A) b = (det A_j)_j, A_j = A with column j replaced by b
+        Aj = flint.fmpq_mat(r, r, [b[i, 0] if c == j else A[i, c] for i in range(r) for c in range(r)])
+        out.append(Aj.det())
+    return out

@@ -1,0 +1,671 @@
+"""Several targets, several parameters: every design, certified and classified (``antires solve``).
+
+:func:`solve` takes a host, p parameter groups (:mod:`.groups`) and targets
+(k, w) (:mod:`.targets`), builds the exact response at each target frequency
+(:mod:`.response`, one host solve per w), and solves the equations
+E_j = numerator of x_kj at w_j (after cancelling its common factor with that
+w's Delta) = 0:
+
+``square`` (as many targets as parameters)
+    every complex solution by exact elimination (:mod:`.elimination`), the
+    count beside the Bezout and multi-homogeneous bounds; every real solution
+    enclosed exactly (its class: the minimal polynomial of a separating
+    coordinate and the others as fractions of it) and isolated by a Krawczyk
+    box (:mod:`.certify`) proven to contain exactly one solution, refined to
+    ``dps`` digits.
+``over`` (more targets)
+    a square subsystem solved as above; each of its solutions is kept when the
+    other equations vanish there, decided exactly on its class.
+``under`` (fewer targets)
+    the realizable design of least cost (:mod:`.cost`) from the exact
+    Lagrange critical-point equations, certified like a square system.
+
+Classes of a solution:
+
+``realizable``
+    real, every alpha_i > -1 and beta_i > 0, and Delta != 0 at every target w;
+``non-realizable``
+    real but at or beyond a bound (complex solutions are counted, not listed);
+``spurious``
+    a Delta vanishes there: the numerators and Delta share it (the structure
+    resonates; the response is not zero) -- never a design.
+
+For each realizable design the spill-over guard (:mod:`~antires_sym.spillover`)
+gives the natural frequencies of the modified structure nearest each target
+and the margins; ``band`` rejects designs with a resonance within +/- band %.
+"""
+
+import itertools
+from dataclasses import dataclass, field
+
+import flint
+import mpmath
+
+from ..errors import (
+    InputError,
+    NoSolutionError,
+    PrecisionError,
+    ResonanceError,
+    WorkLimitError,
+)
+from ..impedance import Receptance
+from ..rational import as_rational
+from ..roots import isolate, refine
+from . import elimination as elim
+from .certify import System
+from .cost import Cost, lagrange
+from .groups import as_groups
+from .response import multi_response
+from .targets import as_targets
+
+__all__ = ["Solution", "SolveResult", "solve", "MAX_PARAMETERS", "MAX_SOLUTIONS"]
+
+MAX_PARAMETERS = 3
+"""The exact elimination handles up to three parameters."""
+MAX_SOLUTIONS = 2000
+"""Work limit: the multi-homogeneous bound of the system to eliminate (complex solutions it may have)."""
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One real solution (design) of the system, certified.
+
+    Attributes
+    ----------
+    values : tuple of str
+        The parameters to ``dps`` significant digits, in group order.
+    balls : tuple of flint.arb
+        Enclosures of the parameters (from the exact class of the solution).
+    radius : mpmath.mpf
+        Rigorous bound on |values[i] - p_i| for every i.
+    cls : str
+        ``"realizable"``, ``"non-realizable"`` or ``"spurious"``.
+    reason : str
+        Why it is not realizable (the bound it violates, or the Delta that vanishes).
+    certified : bool
+        A Krawczyk box proves it is the only solution in ``box``.
+    box : tuple of flint.arb or None
+    degree : int
+        The degree of its class (the number of conjugate solutions it stands for).
+    cost : flint.arb or None
+        The design's cost (under-determined systems).
+    margins : Spillover or None
+        Natural frequencies of the modified structure near each target (realizable designs).
+    designed : tuple
+        Per group, the designed property values.
+    """
+
+    values: tuple
+    balls: tuple
+    radius: object
+    cls: str
+    reason: str = ""
+    certified: bool = False
+    box: tuple = None
+    degree: int = 1
+    cost: object = None
+    margins: object = None
+    designed: tuple = ()
+
+    @property
+    def realizable(self):
+        return self.cls == "realizable"
+
+    @property
+    def rejected(self):
+        """True when the spill-over band rejects this design."""
+        return self.margins is not None and self.margins.rejected
+
+    def value(self, i, dps=None):
+        """Parameter i (0-based) as an mpmath number (at the precision of ``values``)."""
+        with mpmath.workdps(dps or len(self.values[i]) + 5):
+            return mpmath.mpf(self.values[i])
+
+
+@dataclass(frozen=True)
+class SolveResult:
+    """Everything :func:`solve` found.
+
+    Attributes
+    ----------
+    groups : tuple of Group
+    targets : tuple of Target
+    system : str
+        ``"square"``, ``"under"`` or ``"over"``.
+    responses : dict
+        {w: MultiResponse}.
+    equations : tuple of fmpq_mpoly
+        The target equations (cancelled numerators), in target order.
+    complex_solutions : int
+        Distinct complex solutions of the system solved (square: the targets'
+        system; over: the common solutions; under: the critical points).
+    bound, bezout : int
+        Multi-homogeneous and total-degree Bezout bounds of the system solved.
+    solutions : tuple of Solution
+        Every real solution, sorted by class (realizable first) then value.
+    least_cost : Solution or None
+        Under-determined: the realizable, not rejected, critical point of least cost.
+    common : bool or None
+        Over-determined: whether a common solution exists (decided exactly).
+    notes : tuple of str
+    cost : Cost or None
+    band : QQ or None
+    dps : int
+    """
+
+    groups: tuple
+    targets: tuple
+    system: str
+    responses: dict
+    equations: tuple
+    complex_solutions: int
+    bound: int
+    bezout: int
+    solutions: tuple
+    least_cost: object = None
+    common: object = None
+    notes: tuple = ()
+    cost: object = None
+    band: object = None
+    dps: int = 30
+    model: str = ""
+    elimination: object = field(default=None, repr=False, compare=False)
+
+    @property
+    def params(self):
+        return tuple(g.name for g in self.groups)
+
+    @property
+    def designs(self):
+        """The realizable solutions the band does not reject."""
+        return tuple(s for s in self.solutions if s.realizable and not s.rejected)
+
+    def to_dict(self):
+        """JSON-ready (the keys of ``antires solve --json``)."""
+        def sol(s):
+            out = {"values": list(s.values), "radius": mpmath.nstr(s.radius, 3), "class": s.cls,
+                   "realizable": s.realizable, "certified": s.certified, "degree": s.degree,
+                   "box": [b.str(8, radius=True) for b in s.box] if s.box else None,
+                   "margins": s.margins.to_dict() if s.margins is not None else None,
+                   "rejected": s.rejected,
+                   "designed": [{"parameter": g.name, "what": str(what), "name": n, "base": str(base),
+                                 "value": _num(v, self.dps)}
+                                for g, rows in zip(self.groups, s.designed) for what, n, base, v in rows]}
+            if s.reason:
+                out["reason"] = s.reason
+            if s.rejected:
+                out["reason"] = s.margins.reason
+            if s.cost is not None:
+                out["cost"] = s.cost.str(12, radius=False)
+            return out
+
+        out = {"model": self.model, "parameters": [g.to_dict() for g in self.groups],
+               "targets": [t.to_dict() for t in self.targets], "system": self.system,
+               "complex_solutions": self.complex_solutions,
+               "real_solutions": len(self.solutions), "bound": self.bound, "bezout": self.bezout,
+               "dps": self.dps, "band": None if self.band is None else str(self.band),
+               "cost": None if self.cost is None else {"kind": self.cost.kind,
+                                                       "coefficients": [str(c) for c in self.cost.coefficients]},
+               "solutions": [sol(s) for s in self.solutions], "notes": list(self.notes)}
+        if self.system == "under":
+            out["least_cost"] = None if self.least_cost is None else self.solutions.index(self.least_cost)
+        if self.system == "over":
+            out["common_solution"] = self.common
+        return out
+
+
+def _num(v, dps):
+    if isinstance(v, mpmath.mpf):
+        return mpmath.nstr(v, dps)
+    return str(v)
+
+
+# -- the solver ----------------------------------------------------------------------------
+
+def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, max_solutions=None):
+    """Every design that makes each target DOF antiresonant at its frequency, certified and classified.
+
+    Parameters
+    ----------
+    model : Structure, receptance host, or callable
+        A :class:`~antires_sym.model.Structure` (solved here at each target
+        w), a host with the receptance protocol (``host.w``,
+        ``host.response()``, ``host.columns(dofs)``, ``host.structure``; its
+        one w), or a callable w -> host.
+    groups : sequence
+        The parameter groups: Modification (alpha), Appendant or Design (beta).
+    targets : sequence
+        Target objects, (dof, w) pairs, or "K@W" / "K" texts (K at ``omega``).
+    cost : Cost, sequence of weights, "mass", or None
+        Under-determined systems: the cost to minimize (default: unit weights).
+    dps : int
+        Significant digits of the reported values.
+    band : rational-like, optional
+        Percent: reject designs with a natural frequency within +/- band % of
+        a target (spill-over guard).
+    omega : rational-like, optional
+        The frequency of targets given without one.
+    max_solutions : int, optional
+        Work limit on the multi-homogeneous bound (default :data:`MAX_SOLUTIONS`).
+
+    Returns
+    -------
+    SolveResult
+
+    Raises
+    ------
+    WorkLimitError
+        More than :data:`MAX_PARAMETERS` parameters, or a bound above the limit.
+    InputError
+        Bad groups (changing nothing, dependent), targets (unknown DOF, at a
+        host resonance, dependent), or a cost of the wrong length.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> from antires_sym.modification import Modification
+    >>> r = solve(helicopter(), [Modification((12, 19)), Modification((13, 18))], ["31", "27"], omega=60, dps=12)
+    >>> r.system, r.complex_solutions, r.bound
+    ('square', 8, 8)
+    """
+    from ..model import Structure
+
+    if isinstance(dps, bool) or not isinstance(dps, int) or dps < 1:
+        raise InputError(f"dps must be a positive integer, got {dps!r}")
+    groups = as_groups(groups)
+    targets = as_targets(targets, omega)
+    p = len(groups)
+    if p > MAX_PARAMETERS:
+        raise WorkLimitError(f"{p} parameters: the exact elimination is limited to {MAX_PARAMETERS} "
+                             "(the number of solutions grows as p! prod rank(D_i))")
+    limit = MAX_SOLUTIONS if max_solutions is None else max_solutions
+    band = None if band is None else as_rational(band, "band (percent)")
+    structure = model if isinstance(model, Structure) else None
+    hosts = _hosts(model, targets)
+    notes = []
+    responses = {}
+    for w, host in hosts.items():
+        try:
+            responses[w] = multi_response(host, None, groups)
+        except ResonanceError as exc:
+            ks = ", ".join(str(t.dof) for t in targets if t.w == w)
+            raise ResonanceError(f"target DOF {ks} at w = {w} rad/s: the host resonates at w ({exc}); "
+                                 "choose another frequency") from None
+    if structure is None:
+        structure = next(iter(hosts.values())).structure
+    ctx = next(iter(responses.values())).ctx
+    eqs, active = [], []
+    for t in targets:
+        dr = responses[t.w][t.dof]
+        if dr.identically_zero:
+            notes.append(f"{t}: x_{t.dof} is zero for every design (dropped from the system)")
+            continue
+        if not dr.cancelled.is_constant():
+            notes.append(f"{t}: g_{t.dof} and Delta share a factor of degrees {tuple(dr.cancelled.degrees())} "
+                         "(a spurious component: the structure resonates there), cancelled")
+        eqs.append(dr.numerator)
+        active.append(t)
+    if not eqs:
+        raise InputError("every target is zero for every design: there is nothing to solve")
+    dens = [r.Delta for r in responses.values()]
+    m = len(eqs)
+    kind = "square" if m == p else "under" if m < p else "over"
+    ctxinfo = _Context(groups, active, dens, dps, structure, band, ctx)
+    if any(e.is_constant() for e in eqs):
+        bad = [str(t) for t, e in zip(active, eqs) if e.is_constant()]
+        notes.append(f"{'; '.join(bad)}: the numerator is a nonzero constant, never zero")
+        return SolveResult(groups, targets, kind, responses, tuple(eqs), 0, 0, 0, (), None,
+                           False if kind == "over" else None, tuple(notes), None, band, dps, structure.name)
+    if kind == "square":
+        system = eqs
+        _check_limit(system, limit)
+        el = _eliminate(system, ctx, dens, active)
+        sols, count = _solutions(el, system, ctxinfo, notes)
+        return _result(groups, targets, kind, responses, eqs, count, system, sols, notes, None, None, band, dps,
+                       structure, el)
+    if kind == "over":
+        return _over(groups, targets, responses, eqs, ctxinfo, notes, band, dps, structure, limit)
+    if cost is None:
+        cost = Cost.weighted([1] * p)
+    elif isinstance(cost, str):
+        if cost != "mass":
+            raise InputError(f"unknown cost {cost!r}: give weights (e.g. 1,4) or 'mass'")
+        cost = Cost.mass(groups, structure)
+    elif not isinstance(cost, Cost):
+        cost = Cost.weighted(cost)
+    if len(cost.coefficients) != p:
+        raise InputError(f"the cost has {len(cost.coefficients)} coefficients for {p} parameters")
+    system, extra = lagrange(eqs, ctx, cost)
+    _check_limit(system, limit)
+    el = _eliminate(system, ctx, dens, active, lagrange_system=True)
+    classes = [c for c in el.classes if all(_vanishes(c, e, ctxinfo) for e in extra)]
+    el = elim.Elimination(tuple(classes), el.form, el.eliminant, el.removed)
+    f = cost.polynomial(ctx)
+    sols, count = _solutions(el, system, ctxinfo, notes, cost=f)
+    feasible = [s for s in sols if s.realizable and not s.rejected]
+    best = min(feasible, key=lambda s: float(s.cost.mid())) if feasible else None
+    if best is not None:
+        ties = [s for s in feasible if s is not best and s.cost.overlaps(best.cost)]
+        if ties:
+            notes.append(f"{len(ties)} other critical point(s) have a cost not separated from the least one's "
+                         "at this precision")
+        notes.extend(_boundary_note(eqs, ctx, groups, f, best, ctxinfo))
+    return _result(groups, targets, kind, responses, eqs, count, system, sols, notes, best, None, band, dps,
+                   structure, el, cost)
+
+
+class _Context:
+    """What the certification of every solution needs (and the spill-over guard, built once)."""
+
+    def __init__(self, groups, targets, dens, dps, structure, band, ctx):
+        self.groups, self.targets, self.dens, self.dps = groups, targets, dens, dps
+        self.structure, self.band, self.ctx = structure, band, ctx
+        self._guard = None
+
+    def guard(self):
+        from ..spillover import Guard
+
+        if self._guard is None:
+            self._guard = Guard(self.structure)
+        return self._guard
+
+
+def _hosts(model, targets):
+    ws = sorted({t.w for t in targets})
+    if hasattr(model, "columns") and hasattr(model, "w"):
+        other = [w for w in ws if w != model.w]
+        if other:
+            raise InputError(f"the host is known at w = {model.w} rad/s only; targets at w = "
+                             f"{', '.join(str(w) for w in other)} need a model or a host per frequency")
+        return {model.w: model}
+    if callable(model) and not hasattr(model, "M"):
+        return {w: model(w) for w in ws}
+    return {w: Receptance(model, w) for w in ws}
+
+
+def _check_limit(system, limit):
+    total, perm = elim.bezout_bounds(system)
+    if perm > limit:
+        raise WorkLimitError(f"the system may have up to {perm} solutions (multi-homogeneous bound; total-degree "
+                             f"Bezout {total}), above the work limit of {limit}: fewer or smaller parameter groups "
+                             "(rank of each change), or a higher limit")
+
+
+def _eliminate(system, ctx, dens, active, lagrange_system=False):
+    try:
+        return elim.eliminate(system, ctx, denominators=dens)
+    except elim.Dependent as d:
+        i, j = d.pair
+        if lagrange_system or max(i, j) >= len(active):
+            raise InputError(f"the critical-point equations share the factor {d.factor}: the least-cost problem "
+                             "has a curve of critical points") from None
+        raise InputError(f"targets {active[i]} and {active[j]} are not independent: their numerators share "
+                         f"the factor of degrees {tuple(d.factor.degrees())} -- every design on it quiets both; "
+                         "drop one of them") from None
+
+
+def _result(groups, targets, kind, responses, eqs, count, system, sols, notes, best, common, band, dps, structure,
+            el, cost=None):
+    total, perm = elim.bezout_bounds(system)
+    return SolveResult(groups, targets, kind, responses, tuple(eqs), count, perm, total, tuple(sols), best, common,
+                       tuple(notes), cost, band, dps, structure.name, el)
+
+
+def _over(groups, targets, responses, eqs, info, notes, band, dps, structure, limit):
+    p = len(groups)
+    last = None
+    for pick in itertools.combinations(range(len(eqs)), p):
+        system = [eqs[i] for i in pick]
+        try:
+            _check_limit(system, limit)
+            el = _eliminate(system, info.ctx, info.dens, [info.targets[i] for i in pick])
+        except InputError as exc:
+            if isinstance(exc, WorkLimitError):
+                raise
+            last = exc
+            continue
+        rest = [eqs[i] for i in range(len(eqs)) if i not in pick]
+        kept = []
+        for c in el.classes:
+            if not c.verified and not _verify(c, system, info):
+                continue
+            c = elim.SolutionClass(c.q, c.coords, True)
+            if all(_vanishes(c, e, info) for e in rest):
+                kept.append(c)
+        el2 = elim.Elimination(tuple(kept), el.form, el.eliminant, el.removed)
+        sols, count = _solutions(el2, system, info, notes)
+        names = ", ".join(str(info.targets[i]) for i in pick)
+        notes.append(f"square subsystem solved: {names} ({el.count} complex solutions); {count} of them satisfy "
+                     "every other target (decided exactly)")
+        return _result(groups, targets, "over", responses, eqs, count, system, sols, notes, None, bool(kept), band,
+                       dps, structure, el2)
+    raise last or InputError("no independent square subsystem of the targets")
+
+
+# -- classes to certified real solutions -----------------------------------------------------
+
+def _prec(dps):
+    return int(dps * 3.33) + 64
+
+
+def _enclose(cls, root, dps):
+    """The coordinates of the solution of ``cls`` at ``root`` (a Root of cls.q), as arb/acb balls.
+
+    Relative radius below 10^-dps: the root is refined (and the precision
+    raised) until the evaluation of the fractions n(theta)/d(theta), which can
+    cancel many digits, delivers them.
+    """
+    rd = max(dps, root.dps)
+    for _ in range(7):
+        if root.dps < rd:
+            root = refine(root, rd)
+        with flint.ctx.workprec(_prec(rd)):
+            if root.is_real:
+                th, P = flint.arb(root.enclosure.real), flint.arb_poly
+            else:
+                th, P = flint.acb(root.enclosure), flint.acb_poly
+            vals = [P(n)(th) / P(d)(th) for n, d in cls.coords]
+            if all(_rel_small(v, dps) for v in vals):
+                return vals
+        rd *= 2
+    raise PrecisionError(f"could not enclose the solution above the root {root.text[:30]}... to {dps} digits")
+
+
+def _rel_small(v, dps):
+    """Relative radius below 10^-dps (absolute below 10^-dps near zero)."""
+    if not v.is_finite():
+        return False
+    rad = v.real.rad() + v.imag.rad() if isinstance(v, flint.acb) else v.rad()
+    return rad <= flint.arb(10) ** (-dps) * max(1, float(v.abs_upper() if isinstance(v, flint.acb)
+                                                        else abs(v).upper()))
+
+
+def _vanishes(cls, f, info):
+    """f = 0 at the solutions of cls, decided: a ball that excludes 0 at one root, else exactly."""
+    roots = isolate(cls.q, 15)
+    try:
+        vals = _enclose(cls, roots[0], 20)
+    except PrecisionError:
+        vals = None
+    if vals is not None:
+        v = System([f]).values(vals, _prec(20))[0]
+        if not v.contains(0):
+            return False
+    return cls.vanishes(f)
+
+
+def _verify(cls, system, info):
+    """Does the candidate class (p = 3) solve the system?  Krawczyk existence or ball exclusion, else exactly."""
+    roots = isolate(cls.q, 15)
+    S = System(system)
+    r = roots[0]
+    for dps in (20, 40, 80):
+        r = refine(r, dps)
+        try:
+            vals = _enclose(cls, r, dps)
+        except PrecisionError:
+            break
+        if S.excludes(vals, _prec(dps)):
+            return False
+        center = [v.mid() for v in vals]
+        rad = [flint.arb(10) ** (-dps // 2) * max(1, float(abs(c).upper() if isinstance(c, flint.arb)
+                                                       else c.abs_upper())) for c in center]
+        if S.krawczyk(center, rad, _prec(dps)) is not None:
+            return True
+    return all(cls.vanishes(e) for e in system)
+
+
+def _solutions(el, system, info, notes, cost=None):
+    """Certified real solutions of every class; the number of complex solutions."""
+    out, count, spurious = [], 0, 0
+    S = System(system)
+    for cls in el.classes:
+        if not cls.verified and not _verify(cls, system, info):
+            continue
+        count += cls.degree
+        vanish = [i for i, d in enumerate(info.dens) if _vanishes(cls, d, info)]
+        if vanish:
+            spurious += cls.degree
+        for r in isolate(cls.q, info.dps + 10):
+            if not r.is_real:
+                continue
+            out.append(_solution(cls, r, S, info, vanish, cost))
+    if spurious:
+        notes.append(f"{spurious} of the {count} complex solutions lie on Delta = 0 (spurious: the structure "
+                     "resonates there)")
+    out.sort(key=lambda s: (("realizable", "non-realizable", "spurious").index(s.cls),
+                            [float(b.mid()) for b in s.balls]))
+    return out, count
+
+
+def _solution(cls, root, S, info, vanish, cost):
+    dps = info.dps
+    vals = _enclose(cls, root, dps + 10)
+    box = _box(S, vals, dps)
+    texts, radius = [], mpmath.mpf(0)
+    for v in vals:
+        t, rad = _text(v, dps)
+        texts.append(t)
+        radius = max(radius, rad)
+    if vanish:
+        ws = sorted({t.w for t in info.targets})
+        which = ", ".join(f"w = {ws[i]}" for i in vanish) if len(ws) == len(info.dens) else "a target w"
+        cls_name, reason = "spurious", f"Delta vanishes ({which}): the modified structure resonates there"
+    else:
+        cls_name, reason = "realizable", ""
+        for i, g in enumerate(info.groups):
+            side = _side(cls, root, i, g.lower, vals[i], dps)
+            if side <= 0:
+                cls_name = "non-realizable"
+                reason = f"{g.name} {'=' if side == 0 else '<'} {g.lower} (realizable: {g.name} > {g.lower})"
+                break
+    cost_ball = None
+    if cost is not None:
+        cost_ball = System([cost]).values(vals, _prec(dps + 10))[0]
+    margins, designed = None, ()
+    if cls_name == "realizable":
+        margins = _margins(info, vals)
+        designed = tuple(tuple(g.designed_values(info.structure, _mpf(v, dps), dps)) for g, v in
+                         zip(info.groups, vals))
+    return Solution(tuple(texts), tuple(vals), radius, cls_name, reason, box is not None, box, cls.degree,
+                    cost_ball, margins, designed)
+
+
+def _side(cls, root, i, lower, v, dps):
+    """Sign of p_i - lower at the real root (-1, 0, 1), decided exactly."""
+    n, d = cls.coords[i]
+    low = flint.fmpq(int(lower.numerator), int(lower.denominator))
+    if ((n - d * low) % cls.q).is_zero():
+        return 0
+    for k in range(8):
+        with flint.ctx.workprec(_prec(dps)):
+            if v > low:
+                return 1
+            if v < low:
+                return -1
+        dps *= 2
+        v = _enclose(cls, refine(root, dps), dps)[i]
+    raise PrecisionError(f"cannot decide the sign of a parameter minus {lower}")  # pragma: no cover
+
+
+def _box(S, vals, dps):
+    """A Krawczyk box around the solution, or None when the test fails (a multiple solution)."""
+    center = [v.mid() for v in vals]
+    for k in (4, 2, 0):
+        rad = [flint.arb(10) ** (-(dps + k)) * max(1, float(abs(c).upper())) for c in center]
+        out = S.krawczyk(center, rad, _prec(dps + 10))
+        if out is not None:
+            return tuple(flint.arb(c, r) for c, r in zip(center, rad))
+    return None
+
+
+def _text(v, dps):
+    """(decimal text of dps digits, bound on |text - true value|) for the ball v."""
+    man, exp = v.mid().man_exp()
+    with mpmath.workdps(dps + 10):
+        x = mpmath.mpf((int(man), int(exp))) if int(man) else mpmath.mpf(0)
+    t = mpmath.nstr(x, dps, min_fixed=-4, max_fixed=dps, strip_zeros=False)
+    t = t.replace(".e", "e") if ".e" in t else t.rstrip(".") if t.endswith(".") else t
+    with flint.ctx.workprec(_prec(dps + 10)):
+        err = (abs(flint.arb(t) - v) + v.rad()).upper()
+    man, exp = err.mid().man_exp()
+    with mpmath.workprec(max(53, int(man).bit_length() + 2)):
+        rad = mpmath.mpf((int(man), int(exp))) if int(man) else mpmath.mpf(0)
+    return t, rad
+
+
+def _mpf(v, dps):
+    man, exp = v.mid().man_exp()
+    with mpmath.workdps(dps + 5):
+        return mpmath.mpf((int(man), int(exp))) if int(man) else mpmath.mpf(0)
+
+
+def _margins(info, vals):
+    from ..errors import NotSupportedError
+
+    try:
+        return info.guard().margins([g.change for g in info.groups], list(vals), sorted({t.w for t in info.targets}),
+                                    band=info.band)
+    except NotSupportedError:
+        return None  # a host without M and K (measured receptances): no spill-over check
+
+
+def _boundary_note(eqs, ctx, groups, f, best, info):
+    """p = 2, one target: does the cost decrease towards a bound of the realizable region?"""
+    if len(groups) != 2 or len(eqs) != 1:
+        return []
+    out = []
+    E = eqs[0]
+    names = ctx.names()
+    for i, g in enumerate(groups):
+        low = flint.fmpq(int(g.lower.numerator), int(g.lower.denominator))
+        Ei = E.subs({names[i]: low})
+        if Ei.is_zero() or Ei.is_constant():
+            continue
+        other = 1 - i
+        uni = elim._uni_in(Ei, other)
+        for r in isolate(uni, 15) if uni.degree() > 0 else []:
+            if not r.is_real:
+                continue
+            og = groups[other]
+            with flint.ctx.workprec(_prec(15)):
+                x = flint.arb(r.enclosure.real)
+                if not x > flint.fmpq(int(og.lower.numerator), int(og.lower.denominator)):
+                    continue
+                pt = [None, None]
+                pt[i], pt[other] = flint.arb(low), x
+                c = System([f]).values(pt, _prec(15))[0]
+                if c < best.cost:
+                    out.append(f"the cost falls below the least critical point's towards {g.name} -> {g.lower} "
+                               f"({names[other]} -> {r.text}): that limit is not realizable, so the least-cost "
+                               "design reported is the best critical point, not an infimum")
+                    return out
+    return out
+
+
+def require_design(result):
+    """Raise NoSolutionError when ``result`` has no realizable, unrejected design (exit status 1)."""
+    if not result.designs:
+        what = "realizable design" + (" outside the band" if result.band is not None else "")
+        raise NoSolutionError(f"no {what} for {', '.join(str(t) for t in result.targets)}")
+    return result

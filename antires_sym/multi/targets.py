@@ -1,0 +1,64 @@
+"""Targets: a DOF to make antiresonant at a frequency, (k, w).
+
+Several DOF at one w share that w's host solve and its Delta; one DOF at
+several w needs a host solve (and a Delta) per w.
+
+Examples
+--------
+>>> parse_target("31@120", default_w=60), parse_target("27", default_w=60)
+(Target(dof=31, w=120), Target(dof=27, w=60))
+"""
+
+from dataclasses import dataclass
+
+from ..errors import InputError
+from ..rational import as_rational
+
+__all__ = ["Target", "parse_target", "as_targets"]
+
+
+@dataclass(frozen=True)
+class Target:
+    """DOF ``dof`` (1-based) antiresonant at ``w`` (rad/s, exact)."""
+
+    dof: int
+    w: object
+
+    def __str__(self):
+        return f"DOF {self.dof} at w = {self.w} rad/s"
+
+    def to_dict(self):
+        return {"dof": self.dof, "w": str(self.w)}
+
+
+def parse_target(text, default_w):
+    """``"31"`` (at ``default_w``) or ``"31@120"`` (DOF 31 at w = 120 rad/s)."""
+    dof, _, w = str(text).partition("@")
+    try:
+        k = int(dof)
+    except ValueError:
+        raise InputError(f"target {text!r}: {dof!r} is not a DOF number (expected K or K@W, e.g. 31@120)") from None
+    return Target(k, as_rational(w if w else default_w, f"frequency of target {text!r}", positive=True))
+
+
+def as_targets(targets, default_w=None):
+    """Targets from Target objects, (dof, w) pairs or ``"K@W"`` / ``"K"`` texts; duplicates refused."""
+    out = []
+    for t in targets:
+        if isinstance(t, Target):
+            out.append(Target(t.dof, as_rational(t.w, f"frequency of {t}", positive=True)))
+        elif isinstance(t, (tuple, list)) and len(t) == 2:
+            out.append(Target(t[0], as_rational(t[1], f"frequency of target {t!r}", positive=True)))
+        else:
+            if default_w is None and "@" not in str(t):
+                raise InputError(f"target {t!r} has no frequency (write K@W)")
+            out.append(parse_target(t, default_w))
+    if not out:
+        raise InputError("no target given")
+    for i, a in enumerate(out):
+        if isinstance(a.dof, bool) or not isinstance(a.dof, int):
+            raise InputError(f"target DOF {a.dof!r} is not a DOF number")
+        for b in out[:i]:
+            if a == b:
+                raise InputError(f"target {a} is given twice")
+    return tuple(out)
