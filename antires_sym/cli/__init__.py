@@ -1,6 +1,6 @@
 """The ``antires`` console script (also ``python -m antires_sym``).
 
-One module per command (``alpha``, ``beta``, ``attach``, ``verify``, ``sweep``,
+One module per command (``alpha``, ``beta``, ``attach``, ``solve``, ``verify``, ``sweep``,
 ``search``, ``zeros``, ``model``, ``paper``), each with ``add_parser(subparsers)`` and ``run(args)``; the
 options and printers they share are in ``_common``.  :func:`build_parser` only collects
 them.
@@ -34,14 +34,14 @@ import traceback
 
 from .. import __version__, work
 from ..errors import AntiresError, UsageError
-from . import alpha, attach, beta, model, paper, search, sweep, verify, zeros
+from . import alpha, attach, beta, model, paper, search, solve, sweep, verify, zeros
 from ._common import Parser
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_NO_SOLUTION", "EXIT_INPUT", "EXIT_INTERNAL",
            "EXIT_INTERRUPTED", "EXIT_PIPE"]
 
 #: The commands, in the order ``antires --help`` lists them.
-COMMANDS = (alpha, beta, attach, verify, sweep, search, zeros, model, paper)
+COMMANDS = (alpha, beta, attach, solve, verify, sweep, search, zeros, model, paper)
 
 EXIT_OK, EXIT_NO_SOLUTION, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PIPE = 0, 1, 2, 3, 130, 141
 

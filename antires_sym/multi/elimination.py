@@ -46,14 +46,15 @@ import flint
 from ..errors import InputError, PrecisionError
 from . import numberfield as nf
 
-__all__ = ["SolutionClass", "Elimination", "eliminate", "bezout_bounds", "univariate", "NotSeparated"]
+__all__ = ["SolutionClass", "Elimination", "eliminate", "bezout_bounds", "univariate", "NotSeparatedError",
+           "DependentEquationsError"]
 
 _FORMS = 6
 """Linear forms tried before the system is declared not separable."""
 
 
-class NotSeparated(Exception):
-    """A fibre holds more than one solution: another linear form is needed (internal)."""
+class NotSeparatedError(PrecisionError):
+    """A fibre holds more than one solution: another linear form is needed (caught inside :func:`eliminate`)."""
 
 
 @dataclass(frozen=True)
@@ -144,10 +145,10 @@ def bezout_bounds(equations):
     total = 1
     for e in equations:
         total *= int(e.total_degree())
-    D = [list(e.degrees()) for e in equations]
+    D = [[int(d) for d in e.degrees()] for e in equations]
     p = len(D)
     perm = sum(_prod(D[j][s[j]] for j in range(p)) for s in itertools.permutations(range(p)))
-    return total, perm
+    return int(total), int(perm)
 
 
 def _prod(xs):
@@ -196,7 +197,10 @@ def eliminate(equations, ctx, *, denominators=(), seed=0):
     >>> ctx = flint.fmpq_mpoly_ctx.get(("x", "y"), "lex")
     >>> x, y = ctx.gens()
     >>> el = eliminate([x**2 + y**2 - 5, x * y - 2], ctx)
-    >>> el.count, sorted((int(c.coords[0](0)), int(c.coords[1](0))) for c in el.classes)
+    >>> def value(c, i):  # a linear q: the solution is rational, n(theta) / d(theta) at theta = -q(0)
+    ...     n, d = c.coords[i]
+    ...     return n(-c.q(0)) / d(-c.q(0))
+>>> el.count, sorted((int(value(c, 0)), int(value(c, 1))) for c in el.classes)
     (4, [(-2, -1), (-1, -2), (1, 2), (2, 1)])
     """
     E = list(equations)
@@ -214,7 +218,7 @@ def eliminate(equations, ctx, *, denominators=(), seed=0):
         for j in range(i + 1, p):
             h = E[i].gcd(E[j])
             if not h.is_constant():
-                raise _Dependent(i, j, h)
+                raise DependentEquationsError(i, j, h)
     rng = random.Random(seed)
     forms = [tuple([1] + [0] * (p - 1))]
     while len(forms) < _FORMS:
@@ -224,22 +228,20 @@ def eliminate(equations, ctx, *, denominators=(), seed=0):
         Dt = [_sheared(d, ctx, form) for d in denominators]
         try:
             classes, S, removed = _triangular(Et, Dt, ctx, rng)
-        except NotSeparated:
+        except NotSeparatedError:
             continue
         return Elimination(tuple(_unshear(c, form) for c in classes), form, S, removed)
     raise PrecisionError(f"no separating linear form found in {_FORMS} tries: the system has solutions that "
                          "no random projection separates (not isolated?)")
 
 
-class _Dependent(InputError):
-    """Two equations share a factor h (internal; the caller names the targets)."""
+class DependentEquationsError(InputError):
+    """Two equations share a factor h: their solutions are not isolated (the caller names the targets)."""
 
     def __init__(self, i, j, h):
         super().__init__(f"equations {i + 1} and {j + 1} share the factor {h}")
         self.pair, self.factor = (i, j), h
 
-
-Dependent = _Dependent
 
 
 _ONE = flint.fmpq_poly([1])
@@ -255,11 +257,11 @@ def _unshear(cls, form):
     if all(c == 0 for c in form[1:]):
         return cls
     den = _ONE
-    for n, d in cls.coords[1:]:
+    for _, d in cls.coords[1:]:
         den = (den * d) % q
     # p_1 = t - sum c_i n_i / d_i = (t D - sum c_i n_i D / d_i) / D with D = prod d_i
     num = (_t(q) * den) % q
-    for i, (c, (n, d)) in enumerate(zip(form[1:], cls.coords[1:])):
+    for i, (c, (n, _)) in enumerate(zip(form[1:], cls.coords[1:])):
         others = _ONE
         for j, (_, dj) in enumerate(cls.coords[1:]):
             if j != i:
@@ -292,7 +294,7 @@ def _triangular(E, Dens, ctx, rng):
             if len(G) <= 1:
                 continue  # no solution above q (its roots come from leading coefficients)
             if len(G) > 2:
-                raise NotSeparated
+                raise NotSeparatedError
             out.append(SolutionClass(q, ((_t(q), _ONE), ((-G[0]) % q, G[1]))))
         return out, S, ()
     R12, R13, removed = _eliminated(E, Dens, ctx, rng, 2, 1)  # in (t, p2): p3 eliminated
@@ -311,7 +313,7 @@ def _triangular(E, Dens, ctx, rng):
         if any(len(G) == 1 for G in gcds):
             continue
         if any(len(G) != 2 for G in gcds):
-            raise NotSeparated  # a whole fibre, or several candidates above theta: another projection
+            raise NotSeparatedError  # a whole fibre, or several candidates above theta: another projection
         # y and z are the only candidates above theta; whether (theta, y, z) solves E is decided by
         # the caller (SolutionClass.verified is False)
         coords = [(_t(q), _ONE)] + [((-G[0]) % q, G[1]) for G in gcds]

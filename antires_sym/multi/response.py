@@ -162,7 +162,7 @@ class MultiResponse:
     >>> x.params, x.ranks, x.Delta.degrees()
     (('alpha1', 'alpha2'), (4, 8), (4, 8))
     >>> x[31].numerator.degrees(), x[31].cancelled.degrees()
-    ((2, 4), (2, 4))
+    ((2, 3), (2, 4))
     """
 
     groups: tuple
@@ -285,8 +285,8 @@ class MultiResponse:
         (Delta and every host numerator).
         """
         from ..design import beta as beta_symbol
-        from ..modification import alpha as alpha_symbol
         from ..modification import Numerators
+        from ..modification import alpha as alpha_symbol
         from ..response import RationalResponse
 
         if self.p != 1:

@@ -146,7 +146,9 @@ class SolveResult:
     least_cost : Solution or None
         Under-determined: the realizable, not rejected, critical point of least cost.
     common : bool or None
-        Over-determined: whether a common solution exists (decided exactly).
+        Over-determined: whether a common solution exists off every Delta = 0
+        (decided exactly; the spurious points where Delta and every numerator
+        at one w vanish are common to all targets at that w, and do not count).
     notes : tuple of str
     cost : Cost or None
     band : QQ or None
@@ -394,7 +396,7 @@ def _check_limit(system, limit):
 def _eliminate(system, ctx, dens, active, lagrange_system=False):
     try:
         return elim.eliminate(system, ctx, denominators=dens)
-    except elim.Dependent as d:
+    except elim.DependentEquationsError as d:
         i, j = d.pair
         if lagrange_system or max(i, j) >= len(active):
             raise InputError(f"the critical-point equations share the factor {d.factor}: the least-cost problem "
@@ -434,10 +436,11 @@ def _over(groups, targets, responses, eqs, info, notes, band, dps, structure, li
                 kept.append(c)
         el2 = elim.Elimination(tuple(kept), el.form, el.eliminant, el.removed)
         sols, count = _solutions(el2, system, info, notes)
+        genuine = sum(c.degree for c in kept if not any(_vanishes(c, d, info) for d in info.dens))
         names = ", ".join(str(info.targets[i]) for i in pick)
         notes.append(f"square subsystem solved: {names} ({el.count} complex solutions); {count} of them satisfy "
-                     "every other target (decided exactly)")
-        return _result(groups, targets, "over", responses, eqs, count, system, sols, notes, None, bool(kept), band,
+                     f"every other target (decided exactly), {genuine} off Delta = 0")
+        return _result(groups, targets, "over", responses, eqs, count, system, sols, notes, None, genuine > 0, band,
                        dps, structure, el2)
     raise last or InputError("no independent square subsystem of the targets")
 
@@ -577,7 +580,7 @@ def _side(cls, root, i, lower, v, dps):
     low = flint.fmpq(int(lower.numerator), int(lower.denominator))
     if ((n - d * low) % cls.q).is_zero():
         return 0
-    for k in range(8):
+    for _ in range(8):
         with flint.ctx.workprec(_prec(dps)):
             if v > low:
                 return 1
@@ -604,7 +607,7 @@ def _text(v, dps):
     man, exp = v.mid().man_exp()
     with mpmath.workdps(dps + 10):
         x = mpmath.mpf((int(man), int(exp))) if int(man) else mpmath.mpf(0)
-    t = mpmath.nstr(x, dps, min_fixed=-4, max_fixed=dps, strip_zeros=False)
+    t = "0" if x == 0 else mpmath.nstr(x, dps, min_fixed=-4, max_fixed=dps, strip_zeros=False)
     t = t.replace(".e", "e") if ".e" in t else t.rstrip(".") if t.endswith(".") else t
     with flint.ctx.workprec(_prec(dps + 10)):
         err = (abs(flint.arb(t) - v) + v.rad()).upper()

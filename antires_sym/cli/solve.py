@@ -1,0 +1,231 @@
+"""``antires solve``: several parameters, several targets, every design (antires_sym.multi)."""
+
+import argparse
+import copy
+import json
+
+import mpmath
+
+from .. import fe
+from ..errors import InputError
+from ._common import (
+    appendants_arg,
+    common_options,
+    dof_arg,
+    plot_option,
+    positive_arg,
+    setup,
+    write_plot,
+)
+
+MAX_BEAM_ELEMENTS = 200
+
+
+class _Group(argparse.Action):
+    """Keeps every parameter-group option in one list, in command-line order (the parameter order)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        groups = list(getattr(namespace, "groups", None) or [])
+        groups.append((option_string, values))
+        namespace.groups = groups
+
+
+def add_parser(subparsers):
+    ps = subparsers.add_parser(
+        "solve", help="several parameters, several targets: every design, exactly (certified, classified)",
+        description="Several parameter groups (one parameter each: --group elements with their property "
+                    "scaled by 1 + alpha_i, Method 1; --beam/--absorber/--spring/--point-mass an appendant "
+                    "scaled by beta_i, Method 3), several targets (--target K or K@W: DOF K antiresonant at "
+                    "w = W rad/s).  Square systems: every solution by exact elimination, each real one "
+                    "certified in a Krawczyk box and classified (realizable, non-realizable, spurious); "
+                    "more targets than parameters: whether a common solution exists, decided exactly; fewer: "
+                    "the realizable design of least cost (--cost).  Every design gets the natural frequencies "
+                    "of the modified structure nearest each target and the margin in percent (--band rejects).")
+    ps.add_argument("--group", action=_Group, dest="groups", metavar="E1,E2[:stiffness|:mass]",
+                    help="a Method 1 parameter: the elements scaled together by (1 + alpha_i), their stiffness "
+                         "(default, or --property) or their mass; repeatable, one per parameter")
+    ps.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
+                    help="the property of --group entries without ':stiffness' or ':mass' (default stiffness)")
+    ps.add_argument("--beam", action=_Group, dest="groups", metavar="W1,T1:W2,T2",
+                    help="a Method 3 parameter: a uniform beam between two host nodes (as in `antires beta`, "
+                         "with --EI, --mass, --n-elements, --mass-model) scaled by beta_i; repeatable")
+    ps.add_argument("--absorber", action=_Group, dest="groups", metavar="DOF:K:M",
+                    help="a Method 3 parameter: a spring-mass absorber scaled by beta_i; repeatable")
+    ps.add_argument("--spring", action=_Group, dest="groups", metavar="DOF[,DOF2]:K",
+                    help="a Method 3 parameter: a spring (to ground or between two DOF) scaled by beta_i")
+    ps.add_argument("--point-mass", action=_Group, dest="groups", metavar="DOF:M",
+                    help="a Method 3 parameter: a point mass scaled by beta_i; repeatable")
+    ps.add_argument("--EI", default=None, help="--beam: bending stiffness EI, lb ft^2 (decimal text, read exactly)")
+    ps.add_argument("--mass", default=None, help="--beam: mass per length m0, slug/ft")
+    ps.add_argument("--n-elements", type=positive_arg("--n-elements", integer=True, maximum=MAX_BEAM_ELEMENTS),
+                    default=4, help="--beam: beam elements (default 4)")
+    ps.add_argument("--mass-model", choices=fe.MASS_MODELS, default="consistent", help="--beam: mass matrix")
+    ps.add_argument("--length", default=None, metavar="L", help="--beam: length (ft) for a host without elements")
+    ps.add_argument("--target", action="append", default=[], metavar="K[@W]",
+                    help="DOF K antiresonant at --omega, or at w = W rad/s (K@W); repeatable")
+    ps.add_argument("--cost", default=None, metavar="C1,C2,...|mass",
+                    help="fewer targets than parameters: minimize sum c_i p_i^2 with these weights (default all 1), "
+                         "or 'mass', the mass added")
+    ps.add_argument("--band", default=None, metavar="PCT",
+                    help="reject designs with a natural frequency of the modified structure within +/- PCT %% of a "
+                         "target frequency ('rejected: resonance within band')")
+    ps.add_argument("--locus", default=None, metavar="WLO:WHI",
+                    help="one group and one target: the antiresonance locus p*(w) for w in [WLO, WHI] -- turning "
+                         "points (from the discriminant) and the bands with a realizable antiresonance")
+    ps.add_argument("--max-solutions", type=positive_arg("--max-solutions", integer=True), default=None,
+                    metavar="N", help="work limit: refuse systems whose multi-homogeneous bound exceeds N "
+                                      "(default 2000)")
+    plot_option(ps, "two parameters: the zero curves in the (p1, p2) plane, the realizable region and the "
+                    "solutions or the least-cost point; with --locus, p*(w)")
+    common_options(ps)
+    ps.set_defaults(run=run, groups=None)
+
+
+def groups_arg(s, args):
+    """The parameter groups of the command line, in order: Modification or Appendant objects."""
+    from ..modification import Modification
+
+    out = []
+    for opt, text in args.groups or ():
+        if opt == "--group":
+            els, _, prop = text.partition(":")
+            prop = prop.strip() or args.property
+            if prop not in ("stiffness", "mass"):
+                raise InputError(f"--group {text!r}: the property is 'stiffness' or 'mass', got {prop!r}")
+            try:
+                elements = tuple(int(e) for e in els.split(","))
+            except ValueError:
+                raise InputError(f"--group {text!r}: expected element numbers separated by ',' "
+                                 "(e.g. 12,19 or 12,19:mass)") from None
+            for e in elements:
+                s.element(e)
+            out.append(Modification(elements, prop))
+            continue
+        one = copy.copy(args)
+        one.beam, one.absorber, one.spring, one.point_mass = None, [], [], []
+        key = opt.lstrip("-").replace("-", "_")
+        setattr(one, key, text if key == "beam" else [text])
+        out.extend(appendants_arg(s, one))
+    if not out:
+        raise InputError("no parameter group: give --group, --beam, --absorber, --spring or --point-mass "
+                         "(one per parameter)")
+    return out
+
+
+def targets_arg(s, args, w):
+    from ..multi.targets import Target
+    from ..rational import as_rational
+
+    if not args.target:
+        raise InputError("no target: give --target K (at --omega) or --target K@W, one per equation")
+    out = []
+    for text in args.target:
+        dof, _, wt = text.partition("@")
+        k = dof_arg(s, dof.strip(), f"--target {text!r}")
+        out.append(Target(k, as_rational(wt, f"--target {text!r}", positive=True, bounded=True) if wt else w))
+    return out
+
+
+def run(args):
+    from ..multi import Cost, solve
+    from ..multi.solve import require_design
+
+    w, Omega, s = setup(args)
+    groups = groups_arg(s, args)
+    targets = targets_arg(s, args, w)
+    if args.locus is not None:
+        return _run_locus(args, s, groups, targets)
+    cost = None
+    if args.cost is not None:
+        cost = "mass" if args.cost.strip() == "mass" else Cost.weighted([c for c in args.cost.split(",")])
+    r = solve(s, groups, targets, cost=cost, dps=args.dps, band=args.band, max_solutions=args.max_solutions)
+    if args.plot:
+        if len(r.groups) != 2:
+            raise InputError("--plot draws the (p1, p2) plane: it needs exactly two parameter groups")
+        write_plot(args, lambda plots: plots.zero_curves(r).figure)
+    if args.json:
+        out = r.to_dict()
+        out["rotor_speed"] = None if Omega is None else str(Omega)
+        print(json.dumps(out, indent=2))
+    else:
+        _print(r, args.dps)
+    require_design(r)
+    return 0
+
+
+def _print(r, dps):
+    print(f"antires solve on {r.model}")
+    for g in r.groups:
+        print(f"  {g.name}: {g.describe()}")
+    print(f"  targets: {'; '.join(str(t) for t in r.targets)}")
+    kinds = {"square": "square", "under": "under-determined", "over": "over-determined"}
+    print(f"  system: {kinds[r.system]} ({len(r.equations)} equations, {len(r.groups)} parameters); "
+          f"{r.complex_solutions} complex solutions (multi-homogeneous bound {r.bound}, Bezout {r.bezout}), "
+          f"{len(r.solutions)} real")
+    if r.system == "over":
+        print(f"  common solution: {'yes' if r.common else 'no'} (decided exactly)")
+    if r.system == "under" and r.cost is not None:
+        print(f"  cost: {r.cost.describe()}; real critical points below")
+    if r.solutions:
+        w = max(dps + 8, 12)
+        head = "  #  " + "".join(f"{n:<{w}}" for n in r.params) + f"{'class':<16}{'radius':<10}margin"
+        print(head)
+        for i, s in enumerate(r.solutions, start=1):
+            mark = " *" if s is r.least_cost else ""
+            print(f"  {i:<3}" + "".join(f"{v:<{w}}" for v in s.values) + f"{s.cls:<16}"
+                  f"{mpmath.nstr(s.radius, 2):<10}{_margin_text(s)}{mark}")
+            if s.reason and s.cls != "realizable":
+                print(f"       {s.reason}")
+            if s.cost is not None and s.realizable:
+                print(f"       cost {s.cost.str(10, radius=False)}")
+            for g, rows in zip(r.groups, s.designed):
+                shown = ", ".join(f"{what} {n} {base} -> {mpmath.nstr(v, 10)}" for what, n, base, v in rows)
+                if shown:
+                    print(f"       {g.name}: {shown}")
+    if r.system == "under":
+        print("  least cost: " + (f"#{r.solutions.index(r.least_cost) + 1}" if r.least_cost is not None
+                                  else "none (no realizable critical point outside the band)"))
+    for n in r.notes:
+        print(f"  note: {n}")
+
+
+def _margin_text(s):
+    if s.margins is None:
+        return "-"
+    m = s.margins.worst
+    near = m.nearest
+    where = f" ({near.text} rad/s, w = {m.w})" if near is not None else ""
+    text = f"{m.percent_float:.3g} %{where}"
+    return f"{text}  {s.margins.reason}" if s.rejected else text
+
+
+def _run_locus(args, s, groups, targets):
+    from ..errors import NoSolutionError
+    from ..multi.locus import locus
+    from ..rational import as_rational
+
+    if len(groups) != 1 or len(targets) != 1:
+        raise InputError("--locus takes one parameter group and one target (its DOF; the frequency varies)")
+    lo, _, hi = args.locus.partition(":")
+    if not hi:
+        raise InputError(f"--locus {args.locus!r}: expected WLO:WHI (rad/s)")
+    L = locus(s, groups[0], targets[0].dof, as_rational(lo, "--locus low", positive=True, bounded=True),
+              as_rational(hi, "--locus high", positive=True, bounded=True), dps=min(args.dps, 30))
+    write_plot(args, lambda plots: plots.locus(L).figure)
+    if args.json:
+        print(json.dumps({"model": s.name, "locus": L.to_dict()}, indent=2))
+    else:
+        g = L.group
+        print(f"antires solve --locus on {s.name}: DOF {L.dof}, {g.name}: {g.describe()}")
+        print(f"  w from {L.w_range[0]} to {L.w_range[1]} rad/s; the curve N(p, lambda = w^2) = 0 has degrees "
+              f"{tuple(L.curve.degrees())}")
+        print("  turning points (two antiresonances meet and vanish):" if L.turning else "  no turning point")
+        for t in L.turning:
+            print(f"    w = {t.text} rad/s, {g.name} = {mpmath.nstr(t.p, 10)}"
+                  f"{'' if t.realizable else '  (not realizable)'}")
+        print("  bands with a realizable antiresonance:" if L.bands else "  no realizable antiresonance")
+        for b in L.bands:
+            print(f"    {mpmath.nstr(b.lo, 8)} .. {mpmath.nstr(b.hi, 8)} rad/s: {b.count}")
+    if not L.bands:
+        raise NoSolutionError(f"no realizable antiresonance of DOF {L.dof} for w in {args.locus}")
+    return 0

@@ -1,0 +1,184 @@
+"""The several-parameter response and its exact elimination (antires_sym.multi).
+
+Independent routes: SymPy's symbolic solve of (Z + sum p_i D_i) x = f over
+QQ(p_1, p_2) on small structures (no receptance, no interpolation); Method 1
+and Method 3 for one parameter (==); SymPy's solve_poly_system for the
+solution counts; direct exact solves of the modified structure at each design.
+"""
+
+import flint
+import numpy as np
+import pytest
+import sympy
+from hypothesis import given
+from strategies import examples, structures
+from structures import chain
+from sympy import QQ, Matrix, Rational, symbols
+
+from antires_sym.appendant import absorber, beam, point_mass
+from antires_sym.design import Design
+from antires_sym.errors import InputError, UnknownDOFError
+from antires_sym.modification import Modification
+from antires_sym.multi import multi_response
+from antires_sym.multi.elimination import bezout_bounds, eliminate
+from antires_sym.multi.groups import as_groups
+
+
+def sympy_response(s, w, mods, values):
+    """x = (K - w^2 M + sum p_i D_i)^-1 f with SymPy, p_i symbols (an independent route)."""
+    K, M, f = (Matrix(A.to_Matrix()) for A in (s.K, s.M, s.f))
+    Z = K - Rational(w) ** 2 * M
+    for (elements, prop), p in zip(mods, values):
+        m, D = s.modification_matrix(elements, prop)
+        scale = 1 if prop == "stiffness" else -Rational(w) ** 2
+        for a, i in enumerate(m):
+            for b, j in enumerate(m):
+                Z[i - 1, j - 1] += p * scale * Rational(str(D[a, b].element))
+    return Z.LUsolve(f)
+
+
+def to_sympy(f, gens):
+    return sum(Rational(int(c.p), int(c.q)) * sympy.Mul(*[g**e for g, e in zip(gens, m)])
+               for m, c in zip(f.monoms(), f.coeffs()))
+
+
+def test_two_groups_equal_sympys_symbolic_solve():
+    s = chain([1, 2, 3], [1, 2, 1])
+    a1, a2 = symbols("alpha1 alpha2")
+    x = multi_response(s, 2, [Modification((2,)), Modification((101,), "mass")])
+    ref = sympy_response(s, 2, [((2,), "stiffness"), ((101,), "mass")], (a1, a2))
+    for k in (1, 2, 3):
+        dr = x[k]
+        mine = to_sympy(dr.numerator, (a1, a2)) / to_sympy(dr.denominator, (a1, a2))
+        assert sympy.cancel(mine - ref[k - 1]) == 0
+
+
+def test_degrees_are_the_ranks(heli):
+    x = multi_response(heli, 60, [Modification((12, 19)), Modification((14,), "mass")])
+    assert x.ranks == (4, 4)
+    assert x.Delta.degrees() == (4, 4)
+    assert all(d <= r for d, r in zip(x.g(27).degrees(), x.ranks))
+    assert x.Delta(flint.fmpq(0), flint.fmpq(0)) == 1
+
+
+@pytest.mark.parametrize("mod", [Modification((12, 19)), Modification((14,), "mass"), Modification((11, 20))])
+def test_one_group_is_method_1_exactly(heli, host, mod):
+    ref = mod.response(heli, 60)
+    mine = multi_response(host, None, [mod]).to_response()
+    assert mine.Delta == ref.Delta
+    assert all(mine.g[k] == ref.g[k] for k in range(heli.N))
+
+
+@pytest.mark.parametrize("make", [lambda s: beam(s, (29, 30), (37, 38), 4, "3e7", 1), lambda s: absorber(31, 3000, 1),
+                                  lambda s: point_mass(33, 2)])
+def test_one_appendant_is_method_3_exactly(heli, host, make):
+    a = make(heli)
+    ref = Design(a).response(heli, 60)
+    mine = multi_response(host, None, [a]).to_response()
+    assert mine.Delta == ref.Delta
+    assert all(mine.g[k] == ref.g[k] for k in range(heli.N))
+
+
+def test_mixed_groups_against_direct_exact_solves(heli, host):
+    x = multi_response(host, None, [Modification((12, 19)), point_mass(27, 1)])
+    from antires_sym.appendant import assemble_coupled
+    from antires_sym.impedance import Receptance
+
+    for a1, b2 in (("-1/2", "1/3"), ("1/4", "2")):
+        s = assemble_coupled(heli.with_scaled((12, 19), "stiffness", a1), [point_mass(27, 1).scaled(b2)])
+        direct = [r[0] for r in Receptance(s, 60).response().to_list()][:heli.N]
+        assert x.at([a1, b2]) == direct
+
+
+def test_at_float_accuracy(heli, host):
+    x = multi_response(host, None, [Modification((12, 19)), Modification((14,), "mass")])
+    pts = [("-1/2", "1/3"), ("1/4", "-1/5"), ("3", "1/7")]
+    F = x.at_float([[float(QQ(a)), float(QQ(b))] for a, b in pts], dofs=[23, 31, 40])
+    for row, (a, b) in zip(F, pts):
+        exact = x.at([a, b])
+        for v, k in zip(row, (23, 31, 40)):
+            dr = x[k]
+            # the stated bound: 2 u (S_num/|num| + S_den/|den|) |x|, u = (terms + p deg + 1) eps
+            P = np.array([[float(QQ(a)), float(QQ(b))]])
+            S = []
+            for f in (dr.numerator, dr.denominator):
+                E = np.array(f.monoms(), dtype=float)
+                c = np.array([float(t) for t in f.coeffs()])
+                terms = np.abs(c * np.prod(P[0] ** E, axis=1))
+                S.append((terms.sum() / abs(np.sum(c * np.prod(P[0] ** E, axis=1))), len(c)))
+            u = (max(n for _, n in S) + 2 * 8 + 1) * np.finfo(float).eps
+            assert abs(v - float(exact[k - 1])) <= 2 * u * (S[0][0] + S[1][0]) * abs(float(exact[k - 1])) + 1e-300
+    assert x.at_float([0.0, 0.0], dofs=[31]).shape == (1,)
+
+
+def test_bezout_bounds_and_the_chain_by_hand():
+    # 3 masses (m = 1), springs k1 = 1 (ground), k2 = 2, k3 = 3, load on DOF 1; alpha1 scales k2, alpha2 k3.
+    # x2 = k2' (k3' - w^2) f / det: zero at w = 1 for k3' = 1, alpha2 = -2/3 (alpha1 = -1 cuts mass 1 loose, and
+    # the host's k1 = w^2 m1 resonates there: a component shared with Delta, cancelled).  x1 at w = 2:
+    # (k2' + k3' - 4)(k3' - 4) = k3'^2 gives k2' = 8/3, alpha1 = 1/3.
+    s = chain([1, 2, 3], [1, 1, 1])
+    x1, x2 = multi_response(s, 1, [Modification((2,)), Modification((3,))]), \
+        multi_response(s, 2, [Modification((2,)), Modification((3,))])
+    E = [x1[2].numerator, x2[1].numerator]
+    assert not x1[2].cancelled.is_constant()  # the alpha1 = -1 component
+    el = eliminate(E, x1.ctx, denominators=[x1.Delta, x2.Delta])
+    assert el.count == 1
+    (c,) = el.classes
+    assert c.q.degree() == 1
+    assert [n(0) / d(0) for n, d in c.coords] == [flint.fmpq(1, 3), flint.fmpq(-2, 3)]
+    # E1 = 2 + 3 alpha2 (after the cancellation), E2 = 6 alpha1 alpha2 - 2 alpha1 + ... of degrees (1, 1):
+    # Bezout 1 * 2, multi-homogeneous per(([0, 1], [1, 1])) = 1 -- attained
+    assert bezout_bounds(E) == (2, 1)
+
+
+def test_elimination_counts_solutions_of_a_textbook_system():
+    ctx = flint.fmpq_mpoly_ctx.get(("x", "y", "z"), "lex")
+    x, y, z = ctx.gens()
+    el = eliminate([x**2 + y**2 + z**2 - 3, x - y, y * z - 1], ctx)
+    assert el.count == 4  # x = y, z = 1/x: 2 x^4 - 3 x^2 + 1 = 0, x^2 = 1 or 1/2
+    sols = sympy.solve([sympy.Symbol("x")**2 + sympy.Symbol("y")**2 + sympy.Symbol("z")**2 - 3,
+                        sympy.Symbol("x") - sympy.Symbol("y"), sympy.Symbol("y") * sympy.Symbol("z") - 1])
+    assert len(sols) == el.count
+
+
+@given(s=structures(min_n=2, max_n=3, max_elements=3))
+@examples(16)
+def test_random_structures_count_against_solve_poly_system(s):
+    """Two groups, two targets: the complex solution count equals SymPy's (an independent elimination)."""
+    nums = [e.number for e in s.elements]
+    if len(nums) < 2:
+        return
+    groups = [Modification((nums[0],)), Modification((nums[1],))]
+    try:
+        x = multi_response(s, QQ(1, 2), groups)
+    except InputError:
+        return  # a group that changes nothing at w, or dependent groups: refused by name
+    dofs = [k for k in range(1, s.N + 1) if not x[k].identically_zero and not x[k].numerator.is_constant()]
+    if len(dofs) < 2:
+        return
+    E = [x[dofs[0]].numerator, x[dofs[1]].numerator]
+    try:
+        el = eliminate(E, x.ctx, denominators=[x.Delta])
+    except InputError:
+        return  # the solutions are not isolated (a free parameter, a shared factor): refused by name
+    a1, a2 = symbols("alpha1 alpha2")
+    ref = sympy.solve_poly_system([to_sympy(e, (a1, a2)) for e in E], a1, a2) or []
+    assert len(set(ref)) == el.count
+
+
+def test_groups_that_change_nothing_or_repeat(heli):
+    s = chain([1, 2, 3], [1, 1, 1])
+    with pytest.raises(InputError, match="no mass"):
+        multi_response(s, 1, [Modification((2,), "mass"), Modification((3,))])
+    with pytest.raises(InputError, match="in proportion"):
+        multi_response(heli, 60, [Modification((12, 19)), Modification((19, 12))])
+    with pytest.raises(InputError, match="in proportion"):
+        multi_response(heli, 60, [point_mass(33, 1), point_mass(33, 3)])
+    with pytest.raises(InputError, match="linearly dependent"):
+        multi_response(heli, 60, [Modification((12,)), Modification((19,)), Modification((12, 19))])
+    with pytest.raises(UnknownDOFError, match="DOF 99"):
+        multi_response(heli, 60, [point_mass(99, 1)])
+    with pytest.raises(InputError, match="Modification"):
+        as_groups(["12,19"])
+    with pytest.raises(UnknownDOFError):
+        multi_response(heli, 60, [Modification((12, 19))])[45]
