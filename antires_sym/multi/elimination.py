@@ -200,7 +200,7 @@ def eliminate(equations, ctx, *, denominators=(), seed=0):
     >>> def value(c, i):  # a linear q: the solution is rational, n(theta) / d(theta) at theta = -q(0)
     ...     n, d = c.coords[i]
     ...     return n(-c.q(0)) / d(-c.q(0))
->>> el.count, sorted((int(value(c, 0)), int(value(c, 1))) for c in el.classes)
+    >>> el.count, sorted((int(value(c, 0)), int(value(c, 1))) for c in el.classes)
     (4, [(-2, -1), (-1, -2), (1, 2), (2, 1)])
     """
     E = list(equations)
