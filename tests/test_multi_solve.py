@@ -10,6 +10,8 @@ import json
 
 import flint
 import pytest
+from hypothesis import given
+from strategies import examples, frequencies, structures
 from structures import chain
 from sympy import QQ
 
@@ -244,3 +246,25 @@ def test_cli_mixed_groups_band_and_exit_status(capsys, tmp_path):
 def test_cli_locus(capsys):
     code, out, _ = run_cli(["solve", "--group", "15", "--target", "25", "--locus", "30:50", "--dps", "10"], capsys)
     assert code == 0 and "turning points" in out and "bands" in out
+
+
+@given(s=structures(min_n=2, max_n=3, max_elements=3), w=frequencies)
+@examples(12)
+def test_random_structures_every_design_checked_directly(s, w):
+    """Random small structures, two groups, two targets: each realizable design solves the targets exactly
+    (a direct exact solve at its printed digits), and each reported solution is distinct."""
+    nums = [e.number for e in s.elements]
+    if len(nums) < 2:
+        return
+    groups = [Modification((nums[0],)), Modification((nums[1],))]
+    targets = [(1, w), (s.N, w)] if s.N > 1 else None
+    try:
+        r = solve(s, groups, targets, dps=20)
+    except InputError:
+        return  # refused by name: a group that changes nothing, dependent groups or targets, a resonance
+    assert len({sol.values for sol in r.solutions}) == len(r.solutions)
+    assert len(r.solutions) <= r.complex_solutions <= r.bound
+    for sol in r.solutions:
+        assert sol.certified
+        if sol.realizable:
+            assert_zero_at(s, groups, sol, targets, 20)

@@ -17,9 +17,9 @@ ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
 
-def test_the_three_notebooks_exist():
+def test_the_notebooks_exist():
     assert [p.name for p in NOTEBOOKS] == ["01_polynomial_structure.ipynb", "02_reproducing_the_paper.ipynb",
-                                           "03_design_your_own.ipynb"]
+                                           "03_design_your_own.ipynb", "04_several_parameters.ipynb"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)

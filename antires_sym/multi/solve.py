@@ -35,7 +35,9 @@ gives the natural frequencies of the modified structure nearest each target
 and the margins; ``band`` rejects designs with a resonance within +/- band %.
 """
 
+import contextlib
 import itertools
+import time
 from dataclasses import dataclass, field
 
 import flint
@@ -172,6 +174,8 @@ class SolveResult:
     dps: int = 30
     model: str = ""
     elimination: object = field(default=None, repr=False, compare=False)
+    timings: dict = field(default_factory=dict, repr=False, compare=False)
+    """CPU seconds per stage: response, elimination, certification, spillover."""
 
     @property
     def params(self):
@@ -286,9 +290,11 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
     hosts = _hosts(model, targets)
     notes = []
     responses = {}
+    times = {"response": 0.0, "elimination": 0.0, "certification": 0.0, "spillover": 0.0}
     for w, host in hosts.items():
         try:
-            responses[w] = multi_response(host, None, groups)
+            with _stage(times, "response"):
+                responses[w] = multi_response(host, None, groups)
         except ResonanceError as exc:
             ks = ", ".join(str(t.dof) for t in targets if t.w == w)
             raise ResonanceError(f"target DOF {ks} at w = {w} rad/s: the host resonates at w ({exc}); "
@@ -312,7 +318,7 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
     dens = [r.Delta for r in responses.values()]
     m = len(eqs)
     kind = "square" if m == p else "under" if m < p else "over"
-    ctxinfo = _Context(groups, active, dens, dps, structure, band, ctx)
+    ctxinfo = _Context(groups, active, dens, dps, structure, band, ctx, times)
     if any(e.is_constant() for e in eqs):
         bad = [str(t) for t, e in zip(active, eqs) if e.is_constant()]
         notes.append(f"{'; '.join(bad)}: the numerator is a nonzero constant, never zero")
@@ -321,10 +327,11 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
     if kind == "square":
         system = eqs
         _check_limit(system, limit)
-        el = _eliminate(system, ctx, dens, active)
+        with _stage(times, "elimination"):
+            el = _eliminate(system, ctx, dens, active)
         sols, count = _solutions(el, system, ctxinfo, notes)
         return _result(groups, targets, kind, responses, eqs, count, system, sols, notes, None, None, band, dps,
-                       structure, el)
+                       structure, el, times=times)
     if kind == "over":
         return _over(groups, targets, responses, eqs, ctxinfo, notes, band, dps, structure, limit)
     if cost is None:
@@ -339,7 +346,8 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
         raise InputError(f"the cost has {len(cost.coefficients)} coefficients for {p} parameters")
     system, extra = lagrange(eqs, ctx, cost)
     _check_limit(system, limit)
-    el = _eliminate(system, ctx, dens, active, lagrange_system=True)
+    with _stage(times, "elimination"):
+        el = _eliminate(system, ctx, dens, active, lagrange_system=True)
     classes = [c for c in el.classes if all(_vanishes(c, e, ctxinfo) for e in extra)]
     el = elim.Elimination(tuple(classes), el.form, el.eliminant, el.removed)
     f = cost.polynomial(ctx)
@@ -353,15 +361,15 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
                          "at this precision")
         notes.extend(_boundary_note(eqs, ctx, groups, f, best, ctxinfo))
     return _result(groups, targets, kind, responses, eqs, count, system, sols, notes, best, None, band, dps,
-                   structure, el, cost)
+                   structure, el, cost, times=times)
 
 
 class _Context:
     """What the certification of every solution needs (and the spill-over guard, built once)."""
 
-    def __init__(self, groups, targets, dens, dps, structure, band, ctx):
+    def __init__(self, groups, targets, dens, dps, structure, band, ctx, times):
         self.groups, self.targets, self.dens, self.dps = groups, targets, dens, dps
-        self.structure, self.band, self.ctx = structure, band, ctx
+        self.structure, self.band, self.ctx, self.times = structure, band, ctx, times
         self._guard = None
 
     def guard(self):
@@ -370,6 +378,16 @@ class _Context:
         if self._guard is None:
             self._guard = Guard(self.structure)
         return self._guard
+
+
+@contextlib.contextmanager
+def _stage(times, name):
+    """Add the CPU time of the block to times[name]."""
+    t0 = time.process_time()
+    try:
+        yield
+    finally:
+        times[name] = times.get(name, 0.0) + time.process_time() - t0
 
 
 def _hosts(model, targets):
@@ -407,10 +425,10 @@ def _eliminate(system, ctx, dens, active, lagrange_system=False):
 
 
 def _result(groups, targets, kind, responses, eqs, count, system, sols, notes, best, common, band, dps, structure,
-            el, cost=None):
+            el, cost=None, times=None):
     total, perm = elim.bezout_bounds(system)
     return SolveResult(groups, targets, kind, responses, tuple(eqs), count, perm, total, tuple(sols), best, common,
-                       tuple(notes), cost, band, dps, structure.name, el)
+                       tuple(notes), cost, band, dps, structure.name, el, dict(times or {}))
 
 
 def _over(groups, targets, responses, eqs, info, notes, band, dps, structure, limit):
@@ -420,7 +438,8 @@ def _over(groups, targets, responses, eqs, info, notes, band, dps, structure, li
         system = [eqs[i] for i in pick]
         try:
             _check_limit(system, limit)
-            el = _eliminate(system, info.ctx, info.dens, [info.targets[i] for i in pick])
+            with _stage(info.times, "elimination"):
+                el = _eliminate(system, info.ctx, info.dens, [info.targets[i] for i in pick])
         except InputError as exc:
             if isinstance(exc, WorkLimitError):
                 raise
@@ -441,7 +460,7 @@ def _over(groups, targets, responses, eqs, info, notes, band, dps, structure, li
         notes.append(f"square subsystem solved: {names} ({el.count} complex solutions); {count} of them satisfy "
                      f"every other target (decided exactly), {genuine} off Delta = 0")
         return _result(groups, targets, "over", responses, eqs, count, system, sols, notes, None, genuine > 0, band,
-                       dps, structure, el2)
+                       dps, structure, el2, times=info.times)
     raise last or InputError("no independent square subsystem of the targets")
 
 
@@ -520,6 +539,14 @@ def _verify(cls, system, info):
 
 def _solutions(el, system, info, notes, cost=None):
     """Certified real solutions of every class; the number of complex solutions."""
+    t0, s0 = time.process_time(), info.times.get("spillover", 0.0)
+    try:
+        return _certified_solutions(el, system, info, notes, cost)
+    finally:  # certification = the whole, less the spill-over checks counted inside
+        info.times["certification"] += time.process_time() - t0 - (info.times.get("spillover", 0.0) - s0)
+
+
+def _certified_solutions(el, system, info, notes, cost):
     out, count, spurious = [], 0, 0
     S = System(system)
     for cls in el.classes:
@@ -627,8 +654,9 @@ def _margins(info, vals):
     from ..errors import NotSupportedError
 
     try:
-        return info.guard().margins([g.change for g in info.groups], list(vals), sorted({t.w for t in info.targets}),
-                                    band=info.band)
+        with _stage(info.times, "spillover"):
+            return info.guard().margins([g.change for g in info.groups], list(vals),
+                                        sorted({t.w for t in info.targets}), band=info.band)
     except NotSupportedError:
         return None  # a host without M and K (measured receptances): no spill-over check
 
