@@ -14,7 +14,7 @@ from ._common import (
     dof_arg,
     plot_option,
     positive_arg,
-    setup,
+    setup_host,
     write_plot,
 )
 
@@ -126,19 +126,48 @@ def targets_arg(s, args, w):
     return out
 
 
+def host_setup(args):
+    """(w, Omega, s, hosts, groups, targets): the host of ``solve`` and what is read against it, in one place.
+
+    The host comes from :func:`._common.setup_host` (the model's Receptance at
+    --omega, or a host that satisfies the same protocol); ``hosts(v)`` is the
+    host at a target frequency v: the same one at its own w, ``host.at(v)``
+    for a host that has it (measured data), else a Receptance of ``s`` at v
+    with the same solver options.  Groups and targets are read against
+    ``s = host.structure``; ``columns`` tells setup_host which host columns
+    the groups need (the appendants' boundary DOF), for a host built from
+    data.
+    """
+    from ..impedance import Receptance
+
+    def columns(view):
+        return [d for g in groups_arg(view, args) if hasattr(g, "host_dofs") for d in g.host_dofs]
+
+    w, Omega, s, host = setup_host(args, columns=columns)
+    groups = groups_arg(s, args)
+    targets = targets_arg(s, args, w)
+
+    def hosts(v):
+        if v == host.w:
+            return host
+        if hasattr(host, "at"):
+            return host.at(v)
+        return Receptance(s, v, max_megabytes=getattr(host, "max_megabytes", None),
+                          method=getattr(host, "method", "auto"))
+    return w, Omega, s, hosts, groups, targets
+
+
 def run(args):
     from ..multi import Cost, solve
     from ..multi.solve import require_design
 
-    w, Omega, s = setup(args)
-    groups = groups_arg(s, args)
-    targets = targets_arg(s, args, w)
+    w, Omega, s, hosts, groups, targets = host_setup(args)
     if args.locus is not None:
         return _run_locus(args, s, groups, targets)
     cost = None
     if args.cost is not None:
         cost = "mass" if args.cost.strip() == "mass" else Cost.weighted([c for c in args.cost.split(",")])
-    r = solve(s, groups, targets, cost=cost, dps=args.dps, band=args.band, max_solutions=args.max_solutions)
+    r = solve(hosts, groups, targets, cost=cost, dps=args.dps, band=args.band, max_solutions=args.max_solutions)
     if args.plot:
         if len(r.groups) != 2:
             raise InputError("--plot draws the (p1, p2) plane: it needs exactly two parameter groups")
