@@ -1,6 +1,7 @@
 """The antires CLI: the JSON contract of `alpha`, exit statuses 0 / 1 / 2, `paper`."""
 
 import json
+import re
 import subprocess
 import sys
 from fractions import Fraction
@@ -110,3 +111,42 @@ def test_module_entry_point():
     p = subprocess.run([sys.executable, "-m", "antires_sym", "alpha", "--elements", "7", "--dof", "99"],
                        capture_output=True, text=True, check=False)
     assert p.returncode == 2 and "DOF 99" in p.stderr
+
+
+
+
+def _decimal(q, digits):
+    with mpmath.workdps(digits + 10):
+        return mpmath.nstr(mpmath.mpf(int(q.numerator)) / int(q.denominator), digits, strip_zeros=False)
+
+
+@pytest.mark.parametrize("opt, dof", [(["--point-mass", "37:1"], 33), (["--spring", "37:1e5"], 29),
+                                      (["--spring", "33,41:1e5"], 35), (["--absorber", "37:4000:1"], 33)])
+def test_beta_every_appendant_kind_on_the_helicopter(capsys, heli, host, opt, dof):
+    # beta scales the whole appendant.  A one-DOF appendant has rank(H_BB) = 1: g_k is linear in beta, the
+    # root rational, and the designed appendant attached by Method 2 (the bordered coupled solve, another
+    # route) makes the DOF antiresonant exactly
+    from sympy import QQ
+
+    from antires_sym.appendant import couple
+    from antires_sym.cli._common import Parser, appendants_arg
+    from antires_sym.cli.beta import add_parser
+
+    status, out, _ = run(capsys, "beta", *opt, "--dof", str(dof), "--dps", "20", "--json")
+    assert status == 0
+    d = json.loads(out)
+    (root,) = [r for r in d["roots"] if r["class"] == "antiresonance"]
+    assert root["interval"][0] == root["interval"][1]  # a rational root, given exactly
+    beta = QQ(*map(int, root["interval"][0].split("/")))
+    for v in root["designed"]:  # every value beta scales: exact beside its decimal
+        assert QQ(*map(int, v["exact"].split("/"))) == beta * QQ(v["base"])
+        assert v["value"] == _decimal(beta * QQ(v["base"]), 20)
+    parser = Parser(prog="antires")
+    add_parser(parser.add_subparsers())
+    (a,) = appendants_arg(heli, parser.parse_args(["beta", *opt, "--dof", str(dof)]))
+    assert couple(host, [a.scaled(beta)]).x[dof - 1] == 0
+    status, text, _ = run(capsys, "beta", *opt, "--dof", str(dof), "--dps", "12")
+    design_line = text.split("antiresonance")[1].split("\n")[1]
+    assert status == 0 and not re.search(r"\d/\d", design_line)  # decimals, not 100-digit fractions
+    first = root["designed"][0]
+    assert f"{first['name']} = {_decimal(beta * QQ(first['base']), 12).rstrip('0').rstrip('.')}" in design_line

@@ -450,3 +450,31 @@ def test_host_at_another_frequency_keeps_its_dofs(tmp_path, model):
     assert other.w == 30 and other.structure.labels == host.structure.labels
     a = absorber(1, 1000, 1)
     assert couple(other, [a]).x == couple(Receptance(s, 30), [a]).x
+
+
+def test_binary_doubles_exact_or_rounded_with_digits(tmp_path, capsys):
+    # 58b holds doubles: converted exactly by default (0.1 is the double nearest 1/10), or rounded to
+    # --digits significant digits first, which recovers the decimals a measurement system printed
+    from antires_sym.measured import FRF
+
+    decimals = {(1, 1): "0.1", (2, 1): "-0.3", (1, 2): "-0.3", (2, 2): "0.7"}
+    lines = [1.5, 2.0]
+    fns = [(i, 3, j, 3, "receptance", lines, [float(v)] * 2) for (i, j), v in decimals.items()]
+    path = write_uff(tmp_path / "d.58b", fns, binary=True)
+    exact, rounded = load_frf(path), load_frf(path, digits=15)
+    assert exact.function("1:3", "1:3").values[0] == QQ(*(0.1).as_integer_ratio())
+    assert rounded.function("1:3", "1:3").values[0] == QQ(1, 10) and "rounded to 15 digits" in rounded.conversion
+    # the design on the rounded file is the design on the decimal data, exactly
+    data = FRFData(tuple(FRF(f"{i}:3", f"{j}:3", "receptance", (QQ(3, 2), QQ(2)), (as_rational(v),) * 2)
+                         for (i, j), v in decimals.items()))
+    w = 2 * QQ(314159265358979, 10**14) * 2  # 2 pi 2 Hz to 15 digits: within 1e-6 of the 2 Hz line
+    want = couple(data.at(w).host({"1:3": 1}, columns=["2:3"]), [point_mass(2, 5)]).x
+    status, out, _ = run(capsys, "attach", "--frf", str(path), "--digits", "15", "--omega", str(w), "--load", "1:3",
+                         "--point-mass", "2:3:5", "--json")
+    assert status == 0
+    d = json.loads(out)
+    assert [r["modified_exact"] for r in d["dofs"]] == [str(v) for v in want]
+    assert "rounded to 15 digits" in d["frf"]["conversion"]
+    status, out, _ = run(capsys, "attach", "--frf", str(path), "--omega", str(w), "--load", "1:3",
+                         "--point-mass", "2:3:5", "--json")
+    assert status == 0 and [r["modified_exact"] for r in json.loads(out)["dofs"]] != [str(v) for v in want]

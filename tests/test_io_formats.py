@@ -263,6 +263,23 @@ def test_abaqus_bad_input(tmp_path):
         from_abaqus(tmp_path / "d_STIF1.mtx", load={1: 1})
 
 
+
+def test_designs_on_an_abaqus_pair_through_the_cli(tmp_path, capsys):
+    # `--model job_STIF1.mtx` (either file of the pair) is the chain; labels node:dof name its DOF
+    path = abaqus_pair(tmp_path)
+    a = design_appendant(CHAIN, absorber(1, 1000, 1), 3, 30, dps=20)
+    for model in (path, os.path.join(tmp_path, "job_MASS1.mtx")):
+        status, out, _ = run(capsys, "beta", "--model", model, "--load", "2:2", "--absorber", "1:2:1000:1", "--dof",
+                             "2:2", "--omega", "30", "--dps", "20", "--json")
+        assert status in (0, 1)
+        d = json.loads(out)
+        assert [r["value"] for r in d["roots"]] == [r.text for r in a.roots] and d["dof"] == 3
+    status, out, _ = run(capsys, "attach", "--model", path, "--load", "2:2", "--spring", "1:2,2:4:5000",
+                         "--dofs", "2:2", "--omega", "30", "--json")
+    assert status == 0
+    x = couple(Receptance(CHAIN, 30), [spring(1, 5000, 4)]).x
+    assert [r["modified_exact"] for r in json.loads(out)["dofs"]] == [str(x[2])]
+
 def test_front_door_by_extension_and_format(tmp_path):
     text = dmig_small(CHAIN.K, "KAAX") + dmig_small(CHAIN.M, "MAAX")
     assert model_format(write(tmp_path / "m.pch", text)) == "nastran"

@@ -562,3 +562,17 @@ def json_rotor_speed(Omega):
 
 def dec(q, digits=15):
     return mpmath.nstr(mpmath.mpf(int(q.numerator)) / int(q.denominator), digits)
+
+
+def number_text(v, digits, **kwargs):
+    """``digits`` significant digits of a designed value: an mpmath number, or an exact rational (the
+    design of a rational root), which ``mpmath.nstr`` alone would print as its whole fraction.
+
+    >>> from sympy import QQ
+    >>> number_text(QQ(2, 3), 5), number_text(mpmath.mpf(2) / 3, 5)
+    ('0.66667', '0.66667')
+    """
+    if hasattr(v, "numerator") and hasattr(v, "denominator"):
+        with mpmath.workdps(digits + 10):
+            return mpmath.nstr(mpmath.mpf(int(v.numerator)) / int(v.denominator), digits, **kwargs)
+    return mpmath.nstr(v, digits, **kwargs)

@@ -17,6 +17,7 @@ from ._common import (
     frf_options,
     json_rotor_speed,
     measured,
+    number_text,
     plot_option,
     polynomial_json,
     print_roots,
@@ -46,7 +47,9 @@ def add_parser(subparsers):
                     help="DOF to make antiresonant: a host DOF (1-based, as in the paper, or a label such as "
                          "1001:3), or an interior DOF of the appendant, numbered after the host's: N + 1, N + 2, "
                          "... in the appendant's interior order (45, 46, ... for a beam on the helicopter: the "
-                         "w and theta of the beam's first interior node, ...)")
+                         "w and theta of the beam's first interior node, ...), or by the label the output "
+                         "prints for it ('beam 29,30:37,38: beam node 1 w' is 45: the beam's nodes are 0 at "
+                         "its first end to n at its second)")
     plot_option(pb, "|x_k| against beta, and the response per DOF at the design")
     common_options(pb)
     frf_options(pb)
@@ -126,11 +129,12 @@ def run(args):
             if id(cr) in designs:
                 d = designs[id(cr)]
                 obj["designed"] = [{"name": n, "base": str(base[n]),
-                                    "value": mpmath.nstr(v, args.dps, strip_zeros=False)}
+                                    "value": number_text(v, args.dps, strip_zeros=False),
+                                    **({"exact": str(v)} if not isinstance(v, mpmath.mpf) else {})}
                                    for n, v in d.items()]
                 if "EI" in d:
-                    obj["EI"] = mpmath.nstr(d["EI"], args.dps, strip_zeros=False)
-                    obj["mass"] = mpmath.nstr(d["m0"], args.dps, strip_zeros=False)
+                    obj["EI"] = number_text(d["EI"], args.dps, strip_zeros=False)
+                    obj["mass"] = number_text(d["m0"], args.dps, strip_zeros=False)
             if id(cr) in sens:
                 obj["sensitivity"] = sens[id(cr)].to_dict()
             if id(cr) in data_sens:
@@ -165,7 +169,7 @@ def run(args):
         def lines(cr):
             if id(cr) not in designs:
                 return []
-            out = ["        " + ", ".join(f"{n} = {mpmath.nstr(v, dig)} {UNITS[n]}"
+            out = ["        " + ", ".join(f"{n} = {number_text(v, dig)} {UNITS[n]}"
                                           for n, v in designs[id(cr)].items())]
             if id(cr) in data_sens:
                 out.append(f"        data: {data_sens[id(cr)].text()}")
@@ -204,7 +208,7 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
                    "amplitude": num(d.amplitude), "original_amplitude": num(d.original),
                    "reduction_percent": num(d.reduction), "exact_zero": d.exact_zero,
                    "global_minimum": d.global_minimum, "boundary": {k: num(v) for k, v in d.boundary},
-                   "designed": [{"name": n, "base": str(base), "value": mpmath.nstr(v, args.dps)}
+                   "designed": [{"name": n, "base": str(base), "value": number_text(v, args.dps)}
                                 for n, base, v in values],
                    "local_minima": [{"value": r.text, "amplitude": num(v)} for r, v in d.candidates]}}
         print(json.dumps(out, indent=2))
@@ -220,7 +224,7 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
         else:
             kind = "exact zero (survives the damping)" if d.exact_zero else "least amplitude"
             print(f"    beta = {d.root.text}  {kind}")
-            print("        " + ", ".join(f"{n} = {mpmath.nstr(v, dig)} {UNITS[n]}" for n, _, v in values))
+            print("        " + ", ".join(f"{n} = {number_text(v, dig)} {UNITS[n]}" for n, _, v in values))
             print(f"    abs(x_{args.dof}) = {num(d.amplitude)} (without the appendant {num(d.original)}): "
                   f"reduction {mpmath.nstr(d.reduction, 6)} %")
             if not d.global_minimum:
