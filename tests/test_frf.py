@@ -478,3 +478,68 @@ def test_binary_doubles_exact_or_rounded_with_digits(tmp_path, capsys):
     status, out, _ = run(capsys, "attach", "--frf", str(path), "--omega", str(w), "--load", "1:3",
                          "--point-mass", "2:3:5", "--json")
     assert status == 0 and [r["modified_exact"] for r in json.loads(out)["dofs"]] != [str(v) for v in want]
+
+
+def dense_model():
+    """4 DOF, M = I, K = R^-1 + I for a dense positive definite integer R: at w = 1 the receptances are R
+    itself (integers, held exactly by any file) and several-parameter designs exist.  DOF labelled node:3."""
+    from sympy import Matrix
+
+    R = Matrix([[3, 1, -1, 0], [1, 2, 0, -1], [-1, 0, 3, 1], [0, -1, 1, 2]])
+    K = DomainMatrix.from_Matrix(R.inv() + Matrix.eye(4)).convert_to(QQ)
+    f = DomainMatrix([[QQ(0)], [QQ(0)], [QQ(0)], [QQ(1)]], (4, 1), QQ)
+    return Structure(M=DomainMatrix.eye(4, QQ), K=K, f=f, labels=tuple(f"{n}:3" for n in range(1, 5)),
+                     name="dense 4-DOF")
+
+
+SOLVE_GROUPS = [["--point-mass", "3:3:1", "--spring", "1:3,3:3:1"], ["--spring", "1:3,2:3:1", "--absorber", "3:3:2:1"]]
+
+
+@pytest.mark.parametrize("kind, binary", [("receptance", False), ("accelerance", True)])
+@pytest.mark.parametrize("groups", SOLVE_GROUPS)
+def test_solve_on_measured_frfs_gives_the_models_designs(tmp_path, capsys, kind, binary, groups):
+    # two appendants scaled by beta1, beta2, two targets: the measured host (the model's exact receptances in
+    # a UFF file) and the model host give the same system, the same solutions, classes and designed values
+    from antires_sym.cli import build_parser
+    from antires_sym.cli.solve import groups_arg
+    from antires_sym.multi import solve
+
+    s = dense_model()
+    path = write_model(tmp_path / "d.uff", s, W1, LINE1, kind=kind, binary=binary)
+    status, out, _ = run(capsys, "solve", "--frf", str(path), "--omega", "1", "--load", "4:3", *groups,
+                         "--target", "4:3", "--target", "1:3", "--dps", "15", "--json")
+    assert status == 0
+    got = json.loads(out)
+    apps = groups_arg(s, build_parser().parse_args(["solve", *groups, "--target", "4", "--target", "1"]))
+    want = solve(s, apps, ["4", "1"], omega=1, dps=15).to_dict()
+    assert [(x["values"], x["class"], x["designed"]) for x in got["solutions"]] == \
+        [(x["values"], x["class"], x["designed"]) for x in want["solutions"]]
+    assert any(x["realizable"] for x in got["solutions"]) and got["complex_solutions"] == want["complex_solutions"]
+    assert "exact for the data as given" in got["frf"]["exactness"]
+
+
+def test_solve_targets_at_two_frequencies_on_a_measured_host():
+    # targets at two lines: the measured host at the other frequency is host.at(w) (the same DOF), and the
+    # designs are the model's, exactly (exact "measurements" at both frequencies)
+    from antires_sym.multi import solve
+    from antires_sym.multi.targets import Target
+
+    s = dense_model()
+    groups = [point_mass(3, 1), spring(1, 1, 3)]
+    host = FRFData.from_structure(s, [1, 2]).at(1).host({"4": 1}, columns=["3", "1"])
+    targets = [Target(4, QQ(1)), Target(1, QQ(2))]
+    got = solve(lambda v: host if v == host.w else host.at(v), groups, targets, dps=15).to_dict()
+    want = solve(s, groups, targets, dps=15).to_dict()
+    assert got["solutions"] == [dict(x, margins=None) for x in want["solutions"]] and got["solutions"]
+    assert got["complex_solutions"] == want["complex_solutions"]
+
+
+def test_solve_on_measured_frfs_refuses_what_needs_a_model(tmp_path, capsys):
+    path = write_model(tmp_path / "d.uff", dense_model(), W1, LINE1)
+    common = ["solve", "--frf", str(path), "--omega", "1", "--load", "4:3", "--target", "4:3"]
+    for extra, why in ((["--group", "1"], "--group"), (["--point-mass", "3:3:1", "--locus", "1:2"], "--locus"),
+                       (["--point-mass", "3:3:1", "--band", "5"], "--band")):
+        status, _, err = run(capsys, *common, *extra)
+        assert status == 2 and why in err, extra
+    status, _, err = run(capsys, *common, "--point-mass", "3:3:1", "--omega", "1.5")
+    assert status == 2 and "not a measured line" in err

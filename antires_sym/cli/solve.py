@@ -12,6 +12,9 @@ from ._common import (
     appendants_arg,
     common_options,
     dof_arg,
+    frf_json,
+    frf_options,
+    measured,
     plot_option,
     positive_arg,
     setup_host,
@@ -78,6 +81,7 @@ def add_parser(subparsers):
     plot_option(ps, "two parameters: the zero curves in the (p1, p2) plane, the realizable region and the "
                     "solutions or the least-cost point; with --locus, p*(w)")
     common_options(ps)
+    frf_options(ps)
     ps.set_defaults(run=run, groups=None)
 
 
@@ -140,6 +144,9 @@ def host_setup(args):
     """
     from ..impedance import Receptance
 
+    if getattr(args, "frf", None) is not None:
+        _frf_only_receptances(args)
+
     def columns(view):
         return [d for g in groups_arg(view, args) if hasattr(g, "host_dofs") for d in g.host_dofs]
 
@@ -157,6 +164,19 @@ def host_setup(args):
     return w, Omega, s, hosts, groups, targets
 
 
+def _frf_only_receptances(args):
+    """--frf: refuse, by name, what needs more of the host than measured receptances at the lines."""
+    if any(opt == "--group" for opt, _ in args.groups or ()):
+        raise InputError("--group (Method 1) scales elements of a model's element table; measured FRFs (--frf) "
+                         "have none: give appendant groups (--beam, --absorber, --spring, --point-mass)")
+    if args.locus is not None:
+        raise InputError("--locus follows the design over a continuous range of w; measured FRFs (--frf) are "
+                         "known at their lines only: give --target K@W at measured lines")
+    if args.band is not None:
+        raise InputError("--band checks the natural frequencies of the modified structure, which need the "
+                         "model's M and K; measured FRFs (--frf) have none")
+
+
 def run(args):
     from ..multi import Cost, solve
     from ..multi.solve import require_design
@@ -172,12 +192,17 @@ def run(args):
         if len(r.groups) != 2:
             raise InputError("--plot draws the (p1, p2) plane: it needs exactly two parameter groups")
         write_plot(args, lambda plots: plots.zero_curves(r).figure)
+    host = hosts(w)
     if args.json:
         out = r.to_dict()
         out["rotor_speed"] = None if Omega is None else str(Omega)
+        if measured(host):
+            out["frf"] = frf_json(host)
         print(json.dumps(out, indent=2))
     else:
         _print(r, args.dps)
+        if measured(host):
+            print(f"  {host.summary()}; no spill-over margins (measured FRFs have no M and K)")
     require_design(r)
     return 0
 
