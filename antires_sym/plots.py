@@ -457,17 +457,23 @@ def _frf(K, M, C, f, k, w):
     return np.linalg.solve(Z, F)[:, k, 0]
 
 
-def _exact_markers(structure, dof, lo, hi):
+def _exact_markers(structure, dof, lo, hi, pencils=None):
     """(resonances, antiresonances, cancelled, damped zeros) in [lo, hi], from the exact roots.
 
     Undamped: the certified poles, zeros and cancelled pairs of x_k
     (:mod:`antires_sym.zeros`).  Damped: the exact real zeros as
     antiresonances, and Re w of the complex poles and zeros (the peaks and
-    dips sit there when the damping is light).
+    dips sit there when the damping is light).  ``pencils`` (a dict, or
+    None): the evaluated pencil of each structure, kept by identity beside
+    the structure itself and reused, so that det Z is built once per structure.
     """
     from .zeros import Frequency, response
 
-    sp = response(structure, dof).spectrum(dps=15, lo=_qq_or_none(lo), hi=_qq_or_none(hi))
+    kept = pencils.get(id(structure)) if pencils is not None else None
+    x = response(structure, dof, pencil=kept[1] if kept is not None and kept[0] is structure else None)
+    if pencils is not None:
+        pencils[id(structure)] = (structure, x.pencil)  # the structure is held: its id is not reused
+    sp = x.spectrum(dps=15, lo=_qq_or_none(lo), hi=_qq_or_none(hi))
 
     def real(items):
         return np.array([float(f) for f in items if isinstance(f, Frequency)])
@@ -499,7 +505,7 @@ def _float_markers(structure, dof, lo, hi, rtol=1e-6):
 
 
 def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAPER_W, title=None, ax=None,
-                       exact=True, input=None):
+                       exact=True, input=None, pencils=None):
     """abs(x_k(w)) against the excitation frequency, log scale, for several structures.
 
     The curve of each structure is solved directly in float64 at every
@@ -532,6 +538,11 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
     input : int, optional
         Draw the receptance R[dof, input] (a unit force at DOF ``input``)
         instead of the response to each structure's load.
+    pencils : dict, optional
+        Shared between calls (e.g. ``{}`` for a set of figures): the exact
+        pencil of each structure drawn is kept there and reused, so that
+        several DOF or figures of one structure build det(K - w^2 M) once
+        (the markers are the same as without it).
 
     Returns
     -------
@@ -571,7 +582,8 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
             s = s.with_load([1 if r == j else 0 for r in range(s.N)])
         color = palette[i % len(palette)]
         K, M, C, f = _float_matrices(s)
-        res, zeros, cancelled, damped_zeros = (_exact_markers if exact else _float_markers)(s, dof, lo, hi)
+        res, zeros, cancelled, damped_zeros = _exact_markers(s, dof, lo, hi, pencils) if exact else \
+            _float_markers(s, dof, lo, hi)
         # refine next to each marked frequency so that peaks and dips are drawn deep
         special = np.concatenate([res, zeros, cancelled, damped_zeros])
         near = [r * (1 + sgn * np.logspace(-8, -2, 16)) for r in special for sgn in (-1, 1)]
@@ -747,14 +759,12 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
 
     Notes
     -----
-    The frequency responses mark their resonances and antiresonances from
-    float64 (``frequency_response(..., exact=False)``: the bordered pencil,
-    within ~1e-12 rad/s of the exact frequencies on these models); the exact
-    markers would cost three times the rest of the figures (the certified
-    spectra of six 44- and 50-DOF pencils), and ``antires zeros`` gives the
-    same frequencies exactly.  All ten figures share one shape, so their
-    margins are fixed (:func:`_fit`) instead of a layout engine measuring
-    every text before drawing.
+    The frequency responses mark their resonances, antiresonances and
+    cancelled pairs from the exact roots (:mod:`antires_sym.zeros`, the
+    frequencies ``antires zeros`` prints), the pencil of the original
+    helicopter built once for its three DOF (``pencils``).  All ten figures
+    share one shape, so their margins are fixed (:func:`_fit`) instead of a
+    layout engine measuring every text before drawing.
     """
     from .appendant import assemble_coupled, couple
     from .design import design_appendant, reduction
@@ -767,6 +777,7 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
     w = PAPER_W
     host = Receptance(s, w)
     figs = {}
+    pencils = {}  # the exact pencil of each structure, shared by its frequency responses
 
     c5 = couple(host, [paper_beam(s, FIG5_MASS, mass_model)])
     red = reduction(c5.x0, c5.x, FUSELAGE_DOFS, dps=dps)
@@ -794,7 +805,7 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
         title="Fig. 6 design: |x_31| against α (EI of elements 12, 19 scaled by 1 + α)"))
     s6 = s.with_scaled((12, 19), "stiffness", mpmath.nstr(b6.value, 15))
     figs["fig6_frf"] = _fit(frequency_response(
-        [("original", s), (f"α = {_fmt(b6.value)}", s6)], 31, lo=10, ax=_paper_axes(), exact=False,
+        [("original", s), (f"α = {_fmt(b6.value)}", s6)], 31, lo=10, ax=_paper_axes(), pencils=pencils,
         title="Fig. 6 design: frequency response of DOF 31, before and after"))
 
     for key, dof in (("fig7", 33), ("fig8", 35)):
@@ -816,7 +827,7 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
         coupled = assemble_coupled(s, [(base, mpmath.nstr(b.value, 15))])
         figs[f"{key}_frf"] = _fit(frequency_response(
             [("original", s), (f"with the beam, β = {_fmt(b.value)}", coupled)], dof, lo=10, ax=_paper_axes(),
-            exact=False, title=f"Fig. {key[-1]} design: frequency response of DOF {dof}, before and after"))
+            pencils=pencils, title=f"Fig. {key[-1]} design: frequency response of DOF {dof}, before and after"))
     return figs
 
 

@@ -26,8 +26,14 @@ ten digits) costs nothing here.  A long model with a narrow band (after
 reverse Cuthill-McKee) is instead eliminated once over ZZ[lambda], fraction
 free inside the band (:func:`antires_sym.banded.eliminate` with polynomial
 entries): det(L Z) and adj(L Z) f for every DOF at once, in O(N b^2)
-polynomial operations.  The two routes give equal polynomials (tests).  The
-work is estimated, reported and limited through :mod:`antires_sym.work`.
+polynomial operations.  Any other undamped model with an invertible M (the
+helicopter, a structure with an appendant) takes one characteristic
+polynomial instead of d + 1 determinants: det(K - lambda M) =
+det(M) (-1)^N det(lambda I - M^-1 K), and N_k is the difference of two such
+determinants by the matrix determinant lemma, det(A + f e_k^T) =
+det A + e_k^T adj(A) f (about 4x faster on the paper's designs).  The three
+routes give equal polynomials (tests).  The work is estimated, reported and
+limited through :mod:`antires_sym.work`.
 
 **Cancellation.**  c = gcd(N_k, Delta) is taken exactly (monic).  A root of c
 is a natural frequency whose mode the load does not excite or DOF k does not
@@ -135,16 +141,18 @@ def _denominators(A):
 
 
 class _Pencil:
-    """The integer pencil L K, L M (L C) of a structure, and its two exact routes.
+    """The integer pencil L K, L M (L C) of a structure, and its three exact routes.
 
     *Banded* (the band of K, M, C, after reverse Cuthill-McKee, is narrow):
     one fraction-free elimination of [L Z(lambda) | f] over ZZ[lambda]
     (:func:`antires_sym.banded.eliminate` with polynomial entries) gives
     det(L Z) and y = adj(L Z) f, every DOF's numerator at once, in
     O(N b^2) polynomial operations.  *Dense*: determinants at ``degree`` + 1
-    integer points and interpolation (module docstring).  Results are
-    memoized per load column, so Delta is computed once for every DOF of
-    one pencil.
+    integer points and interpolation (module docstring).  *Charpoly*
+    (undamped, M invertible): det(M) (-1)^N charpoly(M^-1 (K + f e_k^T)),
+    :meth:`_charpoly`.  Default: banded when the band is narrow (N >= 24),
+    else charpoly when it applies, else dense.  Results are memoized per
+    load column, so Delta is computed once for every DOF of one pencil.
     """
 
     def __init__(self, structure, *, method=None):
@@ -162,15 +170,22 @@ class _Pencil:
         pattern = [{j for A in self.rows for j, v in enumerate(A[i]) if v} for i in range(N)]
         self.order, bands = banded._ordering([dict.fromkeys(r, 1) for r in pattern])
         self.lower = bands[0]
-        if method is None:
-            method = "banded" if N >= _BANDED_MIN_N and sum(bands) + 1 <= N // 4 else "dense"
-        if method not in ("banded", "dense"):
-            raise InputError(f"unknown method {method!r}: 'banded' or 'dense'")
-        self.method = method
+        if method not in (None, "banded", "dense", "charpoly"):
+            raise InputError(f"unknown method {method!r}: 'banded', 'dense' or 'charpoly'")
         ints = [flint.fmpz_mat(A) if N else flint.fmpz_mat(0, 0) for A in self.rows]
         self.K, self.M = ints[0], ints[1]
         self.C = ints[2] if self.damped else None
         rank_M = self.M.rank()
+        invertible = not self.damped and N > 0 and rank_M == N
+        if method is None:
+            method = "banded" if N >= _BANDED_MIN_N and sum(bands) + 1 <= N // 4 else \
+                "charpoly" if invertible else "dense"
+        if method == "charpoly" and not invertible:
+            raise InputError(f"method 'charpoly' needs an undamped structure with an invertible M; {structure.name} "
+                             f"is {'damped' if self.damped else f'of rank M = {rank_M} < N = {N}'} "
+                             "(use 'dense' or 'banded')")
+        self.method = method
+        self._X = None  # M^-1 K, the charpoly route's matrix
         # deg det(K + s C + s^2 M) <= 2 m + c over the m columns taken from M (m <= rank M) and the
         # c from C (m + c <= N): at most N + rank M.  Undamped (in lambda): rank M.
         self.degree = N + rank_M if self.damped else rank_M
@@ -192,8 +207,11 @@ class _Pencil:
         the helicopter; within about 2x): dense, 9e-9 N^1.6 (d + 1) H s per
         determinant sweep (d + 1 points, H the digits of Hadamard's bound on the
         integer pencil's coefficients); banded, 1.4e-8 N^2.5 H (b + 1) / 4 (d + 1) / (N + 1)
-        s (b the lower half-bandwidth).  Memory: the banded route keeps every
-        DOF's numerator, N (d + 1) H digits; the dense one two polynomials.
+        s (b the lower half-bandwidth); charpoly, 1.7e-9 N^3 H s per characteristic
+        polynomial (beam chains N = 40..160; the helicopter's pencils take a third
+        of that).  Memory: the banded route keeps every DOF's numerator,
+        N (d + 1) H digits; the dense one two polynomials; the charpoly one also
+        M^-1 K, at most N^2 H digits.
         """
         from . import work
 
@@ -203,6 +221,9 @@ class _Pencil:
             todo = tuple(column) not in self._solved
             seconds = 1.4e-8 * N**2.5 * H * (self.lower + 1) / 4 * (d + 1) / (N + 1) if todo else 0.0
             mb = N * (d + 1) * H * _BYTES_PER_DIGIT / 1e6 if todo else 0.0
+        elif self.method == "charpoly":
+            seconds = ((self._Delta is None) + 1) * 1.7e-9 * N**3 * H
+            mb = (2 * (d + 1) + N * N) * H * _BYTES_PER_DIGIT / 1e6
         else:
             sweeps = (self._Delta is None) + 1
             seconds = sweeps * 9e-9 * N**1.6 * (d + 1) * H
@@ -222,10 +243,33 @@ class _Pencil:
                 total += math.log10(norm)
         return total + self.degree * math.log10(max(2, self.degree))
 
+    def _charpoly(self, column=None, k=None):
+        """det(K + column e_k^T - lambda M) of the integer pencil (det(K - lambda M) without a column).
+
+        M is invertible here, so det(A - lambda M) = det(M) (-1)^N charpoly(M^-1 A)(lambda), one
+        characteristic polynomial over QQ (python-flint, multimodular in C) instead of rank M + 1
+        determinants; M^-1 (K + column e_k^T) = M^-1 K + (M^-1 column) e_k^T is a rank-one change of
+        M^-1 K, kept.  The matrix determinant lemma, det(A + c e_k^T) = det A + e_k^T adj(A) c, then
+        gives the numerator as the difference of two such determinants.
+        """
+        N = self.structure.N
+        if self._X is None:
+            self._X = self.M.solve(self.K)
+            self._scale = flint.fmpq(self.M.det() * (-1) ** N)
+        X = self._X
+        if column is not None:
+            X = flint.fmpq_mat(X)
+            c = self.M.solve(flint.fmpz_mat([[v] for v in column]))
+            for i in range(N):
+                X[i, k] += c[i, 0]
+        return X.charpoly() * self._scale
+
     def delta(self, progress=None):
         """det of the integer pencil as an exact polynomial (L^N Delta; its sign is the route's)."""
         if self._Delta is None:
-            if self.method == "banded":
+            if self.method == "charpoly":
+                self._Delta = self._charpoly()
+            elif self.method == "banded":
                 self._eliminate((0,) * self.structure.N, progress)
             else:
                 values = []
@@ -243,6 +287,8 @@ class _Pencil:
         """
         if self.method == "banded":
             return self._eliminate(tuple(column), progress)[k]
+        if self.method == "charpoly":
+            return self._charpoly(column, k) - self.delta()
         N = self.structure.N
         values = []
         for i, t in enumerate(self.points):  # -det [[A(t), column], [e_k^T, 0]] = e_k^T adj(A(t)) column
@@ -372,11 +418,13 @@ def response(structure, dof, *, input=None, pencil=None, method=None):
     pencil : optional
         The evaluated pencil of ``structure`` from an earlier call
         (``FrequencyResponse.pencil``), so that Delta is not computed again.
-    method : {None, "banded", "dense"}
+    method : {None, "banded", "dense", "charpoly"}
         The exact route (see ``_Pencil``): one elimination over ZZ[lambda] in
-        the band, or determinants at rank M + 1 points and interpolation;
-        default: banded for N >= 24 with a narrow band.  Both give the same
-        polynomials (the tests compare them with ==).
+        the band, determinants at rank M + 1 points and interpolation, or
+        characteristic polynomials of M^-1 K and its rank-one changes (undamped,
+        M invertible); default: banded for N >= 24 with a narrow band, else
+        charpoly where it applies, else dense.  All give the same polynomials
+        (the tests compare them with ==).
 
     Examples
     --------

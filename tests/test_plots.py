@@ -16,6 +16,7 @@ from sympy import QQ
 from antires_sym import numeric, plots
 from antires_sym.design import reduction
 from antires_sym.errors import InputError, UnknownDOFError
+from antires_sym.models import helicopter
 from antires_sym.modification import Modification, antiresonance
 
 
@@ -213,6 +214,21 @@ def test_paper_frf_dips_at_the_design_frequency(paper):
         assert min(abs(x - 60) for x in modified.get_xdata()) < 1e-6  # the design makes w = 60 a zero
         # the original's nearest zero: 60.95 rad/s for DOF 33 (why Fig. 5's DOF 33 is so sensitive)
         assert min(abs(x - 60) for x in original.get_xdata()) > 0.5
+
+
+def test_paper_frf_markers_are_the_exact_frequencies(paper):
+    # the paper's FRF panels mark the certified roots of x_k (antires zeros), not float ones: the original
+    # helicopter's markers equal the exact spectrum of x_k in [10, 150] rad/s (its pencil shared by DOF 31-35)
+    from antires_sym import zeros
+
+    s = helicopter(30)
+    for key, dof in (("fig6_frf", 31), ("fig7_frf", 33), ("fig8_frf", 35)):
+        (ax,) = paper[key].axes
+        sp = zeros.response(s, dof, method="dense").spectrum(dps=15, lo=10, hi=150)
+        for kind, exact in (("antiresonance", sp.antiresonances), ("resonance", sp.poles),
+                            ("cancelled", sp.cancelled)):
+            (line,) = [ln for ln in ax.lines if ln.get_label() == f"original: {kind}"]
+            assert list(line.get_xdata()) == [float(f) for f in exact], (key, kind)
 
 
 def test_save_reports_unwritable_paths(tmp_path):

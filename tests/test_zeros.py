@@ -412,14 +412,38 @@ def test_banded_and_dense_routes_agree(make, dof):
     b, d = (zeros.response(s, dof, method=m) for m in ("banded", "dense"))
     assert (b.numerator, b.denominator, b.cancelled) == (d.numerator, d.denominator, d.cancelled)
     assert zeros.response(s, dof).pencil.method == "banded"  # N >= 24, half-bandwidth 3: the default
+    if not s.damped:  # M invertible (consistent beam mass): the characteristic polynomial route too
+        c = zeros.response(s, dof, method="charpoly")
+        assert (c.numerator, c.denominator, c.cancelled) == (d.numerator, d.denominator, d.cancelled)
 
 
 @given(s=structures(max_n=5), data=st.data())
 @examples(20)
 def test_routes_agree_on_random_structures(s, data):
     k = data.draw(st.integers(1, s.N))
-    b, d = (zeros.response(s, k, method=m) for m in ("banded", "dense"))
+    j = data.draw(st.one_of(st.none(), st.integers(1, s.N)))
+    b, d = (zeros.response(s, k, input=j, method=m) for m in ("banded", "dense"))
     assert (b.numerator, b.denominator, b.cancelled) == (d.numerator, d.denominator, d.cancelled)
+    if not s.damped and s.M.rank() == s.N:
+        c = zeros.response(s, k, input=j, method="charpoly")
+        assert (c.numerator, c.denominator, c.cancelled) == (d.numerator, d.denominator, d.cancelled)
+    else:
+        with pytest.raises(InputError, match="charpoly"):
+            zeros.response(s, k, method="charpoly")
+
+
+def test_charpoly_route_is_the_default_for_a_compact_model(heli):
+    # the helicopter: wide band, M invertible; the pencil is shared by three DOF, Delta computed once
+    x31 = zeros.response(heli, 31)
+    assert x31.pencil.method == "charpoly"
+    for dof in (31, 33, 35):
+        shared = zeros.response(heli, dof, pencil=x31.pencil)
+        d = zeros.response(heli, dof, method="dense")
+        assert (shared.numerator, shared.denominator, shared.cancelled) == (d.numerator, d.denominator, d.cancelled)
+    with pytest.raises(InputError, match="charpoly"):  # damped: the route does not apply
+        zeros.response(helicopter(damping=True), 31, method="charpoly")
+    with pytest.raises(InputError, match="unknown method"):
+        zeros.response(heli, 31, method="qr")
 
 
 # -- the FRF markers come from the exact roots ---------------------------------------------------------
