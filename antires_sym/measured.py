@@ -69,7 +69,7 @@ from .errors import FrequencyLineError, InputError, MissingDataError, NotSupport
 from .rational import as_rational
 
 __all__ = ["FRF", "FRFData", "Receptances", "MeasuredDOFs", "MeasuredReceptance", "data_sensitivity",
-           "DataSensitivity", "LINE_TOLERANCE", "KINDS"]
+           "several_data_sensitivity", "DataSensitivity", "LINE_TOLERANCE", "KINDS"]
 
 LINE_TOLERANCE = QQ(1, 10**6)
 """Relative distance within which a measured line is taken as the excitation frequency."""
@@ -637,106 +637,183 @@ def data_sensitivity(host, appendants, dof, *, beta=None, designed=0, dps=30):
     -------
     DataSensitivity
     """
-    from .appendant import _designs, union_boundary
+    from .appendant import _designs
+
+    apps = list(_designs(appendants))
+    with mpmath.workdps(dps + 10):
+        if beta is None:
+            xk, grads, _, klab = _coupled_derivatives(host, apps, [mpmath.mpf(1)] * len(apps), dof)
+            absolute = _weighted(host, grads)
+            rel = absolute / abs(xk) if xk != 0 else None
+            return DataSensitivity(f"x_{klab}", xk, absolute, rel, len(grads), grads)
+        b = beta if isinstance(beta, (mpmath.mpf, mpmath.mpc)) else _mpc(as_rational(beta, "beta"))
+        scales = [b if i == designed else mpmath.mpf(1) for i in range(len(apps))]
+        _, grads, dscale, _ = _coupled_derivatives(host, apps, scales, dof)
+        dbeta = dscale[designed]
+        if dbeta == 0:
+            raise NotSupportedError(f"beta = {mpmath.nstr(b, 10)} is a multiple root: it has no derivative "
+                                    "with respect to the data")
+        absolute_beta = _weighted(host, grads) / abs(dbeta)
+        return DataSensitivity("beta", b, absolute_beta, absolute_beta / abs(b), len(grads),
+                               {key: -g / dbeta for key, g in grads.items()})
+
+
+def several_data_sensitivity(hosts, appendants, targets, values, *, names=None, dps=30):
+    """Sensitivity of a several-parameter design on measured hosts to a relative error in the data.
+
+    ``appendants`` A_1..A_p are scaled by the parameters beta_1..beta_p =
+    ``values``, a solution of the square system x_{k_i}(w_i; beta) = 0 for
+    the ``targets`` (dof, w) (i = 1..p); ``hosts(w)`` is the measured host at
+    w.  With J = d x_k / d beta (p x p) and G = d x_k / d R_e over the measured
+    entries e of every target frequency (the derivatives of
+    :func:`data_sensitivity`), the implicit function theorem gives
+    d beta / d R = -J^-1 G, and for each beta_i the first-order bound
+    sum_e abs(d beta_i / d R_e) abs(R_e) / abs(beta_i) of a relative error in
+    every entry.  Entries are keyed ``(w, (response, reference))`` when the
+    targets have several frequencies, else ``(response, reference)``.
+
+    Returns
+    -------
+    list of DataSensitivity, one per parameter.
+
+    Raises
+    ------
+    InputError
+        Not a square system (as many targets as appendants).
+    NotSupportedError
+        J is singular at the solution (a multiple solution: no derivative).
+    """
+    from .appendant import _designs
+
+    apps = list(_designs(appendants))
+    targets = list(targets)
+    p = len(apps)
+    if len(targets) != p or len(values) != p:
+        raise InputError(f"the data sensitivity of a several-parameter design needs a square system: "
+                         f"{p} appendants, {len(targets)} targets, {len(values)} values")
+    names = list(names or (f"beta{i + 1}" for i in range(p)))
+    several = len({w for _, w in targets}) > 1
+    with mpmath.workdps(dps + 10):
+        b = [v if isinstance(v, (mpmath.mpf, mpmath.mpc)) else _mpc(as_rational(v, "beta")) for v in values]
+        J = mpmath.matrix(p, p)
+        rows, sizes = [], {}
+        for i, (dof, w) in enumerate(targets):
+            host = hosts(w)
+            _, grads, dscale, _ = _coupled_derivatives(host, apps, b, dof)
+            for j in range(p):
+                J[i, j] = dscale[j]
+            keyed = {((w, key) if several else key): g for key, g in grads.items()}
+            rows.append(keyed)
+            for key, e in zip(keyed, grads):
+                sizes[key] = abs(_mpc(host.data.entries[e]))
+        try:
+            Jinv = mpmath.inverse(J)
+        except ZeroDivisionError:
+            raise NotSupportedError("the Jacobian of the targets in the parameters is singular at this solution "
+                                    "(a multiple solution): it has no derivative with respect to the data") from None
+        out = []
+        for i in range(p):
+            grad = {}
+            for t, keyed in enumerate(rows):
+                for key, g in keyed.items():
+                    grad[key] = grad.get(key, 0) - Jinv[i, t] * g
+            absolute = sum((abs(g) * sizes[key] for key, g in grad.items()), mpmath.mpf(0))
+            out.append(DataSensitivity(names[i], b[i], absolute, absolute / abs(b[i]) if b[i] != 0 else None,
+                                       len(grad), grad))
+        return out
+
+
+def _weighted(host, grads):
+    """sum_e abs(dq/de) abs(e) over the measured entries e."""
+    return sum((abs(g) * abs(_mpc(host.data.entries[key])) for key, g in grads.items()), mpmath.mpf(0))
+
+
+def _coupled_derivatives(host, apps, scales, dof):
+    """(x_k, {measured pair: dx_k/dR}, [dx_k/dscale_j], label of k) for appendants scaled by ``scales``.
+
+    The derivation is in :func:`data_sensitivity`; mpmath at the working precision.
+    """
+    from .appendant import union_boundary
 
     s = host.structure
     labels = s.labels
     k = s.dof_index(dof)
-    with mpmath.workdps(dps + 10):
-        if beta is None:
-            apps = list(_designs(appendants))
-            scales = [mpmath.mpf(1)] * len(apps)
-        else:
-            apps = list(_designs(appendants))
-            b = beta if isinstance(beta, (mpmath.mpf, mpmath.mpc)) else _mpc(as_rational(beta, "beta"))
-            scales = [b if i == designed else mpmath.mpf(1) for i in range(len(apps))]
-        B = union_boundary(apps)
-        nB = len(B)
-        pos = {h: i for i, h in enumerate(B)}
-        w = host.w
-        loads = [(lab, _mpc(as_rational(v))) for lab, v in host.load.items()]
+    B = union_boundary(apps)
+    nB = len(B)
+    pos = {h: i for i, h in enumerate(B)}
+    w = host.w
+    loads = [(lab, _mpc(as_rational(v))) for lab, v in host.load.items()]
 
-        def R(i_lab, j_lab):
-            v = host.data.entry(i_lab, j_lab, host.reciprocity)
-            if v is None:
-                raise MissingDataError(f"{host.data.name}: R[{i_lab}, {j_lab}] is missing")
-            return _mpc(v)
+    def R(i_lab, j_lab):
+        v = host.data.entry(i_lab, j_lab, host.reciprocity)
+        if v is None:
+            raise MissingDataError(f"{host.data.name}: R[{i_lab}, {j_lab}] is missing")
+        return _mpc(v)
 
-        blab = [labels[h - 1] for h in B]
-        RBB = mpmath.matrix(nB, nB)
-        for i in range(nB):
-            for p in range(nB):
-                RBB[i, p] = R(blab[i], blab[p])
-        RBf = [sum((R(blab[i], lab) * fv for lab, fv in loads), mpmath.mpf(0)) for i in range(nB)]
-        klab = labels[k]
-        RkB = [R(klab, blab[p]) for p in range(nB)]
-        # the bordered system
-        parts = [a.partition(w) for a in apps]
-        sizes = [P[0].shape[0] for P in parts]
-        n = nB + sum(sizes)
-        L = mpmath.matrix(nB, n)
-        Ld = mpmath.matrix(nB, n)
-        A = mpmath.eye(n)
-        off = nB
-        for ai, (a, (YII, YIB, YBI, YBB), nI) in enumerate(zip(apps, parts, sizes)):
-            idx = [pos[h] for h in a.host_dofs]
-            sc = scales[ai]
-            YBBl, YBIl = YBB.to_list(), YBI.to_list()
-            YIBl, YIIl = YIB.to_list(), YII.to_list()
-            for r, p in enumerate(idx):
-                for c, q in enumerate(idx):
-                    L[p, q] += sc * _mpc(YBBl[r][c])
-                    if ai == designed and beta is not None:
-                        Ld[p, q] += _mpc(YBBl[r][c])
-                for c in range(nI):
-                    L[p, off + c] += sc * _mpc(YBIl[r][c])
-                    if ai == designed and beta is not None:
-                        Ld[p, off + c] += _mpc(YBIl[r][c])
-            for r in range(nI):
-                for c, q in enumerate(idx):
-                    A[off + r, q] = _mpc(YIBl[r][c])
-                for c in range(nI):
-                    A[off + r, off + c] = _mpc(YIIl[r][c])
-            off += nI
-        RL = RBB * L
-        for i in range(nB):
-            for j in range(n):
-                A[i, j] += RL[i, j]
-        rhs = mpmath.matrix([[v] for v in RBf] + [[0] for _ in range(n - nB)])
-        X = mpmath.lu_solve(A, rhs)
-        phi = L * X
-        xk = sum((R(klab, lab) * fv for lab, fv in loads), mpmath.mpf(0)) - \
-            sum((RkB[p] * phi[p] for p in range(nB)), mpmath.mpf(0))
-        c = mpmath.matrix(n, 1)
+    blab = [labels[h - 1] for h in B]
+    RBB = mpmath.matrix(nB, nB)
+    for i in range(nB):
+        for q in range(nB):
+            RBB[i, q] = R(blab[i], blab[q])
+    RBf = [sum((R(blab[i], lab) * fv for lab, fv in loads), mpmath.mpf(0)) for i in range(nB)]
+    klab = labels[k]
+    RkB = [R(klab, blab[q]) for q in range(nB)]
+    # the bordered system; Ls[j]: appendant j's part of L per unit scale
+    parts = [a.partition(w) for a in apps]
+    sizes = [P[0].shape[0] for P in parts]
+    n = nB + sum(sizes)
+    L = mpmath.matrix(nB, n)
+    Ls = [mpmath.matrix(nB, n) for _ in apps]
+    A = mpmath.eye(n)
+    off = nB
+    for ai, (a, (YII, YIB, YBI, YBB), nI) in enumerate(zip(apps, parts, sizes)):
+        idx = [pos[h] for h in a.host_dofs]
+        sc = scales[ai]
+        YBBl, YBIl = YBB.to_list(), YBI.to_list()
+        YIBl, YIIl = YIB.to_list(), YII.to_list()
+        for r, q in enumerate(idx):
+            for c, q2 in enumerate(idx):
+                Ls[ai][q, q2] += _mpc(YBBl[r][c])
+            for c in range(nI):
+                Ls[ai][q, off + c] += _mpc(YBIl[r][c])
+        for r in range(nI):  # the interior rows Y_IB x_B + Y_II u_I = 0 do not depend on the scale
+            for c, q in enumerate(idx):
+                A[off + r, q] = _mpc(YIBl[r][c])
+            for c in range(nI):
+                A[off + r, off + c] = _mpc(YIIl[r][c])
+        L += sc * Ls[ai]
+        off += nI
+    RL = RBB * L
+    for i in range(nB):
         for j in range(n):
-            c[j] = -sum((L[p, j] * RkB[p] for p in range(nB)), mpmath.mpf(0))
-        y = mpmath.lu_solve(A.T, c)
-        grads = {}
+            A[i, j] += RL[i, j]
+    rhs = mpmath.matrix([[v] for v in RBf] + [[0] for _ in range(n - nB)])
+    X = mpmath.lu_solve(A, rhs)
+    phi = L * X
+    xk = sum((R(klab, lab) * fv for lab, fv in loads), mpmath.mpf(0)) - \
+        sum((RkB[q] * phi[q] for q in range(nB)), mpmath.mpf(0))
+    c = mpmath.matrix(n, 1)
+    for j in range(n):
+        c[j] = -sum((L[q, j] * RkB[q] for q in range(nB)), mpmath.mpf(0))
+    y = mpmath.lu_solve(A.T, c)
+    grads = {}
 
-        def add(i_lab, j_lab, d):
-            key = host.data.source(i_lab, j_lab, host.reciprocity)
-            grads[key] = grads.get(key, 0) + d
+    def add(i_lab, j_lab, d):
+        key = host.data.source(i_lab, j_lab, host.reciprocity)
+        grads[key] = grads.get(key, 0) + d
 
-        for lab, fv in loads:
-            add(klab, lab, fv)
-            for i in range(nB):
-                add(blab[i], lab, y[i] * fv)
-        for p in range(nB):
-            add(klab, blab[p], -phi[p])
-            for i in range(nB):
-                add(blab[i], blab[p], -y[i] * phi[p])
-        size = {key: abs(_mpc(host.data.entries[key])) for key in grads}
-        absolute = sum((abs(g) * size[key] for key, g in grads.items()), mpmath.mpf(0))
-        if beta is None:
-            rel = absolute / abs(xk) if xk != 0 else None
-            return DataSensitivity(f"x_{klab}", xk, absolute, rel, len(grads), grads)
-        LdX = Ld * X
-        dbeta = -sum((RkB[p] * LdX[p] for p in range(nB)), mpmath.mpf(0))
-        RLdX = RBB * LdX
-        dbeta -= sum((y[i] * RLdX[i] for i in range(nB)), mpmath.mpf(0))
-        if dbeta == 0:
-            raise NotSupportedError(f"beta = {mpmath.nstr(b, 10)} is a multiple root: it has no derivative "
-                                    "with respect to the data")
-        absolute_beta = absolute / abs(dbeta)
-        return DataSensitivity("beta", b, absolute_beta, absolute_beta / abs(b), len(grads),
-                               {key: -g / dbeta for key, g in grads.items()})
+    for lab, fv in loads:
+        add(klab, lab, fv)
+        for i in range(nB):
+            add(blab[i], lab, y[i] * fv)
+    for q in range(nB):
+        add(klab, blab[q], -phi[q])
+        for i in range(nB):
+            add(blab[i], blab[q], -y[i] * phi[q])
+    dscale = []
+    for Lj in Ls:
+        LjX = Lj * X
+        RLjX = RBB * LjX
+        dscale.append(-sum((RkB[q] * LjX[q] for q in range(nB)), mpmath.mpf(0))
+                      - sum((y[i] * RLjX[i] for i in range(nB)), mpmath.mpf(0)))
+    return xk, grads, dscale, klab

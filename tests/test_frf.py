@@ -516,6 +516,11 @@ def test_solve_on_measured_frfs_gives_the_models_designs(tmp_path, capsys, kind,
         [(x["values"], x["class"], x["designed"]) for x in want["solutions"]]
     assert any(x["realizable"] for x in got["solutions"]) and got["complex_solutions"] == want["complex_solutions"]
     assert "exact for the data as given" in got["frf"]["exactness"]
+    for x in got["solutions"]:  # each design's first-order sensitivity to the data, per parameter
+        assert ("data_sensitivity" in x) == x["realizable"]
+        if x["realizable"]:
+            assert [d["quantity"] for d in x["data_sensitivity"]] == ["beta1", "beta2"]
+            assert all(float(d["relative"]) > 0 for d in x["data_sensitivity"])
 
 
 def test_solve_targets_at_two_frequencies_on_a_measured_host():
@@ -543,3 +548,48 @@ def test_solve_on_measured_frfs_refuses_what_needs_a_model(tmp_path, capsys):
         assert status == 2 and why in err, extra
     status, _, err = run(capsys, *common, "--point-mass", "3:3:1", "--omega", "1.5")
     assert status == 2 and "not a measured line" in err
+
+
+def test_several_parameter_data_sensitivity_is_the_derivative():
+    # d beta / d R = -J^-1 G at a solution of two targets in two appendants: checked by Euler's identity
+    # (every receptance times c is every appendant impedance times c: each beta_i becomes beta_i / c, so
+    # sum_e (d beta_i / d R_e) R_e = -beta_i) and by exact designs on data with one entry perturbed
+    from antires_sym.measured import several_data_sensitivity
+    from antires_sym.multi import solve
+
+    s = dense_model()
+    rec = FRFData.from_structure(s, [1]).at(1)
+    groups = [point_mass(3, 1), spring(1, 1, 3)]
+
+    def design(r):
+        host = r.host({"4": 1}, columns=["3", "1"])
+        (sol,) = solve(host, groups, ["4", "1"], omega=1, dps=60).designs  # 60 digits: the quotient keeps 35
+        return host, [sol.value(i, 60) for i in range(2)]
+
+    host, beta = design(rec)
+    sens = several_data_sensitivity(lambda w: host, groups, [(4, QQ(1)), (1, QQ(1))], beta, dps=40)
+    assert [x.quantity for x in sens] == ["beta1", "beta2"] and all(x.relative > 0 for x in sens)
+    with mpmath.workdps(40):
+        for x, b in zip(sens, beta):
+            euler = sum(g * int(rec.entries[e].numerator) / mpmath.mpf(int(rec.entries[e].denominator))
+                        for e, g in x.gradient.items())
+            assert abs(euler + b) < mpmath.mpf(10) ** -30 * abs(b)
+    key, h = ("1", "3"), QQ(1, 10**25)
+    _, beta2 = design(replace(rec, entries={**rec.entries, key: rec.entries[key] * (1 + h)}))
+    with mpmath.workdps(40):
+        step = mpmath.mpf(int((rec.entries[key] * h).numerator)) / int((rec.entries[key] * h).denominator)
+        for x, b, b2 in zip(sens, beta, beta2):
+            assert abs((b2 - b) / step - x.gradient[key]) < mpmath.mpf(10) ** -15 * abs(x.gradient[key])
+
+
+def test_solve_one_group_data_sensitivity_is_betas(capsys):
+    # one appendant, one target: solve's design and its data sensitivity are those of beta
+    path = os.path.join(os.path.dirname(__file__), "..", "examples", "cantilever_frf.uff")
+    common = ["--frf", path, "--omega", "30", "--load", "4:3", "--absorber", "2:3:2e4:10", "--dps", "12", "--json"]
+    status, out, _ = run(capsys, "solve", *common, "--target", "4:3")
+    assert status == 0
+    (sol,) = json.loads(out)["solutions"]
+    status, out, _ = run(capsys, "beta", *common, "--dof", "4:3")
+    (root,) = [r for r in json.loads(out)["roots"] if r["class"] == "antiresonance"]
+    assert sol["values"] == [root["value"]]
+    assert sol["data_sensitivity"][0]["relative"] == root["data_sensitivity"]["relative"]

@@ -193,18 +193,47 @@ def run(args):
             raise InputError("--plot draws the (p1, p2) plane: it needs exactly two parameter groups")
         write_plot(args, lambda plots: plots.zero_curves(r).figure)
     host = hosts(w)
+    data_sens = _data_sensitivities(r, hosts, args.dps) if measured(host) else {}
     if args.json:
         out = r.to_dict()
         out["rotor_speed"] = None if Omega is None else str(Omega)
         if measured(host):
             out["frf"] = frf_json(host)
+            for i, sens in data_sens.items():
+                out["solutions"][i]["data_sensitivity"] = [x.to_dict() for x in sens]
         print(json.dumps(out, indent=2))
     else:
         _print(r, args.dps)
         if measured(host):
             print(f"  {host.summary()}; no spill-over margins (measured FRFs have no M and K)")
+            for i, sens in data_sens.items():
+                print(f"  data, design #{i + 1}: a relative error eps in the measured entries used moves "
+                      + ", ".join(f"{x.quantity} by up to {mpmath.nstr(x.relative, 3)} eps" for x in sens)
+                      + " (relative, first order)")
     require_design(r)
     return 0
+
+
+def _data_sensitivities(r, hosts, dps):
+    """{solution index: [DataSensitivity per parameter]} of the realizable designs of a square system on
+    measured data (:func:`antires_sym.measured.several_data_sensitivity`)."""
+    from ..errors import NotSupportedError
+    from ..measured import several_data_sensitivity
+
+    if r.system != "square" or len(r.equations) != len(r.groups):
+        return {}
+    out = {}
+    for i, sol in enumerate(r.solutions):
+        if not sol.realizable:
+            continue
+        try:
+            out[i] = several_data_sensitivity(hosts, [g.change for g in r.groups],
+                                              [(t.dof, t.w) for t in r.targets],
+                                              [sol.value(j) for j in range(len(r.groups))],
+                                              names=r.params, dps=min(dps, 15))
+        except NotSupportedError:
+            continue  # a multiple solution: no derivative
+    return out
 
 
 def _print(r, dps):
