@@ -516,6 +516,7 @@ def test_solve_on_measured_frfs_gives_the_models_designs(tmp_path, capsys, kind,
         [(x["values"], x["class"], x["designed"]) for x in want["solutions"]]
     assert any(x["realizable"] for x in got["solutions"]) and got["complex_solutions"] == want["complex_solutions"]
     assert "exact for the data as given" in got["frf"]["exactness"]
+    assert got["targets"] == [{"dof": 4, "label": "4:3", "w": "1"}, {"dof": 1, "label": "1:3", "w": "1"}]
     for x in got["solutions"]:  # each design's first-order sensitivity to the data, per parameter
         assert ("data_sensitivity" in x) == x["realizable"]
         if x["realizable"]:

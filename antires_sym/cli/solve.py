@@ -12,6 +12,7 @@ from ._common import (
     appendants_arg,
     common_options,
     dof_arg,
+    dof_json,
     frf_json,
     frf_options,
     measured,
@@ -199,6 +200,8 @@ def run(args):
         out["rotor_speed"] = None if Omega is None else str(Omega)
         if measured(host):
             out["frf"] = frf_json(host)
+            for t, obj in zip(r.targets, out["targets"]):  # the data's DOF number (as --target takes it), and label
+                obj.update(dof_json(s, host, t.dof))
             for i, sens in data_sens.items():
                 out["solutions"][i]["data_sensitivity"] = [x.to_dict() for x in sens]
         print(json.dumps(out, indent=2))
@@ -206,6 +209,8 @@ def run(args):
         _print(r, args.dps)
         if measured(host):
             print(f"  {host.summary()}; no spill-over margins (measured FRFs have no M and K)")
+            print("  targets: " + ", ".join(f"host DOF {t.dof} = {s.labels[t.dof - 1]} (DOF "
+                                            f"{dof_json(s, host, t.dof)['dof']} of the data)" for t in r.targets))
             for i, sens in data_sens.items():
                 print(f"  data, design #{i + 1}: a relative error eps in the measured entries used moves "
                       + ", ".join(f"{x.quantity} by up to {mpmath.nstr(x.relative, 3)} eps" for x in sens)
