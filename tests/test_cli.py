@@ -150,3 +150,40 @@ def test_beta_every_appendant_kind_on_the_helicopter(capsys, heli, host, opt, do
     assert status == 0 and not re.search(r"\d/\d", design_line)  # decimals, not 100-digit fractions
     first = root["designed"][0]
     assert f"{first['name']} = {_decimal(beta * QQ(first['base']), 12).rstrip('0').rstrip('.')}" in design_line
+
+
+SPRINGS = """name = "two springs"
+dofs = 2
+[[spring]]
+element = 1
+dofs = [1, 2]
+k = 100
+[[spring]]
+element = 2
+dofs = [2]
+k = 100
+[[mass]]
+dof = 1
+m = 2
+[[mass]]
+dof = 2
+m = "1/3"
+[[load]]
+dof = 1
+value = 1
+"""
+
+
+def test_alpha_rational_design_printed_as_a_decimal(capsys, tmp_path):
+    # x_1 = 0 where k1 + k2 (1 + alpha) = m2 w^2: alpha = 1/12 exactly, k2 -> 325/3
+    path = tmp_path / "springs.toml"
+    path.write_text(SPRINGS)
+    argv = ["alpha", "--model", str(path), "--elements", "2", "--dof", "1", "--omega", "25", "--dps", "12"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "k 100 -> 108.333333333" in out and "325/3" not in out
+    assert main(argv + ["--json"]) == 0
+    (root,) = [r for r in json.loads(capsys.readouterr().out)["roots"] if r["class"] == "antiresonance"]
+    (d,) = root["designed"]
+    assert (d["value"], d["exact"]) == ("108.333333333", "325/3")
+    assert root["interval"] == ["1/12", "1/12"]

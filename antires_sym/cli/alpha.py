@@ -15,6 +15,7 @@ from ._common import (
     engine_option,
     factor_lines,
     json_rotor_speed,
+    number_text,
     plot_option,
     polynomial_json,
     print_roots,
@@ -69,7 +70,8 @@ def run(args):
             obj = root_json(cr, args.dps)
             if id(cr) in designs:
                 obj["designed"] = [{"element": n, "name": name, "base": str(base),
-                                    "value": mpmath.nstr(v, args.dps, strip_zeros=False)}
+                                    "value": number_text(v, args.dps, strip_zeros=False),
+                                    **({"exact": str(v)} if not isinstance(v, mpmath.mpf) else {})}
                                    for n, name, base, v in designs[id(cr)]]
             if id(cr) in sens:
                 obj["sensitivity"] = sens[id(cr)].to_dict()
@@ -96,7 +98,7 @@ def run(args):
             print(line)
         print(f"  roots of g_{args.dof} ({args.dps} digits):")
         print_roots(a, "alpha", "alpha > -1", "modified", args.dps, sens, lambda cr: [
-            f"        element {n}: {name} {base} -> {mpmath.nstr(v, min(args.dps, 12))}"
+            f"        element {n}: {name} {base} -> {number_text(v, min(args.dps, 12))}"
             for n, name, base, v in designs.get(id(cr), ())])
     if not a.realizable and not dr.identically_zero:
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance for {mod.describe()}")
