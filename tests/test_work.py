@@ -95,3 +95,22 @@ def test_cli_max_seconds(tmp_path, capsys):
     assert status == 2 and "above the limit of 1e-06 s" in err and "N = 300" in err
     status = main(["alpha", "--model", str(model), "--elements", "75", "--dof", "1", "--max-seconds", "-3"])
     assert status == 2 and "max_seconds must be a positive number" in capsys.readouterr().err
+
+
+def test_beta_long_appendant_estimated_and_refused(capsys):
+    # Method 3 with a 130-element beam (interior N = 258): one estimate of the whole command (the interior's
+    # exact solve and the sensitivities), checked before any solve; a short beam needs none
+    from antires_sym.appendant import beam
+    from antires_sym.cli.beta import method3_estimate
+    from antires_sym.models import helicopter
+
+    s = helicopter()
+    assert method3_estimate(beam(s, (29, 30), (37, 38), 4, "3e7", "1"), 60) is None
+    long = beam(s, (29, 30), (37, 38), 130, "3e7", "1")
+    with_sens, design_only = method3_estimate(long, 60), method3_estimate(long, 60, sensitivities=False)
+    assert "interior N = 258" in with_sens.task and with_sens.seconds > design_only.seconds > 0
+    status = main(["beta", "--beam", "29,30:37,38", "--n-elements", "130", "--EI", "3e7", "--mass", "1",
+                   "--dof", "33", "--max-seconds", "0.000001"])
+    err = capsys.readouterr().err
+    assert status == 2 and "Method 3 and the sensitivities with beam 29,30:37,38 (interior N = 258)" in err
+    assert "above the limit of 1e-06 s" in err

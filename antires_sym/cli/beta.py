@@ -98,6 +98,35 @@ def appendant_json(s, a, args):
     return out
 
 
+DESIGN_SHARE = 0.45
+"""The design's share of ``beta``'s exact work on a long appendant (the sensitivities are the rest)."""
+
+
+def method3_estimate(appendant, w, *, sensitivities=True):
+    """The :class:`~antires_sym.work.Estimate` of Method 3 with ``appendant`` at w (and its sensitivities).
+
+    None for a short appendant (interior below
+    :data:`~antires_sym.banded.BANDED_MIN_N` DOF: a fraction of a second).
+    Above, the exact solve of the interior, Y_II^-1 Y_IB, sets the cost:
+    measured on the helicopter with beams of 100..300 elements, the design
+    takes 1.3x the solve's estimate and the sensitivities 1.6x more (both
+    plus a fraction of a second), so that ``antires beta`` with a
+    300-element beam (about 7 s) says so before it starts, and
+    ``--max-seconds`` refuses it before any solve.
+    """
+    from .. import banded, work
+
+    if len(appendant.interior) < banded.BANDED_MIN_N:
+        return None
+    YII, YIB, _, _ = appendant.partition(w)
+    solve = banded.estimate(YII, YIB.shape[1])
+    factor, extra = (2.9, 0.4) if sensitivities else (1.3, 0.15)
+    what = "Method 3 and the sensitivities" if sensitivities else "Method 3"
+    return work.Estimate(f"{what} with {appendant.name} (interior N = {YII.shape[0]})",
+                         factor * solve.seconds + extra, solve.megabytes,
+                         f"the interior's exact solve: {solve.method}, about {solve.seconds:.2g} s")
+
+
 def run(args):
     from ..design import Design, design_appendant
 
@@ -108,17 +137,22 @@ def run(args):
         announce_engine(args, s, host.engine)
     if s.damped:  # complex receptances: a damped model, or measured FRFs
         return _run_beta_damped(args, s, host, b, dof, w, Omega)
-    a = design_appendant(s, b, dof, w, dps=args.dps, receptance=host)
-    dr, full = a.response, a.full
-    sens, data_sens = {}, {}
-    if not dr.identically_zero and measured(host):
-        from ..measured import data_sensitivity
+    from .. import work
 
-        if dof <= s.N:
-            data_sens = {id(cr): data_sensitivity(host, [b], dof, beta=cr.root.value, dps=min(args.dps, 15))
-                         for cr in a.realizable if cr.root.multiplicity == 1}
-    elif not dr.identically_zero and dof <= s.N:
-        sens = sensitivities(s, Design(b), w, dof, a, Omega, args.dps)
+    est = None if measured(host) else method3_estimate(b, w, sensitivities=dof <= s.N)
+    with work.start(est or work.Estimate("Method 3", 0.0, 0.0)) as progress:
+        a = design_appendant(s, b, dof, w, dps=args.dps, receptance=host)
+        progress.update(DESIGN_SHARE if dof <= s.N else 1.0)
+        dr, full = a.response, a.full
+        sens, data_sens = {}, {}
+        if not dr.identically_zero and measured(host):
+            from ..measured import data_sensitivity
+
+            if dof <= s.N:
+                data_sens = {id(cr): data_sensitivity(host, [b], dof, beta=cr.root.value, dps=min(args.dps, 15))
+                             for cr in a.realizable if cr.root.multiplicity == 1}
+        elif not dr.identically_zero and dof <= s.N:
+            sens = sensitivities(s, Design(b), w, dof, a, Omega, args.dps)
     write_plot(args, lambda plots: plots.design_figure(a, dofs=shown_dofs(args, s), dps=min(args.dps, 30)))
     designs = {id(r): dict((name, v) for name, _, v in d) for r, d in a.designs}
     base = dict(b.scaled_values())
