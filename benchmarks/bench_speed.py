@@ -26,7 +26,8 @@ and a slow baseline can be stopped at ``--cap`` seconds):
    previous route (exact assembly, then ``SparseModel.from_structure``).
 5. **Long work**: Method 3 with a 300-element beam (``antires beta``) beside the
    previous code; the estimates printed before the work beside the times.
-6. **``antires paper --plots``** beside the previous code.
+6. **``antires paper --plots``** beside the previous code (its frequency
+   responses now mark the exact frequencies; the previous code's marked float ones).
 
 "The previous code" is the package as it was before these changes
 (``--previous``, default the commit before its first change), extracted with
@@ -125,13 +126,14 @@ def w_at_float(points):
     dr.at_float(a[:10])
     x.at_float(a[:10])
 
-    def best(f, reps):
-        ts = []
+    def best(f, reps):  # (CPU min, CPU median, wall min): CPU time is what the load changes least
+        cs, ws = [], []
         for _ in range(reps):
-            c = time.perf_counter()
+            c, t = time.process_time(), time.perf_counter()
             f()
-            ts.append(time.perf_counter() - c)
-        return min(ts), statistics.median(ts)
+            cs.append(time.process_time() - c)
+            ws.append(time.perf_counter() - t)
+        return min(cs), statistics.median(cs), min(ws)
 
     one = best(lambda: dr.at_float(a), 15)
     every = best(lambda: x.at_float(a), 5)
@@ -140,7 +142,7 @@ def w_at_float(points):
     c = time.perf_counter()
     for p in a[:m]:
         fr.at(p)
-    loop = (time.perf_counter() - c) / m
+    loop = (time.perf_counter() - c) / m  # wall, as the issue measured it
     m2 = 300
     c = time.perf_counter()
     numeric.sweep(s, mod.elements, mod.property, PAPER_W, a[:m2])
@@ -325,18 +327,18 @@ def section_at_float(a, goals):
     r = _worker("at_float", 10000 if a.quick else 100000)
     n = r["points"]
     rows = [
-        (f"at_float, one DOF, {n} values", _secs(r["one"][0]), _secs(r["one"][1])),
-        (f"at_float, all 44 DOF, {n} values each", _secs(r["all"][0]), _secs(r["all"][1])),
-        (f"previous: FloatResponse.at loop, {n} points", _secs(r["loop_per_point"] * n), "per point "
-         + _secs(r["loop_per_point"])),
-        (f"float brute force numeric.sweep, {n} points", _secs(r["brute_per_point"] * n), "per point "
-         + _secs(r["brute_per_point"])),
+        (f"at_float, one DOF, {n} values", _secs(r["one"][0]), _secs(r["one"][1]), _secs(r["one"][2])),
+        (f"at_float, all 44 DOF, {n} values each", _secs(r["all"][0]), _secs(r["all"][1]), _secs(r["all"][2])),
+        (f"previous: FloatResponse.at loop, {n} points", _secs(r["loop_per_point"] * n), "-",
+         "per point " + _secs(r["loop_per_point"])),
+        (f"float brute force numeric.sweep, {n} points", _secs(r["brute_per_point"] * n), "-",
+         "per point " + _secs(r["brute_per_point"])),
     ]
-    _table(rows, ("what", "min (wall)", "median / note"))
+    _table(rows, ("what", "CPU min", "CPU median", "wall min / note"))
     print(f"  largest relative error against exact rational evaluation, 201 points, all DOF, >= 1e-3 from "
           f"a pole: {r['worst_rel']:.1e}")
-    goals.append(("at_float 1e5 values, one DOF < 5 ms", r["one"][0] * 1e5 / n, 5e-3))
-    goals.append(("at_float 1e5 values, 44 DOF < 0.1 s", r["all"][0] * 1e5 / n, 0.1))
+    goals.append(("at_float 1e5 values, one DOF < 5 ms (CPU)", r["one"][0] * 1e5 / n, 5e-3))
+    goals.append(("at_float 1e5 values, 44 DOF < 0.1 s (CPU)", r["all"][0] * 1e5 / n, 0.1))
     goals.append(("at_float relative error <= 1e-10 away from poles", r["worst_rel"], 1e-10))
 
 
@@ -370,7 +372,7 @@ def section_long(a, goals, prev):
         rows.append(("previous", _secs(old[0]) if old else f"> {a.cap:.0f} s (stopped)", _secs(old[1]) if old else "-"))
     _table(rows, ("code", "CPU", "wall"))
     said = [ln for ln in now[2].splitlines() if ln.startswith("antires:")]
-    print("  what it printed on stderr:" if said else "  (nothing printed on stderr: every part estimated below 3 s)")
+    print("  what it printed on stderr:" if said else "  (nothing printed on stderr: estimated below 3 s)")
     for ln in said[:6]:
         print(f"    {ln}")
     refused = _child(["-m", "antires_sym", "beta", "--beam", "29,30:37,38", "--n-elements", "500", "--EI", "3e7",
@@ -382,7 +384,7 @@ def section_long(a, goals, prev):
 def section_paper(a, goals, prev):
     print(f"\n6. antires paper --plots DIR; load {_load()}")
     reps = 1 if a.quick else 3
-    rows, walls = [], []
+    rows, walls, cpus = [], [], []
     for label, path in (("now", ROOT), ("previous", prev)):
         if path is None or (a.quick and label == "previous"):
             continue
@@ -392,11 +394,13 @@ def section_paper(a, goals, prev):
                 runs.append(_child(["-m", "antires_sym", "paper", "--plots", d], cap=a.cap, python_path=path))
         runs = [r for r in runs if r]
         walls.append(statistics.median(w for _, w, _ in runs))
+        cpus.append(min(c for c, _, _ in runs))
         rows.append((label, _secs(min(c for c, _, _ in runs)), _secs(statistics.median(w for _, w, _ in runs)),
                      _secs(min(w for _, w, _ in runs))))
     _table(rows, ("code", "CPU min", "wall median", "wall min"))
     if walls:
         goals.append(("antires paper --plots < 4 s (wall median)", walls[0], 4.0))
+        goals.append(("antires paper --plots < 4 s (CPU min)", cpus[0], 4.0))
 
 
 def main(argv=None):
