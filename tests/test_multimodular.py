@@ -152,3 +152,16 @@ def test_choose_engine(heli):
     assert choose_engine(beam_chain(100), 60) == "multimodular"
     assert choose_engine(heli, 60, "banded") == "banded"
     assert Modification((12, 19)).response(heli, 60, engine="banded") == Modification((12, 19)).response(heli, 60)
+
+
+@pytest.mark.parametrize("elements, prop", [((2, 3), "stiffness"), ((1, 6), "mass"), ((4,), "stiffness")])
+def test_example_user_model(elements, prop):
+    # the repository's example user model (examples/cantilever.toml, a TOML beam with a spring), every DOF
+    import os
+
+    from antires_sym.io import load_structure
+
+    s = load_structure(os.path.join(os.path.dirname(__file__), os.pardir, "examples", "cantilever.toml"))
+    mod = Modification(elements, prop)
+    for w in (7, 60):
+        assert mod.response(s, w, engine="multimodular") == mod.response(s, w, engine="dense")
