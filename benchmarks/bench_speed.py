@@ -257,7 +257,7 @@ def _table(rows, head):
 
 def section_exact(a, goals):
     print(f"\n1. Exact Method 1, beam chain (two middle elements, tip DOF); load {_load()}")
-    sizes = [250, 500] if a.quick else [500, 1000, 2000, 4000, 5000]
+    sizes = [250, 500] if a.quick else [500, 1000, 2000, 2500, 5000]  # elements: N = 1000 ... 10,000
     rows, mm = [], {}
     for n_el in sizes:
         N = 2 * n_el
