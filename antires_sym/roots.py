@@ -32,6 +32,7 @@ from sympy import QQ, Poly
 from sympy.external.gmpy import GROUND_TYPES
 from sympy.polys.polyclasses import DMP, DUP_Flint
 
+from . import work
 from .errors import InvalidValueError, PrecisionError, WorkLimitError
 from .rational import as_rational
 
@@ -51,12 +52,19 @@ __all__ = [
     "offset",
     "rounded",
     "MAX_DPS",
+    "GUARD_DPS",
+    "isolation_estimate",
     "mpmath_polyroots",
 ]
 
 _MAX_BITS = 1 << 16
 
 MAX_DPS = 1000
+"""The most significant digits a caller asks for (the CLI's ``--dps`` maximum)."""
+
+GUARD_DPS = 64
+"""Guard digits a caller may add to :data:`MAX_DPS` for its own rounding (``antires zeros --dps 1000``
+isolates at 1008 digits): :func:`isolate` and :func:`isolate_factors` take up to MAX_DPS + GUARD_DPS."""
 
 MAX_CLUSTER_BITS = 1000
 """Roots of one irreducible factor that agree to more bits than this are refused (WorkLimitError)
@@ -334,9 +342,35 @@ def _cluster_bits(zp):
     return max(0, int(-(log_tiny / (2 * tiny)) + math.log2(scale)))
 
 
+_ESTIMATED_DEGREE = 100
+"""Root isolation of a factor of at least this degree goes through :func:`antires_sym.work.check`."""
+
+
+def isolation_estimate(degree, dps):
+    """The expected cost of Arb's isolation of the roots of a degree-``degree`` factor at ``dps`` digits.
+
+    A model fitted to ``fmpz_poly.complex_roots`` on random integer polynomials (python-flint 0.9, the
+    reference machine of :mod:`antires_sym.work`): 0.5 s at degree 300 and 40 digits, 2.7 s at degree
+    600, 10 s at degree 1000, the time growing about linearly with the working bits above ~220
+    (7.4 s at degree 300 and 1000 digits).  Clustered roots cost more (refused apart, see
+    :data:`MAX_CLUSTER_BITS`); the estimate is the order of magnitude, as every estimate of ``work``.
+
+    >>> e = isolation_estimate(3000, 30)
+    >>> round(e.seconds), e.megabytes < 100
+    (100, True)
+    """
+    bits = int(dps * 3.33) + 32
+    seconds = 1e-6 * degree ** 2.3 * max(1.0, bits / 220)
+    megabytes = 1 + 40 * degree * bits / 8e6  # the balls and Arb's working copies
+    return work.Estimate(f"isolation of the roots of a factor of degree {degree} at {dps} digits",
+                         seconds=seconds, megabytes=megabytes)
+
+
 def _isolate_factor(q, dps):
     """Balls of the roots of an irreducible q (degree >= 2), relative radius < 10^-dps."""
     zp = q.numer()
+    if zp.degree() >= _ESTIMATED_DEGREE:  # input can make this minutes or hours: estimated, limited
+        work.check(isolation_estimate(zp.degree(), dps))
     bits = _cluster_bits(zp)
     if bits > MAX_CLUSTER_BITS:
         raise WorkLimitError(
@@ -386,7 +420,7 @@ def isolate(p, dps=30, *, cache=None):
     >>> [r.factor(r.interval[0]) * r.factor(r.interval[1]) < 0 for r in rs]
     [True, True, True, True]
     """
-    _check_dps(dps)
+    _check_dps(dps, cap=MAX_DPS + GUARD_DPS)
     fp = to_flint(p)
     if fp.is_zero():
         raise InvalidValueError("the zero polynomial has no isolated roots (every value is a root)")
@@ -401,7 +435,7 @@ def isolate_factors(factors, dps=30, *, cache=None):
     dict) keeps the roots of each irreducible factor at each dps: the factor
     that 42 of the helicopter's numerators share with Delta is isolated once.
     """
-    _check_dps(dps)
+    _check_dps(dps, cap=MAX_DPS + GUARD_DPS)
     merged = {}
     for q, e in factors:
         if q.degree() < 1:

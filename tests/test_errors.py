@@ -120,6 +120,25 @@ def test_sigint_in_a_real_process_exits_130():
     assert "antires: interrupted" in err and "Traceback" not in err
 
 
+@pytest.mark.parametrize("argv, status", [
+    (("model",), 141), (("model", "--json"), 141),  # text as it goes / the JSON object written at the end
+    (("verify", "--poly=1,2,1", "--root", "-1", "--json"), 141),
+    (("alpha", "--elements", "12", "--dof", "31", "--json", "--bogus"), 2),  # a usage error keeps its status
+])
+def test_a_reader_that_leaves_early_is_not_an_error(argv, status):
+    """`antires model --json | head`: the reader closes the pipe before the output is written."""
+    env = dict(os.environ, PYTHONPATH=ROOT)
+    r, w = os.pipe()
+    os.close(r)  # the reader is gone before the command writes a byte
+    try:
+        p = subprocess.run([sys.executable, "-m", "antires_sym", *argv], stdout=w, stderr=subprocess.PIPE,
+                           text=True, env=env, timeout=120)
+    finally:
+        os.close(w)
+    assert p.returncode == status, p.stderr
+    assert "Traceback" not in p.stderr and "internal error" not in p.stderr and "Exception ignored" not in p.stderr
+
+
 # -- output files --------------------------------------------------------------------------------
 
 def test_check_output_paths(tmp_path):

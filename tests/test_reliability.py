@@ -419,6 +419,13 @@ def test_docs_cite_what_the_repository_has():
     (["zeros", "--model", EXAMPLE, "--dof", "7", "--rotor-speed", "3"], "a --model file has no rotor"),
     (["model", "--model", EXAMPLE, "--rotor-speed", "3"], "a --model file has no rotor"),
     (["model", "--rotor-speed", "1e-400"], "outside the supported range"),
+    # refused at parse, before a model is built or a Dask cluster started
+    (["zeros", "--dof", "31", "--dps", "100000"], "1..1000"),
+    (["model", "--dps", "0"], "1..1000"),
+    (["search", "--dof", "31", "--dps", "100000"], "1..1000"),
+    (["search", "--dof", "31", "--workers", "-1"], "--workers: must be an integer >= 0"),
+    (["search", "--dof", "31", "--appendants", "beam", "--mass-model", "bogus"], "invalid choice: 'bogus'"),
+    (["search", "--dof", "31", "--appendants", "beam", "--beam-elements", "100000"], "<= 100"),
 ])
 def test_other_commands_bound_their_input(capsys, argv, msg):
     t = time.process_time()
@@ -437,3 +444,30 @@ def test_search_candidate_count_is_checked_before_they_are_made():
     with pytest.raises(WorkLimitError, match=f"above {MAX_CANDIDATES}"):
         candidates(s, max_size=20)  # 2^21 - 1 subsets: refused from their count
     assert time.process_time() - t < 5
+
+
+def test_dps_at_the_maximum_leaves_room_for_guard_digits(capsys):
+    """zeros and model round at --dps from roots isolated at a few more digits (was: 'got 1008')."""
+    from antires_sym.roots import GUARD_DPS, MAX_DPS, isolate
+
+    assert isolate([-2, 0, 1], MAX_DPS + GUARD_DPS)[1].text.startswith("1.41421356")
+    with pytest.raises(InvalidValueError, match="1..1064"):
+        isolate([-2, 0, 1], MAX_DPS + GUARD_DPS + 1)
+    status, out, err = run(capsys, "model", "--model", EXAMPLE, "--dps", str(MAX_DPS), "--json")
+    assert status == 0, err
+    w = json.loads(out)["natural_frequencies"][0]["w"]
+    assert len(w.replace(".", "").lstrip("0")) == MAX_DPS
+
+
+def test_root_isolation_of_a_high_degree_factor_is_estimated_and_limited(capsys):
+    """verify --poly of degree 3000 ran for minutes with no estimate; now its isolation is estimated first."""
+    from antires_sym.roots import isolation_estimate
+
+    small, large = isolation_estimate(300, 30), isolation_estimate(1000, 30)
+    assert 0.1 < small.seconds < 3 and 3 < large.seconds < 40  # measured 0.5 s and 10 s
+    assert isolation_estimate(300, 1000).seconds > 5 * small.seconds  # measured 7.4 s
+    poly = ",".join(str((-1) ** i * (i + 3)) for i in range(201))  # degree 200, irreducible
+    t = time.process_time()
+    status, _, err = run(capsys, "verify", f"--poly={poly}", "--root", "0.5", "--max-seconds", "0.001")
+    assert status == 2 and "degree 200" in err and "above the limit of 0.001 s" in err, err
+    assert time.process_time() - t < 10

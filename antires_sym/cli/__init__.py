@@ -107,13 +107,34 @@ def _silence_stdout():
         os.dup2(devnull, sys.stdout.fileno())
 
 
+@contextlib.contextmanager
+def _reader_gone():
+    """Writing a failure's JSON object to a closed pipe: quietly dropped (the exit status is the failure's)."""
+    try:
+        yield
+    except BrokenPipeError:
+        _silence_stdout()
+
+
 def main(argv=None):
     """Run ``antires``; returns the exit status (module docstring), never raises.
 
     A usage error (an unknown option, a missing argument, an output path
     refused at parse time) prints the usage and returns 2; ``--help`` and
-    ``--version`` print and return 0.
+    ``--version`` print and return 0.  Standard output closed by its reader
+    (``antires model --json | head``: also while the JSON object, an error
+    object or the last buffered lines are written) returns 141 quietly.
     """
+    try:
+        status = _main(argv)
+        sys.stdout.flush()  # here, not at the interpreter's exit, where a closed pipe is an "ignored" error
+        return status
+    except BrokenPipeError:
+        _silence_stdout()
+        return EXIT_PIPE
+
+
+def _main(argv):
     argv = sys.argv[1:] if argv is None else [os.fspath(a) for a in argv]
     debug = "--debug" in argv
     parser = build_parser()
@@ -123,8 +144,9 @@ def main(argv=None):
         exc.parser.print_usage(sys.stderr)
         print(f"{exc.parser.prog}: error: {_one_line(exc)}", file=sys.stderr)
         if "--json" in argv:
-            print(json.dumps({"error": {"type": "UsageError", "message": _one_line(exc), "exit": EXIT_INPUT}},
-                             indent=2))
+            with _reader_gone():
+                print(json.dumps({"error": {"type": "UsageError", "message": _one_line(exc), "exit": EXIT_INPUT}},
+                                 indent=2), flush=True)
         return EXIT_INPUT
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else EXIT_OK
@@ -151,5 +173,10 @@ def main(argv=None):
         if want_json:
             error = {"type": kind, "message": message, "exit": status}
     if want_json:
-        _emit_json(buffer.getvalue(), error, out)
+        if error is None:
+            _emit_json(buffer.getvalue(), error, out)  # a closed pipe here: 141 (main)
+        else:
+            with _reader_gone():  # the failure's own status stands (its line is on stderr)
+                _emit_json(buffer.getvalue(), error, out)
+                out.flush()
     return status

@@ -2,9 +2,8 @@
 
 import json
 
-from ..errors import InputError
 from ..rational import as_rational
-from ._common import model_file, model_options, rotor_speed
+from ._common import dps_arg, model_file, model_options, rotor_speed
 
 #: The element table's columns: the defining values of beams, springs and point masses.
 COLUMNS = ("EI1", "EI2", "L", "m0", "k", "m", "c")
@@ -18,7 +17,8 @@ def add_parser(subparsers):
                     "the natural frequencies (certified, correctly rounded).")
     pm.add_argument("--rotor-speed", default=None,
                     help="rotor speed Omega of the built-in helicopter, rad/s (default 30); refused with --model")
-    pm.add_argument("--dps", type=int, default=12, help="significant digits of the natural frequencies (default 12)")
+    pm.add_argument("--dps", type=dps_arg, default=12,
+                    help="significant digits of the natural frequencies (default 12)")
     pm.add_argument("--range", nargs=2, default=None, metavar=("LO", "HI"),
                     help="only the natural frequencies in [LO, HI] rad/s")
     pm.add_argument("--json", action="store_true", help="print one JSON object instead of text")
@@ -60,8 +60,6 @@ def run(args):
     from ..models.helicopter import helicopter
     from ..zeros import natural_frequencies
 
-    if args.dps < 1:
-        raise InputError(f"--dps must be a positive integer, got {args.dps}")
     if args.model is not None:
         rotor_speed(args)  # refuses an explicit --rotor-speed: a --model file has no rotor
         s = model_file(args)

@@ -6,9 +6,10 @@ import os
 import sys
 
 from ..errors import InputError, NoSolutionError, NotSupportedError
+from ..fe import MASS_MODELS
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..rational import as_rational
-from ._common import model_options, positive_arg, rotor_speed, split_fields, structure
+from ._common import dps_arg, model_options, positive_arg, rotor_speed, split_fields, structure
 from .sweep import MAX_POINTS
 
 RESULTS = ("results.jsonl", "results.csv")
@@ -18,6 +19,12 @@ RESULTS = ("results.jsonl", "results.csv")
 # written here so that building the parser imports no engine module (and no NumPy)
 APPENDANTS, RANKS, MARGINS, BATCH_SIZE = ("beam", "mass", "spring", "absorber"), ("change", "margin", "sensitivity"), \
     ("certified", "float", "none"), 16
+
+
+MAX_BEAM_ELEMENTS = 100
+"""The most elements per beam candidate (--beam-elements): every beam candidate is built and condensed
+at this size (the helicopter's beam candidates take ~40 s at 20 elements, ~170 s at 60, serially), so
+the bound keeps a hostile value from running for hours; a longer beam is a job for ``antires beta``."""
 
 
 def add_parser(subparsers):
@@ -66,21 +73,23 @@ def add_parser(subparsers):
     ps.add_argument("--resume", default=None, metavar="DIR",
                     help="continue the search written to DIR (same options): its finished batches are skipped")
     ex = ps.add_mutually_exclusive_group()
-    ex.add_argument("--workers", type=int, default=None, metavar="N",
+    ex.add_argument("--workers", type=positive_arg("--workers", integer=True, minimum=0), default=None, metavar="N",
                     help="local Dask workers (default: one per core); 0 runs serially in this process")
     ex.add_argument("--scheduler", default=None, metavar="ADDR",
                     help="an existing Dask scheduler, e.g. tcp://HOST:8786 (its workers need antires_sym)")
     ps.add_argument("--batch-size", type=int, default=BATCH_SIZE,
                     help=f"candidates per task, sharing one host solve (default {BATCH_SIZE})")
-    ps.add_argument("--dps", type=int, default=15, help="significant digits of the results (default 15)")
+    ps.add_argument("--dps", type=dps_arg, default=15, help="significant digits of the results (default 15)")
     ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="a progress bar on stderr (default: when stderr is a terminal)")
     base = ps.add_argument_group("base designs of the appendants (beta scales them)")
     base.add_argument("--base-EI", default="3e7", metavar="EI", help="beam EI, lb ft^2 (default 3e7)")
     base.add_argument("--base-m0", default="1", metavar="M0", help="beam mass per length, slug/ft (default 1)")
-    base.add_argument("--beam-elements", type=int, default=4, metavar="N", help="elements per beam (default 4)")
-    base.add_argument("--mass-model", default="consistent", help="beam mass matrix (default consistent)")
+    base.add_argument("--beam-elements", type=positive_arg("--beam-elements", integer=True, maximum=MAX_BEAM_ELEMENTS),
+                      default=4, metavar="N", help=f"elements per beam (default 4, at most {MAX_BEAM_ELEMENTS})")
+    base.add_argument("--mass-model", choices=MASS_MODELS, default="consistent",
+                      help="beam mass matrix (default consistent)")
     base.add_argument("--span", default=None, metavar="L", help="longest beam tried, ft (default: no limit)")
     base.add_argument("--base-mass", default="1", metavar="M", help="point mass, slug (default 1)")
     base.add_argument("--base-spring", default="1e5", metavar="K", help="grounded spring, lb/ft (default 1e5)")
@@ -151,7 +160,7 @@ def run(args):
     from .. import executor
     from ..search import Bases, candidates, search
 
-    for name, v, least in (("--dps", args.dps, 1), ("--top", args.top, 1), ("--batch-size", args.batch_size, 1),
+    for name, v, least in (("--top", args.top, 1), ("--batch-size", args.batch_size, 1),
                            ("--points", args.points, 1)):
         if v < least:
             raise InputError(f"{name} must be an integer >= {least}, got {v}")

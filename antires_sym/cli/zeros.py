@@ -9,6 +9,7 @@ from ._common import (
     appendants_arg,
     coeffs,
     dof_arg,
+    dps_arg,
     model_file,
     model_options,
     plot_option,
@@ -33,7 +34,7 @@ def add_parser(subparsers):
                     help="the transfer receptance R[k, J]: a unit force at DOF J instead of the load f")
     pz.add_argument("--range", nargs=2, default=None, metavar=("LO", "HI"),
                     help="only the frequencies in [LO, HI] rad/s (decided exactly; decimal text read exactly)")
-    pz.add_argument("--dps", type=int, default=30, help="significant digits of w and Hz (default 30)")
+    pz.add_argument("--dps", type=dps_arg, default=30, help="significant digits of w and Hz (default 30)")
     pz.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     pz.add_argument("--rotor-speed", default=None,
                     help="rotor speed Omega of the built-in helicopter, rad/s (default 30); refused with --model")
@@ -121,8 +122,6 @@ def _coefficient_strings(x):
 def run(args):
     from .. import zeros
 
-    if args.dps < 1:
-        raise InputError(f"--dps must be a positive integer, got {args.dps}")
     lo, hi = args.range if args.range is not None else (None, None)
     s, original, design = build(args)
     args.dof = dof_arg(s, args.dof, "--dof")
