@@ -424,6 +424,18 @@ def option_values(draw, option):
         return draw(st.lists(numbers, min_size=1, max_size=2))
     if option == "--model":
         return [draw(st.sampled_from(["no_such_model.toml", "a_file", "/", "x.npz", "a_file/m.toml"]))]
+    if option == "--group":
+        return [draw(st.sampled_from(["12", "19", "12,19", "12:mass", "12,12", "0", "99", "x", "12:density", ""]))]
+    if option == "--target":
+        return [draw(st.one_of(DOFS, numbers.map(lambda w: f"31@{w}"), st.sampled_from(["31@", "@60", "x@y"])))]
+    if option == "--locus":
+        return [f"{draw(numbers)}:{draw(numbers)}"]
+    if option == "--cost":
+        return [draw(st.sampled_from(["mass", "1,2", "1", "-1,1", "nan,1", "x"]))]
+    if option == "--beam-elements":
+        return [draw(st.sampled_from(["1", "4", "0", "101", "100000", "x"]))]
+    if option == "--mass-model":
+        return [draw(st.sampled_from(["consistent", "lumped", "bogus", ""]))]
     if option in ("--json", "--damping", "--frequencies", "--debug", "--markdown", "--allow-outside"):
         return []
     return [draw(numbers)]
@@ -442,7 +454,10 @@ COMMAND_OPTIONS = {
     "zeros": ["--dof", "--input", "--range", "--dps", "--json", "--elements", "--alpha", "--rotor-speed", "--model"],
     "model": ["--dps", "--range", "--json", "--rotor-speed", "--model"],
     "search": ["--dof", "--max-size", "--omega", "--points", "--rotor-speed-range", "--top", "--dps", "--json",
-               "--out", "--property", "--elements-from", "--rotor-speed", "--harmonic"],
+               "--out", "--property", "--elements-from", "--rotor-speed", "--harmonic", "--beam-elements",
+               "--mass-model"],
+    "solve": ["--group", "--target", "--cost", "--band", "--locus", "--max-solutions", "--omega", "--dps",
+              "--json", "--plot", "--absorber", "--point-mass", "--spring", "--model", "--rotor-speed"],
     "paper": ["--dps", "--json", "--markdown", "--plots"],
 }
 # paper runs only with an argument it must refuse before its work (it takes ~10 s when valid)
@@ -459,6 +474,7 @@ TEMPLATES = {
     "zeros": [["--dof", "31"], ["--range", "50", "70"]],
     "model": [["--range", "20", "40"]],
     "search": [["--dof", "31"], ["--elements-from", "11-12"], ["--no-progress"]],
+    "solve": [["--group", "12"], ["--target", "31"]],
 }
 
 
@@ -495,7 +511,7 @@ def command_lines(draw):
     return argv
 
 
-@_settings(60)
+@_settings(70)
 @given(argv=command_lines())
 def test_fuzz_command_lines(argv, tmp_path_factory):
     d = tmp_path_factory.mktemp("cli")
