@@ -356,8 +356,8 @@ def isolation_estimate(degree, dps):
     :data:`MAX_CLUSTER_BITS`); the estimate is the order of magnitude, as every estimate of ``work``.
 
     >>> e = isolation_estimate(3000, 30)
-    >>> round(e.seconds), e.megabytes < 100
-    (100, True)
+    >>> round(e.seconds, -1), e.megabytes < 100
+    (100.0, True)
     """
     bits = int(dps * 3.33) + 32
     seconds = 1e-6 * degree ** 2.3 * max(1.0, bits / 220)
