@@ -906,7 +906,7 @@ def zero_curves(result, *, window=None, samples=400, span=10.0, title=None, ax=N
     Curves are contours of float evaluations of the exact polynomials (a
     picture of exact results); the marked points are the certified ones.
     """
-    from .multi.response import _eval_float
+    from .multi.response import scaled_values
 
     if len(result.groups) != 2:
         raise InputError(f"zero_curves draws two parameters; this result has {len(result.groups)}")
@@ -923,7 +923,7 @@ def zero_curves(result, *, window=None, samples=400, span=10.0, title=None, ax=N
     handles = [Patch(color="#1b9e77", alpha=0.2, label="realizable region")]
 
     def contour(f, **kw):
-        v = _eval_float(f, P).reshape(A1.shape)
+        v = scaled_values(f, P).reshape(A1.shape)
         scale = np.max(np.abs(v)) or 1.0
         return ax.contour(A1, A2, v / scale, levels=[0.0], **kw)
 

@@ -91,24 +91,30 @@ def test_mixed_groups_against_direct_exact_solves(heli, host):
 
 
 def test_at_float_accuracy(heli, host):
+    """at_float against exact rational values: within its own bound (which must be small away from poles),
+    real and complex points; the shape convention of FullResponse.at_float (DOF rows, point columns)."""
     x = multi_response(host, None, [Modification((12, 19)), Modification((14,), "mass")])
-    pts = [("-1/2", "1/3"), ("1/4", "-1/5"), ("3", "1/7")]
-    F = x.at_float([[float(QQ(a)), float(QQ(b))] for a, b in pts], dofs=[23, 31, 40])
-    for row, (a, b) in zip(F, pts):
-        exact = x.at([a, b])
-        for v, k in zip(row, (23, 31, 40)):
-            dr = x[k]
-            # the stated bound: 2 u (S_num/|num| + S_den/|den|) |x|, u = (terms + p deg + 1) eps
-            P = np.array([[float(QQ(a)), float(QQ(b))]])
-            S = []
-            for f in (dr.numerator, dr.denominator):
-                E = np.array(f.monoms(), dtype=float)
-                c = np.array([float(t) for t in f.coeffs()])
-                terms = np.abs(c * np.prod(P[0] ** E, axis=1))
-                S.append((terms.sum() / abs(np.sum(c * np.prod(P[0] ** E, axis=1))), len(c)))
-            u = (max(n for _, n in S) + 2 * 8 + 1) * np.finfo(float).eps
-            assert abs(v - float(exact[k - 1])) <= 2 * u * (S[0][0] + S[1][0]) * abs(float(exact[k - 1])) + 1e-300
-    assert x.at_float([0.0, 0.0], dofs=[31]).shape == (1,)
+    pts = [(QQ(-1, 2), QQ(1, 3)), (QQ(1, 4), QQ(-1, 5)), (QQ(3), QQ(1, 7)), (QQ(-1, 1024), QQ(5, 2))]
+    dofs = [23, 31, 40]
+    F, rel = x.at_float([[float(a), float(b)] for a, b in pts], dofs=dofs, bound=True)
+    assert F.shape == rel.shape == (3, 4)
+    for j, pt in enumerate(pts):
+        exact = x.at([QQ(*float(v).as_integer_ratio()) for v in pt])  # at the float point, exactly
+        for i, k in enumerate(dofs):
+            e = exact[k - 1]
+            assert rel[i, j] < 1e-9
+            assert abs(QQ(*float(F[i, j]).as_integer_ratio()) - e) <= QQ(*float(rel[i, j]).as_integer_ratio()) * abs(e)
+    # complex points: x_k(a + ib) from the exact polynomials in Gaussian arithmetic (sympy)
+    z = np.array([[0.5 + 0.25j, -0.25 + 0.5j]])
+    Fz, rz = x.at_float(z, dofs=[31], bound=True)
+    a1, a2 = sympy.symbols("alpha1 alpha2")
+    num, den = (to_sympy(f, (a1, a2)) for f in (x[31].numerator, x[31].denominator))
+    sub = {a1: sympy.Rational(1, 2) + sympy.I / 4, a2: -sympy.Rational(1, 4) + sympy.I / 2}
+    ez = complex(sympy.N(num.subs(sub) / den.subs(sub), 30))
+    assert abs(Fz[0, 0] - ez) <= rz[0, 0] * abs(ez) and rz[0, 0] < 1e-9
+    assert x.at_float([0.0, 0.0], dofs=[31]).shape == (1, 1)
+    with pytest.raises(InputError):
+        x.at_float([[0.0, np.nan]])
 
 
 def test_bezout_bounds_and_the_chain_by_hand():

@@ -242,41 +242,103 @@ class MultiResponse:
     def _fmt(self, pt):
         return ", ".join(f"{n} = {v}" for n, v in zip(self.params, pt))
 
-    def at_float(self, points, dofs=None):
-        """x_k at many points in float64, vectorised, from the cancelled form.
+    def at_float(self, points, dofs=None, *, bound=False):
+        """x_k at many points in float64 (or complex128), vectorised, from the cancelled form.
+
+        The same convention as :meth:`antires_sym.modification.FullResponse.at_float`
+        (one row per DOF, one column per point), for p parameters.
 
         Parameters
         ----------
-        points : array_like, shape (n_points, p) (or (p,) for one point)
+        points : array_like, shape (m, p)
+            Real or complex parameter points, one per row (for p = 1 also a
+            1-D array of m values; for p > 1 a 1-D array of p values is one point).
         dofs : sequence of int, optional
             1-based DOF (default every host DOF).
+        bound : bool
+            Also return a bound on the relative error of each value.
 
         Returns
         -------
-        numpy.ndarray, shape (n_points, len(dofs)) (or (len(dofs),) for one point)
+        numpy.ndarray, shape (len(dofs), m)
+            inf at a pole (where the cancelled denominator evaluates to 0); 0
+            everywhere for a DOF identically zero.  With ``bound=True``,
+            ``(values, rel)`` of the same shape.
 
-        Accuracy: numerator and denominator are sums of terms c_j p^e_j in
-        float64, each with a relative error below (n_terms + p deg) eps (the
-        coefficients rounded once, the monomials and the sum by a stable
-        product and sum), so |x - x_float| <= 2 u (S_num / |num| + S_den / |den|)
-        |x| with u = (n_terms + p deg + 1) eps and S = sum |c_j p^e_j| (the
-        condition of the sum); ``tests/test_multi.py`` checks it against the
-        exact values.  Near a pole (den -> 0) the relative error grows as
-        S_den / |den|.
+        Notes
+        -----
+        Accuracy.  Each exact coefficient is rounded once to float64 after an
+        exact power-of-two scaling of the polynomial (no coefficient overflows
+        or underflows however large the rationals), the powers p_i^e by
+        successive products, each term c_j prod_i p_i^e_ij by p + 1 more
+        products, and the n_t terms summed.  With u = 2^-53 (4u for complex
+        points), gamma_j = j u / (1 - j u) and k = n_t + D + 1 (D the total
+        degree), the computed sum satisfies |q^(p) - q(p)| <= gamma_k S_q(p),
+        S_q = sum_j |c_j p^e_j| (Higham, *Accuracy and Stability of Numerical
+        Algorithms*, Lemma 3.1 and Eq. 4.4), so that the relative error of
+        x_k is at most
+
+            rel(p) = gamma_k (kappa_n(p) + kappa_d(p)) + u,   kappa_q = S_q / |q(p)|,
+
+        the larger k of numerator and denominator (8u for the final complex
+        division); this is the ``rel`` returned (to first order in u).  It
+        grows like 1 / distance next to a zero or a pole of x_k.
+        ``tests/test_multi.py`` checks it against exact rational evaluation.
+
+        Examples
+        --------
+        >>> from antires_sym.models import helicopter
+        >>> from antires_sym.modification import Modification
+        >>> x = multi_response(helicopter(), 60, [Modification((12, 19)), Modification((14, 17), "mass")])
+        >>> y, rel = x.at_float([[0.0, 0.0], [-0.5, 0.25], [1.0, 2.0]], dofs=[31, 35], bound=True)
+        >>> y.shape, bool((rel < 1e-12).all())
+        ((2, 3), True)
+        >>> x0 = float(x.at([0, 0])[30])                  # the unmodified structure
+        >>> bool(abs(y[0, 0] - x0) <= rel[0, 0] * abs(x0))
+        True
         """
-        P = np.asarray(points, dtype=float)
-        single = P.ndim == 1
-        P = np.atleast_2d(P)
-        if P.shape[1] != self.p:
-            raise InputError(f"points have {self.p} coordinates ({', '.join(self.params)}), got {P.shape[1]}")
-        if not np.all(np.isfinite(P)):
-            raise InputError("points must be finite")
+        P = self._float_points(points)
         dofs = tuple(range(1, self.N + 1)) if dofs is None else tuple(dofs)
-        out = np.empty((P.shape[0], len(dofs)))
-        for c, k in enumerate(dofs):
+        cplx = np.iscomplexobj(P)
+        y = np.zeros((len(dofs), P.shape[0]), dtype=complex if cplx else float)
+        rel = np.zeros((len(dofs), P.shape[0])) if bound else None
+        dens = {}
+        for row, k in enumerate(dofs):
             dr = self[k]
-            out[:, c] = _eval_float(dr.numerator, P) / _eval_float(dr.denominator, P)
-        return out[0] if single else out
+            if dr.identically_zero:
+                continue
+            n, sn, kn, en = _eval_float(dr.numerator, P)
+            key = "Delta" if dr.cancelled.is_constant() else ("c", k)  # most DOF share Delta
+            if key not in dens:
+                dens[key] = _eval_float(dr.denominator, P)
+            d, sd, kd, ed = dens[key]
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                q = n / d
+                y[row] = _times_power_of_two(q, en - ed)
+                y[row][d == 0] = np.inf
+                if bound:
+                    u = _U * (4 if cplx else 1)
+                    kk = max(kn, kd)
+                    g = kk * u / (1 - kk * u)
+                    rel[row] = g * (sn / np.abs(n) + sd / np.abs(d)) + (2 * u if cplx else u)
+                    rel[row][d == 0] = np.inf
+        return (y, rel) if bound else y
+
+    def _float_points(self, points):
+        P = np.asarray(points)
+        if not (np.issubdtype(P.dtype, np.number) and not np.issubdtype(P.dtype, np.timedelta64)):
+            raise InputError(f"at_float takes real or complex numbers, got dtype {P.dtype}")
+        if P.ndim == 0:
+            P = P.reshape(1, 1)
+        if P.ndim == 1:
+            P = P.reshape(-1, 1) if self.p == 1 else P.reshape(1, -1)
+        if P.ndim != 2 or P.shape[1] != self.p:
+            raise InputError(f"points have {self.p} coordinates ({', '.join(self.params)}) per row, got shape "
+                             f"{np.shape(points)}")
+        P = P.astype(np.complex128 if np.iscomplexobj(P) else np.float64)
+        if not np.all(np.isfinite(P)):
+            raise InputError("at_float: the points must be finite")
+        return P
 
     def to_response(self, gen=None):
         """For p = 1: the :class:`~antires_sym.response.RationalResponse` in one variable (``gen``).
@@ -315,13 +377,58 @@ def _uni_poly(f, gen):
     return poly_from_coeffs([QQ(int(c.p), int(c.q)) for c in _univariate(f)], gen)
 
 
+_U = 2.0 ** -53
+"""Unit roundoff of float64."""
+
+
+def _float_terms(f):
+    """(E, c, e): exponents (n_t x p), float64 coefficients and e with f = 2**e sum_j c_j p^E_j, max |c_j| ~ 1.
+
+    Each c_j is the correctly rounded quotient of exactly shifted integers
+    (Python's int true division), so none overflows.
+    """
+    coeffs = f.coeffs()
+    nums = [int(c.p) for c in coeffs]
+    dens = [int(c.q) for c in coeffs]
+    e = max(a.bit_length() - b.bit_length() for a, b in zip(nums, dens) if a)
+    c = np.array([(a << max(0, -e)) / (b << max(0, e)) for a, b in zip(nums, dens)])
+    return np.array(f.monoms(), dtype=np.int64).reshape(len(coeffs), -1), c, e
+
+
 def _eval_float(f, P):
-    """A fmpq_mpoly at the rows of P in float64: sum_j c_j prod_i P[:, i]^e_ij."""
+    """f at the rows of P: (2**-e f(P), sum_j |2**-e c_j P^E_j|, k, e), k the rounding count of the bound.
+
+    See :meth:`MultiResponse.at_float` for the error bound gamma_k S.
+    """
     if f.is_zero():
-        return np.zeros(P.shape[0])
-    E = np.array(f.monoms(), dtype=np.int64)
-    c = np.array([float(v) for v in f.coeffs()])
-    return (np.prod(P[:, None, :] ** E[None, :, :], axis=2)) @ c
+        z = np.zeros(P.shape[0])
+        return z.astype(P.dtype), z, 1, 0
+    E, c, e = _float_terms(f)
+    terms = np.ones((P.shape[0], len(c)), dtype=P.dtype)
+    for i in range(P.shape[1]):
+        top = int(E[:, i].max())
+        if top == 0:
+            continue
+        pw = np.empty((P.shape[0], top + 1), dtype=P.dtype)
+        pw[:, 0] = 1
+        for j in range(1, top + 1):  # successive products: p^j with j - 1 roundings
+            pw[:, j] = pw[:, j - 1] * P[:, i]
+        terms *= pw[:, E[:, i]]
+    with np.errstate(over="ignore", invalid="ignore"):
+        terms *= c
+        return terms.sum(axis=1), np.abs(terms).sum(axis=1), len(c) + int(E.sum(axis=1).max()) + 1, e
+
+
+def _times_power_of_two(q, k):
+    """q * 2**k without an intermediate overflow of 2**k (|k| may exceed 1023)."""
+    h = k // 2
+    return q * np.ldexp(1.0, h) * np.ldexp(1.0, k - h)
+
+
+def scaled_values(f, P):
+    """f(P) / 2**e in float64 at the rows of P, e fixed by f's coefficients (no overflow): the same zeros
+    and signs as f, for pictures (the contours of :func:`antires_sym.plots.zero_curves`)."""
+    return _eval_float(f, np.asarray(P, dtype=float))[0]
 
 
 def multi_response(host, w=None, groups=()):
