@@ -287,8 +287,14 @@ class _Pencil:
         """
         if self.method == "banded":
             return self._eliminate(tuple(column), progress)[k]
-        if self.method == "charpoly":
-            return self._charpoly(column, k) - self.delta()
+        if self.method == "charpoly":  # two characteristic polynomials (one when Delta is known)
+            bordered = self._charpoly(column, k)
+            if progress is not None:
+                progress.update(0.5 if self._Delta is None else 1.0)
+            out = bordered - self.delta()
+            if progress is not None:
+                progress.update(1.0)
+            return out
         N = self.structure.N
         values = []
         for i, t in enumerate(self.points):  # -det [[A(t), column], [e_k^T, 0]] = e_k^T adj(A(t)) column
