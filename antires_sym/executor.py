@@ -56,7 +56,7 @@ from ._optional import available, require
 from .errors import InputError
 
 __all__ = ["Batch", "chunks", "default_workers", "RunReport", "Interrupted", "run", "ProgressBar",
-           "Checkpoint", "fingerprint"]
+           "Checkpoint", "fingerprint", "eta"]
 
 CONNECT_TIMEOUT = 5
 """Seconds to wait for a Dask scheduler before giving up with an error."""
@@ -148,8 +148,20 @@ class ProgressBar:
         self.stream.flush()
 
 
-def _eta(started, done, left):
-    """"ETA 12 s" from the mean time per batch so far."""
+def eta(started, done, left):
+    """"ETA 12 s": ``left`` more steps at the mean time per step of the ``done`` ones since ``started``.
+
+    ``started`` is a :func:`time.monotonic` reading; "" before the first step.
+
+    Examples
+    --------
+    >>> eta(time.monotonic() - 10, 5, 15)
+    'ETA 30 s'
+    >>> eta(time.monotonic() - 60, 1, 9)
+    'ETA 9.0 min'
+    >>> eta(time.monotonic(), 0, 9)
+    ''
+    """
     if done == 0:
         return ""
     secs = (time.monotonic() - started) / done * left
@@ -218,7 +230,7 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
             on_result(batch, result)
         if progress is not None:
             i = state["done"] + state["skipped"]
-            progress(i, total, _eta(state["started"], state["done"], total - i))
+            progress(i, total, eta(state["started"], state["done"], total - i))
 
     def report(mode, nworkers, interrupted=False):
         return RunReport(total, state["done"], state["skipped"], nworkers, mode,

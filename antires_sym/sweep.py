@@ -46,6 +46,7 @@ Examples
 [['-0.993996', '-0.778979'], ['-0.993563', '-0.760253']]
 """
 
+import time
 from dataclasses import dataclass, replace
 from math import lcm
 
@@ -497,7 +498,7 @@ def _run(ctx, progress, workers, scheduler, batch_size, note):
     # serially one point a batch (progress and Ctrl-C per point), on Dask BATCH_POINTS (fewer round trips)
     size = batch_size or (BATCH_POINTS if (workers or scheduler) else 1)
     batches = [executor.Batch(f"x{ch[0]:06d}", ch) for ch in executor.chunks(range(n), size)]
-    done, state = {}, {"points": 0}
+    done, state = {}, {"points": 0, "started": time.monotonic()}
 
     def on_result(batch, rows):
         for i, row in rows:
@@ -505,7 +506,8 @@ def _run(ctx, progress, workers, scheduler, batch_size, note):
             state["points"] += 1
             if progress is not None:
                 x = ctx.xs[i]
-                progress(state["points"], n, f"{ctx.variable} = {_dec(x)}")
+                progress(state["points"], n, f"{ctx.variable} = {_dec(x)}  "
+                                             f"{executor.eta(state['started'], state['points'], n - state['points'])}")
 
     def loci():
         idx = sorted(done)

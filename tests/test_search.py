@@ -312,3 +312,97 @@ def test_cli_search(capsys, tmp_path):
     started = time.monotonic()
     assert main(["search", "--model", EXAMPLE, "--dof", "7", "--scheduler", "tcp://127.0.0.1:9"]) == 2
     assert "cannot reach the Dask scheduler" in capsys.readouterr().err and time.monotonic() - started < 30
+
+
+def test_rotor_speed_targets():
+    """A rotor-speed search (w = 2 Omega, the model rebuilt at each Omega) equals Method 1 on helicopter(Omega)."""
+    from antires_sym.models import helicopter
+
+    s = helicopter(29)
+    cands = candidates(s, max_size=2, elements=(12, 19), properties=("stiffness",))
+    res = search(s, cands, dofs=[31], Omegas=["29", "61/2"], factory=helicopter, harmonic=2, dps=10,
+                 margins="none")
+    assert [(p.Omega, p.w) for p in res.points] == [(29, 58), (mpq("61/2"), 61)]
+    for p in res.points:
+        for c in cands:
+            a = antiresonance(helicopter(p.Omega), c.design(s), 31, p.w, dps=10)
+            rows = [r for r in res.rows if r.point == p.index and r.candidate == c.index]
+            assert [(r.value, r.cls) for r in rows] == [(x.text, x.cls) for x in a.roots]
+            assert all(r.Omega == str(p.Omega) and r.w == str(p.w) for r in rows)
+    with pytest.raises(InputError, match="factory"):
+        search(s, cands, dofs=[31], Omegas=["29"])
+
+
+def mpq(text):
+    from sympy import QQ
+
+    return QQ(*map(int, text.split("/")))
+
+
+def test_progress_has_an_eta(cantilever):
+    seen = []
+    search(cantilever, candidates(cantilever), dofs=[7], ws=["60"], margins="none", batch_size=2,
+           progress=lambda i, n, text: seen.append((i, n, text)))
+    assert [i for i, _, _ in seen] == list(range(1, len(seen) + 1)) and seen[-1][0] == seen[-1][1] > 2
+    assert all(text.startswith("ETA ") for _, _, text in seen[:-1]) and seen[-1][2] == "ETA 0 s"
+
+
+def test_cli_interrupted_search_keeps_finished_batches(capsys, tmp_path, monkeypatch):
+    """Ctrl-C: the finished batches are printed, written to --out and resumable; exit status 130."""
+    import antires_sym.search as search_mod
+
+    real, calls = search_mod.evaluate_batch, []
+
+    def interrupted(ctx, payload):
+        calls.append(payload)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(ctx, payload)
+
+    monkeypatch.setattr(search_mod, "evaluate_batch", interrupted)
+    out = str(tmp_path / "run")
+    args = ["search", "--model", EXAMPLE, "--dof", "7", "--max-size", "2", "--workers", "0", "--batch-size", "4",
+            "--margins", "none", "--dps", "8"]
+    assert main(args + ["--out", out]) == 130
+    text, err = capsys.readouterr()
+    assert "[INTERRUPTED: finished batches only]" in text and "2 of " in err and f"--resume {out}" in err
+    assert len(os.listdir(os.path.join(out, "batches"))) == 2
+    part = [json.loads(line) for line in open(os.path.join(out, "results.jsonl"))]
+    assert {r["candidate"] for r in part} == set(range(8))
+    monkeypatch.setattr(search_mod, "evaluate_batch", real)
+    assert main(args + ["--resume", out, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["batches"]["resumed"] == 2 and d["complete"]
+    assert main(args + ["--json"]) == 0
+    fresh = json.loads(capsys.readouterr().out)
+    assert fresh["results"] == d["results"] and fresh["rows"] == d["rows"]
+    rows = [json.loads(line) for line in open(os.path.join(out, "results.jsonl"))]
+    assert len(rows) == d["rows"] and rows[:len(part)] == part
+
+
+def test_search_and_sweep_on_an_external_scheduler(capsys):
+    """`--scheduler ADDR` (a cluster this process did not start): the same rows as serial runs."""
+    distributed = pytest.importorskip("distributed")
+    import logging
+
+    search_args = ["search", "--model", EXAMPLE, "--dof", "5", "--dof", "7", "--max-size", "2", "--appendants",
+                   "mass", "--margins", "float", "--dps", "10", "--top", "100", "--json"]
+    sweep_args = ["sweep", "--elements", "12", "19", "--dof", "31", "--omega-range", "55", "60", "--points", "4",
+                  "--dps", "8", "--json"]
+    assert main(search_args + ["--workers", "0"]) == 0
+    serial = json.loads(capsys.readouterr().out)
+    assert main(sweep_args) == 0
+    serial_sweep = json.loads(capsys.readouterr().out)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None,
+                                  silence_logs=logging.ERROR) as cluster:  # one worker: start-up costs
+        addr = cluster.scheduler_address
+        assert main(search_args + ["--scheduler", addr, "--batch-size", "5"]) == 0
+        dask = json.loads(capsys.readouterr().out)
+        assert main(sweep_args + ["--scheduler", addr]) == 0
+        dask_sweep = json.loads(capsys.readouterr().out)
+        assert len(cluster.scheduler_info["workers"]) == 1  # the cluster outlives the commands that used it
+    assert dask["executor"] == f"scheduler {addr}" and dask["workers"] == 1
+    assert dask["batches"]["computed"] == -(-serial["candidates"] // 5)
+    for key in ("results", "rows", "realizable", "candidates", "targets"):
+        assert dask[key] == serial[key], key
+    assert dask_sweep == serial_sweep

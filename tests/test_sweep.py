@@ -205,3 +205,50 @@ def test_interrupted_sweep_keeps_the_points_finished(heli):
               batch_size=1)
     (locus,) = info.value.loci
     assert [p.x for p in locus.points] == frequencies("55", "60", 6)[:3]
+
+
+def test_cli_sweep_interrupted_prints_the_points_finished(capsys, monkeypatch):
+    real, calls = sweep_mod._batch, []
+
+    def interrupted(ctx, indices):
+        calls.append(indices)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(ctx, indices)
+
+    monkeypatch.setattr(sweep_mod, "_batch", interrupted)
+    assert main(["sweep", "--elements", "12", "19", "--dof", "31", "--omega-range", "55", "60", "--points", "6",
+                 "--dps", "8", "--json"]) == 130
+    out, err = capsys.readouterr()
+    d = json.loads(out)
+    assert not d["complete"] and [p["w"] for p in d["points"]] == ["55", "56"]
+    assert "interrupted: 2 of 6 points finished" in err
+
+
+def test_cli_sweep_workers_and_scheduler_reach_the_executor(capsys, monkeypatch):
+    from antires_sym import executor
+
+    seen, real = [], executor.run
+
+    def recording(fn, ctx, batches, *, workers=0, scheduler=None, **kw):
+        seen.append((workers, scheduler, len(batches)))
+        return real(fn, ctx, batches, workers=0, **kw)
+
+    monkeypatch.setattr(executor, "run", recording)
+    base = ["sweep", "--elements", "12", "19", "--dof", "31", "--omega-range", "55", "60", "--points", "3",
+            "--dps", "8", "--json"]
+    outs = []
+    for extra in ([], ["--workers", "3"], ["--scheduler", "tcp://10.0.0.1:8786"]):
+        assert main(base + extra) == 0
+        outs.append(json.loads(capsys.readouterr().out))
+    # serially one point a batch; on Dask BATCH_POINTS points a batch
+    assert seen == [(0, None, 3), (3, None, 1), (0, "tcp://10.0.0.1:8786", 1)]
+    assert outs[0] == outs[1] == outs[2]
+    assert main(base + ["--workers", "-1"]) == 2 and "--workers must be" in capsys.readouterr().err
+    assert main(base + ["--workers", "2", "--scheduler", "tcp://10.0.0.1:8786"]) == 2
+
+
+def test_sweep_progress_has_an_eta(heli):
+    seen = []
+    sweep(heli, Modification((12, 19)), 31, ["59", "60", "61"], dps=6, progress=lambda i, n, t: seen.append(t))
+    assert seen[0].startswith("w = 59.0  ETA ") and seen[-1] == "w = 61.0  ETA 0 s"
