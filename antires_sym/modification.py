@@ -91,6 +91,9 @@ class Modification:
 
         ``receptance`` (a :class:`~antires_sym.impedance.Receptance` of the same
         structure and w) lets several modifications share the host's solves.
+        A host with ``scaled_columns(m)`` -> ``(c, c R f, c R[:, m])`` (one
+        common denominator c, as the sweep's pencil route keeps its entries)
+        gives the same response from smaller numbers.
 
         ``engine`` (:data:`ENGINES`): ``"dense"`` or ``"banded"`` solve the
         host's receptance columns exactly with that solver
@@ -117,8 +120,10 @@ class Modification:
         m, D = self.matrix(structure, w)
         Rc = receptance if receptance is not None else \
             Receptance(structure, w, method="auto" if engine == "auto" else engine)
-        x0 = Rc.response()
-        Rm = Rc.columns(m)
+        # A host that keeps its entries over one denominator (the sweep's pencil route) gives c R f and
+        # c R[:, m] (``scaled_columns``): with G' = c G the resolvent has Delta'_j = c^j Delta_j and the
+        # numerators g'_kj = c^(j+1) g_kj, so the same response comes from numbers without denominators.
+        c, x0, Rm = Rc.scaled_columns(m) if hasattr(Rc, "scaled_columns") else (None, Rc.response(), Rc.columns(m))
         N, n = structure.N, len(m)
         idx = [d - 1 for d in m]
         F, pivots = _rank_factor(D)
@@ -131,6 +136,7 @@ class Modification:
         G = F * Rm.extract(idx, list(range(n))) * C
         wr = F * x0.extract(idx, [0])
         Delta, U = resolvent(G.to_field(), wr, EXACT)
+        cpow = None if c is None else [c ** j for j in range(r + 2)]
         CU = C * U  # n x r; row k of R[:, m] C U gives -coefficients of alpha^(j+1)
         x0l = [row[0] for row in x0.to_list()]
         # A small model takes all rows in one product (in C with flint); a large one
@@ -142,18 +148,20 @@ class Modification:
         def coeffs(k):  # numerator of DOF k+1: x0_k Delta(alpha) - alpha (R[k, m] C U)(alpha)
             Pk = P[k] if P is not None else [sum((Rrows[k][i] * CUl[i][j] for i in range(n)), K.zero)
                                              for j in range(r)]
-            return [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - Pk[j - 1] for j in range(1, r + 1)]
+            out = [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - Pk[j - 1] for j in range(1, r + 1)]
+            return out if cpow is None else [v / cpow[j + 1] for j, v in enumerate(out)]
 
         fields = dict(lower=QQ(-1), rank=r, formal_degree=n, labels=structure.labels,
                       description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s")
+        Dl = Delta if cpow is None else [v / cpow[j] for j, v in enumerate(Delta)]  # (coeffs keeps Delta')
         if K == QQ:
-            return RationalResponse(param=alpha, Delta=_poly(Delta), g=Numerators(N, lambda k: _poly(coeffs(k))),
+            return RationalResponse(param=alpha, Delta=_poly(Dl), g=Numerators(N, lambda k: _poly(coeffs(k))),
                                     engine=getattr(Rc, "engine", ""), **fields)
         def pair(k):
             ck = coeffs(k)
             return _poly([c.x for c in ck]), _poly([c.y for c in ck])
         return ComplexRationalResponse(
-            param=alpha, Delta=(_poly([c.x for c in Delta]), _poly([c.y for c in Delta])),
+            param=alpha, Delta=(_poly([c.x for c in Dl]), _poly([c.y for c in Dl])),
             g=Numerators(N, pair), **fields)
 
     def response_float(self, structure, w, *, reduce_rank=False, rtol=None):

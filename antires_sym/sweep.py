@@ -20,7 +20,8 @@ The host's receptance comes by one of two exact routes:
     from N + 1 exact solves (:class:`_Pencil`); each point then evaluates
     them (one integer matrix-vector product) on the DOF it needs only, and
     the designs run on that restricted host (:class:`_Restricted`: x_k for
-    the kept DOF depends on nothing else).  The same rationals, so the same
+    the kept DOF depends on nothing else; Method 1 takes the entries over
+    their one denominator, without a fraction per entry).  The same rationals, so the same
     roots, at a fraction of a solve's cost; chosen for undamped models of at
     most 200 DOF when a sweep has more than 2 (N + 1) points.
 
@@ -48,7 +49,7 @@ Examples
 
 import time
 from dataclasses import dataclass, replace
-from math import lcm
+from math import gcd, lcm
 
 import flint
 import mpmath
@@ -312,32 +313,43 @@ class _Pencil:
         C = solve(V, DomainMatrix(values, (N + 1, len(values[0])), QQ), what="the Vandermonde matrix").to_list()
         if any(c.denominator != 1 for row in C for c in row):  # pragma: no cover - Cramer's rule
             raise ArithmeticError("an adjugate of the integer pencil has a non-integer coefficient")
-        self.coeffs = [[int(C[i][j]) for i in range(N + 1)] for j in range(len(values[0]))]
+        content = 0  # common to every polynomial: dividing it out leaves every ratio to det Z(t) as it is
+        for row in C:
+            for v in row:
+                content = gcd(content, int(v))
+        self.coeffs = [[int(C[i][j]) // content for i in range(N + 1)] for j in range(len(values[0]))]
         self._C = None
 
     def at(self, t):
-        """R f and R[:, cols] on ``rows`` at t, an exact (len(rows) x (1 + len(cols))) flint.fmpq_mat.
+        """``(Y, c)`` at t: c R f and c R[:, cols] on ``rows`` (an exact flint.fmpq_mat, len(rows) x
+        (1 + len(cols))), all over one denominator c (a flint.fmpq): R = Y / c.
 
         Every polynomial is evaluated at t = p / q homogeneously (times q^N),
-        as one integer matrix-vector product in C; the entries are the ratios
-        to det Z(t), one fraction each.  ResonanceError when det Z(t) = 0.
+        as one integer matrix-vector product in C; c is det Z(t) (so scaled),
+        the receptance columns of Y are integers and R f's have the load's
+        small denominator.  ResonanceError when det Z(t) = 0.
         """
         if self._C is None:
             self._C = flint.fmpz_mat(self.coeffs)
         C, (sR, sf) = self._C, self.scale
         p, q = int(t.numerator), int(t.denominator)
         d = C.ncols() - 1
-        y = C * flint.fmpz_mat([[p ** i * q ** (d - i)] for i in range(d + 1)])
+        ps, qs = [1], [1]
+        for _ in range(d):
+            ps.append(ps[-1] * p)
+            qs.append(qs[-1] * q)
+        y = C * flint.fmpz_mat([[ps[i] * qs[d - i]] for i in range(d + 1)])
         det = y[0, 0]
         if det == 0:
             raise ResonanceError(f"{self.what} is singular: the structure resonates there")
         n, width = len(self.rows), 1 + len(self.cols)
-        sR, sf = flint.fmpq(int(sR.numerator), int(sR.denominator)), flint.fmpq(int(sf.numerator), int(sf.denominator))
-        X = flint.fmpq_mat(n, width)
+        # R = sR y / det and R f = sf y / det: with c = det / sR, c R = y and c R f = (sf / sR) y
+        ratio = flint.fmpq(int((sf / sR).numerator), int((sf / sR).denominator))
+        Y = flint.fmpq_mat(n, width)
         for e in range(1, C.nrows()):
             i, j = divmod(e - 1, width)
-            X[i, j] = flint.fmpq(y[e, 0], det) * (sf if j == 0 else sR)
-        return X
+            Y[i, j] = y[e, 0] * ratio if j == 0 else y[e, 0]
+        return Y, flint.fmpq(det) / flint.fmpq(int(sR.numerator), int(sR.denominator))
 
 
 class _Restricted:
@@ -390,39 +402,55 @@ class _Domain:
 
 
 class _PointHost:
-    """The host protocol on the restricted DOF at one point: ``response()``, ``columns(dofs)``."""
+    """The host protocol on the restricted DOF at one point: ``response()``, ``columns(dofs)``, and
+    ``scaled_columns(dofs)`` (the pencil's entries over their one denominator, for Method 1)."""
 
     Z = _Domain()
 
-    def __init__(self, structure, w, cols, X):
-        self.structure, self.w, self.X = structure, w, X
+    def __init__(self, structure, w, cols, Y, c):
+        self.structure, self.w, self.Y, self.c, self._X = structure, w, Y, c, None
         self._col = {c: j + 1 for j, c in enumerate(cols)}
 
-    def _take(self, idx):
-        n = self.X.nrows()
+    @staticmethod
+    def _take(X, idx):
+        n = X.nrows()
         A = flint.fmpq_mat(n, len(idx))
         for i in range(n):
             for a, j in enumerate(idx):
-                A[i, a] = self.X[i, j]
+                A[i, a] = X[i, j]
         return DomainMatrix.from_rep(DFM(A, (n, len(idx)), QQ))
 
+    def _idx(self, dofs):
+        return [self._col[self.structure.rows[d - 1]] for d in dofs]
+
+    @property
+    def X(self):
+        """[R f, R[:, cols]] on the rows (reduced fractions, made on first use: Method 3)."""
+        if self._X is None:
+            self._X = self.Y / self.c
+        return self._X
+
     def response(self):
-        return self._take([0])
+        return self._take(self.X, [0])
 
     def columns(self, dofs):
-        return self._take([self._col[self.structure.rows[d - 1]] for d in dofs])
+        return self._take(self.X, self._idx(dofs))
+
+    def scaled_columns(self, dofs):
+        """(c, c R f, c R[:, dofs]) as QQ and DomainMatrix: see :meth:`Modification.response`."""
+        return QQ(int(self.c.p), int(self.c.q)), self._take(self.Y, [0]), self._take(self.Y, self._idx(dofs))
 
 
 def _pencil_at(ctx, x, w):
     """The LocusPoints of every (design, dof) at one point by the pencil route."""
     view = ctx.view
     try:
-        values = ctx.pencil.at(w * w if ctx.variable == "w" else x * x)
+        Y, c = ctx.pencil.at(w * w if ctx.variable == "w" else x * x)
     except ResonanceError:  # the words of a solve at that point (Receptance)
         what = f"Z(w) of {view.name} at w={w} rad/s"
         return [[LocusPoint(x, w, (), f"host resonance: {what} is singular: the structure resonates there")
                  for _ in ctx.dofs] for _ in ctx.designs]
-    host = _PointHost(view, w, ctx.pencil.cols, values)
+    host = _PointHost(view, w, ctx.pencil.cols, Y, c)
 
     def responses(d):
         try:

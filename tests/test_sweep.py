@@ -5,6 +5,7 @@ import json
 import os
 
 import pytest
+from sympy import QQ
 
 from antires_sym import sweep as sweep_mod
 from antires_sym.appendant import beam
@@ -252,3 +253,24 @@ def test_sweep_progress_has_an_eta(heli):
     seen = []
     sweep(heli, Modification((12, 19)), 31, ["59", "60", "61"], dps=6, progress=lambda i, n, t: seen.append(t))
     assert seen[0].startswith("w = 59.0  ETA ") and seen[-1] == "w = 61.0  ETA 0 s"
+
+
+def test_pencil_point_host_gives_the_same_polynomials(heli):
+    """Method 1 from the pencil's entries over one denominator (scaled_columns) is the response of a solve:
+    the same Delta and g_k (==), not only the same roots; Method 3 reads the reduced fractions."""
+    w = QQ(5246, 87)
+    for d in (Modification((12, 19)), Modification((13, 18), "mass"), Design(beam(heli, (29, 30), (37, 38), 2,
+                                                                                   "3e7", 1))):
+        need = sweep_mod._needed(heli, [d], w)
+        rows, cols = sorted({31, 33} | set(need)), sorted(set(need))
+        pencil = sweep_mod._Pencil(heli.K, heli.M, heli.f, rows, cols, "Z")
+        view = sweep_mod._Restricted(heli, rows)
+        Y, c = pencil.at(w * w)
+        host = sweep_mod._PointHost(view, w, cols, Y, c)
+        cq, x0, Rm = host.scaled_columns([view.pos[k] for k in cols])
+        assert x0 * (1 / cq) == host.response() and Rm * (1 / cq) == host.columns([view.pos[k] for k in cols])
+        by_pencil = view.design(d).response(view, w, receptance=host)
+        by_solve = d.response(heli, w)
+        assert by_pencil.Delta == by_solve.Delta
+        for k in (31, 33):
+            assert by_pencil[view.number(k)].g == by_solve[k].g, (d, k)
