@@ -1,7 +1,7 @@
 """Several parameters, several targets on the 44-DOF helicopter: the exact solver, stage by stage,
 beside a float many-start Newton that finds what it finds.
 
-    python benchmarks/bench_multi.py [--starts 4000] [--dps 30]
+    python benchmarks/bench_multi.py [--starts 2000] [--dps 30] [--slow]
 
 For each case: CPU time of each stage of ``antires_sym.multi.solve`` (response: the exact
 multivariate g_k / Delta, one host solve per w; elimination: resultants and the number-field
@@ -38,6 +38,9 @@ CASES = [
      lambda: [Modification((12, 19)), point_mass(27, 1)], ["31@60", "31@120"]),
     ("3x3 stiffness 12 + mass 14 + stiffness 19; DOF 31, 27, 37 @ 60",
      lambda: [Modification((12,)), Modification((14,), "mass"), Modification((19,))], ["31@60", "27@60", "37@60"]),
+]
+
+SLOW = [  # --slow: not finished after 20 min (the number-field back-substitution, see benchmarks/README.md)
     ("3x3 stiffness 12,19 + mass 14,17 + point mass @27; DOF 31 @ 60, 27 @ 60, 31 @ 120",
      lambda: [Modification((12, 19)), Modification((14, 17), "mass"), point_mass(27, 1)],
      ["31@60", "27@60", "31@120"]),
@@ -94,6 +97,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--starts", type=int, default=2000)
     ap.add_argument("--dps", type=int, default=30)
+    ap.add_argument("--slow", action="store_true", help="also the case that does not finish in 20 min")
     args = ap.parse_args()
     s = helicopter()
     rng = np.random.default_rng(1)
@@ -101,7 +105,7 @@ def main():
     head = (f"{'case':<78} {'response':>8} {'elim':>7} {'certif':>7} {'spill':>6} {'total':>7}  "
             f"{'cplx/bound':>10} {'real':>4} {'ok':>3}  {'newton':>7} {'found':>9}")
     print(head)
-    for name, groups, targets in CASES:
+    for name, groups, targets in CASES + (SLOW if args.slow else []):
         t0 = time.process_time()
         r = solve(s, groups(), targets, dps=args.dps)
         total = time.process_time() - t0
