@@ -92,7 +92,7 @@ def test_mixed_groups_against_direct_exact_solves(heli, host):
 
 def test_at_float_accuracy(heli, host):
     """at_float against exact rational values: within its own bound (which must be small away from poles),
-    real and complex points; the shape convention of FullResponse.at_float (DOF rows, point columns)."""
+    real and complex points; the shape convention of RationalResponse.at_float (DOF rows, point columns)."""
     x = multi_response(host, None, [Modification((12, 19)), Modification((14,), "mass")])
     pts = [(QQ(-1, 2), QQ(1, 3)), (QQ(1, 4), QQ(-1, 5)), (QQ(3), QQ(1, 7)), (QQ(-1, 1024), QQ(5, 2))]
     dofs = [23, 31, 40]
@@ -188,3 +188,20 @@ def test_groups_that_change_nothing_or_repeat(heli):
         as_groups(["12,19"])
     with pytest.raises(UnknownDOFError):
         multi_response(heli, 60, [Modification((12, 19))])[45]
+
+
+def test_one_dof_at_float_is_its_row_and_within_its_bound(heli, host):
+    """DofMultiResponse.at_float: shape (m,), the row of MultiResponse.at_float, within its bound of the exact value,
+    and named errors for points of the wrong width."""
+    x = multi_response(host, None, [Modification((12, 19)), Modification((14,), "mass")])
+    pts = np.array([[-0.5, 1 / 3], [0.25, -0.2], [3.0, 1 / 7]])
+    y, rel = x[31].at_float(pts, bound=True)
+    assert y.shape == rel.shape == (3,)
+    assert (y == x.at_float(pts, dofs=[31])[0]).all()
+    for j, pt in enumerate(pts):
+        e = x.at([QQ(*float(v).as_integer_ratio()) for v in pt])[30]
+        assert rel[j] < 1e-9
+        assert abs(QQ(*float(y[j]).as_integer_ratio()) - e) <= QQ(*float(rel[j]).as_integer_ratio()) * abs(e)
+    assert x[31].params == ("alpha1", "alpha2")
+    with pytest.raises(InputError, match="2 coordinates"):
+        x[31].at_float([[0.0, 0.0, 0.0]])

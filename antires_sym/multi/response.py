@@ -133,6 +133,30 @@ class DofMultiResponse:
     def identically_zero(self):
         return self.g.is_zero()
 
+    @property
+    def params(self):
+        """Parameter names (the variables of the polynomials)."""
+        return tuple(self.g.context().names())
+
+    def at_float(self, points, *, bound=False):
+        """x_k at many points in float64 (or complex128), vectorised, from the cancelled form.
+
+        One DOF of :meth:`MultiResponse.at_float` (same points, accuracy and
+        bound): shape (m,) for m points.
+
+        Examples
+        --------
+        >>> from antires_sym.models import helicopter
+        >>> from antires_sym.modification import Modification
+        >>> x = multi_response(helicopter(), 60, [Modification((12, 19)), Modification((14, 17), "mass")])
+        >>> y = x[31].at_float([[0.0, 0.0], [-0.5, 0.25]])
+        >>> y.shape, bool((y == x.at_float([[0.0, 0.0], [-0.5, 0.25]], dofs=[31])[0]).all())
+        ((2,), True)
+        """
+        P = _float_points(points, self.params)
+        y, rel = _ratio_float(self, P, bound)
+        return (y, rel) if bound else y
+
 
 @dataclass(frozen=True)
 class MultiResponse:
@@ -245,8 +269,9 @@ class MultiResponse:
     def at_float(self, points, dofs=None, *, bound=False):
         """x_k at many points in float64 (or complex128), vectorised, from the cancelled form.
 
-        The same convention as :meth:`antires_sym.modification.FullResponse.at_float`
-        (one row per DOF, one column per point), for p parameters.
+        The same convention as :meth:`antires_sym.response.RationalResponse.at_float`
+        (one row per DOF, one column per point), for p parameters; one DOF:
+        :meth:`DofMultiResponse.at_float`.
 
         Parameters
         ----------
@@ -297,7 +322,7 @@ class MultiResponse:
         >>> bool(abs(y[0, 0] - x0) <= rel[0, 0] * abs(x0))
         True
         """
-        P = self._float_points(points)
+        P = _float_points(points, self.params)
         dofs = tuple(range(1, self.N + 1)) if dofs is None else tuple(dofs)
         cplx = np.iscomplexobj(P)
         y = np.zeros((len(dofs), P.shape[0]), dtype=complex if cplx else float)
@@ -305,40 +330,11 @@ class MultiResponse:
         dens = {}
         for row, k in enumerate(dofs):
             dr = self[k]
-            if dr.identically_zero:
-                continue
-            n, sn, kn, en = _eval_float(dr.numerator, P)
             key = "Delta" if dr.cancelled.is_constant() else ("c", k)  # most DOF share Delta
-            if key not in dens:
-                dens[key] = _eval_float(dr.denominator, P)
-            d, sd, kd, ed = dens[key]
-            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-                q = n / d
-                y[row] = _times_power_of_two(q, en - ed)
-                y[row][d == 0] = np.inf
-                if bound:
-                    u = _U * (4 if cplx else 1)
-                    kk = max(kn, kd)
-                    g = kk * u / (1 - kk * u)
-                    rel[row] = g * (sn / np.abs(n) + sd / np.abs(d)) + (2 * u if cplx else u)
-                    rel[row][d == 0] = np.inf
+            y[row], r = _ratio_float(dr, P, bound, dens, key)
+            if bound:
+                rel[row] = r
         return (y, rel) if bound else y
-
-    def _float_points(self, points):
-        P = np.asarray(points)
-        if not (np.issubdtype(P.dtype, np.number) and not np.issubdtype(P.dtype, np.timedelta64)):
-            raise InputError(f"at_float takes real or complex numbers, got dtype {P.dtype}")
-        if P.ndim == 0:
-            P = P.reshape(1, 1)
-        if P.ndim == 1:
-            P = P.reshape(-1, 1) if self.p == 1 else P.reshape(1, -1)
-        if P.ndim != 2 or P.shape[1] != self.p:
-            raise InputError(f"points have {self.p} coordinates ({', '.join(self.params)}) per row, got shape "
-                             f"{np.shape(points)}")
-        P = P.astype(np.complex128 if np.iscomplexobj(P) else np.float64)
-        if not np.all(np.isfinite(P)):
-            raise InputError("at_float: the points must be finite")
-        return P
 
     def to_response(self, gen=None):
         """For p = 1: the :class:`~antires_sym.response.RationalResponse` in one variable (``gen``).
@@ -360,6 +356,53 @@ class MultiResponse:
             param=gen, Delta=_uni_poly(self.Delta, gen),
             g=Numerators(self.N, lambda k: _uni_poly(self.g(k + 1), gen)), lower=g0.lower,
             rank=self.ranks[0], formal_degree=self.ranks[0], labels=self.labels, description=self.description)
+
+
+def _float_points(points, params):
+    """``points`` as an (m, p) float64 or complex128 array, p = len(params), checked."""
+    p = len(params)
+    P = np.asarray(points)
+    if not (np.issubdtype(P.dtype, np.number) and not np.issubdtype(P.dtype, np.timedelta64)):
+        raise InputError(f"at_float takes real or complex numbers, got dtype {P.dtype}")
+    if P.ndim == 0:
+        P = P.reshape(1, 1)
+    if P.ndim == 1:
+        P = P.reshape(-1, 1) if p == 1 else P.reshape(1, -1)
+    if P.ndim != 2 or P.shape[1] != p:
+        raise InputError(f"points have {p} coordinates ({', '.join(params)}) per row, got shape "
+                         f"{np.shape(points)}")
+    P = P.astype(np.complex128 if np.iscomplexobj(P) else np.float64)
+    if not np.all(np.isfinite(P)):
+        raise InputError("at_float: the points must be finite")
+    return P
+
+
+def _ratio_float(dr, P, bound, dens=None, key=None):
+    """numerator / denominator of the :class:`DofMultiResponse` ``dr`` at the rows of P: (values, rel or None).
+
+    ``dens`` caches the evaluated denominator under ``key`` (DOF sharing Delta).
+    The error bound is derived in :meth:`MultiResponse.at_float`.
+    """
+    cplx = np.iscomplexobj(P)
+    m = P.shape[0]
+    if dr.identically_zero:
+        return np.zeros(m, dtype=complex if cplx else float), (np.zeros(m) if bound else None)
+    n, sn, kn, en = _eval_float(dr.numerator, P)
+    dens = {} if dens is None else dens
+    if key not in dens:
+        dens[key] = _eval_float(dr.denominator, P)
+    d, sd, kd, ed = dens[key]
+    rel = None
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        y = _times_power_of_two(n / d, en - ed)
+        y[d == 0] = np.inf
+        if bound:
+            u = _U * (4 if cplx else 1)
+            kk = max(kn, kd)
+            g = kk * u / (1 - kk * u)
+            rel = g * (sn / np.abs(n) + sd / np.abs(d)) + (2 * u if cplx else u)
+            rel[d == 0] = np.inf
+    return y, rel
 
 
 def _univariate(f):
