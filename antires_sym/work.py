@@ -46,8 +46,8 @@ from dataclasses import dataclass
 
 from .errors import InputError, WorkLimitError
 
-__all__ = ["Estimate", "Progress", "limits", "current_limits", "check", "start", "reporting", "REPORT_SECONDS",
-           "INTERVAL", "REFERENCE", "DEFAULT_MAX_MEGABYTES"]
+__all__ = ["Estimate", "Progress", "limits", "current_limits", "check", "start", "reporting", "deadline", "tick",
+           "REPORT_SECONDS", "INTERVAL", "REFERENCE", "DEFAULT_MAX_MEGABYTES"]
 
 REPORT_SECONDS = 3.0
 """Work estimated at or above this many seconds prints its estimate and its progress."""
@@ -252,3 +252,46 @@ def start(estimate, *, max_seconds=None, max_megabytes=None):
     """:func:`check` the estimate (refuse or report it) and return its :class:`Progress`."""
     check(estimate, max_seconds=max_seconds, max_megabytes=max_megabytes)
     return Progress(estimate)
+
+
+_DEADLINE = contextvars.ContextVar("antires_work_deadline", default=None)
+
+
+@contextlib.contextmanager
+def deadline(task):
+    """For work that has no estimate in advance: ``--max-seconds`` enforced while it runs.
+
+    Inside the block, :func:`tick` (called by the work between its steps)
+    raises :class:`~antires_sym.errors.WorkLimitError` once the CPU time
+    spent in the block exceeds the limit in force (:func:`current_limits`).
+    The work is then refused after the limit rather than before it: the check
+    is as fine as the steps (one exact gcd, one factorization).  Without a
+    limit, ticks cost one context-variable lookup.
+
+    Examples
+    --------
+    >>> with limits(max_seconds=1e-9), deadline("a long search"):  # doctest: +ELLIPSIS
+    ...     sum(range(10**5)) and tick()
+    Traceback (most recent call last):
+    ...
+    antires_sym.errors.WorkLimitError: a long search: stopped after ... s of CPU time, beyond the limit of 1e-09 s ...
+    """
+    sec = current_limits()[0]
+    token = _DEADLINE.set(None if math.isinf(sec) else (task, sec, time.process_time()))
+    try:
+        yield
+    finally:
+        _DEADLINE.reset(token)
+
+
+def tick():
+    """Between two steps of work under :func:`deadline`: raise if its limit is exceeded."""
+    d = _DEADLINE.get()
+    if d is None:
+        return
+    task, sec, t0 = d
+    spent = time.process_time() - t0
+    if spent > sec:
+        raise WorkLimitError(f"{task}: stopped after {spent:.3g} s of CPU time, beyond the limit of {sec:g} s "
+                             "(--max-seconds; this work has no estimate in advance, so the limit is checked "
+                             "while it runs)")

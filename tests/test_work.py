@@ -1,8 +1,12 @@
 """The long-work mechanism (antires_sym.work): limits refuse, estimates and progress are reported.
 
 Nothing here measures speed (benchmarks do that): the estimates' numbers are only
-compared with the limits, never with a clock.
+compared with the limits, never with a clock.  The deadline of work without an
+estimate (work.deadline) is checked against CPU time by design; its tests use work
+that takes several times its limit.
 """
+
+import time
 
 import pytest
 
@@ -114,3 +118,28 @@ def test_beta_long_appendant_estimated_and_refused(capsys):
     err = capsys.readouterr().err
     assert status == 2 and "Method 3 and the sensitivities with beam 29,30:37,38 (interior N = 258)" in err
     assert "above the limit of 1e-06 s" in err
+
+
+def test_deadline_ticks_refuse_after_the_limit_only_inside_the_block():
+    with work.limits(max_seconds=0.05):
+        with work.deadline("a loop without an estimate"):
+            work.tick()  # nothing spent yet
+            t0 = time.process_time()
+            with pytest.raises(WorkLimitError, match="a loop without an estimate: stopped after .* limit of 0.05 s"):
+                while time.process_time() - t0 < 5:
+                    sum(range(10**4))
+                    work.tick()
+        work.tick()  # outside the block: no deadline
+    with work.deadline("no limit in force"):
+        sum(range(10**5))
+        work.tick()
+
+
+def test_solve_elimination_stopped_by_max_seconds(capsys):
+    # a 3 x 3 system on the helicopter: about 2 s of exact elimination (the gcds over the eliminant's number
+    # fields), which has no estimate in advance: --max-seconds stops it while it runs, exit 2
+    argv = ["solve", "--group", "12", "--group", "14:mass", "--group", "19", "--target", "31", "--target", "27",
+            "--target", "37", "--omega", "60", "--dps", "15", "--max-seconds", "0.3"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "exact elimination of 3 equations in alpha1, alpha2, alpha3: stopped after" in err

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import flint
 
+from .. import work
 from ..errors import InputError, PrecisionError
 from . import numberfield as nf
 
@@ -224,6 +225,7 @@ def eliminate(equations, ctx, *, denominators=(), seed=0):
     while len(forms) < _FORMS:
         forms.append(tuple([1] + [rng.choice([-3, -2, -1, 1, 2, 3]) for _ in range(p - 1)]))
     for form in forms:
+        work.tick()
         Et = [_sheared(e, ctx, form) for e in E]
         Dt = [_sheared(d, ctx, form) for d in denominators]
         try:
@@ -287,6 +289,7 @@ def _triangular(E, Dens, ctx, rng):
             raise InputError("the two equations share a curve of solutions")
         out = []
         for q in _factors(S):
+            work.tick()
             G = nf.gcd(nf.from_mpoly(E[0], 0, 1, q), nf.from_mpoly(E[1], 0, 1, q), q)
             if not G:
                 raise InputError("both equations vanish on a whole line of the second parameter: the solutions "
@@ -304,6 +307,7 @@ def _triangular(E, Dens, ctx, rng):
         raise InputError("the equations share a curve of solutions")
     out = []
     for q in _factors(S):
+        work.tick()
         gcds = []
         for A, B, var in ((R12, R13, 1), (Q12, Q13, 2)):
             G = nf.gcd(nf.from_mpoly(A, 0, var, q), nf.from_mpoly(B, 0, var, q), q)

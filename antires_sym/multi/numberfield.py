@@ -32,6 +32,8 @@ Examples
 
 import flint
 
+from .. import work
+
 __all__ = ["trim", "gcd", "from_mpoly", "homogenized", "degree"]
 
 
@@ -89,6 +91,7 @@ def gcd(A, B, q):
         return _primitive(A) if A else []
     A, B = _primitive(A), _primitive(B)
     while B:
+        work.tick()
         R = _prem(A, B, q)
         A, B = B, (_primitive(R) if R else [])
     return A

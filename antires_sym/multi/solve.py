@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 import flint
 import mpmath
 
+from .. import work
 from ..errors import (
     InputError,
     NoSolutionError,
@@ -412,8 +413,12 @@ def _check_limit(system, limit):
 
 
 def _eliminate(system, ctx, dens, active, lagrange_system=False):
+    # no estimate of the elimination exists (its cost is the gcds over the eliminant's number fields): the
+    # --max-seconds limit is enforced while it runs, between its steps
+    what = "the critical-point equations" if lagrange_system else f"{len(system)} equations"
     try:
-        return elim.eliminate(system, ctx, denominators=dens)
+        with work.deadline(f"exact elimination of {what} in {', '.join(ctx.names())}"):
+            return elim.eliminate(system, ctx, denominators=dens)
     except elim.DependentEquationsError as d:
         i, j = d.pair
         if lagrange_system or max(i, j) >= len(active):
