@@ -35,7 +35,6 @@ from .errors import (
     WorkLimitError,
 )
 from .impedance import Receptance, impedance, receptance_matrix
-from .io import load_structure
 from .leverrier import faddeev_leverrier, resolvent
 from .model import Element, Structure
 from .models import helicopter
@@ -46,6 +45,17 @@ from .roots import Root, compare, isolate, near, refine
 from .sensitivity import Derivative, RootSensitivity, sensitivity
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name):
+    # the file readers (TOML, .npz, Matrix Market, Nastran, Abaqus, UFF) load on first use: most commands and
+    # sessions never read a file, and they are a tenth of the package's import time
+    if name in ("io", "load_structure"):
+        import importlib
+
+        io = importlib.import_module(".io", __name__)  # sets the attribute: no second call
+        return io if name == "io" else io.load_structure
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [
     "AntiresError",

@@ -42,3 +42,14 @@ def test_import_loads_no_heavy_library(code):
 def test_probe_sees_a_heavy_import():
     # the check itself can fail: a module that does import NumPy is reported
     assert _loaded("import antires_sym.sparse") == ["numpy", "scipy"]
+
+
+def test_file_readers_load_on_first_use():
+    probe = ("import sys, antires_sym\n"
+             "before = 'antires_sym.io' in sys.modules\n"
+             "from antires_sym import load_structure\n"
+             "print(before, load_structure.__module__, 'antires_sym.io' in sys.modules, "
+             "antires_sym.io.load_frf.__name__)")
+    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.split() == ["False", "antires_sym.io", "True", "load_frf"]
