@@ -302,12 +302,33 @@ def _poly(coeffs):
     return poly_from_coeffs(coeffs, alpha)
 
 
+_RANK_FACTORS = {}
+"""rref rows and pivots by the entries of D scaled to a leading 1 (a sweep or a search meets the same D,
+or a multiple of it -- a mass change is -w^2 M_e -- at every point); cleared when it holds 256."""
+
+
 def _rank_factor(D):
-    """Exact rank factorization D = C F: F the nonzero rows of rref(D), pivots."""
-    R, pivots = D.to_field().rref()
-    r = len(pivots)
-    F = R.extract(list(range(r)), list(range(D.shape[1])))
-    return F, tuple(pivots)
+    """Exact rank factorization D = C F: F the nonzero rows of rref(D), pivots.
+
+    rref(c D) = rref(D) for c != 0, so the result is kept by the entries of D
+    divided by its first nonzero one (a few microseconds for the small D of a
+    modification, against a millisecond for the rref).  Callers must not
+    modify the F returned (it is shared).
+    """
+    Df = D.to_field()
+    rows = Df.to_list()
+    lead = next((x for row in rows for x in row if x), None)
+    key = (D.shape, str(Df.domain),
+           None if lead is None else tuple(tuple(x / lead for x in row) for row in rows))
+    hit = _RANK_FACTORS.get(key)
+    if hit is None:
+        R, pivots = Df.rref()
+        r = len(pivots)
+        hit = (R.extract(list(range(r)), list(range(D.shape[1]))), tuple(pivots))
+        if len(_RANK_FACTORS) >= 256:
+            _RANK_FACTORS.clear()
+        _RANK_FACTORS[key] = hit
+    return hit
 
 
 @dataclass(frozen=True)
