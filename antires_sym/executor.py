@@ -52,6 +52,7 @@ import time
 import uuid
 from dataclasses import dataclass
 
+from . import work
 from ._optional import available, require
 from .errors import InputError
 
@@ -240,6 +241,7 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         try:
             for b in todo:
                 finished(b, fn(context, b.payload))
+                work.tick()  # --max-seconds for work without an estimate (work.deadline), kept batches kept
         except KeyboardInterrupt:
             raise Interrupted(report("serial", 0, True)) from None
         return report("serial", 0)
@@ -285,6 +287,7 @@ def _run_dask(fn, context, todo, workers, scheduler, finished, report, timeout):
                 result = fut.result()  # re-raises the task's exception
                 fut.release()
                 finished(b, result)
+                work.tick(wall=True)  # the workers spend the CPU time: the elapsed time is the measure here
         return report(mode, nworkers)
     except KeyboardInterrupt:
         raise Interrupted(report(mode, nworkers, True)) from None

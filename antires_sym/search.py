@@ -73,7 +73,7 @@ import mpmath
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from . import executor
+from . import executor, work
 from .appendant import _node_pairs, absorber, beam, beam_length, combine, point_mass, spring
 from .design import Design
 from .errors import (
@@ -1035,8 +1035,11 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         return SearchResult(rows, candidates, dofs, pts, report, dps, params)
 
     try:
-        report = executor.run(evaluate_batch, ctx, batches, workers=workers, scheduler=scheduler,
-                              on_result=on_result, progress=progress, skip=done, note=note)
+        # no estimate of a whole search exists (its cost varies with the candidates' ranks and roots):
+        # --max-seconds is enforced between batches; the batches finished are kept (--out, --resume)
+        with work.deadline(f"search of {len(candidates)} candidates in {len(batches)} batches"):
+            report = executor.run(evaluate_batch, ctx, batches, workers=workers, scheduler=scheduler,
+                                  on_result=on_result, progress=progress, skip=done, note=note)
     except executor.Interrupted as exc:
         exc.result = result(exc.report)
         raise

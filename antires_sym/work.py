@@ -277,21 +277,26 @@ def deadline(task):
     antires_sym.errors.WorkLimitError: a long search: stopped after ... s of CPU time, beyond the limit of 1e-09 s ...
     """
     sec = current_limits()[0]
-    token = _DEADLINE.set(None if math.isinf(sec) else (task, sec, time.process_time()))
+    token = _DEADLINE.set(None if math.isinf(sec) else (task, sec, time.process_time(), time.monotonic()))
     try:
         yield
     finally:
         _DEADLINE.reset(token)
 
 
-def tick():
-    """Between two steps of work under :func:`deadline`: raise if its limit is exceeded."""
+def tick(*, wall=False):
+    """Between two steps of work under :func:`deadline`: raise if its limit is exceeded.
+
+    The CPU time of this process is compared with the limit, or, with
+    ``wall=True``, the elapsed time (for work done by other processes, such
+    as Dask workers, while this one waits).
+    """
     d = _DEADLINE.get()
     if d is None:
         return
-    task, sec, t0 = d
-    spent = time.process_time() - t0
+    task, sec, t0, w0 = d
+    spent = (time.monotonic() - w0) if wall else (time.process_time() - t0)
     if spent > sec:
-        raise WorkLimitError(f"{task}: stopped after {spent:.3g} s of CPU time, beyond the limit of {sec:g} s "
-                             "(--max-seconds; this work has no estimate in advance, so the limit is checked "
-                             "while it runs)")
+        raise WorkLimitError(f"{task}: stopped after {spent:.3g} s of {'elapsed' if wall else 'CPU'} time, "
+                             f"beyond the limit of {sec:g} s (--max-seconds; this work has no estimate in "
+                             "advance, so the limit is checked while it runs)")

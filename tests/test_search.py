@@ -406,3 +406,21 @@ def test_search_and_sweep_on_an_external_scheduler(capsys):
     for key in ("results", "rows", "realizable", "candidates", "targets"):
         assert dask[key] == serial[key], key
     assert dask_sweep == serial_sweep
+
+
+def test_max_seconds_stops_a_search_between_batches_and_resume_finishes_it(capsys, tmp_path):
+    # a whole search has no estimate in advance: --max-seconds is enforced between batches (work.deadline);
+    # the batches finished stay in --out and --resume completes the run, equal to a run without a limit
+    out = str(tmp_path / "out")
+    args = ["search", "--model", EXAMPLE, "--dof", "5-7", "--max-size", "2", "--workers", "0", "--dps", "10",
+            "--batch-size", "1", "--margins", "float", "--json"]
+    assert main(args + ["--out", out, "--max-seconds", "1e-6"]) == 2
+    err = capsys.readouterr().err
+    assert "stopped after" in err and "of CPU time" in err and f"--resume {out}" in err
+    kept = os.listdir(os.path.join(out, "batches"))
+    assert len(kept) == 1  # the first batch, then the limit
+    assert main(args + ["--resume", out]) == 0
+    resumed = json.loads(capsys.readouterr().out)
+    assert main(args) == 0
+    fresh = json.loads(capsys.readouterr().out)
+    assert resumed["results"] == fresh["results"] and resumed["complete"]

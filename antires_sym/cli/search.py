@@ -5,7 +5,7 @@ import json
 import os
 import sys
 
-from ..errors import InputError, NoSolutionError, NotSupportedError
+from ..errors import InputError, NoSolutionError, NotSupportedError, WorkLimitError
 from ..fe import MASS_MODELS
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..rational import as_rational
@@ -194,6 +194,10 @@ def run(args):
         _report(args, s, exc.result, out)
         note(f"interrupted: {exc.report.done + exc.report.skipped} of {exc.report.total} batches finished"
              + (f", kept in {out} (continue with --resume {out})" if out else ""))
+        raise
+    except WorkLimitError:  # --max-seconds reached between batches: the finished ones are in --out
+        if out:
+            note(f"the batches finished are kept in {out} (continue with --resume {out})")
         raise
     _report(args, s, res, out)
     if not any(r.cls == "antiresonance" for r in res.rows):
