@@ -241,7 +241,7 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         try:
             for b in todo:
                 finished(b, fn(context, b.payload))
-                work.tick()  # --max-seconds for work without an estimate (work.deadline), kept batches kept
+                work.tick()  # --max-seconds under work.deadline: stops between batches, the finished ones kept
         except KeyboardInterrupt:
             raise Interrupted(report("serial", 0, True)) from None
         return report("serial", 0)
