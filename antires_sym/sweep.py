@@ -606,21 +606,13 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
     _check_dofs(structure, designs, dofs)
     pencil = view = None
     if ws and _route(route, structure, designs, len(ws)):
-        rows = sorted({k for k in dofs if k <= structure.N} | set(_needed(structure, designs, ws[0])))
-        cols = sorted(set(_needed(structure, designs, ws[0])))
-        pencil = _Pencil(structure.K, structure.M, structure.f, rows, cols, f"Z(w) of {structure.name}")
-        view = _Restricted(structure, rows)
+        pencil, view = _pencil_and_view(structure, structure.K, structure.M, structure.f, designs, dofs, ws[0])
     ctx = _Context("w", structure, None, None, tuple(designs), tuple(dofs), tuple(ws), dps, max_megabytes,
                    pencil, view)
 
     def describe(d):
         return f"{d.describe()} on {structure.name}"
-    try:
-        pts = _run(ctx, progress, workers, scheduler, batch_size, note)
-    except executor.Interrupted as exc:
-        exc.loci = _loci(exc.points, designs, dofs, "w", describe, None, dps)
-        raise
-    return _loci(pts, designs, dofs, "w", describe, None, dps)
+    return _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note)
 
 
 def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, progress=None, max_megabytes=None,
@@ -658,22 +650,32 @@ def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, pro
                 raise NotSupportedError("the pencil route needs K(Omega) = K0 + Omega^2 K2 with M and f fixed")
         else:
             A0, A1, f, s1 = parts
-            need = _needed(s1, designs, harmonic * Omegas[0])
-            rows, cols = sorted({k for k in dofs if k <= s1.N} | set(need)), sorted(set(need))
-            pencil = _Pencil(A0, A1, f, rows, cols, f"Z(w) of {s1.name}")
-            view = _Restricted(s1, rows)
+            pencil, view = _pencil_and_view(s1, A0, A1, f, designs, dofs, harmonic * Omegas[0])
     ctx = _Context("Omega", None, factory, harmonic, tuple(designs), tuple(dofs), tuple(Omegas), dps,
                    max_megabytes, pencil, view)
     name = first.name if first is not None else ""
 
     def describe(d):
         return f"{d.describe()} on {name} (w = {harmonic} Omega)"
+    return _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note)
+
+
+def _pencil_and_view(structure, A0, A1, f, designs, dofs, w0):
+    """The pencil of the entries a sweep needs (rows: the DOF asked for and those the designs touch) and
+    the restricted structure each point's host shows."""
+    need = set(_needed(structure, designs, w0))
+    rows = sorted({k for k in dofs if k <= structure.N} | need)
+    return _Pencil(A0, A1, f, rows, sorted(need), f"Z(w) of {structure.name}"), _Restricted(structure, rows)
+
+
+def _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note):
+    """Run the sweep's points and group them into loci (also those finished before a Ctrl-C)."""
     try:
         pts = _run(ctx, progress, workers, scheduler, batch_size, note)
     except executor.Interrupted as exc:
-        exc.loci = _loci(exc.points, designs, dofs, "Omega", describe, harmonic, dps)
+        exc.loci = _loci(exc.points, ctx.designs, ctx.dofs, ctx.variable, describe, ctx.harmonic, ctx.dps)
         raise
-    return _loci(pts, designs, dofs, "Omega", describe, harmonic, dps)
+    return _loci(pts, ctx.designs, ctx.dofs, ctx.variable, describe, ctx.harmonic, ctx.dps)
 
 
 def plot_locus(locus, *, ax=None, show_other=True, title=None, ylim="auto"):
