@@ -703,7 +703,8 @@ def offset(root, p0, dps):
             d = root.exact - q
             return mpmath.mpf(int(d.numerator)) / int(d.denominator)
     c = flint.fmpq(int(q.numerator), int(q.denominator))
-    work, r = max(root.dps, dps + 5), root
+    # the enclosure as it is first: Arb's balls are usually far tighter than the dps they were asked for
+    work, r = root.dps, root
     while work * 3.33 < _MAX_BITS:
         if work > r.dps:
             r = refine(root, work)
@@ -713,7 +714,7 @@ def offset(root, p0, dps):
                 man, exp = d.mid().man_exp()
                 with mpmath.workprec(max(int(man).bit_length(), int((dps + 10) * 3.33))):
                     return +mpmath.mpf((int(man), int(exp)))
-        work *= 2
+        work = dps + 5 if work < dps + 5 else work * 2
     raise PrecisionError(f"could not certify the distance of the root {root.text} to {q} to {dps} digits")
 
 
