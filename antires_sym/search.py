@@ -628,7 +628,9 @@ def _evaluate(ctx, point, s, host, guard, c, d):
 class _Margins:
     """The margin to the nearest natural frequency of the modified structure, per root of one candidate.
 
-    :meth:`antires_sym.spillover.Guard.margins` (``kind="certified"``) or
+    :meth:`antires_sym.spillover.Guard.margins` (``kind="certified"``, with
+    ``fast=True``: the eigenbasis checked by float64 bounds, Arb when they are
+    not tight) or
     :meth:`~antires_sym.spillover.Guard.float_margins` (``"float"``) on the
     candidate's pencil, built once; a root shared by several DOF (the same
     root of the same factor: symmetric DOF, or every fuselage DOF under a
@@ -643,8 +645,10 @@ class _Margins:
         """(margin %, nearest natural frequency rad/s) as text, 6 digits."""
         key = (repr(cr.root.factor), cr.root.text)
         if key not in self._done:
-            check = self.guard.margins if self.kind == "certified" else self.guard.float_margins
-            (m,) = check(self.pencil, [cr], [self.w]).margins
+            if self.kind == "certified":
+                (m,) = self.guard.margins(self.pencil, [cr], [self.w], fast=True).margins
+            else:
+                (m,) = self.guard.float_margins(self.pencil, [cr], [self.w]).margins
             near = m.nearest
             if self.kind == "certified":
                 pct = m.percent.str(6, radius=False) if m.percent.is_finite() else "inf"
@@ -967,8 +971,9 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         Digits of the roots, designed values and sensitivities.
     margins : {"certified", "float", "none"}
         The margin to the nearest natural frequency of each design
-        (:mod:`~antires_sym.spillover`): certified enclosures, the float fast
-        path (uncertified, ~10 x faster), or none.
+        (:mod:`~antires_sym.spillover`): certified enclosures
+        (``Guard.margins(fast=True)``), the float fast path (uncertified), or
+        none.
     batch_size : int
         Candidates per batch (one task, one host solve).
     workers, scheduler :

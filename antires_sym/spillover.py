@@ -70,7 +70,9 @@ Examples
 True
 """
 
+import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 import flint
 import mpmath
@@ -223,7 +225,7 @@ class Pencil:
                 for key, v in _sparse(src, rows).items():
                     dst[key] = dst.get(key, QQ(0)) + v
         self.N, self.terms, self._extra0 = N, tuple(terms), (K0, M0)
-        self._float = None
+        self._float = self._float_errors = None
         self._arb = {}
 
     def _appendant_rows(self, a, N):
@@ -261,6 +263,38 @@ class Pencil:
                 terms.append(tuple(pair))
             self._float = (K0, M0, tuple(terms))
         return self._float
+
+    def float_errors(self):
+        """Entrywise upper bounds of |exact - float| for the parts of :meth:`float_matrices`.
+
+        ``(E_K0, E_M0, ((E_dK_1, E_dM_1), ...))``, float64 arrays, each entry
+        >= the distance from the exact rational entry to the float64 one that
+        the float parts hold (computed exactly, rounded up); zero where both
+        are zero.  These are what :func:`_float_residuals` needs to bound
+        products with the exact matrices.
+        """
+        if self._float_errors is None:
+            K0f, M0f, terms = self._float_parts()
+            N, n = self.N, self.guard.structure.N
+            E0 = []
+            for which, (F, extra) in enumerate(zip((K0f, M0f), self._extra0)):
+                E = np.zeros((N, N))
+                E[:n, :n] = self.guard.float_errors()[which]
+                for (i, j) in extra:  # an appendant's fixed part adds to host entries: recomputed there
+                    host = self.guard.exact_lists()[which][i][j] if i < n and j < n else QQ(0)
+                    E[i, j] = _excess(host + extra[(i, j)], F[i, j])
+                E0.append(E)
+            Et = []
+            for (dK, dM), pair in zip(self.terms, terms):
+                errs = []
+                for d, F in zip((dK, dM), pair):
+                    E = np.zeros((N, N))
+                    for (i, j), v in d.items():
+                        E[i, j] = _excess(v, F[i, j])
+                    errs.append(E)
+                Et.append(tuple(errs))
+            self._float_errors = (E0[0], E0[1], tuple(Et))
+        return self._float_errors
 
     def float_matrices(self, values):
         """(K(p), M(p)) in float64 at float ``values``."""
@@ -512,7 +546,7 @@ class Guard:
                                     "(a quadratic eigenproblem) are not computed; the guard uses K and M")
         self.structure = structure
         self._lists = None
-        self._float = None
+        self._float = self._float_errors = None
 
     def exact_lists(self):
         """(K, M) of the host as lists of QQ rows."""
@@ -527,11 +561,25 @@ class Guard:
                                 for A in self.exact_lists())
         return self._float
 
+    def float_errors(self):
+        """Entrywise upper bounds of |K - float(K)| and |M - float(M)| (see :meth:`Pencil.float_errors`)."""
+        if self._float_errors is None:
+            out = []
+            for A, F in zip(self.exact_lists(), self.float_matrices()):
+                E = np.zeros(F.shape)
+                for i, row in enumerate(A):
+                    for j, v in enumerate(row):
+                        if v:
+                            E[i, j] = _excess(v, F[i, j])
+                out.append(E)
+            self._float_errors = tuple(out)
+        return self._float_errors
+
     def pencil(self, groups):
         """The :class:`Pencil` of the host with ``groups`` (Modification, Design or Appendant objects)."""
         return Pencil(self, groups)
 
-    def margins(self, groups, values, targets, *, band=None):
+    def margins(self, groups, values, targets, *, band=None, fast=False):
         """The certified spill-over check of one design.
 
         Parameters
@@ -549,6 +597,15 @@ class Guard:
         band : rational-like, optional
             Percent; :attr:`Spillover.rejected` says whether a natural
             frequency lies within +/- band % of a target.
+        fast : bool
+            Bound the residuals of the eigenbasis from float64 products
+            first (:func:`_float_residuals`), instead of Arb products: a few
+            times faster and still certified, but the enclosures are only
+            guaranteed tight (relative radius below 2^-23) for the margins and
+            the modes on either side of each target; far from them (the highest modes) they may be wider than the Arb
+            check's.  The Arb check is run when the float bounds are not
+            tight.  The margins, which only the modes near the targets
+            decide, are the same; ``antires search`` uses this.
 
         Returns
         -------
@@ -563,7 +620,7 @@ class Guard:
             definite (a mode with neither mass nor stiffness).
         """
         pencil = groups if isinstance(groups, Pencil) else self.pencil(groups)
-        return _certified(pencil, values, targets, band)
+        return _certified(pencil, values, targets, band, fast)
 
     def float_margins(self, groups, values, targets, *, band=None):
         """The same check in float64 only: uncertified (``certified=False``), faster."""
@@ -632,14 +689,18 @@ def _float(pencil, values, targets, band):
     return Spillover(tuple(values), _margins_of(modes, ws), band, certified=False, modes=modes)
 
 
-def _certified(pencil, values, targets, band):
+def _certified(pencil, values, targets, band, fast=False):
     ws, band = _targets(targets), _band(band)
     balls = pencil.values(values)
     tau = _tau(ws)
     K, M = pencil.float_matrices([float(b.mid()) for b in balls])
     theta, X = _eigh(M, K + float(tau) * M, pencil.guard.structure.name)
-    modes = _modes(pencil, balls, tau, theta, X, _PREC)
-    result = None if modes is None else _margins_of(modes, ws)
+    quick = _float_modes(pencil, balls, tau, theta, X, ws) if fast else None
+    if quick is not None:
+        modes, result = quick
+    else:
+        modes = _modes(pencil, balls, tau, theta, X, _PREC)
+        result = None if modes is None else _margins_of(modes, ws)
     for dps in _MP_DPS:
         if result is not None and (band is None or all(m.within(band) is not None for m in result)):
             break
@@ -700,7 +761,10 @@ def _norm_upper(E):
 
 
 def _modes(pencil, balls, tau, theta, X, prec):
-    """Every finite mode, ascending, with Weyl-Ostrowski enclosures; None when ||C - I|| >= 1."""
+    """Every finite mode, ascending, with Weyl-Ostrowski enclosures; None when ||C - I|| >= 1.
+
+    The residual norms f and g are enclosed in Arb (exact products at ``prec`` bits).
+    """
     with flint.ctx.workprec(prec):
         K, M = pencil.arb_matrices(balls, prec)
         t = _qarb(tau)
@@ -712,15 +776,161 @@ def _modes(pencil, balls, tau, theta, X, prec):
         if not f < 1:
             return None
         g = _norm_upper(Xt * M * Xa - _diag(th))
-        c = flint.arb(1 / (1 + f)).union(1 / (1 - f))  # Ostrowski's factor, [1/(1+f), 1/(1-f)]
-        lam = []
-        for v in reversed(th):  # descending theta = ascending lambda
-            e = c * (v + flint.arb(0, g.upper()))  # theta_i, enclosed
-            if not e > 0:  # theta may be 0 (a mode without mass: lambda unbounded) or < 0 (unstable)
-                break
-            lam.append(1 / e - t)
-        return tuple(Resonance(k + 1, l, l.nonnegative_part().sqrt() if not l < 0 else flint.arb.nan(), None)
-                     for k, l in enumerate(lam))
+        return _enclosed(th, f, g, t)
+
+
+def _float_modes(pencil, balls, tau, theta, X, ws):
+    """The modes and margins of :func:`_modes` with f and g bounded from float64 products.
+
+    ``(modes, margins)`` by :func:`_float_residuals`; None when the bounds
+    are not finite or not tight enough to report what the Arb check would:
+    every margin (percent) and the modes on either side of each target must
+    come out with a relative radius below :data:`_FLOAT_TIGHT` (their 6
+    printed digits need 1e-6).  The caller then runs the Arb check.
+    """
+    fg = _float_residuals(pencil, balls, tau, theta, X)
+    if fg is None or not fg[0] < _FLOAT_TIGHT:
+        return None
+    with flint.ctx.workprec(_PREC):
+        th = [flint.arb(float(v)) for v in theta]
+        modes = _enclosed(th, flint.arb(fg[0]), flint.arb(fg[1]), _qarb(tau))
+        result = _margins_of(modes, ws) if modes else None
+        if result is None:
+            return None
+        for m in result:
+            balls = [m.percent] + [r.omega for r in (m.below, m.above) if r is not None]
+            if not all(b.is_finite() and b.rad() < abs(b).lower() * _FLOAT_TIGHT for b in balls):
+                return None
+    return modes, result
+
+
+def _enclosed(th, f, g, t):
+    """Weyl-Ostrowski: theta_i in [1/(1+f), 1/(1-f)] [theta'_i - g, theta'_i + g], as modes (lambda, w)."""
+    c = flint.arb(1 / (1 + f)).union(1 / (1 - f))  # Ostrowski's factor, [1/(1+f), 1/(1-f)]
+    lam = []
+    for v in reversed(th):  # descending theta = ascending lambda
+        e = c * (v + flint.arb(0, g.upper()))  # theta_i, enclosed
+        if not e > 0:  # theta may be 0 (a mode without mass: lambda unbounded) or < 0 (unstable)
+            break
+        lam.append(1 / e - t)
+    return tuple(Resonance(k + 1, l, l.nonnegative_part().sqrt() if not l < 0 else flint.arb.nan(), None)
+                 for k, l in enumerate(lam))
+
+
+# -- the float64 bound of the residuals ------------------------------------------------------
+
+_U = 2.0 ** -53
+"""The unit roundoff of float64 (round to nearest)."""
+_TINY = 2.0 ** -1000
+"""An absolute term, far above what underflow can lose in one operation (2^-1074)."""
+_SAFE = 1 + 2.0 ** -40
+"""The rounding of the bounds' own arithmetic (chains of < 100 operations on nonnegative numbers, each
+within u = 2^-53 relatively, so < 2^-46 in all): every bound is multiplied by this."""
+_FLOAT_TIGHT = 2.0 ** -23
+"""The float-bounded check is used when its margins and the modes beside the targets come out with a
+relative radius below this (about 1.2e-7: their 6 printed digits need 1e-6); else the Arb check is run.
+On the helicopter f is about 7e-10, so that margins of 1 % and more are decided by the float check."""
+
+
+def _gamma(k):
+    """gamma_k = k u / (1 - k u) (Higham, *Accuracy and Stability of Numerical Algorithms*, Lemma 3.1)."""
+    return k * _U / (1 - k * _U)
+
+
+def _excess(q, f):
+    """A float64 >= |q - f| for a rational q and a float f: the exact difference, rounded up."""
+    if not math.isfinite(f):
+        return math.inf
+    d = abs(Fraction(int(q.numerator), int(q.denominator)) - Fraction(f))
+    x = float(d)
+    return math.nextafter(x, math.inf) if Fraction(x) < d else x
+
+
+def _up(x):
+    """A float64 >= the arb x (its upper end, rounded up)."""
+    hi = x.upper()
+    v = float(hi)
+    return math.nextafter(v, math.inf) if flint.arb(v) < hi else v
+
+
+def _fro(Z, k):
+    """A float64 >= ||Z||_F for the float64 matrix Z, whose entries are bounds or exact values.
+
+    The computed sqrt(sum z^2) of k entries errs by at most gamma_(k+2)
+    relatively, plus what underflowing squares lose (< k 2^-1074 in the sum).
+    """
+    return float(np.sqrt(np.sum(Z * Z))) * (1 + 2 * _gamma(k + 2)) + math.sqrt(k) * 2.0 ** -500
+
+
+def _float_residuals(pencil, balls, tau, theta, X):
+    """Upper bounds (f, g) of ||X^T A(p) X - I||_F and ||X^T M(p) X - diag(theta')||_F from float64 work.
+
+    For every p in ``balls``, A(p) = K(p) + tau M(p), with the exact K(p), M(p)
+    of the pencil.  Write P(p) = P0 + sum_i p_i P_i for K or M, P0f, P_if
+    their float64 parts with exact error bounds E0 >= |P0 - P0f|, E_i >=
+    |P_i - P_if| (:meth:`Pencil.float_errors`), a_i = float(mid p_i),
+    rho_i >= |p_i - a_i|, and Pf = fl(P0f + sum a_i P_if) as the solver had it.
+    Then entrywise
+
+        |P(p) - Pf| <= E0 + sum |a_i| E_i + sum rho_i (|P_if| + E_i)
+                       + gamma_2g (|P0f| + sum |a_i| |P_if|)   =: Delta_P,
+
+    and S = fl(X^T fl(Pf X)) (any order of summation, FMA or not; Higham
+    Eq. 3.5 for each of the two products of length N) satisfies
+
+        |X^T P(p) X - S| <= |X|^T (Delta_P + gamma_N (2 + gamma_N) |Pf|) |X|,
+
+    whose right side is computed in float64 and inflated by
+    (1 + 2 gamma_N)^2 (a product of nonnegative matrices is computed within
+    gamma_N relatively), plus an absolute 2^-1000 per entry against
+    underflow.  With S_K, S_M so bounded (B_K, B_M), tau_f = float(tau)
+    and C_f = fl(S_K + tau_f S_M - I), G_f = fl(S_M - diag(theta')):
+
+        f <= ||C_f|| + ||B_K|| + tau ||B_M|| + |tau - tau_f| ||S_M||
+             + gamma_3 (||S_K|| + tau_f ||S_M|| + sqrt(N)),
+        g <= (1 + 2u) ||G_f|| + ||B_M||,
+
+    Frobenius norms each rounded up (:func:`_fro`); the rounding of these
+    bounds' own arithmetic is covered by :data:`_SAFE`.  Unlike the Arb products this costs a few float64 matrix
+    products; the bounds are looser (about N u |X|^T |A| |X|: 1e-9 on the
+    helicopter, whose 10^10 lb/ft interface spring cancels in X^T K X), and
+    :func:`_float_modes` falls back to Arb when they are not tight.  None
+    when something is not finite.
+    """
+    K0f, M0f, terms = pencil._float_parts()
+    EK0, EM0, eterms = pencil.float_errors()
+    a = [float(b.mid()) for b in balls]
+    rho = [_up(abs(b - flint.arb(x))) for b, x in zip(balls, a)]
+    N, ng = pencil.N, len(balls)
+    ax = np.abs(X)
+    inflate = (1 + 2 * _gamma(N)) ** 2 * _SAFE
+    S, B = [], []
+    with np.errstate(all="ignore"):
+        for which, (P0f, E0) in enumerate(((K0f, EK0), (M0f, EM0))):
+            Pf, Q, D = P0f.copy(), np.abs(P0f), E0.copy()
+            for ai, ri, parts, errs in zip(a, rho, terms, eterms):
+                Pi, Ei = parts[which], errs[which]
+                Pf += ai * Pi  # as Pencil.float_matrices forms it
+                Q += abs(ai) * np.abs(Pi)
+                D += abs(ai) * Ei + ri * (np.abs(Pi) + Ei)
+            R = D + _gamma(2 * ng) * Q + _gamma(N) * (2 + _gamma(N)) * np.abs(Pf)
+            S.append(X.T @ (Pf @ X))
+            B.append((ax.T @ (R @ ax)) * inflate + _TINY * (1 + float(ax.sum())) ** 2)
+        SK, SM = S
+        BK, BM = B
+        tf = float(tau)
+        dtau = _excess(tau, tf)
+        I = np.eye(N)
+        Cf = SK + tf * SM - I
+        Gf = SM - np.diag(np.asarray(theta, dtype=float))
+        k = N * N
+        nSK, nSM = _fro(SK, k), _fro(SM, k)
+        f = (_fro(Cf, k) + _fro(BK, k) + (tf + dtau) * _fro(BM, k) + dtau * nSM
+             + _gamma(3) * (nSK + tf * nSM + math.sqrt(N))) * _SAFE
+        g = ((1 + 2 * _U) * _fro(Gf, k) + _fro(BM, k)) * _SAFE
+    if not (math.isfinite(f) and math.isfinite(g)):
+        return None
+    return f, g
 
 
 def _mp_eigenbasis(pencil, balls, tau, dps):

@@ -198,3 +198,113 @@ def test_coupled_structure_with_absorber_is_the_same_as_assembled(heli, guard):
     assert_modes_contain(sp, exact_omegas(s))
     m = sp.margins[0]
     assert m.percent.overlaps(abs(m.nearest.margin))
+
+
+# -- the fast check: residuals bounded from float64 products (Guard.margins(fast=True)) ----------
+
+def _fast_cases(heli):
+    b = beam(heli, (29, 30), (37, 38), 4, "3e7", 1)
+    mod = Modification((12, 19))
+    best = antiresonance(heli, mod, 31, w=60, dps=20).best()
+    return [
+        ([mod], ["-0.76"], [60, 120], heli.with_scaled((12, 19), "stiffness", "-0.76"), ()),
+        ([Modification((14,), "mass")], ["1/2"], [60], heli.with_scaled((14,), "mass", "1/2"), ()),
+        ([mod], [best], [60], heli.with_scaled((12, 19), "stiffness", best.text), ()),
+        ([Design(b)], ["3/2"], [60], heli, (b.scaled("3/2"),)),
+        ([Modification((12, 19)), point_mass(33, 2)], ["-1/2", "3/2"], [60],
+         heli.with_scaled((12, 19), "stiffness", "-1/2"), (point_mass(33, 2).scaled("3/2"),)),
+        ([absorber(31, 3600, 1)], ["1"], [60], heli, (absorber(31, 3600, 1),)),
+    ]
+
+
+def test_fast_check_encloses_the_exact_spectrum_without_arb_products(heli, guard, monkeypatch):
+    import antires_sym.spillover as spill
+
+    floats = 0
+    for groups, values, targets, s, apps in _fast_cases(heli):
+        slow = guard.margins(groups, values, targets)
+        arb = []
+        with monkeypatch.context() as m:
+            m.setattr(spill, "_modes", lambda *a, arb=arb, real=spill._modes: arb.append(1) or real(*a))
+            fast = guard.margins(groups, values, targets, fast=True)
+        assert fast.certified
+        # f is about 7e-10 on the helicopter: margins of 1 % and more are decided by the float bounds
+        if all(m.percent_float >= 1 for m in slow.margins):
+            assert not arb, (groups, [m.percent_float for m in slow.margins])
+        floats += not arb
+        exact = exact_omegas(s, apps)
+        assert len(fast.modes) == len(exact)
+        ws = [float(w) for w in targets]
+        for mode, ex in zip(fast.modes, exact):
+            assert mode.omega.overlaps(ex), (mode.mode, mode.omega, ex)
+            w = float(ex.mid())
+            if any(t / 3 < w < 3 * t for t in ws):  # near a target: as tight as a margin in % needs, and more
+                assert float(mode.omega.rad()) < 1e-8 * w
+        # the margins, which the modes near the targets decide, print the same
+        for a, b in zip(fast.margins, slow.margins):
+            assert a.percent.str(6, radius=False) == b.percent.str(6, radius=False)
+            assert (a.below and a.below.text, a.above and a.above.text) == \
+                   (b.below and b.below.text, b.above and b.above.text)
+            assert a.percent.overlaps(b.percent)
+    assert floats >= 4
+
+
+def test_fast_check_falls_back_to_arb_when_its_bounds_are_loose(heli, guard, monkeypatch):
+    import antires_sym.spillover as spill
+
+    calls = []
+    real = spill._modes
+    monkeypatch.setattr(spill, "_FLOAT_TIGHT", 0.0)  # no float bound is tight enough
+    monkeypatch.setattr(spill, "_modes", lambda *a: calls.append(1) or real(*a))
+    fast = guard.margins([Modification((12, 19))], ["-0.76"], [60], fast=True)
+    slow = guard.margins([Modification((12, 19))], ["-0.76"], [60])
+    assert calls and [repr(r) for r in fast.modes] == [repr(r) for r in slow.modes]
+
+
+@given(st_data=structures(min_n=2, max_n=5).flatmap(
+    lambda s: modifications(s).flatmap(lambda m: appendants(s).map(lambda a: (s, m, a)))))
+@examples(15)
+def test_float_residual_bounds_hold_exactly(st_data):
+    """f and g bound the exact residual norms, computed in rationals from the same X, theta."""
+    import numpy as np
+
+    import antires_sym.spillover as spill
+
+    s, mod, app = st_data
+    g = Guard(s)
+    pencil = g.pencil([mod, app])
+    values = ["1/3", "5/2"]
+    balls = pencil.values(values)
+    tau = spill._tau([QQ(1), QQ(2)])
+    K, M = pencil.float_matrices([float(b.mid()) for b in balls])
+    theta, X = spill._eigh(M, K + float(tau) * M, "test")
+    bounds = spill._float_residuals(pencil, balls, tau, theta, X)
+    assert bounds is not None
+    f, gb = bounds
+    # the exact pencil at the rational values, and X, theta as the exact rationals they are
+    Xq = flint.fmpq_mat([[flint.fmpq(*x.as_integer_ratio()) for x in row] for row in X.tolist()])
+    N = pencil.N
+
+    def exact(which):
+        host = g.exact_lists()[which]
+        rows = [[flint.fmpq(0)] * N for _ in range(N)]
+        for i, row in enumerate(host):
+            for j, v in enumerate(row):
+                rows[i][j] += flint.fmpq(int(v.numerator), int(v.denominator))
+        for (i, j), v in pencil._extra0[which].items():
+            rows[i][j] += flint.fmpq(int(v.numerator), int(v.denominator))
+        for p, term in zip(values, pencil.terms):
+            q = QQ(p)
+            for (i, j), v in term[which].items():
+                rows[i][j] += flint.fmpq(int((q * v).numerator), int((q * v).denominator))
+        return flint.fmpq_mat(rows)
+
+    Kq, Mq = exact(0), exact(1)
+    t = flint.fmpq(int(tau.numerator), int(tau.denominator))
+    C = Xq.transpose() * (Kq + Mq * t) * Xq
+    B = Xq.transpose() * Mq * Xq
+    fro_C = sum((C[i, j] - (i == j)) ** 2 for i in range(N) for j in range(N))
+    th = [flint.fmpq(*float(v).as_integer_ratio()) for v in np.asarray(theta)]
+    fro_B = sum((B[i, j] - (th[i] if i == j else 0)) ** 2 for i in range(N) for j in range(N))
+    assert flint.fmpq(*f.as_integer_ratio()) ** 2 >= fro_C
+    assert flint.fmpq(*gb.as_integer_ratio()) ** 2 >= fro_B
