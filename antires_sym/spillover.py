@@ -44,6 +44,14 @@ interface spring does to the rest of the spectrum.  When f >= 1 or a
 decision (a band edge) is not reached, X is recomputed in mpmath at more
 digits (Cholesky of A, then a symmetric eigensolver) and checked the same way.
 
+With ``fast=True`` (what ``antires search`` uses for its thousands of
+designs) f and g are first bounded without Arb: the products are done in
+float64 and their rounding errors bounded a priori (Higham's gamma_N bounds,
+the exact errors of the float64 parts; :func:`_float_residuals`).  These
+bounds are looser (about N u |X|^T |A| |X|, 7e-10 on the helicopter), so the
+Arb check is still run whenever the margins or the modes beside a target
+would come out with a relative radius above 2^-23.
+
 Float fast path (:meth:`Guard.float_margins`)
 ---------------------------------------------
 The same eigensolver alone, in float64: uncertified, labelled so
