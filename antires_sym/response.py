@@ -397,9 +397,19 @@ class DofResponse:
         # g = (g / c) c: factor the two parts (c is shared by many DOF, and its roots are cached)
         num, can = to_flint(self.numerator), to_flint(self.cancelled)
         fD = to_flint(self.Delta)
-        out = []
-        for r in isolate_factors(num.factor()[1] + can.factor()[1], dps, cache=self._cache):
-            if fD % r.factor == 0:
+        can_factors = None
+        if self._cache is not None:  # c is shared by most DOF: factored once
+            key = ("factors", repr(can))
+            can_factors = self._cache.get(key)
+        if can_factors is None:
+            can_factors = can.factor()[1]
+            if self._cache is not None:
+                self._cache[key] = can_factors
+        out, divides = [], {}
+        for r in isolate_factors(num.factor()[1] + can_factors, dps, cache=self._cache):
+            if id(r.factor) not in divides:  # the roots of one factor share it (and the answer)
+                divides[id(r.factor)] = (r.factor, fD % r.factor == 0)
+            if divides[id(r.factor)][1]:
                 out.append(ClassifiedRoot(r, "cancelled", False))
             elif r.is_real and compare(r, self.lower) > 0:
                 out.append(ClassifiedRoot(r, "antiresonance", True))

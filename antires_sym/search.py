@@ -716,7 +716,8 @@ class _BatchHost:
 
 
 def _fq(c):
-    return flint.fmpq(int(c.numerator), int(c.denominator))
+    """A QQ element as flint.fmpq (itself under SymPy's flint ground types)."""
+    return c if type(c) is flint.fmpq else flint.fmpq(int(c.numerator), int(c.denominator))
 
 
 def _arb_mat(A):
@@ -847,10 +848,12 @@ def _tighten(root, digits):
     """
     if not root.is_real:
         return None
-    q = flint.arb_poly([flint.arb(c) for c in root.factor.coeffs()])
-    dq = q.derivative()
     X = root.enclosure.real
     tol = flint.arb(10) ** (-digits)
+    if X.rad() < abs(X).lower() * tol:  # the usual case: Arb's ball is already that tight
+        return X
+    q = flint.arb_poly([flint.arb(c) for c in root.factor.coeffs()])
+    dq = q.derivative()
     for _ in range(64):
         if X.rad() < abs(X).lower() * tol:
             return X

@@ -103,7 +103,7 @@ _MP_DPS = (40, 80)
 
 def _qarb(q):
     """A QQ (or int) as an arb at the current precision."""
-    return flint.arb(flint.fmpq(int(q.numerator), int(q.denominator)))
+    return flint.arb(q if type(q) is flint.fmpq else flint.fmpq(int(q.numerator), int(q.denominator)))
 
 
 def _mpf_arb(x):
