@@ -28,6 +28,7 @@ from dataclasses import dataclass, replace
 
 import flint
 import mpmath
+from mpmath.libmp import from_man_exp
 from sympy import QQ, Poly
 from sympy.external.gmpy import GROUND_TYPES
 from sympy.polys.polyclasses import DMP, DUP_Flint
@@ -281,9 +282,7 @@ def _isolating_interval(real_ball, factor):
 def _upper(x):
     """An mpmath number >= the nonnegative arb x (Arb's upper bound is exact)."""
     man, exp = x.upper().mid().man_exp()
-    man, exp = int(man), int(exp)
-    with mpmath.workprec(max(53, man.bit_length() + 2)):  # exact: no rounding down
-        return +mpmath.mpf((man, exp))
+    return mpmath.mp.make_mpf(from_man_exp(int(man), int(exp)))  # exact: no rounding down
 
 
 def _fmt_rational(q, dps):
@@ -298,6 +297,32 @@ def _rel_ok(ball, dps):
     rad = ball.real.rad() + ball.imag.rad()
     mag = ball.abs_lower()
     return rad < mag * flint.arb(10) ** (-dps)
+
+
+def _separated(zp):
+    """True when Mahler's bound proves that no two roots of the squarefree zp agree to MAX_CLUSTER_BITS bits.
+
+    Mahler (1964): the least distance between two roots of a squarefree P of
+    degree d is at least sqrt(3 |disc P|) d^(-(d+2)/2) ||P||_2^(-(d-1)), and
+    every root is at most 1 + max |a_i| / |a_d| in modulus (Cauchy); their
+    ratio bounds the bits to which two roots agree relatively.  Integer bit
+    lengths only (each rounded the safe way), no floating point roots: for
+    most polynomials this settles :func:`_cluster_bits`'s question at once.
+    """
+    import math
+
+    d = zp.degree()
+    if d < 2:
+        return True
+    c = [int(x) for x in zp.coeffs()]
+    disc = int(zp.discriminant())
+    if disc == 0:
+        return False
+    log_root = 1 + max(0, max(abs(x).bit_length() for x in c[:-1]) - abs(c[-1]).bit_length() + 1)  # >= log2 R
+    log_norm = sum(x * x for x in c).bit_length() / 2                                     # >= log2 ||P||_2
+    log_sep = ((abs(disc).bit_length() - 1 + math.log2(3)) / 2 - (d + 2) / 2 * math.log2(d)
+               - (d - 1) * log_norm)                                                      # <= log2 sep
+    return log_root - log_sep < MAX_CLUSTER_BITS - 1
 
 
 def _cluster_bits(zp):
@@ -371,7 +396,7 @@ def _isolate_factor(q, dps):
     zp = q.numer()
     if zp.degree() >= _ESTIMATED_DEGREE:  # input can make this minutes or hours: estimated, limited
         work.check(isolation_estimate(zp.degree(), dps))
-    bits = _cluster_bits(zp)
+    bits = 0 if _separated(zp) else _cluster_bits(zp)
     if bits > MAX_CLUSTER_BITS:
         raise WorkLimitError(
             f"a factor of degree {zp.degree()} has roots that agree to about {int(bits / 3.32)} digits (estimated "
