@@ -258,8 +258,15 @@ def _connect(distributed, workers, scheduler, timeout):
         return client, None, f"scheduler {scheduler}"
     import logging
 
-    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=logging.ERROR)
+    import dask
+
+    # No dashboard is served, so the workers' statistical profiler (a sample of the running task's
+    # stack every 10 ms, taken on the worker's event loop under the GIL) would only slow the batches:
+    # 4-5 % of their wall time on this engine's deep SymPy stacks (benchmarks/bench_search.py).
+    # Each Nanny keeps the configuration it was made with (for the worker it starts or restarts).
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                           dashboard_address=None, silence_logs=logging.ERROR)
     try:
         client = distributed.Client(cluster, set_as_default=False)
     except BaseException:

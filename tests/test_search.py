@@ -166,6 +166,26 @@ def test_serial_equals_local_cluster(cantilever, margins):
     assert dask.rows == serial.rows and dask.to_csv() == serial.to_csv()
 
 
+def _worker_profiles(context, payload):
+    """Task: whether the Dask worker running it has its statistical profiler on."""
+    import dask
+
+    return dask.config.get("distributed.worker.profile.enabled")
+
+
+def test_embedded_cluster_workers_do_not_profile():
+    # the profiler samples the task's stack every 10 ms under the GIL, for a dashboard the embedded
+    # cluster does not serve; the setting stays the embedded cluster's (this process's is unchanged)
+    dask = pytest.importorskip("dask")
+    pytest.importorskip("distributed")
+    before = dask.config.get("distributed.worker.profile.enabled")
+    got = {}
+    executor.run(_worker_profiles, None, [executor.Batch("b0", 0)], workers=1,
+                 on_result=lambda b, r: got.update({b.key: r}))
+    assert got == {"b0": False}
+    assert dask.config.get("distributed.worker.profile.enabled") == before
+
+
 _KILLED = """
 import os, signal, sys
 sys.path.insert(0, {root!r})
