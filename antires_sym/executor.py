@@ -260,11 +260,17 @@ def _connect(distributed, workers, scheduler, timeout):
 
     import dask
 
-    # No dashboard is served, so the workers' statistical profiler (a sample of the running task's
-    # stack every 10 ms, taken on the worker's event loop under the GIL) would only slow the batches:
-    # 4-5 % of their wall time on this engine's deep SymPy stacks (benchmarks/bench_search.py).
+    # The workers share the cores with this process (scheduler, nannies, client): their background
+    # work only slows the batches, and no dashboard is served to show what it measures.  Off: the
+    # statistical profiler (the running task's stack sampled every 10 ms on the worker's event loop,
+    # under the GIL: 4-5 % of a batch's wall time on SymPy's deep stacks).  Rarer: the event-loop
+    # tick (20 ms -> 1 s; it still reports a loop blocked > 3 s) and the system monitor's samples
+    # (0.5 -> 5 s).  An idle 2-worker cluster then costs this process 2 % of a core instead of 4.4 %
+    # and each worker 1 % instead of 2.2 %.  The memory limits are watched as often as before.
     # Each Nanny keeps the configuration it was made with (for the worker it starts or restarts).
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    quiet = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+             "distributed.admin.system-monitor.interval": "5s"}
+    with dask.config.set(quiet):
         cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                            dashboard_address=None, silence_logs=logging.ERROR)
     try:

@@ -166,24 +166,28 @@ def test_serial_equals_local_cluster(cantilever, margins):
     assert dask.rows == serial.rows and dask.to_csv() == serial.to_csv()
 
 
-def _worker_profiles(context, payload):
-    """Task: whether the Dask worker running it has its statistical profiler on."""
+_QUIET_KEYS = ("distributed.worker.profile.enabled", "distributed.admin.tick.interval",
+               "distributed.admin.system-monitor.interval")
+
+
+def _worker_settings(context, payload):
+    """Task: the Dask worker's settings of its background work (profiler, tick, system monitor)."""
     import dask
 
-    return dask.config.get("distributed.worker.profile.enabled")
+    return tuple(dask.config.get(k) for k in _QUIET_KEYS)
 
 
-def test_embedded_cluster_workers_do_not_profile():
-    # the profiler samples the task's stack every 10 ms under the GIL, for a dashboard the embedded
-    # cluster does not serve; the setting stays the embedded cluster's (this process's is unchanged)
+def test_embedded_cluster_workers_run_quiet():
+    # the workers' statistical profiler (every 10 ms, under the GIL) is off and their tick and system
+    # monitor rarer, for a dashboard the embedded cluster does not serve; this process's settings stay
     dask = pytest.importorskip("dask")
     pytest.importorskip("distributed")
-    before = dask.config.get("distributed.worker.profile.enabled")
+    before = tuple(dask.config.get(k) for k in _QUIET_KEYS)
     got = {}
-    executor.run(_worker_profiles, None, [executor.Batch("b0", 0)], workers=1,
+    executor.run(_worker_settings, None, [executor.Batch("b0", 0)], workers=1,
                  on_result=lambda b, r: got.update({b.key: r}))
-    assert got == {"b0": False}
-    assert dask.config.get("distributed.worker.profile.enabled") == before
+    assert got == {"b0": (False, "1s", "5s")}
+    assert tuple(dask.config.get(k) for k in _QUIET_KEYS) == before
 
 
 _KILLED = """
