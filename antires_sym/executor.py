@@ -12,7 +12,8 @@ what they compute:
     closed here, or an existing cluster at ``scheduler="tcp://HOST:PORT"``).
     ``context`` (the model, the candidates, the options) is sent to each
     worker once (``Client.scatter(broadcast=True)``), each task carries only
-    its small payload.  Results come back as they finish
+    its small payload, and its result comes back pickled in one piece
+    (:func:`_pickled`).  Results come back as they finish
     (``distributed.as_completed``) and are handed to ``on_result(batch,
     result)`` in this process, in completion order; a progress callback sees
     batches done / total with an ETA.  Ctrl-C cancels the remaining tasks,
@@ -47,6 +48,7 @@ Examples
 import hashlib
 import json
 import os
+import pickle
 import sys
 import time
 import uuid
@@ -281,6 +283,22 @@ def _connect(distributed, workers, scheduler, timeout):
     return client, cluster, "local cluster"
 
 
+def _pickled(fn, context, payload):
+    """The Dask task: ``fn(context, payload)`` pickled into one bytes object, in the task's thread.
+
+    Dask sends a list result element by element (a batch of 2020 search rows: 2020 pickle
+    calls, 2022 frames, 34 ms), on the worker's event loop, under the GIL, while the next
+    batch runs there, and this process unpacks the 2022 frames.  One pickle here costs 3 ms,
+    and the bytes travel as one frame.
+
+    Examples
+    --------
+    >>> pickle.loads(_pickled(_sum, 10, (1, 2)))
+    13
+    """
+    return pickle.dumps(fn(context, payload), protocol=pickle.HIGHEST_PROTOCOL)
+
+
 def _run_dask(fn, context, todo, workers, scheduler, finished, report, timeout):
     distributed = require("distributed", "dask")
     client, cluster, mode = _connect(distributed, workers, scheduler, timeout)
@@ -293,11 +311,11 @@ def _run_dask(fn, context, todo, workers, scheduler, finished, report, timeout):
         if todo:
             ctx = client.scatter(context, broadcast=True, hash=False)
             tag = uuid.uuid4().hex[:8]
-            pending = {client.submit(fn, ctx, b.payload, key=f"antires-{tag}-{b.key}", pure=False): b
+            pending = {client.submit(_pickled, fn, ctx, b.payload, key=f"antires-{tag}-{b.key}", pure=False): b
                        for b in todo}
             for fut in distributed.as_completed(list(pending), loop=client.loop):
                 b = pending.pop(fut)
-                result = fut.result()  # re-raises the task's exception
+                result = pickle.loads(fut.result())  # re-raises the task's exception
                 fut.release()
                 finished(b, result)
                 work.tick(wall=True)  # the workers spend the CPU time: the elapsed time is the measure here

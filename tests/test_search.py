@@ -190,6 +190,24 @@ def test_embedded_cluster_workers_run_quiet():
     assert tuple(dask.config.get(k) for k in _QUIET_KEYS) == before
 
 
+def _halve_or_refuse(context, payload):
+    """Task: payload / 2, or an InputError for an odd payload."""
+    if payload % 2:
+        raise InputError(f"batch {payload} is odd")
+    return [payload // 2]
+
+
+def test_a_task_error_on_dask_is_raised_here():
+    # the task's result travels pickled in one piece (executor._pickled): its error must still arrive as raised
+    pytest.importorskip("distributed")
+    got = {}
+    executor.run(_halve_or_refuse, None, [executor.Batch("b4", 4)], workers=1,
+                 on_result=lambda b, r: got.update({b.key: r}))
+    assert got == {"b4": [2]}
+    with pytest.raises(InputError, match="batch 3 is odd"):
+        executor.run(_halve_or_refuse, None, [executor.Batch("b3", 3)], workers=1)
+
+
 _KILLED = """
 import os, signal, sys
 sys.path.insert(0, {root!r})
