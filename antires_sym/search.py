@@ -999,6 +999,14 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     ------
     antires_sym.executor.Interrupted
         On Ctrl-C; ``exc.result`` is the SearchResult of the finished batches.
+
+    Notes
+    -----
+    The margins' float work is one small generalized eigensolver per design
+    (LAPACK through SciPy).  A threaded BLAS makes it up to ~10 x slower on a
+    busy machine, so for serial searches from Python set
+    ``OMP_NUM_THREADS=1`` and ``OPENBLAS_NUM_THREADS=1`` before NumPy is
+    imported (``antires search`` does; Dask's workers have one thread each).
     """
     candidates = tuple(candidates)
     if not candidates:
