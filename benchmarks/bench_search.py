@@ -9,7 +9,8 @@ Search (the search's goal): every subset of size <= 2 of the helicopter's 21
 elements x each property it has (441 candidates: the hub spring has no mass)
 x the 22 fuselage DOF at w = 60, every root certified, designed values,
 certified dp/dw, margins; serially (``workers=0``), on a LocalCluster of 1 and
-of 2 workers, with each margin route (``certified`` / ``float`` / ``none``).
+of 2 workers, with certified margins (the default of ``antires search``),
+then with the float margins and none.
 Printed: CPU seconds of this process (serial rows: the whole work), wall
 seconds, candidates and designs (candidate x DOF) per second, the speed-up.
 The task overhead per batch is measured on empty batches: serial, and Dask's
@@ -89,7 +90,7 @@ def bench_search(quick):
           f"({len(cands) * len(dofs)} designs), dps 15")
     print(f"  {'margins':<10} {'executor':<18} {'CPU s':>7} {'wall s':>7} {'cand/s':>7} {'designs/s':>9} "
           f"{'speed-up':>8} {'load':>5}  rows / realizable")
-    runs = [("float", 0), ("float", 1), ("float", 2), ("none", 0), ("certified", 0), ("certified", 2)]
+    runs = [("certified", 0), ("certified", 1), ("certified", 2), ("float", 0), ("float", 2), ("none", 0)]
     base = {}
     for margins, workers in runs:
         res, cpu, wall, ld = timed(lambda m=margins, w=workers: search(s, cands, dofs, ws=[60], dps=15, margins=m,
