@@ -14,7 +14,8 @@ then with the float margins and none.
 Printed: CPU seconds of this process (serial rows: the whole work), wall
 seconds, candidates and designs (candidate x DOF) per second, the speed-up.
 The task overhead per batch is measured on empty batches: serial, and Dask's
-round trip per task on 1 and 2 workers.
+round trip per task on 1 and 2 workers; and the machine's own ceiling for two
+busy processes (a pure-Python workload alone and two at once, no Dask).
 
 Sweep (the sweep's goal): a 10,000-point frequency sweep of Method 1 (elements
 12 and 19, DOF 31, w = 50..70) by the pencil route (the host's receptance
@@ -57,6 +58,36 @@ def timed(fn):
 
 def _noop(ctx, payload):
     return payload
+
+
+def _spin(n):
+    """A fixed pure-Python workload; returns the wall seconds it took in its own process."""
+    t = time.perf_counter()
+    x = 0
+    for i in range(n):
+        x += i * i % 7
+    return time.perf_counter() - t
+
+
+def ceiling(n=15_000_000, repeat=5):
+    """What two busy processes get on this machine: 2 x (time alone) / (time side by side).
+
+    The same workload in one process, then in two at once (spawned like Dask's
+    workers), ``repeat`` times: (median, least, largest) ratio.  2.0 on two
+    whole cores; a VM whose host takes CPU away when both are busy gives less,
+    and no search scales better than this.
+    """
+    import multiprocessing
+    import statistics
+
+    ctx = multiprocessing.get_context("spawn")
+    ratios = []
+    with ctx.Pool(2) as pool:
+        for _ in range(repeat):
+            (alone,) = pool.map(_spin, [n], chunksize=1)
+            both = pool.map(_spin, [n, n], chunksize=1)
+            ratios.append(2 * alone / max(both))
+    return statistics.median(ratios), min(ratios), max(ratios)
 
 
 def overhead(n=200):
@@ -106,6 +137,9 @@ def bench_search(quick):
     ov = overhead(60 if quick else 200)
     print("task overhead per batch (empty batches): " +
           ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in ov.items()))
+    med, lo, hi = ceiling()
+    print(f"machine ceiling: two busy processes do {med:.2f}x the work of one (median of 5, {lo:.2f}-{hi:.2f}; "
+          f"pure Python, no Dask; 2.00x on two whole cores; load {load():.1f})")
 
 
 def bench_sweep(quick):
