@@ -233,7 +233,7 @@ class Pencil:
                 for key, v in _sparse(src, rows).items():
                     dst[key] = dst.get(key, QQ(0)) + v
         self.N, self.terms, self._extra0 = N, tuple(terms), (K0, M0)
-        self._float = self._float_errors = None
+        self._float = self._float_errors = self._stacks = None
         self._arb = {}
 
     def _appendant_rows(self, a, N):
@@ -303,6 +303,20 @@ class Pencil:
                 Et.append(tuple(errs))
             self._float_errors = (E0[0], E0[1], tuple(Et))
         return self._float_errors
+
+    def _float_stacks(self):
+        """The float parts and their errors with K and M stacked (shape (2, N, N)), for :func:`_float_residuals`.
+
+        ``(P0, |P0|, E0, ((P_i, |P_i|, E_i), ...))``.
+        """
+        if self._stacks is None:
+            K0f, M0f, terms = self._float_parts()
+            EK0, EM0, eterms = self.float_errors()
+            P0 = np.stack([K0f, M0f])
+            parts = tuple((P, np.abs(P), np.stack(e)) for P, e in
+                          ((np.stack(t), e) for t, e in zip(terms, eterms)))
+            self._stacks = (P0, np.abs(P0), np.stack([EK0, EM0]), parts)
+        return self._stacks
 
     def float_matrices(self, values):
         """(K(p), M(p)) in float64 at float ``values``."""
@@ -674,15 +688,18 @@ def _band(band):
 
 
 def _eigh(M, A, what):
-    import scipy.linalg
+    """theta (ascending) and X of M x = theta A x, X^T A X = I (LAPACK dsygvd; A must be positive definite)."""
+    from scipy.linalg import lapack
 
-    try:
-        return scipy.linalg.eigh(M, A)
-    except np.linalg.LinAlgError:
+    if not (np.isfinite(M).all() and np.isfinite(A).all()):
+        raise NotSupportedError(f"the matrices of {what} are not finite")
+    theta, X, info = lapack.dsygvd(M, A)  # what scipy.linalg.eigh(M, A) calls, without its checks
+    if info:  # > N: A not positive definite; 1..N: no convergence
         raise NotSupportedError(
             f"K + tau M of {what} is not positive definite: the modified structure has a mode with neither "
             "mass nor stiffness, or a negative stiffness; its natural frequencies are not a definite "
-            "eigenproblem") from None
+            "eigenproblem")
+    return theta, X
 
 
 def _float(pencil, values, targets, band):
@@ -905,25 +922,22 @@ def _float_residuals(pencil, balls, tau, theta, X):
     :func:`_float_modes` falls back to Arb when they are not tight.  None
     when something is not finite.
     """
-    K0f, M0f, terms = pencil._float_parts()
-    EK0, EM0, eterms = pencil.float_errors()
+    P0, absP0, E0, terms = pencil._float_stacks()
     a = [float(b.mid()) for b in balls]
     rho = [_up(abs(b - flint.arb(x))) for b, x in zip(balls, a)]
     N, ng = pencil.N, len(balls)
     ax = np.abs(X)
     inflate = (1 + 2 * _gamma(N)) ** 2 * _SAFE
-    S, B = [], []
     with np.errstate(all="ignore"):
-        for which, (P0f, E0) in enumerate(((K0f, EK0), (M0f, EM0))):
-            Pf, Q, D = P0f.copy(), np.abs(P0f), E0.copy()
-            for ai, ri, parts, errs in zip(a, rho, terms, eterms):
-                Pi, Ei = parts[which], errs[which]
-                Pf += ai * Pi  # as Pencil.float_matrices forms it
-                Q += abs(ai) * np.abs(Pi)
-                D += abs(ai) * Ei + ri * (np.abs(Pi) + Ei)
-            R = D + _gamma(2 * ng) * Q + _gamma(N) * (2 + _gamma(N)) * np.abs(Pf)
-            S.append(X.T @ (Pf @ X))
-            B.append((ax.T @ (R @ ax)) * inflate + _TINY * (1 + float(ax.sum())) ** 2)
+        # K and M side by side: index 0 of each stack is K, 1 is M
+        Pf, Q, D = P0.copy(), absP0.copy(), E0.copy()
+        for ai, ri, (Pi, absPi, Ei) in zip(a, rho, terms):
+            Pf += ai * Pi  # as Pencil.float_matrices forms it
+            Q += abs(ai) * absPi
+            D += abs(ai) * Ei + ri * (absPi + Ei)
+        R = D + _gamma(2 * ng) * Q + _gamma(N) * (2 + _gamma(N)) * np.abs(Pf)
+        S = X.T @ (Pf @ X)
+        B = (ax.T @ (R @ ax)) * inflate + _TINY * (1 + float(ax.sum())) ** 2
         SK, SM = S
         BK, BM = B
         tf = float(tau)
