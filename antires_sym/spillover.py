@@ -48,7 +48,7 @@ With ``fast=True`` (what ``antires search`` uses for its thousands of
 designs) f and g are first bounded without Arb: the products are done in
 float64 and their rounding errors bounded a priori (Higham's gamma_N bounds,
 the exact errors of the float64 parts; :func:`_float_residuals`).  These
-bounds are looser (about N u |X|^T |A| |X|, 7e-10 on the helicopter), so the
+bounds are looser (about N u |X|^T |A| |X|, 4e-10 on the helicopter), so the
 Arb check is still run whenever the margins or the modes beside a target
 would come out with a relative radius above 2^-23.
 
@@ -854,7 +854,7 @@ within u = 2^-53 relatively, so < 2^-46 in all): every bound is multiplied by th
 _FLOAT_TIGHT = 2.0 ** -23
 """The float-bounded check is used when its margins and the modes beside the targets come out with a
 relative radius below this (about 1.2e-7: their 6 printed digits need 1e-6); else the Arb check is run.
-On the helicopter f is about 7e-10, so that margins of 1 % and more are decided by the float check."""
+On the helicopter f is about 4e-10, so that margins of 1 % and more are decided by the float check."""
 
 
 def _gamma(k):
@@ -900,10 +900,11 @@ def _float_residuals(pencil, balls, tau, theta, X):
         |P(p) - Pf| <= E0 + sum |a_i| E_i + sum rho_i (|P_if| + E_i)
                        + gamma_2g (|P0f| + sum |a_i| |P_if|)   =: Delta_P,
 
-    and S = fl(X^T fl(Pf X)) (any order of summation, FMA or not; Higham
-    Eq. 3.5 for each of the two products of length N) satisfies
+    and S = fl(X^T Y), Y = fl(Pf X) (any order of summation, FMA or not;
+    Higham Eq. 3.5 for each of the two products of length N, the second
+    one's bound taken on the computed Y) satisfies
 
-        |X^T P(p) X - S| <= |X|^T (Delta_P + gamma_N (2 + gamma_N) |Pf|) |X|,
+        |X^T P(p) X - S| <= |X|^T (Delta_P + gamma_N |Pf|) |X| + gamma_N |X|^T |Y|,
 
     whose right side is computed in float64 and inflated by
     (1 + 2 gamma_N)^2 (a product of nonnegative matrices is computed within
@@ -917,7 +918,7 @@ def _float_residuals(pencil, balls, tau, theta, X):
 
     Frobenius norms each rounded up (:func:`_fro`); the rounding of these
     bounds' own arithmetic is covered by :data:`_SAFE`.  Unlike the Arb products this costs a few float64 matrix
-    products; the bounds are looser (about N u |X|^T |A| |X|: 1e-9 on the
+    products; the bounds are looser (about N u |X|^T |A| |X|: 4e-10 on the
     helicopter, whose 10^10 lb/ft interface spring cancels in X^T K X), and
     :func:`_float_modes` falls back to Arb when they are not tight.  None
     when something is not finite.
@@ -935,9 +936,10 @@ def _float_residuals(pencil, balls, tau, theta, X):
             Pf += ai * Pi  # as Pencil.float_matrices forms it
             Q += abs(ai) * absPi
             D += abs(ai) * Ei + ri * (absPi + Ei)
-        R = D + _gamma(2 * ng) * Q + _gamma(N) * (2 + _gamma(N)) * np.abs(Pf)
-        S = X.T @ (Pf @ X)
-        B = (ax.T @ (R @ ax)) * inflate + _TINY * (1 + float(ax.sum())) ** 2
+        R = D + _gamma(2 * ng) * Q + _gamma(N) * np.abs(Pf)
+        Y = Pf @ X
+        S = X.T @ Y
+        B = (ax.T @ (R @ ax) + _gamma(N) * (ax.T @ np.abs(Y))) * inflate + _TINY * (1 + float(ax.sum())) ** 2
         SK, SM = S
         BK, BM = B
         tf = float(tau)

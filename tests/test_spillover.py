@@ -228,7 +228,7 @@ def test_fast_check_encloses_the_exact_spectrum_without_arb_products(heli, guard
             m.setattr(spill, "_modes", lambda *a, arb=arb, real=spill._modes: arb.append(1) or real(*a))
             fast = guard.margins(groups, values, targets, fast=True)
         assert fast.certified
-        # f is about 7e-10 on the helicopter: margins of 1 % and more are decided by the float bounds
+        # f is about 4e-10 on the helicopter: margins of 1 % and more are decided by the float bounds
         if all(m.percent_float >= 1 for m in slow.margins):
             assert not arb, (groups, [m.percent_float for m in slow.margins])
         floats += not arb
