@@ -624,10 +624,11 @@ class Guard:
             first (:func:`_float_residuals`), instead of Arb products: a few
             times faster and still certified, but the enclosures are only
             guaranteed tight (relative radius below 2^-23) for the margins and
-            the modes on either side of each target; far from them (the highest modes) they may be wider than the Arb
-            check's.  The Arb check is run when the float bounds are not
-            tight.  The margins, which only the modes near the targets
-            decide, are the same; ``antires search`` uses this.
+            the modes on either side of each target; far from them (the
+            highest modes) they may be wider than the Arb check's.  The Arb
+            check is run when the float bounds are not tight.  The margins,
+            which only the modes near the targets decide, are the same;
+            ``antires search`` uses this.
 
         Returns
         -------
@@ -917,8 +918,8 @@ def _float_residuals(pencil, balls, tau, theta, X):
         g <= (1 + 2u) ||G_f|| + ||B_M||,
 
     Frobenius norms each rounded up (:func:`_fro`); the rounding of these
-    bounds' own arithmetic is covered by :data:`_SAFE`.  Unlike the Arb products this costs a few float64 matrix
-    products; the bounds are looser (about N u |X|^T |A| |X|: 4e-10 on the
+    bounds' own arithmetic is covered by :data:`_SAFE`.  Unlike the Arb
+    products this costs a few float64 matrix products; the bounds are looser (about N u |X|^T |A| |X|: 4e-10 on the
     helicopter, whose 10^10 lb/ft interface spring cancels in X^T K X), and
     :func:`_float_modes` falls back to Arb when they are not tight.  None
     when something is not finite.

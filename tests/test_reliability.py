@@ -187,13 +187,14 @@ def test_mahler_separation_settles_the_cluster_guard_only_when_it_proves_it():
 
     from antires_sym.roots import MAX_CLUSTER_BITS, _cluster_bits, _separated
 
-    for k in (10, 100, 290):  # roots 2 10^-k apart, about 3.32 k bits of agreement
+    for k in (10, 100, 290):  # roots 2 10^-k apart, about 3.32 k bits of agreement (< 1000)
         e = flint.fmpz(10) ** (2 * k)
         p = flint.fmpz_poly([e - 1, 2 * e, e])
-        if _separated(p):  # a proof: the estimate agrees that the roots are far apart enough
-            assert _cluster_bits(p) < MAX_CLUSTER_BITS
-    e = flint.fmpz(10) ** 700  # 10^-350 apart: 1160 bits > MAX_CLUSTER_BITS, never proved separated
-    assert not _separated(flint.fmpz_poly([e * e - 1, 2 * e * e, e * e]))
+        assert _separated(p)  # Mahler's bound is tight enough here to prove it ...
+        assert _cluster_bits(p) < MAX_CLUSTER_BITS  # ... and the estimate agrees
+    e = flint.fmpz(10) ** 700  # (x + 1)^2 = 10^-700: roots 2 10^-350 apart, ~1160 bits > MAX_CLUSTER_BITS
+    p = flint.fmpz_poly([e - 1, 2 * e, e])
+    assert not _separated(p) and _cluster_bits(p) > MAX_CLUSTER_BITS
     assert _separated(flint.fmpz_poly([-2, 0, 1])) and _separated(flint.fmpz_poly([1, 1]))
     # tiny roots (|r| < 1): the root bound is then 2, still an upper bound
     assert _separated(flint.fmpz_poly([1, 0, 10**6]))
