@@ -742,7 +742,7 @@ def assemble_coupled(structure, appendants):
         f=DomainMatrix(f, (total, 1), QQ),
         C=grow(structure.C, lambda a: a.C) if damped else None,
         labels=labels, elements=structure.elements,
-        name=f"{structure.name} + {', '.join(a.name for a in designs)}")
+        name=f"{structure.name} + {', '.join(a.name for a in designs)}", units=structure.units)
 
 
 def characteristic_polynomial(structure, appendants=()):

@@ -11,6 +11,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from .errors import InputError, UnknownDOFError, UnknownElementError
 from .rational import as_rational
+from .units import Units
 
 __all__ = ["Element", "Structure", "PROPERTIES"]
 
@@ -74,6 +75,9 @@ class Structure:
         The element table, for modifications that name elements.
     name : str
         A short description.
+    units : Units
+        The unit system of the numbers (:class:`~antires_sym.units.Units`; a system name is
+        accepted): ``"US"`` for the helicopter, ``"none"`` (no unit names printed) by default.
     """
 
     M: DomainMatrix
@@ -83,10 +87,12 @@ class Structure:
     labels: tuple = None
     elements: tuple = ()
     name: str = "structure"
+    units: Units = Units("none")
     _by_number: dict = field(default=None, init=False, repr=False, compare=False)
     _by_label: dict = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        object.__setattr__(self, "units", Units.of(self.units))
         N = self.M.shape[0]
         for name, A in (("M", self.M), ("K", self.K), ("C", self.C)):
             if A is None:

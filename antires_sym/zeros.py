@@ -1107,4 +1107,4 @@ def grounded(structure, dof):
     f = structure.f.extract(keep, [0])
     labels = tuple(structure.labels[i] for i in keep)
     return Structure(M=cut(structure.M), K=cut(structure.K), f=f, C=cut(structure.C), labels=labels,
-                     name=f"{structure.name} with DOF {dof} grounded")
+                     name=f"{structure.name} with DOF {dof} grounded", units=structure.units)

@@ -442,4 +442,4 @@ def with_modification_matrix(structure, D, number=None, *, where=None):
         raise InputError(f"{where}: element number {number} is already an element of {structure.name}")
     e = Element(number, tuple(d + 1 for d in touched), local, local, (), "matrix")
     return Structure(M=structure.M, K=structure.K, f=structure.f, C=structure.C, labels=structure.labels,
-                     elements=tuple(structure.elements) + (e,), name=structure.name)
+                     elements=tuple(structure.elements) + (e,), name=structure.name, units=structure.units)

@@ -121,4 +121,5 @@ def helicopter(Omega=PAPER_OMEGA, *, damping=False, rho="0.002377", lift_slope="
         labels=tuple(labels),
         elements=tuple(elements),
         name=f"44-DOF helicopter (Omega={Omega} rad/s{', rotor damping' if damping else ''})",
+        units="US",
     )

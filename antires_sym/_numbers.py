@@ -1,0 +1,101 @@
+"""Numbers for machines and people: one encoding of a real value, shared by ``to_dict()`` and ``--json``.
+
+:func:`number` gives ``{"value": <JSON number>, "text": <correctly rounded decimal>, "exact": "p/q"}``:
+``value`` is the nearest float64 (``None`` where the value is beyond the float range), ``text`` the
+value correctly rounded to ``dps`` significant digits (half to even), and ``exact`` is present only
+when the value is an exact rational.
+
+>>> from fractions import Fraction
+>>> number(Fraction(-3, 5), dps=5)
+{'value': -0.6, 'text': '-0.6', 'exact': '-3/5'}
+>>> number(Fraction(2, 3), dps=4, exact=False)
+{'value': 0.6666666666666666, 'text': '0.6667'}
+>>> import mpmath
+>>> number(mpmath.mpf(10) ** 400, dps=3)
+{'value': None, 'text': '1e+400'}
+>>> decimal_text(mpmath.mpf(2) / 3, 5), decimal_text(123456789, 3), decimal_text(2.5e-7, 15)
+('0.66667', '1.23e+08', '2.5e-07')
+>>> decimal_text(Fraction(1, 3), 3), decimal_text(0, 3), decimal_text(Fraction(-25, 10), 1)
+('0.333', '0', '-2')
+"""
+
+import decimal
+import math
+from fractions import Fraction
+
+__all__ = ["number", "decimal_text", "to_fraction"]
+
+
+def to_fraction(value):
+    """The exact value of a real number as a :class:`~fractions.Fraction`: int, float (its binary
+    value), Fraction, SymPy/flint rationals (anything with ``numerator`` and ``denominator``), and
+    mpmath ``mpf`` (its binary value).  ``None`` for NaN and infinities."""
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, bool):
+        return Fraction(int(value))
+    if isinstance(value, int):
+        return Fraction(value)
+    if isinstance(value, float):
+        return Fraction(value) if math.isfinite(value) else None
+    if hasattr(value, "numerator") and hasattr(value, "denominator"):
+        return Fraction(int(value.numerator), int(value.denominator))
+    man_exp = getattr(value, "man_exp", None)  # mpmath mpf
+    if man_exp is not None:
+        if not value.ae(value) or value in (value.context.inf, value.context.ninf):
+            return None
+        man, exp = man_exp
+        return Fraction(int(man)) * (Fraction(2) ** int(exp))
+    raise TypeError(f"not a real number: {value!r}")
+
+
+def decimal_text(value, dps):
+    """``value`` correctly rounded to ``dps`` significant digits (half to even), as decimal text; a
+    plain fixed-point form while the exponent is moderate, else scientific (``1e+400``); trailing zeros dropped, as
+    ``mpmath.nstr`` drops them."""
+    q = to_fraction(value)
+    if q is None:
+        return "nan" if value != value else ("inf" if value > 0 else "-inf")
+    if q == 0:
+        return "0"
+    ctx = decimal.Context(prec=dps, rounding=decimal.ROUND_HALF_EVEN, Emax=decimal.MAX_EMAX,
+                          Emin=decimal.MIN_EMIN)
+    d = ctx.divide(decimal.Decimal(q.numerator), decimal.Decimal(q.denominator))
+    exponent = d.adjusted()
+    if -5 <= exponent < max(dps, 1):
+        return _strip(format(d, "f"))
+    mant, _, e = format(d, "e").replace("E", "e").partition("e")
+    return f"{_strip(mant)}e{int(e) + 0:+03d}"
+
+
+def _strip(text):
+    # trailing zeros say nothing about precision here (dps does): printed as mpmath.nstr prints
+    return text.rstrip("0").rstrip(".") if "." in text else text
+
+
+def number(value, *, dps=15, exact=None):
+    """A real value for JSON: ``{"value": float or None, "text": str[, "exact": "p/q"]}``.
+
+    Parameters
+    ----------
+    value : int, float, Fraction, SymPy/flint rational or mpmath mpf
+    dps : int
+        Significant digits of ``text``.
+    exact : bool, optional
+        Include ``"exact"``; by default for rationals (int, Fraction, SymPy/flint) and not for
+        floats or mpmath numbers, whose exact binary value is rarely what is meant.
+    """
+    q = to_fraction(value)
+    if exact is None:
+        exact = not isinstance(value, float) and getattr(value, "man_exp", None) is None
+    if q is None:
+        out = {"value": None, "text": decimal_text(value, dps)}
+    else:
+        try:
+            f = float(q)
+        except OverflowError:
+            f = None
+        out = {"value": f, "text": decimal_text(q, dps)}
+        if exact:
+            out["exact"] = str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
+    return out
