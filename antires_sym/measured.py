@@ -639,6 +639,8 @@ def data_sensitivity(host, appendants, dof, *, beta=None, designed=0, dps=30):
     """
     from .appendant import _designs
 
+    if hasattr(host, "data_sensitivity"):  # a host whose data are not the entries themselves (a modal model)
+        return host.data_sensitivity(appendants, dof, beta=beta, designed=designed, dps=dps)
     apps = list(_designs(appendants))
     with mpmath.workdps(dps + 10):
         if beta is None:

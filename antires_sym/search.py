@@ -570,7 +570,8 @@ def evaluate_batch(ctx, payload):
     for d in designs:
         need.update(d.matrix(s, w)[0] if isinstance(d, Modification) else d.appendant.host_dofs)
     try:
-        host = _BatchHost(s, w, sorted(need), ctx.max_megabytes)
+        # a host without matrices (a modal model) builds its own batch host
+        host = getattr(s, "batch_host", lambda *a: _BatchHost(s, *a))(w, sorted(need), ctx.max_megabytes)
     except ResonanceError as exc:
         return [_noted(point, c, k, f"host resonance: {exc}") for c in cands for k in ctx.dofs]
     guard = Guard(s) if ctx.margins != "none" else None

@@ -493,6 +493,12 @@ def frf_options(p):
                         "interpolate linearly in frequency (default: refuse)")
     p.add_argument("--reciprocity", action="store_true",
                    help="--frf: use R[j, i] for a missing R[i, j] (a reciprocal structure)")
+    p.add_argument("--modes", default=None, metavar="FILE",
+                   help="a modal model as the host instead of a model: eigenvalues w_r^2 and mass-normalised "
+                        "shapes (.npz; UFF 55 .uff/.unv; Nastran OP2 .op2), optional modal damping and residual; "
+                        "R(w) = sum phi_r phi_r^T / (w_r^2 - w^2 + 2 i zeta_r w_r w) + R_res at the DOF the "
+                        "design touches, exact for the modes as given; --load the excited DOF (see "
+                        "antires_sym.modal)")
 
 
 def setup_host(args, columns=None, *, announce=True):
@@ -510,6 +516,8 @@ def setup_host(args, columns=None, *, announce=True):
     """
     from ..impedance import Receptance
 
+    if getattr(args, "modes", None) is not None:
+        return modes_host(args, columns)
     frf = getattr(args, "frf", None)
     if frf is None:
         w, Omega, s = setup(args, announce=announce)
@@ -536,6 +544,65 @@ def setup_host(args, columns=None, *, announce=True):
     return w, Omega, host.structure, host
 
 
+def modes_host(args, columns=None):
+    """(w, None, s, host) of --modes: the modal host (:class:`antires_sym.modal.ModalReceptance`).
+
+    Its DOF are every DOF of a small model (at most
+    :data:`antires_sym.modal.ALL_ROWS`), else the DOF the design touches:
+    the boundary (``columns(view)``, as for --frf), the load, and the DOF the
+    command names (--dof, --target, --dofs).  Method 1 (--elements,
+    --group), --locus and --band are refused by name.
+    """
+    from ..errors import UnknownDOFError
+    from ..io import load_modes
+    from ..modal import _METHOD1, ALL_ROWS
+
+    for opt in ("frf", "model"):
+        if getattr(args, opt, None) is not None:
+            raise InputError(f"give either --{opt} or --modes, not both")
+    if getattr(args, "elements", None) or any(opt == "--group" for opt, _ in getattr(args, "groups", None) or ()):
+        raise InputError(f"--modes: {_METHOD1}")
+    for opt, why in (("locus", "follows the design over a continuous range of w: give --target K@W"),
+                     ("band", "checks the natural frequencies of the modified structure, from M and K, which a "
+                              "modal model does not have")):
+        if getattr(args, opt, None) is not None:
+            raise InputError(f"--{opt} with --modes: it {why}")
+    if getattr(args, "rotor_speed", None) is not None:
+        raise InputError("--rotor-speed applies to the built-in helicopter; a modal model has no rotor")
+    model_only(args, "--allow-outside")
+    w = omega(args)
+    model = load_modes(args.modes, digits=args.digits, max_megabytes=getattr(args, "max_megabytes", None))
+    load = load_arg(args)
+    if not load:
+        raise InputError(f"--modes {args.modes}: give --load DOF[=F], the excited DOF of the design (DOF of the "
+                         f"model: {', '.join(model.labels[:8])}{', ...' if model.n_dof > 8 else ''})")
+    view = model.view()
+    apps = None if columns is not None else appendants_arg(view, args)
+    dofs = columns(view) if columns is not None else [h for a in apps for h in a.host_dofs]
+    named = [getattr(args, "dof", None)] + [t.partition("@")[0] for t in getattr(args, "target", None) or ()] + \
+        list(getattr(args, "dofs", None) or ())
+    extra = []
+    for t in named:
+        if t is None or not isinstance(t, str):
+            continue
+        try:
+            extra.append(view.dof_number(t.strip()))
+        except UnknownDOFError:
+            continue  # an interior DOF of an appendant, or a typo the command reports
+    labels = model.labels
+    rows = None
+    if model.n_dof > ALL_ROWS:
+        rows = list(dict.fromkeys([labels[d - 1] for d in dofs + extra] + [labels[model.index(d)] for d in load]))
+        t = str(getattr(args, "dof", None) or "").strip()
+        if t and t not in model._index and t.isdigit() and 1 <= int(t) <= model.n_dof:
+            t = args.dof = labels[int(t) - 1]  # the model's DOF number: its label names it on the host
+        if apps and t.isdigit() and len(rows) < int(t) <= len(rows) + len(apps[0].interior):
+            raise InputError(f"--dof {t}: on this host of {len(rows)} DOF (the DOF the design touches) {t} is also "
+                             f"an interior DOF of {apps[0].name}; give the model DOF labels that are not numbers")
+    host = model.host(w, load, rows=rows, columns=[labels[d - 1] for d in dofs])
+    return w, None, host.structure, host
+
+
 def measured(host):
     """True for a host of measured data (--frf)."""
     return hasattr(host, "data") and hasattr(host, "reciprocity")
@@ -543,9 +610,12 @@ def measured(host):
 
 def frf_json(host):
     """The --frf block of the JSON output: the data and how exact the design is."""
-    return {"file": host.data.name, "conversion": host.data.conversion, "exactness": host.summary(),
-            "reciprocity": host.reciprocity, "dofs": list(host.data.dofs),
-            "load": {k: str(v) for k, v in host.load.items()}}
+    out = {"file": host.data.name, "conversion": host.data.conversion, "exactness": host.summary(),
+           "reciprocity": host.reciprocity, "dofs": list(host.data.dofs),
+           "load": {k: str(v) for k, v in host.load.items()}}
+    if hasattr(host, "modal_json"):  # --modes: the host's DOF (not every DOF of the model) and the truncation
+        out.update(dofs=list(host.structure.labels), modes=host.modal_json())
+    return out
 
 
 def dof_json(s, host, dof):

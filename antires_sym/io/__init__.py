@@ -16,7 +16,8 @@
   ``<job>_MASS<n>.mtx`` pair, DOF labelled ``"node:dof"``
   (:mod:`~antires_sym.io.abaqus`).
 
-:func:`load_frf` reads measured receptances (UFF 58, :mod:`~antires_sym.io.uff`).
+:func:`load_frf` reads measured receptances (UFF 58, :mod:`~antires_sym.io.uff`); :func:`load_modes`
+reads modal models (``.npz``, UFF 55, Nastran OP2; :mod:`~antires_sym.io.modes`).
 
 Exactness
 ---------
@@ -69,6 +70,7 @@ import os
 from ..errors import InputError
 from .abaqus import from_abaqus, is_abaqus_name
 from .matrices import check_digits, float_to_rational, from_matrices, to_domain, with_modification_matrix
+from .modes import MODES_FORMATS, load_modes
 from .mtx import from_matrix_market, mmread
 from .nastran import from_dmig, from_op4
 from .npz import from_npz, read_npy, read_npz
@@ -77,7 +79,7 @@ from .uff import from_uff
 
 __all__ = ["load_structure", "load_frf", "FRF_FORMATS", "from_uff", "load_matrix", "model_format", "FORMATS",
            "from_toml", "from_npz", "from_matrix_market", "from_dmig", "from_op4", "from_abaqus", "from_matrices",
-           "with_modification_matrix", "float_to_rational"]
+           "with_modification_matrix", "float_to_rational", "load_modes", "MODES_FORMATS"]
 
 
 def load_matrix(path, digits=None, *, key="D"):
