@@ -133,8 +133,10 @@ class _Matrix:
     """A square matrix over the model's DOF, exact entries on demand: dense float array, sparse, or a vector
     (the diagonal).  ``inverse``: the entries are those of the exact inverse (a residual stiffness/mass)."""
 
-    def __init__(self, A, n, digits, where, inverse=False):
+    def __init__(self, A, n, digits, where, inverse=False, local=None):
         import numpy as np
+
+        self.local = local  # {model DOF (0-based): row of A} when A is over some DOF only
 
         sp = None
         try:
@@ -177,7 +179,11 @@ class _Matrix:
         return _exact(v, self.digits, f"{self.where}[{i}, {j}]")
 
     def entry(self, i, j):
-        """Exact entry (0-based) of the matrix, or of its inverse when ``inverse``."""
+        """Exact entry (0-based model DOF) of the matrix, or of its inverse when ``inverse``."""
+        if self.local is not None:
+            if i not in self.local or j not in self.local:
+                return QQ(0)
+            i, j = self.local[i], self.local[j]
         key = (min(i, j), max(i, j))
         if key in self._cache:
             return self._cache[key]
@@ -264,6 +270,9 @@ class ModalModel:
     residual_stiffness, residual_mass : array_like, optional
         K_R and M_R together (vectors: per DOF; matrices: inverted exactly):
         R_res = K_R^-1 - M_R^-1 / w^2.  Either pair member may be given alone.
+    residual_dofs : sequence of str, optional
+        The DOF (labels) the residual arrays are over, when not every DOF: an
+        FE code gives the residual flexibility at the connection DOF only.
     units : str
         The unit system's name (``antires_sym.units``), for messages.
     digits : int, optional
@@ -282,7 +291,7 @@ class ModalModel:
 
     def __init__(self, eigenvalues, shapes, *, labels=None, damping=None, residual_flexibility=None,
                  residual_stiffness=None, residual_mass=None, units="none", digits=None, name="modal model",
-                 conversion=None, mass=None, geometry=None, modal_mass=None):
+                 conversion=None, mass=None, geometry=None, modal_mass=None, residual_dofs=None):
         import numpy as np
 
         from .io.matrices import check_digits
@@ -345,12 +354,23 @@ class ModalModel:
             self.damping = None
         if residual_flexibility is not None and (residual_stiffness is not None or residual_mass is not None):
             raise InputError(f"{name}: give a residual flexibility or a residual stiffness and mass, not both")
+        local, nres = None, n
+        if residual_dofs is not None:
+            local = {}
+            for k, lab in enumerate(residual_dofs):
+                lab = str(lab).strip()
+                if lab not in index:
+                    raise UnknownDOFError(f"{name}: residual DOF {lab!r} is not a DOF of the shapes")
+                if index[lab] in local:
+                    raise InputError(f"{name}: residual DOF {lab!r} is given twice")
+                local[index[lab]] = k
+            nres = len(local)
         self._F = None if residual_flexibility is None else \
-            _Matrix(residual_flexibility, n, digits, f"{name}: residual_flexibility")
+            _Matrix(residual_flexibility, nres, digits, f"{name}: residual_flexibility", local=local)
         self._KR = None if residual_stiffness is None else \
-            _Matrix(residual_stiffness, n, digits, f"{name}: residual_stiffness", inverse=True)
+            _Matrix(residual_stiffness, nres, digits, f"{name}: residual_stiffness", inverse=True, local=local)
         self._MR = None if residual_mass is None else \
-            _Matrix(residual_mass, n, digits, f"{name}: residual_mass", inverse=True)
+            _Matrix(residual_mass, nres, digits, f"{name}: residual_mass", inverse=True, local=local)
         self.conversion = conversion or ("exact input" if exact_input else
                                          "binary doubles, exact" if digits is None else
                                          f"binary doubles rounded to {digits} digits")
@@ -599,7 +619,7 @@ class ModalModel:
                 "damping": None if not self.damped else [str(z) for z in self.damping],
                 "residual": self.residual,
                 "orthogonality": None if orth is None else f"{orth:.3g}",
-                "geometry_nodes": None if self.geometry is None else len(self.geometry),
+                "geometry_nodes": None if self.geometry is None else len(self.geometry.get("nodes", {})),
                 "natural_frequencies_rad_s": [mpmath.nstr(x, 10) for x in ws],
                 "labels": list(self.labels[:20]) + (["..."] if self.n_dof > 20 else [])}
 

@@ -22,8 +22,57 @@ def add_parser(subparsers):
     pm.add_argument("--range", nargs=2, default=None, metavar=("LO", "HI"),
                     help="only the natural frequencies in [LO, HI] rad/s")
     pm.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    pm.add_argument("--modes", default=None, metavar="FILE",
+                    help="describe a modal model instead (.npz, UFF 55, Nastran OP2): its modes, DOF, frequency "
+                         "range, damping, residual, units, and the orthogonality Phi^T M Phi = I when the file "
+                         "gives M")
     model_options(pm)
     pm.set_defaults(run=run)
+
+
+def run_modes(args):
+    """``antires model --modes FILE``: what was read."""
+    import mpmath
+
+    from ..errors import InputError
+    from ..io import load_modes
+
+    if args.model is not None:
+        raise InputError("give either --model or --modes, not both")
+    m = load_modes(args.modes, digits=args.digits, max_megabytes=args.max_megabytes)
+    d = m.to_dict()
+    with mpmath.workdps(30):
+        ws = [m.natural_frequency(r) for r in range(m.n_modes)]
+    lo, hi = (as_rational(x, "--range") for x in args.range) if args.range is not None else (None, None)
+    shown = [(r, x) for r, x in enumerate(ws) if (lo is None or x >= float(lo)) and (hi is None or x <= float(hi))]
+    if args.json:
+        d["labels"] = list(m.labels)
+        d["natural_frequencies_rad_s"] = [mpmath.nstr(x, args.dps) for _, x in shown]
+        print(json.dumps(d, indent=2))
+        return 0
+    print(f"{m.name}: modal model, {m.n_modes} modes at {m.n_dof} DOF ({m.conversion}); units: {m.units}")
+    print(f"  frequency range {d['frequency_range_rad_s'][0]} .. {d['frequency_range_rad_s'][1]} rad/s "
+          f"({d['frequency_range_hz'][0]} .. {d['frequency_range_hz'][1]} Hz)")
+    print(f"  damping: {'none (undamped modes)' if not m.damped else 'modal damping ratios zeta_r'}; "
+          f"residual: {m.residual}"
+          + ("" if m.modal_mass is None else "; modal masses given (shapes not mass-normalised)"))
+    orth = d["orthogonality"]
+    print("  orthogonality: " + (f"max |Phi^T M Phi - I| = {orth}" if orth is not None else
+                                 "not checked (the file gives no mass matrix M)"))
+    if m.geometry is not None:
+        print(f"  geometry: {len(m.geometry.get('nodes', {}))} nodes, {len(m.geometry.get('lines', []))} trace lines")
+    shown_labels = m.labels[:12]
+    print(f"  DOF: {', '.join(shown_labels)}{f', ... ({m.n_dof} in all)' if m.n_dof > 12 else ''}")
+    band = f" in [{args.range[0]}, {args.range[1]}] rad/s" if args.range else ""
+    print(f"  natural frequencies{band} (w_r = sqrt(lambda_r)), {args.dps} digits:")
+    print(f"    {'mode':>5}  {'w (rad/s)':<{args.dps + 8}} {'Hz':<{args.dps + 8}}" +
+          ("  zeta" if m.damped else ""))
+    for r, x in shown:
+        z = f"  {mpmath.nstr(mpmath.mpf(int(m.damping[r].numerator)) / int(m.damping[r].denominator), 6)}" \
+            if m.damped else ""
+        print(f"    {r + 1:>5}  {mpmath.nstr(x, args.dps):<{args.dps + 8}} "
+              f"{mpmath.nstr(x / (2 * mpmath.pi), args.dps):<{args.dps + 8}}{z}")
+    return 0
 
 
 def element_rows(s):
@@ -60,6 +109,8 @@ def run(args):
     from ..models.helicopter import helicopter
     from ..zeros import natural_frequencies
 
+    if args.modes is not None:
+        return run_modes(args)
     if args.model is not None:
         rotor_speed(args)  # refuses an explicit --rotor-speed: a --model file has no rotor
         s = model_file(args)

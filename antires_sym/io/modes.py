@@ -8,7 +8,8 @@ of the modal host (``--modes FILE``):
   ``shapes`` (n_dof x n_modes, mass-normalised), optional ``labels`` (one
   string per DOF), ``damping`` (modal damping ratios zeta_r),
   ``residual_flexibility`` (n_dof x n_dof, or its diagonal), or
-  ``residual_stiffness`` / ``residual_mass`` (per DOF, or matrices),
+  ``residual_stiffness`` / ``residual_mass`` (per DOF, or matrices), over
+  the DOF ``residual_dofs`` (labels) when given, else over every DOF,
   ``modal_mass`` (when the shapes are not mass-normalised), ``units`` (a unit
   system name: SI, US, none) and ``M`` (the mass matrix at these DOF, for the
   orthogonality check of ``antires model --modes``); read safely
@@ -62,7 +63,7 @@ MODES_FORMATS = {"npz": (".npz",), "uff": (".uff", ".unv", ".uf", ".55"), "op2":
 """Modal-model formats and their extensions."""
 
 NPZ_KEYS = ("eigenvalues", "shapes", "labels", "damping", "residual_flexibility", "residual_stiffness",
-            "residual_mass", "modal_mass", "units", "M")
+            "residual_mass", "residual_dofs", "modal_mass", "units", "M")
 
 
 def modes_format(path):
@@ -176,6 +177,8 @@ def from_modes_npz(path, digits=None, *, max_megabytes=None):
     for key in ("residual_flexibility", "residual_stiffness", "residual_mass"):
         if key in z:
             extra[key] = z[key]
+    if "residual_dofs" in z:
+        extra["residual_dofs"] = [str(x) for x in np.asarray(z["residual_dofs"]).ravel()]
     mass = z.get("M")
     return ModalModel(list(lam), shapes, labels=labels, units=units, digits=digits, name=name, mass=mass,
                       **extra)
