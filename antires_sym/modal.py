@@ -829,7 +829,7 @@ class ModalReceptance(MeasuredReceptance):
                 without = self._beta_without_residual(apps, designed, dof, q, dps)
             return ModalSensitivity(name, q, absolute, rel, counts["entries"],
                                     {k: g * scale for k, g in grads.items()}, counts, without,
-                                    self.truncation())
+                                    self.truncation(), self._last_gradient)
 
     def _modal_bound(self, grads, scale):
         m = self.model
@@ -868,6 +868,7 @@ class ModalReceptance(MeasuredReceptance):
         total += g_res
         counts = {"entries": len(grads), "eigenvalues": sum(1 for x in g_lam if x != 0),
                   "shape_entries": sum(1 for x in g_phi.values() if x != 0)}
+        self._last_gradient = {"eigenvalues": g_lam, "shapes": g_phi, "damping": g_zeta if m.damped else None}
         return total, counts
 
     def _beta_without_residual(self, apps, designed, dof, beta, dps):
@@ -877,10 +878,10 @@ class ModalReceptance(MeasuredReceptance):
             return None
         host = self.without_residual()
         a = design_appendant(host.structure, apps[0], dof, self.w, dps=min(dps, 30), receptance=host)
-        if not a.realizable:
+        real = [cr for cr in a.roots if cr.root.is_real]
+        if not real:
             return None
-        best = min(a.realizable, key=lambda cr: abs(cr.root.value - beta))
-        return best.root.value
+        return min(real, key=lambda cr: abs(cr.root.value - beta)).root.value
 
 
 @dataclass(frozen=True)
@@ -889,12 +890,16 @@ class ModalSensitivity(DataSensitivity):
 
     ``counts``: the receptance entries, eigenvalues and shape entries the
     quantity depends on; ``without_residual``: beta of the same design with
-    the residual term left out (None without a residual); ``truncation``.
+    the residual term left out (None without a residual); ``truncation``;
+    ``modal_gradient``: the derivatives with respect to the modal data.
     """
 
     counts: dict = None
     without_residual: object = None
     truncation: Truncation = None
+    modal_gradient: dict = None
+    """dq/dlambda_r (``"eigenvalues"``, per mode), dq/dphi_ir (``"shapes"``, {(0-based DOF, mode): value}),
+    dq/dzeta_r (``"damping"``, or None): mpmath numbers."""
 
     def residual_change(self):
         """Relative change of beta when the residual is left out, (beta_0 - beta) / beta; None without one."""
