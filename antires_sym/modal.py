@@ -1080,8 +1080,9 @@ def search(model, dofs, ws, load, *, at=None, kinds=("mass", "spring", "absorber
     targets = [model.labels[model.index(d)] for d in dofs]
     places = targets if at is None else [model.labels[model.index(d)] for d in at]
     cols = list(dict.fromkeys(places + targets))
-    host = model.host(ws[0], load, rows=list(dict.fromkeys(cols + [model.labels[model.index(d)] for d in load])),
-                      columns=cols)
+    rows = None if model.n_dof <= ALL_ROWS else \
+        list(dict.fromkeys(cols + [model.labels[model.index(d)] for d in load]))
+    host = model.host(ws[0], load, rows=rows, columns=cols)
     view = host.structure
     cands = modal_candidates(view, kinds, [view.dof_number(p) for p in places], bases)
     res = _search(view, cands, [view.dof_number(t) for t in targets], ws, dps=dps, margins="none", **kwargs)

@@ -345,7 +345,8 @@ def shown_dofs(args, s):
     """DOF of the per-DOF panels: the fuselage for the built-in helicopter, else every DOF."""
     from ..models.helicopter import FUSELAGE_DOFS
 
-    if getattr(args, "model", None) is None and getattr(args, "frf", None) is None:
+    if getattr(args, "model", None) is None and getattr(args, "frf", None) is None \
+            and getattr(args, "modes", None) is None:
         return FUSELAGE_DOFS
     return tuple(range(1, s.N + 1))
 
