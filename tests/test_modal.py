@@ -377,10 +377,31 @@ def test_model_refusals():
 
 # -- the command line ---------------------------------------------------------------------------
 
-def _cli(*args, cwd=None):
+class _Run:
+    def __init__(self, returncode, stdout, stderr):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+def _cli(*args):
+    """``antires ARGS`` in this process (main returns the exit status, prints as the console script)."""
+    import contextlib
+    import io
+
+    from antires_sym.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(list(args))
+    return _Run(code, out.getvalue(), err.getvalue())
+
+
+def test_console_script_takes_modes(tmp_path):
+    p = tmp_path / "one.npz"
+    np.savez(p, eigenvalues=[100.0], shapes=[[1.0]], labels=["1:3"])
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    return subprocess.run([sys.executable, "-m", "antires_sym", *args], capture_output=True, text=True, env=env,
-                          cwd=cwd, timeout=300)
+    r = subprocess.run([sys.executable, "-m", "antires_sym", "model", "--modes", str(p)], capture_output=True,
+                       text=True, env=env, timeout=300)
+    assert r.returncode == 0 and "1 modes at 1 DOF" in r.stdout
 
 
 @pytest.fixture()
