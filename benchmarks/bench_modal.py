@@ -146,7 +146,7 @@ def run(nx=400, ny=250, n_modes=200, w=2000, out=None, search_places=6, log=prin
 
     # -- from the modes file to certified designs ---------------------------------------------
     designs = {"spring": spring(1, "1e5"), "point mass": point_mass(1, "0.5"),
-               "absorber": absorber(1, "2e6", "0.5")}  # placed on each host's DOF by _on
+               "absorber": absorber(1, "3e6", "0.5")}  # placed on each host's DOF by _on
     t0 = time.perf_counter()
     model = load_modes(path)
     t["load"] = time.perf_counter() - t0
