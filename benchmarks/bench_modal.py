@@ -139,6 +139,7 @@ def run(nx=400, ny=250, n_modes=200, w=2000, out=None, search_places=6, log=prin
              residual_dofs=np.array(touched), units="SI")
     t["write"] = time.perf_counter() - t0
     res["file_MB"] = os.path.getsize(path) / 1e6
+    res["labels"] = {"load": load, "target": target, "target2": target2, "places": places}
     res["w_max"] = float(np.sqrt(lam[-1]))
     log(f"plate {nx} x {ny} = {nx * ny} DOF, h = {h * 1e3:.2f} mm; {n_modes} modes "
         f"{np.sqrt(lam[0]):.4g} .. {np.sqrt(lam[-1]):.4g} rad/s; w = {w} rad/s = "
@@ -227,9 +228,10 @@ def main(argv=None):
     p.add_argument("--ny", type=int, default=250)
     p.add_argument("--modes", type=int, default=200)
     p.add_argument("--omega", type=float, default=2000)
+    p.add_argument("--out", default=None, metavar="FILE.npz", help="keep the modes file there (default: a temporary one)")
     args = p.parse_args(argv)
     load0 = os.getloadavg()
-    res = run(args.nx, args.ny, args.modes, args.omega)
+    res = run(args.nx, args.ny, args.modes, args.omega, out=args.out, log=lambda *a: print(*a, flush=True))
     load1 = os.getloadavg()
     print(f"\nload average (1, 5, 15 min) before {', '.join(f'{x:.2f}' for x in load0)}; after "
           f"{', '.join(f'{x:.2f}' for x in load1)} on {os.cpu_count()} cores shared with other engineers")
@@ -243,7 +245,8 @@ def main(argv=None):
         print(f"  {'':<11} float full: {', '.join(f'{x:.10g}' for x in b['float_full']) or '-'}; rel. diff "
               f"{', '.join(f'{x:.2g}' for x in b['rel_diff'] if x is not None) or '-'}; without residual "
               f"{b['without_residual']}; sensitivity {b['sensitivity']}")
-    print(f"\nsolve: {res['solve']}")
+    print(f"\nDOF: {res['labels']}")
+    print(f"solve: {res['solve']}")
     print(f"search: {res['search']}")
     return 0
 
