@@ -559,6 +559,61 @@ class ModalModel:
         """The DOF of the whole model as a host's ``structure`` (resolves DOF numbers and labels)."""
         return ModalDOFs(self.at(1), self.labels, False, [])
 
+    # -- frequency as the unknown (antires_sym.zeros) ---------------------------------------------
+
+    def response(self, dof, load=None, *, input=None):
+        """x_k(lambda), lambda = w^2, as an exact rational function: a :class:`antires_sym.zeros.FrequencyResponse`.
+
+        Undamped modes: x_k = sum_r phi_kr (phi_r^T f) / (m_r (lambda_r - lambda)) + R_res[k, :] f, with
+        R_res = F + K_R^-1 - M_R^-1 / lambda, put over the common denominator prod_r (lambda_r - lambda)
+        (times lambda with a residual mass) and cancelled by the exact gcd, so that ``spectrum()`` gives
+        the certified antiresonance and natural frequencies of the modal model as given.  ``load``
+        (``{dof: force}``) or ``input`` (a unit force at that DOF, the transfer receptance R[k, input]).
+        """
+        import flint
+
+        from .appendant import lam as lam_
+        from .zeros import FrequencyResponse, _cancel
+
+        if self.damped:
+            raise NotSupportedError(f"{self.name}: the frequency response of damped modes is complex; "
+                                    "antires_sym.zeros takes the undamped modes (give damping=None)")
+        if (load is None) == (input is None):
+            raise InputError("give the load ({dof: force}) or input (a DOF), one of them")
+        k = self.index(dof)
+        f = {self.index(input): QQ(1)} if input is not None else \
+            {self.index(d): as_rational(v, f"load on DOF {d}") for d, v in load.items()}
+        pk = self.phi(k)
+        c = []
+        for r in range(self.n_modes):
+            mr = self.modal_mass[r] if self.modal_mass is not None else QQ(1)
+            c.append(pk[r] * sum((self.phi(i)[r] * v for i, v in f.items()), QQ(0)) / mr)
+
+        def fq(q):
+            return flint.fmpq(int(q.numerator), int(q.denominator))
+
+        x = flint.fmpq_poly([0, 1])
+        # sum_r c_r / (lambda_r - lambda) as N / D, by halves (balanced products: no quadratic growth)
+        def split(lo, hi):
+            if hi - lo == 1:
+                return flint.fmpq_poly([fq(c[lo])]), flint.fmpq_poly([fq(self.eigenvalues[lo])]) - x
+            mid = (lo + hi) // 2
+            (n1, d1), (n2, d2) = split(lo, mid), split(mid, hi)
+            return n1 * d2 + n2 * d1, d1 * d2
+        N, D = split(0, self.n_modes)
+        res_f = sum(((self._F.entry(k, i) if self._F is not None else 0) +
+                     (self._KR.entry(k, i) if self._KR is not None else 0)) * v for i, v in f.items()) \
+            if self.residual != "none" else QQ(0)
+        N = N + fq(QQ(res_f)) * D
+        if self._MR is not None:  # - M_R^-1 f / lambda: multiply through by lambda
+            g = sum((self._MR.entry(k, i) * v for i, v in f.items()), QQ(0))
+            N, D = N * x - fq(g) * D, D * x
+        lc = D.leading_coefficient()
+        Nk, Delta = N / lc, D / lc
+        view = ModalDOFs(self.at(1), self.labels, False, [])
+        return FrequencyResponse(k + 1, None if input is None else self.index(input) + 1,
+                                 *_cancel(Nk, Delta, lam_), view, None)
+
     # -- exact full models (for tests and small examples) -------------------------------------
 
     def _exact_matrix(self):

@@ -474,3 +474,28 @@ def test_large_modal_host_holds_only_the_dofs_the_design_touches(tmp_path):
     host = m.host(25, {"300:3": 1}, rows=["7:3", "250:3", "300:3"], columns=["7:3"])
     a = design_appendant(host.structure, spring(1, 1000), 2, 25, dps=30, receptance=host)
     assert [x["value"] for x in out["roots"]] == [cr.text for cr in a.roots]
+
+
+# -- frequency as the unknown (zeros) -----------------------------------------------------------
+
+@pytest.mark.parametrize("dof", [1, 2, 3, 4])
+def test_every_mode_kept_gives_the_full_models_frequency_response(dof):
+    from antires_sym.zeros import response
+
+    a, b = modal().response(str(dof), {"3": 1}), response(full_structure(), dof)
+    assert (a.numerator, a.denominator, a.cancelled) == (b.numerator, b.denominator, b.cancelled)
+    t = modal().response(str(dof), input="2")
+    assert t.numerator * response(full_structure(), dof, input=2).denominator == \
+        response(full_structure(), dof, input=2).numerator * t.denominator
+
+
+def test_truncated_frequency_response_with_residuals_matches_the_host():
+    m = ModalModel(LAM[:3], [row[:3] for row in PHI], residual_stiffness=["1000", "2000", "3000", "4000"],
+                   residual_mass=["5", "6", "7", "8"])
+    x = m.response("2", {"3": 1})
+    for w in (7, 25, "45/2"):
+        assert x.at(w) == m.host(w, {"3": 1}).response().to_list()[1][0]
+    sp = x.spectrum(dps=12, lo=0, hi=100)
+    assert [p.w for p in sp.poles][:3] == ["10.0000000000", "20.0000000000", "30.0000000000"]
+    with pytest.raises(NotSupportedError, match="damped"):
+        modal(damping=ZETA).response("2", {"3": 1})
