@@ -228,7 +228,8 @@ def main(argv=None):
     p.add_argument("--ny", type=int, default=250)
     p.add_argument("--modes", type=int, default=200)
     p.add_argument("--omega", type=float, default=2000)
-    p.add_argument("--out", default=None, metavar="FILE.npz", help="keep the modes file there (default: a temporary one)")
+    p.add_argument("--out", default=None, metavar="FILE.npz",
+                   help="keep the modes file there (default: a temporary one)")
     args = p.parse_args(argv)
     load0 = os.getloadavg()
     res = run(args.nx, args.ny, args.modes, args.omega, out=args.out, log=lambda *a: print(*a, flush=True))
