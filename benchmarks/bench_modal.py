@@ -28,6 +28,7 @@ average (``os.getloadavg``) is printed beside the figures.
 """
 
 import argparse
+import contextlib
 import os
 import sys
 import tempfile
@@ -95,12 +96,17 @@ class _Dofs:
         return d - 1
 
 
-def float_beta(K, M, f, w, appendant, k):
-    """The real roots of g_k(beta) on the float sparse path (full model, one sparse LU of Z(w))."""
-    from antires_sym.sparse import SparseModel, SparseReceptance, design_response
+def float_host(K, M, f, w):
+    """The float sparse host of the full model at w: one sparse LU of Z(w) (:mod:`antires_sym.sparse`)."""
+    from antires_sym.sparse import SparseModel, SparseReceptance
 
-    model = SparseModel(_Dofs(K.shape[0]), M, K, None, f)
-    rc = SparseReceptance(model, w)
+    return SparseReceptance(SparseModel(_Dofs(K.shape[0]), M, K, None, f), w)
+
+
+def float_beta(rc, appendant, k):
+    """The real roots of g_k(beta) on the float sparse path (full model)."""
+    from antires_sym.sparse import design_response
+
     r = design_response(rc, appendant)
     roots = r.roots(k)
     return sorted(float(x.real) for x in roots if abs(x.imag) <= 1e-9 * max(1.0, abs(x)))
@@ -118,26 +124,30 @@ def run(nx=400, ny=250, n_modes=200, w=2000, out=None, search_places=6, log=prin
 
     t = {}
     res = {"N": nx * ny, "modes": n_modes, "w": w}
-    t0 = time.perf_counter()
-    K, M, h = plate(nx, ny)
-    t["assemble"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    lam, Phi = lowest_modes(K, M, n_modes)
-    t["eigsh"] = time.perf_counter() - t0
+
+    @contextlib.contextmanager
+    def timer(name):
+        """(wall, CPU) seconds of the block into t[name]; the machine is shared, so both are kept."""
+        w0, c0 = time.perf_counter(), time.process_time()
+        yield
+        t[name] = (time.perf_counter() - w0, time.process_time() - c0)
+
+    with timer("assemble (scipy.sparse)"):
+        K, M, h = plate(nx, ny)
+    with timer(f"eigsh, {n_modes} modes (shift-invert)"):
+        lam, Phi = lowest_modes(K, M, n_modes)
     labels = np.array([f"{i + 1}:3" for i in range(nx * ny)])
     load, target, target2 = node(nx, ny, 0.31, 0.37), node(nx, ny, 0.71, 0.63), node(nx, ny, 0.23, 0.71)
     places = [node(nx, ny, fx, fy) for fx, fy in ((0.53, 0.47), (0.61, 0.29), (0.37, 0.59), (0.83, 0.41),
                                                   (0.45, 0.83), (0.17, 0.23))][:search_places]
     touched = list(dict.fromkeys([load, target, target2] + places))
     idx = [int(lab.split(":")[0]) - 1 for lab in touched]
-    t0 = time.perf_counter()
-    F = residual_flexibility(K, lam, Phi, idx)
-    t["residual"] = time.perf_counter() - t0
+    with timer("static residual flexibility (splu of K)"):
+        F = residual_flexibility(K, lam, Phi, idx)
     path = out or os.path.join(tempfile.mkdtemp(), "plate_modes.npz")
-    t0 = time.perf_counter()
-    np.savez(path, eigenvalues=lam, shapes=Phi, labels=labels, residual_flexibility=F,
-             residual_dofs=np.array(touched), units="SI")
-    t["write"] = time.perf_counter() - t0
+    with timer("write the modes file"):
+        np.savez(path, eigenvalues=lam, shapes=Phi, labels=labels, residual_flexibility=F,
+                 residual_dofs=np.array(touched), units="SI")
     res["file_MB"] = os.path.getsize(path) / 1e6
     res["labels"] = {"load": load, "target": target, "target2": target2, "places": places}
     res["w_max"] = float(np.sqrt(lam[-1]))
@@ -148,45 +158,41 @@ def run(nx=400, ny=250, n_modes=200, w=2000, out=None, search_places=6, log=prin
     # -- from the modes file to certified designs ---------------------------------------------
     designs = {"spring": spring(1, "1e5"), "point mass": point_mass(1, "0.5"),
                "absorber": absorber(1, "3e6", "0.5")}  # placed on each host's DOF by _on
-    t0 = time.perf_counter()
-    model = load_modes(path)
-    t["load"] = time.perf_counter() - t0
     betas = {}
-    t_design = time.perf_counter()
-    for name, a in designs.items():
-        t0 = time.perf_counter()
-        host = model.host(w, {load: 1}, columns=[places[0]], rows=[places[0], target, load])
-        s = host.structure
-        app = _on(a, s.dof_number(places[0]))
-        r = design_appendant(s, app, s.dof_number(target), w, dps=15, receptance=host)
-        t[f"beta {name}"] = time.perf_counter() - t0
-        real = [cr for cr in r.roots if cr.root.is_real]
-        betas[name] = {"exact": [cr.text for cr in real], "classes": [cr.cls for cr in real],
-                       "app": app, "host": host, "response": r}
-    t["modes file -> certified designs"] = t["load"] + time.perf_counter() - t_design
+    with timer("modes file -> 3 certified designs (goal < 5 s)"):
+        with timer("  of which: load the modes file"):
+            model = load_modes(path)
+        for name, a in designs.items():
+            with timer(f"  of which: beta, {name}"):
+                host = model.host(w, {load: 1}, columns=[places[0]], rows=[places[0], target, load])
+                s = host.structure
+                app = _on(a, s.dof_number(places[0]))
+                r = design_appendant(s, app, s.dof_number(target), w, dps=15, receptance=host)
+            real = [cr for cr in r.roots if cr.root.is_real]
+            betas[name] = {"exact": [cr.text for cr in real], "classes": [cr.cls for cr in real],
+                           "app": app, "host": host, "response": r}
     # sensitivity to the modal data, and the design without the residual term
-    t0 = time.perf_counter()
     sens = {}
-    for name, b in betas.items():
-        real = [cr for cr in b["response"].roots if cr.root.is_real and cr.root.multiplicity == 1]
-        if real:
-            cr = min(real, key=lambda c: abs(c.root.value))
-            sens[name] = b["host"].data_sensitivity([b["app"]], b["host"].structure.dof_number(target),
-                                                    beta=cr.root.value, dps=15)
-    t["sensitivity + without residual"] = time.perf_counter() - t0
+    with timer("sensitivity to the modal data + design without residual (3)"):
+        for name, b in betas.items():
+            real = [cr for cr in b["response"].roots if cr.root.is_real and cr.root.multiplicity == 1]
+            if real:
+                cr = min(real, key=lambda c: abs(c.root.value))
+                sens[name] = b["host"].data_sensitivity([b["app"]], b["host"].structure.dof_number(target),
+                                                        beta=cr.root.value, dps=15)
     # a 2-parameter solve: a spring and a point mass, DOF target and target2 zero at w
-    t0 = time.perf_counter()
-    h2 = model.host(w, {load: 1}, columns=places[:2], rows=list(dict.fromkeys(places[:2] + [target, target2, load])))
-    s2 = h2.structure
-    groups = [_on(spring(1, "1e5"), s2.dof_number(places[0])), _on(point_mass(1, "0.5"), s2.dof_number(places[1]))]
-    sol = solve(h2, groups, [(s2.dof_number(target), w), (s2.dof_number(target2), w)], dps=15)
-    t["solve (2 parameters)"] = time.perf_counter() - t0
+    with timer("solve, 2 parameters, 2 targets"):
+        h2 = model.host(w, {load: 1}, columns=places[:2],
+                        rows=list(dict.fromkeys(places[:2] + [target, target2, load])))
+        s2 = h2.structure
+        groups = [_on(spring(1, "1e5"), s2.dof_number(places[0])),
+                  _on(point_mass(1, "0.5"), s2.dof_number(places[1]))]
+        sol = solve(h2, groups, [(s2.dof_number(target), w), (s2.dof_number(target2), w)], dps=15)
     res["solve"] = {"system": sol.system, "solutions": len(sol.solutions),
                     "realizable": sum(1 for x in sol.solutions if x.realizable)}
     # search: every mass/spring/absorber at the places, both targets
-    t0 = time.perf_counter()
-    found, view = modal_search(model, [target, target2], [w], {load: 1}, at=places, dps=12, workers=0)
-    t["search"] = time.perf_counter() - t0
+    with timer(f"search, {3 * len(places)} candidates x 2 targets"):
+        found, view = modal_search(model, [target, target2], [w], {load: 1}, at=places, dps=12, workers=0)
     ranked = found.ranked()
     res["search"] = {"candidates": len(found.candidates), "rows": len(found.rows), "antiresonances": len(ranked),
                      "best": None if not ranked else (ranked[0].name, view.labels[ranked[0].dof - 1], ranked[0].value)}
@@ -195,12 +201,9 @@ def run(nx=400, ny=250, n_modes=200, w=2000, out=None, search_places=6, log=prin
     f = np.zeros(nx * ny)
     f[int(load.split(":")[0]) - 1] = 1
     k_full = int(target.split(":")[0])
-    t0 = time.perf_counter()
-    floats = {}
-    for name, a in designs.items():
-        full_app = _on(a, int(places[0].split(":")[0]))
-        floats[name] = float_beta(K, M, f, w, full_app, k_full)
-    t["float sparse path (full model, 3 designs)"] = time.perf_counter() - t0
+    with timer("float sparse path (full model, 3 designs)"):
+        rc = float_host(K, M, f, w)
+        floats = {name: float_beta(rc, _on(a, int(places[0].split(":")[0])), k_full) for name, a in designs.items()}
     res["betas"] = {}
     for name, b in betas.items():
         ex = [float(mpmath.mpf(x)) for x in b["exact"]]
@@ -236,9 +239,9 @@ def main(argv=None):
     load1 = os.getloadavg()
     print(f"\nload average (1, 5, 15 min) before {', '.join(f'{x:.2f}' for x in load0)}; after "
           f"{', '.join(f'{x:.2f}' for x in load1)} on {os.cpu_count()} cores shared with other engineers")
-    print("\nstep                                         seconds")
-    for k, v in res["times"].items():
-        print(f"  {k:<42} {v:8.2f}")
+    print(f"\n{'step':<62} {'wall s':>8} {'CPU s':>8}")
+    for k, (wall, cpu) in res["times"].items():
+        print(f"  {k:<60} {wall:8.2f} {cpu:8.2f}")
     print("\nbeta (Method 3 at DOF", "target): modal host (exact, certified) | float sparse, full model | "
           "relative difference | without residual | sensitivity to the modal data (relative)")
     for name, b in res["betas"].items():
