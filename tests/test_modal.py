@@ -439,6 +439,9 @@ def test_cli_refusals_name_what_to_do(modes_file):
     assert r.returncode == 2 and "either --frf or --modes" in r.stderr
     r = _cli("beta", "--modes", str(modes_file), "--load", "3:3", "--spring", "1:3:100", "--dof", "2", "--omega", "20")
     assert r.returncode == 2 and "mode 2" in r.stderr
+    r = _cli("beta", "--modes", str(modes_file), "--load", "3:3", "--spring", "1:3:100", "--dof", "2",
+             "--interpolate", "linear")
+    assert r.returncode == 2 and "--interpolate is for measured FRFs" in r.stderr
 
 
 def test_cli_attach_and_solve_on_modes(modes_file):

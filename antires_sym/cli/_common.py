@@ -570,6 +570,10 @@ def modes_host(args, columns=None):
             raise InputError(f"--{opt} with --modes: it {why}")
     if getattr(args, "rotor_speed", None) is not None:
         raise InputError("--rotor-speed applies to the built-in helicopter; a modal model has no rotor")
+    for opt in ("interpolate", "reciprocity"):
+        if getattr(args, opt, None):
+            raise InputError(f"--{opt} is for measured FRFs (--frf); a modal model is known at every w and "
+                             "is symmetric")
     model_only(args, "--allow-outside")
     w = omega(args)
     model = load_modes(args.modes, digits=args.digits, max_megabytes=getattr(args, "max_megabytes", None))
