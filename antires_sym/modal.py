@@ -860,7 +860,8 @@ class ModalReceptance(MeasuredReceptance):
         every eigenvalue, shape entry, damping ratio and residual entry used
         moves q by at most that times eps.  For a Method 3 root beta it also
         gives the beta of the same design without the residual term (the
-        change the residual makes), when a residual is given.
+        change the residual makes), when a residual is given; for a coupled
+        response (Method 2), x_k without the residual.
         """
         from .appendant import _designs
 
@@ -880,8 +881,13 @@ class ModalReceptance(MeasuredReceptance):
             absolute, counts = self._modal_bound(grads, scale)
             rel = absolute / abs(q) if q != 0 else None
             without = None
-            if beta is not None and self.model.residual != "none" and self.residual:
-                without = self._beta_without_residual(apps, designed, dof, q, dps)
+            if self.model.residual != "none" and self.residual:
+                if beta is not None:
+                    without = self._beta_without_residual(apps, designed, dof, q, dps)
+                else:  # Method 2: the coupled x_k of the same appendants without the residual
+                    from .appendant import couple
+
+                    without = _mpc(couple(self.without_residual(), apps).x[self.structure.dof_index(dof)])
             return ModalSensitivity(name, q, absolute, rel, counts["entries"],
                                     {k: g * scale for k, g in grads.items()}, counts, without,
                                     self.truncation(), self._last_gradient)

@@ -221,10 +221,17 @@ def test_modal_sensitivity_matches_finite_differences():
     assert sens.relative > 0 and sens.counts["eigenvalues"] == 4
 
 
-def test_method2_sensitivity_and_cli_data_lines(tmp_path):
+def test_method2_sensitivity_and_the_residuals_effect():
     host = modal().host(25, {"3": 1})
     sens = data_sensitivity(host, [absorber(1, 700, 1)], 2)
-    assert sens.quantity == "x_2" and sens.counts["shape_entries"] > 0
+    assert sens.quantity == "x_2" and sens.counts["shape_entries"] > 0 and sens.without_residual is None
+    F = [["1/1000", "0", "0", "0"], ["0", "1/2000", "0", "0"], ["0", "0", "1/3000", "0"], ["0", "0", "0", "1/4000"]]
+    h = _truncated(F).host(25, {"3": 1})
+    s2 = data_sensitivity(h, [absorber(1, 700, 1)], 2)
+    x0 = couple(h.without_residual(), [absorber(1, 700, 1)]).x[1]
+    with mpmath.workdps(40):  # the sensitivity works at dps + 10 = 40 digits
+        assert mpmath.almosteq(s2.without_residual, mpmath.mpf(int(x0.numerator)) / int(x0.denominator), 1e-35)
+    assert s2.value != s2.without_residual
 
 
 # -- scale (small): a plate, its lowest modes, the float sparse path on the full model -------------
@@ -502,3 +509,22 @@ def test_truncated_frequency_response_with_residuals_matches_the_host():
     assert [p.w for p in sp.poles][:3] == ["10.0000000000", "20.0000000000", "30.0000000000"]
     with pytest.raises(NotSupportedError, match="damped"):
         modal(damping=ZETA).response("2", {"3": 1})
+
+
+def test_uff55_geometry_trace_lines_of_dataset_82(tmp_path):
+    import pyuff
+
+    p = tmp_path / "geo.uff"
+    sets = [pyuff.prepare_15(node_nums=[1, 2], def_cs=[0, 0], disp_cs=[0, 0], color=[1, 1], x=[0.0, 1.0],
+                             y=[0.0, 0.0], z=[0.0, 0.0]),
+            pyuff.prepare_82(trace_num=1, n_nodes=2, color=1, id="line", nodes=np.array([1, 2])),
+            pyuff.prepare_55(model_type=1, analysis_type=2, data_ch=2, spec_data_type=8, data_type=2,
+                             n_data_per_node=3, load_case=1, mode_n=1, freq=2.0, modal_m=0.0, modal_damp_vis=0.0,
+                             modal_damp_his=0.0, node_nums=np.array([1, 2]), r1=np.array([0.0, 0.0]),
+                             r2=np.array([0.0, 0.0]), r3=np.array([0.5, 1.0]))]
+    open(p, "w").close()
+    pyuff.UFF(str(p)).write_sets(sets, mode="add")
+    m = load_modes(p)
+    assert m.geometry["lines"] == [[1, 2]] and sorted(m.geometry["nodes"]) == [1, 2]
+    assert m.modal_mass is None and m.phi(m.index("2:3")) == (QQ(1),)
+    assert _cli("model", "--modes", str(p)).stdout.count("geometry: 2 nodes, 1 trace lines") == 1
