@@ -91,7 +91,7 @@ from .measured import (
 from .rational import as_rational
 
 __all__ = ["ModalModel", "ModalReceptance", "ModalDOFs", "ModalSensitivity", "Truncation", "modal_candidates",
-           "search", "SQRT_DIGITS", "ALL_ROWS"]
+           "search", "coupled_structure", "coupled_natural_frequencies", "SQRT_DIGITS", "ALL_ROWS"]
 
 SQRT_DIGITS = 40
 """Significant digits of sqrt(lambda_r) in the damped term 2 zeta_r w_r when lambda_r is not a rational square."""
@@ -758,7 +758,9 @@ class ModalDOFs(MeasuredDOFs):
     def __init__(self, data, rows, reciprocity, needed, load=None):
         super().__init__(data, rows, reciprocity, needed)
         self.model = data.origin
-        self.units = getattr(self.model, "units", "none")
+        from .units import Units
+
+        self.units = Units.of(getattr(self.model, "units", "none") or "none")
         self._load = dict(load or {})
 
     @property
@@ -993,6 +995,103 @@ class ModalSensitivity(DataSensitivity):
         return out
 
 
+# -- the coupled modal model: its natural frequencies -------------------------------------------
+
+def coupled_structure(view, appendants, name=None):
+    """The modes with appendants coupled, as an exact :class:`~antires_sym.model.Structure`.
+
+    In the coordinates (q, u_I) -- the modal coordinates q (one per mode) and
+    the appendants' interior DOF -- a boundary DOF h of the host is
+    x_h = phi_h q, so with T mapping (q, u_I) to each appendant's local DOF,
+
+        M_c = diag(m_r) + sum T^T M_A T,      K_c = diag(m_r lambda_r) + sum T^T K_A T,
+
+    exactly (the modal model's kinetic and strain energies plus the
+    appendants').  Its natural frequencies are those of the coupled modal
+    model; the residual term is not in it (the modes left out are absent).
+    ``view`` numbers the appendants' host DOF (a host's ``structure``);
+    ``appendants``: Appendant objects or (appendant, scale) pairs.
+    """
+    from .appendant import _designs
+    from .model import Structure
+
+    m = view.model
+    apps = []
+    for a in appendants:
+        a, sc = (a if isinstance(a, tuple) else (a, 1))
+        apps.append(a.scaled(sc) if sc != 1 else a)
+    apps = list(_designs(apps))
+    nm = m.n_modes
+    n = nm + sum(len(a.interior) for a in apps)
+    mm = m.modal_mass or (QQ(1),) * nm
+    Ml = [[QQ(0)] * n for _ in range(n)]
+    Kl = [[QQ(0)] * n for _ in range(n)]
+    for r in range(nm):
+        Ml[r][r] = mm[r]
+        Kl[r][r] = mm[r] * m.eigenvalues[r]
+    off = nm
+    for a in apps:
+        host = dict(a.boundary)
+        T = []  # one row per local DOF: its coefficients on the n coordinates (sparse: {col: value})
+        interior = {k: off + i for i, k in enumerate(a.interior)}
+        for k in range(1, a.n + 1):
+            if k in host:
+                row = m.phi(m._index[view.labels[host[k] - 1]])
+                T.append({r: v for r, v in enumerate(row) if v})
+            else:
+                T.append({interior[k]: QQ(1)})
+        off += len(a.interior)
+        for A, out in ((a.M.to_list(), Ml), (a.K.to_list(), Kl)):
+            for i, Ti in enumerate(T):
+                for j, Tj in enumerate(T):
+                    v = A[i][j]
+                    if not v:
+                        continue
+                    for p, x in Ti.items():
+                        for q, y in Tj.items():
+                            out[p][q] += x * v * y
+    f = DomainMatrix([[QQ(0)] for _ in range(n)], (n, 1), QQ)
+    labels = tuple(f"mode {r + 1}" for r in range(nm)) + tuple(
+        f"{a.name}: {a.labels[k - 1]}" for a in apps for k in a.interior)
+    return Structure(DomainMatrix(Ml, (n, n), QQ), DomainMatrix(Kl, (n, n), QQ), f, labels=labels,
+                     name=name or f"{m.name} with {', '.join(a.name for a in apps)} (modal coordinates)")
+
+
+def coupled_natural_frequencies(view, appendants):
+    """The natural frequencies (rad/s, float64, ascending) of the modal model with ``appendants`` coupled.
+
+    The float eigenvalues of :func:`coupled_structure` (``scipy.linalg.eigh``):
+    uncertified; for certified ones give that structure to
+    :func:`antires_sym.zeros.natural_frequencies`.
+    """
+    import numpy as np
+    import scipy.linalg
+
+    s = coupled_structure(view, appendants)
+    K = np.array([[float(v) for v in row] for row in s.K.to_list()])
+    M = np.array([[float(v) for v in row] for row in s.M.to_list()])
+    lam = scipy.linalg.eigh(K, M, eigvals_only=True)
+    return np.sqrt(np.clip(lam, 0, None))
+
+
+def _float_margins(res, view, ws):
+    """The search rows with the float margin to the nearest natural frequency of each coupled design."""
+    from dataclasses import replace
+
+    by_index = {c.index: c for c in res.candidates}
+    rows = []
+    for r in res.rows:
+        if r.cls != "antiresonance" or not r.realizable:
+            rows.append(r)
+            continue
+        d = by_index[r.candidate].design(view)
+        w = float(as_rational(r.w))
+        fr = coupled_natural_frequencies(view, [(d.appendant, as_rational(r.value))])
+        near = min(fr, key=lambda x: abs(x - w))
+        rows.append(replace(r, margin=f"{100 * abs(near - w) / w:.6g}", resonance=f"{near:.6g}"))
+    return replace(res, rows=tuple(rows))
+
+
 # -- search on a modal host ------------------------------------------------------------------
 
 class _ModalBatchHost:
@@ -1119,10 +1218,11 @@ def search(model, dofs, ws, load, *, at=None, kinds=("mass", "spring", "absorber
         DOF where candidates go (default the targets).
     kinds : sequence of str
         From point masses ("mass"), grounded springs ("spring"), absorbers.
-    margins : {"none"}
-        The spill-over margins need the coupled structure's natural
-        frequencies, which the search computes from M and K; a modal host has
-        neither, and they are refused by name.
+    margins : {"none", "float"}
+        The margin to the nearest natural frequency of each design's coupled
+        modal model (:func:`coupled_natural_frequencies`, float64, the
+        residual left out); certified margins (from M and K) are refused by
+        name.
 
     Returns
     -------
@@ -1131,10 +1231,10 @@ def search(model, dofs, ws, load, *, at=None, kinds=("mass", "spring", "absorber
     """
     from .search import search as _search
 
-    if margins != "none":
-        raise NotSupportedError("the search's margins to resonance are computed from the model's M and K, which a "
-                                "modal model does not have: search it with margins='none' (the coupled natural "
-                                "frequencies of one design are modal_natural_frequencies of the design)")
+    if margins not in ("none", "float"):
+        raise NotSupportedError("the search's certified margins to resonance are computed from the model's M and "
+                                "K, which a modal model does not have: search it with margins='float' (the coupled "
+                                "modal model's natural frequencies, coupled_natural_frequencies) or 'none'")
     if model.damped:
         raise NotSupportedError(f"{model.name} is damped: a real beta cannot in general make a DOF exactly zero; "
                                 "search the undamped modes")
@@ -1147,4 +1247,6 @@ def search(model, dofs, ws, load, *, at=None, kinds=("mass", "spring", "absorber
     view = host.structure
     cands = modal_candidates(view, kinds, [view.dof_number(p) for p in places], bases)
     res = _search(view, cands, [view.dof_number(t) for t in targets], ws, dps=dps, margins="none", **kwargs)
+    if margins == "float":
+        res = _float_margins(res, view, ws)
     return res, view

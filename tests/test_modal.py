@@ -528,3 +528,33 @@ def test_uff55_geometry_trace_lines_of_dataset_82(tmp_path):
     assert m.geometry["lines"] == [[1, 2]] and sorted(m.geometry["nodes"]) == [1, 2]
     assert m.modal_mass is None and m.phi(m.index("2:3")) == (QQ(1),)
     assert _cli("model", "--modes", str(p)).stdout.count("geometry: 2 nodes, 1 trace lines") == 1
+
+
+# -- the coupled modal model's natural frequencies (spill-over) ------------------------------------
+
+def test_coupled_modal_structure_has_the_full_coupled_models_natural_frequencies():
+    from antires_sym.appendant import assemble_coupled
+    from antires_sym.modal import coupled_natural_frequencies, coupled_structure
+    from antires_sym.zeros import natural_frequencies
+
+    s, view = full_structure(), modal().view()
+    c = coupled_structure(view, [absorber(1, 700, 1), (spring(4, 250), 2)])
+    full = assemble_coupled(s, [absorber(1, 700, 1), spring(4, 500)])
+    assert [f.w for f in natural_frequencies(c, dps=15)] == [f.w for f in natural_frequencies(full, dps=15)]
+    fl = coupled_natural_frequencies(view, [absorber(1, 700, 1), (spring(4, 250), 2)])
+    assert np.allclose(fl, [float(f.w) for f in natural_frequencies(full, dps=15)], rtol=1e-12)
+
+
+def test_search_float_margins_equal_the_full_models():
+    from antires_sym.search import Bases, Candidate, search
+
+    res, _ = modal_search(modal(), ["2"], [25], {"3": 1}, at=["1", "2", "4"], dps=12, workers=0, margins="float")
+    cands = tuple(Candidate(i, k, where=(d,), bases=Bases()) for i, (k, d) in
+                  enumerate((k, d) for k in ("mass", "spring", "absorber") for d in (1, 2, 4)))
+    full = search(full_structure(), cands, [2], [25], dps=12, margins="float", workers=0)
+    ours = [(r.name, r.value, r.margin, r.resonance) for r in res.rows if r.cls == "antiresonance"]
+    assert ours and all(m is not None for _, _, m, _ in ours)
+    theirs = [(r.name, r.value, r.margin, r.resonance) for r in full.rows if r.cls == "antiresonance"]
+    assert [(a, b) for a, b, _, _ in ours] == [(a, b) for a, b, _, _ in theirs]
+    for (_, _, m1, w1), (_, _, m2, w2) in zip(ours, theirs):  # float eigensolvers of two pencils: 6 digits
+        assert abs(float(m1) - float(m2)) <= 1e-4 * max(1.0, abs(float(m2))) and abs(float(w1) / float(w2) - 1) < 1e-5
