@@ -80,7 +80,7 @@ class Units:
         try:
             si, us = QUANTITIES[quantity]
         except KeyError:
-            raise InvalidValueError(f"unknown quantity {quantity!r}: expected one of {', '.join(QUANTITIES)}")
+            raise InvalidValueError(f"unknown quantity {quantity!r}: expected one of {', '.join(QUANTITIES)}") from None
         return {"SI": si, "US": us, "none": ""}[self.system]
 
     def label(self, quantity):
