@@ -13,7 +13,7 @@ from .errors import InputError, UnknownDOFError, UnknownElementError
 from .rational import as_rational
 from .units import Units
 
-__all__ = ["Element", "Structure", "PROPERTIES"]
+__all__ = ["Element", "Structure", "PROPERTIES", "check_labels"]
 
 PROPERTIES = ("stiffness", "mass")
 """Element properties that Method 1 scales by (1 + alpha): EI, or mass per length."""
@@ -109,6 +109,7 @@ class Structure:
         if len(labels) != N:
             raise InputError(f"{len(labels)} DOF labels for {N} DOF")
         object.__setattr__(self, "labels", tuple(labels))
+        check_labels(self.labels)
         by_number = {}
         for e in self.elements:
             if e.number in by_number:
@@ -229,6 +230,54 @@ class Structure:
                 rows[i][j] += alpha * Dl[a][b]
         new = DomainMatrix(rows, target.shape, QQ)
         return replace(self, K=new) if prop == "stiffness" else replace(self, M=new)
+
+
+def _label_number(label):
+    """The DOF number a label also reads as (``dof_number`` takes ``int(text)``), or None."""
+    try:
+        return int(label.strip())
+    except ValueError:  # not an integer's text (or one beyond Python's digit limit)
+        return None
+
+
+def check_labels(labels, where=None):
+    """Refuse DOF labels that name a DOF ambiguously: a label given twice, or one that reads as another DOF's number.
+
+    :meth:`Structure.dof_number` takes a label or a number: a label used by
+    two DOF would resolve to one of them silently, and a digit label such as
+    ``"3"`` on DOF 1 would make ``--dof 3`` mean DOF 1 while DOF number 3 is
+    another DOF.  A digit label equal to its own DOF number (``"3"`` on DOF 3)
+    is no ambiguity.  Labels are compared as :meth:`Structure.dof_number`
+    reads them, without surrounding blanks.
+
+    Raises
+    ------
+    InputError
+        Naming both DOF (and ``where``, the file, when given).
+
+    Examples
+    --------
+    >>> check_labels(("a", "3", "b"))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    antires_sym.errors.InputError: DOF label '3' is ambiguous: label '3' is DOF 2, and DOF number 3 is another DOF ...
+    >>> check_labels(("1", "2", "3"))  # each its own number
+    """
+    at = f"{where}: " if where else ""
+    N, seen = len(labels), {}
+    for k, lab in enumerate(labels, 1):
+        if not isinstance(lab, str):
+            raise InputError(f"{at}the label of DOF {k} must be a string, got {lab!r}")
+        text = lab.strip()
+        if text in seen:
+            j = seen[text]
+            raise InputError(f"{at}DOF {j} and DOF {k} have the same label {text!r}: a DOF label must name one DOF")
+        seen[text] = k
+    for k, lab in enumerate(labels, 1):
+        n = _label_number(lab)
+        if n is not None and n != k and 1 <= n <= N:
+            raise InputError(f"{at}DOF label {lab.strip()!r} is ambiguous: label {lab.strip()!r} is DOF {k}, and DOF "
+                             f"number {n} is another DOF (label {labels[n - 1].strip()!r})")
 
 
 def _some(labels, n=3):

@@ -67,6 +67,7 @@ element, spring or mass touches.
 import os
 
 from ..errors import InputError
+from ._files import input_file
 from .abaqus import from_abaqus, is_abaqus_name
 from .matrices import check_digits, float_to_rational, from_matrices, to_domain, with_modification_matrix
 from .mtx import from_matrix_market, mmread
@@ -83,7 +84,7 @@ __all__ = ["load_structure", "load_frf", "FRF_FORMATS", "from_uff", "load_matrix
 def load_matrix(path, digits=None, *, key="D"):
     """One exact matrix from ``.mtx``, ``.npy`` or ``.npz`` (array ``key``)."""
     check_digits(digits)
-    path = os.fspath(path)
+    path = input_file(path, "matrix file")
     ext = os.path.splitext(path)[1].lower()
     try:
         if ext == ".mtx":

@@ -41,7 +41,8 @@ import re
 
 from ..errors import FileFormatError, InputError, InvalidValueError, MissingDataError
 from ..rational import as_rational
-from .matrices import check_digits, labelled_structure
+from ._files import input_file
+from .matrices import check_digits, check_magnitude, labelled_structure
 
 __all__ = ["from_abaqus", "abaqus_files", "read_abaqus_matrix", "is_abaqus_name"]
 
@@ -68,7 +69,7 @@ def abaqus_files(path):
     for tag, role in TAGS.items():
         for case in (tag, tag.lower()):
             p = os.path.join(folder, f"{m['job']}_{case}{m['step']}.mtx")
-            if os.path.isfile(p):
+            if os.path.lexists(p):  # a FIFO or a device is found, then refused by read_abaqus_matrix
                 out[role] = p
                 break
     missing = [f"{m['job']}_{t}{m['step']}.mtx" for t, r in TAGS.items() if r in ("K", "M") and r not in out]
@@ -81,6 +82,7 @@ def abaqus_files(path):
 def read_abaqus_matrix(path):
     """The entries of one ``*MATRIX OUTPUT`` (matrix input format) file: ``{((n, d), (n, d)): value}``."""
     entries = {}
+    path = input_file(path, "matrix file")
     try:
         with open(path, encoding="latin-1") as fh:
             lines = fh.readlines()
@@ -109,6 +111,7 @@ def read_abaqus_matrix(path):
             v = as_rational(parts[4].replace("D", "E").replace("d", "e"), f"{path}, line {n}: the value")
         except InvalidValueError as exc:
             raise FileFormatError(str(exc)) from None
+        check_magnitude(v, f"{path}, line {n}: the value", parts[4])
         if (i, j) in entries:
             raise FileFormatError(f"{path}, line {n}: entry ({i[0]}:{i[1]}, {j[0]}:{j[1]}) is given twice")
         entries[(i, j)] = v

@@ -12,11 +12,11 @@ from sympy import QQ, QQ_I
 from sympy.polys.matrices import DomainMatrix
 
 from ..errors import InputError, InvalidValueError, NotSupportedError, UnknownDOFError
-from ..model import Element, Structure
-from ..rational import as_rational
+from ..model import Element, Structure, check_labels
+from ..rational import MAX_EXPONENT, as_rational
 
 __all__ = ["float_to_rational", "from_matrices", "with_modification_matrix", "labelled_matrices",
-           "labelled_structure", "ROLES", "check_physical"]
+           "labelled_structure", "ROLES", "check_physical", "check_magnitude"]
 
 ROLES = {"K": "stiffness K", "M": "mass M", "B": "viscous damping B", "K4": "structural damping K4",
          "P": "load P"}
@@ -50,6 +50,34 @@ def float_to_rational(x, digits=None, where="value"):
         return QQ(p, q)
     fr = Fraction(f"{x:.{digits - 1}e}")
     return QQ(fr.numerator, fr.denominator)
+
+
+_HIGH = QQ(10) ** MAX_EXPONENT
+_LOW = 1 / _HIGH
+
+
+def check_magnitude(q, where, text=None):
+    """``q`` if it is 0 or within the supported magnitudes 10^-MAX_EXPONENT .. 10^MAX_EXPONENT, else a named error.
+
+    The range of :func:`~antires_sym.rational.as_rational`'s physical values
+    (``bounded=True``), for every value a reader takes from a file: beyond it
+    the exact engine's numbers (and root clusters) grow with the exponent and
+    the float checks overflow (Nastran's ``1.0+400``, a UFF ``1e+999``).
+    ``text`` is the value as the file writes it, for the message.
+
+    Examples
+    --------
+    >>> check_magnitude(QQ(10) ** 400, "K.pch, line 4: value", "1.0+400")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    antires_sym.errors.InvalidValueError: K.pch, line 4: value '1.0+400' is outside the supported range 1e-30 ...
+    """
+    if q and not _LOW <= abs(q) <= _HIGH:
+        shown = repr(text.strip()) if isinstance(text, str) else (f"{float(q):.17g}" if abs(q) < 2 ** 1023 else
+                                                                 f"about 10^{len(str(abs(int(q))))  - 1}")
+        raise InvalidValueError(f"{where} {shown} is outside the supported range 1e-{MAX_EXPONENT} <= abs(value) <= "
+                                f"1e+{MAX_EXPONENT} (rescale the units, or write a negligible entry as 0)")
+    return q
 
 
 def check_digits(digits):
@@ -94,6 +122,7 @@ def to_domain(A, digits, where):
         q = cache.get(x)
         if q is None:
             q = QQ(int(x)) if integer else float_to_rational(x, digits, where)
+            check_magnitude(q, f"{where}: entry ({i + 1}, {j + 1}) =", None if integer else repr(x))
             cache[x] = q
         rows.setdefault(i, {})[j] = rows.get(i, {}).get(j, QQ(0)) + q
     return DomainMatrix(rows, tuple(int(n) for n in shape), QQ)
@@ -364,6 +393,7 @@ def from_matrices(M, K, f=None, C=None, *, D=None, labels=None, name="user model
         labels = tuple(str(x) for x in labels)
         if len(labels) != N:
             raise InputError(f"{where}: {len(labels)} DOF labels for N = {N} DOF")
+        check_labels(labels, where)  # a label twice, or "3" on DOF 1: refused here, naming the file
     if f is not None:
         fq = f if isinstance(f, DomainMatrix) else to_domain(f, digits, f"{where}: f")
         if fq.shape == (1, N) and N != 1:

@@ -3,6 +3,7 @@
 import os
 
 from ..errors import InputError
+from ._files import input_file
 from .matrices import check_digits, d_number, from_matrices, megabytes_limit
 
 __all__ = ["from_matrix_market"]
@@ -14,6 +15,7 @@ def mmread(path, max_megabytes=None):
 
     from ..errors import WorkLimitError
 
+    path = input_file(path, "matrix file", max_megabytes=max_megabytes, missing=FileNotFoundError)
     limit = megabytes_limit(max_megabytes)
     try:
         rows, cols, entries, fmt, field, _ = scipy.io.mminfo(path)
@@ -45,8 +47,14 @@ def from_matrix_market(directory, digits=None, *, load=None):
     if missing:
         raise InputError(f"{directory}: no {' or '.join(k + '.mtx' for k in missing)} "
                          f"(Matrix Market files found: {', '.join(sorted(found)) or 'none'})")
-    arrays = {k: mmread(p) for k, p in found.items() if k in ("M", "K", "C", "f")}
-    D = {d_number(k, directory): mmread(p) for k, p in found.items() if k.startswith("D_")}
+    def read(p):
+        try:
+            return mmread(p)
+        except FileNotFoundError:  # a dangling symbolic link
+            raise InputError(f"{directory}: {os.path.basename(p)} is a link to a file that does not exist") from None
+
+    arrays = {k: read(p) for k, p in found.items() if k in ("M", "K", "C", "f")}
+    D = {d_number(k, directory): read(p) for k, p in found.items() if k.startswith("D_")}
     unknown = [k for k in found if k not in ("M", "K", "C", "f") and not k.startswith("D_")]
     if unknown:
         raise InputError(f"{directory}: unknown matrix file(s) {', '.join(u + '.mtx' for u in unknown)} "

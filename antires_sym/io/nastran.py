@@ -78,7 +78,8 @@ from sympy import QQ, QQ_I
 from .._optional import require
 from ..errors import FileFormatError, InputError, InvalidValueError, MissingDataError, NotSupportedError
 from ..rational import as_rational
-from .matrices import ROLES, check_digits, labelled_structure, sparse_rows, to_domain
+from ._files import input_file
+from .matrices import ROLES, check_digits, check_magnitude, labelled_structure, sparse_rows, to_domain
 
 __all__ = ["from_dmig", "from_op4", "nastran_number", "read_dmig", "read_op4_text", "is_op4_text"]
 
@@ -106,9 +107,10 @@ def nastran_number(text, where="value"):
     sign, mant, e1, e2 = m.groups()
     exp = e1 if e1 is not None else e2
     try:  # as_rational bounds the work: no exponent or digit string beyond MAX_DIGITS
-        return as_rational(f"{sign}{mant}" + (f"e{exp}" if exp else ""), where)
+        q = as_rational(f"{sign}{mant}" + (f"e{exp}" if exp else ""), where)
     except InvalidValueError as exc:
         raise FileFormatError(str(exc)) from None
+    return check_magnitude(q, where, text)  # 1.0+400 is exact, but beyond the supported range
 
 
 # -- DMIG -------------------------------------------------------------------------
@@ -156,6 +158,7 @@ def read_dmig(path):
     row first; the entries are as stored (one triangle of a symmetric matrix).
     """
     to_fields = require("pyNastran.bdf.bdf_interface.utils", "formats").to_fields
+    path = input_file(path, "model file")
     try:
         with open(path, encoding="latin-1") as fh:
             lines = fh.readlines()
@@ -285,6 +288,7 @@ _FORMAT = re.compile(r"(\d+)\s*[EeDd]\s*(\d+)\s*\.\s*(\d+)")
 
 def is_op4_text(path):
     """True when the file starts with an ASCII OP4 header (four integers, a name, a format)."""
+    path = input_file(path, "model file")
     with open(path, "rb") as fh:
         head = fh.read(80)
     try:
@@ -313,6 +317,7 @@ def read_op4_text(path):
     Indices are 0-based; values exact from their text (QQ, or QQ_I for the
     complex types 3 and 4).  Dense and sparse columns, small and BIGMAT.
     """
+    path = input_file(path, "model file")
     try:
         with open(path, encoding="ascii") as fh:
             lines = [ln.rstrip("\r\n") for ln in fh]
@@ -394,6 +399,7 @@ def _op4_columns(lines, k, path, name, nrows, ncols, width, cplx):
 def _op4_binary(path, digits):
     """{name: (form, DomainMatrix)} of a binary OP4 file, through pyNastran's reader."""
     read_op4 = require("pyNastran.op4.op4", "formats").read_op4
+    path = input_file(path, "model file")
     try:
         mats = read_op4(path, debug=False)
     except Exception as exc:  # pyNastran's reader raises assorted types on a corrupt file
@@ -416,8 +422,7 @@ def from_op4(path, digits=None, *, load=None, suffix=None, w=None):
     """
     check_digits(digits)
     path = os.fspath(path)
-    if not os.path.exists(path):
-        raise InputError(f"model file {path} does not exist")
+    input_file(path, "model file")
     if is_op4_text(path):
         raw = read_op4_text(path)
         mats = {n: (form, (nr, nc), e) for n, (form, nr, nc, e) in raw.items()}

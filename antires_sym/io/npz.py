@@ -13,6 +13,7 @@ import zipfile
 import zlib
 
 from ..errors import InputError, UnknownDOFError, WorkLimitError
+from ._files import input_file
 from .matrices import check_digits, d_number, from_matrices, megabytes_limit
 
 __all__ = ["from_npz", "read_npz", "read_npy"]
@@ -42,7 +43,7 @@ def read_npy(path, max_megabytes=None):
     """One ``.npy`` array, read safely (header checked first, never unpickled)."""
     import numpy as np
 
-    path = os.fspath(path)
+    path = input_file(path, "matrix file", max_megabytes=max_megabytes, missing=FileNotFoundError)
     limit = megabytes_limit(max_megabytes)
     try:
         with open(path, "rb") as fh:
@@ -61,7 +62,7 @@ def read_npz(path, max_megabytes=None):
     """The arrays of a ``.npz`` file as ``{name: ndarray}``, read safely (module docstring)."""
     import numpy as np
 
-    path = os.fspath(path)
+    path = input_file(path, "model file", max_megabytes=max_megabytes)
     try:
         with open(path, "rb") as fh:
             head = fh.read(4)
@@ -76,11 +77,18 @@ def read_npz(path, max_megabytes=None):
     arrays, total = {}, 0
     try:
         with zipfile.ZipFile(path) as zf:
-            members = []
+            members, seen = [], set()
             for info in zf.infolist():
                 name = info.filename
                 if not name.endswith(".npy") or "/" in name:
                     raise InputError(f"{path}: member {name!r} is not a .npy array of the archive")
+                if name in seen:  # zipfile would read the last one silently: which array is meant is not known
+                    raise InputError(f"{path}: the archive holds two members named {name!r}; each array must "
+                                     "appear once")
+                seen.add(name)
+                if info.flag_bits & 0x1:
+                    raise InputError(f"{path}: member {name!r} is encrypted; the arrays of a model are read "
+                                     "without a password (write the archive with numpy.savez)")
                 members.append((name[:-4], info))
             for key, info in members:
                 with zf.open(info) as fh:

@@ -66,6 +66,7 @@ from ..errors import InputError, UnknownDOFError
 from ..model import Element
 from ..models.chain import beam_elements, from_elements
 from ..rational import as_rational
+from ._files import input_file
 from .matrices import check_digits, check_physical, d_number, from_matrices
 from .mtx import mmread
 from .npz import read_npy
@@ -85,6 +86,56 @@ _KEYS = {
     "line_load": {"elements", "q"},
     "matrices": {"M", "K", "C", "f", "D"},
 }
+
+
+#: The deepest nesting of arrays and inline tables read; tomllib recurses once per level (5000 levels
+#: exhaust Python's stack), and no model needs more than 3 (``nodes = [[1, 2], ...]``).
+MAX_DEPTH = 32
+
+
+def _depth_check(raw, where):
+    """Refuse arrays or inline tables nested deeper than :data:`MAX_DEPTH`, naming the key, before parsing.
+
+    A scan of the bytes that skips strings and comments (enough to find the
+    depth; the parser checks the syntax).
+    """
+    depth, key, line, i, n = 0, None, 1, 0, len(raw)
+    start = 0  # where the current line's text starts, for the key of a statement
+    while i < n:
+        c = raw[i]
+        if c == 0x0A:
+            line += 1
+            start = i + 1
+        elif c == 0x23:  # a comment runs to the end of the line
+            j = raw.find(b"\n", i)
+            i = n if j < 0 else j
+            continue
+        elif c in (0x22, 0x27):  # a string: skip it (triple quotes and escapes)
+            q = raw[i:i + 3] if raw[i:i + 3] in (b'"""', b"'''") else raw[i:i + 1]
+            j = i + len(q)
+            while j < n and raw[j:j + len(q)] != q:
+                if raw[j] == 0x0A:
+                    line += 1
+                j += 2 if (raw[j] == 0x5C and q[0] == 0x22) else 1
+            i = j + len(q)
+            continue
+        elif c in (0x5B, 0x7B):  # [ {
+            if depth == 0:
+                key = raw[start:i].split(b"=")[0].strip().decode("utf-8", "replace") or None
+            depth += 1
+            if depth > MAX_DEPTH and key is not None:
+                raise InputError(f"{where}, line {line}: {key!r} nests arrays or tables more than {MAX_DEPTH} deep")
+        elif c in (0x5D, 0x7D):
+            depth = max(0, depth - 1)
+        i += 1
+
+
+def _tables(where, doc, kind):
+    """The array of tables ``kind`` (``[[chain]]``, ...) of the document, checked to be an array of tables."""
+    items = doc.get(kind, [])
+    if not isinstance(items, list):
+        raise InputError(f"{where}: {kind!r} must be an array of tables ([[{kind}]] entries), got {items!r}")
+    return items
 
 
 def _table(where, kind, k, item):
@@ -118,16 +169,19 @@ def from_toml(path, digits=None, *, load=None, allow_outside=False):
     unless ``allow_outside`` is true.
     """
     check_digits(digits)
-    path = os.fspath(path)
+    path = input_file(path, "model file")
     try:
         with open(path, "rb") as fh:
-            doc = tomllib.load(fh, parse_float=str)  # decimal text, read exactly by as_rational
-    except FileNotFoundError:
-        raise InputError(f"model file {path} does not exist") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError, ValueError) as exc:  # ValueError: Python's int limit
-        raise InputError(f"{path} is not valid TOML: {exc}") from None
+            raw = fh.read()
     except OSError as exc:
         raise InputError(f"cannot read the model file {path}: {exc.strerror or exc}") from None
+    _depth_check(raw, path)
+    try:
+        doc = tomllib.loads(raw.decode("utf-8"), parse_float=str)  # decimal text, read exactly by as_rational
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, ValueError) as exc:  # ValueError: Python's int limit
+        raise InputError(f"{path} is not valid TOML: {exc}") from None
+    except RecursionError:  # a nesting the scan missed: still a named error
+        raise InputError(f"{path}: arrays or tables nested too deep (at most {MAX_DEPTH} levels)") from None
     unknown = sorted(set(doc) - _TOP)
     if unknown:
         raise InputError(f"{path}: unknown key(s) {', '.join(unknown)} (allowed: {', '.join(sorted(_TOP))})")
@@ -150,7 +204,7 @@ def from_toml(path, digits=None, *, load=None, allow_outside=False):
             raise InputError(f"{path}: {what}: element number {n} is used twice")
         return n
 
-    for k, c in enumerate(doc.get("chain", [])):
+    for k, c in enumerate(_tables(path, doc, "chain")):
         c = _table(path, "chain", k, c)
         what = f"[[chain]] #{k + 1}"
         nodes = _need(path, "chain", k, c, "nodes")
@@ -178,7 +232,7 @@ def from_toml(path, digits=None, *, load=None, allow_outside=False):
             for d, comp in ((dw, "w"), (dt, "theta")):
                 if d:
                     labels.setdefault(d, f"{label} node {i} {comp}")
-    for k, sp in enumerate(doc.get("spring", [])):
+    for k, sp in enumerate(_tables(path, doc, "spring")):
         sp = _table(path, "spring", k, sp)
         what = f"[[spring]] #{k + 1}"
         dofs = _need(path, "spring", k, sp, "dofs")
@@ -191,14 +245,14 @@ def from_toml(path, digits=None, *, load=None, allow_outside=False):
         Ke = fe.spring(kq) if len(dofs) == 2 else DomainMatrix([[kq]], (1, 1), QQ)
         elements.append(Element(number(sp.get("element"), what), dofs, Ke,
                                 DomainMatrix.zeros(Ke.shape, QQ).to_dense(), (("k", kq),), "spring"))
-    for k, ms in enumerate(doc.get("mass", [])):
+    for k, ms in enumerate(_tables(path, doc, "mass")):
         ms = _table(path, "mass", k, ms)
         what = f"[[mass]] #{k + 1}"
         d = _dof(path, what, _need(path, "mass", k, ms, "dof"), N)
         mq = as_rational(_need(path, "mass", k, ms, "m"), f"{path}: {what}: m", positive=True, bounded=True)
         elements.append(Element(number(ms.get("element"), what), (d,), DomainMatrix([[QQ(0)]], (1, 1), QQ),
                                 DomainMatrix([[mq]], (1, 1), QQ), (("m", mq),), "mass"))
-    for k, dp in enumerate(doc.get("damper", [])):
+    for k, dp in enumerate(_tables(path, doc, "damper")):
         dp = _table(path, "damper", k, dp)
         what = f"[[damper]] #{k + 1}"
         dofs = _need(path, "damper", k, dp, "dofs")
@@ -207,13 +261,13 @@ def from_toml(path, digits=None, *, load=None, allow_outside=False):
         dofs = tuple(_dof(path, what, d, N) for d in dofs)
         cq = as_rational(_need(path, "damper", k, dp, "c"), f"{path}: {what}: c", positive=True, bounded=True)
         C_parts.append((dofs, fe.spring(cq) if len(dofs) == 2 else DomainMatrix([[cq]], (1, 1), QQ)))
-    for k, ld in enumerate(doc.get("load", [])):
+    for k, ld in enumerate(_tables(path, doc, "load")):
         ld = _table(path, "load", k, ld)
         what = f"[[load]] #{k + 1}"
         d = _dof(path, what, _need(path, "load", k, ld, "dof"), N)
         loads.append((d, as_rational(_need(path, "load", k, ld, "value"), f"{path}: {what}: value", bounded=True)))
     by_number = {e.number: e for e in elements}
-    for k, ll in enumerate(doc.get("line_load", [])):
+    for k, ll in enumerate(_tables(path, doc, "line_load")):
         ll = _table(path, "line_load", k, ll)
         what = f"[[line_load]] #{k + 1}"
         q = as_rational(_need(path, "line_load", k, ll, "q"), f"{path}: {what}: q", bounded=True)
@@ -292,7 +346,7 @@ def _toml_matrices(path, doc, name, digits, load, allow_outside=False):
         raise InputError(f"{path}: [matrices] D must be a table {{element number = file}}")
     D = {d_number("D_" + str(k), path): read(v, f"D.{k}") for k, v in Dt.items()}
     loads = {}
-    for k, ld in enumerate(doc.get("load", [])):
+    for k, ld in enumerate(_tables(path, doc, "load")):
         ld = _table(path, "load", k, ld)
         d = _dof(path, f"[[load]] #{k + 1}", _need(path, "load", k, ld, "dof"))
         loads[d] = loads.get(d, 0) + as_rational(_need(path, "load", k, ld, "value"), f"{path}: load value")

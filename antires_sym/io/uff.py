@@ -54,9 +54,10 @@ import re
 from sympy import QQ_I
 
 from .._optional import require
-from ..errors import FileFormatError, InputError, MissingDataError, UnitError
+from ..errors import FileFormatError, MissingDataError, UnitError
 from ..measured import FRF, FRFData
-from .matrices import check_digits, float_to_rational
+from ._files import input_file
+from .matrices import check_digits, check_magnitude, float_to_rational
 from .nastran import nastran_number
 
 __all__ = ["from_uff", "KIND_OF_NUMERATOR", "FUNCTION_TYPES"]
@@ -154,14 +155,14 @@ def _text_values(lines, ord_type, even, where):
     if widths is None:
         raise FileFormatError(f"{where}: ordinate data type {ord_type} (expected 2, 4, 5 or 6)")
     vals = []
-    for line in lines:
+    for n, line in enumerate(lines, 1):
         a, k = 0, 0
         while a < len(line):
             wdt = widths[k % len(widths)]
             field = line[a:a + wdt]
             a, k = a + wdt, k + 1
             if field.strip():
-                vals.append(nastran_number(field, f"{where}: value"))
+                vals.append(nastran_number(field, f"{where}, data line {n}: value"))
     return vals
 
 
@@ -193,8 +194,7 @@ def from_uff(path, digits=None):
     """
     check_digits(digits)
     path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise InputError(f"FRF file {path} does not exist")
+    path = input_file(path, "FRF file")
     pyuff = require("pyuff", "formats")
     with open(path, "rb") as fh:
         raw = fh.read()
@@ -293,16 +293,18 @@ def _values(ds, block, where, digits):
         if not np.allclose([float(v) for v in x], xs, rtol=1e-12, atol=0):  # pyuff sums in float
             raise FileFormatError(f"{where}: the abscissa does not match its record 7")
     if binary:
+        def exact(v, what):  # a double, exactly (or rounded), within the supported magnitudes
+            return check_magnitude(float_to_rational(v, digits, f"{where}: {what}"), f"{where}: {what}", repr(float(v)))
+
         if not even:
-            x = [float_to_rational(v, digits, f"{where}: frequency") for v in xs]
+            x = [exact(v, f"frequency {k + 1}") for k, v in enumerate(xs)]
         y = []
-        for v in ys:
+        for k, v in enumerate(ys):
             if cplx:
-                re_, im = (float_to_rational(v.real, digits, f"{where}: value"),
-                           float_to_rational(v.imag, digits, f"{where}: value"))
+                re_, im = exact(v.real, f"value {k + 1}"), exact(v.imag, f"value {k + 1}")
                 y.append(QQ_I(re_, im) if im else re_)
             else:
-                y.append(float_to_rational(float(np.real(v)), digits, f"{where}: value"))
+                y.append(exact(float(np.real(v)), f"value {k + 1}"))
         return x, y
     vals = _text_values(data_lines, ord_type, even, where)
     per = (1 if even else 2) if not cplx else (2 if even else 3)
