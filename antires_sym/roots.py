@@ -273,9 +273,13 @@ def _isolating_interval(real_ball, factor):
     sign change of the factor over the rational endpoints is verified here
     exactly, so the interval is an isolating interval by itself.
     """
-    lo, hi = _fmpq_of_arb(real_ball.lower()), _fmpq_of_arb(real_ball.upper())
+    # mid -/+ rad exactly: lower()/upper() round to the working precision, which can widen the ball of a root
+    # clustered within 2^-prec of another (w = 1e-30 on the helicopter) until it holds both
+    mid, rad = _fmpq_of_arb(real_ball.mid()), _fmpq_of_arb(real_ball.rad())
+    lo, hi = mid - rad, mid + rad
     if _sign(factor, lo) * _sign(factor, hi) >= 0:  # pragma: no cover - Arb's guarantee
-        raise PrecisionError(f"no sign change of {factor} over the enclosure [{lo}, {hi}]")
+        raise PrecisionError(f"no sign change of a factor of degree {factor.degree()} over the enclosure of its "
+                             f"root near {real_ball.mid().str(10)}")
     return _to_qq(lo), _to_qq(hi)
 
 

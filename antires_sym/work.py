@@ -47,7 +47,7 @@ from dataclasses import dataclass
 from .errors import InputError, WorkLimitError
 
 __all__ = ["Estimate", "Progress", "limits", "current_limits", "check", "start", "reporting", "deadline", "tick",
-           "REPORT_SECONDS", "INTERVAL", "REFERENCE", "DEFAULT_MAX_MEGABYTES"]
+           "REPORT_SECONDS", "INTERVAL", "REFERENCE", "DEFAULT_MAX_MEGABYTES", "check_environment", "ENVIRONMENT"]
 
 REPORT_SECONDS = 3.0
 """Work estimated at or above this many seconds prints its estimate and its progress."""
@@ -123,6 +123,7 @@ def limits(*, max_seconds=None, max_megabytes=None):
     ...
     antires_sym.errors.WorkLimitError: a 40 s task: about 40 s and 1 MB (estimate), above the limit of 10 s ...
     """
+    check_environment()  # a bad $ANTIRES_MAX_* is refused here, at the start, not when a limit is consulted
     old = _LIMITS.get()
     for name, v in (("max_seconds", max_seconds), ("max_megabytes", max_megabytes)):
         if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or math.isnan(v) or v <= 0):
@@ -135,8 +136,8 @@ def limits(*, max_seconds=None, max_megabytes=None):
         _LIMITS.reset(token)
 
 
-def _env(name):
-    text = os.environ.get(name)
+def _env(name, environ=None):
+    text = (os.environ if environ is None else environ).get(name)
     if not text:
         return None
     try:
@@ -146,6 +147,38 @@ def _env(name):
     if math.isnan(v) or v <= 0:
         raise InputError(f"{name}={text!r} must be a positive number")
     return v
+
+
+ENVIRONMENT = ("ANTIRES_MAX_SECONDS", "ANTIRES_MAX_MEGABYTES")
+"""The limits that the environment can set (each a positive number; ``inf`` for no limit)."""
+
+
+def check_environment(environ=None):
+    """Refuse a bad ``$ANTIRES_MAX_*`` now: each must be a known name with a positive number.
+
+    Called when limits are set (:func:`limits`, which the CLI enters before
+    any work), so that ``ANTIRES_MAX_SECONDS=-5`` or a misspelt
+    ``ANTIRES_MAX_SECOND=5`` is a named error at once, not a value ignored
+    until (or unless) a limit is consulted.
+
+    Examples
+    --------
+    >>> check_environment({"ANTIRES_MAX_SECONDS": "-5"})
+    Traceback (most recent call last):
+    ...
+    antires_sym.errors.InputError: ANTIRES_MAX_SECONDS='-5' must be a positive number
+    >>> check_environment({"ANTIRES_MAX_SECOND": "5"})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    antires_sym.errors.InputError: ANTIRES_MAX_SECOND is not a limit of antires (known: ANTIRES_MAX_SECONDS, ...)
+    """
+    environ = os.environ if environ is None else environ
+    for name in sorted(environ):
+        if not name.startswith("ANTIRES_MAX_"):
+            continue
+        if name not in ENVIRONMENT:
+            raise InputError(f"{name} is not a limit of antires (known: {', '.join(ENVIRONMENT)})")
+        _env(name, environ)
 
 
 def current_limits():
@@ -258,7 +291,7 @@ _DEADLINE = contextvars.ContextVar("antires_work_deadline", default=None)
 
 
 @contextlib.contextmanager
-def deadline(task):
+def deadline(task, *, interrupt=False):
     """For work that has no estimate in advance: ``--max-seconds`` enforced while it runs.
 
     Inside the block, :func:`tick` (called by the work between its steps)
@@ -267,6 +300,13 @@ def deadline(task):
     The work is then refused after the limit rather than before it: the check
     is as fine as the steps (one exact gcd, one factorization).  Without a
     limit, ticks cost one context-variable lookup.
+
+    With ``interrupt=True`` the limit holds also for work that calls no
+    :func:`tick` (code of other modules, or of libraries): a CPU-time timer
+    (``SIGPROF``) raises the error in the main thread once the limit is spent
+    -- between two Python steps, so a single long call into a C library ends
+    first.  Where the timer is not available (another thread, Windows) only
+    the ticks check.
 
     Examples
     --------
@@ -278,10 +318,34 @@ def deadline(task):
     """
     sec = current_limits()[0]
     token = _DEADLINE.set(None if math.isinf(sec) else (task, sec, time.process_time(), time.monotonic()))
+    cancel = _cpu_timer(task, sec) if interrupt and not math.isinf(sec) else None
     try:
         yield
     finally:
+        if cancel is not None:
+            cancel()
         _DEADLINE.reset(token)
+
+
+def _cpu_timer(task, sec):
+    """Arm a one-shot CPU-time timer that raises WorkLimitError after ``sec`` s; returns its cancel, or None."""
+    import signal
+    import threading
+
+    if not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
+        return None
+
+    def expired(signum, frame):
+        raise WorkLimitError(f"{task}: stopped after {sec:g} s of CPU time, the limit (--max-seconds; the "
+                             "estimate was below it, the work was not)")
+
+    previous = signal.signal(signal.SIGPROF, expired)
+    signal.setitimer(signal.ITIMER_PROF, sec)
+
+    def cancel():
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.signal(signal.SIGPROF, previous)
+    return cancel
 
 
 def tick(*, wall=False):

@@ -47,6 +47,36 @@ def dps_arg(text):
     return d
 
 
+#: The most digits of the numerator and of the denominator of an exact --omega: the exact work grows
+#: about with the square of its size (alpha on the helicopter: 1 s at 16 digits, 3.6 s at 80, 7 s at 120,
+#: minutes at 500), and a design frequency is never known to more digits.
+MAX_OMEGA_DIGITS = 64
+
+
+def omega_arg(text):
+    """argparse ``type`` of --omega: a positive value in the supported range whose exact p/q has at most
+    :data:`MAX_OMEGA_DIGITS` digits above and below (the message says the maximum); the text is kept.
+
+    >>> omega_arg("1e-30"), omega_arg("60")
+    ('1e-30', '60')
+    """
+    from ..errors import InvalidValueError
+
+    try:
+        q = as_rational(text, "--omega", positive=True, bounded=True)
+    except InvalidValueError as exc:
+        message = str(exc)
+        for name in ("--omega = ", "--omega "):  # argparse names the option itself
+            message = message.removeprefix(name)
+        raise argparse.ArgumentTypeError(message) from None
+    p, d = len(str(abs(int(q.numerator)))), len(str(int(q.denominator)))
+    if max(p, d) > MAX_OMEGA_DIGITS:
+        raise argparse.ArgumentTypeError(
+            f"{text[:40] + '...' if len(text) > 40 else text!r} is the exact fraction p/q of {p} + {d} digits; at "
+            f"most {MAX_OMEGA_DIGITS} digits each are accepted (the exact work grows with them)")
+    return text
+
+
 def positive_arg(what, *, integer=False, minimum=None, maximum=None, infinite=False):
     """argparse ``type`` of a positive number (--max-megabytes, --points, --n-elements, ...), checked at parse."""
     import math
@@ -71,7 +101,7 @@ def positive_arg(what, *, integer=False, minimum=None, maximum=None, infinite=Fa
 
 
 def common_options(p):
-    p.add_argument("--omega", default=str(PAPER_W),
+    p.add_argument("--omega", default=str(PAPER_W), type=omega_arg,
                    help=f"excitation frequency w, rad/s (default {PAPER_W}); decimal text is read exactly")
     p.add_argument("--rotor-speed", default=None,
                    help=f"rotor speed Omega of the built-in helicopter, rad/s (default {PAPER_OMEGA}); "

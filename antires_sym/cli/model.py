@@ -2,6 +2,7 @@
 
 import json
 
+from .. import work
 from ..rational import as_rational
 from ._common import dps_arg, model_file, model_options, rotor_speed
 
@@ -56,6 +57,36 @@ def _cell(v):
     return f"{sign}{digits[:-places]}.{digits[-places:]}"
 
 
+def estimate(s, dps):
+    """The expected cost of the certified natural frequencies of ``s`` at ``dps`` digits (before any work).
+
+    P(lambda) = det(K - lambda M) has degree n, the DOF with mass.  A model of
+    what :func:`antires_sym.zeros.natural_frequencies` does: the characteristic
+    polynomial of M^-1 K (Berkowitz, about 1e-6 n^3 s: 0.87 s at n = 100), one
+    isolation of its roots and up to two refinements per root for the
+    correctly rounded w and Hz, each an isolation of the degree-n factor
+    (:func:`antires_sym.roots.isolation_estimate`).  Measured on the reference
+    machine (:mod:`antires_sym.work`): the helicopter (n = 44) 0.58 s
+    (estimate 0.55 s); chains n = 50, 75, 100: 0.41, 2.4, 13 s (estimates
+    0.9, 3.3, 9 s); dense integer models n = 50, 75: 4.5, 28 s (the
+    estimate is low by up to 9x for large coefficients: the limit is also
+    enforced while the work runs).
+
+    >>> from antires_sym.models.helicopter import helicopter
+    >>> e = estimate(helicopter(), 12); e.seconds < 3
+    True
+    """
+    from ..io.matrices import BYTES_PER_EXACT_ENTRY, sparse_rows
+    from ..roots import GUARD_DPS, isolation_estimate
+
+    n = sum(1 for row in sparse_rows(s.M).values() if any(row.values()))
+    iso = isolation_estimate(max(n, 1), dps + GUARD_DPS)
+    seconds = 1e-6 * n ** 3 + iso.seconds * (1 + 2 * n)
+    megabytes = iso.megabytes + n * n * BYTES_PER_EXACT_ENTRY / 1e6  # M^-1 K is dense
+    return work.Estimate(f"certified natural frequencies of {s.name} (N = {s.N}, P of degree {n})", seconds,
+                         megabytes, detail=f"{dps} digits")
+
+
 def run(args):
     from ..models.helicopter import helicopter
     from ..zeros import natural_frequencies
@@ -67,7 +98,11 @@ def run(args):
         s = helicopter(rotor_speed(args))
     lo, hi = args.range if args.range is not None else (None, None)
     und = s.with_damping(None) if s.damped else s
-    nfs = natural_frequencies(und, dps=args.dps, lo=lo, hi=hi)
+    est = estimate(und, args.dps)
+    # refused at once above --max-seconds / --max-megabytes; and stopped at --max-seconds if it runs longer
+    with work.start(est) as progress, work.deadline(est.task, interrupt=True):
+        nfs = natural_frequencies(und, dps=args.dps, lo=lo, hi=hi)
+        progress.update(1.0)
     rows = element_rows(s)
     load = [(k, v) for k, v in enumerate((row[0] for row in s.f.to_list()), start=1) if v != 0]
     if args.json:
