@@ -489,3 +489,41 @@ def test_root_isolation_of_a_high_degree_factor_is_estimated_and_limited(capsys)
     status, _, err = run(capsys, "verify", f"--poly={poly}", "--root", "0.5", "--max-seconds", "0.001")
     assert status == 2 and "degree 200" in err and "above the limit of 0.001 s" in err, err
     assert time.process_time() - t < 10
+
+
+# -- issue 19, the input side: --omega's size, its documented lower bound, `model` on matrix models ----
+
+@pytest.mark.parametrize("digits", [300, 20000])
+def test_omega_with_hundreds_of_decimals_is_refused_at_parse_with_the_maximum(capsys, digits):
+    """200-500 decimals ran for minutes, 20,000 were accepted."""
+    from antires_sym.cli._common import MAX_OMEGA_DIGITS
+
+    t = time.process_time()
+    status, _, err = run(capsys, "alpha", "--elements", "12", "19", "--dof", "31", "--omega", "30." + "7" * digits)
+    assert status == 2 and f"at most {MAX_OMEGA_DIGITS} digits each" in err, err
+    assert time.process_time() - t < 2
+    assert err.count("\n") <= 12  # usage and one line
+
+
+def test_omega_at_its_documented_lower_bound_works_end_to_end(capsys):
+    """--omega 1e-30 failed with a 2.7 kB PrecisionError: Arb's ball, rounded to the working precision, held
+    two roots that agree to ~50 digits; the isolating interval is now the ball's exact mid -/+ rad."""
+    status, out, err = run(capsys, "alpha", "--elements", "12", "19", "--dof", "31", "--omega", "1e-30", "--dps", "12")
+    assert status in (0, 1) and "error" not in err, err
+    assert "alpha = " in out
+    status, out, err = run(capsys, "alpha", "--elements", "12", "19", "--dof", "31", "--omega", "1e-31")
+    assert status == 2 and "outside the supported range 1e-30" in err and len(err.splitlines()[-1]) < 200
+
+
+def test_model_on_a_matrix_model_is_estimated_and_refused_under_max_seconds(tmp_path, capsys):
+    """`antires model` on a 2000-DOF .npz ran more than 120 s with --max-seconds 5; now estimated first."""
+    n = 400
+    K = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1)
+    np.savez(tmp_path / "chain.npz", M=np.eye(n), K=K, f=np.eye(n)[0])
+    t = time.process_time()
+    status, _, err = run(capsys, "model", "--model", tmp_path / "chain.npz", "--max-seconds", "5")
+    assert status == 2 and "natural frequencies of chain (N = 400, P of degree 400)" in err, err
+    assert "above the limit of 5 s" in err
+    assert time.process_time() - t < 10  # refused before the work (the file is read and checked)
+    status, out, err = run(capsys, "model", "--model", EXAMPLE, "--max-seconds", "5")  # a small one runs
+    assert status == 0 and "natural frequencies" in out and "estimate" not in err

@@ -6,6 +6,8 @@ estimate (work.deadline) is checked against CPU time by design; its tests use wo
 that takes several times its limit.
 """
 
+import json
+import re
 import time
 
 import pytest
@@ -143,3 +145,41 @@ def test_solve_elimination_stopped_by_max_seconds(capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "exact elimination of 3 equations in alpha1, alpha2, alpha3: stopped after" in err
+
+
+# -- issue 19: the environment's limits checked at the start; work without ticks stopped ----------
+
+@pytest.mark.parametrize("name, value, match", [
+    ("ANTIRES_MAX_SECONDS", "-5", r"ANTIRES_MAX_SECONDS='-5' must be a positive number"),
+    ("ANTIRES_MAX_MEGABYTES", "lots", r"ANTIRES_MAX_MEGABYTES='lots' is not a number"),
+    ("ANTIRES_MAX_MEGABYTES", "nan", r"must be a positive number"),
+    ("ANTIRES_MAX_SECOND", "5", r"ANTIRES_MAX_SECOND is not a limit of antires \(known: ANTIRES_MAX_SECONDS"),
+])
+def test_bad_environment_limits_are_refused_at_the_start(monkeypatch, capsys, name, value, match):
+    """They were ignored unless a limit was consulted: `verify` of a quadratic never consults one."""
+    monkeypatch.setenv(name, value)
+    status = main(["verify", "--poly=-2,0,1", "--root", "1.414", "--json"])
+    out, err = capsys.readouterr()
+    assert status == 2 and re.search(match, err), err
+    assert json.loads(out)["error"]["exit"] == 2
+    with pytest.raises(InputError, match=match):
+        work.check_environment()
+    monkeypatch.delenv(name)
+    work.check_environment()
+    monkeypatch.setenv("ANTIRES_MAX_SECONDS", "inf")  # no limit, explicitly: fine
+    work.check_environment()
+
+
+def test_deadline_with_interrupt_stops_work_that_never_ticks():
+    """`antires model` runs code of other modules that calls no tick(): a CPU-time timer stops it."""
+    t = time.process_time()
+    with pytest.raises(WorkLimitError, match=r"a busy loop: stopped after 0.2 s of CPU time"):
+        with work.limits(max_seconds=0.2), work.deadline("a busy loop", interrupt=True):
+            while time.process_time() - t < 30:
+                pass
+    assert time.process_time() - t < 5
+    import signal
+
+    assert signal.getitimer(signal.ITIMER_PROF) == (0.0, 0.0)  # disarmed on the way out
+    with work.deadline("no limit", interrupt=True):  # no limit in force: no timer
+        assert signal.getitimer(signal.ITIMER_PROF) == (0.0, 0.0)
