@@ -379,6 +379,190 @@ def test_fuzz_npz_contents(tmp_path_factory, data):
     ])))
 
 
+# -- hostile files (issue 19): labels, duplicated archive members, special files, overflowing values --
+
+def _ambiguous(labels):
+    """The reference rule: a label twice (without blanks), or one reading as another DOF's number."""
+    texts = [lab.strip() for lab in labels]
+    if len(set(texts)) < len(texts):
+        return True
+    for k, t in enumerate(texts, 1):
+        try:
+            n = int(t)
+        except ValueError:
+            continue
+        if n != k and 1 <= n <= len(texts):
+            return True
+    return False
+
+
+LABEL_TOKENS = ["1", "2", "3", "4", " 2", "03", "+1", "0", "-1", "99", "tip", "root", "1001:3", "", "a", "tip "]
+
+
+@st.composite
+def label_files(draw, directory):
+    """A 3..4-DOF .npz model whose labels are drawn from digits, duplicates and names; (path, ambiguous)."""
+    import numpy as np
+
+    n = draw(st.integers(3, 4))
+    labels = draw(st.one_of(st.permutations([str(k) for k in range(1, n + 1)]),
+                            st.lists(st.sampled_from(LABEL_TOKENS), min_size=n, max_size=n)))
+    K = 4 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1)
+    path = directory / "labels.npz"
+    np.savez(path, M=np.eye(n), K=K, f=np.eye(n)[0], D_1=np.eye(n), labels=np.array(labels))
+    return path, _ambiguous(labels)
+
+
+@st.composite
+def duplicated_archives(draw, directory):
+    """An .npz (a zip) in which one member name appears twice, the second copy different."""
+    import io
+    import warnings
+    import zipfile
+
+    import numpy as np
+
+    def npy(a):
+        buf = io.BytesIO()
+        np.save(buf, a)
+        return buf.getvalue()
+
+    n = 2
+    members = {"M": np.eye(n), "K": 2 * np.eye(n), "f": np.ones(n), "D_1": np.eye(n)}
+    twice = draw(st.sampled_from(sorted(members)))
+    path = directory / "dup.npz"
+    with zipfile.ZipFile(path, "w") as zf, warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # zipfile warns of the duplicate name: that is the point
+        for key, a in members.items():
+            zf.writestr(f"{key}.npy", npy(a))
+        zf.writestr(f"{twice}.npy", npy(draw(st.sampled_from([5.0, -1.0, 0.0])) * members[twice]))
+    return path
+
+
+SPECIAL_NAMES = ["model.toml", "model.npz", "model.pch", "model.op4", "job_STIF1.mtx"]
+
+
+@st.composite
+def special_files(draw, directory):
+    """A FIFO, a link to /dev/zero or /dev/urandom, or a directory, met as the model, as a [matrices]
+    entry (with --allow-outside) or as a member of a Matrix Market directory; returns the command line."""
+    where = draw(st.sampled_from(["model", "matrices", "mtx member"]))
+    kind = draw(st.sampled_from(["fifo", "dev zero", "dev urandom", "directory"]))
+
+    def make(path):
+        if kind == "fifo":
+            os.mkfifo(path)
+        elif kind == "directory":
+            os.mkdir(path)
+        else:
+            os.symlink("/dev/zero" if kind == "dev zero" else "/dev/urandom", path)
+        return path
+
+    if where == "model":
+        name = draw(st.sampled_from(SPECIAL_NAMES))
+        if name == "job_STIF1.mtx":  # the pair's other half is a regular file
+            (directory / "job_MASS1.mtx").write_text("1,1,1,1,1.0\n")
+        path = make(directory / name)
+        fmt = ["--format", "toml"] if kind == "directory" and name.endswith(".toml") else []
+        return ["model", "--model", path, "--load", "1", "--dps", "6"] + fmt
+    if where == "matrices":
+        ext = draw(st.sampled_from([".mtx", ".npy"]))
+        make(directory / f"M{ext}")
+        (directory / "m.toml").write_text(f'[matrices]\nM = "M{ext}"\nK = "M{ext}"\n[[load]]\ndof = 1\nvalue = 1\n')
+        return ["model", "--model", directory / "m.toml", "--allow-outside", "--dps", "6"]
+    d = directory / "mtx"
+    d.mkdir()
+    (d / "K.mtx").write_text("%%MatrixMarket matrix array real general\n1 1\n2.0\n")
+    make(d / draw(st.sampled_from(["M.mtx", "f.mtx", "D_1.mtx"])))
+    if not (d / "M.mtx").exists() and not (d / "M.mtx").is_symlink():
+        (d / "M.mtx").write_text("%%MatrixMarket matrix array real general\n1 1\n1.0\n")
+    return ["model", "--model", d, "--load", "1", "--dps", "6"]
+
+
+OVERFLOWING = ["1.0+400", "1.0-400", "-2.5D+999", "1e31", "1e-31", "9.99999+30", "1.0+30", "1.0E+308", "1.0+4000"]
+
+
+def _in_range(text):
+    from antires_sym.io.nastran import nastran_number
+
+    try:
+        nastran_number(text)
+    except Exception:
+        return False
+    return True
+
+
+@st.composite
+def overflowing_files(draw, directory):
+    """A model holding one value beyond (or at) the supported magnitudes: DMIG, UFF, TOML or .npz.
+    Returns (command line, value within the supported range)."""
+    import numpy as np
+
+    fmt = draw(st.sampled_from(["dmig", "uff", "toml", "npz"]))
+    value = draw(st.sampled_from(OVERFLOWING))
+    if fmt == "dmig":
+        path = directory / "big.pch"
+        path.write_text("DMIG,KAAX,0,6,1\nDMIG,KAAX,101,1,,101,1,2.\nDMIG,KAAX,102,1,,101,1,-1.\n"
+                        f"DMIG,KAAX,102,1,,102,1,{value}\nDMIG,MAAX,0,6,1\nDMIG,MAAX,101,1,,101,1,.1\n"
+                        "DMIG,MAAX,102,1,,102,1,.25\n")
+        return ["model", "--model", path, "--load", "1", "--dps", "6"], _in_range(value)
+    if fmt == "toml":
+        text = value.replace("+", "e+").replace("-", "e-").replace("D", "").replace("ee", "e").replace("Ee", "E")
+        key = draw(st.sampled_from(["EI1", "L", "m0"]))
+        values = {"EI1": "1", "L": "1", "m0": "1", key: text}
+        path = directory / "big.toml"
+        path.write_text("[[chain]]\nnodes = [[0, 0], [1, 2]]\n" + "".join(f"{k} = {v}\n" for k, v in values.items())
+                        + "[[load]]\ndof = 1\nvalue = 1\n")
+        return ["model", "--model", path, "--dps", "6"], None  # (L = 1e-31 and such are fine to refuse too)
+    if fmt == "npz":
+        x = draw(st.sampled_from([1e300, -1e300, 5e-324, 1e-40, 1e31, 1e30, 1.7976931348623157e308]))
+        K = np.array([[2.0, -1.0], [-1.0, 2.0]])
+        K[0, 0] = x if x > 0 else K[0, 0]
+        np.savez(directory / "big.npz", M=np.eye(2), K=K, f=np.array([1.0, 0.0]) * (x if x < 0 else 1))
+        return ["model", "--model", directory / "big.npz", "--dps", "6"], None
+    pytest.importorskip("pyuff")
+    from antires_sym.io.uff import write_uff
+
+    path = write_uff(directory / "big.uff", [(1, 3, 1, 3, "receptance", [1.0, 2.0], [1e-3, 2e-3])])
+    exp = draw(st.sampled_from(["+999", "+308", "+31", "-999", "-03"]))
+    with open(path) as fh:
+        text = fh.read().replace("   1.00000000000e-03", f"{'1.00000000000e' + exp:>20}")  # 20 columns
+    with open(path, "w") as fh:
+        fh.write(text)
+    return ["attach", "--frf", path, "--load", "1:3", "--omega", "6.283185307179586", "--interpolate", "nearest",
+            "--point-mass", "1:3:1", "--dps", "6"], None
+
+
+@_settings(48)
+@given(data=st.data())
+def test_fuzz_hostile_files(tmp_path_factory, data):
+    """Labels, duplicated archive members, special files and overflowing values: a named error (or a right
+    answer) at once; an ambiguous label is always refused, naming the label."""
+    d = tmp_path_factory.mktemp("hostile")
+    what = data.draw(st.sampled_from(["labels", "duplicated member", "special file", "overflowing value"]))
+    if what == "labels":
+        path, ambiguous = data.draw(label_files(d), label="labels")
+        dof = data.draw(st.sampled_from(["1", "2", "3", "tip", "03"]))
+        status, _, err = check("labels", ["alpha", "--model", path, "--elements", "1", "--dof", dof, "--dps", "6"])
+        if ambiguous:
+            assert status == 2 and "label" in err, err
+    elif what == "duplicated member":
+        path = data.draw(duplicated_archives(d), label="archive")
+        status, _, err = check("duplicated archive member", ["model", "--model", path, "--dps", "6"])
+        assert status == 2 and "two members named" in err, err
+    elif what == "special file":
+        if not hasattr(os, "mkfifo"):
+            return
+        argv = data.draw(special_files(d), label="special")
+        status, _, err = check("special file", argv)
+        assert status == 2 and ("not a regular file" in err or "Matrix Market" in err), err
+    else:
+        argv, ok = data.draw(overflowing_files(d), label="overflow")
+        status, _, err = check("overflowing value", argv)
+        if ok is False:
+            assert status == 2 and "outside the supported range" in err, err
+
+
 # -- random command lines --------------------------------------------------------------------------
 
 SMALL_INTS = ["1", "2", "12", "19", "31", "33", "35", "44", "45", "0", "-1", "99", "100000000000", "x", ""]

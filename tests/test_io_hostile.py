@@ -139,7 +139,7 @@ def test_uff_value_beyond_the_float_range_is_a_named_error(tmp_path):
     text = open(path).read()
     assert "   1.00000000000e-03" in text
     bad = tmp_path / "b.uff"
-    bad.write_text(text.replace("   1.00000000000e-03", " 1.00000000000e+999"))
+    bad.write_text(text.replace("   1.00000000000e-03", "  1.00000000000e+999"))  # the field's 20 columns
     with pytest.raises(InvalidValueError, match=r"b\.uff, dataset 1 \(58\), data line 1: value '1\.00000000000e\+999'"):
         load_frf(bad)
 
