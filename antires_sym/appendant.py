@@ -734,8 +734,10 @@ def assemble_coupled(structure, appendants):
         return DomainMatrix(rows, (total, total), QQ)
 
     damped = structure.C is not None or any(a.C is not None for a in designs)
+    names = [a.name for a in designs]  # two appendants of one name (two equal absorbers): numbered apart
+    names = [f"{n} #{names[:i].count(n) + 1}" if names.count(n) > 1 else n for i, n in enumerate(names)]
     labels = tuple(structure.labels) + tuple(
-        f"{a.name}: {a.labels[k - 1]}" for a in designs for k in a.interior)
+        f"{name}: {a.labels[k - 1]}" for a, name in zip(designs, names, strict=True) for k in a.interior)
     f = structure.f.to_list() + [[QQ(0)] for _ in range(total - N)]
     return Structure(
         M=grow(structure.M, lambda a: a.M), K=grow(structure.K, lambda a: a.K),

@@ -379,7 +379,7 @@ def test_fuzz_npz_contents(tmp_path_factory, data):
     ])))
 
 
-# -- hostile files (issue 19): labels, duplicated archive members, special files, overflowing values --
+# -- hostile files: labels, duplicated archive members, special files, overflowing values --
 
 def _ambiguous(labels):
     """The reference rule: a label twice (without blanks), or one reading as another DOF's number."""

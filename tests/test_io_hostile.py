@@ -1,4 +1,4 @@
-"""Hostile model files (issue 19, the input side): ambiguous labels, duplicated or encrypted archive
+"""Hostile model files (the input side of the third reliability round): ambiguous labels, duplicated or encrypted archive
 members, values beyond the supported magnitudes, TOML scalars and deep nesting, special files, files
 above the size limit.  Each is a named error at load (exit 2 from the CLI), at once."""
 

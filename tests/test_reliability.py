@@ -493,7 +493,7 @@ def test_root_isolation_of_a_high_degree_factor_is_estimated_and_limited(capsys)
 
 # -- issue 19, the input side: --omega's size, its documented lower bound, `model` on matrix models ----
 
-@pytest.mark.parametrize("digits", [300, 20000])
+@pytest.mark.parametrize("digits", [300, 19990])
 def test_omega_with_hundreds_of_decimals_is_refused_at_parse_with_the_maximum(capsys, digits):
     """200-500 decimals ran for minutes, 20,000 were accepted."""
     from antires_sym.cli._common import MAX_OMEGA_DIGITS

@@ -62,21 +62,19 @@ def omega_arg(text):
     """
     from ..errors import InvalidValueError
 
-    shown = repr(text[:40] + "..." if len(text) > 40 else text)
-    most = f"at most {MAX_OMEGA_DIGITS} digits each are accepted (the exact work grows with them)"
-    if sum(c.isdigit() for c in text) > 2 * MAX_OMEGA_DIGITS + 8:  # before any parsing: 20,000 digits
-        raise argparse.ArgumentTypeError(f"{shown} has {sum(c.isdigit() for c in text)} digits; as the exact "
-                                         f"fraction p/q, {most}")
-    try:
+    try:  # bounded work: at most MAX_DIGITS digits are parsed
         q = as_rational(text, "--omega", positive=True, bounded=True)
-    except InvalidValueError as exc:
-        message = str(exc)
-        for name in ("--omega = ", "--omega: ", "--omega "):  # argparse names the option itself
-            message = message.removeprefix(name)
-        raise argparse.ArgumentTypeError(message) from None
-    p, d = len(str(abs(int(q.numerator)))), len(str(int(q.denominator)))
+    except InvalidValueError:
+        return text  # not a valid --omega: refused, with its own message, where it is read (:func:`omega`)
+    def digits(n):  # str() of an int above 4300 digits is refused by Python: count from the bits there
+        n = abs(int(n))
+        return len(str(n)) if n.bit_length() < 4000 else int(n.bit_length() * 0.30103) + 1
+
+    p, d = digits(q.numerator), digits(q.denominator)
     if max(p, d) > MAX_OMEGA_DIGITS:
-        raise argparse.ArgumentTypeError(f"{shown} is the exact fraction p/q of {p} + {d} digits; {most}")
+        raise argparse.ArgumentTypeError(
+            f"{text[:40] + '...' if len(text) > 40 else text!r} is the exact fraction p/q of {p} + {d} digits; at "
+            f"most {MAX_OMEGA_DIGITS} digits each are accepted (the exact work grows with them)")
     return text
 
 

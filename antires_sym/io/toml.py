@@ -63,7 +63,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from .. import fe
 from ..errors import InputError, UnknownDOFError
-from ..model import Element
+from ..model import Element, check_labels
 from ..models.chain import beam_elements, from_elements
 from ..rational import as_rational
 from ._files import input_file
@@ -301,6 +301,7 @@ def from_toml(path, digits=None, *, load=None, allow_outside=False):
     if not loads:
         raise InputError(f"{path}: no [[load]] or [[line_load]]: the structure is not excited")
     lab = tuple(labels.get(d, f"DOF {d}") for d in range(1, N + 1))
+    check_labels(lab, path)  # two chains of one label: named here, with the file
     C = [([d for d in ds], Ce) for ds, Ce in C_parts]
     s = from_elements(N, elements, loads, C_parts=C, labels=lab, name=name)
     if s.f.is_zero_matrix:
