@@ -1,6 +1,6 @@
-"""Hostile model files (the input side of the third reliability round): ambiguous labels, duplicated or encrypted archive
-members, values beyond the supported magnitudes, TOML scalars and deep nesting, special files, files
-above the size limit.  Each is a named error at load (exit 2 from the CLI), at once."""
+"""Hostile model files (the input side of the third reliability round): ambiguous labels, duplicated
+or encrypted archive members, values beyond the supported magnitudes, TOML scalars and deep nesting,
+special files, files above the size limit.  Each is a named error at load (exit 2 from the CLI), at once."""
 
 import os
 import subprocess
@@ -238,3 +238,14 @@ def test_a_file_above_the_size_limit_is_refused_before_it_is_read(tmp_path, monk
     monkeypatch.delenv("ANTIRES_MAX_MEGABYTES")
     with pytest.raises(InputError, match="not valid TOML"):  # within the default limit: read, and parsed
         load_structure(path)
+
+
+def test_two_appendants_of_one_name_give_distinct_labels_to_the_coupled_structure():
+    """With labels checked, two equal absorbers on one DOF (`attach --frequencies`) must still couple."""
+    from antires_sym.appendant import absorber, assemble_coupled
+    from antires_sym.models.chain import beam_chain
+
+    s = beam_chain(2)
+    S = assemble_coupled(s, [absorber(3, 100, 1), absorber(3, 200, 2)])
+    assert S.N == s.N + 2 and len(set(S.labels)) == S.N
+    assert S.labels[-2:] == ("absorber on DOF 3 #1: absorber mass w", "absorber on DOF 3 #2: absorber mass w")
