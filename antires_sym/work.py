@@ -328,7 +328,7 @@ def deadline(task, *, interrupt=False):
 
 
 def _cpu_timer(task, sec):
-    """Arm a one-shot CPU-time timer that raises WorkLimitError after ``sec`` s; returns its cancel, or None."""
+    """Arm a CPU-time timer that raises WorkLimitError after ``sec`` s; returns its cancel, or None."""
     import signal
     import threading
 
@@ -340,7 +340,7 @@ def _cpu_timer(task, sec):
                              "estimate was below it, the work was not)")
 
     previous = signal.signal(signal.SIGPROF, expired)
-    signal.setitimer(signal.ITIMER_PROF, sec)
+    signal.setitimer(signal.ITIMER_PROF, sec, 1.0)  # again every CPU second, should code swallow the error
 
     def cancel():
         signal.setitimer(signal.ITIMER_PROF, 0)

@@ -183,3 +183,17 @@ def test_deadline_with_interrupt_stops_work_that_never_ticks():
     assert signal.getitimer(signal.ITIMER_PROF) == (0.0, 0.0)  # disarmed on the way out
     with work.deadline("no limit", interrupt=True):  # no limit in force: no timer
         assert signal.getitimer(signal.ITIMER_PROF) == (0.0, 0.0)
+
+    swallowed = []
+    t = time.process_time()
+    with pytest.raises(WorkLimitError):  # code that catches the error once is stopped again a CPU second later
+        with work.limits(max_seconds=0.2), work.deadline("a stubborn loop", interrupt=True):
+            while time.process_time() - t < 30:
+                try:
+                    while time.process_time() - t < 30:
+                        pass
+                except WorkLimitError:
+                    if swallowed:
+                        raise
+                    swallowed.append(time.process_time() - t)
+    assert len(swallowed) == 1 and time.process_time() - t < 8
