@@ -103,7 +103,8 @@ def positive_arg(what, *, integer=False, minimum=None, maximum=None, infinite=Fa
 
 def common_options(p):
     p.add_argument("--omega", default=str(PAPER_W), type=omega_arg,
-                   help=f"excitation frequency w, rad/s (default {PAPER_W}); decimal text is read exactly")
+                   help=f"excitation frequency w, rad/s (default {PAPER_W}); decimal text is read exactly "
+                        f"(1e-30 to 1e30, at most {MAX_OMEGA_DIGITS} digits above and below its fraction p/q)")
     p.add_argument("--rotor-speed", default=None,
                    help=f"rotor speed Omega of the built-in helicopter, rad/s (default {PAPER_OMEGA}); "
                         "refused with --model")
