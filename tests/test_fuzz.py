@@ -507,7 +507,8 @@ def overflowing_files(draw, directory):
                         "DMIG,MAAX,102,1,,102,1,.25\n")
         return ["model", "--model", path, "--load", "1", "--dps", "6"], _in_range(value)
     if fmt == "toml":
-        text = value.replace("+", "e+").replace("-", "e-").replace("D", "").replace("ee", "e").replace("Ee", "E")
+        # as TOML writes it: Nastran's exponent without a letter, or its D, as e
+        text = value.replace("D", "e") if re.search("[DE]", value) else re.sub(r"(?<=[0-9.])([+-])", r"e\1", value)
         key = draw(st.sampled_from(["EI1", "L", "m0"]))
         values = {"EI1": "1", "L": "1", "m0": "1", key: text}
         path = directory / "big.toml"
@@ -539,7 +540,8 @@ def test_fuzz_hostile_files(tmp_path_factory, data):
     """Labels, duplicated archive members, special files and overflowing values: a named error (or a right
     answer) at once; an ambiguous label is always refused, naming the label."""
     d = tmp_path_factory.mktemp("hostile")
-    what = data.draw(st.sampled_from(["labels", "duplicated member", "special file", "overflowing value"]))
+    what = data.draw(st.sampled_from(["labels", "duplicated member", "special file", "overflowing value",
+                                      "overflowing value"]))  # four formats: drawn twice as often
     if what == "labels":
         path, ambiguous = data.draw(label_files(d), label="labels")
         dof = data.draw(st.sampled_from(["1", "2", "3", "tip", "03"]))
