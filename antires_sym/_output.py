@@ -19,6 +19,13 @@ temporary names first and renamed together at the end, so a failure while
 writing leaves none of the new set; should a rename itself fail, the error
 lists exactly which of the files were put in place.
 
+An existing target that is not a regular file (a FIFO, a device node such as
+``/dev/null``, a socket) is refused, never replaced; a symbolic link to a
+regular file is followed (the file it names is replaced, the link is kept).
+A temporary file is created and registered for its cleanup, and a set of
+files renamed, inside :func:`antires_sym._signals.critical`: under the CLI's
+SIGTERM handler a termination runs the same cleanup as an error.
+
 Examples
 --------
 >>> import os, tempfile
@@ -37,7 +44,9 @@ antires_sym.errors.OutputError: output file ... is a directory; give a file name
 import contextlib
 import os
 import secrets
+import stat
 
+from ._signals import critical
 from .errors import OutputError
 
 __all__ = ["check_output", "check_directory", "atomic_write", "save_figure", "FileSet", "FIGURE_SUFFIXES"]
@@ -90,9 +99,29 @@ def check_output(path, *, what="output file", suffixes=None, default_suffix=None
         raise OutputError(f"{_named(what, path)}: unsupported extension {ext or '(none)'!r}; use one of "
                           f"{', '.join(suffixes)}")
     _check_folder(folder or ".", what, path)
+    _check_regular(path, what)
     if os.path.exists(path) and not os.access(path, os.W_OK):
         raise OutputError(f"{_named(what, path)} exists and is not writable")
     return path
+
+
+_KINDS = ((stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a directory"))
+
+
+def _kind(mode):
+    return next((text for test, text in _KINDS if test(mode)), "not a regular file")
+
+
+def _check_regular(path, what="output file"):
+    """Refuse an existing ``path`` (a link followed) that is not a regular file: it is never replaced."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:  # absent (or a dangling link: the file it names is created)
+        return
+    if not stat.S_ISREG(mode):
+        raise OutputError(f"{_named(what, path)} exists and is {_kind(mode)}, not a regular file: it is never "
+                          "replaced; give the name of a regular file")
 
 
 def _named(what, path):
@@ -128,9 +157,15 @@ def _check_folder(folder, what, path):
         raise OutputError(f"{what + ': ' if what else ''}cannot write {path!r}: the folder {folder!r} is not writable")
 
 
+def _target(path):
+    """The file that writing ``path`` replaces: ``path``, or the file a symbolic link names."""
+    path = os.fspath(path)
+    return os.path.realpath(path) if os.path.islink(path) else path
+
+
 def _temporary(path):
     """A new hidden file beside ``path``: (fd, name).  Mode 0o666 less the umask, as open() gives."""
-    folder, name = os.path.split(os.path.abspath(path))
+    folder, name = os.path.split(os.path.abspath(_target(path)))
     for _ in range(100):
         tmp = os.path.join(folder, f".{name}.{secrets.token_hex(4)}.tmp")
         try:
@@ -148,8 +183,13 @@ def _remove(tmp):
 
 
 def _replace(tmp, path):
+    """Rename ``tmp`` to (the file a link at) ``path``; checked again here: a non-regular file is never replaced."""
     try:
-        os.replace(tmp, path)
+        _check_regular(path, "")
+        os.replace(tmp, _target(path))
+    except OutputError:
+        _remove(tmp)
+        raise
     except OSError as exc:
         _remove(tmp)
         raise OutputError(f"cannot write {path!r}: {exc.strerror or exc}") from None
@@ -165,16 +205,21 @@ def atomic_write(path, mode="w", *, encoding="utf-8"):
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"atomic_write mode must be 'w' or 'wb', got {mode!r}")  # a programming error
-    fd, tmp = _temporary(path)
+    tmp = None
     try:
+        with critical():  # created and known to the cleanup below, or not created
+            fd, tmp = _temporary(path)
         with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": encoding})) as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
+        with critical():
+            _replace(tmp, path)
+            tmp = None
     except BaseException:
-        _remove(tmp)
+        if tmp is not None:
+            _remove(tmp)
         raise
-    _replace(tmp, path)
 
 
 def _write_figure(fig, tmp, path, dpi):
@@ -194,14 +239,19 @@ def save_figure(fig, path, *, dpi=110):
     with ``suffixes=FIGURE_SUFFIXES`` beforehand).
     """
     path = os.fspath(path)
-    fd, tmp = _temporary(path)
-    os.close(fd)
+    tmp = None
     try:
+        with critical():
+            fd, tmp = _temporary(path)
+            os.close(fd)
         _write_figure(fig, tmp, path, dpi)
+        with critical():
+            _replace(tmp, path)
+            tmp = None
     except BaseException:
-        _remove(tmp)
+        if tmp is not None:
+            _remove(tmp)
         raise
-    _replace(tmp, path)
     return path
 
 
@@ -228,8 +278,9 @@ class FileSet:
         self.written = []
 
     def _add(self, path):
-        fd, tmp = _temporary(path)
-        self._pending.append((tmp, os.fspath(path)))
+        with critical():  # a temporary file is in _pending (for discard) as soon as it exists
+            fd, tmp = _temporary(path)
+            self._pending.append((tmp, os.fspath(path)))
         return fd, tmp
 
     @contextlib.contextmanager
@@ -257,18 +308,18 @@ class FileSet:
         A rename that fails raises :class:`OutputError` naming the files already
         in place and those not written.
         """
-        pending, self._pending = self._pending, []
-        for k, (tmp, path) in enumerate(pending):
-            try:
-                os.replace(tmp, path)
-            except OSError as exc:
-                for t, _ in pending[k:]:
-                    _remove(t)
-                done = ", ".join(self.written) or "none"
-                missing = ", ".join(p for _, p in pending[k:])
-                raise OutputError(f"cannot write {path!r}: {exc.strerror or exc}; written: {done}; "
-                                  f"not written: {missing}") from None
-            self.written.append(path)
+        with critical():  # a signal does not split the set: it is raised once every file is renamed
+            pending, self._pending = self._pending, []
+            for k, (tmp, path) in enumerate(pending):
+                try:
+                    _replace(tmp, path)
+                except OutputError as exc:
+                    for t, _ in pending[k + 1:]:
+                        _remove(t)
+                    done = ", ".join(self.written) or "none"
+                    missing = ", ".join(p for _, p in pending[k:])
+                    raise OutputError(f"{exc}; written: {done}; not written: {missing}") from None
+                self.written.append(path)
         return list(self.written)
 
     def __enter__(self):

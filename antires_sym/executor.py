@@ -45,10 +45,12 @@ Examples
 ({'b0': 13, 'b1': 22, 'b2': 16}, 3, 'serial')
 """
 
+import contextlib
 import hashlib
 import json
 import os
 import pickle
+import signal
 import sys
 import time
 import uuid
@@ -56,9 +58,9 @@ from dataclasses import dataclass
 
 from . import work
 from ._optional import available, require
-from .errors import InputError
+from .errors import InputError, OutputError
 
-__all__ = ["Batch", "chunks", "default_workers", "RunReport", "Interrupted", "run", "ProgressBar",
+__all__ = ["Batch", "chunks", "default_workers", "max_workers", "RunReport", "Interrupted", "run", "ProgressBar",
            "Checkpoint", "fingerprint", "eta"]
 
 CONNECT_TIMEOUT = 5
@@ -95,6 +97,51 @@ def default_workers():
         return os.cpu_count() or 1
 
 
+WORKERS_PER_CORE = 2
+"""Local workers per core at most: the batches are CPU-bound, more only share the cores and cost memory."""
+
+WORKER_MEGABYTES = 150
+"""Memory of one local Dask worker process with the package loaded (about 130 MB measured), rounded up."""
+
+
+def _memory_megabytes():
+    """Physical memory (or the cgroup's limit, when lower), MB; None when unknown."""
+    total = None
+    with contextlib.suppress(ValueError, OSError, AttributeError):
+        total = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    with contextlib.suppress(ValueError, OSError):
+        with open("/sys/fs/cgroup/memory.max", encoding="ascii") as fh:
+            limit = fh.read(64).strip()
+        if limit.isdigit():
+            total = min(total, int(limit)) if total else int(limit)
+    return None if not total else total // 2**20
+
+
+def max_workers():
+    """The most local Dask workers: :data:`WORKERS_PER_CORE` per core and one per :data:`WORKER_MEGABYTES`.
+
+    At least 1.  ``antires search --workers`` and ``antires sweep --workers``
+    are refused above it at parse time, and :func:`run` refuses it too.
+
+    Examples
+    --------
+    >>> 1 <= max_workers() <= WORKERS_PER_CORE * default_workers()
+    True
+    """
+    bound = WORKERS_PER_CORE * default_workers()
+    mb = _memory_megabytes()
+    if mb is not None:
+        bound = min(bound, mb // WORKER_MEGABYTES)
+    return max(1, bound)
+
+
+def workers_help():
+    """The --workers bound in words, for ``--help``."""
+    mb = _memory_megabytes()
+    return (f"at most {max_workers()} here: {WORKERS_PER_CORE} per core on {default_workers()} cores"
+            + (f" and one per {WORKER_MEGABYTES} MB of {mb / 1024:.1f} GB of memory" if mb else ""))
+
+
 @dataclass(frozen=True)
 class RunReport:
     """What a :func:`run` did.
@@ -119,11 +166,16 @@ class RunReport:
 
 
 class Interrupted(KeyboardInterrupt):
-    """Ctrl-C during :func:`run`: the remaining tasks were cancelled; ``report`` says what finished."""
+    """Ctrl-C during :func:`run`: the remaining tasks were cancelled; ``report`` says what finished.
 
-    def __init__(self, report):
-        super().__init__(f"interrupted after {report.done + report.skipped} of {report.total} batches")
-        self.report = report
+    ``signum`` is the signal that stopped the run: SIGINT, or SIGTERM turned
+    into :class:`antires_sym._signals.Terminated` by the CLI.
+    """
+
+    def __init__(self, report, signum=signal.SIGINT):
+        word = "terminated" if signum == signal.SIGTERM else "interrupted"
+        super().__init__(f"{word} after {report.done + report.skipped} of {report.total} batches")
+        self.report, self.signum = report, signum
 
 
 class ProgressBar:
@@ -222,6 +274,8 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         workers = default_workers()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
         raise InputError(f"the number of workers must be an integer >= 0, got {workers!r}")
+    if scheduler is None and workers > max_workers():
+        raise InputError(f"{workers} local workers: {workers_help()} (about {WORKER_MEGABYTES} MB each)")
     if scheduler is None and workers > 0 and not available("distributed"):
         if note is not None:
             note('dask is not installed (pip install "antires_sym[dask]"): running serially in this process')
@@ -244,19 +298,128 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
             for b in todo:
                 finished(b, fn(context, b.payload))
                 work.tick()  # --max-seconds under work.deadline: stops between batches, the finished ones kept
-        except KeyboardInterrupt:
-            raise Interrupted(report("serial", 0, True)) from None
+        except KeyboardInterrupt as exc:
+            raise Interrupted(report("serial", 0, True), _signum(exc)) from None
         return report("serial", 0)
     return _run_dask(fn, context, todo, workers, scheduler, finished, report, connect_timeout)
+
+
+def _signum(exc):
+    """The signal behind a KeyboardInterrupt: SIGTERM for the CLI's Terminated, else SIGINT."""
+    return getattr(exc, "signum", signal.SIGINT)
+
+
+MAX_HANDSHAKE_BYTES = 1 << 20
+"""The largest first message a Dask scheduler may send (its handshake is a few hundred bytes)."""
+
+
+def _tcp_address(scheduler):
+    """(host, port) of a ``tcp://HOST:PORT`` (or ``HOST:PORT``) address, None for another protocol."""
+    text = str(scheduler)
+    scheme, sep, rest = text.partition("://")
+    if not sep:
+        scheme, rest = "tcp", text
+    if scheme != "tcp":
+        return None
+    host, _, port = rest.rpartition(":")
+    host = host.strip("[]")
+    if not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise InputError(f"--scheduler {scheduler!r}: expected tcp://HOST:PORT")
+    return host, int(port)
+
+
+def _probe(scheduler, timeout):
+    """A bounded handshake: is a Dask scheduler at ``scheduler``?  Raises InputError naming the address if not.
+
+    A Dask server writes its handshake first, as soon as it accepts a
+    connection (``distributed.comm.core.Listener.on_connection``): an 8-byte
+    length, then that many bytes.  This reads it within ``timeout`` seconds
+    and at most :data:`MAX_HANDSHAKE_BYTES`, writing nothing, before Dask's
+    own client connects: Dask reads whatever length another service's first
+    bytes spell (``HTTP/1.1`` is 3.07 EiB) and allocates it, or waits without
+    a bound.  Only for ``tcp://`` (a TLS or other transport is Dask's alone).
+    """
+    import socket
+    import struct
+
+    address = _tcp_address(scheduler)
+    if address is None:
+        return
+    deadline = time.monotonic() + timeout
+    try:
+        sock = socket.create_connection(address, timeout=timeout)
+    except OSError as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout} s: "
+                         f"{exc.strerror or exc}") from None
+
+    def read(n):
+        data = b""
+        while len(data) < n:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError
+            sock.settimeout(left)
+            chunk = sock.recv(min(n - len(data), 65536))
+            if not chunk:
+                raise EOFError
+            data += chunk
+        return data
+
+    not_dask = f"no Dask scheduler answered at {scheduler!r}"
+    with sock:
+        try:
+            head = read(8)
+            (n,) = struct.unpack("<Q", head)
+            if not 0 < n <= MAX_HANDSHAKE_BYTES:
+                raise InputError(f"{not_dask}: the service there sent {head!r}, not a Dask handshake; give the "
+                                 "address of a Dask scheduler (tcp://HOST:8786 by default)")
+            read(n)
+        except (TimeoutError, socket.timeout):
+            raise InputError(f"{not_dask} within {timeout} s: the service there accepted the connection but sent no "
+                             "Dask handshake; give the address of a Dask scheduler (tcp://HOST:8786 by "
+                             "default)") from None
+        except EOFError:
+            raise InputError(f"{not_dask}: the service there closed the connection during the handshake") from None
+        except OSError as exc:
+            raise InputError(f"{not_dask}: {exc.strerror or exc}") from None
+
+
+@contextlib.contextmanager
+def _quiet_shutdown():
+    """Dask's own log lines while a client or cluster closes after an error (the error is what is said)."""
+    import logging
+
+    loggers = [logging.getLogger(name) for name in ("distributed", "tornado", "asyncio")]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels, strict=True):
+            lg.setLevel(level)
+
+
+def _client_class(distributed):
+    class Client(distributed.Client):
+        """A Client whose finalizer, after a failed start, closes it without a traceback on stderr."""
+
+        def __del__(self):
+            with contextlib.suppress(Exception), _quiet_shutdown():
+                super().__del__()
+
+    return Client
 
 
 def _connect(distributed, workers, scheduler, timeout):
     """(client, cluster or None, mode)."""
     if scheduler is not None:
+        _probe(scheduler, timeout)
         try:
-            client = distributed.Client(scheduler, timeout=timeout, set_as_default=False)
-        except (OSError, TimeoutError, ValueError, TypeError) as exc:
-            raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout} s: {exc}") from None
+            client = _client_class(distributed)(scheduler, timeout=timeout, set_as_default=False)
+        except (OSError, TimeoutError, ValueError, TypeError, MemoryError) as exc:
+            raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout} s: "
+                             f"{_one_line(exc)}") from None
         return client, None, f"scheduler {scheduler}"
     import logging
 
@@ -281,6 +444,10 @@ def _connect(distributed, workers, scheduler, timeout):
         cluster.close()
         raise
     return client, cluster, "local cluster"
+
+
+def _one_line(exc):
+    return " ".join(str(exc).split())[:300] or type(exc).__name__
 
 
 def _pickled(fn, context, payload):
@@ -320,14 +487,17 @@ def _run_dask(fn, context, todo, workers, scheduler, finished, report, timeout):
                 finished(b, result)
                 work.tick(wall=True)  # the workers spend the CPU time: the elapsed time is the measure here
         return report(mode, nworkers)
-    except KeyboardInterrupt:
-        raise Interrupted(report(mode, nworkers, True)) from None
-    finally:
-        if pending:
-            client.cancel(list(pending), force=True)
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    except KeyboardInterrupt as exc:
+        raise Interrupted(report(mode, nworkers, True), _signum(exc)) from None
+    finally:  # in order: the tasks, the client, the cluster; Dask's shutdown logs silenced after an error
+        with _quiet_shutdown() if sys.exc_info()[0] is not None else contextlib.nullcontext():
+            if pending:
+                with contextlib.suppress(Exception):
+                    client.cancel(list(pending), force=True)
+            with contextlib.suppress(Exception):
+                client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 # -- resume bookkeeping --------------------------------------------------------------------
@@ -352,13 +522,53 @@ def _write_atomic(path, text):
         fh.write(text)
 
 
+def _sha256(text):
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _canonical(obj):
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
+
+
+FORMAT = 2
+"""The checkpoint layout: 2 = every file carries a SHA-256 checksum (format 1, before it, had none)."""
+
+MAX_CHECKPOINT_BYTES = 1 << 30
+"""The largest checkpoint file read back (1 GiB): a larger one is damaged, not read."""
+
+
+class Damaged(Exception):
+    """A checkpoint file that cannot be trusted; ``str()`` says why (internal: turned into a note or an error)."""
+
+
 class Checkpoint:
     """Finished batches of one run, kept in a directory so that a later run can skip them.
 
-    Layout: ``DIR/manifest.json`` (``kind``, ``fingerprint``, ``batches``,
-    ``parameters``) and ``DIR/batches/<key>.jsonl`` (the batch's records, one
-    JSON object per line), each file written atomically: a batch is either
-    complete on disk or absent, also after a killed run.
+    Layout (format 2):
+
+    ``DIR/manifest.json``
+        ``kind``, ``fingerprint`` (of ``parameters``), ``batches`` (their
+        number), ``parameters``, ``status`` (``"incomplete"`` until every batch
+        is finished and the result files are written, then ``"complete"``),
+        ``results`` (name -> ``sha256`` and ``bytes`` of each result file, once
+        complete), ``format`` and ``sha256``: the checksum of the canonical JSON
+        of every other member.
+    ``DIR/batches/<key>.jsonl``
+        a header line ``{"batch": key, "fingerprint": ..., "rows": n,
+        "sha256": ...}`` (the checksum of the lines after it), then the
+        batch's ``n`` records, one JSON object per line.
+    ``DIR/<result files>``
+        written by :meth:`finish` only when the run is complete: a result file
+        under its final name is always a whole one (an interrupted run has
+        none; its rows are in ``batches/``).
+
+    Every file is written atomically (:func:`antires_sym._output.atomic_write`):
+    complete on disk or absent, also after a killed run.  On resume a batch
+    file that is empty, truncated, binary, changed (its checksum or row count
+    does not match), of another batch or another run, or whose rows cannot be
+    read, is never merged: ``note`` names it and the batch is computed again
+    (and rewritten).  One that cannot be replaced (a directory, a FIFO) is an
+    :class:`~antires_sym.errors.InputError` naming it, as is a damaged manifest.
 
     Parameters
     ----------
@@ -372,6 +582,11 @@ class Checkpoint:
     resume : bool
         False: a new run; ``directory`` must not hold a run already.
         True: ``directory`` must hold this same run; its batches are kept.
+    results : sequence of str
+        The names of the result files :meth:`finish` writes (removed when a run
+        resumes its unfinished batches, so that none outlives its rows).
+    note : callable, optional
+        ``note(message)``: a damaged batch file found on resume.
 
     Examples
     --------
@@ -388,61 +603,272 @@ class Checkpoint:
     """
 
     MANIFEST = "manifest.json"
+    FOLDER = "batches"
 
-    def __init__(self, directory, kind, parameters, total, *, resume=False):
+    def __init__(self, directory, kind, parameters, total, *, resume=False, results=(), note=None):
         self.directory, self.kind, self.total = os.fspath(directory), kind, total
-        self.parameters = parameters
+        self.parameters, self.results, self.note = parameters, tuple(results), note
         self.fingerprint = fingerprint(parameters)
-        self.folder = os.path.join(self.directory, "batches")
-        manifest = os.path.join(self.directory, self.MANIFEST)
+        self.folder = os.path.join(self.directory, self.FOLDER)
+        old = self.check(self.directory, kind, resume=resume, results=self.results)
         if resume:
-            if not os.path.isfile(manifest):
-                raise InputError(f"--resume {self.directory!r}: no {kind} to resume there (no {self.MANIFEST})")
-            with open(manifest, encoding="utf-8") as fh:
-                try:
-                    old = json.load(fh)
-                except json.JSONDecodeError as exc:
-                    raise InputError(f"--resume {self.directory!r}: {self.MANIFEST} is not JSON: {exc}") from None
-            if old.get("kind") != kind or old.get("fingerprint") != self.fingerprint:
-                diff = sorted(k for k in set(parameters) | set(old.get("parameters", {}))
-                              if parameters.get(k) != old.get("parameters", {}).get(k))
+            if old["fingerprint"] != self.fingerprint:
+                diff = sorted(k for k in set(parameters) | set(old["parameters"])
+                              if parameters.get(k) != old["parameters"].get(k))
                 raise InputError(f"--resume {self.directory!r} was written by a different {kind} (its parameters "
                                  f"differ: {', '.join(diff) or 'kind'}); give the same options, or a new --out")
+            self.status = old["status"]
             return
-        if os.path.exists(manifest):
-            raise InputError(f"{self.directory!r} already holds a run ({self.MANIFEST}); continue it with "
-                             f"--resume {self.directory}, or give another --out")
-        from ._output import check_directory
-
-        check_directory(self.directory, what="--out")
         os.makedirs(self.folder, exist_ok=True)
-        _write_atomic(manifest, json.dumps({"kind": kind, "fingerprint": self.fingerprint, "batches": total,
-                                            "parameters": parameters}, indent=1, sort_keys=True) + "\n")
+        self.status = None
+        self._manifest("incomplete")
+
+    # -- checks before any work -----------------------------------------------------------
+
+    @classmethod
+    def check(cls, directory, kind, *, resume, results=()):
+        """The directory of a run, checked before any work; returns the manifest read on resume (else None).
+
+        A new run (``resume=False``): ``directory`` is made if needed; it must
+        not hold a manifest or a non-empty ``batches`` folder, and ``batches``
+        must not be a file.  A resumed one: the manifest must be whole (its
+        checksum) and of a ``kind`` run, ``batches`` a writable folder.  In
+        both, an existing result file must be a regular file.
+
+        Raises
+        ------
+        InputError, OutputError
+            Naming the file and what to do.
+        """
+        from ._output import _check_regular, check_directory
+
+        directory = os.fspath(directory)
+        what = "--resume" if resume else "--out"
+        check_directory(directory, what=what, create=not resume)
+        manifest = os.path.join(directory, cls.MANIFEST)
+        folder = os.path.join(directory, cls.FOLDER)
+        old = None
+        if resume:
+            if not os.path.lexists(manifest):
+                raise InputError(f"--resume {directory!r}: no {kind} to resume there (no {cls.MANIFEST})")
+            old = cls.read_manifest(directory, kind)
+        elif os.path.lexists(manifest):
+            raise InputError(f"{directory!r} already holds a run ({cls.MANIFEST}); continue it with "
+                             f"--resume {directory}, or give another --out")
+        if os.path.lexists(folder):
+            if os.path.islink(folder) or not os.path.isdir(folder):
+                raise OutputError(f"{what} {directory!r}: {folder!r} exists and is not a directory; the finished "
+                                  f"batches are kept in that folder: remove it, or give another {what}")
+            if not resume and os.listdir(folder):
+                raise OutputError(f"--out {directory!r}: {folder!r} holds files of an earlier run but there is no "
+                                  f"{cls.MANIFEST}: they cannot be matched to a run; remove the folder, or give "
+                                  "another --out")
+            if not os.access(folder, os.W_OK | os.X_OK):
+                raise OutputError(f"{what} {directory!r}: the folder {folder!r} is not writable")
+        for name in results:
+            _check_regular(os.path.join(directory, name), what)
+        return old
+
+    @classmethod
+    def read_manifest(cls, directory, kind):
+        """The manifest of the run in ``directory``, verified; a damaged one is an InputError saying what to do."""
+        path = os.path.join(os.fspath(directory), cls.MANIFEST)
+        try:
+            text = _read_text(path)
+            try:
+                old = json.loads(text)
+            except ValueError as exc:
+                raise Damaged(f"it is not JSON: {exc}") from None
+            if not isinstance(old, dict):
+                raise Damaged(f"it is a JSON {type(old).__name__}, not an object")
+            if old.get("format") != FORMAT:
+                raise Damaged("it has no checksum: written by an earlier version of antires_sym, whose "
+                              "checkpoints cannot be verified" if "format" not in old else
+                              f"its format is {old.get('format')!r}, not {FORMAT}")
+            body = {k: v for k, v in old.items() if k != "sha256"}
+            if old.get("sha256") != _sha256(_canonical(body)):
+                raise Damaged("its checksum does not match its content (changed or damaged)")
+            for name, types in (("kind", str), ("fingerprint", str), ("batches", int), ("parameters", dict),
+                                ("status", str), ("results", dict)):
+                if not isinstance(old.get(name), types) or isinstance(old.get(name), bool):
+                    raise Damaged(f"its member {name!r} is missing or of the wrong type")
+            if old["status"] not in ("incomplete", "complete"):
+                raise Damaged(f"its status {old['status']!r} is neither 'incomplete' nor 'complete'")
+        except Damaged as exc:
+            raise InputError(f"--resume {os.fspath(directory)!r}: {cls.MANIFEST} is damaged ({exc}); the batches "
+                             "there cannot be matched to a run without it: start the run again with a new --out "
+                             f"(or remove {os.fspath(directory)!r})") from None
+        if old["kind"] != kind:
+            raise InputError(f"--resume {os.fspath(directory)!r} was written by a different {kind} (it holds a "
+                             f"{old['kind']}); give the same options, or a new --out")
+        return old
+
+    # -- the manifest and the result files ------------------------------------------------
+
+    def _manifest(self, status, results=None):
+        body = {"kind": self.kind, "fingerprint": self.fingerprint, "batches": self.total,
+                "parameters": self.parameters, "status": status, "results": results or {}, "format": FORMAT}
+        body["sha256"] = _sha256(_canonical(body))
+        _write_atomic(os.path.join(self.directory, self.MANIFEST), json.dumps(body, indent=1, sort_keys=True) + "\n")
+        self.status = status
+
+    def begin(self):
+        """Batches are to be computed: the run is incomplete, and no result file is left under its name."""
+        if self.status != "incomplete":
+            self._manifest("incomplete")
+        for name in self.results:
+            with contextlib.suppress(FileNotFoundError):
+                os.remove(os.path.join(self.directory, name))
+
+    def finish(self, files):
+        """Every batch is finished: write ``files`` (name -> text) together, then mark the run complete.
+
+        Returns the paths written.  The manifest records each file's
+        ``sha256`` and size; until it says ``"complete"`` the run is not.
+        """
+        from ._output import FileSet
+
+        with FileSet() as fs:
+            for name, text in files.items():
+                with fs.open(os.path.join(self.directory, name)) as fh:
+                    fh.write(text)
+        self._manifest("complete", {name: {"sha256": _sha256(text), "bytes": len(text.encode("utf-8"))}
+                                    for name, text in files.items()})
+        return fs.written
+
+    # -- batches --------------------------------------------------------------------------
 
     def _path(self, key):
         return os.path.join(self.folder, f"{key}.jsonl")
 
-    def done(self):
-        """Keys of the batches found finished."""
-        if not os.path.isdir(self.folder):
-            return set()
-        return {name[:-6] for name in os.listdir(self.folder) if name.endswith(".jsonl")}
+    def _name(self, key):
+        return f"{self.FOLDER}/{key}.jsonl"
 
     def save(self, key, records):
-        """Write one batch's records (JSON-ready dicts) atomically."""
+        """Write one batch's records (JSON-ready dicts) atomically, under a header with their checksum."""
         os.makedirs(self.folder, exist_ok=True)
-        _write_atomic(self._path(key), "".join(json.dumps(r) + "\n" for r in records))
+        body = "".join(json.dumps(r) + "\n" for r in records)
+        header = {"batch": key, "fingerprint": self.fingerprint, "rows": len(records), "sha256": _sha256(body)}
+        _write_atomic(self._path(key), json.dumps(header) + "\n" + body)
+
+    def _verified(self, key):
+        """The records of batch ``key`` as written by :meth:`save`, or :class:`Damaged` saying why not."""
+        text = _read_text(self._path(key))
+        if not text:
+            raise Damaged("it is empty")
+        head, sep, body = text.partition("\n")
+        try:
+            header = json.loads(head)
+        except ValueError:
+            header = None
+        if not isinstance(header, dict) or not {"batch", "rows", "sha256"} <= set(header):
+            raise Damaged("its first line is not a checkpoint header (written by an earlier version, or damaged)")
+        if header["batch"] != key:
+            raise Damaged(f"it holds batch {header['batch']!r}")
+        if header.get("fingerprint") != self.fingerprint:
+            raise Damaged("it belongs to another run")
+        lines = body.splitlines(keepends=True)
+        if not sep or _sha256(body) != header["sha256"]:
+            raise Damaged(f"its checksum does not match its rows ({len(lines)} of the {header['rows']} its header "
+                          "declares): changed, truncated or damaged")
+        if len(lines) != header["rows"]:
+            raise Damaged(f"it holds {len(lines)} rows, its header declares {header['rows']}")
+        try:
+            records = [json.loads(line) for line in lines]
+        except ValueError as exc:
+            raise Damaged(f"a row is not JSON: {exc}") from None
+        if not all(isinstance(r, dict) for r in records):
+            raise Damaged("a row is not a JSON object")
+        return records
+
+    def _refuse(self, key, exc):
+        raise InputError(f"--resume {self.directory!r}: {self._name(key)} {exc}: it cannot be replaced by the "
+                         "batch computed again; remove it") from None
+
+    def resumed(self, keys, parse=None):
+        """The finished batches among ``keys``: key -> records (each through ``parse``), verified.
+
+        A batch file that is damaged (see the class docstring) or whose rows
+        ``parse`` refuses (any ``Exception``) is left out, so that the batch is
+        computed again, and ``note`` says so, naming the file.  A batch path
+        that is not a regular file is an :class:`~antires_sym.errors.InputError`.
+        """
+        import stat
+
+        out = {}
+        for key in keys:
+            path = self._path(key)
+            try:
+                mode = os.lstat(path).st_mode
+            except FileNotFoundError:
+                continue
+            if not stat.S_ISREG(mode):
+                from ._output import _kind
+
+                self._refuse(key, f"is {'a symbolic link' if stat.S_ISLNK(mode) else _kind(mode)}, not a "
+                                  "regular file")
+            try:
+                records = self._verified(key)
+                if parse is not None:
+                    try:
+                        records = [parse(r) for r in records]
+                    except Exception as exc:  # noqa: BLE001 - any refusal of a row: the batch is not trusted
+                        raise Damaged(f"a row cannot be read ({type(exc).__name__}: {exc})") from None
+            except Damaged as exc:
+                if self.note is not None:
+                    self.note(f"--resume {self.directory}: {self._name(key)} is damaged ({exc}): computing that "
+                              "batch again")
+                continue
+            except OSError as exc:
+                self._refuse(key, f"cannot be read ({exc.strerror or exc})")
+            out[key] = records
+        return out
+
+    def done(self):
+        """Keys of the batches found finished (and whole: see :meth:`resumed`)."""
+        if not os.path.isdir(self.folder):
+            return set()
+        keys = sorted(name[:-6] for name in os.listdir(self.folder)
+                      if name.endswith(".jsonl") and not name.startswith("."))
+        return set(self.resumed(keys))
 
     def load(self, key):
-        """The records of a finished batch."""
-        with open(self._path(key), encoding="utf-8") as fh:
-            return [json.loads(line) for line in fh if line.strip()]
+        """The records of a finished batch, verified; a damaged one is an InputError naming it."""
+        try:
+            return self._verified(key)
+        except Damaged as exc:
+            raise InputError(f"--resume {self.directory!r}: {self._name(key)} is damaged ({exc})") from None
 
     def write(self, name, text):
         """Write a result file ``DIR/name`` atomically; returns its path."""
         path = os.path.join(self.directory, name)
         _write_atomic(path, text)
         return path
+
+
+def _read_text(path):
+    """The UTF-8 text of a checkpoint file: a regular file of at most MAX_CHECKPOINT_BYTES, else Damaged."""
+    import stat
+
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOFOLLOW", 0))
+    except OSError as exc:
+        if os.path.islink(path):
+            raise Damaged("it is a symbolic link, not a regular file") from None
+        raise Damaged(f"it cannot be read: {exc.strerror or exc}") from None
+    with os.fdopen(fd, "rb") as fh:
+        info = os.fstat(fh.fileno())
+        if not stat.S_ISREG(info.st_mode):
+            from ._output import _kind
+
+            raise Damaged(f"it is {_kind(info.st_mode)}, not a regular file")
+        if info.st_size > MAX_CHECKPOINT_BYTES:
+            raise Damaged(f"it has {info.st_size} bytes, more than the {MAX_CHECKPOINT_BYTES} a checkpoint file may")
+        data = fh.read(MAX_CHECKPOINT_BYTES + 1)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise Damaged(f"it is not UTF-8 text (binary?): {exc.reason} at byte {exc.start}") from None
 
 
 def _sum(offset, items):

@@ -517,6 +517,10 @@ CSV_FIELDS = ("point", "candidate", "kind", "elements", "property", "appendant",
 """Columns of ``results.csv`` (``elements`` space-separated, ``designed`` as ``name=value;...``)."""
 
 
+RESULTS = ("results.jsonl", "results.csv")
+"""The files a search with ``out=DIR`` writes there once complete (every row, canonical order)."""
+
+
 def _csv_row(row):
     d = row.to_dict()
     d["elements"] = " ".join(str(e) for e in row.elements)
@@ -984,8 +988,13 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         N a LocalCluster of N processes, None one per core, or a scheduler address.
     out : str, optional
         A directory: every finished batch is written there (a
-        :class:`~antires_sym.executor.Checkpoint`), so that an interrupted or
-        killed search can be continued with ``resume=True``.
+        :class:`~antires_sym.executor.Checkpoint`, each file with its
+        checksum), so that an interrupted or killed search can be continued
+        with ``resume=True``; once every batch is finished, every row goes to
+        ``results.jsonl`` and ``results.csv`` there (:data:`RESULTS`) and the
+        manifest says ``"status": "complete"``.  An unfinished run has no
+        result file.  On resume a damaged batch file is named (``note``) and
+        its batch computed again.
     progress, note :
         Callbacks, see :func:`antires_sym.executor.run`.
     on_batch : callable, optional
@@ -1033,11 +1042,15 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     batches = [executor.Batch(f"p{p.index:04d}-c{ch[0]:06d}", (p.index, ch))
                for p in pts for ch in executor.chunks([c.index for c in candidates], batch_size)]
     params = _parameters(structure, factory, candidates, dofs, pts, dps, batch_size, margins)
-    checkpoint = None
+    checkpoint, results = None, {}
     if out is not None:
-        checkpoint = executor.Checkpoint(out, "search", params, len(batches), resume=resume)
-    done = checkpoint.done() & {b.key for b in batches} if checkpoint is not None and resume else set()
-    results = {key: [Row.from_dict(d) for d in checkpoint.load(key)] for key in sorted(done)}
+        checkpoint = executor.Checkpoint(out, "search", params, len(batches), resume=resume, results=RESULTS,
+                                         note=note)
+        if resume:  # verified batch files only; a damaged one is named (note) and computed again
+            results = checkpoint.resumed([b.key for b in batches], Row.from_dict)
+        if len(results) < len(batches):
+            checkpoint.begin()  # incomplete: no result file under its name until the run is complete
+    done = set(results)
 
     def on_result(batch, rows):
         if checkpoint is not None:
@@ -1059,7 +1072,10 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     except executor.Interrupted as exc:
         exc.result = result(exc.report)
         raise
-    return result(report)
+    res = result(report)
+    if checkpoint is not None:
+        checkpoint.finish({RESULTS[0]: res.to_jsonl(), RESULTS[1]: res.to_csv()})
+    return res
 
 
 def _parameters(structure, factory, candidates, dofs, pts, dps, batch_size, margins):

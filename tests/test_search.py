@@ -409,7 +409,11 @@ def test_cli_interrupted_search_keeps_finished_batches(capsys, tmp_path, monkeyp
     text, err = capsys.readouterr()
     assert "[INTERRUPTED: finished batches only]" in text and "2 of " in err and f"--resume {out}" in err
     assert len(os.listdir(os.path.join(out, "batches"))) == 2
-    part = [json.loads(line) for line in open(os.path.join(out, "results.jsonl"))]
+    # no partial result file under the final names: the manifest says incomplete, the rows are in batches/
+    assert sorted(os.listdir(out)) == ["batches", "manifest.json"]
+    assert json.load(open(os.path.join(out, "manifest.json")))["status"] == "incomplete"
+    part = [json.loads(line) for name in sorted(os.listdir(os.path.join(out, "batches")))
+            for line in list(open(os.path.join(out, "batches", name)))[1:]]  # after each file's header line
     assert {r["candidate"] for r in part} == set(range(8))
     monkeypatch.setattr(search_mod, "evaluate_batch", real)
     assert main(args + ["--resume", out, "--json"]) == 0

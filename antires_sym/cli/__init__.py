@@ -14,10 +14,20 @@ Exit status (one error path, :func:`main`, for every command):
   argparse's usage errors): one line ``antires: error: ...`` naming the culprit;
 - 3: an internal error (any other exception): one line ``antires: internal
   error: ... (please report)``; the traceback only with ``--debug``;
+- 74: standard output cannot be written (closed, ``>&-``; a full device,
+  ``> /dev/full``; an I/O error): one line ``antires: error: standard output
+  cannot be written ...``.  Not 2: the command line was right and the same
+  command succeeds once its output can be delivered; 74 is ``EX_IOERR`` of
+  BSD's ``sysexits.h`` ("an error occurred while doing I/O on some file"),
+  so a script can tell it from bad input (2) and from our bugs (3).  A closed
+  standard output is found before any work;
 - 130: interrupted (SIGINT, Ctrl-C): ``antires: interrupted``; what was
   finished and printed is kept;
 - 141: standard output was closed early (``antires paper | head``), quietly, as
-  for a program stopped by SIGPIPE.
+  for a program stopped by SIGPIPE;
+- 143: terminated (SIGTERM): ``antires: terminated``, after the same orderly
+  stop as Ctrl-C (:mod:`antires_sym._signals`): no file is left half written,
+  the finished batches of a search are kept.
 
 With ``--json`` standard output is one JSON object; on a failure it carries
 ``{"error": {"type": ..., "message": ..., "exit": N}}`` (added to the command's
@@ -32,18 +42,19 @@ import os
 import sys
 import traceback
 
-from .. import __version__, work
+from .. import __version__, _signals, work
 from ..errors import AntiresError, UsageError
 from . import alpha, attach, beta, model, paper, search, solve, sweep, verify, zeros
 from ._common import Parser
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_NO_SOLUTION", "EXIT_INPUT", "EXIT_INTERNAL",
-           "EXIT_INTERRUPTED", "EXIT_PIPE"]
+           "EXIT_INTERRUPTED", "EXIT_PIPE", "EXIT_IO", "EXIT_TERMINATED"]
 
 #: The commands, in the order ``antires --help`` lists them.
 COMMANDS = (alpha, beta, attach, solve, verify, sweep, search, zeros, model, paper)
 
 EXIT_OK, EXIT_NO_SOLUTION, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PIPE = 0, 1, 2, 3, 130, 141
+EXIT_IO, EXIT_TERMINATED = 74, 143  # sysexits.h EX_IOERR; 128 + SIGTERM
 
 
 def build_parser():
@@ -67,8 +78,44 @@ def _one_line(text):
     return " ".join(str(text).split())
 
 
+class _StdoutUnwritable(Exception):
+    """Standard output cannot be written (closed, a full device, an I/O error); not a pipe whose reader left."""
+
+    def __init__(self, exc=None):
+        why = "it is closed" if exc is None else (getattr(exc, "strerror", None) or str(exc) or type(exc).__name__)
+        super().__init__(f"standard output cannot be written ({why}); the output was not delivered")
+
+
+class _Guarded:
+    """Standard output whose write errors are :class:`_StdoutUnwritable` (a closed pipe stays BrokenPipeError)."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def _call(self, name, *args):
+        try:
+            return getattr(self._stream, name)(*args)
+        except BrokenPipeError:
+            raise
+        except (OSError, ValueError) as exc:  # ValueError: "I/O operation on closed file"
+            raise _StdoutUnwritable(exc) from None
+
+    def write(self, text):
+        return self._call("write", text)
+
+    def flush(self):
+        return self._call("flush")
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
 def _failure(exc):
     """(exit status, JSON type name, message, stderr line) of an exception that ended a command."""
+    if isinstance(exc, _StdoutUnwritable):
+        return EXIT_IO, "OutputError", str(exc), f"antires: error: {exc}"
+    if getattr(exc, "signum", None) == _signals.Terminated.signum:  # SIGTERM, also as a search's Interrupted
+        return EXIT_TERMINATED, "Terminated", "terminated", "antires: terminated"
     if isinstance(exc, KeyboardInterrupt):
         return EXIT_INTERRUPTED, "Interrupted", "interrupted", "antires: interrupted"
     msg = _one_line(exc)
@@ -109,10 +156,11 @@ def _silence_stdout():
 
 @contextlib.contextmanager
 def _reader_gone():
-    """Writing a failure's JSON object to a closed pipe: quietly dropped (the exit status is the failure's)."""
+    """Writing a failure's JSON object to a closed pipe or an unwritable stdout: quietly dropped (the exit status
+    is the failure's)."""
     try:
         yield
-    except BrokenPipeError:
+    except (OSError, _StdoutUnwritable):  # a closed pipe, a full device
         _silence_stdout()
 
 
@@ -125,13 +173,23 @@ def main(argv=None):
     (``antires model --json | head``: also while the JSON object, an error
     object or the last buffered lines are written) returns 141 quietly.
     """
-    try:
-        status = _main(argv)
-        sys.stdout.flush()  # here, not at the interpreter's exit, where a closed pipe is an "ignored" error
-        return status
-    except BrokenPipeError:
-        _silence_stdout()
-        return EXIT_PIPE
+    with _signals.handling():  # SIGTERM: an orderly stop (exit 143), every cleanup path run
+        try:
+            if sys.stdout is None:  # `antires ... >&-`: Python found no file descriptor 1
+                raise _StdoutUnwritable()
+            status = _main(argv)
+            _Guarded(sys.stdout).flush()  # here, not at the interpreter's exit, where an error is "ignored"
+            return status
+        except BrokenPipeError:
+            _silence_stdout()
+            return EXIT_PIPE
+        except (_StdoutUnwritable, KeyboardInterrupt) as exc:  # before or after the command's own error path
+            status, _, _, line = _failure(exc)
+            if isinstance(exc, _StdoutUnwritable):
+                _silence_stdout()
+            with contextlib.suppress(Exception):
+                print(line, file=sys.stderr)
+            return status
 
 
 def _main(argv):
@@ -139,7 +197,8 @@ def _main(argv):
     debug = "--debug" in argv
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        with contextlib.redirect_stdout(_Guarded(sys.stdout)):  # --help > /dev/full: exit 74 (main)
+            args = parser.parse_args(argv)
     except UsageError as exc:
         exc.parser.print_usage(sys.stderr)
         print(f"{exc.parser.prog}: error: {_one_line(exc)}", file=sys.stderr)
@@ -151,13 +210,13 @@ def _main(argv):
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else EXIT_OK
     want_json = bool(getattr(args, "json", False))
-    out = sys.stdout
+    out = _Guarded(sys.stdout)
     buffer = io.StringIO() if want_json else None
     error = None
     try:
         with work.limits(max_seconds=getattr(args, "max_seconds", None),  # --max-seconds, --max-megabytes
                          max_megabytes=getattr(args, "max_megabytes", None)), \
-                (contextlib.redirect_stdout(buffer) if want_json else contextlib.nullcontext()):
+                contextlib.redirect_stdout(buffer if want_json else out):
             status = args.run(args)
         status = EXIT_OK if status is None else status
     except BrokenPipeError:  # `antires ... | head`: the reader left; not an error of ours
@@ -167,6 +226,10 @@ def _main(argv):
         status, kind, message, line = _failure(exc)
         if debug:
             traceback.print_exc(file=sys.stderr)
+        if isinstance(exc, _StdoutUnwritable):  # no JSON object either: stdout is what failed
+            _silence_stdout()
+            print(line, file=sys.stderr)
+            return status
         with contextlib.suppress(Exception):
             sys.stdout.flush()
         print(line, file=sys.stderr)

@@ -73,8 +73,12 @@ def add_parser(subparsers):
     ps.add_argument("--resume", default=None, metavar="DIR",
                     help="continue the search written to DIR (same options): its finished batches are skipped")
     ex = ps.add_mutually_exclusive_group()
-    ex.add_argument("--workers", type=positive_arg("--workers", integer=True, minimum=0), default=None, metavar="N",
-                    help="local Dask workers (default: one per core); 0 runs serially in this process")
+    from ..executor import max_workers, workers_help
+
+    ex.add_argument("--workers", type=positive_arg("--workers", integer=True, minimum=0, maximum=max_workers()),
+                    default=None, metavar="N",
+                    help=f"local Dask workers (default: one per core; {workers_help()}); 0 runs serially in "
+                         "this process")
     ex.add_argument("--scheduler", default=None, metavar="ADDR",
                     help="an existing Dask scheduler, e.g. tcp://HOST:8786 (its workers need antires_sym)")
     ps.add_argument("--batch-size", type=int, default=BATCH_SIZE,
@@ -136,15 +140,15 @@ def _setup(args):
 
 def _directory(args):
     """(out directory or None, resume?), checked before any work."""
-    from .._output import check_directory
-
     if args.resume and args.out and args.out != args.resume:
         raise InputError(f"--out {args.out!r} and --resume {args.resume!r}: a resumed search is written where it "
                          "was (give one of them)")
-    if args.resume:
-        return check_directory(args.resume, what="--resume", create=False), True
-    if args.out:
-        return check_directory(args.out, what="--out"), False
+    from ..executor import Checkpoint
+
+    if args.resume or args.out:  # the layout and the manifest checked here; batch files on resume
+        directory = args.resume or args.out
+        Checkpoint.check(directory, "search", resume=bool(args.resume), results=RESULTS)
+        return directory, bool(args.resume)
     return None, False
 
 
@@ -192,7 +196,7 @@ def run(args):
                      scheduler=args.scheduler, out=out, resume=resume, progress=bar, note=note)
     except executor.Interrupted as exc:  # keep and show what finished; main() exits 130
         _report(args, s, exc.result, out)
-        note(f"interrupted: {exc.report.done + exc.report.skipped} of {exc.report.total} batches finished"
+        note(f"{str(exc).split()[0]}: {exc.report.done + exc.report.skipped} of {exc.report.total} batches finished"
              + (f", kept in {out} (continue with --resume {out})" if out else ""))
         raise
     except WorkLimitError:  # --max-seconds reached between batches: the finished ones are in --out
@@ -207,20 +211,14 @@ def run(args):
 
 
 def _report(args, s, res, out):
-    if out is not None:
-        from .._output import FileSet
-
-        with FileSet() as files:
-            for name, text in zip(RESULTS, (res.to_jsonl(), res.to_csv())):
-                with files.open(f"{out}/{name}") as fh:
-                    fh.write(text)
+    # DIR/results.* are written by search() itself, once the run is complete (an unfinished run has none)
     ranked = res.ranked(args.rank)
     rep = res.report
     if args.json:
         print(json.dumps(_json(s, res, ranked[:args.top], args, out), indent=2))
         return
     print(_table(s, res, ranked[:args.top], args))
-    if out is not None:
+    if out is not None and rep.complete:
         print(f"  every row: {out}/{RESULTS[0]}, {out}/{RESULTS[1]}")
     where = "serially in this process" if rep.workers == 0 else \
         f"on a {rep.mode} of {rep.workers} worker{'s' if rep.workers != 1 else ''}"

@@ -58,8 +58,12 @@ def add_parser(subparsers):
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="a progress bar on stderr (default: when stderr is a terminal)")
     ex = ps.add_mutually_exclusive_group()
-    ex.add_argument("--workers", type=int, default=0, metavar="N",
-                    help="run the points on a local Dask cluster of N workers (default 0: serially, here)")
+    from ..executor import max_workers, workers_help
+
+    ex.add_argument("--workers", type=positive_arg("--workers", integer=True, minimum=0, maximum=max_workers()),
+                    default=0, metavar="N",
+                    help=f"run the points on a local Dask cluster of N workers (default 0: serially, here; "
+                         f"{workers_help()})")
     ex.add_argument("--scheduler", default=None, metavar="ADDR",
                     help="run the points on an existing Dask scheduler, e.g. tcp://HOST:8786")
     plot_option(ps, "the locus: the roots against the swept variable")
