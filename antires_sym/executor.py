@@ -374,7 +374,7 @@ def _probe(scheduler, timeout):
                 raise InputError(f"{not_dask}: the service there sent {head!r}, not a Dask handshake; give the "
                                  "address of a Dask scheduler (tcp://HOST:8786 by default)")
             read(n)
-        except (TimeoutError, socket.timeout):
+        except TimeoutError:
             raise InputError(f"{not_dask} within {timeout} s: the service there accepted the connection but sent no "
                              "Dask handshake; give the address of a Dask scheduler (tcp://HOST:8786 by "
                              "default)") from None
@@ -537,7 +537,7 @@ MAX_CHECKPOINT_BYTES = 1 << 30
 """The largest checkpoint file read back (1 GiB): a larger one is damaged, not read."""
 
 
-class Damaged(Exception):
+class DamagedError(Exception):
     """A checkpoint file that cannot be trusted; ``str()`` says why (internal: turned into a note or an error)."""
 
 
@@ -678,23 +678,23 @@ class Checkpoint:
             try:
                 old = json.loads(text)
             except ValueError as exc:
-                raise Damaged(f"it is not JSON: {exc}") from None
+                raise DamagedError(f"it is not JSON: {exc}") from None
             if not isinstance(old, dict):
-                raise Damaged(f"it is a JSON {type(old).__name__}, not an object")
+                raise DamagedError(f"it is a JSON {type(old).__name__}, not an object")
             if old.get("format") != FORMAT:
-                raise Damaged("it has no checksum: written by an earlier version of antires_sym, whose "
+                raise DamagedError("it has no checksum: written by an earlier version of antires_sym, whose "
                               "checkpoints cannot be verified" if "format" not in old else
                               f"its format is {old.get('format')!r}, not {FORMAT}")
             body = {k: v for k, v in old.items() if k != "sha256"}
             if old.get("sha256") != _sha256(_canonical(body)):
-                raise Damaged("its checksum does not match its content (changed or damaged)")
+                raise DamagedError("its checksum does not match its content (changed or damaged)")
             for name, types in (("kind", str), ("fingerprint", str), ("batches", int), ("parameters", dict),
                                 ("status", str), ("results", dict)):
                 if not isinstance(old.get(name), types) or isinstance(old.get(name), bool):
-                    raise Damaged(f"its member {name!r} is missing or of the wrong type")
+                    raise DamagedError(f"its member {name!r} is missing or of the wrong type")
             if old["status"] not in ("incomplete", "complete"):
-                raise Damaged(f"its status {old['status']!r} is neither 'incomplete' nor 'complete'")
-        except Damaged as exc:
+                raise DamagedError(f"its status {old['status']!r} is neither 'incomplete' nor 'complete'")
+        except DamagedError as exc:
             raise InputError(f"--resume {os.fspath(directory)!r}: {cls.MANIFEST} is damaged ({exc}); the batches "
                              "there cannot be matched to a run without it: start the run again with a new --out "
                              f"(or remove {os.fspath(directory)!r})") from None
@@ -752,33 +752,33 @@ class Checkpoint:
         _write_atomic(self._path(key), json.dumps(header) + "\n" + body)
 
     def _verified(self, key):
-        """The records of batch ``key`` as written by :meth:`save`, or :class:`Damaged` saying why not."""
+        """The records of batch ``key`` as written by :meth:`save`, or :class:`DamagedError` saying why not."""
         text = _read_text(self._path(key))
         if not text:
-            raise Damaged("it is empty")
+            raise DamagedError("it is empty")
         head, sep, body = text.partition("\n")
         try:
             header = json.loads(head)
         except ValueError:
             header = None
         if not isinstance(header, dict) or not {"batch", "rows", "sha256"} <= set(header):
-            raise Damaged("its first line is not a checkpoint header (written by an earlier version, or damaged)")
+            raise DamagedError("its first line is not a checkpoint header (written by an earlier version, or damaged)")
         if header["batch"] != key:
-            raise Damaged(f"it holds batch {header['batch']!r}")
+            raise DamagedError(f"it holds batch {header['batch']!r}")
         if header.get("fingerprint") != self.fingerprint:
-            raise Damaged("it belongs to another run")
+            raise DamagedError("it belongs to another run")
         lines = body.splitlines(keepends=True)
         if not sep or _sha256(body) != header["sha256"]:
-            raise Damaged(f"its checksum does not match its rows ({len(lines)} of the {header['rows']} its header "
+            raise DamagedError(f"its checksum does not match its rows ({len(lines)} of the {header['rows']} its header "
                           "declares): changed, truncated or damaged")
         if len(lines) != header["rows"]:
-            raise Damaged(f"it holds {len(lines)} rows, its header declares {header['rows']}")
+            raise DamagedError(f"it holds {len(lines)} rows, its header declares {header['rows']}")
         try:
             records = [json.loads(line) for line in lines]
         except ValueError as exc:
-            raise Damaged(f"a row is not JSON: {exc}") from None
+            raise DamagedError(f"a row is not JSON: {exc}") from None
         if not all(isinstance(r, dict) for r in records):
-            raise Damaged("a row is not a JSON object")
+            raise DamagedError("a row is not a JSON object")
         return records
 
     def _refuse(self, key, exc):
@@ -813,8 +813,8 @@ class Checkpoint:
                     try:
                         records = [parse(r) for r in records]
                     except Exception as exc:  # noqa: BLE001 - any refusal of a row: the batch is not trusted
-                        raise Damaged(f"a row cannot be read ({type(exc).__name__}: {exc})") from None
-            except Damaged as exc:
+                        raise DamagedError(f"a row cannot be read ({type(exc).__name__}: {exc})") from None
+            except DamagedError as exc:
                 if self.note is not None:
                     self.note(f"--resume {self.directory}: {self._name(key)} is damaged ({exc}): computing that "
                               "batch again")
@@ -836,7 +836,7 @@ class Checkpoint:
         """The records of a finished batch, verified; a damaged one is an InputError naming it."""
         try:
             return self._verified(key)
-        except Damaged as exc:
+        except DamagedError as exc:
             raise InputError(f"--resume {self.directory!r}: {self._name(key)} is damaged ({exc})") from None
 
     def write(self, name, text):
@@ -847,28 +847,29 @@ class Checkpoint:
 
 
 def _read_text(path):
-    """The UTF-8 text of a checkpoint file: a regular file of at most MAX_CHECKPOINT_BYTES, else Damaged."""
+    """The UTF-8 text of a checkpoint file: a regular file of at most MAX_CHECKPOINT_BYTES, else DamagedError."""
     import stat
 
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOFOLLOW", 0))
     except OSError as exc:
         if os.path.islink(path):
-            raise Damaged("it is a symbolic link, not a regular file") from None
-        raise Damaged(f"it cannot be read: {exc.strerror or exc}") from None
+            raise DamagedError("it is a symbolic link, not a regular file") from None
+        raise DamagedError(f"it cannot be read: {exc.strerror or exc}") from None
     with os.fdopen(fd, "rb") as fh:
         info = os.fstat(fh.fileno())
         if not stat.S_ISREG(info.st_mode):
             from ._output import _kind
 
-            raise Damaged(f"it is {_kind(info.st_mode)}, not a regular file")
+            raise DamagedError(f"it is {_kind(info.st_mode)}, not a regular file")
         if info.st_size > MAX_CHECKPOINT_BYTES:
-            raise Damaged(f"it has {info.st_size} bytes, more than the {MAX_CHECKPOINT_BYTES} a checkpoint file may")
+            raise DamagedError(f"it has {info.st_size} bytes, more than the {MAX_CHECKPOINT_BYTES} a checkpoint "
+                               "file may")
         data = fh.read(MAX_CHECKPOINT_BYTES + 1)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise Damaged(f"it is not UTF-8 text (binary?): {exc.reason} at byte {exc.start}") from None
+        raise DamagedError(f"it is not UTF-8 text (binary?): {exc.reason} at byte {exc.start}") from None
 
 
 def _sum(offset, items):

@@ -78,7 +78,7 @@ def _one_line(text):
     return " ".join(str(text).split())
 
 
-class _StdoutUnwritable(Exception):
+class _StdoutUnwritableError(Exception):
     """Standard output cannot be written (closed, a full device, an I/O error); not a pipe whose reader left."""
 
     def __init__(self, exc=None):
@@ -87,7 +87,7 @@ class _StdoutUnwritable(Exception):
 
 
 class _Guarded:
-    """Standard output whose write errors are :class:`_StdoutUnwritable` (a closed pipe stays BrokenPipeError)."""
+    """Standard output whose write errors are :class:`_StdoutUnwritableError` (a closed pipe stays BrokenPipeError)."""
 
     def __init__(self, stream):
         self._stream = stream
@@ -98,7 +98,7 @@ class _Guarded:
         except BrokenPipeError:
             raise
         except (OSError, ValueError) as exc:  # ValueError: "I/O operation on closed file"
-            raise _StdoutUnwritable(exc) from None
+            raise _StdoutUnwritableError(exc) from None
 
     def write(self, text):
         return self._call("write", text)
@@ -112,7 +112,7 @@ class _Guarded:
 
 def _failure(exc):
     """(exit status, JSON type name, message, stderr line) of an exception that ended a command."""
-    if isinstance(exc, _StdoutUnwritable):
+    if isinstance(exc, _StdoutUnwritableError):
         return EXIT_IO, "OutputError", str(exc), f"antires: error: {exc}"
     if getattr(exc, "signum", None) == _signals.Terminated.signum:  # SIGTERM, also as a search's Interrupted
         return EXIT_TERMINATED, "Terminated", "terminated", "antires: terminated"
@@ -160,7 +160,7 @@ def _reader_gone():
     is the failure's)."""
     try:
         yield
-    except (OSError, _StdoutUnwritable):  # a closed pipe, a full device
+    except (OSError, _StdoutUnwritableError):  # a closed pipe, a full device
         _silence_stdout()
 
 
@@ -176,16 +176,16 @@ def main(argv=None):
     with _signals.handling():  # SIGTERM: an orderly stop (exit 143), every cleanup path run
         try:
             if sys.stdout is None:  # `antires ... >&-`: Python found no file descriptor 1
-                raise _StdoutUnwritable()
+                raise _StdoutUnwritableError()
             status = _main(argv)
             _Guarded(sys.stdout).flush()  # here, not at the interpreter's exit, where an error is "ignored"
             return status
         except BrokenPipeError:
             _silence_stdout()
             return EXIT_PIPE
-        except (_StdoutUnwritable, KeyboardInterrupt) as exc:  # before or after the command's own error path
+        except (_StdoutUnwritableError, KeyboardInterrupt) as exc:  # before or after the command's own error path
             status, _, _, line = _failure(exc)
-            if isinstance(exc, _StdoutUnwritable):
+            if isinstance(exc, _StdoutUnwritableError):
                 _silence_stdout()
             with contextlib.suppress(Exception):
                 print(line, file=sys.stderr)
@@ -226,7 +226,7 @@ def _main(argv):
         status, kind, message, line = _failure(exc)
         if debug:
             traceback.print_exc(file=sys.stderr)
-        if isinstance(exc, _StdoutUnwritable):  # no JSON object either: stdout is what failed
+        if isinstance(exc, _StdoutUnwritableError):  # no JSON object either: stdout is what failed
             _silence_stdout()
             print(line, file=sys.stderr)
             return status
