@@ -245,7 +245,7 @@ def test_cli_sweep_workers_and_scheduler_reach_the_executor(capsys, monkeypatch)
     # serially one point a batch; on Dask BATCH_POINTS points a batch
     assert seen == [(0, None, 3), (3, None, 1), (0, "tcp://10.0.0.1:8786", 1)]
     assert outs[0] == outs[1] == outs[2]
-    assert main(base + ["--workers", "-1"]) == 2 and "--workers must be" in capsys.readouterr().err
+    assert main(base + ["--workers", "-1"]) == 2 and "--workers: must be an integer >= 0" in capsys.readouterr().err
     assert main(base + ["--workers", "2", "--scheduler", "tcp://10.0.0.1:8786"]) == 2
 
 
