@@ -324,7 +324,7 @@ def _tcp_address(scheduler):
     host, _, port = rest.rpartition(":")
     host = host.strip("[]")
     if not host or not port.isdigit() or not 0 < int(port) < 65536:
-        raise InputError(f"--scheduler {scheduler!r}: expected tcp://HOST:PORT")
+        return None  # not HOST:PORT: Dask's own parser says what is wrong with it
     return host, int(port)
 
 
@@ -435,9 +435,11 @@ def _connect(distributed, workers, scheduler, timeout):
     # Each Nanny keeps the configuration it was made with (for the worker it starts or restarts).
     quiet = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
              "distributed.admin.system-monitor.interval": "5s"}
+    # silence_logs CRITICAL: a task's error is raised here as it was raised on the worker (one named line from
+    # the CLI); the workers' own "Compute Failed" ERROR records with its traceback would only repeat it
     with dask.config.set(quiet):
         cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                           dashboard_address=None, silence_logs=logging.ERROR)
+                                           dashboard_address=None, silence_logs=logging.CRITICAL)
     try:
         client = distributed.Client(cluster, set_as_default=False)
     except BaseException:

@@ -406,3 +406,29 @@ def test_workers_are_bounded_at_parse_time(capsys):
     assert f"at most {top} here" in " ".join(capsys.readouterr().out.split())
     with pytest.raises(InputError, match=f"at most {top} here"):
         executor.run(executor._sum, 0, [executor.Batch("b", (1,))], workers=top + 1)
+
+
+_TASK_ERROR = '''
+import sys
+from antires_sym import executor
+from antires_sym.errors import InputError
+import refuse
+
+if __name__ == "__main__":
+    try:
+        executor.run(refuse.refuse, None, [executor.Batch(f"b{i}", i) for i in range(4)], workers=1)
+    except InputError as exc:
+        print(f"antires: error: {exc}", file=sys.stderr)
+'''
+
+
+def test_a_task_error_on_a_local_cluster_is_one_line(tmp_path):
+    # was: the workers' "Compute Failed" ERROR records, each with a traceback, around the named error
+    pytest.importorskip("distributed")
+    (tmp_path / "refuse.py").write_text("from antires_sym.errors import InputError\n\n\ndef refuse(ctx, payload):\n"
+                                        "    raise InputError(f'batch {payload} refused')\n")
+    env = {**ENV, "PYTHONPATH": os.pathsep.join([os.path.abspath(ROOT), str(tmp_path)])}
+    proc = subprocess.run([sys.executable, "-c", _TASK_ERROR], capture_output=True, text=True, timeout=180, env=env,
+                          cwd=tmp_path)
+    assert proc.returncode == 0 and proc.stderr.count("\n") == 1, proc.stderr[-3000:]
+    assert proc.stderr.startswith("antires: error: batch ") and "refused" in proc.stderr
