@@ -16,15 +16,19 @@ what they compute:
     (:func:`_pickled`).  Results come back as they finish
     (``distributed.as_completed``) and are handed to ``on_result(batch,
     result)`` in this process, in completion order; a progress callback sees
-    batches done / total with an ETA.  Ctrl-C cancels the remaining tasks,
-    closes the cluster and raises :class:`Interrupted` (a KeyboardInterrupt)
-    carrying what was finished; an error in a task cancels the rest and is
+    batches done / total with an ETA.  Ctrl-C (or SIGTERM under the CLI,
+    :mod:`antires_sym._signals`) cancels the remaining tasks, closes the
+    cluster and raises :class:`Interrupted` (a KeyboardInterrupt) carrying
+    what was finished; an error in a task cancels the rest and is
     raised here as it was raised on the worker.
 :class:`Checkpoint`
     the resume bookkeeping: finished batches are written to a directory, one
-    file per batch, atomically (a temporary file renamed into place), under a
-    manifest that fingerprints the run; ``--resume DIR`` skips the batches
-    found there and refuses a directory written by a different run.
+    file per batch, atomically (a temporary file renamed into place), each
+    with its row count and the SHA-256 of its rows, under a manifest that
+    fingerprints the run (with its own checksum and a ``status``: the result
+    files exist only once it is ``"complete"``); ``--resume DIR`` skips the
+    batches found there whole, computes a damaged one again (naming it),
+    and refuses a directory written by a different run or a damaged manifest.
 
 Batches are made by :func:`chunks` with a fixed size, never from the number
 of workers, so that a run's batches (and a checkpoint's keys) are the same
@@ -658,7 +662,7 @@ class Checkpoint:
             raise InputError(f"{directory!r} already holds a run ({cls.MANIFEST}); continue it with "
                              f"--resume {directory}, or give another --out")
         if os.path.lexists(folder):
-            if os.path.islink(folder) or not os.path.isdir(folder):
+            if not os.path.isdir(folder):  # a link to a folder is one
                 raise OutputError(f"{what} {directory!r}: {folder!r} exists and is not a directory; the finished "
                                   f"batches are kept in that folder: remove it, or give another {what}")
             if not resume and os.listdir(folder):

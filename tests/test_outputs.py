@@ -432,3 +432,31 @@ def test_a_task_error_on_a_local_cluster_is_one_line(tmp_path):
                           cwd=tmp_path)
     assert proc.returncode == 0 and proc.stderr.count("\n") == 1, proc.stderr[-3000:]
     assert proc.stderr.startswith("antires: error: batch ") and "refused" in proc.stderr
+
+
+def test_a_signal_waits_for_the_end_of_a_critical_section(tmp_path):
+    from antires_sym._signals import Terminated, critical, handling
+
+    reached, before = [], signal.getsignal(signal.SIGTERM)
+    with handling():
+        with pytest.raises(Terminated):
+            with critical():
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.05)  # the handler has run by now: it only recorded the signal
+                reached.append("end of the section")
+        assert reached == ["end of the section"]
+        path = tmp_path / "x.txt"
+        with pytest.raises(Terminated):
+            with atomic_write(path) as fh:
+                fh.write("partial")
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.05)
+        assert os.listdir(tmp_path) == []  # the temporary file removed, nothing under the name
+        with pytest.raises(KeyboardInterrupt):
+            with FileSet() as files:
+                with files.open(path) as fh:
+                    fh.write("partial")
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.05)
+        assert os.listdir(tmp_path) == []
+    assert signal.getsignal(signal.SIGTERM) == before  # restored
