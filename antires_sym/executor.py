@@ -733,13 +733,20 @@ class Checkpoint:
         ``sha256`` and size; until it says ``"complete"`` the run is not.
         """
         from ._output import FileSet
+        from ._signals import critical
 
-        with FileSet() as fs:
+        fs = FileSet()
+        try:
             for name, text in files.items():
                 with fs.open(os.path.join(self.directory, name)) as fh:
                     fh.write(text)
-        self._manifest("complete", {name: {"sha256": _sha256(text), "bytes": len(text.encode("utf-8"))}
-                                    for name, text in files.items()})
+            with critical():  # the files and the manifest that says they are complete: a signal waits for both
+                fs.commit()
+                self._manifest("complete", {name: {"sha256": _sha256(text), "bytes": len(text.encode("utf-8"))}
+                                            for name, text in files.items()})
+        except BaseException:
+            fs.discard()
+            raise
         return fs.written
 
     # -- batches --------------------------------------------------------------------------

@@ -460,3 +460,19 @@ def test_a_signal_waits_for_the_end_of_a_critical_section(tmp_path):
                 time.sleep(0.05)
         assert os.listdir(tmp_path) == []
     assert signal.getsignal(signal.SIGTERM) == before  # restored
+
+
+def test_cli_resume_names_the_damaged_batch_on_stderr(tmp_path, capsys):
+    out = str(tmp_path / "run")
+    args = ["search", "--model", EXAMPLE, "--dof", "7", "--workers", "0", "--margins", "none", "--batch-size", "3",
+            "--dps", "8", "--max-size", "1", "--json"]
+    assert main(args + ["--out", out]) == 0
+    fresh = capsys.readouterr().out
+    path = _batch(out, 2)
+    open(path, "w").close()  # was: taken as finished, its rows missing, exit 0
+    assert main(args + ["--resume", out]) == 0
+    text, err = capsys.readouterr()
+    assert err == f"antires: --resume {out}: batches/{os.path.basename(path)} is damaged (it is empty): computing " \
+                  "that batch again\n"
+    d, f = json.loads(text), json.loads(fresh)
+    assert d["rows"] == f["rows"] and d["results"] == f["results"] and d["batches"]["computed"] == 1
