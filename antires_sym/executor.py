@@ -58,6 +58,7 @@ import signal
 import sys
 import time
 import uuid
+import warnings
 from dataclasses import dataclass
 
 from . import work
@@ -441,7 +442,10 @@ def _connect(distributed, workers, scheduler, timeout):
              "distributed.admin.system-monitor.interval": "5s"}
     # silence_logs CRITICAL: a task's error is raised here as it was raised on the worker (one named line from
     # the CLI); the workers' own "Compute Failed" ERROR records with its traceback would only repeat it
-    with dask.config.set(quiet):
+    # The scheduler's HTTP server (metrics) binds 8787 even without a dashboard, and warns over another
+    # cluster's port ("Port 8787 is already in use ... Hosting the HTTP server on port N instead"): none is served.
+    with dask.config.set(quiet), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
         cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                            dashboard_address=None, silence_logs=logging.CRITICAL)
     try:
