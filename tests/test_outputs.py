@@ -476,3 +476,33 @@ def test_cli_resume_names_the_damaged_batch_on_stderr(tmp_path, capsys):
                   "that batch again\n"
     d, f = json.loads(text), json.loads(fresh)
     assert d["rows"] == f["rows"] and d["results"] == f["results"] and d["batches"]["computed"] == 1
+
+
+_EMPTY_SCHEDULER = '''
+import asyncio, sys
+import distributed
+
+async def main():
+    async with distributed.Scheduler(host="127.0.0.1", port=0, dashboard_address=None) as s:
+        print(s.address, flush=True)
+        await asyncio.sleep(120)
+
+asyncio.run(main())
+'''
+
+
+def test_a_scheduler_without_workers_is_one_line(tmp_path):
+    # a named scheduler error, then the client's shutdown: only the error line on stderr
+    pytest.importorskip("distributed")
+    server = subprocess.Popen([sys.executable, "-c", _EMPTY_SCHEDULER], stdout=subprocess.PIPE,
+                              stderr=subprocess.DEVNULL, text=True, env=ENV)
+    try:
+        address = server.stdout.readline().strip()
+        assert address.startswith("tcp://127.0.0.1:")
+        proc = subprocess.run([sys.executable, "-m", "antires_sym", "search", "--model", EXAMPLE, "--dof", "7",
+                               "--scheduler", address], capture_output=True, text=True, timeout=120, env=ENV)
+        assert proc.returncode == 2 and proc.stderr == f"antires: error: the Dask scheduler at {address!r} has no " \
+                                                      "workers: nothing would run\n", proc.stderr
+    finally:
+        server.kill()
+        server.wait()
