@@ -281,7 +281,7 @@ import matplotlib.pyplot as plt
 real = out._write_figure
 def slow(fig, tmp, path, dpi):  # each figure written, then a pause: the signal comes while temporaries exist
     real(fig, tmp, path, dpi)
-    time.sleep(0.5)
+    time.sleep(0.2)
 out._write_figure = slow
 plots.paper_figures = lambda **kw: {{name: plt.figure() for name in plots.PAPER_FIGURES}}
 paper.reproduce = lambda dps: []
@@ -334,13 +334,15 @@ def test_unwritable_stdout_is_a_named_error(redirect):
     # was: `>&-` a traceback (AttributeError), `> /dev/full` an internal error (exit 3) or a traceback
     if redirect == "> /dev/full" and not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
-    for cmd in ("model", "model --json"):
+    cmds = [f"model --model {EXAMPLE}"] + ([f"model --model {EXAMPLE} --json"] if "full" in redirect else [])
+    for cmd in cmds:  # a closed stdout is found before any work: --json takes the same path
         proc = subprocess.run(f"{sys.executable} -m antires_sym {cmd} {redirect}", shell=True, capture_output=True,
                               text=True, timeout=120, env=ENV)
         assert proc.returncode == EXIT_IO == 74, proc.stderr
         assert proc.stderr.startswith("antires: error: standard output cannot be written (")
         assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
-    proc = subprocess.run(f"{sys.executable} -m antires_sym model | head -c 1 > /dev/null; exit ${{PIPESTATUS[0]}}",
+    proc = subprocess.run(f"{sys.executable} -m antires_sym model --model {EXAMPLE} | head -c 1 > /dev/null; "
+                          "exit ${PIPESTATUS[0]}",
                           shell=True, executable="/bin/bash", capture_output=True, text=True, timeout=120, env=ENV)
     assert proc.returncode in (0, 141) and proc.stderr == ""  # a reader that leaves: 141 quietly, as before
 
