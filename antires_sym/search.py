@@ -496,10 +496,15 @@ class Row:
         modification = d["kind"] == "modification"
         els = tuple(d.get("elements") or ())
         name = _method1_name(els, d["property"]) if modification else d["appendant"]
-        return cls(d["point"], d["candidate"], d["kind"], name, d["dof"], d["w"], d.get("Omega"), els,
-                   d.get("property"), d["root"], d["value"], d["class"], d["realizable"], d["multiplicity"],
-                   d["radius"], tuple(d["designed"].items()), d["sensitivity"], d["margin"], d["resonance"],
-                   d["note"])
+        row = cls(d["point"], d["candidate"], d["kind"], name, d["dof"], d["w"], d.get("Omega"), els,
+                  d.get("property"), d["root"], d["value"], d["class"], d["realizable"], d["multiplicity"],
+                  d["radius"], tuple(d["designed"].items()), d["sensitivity"], d["margin"], d["resonance"],
+                  d["note"])
+        # a row is trusted only if it reads back exactly as written: an unknown, missing or renamed key
+        # (even one whose value would default to the same null) marks the batch as damaged
+        if row.to_dict() != d:
+            raise ValueError(f"the row does not read back as written (keys {sorted(d)})")
+        return row
 
     @builtins.property  # the field `property` shadows the builtin here
     def order(self):
