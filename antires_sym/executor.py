@@ -56,6 +56,7 @@ from dataclasses import dataclass
 
 from . import work
 from ._optional import available, require
+from .progress import Bar
 from .errors import InputError
 
 __all__ = ["Batch", "chunks", "default_workers", "RunReport", "Interrupted", "run", "ProgressBar",
@@ -126,29 +127,17 @@ class Interrupted(KeyboardInterrupt):
         self.report = report
 
 
-class ProgressBar:
-    """A plain-text progress bar on a stream (stderr by default): ``progress(i, n, text)``.
+class ProgressBar(Bar):
+    """The progress callback ``progress(i, n, text)`` of :func:`run`: a :class:`antires_sym.progress.Bar`.
 
-    Writes ``\\r`` updates when the stream is a terminal, otherwise one line
-    every ``every`` steps (no control characters in logs).  ``label`` starts
-    the line.  No dependency.
+    A tqdm bar when ``stream`` (stderr by default) is a terminal, elsewhere a
+    plain line every few seconds (no control characters in logs); ``label``
+    starts the line, ``unit`` names what is counted.  ``width`` and ``every``
+    (of the hand-written bar this replaces) are accepted and ignored.
     """
 
-    def __init__(self, stream=None, width=30, every=10, label="sweep"):
-        self.stream = stream if stream is not None else sys.stderr
-        self.width, self.every, self.label = width, every, label
-        self.tty = getattr(self.stream, "isatty", lambda: False)()
-
-    def __call__(self, i, n, text=""):
-        if not self.tty and i not in (1, n) and i % self.every:
-            return
-        k = self.width * i // max(n, 1)
-        msg = f"{self.label} [{'#' * k}{'.' * (self.width - k)}] {i}/{n} {text}".rstrip()
-        if self.tty:
-            self.stream.write("\r" + msg + ("\n" if i == n else ""))
-        else:
-            self.stream.write(msg + "\n")
-        self.stream.flush()
+    def __init__(self, stream=None, width=None, every=None, label="sweep", unit="", mode="auto"):
+        super().__init__(label, unit=unit, mode=mode, file=stream)
 
 
 def eta(started, done, left):

@@ -66,6 +66,7 @@ import io
 import itertools
 import json
 import math
+import time
 from dataclasses import dataclass, field
 
 import flint
@@ -999,6 +1000,10 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     ------
     antires_sym.executor.Interrupted
         On Ctrl-C; ``exc.result`` is the SearchResult of the finished batches.
+    antires_sym.errors.WorkLimitError
+        The ``--max-seconds`` limit in force (:func:`antires_sym.work.limits`)
+        was passed between two batches; ``exc.result`` is the SearchResult of
+        the finished batches (kept in ``out`` for ``resume=True``).
 
     Notes
     -----
@@ -1050,6 +1055,7 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         rows = tuple(sorted((r for rows in results.values() for r in rows), key=lambda r: r.order))
         return SearchResult(rows, candidates, dofs, pts, report, dps, params)
 
+    started = time.monotonic()
     try:
         # no estimate of a whole search exists (its cost varies with the candidates' ranks and roots):
         # --max-seconds is enforced between batches; the batches finished are kept (--out, --resume)
@@ -1058,6 +1064,12 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
                                   on_result=on_result, progress=progress, skip=done, note=note)
     except executor.Interrupted as exc:
         exc.result = result(exc.report)
+        raise
+    except WorkLimitError as exc:  # stopped by --max-seconds between batches: what finished, for the caller
+        exc.result = result(executor.RunReport(len(batches), len(results) - len(done), len(done),
+                                               executor.default_workers() if workers is None else workers,
+                                               "stopped at --max-seconds",
+                                               time.monotonic() - started, True))
         raise
     return result(report)
 

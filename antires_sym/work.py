@@ -16,9 +16,10 @@ long task of the package goes through this module, in three steps:
    ``$ANTIRES_MAX_MEGABYTES``), and reports the estimate (standard error by
    default, see :func:`reporting`) when it is above :data:`REPORT_SECONDS`.
 3. **Progress**: :func:`start` does step 2 and returns a :class:`Progress`;
-   the task calls ``progress.update(fraction)`` as it goes (cheap: a line is
-   written at most every :data:`INTERVAL` seconds, and only for reported
-   work) and uses it as a context manager, which writes the final time.
+   the task calls ``progress.update(fraction)`` as it goes (cheap: a bar on a
+   terminal or in a notebook, elsewhere a line at most every :data:`INTERVAL`
+   seconds, see :mod:`antires_sym.progress`; only for reported work) and uses
+   it as a context manager, which writes the final time.
 
 How another module uses it::
 
@@ -52,8 +53,8 @@ __all__ = ["Estimate", "Progress", "limits", "current_limits", "check", "start",
 REPORT_SECONDS = 3.0
 """Work estimated at or above this many seconds prints its estimate and its progress."""
 
-INTERVAL = 2.0
-"""Least time between two progress lines, seconds."""
+INTERVAL = 5.0
+"""Least time between two plain progress lines, seconds (:data:`antires_sym.progress.LINE_INTERVAL`)."""
 
 REFERENCE = "2-core x86-64 machine of benchmarks/README.md (Python 3.11, python-flint 0.9)"
 """Where the estimates' constants were measured."""
@@ -162,8 +163,10 @@ def current_limits():
 def reporting(to):
     """Where estimates and progress lines go inside the block.
 
-    ``to`` is ``"stderr"`` (the default), ``None`` (silent), a file object, or
-    a callable taking one line (e.g. ``list.append``).
+    ``to`` is ``"stderr"`` (the default), ``None`` (silent: the CLI's
+    ``--quiet``), a file object, or a callable taking one line (e.g.
+    ``list.append``).  Progress bars and lines (:mod:`antires_sym.progress`)
+    go to the same place.
     """
     token = _REPORT.set(to)
     try:
@@ -211,16 +214,23 @@ def check(estimate, *, max_seconds=None, max_megabytes=None):
 class Progress:
     """Progress of one task: ``update(fraction)`` while it runs; a context manager.
 
-    Silent unless the estimate was reported (at or above :data:`REPORT_SECONDS`).
-    Lines are "task: 40 % after 12 s, about 18 s left", at most one every
-    :data:`INTERVAL` seconds; leaving the block writes "task: done in 31 s".
+    Silent unless the estimate was reported (at or above :data:`REPORT_SECONDS`)
+    or under ``reporting(None)``.  Shown by :class:`antires_sym.progress.Bar`:
+    a tqdm bar on a terminal or in a notebook, elsewhere a line at most every
+    :data:`INTERVAL` seconds ("task: 40 %, 12 s elapsed, about 18 s left");
+    leaving the block writes "task: done in 31 s" after such lines.
     """
 
     def __init__(self, estimate, *, quiet=None):
         self.estimate = estimate
         self.quiet = (estimate.seconds < REPORT_SECONDS) if quiet is None else quiet
-        self.t0 = self._last = time.perf_counter()
+        self.t0 = time.perf_counter()
         self.fraction = 0.0
+        self._bar = None
+        if not self.quiet and _REPORT.get() is not None:
+            from .progress import Bar
+
+            self._bar = Bar(self._task, interval=INTERVAL)
 
     @property
     def _task(self):
@@ -229,22 +239,15 @@ class Progress:
     def update(self, fraction):
         """The task is ``fraction`` (0..1) done."""
         self.fraction = fraction
-        if self.quiet:
-            return
-        now = time.perf_counter()
-        if now - self._last < INTERVAL:
-            return
-        self._last = now
-        spent = now - self.t0
-        left = spent * (1 - fraction) / fraction if fraction > 0 else self.estimate.seconds
-        _emit(f"{self._task}: {100 * fraction:.0f} % after {_duration(spent)}, about {_duration(left)} left")
+        if self._bar is not None:
+            self._bar.update(fraction)
 
     def __enter__(self):
         return self
 
     def __exit__(self, kind, value, tb):
-        if not self.quiet and kind is None:
-            _emit(f"{self._task}: done in {_duration(time.perf_counter() - self.t0)}")
+        if self._bar is not None:
+            self._bar.__exit__(kind, value, tb)
         return False
 
 

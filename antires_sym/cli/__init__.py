@@ -56,10 +56,15 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for command in COMMANDS:
         command.add_parser(sub)
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="no progress and no work estimates on stderr (results and errors still print)")
     for p in sub.choices.values():  # `antires CMD ... --debug` too, for every command
         if "--debug" not in p._option_string_actions:
             p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                            help="print the traceback of an error")
+        if "--quiet" not in p._option_string_actions:
+            p.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
+                           help="no progress and no work estimates on stderr (results and errors still print)")
     return parser
 
 
@@ -150,6 +155,7 @@ def _main(argv):
         return EXIT_INPUT
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else EXIT_OK
+    args.argv = argv  # the command as given (a stopped search prints the exact --resume command)
     want_json = bool(getattr(args, "json", False))
     out = sys.stdout
     buffer = io.StringIO() if want_json else None
@@ -157,6 +163,7 @@ def _main(argv):
     try:
         with work.limits(max_seconds=getattr(args, "max_seconds", None),  # --max-seconds, --max-megabytes
                          max_megabytes=getattr(args, "max_megabytes", None)), \
+                (work.reporting(None) if getattr(args, "quiet", False) else contextlib.nullcontext()), \
                 (contextlib.redirect_stdout(buffer) if want_json else contextlib.nullcontext()):
             status = args.run(args)
         status = EXIT_OK if status is None else status

@@ -82,7 +82,8 @@ def add_parser(subparsers):
     ps.add_argument("--dps", type=dps_arg, default=15, help="significant digits of the results (default 15)")
     ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                    help="a progress bar on stderr (default: when stderr is a terminal)")
+                    help="progress on stderr (default on: a bar on a terminal, elsewhere a line every 5 s; "
+                         "--no-progress or --quiet: none)")
     base = ps.add_argument_group("base designs of the appendants (beta scales them)")
     base.add_argument("--base-EI", default="3e7", metavar="EI", help="beam EI, lb ft^2 (default 3e7)")
     base.add_argument("--base-m0", default="1", metavar="M0", help="beam mass per length, slug/ft (default 1)")
@@ -180,8 +181,8 @@ def run(args):
     cands = candidates(s, max_size=args.max_size, elements=els, properties=props or ("stiffness",),
                        pairs_symmetric=args.pairs_symmetric, appendants=kinds, bases=bases,
                        method1=bool(props))
-    show = args.progress if args.progress is not None else sys.stderr.isatty()
-    bar = executor.ProgressBar(label="search") if show else None
+    show = args.progress is not False and not getattr(args, "quiet", False)
+    bar = executor.ProgressBar(label="search", unit="batches") if show else None
 
     def note(msg):
         print(f"antires: {msg}", file=sys.stderr)
@@ -192,18 +193,44 @@ def run(args):
                      scheduler=args.scheduler, out=out, resume=resume, progress=bar, note=note)
     except executor.Interrupted as exc:  # keep and show what finished; main() exits 130
         _report(args, s, exc.result, out)
-        note(f"interrupted: {exc.report.done + exc.report.skipped} of {exc.report.total} batches finished"
-             + (f", kept in {out} (continue with --resume {out})" if out else ""))
+        note(f"interrupted: {exc.report.done + exc.report.skipped} of {exc.report.total} batches finished; "
+             + _resume_hint(args, out))
         raise
-    except WorkLimitError:  # --max-seconds reached between batches: the finished ones are in --out
-        if out:
-            note(f"the batches finished are kept in {out} (continue with --resume {out})")
+    except WorkLimitError as exc:  # --max-seconds reached between batches: show what finished, then exit 2
+        if getattr(exc, "result", None) is not None:
+            _report(args, s, exc.result, out)
+            rep = exc.result.report
+            note(f"stopped at --max-seconds: {rep.done + rep.skipped} of {rep.total} batches finished; "
+                 + _resume_hint(args, out, drop_limit=True))
         raise
     _report(args, s, res, out)
     if not any(r.cls == "antiresonance" for r in res.rows):
         raise NoSolutionError(f"no candidate makes DOF {', '.join(map(str, dofs))} antiresonant with a realizable "
                               "change")
     return 0
+
+
+def _resume_hint(args, out, drop_limit=False):
+    """The exact command that continues a stopped search (its --out DIR as --resume DIR), or how to get one."""
+    import shlex
+
+    argv = list(getattr(args, "argv", None) or sys.argv[1:])
+    if out is None:
+        return ("nothing is kept to resume from: run with --out DIR to keep the finished batches "
+                "(then --resume DIR continues)")
+    cmd, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        name = a.split("=", 1)[0]
+        if name in ("--out", "--resume") or (drop_limit and name == "--max-seconds"):
+            i += 1 if "=" in a else 2
+            continue
+        cmd.append(a)
+        i += 1
+    cmd += ["--resume", out]
+    extra = " (without --max-seconds)" if drop_limit and any(a.split("=", 1)[0] == "--max-seconds"
+                                                             for a in argv) else ""
+    return f"kept in {out}; continue{extra} with: antires {shlex.join(cmd)}"
 
 
 def _report(args, s, res, out):

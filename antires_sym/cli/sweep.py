@@ -56,7 +56,8 @@ def add_parser(subparsers):
     ps.add_argument("--dps", type=dps_arg, default=15, help="significant digits of the roots (default 15)")
     ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                    help="a progress bar on stderr (default: when stderr is a terminal)")
+                    help="progress on stderr (default on: a bar on a terminal, elsewhere a line every 5 s; "
+                         "--no-progress or --quiet: none)")
     ex = ps.add_mutually_exclusive_group()
     ex.add_argument("--workers", type=int, default=0, metavar="N",
                     help="run the points on a local Dask cluster of N workers (default 0: serially, here)")
@@ -75,8 +76,8 @@ def run(args):
 
     if bool(args.elements) == bool(args.beam):
         raise InputError("give exactly one of --elements (Method 1) or --beam (Method 3)")
-    show = args.progress if args.progress is not None else sys.stderr.isatty()
-    bar = ProgressBar() if show else None
+    show = args.progress is not False and not getattr(args, "quiet", False)
+    bar = ProgressBar(label="sweep", unit="points") if show else None
     if args.rotor_speed_range:
         if args.model is not None:
             raise NotSupportedError("--rotor-speed-range needs the built-in helicopter (a --model file has "
