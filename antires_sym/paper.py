@@ -290,14 +290,30 @@ def fig6_sensitivity(dps=30, structure=None, w=PAPER_W):
             "no beam is attached, so no mass-model variants")]
 
 
-def reproduce(dps=30):
-    """Figs. 5-8, as a list of :class:`PaperRow`."""
+STEPS = ("Fig. 5", "Fig. 6", "Fig. 6 sensitivity", "Fig. 7", "Fig. 8")
+"""The steps of :func:`reproduce`, in order (what its ``progress`` callback names)."""
+
+
+def reproduce(dps=30, progress=None):
+    """Figs. 5-8, as a list of :class:`PaperRow`.
+
+    ``progress(i, n, text)`` (e.g. :class:`antires_sym.progress.Bar`) is
+    called before each of the :data:`STEPS` (``text`` names it) and once at the end.
+    """
     from .impedance import Receptance
 
     s = helicopter(PAPER_OMEGA)
     host = Receptance(s, PAPER_W)
-    return (fig5(dps, s, PAPER_W, host) + fig6(dps, s) + fig6_sensitivity(dps, s)
-            + fig7(dps, s, PAPER_W, host) + fig8(dps, s, PAPER_W, host))
+    steps = (lambda: fig5(dps, s, PAPER_W, host), lambda: fig6(dps, s), lambda: fig6_sensitivity(dps, s),
+             lambda: fig7(dps, s, PAPER_W, host), lambda: fig8(dps, s, PAPER_W, host))
+    rows = []
+    for i, (name, step) in enumerate(zip(STEPS, steps, strict=True)):
+        if progress is not None:
+            progress(i, len(STEPS), name)
+        rows += step()
+    if progress is not None:
+        progress(len(STEPS), len(STEPS), "")
+    return rows
 
 
 def format_table(rows):

@@ -41,6 +41,7 @@ Examples
 
 import re
 import sys
+import threading
 import time
 
 __all__ = ["Bar", "LINE_INTERVAL", "FIRST_LINE", "in_notebook"]
@@ -86,15 +87,24 @@ class Bar:
     mode : {"auto", "bar", "lines"}
     file : stream, callable or None, optional
         Where to write: a stream, a callable taking one line (without the
-        ``antires:`` prefix), or None for the stream of
+        ``antires`` prefix), or None for the stream of
         :func:`antires_sym.work.reporting` (silent under ``reporting(None)``).
     interval : float
         Seconds between two plain lines.
     clock : callable
         The time source (tests pass a fake one).
+    eta : bool
+        Lines say "about ... left" (from the mean time per step so far); off
+        for steps of very different lengths.
+    heartbeat : bool
+        A background thread repeats the last state every ``interval`` (and
+        refreshes a bar's elapsed time) while one step takes long, so that a
+        line comes every few seconds even when the steps are slow.  Started
+        at the first step, stopped by :meth:`close` or the last step.
     """
 
-    def __init__(self, label, *, unit="", mode="auto", file=None, interval=LINE_INTERVAL, clock=time.monotonic):
+    def __init__(self, label, *, unit="", mode="auto", file=None, interval=LINE_INTERVAL, clock=time.monotonic,
+                 heartbeat=True, eta=True):
         from . import work
 
         if mode not in ("auto", "bar", "lines"):
@@ -112,59 +122,97 @@ class Bar:
         self._next = self.t0 + min(FIRST_LINE, interval)
         self._written = False
         self._tqdm = None
+        self._state = None  # (i, n, text, fraction) of the last step
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread = None
+        self._heartbeat = heartbeat
+        self.eta = eta
         self.closed = False
 
     # -- the two ways to report ---------------------------------------------------------------
 
     def __call__(self, i, n, text=""):
         """Step ``i`` of ``n`` done; ``text`` is shown beside (a trailing "ETA ..." is replaced by the bar's own)."""
-        self._show(i, n, _ETA.sub("", text or ""))
+        self._show(i, n, _ETA.sub("", text or ""), None)
 
     def update(self, fraction):
         """The task is ``fraction`` (0..1) done."""
-        self._show(None, None, "", fraction=min(max(float(fraction), 0.0), 1.0))
+        self._show(None, None, "", min(max(float(fraction), 0.0), 1.0))
+
+    def pulse(self, text=""):
+        """Work of unknown length is running: the elapsed time is shown (a line every ``interval``)."""
+        self._show(None, None, text, None)
 
     def close(self):
-        """The task ended (also on error): a bar is closed; the final line is written only for a finished task."""
-        if self._tqdm is not None and not self.closed:
-            self._tqdm.close()
-        self.closed = True
+        """The task ended (also on error): the heartbeat stops, a bar is closed."""
+        self._stop.set()
+        with self._lock:
+            if self._tqdm is not None and not self.closed:
+                self._tqdm.close()
+            self.closed = True
 
     def __enter__(self):
         return self
 
     def __exit__(self, kind, value, tb):
-        if kind is None and not self.closed and self.mode == "lines" and self.file is not None and \
-                (self._written or self.clock() - self.t0 >= FIRST_LINE):
-            self._line(f"{self.label}: done in {_duration(self.clock() - self.t0)}")
+        with self._lock:
+            if kind is None and not self.closed and self.mode == "lines" and self.file is not None and \
+                    (self._written or self.clock() - self.t0 >= FIRST_LINE):
+                self._line(f"{self.label}: done in {_duration(self.clock() - self.t0)}")
         self.close()
         return False
 
     # -- internals ----------------------------------------------------------------------------
 
-    def _show(self, i, n, text, fraction=None):
+    def _show(self, i, n, text, fraction):
         if self.file is None or self.closed:
             return
-        if self.mode == "bar":
-            self._bar(i, n, text, fraction)
-            return
-        now = self.clock()
-        last = i is not None and i >= n
+        with self._lock:
+            if self.closed:
+                return
+            self._state = (i, n, text, fraction)
+            if self.mode == "bar":
+                self._bar(i, n, text, fraction)
+            else:
+                self._plain(i, n, text, fraction, self.clock())
+        if self._heartbeat and self._thread is None and not self.closed:
+            self._thread = threading.Thread(target=self._beat, name=f"antires progress: {self.label}", daemon=True)
+            self._thread.start()
+
+    def _beat(self):
+        while not self._stop.wait(min(self.interval, 1.0) or 0.1):
+            with self._lock:
+                if self.closed or self._state is None:
+                    return
+                if self.mode == "bar":
+                    if self._tqdm is not None:
+                        self._tqdm.refresh()
+                    continue
+                i, n, text, fraction = self._state
+                if (i is None or i < n) and (fraction is None or fraction < 1.0):
+                    self._plain(i, n, text, fraction, self.clock())
+
+    def _plain(self, i, n, text, fraction, now):
         if fraction is not None and fraction >= 1.0:
             return  # a fraction-driven task ends in __exit__ ("done in ...")
-        if last:
+        if i is not None and i >= n:
             if self._written or now - self.t0 >= FIRST_LINE:
                 self._line(f"{self.label}: {i}/{n}{' ' + self.unit if self.unit else ''}, done in "
                            f"{_duration(now - self.t0)}")
             self.closed = True
+            self._stop.set()
             return
         if now < self._next:
             return
         self._next = now + self.interval
         spent = now - self.t0
+        if i is None and fraction is None:  # pulse(): no total, the elapsed time only
+            self._line(f"{self.label}: {_duration(spent)} elapsed" + (f" ({text.strip()})" if text.strip() else ""))
+            return
         f = fraction if fraction is not None else (i / n if n else 0.0)
         count = "" if i is None else f"{i}/{n}{' ' + self.unit if self.unit else ''}, "
-        left = f", about {_duration(spent * (1 - f) / f)} left" if f > 0 else ""
+        left = f", about {_duration(spent * (1 - f) / f)} left" if f > 0 and self.eta else ""
         self._line(f"{self.label}: {count}{100 * f:.0f} %, {_duration(spent)} elapsed{left}"
                    + (f" ({text.strip()})" if text.strip() else ""))
 
@@ -174,7 +222,7 @@ class Bar:
             self.file(line)
             return
         try:
-            self.file.write(f"antires {line}\n" if not line.startswith("antires") else line + "\n")
+            self.file.write(f"antires {line}\n")
             self.file.flush()
         except (OSError, ValueError):  # a closed or broken stream: progress is best effort
             pass
@@ -183,15 +231,24 @@ class Bar:
         if self._tqdm is None:
             from tqdm.auto import tqdm
 
-            total = 100 if i is None else n
-            self._tqdm = tqdm(total=total, desc=self.label, unit=self.unit or "%", file=self.file,
-                              mininterval=0.5, dynamic_ncols=True, leave=True,
-                              bar_format=None if i is not None else "{l_bar}{bar}| {elapsed}<{remaining}")
+            if i is None and fraction is None:  # pulse(): elapsed time only
+                self._tqdm = tqdm(total=None, desc=self.label, file=self.file, mininterval=0.5, leave=True,
+                                  bar_format="{desc}: {elapsed} elapsed{postfix}")
+            else:
+                self._tqdm = tqdm(total=100 if i is None else n, desc=self.label, unit=self.unit or "%",
+                                  file=self.file, mininterval=0.5, dynamic_ncols=True, leave=True,
+                                  bar_format=None if i is not None else "{l_bar}{bar}| {elapsed}<{remaining}")
         t = self._tqdm
+        if i is None and fraction is None:
+            if text:
+                t.set_postfix_str(text.strip(), refresh=False)
+            return
         done = round(100 * fraction) if i is None else i
         if text:
             t.set_postfix_str(text.strip(), refresh=False)
         if done > t.n:
             t.update(done - t.n)
         if i is not None and i >= n:
-            self.close()
+            t.close()
+            self.closed = True
+            self._stop.set()

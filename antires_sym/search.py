@@ -1059,7 +1059,7 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     try:
         # no estimate of a whole search exists (its cost varies with the candidates' ranks and roots):
         # --max-seconds is enforced between batches; the batches finished are kept (--out, --resume)
-        with work.deadline(f"search of {len(candidates)} candidates in {len(batches)} batches"):
+        with work.deadline(f"search of {len(candidates)} candidates in {len(batches)} batches", progress=False):
             report = executor.run(evaluate_batch, ctx, batches, workers=workers, scheduler=scheduler,
                                   on_result=on_result, progress=progress, skip=done, note=note)
     except executor.Interrupted as exc:

@@ -261,7 +261,7 @@ _DEADLINE = contextvars.ContextVar("antires_work_deadline", default=None)
 
 
 @contextlib.contextmanager
-def deadline(task):
+def deadline(task, *, progress=True):
     """For work that has no estimate in advance: ``--max-seconds`` enforced while it runs.
 
     Inside the block, :func:`tick` (called by the work between its steps)
@@ -270,6 +270,11 @@ def deadline(task):
     The work is then refused after the limit rather than before it: the check
     is as fine as the steps (one exact gcd, one factorization).  Without a
     limit, ticks cost one context-variable lookup.
+
+    With ``progress`` (the default), work that runs longer than a couple of
+    seconds shows its elapsed time (:meth:`antires_sym.progress.Bar.pulse`:
+    a line every :data:`INTERVAL` seconds off a terminal); work that reports
+    its own progress passes ``progress=False``.
 
     Examples
     --------
@@ -281,8 +286,18 @@ def deadline(task):
     """
     sec = current_limits()[0]
     token = _DEADLINE.set(None if math.isinf(sec) else (task, sec, time.process_time(), time.monotonic()))
+    bar = None
+    if progress and _REPORT.get() is not None:
+        from .progress import Bar
+
+        bar = Bar(task, interval=INTERVAL)
+        bar.pulse()
     try:
-        yield
+        if bar is None:
+            yield
+        else:
+            with bar:
+                yield
     finally:
         _DEADLINE.reset(token)
 

@@ -30,11 +30,19 @@ def run(args):
         from ..plots import paper_figure_paths
 
         paper_figure_paths(args.plots)
-    rows = reproduce(args.dps)
-    if args.plots:
-        from ..plots import save_paper_figures
+    from ..paper import STEPS
+    from ..progress import Bar
 
-        paths = save_paper_figures(args.plots, dps=min(args.dps, 30))
+    n = len(STEPS) + (1 if args.plots else 0)  # progress: a bar on a terminal, a line every 5 s elsewhere
+    with Bar("paper", unit="steps", eta=False) as bar:  # the steps differ too much for an ETA
+        rows = reproduce(args.dps, progress=lambda i, _, text: bar(i, n, text))
+        if args.plots:
+            from ..plots import save_paper_figures
+
+            bar(len(STEPS), n, "figures")
+            paths = save_paper_figures(args.plots, dps=min(args.dps, 30))
+            bar(n, n)
+    if args.plots:
         print(f"antires: wrote {len(paths)} figures to {args.plots}: "
               f"{', '.join(os.path.basename(p) for p in paths)}", file=sys.stderr)
     if args.json:
