@@ -49,15 +49,14 @@ import hashlib
 import json
 import os
 import pickle
-import sys
 import time
 import uuid
 from dataclasses import dataclass
 
 from . import work
 from ._optional import available, require
-from .progress import Bar
 from .errors import InputError
+from .progress import Bar
 
 __all__ = ["Batch", "chunks", "default_workers", "RunReport", "Interrupted", "run", "ProgressBar",
            "Checkpoint", "fingerprint", "eta"]

@@ -35,16 +35,20 @@ Examples
 >>> for i in range(1, 5):
 ...     now[0] += 3.0
 ...     bar(i, 4)
->>> lines
-['search: 1/4 candidates, 25 %, 3 s elapsed, about 9 s left', 'search: 3/4 candidates, 75 %, 9 s elapsed, about 3 s left', 'search: 4/4 candidates, done in 12 s']
+>>> print("\n".join(lines))
+search: 1/4 candidates, 25 %, 3 s elapsed, about 9 s left
+search: 3/4 candidates, 75 %, 9 s elapsed, about 3 s left
+search: 4/4 candidates, done in 12 s
 """
 
+import math
+import os
 import re
 import sys
 import threading
 import time
 
-__all__ = ["Bar", "LINE_INTERVAL", "FIRST_LINE", "in_notebook"]
+__all__ = ["Bar", "LINE_INTERVAL", "FIRST_LINE", "line_interval", "in_notebook"]
 
 LINE_INTERVAL = 5.0
 """Least time between two plain progress lines, seconds."""
@@ -53,6 +57,22 @@ FIRST_LINE = 2.0
 """The first plain line comes this many seconds after the start (shorter work writes none)."""
 
 _ETA = re.compile(r"\s*ETA [0-9.]+ (?:s|min)\s*$")
+
+
+def line_interval():
+    """Seconds between two plain lines: ``$ANTIRES_PROGRESS_INTERVAL`` (0: every step), else :data:`LINE_INTERVAL`."""
+    text = os.environ.get("ANTIRES_PROGRESS_INTERVAL")
+    if not text:
+        return LINE_INTERVAL
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not v >= 0 or math.isinf(v):
+        from .errors import InputError
+
+        raise InputError(f"ANTIRES_PROGRESS_INTERVAL={text!r} must be a number of seconds >= 0")
+    return v
 
 
 def in_notebook():
@@ -89,8 +109,9 @@ class Bar:
         Where to write: a stream, a callable taking one line (without the
         ``antires`` prefix), or None for the stream of
         :func:`antires_sym.work.reporting` (silent under ``reporting(None)``).
-    interval : float
-        Seconds between two plain lines.
+    interval : float, optional
+        Seconds between two plain lines (default :func:`line_interval`: 5 s, or
+        ``$ANTIRES_PROGRESS_INTERVAL``).
     clock : callable
         The time source (tests pass a fake one).
     eta : bool
@@ -103,13 +124,14 @@ class Bar:
         at the first step, stopped by :meth:`close` or the last step.
     """
 
-    def __init__(self, label, *, unit="", mode="auto", file=None, interval=LINE_INTERVAL, clock=time.monotonic,
+    def __init__(self, label, *, unit="", mode="auto", file=None, interval=None, clock=time.monotonic,
                  heartbeat=True, eta=True):
         from . import work
 
         if mode not in ("auto", "bar", "lines"):
             raise ValueError(f"unknown progress mode {mode!r}; choose auto, bar or lines")
-        self.label, self.unit, self.interval, self.clock = label, unit, interval, clock
+        self.label, self.unit, self.clock = label, unit, clock
+        self.interval = line_interval() if interval is None else interval
         self.file = work._REPORT.get() if file is None else file
         if self.file == "stderr":
             self.file = sys.stderr
@@ -119,7 +141,7 @@ class Bar:
             mode = "bar" if (tty or (self.file is sys.stderr and in_notebook())) else "lines"
         self.mode = mode
         self.t0 = clock()
-        self._next = self.t0 + min(FIRST_LINE, interval)
+        self._next = self.t0 + min(FIRST_LINE, self.interval)
         self._written = False
         self._tqdm = None
         self._state = None  # (i, n, text, fraction) of the last step

@@ -54,7 +54,8 @@ REPORT_SECONDS = 3.0
 """Work estimated at or above this many seconds prints its estimate and its progress."""
 
 INTERVAL = 5.0
-"""Least time between two plain progress lines, seconds (:data:`antires_sym.progress.LINE_INTERVAL`)."""
+"""Least time between two plain progress lines, seconds (:data:`antires_sym.progress.LINE_INTERVAL`;
+``$ANTIRES_PROGRESS_INTERVAL`` sets another)."""
 
 REFERENCE = "2-core x86-64 machine of benchmarks/README.md (Python 3.11, python-flint 0.9)"
 """Where the estimates' constants were measured."""
@@ -230,7 +231,7 @@ class Progress:
         if not self.quiet and _REPORT.get() is not None:
             from .progress import Bar
 
-            self._bar = Bar(self._task, interval=INTERVAL)
+            self._bar = Bar(self._task)
 
     @property
     def _task(self):
@@ -290,7 +291,7 @@ def deadline(task, *, progress=True):
     if progress and _REPORT.get() is not None:
         from .progress import Bar
 
-        bar = Bar(task, interval=INTERVAL)
+        bar = Bar(task)
         bar.pulse()
     try:
         if bar is None:
