@@ -31,7 +31,7 @@ every bar, as it silences the estimates.  Work that ends within
 Examples
 --------
 >>> lines, now = [], [0.0]
->>> bar = Bar("search", unit="candidates", mode="lines", file=lines.append, clock=lambda: now[0])
+>>> bar = Bar("search", unit="candidates", mode="lines", file=lines.append, clock=lambda: now[0], heartbeat=False)
 >>> for i in range(1, 5):
 ...     now[0] += 3.0
 ...     bar(i, 4)

@@ -88,20 +88,23 @@ def test_table_json_plot(heli):
     assert list(x) == [55.0, 55.0, 60.0, 60.0] and y[-1] == pytest.approx(-0.76025257, abs=1e-8)
 
 
-def test_progress_bar_and_frequencies():
+def test_progress_bar_and_frequencies(monkeypatch):
+    monkeypatch.setenv("ANTIRES_PROGRESS_INTERVAL", "0")  # a line at every point (antires_sym.progress)
     buf = io.StringIO()
-    bar = ProgressBar(buf, width=10, every=2)
+    bar = ProgressBar(buf, label="sweep", unit="points")
     for i in range(1, 6):
         bar(i, 5, f"w = {i}")
     lines = buf.getvalue().splitlines()
-    assert lines[0].startswith("sweep [##........] 1/5") and lines[-1].startswith("sweep [##########] 5/5")
-    assert len(lines) == 4  # 1, 2, 4, 5: not a terminal, so every 2nd point and the ends, no \r
+    assert lines[0].startswith("antires sweep: 1/5 points, 20 %, ") and lines[0].endswith("left (w = 1)")
+    assert lines[-1].startswith("antires sweep: 5/5 points, done in ")
+    assert len(lines) == 5 and "\r" not in buf.getvalue()  # not a terminal: plain lines
     assert frequencies("1", "2", 3) == [1, frequencies("3/2", "3/2", 1)[0], 2]
     with pytest.raises(InputError, match="upwards"):
         frequencies(2, 1, 3)
 
 
-def test_cli_sweep(capsys, tmp_path):
+def test_cli_sweep(capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("ANTIRES_PROGRESS_INTERVAL", "0")  # progress lines at every point (stderr is no terminal)
     png = str(tmp_path / "locus.png")
     status = main(["sweep", "--elements", "12", "19", "--dof", "31", "--omega-range", "55", "60", "--points", "2",
                    "--dps", "8", "--json", "--plot", png, "--no-progress"])
@@ -112,7 +115,7 @@ def test_cli_sweep(capsys, tmp_path):
     status = main(["sweep", "--model", EXAMPLE, "--elements", "2", "3", "--dof", "7", "--omega-range", "40", "60",
                    "--points", "3", "--dps", "8", "--progress"])
     out, err = capsys.readouterr()
-    assert status == 0 and "cantilever" in out and "sweep [" in err
+    assert status == 0 and "cantilever" in out and "antires sweep: 3/3 points, done in" in err
     assert main(["sweep", "--elements", "12", "--beam", "29,30:37,38", "--dof", "31", "--omega-range", "1", "2"]) == 2
     assert main(["sweep", "--model", EXAMPLE, "--elements", "2", "--dof", "7", "--rotor-speed-range", "1", "2"]) == 2
     assert "no rotor speed" in capsys.readouterr().err

@@ -61,7 +61,7 @@ def test_report_above_the_threshold_only():
 
 
 def test_progress_lines(monkeypatch):
-    monkeypatch.setattr(work, "INTERVAL", 0.0)
+    monkeypatch.setenv("ANTIRES_PROGRESS_INTERVAL", "0")  # a line at every update (antires_sym.progress)
     lines = []
     with work.reporting(lines.append):
         with work.start(work.Estimate("slow", 10 * work.REPORT_SECONDS, 1.0)) as p:
@@ -70,8 +70,8 @@ def test_progress_lines(monkeypatch):
         with work.start(work.Estimate("quick", 0.01, 1.0)) as p:  # not reported: silent
             p.update(0.5)
     assert lines[0].startswith("slow: about")
-    assert lines[1].startswith("slow: 25 % after") and "left" in lines[1]
-    assert lines[2].startswith("slow: 50 % after")
+    assert lines[1].startswith("slow: 25 %, ") and "elapsed" in lines[1] and "left" in lines[1]
+    assert lines[2].startswith("slow: 50 %, ")
     assert lines[3].startswith("slow: done in")
     assert len(lines) == 4
 
