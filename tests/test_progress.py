@@ -91,7 +91,7 @@ def test_an_error_writes_no_done_line():
     with pytest.raises(ZeroDivisionError), bar:
         bar.update(0.5)
         clock.t += 10
-        1 / 0
+        raise ZeroDivisionError
     assert out == ["task: 50 %, 0 s elapsed, about 0 s left"]
 
 
