@@ -988,7 +988,8 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         :class:`~antires_sym.executor.Checkpoint`), so that an interrupted or
         killed search can be continued with ``resume=True``.
     progress, note :
-        Callbacks, see :func:`antires_sym.executor.run`.
+        Callbacks, see :func:`antires_sym.executor.run`; ``progress=True`` shows
+        a bar (tqdm.auto: a widget in a notebook) or plain lines off a terminal.
     on_batch : callable, optional
         ``on_batch(rows)`` after each batch, in this process.
 
@@ -1016,6 +1017,8 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     candidates = tuple(candidates)
     if not candidates:
         raise InputError("the candidate set is empty")
+    if isinstance(progress, bool):  # True: a notebook-aware bar, or plain lines off a terminal (progress.Bar)
+        progress = executor.ProgressBar(label="search", unit="batches") if progress else None
     if len({c.index for c in candidates}) != len(candidates):
         raise InputError("two candidates have the same index: make them with search.candidates()")
     dofs = tuple(dict.fromkeys(dofs))
@@ -1071,6 +1074,9 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
                                                "stopped at --max-seconds",
                                                time.monotonic() - started, True))
         raise
+    finally:
+        if hasattr(progress, "close"):  # a progress.Bar: its heartbeat stops with the run (also on an error)
+            progress.close()
     return result(report)
 
 

@@ -523,6 +523,8 @@ def _route(route, structure, designs, npoints):
 def _run(ctx, progress, workers, scheduler, batch_size, note):
     """Run the points of ``ctx`` on the executor; the points by (design, dof), in the order of xs."""
     n = len(ctx.xs)
+    if isinstance(progress, bool):  # True: a notebook-aware bar, or plain lines off a terminal (progress.Bar)
+        progress = ProgressBar(label="sweep", unit="points") if progress else None
     # serially one point a batch (progress and Ctrl-C per point), on Dask BATCH_POINTS (fewer round trips)
     size = batch_size or (BATCH_POINTS if (workers or scheduler) else 1)
     batches = [executor.Batch(f"x{ch[0]:06d}", ch) for ch in executor.chunks(range(n), size)]
@@ -546,6 +548,9 @@ def _run(ctx, progress, workers, scheduler, batch_size, note):
     except executor.Interrupted as exc:
         exc.points = loci()
         raise
+    finally:
+        if hasattr(progress, "close"):  # a progress.Bar: its heartbeat stops with the run (also on an error)
+            progress.close()
     return loci()
 
 
@@ -575,8 +580,9 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
         Excitation frequencies, rad/s (see :func:`frequencies`).
     dps : int
         Digits of the certified roots.
-    progress : callable, optional
-        ``progress(i, n, text)`` after each frequency (e.g. :class:`ProgressBar`).
+    progress : callable or bool, optional
+        ``progress(i, n, text)`` after each frequency (e.g. :class:`ProgressBar`);
+        ``True``: a bar (tqdm.auto: a widget in a notebook) or plain lines off a terminal.
     max_megabytes : float, optional
         Passed to each :class:`Receptance` (large exact models).
     workers, scheduler : optional

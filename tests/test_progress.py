@@ -256,3 +256,34 @@ def test_an_interrupted_search_prints_the_exact_resume_command(capsys, tmp_path,
     _, err = capsys.readouterr()
     hint = re.search(r"kept in \S+; continue with: (antires .*)$", err, re.M)
     assert hint and shlex.split(hint.group(1)) == ["antires"] + SEARCH + ["--resume", out], err
+
+
+def test_python_progress_true_and_the_heartbeat_stops_with_an_error(heli, monkeypatch):
+    from antires_sym.modification import Modification
+    from antires_sym.sweep import sweep
+
+    monkeypatch.setenv("ANTIRES_PROGRESS_INTERVAL", "0")
+    lines = []
+    with work.reporting(lines.append):
+        sweep(heli, Modification((12, 19)), 31, ["59", "60"], dps=6, progress=True)
+    assert lines[-1].startswith("sweep: 2/2 points, done in ") and lines[0].startswith("sweep: 1/2 points, 50 %")
+    bars = []
+    real_init = Bar.__init__
+
+    def keep(self, *a, **kw):
+        real_init(self, *a, **kw)
+        bars.append(self)
+
+    monkeypatch.setattr(Bar, "__init__", keep)
+    import antires_sym.sweep as sweep_mod
+
+    def fail(ctx, payload):
+        if payload[0] == 1:
+            raise RuntimeError("a failing point")
+        return real_batch(ctx, payload)
+
+    real_batch = sweep_mod._batch
+    monkeypatch.setattr(sweep_mod, "_batch", fail)
+    with work.reporting([].append), pytest.raises(RuntimeError, match="a failing point"):
+        sweep(heli, Modification((12, 19)), 31, ["59", "60", "61"], dps=6, progress=True)
+    assert bars and all(b.closed and b._stop.is_set() for b in bars)
