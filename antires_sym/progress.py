@@ -87,6 +87,15 @@ def in_notebook():
     return ip is not None and "IPKernelApp" in getattr(ip, "config", {})
 
 
+def _shape(stream):
+    """{} (tqdm follows the terminal's size), or 80 x 24 for a terminal that reports none (tqdm would draw nothing)."""
+    try:
+        size = os.get_terminal_size(stream.fileno())
+    except (AttributeError, OSError, ValueError):
+        return {}
+    return {"ncols": 80, "nrows": 24} if size.columns <= 0 or size.lines <= 0 else {}
+
+
 def _duration(s):
     if s < 120:
         return f"{s:.0f} s"
@@ -255,11 +264,13 @@ class Bar:
 
             if i is None and fraction is None:  # pulse(): elapsed time only
                 self._tqdm = tqdm(total=None, desc=self.label, file=self.file, mininterval=0.5, leave=True,
-                                  bar_format="{desc}: {elapsed} elapsed{postfix}")
+                                  bar_format="{desc}: {elapsed} elapsed{postfix}", **_shape(self.file))
             else:
+                shape = _shape(self.file)
                 self._tqdm = tqdm(total=100 if i is None else n, desc=self.label, unit=self.unit or "%",
-                                  file=self.file, mininterval=0.5, dynamic_ncols=True, leave=True,
-                                  bar_format=None if i is not None else "{l_bar}{bar}| {elapsed}<{remaining}")
+                                  file=self.file, mininterval=0.5, leave=True, dynamic_ncols=not shape,
+                                  bar_format=None if i is not None else "{l_bar}{bar}| {elapsed}<{remaining}",
+                                  **shape)
         t = self._tqdm
         if i is None and fraction is None:
             if text:
