@@ -35,12 +35,14 @@ Examples
 >>> for i in range(1, 5):
 ...     now[0] += 3.0
 ...     bar(i, 4)
->>> print("\n".join(lines))
+>>> for line in lines:
+...     print(line)
 search: 1/4 candidates, 25 %, 3 s elapsed, about 9 s left
 search: 3/4 candidates, 75 %, 9 s elapsed, about 3 s left
 search: 4/4 candidates, done in 12 s
 """
 
+import importlib.util
 import math
 import os
 import re
@@ -85,6 +87,15 @@ def in_notebook():
     except AttributeError:  # pragma: no cover - a stub IPython module
         return False
     return ip is not None and "IPKernelApp" in getattr(ip, "config", {})
+
+
+def _tqdm_class():
+    """tqdm.auto's class (a widget in a notebook), or tqdm's text bar where ipywidgets is missing (no warning)."""
+    if in_notebook() and importlib.util.find_spec("ipywidgets") is None:
+        from tqdm.std import tqdm
+    else:
+        from tqdm.auto import tqdm
+    return tqdm
 
 
 def _shape(stream):
@@ -260,7 +271,7 @@ class Bar:
 
     def _bar(self, i, n, text, fraction):
         if self._tqdm is None:
-            from tqdm.auto import tqdm
+            tqdm = _tqdm_class()
 
             if i is None and fraction is None:  # pulse(): elapsed time only
                 self._tqdm = tqdm(total=None, desc=self.label, file=self.file, mininterval=0.5, leave=True,
