@@ -287,3 +287,19 @@ def test_python_progress_true_and_the_heartbeat_stops_with_an_error(heli, monkey
     with work.reporting([].append), pytest.raises(RuntimeError, match="a failing point"):
         sweep(heli, Modification((12, 19)), 31, ["59", "60", "61"], dps=6, progress=True)
     assert bars and all(b.closed and b._stop.is_set() for b in bars)
+
+
+def test_work_of_no_estimate_shows_its_elapsed_time(monkeypatch):
+    # work.deadline (solve's elimination): no fraction is known, the heartbeat writes the elapsed time
+    monkeypatch.setattr(progress, "FIRST_LINE", 0.0)
+    monkeypatch.setenv("ANTIRES_PROGRESS_INTERVAL", "0.05")
+    lines = []
+    with work.reporting(lines.append), work.deadline("exact elimination of g"):
+        deadline = time.monotonic() + 30
+        while not lines and time.monotonic() < deadline:
+            time.sleep(0.02)
+    assert lines and all(re.fullmatch(r"exact elimination of g: \d+ s elapsed", ln) for ln in lines[:-1]), lines
+    assert lines[-1].startswith("exact elimination of g: done in ")
+    with work.reporting(lines.append), work.deadline("a search", progress=False):
+        pass
+    assert not any(ln.startswith("a search") for ln in lines)
