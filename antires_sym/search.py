@@ -66,6 +66,7 @@ import io
 import itertools
 import json
 import math
+import time
 from dataclasses import dataclass, field
 
 import flint
@@ -1002,7 +1003,8 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         result file.  On resume a damaged batch file is named (``note``) and
         its batch computed again.
     progress, note :
-        Callbacks, see :func:`antires_sym.executor.run`.
+        Callbacks, see :func:`antires_sym.executor.run`; ``progress=True`` shows
+        a bar (tqdm.auto: a widget in a notebook) or plain lines off a terminal.
     on_batch : callable, optional
         ``on_batch(rows)`` after each batch, in this process.
 
@@ -1014,6 +1016,10 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     ------
     antires_sym.executor.Interrupted
         On Ctrl-C; ``exc.result`` is the SearchResult of the finished batches.
+    antires_sym.errors.WorkLimitError
+        The ``--max-seconds`` limit in force (:func:`antires_sym.work.limits`)
+        was passed between two batches; ``exc.result`` is the SearchResult of
+        the finished batches (kept in ``out`` for ``resume=True``).
 
     Notes
     -----
@@ -1026,6 +1032,8 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     candidates = tuple(candidates)
     if not candidates:
         raise InputError("the candidate set is empty")
+    if isinstance(progress, bool):  # True: a notebook-aware bar, or plain lines off a terminal (progress.Bar)
+        progress = executor.ProgressBar(label="search", unit="batches") if progress else None
     if len({c.index for c in candidates}) != len(candidates):
         raise InputError("two candidates have the same index: make them with search.candidates()")
     dofs = tuple(dict.fromkeys(dofs))
@@ -1069,15 +1077,25 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         rows = tuple(sorted((r for rows in results.values() for r in rows), key=lambda r: r.order))
         return SearchResult(rows, candidates, dofs, pts, report, dps, params)
 
+    started = time.monotonic()
     try:
         # no estimate of a whole search exists (its cost varies with the candidates' ranks and roots):
         # --max-seconds is enforced between batches; the batches finished are kept (--out, --resume)
-        with work.deadline(f"search of {len(candidates)} candidates in {len(batches)} batches"):
+        with work.deadline(f"search of {len(candidates)} candidates in {len(batches)} batches", progress=False):
             report = executor.run(evaluate_batch, ctx, batches, workers=workers, scheduler=scheduler,
                                   on_result=on_result, progress=progress, skip=done, note=note)
     except executor.Interrupted as exc:
         exc.result = result(exc.report)
         raise
+    except WorkLimitError as exc:  # stopped by --max-seconds between batches: what finished, for the caller
+        exc.result = result(executor.RunReport(len(batches), len(results) - len(done), len(done),
+                                               executor.default_workers() if workers is None else workers,
+                                               "stopped at --max-seconds",
+                                               time.monotonic() - started, True))
+        raise
+    finally:
+        if hasattr(progress, "close"):  # a progress.Bar: its heartbeat stops with the run (also on an error)
+            progress.close()
     res = result(report)
     if checkpoint is not None:
         checkpoint.finish({RESULTS[0]: res.to_jsonl(), RESULTS[1]: res.to_csv()})
