@@ -19,9 +19,11 @@ Exit status (one error path, :func:`main`, for every command):
 - 141: standard output was closed early (``antires paper | head``), quietly, as
   for a program stopped by SIGPIPE.
 
-With ``--json`` standard output is one JSON object; on a failure it carries
+With ``--json`` standard output is one JSON object, ``"schema": "antires/1"`` first
+(``antires_sym/schemas/<command>.json``); on a failure it carries
 ``{"error": {"type": ..., "message": ..., "exit": N}}`` (added to the command's
-own object when it printed one, as ``alpha`` does for "no realizable root").
+own object when it printed one, as ``alpha`` does for "no realizable root"); a usage
+error under ``--json`` prints ``{"schema": ..., "error": ...}`` too.
 """
 
 import argparse
@@ -36,6 +38,7 @@ from .. import __version__, work
 from ..errors import AntiresError, UsageError
 from . import alpha, attach, beta, model, paper, search, solve, sweep, verify, zeros
 from ._common import Parser
+from ._grammar import SCHEMA
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_NO_SOLUTION", "EXIT_INPUT", "EXIT_INTERNAL",
            "EXIT_INTERRUPTED", "EXIT_PIPE"]
@@ -94,10 +97,10 @@ def _emit_json(buffered, error, out):
             obj = None
         if isinstance(obj, dict) and "error" not in obj:
             obj["error"] = error
-            out.write(json.dumps(obj, indent=2) + "\n")
+            out.write(json.dumps({"schema": SCHEMA, **obj}, indent=2) + "\n")
             return
         out.write(buffered if buffered.endswith("\n") else buffered + "\n")
-    out.write(json.dumps({"error": error}, indent=2) + "\n")
+    out.write(json.dumps({"schema": SCHEMA, "error": error}, indent=2) + "\n")
 
 
 def _silence_stdout():
@@ -139,14 +142,18 @@ def _main(argv):
     debug = "--debug" in argv
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        if extra:  # reported by the command's own parser, with its usage (not the top level's)
+            sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+            sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)} (see antires "
+                                            f"{args.command} --help)")
     except UsageError as exc:
         exc.parser.print_usage(sys.stderr)
         print(f"{exc.parser.prog}: error: {_one_line(exc)}", file=sys.stderr)
-        if "--json" in argv:
+        if "--json" in (argv[:argv.index("--")] if "--" in argv else argv):
             with _reader_gone():
-                print(json.dumps({"error": {"type": "UsageError", "message": _one_line(exc), "exit": EXIT_INPUT}},
-                                 indent=2), flush=True)
+                print(json.dumps({"schema": SCHEMA, "error": {"type": "UsageError", "message": _one_line(exc),
+                                                              "exit": EXIT_INPUT}}, indent=2), flush=True)
         return EXIT_INPUT
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else EXIT_OK

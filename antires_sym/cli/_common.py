@@ -6,32 +6,18 @@ import sys
 
 import mpmath
 
-from .. import appendant, fe, work
-from ..errors import InputError, UsageError
+from .. import appendant, work
+from ..errors import InputError
 from ..models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from ..rational import as_rational
 from ..roots import to_flint
+from ._grammar import DPS, Parser, add_beam, add_dps, add_json  # noqa: F401  (Parser: the commands' parser)
 
 #: The most elements of a --beam appendant.  Its interior is solved exactly by the banded solver,
 #: estimated first (500 elements: about 10 s, printed with its progress) and refused above
 #: --max-seconds / --max-megabytes; this bound only keeps the matrices built before that estimate
 #: small.
 MAX_BEAM_ELEMENTS = 2000
-
-
-class Parser(argparse.ArgumentParser):
-    """argparse with usage errors as :class:`UsageError` (``main`` reports them, exit status 2), and
-    negative numbers in any notation (``--EI -3e7``, ``--poly -2,0,1``) taken as values, not options."""
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        # argparse's own pattern (-1, -1.5) misses -3e7 and -2,0,1; no option of antires starts with a digit
-        self._negative_number_matcher = re.compile(r"^-\.?[0-9]")
-
-    def error(self, message):
-        exc = UsageError(message)
-        exc.parser = self
-        raise exc
 
 
 def dps_arg(text):
@@ -70,14 +56,14 @@ def positive_arg(what, *, integer=False, minimum=None, maximum=None, infinite=Fa
     return convert
 
 
-def common_options(p):
+def common_options(p, dps_what="of the roots and designed values"):
     p.add_argument("--omega", default=str(PAPER_W),
                    help=f"excitation frequency w, rad/s (default {PAPER_W}); decimal text is read exactly")
     p.add_argument("--rotor-speed", default=None,
                    help=f"rotor speed Omega of the built-in helicopter, rad/s (default {PAPER_OMEGA}); "
                         "refused with --model")
-    p.add_argument("--dps", type=dps_arg, default=30, help="significant digits of the roots (default 30)")
-    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    add_dps(p, what=dps_what)
+    add_json(p)
     model_options(p)
 
 
@@ -363,19 +349,8 @@ def load_arg(args):
     return out
 
 
-def beam_options(p, required):
-    p.add_argument("--beam", required=required, metavar="W1,T1:W2,T2",
-                   help="host (w, theta) DOF of the beam's two end nodes, e.g. 29,30:37,38 (paper Fig. 4); "
-                        "DOF labels are written node:dir, e.g. 1001:3,1001:5:1002:3,1002:5")
-    p.add_argument("--length", default=None, metavar="L",
-                   help="the beam's length (ft), for a host without an element table (a matrix model, measured "
-                        "FRFs); default the host's distance between the two nodes")
-    p.add_argument("--n-elements", type=positive_arg("--n-elements", integer=True, maximum=MAX_BEAM_ELEMENTS),
-                   default=4, help=f"beam elements (default 4, at most {MAX_BEAM_ELEMENTS})")
-    p.add_argument("--EI", default=None, help="beam bending stiffness EI, lb ft^2 (decimal text, read exactly)")
-    p.add_argument("--mass", default=None, help="beam mass per length m0, slug/ft (decimal text, read exactly)")
-    p.add_argument("--mass-model", choices=fe.MASS_MODELS, default="consistent",
-                   help="beam mass matrix (default consistent, as the paper's Table 1)")
+def beam_options(p, required, max_elements=MAX_BEAM_ELEMENTS):
+    add_beam(p, required=required, max_elements=max_elements)
 
 
 def split_fields(text, what, n):

@@ -25,19 +25,20 @@ from ._common import (
     shown_dofs,
     write_plot,
 )
+from ._grammar import add_dof, add_elements, add_property, examples
 
 
 def add_parser(subparsers):
     pa = subparsers.add_parser(
         "alpha", help="Method 1: scale EI or mass of elements by (1 + alpha) for an antiresonance",
         description="Method 1 (paper Eqs. 7-18) on the built-in 44-DOF helicopter model "
-                    "or a --model file.")
-    pa.add_argument("--elements", type=int, nargs="+", required=True, metavar="E",
-                    help="element numbers modified together (paper Fig. 1 numbering)")
-    pa.add_argument("--dof", required=True,
-                    help="DOF to make antiresonant (1-based, as in the paper, or a label such as 1001:3)")
-    pa.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
-                    help="scale EI (stiffness) or the mass per length (mass); default stiffness")
+                    "or a --model file.",
+        epilog=examples("antires alpha --elements 12,19 --dof 31",
+                        "antires alpha --elements 12 19 --dof 21 --damping --dps 12",
+                        "antires alpha --model examples/cantilever.toml --elements 2-3 --dof 7 --json"))
+    add_elements(pa, required=True)
+    add_dof(pa)
+    add_property(pa)
     plot_option(pa, "|x_k| against alpha, and the response per DOF at the design")
     common_options(pa)
     engine_option(pa, ENGINES)

@@ -13,7 +13,6 @@ from ._common import (
     appendants_arg,
     common_options,
     dec,
-    dof_arg,
     dof_json,
     engine_option,
     frf_json,
@@ -25,6 +24,7 @@ from ._common import (
     shown_dofs,
     write_plot,
 )
+from ._grammar import add_dofs, examples, resolve_dofs
 
 
 def add_parser(subparsers):
@@ -33,15 +33,17 @@ def add_parser(subparsers):
         description="Method 2 (paper Eqs. 19-35): couple appendants (a beam, absorbers, springs, "
                     "point masses) to the built-in 44-DOF helicopter model, a --model file or measured "
                     "FRFs (--frf); print the original and modified response and 100 (1 - |x_mod|/|x_orig|) "
-                    "per DOF (paper Fig. 5).")
+                    "per DOF (paper Fig. 5).",
+        epilog=examples("antires attach --beam 29,30:37,38 --EI 3e7 --mass 1 --dofs 23-44",
+                        "antires attach --absorber 33:3600:1 --dofs 31,33 --frequencies",
+                        "antires attach --model examples/cantilever.toml --point-mass 7:2 --json"))
     appendant_options(pt)
-    pt.add_argument("--dofs", nargs="+", default=None, metavar="D",
-                    help="DOF reported, numbers or labels (default the fuselage DOF 23-44; every DOF of a "
-                         "--model or --frf host)")
+    add_dofs(pt, help="DOF reported: numbers or labels, 31,33 or 31 33, ranges 23-44 (default the fuselage "
+                      "DOF 23-44; every DOF of a --model or --frf host)")
     pt.add_argument("--frequencies", action="store_true",
                     help="also print the natural frequencies of the coupled structure and of the host (a model)")
     plot_option(pt, "original and modified response per DOF, and the percent reduction (paper Fig. 5)")
-    common_options(pt)
+    common_options(pt, dps_what="of the responses and natural frequencies")
     frf_options(pt)
     engine_option(pt, SOLVERS)
     pt.set_defaults(run=run)
@@ -57,7 +59,7 @@ def run(args):
     if not apps:
         raise InputError("nothing to attach: give --beam, --absorber, --spring or --point-mass")
     # every DOF of a --model or --frf host by default
-    dofs = tuple(dof_arg(s, d, "--dofs") for d in args.dofs) if args.dofs else shown_dofs(args, s)
+    dofs = resolve_dofs(s, args.dofs, "--dofs") if args.dofs else shown_dofs(args, s)
     r = appendant.couple(host, apps)
     rep = reduction(r.x0, r.x, dofs, s.labels, dps=args.dps)
     write_plot(args, lambda plots: plots.coupled_figure(r, dofs=dofs, labels=s.labels, dps=min(args.dps, 30)))

@@ -27,6 +27,7 @@ from ._common import (
     shown_dofs,
     write_plot,
 )
+from ._grammar import add_dof, examples
 
 UNITS = {"EI": "lb ft^2", "m0": "slug/ft", "k": "lb/ft", "m": "slug", "c": "lb s/ft"}
 """Units of the defining values that beta scales (the package's lb, ft, s, slug)."""
@@ -41,10 +42,12 @@ def add_parser(subparsers):
                     "host nodes (--beam), a spring-mass absorber (--absorber), a spring (--spring) or a point "
                     "mass (--point-mass) -- scaled as a whole by beta (beta M_A, beta K_A); the beta > 0 that make "
                     "DOF k antiresonant, on the built-in 44-DOF helicopter model, a --model file or measured "
-                    "FRFs (--frf).")
+                    "FRFs (--frf).",
+        epilog=examples("antires beta --beam 29,30:37,38 --EI 3e7 --mass 1 --dof 33",
+                        "antires beta --absorber 33:3600:1 --dof 31 --dps 12",
+                        "antires beta --model examples/cantilever.toml --absorber 3:2e4:10 --dof 7 --omega 30"))
     appendant_options(pb)
-    pb.add_argument("--dof", required=True,
-                    help="DOF to make antiresonant: a host DOF (1-based, as in the paper, or a label such as "
+    add_dof(pb, help="DOF to make antiresonant: a host DOF (1-based, as in the paper, or a label such as "
                          "1001:3), or an interior DOF of the appendant, numbered after the host's: N + 1, N + 2, "
                          "... in the appendant's interior order (45, 46, ... for a beam on the helicopter: the "
                          "w and theta of the beam's first interior node, ...), or by the label the output "

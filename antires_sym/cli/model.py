@@ -3,7 +3,8 @@
 import json
 
 from ..rational import as_rational
-from ._common import dps_arg, model_file, model_options, rotor_speed
+from ._common import model_file, model_options, rotor_speed
+from ._grammar import add_dps, add_json, add_range, examples
 
 #: The element table's columns: the defining values of beams, springs and point masses.
 COLUMNS = ("EI1", "EI2", "L", "m0", "k", "m", "c")
@@ -14,14 +15,13 @@ def add_parser(subparsers):
         "model", help="the element table, DOF labels, load and certified natural frequencies of a model",
         description="Look inside the built-in helicopter or a --model file: the element table (number, kind, "
                     "DOF, EI1, EI2, L, m0, or the matrix an element came from), the DOF labels, the load and "
-                    "the natural frequencies (certified, correctly rounded).")
+                    "the natural frequencies (certified, correctly rounded).",
+        epilog=examples("antires model --range 0:100", "antires model --model examples/cantilever.toml --json"))
     pm.add_argument("--rotor-speed", default=None,
                     help="rotor speed Omega of the built-in helicopter, rad/s (default 30); refused with --model")
-    pm.add_argument("--dps", type=dps_arg, default=12,
-                    help="significant digits of the natural frequencies (default 12)")
-    pm.add_argument("--range", nargs=2, default=None, metavar=("LO", "HI"),
-                    help="only the natural frequencies in [LO, HI] rad/s")
-    pm.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    add_dps(pm, what="of the natural frequencies")
+    add_range(pm, help="only the natural frequencies in [LO, HI] rad/s")
+    add_json(pm)
     model_options(pm)
     pm.set_defaults(run=run)
 

@@ -5,15 +5,19 @@ import os
 import sys
 
 from ._common import dps_arg
+from ._grammar import add_json, examples
 
 
 def add_parser(subparsers):
     pp = subparsers.add_parser(
         "paper", help="reproduce the paper's examples: printed value beside computed value",
-        description="The paper's numerical examples, with the printed and the computed values.")
-    pp.add_argument("--dps", type=dps_arg, default=30, help="working digits (default 30)")
+        description="The paper's numerical examples, with the printed and the computed values.",
+        epilog=examples("antires paper", "antires paper --markdown", "antires paper --plots out/"))
+    pp.add_argument("--dps", type=dps_arg, default=30, metavar="D",
+                    help="working digits of the computed values (default 30; the other commands' --dps is the "
+                         "digits they print)")
     fmt = pp.add_mutually_exclusive_group()
-    fmt.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    add_json(fmt)
     fmt.add_argument("--markdown", action="store_true",
                     help="print only the Markdown table (the README's 'Reproducing the paper' block)")
     pp.add_argument("--plots", default=None, metavar="DIR",

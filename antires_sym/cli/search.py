@@ -6,10 +6,23 @@ import os
 import sys
 
 from ..errors import InputError, NoSolutionError, NotSupportedError, WorkLimitError
-from ..fe import MASS_MODELS
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..rational import as_rational
-from ._common import dps_arg, model_options, positive_arg, rotor_speed, split_fields, structure
+from ._common import model_options, positive_arg, rotor_speed, split_fields, structure
+from ._grammar import (
+    PROPERTY,
+    RENAMED,
+    add_beam,
+    add_dofs,
+    add_dps,
+    add_elements,
+    add_json,
+    add_property,
+    add_range,
+    add_workers,
+    examples,
+    resolve_dofs,
+)
 from .sweep import MAX_POINTS
 
 RESULTS = ("results.jsonl", "results.csv")
@@ -30,20 +43,24 @@ the bound keeps a hostile value from running for hours; a longer beam is a job f
 def add_parser(subparsers):
     ps = subparsers.add_parser(
         "search", help="which change? every candidate modification at every target, certified and ranked",
-        description="Try every candidate change -- Method 1: every subset of 1..S elements (--elements-from, "
+        description="Try every candidate change -- Method 1: every subset of 1..S elements (--elements, "
                     "--pairs-symmetric), each property; Method 3 (--appendants): beams between node pairs, point "
                     "masses, grounded springs, absorbers at the translation DOF -- at every target DOF x w, and "
                     "rank the realizable antiresonances.  The work runs in batches (one host solve per batch) on "
-                    "Dask: an embedded local cluster (one worker per core) by default, --workers N, --scheduler "
-                    "ADDR, or --workers 0 (serial, in this process).  Exit 1 if no candidate has a realizable "
-                    "antiresonance.")
-    ps.add_argument("--dof", action="append", required=True, metavar="K",
-                    help="target DOF (1-based); repeat it, or give a range A-B (e.g. --dof 23-44)")
+                    "Dask: serially in this process by default (--workers 0), a local cluster of --workers N "
+                    "(auto: one per core), or --scheduler ADDR.  Exit 1 if no candidate has a realizable "
+                    "antiresonance.",
+        renamed=RENAMED["search"],
+        epilog=examples("antires search --dof 31 --elements 11-15 --pairs-symmetric",
+                        "antires search --dof 23-44 --appendants mass,absorber --property none --top 5",
+                        "antires search --dof 31 --rotor-speed-range 28:32 --points 3 --workers auto --out run1"))
+    add_dofs(ps, "--dof", required=True,
+             help="target DOF: numbers or labels, 31,33 or 31 33, ranges 23-44; repeatable")
     tg = ps.add_mutually_exclusive_group()
     tg.add_argument("--omega", nargs="+", default=None, metavar="W",
                     help="target frequencies w, rad/s (default 60); decimal text is read exactly")
-    tg.add_argument("--rotor-speed-range", nargs=2, metavar=("START", "STOP"),
-                    help="target rotor speeds Omega from START to STOP with w = n Omega (built-in model)")
+    add_range(ps, "--rotor-speed-range", group=tg,
+              help="target rotor speeds Omega from LO to HI rad/s with w = n Omega (built-in model)")
     ps.add_argument("--points", type=positive_arg("--points", integer=True, maximum=MAX_POINTS), default=5,
                     help="rotor speeds of --rotor-speed-range (default 5)")
     ps.add_argument("--harmonic", type=positive_arg("--harmonic", integer=True), default=2,
@@ -52,12 +69,12 @@ def add_parser(subparsers):
                     help=f"rotor speed of the built-in model for --omega targets (default {PAPER_OMEGA})")
     ps.add_argument("--max-size", type=int, default=1, metavar="S",
                     help="Method 1: subsets of 1..S elements (or mirror pairs) modified together (default 1)")
-    ps.add_argument("--elements-from", default=None, metavar="A-B",
-                    help="the element set (default every element); appendants go on its nodes")
+    add_elements(ps, help="the element set: 11-15, 11,12,13 or 11 12 13 (default every element); appendants go on "
+                          "its nodes (formerly --elements-from)")
     ps.add_argument("--pairs-symmetric", action="store_true",
                     help="an element and its mirror image count as one unit (symmetric designs)")
-    ps.add_argument("--property", choices=("stiffness", "mass", "both", "none"), default="both",
-                    help="Method 1 properties (default both; none: appendants only)")
+    add_property(ps, ("stiffness", "mass", "both", "none"),
+                 help=f"Method 1 properties: stiffness, mass, both, or none (appendants only); default {PROPERTY}")
     ps.add_argument("--appendants", default=None, metavar="KINDS",
                     help=f"Method 3 candidates too, comma-separated from {','.join(APPENDANTS)}")
     ps.add_argument("--rank", choices=RANKS, default="change",
@@ -73,50 +90,27 @@ def add_parser(subparsers):
     ps.add_argument("--resume", default=None, metavar="DIR",
                     help="continue the search written to DIR (same options): its finished batches are skipped")
     ex = ps.add_mutually_exclusive_group()
-    ex.add_argument("--workers", type=positive_arg("--workers", integer=True, minimum=0), default=None, metavar="N",
-                    help="local Dask workers (default: one per core); 0 runs serially in this process")
+    add_workers(ps, group=ex)
     ex.add_argument("--scheduler", default=None, metavar="ADDR",
                     help="an existing Dask scheduler, e.g. tcp://HOST:8786 (its workers need antires_sym)")
     ps.add_argument("--batch-size", type=int, default=BATCH_SIZE,
                     help=f"candidates per task, sharing one host solve (default {BATCH_SIZE})")
-    ps.add_argument("--dps", type=dps_arg, default=15, help="significant digits of the results (default 15)")
-    ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    add_dps(ps)
+    add_json(ps)
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="a progress bar on stderr (default: when stderr is a terminal)")
     base = ps.add_argument_group("base designs of the appendants (beta scales them)")
-    base.add_argument("--base-EI", default="3e7", metavar="EI", help="beam EI, lb ft^2 (default 3e7)")
-    base.add_argument("--base-m0", default="1", metavar="M0", help="beam mass per length, slug/ft (default 1)")
-    base.add_argument("--beam-elements", type=positive_arg("--beam-elements", integer=True, maximum=MAX_BEAM_ELEMENTS),
-                      default=4, metavar="N", help=f"elements per beam (default 4, at most {MAX_BEAM_ELEMENTS})")
-    base.add_argument("--mass-model", choices=MASS_MODELS, default="consistent",
-                      help="beam mass matrix (default consistent)")
-    base.add_argument("--span", default=None, metavar="L", help="longest beam tried, ft (default: no limit)")
-    base.add_argument("--base-mass", default="1", metavar="M", help="point mass, slug (default 1)")
-    base.add_argument("--base-spring", default="1e5", metavar="K", help="grounded spring, lb/ft (default 1e5)")
+    add_beam(ps, beam=False, length=False, max_elements=MAX_BEAM_ELEMENTS, defaults=("3e7", "1"), group=base)
+    base.add_argument("--span", default=None, metavar="L",
+                      help="longest beam tried, in the model's length unit (default: no limit)")
+    base.add_argument("--base-point-mass", default="1", metavar="M",
+                      help="point mass, in the model's units (default 1; formerly --base-mass)")
+    base.add_argument("--base-spring", default="1e5", metavar="K",
+                      help="grounded spring, in the model's units (default 1e5)")
     base.add_argument("--base-absorber", default="7200:1", metavar="K:M",
                       help="absorber stiffness and mass (default 7200:1, tuned at 84.85 rad/s)")
     model_options(ps)
     ps.set_defaults(run=run)
-
-
-def _dofs(texts, s):
-    out = []
-    for text in texts:
-        for part in str(text).split(","):
-            a, sep, b = part.strip().partition("-")
-            try:
-                lo, hi = int(a), int(b) if sep else int(a)
-            except ValueError:
-                try:  # a DOF label, such as 1001:3 of a Nastran model
-                    lo = hi = s.dof_number(part.strip())
-                except InputError:
-                    raise InputError(f"--dof {text!r}: expected a DOF number, a DOF label or a range A-B") from None
-            if hi < lo:
-                raise InputError(f"--dof {text!r}: the range runs downwards")
-            for k in range(lo, hi + 1):
-                s.dof_index(k)
-                out.append(k)
-    return tuple(dict.fromkeys(out))
 
 
 def _setup(args):
@@ -166,15 +160,15 @@ def run(args):
             raise InputError(f"{name} must be an integer >= {least}, got {v}")
     out, resume = _directory(args)
     s, factory, ws, Omegas = _setup(args)
-    dofs = _dofs(args.dof, s)
+    dofs = resolve_dofs(s, args.dof, "--dof")
     els = None
-    if args.elements_from:
-        from ..search import element_range
-
-        els = element_range(s, args.elements_from)
+    if args.elements:
+        for e in args.elements:
+            s.element(e)
+        els = args.elements
     kinds = tuple(k.strip() for k in args.appendants.split(",") if k.strip()) if args.appendants else ()
     k, m = split_fields(args.base_absorber, "--base-absorber", 2)
-    bases = Bases(args.base_EI, args.base_m0, args.beam_elements, args.mass_model, args.span, args.base_mass,
+    bases = Bases(args.EI, args.mass, args.n_elements, args.mass_model, args.span, args.base_point_mass,
                   args.base_spring, (k, m))
     props = {"both": ("stiffness", "mass"), "none": ()}.get(args.property, (args.property,))
     cands = candidates(s, max_size=args.max_size, elements=els, properties=props or ("stiffness",),

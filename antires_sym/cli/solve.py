@@ -6,7 +6,6 @@ import json
 
 import mpmath
 
-from .. import fe
 from ..errors import InputError
 from ._common import (
     appendants_arg,
@@ -21,6 +20,7 @@ from ._common import (
     setup_host,
     write_plot,
 )
+from ._grammar import PROPERTY, RENAMED, add_beam, add_property, examples, int_list
 
 MAX_BEAM_ELEMENTS = 200
 
@@ -30,26 +30,33 @@ class _Group(argparse.Action):
 
     def __call__(self, parser, namespace, values, option_string=None):
         groups = list(getattr(namespace, "groups", None) or [])
-        groups.append((option_string, values))
+        if isinstance(values, list):  # --elements 12 19:mass -> "12,19:mass"
+            values = ",".join(values)
+        groups.append(("--elements" if option_string == "--group" else option_string, values))
         namespace.groups = groups
 
 
 def add_parser(subparsers):
     ps = subparsers.add_parser(
         "solve", help="several parameters, several targets: every design, exactly (certified, classified)",
-        description="Several parameter groups (one parameter each: --group elements with their property "
+        renamed=RENAMED["solve"],
+        epilog=examples("antires solve --elements 12 --elements 19 --dof 31 --dof 27 --dps 12",
+                        "antires solve --elements 12,19 --point-mass 27:1 --dof 31",
+                        "antires solve --elements 15 --dof 25 --locus 30:50"),
+        description="Several parameter groups (one parameter each: --elements with their property "
                     "scaled by 1 + alpha_i, Method 1; --beam/--absorber/--spring/--point-mass an appendant "
-                    "scaled by beta_i, Method 3), several targets (--target K or K@W: DOF K antiresonant at "
+                    "scaled by beta_i, Method 3), several targets (--dof K, or --target K@W: DOF K antiresonant at "
                     "w = W rad/s).  Square systems: every solution by exact elimination, each real one "
                     "certified in a Krawczyk box and classified (realizable, non-realizable, spurious); "
                     "more targets than parameters: whether a common solution exists, decided exactly; fewer: "
                     "the realizable design of least cost (--cost).  Every design gets the natural frequencies "
                     "of the modified structure nearest each target and the margin in percent (--band rejects).")
-    ps.add_argument("--group", action=_Group, dest="groups", metavar="E1,E2[:stiffness|:mass]",
-                    help="a Method 1 parameter: the elements scaled together by (1 + alpha_i), their stiffness "
-                         "(default, or --property) or their mass; repeatable, one per parameter")
-    ps.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
-                    help="the property of --group entries without ':stiffness' or ':mass' (default stiffness)")
+    ps.add_argument("--elements", action=_Group, dest="groups", nargs="+", metavar="E",
+                    help="a Method 1 parameter: the elements scaled together by (1 + alpha_i) -- 12,19 or 12 19, "
+                         "ranges 11-20 -- their stiffness (default, or --property) or, with a last ':mass' "
+                         "(12,19:mass), their mass; repeatable, one per parameter (formerly --group)")
+    add_property(ps, help=f"the property of --elements entries without ':stiffness' or ':mass' "
+                          f"(default {PROPERTY})")
     ps.add_argument("--beam", action=_Group, dest="groups", metavar="W1,T1:W2,T2",
                     help="a Method 3 parameter: a uniform beam between two host nodes (as in `antires beta`, "
                          "with --EI, --mass, --n-elements, --mass-model) scaled by beta_i; repeatable")
@@ -59,21 +66,17 @@ def add_parser(subparsers):
                     help="a Method 3 parameter: a spring (to ground or between two DOF) scaled by beta_i")
     ps.add_argument("--point-mass", action=_Group, dest="groups", metavar="DOF:M",
                     help="a Method 3 parameter: a point mass scaled by beta_i; repeatable")
-    ps.add_argument("--EI", default=None, help="--beam: bending stiffness EI, lb ft^2 (decimal text, read exactly)")
-    ps.add_argument("--mass", default=None, help="--beam: mass per length m0, slug/ft")
-    ps.add_argument("--n-elements", type=positive_arg("--n-elements", integer=True, maximum=MAX_BEAM_ELEMENTS),
-                    default=4, help="--beam: beam elements (default 4)")
-    ps.add_argument("--mass-model", choices=fe.MASS_MODELS, default="consistent", help="--beam: mass matrix")
-    ps.add_argument("--length", default=None, metavar="L", help="--beam: length (ft) for a host without elements")
-    ps.add_argument("--target", action="append", default=[], metavar="K[@W]",
-                    help="DOF K antiresonant at --omega, or at w = W rad/s (K@W); repeatable")
+    add_beam(ps, beam=False, max_elements=MAX_BEAM_ELEMENTS)
+    ps.add_argument("--target", "--dof", action="append", default=[], metavar="K[@W]", dest="target",
+                    help="DOF K (a number or a label) antiresonant at --omega, or at w = W rad/s (K@W); "
+                         "repeatable, one per equation (--dof K is the same option)")
     ps.add_argument("--cost", default=None, metavar="C1,C2,...|mass",
                     help="fewer targets than parameters: minimize sum c_i p_i^2 with these weights (default all 1), "
                          "or 'mass', the mass added")
     ps.add_argument("--band", default=None, metavar="PCT",
                     help="reject designs with a natural frequency of the modified structure within +/- PCT %% of a "
                          "target frequency ('rejected: resonance within band')")
-    ps.add_argument("--locus", default=None, metavar="WLO:WHI",
+    ps.add_argument("--locus", default=None, metavar="LO:HI",
                     help="one group and one target: the antiresonance locus p*(w) for w in [WLO, WHI] -- turning "
                          "points (from the discriminant) and the bands with a realizable antiresonance")
     ps.add_argument("--max-solutions", type=positive_arg("--max-solutions", integer=True), default=None,
@@ -92,16 +95,15 @@ def groups_arg(s, args):
 
     out = []
     for opt, text in args.groups or ():
-        if opt == "--group":
+        if opt == "--elements":
             els, _, prop = text.partition(":")
             prop = prop.strip() or args.property
             if prop not in ("stiffness", "mass"):
-                raise InputError(f"--group {text!r}: the property is 'stiffness' or 'mass', got {prop!r}")
+                raise InputError(f"--elements {text!r}: the property is 'stiffness' or 'mass', got {prop!r}")
             try:
-                elements = tuple(int(e) for e in els.split(","))
-            except ValueError:
-                raise InputError(f"--group {text!r}: expected element numbers separated by ',' "
-                                 "(e.g. 12,19 or 12,19:mass)") from None
+                elements = int_list(els, "--elements")
+            except argparse.ArgumentTypeError as exc:
+                raise InputError(f"{exc} (e.g. 12,19 or 12,19:mass)") from None
             for e in elements:
                 s.element(e)
             out.append(Modification(elements, prop))
@@ -112,7 +114,7 @@ def groups_arg(s, args):
         setattr(one, key, text if key == "beam" else [text])
         out.extend(appendants_arg(s, one))
     if not out:
-        raise InputError("no parameter group: give --group, --beam, --absorber, --spring or --point-mass "
+        raise InputError("no parameter group: give --elements, --beam, --absorber, --spring or --point-mass "
                          "(one per parameter)")
     return out
 
@@ -122,7 +124,7 @@ def targets_arg(s, args, w):
     from ..rational import as_rational
 
     if not args.target:
-        raise InputError("no target: give --target K (at --omega) or --target K@W, one per equation")
+        raise InputError("no target: give --dof K (at --omega) or --target K@W, one per equation")
     out = []
     for text in args.target:
         dof, _, wt = text.partition("@")
@@ -167,8 +169,8 @@ def host_setup(args):
 
 def _frf_only_receptances(args):
     """--frf: refuse, by name, what needs more of the host than measured receptances at the lines."""
-    if any(opt == "--group" for opt, _ in args.groups or ()):
-        raise InputError("--group (Method 1) scales elements of a model's element table; measured FRFs (--frf) "
+    if any(opt == "--elements" for opt, _ in args.groups or ()):
+        raise InputError("--elements (Method 1) scales elements of a model's element table; measured FRFs (--frf) "
                          "have none: give appendant groups (--beam, --absorber, --spring, --point-mass)")
     if args.locus is not None:
         raise InputError("--locus follows the design over a continuous range of w; measured FRFs (--frf) are "

@@ -11,7 +11,6 @@ from ._common import (
     beam_arg,
     beam_options,
     dof_arg,
-    dps_arg,
     model_options,
     plot_option,
     positive_arg,
@@ -19,6 +18,7 @@ from ._common import (
     structure,
     write_plot,
 )
+from ._grammar import add_dof, add_dps, add_elements, add_json, add_property, add_range, add_workers, examples
 from .beta import design_dof
 
 #: The most points of one sweep (each is an exact solve and a root isolation).
@@ -34,18 +34,19 @@ def add_parser(subparsers):
                     "certified roots of g_k: Method 1 (--elements) or Method 3 (--beam). "
                     "The host is solved once per point (or, for many points, its receptance entries are "
                     "built once as exact rational functions of w^2).  --workers / --scheduler run the points "
-                    "on Dask.  Exit 1 if no point has a realizable antiresonance.")
-    ps.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
-                    help="Method 1: element numbers modified together")
-    ps.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
-                    help="Method 1: scale EI or the mass per length (default stiffness)")
+                    "on Dask.  Exit 1 if no point has a realizable antiresonance.",
+        epilog=examples("antires sweep --elements 12,19 --dof 31 --omega-range 50:70 --points 11",
+                        "antires sweep --elements 12 19 --dof 31 --rotor-speed-range 28:32 --json",
+                        "antires sweep --beam 29,30:37,38 --EI 3e7 --mass 1 --dof 33 --omega-range 55:65"))
+    add_elements(ps, help="Method 1: element numbers modified together: 12,19 or 12 19, ranges 11-20")
+    add_property(ps)
     beam_options(ps, required=False)
-    ps.add_argument("--dof", required=True, help="DOF to make antiresonant (1-based, or a label such as 1001:3)")
+    add_dof(ps)
     rng = ps.add_mutually_exclusive_group(required=True)
-    rng.add_argument("--omega-range", nargs=2, metavar=("START", "STOP"),
-                     help="excitation frequencies w from START to STOP rad/s (decimal text, exact)")
-    rng.add_argument("--rotor-speed-range", nargs=2, metavar=("START", "STOP"),
-                     help="rotor speeds Omega from START to STOP rad/s with w = n Omega (built-in model)")
+    add_range(ps, "--omega-range", group=rng,
+              help="excitation frequencies w from LO to HI rad/s (decimal text, exact)")
+    add_range(ps, "--rotor-speed-range", group=rng,
+              help="rotor speeds Omega from LO to HI rad/s with w = n Omega (built-in model)")
     ps.add_argument("--harmonic", type=positive_arg("--harmonic", integer=True), default=2,
                     help="n of w = n Omega (default 2: the paper's 2/rev)")
     ps.add_argument("--rotor-speed", default=None,
@@ -53,13 +54,12 @@ def add_parser(subparsers):
                          "refused with --model")
     ps.add_argument("--points", type=positive_arg("--points", integer=True, minimum=2, maximum=MAX_POINTS),
                     default=21, help=f"sweep points, equally spaced (default 21; 2..{MAX_POINTS})")
-    ps.add_argument("--dps", type=dps_arg, default=15, help="significant digits of the roots (default 15)")
-    ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    add_dps(ps, what="of the roots")
+    add_json(ps)
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="a progress bar on stderr (default: when stderr is a terminal)")
     ex = ps.add_mutually_exclusive_group()
-    ex.add_argument("--workers", type=int, default=0, metavar="N",
-                    help="run the points on a local Dask cluster of N workers (default 0: serially, here)")
+    add_workers(ps, group=ex)
     ex.add_argument("--scheduler", default=None, metavar="ADDR",
                     help="run the points on an existing Dask scheduler, e.g. tcp://HOST:8786")
     plot_option(ps, "the locus: the roots against the swept variable")
@@ -92,8 +92,6 @@ def run(args):
         s = structure(args, rotor_speed(args))
     args.dof = dof_arg(s, args.dof, "--dof") if args.elements else design_dof(s, beam_arg(s, args), args.dof)
     design = Modification(tuple(args.elements), args.property) if args.elements else Design(beam_arg(s, args))
-    if args.workers < 0:
-        raise InputError(f"--workers must be an integer >= 0, got {args.workers}")
     run_on = dict(dps=args.dps, progress=bar, workers=args.workers, scheduler=args.scheduler,
                   note=lambda msg: print(f"antires: {msg}", file=sys.stderr))
     try:

@@ -19,6 +19,7 @@ from ._common import (
     measured,
     setup_host,
 )
+from ._grammar import add_dof, add_elements, add_property, examples
 
 
 def add_parser(subparsers):
@@ -28,18 +29,19 @@ def add_parser(subparsers):
                     "coefficients (--poly), or g_k of a Method 1 (--elements) or Method 3 design (one "
                     "appendant: --beam, --absorber, --spring or --point-mass, on a model or measured FRFs, "
                     "--frf) -- lies within --tol of the claimed root.  Exit 0 if verified, 1 if not, 2 on "
-                    "bad input.")
+                    "bad input.",
+        epilog=examples("antires verify --poly=-2,0,1 --root 1.41421356",
+                        "antires verify --elements 12,19 --dof 31 --root -0.760252574311",
+                        "antires verify --absorber 33:3600:1 --dof 31 --root 1.5 --tol 1e-3 --json"))
     pv.add_argument("--poly", default=None, metavar="C0,C1,...",
                     help="ascending exact coefficients, comma separated (decimal or p/q text, read exactly); "
                          "write --poly=-2,0,1 when the first one is negative")
-    pv.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
-                    help="Method 1: element numbers modified together (as for 'alpha')")
-    pv.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
-                    help="Method 1: scale EI or the mass per length (default stiffness)")
+    add_elements(pv, help="Method 1: element numbers modified together (as for 'alpha'): 12,19 or 12 19, "
+                          "ranges 11-20")
+    add_property(pv)
     appendant_options(pv)
-    pv.add_argument("--dof", default=None,
-                    help="the antiresonant DOF of the design (1-based or a label; for Method 3 also an interior "
-                         "DOF of the appendant, N + 1, ...)")
+    add_dof(pv, required=False, help="the antiresonant DOF of the design (1-based or a label; for Method 3 also "
+                                     "an interior DOF of the appendant, N + 1, ...)")
     pv.add_argument("--root", required=True,
                     help="the claimed root, decimal text read exactly; complex as 're+imj'")
     pv.add_argument("--tol", default=None,

@@ -9,13 +9,13 @@ from ._common import (
     appendants_arg,
     coeffs,
     dof_arg,
-    dps_arg,
     model_file,
     model_options,
     plot_option,
     rotor_speed,
     write_plot,
 )
+from ._grammar import PROPERTY, add_dof, add_dps, add_elements, add_json, add_property, add_range, examples
 
 
 def add_parser(subparsers):
@@ -27,24 +27,24 @@ def add_parser(subparsers):
                     "excite or DOF k does not see) listed apart.  On the built-in helicopter, a --model file, "
                     "a Method 1 design (--elements E ... --alpha A), appendants attached as given (Method 2: "
                     "--beam, --absorber, --spring, --point-mass, repeatable) or one appendant scaled by beta "
-                    "(Method 3: --beta B).")
-    pz.add_argument("--dof", required=True, help="the response DOF k (1-based, as in the paper, or a label such as "
-                                                  "1001:3)")
+                    "(Method 3: --beta B).",
+        epilog=examples("antires zeros --dof 31 --range 0:100 --dps 12",
+                        "antires zeros --dof 33 --absorber 33:3600:1 --range 50:70",
+                        "antires zeros --dof 31 --elements 12,19 --alpha -0.76 --json"))
+    add_dof(pz, help="the response DOF k: its 1-based number (as in the paper) or its label (such as 1001:3)")
     pz.add_argument("--input", default=None, metavar="J",
                     help="the transfer receptance R[k, J]: a unit force at DOF J instead of the load f")
-    pz.add_argument("--range", nargs=2, default=None, metavar=("LO", "HI"),
-                    help="only the frequencies in [LO, HI] rad/s (decided exactly; decimal text read exactly)")
-    pz.add_argument("--dps", type=dps_arg, default=30, help="significant digits of w and Hz (default 30)")
-    pz.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    add_range(pz, help="only the frequencies in [LO, HI] rad/s (decided exactly; decimal text read exactly)")
+    add_dps(pz, what="of w and Hz")
+    add_json(pz)
     pz.add_argument("--rotor-speed", default=None,
                     help="rotor speed Omega of the built-in helicopter, rad/s (default 30); refused with --model")
     pz.add_argument("--damping", action="store_true",
                     help="the built-in helicopter with its rotor aerodynamic damping: x_k(w) over QQ_I; the exact "
                          "real zeros that survive it are the antiresonances, the others complex")
-    pz.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
-                    help="a Method 1 design: the elements whose property is scaled by (1 + alpha), with --alpha")
-    pz.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
-                    help="the property --alpha scales (default stiffness)")
+    add_elements(pz, help="a Method 1 design: the elements whose property is scaled by (1 + alpha), with --alpha: "
+                          "12,19 or 12 19, ranges 11-20")
+    add_property(pz, help=f"the property --alpha scales (default {PROPERTY})")
     pz.add_argument("--alpha", default=None, help="the design's alpha (> -1; decimal text read exactly)")
     appendant_options(pz)
     pz.add_argument("--beta", default=None,
