@@ -17,13 +17,21 @@ when the value is an exact rational.
 ('0.66667', '1.23e+08', '2.5e-07')
 >>> decimal_text(Fraction(1, 3), 3), decimal_text(0, 3), decimal_text(Fraction(-25, 10), 1)
 ('0.333', '0', '-2')
+
+A complex value (an ``mpc``, a Python ``complex`` or a pair ``(re, im)``) is
+``{"re": float, "im": float, "text": "a + bj"[, "exact": ["p/q", "p/q"]]}``:
+
+>>> complex_number((Fraction(1, 2), Fraction(-3)), dps=5)
+{'re': 0.5, 'im': -3.0, 'text': '0.5 - 3j', 'exact': ['1/2', '-3']}
+>>> value(Fraction(3, 4))["exact"], value(mpmath.mpc(1, 2), dps=3)["text"]
+('3/4', '1 + 2j')
 """
 
 import decimal
 import math
 from fractions import Fraction
 
-__all__ = ["number", "decimal_text", "to_fraction"]
+__all__ = ["number", "complex_number", "value", "decimal_text", "to_fraction"]
 
 
 def to_fraction(value):
@@ -99,3 +107,42 @@ def number(value, *, dps=15, exact=None):
         if exact:
             out["exact"] = str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
     return out
+
+
+def _parts(z):
+    """(re, im) of a complex value: an mpmath ``mpc``, a Python ``complex``, flint ``acb`` midpoint or a pair."""
+    if isinstance(z, tuple) and len(z) == 2:
+        return z
+    if hasattr(z, "x") and hasattr(z, "y"):  # a Gaussian rational of SymPy's QQ_I
+        return z.x, z.y
+    if isinstance(z, complex):
+        return z.real, z.imag
+    if hasattr(z, "real") and hasattr(z, "imag"):
+        return z.real, z.imag
+    raise TypeError(f"not a complex number: {z!r}")
+
+
+def complex_number(z, *, dps=15, exact=None):
+    """A complex value for JSON: ``{"re": float, "im": float, "text": "a + bj"[, "exact": [re, im]]}``
+    (``exact``: both parts' ``"p/q"``, as :func:`number` decides for real values)."""
+    re_, im_ = _parts(z)
+    a, b = number(re_, dps=dps, exact=exact), number(im_, dps=dps, exact=exact)
+    if b["text"].startswith("-"):
+        text = f"{a['text']} - {b['text'][1:]}j"
+    else:
+        text = f"{a['text']} + {b['text']}j"
+    out = {"re": a["value"], "im": b["value"], "text": text}
+    if "exact" in a and "exact" in b:
+        out["exact"] = [a["exact"], b["exact"]]
+    return out
+
+
+def value(v, *, dps=15, exact=None):
+    """:func:`number` of a real value, :func:`complex_number` of a complex one."""
+    if isinstance(v, complex) or (isinstance(v, tuple) and len(v) == 2) or (hasattr(v, "x") and hasattr(v, "y")) or \
+            (hasattr(v, "imag") and getattr(v, "imag", 0) != 0 and not hasattr(v, "numerator")):
+        return complex_number(v, dps=dps, exact=exact)
+    if hasattr(v, "imag") and hasattr(v, "real") and not hasattr(v, "numerator") \
+            and getattr(v, "man_exp", None) is None:
+        v = v.real  # an mpc (or complex) with a zero imaginary part
+    return number(v, dps=dps, exact=exact)

@@ -11,7 +11,7 @@ from ..errors import InputError
 from ..models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from ..rational import as_rational
 from ..roots import to_flint
-from ._grammar import DPS, Parser, add_beam, add_dps, add_json  # noqa: F401  (Parser: the commands' parser)
+from ._grammar import DPS, SCHEMA, Parser, add_beam, add_dps, add_json  # noqa: F401  (Parser: the commands' parser)
 
 #: The most elements of a --beam appendant.  Its interior is solved exactly by the banded solver,
 #: estimated first (500 elements: about 10 s, printed with its progress) and refused above
@@ -200,9 +200,18 @@ def coeffs(poly):
     return [str(c) if c.q != 1 else f"{c.p}/1" for c in to_flint(poly).coeffs()] or ["0/1"]
 
 
-def print_roots(a, param, bound, which, dps, sens, design_lines):
+def print_roots(a, param, bound, which, dps, sens, design_lines, dof=None):
     """The text table of `alpha`/`beta`: each root with class and radius, its design, its
-    sensitivity, then the poles."""
+    sensitivity, then the poles (classes named as in Python: :data:`antires_sym.response.CLASSES`;
+    a pole is realizable or non-realizable, ``bound`` says which values are)."""
+    if not a.roots:
+        k = "k" if dof is None else dof
+        if a.response.numerator.degree() <= 0:
+            print(f"    none: g_{k} is a nonzero constant, so no {param} makes DOF {k} antiresonant "
+                  f"(the {'appendant' if param == 'beta' else 'modification'} changes only the denominator of "
+                  f"x_{k})")
+        else:
+            print(f"    none: g_{k} has no root")
     for cr in a.roots:
         m = f" (multiplicity {cr.root.multiplicity})" if cr.root.multiplicity > 1 else ""
         print(f"    {param} = {cr.text:<{dps + 8}} {cr.cls}{m}  (+/- {mpmath.nstr(cr.root.radius, 2)})")
@@ -210,9 +219,11 @@ def print_roots(a, param, bound, which, dps, sens, design_lines):
             print(line)
         if id(cr) in sens and cr.cls == "antiresonance":
             print(sensitivity_line(sens[id(cr)], param))
-    print(f"  poles (roots of Delta; the {which} structure resonates at w):")
+    print(f"  poles (roots of Delta; the {which} structure resonates at w; realizable: {bound}):"
+          if a.poles else f"  poles: none (Delta is a nonzero constant: the {which} structure does not resonate "
+                          f"at w for any {param})")
     for p in a.poles:
-        print(f"    {param} = {p.text:<{dps + 8}} {bound if p.realizable else 'not realizable'}")
+        print(f"    {param} = {p.text:<{dps + 8}} {'realizable' if p.realizable else 'non-realizable'}")
 
 
 def polynomial_json(a, dps):
@@ -220,19 +231,89 @@ def polynomial_json(a, dps):
     full, dr = a.full, a.response
     return {"rank": full.rank, "formal_degree": full.formal_degree, "degree": full.degree,
             "identically_zero": dr.identically_zero,
-            "numerator": coeffs(dr.numerator), "denominator": coeffs(dr.denominator),
-            "cancelled_factor": coeffs(dr.cancelled),
+            "numerator": coeffs_json(dr.numerator, dps), "denominator": coeffs_json(dr.denominator, dps),
+            "cancelled_factor": coeffs_json(dr.cancelled, dps),
             "poles": [root_json(p, dps) for p in a.poles]}
+
+
+#: The quantity (antires_sym.units) of each defining value a design scales or reports.
+QUANTITY_OF = {"EI": "EI", "EI1": "EI", "EI2": "EI", "m0": "mass_per_length", "k": "stiffness", "m": "mass",
+               "c": "damping", "L": "length"}
+
+
+def units_of(s):
+    """The :class:`~antires_sym.units.Units` of a structure (``"none"`` when it declares none)."""
+    from ..units import Units
+
+    return Units.of(getattr(s, "units", None))
+
+
+def designed_unit(s, name):
+    """The unit of the defining value ``name`` (EI1, m0, k, m, ...) in the model's units; "" when none."""
+    q = QUANTITY_OF.get(name)
+    return units_of(s).name(q) if q else ""
+
+
+def dof_text(s, k, given=None):
+    """``DOF 31 (fuselage node 5 w)``: a DOF as given (its number, or the label the user typed) and its
+    label when that says more; never ``DOF 1 (DOF 1)``."""
+    labels = getattr(s, "labels", None) or ()
+    lab = labels[k - 1] if 0 < k <= len(labels) else ""
+    shown = str(given).strip() if given is not None else str(k)
+    if not lab or lab in (shown, str(k), f"DOF {k}", f"DOF {shown}"):
+        return f"DOF {shown}"
+    return f"DOF {shown} ({lab})"
+
+
+def with_unit(s, name, text):
+    """``text`` followed by the unit of ``name`` in the model's units (nothing for a "none" model)."""
+    u = designed_unit(s, name)
+    return f"{text} {u}" if u else text
+
+
+def emit(out, s=None, units=None):
+    """Print a command's JSON object: ``"schema"`` and the model's ``"units"`` first, then ``out``."""
+    import json
+
+    u = units if units is not None else units_of(s)
+    print(json.dumps({"schema": SCHEMA, "units": u.to_dict(), **out}, indent=2))
+
+
+def num(v, dps=15):
+    """A value in JSON (:func:`antires_sym._numbers.value`): a number with its text, exact where it is;
+    None stays None."""
+    from .._numbers import value
+
+    return None if v is None else value(v, dps=dps)
+
+
+def coeffs_json(poly, dps=15):
+    """Exact ascending coefficients, each a JSON number with its text and its exact ``p/q``."""
+    from .._numbers import number
+
+    return [number(c, dps=dps) for c in to_flint(poly).coeffs()] or [number(0, dps=dps)]
+
+
+def root_value(r, dps):
+    """A certified root in JSON: a number (exact ``p/q`` for a rational root) with the certified text."""
+    from .._numbers import complex_number, number
+
+    if r.is_real:
+        out = number(r.exact if r.exact is not None else r.value, dps=dps)
+        out["text"] = r.text
+        return out
+    out = complex_number(r.value, dps=dps)
+    out["text"] = r.text
+    return out
 
 
 def root_json(cr, dps):
     r = cr.root
-    value = r.text.replace(" ", "") if not r.is_real else r.text
-    out = {"value": value, "class": cr.cls, "realizable": cr.realizable, "real": r.is_real,
-           "multiplicity": r.multiplicity, "radius": mpmath.nstr(r.radius, 3),
+    out = {"value": root_value(r, dps), "class": cr.cls, "realizable": cr.realizable, "real": r.is_real,
+           "multiplicity": r.multiplicity, "radius": num(r.radius, 3),
            "enclosure": ball(r)}
     if r.interval is not None:  # exact rational isolating interval of a real root
-        out["interval"] = [str(r.interval[0]), str(r.interval[1])]
+        out["interval"] = [num(r.interval[0], dps), num(r.interval[1], dps)]
     return out
 
 
@@ -520,7 +601,7 @@ def frf_json(host):
     """The --frf block of the JSON output: the data and how exact the design is."""
     return {"file": host.data.name, "conversion": host.data.conversion, "exactness": host.summary(),
             "reciprocity": host.reciprocity, "dofs": list(host.data.dofs),
-            "load": {k: str(v) for k, v in host.load.items()}}
+            "load": {k: num(v) for k, v in host.load.items()}}
 
 
 def dof_json(s, host, dof):
@@ -532,7 +613,7 @@ def dof_json(s, host, dof):
 
 
 def json_rotor_speed(Omega):
-    return None if Omega is None else str(Omega)
+    return num(Omega)
 
 
 def dec(q, digits=15):

@@ -1,6 +1,5 @@
 """``antires alpha``."""
 
-import json
 
 import mpmath
 
@@ -11,20 +10,27 @@ from ._common import (
     announce_engine,
     announce_solve,
     common_options,
+    designed_unit,
     dof_arg,
+    dof_text,
+    emit,
     engine_option,
     factor_lines,
     json_rotor_speed,
+    num,
     number_text,
     plot_option,
     polynomial_json,
     print_roots,
     root_json,
+    root_value,
     sensitivities,
     setup,
     shown_dofs,
+    with_unit,
     write_plot,
 )
+from ._common import num as jnum  # the damped branch has its own text helper num
 from ._grammar import add_dof, add_elements, add_property, examples
 
 
@@ -50,7 +56,8 @@ def add_parser(subparsers):
 
 def run(args):
     w, Omega, s = setup(args, announce=False)
-    args.dof = dof_arg(s, args.dof, "--dof")
+    given, args.dof = args.dof, dof_arg(s, args.dof, "--dof")
+    args.dof_text = dof_text(s, args.dof, given)
     mod = Modification(tuple(args.elements), args.property)
     if args.damping and getattr(args, "model", None) is None:
         s = helicopter(Omega, damping=True)
@@ -70,23 +77,22 @@ def run(args):
         for cr in a.roots:
             obj = root_json(cr, args.dps)
             if id(cr) in designs:
-                obj["designed"] = [{"element": n, "name": name, "base": str(base),
-                                    "value": number_text(v, args.dps, strip_zeros=False),
-                                    **({"exact": str(v)} if not isinstance(v, mpmath.mpf) else {})}
+                obj["designed"] = [{"element": n, "name": name, "base": num(base, args.dps), "value": num(v, args.dps),
+                                    "unit": designed_unit(s, name)}
                                    for n, name, base, v in designs[id(cr)]]
             if id(cr) in sens:
                 obj["sensitivity"] = sens[id(cr)].to_dict()
             roots.append(obj)
         out = {
-            "parameter": str(full.param), "dof": args.dof, "model": s.name,
+            "parameter": str(full.param), "dof": args.dof, "label": s.labels[args.dof - 1], "model": s.name,
             "elements": list(mod.elements), "property": mod.property,
-            "omega": str(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps, "engine": full.engine,
+            "omega": num(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps, "engine": full.engine,
             **polynomial_json(a, args.dps), "roots": roots,
         }
-        print(json.dumps(out, indent=2))
+        emit(out, s)
     else:
         print(f"Method 1 on {s.name}, w = {w} rad/s")
-        print(f"  {mod.describe()}; DOF {args.dof} ({s.labels[args.dof - 1]})")
+        print(f"  {mod.describe()}; {args.dof_text}")
         print(f"  rank(D) = {full.rank}  (degree of Delta = {full.degree}; "
               f"the paper's formal degree = {full.formal_degree})")
         if dr.identically_zero:
@@ -99,8 +105,9 @@ def run(args):
             print(line)
         print(f"  roots of g_{args.dof} ({args.dps} digits):")
         print_roots(a, "alpha", "alpha > -1", "modified", args.dps, sens, lambda cr: [
-            f"        element {n}: {name} {base} -> {number_text(v, min(args.dps, 12))}"
-            for n, name, base, v in designs.get(id(cr), ())])
+            f"        element {n}: {name} {with_unit(s, name, base)} -> "
+            f"{with_unit(s, name, number_text(v, min(args.dps, 12)))}"
+            for n, name, base, v in designs.get(id(cr), ())], dof=args.dof)
     if not a.realizable and not dr.identically_zero:
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance for {mod.describe()}")
     return 0
@@ -126,20 +133,21 @@ def _run_alpha_damped(args, s, mod, w, Omega, engine):
         return None if x is None else mpmath.nstr(x, dig)
 
     if args.json:
-        out = {"parameter": "alpha", "dof": args.dof, "model": s.name, "elements": list(mod.elements),
-               "property": mod.property, "omega": str(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
+        out = {"parameter": "alpha", "dof": args.dof, "label": s.labels[args.dof - 1], "model": s.name,
+               "elements": list(mod.elements),
+               "property": mod.property, "omega": jnum(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
                "damped": None if d is None else {
-                   "value": d.root.text, "radius": mpmath.nstr(d.root.radius, 3),
-                   "amplitude": num(d.amplitude), "original_amplitude": num(d.original),
-                   "reduction_percent": num(d.reduction), "exact_zero": d.exact_zero,
-                   "global_minimum": d.global_minimum, "tied_with": [r.text for r in d.tied],
-                   "boundary": {k: num(v) for k, v in d.boundary},
-                   "local_minima": [{"value": r.text, "amplitude": num(v)} for r, v in d.candidates]},
+                   "value": root_value(d.root, args.dps), "radius": jnum(d.root.radius, 3),
+                   "amplitude": jnum(d.amplitude, dig), "original_amplitude": jnum(d.original, dig),
+                   "reduction_percent": jnum(d.reduction, dig), "exact_zero": d.exact_zero,
+                   "global_minimum": d.global_minimum, "tied_with": [root_value(r, dig) for r in d.tied],
+                   "boundary": {k: jnum(v, dig) for k, v in d.boundary},
+                   "local_minima": [{"value": root_value(r, dig), "amplitude": jnum(v, dig)} for r, v in d.candidates]},
                "undamped": {"roots": [root_json(cr, args.dps) for cr in undamped.roots]}}
-        print(json.dumps(out, indent=2))
+        emit(out, s)
     else:
         print(f"Method 1 on {s.name}, w = {w} rad/s")
-        print(f"  {mod.describe()}; DOF {args.dof} ({s.labels[args.dof - 1]})")
+        print(f"  {mod.describe()}; {args.dof_text}")
         print("  damped: the realizable alpha that minimizes abs(x_k) (exact: roots of P'Q - PQ')")
         if d is None:
             print(f"    none: {why}")

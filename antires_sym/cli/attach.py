@@ -1,6 +1,5 @@
 """``antires attach``."""
 
-import json
 
 import mpmath
 
@@ -12,19 +11,22 @@ from ._common import (
     appendant_options,
     appendants_arg,
     common_options,
-    dec,
     dof_json,
+    emit,
     engine_option,
     frf_json,
     frf_options,
     json_rotor_speed,
     measured,
+    num,
     plot_option,
     setup_host,
     shown_dofs,
+    with_unit,
     write_plot,
 )
 from ._grammar import add_dofs, examples, resolve_dofs
+from .beta import properties_json
 
 
 def add_parser(subparsers):
@@ -75,33 +77,29 @@ def run(args):
 
         data_sens = {x.dof: data_sensitivity(host, apps, x.dof, dps=min(args.dps, 15)) for x in rep}
 
-    def num(v):
-        return dec(v) if isinstance(v, type(r.w)) else str(v)
-
     if args.json:
         out = {
-            "model": s.name, "omega": str(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
+            "model": s.name, "omega": num(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
             **({"frf": frf_json(host)} if measured(host) else {}),
             "appendants": [{"name": a.name, "boundary": list(a.host_dofs), "interior": len(a.interior),
-                            "properties": {k: str(v) for k, v in a.properties}} for a in r.appendants],
+                            "properties": properties_json(a)} for a in r.appendants],
             "boundary": list(r.boundary),
-            "characteristic_det_I_plus_RH": num(r.characteristic()) if _all_invertible(r, w) else None,
-            "dofs": [{"dof": x.dof, "label": x.label, **dof_json(s, host, x.dof), "original": num(x.original),
-                      "modified": num(x.modified), "original_exact": str(x.original),
-                      "modified_exact": str(x.modified),
-                      "percent_reduction": None if x.percent is None else
-                      dec(x.percent, 6) if isinstance(x.percent, type(r.w)) else mpmath.nstr(x.percent, 6),
+            "characteristic_det_I_plus_RH": num(r.characteristic(), args.dps) if _all_invertible(r, w) else None,
+            "dofs": [{"dof": x.dof, "label": x.label, **dof_json(s, host, x.dof),
+                      "original": num(x.original, args.dps), "modified": num(x.modified, args.dps),
+                      "percent_reduction": num(x.percent, 6),
                       "status": x.status, "increased": x.increased,
                       **({"data_sensitivity": data_sens[x.dof].to_dict()} if x.dof in data_sens else {})}
                      for x in rep],
         }
         if freqs:
             out["natural_frequencies"] = {
-                name: [{"omega": mpmath.nstr(f.omega, args.dps), "hz": mpmath.nstr(f.hz, args.dps),
+                name: [{"omega": num(f.omega, args.dps), "hz": num(f.hz, args.dps),
                         "multiplicity": f.multiplicity} for f in fs]
                 for name, fs in (("coupled", freqs[0]), ("host", freqs[1]))}
-        print(json.dumps(out, indent=2))
+        emit(out, s)
         return 0
+
     def name(d):
         return s.labels[d - 1] if measured(host) else str(d)
 
@@ -109,7 +107,7 @@ def run(args):
     if measured(host):
         print(f"  {host.summary()}")
     for a in r.appendants:
-        props = ", ".join(f"{k} = {v}" for k, v in a.properties)
+        props = ", ".join(f"{k} = {with_unit(s, k, v)}" for k, v in a.properties)
         print(f"  {a.name}: boundary DOF {', '.join(name(d) for d in a.host_dofs)}; {len(a.interior)} interior DOF; "
               f"{props}")
     what = "read from the measured entries" if measured(host) else "the host was solved once"
@@ -129,14 +127,18 @@ def run(args):
         print("  data sensitivity: a relative error eps in the measured entries moves x by up to (this) x eps, "
               "to first order")
     if freqs:
-        print("  natural frequencies, coupled (host), rad/s and Hz:")
+        print("  natural frequencies, ascending (the coupled structure beside the host alone):")
+        print(f"    {'#':>3}  {'coupled (rad/s)':>16} {'coupled (Hz)':>14}  {'host (rad/s)':>16} {'host (Hz)':>14}")
+
+        def cells(f):
+            if f is None:
+                return f"{'':>16} {'':>14}"
+            m = f" x{f.multiplicity}" if f.multiplicity > 1 else ""
+            return f"{mpmath.nstr(f.omega, 8) + m:>16} {mpmath.nstr(f.hz, 8):>14}"
         for i in range(max(len(freqs[0]), len(freqs[1]))):
             c = freqs[0][i] if i < len(freqs[0]) else None
             h = freqs[1][i] if i < len(freqs[1]) else None
-            def fmt(f):
-                return "" if f is None else f"{mpmath.nstr(f.omega, 8):>14} {mpmath.nstr(f.hz, 8):>12}" + \
-                    (f" (x{f.multiplicity})" if f.multiplicity > 1 else "")
-            print(f"    {fmt(c):<34} ({fmt(h).strip()})")
+            print(f"    {i + 1:>3}  {cells(c)}  {cells(h)}".rstrip())
     return 0
 
 

@@ -1,6 +1,5 @@
 """``antires beta``."""
 
-import json
 
 import mpmath
 
@@ -11,26 +10,33 @@ from ._common import (
     appendant_options,
     appendants_arg,
     common_options,
+    designed_unit,
     dof_json,
+    dof_text,
+    emit,
     engine_option,
     frf_json,
     frf_options,
     json_rotor_speed,
     measured,
+    num,
     number_text,
     plot_option,
     polynomial_json,
     print_roots,
     root_json,
+    root_value,
     sensitivities,
     setup_host,
     shown_dofs,
+    with_unit,
     write_plot,
 )
+from ._common import num as jnum  # the damped branch has its own text helper num
 from ._grammar import add_dof, examples
 
-UNITS = {"EI": "lb ft^2", "m0": "slug/ft", "k": "lb/ft", "m": "slug", "c": "lb s/ft"}
-"""Units of the defining values that beta scales (the package's lb, ft, s, slug)."""
+SCALED = ("EI", "m0", "k", "m", "c")
+"""The defining values that beta scales (their units are the model's: :func:`._common.designed_unit`)."""
 
 KINDS = {"beam": "beam", "absorber": "absorber", "spring": "spring", "point mass": "point-mass"}
 
@@ -90,14 +96,17 @@ def kind(a):
     return next(v for k, v in KINDS.items() if a.name.startswith(k))
 
 
+def properties_json(a):
+    """An appendant's defining values: numbers (exact), counts as integers, names as text."""
+    return {k: v if isinstance(v, (str, int)) else num(v) for k, v in a.properties}
+
+
 def appendant_json(s, a, args):
-    """The designed appendant in --json: its kind, where it is attached, its base values."""
-    props = {k: str(v) for k, v in a.properties}
+    """The designed appendant in --json: its kind, where it is attached, its base values (each once)."""
     host = [s.labels[h - 1] if ":" in s.labels[h - 1] else h for h in a.host_dofs]
-    out = {"kind": kind(a), "name": a.name, "boundary": host, "properties": props}
+    out = {"kind": kind(a), "name": a.name, "boundary": host, "properties": properties_json(a)}
     if out["kind"] == "beam":
-        out.update({"ends": [host[:2], host[2:]], "length": props["L"], "n_elements": args.n_elements,
-                    "EI": props["EI"], "mass": props["m0"], "mass_model": args.mass_model})
+        out["ends"] = [host[:2], host[2:]]
     return out
 
 
@@ -165,35 +174,28 @@ def run(args):
             obj = root_json(cr, args.dps)
             if id(cr) in designs:
                 d = designs[id(cr)]
-                obj["designed"] = [{"name": n, "base": str(base[n]),
-                                    "value": number_text(v, args.dps, strip_zeros=False),
-                                    **({"exact": str(v)} if not isinstance(v, mpmath.mpf) else {})}
-                                   for n, v in d.items()]
-                if "EI" in d:
-                    obj["EI"] = number_text(d["EI"], args.dps, strip_zeros=False)
-                    obj["mass"] = number_text(d["m0"], args.dps, strip_zeros=False)
+                obj["designed"] = [{"name": n, "base": num(base[n], args.dps), "value": num(v, args.dps),
+                                    "unit": designed_unit(s, n)} for n, v in d.items()]
             if id(cr) in sens:
                 obj["sensitivity"] = sens[id(cr)].to_dict()
             if id(cr) in data_sens:
                 obj["data_sensitivity"] = data_sens[id(cr)].to_dict()
             roots.append(obj)
         out = {
-            "parameter": str(full.param), "dof": dof_json(s, host, dof)["dof"], "model": s.name,
-            "elements": [], "property": "appendant (beta M_A, beta K_A)",
-            "appendant": appendant_json(s, b, args),
-            "omega": str(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps, "engine": full.engine,
-            **({"frf": frf_json(host), "dof_label": s.labels[dof - 1]} if measured(host) and dof <= s.N else {}),
+            "parameter": str(full.param), "dof": dof_json(s, host, dof)["dof"], "label": full.labels[dof - 1],
+            "model": s.name, "appendant": appendant_json(s, b, args),
+            "omega": num(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps, "engine": full.engine,
+            **({"frf": frf_json(host)} if measured(host) and dof <= s.N else {}),
             **polynomial_json(a, args.dps), "roots": roots,
         }
-        print(json.dumps(out, indent=2))
+        emit(out, s)
     else:
         print(f"Method 3 on {s.name}, w = {w} rad/s")
         if measured(host):
             print(f"  {host.summary()}")
-        vals = ", ".join(f"{k} = {v}" for k, v in b.properties if k in UNITS or k == "L")
+        vals = ", ".join(f"{k} = {with_unit(s, k, v)}" for k, v in b.properties if k in SCALED or k == "L")
         extra = f", {args.n_elements} elements, {args.mass_model} mass" if kind(b) == "beam" else ""
-        label = full.labels[dof - 1]
-        print(f"  {Design(b).describe()}: {vals}{extra}; DOF {args.dof}{f' ({label})' if label != args.dof else ''}")
+        print(f"  {Design(b).describe()}: {vals}{extra}; {dof_text(full, dof, args.dof)}")
         print(f"  rank(H_BB) = {full.rank}  (degree of Delta = {full.degree}; |B| = {full.formal_degree})")
         if dr.identically_zero:
             print(f"  x_{args.dof} is identically zero: DOF {args.dof} is antiresonant for every beta")
@@ -206,13 +208,13 @@ def run(args):
         def lines(cr):
             if id(cr) not in designs:
                 return []
-            out = ["        " + ", ".join(f"{n} = {number_text(v, dig)} {UNITS[n]}"
+            out = ["        " + ", ".join(f"{n} = {with_unit(s, n, number_text(v, dig))}"
                                           for n, v in designs[id(cr)].items())]
             if id(cr) in data_sens:
                 out.append(f"        data: {data_sens[id(cr)].text()}")
             return out
 
-        print_roots(a, "beta", "beta > 0", "coupled", args.dps, sens, lines)
+        print_roots(a, "beta", "beta > 0", "coupled", args.dps, sens, lines, dof=args.dof)
     if not a.realizable and not dr.identically_zero:
         raise NoSolutionError(f"DOF {args.dof} has no realizable antiresonance (beta > 0) for {b.name}")
     return 0
@@ -236,19 +238,21 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
 
     values = [] if d is None else design.designed_values(d.root.value, args.dps)
     if args.json:
-        out = {"parameter": "beta", "dof": dof_json(s, host, dof)["dof"], "model": s.name,
-               "appendant": appendant_json(s, b, args), "omega": str(w), "rotor_speed": str(Omega),
+        out = {"parameter": "beta", "dof": dof_json(s, host, dof)["dof"], "label": s.labels[dof - 1]
+               if dof <= s.N else None, "model": s.name,
+               "appendant": appendant_json(s, b, args), "omega": jnum(w), "rotor_speed": json_rotor_speed(Omega),
                "dps": args.dps,
-               **({"frf": frf_json(host), "dof_label": s.labels[dof - 1]} if measured(host) and dof <= s.N else {}),
+               **({"frf": frf_json(host)} if measured(host) and dof <= s.N else {}),
                "damped": None if d is None else {
-                   "value": d.root.text, "radius": mpmath.nstr(d.root.radius, 3),
-                   "amplitude": num(d.amplitude), "original_amplitude": num(d.original),
-                   "reduction_percent": num(d.reduction), "exact_zero": d.exact_zero,
-                   "global_minimum": d.global_minimum, "boundary": {k: num(v) for k, v in d.boundary},
-                   "designed": [{"name": n, "base": str(base), "value": number_text(v, args.dps)}
-                                for n, base, v in values],
-                   "local_minima": [{"value": r.text, "amplitude": num(v)} for r, v in d.candidates]}}
-        print(json.dumps(out, indent=2))
+                   "value": root_value(d.root, args.dps), "radius": jnum(d.root.radius, 3),
+                   "amplitude": jnum(d.amplitude, dig), "original_amplitude": jnum(d.original, dig),
+                   "reduction_percent": jnum(d.reduction, dig), "exact_zero": d.exact_zero,
+                   "global_minimum": d.global_minimum, "boundary": {k: jnum(v, dig) for k, v in d.boundary},
+                   "designed": [{"name": n, "base": jnum(base, args.dps), "value": jnum(v, args.dps),
+                                 "unit": designed_unit(s, n)} for n, base, v in values],
+                   "local_minima": [{"value": root_value(r, dig), "amplitude": jnum(v, dig)}
+                                    for r, v in d.candidates]}}
+        emit(out, s)
     else:
         print(f"Method 3 on {s.name}, w = {w} rad/s (damped: complex receptances)")
         if measured(host):
@@ -261,7 +265,7 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
         else:
             kind = "exact zero (survives the damping)" if d.exact_zero else "least amplitude"
             print(f"    beta = {d.root.text}  {kind}")
-            print("        " + ", ".join(f"{n} = {number_text(v, dig)} {UNITS[n]}" for n, _, v in values))
+            print("        " + ", ".join(f"{n} = {with_unit(s, n, number_text(v, dig))}" for n, _, v in values))
             print(f"    abs(x_{args.dof}) = {num(d.amplitude)} (without the appendant {num(d.original)}): "
                   f"reduction {mpmath.nstr(d.reduction, 6)} %")
             if not d.global_minimum:

@@ -1,13 +1,14 @@
 """``antires model``: look inside a model before choosing ``--elements`` or ``--dof``."""
 
-import json
 
 from ..rational import as_rational
-from ._common import model_file, model_options, rotor_speed
+from ._common import designed_unit, dof_text, emit, model_file, model_options, num, rotor_speed
 from ._grammar import add_dps, add_json, add_range, examples
 
 #: The element table's columns: the defining values of beams, springs and point masses.
 COLUMNS = ("EI1", "EI2", "L", "m0", "k", "m", "c")
+LIST_LIMIT = 20
+"""The most natural frequencies printed without --range (the rest are counted)."""
 
 
 def add_parser(subparsers):
@@ -30,7 +31,7 @@ def element_rows(s):
     """One dict per element: number, kind, DOF and its defining values (exact text), or its matrix."""
     out = []
     for e in s.elements:
-        values = {name: str(v) for name, v in e.properties if name in COLUMNS}
+        values = {name: num(v) for name, v in e.properties if name in COLUMNS}
         row = {"number": e.number, "kind": e.kind, "dofs": list(e.dofs), "properties": values}
         if not values:  # a modification matrix D_<n> read from a file: no defining values, the matrix itself
             row["matrix"] = f"D_{e.number}"
@@ -74,20 +75,22 @@ def run(args):
         out = {"model": s.name, "N": s.N, "damped": s.damped,
                "elements": rows,
                "dofs": [{"dof": k, "label": lab} for k, lab in enumerate(s.labels, start=1)],
-               "load": [{"dof": k, "value": str(v)} for k, v in load],
+               "load": [{"dof": k, "value": num(v)} for k, v in load],
                "natural_frequencies": [f.to_dict() for f in nfs],
                "natural_frequencies_note": "undamped (C left out)" if s.damped else None}
-        print(json.dumps(out, indent=2))
+        emit(out, s)
         return 0
     print(f"{s.name}: N = {s.N} DOF{', damped (C given)' if s.damped else ''}, {len(s.elements)} elements")
     if rows:
-        print("  elements (exact values; units lb, ft, s, slug):")
         used = [c for c in COLUMNS if any(c in r["properties"] for r in rows)]
+        units = "; ".join(f"{c} in {designed_unit(s, c)}" for c in used if designed_unit(s, c))
+        print(f"  elements (exact values{'; ' + units if units else ''}):")
         head = f"    {'number':>6}  {'kind':<8} {'DOF':<18}" + "".join(f" {c:>12}" for c in used)
         print(head + ("  matrix" if any("matrix" in r for r in rows) else ""))
         for r in rows:
             dofs = ",".join(str(d) for d in r["dofs"])
-            cells = "".join(f" {_cell(r['properties'].get(c)):>12}" for c in used)
+            cells = "".join(f" {_cell(r['properties'][c]['exact'] if c in r['properties'] else None):>12}"
+                            for c in used)
             matrix = f"  {r['matrix']}" if "matrix" in r else ""
             print(f"    {r['number']:>6}  {r['kind']:<8} {dofs:<18}{cells}{matrix}")
     print("  DOF:")
@@ -95,7 +98,7 @@ def run(args):
         print(f"    {k:>4}  {lab}")
     print("  load f (nonzero entries):")
     for k, v in load:
-        print(f"    DOF {k:>4} ({s.labels[k - 1]}): {_cell(str(v))}")
+        print(f"    {dof_text(s, k)}: {_cell(str(v))}")
     if not load:
         print("    (none: f = 0)")
     band = f" in [{lo}, {hi}] rad/s" if args.range else ""
@@ -103,8 +106,11 @@ def run(args):
     print(f"  natural frequencies{band}{note}, {args.dps} digits, certified and correctly rounded:")
     width = args.dps + 8
     print(f"    {'w (rad/s)':<{width}} {'Hz':<{width}} radius (rad/s)")
-    for f in nfs:
+    shown = nfs if args.range else nfs[:LIST_LIMIT]
+    for f in shown:
         m = f"  x{f.multiplicity}" if f.multiplicity > 1 else ""
         tag = "  rigid-body mode" if f.rigid else ""
         print(f"    {f.w:<{width}} {f.hz:<{width}} +/- {f.radius_text}{m}{tag}")
+    if len(shown) < len(nfs):
+        print(f"    ... and {len(nfs) - len(shown)} more, above {shown[-1].w} rad/s: use --range LO:HI")
     return 0

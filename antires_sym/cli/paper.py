@@ -1,10 +1,9 @@
 """``antires paper``."""
 
-import json
 import os
 import sys
 
-from ._common import dps_arg
+from ._common import dps_arg, emit
 from ._grammar import add_json, examples
 
 
@@ -42,7 +41,9 @@ def run(args):
         print(f"antires: wrote {len(paths)} figures to {args.plots}: "
               f"{', '.join(os.path.basename(p) for p in paths)}", file=sys.stderr)
     if args.json:
-        print(json.dumps({"examples": [r.to_dict() for r in rows]}, indent=2))
+        from ..units import Units
+
+        emit({"examples": [r.to_dict() for r in rows]}, units=Units("US"))  # the paper's helicopter
     elif args.markdown:
         print(format_table(rows))
     else:

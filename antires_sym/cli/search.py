@@ -1,14 +1,13 @@
 """``antires search``: every candidate change, ranked (:mod:`antires_sym.search`)."""
 
 import argparse
-import json
 import os
 import sys
 
 from ..errors import InputError, NoSolutionError, NotSupportedError, WorkLimitError
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..rational import as_rational
-from ._common import model_options, positive_arg, rotor_speed, split_fields, structure
+from ._common import emit, model_options, num, positive_arg, rotor_speed, split_fields, structure
 from ._grammar import (
     PROPERTY,
     RENAMED,
@@ -211,7 +210,7 @@ def _report(args, s, res, out):
     ranked = res.ranked(args.rank)
     rep = res.report
     if args.json:
-        print(json.dumps(_json(s, res, ranked[:args.top], args, out), indent=2))
+        emit(_json(s, res, ranked[:args.top], args, out), s)
         return
     print(_table(s, res, ranked[:args.top], args))
     if out is not None:
@@ -223,7 +222,7 @@ def _report(args, s, res, out):
 
 
 def _targets(res):
-    return [{"dof": k, "w": str(p.w), **({"Omega": str(p.Omega)} if p.Omega is not None else {})}
+    return [{"dof": k, "w": num(p.w), **({"Omega": num(p.Omega)} if p.Omega is not None else {})}
             for p in res.points for k in res.dofs]
 
 

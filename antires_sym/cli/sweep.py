@@ -1,7 +1,6 @@
 """``antires sweep``."""
 
 import argparse
-import json
 import sys
 
 from ..errors import InputError, NoSolutionError
@@ -11,6 +10,7 @@ from ._common import (
     beam_arg,
     beam_options,
     dof_arg,
+    emit,
     model_options,
     plot_option,
     positive_arg,
@@ -113,6 +113,6 @@ def run(args):
 
 def _show(args, s, locus, complete=True):
     if args.json:
-        print(json.dumps({"model": s.name, **locus.to_dict(), "complete": complete}, indent=2))
+        emit({"model": s.name, **locus.to_dict(), "complete": complete}, s)
     else:
         print(locus.table() + ("" if complete else "\n  [INTERRUPTED: the points finished so far]"))

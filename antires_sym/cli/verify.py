@@ -1,6 +1,5 @@
 """``antires verify``."""
 
-import json
 
 import mpmath
 
@@ -14,10 +13,14 @@ from ._common import (
     ball,
     common_options,
     dec,
+    emit,
     engine_option,
     frf_options,
     measured,
+    num,
+    root_value,
     setup_host,
+    units_of,
 )
 from ._grammar import add_dof, add_elements, add_property, examples
 
@@ -139,8 +142,16 @@ def _bound_text(q, up):
     return mpmath.nstr(mpmath.mpf(m) * mpmath.mpf(10) ** e, 3)  # m has 3 digits: printed as they are
 
 
+def _bound_json(q, up):
+    """A rigorous bound on a distance in JSON: 3 digits rounded outward (the text), and its exact value."""
+    text = _bound_text(q, up)
+    return {"value": float(text), "text": text, "exact": str(q)}
+
+
 def run(args):
     from ..roots import near
+
+    s = None
 
     method3 = bool(args.beam or args.absorber or args.spring or args.point_mass)
     modes = [m for m, on in (("--poly", args.poly), ("--elements", args.elements),
@@ -209,22 +220,23 @@ def run(args):
     bounds = {id(r): _distance_bounds(r, c_re, c_im, tol, ok) for r in shown}
 
     def rj(r):
-        out = {"value": r.text.replace(" ", ""), "radius": mpmath.nstr(r.radius, 3), "enclosure": ball(r),
+        out = {"value": root_value(r, args.dps), "radius": num(r.radius, 3), "enclosure": ball(r),
                "multiplicity": r.multiplicity, "real": r.is_real}
         if r.interval is not None:
-            out["interval"] = [str(r.interval[0]), str(r.interval[1])]
+            out["interval"] = [num(r.interval[0], args.dps), num(r.interval[1], args.dps)]
         cls = classes.get((str(r.factor), r.text))
         if cls:
             out["class"] = cls
         return out
 
     if args.json:
-        print(json.dumps({"verified": ok, "claimed": args.root, "tol": str(tol), "of": what,
-                          "within_tol": [rj(r) for r in hits],
-                          "nearest": rj(nearest) if nearest is not None else None,
-                          "distance": None if nearest is None else
-                          [_bound_text(b, up) for b, up in zip(_distance_bounds(nearest, c_re, c_im, tol, ok),
-                                                               (False, True), strict=True)]}, indent=2))
+        emit({"verified": ok, "claimed": num(c_re) if c_im == 0 else num((c_re, c_im)), "tol": num(tol, 6),
+              "of": what, "within_tol": [rj(r) for r in hits],
+              "nearest": rj(nearest) if nearest is not None else None,
+              "distance": None if nearest is None else
+              [_bound_json(b, up) for b, up in zip(_distance_bounds(nearest, c_re, c_im, tol, ok),
+                                                   (False, True), strict=True)]},
+             units=units_of(s) if not args.poly else None)
     else:
         verdict = "verified" if ok else "NOT verified"
         print(f"{verdict}: {'a' if ok else 'no'} root of {what} lies within {dec(tol, 6)} of {args.root}")

@@ -1,16 +1,19 @@
 """``antires zeros``: the exact antiresonance frequencies of one response (:mod:`antires_sym.zeros`)."""
 
-import json
 
 from ..errors import InputError, InvalidValueError
 from ..rational import as_rational
+from ..roots import to_flint
 from ._common import (
     appendant_options,
     appendants_arg,
-    coeffs,
+    coeffs_json,
     dof_arg,
+    dof_text,
+    emit,
     model_file,
     model_options,
+    num,
     plot_option,
     rotor_speed,
     write_plot,
@@ -92,29 +95,39 @@ def build(args):
     return s, (original if what else None), "; ".join(what)
 
 
-def _frequency_lines(items, dps, unit_width):
+LIST_LIMIT = 12
+"""The most frequencies a section prints without --range (the rest are counted: "use --range")."""
+
+
+def _frequency_lines(items, dps, unit_width, limited=False):
     from ..zeros import Frequency
 
-    for f in items:
+    items = list(items)
+    shown = items[:LIST_LIMIT] if limited else items
+    for f in shown:
         m = f"  x{f.multiplicity}" if f.multiplicity > 1 else ""
         if isinstance(f, Frequency):
             tag = f"  {f.name()}" if f.rigid else ""
             yield f"    {f.w:<{unit_width}} {f.hz:<{unit_width}} +/- {f.radius_text}{m}{tag}"
         else:
             yield f"    w = {f.w}  (lambda = {f.lam_text}){m}"
+    if len(shown) < len(items):
+        last = shown[-1].w if isinstance(shown[-1], Frequency) else None
+        where = f"above {last} rad/s" if last is not None else "after these"
+        yield f"    ... and {len(items) - len(shown)} more, {where}: use --range LO:HI"
 
 
-def _coefficient_strings(x):
-    """Exact ascending coefficients as "p/q" (in lambda), or "p/q" / "p/qj" (in w, damped: c_j i^j)."""
+def _coefficients(x, dps):
+    """Exact ascending coefficients as JSON numbers (in lambda), or (damped, in w) complex numbers c_j i^j."""
     if not x.damped:
-        return coeffs(x.numerator), coeffs(x.denominator), coeffs(x.cancelled)
+        return coeffs_json(x.numerator, dps), coeffs_json(x.denominator, dps), coeffs_json(x.cancelled, dps)
 
     def in_w(pair):
-        re, im = (coeffs(p) for p in pair)
-        n = max(len(re), len(im))
-        re += ["0/1"] * (n - len(re))
-        im += ["0/1"] * (n - len(im))
-        return [i + "j" if r == "0/1" and i != "0/1" else r for r, i in zip(re, im)]
+        re, im = (list(to_flint(p).coeffs()) for p in pair)
+        n = max(len(re), len(im), 1)
+        re += [0] * (n - len(re))
+        im += [0] * (n - len(im))
+        return [num(r, dps) if i == 0 else num((r, i), dps) for r, i in zip(re, im)]
 
     return in_w(x.numerator_w), in_w(x.denominator_w), in_w(x.cancelled_w)
 
@@ -124,7 +137,7 @@ def run(args):
 
     lo, hi = args.range if args.range is not None else (None, None)
     s, original, design = build(args)
-    args.dof = dof_arg(s, args.dof, "--dof")
+    given, args.dof = args.dof, dof_arg(s, args.dof, "--dof")
     args.input = None if args.input is None else dof_arg(s, args.input, "--input")
     x = zeros.response(s, args.dof, input=args.input)
     sp = x.spectrum(dps=args.dps, lo=lo, hi=hi)
@@ -139,22 +152,23 @@ def run(args):
             title = f"R[{args.dof}, {args.input}](ω) of {s.name}" + (f"\n{design}" if design else "")
         write_plot(args, lambda plots: plots.frequency_response(curves, args.dof, input=args.input, lo=plot_lo,
                                                                 hi=plot_hi, w=None, title=title).figure)
-    num, den, can = _coefficient_strings(x)
     if args.json:
-        out = {"dof": args.dof, "input": args.input, "model": s.name, "design": design or None,
+        numer, den, can = _coefficients(x, args.dps)
+        out = {"dof": args.dof, "label": s.labels[args.dof - 1], "input": args.input, "model": s.name,
+               "design": design or None,
                "variable": "w" if x.damped else "lambda", "damped": x.damped, "dps": args.dps,
-               "range": [str(v) for v in (sp.lo, sp.hi)] if args.range else None,
+               "range": [num(v) for v in (sp.lo, sp.hi)] if args.range else None,
                "identically_zero": x.identically_zero,
-               "numerator": num, "denominator": den, "cancelled_factor": can,
+               "numerator": numer, "denominator": den, "cancelled_factor": can,
                "antiresonances": [f.to_dict() for f in sp.antiresonances],
                "cancelled": [f.to_dict() for f in sp.cancelled],
                "poles": [f.to_dict() for f in sp.poles],
                "other_zeros": [f.to_dict() for f in sp.other_zeros]}
-        print(json.dumps(out, indent=2))
+        emit(out, s)
         return 0
     k = args.dof
     what = f"R[{k}, {args.input}] (unit force at DOF {args.input})" if args.input is not None else "load f"
-    print(f"x_{k}(w) of {s.name}: DOF {k} ({s.labels[k - 1]}), {what}")
+    print(f"x_{k}(w) of {s.name}: {dof_text(s, k, given)}, {what}")
     if design:
         print(f"  design: {design}")
     if x.identically_zero:
@@ -162,30 +176,30 @@ def run(args):
         return 0
     var = "w (exact over QQ_I)" if x.damped else "lambda = w^2 (exact over QQ)"
     dn, dd, dc = (p.degree() for p in (x.numerator, x.denominator, x.cancelled))
-    print(f"  x_{k} = numerator / denominator in {var}: degrees {dn} / {dd} after cancelling a common factor "
-          f"of degree {dc}")
+    print(f"  x_{k} = numerator / denominator in {var}: degrees {dn} / {dd}")
+    print(f"    after cancelling a common factor of degree {dc}")
     band = f" in [{sp.lo}, {sp.hi}] rad/s" if args.range else ""
     width = args.dps + 8
     head = f"    {'w (rad/s)':<{width}} {'Hz':<{width}} radius (rad/s)"
     print(f"  antiresonances (x_{k} = 0){band}, {args.dps} digits, correctly rounded:")
     print(head)
-    for line in _frequency_lines(sp.antiresonances, args.dps, width):
+    for line in _frequency_lines(sp.antiresonances, args.dps, width, not args.range):
         print(line)
     if not sp.antiresonances:
         print("    (none)")
     print(f"  cancelled pairs{band}: modes the load does not excite or DOF {k} does not see (no peak, no zero):")
-    for line in _frequency_lines(sp.cancelled, args.dps, width):
+    for line in _frequency_lines(sp.cancelled, args.dps, width, not args.range):
         print(line)
     if not sp.cancelled:
         print("    (none)")
     print(f"  natural frequencies x_{k} shows (poles: its resonances){band}:")
-    for line in _frequency_lines(sp.poles, args.dps, width):
+    for line in _frequency_lines(sp.poles, args.dps, width, not args.range):
         print(line)
     if not sp.poles:
         print("    (none)")
     if sp.other_zeros:
         print("  zeros at no real frequency (" + ("complex w" if x.damped else "lambda < 0 or complex") + "):")
-        for line in _frequency_lines(sp.other_zeros, args.dps, width):
+        for line in _frequency_lines(sp.other_zeros, args.dps, width, not args.range):
             print(line)
     return 0
 
