@@ -19,6 +19,7 @@ from ._common import (
     json_rotor_speed,
     num,
     number_text,
+    numbers_in,
     plot_option,
     polynomial_json,
     print_roots,
@@ -81,7 +82,7 @@ def run(args):
                                     "unit": designed_unit(s, name)}
                                    for n, name, base, v in designs[id(cr)]]
             if id(cr) in sens:
-                obj["sensitivity"] = sens[id(cr)].to_dict()
+                obj["sensitivity"] = numbers_in(sens[id(cr)].to_dict())
             roots.append(obj)
         out = {
             "parameter": str(full.param), "dof": args.dof, "label": s.labels[args.dof - 1], "model": s.name,

@@ -19,6 +19,7 @@ from ._common import (
     json_rotor_speed,
     measured,
     num,
+    numbers_in,
     plot_option,
     setup_host,
     shown_dofs,
@@ -89,7 +90,7 @@ def run(args):
                       "original": num(x.original, args.dps), "modified": num(x.modified, args.dps),
                       "percent_reduction": num(x.percent, 6),
                       "status": x.status, "increased": x.increased,
-                      **({"data_sensitivity": data_sens[x.dof].to_dict()} if x.dof in data_sens else {})}
+                      **({"data_sensitivity": numbers_in(data_sens[x.dof].to_dict())} if x.dof in data_sens else {})}
                      for x in rep],
         }
         if freqs:

@@ -21,6 +21,7 @@ from ._common import (
     measured,
     num,
     number_text,
+    numbers_in,
     plot_option,
     polynomial_json,
     print_roots,
@@ -177,9 +178,9 @@ def run(args):
                 obj["designed"] = [{"name": n, "base": num(base[n], args.dps), "value": num(v, args.dps),
                                     "unit": designed_unit(s, n)} for n, v in d.items()]
             if id(cr) in sens:
-                obj["sensitivity"] = sens[id(cr)].to_dict()
+                obj["sensitivity"] = numbers_in(sens[id(cr)].to_dict())
             if id(cr) in data_sens:
-                obj["data_sensitivity"] = data_sens[id(cr)].to_dict()
+                obj["data_sensitivity"] = numbers_in(data_sens[id(cr)].to_dict())
             roots.append(obj)
         out = {
             "parameter": str(full.param), "dof": dof_json(s, host, dof)["dof"], "label": full.labels[dof - 1],

@@ -2,7 +2,7 @@
 
 
 from ..rational import as_rational
-from ._common import designed_unit, dof_text, emit, model_file, model_options, num, rotor_speed
+from ._common import designed_unit, dof_text, emit, model_file, model_options, num, numbers_in, rotor_speed
 from ._grammar import add_dps, add_json, add_range, examples
 
 #: The element table's columns: the defining values of beams, springs and point masses.
@@ -76,7 +76,7 @@ def run(args):
                "elements": rows,
                "dofs": [{"dof": k, "label": lab} for k, lab in enumerate(s.labels, start=1)],
                "load": [{"dof": k, "value": num(v)} for k, v in load],
-               "natural_frequencies": [f.to_dict() for f in nfs],
+               "natural_frequencies": [numbers_in(f.to_dict()) for f in nfs],
                "natural_frequencies_note": "undamped (C left out)" if s.damped else None}
         emit(out, s)
         return 0

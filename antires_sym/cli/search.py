@@ -7,7 +7,7 @@ import sys
 from ..errors import InputError, NoSolutionError, NotSupportedError, WorkLimitError
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..rational import as_rational
-from ._common import emit, model_options, num, positive_arg, rotor_speed, split_fields, structure
+from ._common import emit, model_options, num, numbers_in, positive_arg, rotor_speed, split_fields, structure
 from ._grammar import (
     PROPERTY,
     RENAMED,
@@ -230,7 +230,7 @@ def _json(s, res, top, args, out):
     rep = res.report
     return {"model": s.name, "candidates": len(res.candidates), "targets": _targets(res), "rank": args.rank,
             "margins": args.margins, "dps": args.dps,
-            "results": [{"rank": i + 1, **r.to_dict()} for i, r in enumerate(top)],
+            "results": [{"rank": i + 1, **numbers_in(r.to_dict())} for i, r in enumerate(top)],
             "realizable": sum(r.cls == "antiresonance" for r in res.rows), "rows": len(res.rows),
             "batches": {"total": rep.total, "computed": rep.done, "resumed": rep.skipped},
             "complete": rep.complete, "out": out, "elapsed_s": round(rep.elapsed_s, 3), "workers": rep.workers,

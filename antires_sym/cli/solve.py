@@ -16,6 +16,7 @@ from ._common import (
     frf_options,
     measured,
     num,
+    numbers_in,
     plot_option,
     positive_arg,
     setup_host,
@@ -199,14 +200,14 @@ def run(args):
     host = hosts(w)
     data_sens = _data_sensitivities(r, hosts, args.dps) if measured(host) else {}
     if args.json:
-        out = r.to_dict()
+        out = numbers_in(r.to_dict())
         out["rotor_speed"] = num(Omega)
         if measured(host):
             out["frf"] = frf_json(host)
             for t, obj in zip(r.targets, out["targets"]):  # the data's DOF number (as --target takes it), and label
                 obj.update(dof_json(s, host, t.dof))
             for i, sens in data_sens.items():
-                out["solutions"][i]["data_sensitivity"] = [x.to_dict() for x in sens]
+                out["solutions"][i]["data_sensitivity"] = [numbers_in(x.to_dict()) for x in sens]
         emit(out, s)
     else:
         _print(r, args.dps)
@@ -304,7 +305,7 @@ def _run_locus(args, s, groups, targets):
               as_rational(hi, "--locus high", positive=True, bounded=True), dps=min(args.dps, 30))
     write_plot(args, lambda plots: plots.locus(L).figure)
     if args.json:
-        emit({"model": s.name, "locus": L.to_dict()}, s)
+        emit({"model": s.name, "locus": numbers_in(L.to_dict())}, s)
     else:
         g = L.group
         print(f"antires solve --locus on {s.name}: DOF {L.dof}, {g.name}: {g.describe()}")

@@ -12,6 +12,7 @@ from ._common import (
     dof_arg,
     emit,
     model_options,
+    numbers_in,
     plot_option,
     positive_arg,
     rotor_speed,
@@ -113,6 +114,6 @@ def run(args):
 
 def _show(args, s, locus, complete=True):
     if args.json:
-        emit({"model": s.name, **locus.to_dict(), "complete": complete}, s)
+        emit({"model": s.name, **numbers_in(locus.to_dict()), "complete": complete}, s)
     else:
         print(locus.table() + ("" if complete else "\n  [INTERRUPTED: the points finished so far]"))

@@ -14,6 +14,7 @@ from ._common import (
     model_file,
     model_options,
     num,
+    numbers_in,
     plot_option,
     rotor_speed,
     write_plot,
@@ -160,10 +161,10 @@ def run(args):
                "range": [num(v) for v in (sp.lo, sp.hi)] if args.range else None,
                "identically_zero": x.identically_zero,
                "numerator": numer, "denominator": den, "cancelled_factor": can,
-               "antiresonances": [f.to_dict() for f in sp.antiresonances],
-               "cancelled": [f.to_dict() for f in sp.cancelled],
-               "poles": [f.to_dict() for f in sp.poles],
-               "other_zeros": [f.to_dict() for f in sp.other_zeros]}
+               "antiresonances": [numbers_in(f.to_dict()) for f in sp.antiresonances],
+               "cancelled": [numbers_in(f.to_dict()) for f in sp.cancelled],
+               "poles": [numbers_in(f.to_dict()) for f in sp.poles],
+               "other_zeros": [numbers_in(f.to_dict()) for f in sp.other_zeros]}
         emit(out, s)
         return 0
     k = args.dof
