@@ -28,22 +28,24 @@ def test_alpha_json_contract(capsys):
         assert key in d
     assert d["parameter"] == "alpha" and d["dof"] == 31
     assert (d["rank"], d["formal_degree"]) == (4, 8)
-    # exact coefficients, ascending, "p/q", after cancellation: they reproduce the engine's polynomials
+    # exact coefficients, ascending, exact "p/q" beside the float, after cancellation: they reproduce the
+    # engine's polynomials
     dr = Modification((12, 19)).response(helicopter(), 60)[31]
     for key, poly in (("numerator", dr.numerator), ("denominator", dr.denominator), ("cancelled_factor", dr.cancelled)):
-        assert all("/" in c for c in d[key])
-        assert [Fraction(c) for c in d[key]] == [Fraction(int(q.numerator), int(q.denominator))
-                                                  for q in reversed(poly.rep.to_list())]
+        assert [Fraction(c["exact"]) for c in d[key]] == [Fraction(int(q.numerator), int(q.denominator))
+                                                           for q in reversed(poly.rep.to_list())]
+        assert all(c["value"] == float(Fraction(c["exact"])) for c in d[key])
     classes = [r["class"] for r in d["roots"]]
     assert classes == ["cancelled", "antiresonance", "cancelled", "antiresonance"]
     for r in d["roots"]:
         assert r["realizable"] == (r["class"] == "antiresonance")
-        digits = r["value"].lstrip("-").replace(".", "").lstrip("0")
+        digits = r["value"]["text"].lstrip("-").replace(".", "").lstrip("0")
         assert len(digits) == 20  # --dps significant digits
     best = d["roots"][-1]
-    assert best["value"].startswith("-0.76025257431149515")
+    assert best["value"]["text"].startswith("-0.76025257431149515")
     assert [v["element"] for v in best["designed"]] == [12, 19]
-    assert mpmath.mpf(best["designed"][0]["value"]) == pytest.approx(1500000 * (1 + float(best["value"])))
+    assert best["designed"][0]["value"]["value"] == pytest.approx(1500000 * (1 + best["value"]["value"]))
+    assert best["designed"][0]["unit"] == "lb ft^2" and d["units"]["system"] == "US" and d["schema"] == "antires/1"
     assert len(d["poles"]) == 4
 
 
@@ -52,7 +54,7 @@ def test_alpha_plain_output(capsys):
     assert status == 0
     assert "rank(D) = 4" in out and "formal degree = 8" in out
     assert "-0.760252574311" in out and "antiresonance" in out and "cancelled" in out
-    assert "element 12: EI1 1500000 -> 359621.138533" in out
+    assert "element 12: EI1 1500000 lb ft^2 -> 359621.138533 lb ft^2" in out
 
 
 def test_identically_zero_dof(capsys):
@@ -92,7 +94,8 @@ def test_mass_and_frequency_options(capsys):
     status, out, _ = run(capsys, "alpha", "--elements", "14", "17", "--dof", "31", "--property", "mass",
                          "--omega", "55.5", "--rotor-speed", "27.75", "--json")
     d = json.loads(out)
-    assert d["omega"] == "111/2" and d["rotor_speed"] == "111/4" and d["rank"] == 8
+    assert d["omega"]["exact"] == "111/2" and d["rotor_speed"]["exact"] == "111/4" and d["rank"] == 8
+    assert d["omega"]["value"] == 55.5 and d["rotor_speed"]["text"] == "27.75"
     assert status in (0, 1)
 
 
@@ -137,10 +140,12 @@ def test_beta_every_appendant_kind_on_the_helicopter(capsys, heli, host, opt, do
     d = json.loads(out)
     (root,) = [r for r in d["roots"] if r["class"] == "antiresonance"]
     assert root["interval"][0] == root["interval"][1]  # a rational root, given exactly
-    beta = QQ(*map(int, root["interval"][0].split("/")))
+    beta = QQ(*map(int, root["interval"][0]["exact"].split("/")))
+    assert root["value"]["exact"] == root["interval"][0]["exact"]
     for v in root["designed"]:  # every value beta scales: exact beside its decimal
-        assert QQ(*map(int, v["exact"].split("/"))) == beta * QQ(v["base"])
-        assert v["value"] == _decimal(beta * QQ(v["base"]), 20)
+        base = QQ(*map(int, v["base"]["exact"].split("/")))
+        assert QQ(*map(int, v["value"]["exact"].split("/"))) == beta * base
+        assert v["value"]["text"] == _decimal(beta * base, 20).rstrip("0").rstrip(".")
     parser = Parser(prog="antires")
     add_parser(parser.add_subparsers())
     (a,) = appendants_arg(heli, parser.parse_args(["beta", *opt, "--dof", str(dof)]))
@@ -149,7 +154,8 @@ def test_beta_every_appendant_kind_on_the_helicopter(capsys, heli, host, opt, do
     design_line = text.split("antiresonance")[1].split("\n")[1]
     assert status == 0 and not re.search(r"\d/\d", design_line)  # decimals, not 100-digit fractions
     first = root["designed"][0]
-    assert f"{first['name']} = {_decimal(beta * QQ(first['base']), 12).rstrip('0').rstrip('.')}" in design_line
+    value = _decimal(beta * QQ(first["base"]["exact"]), 12).rstrip("0").rstrip(".")
+    assert f"{first['name']} = {value} {first['unit']}" in design_line
 
 
 SPRINGS = """name = "two springs"
@@ -181,9 +187,9 @@ def test_alpha_rational_design_printed_as_a_decimal(capsys, tmp_path):
     argv = ["alpha", "--model", str(path), "--elements", "2", "--dof", "1", "--omega", "25", "--dps", "12"]
     assert main(argv) == 0
     out = capsys.readouterr().out
-    assert "k 100 -> 108.333333333" in out and "325/3" not in out
+    assert "k 100 -> 108.333333333" in out and "325/3" not in out and "lb" not in out  # a "none" model: no units
     assert main(argv + ["--json"]) == 0
     (root,) = [r for r in json.loads(capsys.readouterr().out)["roots"] if r["class"] == "antiresonance"]
     (d,) = root["designed"]
-    assert (d["value"], d["exact"]) == ("108.333333333", "325/3")
-    assert root["interval"] == ["1/12", "1/12"]
+    assert (d["value"]["text"], d["value"]["exact"], d["unit"]) == ("108.333333333", "325/3", "")
+    assert [x["exact"] for x in root["interval"]] == ["1/12", "1/12"]

@@ -188,7 +188,8 @@ def run(args):
         print(line)
     if not sp.antiresonances:
         print("    (none)")
-    print(f"  cancelled pairs{band}: modes the load does not excite or DOF {k} does not see (no peak, no zero):")
+    print(f"  cancelled pairs{band}: no peak, no zero")
+    print(f"  (modes the load does not excite or DOF {k} does not see):")
     for line in _frequency_lines(sp.cancelled, args.dps, width, not args.range):
         print(line)
     if not sp.cancelled:
