@@ -102,8 +102,8 @@ def test_cli_damping(capsys):
 
     assert main(["alpha", "--elements", "12", "19", "--dof", "21", "--damping", "--dps", "12", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["damped"]["value"] == "-0.853674987696" and d["damped"]["exact_zero"] is False
-    assert float(d["damped"]["reduction_percent"]) == pytest.approx(96.5957, abs=1e-4)
+    assert d["damped"]["value"]["text"] == "-0.853674987696" and d["damped"]["exact_zero"] is False
+    assert d["damped"]["reduction_percent"]["value"] == pytest.approx(96.5957, abs=1e-4)
     assert [r["class"] for r in d["undamped"]["roots"]].count("antiresonance") == 2
     assert main(["alpha", "--elements", "12", "19", "--dof", "31", "--damping"]) == 0
     out = capsys.readouterr().out

@@ -62,8 +62,8 @@ def test_keyboard_interrupt_exit_130(capsys, monkeypatch):
     status, out, err = run(capsys, "alpha", "--elements", "12", "--dof", "31")
     assert status == 130 and err.strip() == "antires: interrupted"
     status, out, err = run(capsys, "alpha", "--elements", "12", "--dof", "31", "--json")
-    assert status == 130 and json.loads(out) == {"error": {"type": "Interrupted", "message": "interrupted",
-                                                           "exit": 130}}
+    assert status == 130 and json.loads(out) == {"schema": "antires/1",
+                                                 "error": {"type": "Interrupted", "message": "interrupted", "exit": 130}}
 
 
 @pytest.mark.parametrize("argv, kind, status", [
@@ -109,7 +109,7 @@ def test_sigint_in_a_real_process_exits_130():
     """A real SIGINT during a long sweep: `interrupted`, status 130, no traceback."""
     env = dict(os.environ, PYTHONPATH=ROOT)
     p = subprocess.Popen([sys.executable, "-m", "antires_sym", "sweep", "--elements", "12", "19", "--dof", "31",
-                          "--omega-range", "50", "70", "--points", "100000", "--progress"],
+                          "--omega-range", "50:70", "--points", "100000", "--progress"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     first = p.stderr.readline()  # the progress bar's first line: the sweep is running
     assert first.startswith("sweep ["), first

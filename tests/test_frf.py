@@ -17,6 +17,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from antires_sym.appendant import absorber, beam, couple, point_mass, spring
 from antires_sym.cli import main
+from antires_sym.cli._common import num, numbers_in
 from antires_sym.design import Design, design_appendant
 from antires_sym.errors import FileFormatError, FrequencyLineError, InputError, MissingDataError, UnitError
 from antires_sym.impedance import Receptance
@@ -249,7 +250,7 @@ def test_cli_attach_beta_verify_on_measured_frfs(tmp_path, capsys, model):
     assert status == 0
     d = json.loads(out)
     xm = couple(Receptance(model, W1), [absorber(2, 5, 2), spring(1, 2, 3)]).x
-    assert [r["modified_exact"] for r in d["dofs"]] == [str(v) for v in xm]
+    assert [r["modified"]["exact"] for r in d["dofs"]] == [num(v)["exact"] for v in xm]
     assert [r["label"] for r in d["dofs"]] == list(model.labels)
     assert "exact for the data as given" in d["frf"]["exactness"] and "data_sensitivity" in d["dofs"][0]
     status, out, _ = run(capsys, "attach", *common, "--point-mass", "2:3:3/7", "--dofs", "1:3", "4")
@@ -265,12 +266,12 @@ def test_cli_attach_beta_verify_on_measured_frfs(tmp_path, capsys, model):
         a = {"--point-mass": apps["point mass"], "--absorber": apps["absorber"],
              "--spring": apps["spring between DOF"], "--beam": apps["beam"]}[opt[0]]
         exact = design_appendant(model, a, 1, W1, dps=15)
-        assert [r["value"] for r in d["roots"]] == [r.text.replace(" ", "") for r in exact.roots], opt
-        assert d["dof"] == 1 and d["dof_label"] == "1:3"
+        assert [r["value"]["text"] for r in d["roots"]] == [r.text for r in exact.roots], opt
+        assert d["dof"] == 1 and d["label"] == "1:3"
         for r in d["roots"]:
             if r["class"] == "antiresonance":
                 assert "data_sensitivity" in r
-                status, out, _ = run(capsys, "verify", *common, *opt, "--dof", "1", "--root", r["value"])
+                status, out, _ = run(capsys, "verify", *common, *opt, "--dof", "1", "--root", r["value"]["text"])
                 assert status == 0 and "verified" in out
 
 
@@ -339,8 +340,8 @@ def test_complex_measured_data_method2_exact_method3_refused(tmp_path, capsys):
 
     exact = minimize_amplitude(Design(a).response(sd, w), 3, dps=10)
     got = json.loads(out)["damped"]
-    assert got["value"] == exact.root.text and not got["exact_zero"]
-    assert got["reduction_percent"] == mpmath.nstr(exact.reduction, 10)
+    assert got["value"]["text"] == exact.root.text and not got["exact_zero"]
+    assert got["reduction_percent"]["text"] == mpmath.nstr(exact.reduction, 10)
 
 
 def test_method3_on_a_damped_host_is_exact():
@@ -473,11 +474,11 @@ def test_binary_doubles_exact_or_rounded_with_digits(tmp_path, capsys):
                          "--point-mass", "2:3:5", "--json")
     assert status == 0
     d = json.loads(out)
-    assert [r["modified_exact"] for r in d["dofs"]] == [str(v) for v in want]
+    assert [r["modified"]["exact"] for r in d["dofs"]] == [num(v)["exact"] for v in want]
     assert "rounded to 15 digits" in d["frf"]["conversion"]
     status, out, _ = run(capsys, "attach", "--frf", str(path), "--omega", str(w), "--load", "1:3",
                          "--point-mass", "2:3:5", "--json")
-    assert status == 0 and [r["modified_exact"] for r in json.loads(out)["dofs"]] != [str(v) for v in want]
+    assert status == 0 and [r["modified"]["exact"] for r in json.loads(out)["dofs"]] != [num(v)["exact"] for v in want]
 
 
 def dense_model():
@@ -511,17 +512,18 @@ def test_solve_on_measured_frfs_gives_the_models_designs(tmp_path, capsys, kind,
     assert status == 0
     got = json.loads(out)
     apps = groups_arg(s, build_parser().parse_args(["solve", *groups, "--target", "4", "--target", "1"]))
-    want = solve(s, apps, ["4", "1"], omega=1, dps=15).to_dict()
+    want = numbers_in(solve(s, apps, ["4", "1"], omega=1, dps=15).to_dict())
     assert [(x["values"], x["class"], x["designed"]) for x in got["solutions"]] == \
         [(x["values"], x["class"], x["designed"]) for x in want["solutions"]]
     assert any(x["realizable"] for x in got["solutions"]) and got["complex_solutions"] == want["complex_solutions"]
     assert "exact for the data as given" in got["frf"]["exactness"]
-    assert got["targets"] == [{"dof": 4, "label": "4:3", "w": "1"}, {"dof": 1, "label": "1:3", "w": "1"}]
+    one = {"value": 1.0, "text": "1", "exact": "1"}
+    assert got["targets"] == [{"dof": 4, "label": "4:3", "w": one}, {"dof": 1, "label": "1:3", "w": one}]
     for x in got["solutions"]:  # each design's first-order sensitivity to the data, per parameter
         assert ("data_sensitivity" in x) == x["realizable"]
         if x["realizable"]:
             assert [d["quantity"] for d in x["data_sensitivity"]] == ["beta1", "beta2"]
-            assert all(float(d["relative"]) > 0 for d in x["data_sensitivity"])
+            assert all(d["relative"]["value"] > 0 for d in x["data_sensitivity"])
 
 
 def test_solve_targets_at_two_frequencies_on_a_measured_host():
@@ -592,5 +594,5 @@ def test_solve_one_group_data_sensitivity_is_betas(capsys):
     (sol,) = json.loads(out)["solutions"]
     status, out, _ = run(capsys, "beta", *common, "--dof", "4:3")
     (root,) = [r for r in json.loads(out)["roots"] if r["class"] == "antiresonance"]
-    assert sol["values"] == [root["value"]]
+    assert [v["text"] for v in sol["values"]] == [root["value"]["text"]]
     assert sol["data_sensitivity"][0]["relative"] == root["data_sensitivity"]["relative"]

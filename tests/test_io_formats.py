@@ -273,12 +273,12 @@ def test_designs_on_an_abaqus_pair_through_the_cli(tmp_path, capsys):
                              "2:2", "--omega", "30", "--dps", "20", "--json")
         assert status in (0, 1)
         d = json.loads(out)
-        assert [r["value"] for r in d["roots"]] == [r.text for r in a.roots] and d["dof"] == 3
+        assert [r["value"]["text"] for r in d["roots"]] == [r.text for r in a.roots] and d["dof"] == 3
     status, out, _ = run(capsys, "attach", "--model", path, "--load", "2:2", "--spring", "1:2,2:4:5000",
                          "--dofs", "2:2", "--omega", "30", "--json")
     assert status == 0
     x = couple(Receptance(CHAIN, 30), [spring(1, 5000, 4)]).x
-    assert [r["modified_exact"] for r in json.loads(out)["dofs"]] == [str(x[2])]
+    assert [r["modified"]["exact"] for r in json.loads(out)["dofs"]] == [str(x[2])]
 
 def test_front_door_by_extension_and_format(tmp_path):
     text = dmig_small(CHAIN.K, "KAAX") + dmig_small(CHAIN.M, "MAAX")
@@ -306,13 +306,13 @@ def test_designs_on_a_nastran_model_equal_the_designs_on_the_model(tmp_path, cap
                              "--dps", "20", "--json")
         assert status in (0, 1)
         d = json.loads(out)
-        assert [r["value"] for r in d["roots"]] == [r.text for r in a.roots]
+        assert [r["value"]["text"] for r in d["roots"]] == [r.text for r in a.roots]
         assert d["appendant"]["kind"] == "absorber" and d["dof"] == 3
     status, out, _ = run(capsys, "attach", "--model", path, "--load", "102:3=2", "--point-mass", "102:3:0.5",
                          "--dofs", "102:3", "101:3", "--omega", "30", "--json")
     assert status == 0
     x = couple(Receptance(CHAIN.with_load([0, 0, 2, 0]), w), [point_mass(3, "0.5")]).x
-    assert [r["modified_exact"] for r in json.loads(out)["dofs"]] == [str(x[2]), str(x[0])]
+    assert [r["modified"]["exact"] for r in json.loads(out)["dofs"]] == [str(x[2]), str(x[0])]
 
 
 def test_structure_dof_labels():

@@ -222,11 +222,12 @@ def test_cli_square_text_and_json(capsys):
     assert code == 0
     assert [p["name"] for p in d["parameters"]] == ["alpha1", "alpha2"]
     assert d["system"] == "square" and d["complex_solutions"] == 8 and d["bound"] == 8
-    assert d["targets"] == [{"dof": 31, "w": "60"}, {"dof": 27, "w": "60"}]
+    assert d["targets"] == [{"dof": 31, "w": {"value": 60.0, "text": "60", "exact": "60"}},
+                            {"dof": 27, "w": {"value": 60.0, "text": "60", "exact": "60"}}]
     sol = d["solutions"][0]
     for key in ("values", "radius", "class", "realizable", "margins", "designed"):
         assert key in sol
-    assert sol["class"] == "realizable" and sol["values"][0] == "-0.988271273308"
+    assert sol["class"] == "realizable" and sol["values"][0]["text"] == "-0.988271273308"
 
 
 def test_cli_mixed_groups_band_and_exit_status(capsys, tmp_path):

@@ -133,14 +133,16 @@ def test_cli_beta_json(capsys):
                          "--mass", "1", "--dof", "33", "--dps", "12", "--json")
     assert status == 0
     d = json.loads(out)
-    alpha_keys = {"parameter", "dof", "model", "elements", "property", "omega", "rotor_speed", "dps", "rank",
-                  "formal_degree", "degree", "identically_zero", "numerator", "denominator",
-                  "cancelled_factor", "roots", "poles"}
-    assert alpha_keys <= set(d)
-    assert d["parameter"] == "beta" and d["rank"] == 4 and d["appendant"]["length"] == "16"
+    shared_keys = {"schema", "units", "parameter", "dof", "label", "model", "omega", "rotor_speed", "dps", "rank",
+                   "formal_degree", "degree", "identically_zero", "numerator", "denominator",
+                   "cancelled_factor", "roots", "poles"}  # the keys of `antires alpha`, less its elements/property
+    assert shared_keys <= set(d)
+    assert d["parameter"] == "beta" and d["rank"] == 4 and d["appendant"]["properties"]["L"]["exact"] == "16"
     (ar,) = [r for r in d["roots"] if r["class"] == "antiresonance"]
-    assert ar["value"] == "0.893914045626"
-    assert ar["EI"].startswith("26817421.368") and ar["mass"] == "0.893914045626"
+    assert ar["value"]["text"] == "0.893914045626"
+    designed = {v["name"]: v for v in ar["designed"]}  # each designed value once, with its unit
+    assert designed["EI"]["value"]["text"].startswith("26817421.368") and designed["EI"]["unit"] == "lb ft^2"
+    assert designed["m0"]["value"]["text"] == "0.893914045626" and designed["m0"]["unit"] == "slug/ft"
     assert {r["class"] for r in d["roots"]} == {"antiresonance", "cancelled", "non-realizable"}
 
 
@@ -173,7 +175,7 @@ def test_cli_attach(capsys):
     d = json.loads(out)
     by = {x["dof"]: x for x in d["dofs"]}
     assert len(by) == 22 and by[33]["increased"] and by[34]["status"] == "both zero"
-    assert by[23]["percent_reduction"] == "28.8206"
+    assert by[23]["percent_reduction"]["text"] == "28.8206"
 
 
 def test_cli_attach_several_appendants_and_frequencies(capsys):
@@ -182,7 +184,7 @@ def test_cli_attach_several_appendants_and_frequencies(capsys):
     assert status == 0
     d = json.loads(out)
     assert d["boundary"] == [29, 33, 37, 41]
-    assert [x["modified"] for x in d["dofs"]] == ["0.0", "0.0"]  # the tuned absorber on the hub DOF
+    assert [x["modified"]["exact"] for x in d["dofs"]] == ["0", "0"]  # the tuned absorber on the hub DOF
     assert d["characteristic_det_I_plus_RH"] is None  # its H_BB is unbounded (Y_II = 0)
     nf = d["natural_frequencies"]
     assert len(nf["coupled"]) > len(nf["host"]) - 1 and nf["host"][0]["multiplicity"] == 2

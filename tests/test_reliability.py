@@ -208,10 +208,10 @@ def test_dps_1_designs_and_sensitivities_come_from_the_certified_root(capsys):
     roots = [r for r in json.loads(out)["roots"] if r["class"] == "antiresonance"]
     true = {"-1": -0.993563110972529, "-0.8": -0.760252574311495}  # the two antiresonances
     for r in roots:
-        alpha = true[r["value"]]
-        designed = float(r["designed"][0]["value"])
+        alpha = true[r["value"]["text"]]
+        designed = r["designed"][0]["value"]["value"]
         assert designed == pytest.approx(1500000 * (1 + alpha), rel=0.5)  # 1 digit: was 0.0 for alpha "-1"
-        logs = [float(d["logarithmic"]) for d in r["sensitivity"]["derivatives"]]
+        logs = [d["logarithmic"]["value"] for d in r["sensitivity"]["derivatives"]]
         assert all(np.isfinite(logs)), logs  # was inf (1 + alpha from the text "-1")
 
 
@@ -317,7 +317,7 @@ def test_attach_frequencies_json_strings_are_correctly_rounded(capsys):
 
     status, out, _ = run(capsys, "attach", "--absorber", "33:1e5:10", "--frequencies", "--json", "--dps", "12")
     assert status == 0
-    got = [f["omega"] for f in json.loads(out)["natural_frequencies"]["coupled"]]
+    got = [f["omega"]["text"] for f in json.loads(out)["natural_frequencies"]["coupled"]]
     P = characteristic_polynomial(helicopter(), [absorber(33, "1e5", 10)])
     with mpmath.workdps(80):
         want = [mpmath.nstr(mpmath.sqrt(r.value), 12) for r in isolate(P, 70) if r.is_real and r.value >= 0]
@@ -329,7 +329,7 @@ def test_damped_tie_is_said(capsys):
     assert status == 0 and "a tie: alpha = -0.993563110973 has the same least amplitude" in out
     status, out, _ = run(capsys, "alpha", "--elements", "12", "19", "--dof", "31", "--damping", "--dps", "12",
                          "--json")
-    assert json.loads(out)["damped"]["tied_with"] == ["-0.993563110973"]
+    assert [r["text"] for r in json.loads(out)["damped"]["tied_with"]] == ["-0.993563110973"]
 
 
 def test_constant_gcd_has_no_dangling_star(capsys, npz):
@@ -354,7 +354,7 @@ def test_user_models_have_no_rotor_speed(capsys):
                          "--rotor-speed", "30")
     assert status == 2 and "--rotor-speed applies to the built-in helicopter" in err
     status, out, _ = run(capsys, "alpha", "--elements", "12", "19", "--dof", "31", "--json", "--dps", "8")
-    assert json.loads(out)["rotor_speed"] == "30"
+    assert json.loads(out)["rotor_speed"] == {"value": 30.0, "text": "30", "exact": "30"}
 
 
 @pytest.mark.parametrize("argv, msg", [
@@ -473,7 +473,7 @@ def test_dps_at_the_maximum_leaves_room_for_guard_digits(capsys):
         isolate([-2, 0, 1], MAX_DPS + GUARD_DPS + 1)
     status, out, err = run(capsys, "model", "--model", EXAMPLE, "--dps", str(MAX_DPS), "--json")
     assert status == 0, err
-    w = json.loads(out)["natural_frequencies"][0]["w"]
+    w = json.loads(out)["natural_frequencies"][0]["w"]["text"]
     assert len(w.replace(".", "").lstrip("0")) == MAX_DPS
 
 

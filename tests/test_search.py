@@ -335,7 +335,7 @@ def test_cli_search(capsys, tmp_path):
     assert main(args + ["--json", "--out", out]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["candidates"] > 20 and d["workers"] == 0 and d["complete"] and len(d["results"]) == 3
-    assert [t["dof"] for t in d["targets"]] == [5, 6, 7] and d["targets"][0]["w"] == "60"
+    assert [t["dof"] for t in d["targets"]] == [5, 6, 7] and d["targets"][0]["w"]["exact"] == "60"
     first = d["results"][0]
     for key in ("elements", "property", "dof", "w", "value", "class", "designed", "margin", "sensitivity"):
         assert key in first or (key in ("elements", "property") and "appendant" in first)

@@ -144,7 +144,7 @@ def test_cli_prints_and_returns_the_sensitivities(capsys):
         assert names == ["w", "Omega", "EI1 of element 12", "EI1 of element 19"]
         assert "enclosure" in r and "interval" in r
     best = d["roots"][-1]["sensitivity"]["derivatives"][0]
-    assert best["value"].startswith("0.01926191")  # d alpha / d w of the Fig. 6 design, per rad/s
+    assert best["value"]["text"].startswith("0.01926191")  # d alpha / d w of the Fig. 6 design, per rad/s
     assert main(["alpha", "--elements", "12", "19", "--dof", "31", "--dps", "12"]) == 0
     out = capsys.readouterr().out
     assert "sensitivity: dalpha/dw = 0.0192619" in out and "a 1 % change of w changes 1 + alpha by 4.82 %" in out

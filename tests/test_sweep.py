@@ -108,7 +108,7 @@ def test_cli_sweep(capsys, tmp_path):
     out, err = capsys.readouterr()
     assert status == 0 and os.path.getsize(png) > 0
     d = json.loads(out)
-    assert d["parameter"] == "alpha" and [p["w"] for p in d["points"]] == ["55", "60"]
+    assert d["parameter"] == "alpha" and [p["w"]["text"] for p in d["points"]] == ["55", "60"]
     status = main(["sweep", "--model", EXAMPLE, "--elements", "2", "3", "--dof", "7", "--omega-range", "40", "60",
                    "--points", "3", "--dps", "8", "--progress"])
     out, err = capsys.readouterr()
@@ -126,8 +126,8 @@ def test_cli_rotor_speed_sweep(capsys):
                    "--points", "2", "--harmonic", "2", "--dps", "8", "--json"])
     d = json.loads(capsys.readouterr().out)
     assert status == 0 and d["variable"] == "Omega" and d["harmonic"] == 2
-    assert [(p["Omega"], p["w"]) for p in d["points"]] == [("30", "60"), ("32", "64")]
-    assert d["points"][0]["realizable"][-1] == "-0.76025257"
+    assert [(p["Omega"]["exact"], p["w"]["exact"]) for p in d["points"]] == [("30", "60"), ("32", "64")]
+    assert d["points"][0]["realizable"][-1]["text"] == "-0.76025257"
 
 
 # -- the pencil route, the executor ------------------------------------------------------------
@@ -222,7 +222,7 @@ def test_cli_sweep_interrupted_prints_the_points_finished(capsys, monkeypatch):
                  "--dps", "8", "--json"]) == 130
     out, err = capsys.readouterr()
     d = json.loads(out)
-    assert not d["complete"] and [p["w"] for p in d["points"]] == ["55", "56"]
+    assert not d["complete"] and [p["w"]["text"] for p in d["points"]] == ["55", "56"]
     assert "interrupted: 2 of 6 points finished" in err
 
 
@@ -245,7 +245,7 @@ def test_cli_sweep_workers_and_scheduler_reach_the_executor(capsys, monkeypatch)
     # serially one point a batch; on Dask BATCH_POINTS points a batch
     assert seen == [(0, None, 3), (3, None, 1), (0, "tcp://10.0.0.1:8786", 1)]
     assert outs[0] == outs[1] == outs[2]
-    assert main(base + ["--workers", "-1"]) == 2 and "--workers must be" in capsys.readouterr().err
+    assert main(base + ["--workers", "-1"]) == 2 and "--workers: must be an integer >= 0" in capsys.readouterr().err
     assert main(base + ["--workers", "2", "--scheduler", "tcp://10.0.0.1:8786"]) == 2
 
 

@@ -1,6 +1,7 @@
 """`antires verify`: a claimed root is checked rigorously; exit 0 verified, 1 not, 2 bad input."""
 
 import json
+from fractions import Fraction
 
 import pytest
 
@@ -47,8 +48,8 @@ def test_method1_design_json(capsys):
     d = json.loads(out)
     assert status == 0 and d["verified"] is True
     hit = d["within_tol"][0]
-    assert hit["class"] == "antiresonance" and hit["value"].startswith("-0.76025257431")
-    lo, hi = (eval(x) for x in hit["interval"])  # "p/q" texts
+    assert hit["class"] == "antiresonance" and hit["value"]["text"].startswith("-0.76025257431")
+    lo, hi = (float(Fraction(x["exact"])) for x in hit["interval"])  # exact "p/q"
     assert lo <= -0.76025257431149515 <= hi
 
 
