@@ -2,6 +2,7 @@
 
 import argparse
 import copy
+import re
 
 import mpmath
 
@@ -11,6 +12,7 @@ from ._common import (
     common_options,
     dof_arg,
     dof_json,
+    dof_text,
     emit,
     frf_json,
     frf_options,
@@ -20,6 +22,7 @@ from ._common import (
     plot_option,
     positive_arg,
     setup_host,
+    with_unit,
     write_plot,
 )
 from ._grammar import PROPERTY, RENAMED, add_beam, add_property, examples, int_list
@@ -210,7 +213,7 @@ def run(args):
                 out["solutions"][i]["data_sensitivity"] = [numbers_in(x.to_dict()) for x in sens]
         emit(out, s)
     else:
-        _print(r, args.dps)
+        _print(r, args.dps, s)
         if measured(host):
             print(f"  {host.summary()}; no spill-over margins (measured FRFs have no M and K)")
             print("  targets: " + ", ".join(f"host DOF {t.dof} = {s.labels[t.dof - 1]} (DOF "
@@ -245,15 +248,20 @@ def _data_sensitivities(r, hosts, dps):
     return out
 
 
-def _print(r, dps):
+def plural(n, word):
+    """``1 equation``, ``2 equations``."""
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
+def _print(r, dps, model=None):
     print(f"antires solve on {r.model}")
     for g in r.groups:
         print(f"  {g.name}: {g.describe()}")
-    print(f"  targets: {'; '.join(str(t) for t in r.targets)}")
+    print(f"  targets: {'; '.join(_target_text(t, model) for t in r.targets)}")
     kinds = {"square": "square", "under": "under-determined", "over": "over-determined"}
-    print(f"  system: {kinds[r.system]} ({len(r.equations)} equations, {len(r.groups)} parameters); "
-          f"{r.complex_solutions} complex solutions (multi-homogeneous bound {r.bound}, Bezout {r.bezout}), "
-          f"{len(r.solutions)} real")
+    print(f"  system: {kinds[r.system]} ({plural(len(r.equations), 'equation')}, "
+          f"{plural(len(r.groups), 'parameter')}): {plural(r.complex_solutions, 'complex solution')}")
+    print(f"    (multi-homogeneous bound {r.bound}, Bezout {r.bezout}), {len(r.solutions)} real")
     if r.system == "over":
         print(f"  common solution: {'yes' if r.common else 'no'} (decided exactly)")
     if r.system == "under" and r.cost is not None:
@@ -271,7 +279,8 @@ def _print(r, dps):
             if s.cost is not None and s.realizable:
                 print(f"       cost {s.cost.str(10, radius=False)}")
             for g, rows in zip(r.groups, s.designed):
-                shown = ", ".join(f"{what} {n} {base} -> {mpmath.nstr(v, 10)}" for what, n, base, v in rows)
+                shown = ", ".join(f"{what} {n} {with_unit(model, n, base)} -> {with_unit(model, n, mpmath.nstr(v, 10))}"
+                                  for what, n, base, v in rows)
                 if shown:
                     print(f"       {g.name}: {shown}")
     if r.system == "under":
@@ -279,6 +288,15 @@ def _print(r, dps):
                                   else "none (no realizable critical point outside the band)"))
     for n in r.notes:
         print(f"  note: {n}")
+
+
+def _target_text(t, s):
+    """A target as the user named it: ``DOF 4 (4:3) at w = 1 rad/s`` (its label beside the number)."""
+    if s is None:
+        return str(t)
+    lab = s.labels[t.dof - 1] if t.dof <= len(s.labels) else ""
+    given = lab if re.fullmatch(r"\d+:\d+", lab) else None  # a file DOF NODE:COMP, as it is typed
+    return f"{dof_text(s, t.dof, given)} at w = {t.w} rad/s"
 
 
 def _margin_text(s):
