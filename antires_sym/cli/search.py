@@ -7,7 +7,7 @@ import sys
 from ..errors import InputError, NoSolutionError, NotSupportedError, WorkLimitError
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..rational import as_rational
-from ._common import emit, model_options, num, numbers_in, positive_arg, rotor_speed, split_fields, structure
+from ._common import emit, model_options, num, numbers_in, positive_arg, rotor_speed, split_fields, structure, with_unit
 from ._grammar import (
     PROPERTY,
     RENAMED,
@@ -237,22 +237,36 @@ def _json(s, res, top, args, out):
             "executor": rep.mode}
 
 
+def plural(n, word):
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
 _RANK_TEXT = {"change": "least |alpha| or beta", "margin": "widest margin to resonance",
               "sensitivity": "least |dp/dw|"}
 
 
 def _table(s, res, top, args):
+    import mpmath
+
     good = sum(r.cls == "antiresonance" for r in res.rows)
     npts = len(res.points)
-    lines = [f"search on {s.name}: {len(res.candidates)} candidates x {len(res.dofs)} DOF x {npts} "
-             f"{'rotor speed' if res.points[0].Omega is not None else 'frequenc'}"
-             f"{('ies' if npts > 1 else 'y') if res.points[0].Omega is None else ('s' if npts > 1 else '')}: "
-             f"{good} realizable antiresonances ({len(res.rows)} rows)"
-             + ("" if res.report.complete else "  [INTERRUPTED: finished batches only]"),
+    whats = ("rotor speed" if npts == 1 else "rotor speeds") if res.points[0].Omega is not None else \
+        ("frequency" if npts == 1 else "frequencies")
+    lines = [f"search on {s.name}: {plural(len(res.candidates), 'candidate')} x {len(res.dofs)} DOF x {npts} "
+             f"{whats}" + ("" if res.report.complete else "  [INTERRUPTED: finished batches only]"),
+             f"  {plural(good, 'realizable antiresonance')} ({plural(len(res.rows), 'row')})",
              f"  ranked by {args.rank} ({_RANK_TEXT[args.rank]}), top {len(top)}; margins {args.margins}"]
-    head = ("#", "change", "DOF", "w", "value", "margin %", "w_n", "dp/dw")
+    params = {r.param for r in top}
+    head = ("#", "change", "DOF", "w", params.pop() if len(params) == 1 else "value", "margin %", "w_n", "dp/dw")
+
+    def short(text):  # dp/dw to 6 digits in the table (every digit is in --json and --out)
+        try:
+            return mpmath.nstr(mpmath.mpf(text), 6)
+        except (ValueError, TypeError):
+            return text
     body = [(str(i + 1), r.name, str(r.dof), r.w + (f" (Omega {r.Omega})" if r.Omega else ""),
-             f"{r.param} = {r.value}", r.margin or "-", r.resonance or "-", r.sensitivity or "-")
+             r.value if head[4] != "value" else f"{r.param} = {r.value}", r.margin or "-", r.resonance or "-",
+             short(r.sensitivity) if r.sensitivity else "-")
             for i, r in enumerate(top)]
     width = [max(len(row[c]) for row in [head] + body) for c in range(len(head))]
     for row in [head] + body:
@@ -260,7 +274,16 @@ def _table(s, res, top, args):
                                       for c, v in enumerate(row)).rstrip())
     for i, r in enumerate(top):
         if r.designed:
-            lines.append(f"  {i + 1:>{width[0]}}: " + ", ".join(f"{n} = {v}" for n, v in r.designed))
+            items = [f"{n} = {with_unit(s, n.split()[0], v)}" for n, v in r.designed]
+            line = f"  {i + 1:>{width[0]}}: "
+            indent = " " * len(line)
+            for k, item in enumerate(items):  # whole items per line, within 100 columns
+                sep = "" if k == 0 else ", "
+                if k and len(line) + len(sep) + len(item) > 100:
+                    lines.append(line + ",")
+                    line, sep = indent, ""
+                line += sep + item
+            lines.append(line)
     if not top:
         lines.append("  (no realizable antiresonance)")
     return "\n".join(lines)
