@@ -48,5 +48,21 @@ def run(args):
         print(format_table(rows))
     else:
         print("The paper's examples: printed value beside the value of the literal model (docs/model.md §2)")
-        print(format_table(rows))
+        print(text_table(rows))
     return 0
+
+
+def text_table(rows, width=100):
+    """The examples for a terminal, within ``width`` columns: one block per example (``--markdown``
+    gives the Markdown table, whose lines are as long as its cells)."""
+    import textwrap
+
+    out = []
+    for r in rows:
+        out.append("")
+        out.extend(textwrap.wrap(f"{r.figure}: {r.quantity}", width, subsequent_indent="    "))
+        for label, text in (("paper", r.printed), ("computed", r.computed), ("difference", r.difference),
+                            ("note", r.note)):
+            if text:
+                out.extend(textwrap.wrap(f"{label:>10}: {text}", width, subsequent_indent=" " * 14))
+    return "\n".join(out)
