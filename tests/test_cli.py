@@ -193,3 +193,160 @@ def test_alpha_rational_design_printed_as_a_decimal(capsys, tmp_path):
     (d,) = root["designed"]
     assert (d["value"]["text"], d["value"]["exact"], d["unit"]) == ("108.333333333", "325/3", "")
     assert [x["exact"] for x in root["interval"]] == ["1/12", "1/12"]
+
+
+# -- the grammar (antires_sym/cli/_grammar.py) ----------------------------------------------------------
+
+def test_lists_take_commas_spaces_and_ranges(capsys):
+    outs = []
+    for elements in (["12,19"], ["12", "19"], ["12", "19,19"][:1] + ["19"]):
+        status, out, _ = run(capsys, "alpha", "--elements", *elements, "--dof", "31", "--dps", "8", "--json")
+        assert status == 0
+        outs.append(json.loads(out)["elements"])
+    assert outs == [[12, 19]] * 3
+    status, out, _ = run(capsys, "alpha", "--elements", "11-13,19", "--dof", "31", "--dps", "6", "--json")
+    assert json.loads(out)["elements"] == [11, 12, 13, 19]
+    from antires_sym.cli import build_parser
+
+    p = build_parser()
+    assert p.parse_args(["attach", "--absorber", "33:3600:1", "--dofs", "23-25", "31,33"]).dofs == \
+        ("23", "24", "25", "31", "33")
+    assert p.parse_args(["search", "--dof", "31", "--dof", "33-34"]).dof == ("31", "33", "34")
+    groups = p.parse_args(["solve", "--elements", "12", "19:mass", "--elements", "15", "--dof", "31"]).groups
+    assert groups == [("--elements", "12,19:mass"), ("--elements", "15")]
+
+
+@pytest.mark.parametrize("argv, culprit", [
+    (["alpha", "--elements", "12-x", "--dof", "31"], "expected element numbers"),
+    (["alpha", "--elements", "19-12", "--dof", "31"], "runs downwards"),
+    (["alpha", "--elements", "1-999999999", "--dof", "31"], "at most"),
+    (["zeros", "--dof", "31", "--range", "0"], "expected LO:HI"),
+])
+def test_bad_lists_and_ranges_are_usage_errors(capsys, argv, culprit):
+    status, out, err = run(capsys, *argv)
+    assert status == 2 and culprit in err and out == ""
+
+
+def test_no_abbreviated_options_and_json_usage_errors(capsys):
+    """`--jso` is not `--json` (argparse's abbreviations are off in every command); a usage error under
+    `--json` prints one JSON error object."""
+    status, out, err = run(capsys, "alpha", "--elements", "12", "--dof", "31", "--jso")
+    assert status == 2 and "unrecognized arguments: --jso" in err and out == ""
+    assert "usage: antires alpha" in err  # the command's own usage, not the top level's
+    status, out, err = run(capsys, "model", "--ran", "0:10")
+    assert status == 2 and "--ran" in err
+    status, out, err = run(capsys, "solve", "--elements", "12", "--json", "19x")
+    d = json.loads(out)
+    assert status == 2 and d == {"schema": "antires/1", "error": {"type": "UsageError", "exit": 2,
+                                                                   "message": d["error"]["message"]}}
+    assert "19x" in d["error"]["message"] and "antires solve --help" in d["error"]["message"]
+
+
+@pytest.mark.parametrize("argv, note", [
+    (["solve", "--group", "12", "--dof", "31"], "--group is now --elements"),
+    (["zeros", "--dof", "31", "--range", "0", "40"], "--range LO HI is now --range LO:HI"),
+    (["sweep", "--elements", "12", "--dof", "31", "--omega-range", "59", "61"], "--omega-range LO HI is now"),
+    (["search", "--dof", "31", "--elements-from", "11-12"], "--elements-from is now --elements"),
+    (["search", "--dof", "31", "--base-EI", "1e6", "--base-m0", "2", "--beam-elements", "3", "--base-mass", "4"],
+     "--base-mass is now --base-point-mass"),
+])
+def test_old_spellings_work_with_a_note(capsys, argv, note):
+    from antires_sym.cli import build_parser
+
+    args = build_parser().parse_args(argv)
+    err = capsys.readouterr().err
+    assert f"antires: note: {note}" in err and "the old spelling goes in 0.3" in err
+    assert len([line for line in err.splitlines() if note in line]) == 1
+    if argv[0] == "search" and "--base-EI" in argv:
+        assert (args.EI, args.mass, args.n_elements, args.base_point_mass) == ("1e6", "2", 3, "4")
+    if argv[0] == "sweep":
+        assert args.omega_range == ("59", "61")
+
+
+def test_one_set_of_defaults():
+    from antires_sym.cli import build_parser
+    from antires_sym.cli._grammar import DPS, PROPERTY, WORKERS
+
+    p = build_parser()
+    for argv in (["alpha", "--elements", "12", "--dof", "31"], ["beta", "--point-mass", "33:1", "--dof", "31"],
+                 ["attach"], ["solve"], ["verify", "--root", "1"], ["zeros", "--dof", "1"], ["model"],
+                 ["sweep", "--elements", "1", "--dof", "1", "--omega-range", "1:2"], ["search", "--dof", "1"]):
+        args = p.parse_args(argv)
+        assert args.dps == DPS, argv
+        if hasattr(args, "property"):
+            assert args.property == PROPERTY, argv
+        if hasattr(args, "workers"):
+            assert args.workers == WORKERS, argv
+    assert p.parse_args(["search", "--dof", "1", "--workers", "auto"]).workers is None  # one per core
+
+
+def _subparsers():
+    import argparse
+
+    from antires_sym.cli import build_parser
+
+    p = build_parser()
+    (sub,) = [a for a in p._actions if isinstance(a, argparse._SubParsersAction)]
+    return p, sub.choices
+
+
+def test_every_help_ends_with_examples_that_parse(capsys):
+    p, commands = _subparsers()
+    for name, sp in commands.items():
+        text = sp.format_help()
+        lines = text.rstrip().splitlines()
+        examples = [line.strip() for line in lines[lines.index("examples:") + 1:]]
+        assert 2 <= len(examples) <= 3 and all(e.startswith(f"antires {name}") for e in examples), name
+        for e in examples:
+            p.parse_args(e.split()[1:])  # each example is valid command-line grammar
+    assert "of the roots" not in commands["attach"].format_help().split("--dps")[1].split("\n  --")[0]
+
+
+def test_a_model_without_units_prints_no_unit_names(capsys, monkeypatch):
+    """An SI model never prints lb or slug; a "none" model prints no unit names; the helicopter prints lb, ft,
+    slug (issue 20)."""
+    import dataclasses
+
+    from antires_sym.cli import _common
+    from antires_sym.io import load_structure
+    from antires_sym.units import Units
+
+    cases = (["alpha", "--model", "examples/cantilever.toml", "--elements", "2", "3", "--dof", "7"],
+             ["beta", "--model", "examples/cantilever.toml", "--absorber", "3:2e4:10", "--dof", "7", "--omega", "30"],
+             ["attach", "--model", "examples/cantilever.toml", "--point-mass", "7:2"],
+             ["model", "--model", "examples/cantilever.toml"])
+    for argv in cases:
+        status, out, _ = run(capsys, *argv, "--dps", "8")
+        assert status in (0, 1) and not re.search(r"\b(lb|slug|ft|kg|N/m)\b", out), argv
+    real = _common.model_file
+    monkeypatch.setattr(_common, "model_file", lambda args, w=None: dataclasses.replace(real(args, w),
+                                                                                        units=Units("SI")))
+    status, out, _ = run(capsys, *cases[1], "--dps", "8")
+    assert "k = 38194.478 N/m, m = 19.097239 kg" in out and not re.search(r"\b(lb|slug|ft)\b", out)
+    status, out, _ = run(capsys, *cases[0], "--dps", "8", "--json")
+    d = json.loads(out)
+    assert d["units"]["system"] == "SI" and {v["unit"] for r in d["roots"] for v in r.get("designed", ())} == {"N m^2"}
+    status, out, _ = run(capsys, "beta", "--absorber", "33:3000:1", "--dof", "33", "--dps", "8")
+    assert "k = 3000 lb/ft, m = 1 slug" in out
+
+
+def test_a_constant_numerator_says_why_there_is_no_root(capsys):
+    status, out, _ = run(capsys, "beta", "--absorber", "33:3000:1", "--dof", "31", "--dps", "8")
+    assert status == 1
+    assert "none: g_31 is a nonzero constant, so no beta makes DOF 31 antiresonant" in out
+    assert "not realizable" not in out and "beta > 0" in out  # the poles: realizable / non-realizable
+
+
+def test_dof_echo_never_repeats_itself(capsys, tmp_path):
+    path = tmp_path / "two.toml"
+    path.write_text(SPRINGS)
+    status, out, _ = run(capsys, "alpha", "--model", str(path), "--elements", "2", "--dof", "1", "--omega", "25",
+                         "--dps", "8")
+    assert status == 0 and "DOF 1 (DOF 1)" not in out and re.search(r"; DOF 1\b", out)
+
+
+def test_attach_frequencies_have_headers(capsys):
+    status, out, _ = run(capsys, "attach", "--absorber", "33:3600:1", "--dofs", "31", "--frequencies", "--dps", "8")
+    assert status == 0
+    assert re.search(r"#\s+coupled \(rad/s\)\s+coupled \(Hz\)\s+host \(rad/s\)\s+host \(Hz\)", out)
+    assert max(len(line) for line in out.splitlines()) <= 100

@@ -532,7 +532,7 @@ def appendants_arg(s, args):
     """The appendants of --beam, --absorber, --spring and --point-mass, in that order.
 
     The values are the last ':'-separated fields, so a DOF may be a label
-    (``--point-mass 1001:3:2.5`` is 2.5 slug on DOF 1001:3).
+    (``--point-mass 1001:3:2.5`` is a mass 2.5 on DOF 1001:3).
     """
     apps = [beam_arg(s, args)] if getattr(args, "beam", None) else []
     lab = _dof_name(s)
