@@ -321,7 +321,9 @@ def test_attach_frequencies_json_strings_are_correctly_rounded(capsys):
     P = characteristic_polynomial(helicopter(), [absorber(33, "1e5", 10)])
     with mpmath.workdps(80):
         want = [mpmath.nstr(mpmath.sqrt(r.value), 12) for r in isolate(P, 70) if r.is_real and r.value >= 0]
-    assert got == want
+    from decimal import Decimal
+
+    assert [Decimal(v) for v in got] == [Decimal(v) for v in want]  # the same digits ("30" is 30.0)
 
 
 def test_damped_tie_is_said(capsys):
@@ -407,8 +409,9 @@ def test_verify_not_verified_gives_a_lower_bound(capsys):
     status, out, _ = run(capsys, "verify", "--poly=-4,0,1", "--root", "2.00001", "--dps", "3", "--json")
     d = json.loads(out)
     assert status == 1 and d["verified"] is False
-    lo, hi = (Fraction(x) for x in d["distance"])
-    assert lo <= Fraction(1, 10**5) <= hi and lo > Fraction(d["tol"])
+    lo, hi = (Fraction(x["text"]) for x in d["distance"])  # 3 digits, rounded outward
+    assert lo <= Fraction(1, 10**5) <= hi and lo > Fraction(d["tol"]["exact"])
+    assert all(Fraction(x["exact"]) >= lo for x in d["distance"][:1]) and Fraction(d["distance"][1]["exact"]) <= hi
 
 
 def test_docs_cite_what_the_repository_has():

@@ -331,7 +331,7 @@ def test_cli_choices_are_the_modules():
 def test_cli_search(capsys, tmp_path):
     out = str(tmp_path / "out")
     args = ["search", "--model", EXAMPLE, "--dof", "5-7", "--max-size", "2", "--appendants", "mass",
-            "--workers", "0", "--dps", "10", "--top", "3", "--margins", "float"]
+            "--property", "both", "--workers", "0", "--dps", "10", "--top", "3", "--margins", "float"]
     assert main(args + ["--json", "--out", out]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["candidates"] > 20 and d["workers"] == 0 and d["complete"] and len(d["results"]) == 3

@@ -162,8 +162,15 @@ def run(args):
     dofs = resolve_dofs(s, args.dof, "--dof")
     els = None
     if args.elements:
-        for e in args.elements:
-            s.element(e)
+        known = {e.number for e in s.elements}
+        missing = [e for e in args.elements if e not in known]
+        if missing:
+            from ..errors import UnknownElementError
+
+            shown = ", ".join(map(str, missing[:8])) + (", ..." if len(missing) > 8 else "")
+            span = f"{min(known)}..{max(known)}" if known else "none"
+            what = "is not an element" if len(missing) == 1 else "are not elements"
+            raise UnknownElementError(f"--elements: {shown} {what} of {s.name} (elements: {span})")
         els = args.elements
     kinds = tuple(k.strip() for k in args.appendants.split(",") if k.strip()) if args.appendants else ()
     k, m = split_fields(args.base_absorber, "--base-absorber", 2)
