@@ -397,8 +397,9 @@ def option_values(draw, option):
         return [draw(st.sampled_from(["2", "3", "1", "0", "1000001", "x"]))]
     if option == "--n-elements":
         return [draw(st.sampled_from(["1", "2", "4", "0", "100000", "-1"]))]
-    if option in ("--omega-range", "--rotor-speed-range", "--range"):
-        return [draw(numbers), draw(numbers)]
+    if option in ("--omega-range", "--rotor-speed-range", "--range"):  # LO:HI, or the old two values
+        lo, hi = draw(numbers), draw(numbers)
+        return draw(st.sampled_from([[f"{lo}:{hi}"], [lo, hi], [f"{lo}:"], [lo]]))
     if option == "--beam":
         return [draw(st.sampled_from(["29,30:37,38", "29,30:29,30", "1,2:3", "x", "29,30:37,38:1", "0,0:37,38",
                                       "23,24:43,44"]))]
