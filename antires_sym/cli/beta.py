@@ -51,7 +51,7 @@ def add_parser(subparsers):
                     "DOF k antiresonant, on the built-in 44-DOF helicopter model, a --model file or measured "
                     "FRFs (--frf).",
         epilog=examples("antires beta --beam 29,30:37,38 --EI 3e7 --mass 1 --dof 33",
-                        "antires beta --absorber 33:3600:1 --dof 31 --dps 12",
+                        "antires beta --absorber 37:4000:1 --dof 33 --dps 12",
                         "antires beta --model examples/cantilever.toml --absorber 3:2e4:10 --dof 7 --omega 30"))
     appendant_options(pb)
     add_dof(pb, help="DOF to make antiresonant: a host DOF (1-based, as in the paper, or a label such as "

@@ -35,7 +35,7 @@ def add_parser(subparsers):
                     "bad input.",
         epilog=examples("antires verify --poly=-2,0,1 --root 1.41421356",
                         "antires verify --elements 12,19 --dof 31 --root -0.760252574311",
-                        "antires verify --absorber 33:3600:1 --dof 31 --root 1.5 --tol 1e-3 --json"))
+                        "antires verify --absorber 37:4000:1 --dof 33 --root 0.4022160605 --json"))
     pv.add_argument("--poly", default=None, metavar="C0,C1,...",
                     help="ascending exact coefficients, comma separated (decimal or p/q text, read exactly); "
                          "write --poly=-2,0,1 when the first one is negative")
