@@ -383,6 +383,20 @@ def sensitivities(s, mod, w, dof, a, Omega, dps):
     return {id(rs.root): rs for rs in sens}
 
 
+def wrap_items(lead, items, indent=None, width=100, sep=", "):
+    """``lead`` and ``items`` joined by ``sep``, broken between whole items to fit ``width`` columns."""
+    indent = " " * len(lead) if indent is None else indent
+    lines, line = [], lead
+    for k, item in enumerate(items):
+        gap = "" if k == 0 else sep
+        if k and len(line) + len(gap) + len(item) > width:
+            lines.append(line + sep.rstrip())
+            line, gap = indent, ""
+        line += gap + item
+    lines.append(line)
+    return "\n".join(lines)
+
+
 def sensitivity_line(rs, param):
     """One human line: the derivatives and how fragile the design is."""
     if rs.infinite:
@@ -390,12 +404,13 @@ def sensitivity_line(rs, param):
     def short(name):  # "EI1 of element 12" -> "EI1(e12)", "w" -> "w"
         return name.replace(" of element ", "(e").replace(" of ", "(") + (")" if " of " in name else "")
 
-    shown = ", ".join(f"d{param}/d{short(d.name)} = {mpmath.nstr(d.value, 6)}" for d in rs.derivatives)
+    shown = wrap_items("        sensitivity: ", [f"d{param}/d{short(d.name)} = {mpmath.nstr(d.value, 6)}"
+                                                 for d in rs.derivatives]).lstrip()
     worst = max(rs.derivatives, key=lambda d: abs(d.logarithmic))
     what = "1 + alpha" if param == "alpha" else "beta"
     frag = float(abs(worst.logarithmic))
     note = "  FRAGILE" if frag > 10 else ""
-    return (f"        sensitivity: {shown}\n        a 1 % change of {worst.name} changes {what} by "
+    return (f"        {shown}\n        a 1 % change of {worst.name} changes {what} by "
             f"{frag:.3g} %{note}")
 
 

@@ -24,6 +24,7 @@ from ._common import (
     setup_host,
     shown_dofs,
     with_unit,
+    wrap_items,
     write_plot,
 )
 from ._grammar import add_dofs, examples, resolve_dofs
@@ -108,9 +109,9 @@ def run(args):
     if measured(host):
         print(f"  {host.summary()}")
     for a in r.appendants:
-        props = ", ".join(f"{k} = {with_unit(s, k, v)}" for k, v in a.properties)
-        print(f"  {a.name}: boundary DOF {', '.join(name(d) for d in a.host_dofs)}; {len(a.interior)} interior DOF; "
-              f"{props}")
+        props = [f"{k} = {with_unit(s, k, v)}" for k, v in a.properties]
+        print(wrap_items(f"  {a.name}: ", [f"boundary DOF {', '.join(name(d) for d in a.host_dofs)}",
+                                            f"{len(a.interior)} interior DOF", *props], indent="    "))
     what = "read from the measured entries" if measured(host) else "the host was solved once"
     print(f"  boundary B = {', '.join(name(d) for d in r.boundary)}; {what} (R f and {len(r.boundary)} "
           "receptance columns)")

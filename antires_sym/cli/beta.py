@@ -31,6 +31,7 @@ from ._common import (
     setup_host,
     shown_dofs,
     with_unit,
+    wrap_items,
     write_plot,
 )
 from ._common import num as jnum  # the damped branch has its own text helper num
@@ -196,7 +197,9 @@ def run(args):
             print(f"  {host.summary()}")
         vals = ", ".join(f"{k} = {with_unit(s, k, v)}" for k, v in b.properties if k in SCALED or k == "L")
         extra = f", {args.n_elements} elements, {args.mass_model} mass" if kind(b) == "beam" else ""
-        print(f"  {Design(b).describe()}: {vals}{extra}; {dof_text(full, dof, args.dof)}")
+        items = vals.split(", ") + (extra.lstrip(", ").split(", ") if extra else [])
+        items[-1] += f"; {dof_text(full, dof, args.dof)}"
+        print(wrap_items(f"  {Design(b).describe()}: ", items, indent="    "))
         print(f"  rank(H_BB) = {full.rank}  (degree of Delta = {full.degree}; |B| = {full.formal_degree})")
         if dr.identically_zero:
             print(f"  x_{args.dof} is identically zero: DOF {args.dof} is antiresonant for every beta")

@@ -85,14 +85,15 @@ def run(args):
         used = [c for c in COLUMNS if any(c in r["properties"] for r in rows)]
         units = "; ".join(f"{c} in {designed_unit(s, c)}" for c in used if designed_unit(s, c))
         print(f"  elements (exact values{'; ' + units if units else ''}):")
-        head = f"    {'number':>6}  {'kind':<8} {'DOF':<18}" + "".join(f" {c:>12}" for c in used)
+        dw = max([4] + [len(",".join(str(d) for d in r["dofs"])) for r in rows]) + 1
+        head = f"    {'number':>6}  {'kind':<8} {'DOF':<{dw}}" + "".join(f" {c:>12}" for c in used)
         print(head + ("  matrix" if any("matrix" in r for r in rows) else ""))
         for r in rows:
             dofs = ",".join(str(d) for d in r["dofs"])
             cells = "".join(f" {_cell(r['properties'][c]['exact'] if c in r['properties'] else None):>12}"
                             for c in used)
             matrix = f"  {r['matrix']}" if "matrix" in r else ""
-            print(f"    {r['number']:>6}  {r['kind']:<8} {dofs:<18}{cells}{matrix}")
+            print(f"    {r['number']:>6}  {r['kind']:<8} {dofs:<{dw}}{cells}{matrix}")
     print("  DOF:")
     for k, lab in enumerate(s.labels, start=1):
         print(f"    {k:>4}  {lab}")

@@ -1,5 +1,6 @@
 """``antires verify``."""
 
+import textwrap
 
 import mpmath
 
@@ -239,14 +240,16 @@ def run(args):
              units=units_of(s) if not args.poly else None)
     else:
         verdict = "verified" if ok else "NOT verified"
-        print(f"{verdict}: {'a' if ok else 'no'} root of {what} lies within {dec(tol, 6)} of {args.root}")
+        print(textwrap.fill(f"{verdict}: {'a' if ok else 'no'} root of {what} lies within {dec(tol, 6)} of {args.root}",
+                            100, subsequent_indent="  ", break_on_hyphens=False))
         for r in shown:
             label = "root" if ok else "nearest root"
             cls = classes.get((str(r.factor), r.text))
             lo, hi = bounds[id(r)]
             evidence = f"<= {_bound_text(hi, True)}" if ok else f">= {_bound_text(lo, False)}"
             print(f"  {label} {r.text}{f' (x{r.multiplicity})' if r.multiplicity > 1 else ''}"
-                  f"{' ' + cls if cls else ''}, |root - claimed| {evidence}; Arb enclosure {ball(r)}")
+                  f"{' ' + cls if cls else ''}, |root - claimed| {evidence}")
+            print(f"    Arb enclosure {ball(r)}")
             if r.interval is not None and r.exact is None:
                 print(f"    exact isolating interval [{r.interval[0]}, {r.interval[1]}]")
     return 0 if ok else 1
