@@ -23,6 +23,7 @@ from ._common import (
     positive_arg,
     setup_host,
     with_unit,
+    wrap_items,
     write_plot,
 )
 from ._grammar import PROPERTY, RENAMED, add_beam, add_property, examples, int_list
@@ -272,17 +273,21 @@ def _print(r, dps, model=None):
         print(head)
         for i, s in enumerate(r.solutions, start=1):
             mark = " *" if s is r.least_cost else ""
-            print(f"  {i:<3}" + "".join(f"{v:<{w}}" for v in s.values) + f"{s.cls:<16}"
-                  f"{mpmath.nstr(s.radius, 2):<10}{_margin_text(s)}{mark}")
+            row = f"  {i:<3}" + "".join(f"{v:<{w}}" for v in s.values) + f"{s.cls:<16}{mpmath.nstr(s.radius, 2):<10}"
+            if len(row + _margin_text(s) + mark) <= 100:
+                print(f"{row}{_margin_text(s)}{mark}")
+            else:  # the margin on its own line: rows stay within 100 columns
+                print(f"{row.rstrip()}{mark}")
+                print(f"       margin {_margin_text(s)}")
             if s.reason and s.cls != "realizable":
                 print(f"       {s.reason}")
             if s.cost is not None and s.realizable:
                 print(f"       cost {s.cost.str(10, radius=False)}")
             for g, rows in zip(r.groups, s.designed):
-                shown = ", ".join(f"{what} {n} {with_unit(model, n, base)} -> {with_unit(model, n, mpmath.nstr(v, 10))}"
-                                  for what, n, base, v in rows)
+                shown = [f"{what} {n} {with_unit(model, n, base)} -> {with_unit(model, n, mpmath.nstr(v, 10))}"
+                         for what, n, base, v in rows]
                 if shown:
-                    print(f"       {g.name}: {shown}")
+                    print(wrap_items(f"       {g.name}: ", shown, indent="         "))
     if r.system == "under":
         print("  least cost: " + (f"#{r.solutions.index(r.least_cost) + 1}" if r.least_cost is not None
                                   else "none (no realizable critical point outside the band)"))
