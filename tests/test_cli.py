@@ -304,7 +304,7 @@ def test_every_help_ends_with_examples_that_parse(capsys):
 
 def test_a_model_without_units_prints_no_unit_names(capsys, monkeypatch):
     """An SI model never prints lb or slug; a "none" model prints no unit names; the helicopter prints lb, ft,
-    slug (issue 20)."""
+    slug."""
     import dataclasses
 
     from antires_sym.cli import _common
@@ -327,7 +327,7 @@ def test_a_model_without_units_prints_no_unit_names(capsys, monkeypatch):
     d = json.loads(out)
     assert d["units"]["system"] == "SI" and {v["unit"] for r in d["roots"] for v in r.get("designed", ())} == {"N m^2"}
     status, out, _ = run(capsys, "beta", "--absorber", "33:3000:1", "--dof", "33", "--dps", "8")
-    assert "k = 3000 lb/ft, m = 1 slug" in out
+    assert "k = 3000 lb/ft," in out and "m = 1 slug" in out
 
 
 def test_a_constant_numerator_says_why_there_is_no_root(capsys):
