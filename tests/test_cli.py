@@ -308,7 +308,6 @@ def test_a_model_without_units_prints_no_unit_names(capsys, monkeypatch):
     import dataclasses
 
     from antires_sym.cli import _common
-    from antires_sym.io import load_structure
     from antires_sym.units import Units
 
     cases = (["alpha", "--model", "examples/cantilever.toml", "--elements", "2", "3", "--dof", "7"],

@@ -62,8 +62,8 @@ def test_keyboard_interrupt_exit_130(capsys, monkeypatch):
     status, out, err = run(capsys, "alpha", "--elements", "12", "--dof", "31")
     assert status == 130 and err.strip() == "antires: interrupted"
     status, out, err = run(capsys, "alpha", "--elements", "12", "--dof", "31", "--json")
-    assert status == 130 and json.loads(out) == {"schema": "antires/1",
-                                                 "error": {"type": "Interrupted", "message": "interrupted", "exit": 130}}
+    assert status == 130 and json.loads(out) == {
+        "schema": "antires/1", "error": {"type": "Interrupted", "message": "interrupted", "exit": 130}}
 
 
 @pytest.mark.parametrize("argv, kind, status", [

@@ -47,8 +47,8 @@ def validator(command):
     jsonschema = require("jsonschema", "test")
     from referencing import Registry, Resource
 
-    registry = Registry().with_resources(
-        [(BASE + name, Resource.from_contents(_load(name))) for name in ["defs.json"] + [f"{c}.json" for c in COMMANDS]])
+    names = ["defs.json"] + [f"{c}.json" for c in COMMANDS]
+    registry = Registry().with_resources([(BASE + name, Resource.from_contents(_load(name))) for name in names])
     doc = schema(command)
     cls = jsonschema.validators.validator_for(doc)
     cls.check_schema(doc)
