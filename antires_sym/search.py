@@ -386,7 +386,7 @@ def candidates(structure, *, max_size=1, elements=None, properties=PROPERTIES, p
             if count > MAX_CANDIDATES:  # counted before any is made: subsets grow as C(units, size)
                 raise WorkLimitError(f"subsets of up to {max_size} of {len(units)} units make {count} Method 1 "
                                      f"candidates, above {MAX_CANDIDATES}; lower --max-size or narrow the "
-                                     "element set (--elements-from)")
+                                     "element set (--elements)")
             for size in range(1, min(max_size, len(units)) + 1):
                 for combo in itertools.combinations(units, size):
                     out.append((size, combo, prop))

@@ -34,7 +34,7 @@ APPENDANTS, RANKS, MARGINS, BATCH_SIZE = ("beam", "mass", "spring", "absorber"),
 
 
 MAX_BEAM_ELEMENTS = 100
-"""The most elements per beam candidate (--beam-elements): every beam candidate is built and condensed
+"""The most elements per beam candidate (--n-elements): every beam candidate is built and condensed
 at this size (the helicopter's beam candidates take ~40 s at 20 elements, ~170 s at 60, serially), so
 the bound keeps a hostile value from running for hours; a longer beam is a job for ``antires beta``."""
 
