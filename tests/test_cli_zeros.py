@@ -217,3 +217,10 @@ def test_model_user_file_and_matrix_elements(capsys, tmp_path):
 def test_model_bad_input(capsys):
     assert run(capsys, "model", "--dps", "0")[0] == 2
     assert run(capsys, "model", "--model", "nope.toml")[0] == 2
+
+
+def test_empty_sections_say_why(capsys):
+    status, out, _ = run(capsys, "zeros", "--dof", "31", "--range", "1000:1001", "--dps", "8")
+    assert status == 0
+    assert "(none: no real frequency in this range makes x_31 zero)" in out
+    assert "(none: x_31 has no resonance in this range)" in out and "    (none)\n" not in out

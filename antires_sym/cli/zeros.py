@@ -186,19 +186,20 @@ def run(args):
     print(head)
     for line in _frequency_lines(sp.antiresonances, args.dps, width, not args.range):
         print(line)
+    where = " in this range" if args.range else ""
     if not sp.antiresonances:
-        print("    (none)")
+        print(f"    (none: no real frequency{where} makes x_{k} zero)")
     print(f"  cancelled pairs{band}: no peak, no zero")
     print(f"  (modes the load does not excite or DOF {k} does not see):")
     for line in _frequency_lines(sp.cancelled, args.dps, width, not args.range):
         print(line)
     if not sp.cancelled:
-        print("    (none)")
+        print(f"    (none: the numerator and the denominator have no common factor{where})")
     print(f"  natural frequencies x_{k} shows (poles: its resonances){band}:")
     for line in _frequency_lines(sp.poles, args.dps, width, not args.range):
         print(line)
     if not sp.poles:
-        print("    (none)")
+        print(f"    (none: x_{k} has no resonance{where})")
     if sp.other_zeros:
         print("  zeros at no real frequency (" + ("complex w" if x.damped else "lambda < 0 or complex") + "):")
         for line in _frequency_lines(sp.other_zeros, args.dps, width, not args.range):
