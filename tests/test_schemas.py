@@ -21,6 +21,7 @@ RUNS = [
     ("attach", ["--absorber", "33:3600:1", "--dofs", "31,33", "--frequencies", "--dps", "8"], 0),
     ("solve", ["--elements", "12", "--elements", "19", "--dof", "31", "--dof", "27", "--dps", "8"], 0),
     ("solve", ["--elements", "15", "--dof", "25", "--locus", "30:50", "--dps", "8"], 0),
+    ("solve", ["--elements", "12,19", "--point-mass", "27:1", "--dof", "31", "--cost", "1,4", "--dps", "8"], 0),
     ("verify", ["--poly=-2,0,1", "--root", "1.41421356"], 0),
     ("verify", ["--elements", "12", "19", "--dof", "31", "--root", "-0.7", "--dps", "8"], 1),
     ("sweep", ["--elements", "12,19", "--dof", "31", "--omega-range", "59:61", "--points", "2"], 0),
@@ -45,11 +46,29 @@ def test_every_command_has_a_valid_schema():
         validator(command)  # its references resolve
 
 
+def numeric_strings(obj, key=None, path=""):
+    """Paths of strings that are numbers (outside the text fields and a number's own "text"/"exact")."""
+    import re
+
+    from antires_sym.cli._common import TEXT_KEYS
+
+    if isinstance(obj, dict):
+        skip = (TEXT_KEYS - {"dofs", "load", "cost"}) | {"text", "exact", "enclosure", "schema"}
+        return [p for k, v in obj.items() if k not in skip
+                for p in numeric_strings(v, k, f"{path}.{k}")]
+    if isinstance(obj, list):
+        return [p for i, v in enumerate(obj) for p in numeric_strings(v, key, f"{path}[{i}]")]
+    if isinstance(obj, str) and re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?(/\d+)?", obj.strip()):
+        return [path]
+    return []
+
+
 @pytest.mark.parametrize("command, argv, status", RUNS, ids=[f"{c}-{i}" for i, (c, _, _) in enumerate(RUNS)])
 def test_output_validates(capsys, command, argv, status):
     got, d = run_json(capsys, command, argv)
     assert got == status
     validate(command, d)
+    assert numeric_strings(d) == []  # every number is a JSON number (value, text, exact)
     assert d["schema"] == "antires/1" and d["units"]["system"] in ("US", "none")
     # a failure after the result adds its error object; verify's "not verified" (exit 1) is a result, not an error
     assert ("error" in d) == (status != 0 and command != "verify")

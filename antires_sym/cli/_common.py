@@ -291,7 +291,7 @@ def num(v, dps=15):
 TEXT_KEYS = frozenset({"name", "label", "labels", "what", "scales", "description", "note", "notes", "reason", "box",
                        "enclosure", "kind", "class", "property", "model", "parameter", "engine", "system", "status",
                        "executor", "out", "variable", "schema", "figure", "quantity", "printed", "computed",
-                       "difference", "conversion", "exactness", "file", "cost", "mass_model", "dofs", "load"})
+                       "difference", "conversion", "exactness", "file", "mass_model", "dofs", "load"})
 #: Keys whose decimal text is an exact input (a target frequency, a base value): they carry ``exact`` too.
 EXACT_KEYS = frozenset({"w", "Omega", "base", "w_range"})
 _DECIMAL = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
