@@ -6,32 +6,18 @@ import sys
 
 import mpmath
 
-from .. import appendant, fe, work
-from ..errors import InputError, UsageError
+from .. import appendant, work
+from ..errors import InputError
 from ..models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from ..rational import as_rational
 from ..roots import to_flint
+from ._grammar import DPS, SCHEMA, Parser, add_beam, add_dps, add_json  # noqa: F401  (Parser: the commands' parser)
 
 #: The most elements of a --beam appendant.  Its interior is solved exactly by the banded solver,
 #: estimated first (500 elements: about 10 s, printed with its progress) and refused above
 #: --max-seconds / --max-megabytes; this bound only keeps the matrices built before that estimate
 #: small.
 MAX_BEAM_ELEMENTS = 2000
-
-
-class Parser(argparse.ArgumentParser):
-    """argparse with usage errors as :class:`UsageError` (``main`` reports them, exit status 2), and
-    negative numbers in any notation (``--EI -3e7``, ``--poly -2,0,1``) taken as values, not options."""
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        # argparse's own pattern (-1, -1.5) misses -3e7 and -2,0,1; no option of antires starts with a digit
-        self._negative_number_matcher = re.compile(r"^-\.?[0-9]")
-
-    def error(self, message):
-        exc = UsageError(message)
-        exc.parser = self
-        raise exc
 
 
 def dps_arg(text):
@@ -101,15 +87,15 @@ def positive_arg(what, *, integer=False, minimum=None, maximum=None, infinite=Fa
     return convert
 
 
-def common_options(p):
+def common_options(p, dps_what="of the roots and designed values"):
     p.add_argument("--omega", default=str(PAPER_W), type=omega_arg,
                    help=f"excitation frequency w, rad/s (default {PAPER_W}); decimal text is read exactly "
                         f"(1e-30 to 1e30, at most {MAX_OMEGA_DIGITS} digits above and below its fraction p/q)")
     p.add_argument("--rotor-speed", default=None,
                    help=f"rotor speed Omega of the built-in helicopter, rad/s (default {PAPER_OMEGA}); "
                         "refused with --model")
-    p.add_argument("--dps", type=dps_arg, default=30, help="significant digits of the roots (default 30)")
-    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    add_dps(p, what=dps_what)
+    add_json(p)
     model_options(p)
 
 
@@ -246,9 +232,18 @@ def coeffs(poly):
     return [str(c) if c.q != 1 else f"{c.p}/1" for c in to_flint(poly).coeffs()] or ["0/1"]
 
 
-def print_roots(a, param, bound, which, dps, sens, design_lines):
+def print_roots(a, param, bound, which, dps, sens, design_lines, dof=None):
     """The text table of `alpha`/`beta`: each root with class and radius, its design, its
-    sensitivity, then the poles."""
+    sensitivity, then the poles (classes named as in Python: :data:`antires_sym.response.CLASSES`;
+    a pole is realizable or non-realizable, ``bound`` says which values are)."""
+    if not a.roots:
+        k = "k" if dof is None else dof
+        if a.response.numerator.degree() <= 0:
+            print(f"    none: g_{k} is a nonzero constant, so no {param} makes DOF {k} antiresonant "
+                  f"(the {'appendant' if param == 'beta' else 'modification'} changes only the denominator of "
+                  f"x_{k})")
+        else:
+            print(f"    none: g_{k} has no root")
     for cr in a.roots:
         m = f" (multiplicity {cr.root.multiplicity})" if cr.root.multiplicity > 1 else ""
         print(f"    {param} = {cr.text:<{dps + 8}} {cr.cls}{m}  (+/- {mpmath.nstr(cr.root.radius, 2)})")
@@ -256,9 +251,11 @@ def print_roots(a, param, bound, which, dps, sens, design_lines):
             print(line)
         if id(cr) in sens and cr.cls == "antiresonance":
             print(sensitivity_line(sens[id(cr)], param))
-    print(f"  poles (roots of Delta; the {which} structure resonates at w):")
+    print(f"  poles (roots of Delta; the {which} structure resonates at w; realizable: {bound}):"
+          if a.poles else f"  poles: none (Delta is a nonzero constant: the {which} structure does not resonate "
+                          f"at w for any {param})")
     for p in a.poles:
-        print(f"    {param} = {p.text:<{dps + 8}} {bound if p.realizable else 'not realizable'}")
+        print(f"    {param} = {p.text:<{dps + 8}} {'realizable' if p.realizable else 'non-realizable'}")
 
 
 def polynomial_json(a, dps):
@@ -266,19 +263,130 @@ def polynomial_json(a, dps):
     full, dr = a.full, a.response
     return {"rank": full.rank, "formal_degree": full.formal_degree, "degree": full.degree,
             "identically_zero": dr.identically_zero,
-            "numerator": coeffs(dr.numerator), "denominator": coeffs(dr.denominator),
-            "cancelled_factor": coeffs(dr.cancelled),
+            "numerator": coeffs_json(dr.numerator, dps), "denominator": coeffs_json(dr.denominator, dps),
+            "cancelled_factor": coeffs_json(dr.cancelled, dps),
             "poles": [root_json(p, dps) for p in a.poles]}
+
+
+#: The quantity (antires_sym.units) of each defining value a design scales or reports.
+QUANTITY_OF = {"EI": "EI", "EI1": "EI", "EI2": "EI", "m0": "mass_per_length", "k": "stiffness", "m": "mass",
+               "c": "damping", "L": "length"}
+
+
+def units_of(s):
+    """The :class:`~antires_sym.units.Units` of a structure (``"none"`` when it declares none)."""
+    from ..units import Units
+
+    return Units.of(getattr(s, "units", None))
+
+
+def designed_unit(s, name):
+    """The unit of the defining value ``name`` (EI1, m0, k, m, ...) in the model's units; "" when none."""
+    q = QUANTITY_OF.get(name)
+    return units_of(s).name(q) if q else ""
+
+
+def dof_text(s, k, given=None):
+    """``DOF 31 (fuselage node 5 w)``: a DOF as given (its number, or the label the user typed) and its
+    label when that says more; never ``DOF 1 (DOF 1)``."""
+    labels = getattr(s, "labels", None) or ()
+    lab = labels[k - 1] if 0 < k <= len(labels) else ""
+    shown = str(given).strip() if given is not None else str(k)
+    if not lab or lab in (shown, str(k), f"DOF {k}", f"DOF {shown}"):
+        return f"DOF {shown}"
+    return f"DOF {shown} ({lab})"
+
+
+def with_unit(s, name, text):
+    """``text`` followed by the unit of ``name`` in the model's units (nothing for a "none" model)."""
+    u = designed_unit(s, name)
+    return f"{text} {u}" if u else text
+
+
+def emit(out, s=None, units=None):
+    """Print a command's JSON object: ``"schema"`` and the model's ``"units"`` first, then ``out``."""
+    import json
+
+    u = units if units is not None else units_of(s)
+    print(json.dumps({"schema": SCHEMA, "units": u.to_dict(), **out}, indent=2))
+
+
+def num(v, dps=15):
+    """A value in JSON (:func:`antires_sym._numbers.value`): a number with its text, exact where it is;
+    None stays None."""
+    from .._numbers import value
+
+    return None if v is None else value(v, dps=dps)
+
+
+#: Keys of the library's ``to_dict()`` objects whose string values are text, never numbers.
+TEXT_KEYS = frozenset({"name", "label", "labels", "what", "scales", "description", "note", "notes", "reason", "box",
+                       "enclosure", "kind", "class", "property", "model", "parameter", "engine", "system", "status",
+                       "executor", "out", "variable", "schema", "figure", "quantity", "printed", "computed",
+                       "difference", "conversion", "exactness", "file", "mass_model", "dofs", "load"})
+#: Keys whose decimal text is an exact input (a target frequency, a base value): they carry ``exact`` too.
+EXACT_KEYS = frozenset({"w", "Omega", "base", "w_range"})
+_DECIMAL = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+_COMPLEX = re.compile(r"^([+-]?[\d.]+(?:[eE][+-]?\d+)?)\s*([+-])\s*([\d.]+(?:[eE][+-]?\d+)?)j$")
+
+
+def numbers_in(obj, key=None):
+    """A library ``to_dict()`` (decimal text) for ``--json``: every numeric text a JSON number with that text
+    (the library's correctly rounded digits), ``exact`` for the exact inputs (:data:`EXACT_KEYS`); the
+    text fields (:data:`TEXT_KEYS`) are left as they are."""
+    from fractions import Fraction
+
+    if isinstance(obj, dict):
+        return {k: v if k in TEXT_KEYS else numbers_in(v, k) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [numbers_in(v, key) for v in obj]
+    if not isinstance(obj, str):
+        return obj
+    text = obj.strip()
+    if _DECIMAL.match(text):
+        try:
+            v = float(text)
+        except OverflowError:
+            v = None
+        out = {"value": v if v is None or abs(v) != float("inf") else None, "text": text}
+        if key in EXACT_KEYS:
+            q = Fraction(text)
+            out["exact"] = str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
+        return out
+    m = _COMPLEX.match(text)
+    if m:
+        im = float(m.group(3)) * (-1 if m.group(2) == "-" else 1)
+        return {"re": float(m.group(1)), "im": im, "text": text}
+    return obj
+
+
+def coeffs_json(poly, dps=15):
+    """Exact ascending coefficients, each a JSON number with its text and its exact ``p/q``."""
+    from .._numbers import number
+
+    return [number(c, dps=dps) for c in to_flint(poly).coeffs()] or [number(0, dps=dps)]
+
+
+def root_value(r, dps):
+    """A certified root in JSON: a number (exact ``p/q`` for a rational root) with the certified text."""
+    from .._numbers import complex_number, number
+
+    if r.is_real:
+        out = number(r.exact if r.exact is not None else r.value, dps=dps)
+        out["text"] = r.text
+        return out
+    out = complex_number(r.value, dps=dps)
+    out["text"] = r.text
+    return out
 
 
 def root_json(cr, dps):
     r = cr.root
-    value = r.text.replace(" ", "") if not r.is_real else r.text
-    out = {"value": value, "class": cr.cls, "realizable": cr.realizable, "real": r.is_real,
-           "multiplicity": r.multiplicity, "radius": mpmath.nstr(r.radius, 3),
+    out = {"value": root_value(r, dps), "class": cr.cls, "realizable": cr.realizable, "real": r.is_real,
+           "multiplicity": r.multiplicity, "radius": num(r.radius, 3),
            "enclosure": ball(r)}
     if r.interval is not None:  # exact rational isolating interval of a real root
-        out["interval"] = [str(r.interval[0]), str(r.interval[1])]
+        out["interval"] = [num(r.interval[0], dps), num(r.interval[1], dps)]
     return out
 
 
@@ -307,6 +415,20 @@ def sensitivities(s, mod, w, dof, a, Omega, dps):
     return {id(rs.root): rs for rs in sens}
 
 
+def wrap_items(lead, items, indent=None, width=100, sep=", "):
+    """``lead`` and ``items`` joined by ``sep``, broken between whole items to fit ``width`` columns."""
+    indent = " " * len(lead) if indent is None else indent
+    lines, line = [], lead
+    for k, item in enumerate(items):
+        gap = "" if k == 0 else sep
+        if k and len(line) + len(gap) + len(item) > width:
+            lines.append(line + sep.rstrip())
+            line, gap = indent, ""
+        line += gap + item
+    lines.append(line)
+    return "\n".join(lines)
+
+
 def sensitivity_line(rs, param):
     """One human line: the derivatives and how fragile the design is."""
     if rs.infinite:
@@ -314,12 +436,13 @@ def sensitivity_line(rs, param):
     def short(name):  # "EI1 of element 12" -> "EI1(e12)", "w" -> "w"
         return name.replace(" of element ", "(e").replace(" of ", "(") + (")" if " of " in name else "")
 
-    shown = ", ".join(f"d{param}/d{short(d.name)} = {mpmath.nstr(d.value, 6)}" for d in rs.derivatives)
+    shown = wrap_items("        sensitivity: ", [f"d{param}/d{short(d.name)} = {mpmath.nstr(d.value, 6)}"
+                                                 for d in rs.derivatives]).lstrip()
     worst = max(rs.derivatives, key=lambda d: abs(d.logarithmic))
     what = "1 + alpha" if param == "alpha" else "beta"
     frag = float(abs(worst.logarithmic))
     note = "  FRAGILE" if frag > 10 else ""
-    return (f"        sensitivity: {shown}\n        a 1 % change of {worst.name} changes {what} by "
+    return (f"        {shown}\n        a 1 % change of {worst.name} changes {what} by "
             f"{frag:.3g} %{note}")
 
 
@@ -396,19 +519,8 @@ def load_arg(args):
     return out
 
 
-def beam_options(p, required):
-    p.add_argument("--beam", required=required, metavar="W1,T1:W2,T2",
-                   help="host (w, theta) DOF of the beam's two end nodes, e.g. 29,30:37,38 (paper Fig. 4); "
-                        "DOF labels are written node:dir, e.g. 1001:3,1001:5:1002:3,1002:5")
-    p.add_argument("--length", default=None, metavar="L",
-                   help="the beam's length (ft), for a host without an element table (a matrix model, measured "
-                        "FRFs); default the host's distance between the two nodes")
-    p.add_argument("--n-elements", type=positive_arg("--n-elements", integer=True, maximum=MAX_BEAM_ELEMENTS),
-                   default=4, help=f"beam elements (default 4, at most {MAX_BEAM_ELEMENTS})")
-    p.add_argument("--EI", default=None, help="beam bending stiffness EI, lb ft^2 (decimal text, read exactly)")
-    p.add_argument("--mass", default=None, help="beam mass per length m0, slug/ft (decimal text, read exactly)")
-    p.add_argument("--mass-model", choices=fe.MASS_MODELS, default="consistent",
-                   help="beam mass matrix (default consistent, as the paper's Table 1)")
+def beam_options(p, required, max_elements=MAX_BEAM_ELEMENTS):
+    add_beam(p, required=required, max_elements=max_elements)
 
 
 def split_fields(text, what, n):
@@ -468,7 +580,7 @@ def appendants_arg(s, args):
     """The appendants of --beam, --absorber, --spring and --point-mass, in that order.
 
     The values are the last ':'-separated fields, so a DOF may be a label
-    (``--point-mass 1001:3:2.5`` is 2.5 slug on DOF 1001:3).
+    (``--point-mass 1001:3:2.5`` is a mass 2.5 on DOF 1001:3).
     """
     apps = [beam_arg(s, args)] if getattr(args, "beam", None) else []
     lab = _dof_name(s)
@@ -649,7 +761,7 @@ def frf_json(host):
     """The --frf block of the JSON output: the data and how exact the design is."""
     out = {"file": host.data.name, "conversion": host.data.conversion, "exactness": host.summary(),
            "reciprocity": host.reciprocity, "dofs": list(host.data.dofs),
-           "load": {k: str(v) for k, v in host.load.items()}}
+           "load": {k: num(v) for k, v in host.load.items()}}
     if hasattr(host, "modal_json"):  # --modes: the host's DOF (not every DOF of the model) and the truncation
         out.update(dofs=list(host.structure.labels), modes=host.modal_json())
     return out
@@ -664,7 +776,7 @@ def dof_json(s, host, dof):
 
 
 def json_rotor_speed(Omega):
-    return None if Omega is None else str(Omega)
+    return num(Omega)
 
 
 def dec(q, digits=15):

@@ -1,6 +1,5 @@
 """``antires attach``."""
 
-import json
 
 import mpmath
 
@@ -12,19 +11,24 @@ from ._common import (
     appendant_options,
     appendants_arg,
     common_options,
-    dec,
-    dof_arg,
     dof_json,
+    emit,
     engine_option,
     frf_json,
     frf_options,
     json_rotor_speed,
     measured,
+    num,
+    numbers_in,
     plot_option,
     setup_host,
     shown_dofs,
+    with_unit,
+    wrap_items,
     write_plot,
 )
+from ._grammar import add_dofs, examples, resolve_dofs
+from .beta import properties_json
 
 
 def add_parser(subparsers):
@@ -33,15 +37,17 @@ def add_parser(subparsers):
         description="Method 2 (paper Eqs. 19-35): couple appendants (a beam, absorbers, springs, "
                     "point masses) to the built-in 44-DOF helicopter model, a --model file or measured "
                     "FRFs (--frf); print the original and modified response and 100 (1 - |x_mod|/|x_orig|) "
-                    "per DOF (paper Fig. 5).")
+                    "per DOF (paper Fig. 5).",
+        epilog=examples("antires attach --beam 29,30:37,38 --EI 3e7 --mass 1 --dofs 23-44",
+                        "antires attach --absorber 33:3600:1 --dofs 31,33 --frequencies",
+                        "antires attach --model examples/cantilever.toml --point-mass 7:2 --json"))
     appendant_options(pt)
-    pt.add_argument("--dofs", nargs="+", default=None, metavar="D",
-                    help="DOF reported, numbers or labels (default the fuselage DOF 23-44; every DOF of a "
-                         "--model or --frf host)")
+    add_dofs(pt, help="DOF reported: numbers or labels, 31,33 or 31 33, ranges 23-44 (default the fuselage "
+                      "DOF 23-44; every DOF of a --model or --frf host)")
     pt.add_argument("--frequencies", action="store_true",
                     help="also print the natural frequencies of the coupled structure and of the host (a model)")
     plot_option(pt, "original and modified response per DOF, and the percent reduction (paper Fig. 5)")
-    common_options(pt)
+    common_options(pt, dps_what="of the responses and natural frequencies")
     frf_options(pt)
     engine_option(pt, SOLVERS)
     pt.set_defaults(run=run)
@@ -57,7 +63,7 @@ def run(args):
     if not apps:
         raise InputError("nothing to attach: give --beam, --absorber, --spring or --point-mass")
     # every DOF of a --model or --frf host by default
-    dofs = tuple(dof_arg(s, d, "--dofs") for d in args.dofs) if args.dofs else shown_dofs(args, s)
+    dofs = resolve_dofs(s, args.dofs, "--dofs") if args.dofs else shown_dofs(args, s)
     r = appendant.couple(host, apps)
     rep = reduction(r.x0, r.x, dofs, s.labels, dps=args.dps)
     write_plot(args, lambda plots: plots.coupled_figure(r, dofs=dofs, labels=s.labels, dps=min(args.dps, 30)))
@@ -73,33 +79,29 @@ def run(args):
 
         data_sens = {x.dof: data_sensitivity(host, apps, x.dof, dps=min(args.dps, 15)) for x in rep}
 
-    def num(v):
-        return dec(v) if isinstance(v, type(r.w)) else str(v)
-
     if args.json:
         out = {
-            "model": s.name, "omega": str(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
+            "model": s.name, "omega": num(w), "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
             **({"frf": frf_json(host)} if measured(host) else {}),
             "appendants": [{"name": a.name, "boundary": list(a.host_dofs), "interior": len(a.interior),
-                            "properties": {k: str(v) for k, v in a.properties}} for a in r.appendants],
+                            "properties": properties_json(a)} for a in r.appendants],
             "boundary": list(r.boundary),
-            "characteristic_det_I_plus_RH": num(r.characteristic()) if _all_invertible(r, w) else None,
-            "dofs": [{"dof": x.dof, "label": x.label, **dof_json(s, host, x.dof), "original": num(x.original),
-                      "modified": num(x.modified), "original_exact": str(x.original),
-                      "modified_exact": str(x.modified),
-                      "percent_reduction": None if x.percent is None else
-                      dec(x.percent, 6) if isinstance(x.percent, type(r.w)) else mpmath.nstr(x.percent, 6),
+            "characteristic_det_I_plus_RH": num(r.characteristic(), args.dps) if _all_invertible(r, w) else None,
+            "dofs": [{"dof": x.dof, "label": x.label, **dof_json(s, host, x.dof),
+                      "original": num(x.original, args.dps), "modified": num(x.modified, args.dps),
+                      "percent_reduction": num(x.percent, 6),
                       "status": x.status, "increased": x.increased,
-                      **({"data_sensitivity": data_sens[x.dof].to_dict()} if x.dof in data_sens else {})}
+                      **({"data_sensitivity": numbers_in(data_sens[x.dof].to_dict())} if x.dof in data_sens else {})}
                      for x in rep],
         }
         if freqs:
             out["natural_frequencies"] = {
-                name: [{"omega": mpmath.nstr(f.omega, args.dps), "hz": mpmath.nstr(f.hz, args.dps),
+                name: [{"omega": num(f.omega, args.dps), "hz": num(f.hz, args.dps),
                         "multiplicity": f.multiplicity} for f in fs]
                 for name, fs in (("coupled", freqs[0]), ("host", freqs[1]))}
-        print(json.dumps(out, indent=2))
+        emit(out, s)
         return 0
+
     def name(d):
         return s.labels[d - 1] if measured(host) else str(d)
 
@@ -107,9 +109,9 @@ def run(args):
     if measured(host):
         print(f"  {host.summary()}")
     for a in r.appendants:
-        props = ", ".join(f"{k} = {v}" for k, v in a.properties)
-        print(f"  {a.name}: boundary DOF {', '.join(name(d) for d in a.host_dofs)}; {len(a.interior)} interior DOF; "
-              f"{props}")
+        props = [f"{k} = {with_unit(s, k, v)}" for k, v in a.properties]
+        print(wrap_items(f"  {a.name}: ", [f"boundary DOF {', '.join(name(d) for d in a.host_dofs)}",
+                                            f"{len(a.interior)} interior DOF", *props], indent="    "))
     what = "read from the measured entries" if measured(host) else "the host was solved once"
     print(f"  boundary B = {', '.join(name(d) for d in r.boundary)}; {what} (R f and {len(r.boundary)} "
           "receptance columns)")
@@ -127,14 +129,18 @@ def run(args):
         print("  data sensitivity: a relative error eps in the measured entries moves x by up to (this) x eps, "
               "to first order")
     if freqs:
-        print("  natural frequencies, coupled (host), rad/s and Hz:")
+        print("  natural frequencies, ascending (the coupled structure beside the host alone):")
+        print(f"    {'#':>3}  {'coupled (rad/s)':>16} {'coupled (Hz)':>14}  {'host (rad/s)':>16} {'host (Hz)':>14}")
+
+        def cells(f):
+            if f is None:
+                return f"{'':>16} {'':>14}"
+            m = f" x{f.multiplicity}" if f.multiplicity > 1 else ""
+            return f"{mpmath.nstr(f.omega, 8) + m:>16} {mpmath.nstr(f.hz, 8):>14}"
         for i in range(max(len(freqs[0]), len(freqs[1]))):
             c = freqs[0][i] if i < len(freqs[0]) else None
             h = freqs[1][i] if i < len(freqs[1]) else None
-            def fmt(f):
-                return "" if f is None else f"{mpmath.nstr(f.omega, 8):>14} {mpmath.nstr(f.hz, 8):>12}" + \
-                    (f" (x{f.multiplicity})" if f.multiplicity > 1 else "")
-            print(f"    {fmt(c):<34} ({fmt(h).strip()})")
+            print(f"    {i + 1:>3}  {cells(c)}  {cells(h)}".rstrip())
     return 0
 
 

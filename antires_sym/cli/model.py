@@ -1,13 +1,15 @@
 """``antires model``: look inside a model before choosing ``--elements`` or ``--dof``."""
 
-import json
 
 from .. import work
 from ..rational import as_rational
-from ._common import dps_arg, model_file, model_options, rotor_speed
+from ._common import designed_unit, dof_text, emit, model_file, model_options, num, numbers_in, rotor_speed
+from ._grammar import add_dps, add_json, add_range, examples
 
 #: The element table's columns: the defining values of beams, springs and point masses.
 COLUMNS = ("EI1", "EI2", "L", "m0", "k", "m", "c")
+LIST_LIMIT = 20
+"""The most natural frequencies printed without --range (the rest are counted)."""
 
 
 def add_parser(subparsers):
@@ -15,14 +17,13 @@ def add_parser(subparsers):
         "model", help="the element table, DOF labels, load and certified natural frequencies of a model",
         description="Look inside the built-in helicopter or a --model file: the element table (number, kind, "
                     "DOF, EI1, EI2, L, m0, or the matrix an element came from), the DOF labels, the load and "
-                    "the natural frequencies (certified, correctly rounded).")
+                    "the natural frequencies (certified, correctly rounded).",
+        epilog=examples("antires model --range 0:100", "antires model --model examples/cantilever.toml --json"))
     pm.add_argument("--rotor-speed", default=None,
                     help="rotor speed Omega of the built-in helicopter, rad/s (default 30); refused with --model")
-    pm.add_argument("--dps", type=dps_arg, default=12,
-                    help="significant digits of the natural frequencies (default 12)")
-    pm.add_argument("--range", nargs=2, default=None, metavar=("LO", "HI"),
-                    help="only the natural frequencies in [LO, HI] rad/s")
-    pm.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    add_dps(pm, what="of the natural frequencies")
+    add_range(pm, help="only the natural frequencies in [LO, HI] rad/s")
+    add_json(pm)
     pm.add_argument("--modes", default=None, metavar="FILE",
                     help="describe a modal model instead (.npz, UFF 55, Nastran OP2): its modes, DOF, frequency "
                          "range, damping, residual, units, and the orthogonality Phi^T M Phi = I when the file "
@@ -80,7 +81,7 @@ def element_rows(s):
     """One dict per element: number, kind, DOF and its defining values (exact text), or its matrix."""
     out = []
     for e in s.elements:
-        values = {name: str(v) for name, v in e.properties if name in COLUMNS}
+        values = {name: num(v) for name, v in e.properties if name in COLUMNS}
         row = {"number": e.number, "kind": e.kind, "dofs": list(e.dofs), "properties": values}
         if not values:  # a modification matrix D_<n> read from a file: no defining values, the matrix itself
             row["matrix"] = f"D_{e.number}"
@@ -160,28 +161,31 @@ def run(args):
         out = {"model": s.name, "N": s.N, "damped": s.damped,
                "elements": rows,
                "dofs": [{"dof": k, "label": lab} for k, lab in enumerate(s.labels, start=1)],
-               "load": [{"dof": k, "value": str(v)} for k, v in load],
-               "natural_frequencies": [f.to_dict() for f in nfs],
+               "load": [{"dof": k, "value": num(v)} for k, v in load],
+               "natural_frequencies": [numbers_in(f.to_dict()) for f in nfs],
                "natural_frequencies_note": "undamped (C left out)" if s.damped else None}
-        print(json.dumps(out, indent=2))
+        emit(out, s)
         return 0
     print(f"{s.name}: N = {s.N} DOF{', damped (C given)' if s.damped else ''}, {len(s.elements)} elements")
     if rows:
-        print("  elements (exact values; units lb, ft, s, slug):")
         used = [c for c in COLUMNS if any(c in r["properties"] for r in rows)]
-        head = f"    {'number':>6}  {'kind':<8} {'DOF':<18}" + "".join(f" {c:>12}" for c in used)
+        units = "; ".join(f"{c} in {designed_unit(s, c)}" for c in used if designed_unit(s, c))
+        print(f"  elements (exact values{'; ' + units if units else ''}):")
+        dw = max([4] + [len(",".join(str(d) for d in r["dofs"])) for r in rows]) + 1
+        head = f"    {'number':>6}  {'kind':<8} {'DOF':<{dw}}" + "".join(f" {c:>12}" for c in used)
         print(head + ("  matrix" if any("matrix" in r for r in rows) else ""))
         for r in rows:
             dofs = ",".join(str(d) for d in r["dofs"])
-            cells = "".join(f" {_cell(r['properties'].get(c)):>12}" for c in used)
+            cells = "".join(f" {_cell(r['properties'][c]['exact'] if c in r['properties'] else None):>12}"
+                            for c in used)
             matrix = f"  {r['matrix']}" if "matrix" in r else ""
-            print(f"    {r['number']:>6}  {r['kind']:<8} {dofs:<18}{cells}{matrix}")
+            print(f"    {r['number']:>6}  {r['kind']:<8} {dofs:<{dw}}{cells}{matrix}")
     print("  DOF:")
     for k, lab in enumerate(s.labels, start=1):
         print(f"    {k:>4}  {lab}")
     print("  load f (nonzero entries):")
     for k, v in load:
-        print(f"    DOF {k:>4} ({s.labels[k - 1]}): {_cell(str(v))}")
+        print(f"    {dof_text(s, k)}: {_cell(str(v))}")
     if not load:
         print("    (none: f = 0)")
     band = f" in [{lo}, {hi}] rad/s" if args.range else ""
@@ -189,8 +193,11 @@ def run(args):
     print(f"  natural frequencies{band}{note}, {args.dps} digits, certified and correctly rounded:")
     width = args.dps + 8
     print(f"    {'w (rad/s)':<{width}} {'Hz':<{width}} radius (rad/s)")
-    for f in nfs:
+    shown = nfs if args.range else nfs[:LIST_LIMIT]
+    for f in shown:
         m = f"  x{f.multiplicity}" if f.multiplicity > 1 else ""
         tag = "  rigid-body mode" if f.rigid else ""
         print(f"    {f.w:<{width}} {f.hz:<{width}} +/- {f.radius_text}{m}{tag}")
+    if len(shown) < len(nfs):
+        print(f"    ... and {len(nfs) - len(shown)} more, above {shown[-1].w} rad/s: use --range LO:HI")
     return 0

@@ -1,19 +1,22 @@
 """``antires paper``."""
 
-import json
 import os
 import sys
 
-from ._common import dps_arg
+from ._common import dps_arg, emit
+from ._grammar import add_json, examples
 
 
 def add_parser(subparsers):
     pp = subparsers.add_parser(
         "paper", help="reproduce the paper's examples: printed value beside computed value",
-        description="The paper's numerical examples, with the printed and the computed values.")
-    pp.add_argument("--dps", type=dps_arg, default=30, help="working digits (default 30)")
+        description="The paper's numerical examples, with the printed and the computed values.",
+        epilog=examples("antires paper", "antires paper --markdown", "antires paper --plots out/"))
+    pp.add_argument("--dps", type=dps_arg, default=30, metavar="D",
+                    help="working digits of the computed values (default 30; the other commands' --dps is the "
+                         "digits they print)")
     fmt = pp.add_mutually_exclusive_group()
-    fmt.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    add_json(fmt)
     fmt.add_argument("--markdown", action="store_true",
                     help="print only the Markdown table (the README's 'Reproducing the paper' block)")
     pp.add_argument("--plots", default=None, metavar="DIR",
@@ -46,10 +49,28 @@ def run(args):
         print(f"antires: wrote {len(paths)} figures to {args.plots}: "
               f"{', '.join(os.path.basename(p) for p in paths)}", file=sys.stderr)
     if args.json:
-        print(json.dumps({"examples": [r.to_dict() for r in rows]}, indent=2))
+        from ..units import Units
+
+        emit({"examples": [r.to_dict() for r in rows]}, units=Units("US"))  # the paper's helicopter
     elif args.markdown:
         print(format_table(rows))
     else:
         print("The paper's examples: printed value beside the value of the literal model (docs/model.md §2)")
-        print(format_table(rows))
+        print(text_table(rows))
     return 0
+
+
+def text_table(rows, width=100):
+    """The examples for a terminal, within ``width`` columns: one block per example (``--markdown``
+    gives the Markdown table, whose lines are as long as its cells)."""
+    import textwrap
+
+    out = []
+    for r in rows:
+        out.append("")
+        out.extend(textwrap.wrap(f"{r.figure}: {r.quantity}", width, subsequent_indent="    "))
+        for label, text in (("paper", r.printed), ("computed", r.computed), ("difference", r.difference),
+                            ("note", r.note)):
+            if text:
+                out.extend(textwrap.wrap(f"{label:>10}: {text}", width, subsequent_indent=" " * 14))
+    return "\n".join(out)

@@ -2,25 +2,31 @@
 
 import argparse
 import copy
-import json
+import re
 
 import mpmath
 
-from .. import fe
 from ..errors import InputError
 from ._common import (
     appendants_arg,
     common_options,
     dof_arg,
     dof_json,
+    dof_text,
+    emit,
     frf_json,
     frf_options,
     measured,
+    num,
+    numbers_in,
     plot_option,
     positive_arg,
     setup_host,
+    with_unit,
+    wrap_items,
     write_plot,
 )
+from ._grammar import PROPERTY, RENAMED, add_beam, add_property, examples, int_list
 
 MAX_BEAM_ELEMENTS = 200
 
@@ -30,26 +36,33 @@ class _Group(argparse.Action):
 
     def __call__(self, parser, namespace, values, option_string=None):
         groups = list(getattr(namespace, "groups", None) or [])
-        groups.append((option_string, values))
+        if isinstance(values, list):  # --elements 12 19:mass -> "12,19:mass"
+            values = ",".join(values)
+        groups.append(("--elements" if option_string == "--group" else option_string, values))
         namespace.groups = groups
 
 
 def add_parser(subparsers):
     ps = subparsers.add_parser(
         "solve", help="several parameters, several targets: every design, exactly (certified, classified)",
-        description="Several parameter groups (one parameter each: --group elements with their property "
+        renamed=RENAMED["solve"],
+        epilog=examples("antires solve --elements 12 --elements 19 --dof 31 --dof 27 --dps 12",
+                        "antires solve --elements 12,19 --point-mass 27:1 --dof 31",
+                        "antires solve --elements 15 --dof 25 --locus 30:50"),
+        description="Several parameter groups (one parameter each: --elements with their property "
                     "scaled by 1 + alpha_i, Method 1; --beam/--absorber/--spring/--point-mass an appendant "
-                    "scaled by beta_i, Method 3), several targets (--target K or K@W: DOF K antiresonant at "
+                    "scaled by beta_i, Method 3), several targets (--dof K, or --target K@W: DOF K antiresonant at "
                     "w = W rad/s).  Square systems: every solution by exact elimination, each real one "
                     "certified in a Krawczyk box and classified (realizable, non-realizable, spurious); "
                     "more targets than parameters: whether a common solution exists, decided exactly; fewer: "
                     "the realizable design of least cost (--cost).  Every design gets the natural frequencies "
                     "of the modified structure nearest each target and the margin in percent (--band rejects).")
-    ps.add_argument("--group", action=_Group, dest="groups", metavar="E1,E2[:stiffness|:mass]",
-                    help="a Method 1 parameter: the elements scaled together by (1 + alpha_i), their stiffness "
-                         "(default, or --property) or their mass; repeatable, one per parameter")
-    ps.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
-                    help="the property of --group entries without ':stiffness' or ':mass' (default stiffness)")
+    ps.add_argument("--elements", action=_Group, dest="groups", nargs="+", metavar="E",
+                    help="a Method 1 parameter: the elements scaled together by (1 + alpha_i) -- 12,19 or 12 19, "
+                         "ranges 11-20 -- their stiffness (default, or --property) or, with a last ':mass' "
+                         "(12,19:mass), their mass; repeatable, one per parameter (formerly --group)")
+    add_property(ps, help=f"the property of --elements entries without ':stiffness' or ':mass' "
+                          f"(default {PROPERTY})")
     ps.add_argument("--beam", action=_Group, dest="groups", metavar="W1,T1:W2,T2",
                     help="a Method 3 parameter: a uniform beam between two host nodes (as in `antires beta`, "
                          "with --EI, --mass, --n-elements, --mass-model) scaled by beta_i; repeatable")
@@ -59,21 +72,17 @@ def add_parser(subparsers):
                     help="a Method 3 parameter: a spring (to ground or between two DOF) scaled by beta_i")
     ps.add_argument("--point-mass", action=_Group, dest="groups", metavar="DOF:M",
                     help="a Method 3 parameter: a point mass scaled by beta_i; repeatable")
-    ps.add_argument("--EI", default=None, help="--beam: bending stiffness EI, lb ft^2 (decimal text, read exactly)")
-    ps.add_argument("--mass", default=None, help="--beam: mass per length m0, slug/ft")
-    ps.add_argument("--n-elements", type=positive_arg("--n-elements", integer=True, maximum=MAX_BEAM_ELEMENTS),
-                    default=4, help="--beam: beam elements (default 4)")
-    ps.add_argument("--mass-model", choices=fe.MASS_MODELS, default="consistent", help="--beam: mass matrix")
-    ps.add_argument("--length", default=None, metavar="L", help="--beam: length (ft) for a host without elements")
-    ps.add_argument("--target", action="append", default=[], metavar="K[@W]",
-                    help="DOF K antiresonant at --omega, or at w = W rad/s (K@W); repeatable")
+    add_beam(ps, beam=False, max_elements=MAX_BEAM_ELEMENTS)
+    ps.add_argument("--target", "--dof", action="append", default=[], metavar="K[@W]", dest="target",
+                    help="DOF K (a number or a label) antiresonant at --omega, or at w = W rad/s (K@W); "
+                         "repeatable, one per equation (--dof K is the same option)")
     ps.add_argument("--cost", default=None, metavar="C1,C2,...|mass",
                     help="fewer targets than parameters: minimize sum c_i p_i^2 with these weights (default all 1), "
                          "or 'mass', the mass added")
     ps.add_argument("--band", default=None, metavar="PCT",
                     help="reject designs with a natural frequency of the modified structure within +/- PCT %% of a "
                          "target frequency ('rejected: resonance within band')")
-    ps.add_argument("--locus", default=None, metavar="WLO:WHI",
+    ps.add_argument("--locus", default=None, metavar="LO:HI",
                     help="one group and one target: the antiresonance locus p*(w) for w in [WLO, WHI] -- turning "
                          "points (from the discriminant) and the bands with a realizable antiresonance")
     ps.add_argument("--max-solutions", type=positive_arg("--max-solutions", integer=True), default=None,
@@ -92,16 +101,15 @@ def groups_arg(s, args):
 
     out = []
     for opt, text in args.groups or ():
-        if opt == "--group":
+        if opt == "--elements":
             els, _, prop = text.partition(":")
             prop = prop.strip() or args.property
             if prop not in ("stiffness", "mass"):
-                raise InputError(f"--group {text!r}: the property is 'stiffness' or 'mass', got {prop!r}")
+                raise InputError(f"--elements {text!r}: the property is 'stiffness' or 'mass', got {prop!r}")
             try:
-                elements = tuple(int(e) for e in els.split(","))
-            except ValueError:
-                raise InputError(f"--group {text!r}: expected element numbers separated by ',' "
-                                 "(e.g. 12,19 or 12,19:mass)") from None
+                elements = int_list(els, "--elements")
+            except argparse.ArgumentTypeError as exc:
+                raise InputError(f"{exc} (e.g. 12,19 or 12,19:mass)") from None
             for e in elements:
                 s.element(e)
             out.append(Modification(elements, prop))
@@ -112,7 +120,7 @@ def groups_arg(s, args):
         setattr(one, key, text if key == "beam" else [text])
         out.extend(appendants_arg(s, one))
     if not out:
-        raise InputError("no parameter group: give --group, --beam, --absorber, --spring or --point-mass "
+        raise InputError("no parameter group: give --elements, --beam, --absorber, --spring or --point-mass "
                          "(one per parameter)")
     return out
 
@@ -122,7 +130,7 @@ def targets_arg(s, args, w):
     from ..rational import as_rational
 
     if not args.target:
-        raise InputError("no target: give --target K (at --omega) or --target K@W, one per equation")
+        raise InputError("no target: give --dof K (at --omega) or --target K@W, one per equation")
     out = []
     for text in args.target:
         dof, _, wt = text.partition("@")
@@ -167,8 +175,8 @@ def host_setup(args):
 
 def _frf_only_receptances(args):
     """--frf: refuse, by name, what needs more of the host than measured receptances at the lines."""
-    if any(opt == "--group" for opt, _ in args.groups or ()):
-        raise InputError("--group (Method 1) scales elements of a model's element table; measured FRFs (--frf) "
+    if any(opt == "--elements" for opt, _ in args.groups or ()):
+        raise InputError("--elements (Method 1) scales elements of a model's element table; measured FRFs (--frf) "
                          "have none: give appendant groups (--beam, --absorber, --spring, --point-mass)")
     if args.locus is not None:
         raise InputError("--locus follows the design over a continuous range of w; measured FRFs (--frf) are "
@@ -196,17 +204,17 @@ def run(args):
     host = hosts(w)
     data_sens = _data_sensitivities(r, hosts, args.dps) if measured(host) else {}
     if args.json:
-        out = r.to_dict()
-        out["rotor_speed"] = None if Omega is None else str(Omega)
+        out = numbers_in(r.to_dict())
+        out["rotor_speed"] = num(Omega)
         if measured(host):
             out["frf"] = frf_json(host)
             for t, obj in zip(r.targets, out["targets"]):  # the data's DOF number (as --target takes it), and label
                 obj.update(dof_json(s, host, t.dof))
             for i, sens in data_sens.items():
-                out["solutions"][i]["data_sensitivity"] = [x.to_dict() for x in sens]
-        print(json.dumps(out, indent=2))
+                out["solutions"][i]["data_sensitivity"] = [numbers_in(x.to_dict()) for x in sens]
+        emit(out, s)
     else:
-        _print(r, args.dps)
+        _print(r, args.dps, s)
         if measured(host):
             print(f"  {host.summary()}; no spill-over margins (measured FRFs have no M and K)")
             print("  targets: " + ", ".join(f"host DOF {t.dof} = {s.labels[t.dof - 1]} (DOF "
@@ -241,15 +249,20 @@ def _data_sensitivities(r, hosts, dps):
     return out
 
 
-def _print(r, dps):
+def plural(n, word):
+    """``1 equation``, ``2 equations``."""
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
+def _print(r, dps, model=None):
     print(f"antires solve on {r.model}")
     for g in r.groups:
         print(f"  {g.name}: {g.describe()}")
-    print(f"  targets: {'; '.join(str(t) for t in r.targets)}")
+    print(f"  targets: {'; '.join(_target_text(t, model) for t in r.targets)}")
     kinds = {"square": "square", "under": "under-determined", "over": "over-determined"}
-    print(f"  system: {kinds[r.system]} ({len(r.equations)} equations, {len(r.groups)} parameters); "
-          f"{r.complex_solutions} complex solutions (multi-homogeneous bound {r.bound}, Bezout {r.bezout}), "
-          f"{len(r.solutions)} real")
+    print(f"  system: {kinds[r.system]} ({plural(len(r.equations), 'equation')}, "
+          f"{plural(len(r.groups), 'parameter')}): {plural(r.complex_solutions, 'complex solution')}")
+    print(f"    (multi-homogeneous bound {r.bound}, Bezout {r.bezout}), {len(r.solutions)} real")
     if r.system == "over":
         print(f"  common solution: {'yes' if r.common else 'no'} (decided exactly)")
     if r.system == "under" and r.cost is not None:
@@ -260,21 +273,35 @@ def _print(r, dps):
         print(head)
         for i, s in enumerate(r.solutions, start=1):
             mark = " *" if s is r.least_cost else ""
-            print(f"  {i:<3}" + "".join(f"{v:<{w}}" for v in s.values) + f"{s.cls:<16}"
-                  f"{mpmath.nstr(s.radius, 2):<10}{_margin_text(s)}{mark}")
+            row = f"  {i:<3}" + "".join(f"{v:<{w}}" for v in s.values) + f"{s.cls:<16}{mpmath.nstr(s.radius, 2):<10}"
+            if len(row + _margin_text(s) + mark) <= 100:
+                print(f"{row}{_margin_text(s)}{mark}")
+            else:  # the margin on its own line: rows stay within 100 columns
+                print(f"{row.rstrip()}{mark}")
+                print(f"       margin {_margin_text(s)}")
             if s.reason and s.cls != "realizable":
                 print(f"       {s.reason}")
             if s.cost is not None and s.realizable:
                 print(f"       cost {s.cost.str(10, radius=False)}")
             for g, rows in zip(r.groups, s.designed):
-                shown = ", ".join(f"{what} {n} {base} -> {mpmath.nstr(v, 10)}" for what, n, base, v in rows)
+                shown = [f"{what} {n} {with_unit(model, n, base)} -> {with_unit(model, n, mpmath.nstr(v, 10))}"
+                         for what, n, base, v in rows]
                 if shown:
-                    print(f"       {g.name}: {shown}")
+                    print(wrap_items(f"       {g.name}: ", shown, indent="         "))
     if r.system == "under":
         print("  least cost: " + (f"#{r.solutions.index(r.least_cost) + 1}" if r.least_cost is not None
                                   else "none (no realizable critical point outside the band)"))
     for n in r.notes:
         print(f"  note: {n}")
+
+
+def _target_text(t, s):
+    """A target as the user named it: ``DOF 4 (4:3) at w = 1 rad/s`` (its label beside the number)."""
+    if s is None:
+        return str(t)
+    lab = s.labels[t.dof - 1] if t.dof <= len(s.labels) else ""
+    given = lab if re.fullmatch(r"\d+:\d+", lab) else None  # a file DOF NODE:COMP, as it is typed
+    return f"{dof_text(s, t.dof, given)} at w = {t.w} rad/s"
 
 
 def _margin_text(s):
@@ -301,7 +328,7 @@ def _run_locus(args, s, groups, targets):
               as_rational(hi, "--locus high", positive=True, bounded=True), dps=min(args.dps, 30))
     write_plot(args, lambda plots: plots.locus(L).figure)
     if args.json:
-        print(json.dumps({"model": s.name, "locus": L.to_dict()}, indent=2))
+        emit({"model": s.name, "locus": numbers_in(L.to_dict())}, s)
     else:
         g = L.group
         print(f"antires solve --locus on {s.name}: DOF {L.dof}, {g.name}: {g.describe()}")

@@ -1,7 +1,6 @@
 """``antires sweep``."""
 
 import argparse
-import json
 import sys
 
 from ..errors import InputError, NoSolutionError
@@ -11,14 +10,16 @@ from ._common import (
     beam_arg,
     beam_options,
     dof_arg,
-    dps_arg,
+    emit,
     model_options,
+    numbers_in,
     plot_option,
     positive_arg,
     rotor_speed,
     structure,
     write_plot,
 )
+from ._grammar import add_dof, add_dps, add_elements, add_json, add_property, add_range, add_workers, examples
 from .beta import design_dof
 
 #: The most points of one sweep (each is an exact solve and a root isolation).
@@ -34,18 +35,19 @@ def add_parser(subparsers):
                     "certified roots of g_k: Method 1 (--elements) or Method 3 (--beam). "
                     "The host is solved once per point (or, for many points, its receptance entries are "
                     "built once as exact rational functions of w^2).  --workers / --scheduler run the points "
-                    "on Dask.  Exit 1 if no point has a realizable antiresonance.")
-    ps.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
-                    help="Method 1: element numbers modified together")
-    ps.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
-                    help="Method 1: scale EI or the mass per length (default stiffness)")
+                    "on Dask.  Exit 1 if no point has a realizable antiresonance.",
+        epilog=examples("antires sweep --elements 12,19 --dof 31 --omega-range 50:70 --points 11",
+                        "antires sweep --elements 12 19 --dof 31 --rotor-speed-range 28:32 --json",
+                        "antires sweep --beam 29,30:37,38 --EI 3e7 --mass 1 --dof 33 --omega-range 55:65"))
+    add_elements(ps, help="Method 1: element numbers modified together: 12,19 or 12 19, ranges 11-20")
+    add_property(ps)
     beam_options(ps, required=False)
-    ps.add_argument("--dof", required=True, help="DOF to make antiresonant (1-based, or a label such as 1001:3)")
+    add_dof(ps)
     rng = ps.add_mutually_exclusive_group(required=True)
-    rng.add_argument("--omega-range", nargs=2, metavar=("START", "STOP"),
-                     help="excitation frequencies w from START to STOP rad/s (decimal text, exact)")
-    rng.add_argument("--rotor-speed-range", nargs=2, metavar=("START", "STOP"),
-                     help="rotor speeds Omega from START to STOP rad/s with w = n Omega (built-in model)")
+    add_range(ps, "--omega-range", group=rng,
+              help="excitation frequencies w from LO to HI rad/s (decimal text, exact)")
+    add_range(ps, "--rotor-speed-range", group=rng,
+              help="rotor speeds Omega from LO to HI rad/s with w = n Omega (built-in model)")
     ps.add_argument("--harmonic", type=positive_arg("--harmonic", integer=True), default=2,
                     help="n of w = n Omega (default 2: the paper's 2/rev)")
     ps.add_argument("--rotor-speed", default=None,
@@ -53,18 +55,13 @@ def add_parser(subparsers):
                          "refused with --model")
     ps.add_argument("--points", type=positive_arg("--points", integer=True, minimum=2, maximum=MAX_POINTS),
                     default=21, help=f"sweep points, equally spaced (default 21; 2..{MAX_POINTS})")
-    ps.add_argument("--dps", type=dps_arg, default=15, help="significant digits of the roots (default 15)")
-    ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    add_dps(ps, what="of the roots")
+    add_json(ps)
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="progress on stderr (default on: a bar on a terminal, elsewhere a line every 5 s; "
                          "--no-progress or --quiet: none)")
     ex = ps.add_mutually_exclusive_group()
-    from ..executor import max_workers, workers_help
-
-    ex.add_argument("--workers", type=positive_arg("--workers", integer=True, minimum=0, maximum=max_workers()),
-                    default=0, metavar="N",
-                    help=f"run the points on a local Dask cluster of N workers (default 0: serially, here; "
-                         f"{workers_help()})")
+    add_workers(ps, group=ex)
     ex.add_argument("--scheduler", default=None, metavar="ADDR",
                     help="run the points on an existing Dask scheduler, e.g. tcp://HOST:8786")
     plot_option(ps, "the locus: the roots against the swept variable")
@@ -97,8 +94,6 @@ def run(args):
         s = structure(args, rotor_speed(args))
     args.dof = dof_arg(s, args.dof, "--dof") if args.elements else design_dof(s, beam_arg(s, args), args.dof)
     design = Modification(tuple(args.elements), args.property) if args.elements else Design(beam_arg(s, args))
-    if args.workers < 0:
-        raise InputError(f"--workers must be an integer >= 0, got {args.workers}")
     run_on = dict(dps=args.dps, progress=bar, workers=args.workers, scheduler=args.scheduler,
                   note=lambda msg: print(f"antires: {msg}", file=sys.stderr))
     try:
@@ -120,6 +115,6 @@ def run(args):
 
 def _show(args, s, locus, complete=True):
     if args.json:
-        print(json.dumps({"model": s.name, **locus.to_dict(), "complete": complete}, indent=2))
+        emit({"model": s.name, **numbers_in(locus.to_dict()), "complete": complete}, s)
     else:
         print(locus.table() + ("" if complete else "\n  [INTERRUPTED: the points finished so far]"))

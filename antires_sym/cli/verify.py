@@ -1,6 +1,6 @@
 """``antires verify``."""
 
-import json
+import textwrap
 
 import mpmath
 
@@ -14,11 +14,16 @@ from ._common import (
     ball,
     common_options,
     dec,
+    emit,
     engine_option,
     frf_options,
     measured,
+    num,
+    root_value,
     setup_host,
+    units_of,
 )
+from ._grammar import add_dof, add_elements, add_property, examples
 
 
 def add_parser(subparsers):
@@ -28,18 +33,19 @@ def add_parser(subparsers):
                     "coefficients (--poly), or g_k of a Method 1 (--elements) or Method 3 design (one "
                     "appendant: --beam, --absorber, --spring or --point-mass, on a model or measured FRFs, "
                     "--frf) -- lies within --tol of the claimed root.  Exit 0 if verified, 1 if not, 2 on "
-                    "bad input.")
+                    "bad input.",
+        epilog=examples("antires verify --poly=-2,0,1 --root 1.41421356",
+                        "antires verify --elements 12,19 --dof 31 --root -0.760252574311",
+                        "antires verify --absorber 37:4000:1 --dof 33 --root 0.4022160605 --json"))
     pv.add_argument("--poly", default=None, metavar="C0,C1,...",
                     help="ascending exact coefficients, comma separated (decimal or p/q text, read exactly); "
                          "write --poly=-2,0,1 when the first one is negative")
-    pv.add_argument("--elements", type=int, nargs="+", default=None, metavar="E",
-                    help="Method 1: element numbers modified together (as for 'alpha')")
-    pv.add_argument("--property", choices=("stiffness", "mass"), default="stiffness",
-                    help="Method 1: scale EI or the mass per length (default stiffness)")
+    add_elements(pv, help="Method 1: element numbers modified together (as for 'alpha'): 12,19 or 12 19, "
+                          "ranges 11-20")
+    add_property(pv)
     appendant_options(pv)
-    pv.add_argument("--dof", default=None,
-                    help="the antiresonant DOF of the design (1-based or a label; for Method 3 also an interior "
-                         "DOF of the appendant, N + 1, ...)")
+    add_dof(pv, required=False, help="the antiresonant DOF of the design (1-based or a label; for Method 3 also "
+                                     "an interior DOF of the appendant, N + 1, ...)")
     pv.add_argument("--root", required=True,
                     help="the claimed root, decimal text read exactly; complex as 're+imj'")
     pv.add_argument("--tol", default=None,
@@ -137,8 +143,16 @@ def _bound_text(q, up):
     return mpmath.nstr(mpmath.mpf(m) * mpmath.mpf(10) ** e, 3)  # m has 3 digits: printed as they are
 
 
+def _bound_json(q, up):
+    """A rigorous bound on a distance in JSON: 3 digits rounded outward (the text), and its exact value."""
+    text = _bound_text(q, up)
+    return {"value": float(text), "text": text, "exact": str(q)}
+
+
 def run(args):
     from ..roots import near
+
+    s = None
 
     method3 = bool(args.beam or args.absorber or args.spring or args.point_mass)
     modes = [m for m, on in (("--poly", args.poly), ("--elements", args.elements),
@@ -207,32 +221,35 @@ def run(args):
     bounds = {id(r): _distance_bounds(r, c_re, c_im, tol, ok) for r in shown}
 
     def rj(r):
-        out = {"value": r.text.replace(" ", ""), "radius": mpmath.nstr(r.radius, 3), "enclosure": ball(r),
+        out = {"value": root_value(r, args.dps), "radius": num(r.radius, 3), "enclosure": ball(r),
                "multiplicity": r.multiplicity, "real": r.is_real}
         if r.interval is not None:
-            out["interval"] = [str(r.interval[0]), str(r.interval[1])]
+            out["interval"] = [num(r.interval[0], args.dps), num(r.interval[1], args.dps)]
         cls = classes.get((str(r.factor), r.text))
         if cls:
             out["class"] = cls
         return out
 
     if args.json:
-        print(json.dumps({"verified": ok, "claimed": args.root, "tol": str(tol), "of": what,
-                          "within_tol": [rj(r) for r in hits],
-                          "nearest": rj(nearest) if nearest is not None else None,
-                          "distance": None if nearest is None else
-                          [_bound_text(b, up) for b, up in zip(_distance_bounds(nearest, c_re, c_im, tol, ok),
-                                                               (False, True), strict=True)]}, indent=2))
+        emit({"verified": ok, "claimed": num(c_re) if c_im == 0 else num((c_re, c_im)), "tol": num(tol, 6),
+              "of": what, "within_tol": [rj(r) for r in hits],
+              "nearest": rj(nearest) if nearest is not None else None,
+              "distance": None if nearest is None else
+              [_bound_json(b, up) for b, up in zip(_distance_bounds(nearest, c_re, c_im, tol, ok),
+                                                   (False, True), strict=True)]},
+             units=units_of(s) if not args.poly else None)
     else:
         verdict = "verified" if ok else "NOT verified"
-        print(f"{verdict}: {'a' if ok else 'no'} root of {what} lies within {dec(tol, 6)} of {args.root}")
+        print(textwrap.fill(f"{verdict}: {'a' if ok else 'no'} root of {what} lies within {dec(tol, 6)} of {args.root}",
+                            100, subsequent_indent="  ", break_on_hyphens=False))
         for r in shown:
             label = "root" if ok else "nearest root"
             cls = classes.get((str(r.factor), r.text))
             lo, hi = bounds[id(r)]
             evidence = f"<= {_bound_text(hi, True)}" if ok else f">= {_bound_text(lo, False)}"
             print(f"  {label} {r.text}{f' (x{r.multiplicity})' if r.multiplicity > 1 else ''}"
-                  f"{' ' + cls if cls else ''}, |root - claimed| {evidence}; Arb enclosure {ball(r)}")
+                  f"{' ' + cls if cls else ''}, |root - claimed| {evidence}")
+            print(f"    Arb enclosure {ball(r)}")
             if r.interval is not None and r.exact is None:
                 print(f"    exact isolating interval [{r.interval[0]}, {r.interval[1]}]")
     return 0 if ok else 1
