@@ -467,7 +467,11 @@ def test_cli_model_describes_a_modes_file(modes_file):
     assert "4 modes at 4 DOF" in r.stdout and "10.0 .. 40.0 rad/s" in r.stdout
     assert "max |Phi^T M Phi - I|" in r.stdout
     j = json.loads(_cli("model", "--modes", str(modes_file), "--json").stdout)
-    assert j["modes"] == 4 and j["dofs"] == 4 and float(j["orthogonality"]) < 1e-12
+    assert j["modes"] == 4 and j["dofs"] == 4 and j["orthogonality"]["value"] < 1e-12
+    assert j["schema"] == "antires/1" and [f["mode"] for f in j["natural_frequencies"]] == [1, 2, 3, 4]
+    from antires_sym.schemas import validate
+
+    validate("model", j)
 
 
 def test_large_modal_host_holds_only_the_dofs_the_design_touches(tmp_path):

@@ -48,9 +48,12 @@ def run_modes(args):
     lo, hi = (as_rational(x, "--range") for x in args.range) if args.range is not None else (None, None)
     shown = [(r, x) for r, x in enumerate(ws) if (lo is None or x >= float(lo)) and (hi is None or x <= float(hi))]
     if args.json:
+        from ..units import Units
+
+        d = numbers_in({k: v for k, v in d.items() if k not in ("units", "natural_frequencies_rad_s")})
         d["labels"] = list(m.labels)
-        d["natural_frequencies_rad_s"] = [mpmath.nstr(x, args.dps) for _, x in shown]
-        print(json.dumps(d, indent=2))
+        d["natural_frequencies"] = [{"mode": r + 1, "w": num(x, args.dps)} for r, x in shown]
+        emit(d, units=Units.of(m.units))
         return 0
     print(f"{m.name}: modal model, {m.n_modes} modes at {m.n_dof} DOF ({m.conversion}); units: {m.units}")
     print(f"  frequency range {d['frequency_range_rad_s'][0]} .. {d['frequency_range_rad_s'][1]} rad/s "
