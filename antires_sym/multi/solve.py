@@ -59,7 +59,8 @@ from .certify import System
 from .cost import Cost, lagrange
 from .groups import as_groups
 from .response import multi_response
-from .targets import as_targets
+from .resonance import Counter
+from .targets import ResonanceTarget, Target, as_bands, as_resonances, as_targets
 
 __all__ = ["Solution", "SolveResult", "solve", "MAX_PARAMETERS", "MAX_SOLUTIONS"]
 
@@ -109,6 +110,11 @@ class Solution:
     cost: object = None
     margins: object = None
     designed: tuple = ()
+    modes: tuple = ()
+    """Per resonance target: (W, j), the design's natural frequency at W is the j-th (1 = lowest, rigid-body
+    modes included), counted exactly (Sturm; :mod:`.resonance`)."""
+    in_bands: tuple = ()
+    """Per avoidance band: (LO, HI, n), n natural frequencies of the design in [LO, HI], counted exactly."""
 
     @property
     def realizable(self):
@@ -116,8 +122,17 @@ class Solution:
 
     @property
     def rejected(self):
-        """True when the spill-over band rejects this design."""
-        return self.margins is not None and self.margins.rejected
+        """True when the spill-over band rejects this design, or a natural frequency lies in an avoidance band."""
+        return (self.margins is not None and self.margins.rejected) or any(n for _, _, n in self.in_bands)
+
+    @property
+    def reject_reason(self):
+        """Why :attr:`rejected` ("" when not)."""
+        if self.margins is not None and self.margins.rejected:
+            return self.margins.reason
+        bad = [f"{n} natural frequenc{'y' if n == 1 else 'ies'} in {lo}..{hi} rad/s" for lo, hi, n in self.in_bands
+               if n]
+        return "rejected: " + "; ".join(bad) if bad else ""
 
     def value(self, i, dps=None):
         """Parameter i (0-based) as an mpmath number (at the precision of ``values``)."""
@@ -177,6 +192,10 @@ class SolveResult:
     elimination: object = field(default=None, repr=False, compare=False)
     timings: dict = field(default_factory=dict, repr=False, compare=False)
     """CPU seconds per stage: response, elimination, certification, spillover."""
+    resonances: tuple = ()
+    """The resonance targets (:class:`~antires_sym.multi.targets.ResonanceTarget`)."""
+    avoid: tuple = ()
+    """The avoidance bands (LO, HI), rad/s."""
 
     @property
     def params(self):
@@ -201,7 +220,11 @@ class SolveResult:
             if s.reason:
                 out["reason"] = s.reason
             if s.rejected:
-                out["reason"] = s.margins.reason
+                out["reason"] = s.reject_reason
+            if s.modes:
+                out["modes"] = [{"w": str(w), "mode": j} for w, j in s.modes]
+            if s.in_bands:
+                out["in_bands"] = [{"band": [str(lo), str(hi)], "count": n} for lo, hi, n in s.in_bands]
             if s.cost is not None:
                 out["cost"] = s.cost.str(12, radius=False)
             return out
@@ -214,6 +237,10 @@ class SolveResult:
                "cost": None if self.cost is None else {"kind": self.cost.kind,
                                                        "coefficients": [str(c) for c in self.cost.coefficients]},
                "solutions": [sol(s) for s in self.solutions], "notes": list(self.notes)}
+        if self.resonances:
+            out["resonances"] = [str(r.w) for r in self.resonances]
+        if self.avoid:
+            out["avoid"] = [[str(lo), str(hi)] for lo, hi in self.avoid]
         if self.system == "under":
             out["least_cost"] = None if self.least_cost is None else self.solutions.index(self.least_cost)
         if self.system == "over":
@@ -229,7 +256,8 @@ def _num(v, dps):
 
 # -- the solver ----------------------------------------------------------------------------
 
-def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, max_solutions=None):
+def solve(model, groups, targets=(), *, cost=None, dps=30, band=None, omega=None, max_solutions=None,
+          resonances=(), avoid=()):
     """Every design that makes each target DOF antiresonant at its frequency, certified and classified.
 
     Parameters
@@ -254,6 +282,14 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
         The frequency of targets given without one.
     max_solutions : int, optional
         Work limit on the multi-homogeneous bound (default :data:`MAX_SOLUTIONS`).
+    resonances : sequence of rational-like
+        Resonance targets W (rad/s): the modified structure has a natural
+        frequency at W, det Z(W; p) = 0, i.e. Delta(p) = 0 at W.  Each counts
+        as one equation beside the antiresonance targets; each design says
+        which natural frequency (by order) it puts at W (``Solution.modes``).
+    avoid : sequence of (LO, HI) or "LO:HI"
+        Avoidance bands, rad/s: a design with a natural frequency in
+        [LO, HI] is rejected (counted exactly: ``Solution.in_bands``).
 
     Returns
     -------
@@ -280,7 +316,13 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
     if isinstance(dps, bool) or not isinstance(dps, int) or dps < 1:
         raise InputError(f"dps must be a positive integer, got {dps!r}")
     groups = as_groups(groups)
-    targets = as_targets(targets, omega)
+    resonances = as_resonances(resonances)
+    avoid = as_bands(avoid)
+    targets = as_targets(targets, omega) if (targets or not resonances) else ()
+    for r in resonances:
+        if any(t.w == r.w for t in targets):
+            raise InputError(f"resonance target w = {r.w} rad/s is also an antiresonance target's frequency: a "
+                             "DOF cannot be antiresonant where the structure resonates")
     p = len(groups)
     if p > MAX_PARAMETERS:
         raise WorkLimitError(f"{p} parameters: the exact elimination is limited to {MAX_PARAMETERS} "
@@ -288,7 +330,7 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
     limit = MAX_SOLUTIONS if max_solutions is None else max_solutions
     band = None if band is None else as_rational(band, "band (percent)")
     structure = model if isinstance(model, Structure) else None
-    hosts = _hosts(model, targets)
+    hosts = _hosts(model, tuple(targets) + resonances)
     notes = []
     responses = {}
     times = {"response": 0.0, "elimination": 0.0, "certification": 0.0, "spillover": 0.0}
@@ -298,6 +340,9 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
                 responses[w] = multi_response(host, None, groups)
         except ResonanceError as exc:
             ks = ", ".join(str(t.dof) for t in targets if t.w == w)
+            if not ks:
+                raise ResonanceError(f"resonance target w = {w} rad/s: the host itself resonates at w ({exc}), "
+                                     "so Delta at w is not defined; choose another frequency") from None
             raise ResonanceError(f"target DOF {ks} at w = {w} rad/s: the host resonates at w ({exc}); "
                                  "choose another frequency") from None
     if structure is None:
@@ -314,17 +359,22 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
                          "(a spurious component: the structure resonates there), cancelled")
         eqs.append(dr.numerator)
         active.append(t)
+    for r in resonances:
+        eqs.append(responses[r.w].Delta)
+        active.append(r)
     if not eqs:
         raise InputError("every target is zero for every design: there is nothing to solve")
-    dens = [r.Delta for r in responses.values()]
+    ar_ws = sorted({t.w for t in active if not isinstance(t, ResonanceTarget)})
+    dens = [responses[w].Delta for w in ar_ws]
     m = len(eqs)
     kind = "square" if m == p else "under" if m < p else "over"
-    ctxinfo = _Context(groups, active, dens, dps, structure, band, ctx, times)
+    ctxinfo = _Context(groups, active, dens, dps, structure, band, ctx, times, ar_ws, resonances, avoid, model)
     if any(e.is_constant() for e in eqs):
         bad = [str(t) for t, e in zip(active, eqs) if e.is_constant()]
         notes.append(f"{'; '.join(bad)}: the numerator is a nonzero constant, never zero")
         return SolveResult(groups, targets, kind, responses, tuple(eqs), 0, 0, 0, (), None,
-                           False if kind == "over" else None, tuple(notes), None, band, dps, structure.name)
+                           False if kind == "over" else None, tuple(notes), None, band, dps, structure.name,
+                           resonances=resonances, avoid=avoid)
     if kind == "square":
         system = eqs
         _check_limit(system, limit)
@@ -332,7 +382,7 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
             el = _eliminate(system, ctx, dens, active)
         sols, count = _solutions(el, system, ctxinfo, notes)
         return _result(groups, targets, kind, responses, eqs, count, system, sols, notes, None, None, band, dps,
-                       structure, el, times=times)
+                       structure, el, times=times, info=ctxinfo)
     if kind == "over":
         return _over(groups, targets, responses, eqs, ctxinfo, notes, band, dps, structure, limit)
     if cost is None:
@@ -362,16 +412,35 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
                          "at this precision")
         notes.extend(_boundary_note(eqs, ctx, groups, f, best, ctxinfo))
     return _result(groups, targets, kind, responses, eqs, count, system, sols, notes, best, None, band, dps,
-                   structure, el, cost, times=times)
+                   structure, el, cost, times=times, info=ctxinfo)
 
 
 class _Context:
     """What the certification of every solution needs (and the spill-over guard, built once)."""
 
-    def __init__(self, groups, targets, dens, dps, structure, band, ctx, times):
+    def __init__(self, groups, targets, dens, dps, structure, band, ctx, times, ar_ws=None, resonances=(),
+                 avoid=(), model=None):
         self.groups, self.targets, self.dens, self.dps = groups, targets, dens, dps
         self.structure, self.band, self.ctx, self.times = structure, band, ctx, times
-        self._guard = None
+        self.ar_ws = sorted({t.w for t in targets}) if ar_ws is None else ar_ws
+        self.resonances, self.avoid, self.model = resonances, avoid, model
+        self._guard = self._counter = None
+        self._edges = {}
+
+    def counter(self):
+        """The Sturm counter of the modified structure (:mod:`.resonance`)."""
+        if self._counter is None:
+            self._counter = Counter(self.guard().pencil([g.change for g in self.groups]))
+        return self._counter
+
+    def edge_delta(self, w):
+        """Delta(p) at w (an avoidance band's edge), or None when the host resonates at w."""
+        if w not in self._edges:
+            try:
+                self._edges[w] = multi_response(_hosts(self.model, (Target(0, w),))[w], None, self.groups).Delta
+            except InputError:  # the host resonates at w, or is known at another w only
+                self._edges[w] = None
+        return self._edges[w]
 
     def guard(self):
         from ..spillover import Guard
@@ -430,10 +499,11 @@ def _eliminate(system, ctx, dens, active, lagrange_system=False):
 
 
 def _result(groups, targets, kind, responses, eqs, count, system, sols, notes, best, common, band, dps, structure,
-            el, cost=None, times=None):
+            el, cost=None, times=None, info=None):
     total, perm = elim.bezout_bounds(system)
     return SolveResult(groups, targets, kind, responses, tuple(eqs), count, perm, total, tuple(sols), best, common,
-                       tuple(notes), cost, band, dps, structure.name, el, dict(times or {}))
+                       tuple(notes), cost, band, dps, structure.name, el, dict(times or {}),
+                       info.resonances if info else (), info.avoid if info else ())
 
 
 def _over(groups, targets, responses, eqs, info, notes, band, dps, structure, limit):
@@ -465,7 +535,7 @@ def _over(groups, targets, responses, eqs, info, notes, band, dps, structure, li
         notes.append(f"square subsystem solved: {names} ({el.count} complex solutions); {count} of them satisfy "
                      f"every other target (decided exactly), {genuine} off Delta = 0")
         return _result(groups, targets, "over", responses, eqs, count, system, sols, notes, None, genuine > 0, band,
-                       dps, structure, el2, times=info.times)
+                       dps, structure, el2, times=info.times, info=info)
     raise last or InputError("no independent square subsystem of the targets")
 
 
@@ -583,7 +653,7 @@ def _solution(cls, root, S, info, vanish, cost):
         texts.append(t)
         radius = max(radius, rad)
     if vanish:
-        ws = sorted({t.w for t in info.targets})
+        ws = info.ar_ws
         which = ", ".join(f"w = {ws[i]}" for i in vanish) if len(ws) == len(info.dens) else "a target w"
         cls_name, reason = "spurious", f"Delta vanishes ({which}): the modified structure resonates there"
     else:
@@ -597,13 +667,37 @@ def _solution(cls, root, S, info, vanish, cost):
     cost_ball = None
     if cost is not None:
         cost_ball = System([cost]).values(vals, _prec(dps + 10))[0]
-    margins, designed = None, ()
+    margins, designed, modes, bands = None, (), (), ()
     if cls_name == "realizable":
         margins = _margins(info, vals)
         designed = tuple(tuple(g.designed_values(info.structure, _mpf(v, dps), dps)) for g, v in
                          zip(info.groups, vals))
+        modes, bands = _counts(info, cls, root)
     return Solution(tuple(texts), tuple(vals), radius, cls_name, reason, box is not None, box, cls.degree,
-                    cost_ball, margins, designed)
+                    cost_ball, margins, designed, modes, bands)
+
+
+def _counts(info, cls, root):
+    """(modes, in_bands) of a realizable design: the Sturm counts of :mod:`.resonance`, exact."""
+    if not info.resonances and not info.avoid:
+        return (), ()
+    from ..errors import NotSupportedError
+
+    def enclose(d):
+        return _enclose(cls, root, d)
+
+    def singular(w):
+        D = info.edge_delta(w)
+        return D is not None and cls.vanishes(D)
+
+    try:
+        c = info.counter()
+    except NotSupportedError:
+        return (), ()  # a host known by receptances only: no M, K
+    with _stage(info.times, "spillover"):
+        modes = tuple((r.w, c.mode(enclose, r.w)) for r in info.resonances)
+        bands = tuple((lo, hi, c.in_band(enclose, lo, hi, singular)) for lo, hi in info.avoid)
+    return modes, bands
 
 
 def _side(cls, root, i, lower, v, dps):
@@ -659,9 +753,10 @@ def _margins(info, vals):
     from ..errors import NotSupportedError
 
     try:
+        if not info.ar_ws:
+            return None  # resonance targets only: no antiresonance to keep resonances away from
         with _stage(info.times, "spillover"):
-            return info.guard().margins([g.change for g in info.groups], list(vals),
-                                        sorted({t.w for t in info.targets}), band=info.band)
+            return info.guard().margins([g.change for g in info.groups], list(vals), info.ar_ws, band=info.band)
     except NotSupportedError:
         return None  # a host without M and K (measured receptances): no spill-over check
 
@@ -703,5 +798,8 @@ def require_design(result):
     """Raise NoSolutionError when ``result`` has no realizable, unrejected design (exit status 1)."""
     if not result.designs:
         what = "realizable design" + (" outside the band" if result.band is not None else "")
-        raise NoSolutionError(f"no {what} for {', '.join(str(t) for t in result.targets)}")
+        if result.avoid:
+            what += " with no natural frequency in " + ", ".join(f"{lo}..{hi}" for lo, hi in result.avoid) + " rad/s"
+        goals = [str(t) for t in tuple(result.targets) + tuple(result.resonances)]
+        raise NoSolutionError(f"no {what} for {', '.join(goals)}")
     return result

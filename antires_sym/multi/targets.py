@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from ..errors import InputError
 from ..rational import as_rational
 
-__all__ = ["Target", "parse_target", "as_targets"]
+__all__ = ["Target", "parse_target", "as_targets", "ResonanceTarget", "as_resonances", "as_bands"]
 
 
 @dataclass(frozen=True)
@@ -61,4 +61,67 @@ def as_targets(targets, default_w=None):
         for b in out[:i]:
             if a == b:
                 raise InputError(f"target {a} is given twice")
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class ResonanceTarget:
+    """A natural frequency of the modified structure at ``w`` (rad/s, exact): det Z(w; p) = 0.
+
+    Its equation is Delta(p) at w (:mod:`.response`): det Z(w; p) = det Z(w) Delta(p),
+    the host's Z(w) nonsingular.
+
+    Examples
+    --------
+    >>> as_resonances(["75", 90.5])
+    (ResonanceTarget(w=75), ResonanceTarget(w=181/2))
+    """
+
+    w: object
+
+    dof = None
+    """No DOF: the whole structure resonates (for code that reads ``target.dof``)."""
+
+    def __str__(self):
+        return f"a natural frequency at w = {self.w} rad/s"
+
+    def to_dict(self):
+        return {"resonance": str(self.w)}
+
+
+def as_resonances(values):
+    """ResonanceTargets from frequencies (rad/s, positive, exact) or ResonanceTargets; duplicates refused."""
+    out = []
+    for v in values:
+        w = v.w if isinstance(v, ResonanceTarget) else v
+        r = ResonanceTarget(as_rational(w, f"resonance target {v!r} (rad/s)", positive=True))
+        if r in out:
+            raise InputError(f"the resonance target w = {r.w} rad/s is given twice")
+        out.append(r)
+    return tuple(out)
+
+
+def as_bands(bands):
+    """Avoidance bands [(lo, hi)] (rad/s, exact, 0 <= lo <= hi) from pairs or ``"LO:HI"`` texts.
+
+    Examples
+    --------
+    >>> as_bands(["54:66", (100, "110.5")])
+    ((54, 66), (100, 221/2))
+    """
+    out = []
+    for b in bands:
+        if isinstance(b, str):
+            lo, sep, hi = b.partition(":")
+            if not sep:
+                raise InputError(f"avoidance band {b!r}: write LO:HI (rad/s), e.g. 54:66")
+        elif isinstance(b, (tuple, list)) and len(b) == 2:
+            lo, hi = b
+        else:
+            raise InputError(f"avoidance band {b!r}: give (LO, HI) or 'LO:HI' in rad/s")
+        lo = as_rational(lo, f"lower end of the avoidance band {b!r}")
+        hi = as_rational(hi, f"upper end of the avoidance band {b!r}")
+        if lo < 0 or hi < lo:
+            raise InputError(f"avoidance band {b!r}: need 0 <= LO <= HI (rad/s), got {lo}:{hi}")
+        out.append((lo, hi))
     return tuple(out)
