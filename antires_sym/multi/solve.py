@@ -370,8 +370,13 @@ def solve(model, groups, targets=(), *, cost=None, dps=30, band=None, omega=None
     kind = "square" if m == p else "under" if m < p else "over"
     ctxinfo = _Context(groups, active, dens, dps, structure, band, ctx, times, ar_ws, resonances, avoid, model)
     if any(e.is_constant() for e in eqs):
-        bad = [str(t) for t, e in zip(active, eqs) if e.is_constant()]
-        notes.append(f"{'; '.join(bad)}: the numerator is a nonzero constant, never zero")
+        bad = [str(t) for t, e in zip(active, eqs) if e.is_constant() and not isinstance(t, ResonanceTarget)]
+        if bad:
+            notes.append(f"{'; '.join(bad)}: the numerator is a nonzero constant, never zero")
+        bad = [str(t.w) for t, e in zip(active, eqs) if e.is_constant() and isinstance(t, ResonanceTarget)]
+        if bad:
+            notes.append(f"Delta at w = {', '.join(bad)} rad/s is a nonzero constant: no design puts a natural "
+                         "frequency there")
         return SolveResult(groups, targets, kind, responses, tuple(eqs), 0, 0, 0, (), None,
                            False if kind == "over" else None, tuple(notes), None, band, dps, structure.name,
                            resonances=resonances, avoid=avoid)

@@ -1,0 +1,212 @@
+"""Natural frequencies as targets: resonance assignment, avoidance bands, Sturm counts (issue 22).
+
+Textbook checks by hand (2-DOF and 3-DOF spring-mass chains, unit springs and masses, compared with
+``==``), the helicopter's mixed antiresonance + resonance system, and a float cross-check of every
+resonance solution by an independent generalized eigensolver (scipy's QZ on the modified pencil).
+"""
+
+from fractions import Fraction
+
+import flint
+import numpy as np
+import pytest
+from structures import chain
+from sympy import QQ
+
+from antires_sym.appendant import point_mass
+from antires_sym.errors import InputError, ResonanceError
+from antires_sym.multi import solve
+from antires_sym.sturm import count_below, count_in, inertia, inertia_arb
+
+
+def _rational(cls, i):
+    """Coordinate i of a class of degree 1 as a Fraction (theta = -q(0))."""
+    assert cls.degree == 1
+    th = -cls.q(0)
+    n, d = cls.coords[i]
+    v = n(th) / d(th)
+    return Fraction(int(v.p), int(v.q))
+
+
+def _eigs(K, M):
+    """Finite real eigenvalues of K - lambda M, ascending (scipy's QZ: shares nothing with the engine)."""
+    from scipy.linalg import eig
+
+    lam = eig(K, M, right=False)
+    lam = lam[np.isfinite(lam)]
+    assert np.all(np.abs(lam.imag) <= 1e-8 * np.maximum(1, np.abs(lam.real)))
+    return np.sort(lam.real)
+
+
+def _check_float(r, structure):
+    """Every realizable resonance design: W^2 an eigenvalue (relative 1e-9), mode j = 1 + count below."""
+    from antires_sym.spillover import Guard
+
+    pencil = Guard(structure).pencil([g.change for g in r.groups])
+    checked = 0
+    for sol in r.solutions:
+        if not sol.realizable:
+            continue
+        K, M = pencil.float_matrices([float(b.mid()) for b in sol.balls])
+        lam = _eigs(K, M)
+        for w, j in sol.modes:
+            L = float(w) ** 2
+            # the eigensolver's backward error is ~u ||K|| / ||M||-relative; 1e-9 is far above it for these
+            # pencils (the helicopter's eigenvalues near 60 rad/s come out of QZ to ~1e-12 relatively)
+            near = np.abs(lam - L) <= 1e-9 * L
+            assert near.sum() == 1, (sol.values, w, lam[np.argsort(np.abs(lam - L))[:3]])
+            assert int(np.sum(lam < L * (1 - 1e-9))) == j - 1
+            checked += 1
+        for lo, hi, n in sol.in_bands:
+            inside = np.sum((lam >= float(lo) ** 2 * (1 - 1e-9)) & (lam <= float(hi) ** 2 * (1 + 1e-9)))
+            assert inside == n
+    return checked
+
+
+# -- the Sturm counts -------------------------------------------------------------------------------
+
+def test_inertia_exact_blocks_and_zero_pivots():
+    q = flint.fmpq
+    assert inertia([[q(0), q(1)], [q(1), q(0)]]) == (1, 0, 1)  # every diagonal zero: a 2 x 2 block
+    assert inertia([[0, 0, 1], [0, 0, 0], [1, 0, 0]]) == (1, 1, 1)
+    assert inertia([[1, 2], [2, 4]]) == (0, 1, 1)
+    A = [[q(2), q(-1), q(0)], [q(-1), q(2), q(-1)], [q(0), q(-1), q(2)]]  # eigenvalues 2, 2 -+ sqrt 2
+    assert inertia([[a - (2 if i == j else 0) for j, a in enumerate(row)] for i, row in enumerate(A)]) == (1, 1, 1)
+
+
+def test_inertia_arb_undecided_and_singular():
+    A = flint.arb_mat([[1, 2], [2, 4]])
+    assert inertia_arb(A) is None  # singular: a pivot ball contains 0
+    assert inertia_arb(A, 1) == (0, 1, 1)
+    assert inertia_arb(flint.arb_mat([[0, 0], [0, 0]]), 1) is None  # nullity 2 is not 1
+
+
+def test_counts_against_the_helicopters_natural_frequencies():
+    from antires_sym.appendant import natural_frequencies
+    from antires_sym.models import helicopter
+
+    s = helicopter()
+    nf = natural_frequencies(s, dps=10)
+    for w in (10, 26, 31, 60, 70, 130):
+        expect = sum(f.multiplicity for f in nf if f.omega < w)
+        assert count_below(s.K, s.M, w * w) == expect
+    assert count_in(s.K, s.M, 54 ** 2, 66 ** 2) == 0  # 40.8 and 73.96 rad/s on either side
+    assert count_in(s.K, s.M, 30 ** 2, 30 ** 2) == 1  # the 30 rad/s mode exactly at the edges
+
+
+# -- textbook systems, by hand --------------------------------------------------------------------------
+
+def test_two_dof_mass_for_a_natural_frequency_closed_form():
+    """k1 = k2 = k, m2 = m: det(K - W^2 M) = (2k - W^2 m1)(k - W^2 m) - k^2 = 0 gives
+    m1 = (2k - k^2 / (k - W^2 m)) / W^2; k = m = 1, W = 1/2: m1 = 8/3, an added 5/3, the first mode
+    (the pencil's eigenvalues are then lambda = 1/4 and 3/2: 8 lambda^2 - 14 lambda + 3 = 0)."""
+    s = chain([1, 1], [1, 1], load=[0, 1])
+    r = solve(s, [point_mass(1, 1)], resonances=["1/2"], dps=20)
+    assert r.system == "square" and r.complex_solutions == 1
+    k, m, W = Fraction(1), Fraction(1), Fraction(1, 2)
+    m1 = (2 * k - k * k / (k - W * W * m)) / (W * W)
+    assert _rational(r.elimination.classes[0], 0) == m1 - 1 == Fraction(5, 3)
+    (sol,) = r.solutions
+    assert sol.realizable and sol.modes == ((QQ(1, 2), 1),)
+    assert _check_float(r, s) == 1
+    # W = 1: k - W^2 m = 0, the formula's pole; det(K - M) = -k^2 whatever m1: no design
+    r1 = solve(s, [point_mass(1, 1)], resonances=[1], dps=20)
+    assert r1.complex_solutions == 0 and r1.solutions == ()
+    assert any("no design puts a natural frequency there" in n for n in r1.notes)
+
+
+def test_two_dof_avoidance_bands_counted_exactly():
+    s = chain([1, 1], [1, 1], load=[0, 1])
+    r = solve(s, [point_mass(1, 1)], resonances=["1/2"], avoid=["1:1.2", "1.2:1.3", "0.5:0.6"], dps=20)
+    (sol,) = r.solutions
+    # natural frequencies w = 1/2 and sqrt(3/2) = 1.2247...: none in [1, 1.2], one in [1.2, 1.3], and the
+    # assigned 1/2 exactly at the edge of [0.5, 0.6] (decided on the class: Delta at 1/2 vanishes)
+    assert [n for _, _, n in sol.in_bands] == [0, 1, 1]
+    assert sol.rejected and "in 6/5..13/10 rad/s" in sol.reject_reason
+    assert r.designs == ()
+    assert _check_float(r, s) == 1
+
+
+def test_three_dof_antiresonance_and_resonance_mixed_closed_form():
+    """Chain of three unit springs (fixed-free) and unit masses, load on DOF 3; beta1 on DOF 1, beta2 on DOF 3.
+
+    x_3 = 0 at w_a: the structure with DOF 3 held resonates, det [[2 - l m1, -1], [-1, 2 - l]] = 0 at
+    l = w_a^2 = 1/4: m1 = (2 - 1/(2 - l)) / l = 40/7, beta1 = 33/7.  Then det(K - W^2 M) is affine in
+    m3: at W = 3/2 (l = 9/4), expanding along the last row, m3 = 88/27, beta2 = 61/27; W is the third
+    (highest) natural frequency.
+    """
+    s = chain([1, 1, 1], [1, 1, 1], load=[0, 0, 1])
+    r = solve(s, [point_mass(1, 1), point_mass(3, 1)], ["3@1/2"], resonances=["3/2"], dps=20)
+    assert r.system == "square" and r.complex_solutions == 1
+    la, L = Fraction(1, 4), Fraction(9, 4)
+    m1 = (2 - 1 / (2 - la)) / la
+    # det(K - L M) = (1 - L m3) d2 - (2 - L m1), d2 = (2 - L m1)(2 - L) - 1
+    d2 = (2 - L * m1) * (2 - L) - 1
+    m3 = (d2 - (2 - L * m1)) / (L * d2)
+    cls = r.elimination.classes[0]
+    assert (_rational(cls, 0), _rational(cls, 1)) == (m1 - 1, m3 - 1) == (Fraction(33, 7), Fraction(61, 27))
+    (sol,) = r.solutions
+    assert sol.realizable and sol.modes == ((QQ(3, 2), 3),)
+    assert _check_float(r, s) == 1
+
+
+def test_three_dof_two_natural_frequencies_and_an_overdetermined_triple():
+    s = chain([1, 1, 1], [1, 1, 1], load=[0, 0, 1])
+    g = [point_mass(1, 1), point_mass(3, 1)]
+    r = solve(s, g, resonances=["1/4", "3/2"], dps=20)
+    assert r.system == "square" and r.complex_solutions >= 1
+    assert _check_float(r, s) >= 1
+    for sol in r.designs:
+        assert [j for _, j in sol.modes] in ([1, 2], [1, 3])
+    # over-determined: a third natural frequency among three DOF cannot be placed too (decided exactly)
+    over = solve(s, g, resonances=["1/4", "3/2", "1"], dps=20)
+    assert over.system == "over" and over.common is False
+
+
+def test_resonance_targets_refused_where_they_mean_nothing():
+    s = chain([1, 1], [1, 1], load=[0, 1])
+    with pytest.raises(InputError, match="also an antiresonance target"):
+        solve(s, [point_mass(1, 1)], ["1@1/2"], resonances=["1/2"])
+    with pytest.raises(InputError, match="given twice"):
+        solve(s, [point_mass(1, 1)], resonances=[1, "1"])
+    with pytest.raises(InputError, match="LO:HI"):
+        solve(s, [point_mass(1, 1)], resonances=["1/2"], avoid=["3"])
+    with pytest.raises(InputError, match="0 <= LO <= HI"):
+        solve(s, [point_mass(1, 1)], resonances=["1/2"], avoid=["3:2"])
+    with pytest.raises(ResonanceError, match="resonance target w = 1 rad/s: the host itself resonates"):
+        solve(chain([1], [1], load=[1]), [point_mass(1, 1)], resonances=[1])
+
+
+# -- the helicopter ---------------------------------------------------------------------------------------
+
+def test_helicopter_mixed_antiresonance_and_resonance():
+    """Stiffness of 12, 19 and mass of 14, 17: DOF 31 antiresonant at 60 rad/s and a natural frequency at 50."""
+    from antires_sym.modification import Modification
+    from antires_sym.models import helicopter
+
+    s = helicopter()
+    r = solve(s, [Modification((12, 19)), Modification((14, 17), "mass")], ["31@60"], resonances=[50], dps=12)
+    assert r.system == "square" and r.complex_solutions == 28 == r.bound
+    real = [x for x in r.solutions if x.realizable]
+    assert len(real) == 11 and all(x.certified for x in real)
+    assert sorted(j for x in real for _, j in x.modes) == [8, 8, 9, 9, 10, 10, 10, 11, 11, 12, 12]
+    assert _check_float(r, s) == 11
+    d = r.to_dict()
+    assert d["resonances"] == ["50"] and d["solutions"][0]["modes"][0]["w"] == "50"
+
+
+def test_helicopter_least_mass_away_from_the_blade_passage_band():
+    """DOF 31 antiresonant at 60 rad/s, least added mass, no natural frequency in 54-66 rad/s (+-10 %)."""
+    from antires_sym.modification import Modification
+    from antires_sym.models import helicopter
+
+    s = helicopter()
+    r = solve(s, [Modification((14, 17), "mass"), point_mass(27, 1)], ["31@60"], cost="mass", avoid=["54:66"],
+              dps=12)
+    best = r.least_cost
+    assert best is not None and best.in_bands == ((54, 66, 0),)
+    assert best.values == ("-0.554091832061", "80.6600536821")
+    # every other realizable critical point has a natural frequency in the band, counted exactly
+    others = [x for x in r.solutions if x.realizable and x is not best]
+    assert others and all(x.rejected and x.in_bands[0][2] >= 1 for x in others)
+    _check_float(r, s)
