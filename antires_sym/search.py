@@ -472,6 +472,9 @@ class Row:
     margin: str = None
     resonance: str = None
     note: str = ""
+    in_band: str = None
+    """With avoidance bands: the number of natural frequencies of the design in them (exact Sturm count, text;
+    ``"undecided"`` at a band edge), None without bands."""
 
     @builtins.property  # the field `property` shadows the builtin here
     def param(self):
@@ -488,6 +491,8 @@ class Row:
                    value=self.value, **{"class": self.cls}, realizable=self.realizable,
                    multiplicity=self.multiplicity, radius=self.radius, designed=dict(self.designed),
                    sensitivity=self.sensitivity, margin=self.margin, resonance=self.resonance, note=self.note)
+        if self.in_band is not None:
+            out["in_band"] = self.in_band
         return out
 
     @classmethod
@@ -499,7 +504,7 @@ class Row:
         return cls(d["point"], d["candidate"], d["kind"], name, d["dof"], d["w"], d.get("Omega"), els,
                    d.get("property"), d["root"], d["value"], d["class"], d["realizable"], d["multiplicity"],
                    d["radius"], tuple(d["designed"].items()), d["sensitivity"], d["margin"], d["resonance"],
-                   d["note"])
+                   d["note"], d.get("in_band"))
 
     @builtins.property  # the field `property` shadows the builtin here
     def order(self):
@@ -513,7 +518,7 @@ def _method1_name(elements, prop):
 
 CSV_FIELDS = ("point", "candidate", "kind", "elements", "property", "appendant", "dof", "w", "Omega",
               "parameter", "root", "value", "class", "realizable", "multiplicity", "radius", "designed",
-              "sensitivity", "margin", "resonance", "note")
+              "sensitivity", "margin", "resonance", "note", "in_band")
 """Columns of ``results.csv`` (``elements`` space-separated, ``designed`` as ``name=value;...``)."""
 
 
@@ -538,6 +543,7 @@ class _Context:
     dps: int
     max_megabytes: object = None
     margins: str = "certified"
+    avoid: tuple = ()
 
 
 _BUILT = {}
@@ -619,10 +625,40 @@ def _evaluate(ctx, point, s, host, guard, c, d):
                 extra["sensitivity"] = deriv.at(k, cr, resp, dps)
                 if margin is not None:
                     extra["margin"], extra["resonance"] = margin.at(cr)
+                if ctx.avoid:
+                    extra["in_band"] = _in_band(guard if guard is not None else Guard(s), d, cr, ctx.avoid)
             rows.append(Row(**_base_row(point, c, k), root=i, cls=cr.cls, realizable=cr.realizable,
                             value=r.text.replace(" ", "") if not r.is_real else r.text,
                             multiplicity=r.multiplicity, radius=mpmath.nstr(r.radius, 3), **extra))
     return rows
+
+
+def _in_band(guard, design, cr, bands):
+    """Natural frequencies of the design at the root ``cr`` in the avoidance bands, counted exactly (text).
+
+    The Sturm count of :mod:`antires_sym.multi.resonance` on the root's refined
+    enclosures; a band edge the count cannot separate from a natural frequency
+    gives ``"undecided"`` (the row is dropped from a ranking with bands).
+    """
+    from .errors import NotSupportedError
+    from .multi.resonance import Counter
+    from .roots import refine
+
+    r = cr.root
+    if not r.is_real:
+        return None
+
+    def enclose(dps):
+        rr = r if r.dps >= dps else refine(r, dps)
+        return [flint.arb(rr.enclosure.real)]
+
+    try:
+        c = Counter(guard.pencil([design]))
+        return str(sum(c.in_band(enclose, lo, hi, lambda w: False) for lo, hi in bands))
+    except PrecisionError:
+        return "undecided"
+    except NotSupportedError:
+        return None
 
 
 class _Margins:
@@ -911,11 +947,12 @@ class SearchResult:
         ``by="change"``: least |alpha| (Method 1) or least beta (appendants);
         ``"margin"``: widest margin to the nearest resonance first;
         ``"sensitivity"``: least |dp/dw| first.  Rows without the key go last;
-        ties keep the canonical order.
+        ties keep the canonical order.  With avoidance bands (``search(avoid=...)``)
+        a design with a natural frequency in a band (``in_band`` not ``"0"``) is left out.
         """
         if by not in RANKS:
             raise InputError(f"unknown ranking {by!r}; choose from {', '.join(RANKS)}")
-        good = [r for r in self.rows if r.cls == "antiresonance"]
+        good = [r for r in self.rows if r.cls == "antiresonance" and r.in_band in (None, "0")]
         with mpmath.workdps(self.dps + 10):
             def key(r):
                 if by == "change":
@@ -953,7 +990,7 @@ def model_digest(structure):
 
 def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, harmonic=2, dps=15,
            margins="certified", batch_size=BATCH_SIZE, workers=0, scheduler=None, out=None, resume=False,
-           progress=None, note=None, max_megabytes=None, on_batch=None):
+           progress=None, note=None, max_megabytes=None, on_batch=None, avoid=()):
     """Evaluate every candidate at every target; the rows of all (candidate, target, root).
 
     Parameters
@@ -990,6 +1027,11 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         Callbacks, see :func:`antires_sym.executor.run`.
     on_batch : callable, optional
         ``on_batch(rows)`` after each batch, in this process.
+    avoid : sequence of (LO, HI) or "LO:HI", optional
+        Avoidance bands, rad/s: each realizable row gets ``in_band``, the
+        number of natural frequencies of its design in the bands (exact Sturm
+        count, :mod:`antires_sym.multi.resonance`); :meth:`SearchResult.ranked`
+        leaves out the designs with one.
 
     Returns
     -------
@@ -1028,11 +1070,16 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     pts = points(ws, Omegas, harmonic)
     if Omegas is not None and factory is None:
         raise InputError("a rotor-speed search needs the factory that builds the model at each Omega")
+    from .multi.targets import as_bands
+
+    avoid = as_bands(avoid)
     ctx = _Context(structure if Omegas is None else None, factory, candidates, dofs, pts, dps, max_megabytes,
-                   margins)
+                   margins, avoid)
     batches = [executor.Batch(f"p{p.index:04d}-c{ch[0]:06d}", (p.index, ch))
                for p in pts for ch in executor.chunks([c.index for c in candidates], batch_size)]
     params = _parameters(structure, factory, candidates, dofs, pts, dps, batch_size, margins)
+    if avoid:
+        params["avoid"] = [[str(lo), str(hi)] for lo, hi in avoid]
     checkpoint = None
     if out is not None:
         checkpoint = executor.Checkpoint(out, "search", params, len(batches), resume=resume)

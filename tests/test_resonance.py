@@ -181,8 +181,8 @@ def test_resonance_targets_refused_where_they_mean_nothing():
 
 def test_helicopter_mixed_antiresonance_and_resonance():
     """Stiffness of 12, 19 and mass of 14, 17: DOF 31 antiresonant at 60 rad/s and a natural frequency at 50."""
-    from antires_sym.modification import Modification
     from antires_sym.models import helicopter
+    from antires_sym.modification import Modification
 
     s = helicopter()
     r = solve(s, [Modification((12, 19)), Modification((14, 17), "mass")], ["31@60"], resonances=[50], dps=12)
@@ -197,8 +197,8 @@ def test_helicopter_mixed_antiresonance_and_resonance():
 
 def test_helicopter_least_mass_away_from_the_blade_passage_band():
     """DOF 31 antiresonant at 60 rad/s, least added mass, no natural frequency in 54-66 rad/s (+-10 %)."""
-    from antires_sym.modification import Modification
     from antires_sym.models import helicopter
+    from antires_sym.modification import Modification
 
     s = helicopter()
     r = solve(s, [Modification((14, 17), "mass"), point_mass(27, 1)], ["31@60"], cost="mass", avoid=["54:66"],
@@ -210,3 +210,27 @@ def test_helicopter_least_mass_away_from_the_blade_passage_band():
     others = [x for x in r.solutions if x.realizable and x is not best]
     assert others and all(x.rejected and x.in_bands[0][2] >= 1 for x in others)
     _check_float(r, s)
+
+
+def test_search_avoidance_column_and_filter():
+    """``search(avoid=...)``: every realizable row counts its natural frequencies in the band; ranked() drops
+    the ones with any.  The single-element stiffness design of 12 for 31 @ 60 rad/s has its nearest natural
+    frequency at 65.09 rad/s (README, spill-over guard): inside 54-66."""
+    from antires_sym.models import helicopter
+    from antires_sym.search import candidates, search
+    from antires_sym.spillover import Guard
+
+    s = helicopter()
+    cands = candidates(s, elements=[12, 19], properties=("stiffness",))
+    res = search(s, cands, [31], [60], margins="none", avoid=["54:66"], workers=0)
+    good = [r for r in res.rows if r.cls == "antiresonance"]
+    assert good and all(r.in_band in ("0", "1", "2") for r in good)
+    assert any(r.in_band != "0" for r in good)
+    ranked = res.ranked("change")
+    assert ranked and all(r.in_band == "0" for r in ranked)
+    for r in good:  # the float cross-check, at the printed alpha
+        c = next(c for c in cands if c.index == r.candidate)
+        K, M = Guard(s).pencil([c.design(s)]).float_matrices([float(r.value)])
+        lam = _eigs(K, M)
+        assert int(np.sum((lam >= 54.0 ** 2) & (lam <= 66.0 ** 2))) == int(r.in_band)
+    assert "in_band" in res.to_csv().splitlines()[0]

@@ -63,6 +63,9 @@ def add_parser(subparsers):
     ps.add_argument("--rank", choices=RANKS, default="change",
                     help="least |alpha| (least beta) / widest margin to resonance / least |dp/dw| first "
                          "(default change)")
+    ps.add_argument("--avoid", action="append", default=[], metavar="LO:HI",
+                    help="leave out designs with a natural frequency in [LO, HI] rad/s (counted exactly, Sturm; "
+                         "column 'in band' of results.csv / in_band); repeatable")
     ps.add_argument("--top", type=int, default=10, metavar="N", help="rows of the ranked table (default 10)")
     ps.add_argument("--margins", choices=MARGINS, default="certified",
                     help="margins to the nearest resonance: certified enclosures (default), the float fast path "
@@ -189,7 +192,8 @@ def run(args):
     try:
         res = search(s, cands, dofs, ws, Omegas=Omegas, factory=factory, harmonic=args.harmonic, dps=args.dps,
                      margins=args.margins, batch_size=args.batch_size, workers=args.workers,
-                     scheduler=args.scheduler, out=out, resume=resume, progress=bar, note=note)
+                     scheduler=args.scheduler, out=out, resume=resume, progress=bar, note=note,
+                     avoid=getattr(args, "avoid", ()))
     except executor.Interrupted as exc:  # keep and show what finished; main() exits 130
         _report(args, s, exc.result, out)
         note(f"interrupted: {exc.report.done + exc.report.skipped} of {exc.report.total} batches finished"
@@ -237,6 +241,7 @@ def _json(s, res, top, args, out):
     rep = res.report
     return {"model": s.name, "candidates": len(res.candidates), "targets": _targets(res), "rank": args.rank,
             "margins": args.margins, "dps": args.dps,
+            **({"avoid": res.parameters.get("avoid")} if res.parameters and res.parameters.get("avoid") else {}),
             "results": [{"rank": i + 1, **r.to_dict()} for i, r in enumerate(top)],
             "realizable": sum(r.cls == "antiresonance" for r in res.rows), "rows": len(res.rows),
             "batches": {"total": rep.total, "computed": rep.done, "resumed": rep.skipped},
@@ -256,7 +261,9 @@ def _table(s, res, top, args):
              f"{('ies' if npts > 1 else 'y') if res.points[0].Omega is None else ('s' if npts > 1 else '')}: "
              f"{good} realizable antiresonances ({len(res.rows)} rows)"
              + ("" if res.report.complete else "  [INTERRUPTED: finished batches only]"),
-             f"  ranked by {args.rank} ({_RANK_TEXT[args.rank]}), top {len(top)}; margins {args.margins}"]
+             f"  ranked by {args.rank} ({_RANK_TEXT[args.rank]}), top {len(top)}; margins {args.margins}"
+             + (f"; no natural frequency in {', '.join(a.replace(':', '..') for a in args.avoid)} rad/s"
+                if getattr(args, "avoid", None) else "")]
     head = ("#", "change", "DOF", "w", "value", "margin %", "w_n", "dp/dw")
     body = [(str(i + 1), r.name, str(r.dof), r.w + (f" (Omega {r.Omega})" if r.Omega else ""),
              f"{r.param} = {r.value}", r.margin or "-", r.resonance or "-", r.sensitivity or "-")

@@ -67,6 +67,13 @@ def add_parser(subparsers):
     ps.add_argument("--length", default=None, metavar="L", help="--beam: length (ft) for a host without elements")
     ps.add_argument("--target", action="append", default=[], metavar="K[@W]",
                     help="DOF K antiresonant at --omega, or at w = W rad/s (K@W); repeatable")
+    ps.add_argument("--resonance", action="append", default=[], metavar="W",
+                    help="a natural frequency of the modified structure at w = W rad/s (det Z(W; p) = 0), one "
+                         "equation beside the --target ones; each design says which mode it puts there; "
+                         "repeatable")
+    ps.add_argument("--avoid", action="append", default=[], metavar="LO:HI",
+                    help="reject designs with a natural frequency in [LO, HI] rad/s (counted exactly, Sturm); "
+                         "repeatable")
     ps.add_argument("--cost", default=None, metavar="C1,C2,...|mass",
                     help="fewer targets than parameters: minimize sum c_i p_i^2 with these weights (default all 1), "
                          "or 'mass', the mass added")
@@ -122,7 +129,10 @@ def targets_arg(s, args, w):
     from ..rational import as_rational
 
     if not args.target:
-        raise InputError("no target: give --target K (at --omega) or --target K@W, one per equation")
+        if getattr(args, "resonance", None):
+            return []
+        raise InputError("no target: give --target K (at --omega) or --target K@W, or --resonance W, one per "
+                         "equation")
     out = []
     for text in args.target:
         dof, _, wt = text.partition("@")
@@ -173,6 +183,9 @@ def _frf_only_receptances(args):
     if args.locus is not None:
         raise InputError("--locus follows the design over a continuous range of w; measured FRFs (--frf) are "
                          "known at their lines only: give --target K@W at measured lines")
+    if getattr(args, "avoid", None):
+        raise InputError("--avoid counts the natural frequencies of the modified structure, which need the "
+                         "model's M and K; measured FRFs (--frf) have none")
     if args.band is not None:
         raise InputError("--band checks the natural frequencies of the modified structure, which need the "
                          "model's M and K; measured FRFs (--frf) have none")
@@ -188,7 +201,8 @@ def run(args):
     cost = None
     if args.cost is not None:
         cost = "mass" if args.cost.strip() == "mass" else Cost.weighted([c for c in args.cost.split(",")])
-    r = solve(hosts, groups, targets, cost=cost, dps=args.dps, band=args.band, max_solutions=args.max_solutions)
+    r = solve(hosts, groups, targets, cost=cost, dps=args.dps, band=args.band, max_solutions=args.max_solutions,
+              resonances=[_resonance_arg(t) for t in args.resonance], avoid=args.avoid)
     if args.plot:
         if len(r.groups) != 2:
             raise InputError("--plot draws the (p1, p2) plane: it needs exactly two parameter groups")
@@ -219,13 +233,19 @@ def run(args):
     return 0
 
 
+def _resonance_arg(text):
+    from ..rational import as_rational
+
+    return as_rational(text, f"--resonance {text!r} (rad/s)", positive=True, bounded=True)
+
+
 def _data_sensitivities(r, hosts, dps):
     """{solution index: [DataSensitivity per parameter]} of the realizable designs of a square system on
     measured data (:func:`antires_sym.measured.several_data_sensitivity`)."""
     from ..errors import NotSupportedError
     from ..measured import several_data_sensitivity
 
-    if r.system != "square" or len(r.equations) != len(r.groups):
+    if r.system != "square" or len(r.equations) != len(r.groups) or r.resonances:
         return {}
     out = {}
     for i, sol in enumerate(r.solutions):
@@ -245,7 +265,10 @@ def _print(r, dps):
     print(f"antires solve on {r.model}")
     for g in r.groups:
         print(f"  {g.name}: {g.describe()}")
-    print(f"  targets: {'; '.join(str(t) for t in r.targets)}")
+    print(f"  targets: {'; '.join(str(t) for t in tuple(r.targets) + tuple(r.resonances))}")
+    if r.avoid:
+        print("  avoid: " + ", ".join(f"{lo}..{hi} rad/s" for lo, hi in r.avoid)
+              + " (no natural frequency there; counted exactly)")
     kinds = {"square": "square", "under": "under-determined", "over": "over-determined"}
     print(f"  system: {kinds[r.system]} ({len(r.equations)} equations, {len(r.groups)} parameters); "
           f"{r.complex_solutions} complex solutions (multi-homogeneous bound {r.bound}, Bezout {r.bezout}), "
@@ -266,6 +289,11 @@ def _print(r, dps):
                 print(f"       {s.reason}")
             if s.cost is not None and s.realizable:
                 print(f"       cost {s.cost.str(10, radius=False)}")
+            if s.modes:
+                print("       " + "; ".join(f"the {_ordinal(j)} natural frequency at w = {w} rad/s" for w, j in s.modes))
+            if s.in_bands:
+                print("       " + "; ".join(f"{n} natural frequenc{'y' if n == 1 else 'ies'} in {lo}..{hi}"
+                                            for lo, hi, n in s.in_bands))
             for g, rows in zip(r.groups, s.designed):
                 shown = ", ".join(f"{what} {n} {base} -> {mpmath.nstr(v, 10)}" for what, n, base, v in rows)
                 if shown:
@@ -277,14 +305,18 @@ def _print(r, dps):
         print(f"  note: {n}")
 
 
+def _ordinal(j):
+    return f"{j}{'th' if 10 <= j % 100 <= 20 else {1: 'st', 2: 'nd', 3: 'rd'}.get(j % 10, 'th')}"
+
+
 def _margin_text(s):
     if s.margins is None:
-        return "-"
+        return f"-  {s.reject_reason}" if s.rejected else "-"
     m = s.margins.worst
     near = m.nearest
     where = f" ({near.text} rad/s, w = {m.w})" if near is not None else ""
     text = f"{m.percent_float:.3g} %{where}"
-    return f"{text}  {s.margins.reason}" if s.rejected else text
+    return f"{text}  {s.reject_reason}" if s.rejected else text
 
 
 def _run_locus(args, s, groups, targets):

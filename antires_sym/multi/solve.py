@@ -58,8 +58,8 @@ from . import elimination as elim
 from .certify import System
 from .cost import Cost, lagrange
 from .groups import as_groups
-from .response import multi_response
 from .resonance import Counter
+from .response import multi_response
 from .targets import ResonanceTarget, Target, as_bands, as_resonances, as_targets
 
 __all__ = ["Solution", "SolveResult", "solve", "MAX_PARAMETERS", "MAX_SOLUTIONS"]
