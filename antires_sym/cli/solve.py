@@ -290,7 +290,8 @@ def _print(r, dps):
             if s.cost is not None and s.realizable:
                 print(f"       cost {s.cost.str(10, radius=False)}")
             if s.modes:
-                print("       " + "; ".join(f"the {_ordinal(j)} natural frequency at w = {w} rad/s" for w, j in s.modes))
+                print("       " + "; ".join(f"the {_ordinal(j)} natural frequency at w = {w} rad/s"
+                                            for w, j in s.modes))
             if s.in_bands:
                 print("       " + "; ".join(f"{n} natural frequenc{'y' if n == 1 else 'ies'} in {lo}..{hi}"
                                             for lo, hi, n in s.in_bands))
