@@ -132,6 +132,11 @@ class Locus:
     points: tuple
     harmonic: int = None
     dps: int = 15
+    bands: tuple = ()
+    """Avoidance bands (LO, HI), rad/s (``sweep(avoid=...)``)."""
+    in_band: tuple = ()
+    """With bands: per point, per realizable root, the number of natural frequencies of that design in the
+    bands (exact Sturm count; None when undecided at a band edge)."""
 
     def table(self, realizable_only=False):
         """Plain-text table, one line per sweep point."""
@@ -139,9 +144,14 @@ class Locus:
         lines = [f"locus of {self.param}* for DOF {self.dof}: {self.description}",
                  f"  {xname:<24} {self.param}* (realizable antiresonances)" +
                  ("" if realizable_only else "   other roots of g_k")]
-        for p in self.points:
+        if self.bands:
+            lines.insert(1, "  [n]: natural frequencies of that design in " +
+                         ", ".join(f"{lo}..{hi}" for lo, hi in self.bands) + " rad/s (exact count)")
+        for i, p in enumerate(self.points):
             x = mpmath.nstr(mpmath.mpf(int(p.x.numerator)) / int(p.x.denominator), 8)
-            good = ", ".join(r.text for r in p.realizable) or ("-" if not p.note else p.note)
+            counts = self.in_band[i] if self.bands else [None] * len(p.realizable)
+            good = ", ".join(r.text + ("" if not self.bands else f" [{'?' if n is None else n}]")
+                             for r, n in zip(p.realizable, counts)) or ("-" if not p.note else p.note)
             line = f"  {x:<24} {good}"
             if not realizable_only:
                 other = {}
@@ -164,8 +174,10 @@ class Locus:
             "variable": self.variable, "harmonic": self.harmonic, "parameter": self.param, "dof": self.dof,
             "description": self.description, "dps": self.dps,
             "points": [{self.variable: str(p.x), "w": str(p.w), "note": p.note,
-                        "realizable": [r.text for r in p.realizable], "roots": [root(r) for r in p.roots]}
-                       for p in self.points],
+                        "realizable": [r.text for r in p.realizable], "roots": [root(r) for r in p.roots],
+                        **({"in_band": list(self.in_band[i])} if self.bands else {})}
+                       for i, p in enumerate(self.points)],
+            **({"avoid": [[str(lo), str(hi)] for lo, hi in self.bands]} if self.bands else {}),
         }
 
     def plot(self, ax=None, **kw):
@@ -560,7 +572,7 @@ def _loci(pts, designs, dofs, variable, param_desc, harmonic, dps):
 
 
 def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=None, workers=0, scheduler=None,
-          batch_size=None, route="auto", note=None):
+          batch_size=None, route="auto", note=None, avoid=()):
     """alpha*(w) / beta*(w) over the frequencies ``ws``: one :class:`Locus` per (design, DOF).
 
     Parameters
@@ -590,6 +602,10 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
         evaluated at each point -- the same rationals.  ``"auto"``: the pencil
         for an undamped model of at most 200 DOF when there are more than
         2 (N + 1) points.
+    avoid : sequence of (LO, HI) or "LO:HI", optional
+        Avoidance bands, rad/s: each realizable root gets the number of
+        natural frequencies of its design in them (``Locus.in_band``, an
+        exact Sturm count: :mod:`antires_sym.multi.resonance`).
 
     Returns
     -------
@@ -612,7 +628,38 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
 
     def describe(d):
         return f"{d.describe()} on {structure.name}"
-    return _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note)
+    from .multi.targets import as_bands
+
+    avoid = as_bands(avoid)
+    loci = _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note)
+    if not avoid:
+        return loci
+    return tuple(_with_bands(L, structure, designs[i // len(dofs)], avoid) for i, L in enumerate(loci))
+
+
+def _with_bands(locus, structure, design, bands):
+    """The locus with the exact count of natural frequencies in ``bands`` at each realizable root."""
+    from .errors import PrecisionError
+    from .multi.resonance import Counter
+    from .roots import refine
+    from .spillover import Guard
+
+    counter = Counter(Guard(structure).pencil([design]))
+    out = []
+    for p in locus.points:
+        row = []
+        for cr in p.realizable:
+            r = cr.root
+
+            def enclose(dps, r=r):
+                rr = r if r.dps >= dps else refine(r, dps)
+                return [flint.arb(rr.enclosure.real)]
+            try:
+                row.append(sum(counter.in_band(enclose, lo, hi, lambda w: False) for lo, hi in bands))
+            except PrecisionError:
+                row.append(None)
+        out.append(tuple(row))
+    return replace(locus, bands=bands, in_band=tuple(out))
 
 
 def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, progress=None, max_megabytes=None,

@@ -234,3 +234,26 @@ def test_search_avoidance_column_and_filter():
         lam = _eigs(K, M)
         assert int(np.sum((lam >= 54.0 ** 2) & (lam <= 66.0 ** 2))) == int(r.in_band)
     assert "in_band" in res.to_csv().splitlines()[0]
+
+
+def test_sweep_avoidance_counts_match_the_eigensolver():
+    from antires_sym.models import helicopter
+    from antires_sym.modification import Modification
+    from antires_sym.spillover import Guard
+    from antires_sym.sweep import sweep
+
+    s = helicopter()
+    mod = Modification((12, 19))
+    (L,) = sweep(s, mod, 31, [55, 60, 65], dps=10, avoid=["54:66"])
+    assert L.bands == ((54, 66),) and len(L.in_band) == 3
+    pencil = Guard(s).pencil([mod])
+    seen = set()
+    for p, counts in zip(L.points, L.in_band):
+        assert len(counts) == len(p.realizable)
+        for cr, n in zip(p.realizable, counts):
+            K, M = pencil.float_matrices([float(cr.root.value)])
+            lam = _eigs(K, M)
+            assert n == int(np.sum((lam >= 54.0 ** 2) & (lam <= 66.0 ** 2)))
+            seen.add(n)
+    assert seen == {0, 1}  # both sides of the band's edge are met along the sweep
+    assert "[1]" in L.table() and L.to_dict()["avoid"] == [["54", "66"]]

@@ -54,6 +54,9 @@ def add_parser(subparsers):
     ps.add_argument("--points", type=positive_arg("--points", integer=True, minimum=2, maximum=MAX_POINTS),
                     default=21, help=f"sweep points, equally spaced (default 21; 2..{MAX_POINTS})")
     ps.add_argument("--dps", type=dps_arg, default=15, help="significant digits of the roots (default 15)")
+    ps.add_argument("--avoid", action="append", default=[], metavar="LO:HI",
+                    help="count, for each realizable root, the natural frequencies of its design in [LO, HI] "
+                         "rad/s (exact, Sturm; shown as [n]); repeatable; frequency sweeps")
     ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="a progress bar on stderr (default: when stderr is a terminal)")
@@ -83,6 +86,9 @@ def run(args):
                                     "no rotor speed); sweep --omega-range instead")
         if args.rotor_speed is not None:
             raise InputError("--rotor-speed does not apply to a --rotor-speed-range sweep (Omega is swept)")
+        if getattr(args, "avoid", None):
+            raise NotSupportedError("--avoid is for --omega-range sweeps (a rotor-speed sweep rebuilds the model "
+                                    "at each Omega)")
         rotor_speed(args)  # refuses --digits, --allow-outside without a --model
         Omegas = frequencies(*args.rotor_speed_range, args.points)
         s = helicopter(Omegas[0])
@@ -100,7 +106,7 @@ def run(args):
         if args.rotor_speed_range:
             (locus,) = sweep_rotor_speed(helicopter, design, args.dof, Omegas, harmonic=args.harmonic, **run_on)
         else:
-            (locus,) = sweep(s, design, args.dof, ws, **run_on)
+            (locus,) = sweep(s, design, args.dof, ws, avoid=getattr(args, "avoid", ()), **run_on)
     except executor.Interrupted as exc:  # print the points finished; main() then exits 130
         (locus,) = exc.loci
         _show(args, s, locus, complete=False)
