@@ -257,3 +257,26 @@ def test_sweep_avoidance_counts_match_the_eigensolver():
             seen.add(n)
     assert seen == {0, 1}  # both sides of the band's edge are met along the sweep
     assert "[1]" in L.table() and L.to_dict()["avoid"] == [["54", "66"]]
+
+
+def test_least_cost_with_a_band_is_approached_on_the_band_edge():
+    """2-DOF chain, load on DOF 1: x_1 = 0 at w = 1/2 needs m2 = k2 / w^2 = 4 (beta2 = 3, whatever m1).  The
+    least-cost critical point alpha1 = 0 has w_1 = 0.342 rad/s, inside the band [0.3, 0.4]; for every
+    m1 > 0 below 175/36 the first mode stays in (0.3, 0.354), and m1 = (2 - 1/(1 - 4 l)) / l at l = 0.09
+    puts it on the edge w = 0.3: alpha1 = 175/36 - 1 = 139/36, the infimum (not attained)."""
+    from antires_sym.modification import Modification
+
+    s = chain([1, 1], [1, 1], load=[1, 0])
+    r = solve(s, [Modification((100,), "mass"), point_mass(2, 1)], ["1@1/2"], avoid=["0.3:0.4"], dps=15)
+    assert r.system == "under" and r.least_cost is None
+    (crit,) = [x for x in r.solutions if x.realizable]
+    assert crit.values == ("0", "3.00000000000000") and crit.in_bands == ((QQ(3, 10), QQ(2, 5), 1),)
+    x = r.infimum
+    lam = Fraction(9, 100)
+    m1 = (2 - 1 / (1 - 4 * lam)) / lam
+    assert m1 - 1 == Fraction(139, 36)
+    with flint.ctx.workprec(200):  # 139/36 as a ball of radius 2^-200
+        assert x.balls[0].contains(flint.arb(flint.fmpq(139, 36))) and x.balls[1].contains(3)
+    assert x.radius < 1e-14
+    assert x.in_bands == ((QQ(3, 10), QQ(2, 5), 1),)  # the one on the edge
+    assert "approached at a band edge" in r.notes[-1] and r.to_dict()["infimum"]["values"][1] == "3.00000000000000"

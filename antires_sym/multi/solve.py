@@ -38,7 +38,7 @@ and the margins; ``band`` rejects designs with a resonance within +/- band %.
 import contextlib
 import itertools
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import flint
 import mpmath
@@ -196,6 +196,9 @@ class SolveResult:
     """The resonance targets (:class:`~antires_sym.multi.targets.ResonanceTarget`)."""
     avoid: tuple = ()
     """The avoidance bands (LO, HI), rad/s."""
+    infimum: object = None
+    """Under-determined with avoidance bands: a design on a band edge cheaper than :attr:`least_cost`
+    (the infimum over the designs free of the bands, not attained), or None."""
 
     @property
     def params(self):
@@ -243,6 +246,8 @@ class SolveResult:
             out["avoid"] = [[str(lo), str(hi)] for lo, hi in self.avoid]
         if self.system == "under":
             out["least_cost"] = None if self.least_cost is None else self.solutions.index(self.least_cost)
+            if self.infimum is not None:
+                out["infimum"] = sol(self.infimum)
         if self.system == "over":
             out["common_solution"] = self.common
         return out
@@ -416,8 +421,62 @@ def solve(model, groups, targets=(), *, cost=None, dps=30, band=None, omega=None
             notes.append(f"{len(ties)} other critical point(s) have a cost not separated from the least one's "
                          "at this precision")
         notes.extend(_boundary_note(eqs, ctx, groups, f, best, ctxinfo))
-    return _result(groups, targets, kind, responses, eqs, count, system, sols, notes, best, None, band, dps,
-                   structure, el, cost, times=times, info=ctxinfo)
+    edge = _band_edge(eqs, active, ctx, dens, f, best, ctxinfo, notes, limit) if avoid else None
+    out = _result(groups, targets, kind, responses, eqs, count, system, sols, notes, best, None, band, dps,
+                  structure, el, cost, times=times, info=ctxinfo)
+    return replace(out, infimum=edge) if edge is not None else out
+
+
+def _band_edge(eqs, active, ctx, dens, f, best, info, notes, limit):
+    """Under-determined with avoidance bands: the least cost on a band's edge, when below ``best``'s.
+
+    The designs free of the bands form an open part of the target set; its
+    boundary is where a natural frequency sits on a band edge E (Delta_E = 0).
+    With one equation fewer than parameters, {targets, Delta_E = 0} is square:
+    its realizable solutions with no other natural frequency in the bands
+    (exactly one in the closed bands: the one at E) are limits of free
+    designs, and the least cost over the free designs is the least of
+    ``best`` and theirs.  A cheaper edge design is returned (and noted): the
+    infimum, not attained (a natural frequency exactly at E is in the band).
+    """
+    if len(eqs) + 1 != len(info.groups):
+        notes.append("avoidance bands with two or more parameters beyond the targets: only the critical points "
+                     "of the cost are checked (the band edges are not searched)")
+        return None
+    found = None
+    for lo, hi in info.avoid:
+        for E in sorted({lo, hi}):
+            if E == 0:
+                continue
+            D = info.edge_delta(E)
+            if D is None or D.is_constant():
+                continue
+            system = list(eqs) + [D]
+            try:
+                _check_limit(system, limit)
+                with _stage(info.times, "elimination"):
+                    el = _eliminate(system, ctx, dens, list(active) + [ResonanceTarget(E)])
+            except WorkLimitError:
+                notes.append(f"the band edge w = {E} rad/s was not searched (above the work limit)")
+                continue
+            except InputError:
+                continue  # the targets and Delta_E share a component: no isolated edge point
+            sub = _Context(info.groups, list(active) + [ResonanceTarget(E)], info.dens, info.dps, info.structure,
+                           info.band, ctx, info.times, info.ar_ws, info.resonances, info.avoid, info.model)
+            sub._guard, sub._counter, sub._edges = info._guard, info._counter, info._edges
+            sols, _ = _solutions(el, system, sub, [], cost=f)
+            for x in sols:
+                if (x.realizable and not (x.margins is not None and x.margins.rejected)
+                        and sum(n for _, _, n in x.in_bands) == 1
+                        and (found is None or x.cost < found[0].cost)):
+                    found = (x, E)
+    if found is None or (best is not None and not found[0].cost < best.cost):
+        return None
+    x, E = found
+    notes.append(f"the least cost over the designs free of the bands is not attained: it is approached at a band "
+                 f"edge, ({', '.join(x.values)}) with a natural frequency at exactly w = {E} rad/s, cost "
+                 f"{x.cost.str(10, radius=False)} (SolveResult.infimum)")
+    return x
 
 
 class _Context:
