@@ -280,3 +280,48 @@ def test_least_cost_with_a_band_is_approached_on_the_band_edge():
     assert x.radius < 1e-14
     assert x.in_bands == ((QQ(3, 10), QQ(2, 5), 1),)  # the one on the edge
     assert "approached at a band edge" in r.notes[-1] and r.to_dict()["infimum"]["values"][1] == "3.00000000000000"
+
+
+# -- the command line ---------------------------------------------------------------------------------------
+
+def _cli(capsys, *argv):
+    from antires_sym.cli import main
+
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_cli_solve_resonance_and_avoid(capsys):
+    import json
+
+    argv = ["solve", "--group", "12,19", "--group", "14,17:mass", "--target", "31@60", "--resonance", "50",
+            "--avoid", "54:66", "--dps", "10"]
+    status, out, _ = _cli(capsys, *argv)
+    assert status == 0
+    assert "a natural frequency at w = 50 rad/s" in out and "avoid: 54..66 rad/s" in out
+    assert "the 12th natural frequency at w = 50 rad/s" in out and "rejected: 1 natural frequency in 54..66" in out
+    status, out, _ = _cli(capsys, *argv, "--json")
+    d = json.loads(out)
+    assert status == 0 and d["resonances"] == ["50"] and d["avoid"] == [["54", "66"]]
+    real = [x for x in d["solutions"] if x["realizable"]]
+    assert len(real) == 11 and all(len(x["modes"]) == 1 and x["in_bands"][0]["band"] == ["54", "66"] for x in real)
+    assert any(x["rejected"] and x["in_bands"][0]["count"] == 1 for x in real)
+
+
+def test_cli_resonance_only_and_bad_bands(capsys):
+    status, out, err = _cli(capsys, "solve", "--group", "12,19", "--resonance", "50", "--avoid", "66:54")
+    assert status == 2 and "0 <= LO <= HI" in err
+    status, out, err = _cli(capsys, "solve", "--group", "12,19", "--resonance", "abc")
+    assert status == 2 and "--resonance 'abc'" in err
+    status, out, _ = _cli(capsys, "solve", "--group", "12,19", "--resonance", "50", "--dps", "10")
+    assert status == 0 and "natural frequency at w = 50 rad/s" in out
+
+
+def test_cli_search_and_sweep_avoid(capsys):
+    status, out, _ = _cli(capsys, "search", "--dof", "31", "--omega", "60", "--property", "stiffness",
+                          "--elements-from", "12-13", "--margins", "none", "--avoid", "54:66", "--workers", "0")
+    assert status == 0 and "no natural frequency in 54..66 rad/s" in out
+    status, out, _ = _cli(capsys, "sweep", "--elements", "12", "19", "--dof", "31", "--omega-range", "55", "65",
+                          "--points", "3", "--avoid", "54:66", "--dps", "8")
+    assert status == 0 and "[1]" in out and "[0]" in out
