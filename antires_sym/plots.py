@@ -1005,3 +1005,5 @@ def locus(result, *, samples=400, title=None, ax=None):
                        Patch(color="#1b9e77", alpha=0.2, label="realizable antiresonance exists")], fontsize=7)
     ax.set_title(title or f"locus of DOF {result.dof}", fontsize=9)
     return ax
+
+from .plots_poles import root_locus  # noqa: E402,F401  (the pole-zero map: antires_sym/plots_poles.py)
