@@ -325,3 +325,44 @@ def test_cli_search_and_sweep_avoid(capsys):
     status, out, _ = _cli(capsys, "sweep", "--elements", "12", "19", "--dof", "31", "--omega-range", "55", "65",
                           "--points", "3", "--avoid", "54:66", "--dps", "8")
     assert status == 0 and "[1]" in out and "[0]" in out
+
+
+# -- the pole-zero map ---------------------------------------------------------------------------------------
+
+def test_pole_zero_map_crossings_and_free_intervals_on_the_helicopter():
+    import mpmath
+
+    from antires_sym.models import helicopter
+    from antires_sym.modification import Modification
+    from antires_sym.multi.poles import pole_zero_map
+    from antires_sym.spillover import Guard
+
+    s = helicopter()
+    mod = Modification((12, 19))
+    pz = pole_zero_map(s, mod, 31, ("-0.99", 1), w_max=130, points=9, avoid=["54:66"])
+    pencil = Guard(s).pencil([mod])
+    assert [mpmath.nstr(c.w, 6) for c in pz.crossings] == ["74.0661", "110.964", "127.872", "74.2533"]
+    for c in pz.crossings:  # a natural frequency of the modified structure, by QZ
+        lam = _eigs(*pencil.float_matrices([float(c.p)]))
+        assert np.min(np.abs(lam - float(c.w) ** 2)) <= 1e-8 * float(c.w) ** 2
+    (free,) = pz.free
+    ends = [float(v) for f in free for v in f.bounds]
+    assert [round(v, 6) for v in ends] == [-0.99, -0.989962, -0.982767, -0.929974, -0.740418, 1.0]
+    for v in ends[1:-1]:  # at an interior end a natural frequency sits on a band edge (54 or 66)
+        w = np.sqrt(_eigs(*pencil.float_matrices([v])).clip(0))
+        assert min(abs(w - 54).min(), abs(w - 66).min()) < 1e-4
+    for (a, b) in zip(ends[::2], ends[1::2]):  # free inside, by QZ
+        w = np.sqrt(_eigs(*pencil.float_matrices([(a + b) / 2])).clip(0))
+        assert not np.any((w >= 54) & (w <= 66))
+    ax = pz.plot()
+    assert ax.figure is not None and "DOF 31" in ax.get_title()
+    from antires_sym.plots import root_locus  # re-exported from plots_poles
+
+    assert root_locus(pz, title="t").get_title() == "t"
+
+
+def test_cli_sweep_poles(capsys):
+    status, out, _ = _cli(capsys, "sweep", "--elements", "12", "19", "--dof", "31", "--omega-range", "1", "130",
+                          "--poles", "-0.99:1", "--avoid", "54:66", "--points", "5")
+    assert status == 0 and "alpha1 = -0.2785288356, w = 74.25329549 rad/s" in out
+    assert "-0.74041783 .. 1.0" in out

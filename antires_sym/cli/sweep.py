@@ -56,7 +56,12 @@ def add_parser(subparsers):
     ps.add_argument("--dps", type=dps_arg, default=15, help="significant digits of the roots (default 15)")
     ps.add_argument("--avoid", action="append", default=[], metavar="LO:HI",
                     help="count, for each realizable root, the natural frequencies of its design in [LO, HI] "
-                         "rad/s (exact, Sturm; shown as [n]); repeatable; frequency sweeps")
+                         "rad/s (exact, Sturm; shown as [n]); repeatable; frequency sweeps; with --poles, the "
+                         "parameter intervals that keep the band free")
+    ps.add_argument("--poles", default=None, metavar="PLO:PHI",
+                    help="instead of the sweep: the pole-zero map for the parameter from PLO to PHI -- natural "
+                         "frequencies and antiresonances of --dof against it, w up to the --omega-range end, "
+                         "the pole-zero cancellations (--points samples; --plot draws it)")
     ps.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="a progress bar on stderr (default: when stderr is a terminal)")
@@ -98,6 +103,8 @@ def run(args):
         s = structure(args, rotor_speed(args))
     args.dof = dof_arg(s, args.dof, "--dof") if args.elements else design_dof(s, beam_arg(s, args), args.dof)
     design = Modification(tuple(args.elements), args.property) if args.elements else Design(beam_arg(s, args))
+    if getattr(args, "poles", None) is not None:
+        return _run_poles(args, s, design)
     if args.workers < 0:
         raise InputError(f"--workers must be an integer >= 0, got {args.workers}")
     run_on = dict(dps=args.dps, progress=bar, workers=args.workers, scheduler=args.scheduler,
@@ -124,3 +131,33 @@ def _show(args, s, locus, complete=True):
         print(json.dumps({"model": s.name, **locus.to_dict(), "complete": complete}, indent=2))
     else:
         print(locus.table() + ("" if complete else "\n  [INTERRUPTED: the points finished so far]"))
+
+
+def _run_poles(args, s, design):
+    """--poles PLO:PHI: the pole-zero map (antires_sym.multi.poles) instead of the sweep."""
+    import mpmath
+
+    from ..multi.poles import pole_zero_map
+
+    if args.rotor_speed_range:
+        raise InputError("--poles takes --omega-range (its end is the highest frequency shown)")
+    lo, sep, hi = args.poles.partition(":")
+    if not sep:
+        raise InputError(f"--poles {args.poles!r}: expected PLO:PHI (the parameter range)")
+    pz = pole_zero_map(s, design, args.dof, (lo, hi), w_max=args.omega_range[1], points=min(args.points, 400),
+                       avoid=args.avoid, dps=min(args.dps, 30))
+    write_plot(args, lambda plots: plots.root_locus(pz).figure)
+    if args.json:
+        print(json.dumps({"model": s.name, "poles": pz.to_dict()}, indent=2))
+        return 0
+    g = pz.group
+    print(f"pole-zero map of DOF {pz.dof} on {s.name}: {g.name} = {g.describe()}, {g.name} from {pz.p_range[0]} "
+          f"to {pz.p_range[1]}, w up to {pz.w_max} rad/s")
+    print("  pole-zero cancellations (an antiresonance meets a natural frequency):" if pz.crossings else
+          "  no pole-zero cancellation in the window")
+    for c in pz.crossings:
+        print(f"    {g.name} = {mpmath.nstr(c.p, 10)}, w = {mpmath.nstr(c.w, 10)} rad/s")
+    for (blo, bhi), free in zip(pz.bands, pz.free):
+        ranges = ", ".join(f"{mpmath.nstr(f.bounds[0], 8)} .. {mpmath.nstr(f.bounds[1], 8)}" for f in free)
+        print(f"  band {blo}..{bhi} rad/s free of natural frequencies for {g.name} in: {ranges or 'nowhere'}")
+    return 0

@@ -42,7 +42,7 @@ import mpmath
 
 from ..errors import InputError
 from ..rational import as_rational
-from ..roots import compare, isolate
+from ..roots import compare, isolate, refine
 from .groups import as_groups
 from .locus import _bivariate, _rational_between
 from .resonance import band_count_exact
@@ -303,7 +303,7 @@ def _crossings(N, D, lo, hi, lam_max, dps):
         if not r.is_real or compare(r, 0) <= 0 or compare(r, lam_max) > 0:
             continue
         with mpmath.workdps(60):
-            lam = mpmath.re(r.value)
+            lam = mpmath.re(refine(r, 70).value)  # lambda* to 70 digits: N and D at it then vanish to ~60
             n_c = _p_coeffs(N, lam)
             d_c = _p_coeffs(D, lam)
             if len(d_c) < 2:
