@@ -21,7 +21,9 @@ _POLE, _ZERO, _BAND, _FREE = "#d62728", "#1b9e77", "#ff7f0e", "#1f77b4"
 
 
 def root_locus(pz, *, title=None, ax=None):
-    """Natural frequencies and antiresonances of a DOF against one parameter (a :class:`~antires_sym.multi.poles.PoleZeroMap`).
+    """Natural frequencies and antiresonances of a DOF against one parameter, on one plot.
+
+    ``pz`` is a :class:`~antires_sym.multi.poles.PoleZeroMap`.
 
     Examples
     --------
