@@ -66,11 +66,13 @@ def root_locus(pz, *, title=None, ax=None):
     return ax
 
 
-def mark_free_intervals(ax, free, p_range, *, axis="x"):
+def mark_free_intervals(ax, free, p_range, *, axis="x", label=None):
     """Shade the parameter intervals ``free`` (FreeInterval objects) along ``axis`` ("x" or "y") of ``ax``.
 
-    On :func:`antires_sym.plots.locus` (p on the y axis) use ``axis="y"``.
+    On :func:`antires_sym.plots.locus` (p on the y axis) use ``axis="y"``; ``label`` is written beside the
+    widest interval.
     """
+    widest = None
     for f in free:
         lo, hi = f.bounds
         a = float(lo) if lo is not None else float(p_range[0])
@@ -79,4 +81,15 @@ def mark_free_intervals(ax, free, p_range, *, axis="x"):
             ax.axvspan(a, b, ymin=0, ymax=0.04, color=_FREE, alpha=0.6, lw=0)
         else:
             ax.axhspan(a, b, xmin=0, xmax=0.03, color=_FREE, alpha=0.6, lw=0)
+        if widest is None or b - a > widest[1] - widest[0]:
+            widest = (a, b)
+    if label and widest is not None:
+        lo, hi = ax.get_ylim() if axis == "y" else ax.get_xlim()
+        mid = (max(widest[0], lo) + min(widest[1], hi)) / 2
+        if axis == "y":
+            ax.annotate(label, (0.035, mid), xycoords=("axes fraction", "data"), fontsize=7, color=_FREE,
+                        rotation=90, va="center")
+        else:
+            ax.annotate(label, (mid, 0.05), xycoords=("data", "axes fraction"), fontsize=7, color=_FREE,
+                        ha="center")
     return ax

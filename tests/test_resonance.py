@@ -366,3 +366,17 @@ def test_cli_sweep_poles(capsys):
                           "--poles", "-0.99:1", "--avoid", "54:66", "--points", "5")
     assert status == 0 and "alpha1 = -0.2785288356, w = 74.25329549 rad/s" in out
     assert "-0.74041783 .. 1.0" in out
+
+
+def test_cli_solve_locus_with_avoid(capsys, tmp_path):
+    import json
+
+    png = tmp_path / "locus.png"
+    status, out, _ = _cli(capsys, "solve", "--group", "12,19", "--target", "31", "--locus", "40:80", "--avoid", "54:66",
+                          "--plot", str(png))
+    assert status == 0 and png.stat().st_size > 0
+    assert "band 54..66 rad/s free of natural frequencies for alpha1 in: -0.99266716 .. -0.98996239" in out
+    status, out, _ = _cli(capsys, "solve", "--group", "12,19", "--target", "31", "--locus", "40:80", "--avoid", "54:66",
+                          "--json")
+    (band,) = json.loads(out)["locus"]["avoid"]
+    assert band["band"] == ["54", "66"] and band["free"][-1]["from"] == "-0.740417830665"

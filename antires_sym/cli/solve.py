@@ -332,9 +332,24 @@ def _run_locus(args, s, groups, targets):
         raise InputError(f"--locus {args.locus!r}: expected WLO:WHI (rad/s)")
     L = locus(s, groups[0], targets[0].dof, as_rational(lo, "--locus low", positive=True, bounded=True),
               as_rational(hi, "--locus high", positive=True, bounded=True), dps=min(args.dps, 30))
-    write_plot(args, lambda plots: plots.locus(L).figure)
+    free = _locus_free(args, s, L)
+
+    def figure(plots):
+        ax = plots.locus(L)
+        if free:
+            from ..plots_poles import mark_free_intervals
+
+            for (lo, hi), f in zip(_bands(args), free):
+                mark_free_intervals(ax, f, (L.group.lower, _LOCUS_P_MAX), axis="y",
+                                    label=f"no natural frequency in {lo}-{hi} rad/s")
+        return ax.figure
+    write_plot(args, figure)
     if args.json:
-        print(json.dumps({"model": s.name, "locus": L.to_dict()}, indent=2))
+        out = L.to_dict()
+        if free:
+            out["avoid"] = [{"band": [str(lo), str(hi)], "free": [x.to_dict() for x in f]}
+                            for (lo, hi), f in zip(_bands(args), free)]
+        print(json.dumps({"model": s.name, "locus": out}, indent=2))
     else:
         g = L.group
         print(f"antires solve --locus on {s.name}: DOF {L.dof}, {g.name}: {g.describe()}")
@@ -344,9 +359,30 @@ def _run_locus(args, s, groups, targets):
         for t in L.turning:
             print(f"    w = {t.text} rad/s, {g.name} = {mpmath.nstr(t.p, 10)}"
                   f"{'' if t.realizable else '  (not realizable)'}")
+        for (lo, hi), f in zip(_bands(args), free):
+            print(f"  band {lo}..{hi} rad/s free of natural frequencies for {g.name} in: "
+                  + (", ".join(f"{mpmath.nstr(x.bounds[0], 8)} .. {mpmath.nstr(x.bounds[1], 8)}" for x in f)
+                     or "nowhere") + f" (searched {g.lower} < {g.name} < {_LOCUS_P_MAX})")
         print("  bands with a realizable antiresonance:" if L.bands else "  no realizable antiresonance")
         for b in L.bands:
             print(f"    {mpmath.nstr(b.lo, 8)} .. {mpmath.nstr(b.hi, 8)} rad/s: {b.count}")
     if not L.bands:
         raise NoSolutionError(f"no realizable antiresonance of DOF {L.dof} for w in {args.locus}")
     return 0
+
+
+_LOCUS_P_MAX = 50
+"""The parameter range searched for the free intervals of --avoid bands with --locus (the locus plot's own)."""
+
+
+def _bands(args):
+    from ..multi.targets import as_bands
+
+    return as_bands(getattr(args, "avoid", None) or ())
+
+
+def _locus_free(args, s, L):
+    """--locus with --avoid: per band, the parameter intervals that keep it free (antires_sym.multi.poles)."""
+    from ..multi.poles import band_free_intervals
+
+    return [band_free_intervals(s, L.group.change, b, (L.group.lower, _LOCUS_P_MAX)) for b in _bands(args)]
