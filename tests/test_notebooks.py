@@ -19,7 +19,8 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
 def test_the_notebooks_exist():
     assert [p.name for p in NOTEBOOKS] == ["01_polynomial_structure.ipynb", "02_reproducing_the_paper.ipynb",
-                                           "03_design_your_own.ipynb", "04_several_parameters.ipynb"]
+                                           "03_design_your_own.ipynb", "04_several_parameters.ipynb",
+                                           "07_natural_frequencies.ipynb"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
