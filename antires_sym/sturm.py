@@ -138,32 +138,41 @@ def inertia_arb(A, nullity=0):
     """
     n = A.nrows()
     B = [[A[i, j] for j in range(n)] for i in range(n)]
+    nz = [{j for j in range(n) if not B[i][j].is_zero()} for i in range(n)]  # the pattern, grown by fill-in
     idx = list(range(n))
     neg = pos = 0
     while idx:
-        best, size = None, None
-        for i in idx:  # the diagonal entry farthest from 0 (relative to nothing: its lower bound)
-            d = B[i][i]
-            if d > 0 or d < 0:
-                lo = abs(d).lower()
-                if best is None or lo > size:
-                    best, size = i, lo
-        if best is None:
-            if len(idx) == 1 and nullity == 1:
-                return neg, 1, pos
-            return None
+        # natural order while its pivot's sign is decided (keeps a banded K - L M banded: little fill-in);
+        # else the diagonal entry farthest from 0
+        best = idx[0]
         d = B[best][best]
+        if not (d > 0 or d < 0):
+            best, size = None, None
+            for i in idx:
+                d = B[i][i]
+                if d > 0 or d < 0:
+                    lo = abs(d).lower()
+                    if best is None or lo > size:
+                        best, size = i, lo
+            if best is None:
+                if len(idx) == 1 and nullity == 1:
+                    return neg, 1, pos
+                return None
+            d = B[best][best]
         idx.remove(best)
         if d > 0:
             pos += 1
         else:
             neg += 1
         row = B[best]
-        for i in idx:
+        alive = set(idx)
+        cols = [j for j in nz[best] if j != best and j in alive]  # row[j] = 0 elsewhere: nothing to update
+        for i in cols:
             f = row[i] / d
             Bi = B[i]
-            for j in idx:
+            for j in cols:
                 Bi[j] = Bi[j] - f * row[j]
+            nz[i].update(cols)
     return (neg, 0, pos) if nullity == 0 else None
 
 

@@ -54,6 +54,17 @@ class Counter:
 
     def __init__(self, pencil):
         self.pencil = pencil
+        self._last = (None, {})
+
+    def _matrices(self, enclose, dps):
+        """K(p*), M(p*) as Arb matrices at ``dps`` digits, kept for the design last asked about."""
+        if self._last[0] is not enclose:
+            self._last = (enclose, {})
+        cache = self._last[1]
+        if dps not in cache:
+            prec = _prec(dps)
+            cache[dps] = self.pencil.arb_matrices(enclose(dps), prec)
+        return cache[dps]
 
     def below(self, enclose, w, singular=False):
         """(negative, zero) counts of K(p*) - w^2 M(p*), p* given by ``enclose(dps)`` (arb balls).
@@ -65,9 +76,8 @@ class Counter:
         lam = _lam(w)
         for dps in DPS_LEVELS:
             prec = _prec(dps)
-            balls = enclose(dps)
+            K, M = self._matrices(enclose, dps)
             with flint.ctx.workprec(prec):
-                K, M = self.pencil.arb_matrices(balls, prec)
                 r = inertia_arb(K - M * flint.arb(lam), 1 if singular else 0)
             if r is not None:
                 return r[0], r[1]

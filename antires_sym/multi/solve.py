@@ -191,7 +191,8 @@ class SolveResult:
     model: str = ""
     elimination: object = field(default=None, repr=False, compare=False)
     timings: dict = field(default_factory=dict, repr=False, compare=False)
-    """CPU seconds per stage: response, elimination, certification, spillover."""
+    """CPU seconds per stage: response, elimination, certification, spillover (and sturm: the counts of
+    resonance targets and avoidance bands, when there are any)."""
     resonances: tuple = ()
     """The resonance targets (:class:`~antires_sym.multi.targets.ResonanceTarget`)."""
     avoid: tuple = ()
@@ -678,11 +679,13 @@ def _verify(cls, system, info):
 
 def _solutions(el, system, info, notes, cost=None):
     """Certified real solutions of every class; the number of complex solutions."""
-    t0, s0 = time.process_time(), info.times.get("spillover", 0.0)
+    t0 = time.process_time()
+    s0 = info.times.get("spillover", 0.0) + info.times.get("sturm", 0.0)
     try:
         return _certified_solutions(el, system, info, notes, cost)
-    finally:  # certification = the whole, less the spill-over checks counted inside
-        info.times["certification"] += time.process_time() - t0 - (info.times.get("spillover", 0.0) - s0)
+    finally:  # certification = the whole, less the spill-over checks and Sturm counts counted inside
+        inside = info.times.get("spillover", 0.0) + info.times.get("sturm", 0.0) - s0
+        info.times["certification"] += time.process_time() - t0 - inside
 
 
 def _certified_solutions(el, system, info, notes, cost):
@@ -736,19 +739,22 @@ def _solution(cls, root, S, info, vanish, cost):
         margins = _margins(info, vals)
         designed = tuple(tuple(g.designed_values(info.structure, _mpf(v, dps), dps)) for g, v in
                          zip(info.groups, vals))
-        modes, bands = _counts(info, cls, root)
+        modes, bands = _counts(info, cls, root, vals, dps + 10)
     return Solution(tuple(texts), tuple(vals), radius, cls_name, reason, box is not None, box, cls.degree,
                     cost_ball, margins, designed, modes, bands)
 
 
-def _counts(info, cls, root):
-    """(modes, in_bands) of a realizable design: the Sturm counts of :mod:`.resonance`, exact."""
+def _counts(info, cls, root, vals, vals_dps):
+    """(modes, in_bands) of a realizable design: the Sturm counts of :mod:`.resonance`, exact.
+
+    ``vals`` are the design's enclosures at ``vals_dps`` digits (used for the levels they cover).
+    """
     if not info.resonances and not info.avoid:
         return (), ()
     from ..errors import NotSupportedError
 
     def enclose(d):
-        return _enclose(cls, root, d)
+        return vals if d <= vals_dps else _enclose(cls, root, d)
 
     def singular(w):
         D = info.edge_delta(w)
@@ -758,7 +764,7 @@ def _counts(info, cls, root):
         c = info.counter()
     except NotSupportedError:
         return (), ()  # a host known by receptances only: no M, K
-    with _stage(info.times, "spillover"):
+    with _stage(info.times, "sturm"):
         modes = tuple((r.w, c.mode(enclose, r.w)) for r in info.resonances)
         bands = tuple((lo, hi, c.in_band(enclose, lo, hi, singular)) for lo, hi in info.avoid)
     return modes, bands
