@@ -14,14 +14,19 @@ One module per concept:
 - :mod:`.solve` -- square, over- and under-determined systems, classified,
   with the spill-over margins of every design;
 - :mod:`.locus` -- one group, frequency as a parameter: the curve
-  g_k(alpha, lambda = w^2) = 0, its turning points and realizable bands.
+  g_k(alpha, lambda = w^2) = 0, its turning points and realizable bands;
+- :mod:`.resonance` -- natural frequencies of a design counted exactly (which
+  mode a resonance target assigns, how many lie in an avoidance band);
+- :mod:`.poles` -- one group: the pole-zero map (natural frequencies and
+  antiresonances against the parameter) and the parameter intervals that keep
+  a band free of natural frequencies.
 """
 
 from .cost import Cost
 from .groups import Group, as_groups
 from .response import DofMultiResponse, MultiResponse, multi_response
 from .solve import Solution, SolveResult, solve
-from .targets import Target
+from .targets import ResonanceTarget, Target
 
 __all__ = ["Cost", "Group", "as_groups", "MultiResponse", "DofMultiResponse", "multi_response", "Solution",
-           "SolveResult", "solve", "Target"]
+           "SolveResult", "solve", "Target", "ResonanceTarget"]
