@@ -79,6 +79,9 @@ def add_parser(subparsers):
     ps.add_argument("--rank", choices=RANKS, default="change",
                     help="least |alpha| (least beta) / widest margin to resonance / least |dp/dw| first "
                          "(default change)")
+    ps.add_argument("--avoid", action="append", default=[], metavar="LO:HI",
+                    help="leave out designs with a natural frequency in [LO, HI] rad/s (counted exactly, Sturm; "
+                         "column 'in band' of results.csv / in_band); repeatable")
     ps.add_argument("--top", type=int, default=10, metavar="N", help="rows of the ranked table (default 10)")
     ps.add_argument("--margins", choices=MARGINS, default="certified",
                     help="margins to the nearest resonance: certified enclosures (default), the float fast path "
@@ -190,7 +193,8 @@ def run(args):
     try:
         res = search(s, cands, dofs, ws, Omegas=Omegas, factory=factory, harmonic=args.harmonic, dps=args.dps,
                      margins=args.margins, batch_size=args.batch_size, workers=args.workers,
-                     scheduler=args.scheduler, out=out, resume=resume, progress=bar, note=note)
+                     scheduler=args.scheduler, out=out, resume=resume, progress=bar, note=note,
+                     avoid=getattr(args, "avoid", ()))
     except executor.Interrupted as exc:  # keep and show what finished; main() exits 130
         _report(args, s, exc.result, out)
         note(f"{str(exc).split()[0]}: {exc.report.done + exc.report.skipped} of {exc.report.total} batches "
@@ -258,6 +262,7 @@ def _json(s, res, top, args, out):
     rep = res.report
     return {"model": s.name, "candidates": len(res.candidates), "targets": _targets(res), "rank": args.rank,
             "margins": args.margins, "dps": args.dps,
+            **({"avoid": res.parameters.get("avoid")} if res.parameters and res.parameters.get("avoid") else {}),
             "results": [{"rank": i + 1, **numbers_in(r.to_dict())} for i, r in enumerate(top)],
             "realizable": sum(r.cls == "antiresonance" for r in res.rows), "rows": len(res.rows),
             "batches": {"total": rep.total, "computed": rep.done, "resumed": rep.skipped},
@@ -283,7 +288,9 @@ def _table(s, res, top, args):
     lines = [f"search on {s.name}: {plural(len(res.candidates), 'candidate')} x {len(res.dofs)} DOF x {npts} "
              f"{whats}" + ("" if res.report.complete else "  [INTERRUPTED: finished batches only]"),
              f"  {plural(good, 'realizable antiresonance')} ({plural(len(res.rows), 'row')})",
-             f"  ranked by {args.rank} ({_RANK_TEXT[args.rank]}), top {len(top)}; margins {args.margins}"]
+             f"  ranked by {args.rank} ({_RANK_TEXT[args.rank]}), top {len(top)}; margins {args.margins}"
+             + (f"; no natural frequency in {', '.join(a.replace(':', '..') for a in args.avoid)} rad/s"
+                if getattr(args, "avoid", None) else "")]
     params = {r.param for r in top}
     head = ("#", "change", "DOF", "w", params.pop() if len(params) == 1 else "value", "margin %", "w_n", "dp/dw")
 

@@ -76,6 +76,13 @@ def add_parser(subparsers):
     ps.add_argument("--target", "--dof", action="append", default=[], metavar="K[@W]", dest="target",
                     help="DOF K (a number or a label) antiresonant at --omega, or at w = W rad/s (K@W); "
                          "repeatable, one per equation (--dof K is the same option)")
+    ps.add_argument("--resonance", action="append", default=[], metavar="W",
+                    help="a natural frequency of the modified structure at w = W rad/s (det Z(W; p) = 0), one "
+                         "equation beside the --target ones; each design says which mode it puts there; "
+                         "repeatable")
+    ps.add_argument("--avoid", action="append", default=[], metavar="LO:HI",
+                    help="reject designs with a natural frequency in [LO, HI] rad/s (counted exactly, Sturm); "
+                         "repeatable")
     ps.add_argument("--cost", default=None, metavar="C1,C2,...|mass",
                     help="fewer targets than parameters: minimize sum c_i p_i^2 with these weights (default all 1), "
                          "or 'mass', the mass added")
@@ -130,7 +137,10 @@ def targets_arg(s, args, w):
     from ..rational import as_rational
 
     if not args.target:
-        raise InputError("no target: give --dof K (at --omega) or --target K@W, one per equation")
+        if getattr(args, "resonance", None):
+            return []
+        raise InputError("no target: give --dof K (at --omega) or --target K@W, or --resonance W, one per "
+                         "equation")
     out = []
     for text in args.target:
         dof, _, wt = text.partition("@")
@@ -181,6 +191,9 @@ def _frf_only_receptances(args):
     if args.locus is not None:
         raise InputError("--locus follows the design over a continuous range of w; measured FRFs (--frf) are "
                          "known at their lines only: give --target K@W at measured lines")
+    if getattr(args, "avoid", None):
+        raise InputError("--avoid counts the natural frequencies of the modified structure, which need the "
+                         "model's M and K; measured FRFs (--frf) have none")
     if args.band is not None:
         raise InputError("--band checks the natural frequencies of the modified structure, which need the "
                          "model's M and K; measured FRFs (--frf) have none")
@@ -196,7 +209,8 @@ def run(args):
     cost = None
     if args.cost is not None:
         cost = "mass" if args.cost.strip() == "mass" else Cost.weighted([c for c in args.cost.split(",")])
-    r = solve(hosts, groups, targets, cost=cost, dps=args.dps, band=args.band, max_solutions=args.max_solutions)
+    r = solve(hosts, groups, targets, cost=cost, dps=args.dps, band=args.band, max_solutions=args.max_solutions,
+              resonances=[_resonance_arg(t) for t in args.resonance], avoid=args.avoid)
     if args.plot:
         if len(r.groups) != 2:
             raise InputError("--plot draws the (p1, p2) plane: it needs exactly two parameter groups")
@@ -227,13 +241,19 @@ def run(args):
     return 0
 
 
+def _resonance_arg(text):
+    from ..rational import as_rational
+
+    return as_rational(text, f"--resonance {text!r} (rad/s)", positive=True, bounded=True)
+
+
 def _data_sensitivities(r, hosts, dps):
     """{solution index: [DataSensitivity per parameter]} of the realizable designs of a square system on
     measured data (:func:`antires_sym.measured.several_data_sensitivity`)."""
     from ..errors import NotSupportedError
     from ..measured import several_data_sensitivity
 
-    if r.system != "square" or len(r.equations) != len(r.groups):
+    if r.system != "square" or len(r.equations) != len(r.groups) or r.resonances:
         return {}
     out = {}
     for i, sol in enumerate(r.solutions):
@@ -258,7 +278,10 @@ def _print(r, dps, model=None):
     print(f"antires solve on {r.model}")
     for g in r.groups:
         print(f"  {g.name}: {g.describe()}")
-    print(f"  targets: {'; '.join(_target_text(t, model) for t in r.targets)}")
+    print(f"  targets: {'; '.join([_target_text(t, model) for t in r.targets] + [str(t) for t in r.resonances])}")
+    if r.avoid:
+        print("  avoid: " + ", ".join(f"{lo}..{hi} rad/s" for lo, hi in r.avoid)
+              + " (no natural frequency there; counted exactly)")
     kinds = {"square": "square", "under": "under-determined", "over": "over-determined"}
     print(f"  system: {kinds[r.system]} ({plural(len(r.equations), 'equation')}, "
           f"{plural(len(r.groups), 'parameter')}): {plural(r.complex_solutions, 'complex solution')}")
@@ -283,6 +306,12 @@ def _print(r, dps, model=None):
                 print(f"       {s.reason}")
             if s.cost is not None and s.realizable:
                 print(f"       cost {s.cost.str(10, radius=False)}")
+            if s.modes:
+                print("       " + "; ".join(f"the {_ordinal(j)} natural frequency at w = {w} rad/s"
+                                            for w, j in s.modes))
+            if s.in_bands:
+                print("       " + "; ".join(f"{n} natural frequenc{'y' if n == 1 else 'ies'} in {lo}..{hi}"
+                                            for lo, hi, n in s.in_bands))
             for g, rows in zip(r.groups, s.designed):
                 shown = [f"{what} {n} {with_unit(model, n, base)} -> {with_unit(model, n, mpmath.nstr(v, 10))}"
                          for what, n, base, v in rows]
@@ -304,14 +333,18 @@ def _target_text(t, s):
     return f"{dof_text(s, t.dof, given)} at w = {t.w} rad/s"
 
 
+def _ordinal(j):
+    return f"{j}{'th' if 10 <= j % 100 <= 20 else {1: 'st', 2: 'nd', 3: 'rd'}.get(j % 10, 'th')}"
+
+
 def _margin_text(s):
     if s.margins is None:
-        return "-"
+        return f"-  {s.reject_reason}" if s.rejected else "-"
     m = s.margins.worst
     near = m.nearest
     where = f" ({near.text} rad/s, w = {m.w})" if near is not None else ""
     text = f"{m.percent_float:.3g} %{where}"
-    return f"{text}  {s.margins.reason}" if s.rejected else text
+    return f"{text}  {s.reject_reason}" if s.rejected else text
 
 
 def _run_locus(args, s, groups, targets):
@@ -326,9 +359,24 @@ def _run_locus(args, s, groups, targets):
         raise InputError(f"--locus {args.locus!r}: expected WLO:WHI (rad/s)")
     L = locus(s, groups[0], targets[0].dof, as_rational(lo, "--locus low", positive=True, bounded=True),
               as_rational(hi, "--locus high", positive=True, bounded=True), dps=min(args.dps, 30))
-    write_plot(args, lambda plots: plots.locus(L).figure)
+    free = _locus_free(args, s, L)
+
+    def figure(plots):
+        ax = plots.locus(L)
+        if free:
+            from ..plots_poles import mark_free_intervals
+
+            for (lo, hi), f in zip(_bands(args), free):
+                mark_free_intervals(ax, f, (L.group.lower, _LOCUS_P_MAX), axis="y",
+                                    label=f"no natural frequency in {lo}-{hi} rad/s")
+        return ax.figure
+    write_plot(args, figure)
     if args.json:
-        emit({"model": s.name, "locus": numbers_in(L.to_dict())}, s)
+        out = numbers_in(L.to_dict())
+        if free:
+            out["avoid"] = [{"band": [num(lo), num(hi)], "free": [numbers_in(x.to_dict()) for x in f]}
+                            for (lo, hi), f in zip(_bands(args), free)]
+        emit({"model": s.name, "locus": out}, s)
     else:
         g = L.group
         print(f"antires solve --locus on {s.name}: DOF {L.dof}, {g.name}: {g.describe()}")
@@ -338,9 +386,30 @@ def _run_locus(args, s, groups, targets):
         for t in L.turning:
             print(f"    w = {t.text} rad/s, {g.name} = {mpmath.nstr(t.p, 10)}"
                   f"{'' if t.realizable else '  (not realizable)'}")
+        for (lo, hi), f in zip(_bands(args), free):
+            print(f"  band {lo}..{hi} rad/s free of natural frequencies for {g.name} in: "
+                  + (", ".join(f"{mpmath.nstr(x.bounds[0], 8)} .. {mpmath.nstr(x.bounds[1], 8)}" for x in f)
+                     or "nowhere") + f" (searched {g.lower} < {g.name} < {_LOCUS_P_MAX})")
         print("  bands with a realizable antiresonance:" if L.bands else "  no realizable antiresonance")
         for b in L.bands:
             print(f"    {mpmath.nstr(b.lo, 8)} .. {mpmath.nstr(b.hi, 8)} rad/s: {b.count}")
     if not L.bands:
         raise NoSolutionError(f"no realizable antiresonance of DOF {L.dof} for w in {args.locus}")
     return 0
+
+
+_LOCUS_P_MAX = 50
+"""The parameter range searched for the free intervals of --avoid bands with --locus (the locus plot's own)."""
+
+
+def _bands(args):
+    from ..multi.targets import as_bands
+
+    return as_bands(getattr(args, "avoid", None) or ())
+
+
+def _locus_free(args, s, L):
+    """--locus with --avoid: per band, the parameter intervals that keep it free (antires_sym.multi.poles)."""
+    from ..multi.poles import band_free_intervals
+
+    return [band_free_intervals(s, L.group.change, b, (L.group.lower, _LOCUS_P_MAX)) for b in _bands(args)]

@@ -56,6 +56,14 @@ def add_parser(subparsers):
     ps.add_argument("--points", type=positive_arg("--points", integer=True, minimum=2, maximum=MAX_POINTS),
                     default=21, help=f"sweep points, equally spaced (default 21; 2..{MAX_POINTS})")
     add_dps(ps, what="of the roots")
+    ps.add_argument("--avoid", action="append", default=[], metavar="LO:HI",
+                    help="count, for each realizable root, the natural frequencies of its design in [LO, HI] "
+                         "rad/s (exact, Sturm; shown as [n]); repeatable; frequency sweeps; with --poles, the "
+                         "parameter intervals that keep the band free")
+    ps.add_argument("--poles", default=None, metavar="PLO:PHI",
+                    help="instead of the sweep: the pole-zero map for the parameter from PLO to PHI -- natural "
+                         "frequencies and antiresonances of --dof against it, w up to the --omega-range end, "
+                         "the pole-zero cancellations (--points samples; --plot draws it)")
     add_json(ps)
     ps.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="progress on stderr (default on: a bar on a terminal, elsewhere a line every 5 s; "
@@ -85,6 +93,9 @@ def run(args):
                                     "no rotor speed); sweep --omega-range instead")
         if args.rotor_speed is not None:
             raise InputError("--rotor-speed does not apply to a --rotor-speed-range sweep (Omega is swept)")
+        if getattr(args, "avoid", None):
+            raise NotSupportedError("--avoid is for --omega-range sweeps (a rotor-speed sweep rebuilds the model "
+                                    "at each Omega)")
         rotor_speed(args)  # refuses --digits, --allow-outside without a --model
         Omegas = frequencies(*args.rotor_speed_range, args.points)
         s = helicopter(Omegas[0])
@@ -94,13 +105,15 @@ def run(args):
         s = structure(args, rotor_speed(args))
     args.dof = dof_arg(s, args.dof, "--dof") if args.elements else design_dof(s, beam_arg(s, args), args.dof)
     design = Modification(tuple(args.elements), args.property) if args.elements else Design(beam_arg(s, args))
+    if getattr(args, "poles", None) is not None:
+        return _run_poles(args, s, design)
     run_on = dict(dps=args.dps, progress=bar, workers=args.workers, scheduler=args.scheduler,
                   note=lambda msg: print(f"antires: {msg}", file=sys.stderr))
     try:
         if args.rotor_speed_range:
             (locus,) = sweep_rotor_speed(helicopter, design, args.dof, Omegas, harmonic=args.harmonic, **run_on)
         else:
-            (locus,) = sweep(s, design, args.dof, ws, **run_on)
+            (locus,) = sweep(s, design, args.dof, ws, avoid=getattr(args, "avoid", ()), **run_on)
     except executor.Interrupted as exc:  # print the points finished; main() then exits 130
         (locus,) = exc.loci
         _show(args, s, locus, complete=False)
@@ -118,3 +131,33 @@ def _show(args, s, locus, complete=True):
         emit({"model": s.name, **numbers_in(locus.to_dict()), "complete": complete}, s)
     else:
         print(locus.table() + ("" if complete else "\n  [INTERRUPTED: the points finished so far]"))
+
+
+def _run_poles(args, s, design):
+    """--poles PLO:PHI: the pole-zero map (antires_sym.multi.poles) instead of the sweep."""
+    import mpmath
+
+    from ..multi.poles import pole_zero_map
+
+    if args.rotor_speed_range:
+        raise InputError("--poles takes --omega-range (its end is the highest frequency shown)")
+    lo, sep, hi = args.poles.partition(":")
+    if not sep:
+        raise InputError(f"--poles {args.poles!r}: expected PLO:PHI (the parameter range)")
+    pz = pole_zero_map(s, design, args.dof, (lo, hi), w_max=args.omega_range[1], points=min(args.points, 400),
+                       avoid=args.avoid, dps=min(args.dps, 30))
+    write_plot(args, lambda plots: plots.root_locus(pz).figure)
+    if args.json:
+        emit({"model": s.name, "poles": numbers_in(pz.to_dict())}, s)
+        return 0
+    g = pz.group
+    print(f"pole-zero map of DOF {pz.dof} on {s.name}: {g.name} = {g.describe()}, {g.name} from {pz.p_range[0]} "
+          f"to {pz.p_range[1]}, w up to {pz.w_max} rad/s")
+    print("  pole-zero cancellations (an antiresonance meets a natural frequency):" if pz.crossings else
+          "  no pole-zero cancellation in the window")
+    for c in pz.crossings:
+        print(f"    {g.name} = {mpmath.nstr(c.p, 10)}, w = {mpmath.nstr(c.w, 10)} rad/s")
+    for (blo, bhi), free in zip(pz.bands, pz.free):
+        ranges = ", ".join(f"{mpmath.nstr(f.bounds[0], 8)} .. {mpmath.nstr(f.bounds[1], 8)}" for f in free)
+        print(f"  band {blo}..{bhi} rad/s free of natural frequencies for {g.name} in: {ranges or 'nowhere'}")
+    return 0
