@@ -23,7 +23,9 @@ import decimal
 import math
 from fractions import Fraction
 
-__all__ = ["number", "decimal_text", "to_fraction"]
+import mpmath as _mpmath
+
+__all__ = ["number", "decimal_text", "to_fraction", "Real"]
 
 
 def to_fraction(value):
@@ -99,3 +101,57 @@ def number(value, *, dps=15, exact=None):
         if exact:
             out["exact"] = str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
     return out
+
+
+def _real(mpf_value, text, exact):
+    return Real(text, exact=exact, _mpf=mpf_value)
+
+
+class Real(_mpmath.mpf):
+    """A real number that is an mpmath ``mpf`` and keeps its decimal ``text`` and, when known, its
+    ``exact`` rational value (a :class:`~fractions.Fraction`).
+
+    Results give their decimal values as ``Real``: arithmetic, comparisons and ``float()`` are
+    mpmath's (the value of ``text`` at its own precision), ``str()`` and ``format()`` give
+    ``text`` (so printed tables are unchanged), ``.exact`` is the exact value or ``None``.
+
+    >>> x = Real("-0.760252574311495")
+    >>> x < 0, str(x), x.exact, float(x)
+    (True, '-0.760252574311495', None, -0.760252574311495)
+    >>> y = Real("-0.6", exact=Fraction(-3, 5))
+    >>> y.exact, f"{y:>6}", y + 1 == _mpmath.mpf("0.4")
+    (Fraction(-3, 5), '  -0.6', True)
+    """
+
+    def __new__(cls, text, exact=None, _mpf=None):
+        text = str(text)
+        if _mpf is None:
+            digits = sum(ch.isdigit() for ch in text.partition("e")[0].partition("E")[0])
+            with _mpmath.workdps(max(digits, 15) + 5):
+                _mpf = _mpmath.mpf(text)._mpf_
+        self = _mpmath.mpf.__new__(cls)
+        self._mpf_ = _mpf
+        self.text = text
+        self.exact = None if exact is None else to_fraction(exact)
+        return self
+
+    def __str__(self):
+        return self.text
+
+    def __repr__(self):
+        return self.text
+
+    def __format__(self, spec):
+        return format(self.text, spec)
+
+    def __reduce__(self):
+        return _real, (self._mpf_, self.text, self.exact)
+
+    def __hash__(self):
+        return _mpmath.mpf.__hash__(self)
+
+    def to_dict(self, dps=None):
+        """:func:`number` of the value: ``text`` as printed, ``exact`` when known."""
+        out = number(self.exact if self.exact is not None else _mpmath.mpf(self), dps=dps or 15)
+        out["text"] = self.text
+        return out

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field, replace
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
+from .display import Result, jsonable
 from .errors import InputError, UnknownDOFError, UnknownElementError
 from .rational import as_rational
 from .units import Units
@@ -19,8 +20,8 @@ PROPERTIES = ("stiffness", "mass")
 """Element properties that Method 1 scales by (1 + alpha): EI, or mass per length."""
 
 
-@dataclass(frozen=True)
-class Element:
+@dataclass(frozen=True, repr=False)
+class Element(Result):
     """One entry of the element table.
 
     Attributes
@@ -56,9 +57,21 @@ class Element:
         """The base matrix that (1 + alpha) multiplies for ``prop``."""
         return self.stiffness if prop == "stiffness" else self.mass
 
+    def _summary(self):
+        props = ", ".join(f"{n}={jsonable(v, 6)['text'] if not isinstance(v, str) else v}" for n, v in self.properties)
+        return f"{self.number} {self.kind} on DOF {', '.join(map(str, self.dofs))}" + (f": {props}" if props else "")
 
-@dataclass(frozen=True)
-class Structure:
+    def _row(self):
+        return {"element": self.number, "kind": self.kind, "dofs": self.dofs, **dict(self.properties)}
+
+    def to_dict(self):
+        """JSON-ready: number, kind, DOF and the defining values (numbers, exact); not the matrices."""
+        return {"number": self.number, "kind": self.kind, "dofs": list(self.dofs),
+                "properties": {n: jsonable(v) for n, v in self.properties}}
+
+
+@dataclass(frozen=True, repr=False)
+class Structure(Result):
     """An undamped or damped linear structure over QQ, with its load.
 
     Attributes
@@ -201,6 +214,45 @@ class Structure:
                 for b, j in enumerate(e.dofs):
                     rows[pos[i]][pos[j]] += local[a][b]
         return tuple(m), DomainMatrix(rows, (len(m), len(m)), QQ)
+
+    # -- the result protocol (antires_sym.display): size, labels, elements, load, units; never the matrices
+
+    def _load_dofs(self):
+        return tuple(k for k, v in enumerate(self.f.to_list_flat(), 1) if v != 0)
+
+    def _summary(self):
+        load = self._load_dofs()
+        shown = ", ".join(map(str, load[:4])) + (", ..." if len(load) > 4 else "")
+        return (f"{self.name!r}: {self.N} DOF, {len(self.elements)} elements, "
+                f"{'damped' if self.damped else 'undamped'}, load on DOF {shown or 'none'}, units {self.units.system}")
+
+    def _rows(self):
+        return [e._row() for e in self.elements]
+
+    def _repr_html_(self):
+        from .display import html_table
+
+        load = self._load_dofs()
+        labels = ", ".join(self.labels[:4]) + (", ..." if self.N > 4 else "")
+        head = (f"<p><b>{self.name}</b>: {self.N} DOF ({labels}), {len(self.elements)} elements, "
+                f"{'damped' if self.damped else 'undamped'}; load on DOF {', '.join(map(str, load[:8]))}"
+                f"{', ...' if len(load) > 8 else ''}; units: {self.units.system}</p>")
+        return head + (html_table(self._rows()[:30], caption="elements" + (" (first 30)" if len(self.elements) > 30
+                                                                         else "")) if self.elements else "")
+
+    def to_dict(self):
+        """JSON-ready summary: name, N, labels, elements, load (exact), damped, ``units``; not M, K, C."""
+        return {"name": self.name, "N": self.N, "labels": list(self.labels), "damped": self.damped,
+                "elements": [e.to_dict() for e in self.elements],
+                "load": {str(k): jsonable(v) for k, v in zip(range(1, self.N + 1), self.f.to_list_flat())
+                         if v != 0},
+                "units": self.units.to_dict()}
+
+    def to_frame(self):
+        """The element table as a DataFrame (one row per element: number, kind, DOF, values)."""
+        from .display import frame
+
+        return frame(self._rows())
 
     def with_load(self, f):
         """A copy with another load column (DomainMatrix N x 1 or a sequence)."""

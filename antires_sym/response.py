@@ -32,12 +32,14 @@ shape with a rigorous-to-first-order bound on each value's relative error
 the poles and zeros of x_k.
 """
 
+import html
 from dataclasses import dataclass, field
 
 import flint
 import mpmath
 from sympy import QQ, Poly, Symbol, factor_list, latex
 
+from .display import Result, coefficients, frame, jsonable
 from .errors import InputError, ResonanceError, UnknownDOFError
 from .rational import as_rational
 from .roots import compare, from_flint, isolate, isolate_factors, to_flint
@@ -48,8 +50,8 @@ __all__ = ["ClassifiedRoot", "RootTable", "DofResponse", "RationalResponse", "Co
 CLASSES = ("antiresonance", "non-realizable", "cancelled")
 
 
-@dataclass(frozen=True)
-class ClassifiedRoot:
+@dataclass(frozen=True, repr=False)
+class ClassifiedRoot(Result):
     """A certified root of a numerator (or of Delta) with its class.
 
     ``cls`` is one of :data:`CLASSES`, or ``"pole"`` for roots of Delta.
@@ -69,8 +71,24 @@ class ClassifiedRoot:
     def text(self):
         return self.root.text
 
+    @property
+    def exact(self):
+        """The root exactly when it is rational (a SymPy QQ element), else ``None``."""
+        return self.root.exact
+
     def _repr_pretty_(self, p, cycle):
         p.text(f"{self.text}  {self.cls}" + (f"  (x{self.root.multiplicity})" if self.root.multiplicity > 1 else ""))
+
+    def _summary(self):
+        return f"{self.text} {self.cls}" + (f" (x{self.root.multiplicity})" if self.root.multiplicity > 1 else "")
+
+    def _row(self):
+        return {"value": self.text, "class": self.cls, "realizable": self.realizable, "radius": self.root.radius,
+                "multiplicity": self.root.multiplicity}
+
+    def to_dict(self):
+        """JSON-ready: :meth:`Root.to_dict` with ``class`` and ``realizable``."""
+        return {**self.root.to_dict(), "class": self.cls, "realizable": self.realizable}
 
 
 class RootTable(tuple):
@@ -113,6 +131,23 @@ class RootTable(tuple):
 
     def _repr_pretty_(self, p, cycle):
         p.text(str(self) if self else "(no roots)")
+
+    def __repr__(self):
+        counts = {}
+        for r in self:
+            counts[r.cls] = counts.get(r.cls, 0) + 1
+        what = ", ".join(f"{n} {c}" for c, n in counts.items())
+        return f"<RootTable {self.param}: {len(self)} roots{' (' + what + ')' if what else ''}>"
+
+    def to_dict(self):
+        """JSON-ready: ``{"param": ..., "roots": [ClassifiedRoot.to_dict(), ...]}``."""
+        return {"param": self.param, "roots": [r.to_dict() for r in self]}
+
+    def to_frame(self):
+        """One row per root: value (float), class, realizable, radius, multiplicity (pandas)."""
+        return frame([{self.param: r.root.value if r.root.is_real else complex(r.root.value), "class": r.cls,
+                       "realizable": r.realizable, "radius": r.root.radius, "multiplicity": r.root.multiplicity}
+                      for r in self])
 
     def _repr_html_(self):
         colors = {"antiresonance": "#1b9e77", "cancelled": "#7570b3", "pole": "#d62728"}
@@ -348,8 +383,8 @@ def _quotients(nums, dens, x, bound):
     return y, rel
 
 
-@dataclass(frozen=True)
-class DofResponse:
+@dataclass(frozen=True, repr=False)
+class DofResponse(Result):
     """x_k(p) for one DOF k: numerator and denominator after cancellation.
 
     Attributes
@@ -487,6 +522,33 @@ class DofResponse:
         return tuple(factor_list(p.as_expr(), p.gen) if not p.is_zero else (0, [])
                      for p in (self.numerator, self.cancelled, self.denominator))
 
+    def coeffs(self, part="numerator", order="ascending"):
+        """Exact coefficients (Fractions) of ``part`` (``"g"``, ``"numerator"``, ``"denominator"``,
+        ``"cancelled"``, ``"Delta"``) in ``order``: ``"ascending"`` (constant first, this package's and
+        NumPy's ``polynomial`` order) or ``"descending"`` (SymPy's ``all_coeffs()``, python-control's,
+        SciPy's)."""
+        if part not in ("g", "numerator", "denominator", "cancelled", "Delta"):
+            raise InputError(f"part {part!r}: expected g, numerator, denominator, cancelled or Delta")
+        return coefficients(getattr(self, part), order)
+
+    def _summary(self):
+        a = self.param
+        return (f"x_{self.dof}({a}): numerator degree {self.numerator.degree()}, denominator degree "
+                f"{self.denominator.degree()}, {max(self.cancelled.degree(), 0)} cancelled")
+
+    def _repr_html_(self):
+        return f"<p>{self._repr_latex_()}</p>"
+
+    def _row(self):
+        return {"dof": self.dof, "g degree": self.g.degree(), "numerator degree": self.numerator.degree(),
+                "denominator degree": self.denominator.degree(), "cancelled degree": self.cancelled.degree(),
+                "lower": self.lower}
+
+    def to_dict(self):
+        """JSON-ready: exact ascending coefficients of g_k, the numerator, denominator and cancelled factor."""
+        return {"dof": self.dof, "param": str(self.param), "order": "ascending", "lower": jsonable(self.lower),
+                **{part: jsonable(self.coeffs(part)) for part in ("g", "numerator", "denominator", "cancelled")}}
+
     def _repr_latex_(self):
         """x_k = g_k / Delta, both factored; the common factor that cancels in grey.
 
@@ -504,8 +566,8 @@ class DofResponse:
                 f"\\approx \\frac{{{num}}}{{{den}}}$")
 
 
-@dataclass(frozen=True)
-class RationalResponse:
+@dataclass(frozen=True, repr=False)
+class RationalResponse(Result):
     """x(p) = g(p) / Delta(p) for every DOF of a structure (paper Eq. 17 / 40).
 
     Attributes
@@ -676,6 +738,29 @@ class RationalResponse:
             return c + [0.0] * (deg + 1 - len(c))
         return np.array(row(self.Delta)), np.array([row(gk) for gk in self.g])
 
+    def _summary(self):
+        return (f"{self.description or 'response'}: {self.N} DOF, x({self.param}) of degree {self.degree} "
+                f"(rank {self.rank}, formal degree {self.formal_degree})")
+
+    def _repr_html_(self):
+        return f"<p>{html.escape(self._summary())}</p><p>{self._repr_latex_()}</p>"
+
+    def _rows(self):
+        return [self[k]._row() for k in range(1, self.N + 1)]
+
+    def to_dict(self):
+        """JSON-ready: param, bound, rank, degrees, Delta and every g_k (exact ascending coefficients)."""
+        return {"param": str(self.param), "description": self.description, "lower": jsonable(self.lower),
+                "rank": self.rank, "formal_degree": self.formal_degree, "degree": self.degree, "order": "ascending",
+                "Delta": jsonable(coefficients(self.Delta)),
+                "g": [jsonable(coefficients(g)) for g in self.g], "labels": list(self.labels)}
+
+    def plot(self, dof, ax=None, **kwargs):
+        """|x_dof| against the parameter (:func:`antires_sym.plots.parameter_response`)."""
+        from .plots import parameter_response
+
+        return parameter_response(self, dof, ax=ax, **kwargs)
+
     def _repr_latex_(self):
         """Delta factored (coefficients to 6 digits), with degree, rank and formal degree."""
         a = latex(self.param)
@@ -683,8 +768,8 @@ class RationalResponse:
                 f"(degree {self.degree}, rank {self.rank}, formal degree {self.formal_degree})")
 
 
-@dataclass(frozen=True)
-class ComplexRationalResponse:
+@dataclass(frozen=True, repr=False)
+class ComplexRationalResponse(Result):
     """x(p) = g(p) / Delta(p) with Gaussian-rational coefficients (a damped structure).
 
     Each polynomial is a pair ``(re, im)`` of QQ polynomials, g = re + i im, so
@@ -758,3 +843,25 @@ class ComplexRationalResponse:
             raise ResonanceError(f"{self.param} = {p} is a pole: Delta({p}) = 0")
         return [val(pair) / d for pair in self.g]
 
+    def _summary(self):
+        return (f"{self.description or 'damped response'}: {self.N} DOF, x({self.param}) over QQ_I "
+                f"(rank {self.rank}, formal degree {self.formal_degree})")
+
+    def _row(self):
+        return {"param": str(self.param), "N": self.N, "rank": self.rank, "formal degree": self.formal_degree,
+                "Delta degree": max(self.Delta[0].degree(), self.Delta[1].degree()), "lower": self.lower}
+
+    def to_dict(self):
+        """JSON-ready: Delta and each g_k as (re, im) exact ascending coefficients."""
+        def pair(p):
+            return {"re": jsonable(coefficients(p[0])), "im": jsonable(coefficients(p[1]))}
+
+        return {"param": str(self.param), "description": self.description, "lower": jsonable(self.lower),
+                "rank": self.rank, "formal_degree": self.formal_degree, "order": "ascending",
+                "Delta": pair(self.Delta), "g": [pair(g) for g in self.g]}
+
+    def plot(self, dof, ax=None, **kwargs):
+        """|x_dof| against the parameter (:func:`antires_sym.plots.parameter_response`)."""
+        from .plots import parameter_response
+
+        return parameter_response(self, dof, ax=ax, **kwargs)

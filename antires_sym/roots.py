@@ -34,6 +34,8 @@ from sympy.external.gmpy import GROUND_TYPES
 from sympy.polys.polyclasses import DMP, DUP_Flint
 
 from . import work
+from ._numbers import number
+from .display import Result
 from .errors import InvalidValueError, PrecisionError, WorkLimitError
 from .rational import as_rational
 
@@ -109,8 +111,8 @@ def poly_from_coeffs(coeffs, gen):
     return Poly.new(DMP.from_list(list(coeffs)[::-1] or [QQ(0)], 0, QQ), gen)
 
 
-@dataclass(frozen=True)
-class Root:
+@dataclass(frozen=True, repr=False)
+class Root(Result):
     """One root of an exact polynomial, certified.
 
     Attributes
@@ -156,6 +158,24 @@ class Root:
         m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""
         return f"{self.text}{m}"
 
+    def _summary(self):
+        return f"{self}" + (" exact" if self.exact is not None else f" +/- {mpmath.nstr(self.radius, 2)}")
+
+    def _row(self):
+        return {"value": self.text, "exact": _exact_text(self.exact), "radius": self.radius,
+                "multiplicity": self.multiplicity, "real": self.is_real}
+
+    def to_dict(self):
+        """JSON-ready: the value (``number``; complex: ``re``/``im``), radius, multiplicity, exact value."""
+        if self.is_real:
+            v = number(self.exact, dps=self.dps) if self.exact is not None else number(self.value, dps=self.dps)
+            v["text"] = self.text
+        else:
+            v = {"re": number(mpmath.re(self.value), dps=self.dps), "im": number(mpmath.im(self.value), dps=self.dps),
+                 "text": self.text}
+        return {"value": v, "radius": number(self.radius, dps=3), "multiplicity": self.multiplicity,
+                "real": self.is_real}
+
     def __reduce__(self):
         """Pickling (for Dask workers): flint's Arb ball and factor as exact (mantissa, exponent) pairs
         and coefficients; rebuilt with the same midpoint and factor, the radius rounded up by at most one
@@ -163,6 +183,12 @@ class Root:
         return (_unpickle_root, (self.value, self.text, self.radius, _acb_state(self.enclosure), self.multiplicity,
                                  self.is_real, self.exact, [flint.fmpq(c) for c in self.factor.coeffs()], self.dps,
                                  self.interval))
+
+
+def _exact_text(q):
+    if q is None:
+        return None
+    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
 
 
 def _arb_state(x):

@@ -89,7 +89,9 @@ import flint
 import mpmath
 from sympy import QQ, Symbol
 
+from ._numbers import Real
 from .appendant import lam
+from .display import Result, jsonable, latex_symbol
 from .errors import InputError, InvalidValueError, PrecisionError
 from .model import Structure
 from .rational import as_rational
@@ -549,8 +551,8 @@ def _exact_sqrt(q):
     return None
 
 
-@dataclass(frozen=True)
-class Frequency:
+@dataclass(frozen=True, repr=False)
+class Frequency(Result):
     """A real frequency, certified: lambda = w^2 a certified root, w and Hz correctly rounded.
 
     Attributes
@@ -562,9 +564,11 @@ class Frequency:
     kind : str
         ``"antiresonance"``, ``"cancelled"`` (a pole-zero pair that cancels
         exactly) or ``"pole"`` (a natural frequency).
-    w, hz : str
+    w, hz : Real
         sqrt(lambda) in rad/s and sqrt(lambda) / (2 pi) in Hz, correctly
-        rounded to ``dps`` significant digits.
+        rounded to ``dps`` significant digits: mpmath numbers whose ``.text``
+        (and ``str``) is the rounded decimal and ``.exact`` the exact value when
+        lambda is the square of a rational (else ``None``).
     radius, hz_radius : mpmath.mpf
         Rigorous bounds on |w - true w| (rad/s) and |hz - true Hz|.
     radius_text : str
@@ -614,7 +618,7 @@ class Frequency:
 
     def to_dict(self):
         """The JSON form: ``w``, ``hz`` (decimal strings), ``radius``, ``multiplicity``, ..."""
-        out = {"w": self.w, "hz": self.hz, "radius": self.radius_text,
+        out = {"w": str(self.w), "hz": str(self.hz), "radius": self.radius_text,
                "multiplicity": self.multiplicity, "lambda": self.lam_text}
         if self.rigid:
             out["rigid"] = True
@@ -624,6 +628,22 @@ class Frequency:
         m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""
         tag = f"  {self.name()}" if self.rigid else ""
         return f"{self.w} rad/s  {self.hz} Hz{m}{tag}"
+
+    @property
+    def exact(self):
+        """w exactly (a Fraction) when lambda is the square of a rational, else ``None``."""
+        return self.w.exact
+
+    @property
+    def text(self):
+        return self.w.text
+
+    def _summary(self):
+        return f"{self.kind} {self}"
+
+    def _row(self):
+        return {"kind": self.kind, "w (rad/s)": self.w, "Hz": self.hz, "radius (rad/s)": self.radius_text,
+                "multiplicity": self.multiplicity, "": self.name()}
 
 
 def frequency(root, kind, dps):
@@ -653,14 +673,15 @@ def frequency(root, kind, dps):
             hz_r = (Fraction(0), Fraction(0)) if (ex is not None and ex == 0) else _rounded(hz_ball, dps)
         if lam_r is not None and w_r is not None and hz_r is not None:
             wb, hb = _round_up(w_r[1], 2), _round_up(hz_r[1], 2)
-            return Frequency(root, kind, _text(w_r[0], dps), _text(hz_r[0], dps), _mpf_up(wb), _mpf_up(hb),
+            return Frequency(root, kind, Real(_text(w_r[0], dps), exact=ex),
+                             Real(_text(hz_r[0], dps), exact=Fraction(0) if ex == 0 else None), _mpf_up(wb), _mpf_up(hb),
                              _text(wb, 2) if wb else "0", _text(lam_r[0], dps), w_ball, hz_ball, dps)
         digits *= 2
     raise PrecisionError(f"cannot round w = sqrt({root.text}) to {dps} digits")  # pragma: no cover
 
 
-@dataclass(frozen=True)
-class ComplexFrequency:
+@dataclass(frozen=True, repr=False)
+class ComplexFrequency(Result):
     """A frequency off the real axis: a damped zero or pole, or an undamped zero with lambda < 0 or complex.
 
     Attributes
@@ -702,6 +723,13 @@ class ComplexFrequency:
     def __str__(self):
         m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""
         return f"w = {self.w} rad/s  (lambda = {self.lam_text}){m}"
+
+    def _summary(self):
+        return f"{self.kind} {self}"
+
+    def _row(self):
+        return {"kind": self.kind, "w (rad/s)": self.w, "Hz": self.hz, "radius (rad/s)": self.radius_text,
+                "multiplicity": self.multiplicity, "": ""}
 
 
 def _part_text(x, dps):
@@ -749,8 +777,8 @@ class _Table(tuple):
         p.text(str(self))
 
 
-@dataclass(frozen=True)
-class Spectrum:
+@dataclass(frozen=True, repr=False)
+class Spectrum(Result):
     """The certified zeros and poles of one response, in a frequency range.
 
     Attributes
@@ -790,6 +818,29 @@ class Spectrum:
     def _repr_pretty_(self, p, cycle):
         p.text(str(self))
 
+    def _summary(self):
+        rng = "" if self.lo is None and self.hi is None else \
+            f" in [{self.lo if self.lo is not None else 0}, {self.hi if self.hi is not None else 'inf'}] rad/s"
+        return (f"{len(self.antiresonances)} antiresonances, {len(self.cancelled)} cancelled, "
+                f"{len(self.poles)} poles, {len(self.other_zeros)} zeros off the axis{rng}")
+
+    def _rows(self):
+        return [f._row() for items in (self.antiresonances, self.cancelled, self.poles, self.other_zeros)
+                for f in items]
+
+    def to_dict(self):
+        """JSON-ready: each list as :meth:`Frequency.to_dict`, the range as numbers."""
+        return {"antiresonances": [f.to_dict() for f in self.antiresonances],
+                "cancelled": [f.to_dict() for f in self.cancelled], "poles": [f.to_dict() for f in self.poles],
+                "other_zeros": [f.to_dict() for f in self.other_zeros],
+                "lo": jsonable(self.lo), "hi": jsonable(self.hi)}
+
+    def plot(self, ax=None, **kwargs):
+        """The frequencies on a line (w, rad/s): antiresonances, cancelled pairs, poles."""
+        from .plots import spectrum_plot
+
+        return spectrum_plot(self, ax=ax, **kwargs)
+
     def _repr_html_(self):
         colors = {"antiresonance": "#1b9e77", "cancelled": "#7570b3", "pole": "#d62728", "zero": "#555"}
         rows = []
@@ -800,6 +851,8 @@ class Spectrum:
                             f"<td style='font-family:monospace'>{f.w}</td><td style='font-family:monospace'>"
                             f"{f.hz}</td><td>{f.multiplicity}</td><td>{tag}</td></tr>")
         head = "".join(f"<th>{h}</th>" for h in ("kind", "w (rad/s)", "Hz", "multiplicity", ""))
+        if not rows:
+            rows = ["<tr><td colspan='5'><i>no frequencies</i></td></tr>"]
         return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
 
 
@@ -822,8 +875,8 @@ def _real_frequency(root):
     return root.is_real and compare(root, 0) >= 0
 
 
-@dataclass(frozen=True)
-class FrequencyResponse:
+@dataclass(frozen=True, repr=False)
+class FrequencyResponse(Result):
     """x_k(lambda) = numerator / denominator exactly, lambda = w^2 (undamped; Eq. Z1).
 
     Attributes
@@ -929,6 +982,88 @@ class FrequencyResponse:
 
         return (np.array([float(c) for c in to_flint(self.numerator).coeffs()] or [0.0]),
                 np.array([float(c) for c in to_flint(self.denominator).coeffs()]))
+
+    # -- the result protocol (antires_sym.display) --
+
+    @property
+    def units(self):
+        """The unit system of the structure (:class:`~antires_sym.units.Units`)."""
+        return self.structure.units
+
+    def coeffs(self, part="numerator", order="ascending"):
+        """The exact coefficients (Fractions) of ``part`` (``"numerator"``, ``"denominator"``,
+        ``"cancelled"``) in the variable, in ``order`` (``"ascending"``: ours, constant first;
+        ``"descending"``: python-control's and SciPy's, leading first)."""
+        from .display import coefficients
+
+        if part not in ("numerator", "denominator", "cancelled"):
+            raise InvalidValueError(f"part {part!r}: expected 'numerator', 'denominator' or 'cancelled'")
+        return coefficients(getattr(self, part), order)
+
+    def _summary(self):
+        v = "s" if self.damped else "lambda"
+        what = f"R[{self.dof}, {self.input}]" if self.input is not None else f"x_{self.dof}"
+        return (f"{what}({v}) of {self.structure.name}: degree {self.numerator.degree()}/"
+                f"{self.denominator.degree()}, {self.cancelled.degree()} cancelled")
+
+    def _row(self):
+        return {"dof": self.dof, "input": self.input, "label": self.structure.labels[self.dof - 1],
+                "variable": "s" if self.damped else "λ = ω²", "numerator degree": self.numerator.degree(),
+                "denominator degree": self.denominator.degree(), "cancelled degree": self.cancelled.degree(),
+                "model": self.structure.name, "units": self.units.system}
+
+    def _repr_latex_(self):
+        """x_k = numerator / denominator, coefficients to six digits (the exact Polys are the attributes)."""
+        from .response import _poly_latex
+
+        v = self.variable
+        num = _poly_latex(self.numerator, v) if not self.numerator.is_zero else "0"
+        what = f"R_{{{self.dof},{self.input}}}" if self.input is not None else f"x_{{{self.dof}}}"
+        extra = f" \\quad (\\text{{cancelled: degree {self.cancelled.degree()}}})" if self.cancelled.degree() else ""
+        return f"${what}({latex_symbol(v)}) \\approx \\frac{{{num}}}{{{_poly_latex(self.denominator, v)}}}{extra}$"
+
+    def to_dict(self):
+        """JSON-ready: exact ascending coefficients of numerator, denominator and cancelled factor."""
+        return {"dof": self.dof, "input": self.input, "variable": str(self.variable), "order": "ascending",
+                "numerator": jsonable(self.coeffs("numerator")),
+                "denominator": jsonable(self.coeffs("denominator")),
+                "cancelled": jsonable(self.coeffs("cancelled")), "model": self.structure.name,
+                "units": self.units.to_dict()}
+
+    def plot(self, ax=None, *, lo=None, hi=None, **kwargs):
+        """|x_k(w)| against w (:func:`antires_sym.plots.frequency_response`); returns the Axes."""
+        from .plots import frequency_response
+
+        return frequency_response(self.structure, self.dof, lo=lo, hi=hi, input=self.input, ax=ax, w=None,
+                                  **kwargs)
+
+    def to_control(self):
+        """This response as a python-control ``TransferFunction`` in s (the ``control`` extra).
+
+        The exact cancelled form: x_k(s) = numerator / denominator after the common factor c
+        (``self.cancelled``, a pole-zero pair the load does not excite or DOF k does not see)
+        was divided out exactly, so the transfer function has no near-cancelling pole and zero
+        (undamped: lambda = w^2 = -s^2).  The float coefficients are descending, as python-control
+        expects; the returned object's ``notes`` attribute says what cancelled.
+        """
+        from ._optional import require
+
+        control = require("control", "control")
+
+        def in_s(poly):
+            asc = [float(c) for c in self.coeffs(poly)] or [0.0]
+            if self.damped:
+                out = asc
+            else:  # lambda = -s^2: c_j lambda^j -> c_j (-1)^j s^(2j)
+                out = [0.0] * (2 * len(asc) - 1)
+                for j, c in enumerate(asc):
+                    out[2 * j] = c * (-1) ** j
+            return out[::-1]
+
+        tf = control.tf(in_s("numerator"), in_s("denominator"))
+        tf.notes = (f"exact cancellation of a common factor of degree {self.cancelled.degree()} in "
+                    f"{'s' if self.damped else 'lambda = -s^2'}" if self.cancelled.degree() else "nothing cancelled")
+        return tf
 
 
 
