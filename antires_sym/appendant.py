@@ -46,6 +46,7 @@ from sympy import QQ, QQ_I, Poly, Symbol
 from sympy.polys.matrices import DomainMatrix
 
 from . import fe
+from .display import Result, cell, jsonable
 from .errors import InputError, InvalidValueError, NotSupportedError, UnknownDOFError
 from .impedance import solve
 from .model import Structure
@@ -87,8 +88,8 @@ def _check_square(name, A, n):
         raise InputError(f"{name} is not symmetric")
 
 
-@dataclass(frozen=True)
-class Appendant:
+@dataclass(frozen=True, repr=False)
+class Appendant(Result):
     """An appendant structure: exact M_A, K_A (C_A) and its boundary map.
 
     Attributes
@@ -127,6 +128,20 @@ class Appendant:
     labels: tuple = None
     name: str = "appendant"
     properties: tuple = ()
+
+    def _summary(self):
+        props = ", ".join(f"{n}={cell(v, 6)}" for n, v in self.properties)
+        at = ", ".join(str(h) for _, h in self.boundary)
+        return f"{self.name!r}: {self.M.shape[0]} DOF on host DOF {at}" + (f"; {props}" if props else "")
+
+    def _row(self):
+        return {"name": self.name, "DOF": self.M.shape[0], "host DOF": tuple(h for _, h in self.boundary),
+                **dict(self.properties)}
+
+    def to_dict(self):
+        """JSON-ready: name, boundary, defining values (exact); not the matrices."""
+        return {"name": self.name, "n": self.M.shape[0], "boundary": [list(b) for b in self.boundary],
+                "damped": self.C is not None, "properties": {n: jsonable(v) for n, v in self.properties}}
 
     def __post_init__(self):
         n = self.M.shape[0]
@@ -441,6 +456,15 @@ def boundary_impedance(appendant, w):
     return YBB - YBI * appendant.condensation(w)
 
 
+def _real_or_text(v):
+    """A real response entry as itself, a complex one (QQ_I, mpc) as its text."""
+    if hasattr(v, "x") and hasattr(v, "y"):
+        return v.x if v.y == 0 else str(v)
+    if hasattr(v, "imag") and not isinstance(v, (int, float)) and getattr(v, "imag", 0) != 0:
+        return str(v)
+    return v
+
+
 def _entries(appendants):
     """Normalize ``appendants`` to ((Appendant, scale or None), ...)."""
     out = []
@@ -500,8 +524,8 @@ def combine(appendants, w):
     return B, DomainMatrix(rows, (len(B), len(B)), K)
 
 
-@dataclass(frozen=True)
-class CoupledResponse:
+@dataclass(frozen=True, repr=False)
+class CoupledResponse(Result):
     """The response of the host coupled to its appendants at one frequency (Eqs. 24-25, 34).
 
     Attributes
@@ -532,6 +556,24 @@ class CoupledResponse:
     determinant: object
     w: object
     _host: object = None
+
+    def _summary(self):
+        return f"{len(self.x)} host DOF with {', '.join(a.name for a in self.appendants)} at w = {self.w}"
+
+    def _rows(self):
+        return [{"dof": k, "original": a, "modified": b} for k, (a, b) in enumerate(zip(self.x0, self.x), 1)]
+
+    def to_dict(self):
+        """JSON-ready: w, boundary, the host response before and after (exact numbers where real)."""
+        return {"w": jsonable(self.w), "boundary": list(self.boundary),
+                "appendants": [a.to_dict() for a in self.appendants],
+                "x0": [jsonable(_real_or_text(v)) for v in self.x0], "x": [jsonable(_real_or_text(v)) for v in self.x]}
+
+    def plot(self, **kwargs):
+        """The original and modified response per DOF and the percent reduction (a Figure)."""
+        from .plots import coupled_figure
+
+        return coupled_figure(self, **kwargs)
 
     def full(self):
         """Host response followed by every appendant's interior: the assembled DOF order."""
@@ -781,8 +823,8 @@ def characteristic_polynomial(structure, appendants=()):
     return Poly.from_list([QQ(v) for v in c], lam, domain=QQ)
 
 
-@dataclass(frozen=True)
-class NaturalFrequency:
+@dataclass(frozen=True, repr=False)
+class NaturalFrequency(Result):
     """One natural frequency: lambda = w^2 certified, w in rad/s and Hz to dps digits."""
 
     lam: object
@@ -798,6 +840,15 @@ class NaturalFrequency:
     def rigid(self):
         """True for a rigid-body mode (lambda = 0 exactly)."""
         return self.lam.exact is not None and self.lam.exact == 0
+
+    def _summary(self):
+        return f"{cell(self.omega)} rad/s ({cell(self.hz)} Hz)" + (f" x{self.multiplicity}" if self.multiplicity > 1 else "")
+
+    def _row(self):
+        return {"w (rad/s)": self.omega, "Hz": self.hz, "multiplicity": self.multiplicity, "rigid": self.rigid}
+
+    def to_dict(self):
+        return jsonable(self._row())
 
 
 def natural_frequencies(structure, appendants=(), dps=30):

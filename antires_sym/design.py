@@ -33,6 +33,7 @@ from sympy import QQ, Poly, Symbol
 from sympy.polys.matrices import DomainMatrix
 
 from .appendant import Appendant, _designs, combine, union_boundary
+from .display import Result, cell, jsonable
 from .errors import InputError, NotSupportedError, UnknownDOFError
 from .impedance import Receptance, receptance_columns_float, solve
 from .leverrier import EXACT, FLOAT, resolvent
@@ -47,8 +48,8 @@ __all__ = ["beta", "Design", "design_appendant", "Reduction", "reduction"]
 beta = Symbol("beta")
 
 
-@dataclass(frozen=True)
-class Design:
+@dataclass(frozen=True, repr=False)
+class Design(Result):
     """Scale ``appendant`` by beta > 0 (Eq. 37); ``fixed`` appendants stay as given.
 
     Parameters
@@ -82,6 +83,15 @@ class Design:
     def describe(self):
         extra = f", with {', '.join(a.name for a in _designs(self.fixed))} fixed" if self.fixed else ""
         return f"{self.appendant.name} scaled by beta (beta M_A, beta K_A){extra}"
+
+    def _summary(self):
+        return self.describe()
+
+    def _row(self):
+        return {"appendant": self.appendant.name, "fixed": ", ".join(a.name for a in _designs(self.fixed))}
+
+    def to_dict(self):
+        return {"appendant": self.appendant.to_dict(), "fixed": [a.to_dict() for a in _designs(self.fixed)]}
 
     def _host(self, structure, w, receptance):
         fixed = _designs(self.fixed) if self.fixed else ()
@@ -318,7 +328,7 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
     roots = dr.roots(dps)
     designs = tuple((r, d.designed_values(design_value(r.root, resp.lower, dps), dps)) for r in roots
                     if r.cls == "antiresonance")
-    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs)
+    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs, units=getattr(structure, "units", None), w=w)
 
 
 # -- Fig. 5: percent reduction -------------------------------------------------------------
@@ -326,8 +336,8 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
 REDUCTION_STATUS = ("reduced", "increased", "unchanged", "both zero", "from zero")
 
 
-@dataclass(frozen=True)
-class Reduction:
+@dataclass(frozen=True, repr=False)
+class Reduction(Result):
     """Percent reduction of one DOF, 100 (1 - |x_mod| / |x_orig|) (paper Fig. 5).
 
     ``percent`` is exact (QQ) for real responses, an mpmath number for complex
@@ -346,6 +356,17 @@ class Reduction:
     @property
     def increased(self):
         return self.status in ("increased", "from zero")
+
+    def _summary(self):
+        pct = "" if self.percent is None else f" {cell(self.percent, 4)} %"
+        return f"DOF {self.dof} ({self.label}): {self.status}{pct}"
+
+    def _row(self):
+        return {"dof": self.dof, "label": self.label, "original": self.original, "modified": self.modified,
+                "percent": self.percent, "status": self.status}
+
+    def to_dict(self):
+        return jsonable(self._row())
 
 
 def _abs(v, dps):

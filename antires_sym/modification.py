@@ -18,16 +18,18 @@ g_k(alpha) / Delta(alpha), Delta(alpha) = det(I + alpha G), for all k at once.
 """
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mpmath
 from sympy import QQ, Symbol
 
+from .display import Result, html_table, jsonable, property_unit
 from .errors import InputError, NoSolutionError, NotSupportedError
 from .impedance import Receptance, receptance_columns_float
 from .leverrier import EXACT, FLOAT, resolvent
 from .model import PROPERTIES
 from .rational import as_rational
+from .units import Units
 from .response import ComplexRationalResponse, RationalResponse, _dof_index, as_points, ratio_rows
 from .roots import nearest, offset, poly_from_coeffs
 
@@ -42,8 +44,8 @@ _EAGER_ROWS = 200
 """Models with at most this many DOF get all numerators' rows in one matrix product."""
 
 
-@dataclass(frozen=True)
-class Modification:
+@dataclass(frozen=True, repr=False)
+class Modification(Result):
     """Scale ``property`` of ``elements`` together by (1 + alpha).
 
     Parameters
@@ -80,6 +82,15 @@ class Modification:
     def describe(self):
         els = ", ".join(str(e) for e in self.elements)
         return f"{self.property} of element{'s' if len(self.elements) > 1 else ''} {els} scaled by (1 + alpha)"
+
+    def _summary(self):
+        return self.describe()
+
+    def _row(self):
+        return {"elements": self.elements, "property": self.property}
+
+    def to_dict(self):
+        return {"elements": list(self.elements), "property": self.property}
 
     def response(self, structure, w, *, receptance=None, engine="auto", dofs=None):
         """The exact :class:`RationalResponse` x(alpha) of every DOF.
@@ -331,8 +342,8 @@ def _rank_factor(D):
     return hit
 
 
-@dataclass(frozen=True)
-class FloatResponse:
+@dataclass(frozen=True, repr=False)
+class FloatResponse(Result):
     """Float counterpart of :class:`~antires_sym.response.RationalResponse`.
 
     ``Delta`` (ascending) and ``g`` (N x (deg + 1), ascending) as NumPy arrays.
@@ -341,6 +352,18 @@ class FloatResponse:
     Delta: object  # numpy.ndarray (NumPy is imported lazily)
     g: object
     lower: float = -1.0
+
+    def _summary(self):
+        return f"float x(alpha): {len(self.g)} DOF, degree {self.degree}"
+
+    def _row(self):
+        return {"N": len(self.g), "degree": self.degree, "lower": self.lower}
+
+    def to_dict(self):
+        """JSON-ready: ascending float coefficients of Delta and g."""
+        return {"order": "ascending", "lower": jsonable(float(self.lower)),
+                "Delta": jsonable([float(c) for c in self.Delta]),
+                "g": [jsonable([float(c) for c in row]) for row in self.g]}
 
     @property
     def degree(self):
@@ -391,8 +414,8 @@ class FloatResponse:
         return (y, rel) if bound else y
 
 
-@dataclass(frozen=True)
-class Antiresonance:
+@dataclass(frozen=True, repr=False)
+class Antiresonance(Result):
     """The answer to "make DOF k antiresonant": response, classified roots, designs.
 
     Attributes
@@ -412,10 +435,63 @@ class Antiresonance:
     roots: tuple
     poles: tuple
     designs: tuple
+    units: object = field(default=None, compare=False)
+    """The structure's :class:`~antires_sym.units.Units` (designed values carry their unit)."""
+    w: object = field(default=None, compare=False)
 
     @property
     def realizable(self):
         return tuple(r for r in self.roots if r.cls == "antiresonance")
+
+    # -- the result protocol (antires_sym.display) --
+
+    def _units(self):
+        return self.units if self.units is not None else Units("none")
+
+    def _summary(self):
+        p = self.full.param
+        best = f", best {p} = {self.best().text}" if self.realizable else ""
+        return f"DOF {self.dof}: {len(self.realizable)} realizable of {len(self.roots)} roots{best}"
+
+    def _rows(self):
+        """One row per realizable design: the parameter and each designed value with its unit."""
+        u = self._units()
+        p = str(self.full.param)
+        rows = []
+        for root, values in self.designs:
+            row = {p: root.root.value, "radius": root.root.radius}
+            for v in values:
+                *where, name, _base, value = v
+                unit = property_unit(u, name)
+                key = (f"element {where[0]} " if where else "") + str(name) + (f" ({unit})" if unit else "")
+                row[key] = value
+            rows.append(row)
+        return rows
+
+    def to_dict(self):
+        """JSON-ready: the roots, poles and designs (designed values as numbers with their unit)."""
+        u = self._units()
+
+        def value(v):
+            *where, name, base, designed = v
+            out = {"name": str(name), "base": jsonable(base), "value": jsonable(designed),
+                   "unit": property_unit(u, name)}
+            if where:
+                out["element"] = where[0]
+            return out
+
+        return {"dof": self.dof, "param": str(self.full.param), "description": self.full.description,
+                "w": jsonable(self.w), "roots": self.roots.to_dict()["roots"] if hasattr(self.roots, "to_dict")
+                else [r.to_dict() for r in self.roots],
+                "poles": [r.to_dict() for r in self.poles],
+                "designs": [{"root": r.to_dict(), "values": [value(v) for v in vals]} for r, vals in self.designs],
+                "units": u.to_dict()}
+
+    def plot(self, ax=None, **kwargs):
+        """|x_k| against the parameter, roots and poles marked (:func:`antires_sym.plots.parameter_response`)."""
+        from .plots import parameter_response
+
+        return parameter_response(self, self.dof, ax=ax, **kwargs)
 
     def _repr_html_(self):
         """Jupyter: the DOF's response (factored) and its root and pole tables."""
@@ -423,7 +499,8 @@ class Antiresonance:
         latex = self.response._repr_latex_()
         roots = self.roots._repr_html_() if hasattr(self.roots, "_repr_html_") else str(self.roots)
         poles = self.poles._repr_html_() if hasattr(self.poles, "_repr_html_") else str(self.poles)
-        return f"{head}<p>{latex}</p><p>roots of g_{self.dof}:</p>{roots}<p>poles:</p>{poles}"
+        designs = html_table(self._rows(), caption="realizable designs") if self.designs else ""
+        return f"{head}<p>{latex}</p>{designs}<p>roots of g_{self.dof}:</p>{roots}<p>poles:</p>{poles}"
 
     def best(self):
         """The realizable root nearest to no change (smallest |p - p0|), or NoSolutionError."""
@@ -459,7 +536,7 @@ def antiresonance(structure, modification, dof, w, *, dps=30, engine="auto"):
     roots = dr.roots(dps)
     designs = tuple((r, modification.designed_values(structure, design_value(r.root, resp.lower, dps), dps))
                     for r in roots if r.cls == "antiresonance")
-    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs)
+    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs, units=structure.units, w=w)
 
 
 def design_value(root, lower, dps):
