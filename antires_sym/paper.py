@@ -10,6 +10,7 @@ from dataclasses import asdict, dataclass
 
 import mpmath
 
+from .display import Result, html_table
 from .fe import MASS_MODELS
 from .models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from .modification import Modification, antiresonance
@@ -19,8 +20,8 @@ __all__ = ["PaperRow", "fig5", "fig6", "fig6_sensitivity", "fig7", "fig8", "pape
            "format_table"]
 
 
-@dataclass(frozen=True)
-class PaperRow:
+@dataclass(frozen=True, repr=False)
+class PaperRow(Result):
     """One line of the paper-versus-computed table."""
 
     figure: str
@@ -32,6 +33,37 @@ class PaperRow:
 
     def to_dict(self):
         return asdict(self)
+
+    def _summary(self):
+        return f"{self.figure} {self.quantity}: paper {self.printed}, computed {self.computed}"
+
+    def _row(self):
+        return {"figure": self.figure, "quantity": self.quantity, "paper": self.printed, "computed": self.computed,
+                "difference": self.difference, "note": self.note}
+
+
+class PaperReport(list):
+    """The rows of :func:`reproduce`: a list of :class:`PaperRow` that shows itself as a table."""
+
+    def __repr__(self):
+        return f"<PaperReport {len(self)} rows: Figs. {', '.join(sorted({r.figure for r in self}))}>"
+
+    def _repr_pretty_(self, p, cycle):
+        p.text(repr(self))
+
+    def _repr_html_(self):
+        return html_table([r._row() for r in self], caption="the paper's values beside the computed ones")
+
+    def __str__(self):
+        return format_table(self)
+
+    def to_dict(self):
+        return {"rows": [r.to_dict() for r in self]}
+
+    def to_frame(self):
+        from .display import frame
+
+        return frame([r._row() for r in self])
 
 
 def _num(x, digits=6):
@@ -296,8 +328,8 @@ def reproduce(dps=30):
 
     s = helicopter(PAPER_OMEGA)
     host = Receptance(s, PAPER_W)
-    return (fig5(dps, s, PAPER_W, host) + fig6(dps, s) + fig6_sensitivity(dps, s)
-            + fig7(dps, s, PAPER_W, host) + fig8(dps, s, PAPER_W, host))
+    return PaperReport(fig5(dps, s, PAPER_W, host) + fig6(dps, s) + fig6_sensitivity(dps, s)
+                       + fig7(dps, s, PAPER_W, host) + fig8(dps, s, PAPER_W, host))
 
 
 def format_table(rows):

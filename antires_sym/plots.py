@@ -19,6 +19,10 @@ and paper functions return Figures.  Nothing in the engine imports this module.
 - :func:`paper_figures` -- all of the above for the paper's examples
   (``antires paper --plots DIR`` writes them with :func:`save_paper_figures`).
 
+Every Figure made here shows itself in Jupyter (it has ``_repr_png_``, and so do its Axes):
+no ``%matplotlib`` magic and no pyplot call are needed, and outside Jupyter nothing changes.
+Axis titles carry the model's units (:attr:`Structure.units <antires_sym.model.Structure.units>`).
+
 Amplitudes are drawn in float64: they are pictures of exact results, not
 results.  The numbers written on the figures (roots, designs) are the exact
 engine's certified values.
@@ -26,12 +30,17 @@ engine's certified values.
 
 import mpmath
 import numpy as np
-from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from .display import new_figure as _new_figure
 from .errors import InputError, UnknownDOFError
 from .models.helicopter import FUSELAGE_DOFS, PAPER_W
+
+
+def Figure(**kwargs):
+    """A new Figure that shows itself in Jupyter (:func:`antires_sym.display.figure_class`)."""
+    return _new_figure(**kwargs)
 
 __all__ = [
     "response_vs_dof",
@@ -97,8 +106,8 @@ def _mark_bottom(ax, x, **kw):
 
 # -- Figs. 6-8: amplitude per DOF -----------------------------------------------------------
 
-def response_vs_dof(original, modified=None, *, dofs=FUSELAGE_DOFS, antiresonant=(),
-                    labels=("original", "modified"), title=None, ax=None):
+def response_vs_dof(original, modified=None, *, dofs=None, antiresonant=(),
+                    labels=("original", "modified"), title=None, ax=None, helicopter_labels=None):
     """Response amplitude against DOF number, original and modified (paper Figs. 6-8).
 
     Parameters
@@ -129,7 +138,11 @@ def response_vs_dof(original, modified=None, *, dofs=FUSELAGE_DOFS, antiresonant
     [('original', [1.0, 2.0, 3.0]), ('modified', [1.0, 0.0, 1.0])]
     """
     ax = _axes(ax)
+    if dofs is None:  # the helicopter's fuselage when the vector is the helicopter's, else every DOF
+        dofs = range(1, len(original) + 1)
     dofs = tuple(dofs)
+    if helicopter_labels is None:
+        helicopter_labels = dofs == FUSELAGE_DOFS
     vectors = [(original, labels[0], COLORS["original"], "o")]
     if modified is not None:
         vectors.append((modified, labels[1], COLORS["modified"], "s"))
@@ -151,8 +164,8 @@ def response_vs_dof(original, modified=None, *, dofs=FUSELAGE_DOFS, antiresonant
                     color=COLORS["antiresonance"])
     ax.set_xticks(dofs)
     ax.tick_params(axis="x", labelsize=7)
-    ax.set_xlabel("fuselage DOF (odd: translation w, ft; even: rotation θ, rad)" if dofs == FUSELAGE_DOFS
-                  else "DOF")
+    ax.set_xlabel("fuselage DOF (odd: translation w, ft; even: rotation θ, rad)"
+                  if dofs == FUSELAGE_DOFS and helicopter_labels else "DOF")
     ax.set_ylabel("response amplitude |x|")
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=8, loc="upper center")  # fuselage responses are smallest mid-fuselage
@@ -504,7 +517,7 @@ def _float_markers(structure, dof, lo, hi, rtol=1e-6):
     return res, z[~near], z[near], np.array([])
 
 
-def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAPER_W, title=None, ax=None,
+def frequency_response(structures, dof, *, lo=None, hi=None, samples=1500, w=None, title=None, ax=None,
                        exact=True, input=None, pencils=None):
     """abs(x_k(w)) against the excitation frequency, log scale, for several structures.
 
@@ -525,12 +538,14 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
         E.g. ``[("original", s), ("modified", s.with_scaled(...))]``; a
         coupled structure from :func:`~antires_sym.appendant.assemble_coupled`.
     dof : int
-    lo, hi : float
+    lo, hi : float, optional
         Frequency range, rad/s (lo > 0: a free-free structure has rigid-body
-        modes at w = 0).
+        modes at w = 0); by default from the first structure's natural
+        frequencies (a third of the lowest nonzero one to 1.5 times the highest, at most
+        three decades).
     samples : int
-    w : number or None
-        The design's excitation frequency, marked (default the paper's 60 rad/s).
+    w : number, optional
+        The design's excitation frequency, marked with a dashed line; none by default.
     exact : bool
         False: markers from float64 only (the bordered pencil in lambda and
         the eigenvalues of (K, M), :func:`_float_markers`), for a picture of a
@@ -570,9 +585,14 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
         structures = [("", structures)]
     elif isinstance(structures, dict):
         structures = list(structures.items())
+    if lo is None or hi is None:
+        dlo, dhi = _default_range(structures[0][1])
+        lo = dlo if lo is None else lo
+        hi = dhi if hi is None else hi
     if not 0 < lo < hi:
         raise InputError(f"frequency range must satisfy 0 < lo < hi, got lo = {lo}, hi = {hi}")
     ax = _axes(ax)
+    units = getattr(structures[0][1], "units", None)
     palette = (COLORS["original"], COLORS["modified"]) + _MORE
     base = np.geomspace(lo, hi, samples)
     for i, (label, s) in enumerate(structures):
@@ -607,13 +627,13 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
         ax.axvline(float(w), color="black", linestyle="--", linewidth=0.9, label=f"ω = {w} rad/s")
     marks = ("resonance", "antiresonance", "cancelled", "damped zero")
     handles = [h for h in ax.lines if h.get_gid() not in marks]
-    handles += [Line2D([], [], marker="^", linestyle="none", color="0.4", label="resonance (peak of x_k)"),
-                Line2D([], [], marker="v", linestyle="none", color="0.4", label="antiresonance (x_k = 0)"),
-                Line2D([], [], marker="x", linestyle="none", color="0.4",
-                       label="cancelled pair (mode not excited or not seen)")]
-    if any(h.get_gid() == "damped zero" for h in ax.lines):
-        handles.append(Line2D([], [], marker="v", markerfacecolor="none", linestyle="none", color="0.4",
-                              label="damped zero (Re ω)"))
+    drawn = {h.get_gid() for h in ax.lines if h.get_gid() in marks and len(h.get_xdata())}
+    for gid, m, text, extra in (("resonance", "^", "resonance (peak of x_k)", {}),
+                                ("antiresonance", "v", "antiresonance (x_k = 0)", {}),
+                                ("cancelled", "x", "cancelled pair (mode not excited or not seen)", {}),
+                                ("damped zero", "v", "damped zero (Re ω)", {"markerfacecolor": "none"})):
+        if gid in drawn:  # a legend lists only what is drawn
+            handles.append(Line2D([], [], marker=m, linestyle="none", color="0.4", label=text, **extra))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlim(lo, hi)
@@ -623,10 +643,75 @@ def frequency_response(structures, dof, *, lo=2.0, hi=150.0, samples=1500, w=PAP
         for axis_formatter in (ax.xaxis.set_major_formatter, ax.xaxis.set_minor_formatter):
             axis_formatter(LogFormatter(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
     ax.set_xlabel("excitation frequency ω (rad/s)")
-    ax.set_ylabel(f"|x_{dof}(ω)|")
+    ax.set_ylabel(_units_axis(units, f"|x_{dof}(ω)|", "receptance" if input is not None else None))
     ax.legend(handles=handles, fontsize=7, loc="best")
     if title:
         ax.set_title(title, fontsize=10)
+    return ax
+
+
+def _units_axis(units, text, quantity):
+    return units.axis(text, quantity) if units is not None and quantity is not None else text
+
+
+def _default_range(structure):
+    """(lo, hi) rad/s around a structure's natural frequencies (float eigenvalues of (K, M))."""
+    import scipy.linalg
+
+    K, M, _, _ = _float_matrices(structure)
+    try:
+        lam = scipy.linalg.eigh(K, M, eigvals_only=True)
+    except (np.linalg.LinAlgError, ValueError):
+        lam = np.linalg.eigvals(np.linalg.solve(M, K)).real
+    w = np.sqrt(lam[lam > 1e-9 * max(np.max(np.abs(lam)), 1.0)])
+    if not len(w):
+        return 0.1, 100.0
+    lo, hi = float(np.min(w)) / 3, float(np.max(w)) * 1.5
+    return lo, min(hi, lo * 1e3)
+
+
+def spectrum_plot(spectrum, *, ax=None, title=None):
+    """The real frequencies of a :class:`~antires_sym.zeros.Spectrum` on a line: antiresonances (v),
+    cancelled pairs (x), poles (^); returns the Axes."""
+    ax = _axes(ax, (8.0, 2.2))
+    style = {"antiresonance": ("v", COLORS["antiresonance"]), "cancelled": ("x", COLORS["cancelled"]),
+             "pole": ("^", COLORS["pole"])}
+    for kind, items in (("antiresonance", spectrum.antiresonances), ("cancelled", spectrum.cancelled),
+                        ("pole", spectrum.poles)):
+        xs = [float(f.w) for f in items if hasattr(f, "hz_radius")]
+        if xs:
+            m, c = style[kind]
+            ax.plot(xs, [0.0] * len(xs), m, color=c, linestyle="none", markersize=8, label=f"{kind} ({len(xs)})")
+    ax.set_yticks([])
+    ax.set_xlabel("ω (rad/s)")
+    if ax.lines:
+        ax.legend(fontsize=7, loc="best")
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax
+
+
+def search_ranking(result, *, by="change", top=15, ax=None, title=None):
+    """The best ``top`` candidates of a :class:`~antires_sym.search.SearchResult` as horizontal bars
+    (|alpha| or beta, or the margin), best at the top; returns the Axes."""
+    rows = result.ranked(by)[:top]
+    ax = _axes(ax, (8.0, 0.6 + 0.32 * max(len(rows), 1)))
+    if not rows:
+        ax.text(0.5, 0.5, "no realizable antiresonance", transform=ax.transAxes, ha="center")
+        return ax
+    if by == "margin":
+        vals, label = [float(r.margin) for r in rows], "margin to the nearest resonance (%)"
+    elif by == "sensitivity":
+        vals, label = [abs(float(r.sensitivity)) for r in rows], "|dp/dω|"
+    else:
+        vals = [abs(float(r.value)) if r.param == "alpha" else float(r.value) for r in rows]
+        label = "change: |α| (Method 1) or β (Method 3)"
+    names = [f"{r.name} → DOF {r.dof} @ {r.w}" for r in rows]
+    y = np.arange(len(rows))[::-1]
+    ax.barh(y, vals, color=[COLORS["antiresonance"] if r.param == "alpha" else COLORS["modified"] for r in rows])
+    ax.set_yticks(y, names, fontsize=7)
+    ax.set_xlabel(label)
+    ax.set_title(title or f"search: best {len(rows)} by {by}", fontsize=9)
     return ax
 
 
@@ -682,7 +767,7 @@ def design_figure(result, *, dofs=None, dps=15, title=None):
     return fig
 
 
-def coupled_figure(coupled, *, dofs=FUSELAGE_DOFS, labels=None, dps=15, title=None):
+def coupled_figure(coupled, *, dofs=None, labels=None, dps=15, title=None):
     """Method 2 at a glance: original and modified response per DOF, and the percent reduction.
 
     ``coupled`` is a :class:`~antires_sym.appendant.CoupledResponse`;
@@ -692,10 +777,12 @@ def coupled_figure(coupled, *, dofs=FUSELAGE_DOFS, labels=None, dps=15, title=No
 
     fig = Figure(figsize=(12.0, 4.2), layout="constrained")
     left, right = fig.subplots(1, 2)
+    if dofs is None:
+        dofs = FUSELAGE_DOFS if len(coupled.x) == 44 else tuple(range(1, len(coupled.x) + 1))
     response_vs_dof(coupled.x0, coupled.x, dofs=dofs, labels=("original", "with appendants"), ax=left,
                     antiresonant=_zero_dofs(coupled.x, coupled.x0, dofs, dps))
     percent_reduction(reduction(coupled.x0, coupled.x, dofs, labels, dps=dps), ax=right)
-    fig.suptitle(title or f"{', '.join(a.name for a in coupled.appendants)} at w = {coupled.w} rad/s", fontsize=10)
+    fig.suptitle(title or f"{', '.join(a.name for a in coupled.appendants)} at ω = {coupled.w} rad/s", fontsize=10)
     return fig
 
 
@@ -794,7 +881,7 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
     b6 = a6.best()
     x0 = a6.full.evaluate(0, dps)
     y6 = a6.full.evaluate(b6.value, dps)
-    ax = response_vs_dof(x0, y6, antiresonant=_zero_dofs(y6, x0, FUSELAGE_DOFS, dps), ax=_paper_axes(),
+    ax = response_vs_dof(x0, y6, dofs=FUSELAGE_DOFS, antiresonant=_zero_dofs(y6, x0, FUSELAGE_DOFS, dps), ax=_paper_axes(),
                          labels=("original", f"EI of elements 12, 19 × (1 + α), α = {_fmt(b6.value)}"),
                          title=f"Fig. 6 — elements 12 and 19 modified to make DOF 31 antiresonant\n"
                                f"computed: α = {_fmt(b6.value, 6)}, stiffness reduced by "
@@ -805,7 +892,7 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
         title="Fig. 6 design: |x_31| against α (EI of elements 12, 19 scaled by 1 + α)"))
     s6 = s.with_scaled((12, 19), "stiffness", mpmath.nstr(b6.value, 15))
     figs["fig6_frf"] = _fit(frequency_response(
-        [("original", s), (f"α = {_fmt(b6.value)}", s6)], 31, lo=10, ax=_paper_axes(), pencils=pencils,
+        [("original", s), (f"α = {_fmt(b6.value)}", s6)], 31, lo=10, hi=150, w=w, ax=_paper_axes(), pencils=pencils,
         title="Fig. 6 design: frequency response of DOF 31, before and after"))
 
     for key, dof in (("fig7", 33), ("fig8", 35)):
@@ -816,7 +903,7 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
         y = a.full.evaluate(b.value, dps)
         values = dict((n, v) for n, _, v in a.designs[a.realizable.index(b)][1])
         ax = response_vs_dof(
-            x0, y, antiresonant=_zero_dofs(y, x0, FUSELAGE_DOFS, dps), ax=_paper_axes(),
+            x0, y, dofs=FUSELAGE_DOFS, antiresonant=_zero_dofs(y, x0, FUSELAGE_DOFS, dps), ax=_paper_axes(),
             labels=("original", f"beam β × (EI = 3e7, m0 = {FIG78_MASS}), β = {_fmt(b.value)}"),
             title=f"Fig. {key[-1]} — a beam added to the fuselage to make DOF {dof} antiresonant ({mass_model} mass)\n"
                   f"computed: β = {_fmt(b.value)}, EI = {_sci(values['EI'])}, m0 = {_fmt(values['m0'])}"
@@ -826,8 +913,8 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
             a, dof, dps=dps, ax=_paper_axes(), title=f"Fig. {key[-1]} design: |x_{dof}| against β (beam β EI, β m0)"))
         coupled = assemble_coupled(s, [(base, mpmath.nstr(b.value, 15))])
         figs[f"{key}_frf"] = _fit(frequency_response(
-            [("original", s), (f"with the beam, β = {_fmt(b.value)}", coupled)], dof, lo=10, ax=_paper_axes(),
-            pencils=pencils, title=f"Fig. {key[-1]} design: frequency response of DOF {dof}, before and after"))
+            [("original", s), (f"with the beam, β = {_fmt(b.value)}", coupled)], dof, lo=10, hi=150, w=w,
+            ax=_paper_axes(), pencils=pencils, title=f"Fig. {key[-1]} design: frequency response of DOF {dof}, before and after"))
     return figs
 
 
@@ -947,7 +1034,7 @@ def zero_curves(result, *, window=None, samples=400, span=10.0, title=None, ax=N
         b = [float(v.mid()) for v in best.balls]
         ax.plot(*b, "*", color="#e6ab02", ms=16, mec="k", mew=0.8, zorder=5)
         handles.append(Line2D([], [], marker="*", color="#e6ab02", mec="k", ls="none", ms=12,
-                              label=f"least cost ({', '.join(best.values[i][:8] for i in range(2))})"))
+                              label=f"least cost ({', '.join(best.values[i].text[:8] for i in range(2))})"))
         if result.cost is not None and result.cost.kind == "weights":
             c1, c2 = (float(c) for c in result.cost.coefficients)
             level = float(best.cost.mid())

@@ -76,6 +76,7 @@ from sympy.polys.matrices import DomainMatrix
 from . import executor, work
 from .appendant import _node_pairs, absorber, beam, beam_length, combine, point_mass, spring
 from .design import Design
+from .display import Result
 from .errors import (
     InputError,
     NotSupportedError,
@@ -439,8 +440,8 @@ def points(ws=None, Omegas=None, harmonic=2):
 
 # -- rows -----------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class Row:
+@dataclass(frozen=True, repr=False)
+class Row(Result):
     """One (candidate, target, root) of a search.
 
     ``value`` is the root (decimal text of ``dps`` digits; ``a + bj`` when
@@ -476,6 +477,13 @@ class Row:
     @builtins.property  # the field `property` shadows the builtin here
     def param(self):
         return "alpha" if self.kind == "modification" else "beta"
+
+    def _summary(self):
+        what = f"{self.param} = {self.value} {self.cls}" if self.value is not None else self.note
+        return f"{self.name}, DOF {self.dof} at w = {self.w}: {what}"
+
+    def _row(self):
+        return self.to_dict()
 
     def to_dict(self):
         """JSON-ready; the keys of ``antires search --json``'s ``results``."""
@@ -888,8 +896,8 @@ def _fmpq_mat(A):
 
 # -- the search -----------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class SearchResult:
+@dataclass(frozen=True, repr=False)
+class SearchResult(Result):
     """Every row of a search (canonical order), what was searched and how it ran.
 
     ``report`` is the executor's :class:`~antires_sym.executor.RunReport`
@@ -926,6 +934,38 @@ class SearchResult:
                     v = None if r.sensitivity is None else abs(mpmath.mpf(r.sensitivity))
                 return (v is None, v if v is not None else 0, r.order)
             return sorted(good, key=key)
+
+    def _summary(self):
+        good = sum(r.cls == "antiresonance" for r in self.rows)
+        return (f"{len(self.candidates)} candidates x {len(self.dofs)} DOF x {len(self.points)} points: "
+                f"{len(self.rows)} rows, {good} realizable antiresonances")
+
+    def _rows(self, by="change", top=20):
+        """The ranking (best first, ``top`` rows): name, DOF, w, value, margin, sensitivity, designed values."""
+        out = []
+        for i, r in enumerate(self.ranked(by)[:top], 1):
+            row = {"rank": i, "candidate": r.name, "dof": r.dof, "w": r.w, r.param: r.value,
+                   "margin %": r.margin, "resonance (rad/s)": r.resonance, "dp/dw": r.sensitivity}
+            row.update({str(n): v for n, v in r.designed})
+            out.append(row)
+        return out
+
+    def to_frame(self, by="change"):
+        """Every realizable antiresonance, ranked ``by`` (pandas DataFrame)."""
+        from .display import frame
+
+        return frame(self._rows(by, top=None))
+
+    def to_dict(self):
+        """JSON-ready: what was searched, every row (as :meth:`Row.to_dict`)."""
+        return {"candidates": len(self.candidates), "dofs": list(self.dofs), "points": len(self.points),
+                "dps": self.dps, "rows": [r.to_dict() for r in self.rows]}
+
+    def plot(self, ax=None, by="change", top=15, **kwargs):
+        """The ranking as horizontal bars (:func:`antires_sym.plots.search_ranking`)."""
+        from .plots import search_ranking
+
+        return search_ranking(self, ax=ax, by=by, top=top, **kwargs)
 
     def to_jsonl(self):
         """Every row as JSON Lines, canonical order."""

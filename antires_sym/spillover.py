@@ -87,6 +87,7 @@ import mpmath
 import numpy as np
 from sympy import QQ
 
+from .display import Result
 from .errors import InputError, InvalidValueError, NotSupportedError, PrecisionError
 from .rational import as_rational
 
@@ -468,8 +469,8 @@ class Margin:
         return None
 
 
-@dataclass(frozen=True)
-class Spillover:
+@dataclass(frozen=True, repr=False)
+class Spillover(Result):
     """The spill-over check of one design: a :class:`Margin` per target.
 
     Attributes
@@ -515,6 +516,20 @@ class Spillover:
     def worst(self):
         """The :class:`Margin` with the least percent."""
         return min(self.margins, key=lambda m: m.percent_float)
+
+    def _summary(self):
+        worst = f"least margin {self.worst.percent_float:.4g} %" if self.margins else "no targets"
+        band = f", band {self.band} %" if self.band is not None else ""
+        return f"{worst}{band}" + (" REJECTED" if self.rejected else "") + ("" if self.certified else " (float)")
+
+    def _rows(self):
+        rows = []
+        for m in self.margins:
+            row = {"w (rad/s)": m.w, "below (rad/s)": None if m.below is None else m.below.text,
+                   "above (rad/s)": None if m.above is None else m.above.text, "margin %": m.percent_float,
+                   "within band": False if self.band is None else m.within(self.band)}
+            rows.append(row)
+        return rows
 
     def to_dict(self, digits=6):
         """JSON-ready: per target w, the modes below and above, the margin and its radius."""

@@ -59,6 +59,7 @@ from sympy.polys.matrices._dfm import DFM
 
 from . import executor
 from .design import Design
+from .display import Result
 from .errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError
 from .executor import ProgressBar
 from .impedance import Receptance, solve
@@ -89,8 +90,8 @@ def frequencies(start, stop, points):
     return [a + (b - a) * QQ(i, points - 1) for i in range(points)]
 
 
-@dataclass(frozen=True)
-class LocusPoint:
+@dataclass(frozen=True, repr=False)
+class LocusPoint(Result):
     """The roots of g_k at one point of a sweep.
 
     Attributes
@@ -116,9 +117,23 @@ class LocusPoint:
         """The realizable antiresonances (alpha* > -1 or beta* > 0, Delta != 0)."""
         return tuple(r for r in self.roots if r.cls == "antiresonance")
 
+    def _summary(self):
+        good = ", ".join(r.text for r in self.realizable) or self.note or "no realizable antiresonance"
+        return f"at {self.x}: {good}"
 
-@dataclass(frozen=True)
-class Locus:
+    def _row(self):
+        return {"x": self.x, "w": self.w, "realizable": ", ".join(r.text for r in self.realizable),
+                "roots": len(self.roots), "note": self.note}
+
+    def to_dict(self):
+        from .display import jsonable
+
+        return {"x": jsonable(self.x), "w": jsonable(self.w), "note": self.note,
+                "roots": [r.to_dict() for r in self.roots]}
+
+
+@dataclass(frozen=True, repr=False)
+class Locus(Result):
     """alpha*(w) or beta*(w) of one design and one DOF: a tuple of :class:`LocusPoint`.
 
     ``variable`` is ``"w"`` or ``"Omega"`` (then ``harmonic`` is n in w = n Omega),
@@ -132,6 +147,20 @@ class Locus:
     points: tuple
     harmonic: int = None
     dps: int = 15
+
+    def _summary(self):
+        n = sum(bool(p.realizable) for p in self.points)
+        return (f"{self.param}*({self.variable}) of DOF {self.dof}: {len(self.points)} points, "
+                f"{n} with a realizable antiresonance")
+
+    def _caption(self):
+        return f"locus of {self.param}* for DOF {self.dof}: {self.description}"
+
+    def _rows(self):
+        xname = "w (rad/s)" if self.variable == "w" else "Omega (rad/s)"
+        return [{xname: p.x, "w (rad/s)": p.w, f"{self.param}* (realizable)": ", ".join(r.text for r in p.realizable)
+                 or p.note or "-", "other roots": sum(r.cls != "antiresonance" for r in p.roots)}
+                for p in self.points]
 
     def table(self, realizable_only=False):
         """Plain-text table, one line per sweep point."""
@@ -692,12 +721,13 @@ def plot_locus(locus, *, ax=None, show_other=True, title=None, ylim="auto"):
     roots far away are then outside the frame); ``None`` leaves matplotlib's
     limits; a pair sets them.  Returns the Axes.
     """
-    from matplotlib.figure import Figure
+    import re
+    import textwrap
 
+    from .display import new_axes
     from .plots import COLORS
 
-    if ax is None:
-        ax = Figure(figsize=(8.0, 4.5), layout="constrained").add_subplot()
+    ax = new_axes(ax, (8.0, 4.5))
     xs = {c: ([], []) for c in ("antiresonance", "non-realizable", "cancelled")}
     labelled = False
     for p in locus.points:
@@ -712,24 +742,42 @@ def plot_locus(locus, *, ax=None, show_other=True, title=None, ylim="auto"):
             xs[r.cls][0].append(x)
             xs[r.cls][1].append(float(r.value))
     a = xs["antiresonance"]
-    ax.plot(a[0], a[1], "o", ms=4, color=COLORS["antiresonance"], label="realizable antiresonance")
+    bound = -1.0 if locus.param == "alpha" else 0.0
+    if ylim == "auto" and a[1]:
+        lo, hi = min(a[1] + [bound]), max(a[1] + [bound])
+        pad = 0.08 * (hi - lo or 1.0)
+        frame = (lo - pad, hi + pad)
+    elif ylim not in ("auto", None):
+        frame = tuple(ylim)
+    else:
+        frame = None
+
+    def shown(ys):  # a legend lists only what is drawn inside the frame
+        return bool(ys) and (frame is None or any(frame[0] <= y <= frame[1] for y in ys))
+
+    ax.plot(a[0], a[1], "o", ms=4, color=COLORS["antiresonance"],
+            label="realizable antiresonance" if shown(a[1]) else "_nolegend_")
     if show_other:
         n = xs["non-realizable"]
-        ax.plot(n[0], n[1], "o", ms=4, mfc="none", color=COLORS["non-realizable"], label="non-realizable root")
+        ax.plot(n[0], n[1], "o", ms=4, mfc="none", color=COLORS["non-realizable"],
+                label="non-realizable root" if shown(n[1]) else "_nolegend_")
         c = xs["cancelled"]
-        ax.plot(c[0], c[1], "x", ms=5, color=COLORS["cancelled"], label="cancelled (root of Δ too)")
-    bound = -1.0 if locus.param == "alpha" else 0.0
+        ax.plot(c[0], c[1], "x", ms=5, color=COLORS["cancelled"],
+                label="cancelled (root of Δ too)" if shown(c[1]) else "_nolegend_")
     ax.axhline(bound, ls="--", lw=0.8, color="black", label=f"realizable bound {locus.param} = {bound:g}")
     sym = {"alpha": "α", "beta": "β"}[locus.param]
     ax.set_ylabel(f"{sym}*  (x_{locus.dof} = 0)")
     ax.set_xlabel("excitation frequency ω (rad/s)" if locus.variable == "w"
                   else f"rotor speed Ω (rad/s), ω = {locus.harmonic}Ω")
-    ax.set_title(title or f"{sym}* for DOF {locus.dof}: {locus.description}", fontsize=9)
-    if ylim == "auto" and a[1]:
-        lo, hi = min(a[1] + [bound]), max(a[1] + [bound])
-        pad = 0.08 * (hi - lo or 1.0)
-        ax.set_ylim(lo - pad, hi + pad)
-    elif ylim not in ("auto", None):
-        ax.set_ylim(*ylim)
+    if title is None:
+        desc = locus.description
+        if locus.variable == "Omega" and locus.points:  # the model's name carries its first Omega: say the range
+            desc = re.sub(r"\s*\(?Omega\s*=\s*[^,)]*\)?", "", desc)
+            xs_all = [p.x for p in locus.points]
+            desc += f", Ω = {min(xs_all)}–{max(xs_all)} rad/s"
+        title = f"{sym}* for DOF {locus.dof}: {desc}"
+    ax.set_title("\n".join(textwrap.wrap(title, 90)), fontsize=9)  # titles fit the figure
+    if frame is not None:
+        ax.set_ylim(*frame)
     ax.legend(fontsize=8, loc="best")
     return ax

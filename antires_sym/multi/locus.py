@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import flint
 import mpmath
 
+from ..display import Result
 from ..errors import InputError, ResonanceError
 from ..rational import as_rational
 from ..roots import compare, isolate
@@ -67,8 +68,8 @@ class Band:
     count: int
 
 
-@dataclass(frozen=True)
-class Locus:
+@dataclass(frozen=True, repr=False)
+class Locus(Result):
     """The curve N_k(p, lambda) = 0 of one group and DOF k, its turning points and bands.
 
     Attributes
@@ -98,6 +99,22 @@ class Locus:
     bands: tuple
     critical: tuple
     w_range: tuple
+
+    def _summary(self):
+        return (f"{self.group.name}*(w) of DOF {self.dof} on [{self.w_range[0]}, {self.w_range[1]}] rad/s: "
+                f"{len(self.turning)} turning points, {len(self.bands)} realizable bands")
+
+    def _rows(self):
+        return [{"what": "turning point", "w (rad/s)": t.w, "value": t.p if not isinstance(t.p, mpmath.mpc) else
+                 complex(t.p), "realizable": t.realizable} for t in self.turning] + \
+               [{"what": "band", "w (rad/s)": f"{mpmath.nstr(b.lo, 6)} .. {mpmath.nstr(b.hi, 6)}", "count": b.count}
+                for b in self.bands]
+
+    def plot(self, ax=None, **kwargs):
+        """:func:`antires_sym.plots.locus` of this locus."""
+        from ..plots import locus
+
+        return locus(self, ax=ax, **kwargs)
 
     def roots_at(self, w, dps=15):
         """The certified real roots p of the curve at frequency w, with their realizability."""

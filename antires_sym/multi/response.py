@@ -42,6 +42,7 @@ import flint
 import numpy as np
 from sympy import QQ
 
+from ..display import Result
 from ..errors import InputError, ResonanceError, UnknownDOFError
 from ..impedance import Receptance
 from ..rational import as_rational
@@ -107,8 +108,8 @@ def _interpolate(values, degrees, nodes=None):
     return T
 
 
-@dataclass(frozen=True)
-class DofMultiResponse:
+@dataclass(frozen=True, repr=False)
+class DofMultiResponse(Result):
     """x_k(p) of one DOF after cancellation: numerator / denominator = g_k / Delta.
 
     Attributes
@@ -132,6 +133,21 @@ class DofMultiResponse:
     @property
     def identically_zero(self):
         return self.g.is_zero()
+
+    def _summary(self):
+        return (f"x_{self.dof}({', '.join(self.params)}): numerator degrees {tuple(self.numerator.degrees())}, "
+                f"cancelled degrees {tuple(self.cancelled.degrees())}")
+
+    def _row(self):
+        return {"dof": self.dof, "numerator degrees": tuple(self.numerator.degrees()),
+                "denominator degrees": tuple(self.denominator.degrees()),
+                "cancelled degrees": tuple(self.cancelled.degrees()), "terms": len(self.numerator.terms())}
+
+    def to_dict(self):
+        """JSON-ready: the exact polynomials as text (SymPy-parsable), degrees per parameter."""
+        return {"dof": self.dof, "params": list(self.params), "numerator": str(self.numerator),
+                "denominator": str(self.denominator), "cancelled": str(self.cancelled),
+                "numerator_degrees": list(self.numerator.degrees())}
 
     @property
     def params(self):
@@ -158,8 +174,8 @@ class DofMultiResponse:
         return (y, rel) if bound else y
 
 
-@dataclass(frozen=True)
-class MultiResponse:
+@dataclass(frozen=True, repr=False)
+class MultiResponse(Result):
     """x(p) = g(p) / Delta(p) for every DOF at one w, exact multivariate polynomials over QQ.
 
     Built by :func:`multi_response`.
@@ -198,6 +214,21 @@ class MultiResponse:
     labels: tuple
     description: str
     _x0: tuple = field(repr=False, compare=False, default=())
+
+    def _summary(self):
+        return (f"{self.description or 'response'} at w = {self.w}: {self.N} DOF in "
+                f"{', '.join(g.name for g in self.groups)}, ranks {tuple(self.ranks)}")
+
+    def _row(self):
+        return {"w": self.w, "N": self.N, "parameters": tuple(g.name for g in self.groups), "ranks": tuple(self.ranks),
+                "Delta degrees": tuple(self.Delta.degrees()), "Delta terms": len(self.Delta.terms())}
+
+    def to_dict(self):
+        """JSON-ready: w, the parameters, ranks and Delta (exact, as text)."""
+        from ..display import jsonable
+
+        return {"w": jsonable(self.w), "parameters": [g.to_dict() for g in self.groups], "N": self.N,
+                "ranks": list(self.ranks), "Delta": str(self.Delta), "description": self.description}
     _Y: tuple = field(repr=False, compare=False, default=())
     _rows: object = field(repr=False, compare=False, default=None)
     _cache: dict = field(default_factory=dict, repr=False, compare=False)

@@ -44,6 +44,8 @@ import flint
 import mpmath
 
 from .. import work
+from .._numbers import Real
+from ..display import Result, jsonable
 from ..errors import (
     InputError,
     NoSolutionError,
@@ -69,14 +71,15 @@ MAX_SOLUTIONS = 2000
 """Work limit: the multi-homogeneous bound of the system to eliminate (complex solutions it may have)."""
 
 
-@dataclass(frozen=True)
-class Solution:
+@dataclass(frozen=True, repr=False)
+class Solution(Result):
     """One real solution (design) of the system, certified.
 
     Attributes
     ----------
-    values : tuple of str
-        The parameters to ``dps`` significant digits, in group order.
+    values : tuple of Real
+        The parameters to ``dps`` significant digits, in group order: mpmath numbers
+        (:class:`~antires_sym._numbers.Real`) whose ``.text`` is the decimal (``str(v)`` too).
     balls : tuple of flint.arb
         Enclosures of the parameters (from the exact class of the solution).
     radius : mpmath.mpf
@@ -121,12 +124,31 @@ class Solution:
 
     def value(self, i, dps=None):
         """Parameter i (0-based) as an mpmath number (at the precision of ``values``)."""
-        with mpmath.workdps(dps or len(self.values[i]) + 5):
-            return mpmath.mpf(self.values[i])
+        with mpmath.workdps(dps or len(self.values[i].text) + 5):
+            return mpmath.mpf(self.values[i].text)
+
+    @property
+    def texts(self):
+        """The values as decimal text (what ``values`` held before they were numbers)."""
+        return tuple(v.text for v in self.values)
+
+    def _summary(self):
+        return f"{self.cls} ({', '.join(self.texts)})" + (" rejected" if self.rejected else "")
+
+    def _row(self):
+        row = {f"p{i + 1}": v for i, v in enumerate(self.values)}
+        row.update({"class": self.cls, "cost": None if self.cost is None else _arb_mid(self.cost),
+                    "radius": self.radius, "certified": self.certified,
+                    "margin %": None if self.margins is None else self.margins.worst.percent_float,
+                    "rejected": self.rejected, "reason": self.reason or (self.margins.reason if self.rejected else "")})
+        return row
+
+    def to_dict(self):
+        return jsonable({k: v for k, v in self._row().items()})
 
 
-@dataclass(frozen=True)
-class SolveResult:
+@dataclass(frozen=True, repr=False)
+class SolveResult(Result):
     """Everything :func:`solve` found.
 
     Attributes
@@ -190,7 +212,7 @@ class SolveResult:
     def to_dict(self):
         """JSON-ready (the keys of ``antires solve --json``)."""
         def sol(s):
-            out = {"values": list(s.values), "radius": mpmath.nstr(s.radius, 3), "class": s.cls,
+            out = {"values": list(s.texts), "radius": mpmath.nstr(s.radius, 3), "class": s.cls,
                    "realizable": s.realizable, "certified": s.certified, "degree": s.degree,
                    "box": [b.str(8, radius=True) for b in s.box] if s.box else None,
                    "margins": s.margins.to_dict() if s.margins is not None else None,
@@ -219,6 +241,47 @@ class SolveResult:
         if self.system == "over":
             out["common_solution"] = self.common
         return out
+
+    # -- the result protocol (antires_sym.display): the CLI's solve table in Python --
+
+    def _change(self, s):
+        """The squared distance of a solution from no change (alpha = 0, beta = 1), for sorting."""
+        return sum((float(b.mid()) - (0.0 if g.kind == "alpha" else 1.0)) ** 2 for g, b in zip(self.groups, s.balls))
+
+    def ranked(self):
+        """The solutions best first: realizable and not rejected, then by cost (the least-cost
+        criterion when one is given, else the distance from no change), then the others."""
+        def key(s):
+            cost = float(s.cost.mid()) if s.cost is not None else self._change(s)
+            return (not s.realizable, s.rejected, {"realizable": 0, "non-realizable": 1}.get(s.cls, 2), cost)
+
+        return tuple(sorted(self.solutions, key=key))
+
+    def _summary(self):
+        return (f"{self.system} system in {', '.join(self.params)} for DOF "
+                f"{', '.join(str(t.dof) for t in self.targets)}: {len(self.solutions)} real solutions, "
+                f"{len(self.designs)} designs")
+
+    def _rows(self):
+        rows = []
+        for s in self.ranked():
+            row = {g.name: v for g, v in zip(self.groups, s.values)}
+            row.update({"class": s.cls, "cost": None if s.cost is None else _arb_mid(s.cost),
+                        "change": self._change(s), "certified": s.certified,
+                        "margin %": None if s.margins is None else s.margins.worst.percent_float,
+                        "rejected": s.rejected, "reason": s.reason or (s.margins.reason if s.rejected else "")})
+            rows.append(row)
+        return rows
+
+    def plot(self, ax=None, **kwargs):
+        """The zero curves in the plane of two parameters (:func:`antires_sym.plots.zero_curves`)."""
+        from ..plots import zero_curves
+
+        return zero_curves(self, ax=ax, **kwargs)
+
+
+def _arb_mid(b):
+    return mpmath.mpf(b.mid().str(20, radius=False)) if hasattr(b, "mid") else b
 
 
 def _num(v, dps):
@@ -602,7 +665,7 @@ def _solution(cls, root, S, info, vanish, cost):
         margins = _margins(info, vals)
         designed = tuple(tuple(g.designed_values(info.structure, _mpf(v, dps), dps)) for g, v in
                          zip(info.groups, vals))
-    return Solution(tuple(texts), tuple(vals), radius, cls_name, reason, box is not None, box, cls.degree,
+    return Solution(tuple(Real(t) for t in texts), tuple(vals), radius, cls_name, reason, box is not None, box, cls.degree,
                     cost_ball, margins, designed)
 
 
