@@ -20,6 +20,7 @@ from .appendant import (
     couple,
     natural_frequencies,
     point_mass,
+    spring,
 )
 from .design import Design, Reduction, beta, design_appendant, reduction
 from .errors import (
@@ -43,6 +44,13 @@ from .rational import as_rational
 from .response import ClassifiedRoot, DofResponse, RationalResponse
 from .roots import Root, compare, isolate, near, refine
 from .sensitivity import Derivative, RootSensitivity, sensitivity
+from .units import Units
+
+ALPHA = alpha
+"""The SymPy Symbol of Method 1's parameter (also ``alpha``: a Symbol, as in ``sympy.abc``; the Method 1
+design is the function :func:`antiresonance`, the CLI's ``antires alpha``)."""
+BETA = beta
+"""The SymPy Symbol of Method 3's parameter (also ``beta``; the Method 3 design is :func:`design_appendant`)."""
 
 __version__ = "0.1.0"
 
@@ -75,7 +83,11 @@ __all__ = [
     "design_appendant",
     "natural_frequencies",
     "point_mass",
+    "spring",
     "reduction",
+    "ALPHA",
+    "BETA",
+    "Units",
     "ClassifiedRoot",
     "DofResponse",
     "Element",

@@ -147,6 +147,14 @@ class Real(_mpmath.mpf):
     def __reduce__(self):
         return _real, (self._mpf_, self.text, self.exact)
 
+    def __eq__(self, other):
+        if isinstance(other, str):  # backward compatible: the value used to be its text
+            return self.text == other
+        return _mpmath.mpf.__eq__(self, other)
+
+    def __ne__(self, other):
+        return not self == other
+
     def __hash__(self):
         return _mpmath.mpf.__hash__(self)
 

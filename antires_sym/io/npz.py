@@ -12,7 +12,7 @@ import os
 import zipfile
 import zlib
 
-from ..errors import InputError, UnknownDOFError, WorkLimitError
+from ..errors import InputError, InvalidValueError, UnknownDOFError, WorkLimitError
 from .matrices import check_digits, d_number, from_matrices, megabytes_limit
 
 __all__ = ["from_npz", "read_npz", "read_npy"]
@@ -133,15 +133,29 @@ def from_npz(path, digits=None, *, load=None):
     used |= {"labels"} & files
     D = {d_number(k, path): z[k] for k in files if k.startswith("D_")}
     used |= {k for k in files if k.startswith("D_")}
+    units = None
+    if "units" in files:  # the model's unit system: a 0-d string array "SI", "US" or "none"
+        from ..units import Units
+
+        try:
+            units = Units.of(str(z["units"].reshape(-1)[0]) if z["units"].size == 1 else z["units"])
+        except InvalidValueError as exc:
+            raise InvalidValueError(f"{path}: {exc}") from None
+        used |= {"units"}
     unknown = sorted(files - used - {"N"})
     if unknown:
         raise InputError(f"{path}: unknown array(s) {', '.join(unknown)} "
                          "(expected M, K, C, f, labels, D_<n>, or COO triplets)")
     if "M" not in arrays or "K" not in arrays:
         raise InputError(f"{path}: the arrays M and K are required (found: {', '.join(sorted(files))})")
-    return from_matrices(arrays["M"], arrays["K"], arrays.get("f"), arrays.get("C"), D=D, labels=labels,
-                         digits=digits, where=path, load=load,
-                         name=os.path.splitext(os.path.basename(path))[0])
+    s = from_matrices(arrays["M"], arrays["K"], arrays.get("f"), arrays.get("C"), D=D, labels=labels,
+                      digits=digits, where=path, load=load,
+                      name=os.path.splitext(os.path.basename(path))[0])
+    if units is not None:
+        from dataclasses import replace
+
+        s = replace(s, units=units)
+    return s
 
 
 def _dof_count(a, path):

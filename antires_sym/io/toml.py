@@ -3,11 +3,12 @@
 TOML numbers are read as *text* (``tomllib``'s ``parse_float`` hook), so every
 number stays exact.
 
-TOML schema (units lb, ft, s, slug, rad/s)
-------------------------------------------
+TOML schema (consistent units; ``units`` names them)
+----------------------------------------------------
 ::
 
     name = "cantilever"          # optional
+    units = "SI"                 # optional: "SI" (N, m, kg, s), "US" (lb, ft, slug, s) or "none" (default)
     dofs = 8                     # optional: N; default the largest DOF named
     mass_model = "consistent"    # optional default: consistent | consistent-no-rotary | lumped
 
@@ -53,6 +54,7 @@ TOML schema (units lb, ft, s, slug, rad/s)
 """
 
 import os
+from dataclasses import replace
 
 try:
     import tomllib
@@ -62,10 +64,11 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from .. import fe
-from ..errors import InputError, UnknownDOFError
+from ..errors import InputError, InvalidValueError, UnknownDOFError
 from ..model import Element
 from ..models.chain import beam_elements, from_elements
 from ..rational import as_rational
+from ..units import Units
 from .matrices import check_digits, check_physical, d_number, from_matrices
 from .mtx import mmread
 from .npz import read_npy
@@ -73,7 +76,7 @@ from .npz import read_npy
 __all__ = ["from_toml"]
 
 
-_TOP = {"name", "dofs", "mass_model", "chain", "spring", "mass", "damper", "load", "line_load", "matrices"}
+_TOP = {"name", "units", "dofs", "mass_model", "chain", "spring", "mass", "damper", "load", "line_load", "matrices"}
 
 
 _KEYS = {
@@ -132,8 +135,9 @@ def from_toml(path, digits=None, *, load=None, allow_outside=False):
     if unknown:
         raise InputError(f"{path}: unknown key(s) {', '.join(unknown)} (allowed: {', '.join(sorted(_TOP))})")
     name = str(doc.get("name", os.path.splitext(os.path.basename(path))[0]))
+    units = _units(path, doc.pop("units", None))
     if "matrices" in doc:
-        return _toml_matrices(path, doc, name, digits, load, allow_outside)
+        return replace(_toml_matrices(path, doc, name, digits, load, allow_outside), units=units)
     N = doc.get("dofs")
     if N is not None and (isinstance(N, bool) or not isinstance(N, int) or N < 1):
         raise InputError(f"{path}: dofs must be a positive integer, got {N!r}")
@@ -252,7 +256,15 @@ def from_toml(path, digits=None, *, load=None, allow_outside=False):
     if s.f.is_zero_matrix:
         raise InputError(f"{path}: the loads add up to zero: the structure is not excited")
     check_physical(s.M, s.K, path)  # e.g. EI1 + EI2 xi < 0 somewhere makes K indefinite
-    return s
+    return replace(s, units=units)
+
+
+def _units(path, value):
+    """The model's ``units = "SI" | "US" | "none"`` (default ``"none"``: no unit names printed)."""
+    try:
+        return Units.of(value)
+    except InvalidValueError as exc:
+        raise InvalidValueError(f"{path}: {exc}") from None
 
 
 def _toml_matrices(path, doc, name, digits, load, allow_outside=False):
