@@ -88,10 +88,12 @@ class Design(Result):
         return self.describe()
 
     def _row(self):
-        return {"appendant": self.appendant.name, "fixed": ", ".join(a.name for a in _designs(self.fixed))}
+        return {"appendant": self.appendant.name,
+                "fixed": ", ".join(a.name for a in _designs(self.fixed)) if self.fixed else ""}
 
     def to_dict(self):
-        return {"appendant": self.appendant.to_dict(), "fixed": [a.to_dict() for a in _designs(self.fixed)]}
+        return {"appendant": self.appendant.to_dict(),
+                "fixed": [a.to_dict() for a in _designs(self.fixed)] if self.fixed else []}
 
     def _host(self, structure, w, receptance):
         fixed = _designs(self.fixed) if self.fixed else ()

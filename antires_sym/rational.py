@@ -140,6 +140,10 @@ def _parse(value, name):
         value = repr(value)
     if isinstance(value, Rational):
         return QQ(int(value.numerator), int(value.denominator))
+    if isinstance(getattr(value, "text", None), str) and hasattr(value, "_mpf_"):  # a Real: its exact value, or its text
+        value = value.exact if value.exact is not None else value.text
+        if not isinstance(value, str):
+            return QQ(int(value.numerator), int(value.denominator))
     if isinstance(value, str):
         return _parse_text(value, name)
     try:  # sympy.Rational, sympy.Integer, and other exact number types

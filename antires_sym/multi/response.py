@@ -135,19 +135,19 @@ class DofMultiResponse(Result):
         return self.g.is_zero()
 
     def _summary(self):
-        return (f"x_{self.dof}({', '.join(self.params)}): numerator degrees {tuple(self.numerator.degrees())}, "
-                f"cancelled degrees {tuple(self.cancelled.degrees())}")
+        return (f"x_{self.dof}({', '.join(self.params)}): numerator degrees {tuple(map(int, self.numerator.degrees()))}, "
+                f"cancelled degrees {tuple(map(int, self.cancelled.degrees()))}")
 
     def _row(self):
-        return {"dof": self.dof, "numerator degrees": tuple(self.numerator.degrees()),
-                "denominator degrees": tuple(self.denominator.degrees()),
-                "cancelled degrees": tuple(self.cancelled.degrees()), "terms": len(self.numerator.terms())}
+        return {"dof": self.dof, "numerator degrees": tuple(map(int, self.numerator.degrees())),
+                "denominator degrees": tuple(map(int, self.denominator.degrees())),
+                "cancelled degrees": tuple(map(int, self.cancelled.degrees())), "terms": len(list(self.numerator.terms()))}
 
     def to_dict(self):
         """JSON-ready: the exact polynomials as text (SymPy-parsable), degrees per parameter."""
         return {"dof": self.dof, "params": list(self.params), "numerator": str(self.numerator),
                 "denominator": str(self.denominator), "cancelled": str(self.cancelled),
-                "numerator_degrees": list(self.numerator.degrees())}
+                "numerator_degrees": [int(d) for d in self.numerator.degrees()]}
 
     @property
     def params(self):
@@ -219,9 +219,19 @@ class MultiResponse(Result):
         return (f"{self.description or 'response'} at w = {self.w}: {self.N} DOF in "
                 f"{', '.join(g.name for g in self.groups)}, ranks {tuple(self.ranks)}")
 
-    def _row(self):
-        return {"w": self.w, "N": self.N, "parameters": tuple(g.name for g in self.groups), "ranks": tuple(self.ranks),
-                "Delta degrees": tuple(self.Delta.degrees()), "Delta terms": len(self.Delta.terms())}
+    def _repr_html_(self):
+        from ..display import html_table
+
+        return html_table(self._table(), caption=self._caption())
+
+    def to_frame(self):
+        from ..display import frame
+
+        return frame(self._table())
+
+    def _table(self):  # (the fields ``_row`` and ``_rows`` hold the row builders)
+        return [{"w": self.w, "N": self.N, "parameters": tuple(g.name for g in self.groups), "ranks": tuple(self.ranks),
+                "Delta degrees": tuple(map(int, self.Delta.degrees())), "Delta terms": len(list(self.Delta.terms()))}]
 
     def to_dict(self):
         """JSON-ready: w, the parameters, ranks and Delta (exact, as text)."""
