@@ -29,9 +29,11 @@ backend, which is why a bare ``Figure`` used to print as ``<Figure size 650x550 
 import html
 import math
 
+from sympy import Poly as _SymPyPoly
+
 from ._numbers import decimal_text, number
 
-__all__ = ["Result", "DIGITS", "cell", "html_table", "frame", "jsonable", "short", "figure_class",
+__all__ = ["Result", "Poly", "shown", "DIGITS", "cell", "html_table", "frame", "jsonable", "short", "figure_class",
            "new_figure", "PROPERTY_QUANTITY", "property_unit"]
 
 DIGITS = 6
@@ -288,3 +290,36 @@ def latex_symbol(v):
     from sympy import latex
 
     return latex(v)
+
+
+class Poly(_SymPyPoly):
+    r"""A SymPy ``Poly`` whose Jupyter LaTeX is readable: factored over QQ (exactly), coefficients
+    written to :data:`DIGITS` significant digits, instead of 150-digit fractions.
+
+    It *is* the exact Poly (same class name, ``==``, hash and arithmetic as SymPy's; results of
+    arithmetic stay this class); only ``_repr_latex_`` differs.  ``sympy.latex(p)`` still gives
+    SymPy's exact LaTeX.  (With ``sympy.init_printing()`` IPython's SymPy formatter takes over.)
+
+    >>> from sympy import QQ, symbols
+    >>> p = shown(_SymPyPoly([QQ(1), QQ(-1, 3 * 10**40)], symbols("alpha"), domain=QQ))
+    >>> print(p._repr_latex_())
+    $\displaystyle \left(\alpha - 3.33333 \cdot 10^{-41}\right)$
+    >>> p == _SymPyPoly(p.as_expr(), p.gen, domain=QQ), type(p * p).__name__
+    (True, 'Poly')
+    """
+
+    __slots__ = ()
+
+    def _repr_latex_(self):
+        from .response import _poly_latex
+
+        if len(self.gens) != 1:
+            return _SymPyPoly._repr_latex_(self)
+        return f"$\\displaystyle {_poly_latex(self, self.gen, DIGITS)}$"
+
+
+def shown(p):
+    """``p`` (a SymPy Poly) as a :class:`Poly` that displays readably; other values unchanged."""
+    if type(p) is _SymPyPoly:
+        return Poly.new(p.rep, *p.gens)
+    return p

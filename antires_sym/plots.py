@@ -498,7 +498,10 @@ def _exact_markers(structure, dof, lo, hi, pencils=None):
         return x[(x >= lo) & (x <= hi)]
 
     res = np.sort(np.concatenate([real(sp.poles), band(re(sp.poles))]))
-    return res, real(sp.antiresonances), real(sp.cancelled), np.sort(band(re(sp.other_zeros)))
+    # an undamped structure's zeros at no real frequency (lambda < 0 or complex) are not damped zeros:
+    # no dip sits near Re w, so they are not drawn (they are listed by the Spectrum)
+    damped = np.sort(band(re(sp.other_zeros))) if x.damped else np.array([])
+    return res, real(sp.antiresonances), real(sp.cancelled), damped
 
 
 def _float_markers(structure, dof, lo, hi, rtol=1e-6):

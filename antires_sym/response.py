@@ -39,7 +39,7 @@ import flint
 import mpmath
 from sympy import QQ, Poly, Symbol, factor_list, latex
 
-from .display import Result, coefficients, frame, jsonable
+from .display import Result, coefficients, frame, jsonable, shown
 from .errors import InputError, ResonanceError, UnknownDOFError
 from .rational import as_rational
 from .roots import compare, from_flint, isolate, isolate_factors, to_flint
@@ -412,6 +412,10 @@ class DofResponse(Result):
     lower: object
     _cache: dict = field(default=None, repr=False, compare=False)
 
+    def __post_init__(self):  # display only: the Polys show factored, 6-digit LaTeX (antires_sym.display.Poly)
+        for name in ("g", "numerator", "denominator", "cancelled", "Delta"):
+            object.__setattr__(self, name, shown(getattr(self, name)))
+
     @property
     def identically_zero(self):
         """True when x_k vanishes for every parameter value (e.g. by symmetry)."""
@@ -607,6 +611,10 @@ class RationalResponse(Result):
     _dof_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     _root_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     """Roots per (irreducible factor, dps), and (Delta / c, c) per common factor c."""
+
+    def __post_init__(self):  # display only: Delta and g show factored, 6-digit LaTeX (antires_sym.display.Poly)
+        object.__setattr__(self, "Delta", shown(self.Delta))
+        object.__setattr__(self, "g", tuple(shown(g) for g in self.g))
 
     @property
     def N(self):

@@ -58,6 +58,7 @@ from sympy.polys.matrices import DomainMatrix
 from sympy.polys.matrices._dfm import DFM
 
 from . import fe
+from .display import Result
 from .errors import InputError, NotSupportedError, PrecisionError
 from .rational import as_rational
 from .roots import _MAX_BITS, offset, refine, to_flint
@@ -65,8 +66,8 @@ from .roots import _MAX_BITS, offset, refine, to_flint
 __all__ = ["Derivative", "RootSensitivity", "sensitivity"]
 
 
-@dataclass(frozen=True)
-class Derivative:
+@dataclass(frozen=True, repr=False)
+class Derivative(Result):
     """dp/dq for one quantity q, certified.
 
     Attributes
@@ -99,9 +100,16 @@ class Derivative:
         return {"name": self.name, "value": self.text, "radius": mpmath.nstr(self.radius, 3),
                 "base": str(self.base), "logarithmic": mpmath.nstr(self.logarithmic, digits)}
 
+    def _summary(self):
+        return f"dp/d({self.name}) = {self.text} (logarithmic {mpmath.nstr(self.logarithmic, 4)})"
 
-@dataclass(frozen=True)
-class RootSensitivity:
+    def _row(self):
+        return {"q": self.name, "dp/dq": self.value, "radius": self.radius, "base": self.base,
+                "logarithmic": self.logarithmic}
+
+
+@dataclass(frozen=True, repr=False)
+class RootSensitivity(Result):
     """The sensitivities of one root of g_k.
 
     ``derivatives`` is empty and ``infinite`` True for a multiple root.
@@ -123,6 +131,14 @@ class RootSensitivity:
         if self.infinite:
             return mpmath.inf
         return max((abs(d.logarithmic) for d in self.derivatives), default=mpmath.mpf(0))
+
+    def _summary(self):
+        what = "multiple root: infinite" if self.infinite else \
+            f"{len(self.derivatives)} derivatives, fragility {mpmath.nstr(self.fragility, 4)}"
+        return f"of {getattr(self.root, 'text', self.root)}: {what}"
+
+    def _rows(self):
+        return [d._row() for d in self.derivatives]
 
     def to_dict(self, digits=6):
         if self.infinite:

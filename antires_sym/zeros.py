@@ -77,8 +77,8 @@ Examples
 >>> x.numerator.degree(), x.denominator.degree(), x.cancelled.degree()
 (20, 22, 22)
 >>> sp = x.spectrum(dps=10, lo=40, hi=100)
->>> [f.w for f in sp.antiresonances], [f.w for f in sp.cancelled]
-(['52.03028691', '77.88566097', '96.59491227'], ['40.80964097', '73.96305787'])
+>>> [f.w for f in sp.antiresonances], [f.w for f in sp.cancelled]    # numbers (mpmath), printed as their text
+([52.03028691, 77.88566097, 96.59491227], [40.80964097, 73.96305787])
 """
 
 from dataclasses import dataclass, field, replace
@@ -91,7 +91,7 @@ from sympy import QQ, Symbol
 
 from ._numbers import Real
 from .appendant import lam
-from .display import Result, jsonable, latex_symbol
+from .display import Result, jsonable, latex_symbol, shown
 from .errors import InputError, InvalidValueError, PrecisionError
 from .model import Structure
 from .rational import as_rational
@@ -447,8 +447,8 @@ def response(structure, dof, *, input=None, pencil=None, method=None):
     >>> x = response(s, 1)
     >>> x.numerator.as_expr(), x.denominator.as_expr()
     (200 - lambda/2, lambda**2 - 1100*lambda + 200000)
-    >>> [f.w for f in x.spectrum(dps=6).antiresonances]
-    ['20.0000']
+    >>> [(f.w, f.w.exact) for f in x.spectrum(dps=6).antiresonances]   # a number; exact: w^2 = 400
+    [(20.0000, Fraction(20, 1))]
     >>> x.at(10)            # exact, at w = 10 rad/s
     3/2000
     """
@@ -903,6 +903,10 @@ class FrequencyResponse(Result):
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     variable = lam
+
+    def __post_init__(self):  # display only: the Polys show factored, 6-digit LaTeX (antires_sym.display.Poly)
+        for name in ("numerator", "denominator", "cancelled"):
+            object.__setattr__(self, name, shown(getattr(self, name)))
 
     @property
     def identically_zero(self):

@@ -1,17 +1,57 @@
 """The result protocol (antires_sym.display): every public result type has a short repr, HTML, a
 JSON-ready to_dict() and a to_frame().
 
-The result types checked, reached from antires_sym's public names: Structure, Element, Appendant,
-Modification, Design, RationalResponse, DofResponse, RootTable, ClassifiedRoot, Root, Antiresonance,
-CoupledResponse, FrequencyResponse, Spectrum, Frequency, SolveResult, Solution, MultiResponse,
-DofMultiResponse.
+Two walks:
+- every class among ``antires_sym.__all__`` is either a result type (:data:`PUBLIC_RESULTS`) and has
+  the protocol, or is listed in :data:`NOT_RESULTS` (errors, inputs, hosts), so that a new public
+  class must be classified here;
+- the result types reachable from the public functions (:data:`REACHABLE`: what ``response``,
+  ``spectrum``, ``solve``, ``search``, ``sweep``, ``multi_response``, ``locus``, ``reproduce``,
+  ``natural_frequencies``, ``sensitivity`` and the spill-over check return) have it too; the
+  fixtures build an instance of each and check that its ``repr`` is one line of at most 200
+  characters without a matrix, that ``_repr_html_`` returns HTML and that ``to_dict()`` passes
+  ``json.dumps(..., allow_nan=False)``.
 """
 
+import importlib
 import json
 
 import pytest
 
 import antires_sym as ar
+from antires_sym.display import Result
+
+PUBLIC_RESULTS = {"Antiresonance", "Appendant", "ClassifiedRoot", "CoupledResponse", "Derivative", "Design",
+                  "DofResponse", "Element", "FloatResponse", "Modification", "RationalResponse", "Reduction", "Root",
+                  "RootSensitivity", "Structure"}
+NOT_RESULTS = {"Receptance",  # a host: the receptance columns of a structure at one w, computed on demand
+               "Units"}       # a model's unit system (short repr and to_dict of its own)
+REACHABLE = ["response:RootTable", "response:ComplexRationalResponse", "zeros:FrequencyResponse",
+             "zeros:DampedFrequencyResponse", "zeros:Spectrum", "zeros:Frequency", "zeros:ComplexFrequency",
+             "appendant:NaturalFrequency", "multi.solve:SolveResult", "multi.solve:Solution",
+             "multi.response:MultiResponse", "multi.response:DofMultiResponse", "multi.locus:Locus",
+             "sweep:Locus", "sweep:LocusPoint", "search:SearchResult", "search:Row", "spillover:Spillover",
+             "paper:PaperRow", "paper:PaperReport"]
+PROTOCOL = ("__repr__", "_repr_html_", "to_dict", "to_frame")
+
+
+def test_every_public_class_is_classified_and_results_have_the_protocol():
+    classes = {n for n in ar.__all__ if isinstance(getattr(ar, n), type)
+               and not issubclass(getattr(ar, n), Exception)}
+    assert classes == PUBLIC_RESULTS | NOT_RESULTS
+    for name in PUBLIC_RESULTS:
+        cls = getattr(ar, name)
+        assert issubclass(cls, Result), name
+        assert all(callable(getattr(cls, m, None)) for m in PROTOCOL), name
+        assert cls.__repr__ is not object.__repr__, name
+
+
+@pytest.mark.parametrize("where", REACHABLE)
+def test_reachable_result_types_have_the_protocol(where):
+    module, name = where.split(":")
+    cls = getattr(importlib.import_module(f"antires_sym.{module}"), name)
+    assert all(callable(getattr(cls, m, None)) for m in PROTOCOL), where
+    assert "__repr__" in vars(cls) or issubclass(cls, Result) or any("__repr__" in vars(b) for b in cls.__mro__[1:-1])
 from antires_sym.impedance import Receptance
 from antires_sym.multi import solve
 from antires_sym.multi.response import multi_response

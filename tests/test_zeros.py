@@ -169,7 +169,7 @@ def test_helicopter_dof_31(heli):
     assert sp.poles[0].rigid  # heave
     assert len(sp.antiresonances) == 19 and len(sp.other_zeros) == 1
     near = [f for f in sp.antiresonances if 50 < float(f) < 100]
-    assert [f.w[:12] for f in near] == ["52.030286914", "77.885660972", "96.594912266"]
+    assert [f.w.text[:12] for f in near] == ["52.030286914", "77.885660972", "96.594912266"]
     # each is a sign change of the exact response (exact values at rationals on either side)
     for f in near:
         lo_, hi_ = f.w_enclosure.lower(), f.w_enclosure.upper()
