@@ -1089,7 +1089,7 @@ def _in_w(p):
     return from_flint(flint.fmpq_poly(re), w), from_flint(flint.fmpq_poly(im), w)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class DampedFrequencyResponse(FrequencyResponse):
     """x_k(w) of a damped structure: a rational function of w over QQ_I, cancelled exactly.
 

@@ -16,6 +16,7 @@ Two walks:
 import importlib
 import json
 
+import mpmath
 import pytest
 
 import antires_sym as ar
@@ -74,6 +75,43 @@ def results():
             r.solutions[0], m, m[31]]
 
 
+@pytest.fixture(scope="module")
+def chain_results():
+    """The other reachable result types, on a 3-element cantilever (fast)."""
+    from antires_sym import paper
+    from antires_sym.design import reduction
+    from antires_sym.models.chain import beam_chain
+    from antires_sym.multi.locus import locus
+    from antires_sym.search import candidates, search
+    from antires_sym.sweep import sweep
+
+    s = beam_chain(3)
+    mod = ar.Modification((2,))
+    x = mod.response(s, 30)
+    sw = sweep(s, mod, 5, [20, 30, 40])[0]
+    fr = response(s, 5)
+    sp = fr.spectrum(dps=10)
+    damped = s.with_damping(s.K * ar.as_rational("1/1000"))
+    dfr = response(damped, 5)
+    dsp = dfr.spectrum(dps=10)
+    found = search(s, candidates(s, max_size=1), [5], [30], dps=10)
+    solved = solve(s, [mod, ar.Modification((3,), "mass")], ["5@30"], dps=10)
+    margins = next(sol.margins for sol in solved.solutions if sol.margins is not None)
+    red = reduction(x.evaluate(0, 10), x.evaluate(mpmath.mpf("-0.5"), 10), (1, 2, 3))
+    rows = paper.PaperReport([paper.PaperRow("Fig. 6", "alpha", "-0.76", "-0.76025257", "0.03 %")])
+    sens = ar.sensitivity(s, mod, 30, 5, dps=10)
+    return [x, sw, sw.points[0], fr, sp, dfr, dsp, *(dsp.other_zeros[:1] + dsp.poles[:1]), found, found.rows[0],
+            solved, margins, red[0], rows, rows[0], locus(s, mod, 5, 10, 400), ar.natural_frequencies(s)[0],
+            sens[0], *sens[0].derivatives[:1], mod.response(damped, 30), mod.response_float(s, 30)]
+
+
+def test_every_reachable_result_has_the_protocol(chain_results):
+    test_every_result_has_the_protocol(chain_results)
+    names = {type(o).__name__ for o in chain_results}
+    assert {"Locus", "LocusPoint", "SearchResult", "Row", "Spillover", "PaperReport", "NaturalFrequency",
+            "DampedFrequencyResponse", "ComplexFrequency", "ComplexRationalResponse", "FloatResponse"} <= names
+
+
 def test_every_result_has_the_protocol(results):
     for obj in results:
         name = type(obj).__name__
@@ -116,3 +154,67 @@ def test_coefficient_orders(results):
 
 def test_spring_and_symbols_exported():
     assert callable(ar.spring) and str(ar.ALPHA) == "alpha" and ar.BETA == ar.beta
+
+
+def test_reachable_frames(chain_results):
+    pytest.importorskip("pandas")
+    for obj in chain_results:
+        assert obj.to_frame() is not None, type(obj).__name__
+
+
+SI_MODEL = """
+name = "steel cantilever"
+units = "SI"
+[[chain]]
+nodes = [[0, 0], [1, 2], [3, 4], [5, 6], [7, 8]]
+EI1 = 109375
+L = 0.5
+m0 = 19.625
+[[mass]]
+dof = 3
+m = 2
+[[load]]
+dof = 7
+value = 1
+"""
+
+
+def test_an_si_model_never_prints_us_units(tmp_path):
+    import re
+
+    path = tmp_path / "si.toml"
+    path.write_text(SI_MODEL)
+    s = ar.load_structure(path)
+    assert s.units.system == "SI"
+    a = ar.antiresonance(s, ar.Modification((2,)), 7, 200, dps=15)
+    b = ar.design_appendant(s, ar.absorber(3, k=100000, m=1), 7, 200, dps=15)
+    r = solve(s, [ar.Modification((1,)), ar.Modification((3,), "mass")], ["7@200", "5@200"], dps=15)
+    shown = []
+    for obj in (s, a, b, r, response(s, 7), response(s, 7).spectrum(dps=10)):
+        shown += [repr(obj), obj._repr_html_(), json.dumps(obj.to_dict(), allow_nan=False)]
+    text = " ".join(shown)
+    assert not re.search(r"\b(lb|slug|ft)\b", text)
+    assert "N m^2" in a._repr_html_() and a.to_dict()["designs"][0]["values"][0]["unit"] == "N m^2"
+    assert {"EI1 (N m^2)"} <= set(a.to_frame().columns) - {"alpha", "radius"} or \
+        any("N m^2" in c for c in a.to_frame().columns)
+    assert any("(N/m)" in c for c in b.to_frame().columns) and any("(kg)" in c for c in b.to_frame().columns)
+
+
+def test_units_key_in_toml_and_npz(tmp_path):
+    import numpy as np
+
+    from antires_sym.errors import InvalidValueError
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SI_MODEL.replace('units = "SI"', 'units = "metric"'))
+    with pytest.raises(InvalidValueError, match="bad.toml: units 'metric'"):
+        ar.load_structure(bad)
+    none = tmp_path / "none.toml"
+    none.write_text(SI_MODEL.replace('units = "SI"\n', ""))
+    assert ar.load_structure(none).units.system == "none"
+    z = tmp_path / "m.npz"
+    np.savez(z, M=np.eye(2), K=np.array([[2.0, -1.0], [-1.0, 1.0]]), f=np.array([1.0, 0.0]), units=np.array("US"))
+    assert ar.load_structure(z).units.system == "US"
+    np.savez(z, M=np.eye(2), K=np.array([[2.0, -1.0], [-1.0, 1.0]]), f=np.array([1.0, 0.0]), units=np.array("x"))
+    with pytest.raises(InvalidValueError, match="units 'x'"):
+        ar.load_structure(z)
