@@ -709,10 +709,22 @@ def search_ranking(result, *, by="change", top=15, ax=None, title=None):
     else:
         vals = [abs(float(r.value)) if r.param == "alpha" else float(r.value) for r in rows]
         label = "change: |α| (Method 1) or β (Method 3)"
-    names = [f"{r.name} → DOF {r.dof} @ {r.w}" for r in rows]
+    names = [f"{r.name} → DOF {r.dof} at ω = {r.w}" for r in rows]
     y = np.arange(len(rows))[::-1]
-    ax.barh(y, vals, color=[COLORS["antiresonance"] if r.param == "alpha" else COLORS["modified"] for r in rows])
+    colors = [COLORS["antiresonance"] if r.param == "alpha" else COLORS["modified"] for r in rows]
+    ax.barh(y, vals, color=colors)
+    positive = [v for v in vals if v > 0]
+    if positive and max(positive) / min(positive) > 100:  # several decades: a log axis shows them all
+        ax.set_xscale("log")
+    for yi, v, r in zip(y, vals, rows, strict=True):
+        ax.annotate(f"{_param_name(r.param)} = {mpmath.nstr(mpmath.mpf(r.value), 4)}", (v, yi), xytext=(3, 0),
+                    textcoords="offset points", va="center", fontsize=6)
     ax.set_yticks(y, names, fontsize=7)
+    ax.margins(x=0.15)
+    handles = [Patch(color=COLORS[k], label=t) for k, t, p in
+               (("antiresonance", "Method 1 (α)", "alpha"), ("modified", "Method 3 (β)", "beta"))
+               if any(r.param == p for r in rows)]
+    ax.legend(handles=handles, fontsize=7, loc="upper right")
     ax.set_xlabel(label)
     ax.set_title(title or f"search: best {len(rows)} by {by}", fontsize=9)
     return ax

@@ -76,6 +76,7 @@ from sympy.polys.matrices import DomainMatrix
 from . import executor, work
 from .appendant import _node_pairs, absorber, beam, beam_length, combine, point_mass, spring
 from .design import Design
+from ._numbers import decimal_text
 from .display import Result
 from .errors import (
     InputError,
@@ -912,6 +913,8 @@ class SearchResult(Result):
     report: object = None
     dps: int = 15
     parameters: dict = field(default=None, compare=False)
+    units: object = field(default=None, compare=False)
+    """The searched structure's :class:`~antires_sym.units.Units` (the designed values' units)."""
 
     def ranked(self, by="change"):
         """The realizable antiresonances, best first.
@@ -942,12 +945,20 @@ class SearchResult(Result):
 
     def _rows(self, by="change", top=20):
         """The ranking (best first, ``top`` rows): name, DOF, w, value, margin, sensitivity, designed values."""
+        from .display import cell, property_unit
+        from .units import Units
+
+        units = self.units if self.units is not None else Units("none")
         out = []
         for i, r in enumerate(self.ranked(by)[:top], 1):
-            row = {"rank": i, "candidate": r.name, "dof": r.dof, "w": r.w, r.param: r.value,
-                   "margin %": r.margin, "resonance (rad/s)": r.resonance, "dp/dw": r.sensitivity}
-            row.update({str(n): v for n, v in r.designed})
-            out.append(row)
+            designed = []
+            for n, v in r.designed:
+                unit = property_unit(units, str(n).split(" ")[0])
+                designed.append(f"{n} = {cell(_number(v))}" + (f" {unit}" if unit else ""))
+            out.append({"rank": i, "candidate": r.name, "dof": r.dof, "w (rad/s)": _number(r.w),
+                        "parameter": r.param, "value": _number(r.value), "margin %": _number(r.margin),
+                        "resonance (rad/s)": _number(r.resonance), "dp/dw": _number(r.sensitivity),
+                        "designed": "; ".join(designed)})
         return out
 
     def to_frame(self, by="change"):
@@ -979,6 +990,23 @@ class SearchResult(Result):
         for r in self.rows:
             wr.writerow(_csv_row(r))
         return buf.getvalue()
+
+
+def _number(text):
+    """A row's decimal or "p/q" text as a number (:class:`~antires_sym._numbers.Real`, exact for p/q)."""
+    from fractions import Fraction
+
+    from ._numbers import Real
+
+    if text is None or text == "":
+        return None
+    try:
+        if "/" in str(text):
+            q = Fraction(str(text))
+            return Real(decimal_text(q, 15), exact=q)
+        return Real(str(text))
+    except (ValueError, ZeroDivisionError, TypeError):
+        return str(text)
 
 
 def model_digest(structure):
@@ -1088,7 +1116,7 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
 
     def result(report):
         rows = tuple(sorted((r for rows in results.values() for r in rows), key=lambda r: r.order))
-        return SearchResult(rows, candidates, dofs, pts, report, dps, params)
+        return SearchResult(rows, candidates, dofs, pts, report, dps, params, units=getattr(structure, "units", None))
 
     try:
         # no estimate of a whole search exists (its cost varies with the candidates' ranks and roots):
