@@ -65,6 +65,7 @@ import mpmath
 from sympy import QQ, QQ_I
 from sympy.polys.matrices import DomainMatrix
 
+from .display import Result
 from .errors import FrequencyLineError, InputError, MissingDataError, NotSupportedError, UnknownDOFError
 from .rational import as_rational
 
@@ -98,8 +99,8 @@ def _mpf(q):
     return mpmath.mpf(int(q.numerator)) / int(q.denominator)
 
 
-@dataclass(frozen=True)
-class FRF:
+@dataclass(frozen=True, repr=False)
+class FRF(Result):
     """One measured function R[response, reference] at its frequency lines.
 
     Attributes
@@ -132,6 +133,24 @@ class FRF:
         if any(b <= a for a, b in zip(self.lines, self.lines[1:])):
             raise InputError(f"{self.source}: the frequency lines are not increasing")
 
+    def _summary(self):
+        return (f"{self.kind} R[{self.response}, {self.reference}]: {len(self.lines)} lines, "
+                f"{float(self.lines[0]):g}-{float(self.lines[-1]):g} Hz")
+
+    def _rows(self):
+        return [{"Hz": f, "value": complex(float(v.x), float(v.y)) if hasattr(v, "y") else v}
+                for f, v in zip(self.lines, self.values)]
+
+    def to_dict(self):
+        """JSON-ready: the DOF, kind and the lines (exact); values as re/im numbers."""
+        from .display import jsonable
+
+        def val(v):
+            return {"re": jsonable(v.x), "im": jsonable(v.y)} if hasattr(v, "y") else jsonable(v)
+
+        return {"response": self.response, "reference": self.reference, "kind": self.kind, "source": self.source,
+                "lines": jsonable(list(self.lines)), "values": [val(v) for v in self.values]}
+
     def receptance(self, value, w):
         """The receptance at w from one ordinate of this function (explicit conversion)."""
         if self.kind == "receptance":
@@ -142,8 +161,8 @@ class FRF:
         return QQ_I(v.y / w, -v.x / w)  # H_v = i w R  ->  R = -i H_v / w
 
 
-@dataclass(frozen=True)
-class FRFData:
+@dataclass(frozen=True, repr=False)
+class FRFData(Result):
     """Measured FRFs R[i, j](f): the model-free host's data, at every line.
 
     Attributes
@@ -153,14 +172,32 @@ class FRFData:
     conversion : str
         How the values became rationals ("decimal text, exact", "binary
         doubles, exact", "binary doubles rounded to 12 digits").
+    units : Units
+        The data's unit system (a UFF file's dataset 164: ``"SI"`` or ``"US"``; ``"none"`` when not declared).
     """
 
     functions: tuple
     name: str = "measured FRFs"
     conversion: str = "exact"
     _by_pair: dict = field(default=None, init=False, repr=False, compare=False)
+    units: object = None
+
+    def _summary(self):
+        kinds = sorted({f.kind for f in self.functions})
+        return f"{self.name!r}: {len(self.functions)} functions ({', '.join(kinds)}), units {self.units.system}"
+
+    def _rows(self):
+        return [{"response": f.response, "reference": f.reference, "kind": f.kind, "lines": len(f.lines),
+                 "from (Hz)": f.lines[0], "to (Hz)": f.lines[-1], "source": f.source} for f in self.functions]
+
+    def to_dict(self):
+        return {"name": self.name, "conversion": self.conversion, "units": self.units.to_dict(),
+                "functions": [f.to_dict() for f in self.functions]}
 
     def __post_init__(self):
+        from .units import Units
+
+        object.__setattr__(self, "units", Units.of(self.units))
         by = {}
         for fn in self.functions:
             key = (fn.response, fn.reference)
@@ -287,8 +324,8 @@ def _label_key(label):
         return (1, (), label)
 
 
-@dataclass(frozen=True)
-class Receptances:
+@dataclass(frozen=True, repr=False)
+class Receptances(Result):
     """The measured receptance entries R[i, j] at one excitation frequency w.
 
     Attributes
@@ -320,6 +357,29 @@ class Receptances:
     origin: object = None
     """The :class:`FRFData` these were taken from (for :meth:`MeasuredReceptance.at`)."""
     interpolate: str = None
+
+    def _summary(self):
+        return f"{self.name!r} at w = {self.w} rad/s: {len(self.entries)} entries on {len(self.dofs)} DOF"
+
+    def _rows(self):
+        rows = []
+        for (i, j), v in self.entries.items():
+            line = (self.lines or {}).get((i, j))
+            rows.append({"response": i, "reference": j,
+                         "R": complex(float(v.x), float(v.y)) if hasattr(v, "y") else v,
+                         "line (Hz)": None if line is None else line[0],
+                         "distance": None if line is None else line[1]})
+        return rows
+
+    def to_dict(self):
+        from .display import jsonable
+
+        def val(v):
+            return {"re": jsonable(v.x), "im": jsonable(v.y)} if hasattr(v, "y") else jsonable(v)
+
+        return {"w": jsonable(self.w), "name": self.name, "dofs": list(self.dofs),
+                "entries": [{"response": i, "reference": j, "R": val(v)} for (i, j), v in self.entries.items()],
+                "offline": {f"{i},{j}": why for (i, j), why in self.offline.items()}}
 
     def check_lines(self, pairs):
         """FrequencyLineError if a measured pair that would give one of ``pairs`` has no line at w."""
@@ -580,8 +640,8 @@ class MeasuredReceptance:
 
 # -- sensitivity of a design to the data -------------------------------------------------
 
-@dataclass(frozen=True)
-class DataSensitivity:
+@dataclass(frozen=True, repr=False)
+class DataSensitivity(Result):
     """First-order effect of a relative error in the measured data on one design quantity.
 
     ``absolute`` = sum over the measured entries e of abs(dq/de) abs(e): a
@@ -597,6 +657,14 @@ class DataSensitivity:
     relative: object
     entries: int
     gradient: dict = None
+
+    def _summary(self):
+        rel = "" if self.relative is None else f", relative {mpmath.nstr(self.relative, 3)}"
+        return f"{self.quantity}: absolute {mpmath.nstr(self.absolute, 3)}{rel} ({self.entries} entries)"
+
+    def _row(self):
+        return {"quantity": self.quantity, "value": self.value, "absolute": self.absolute,
+                "relative": self.relative, "entries": self.entries}
 
     def to_dict(self, digits=6):
         return {"quantity": self.quantity, "entries": self.entries,

@@ -218,3 +218,22 @@ def test_units_key_in_toml_and_npz(tmp_path):
     np.savez(z, M=np.eye(2), K=np.array([[2.0, -1.0], [-1.0, 1.0]]), f=np.array([1.0, 0.0]), units=np.array("x"))
     with pytest.raises(InvalidValueError, match="units 'x'"):
         ar.load_structure(z)
+
+
+def test_uff_units_from_dataset_164_and_measured_data_protocol(tmp_path):
+    pyuff = pytest.importorskip("pyuff")
+    from antires_sym.io.uff import from_uff, write_uff
+
+    plain = tmp_path / "plain.uff"
+    write_uff(plain, [(1, 3, 1, 3, "receptance", [1.0, 2.0], [0.5, 0.25])])
+    assert from_uff(plain).units.system == "none"  # no dataset 164: not declared
+    for code, system in ((1, "SI"), (2, "US"), (5, "none")):  # 5: mm, N (not a system named here)
+        path = tmp_path / f"units{code}.uff"
+        pyuff.UFF(str(path)).write_sets(pyuff.prepare_164(units_code=code, units_description="x", temp_mode=1,
+                                                          length=1.0, force=1.0, temp=1.0, temp_offset=273.15),
+                                        mode="add")
+        with open(path, "a") as fh:
+            fh.write(plain.read_text())
+        data = from_uff(path)
+        assert data.units.system == system
+    test_every_result_has_the_protocol([data, data.functions[0]])

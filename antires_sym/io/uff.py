@@ -260,7 +260,24 @@ def from_uff(path, digits=None):
     conv = " and ".join(c for c, on in (("decimal text, exact", any_text),
                                         ("binary doubles, " + ("exact" if digits is None else
                                                                f"rounded to {digits} digits"), any_binary)) if on)
-    return FRFData(tuple(functions), name=os.path.basename(path), conversion=conv)
+    return FRFData(tuple(functions), name=os.path.basename(path), conversion=conv, units=_units(uff, types, path))
+
+
+UNITS_CODES = {1: "SI", 2: "US"}
+"""UFF dataset 164 unit codes this package names: 1 SI (m, N, kg), 2 BG (ft, lbf, slug: the "US" system).
+Other codes (mm, inch, kgf, ...) are not one of :data:`antires_sym.units.SYSTEMS`: ``"none"``."""
+
+
+def _units(uff, types, path):
+    """The unit system of dataset 164 (the first, if any), else ``"none"``."""
+    for i, t in enumerate(types):
+        if t == 164:
+            try:
+                code = int(uff.read_sets(i).get("units_code", 0))
+            except Exception as exc:  # pyuff raises bare Exception on unreadable sets
+                raise FileFormatError(f"{path}, dataset {i + 1} (164) cannot be read: {exc}") from None
+            return UNITS_CODES.get(code, "none")
+    return "none"
 
 
 def _norm(v):
