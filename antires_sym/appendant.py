@@ -842,7 +842,8 @@ class NaturalFrequency(Result):
         return self.lam.exact is not None and self.lam.exact == 0
 
     def _summary(self):
-        return f"{cell(self.omega)} rad/s ({cell(self.hz)} Hz)" + (f" x{self.multiplicity}" if self.multiplicity > 1 else "")
+        mult = f" x{self.multiplicity}" if self.multiplicity > 1 else ""
+        return f"{cell(self.omega)} rad/s ({cell(self.hz)} Hz){mult}"
 
     def _row(self):
         return {"w (rad/s)": self.omega, "Hz": self.hz, "multiplicity": self.multiplicity, "rigid": self.rigid}

@@ -29,9 +29,9 @@ from .impedance import Receptance, receptance_columns_float
 from .leverrier import EXACT, FLOAT, resolvent
 from .model import PROPERTIES
 from .rational import as_rational
-from .units import Units
 from .response import ComplexRationalResponse, RationalResponse, _dof_index, as_points, ratio_rows
 from .roots import nearest, offset, poly_from_coeffs
+from .units import Units
 
 __all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES"]
 

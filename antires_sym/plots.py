@@ -896,7 +896,8 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
     b6 = a6.best()
     x0 = a6.full.evaluate(0, dps)
     y6 = a6.full.evaluate(b6.value, dps)
-    ax = response_vs_dof(x0, y6, dofs=FUSELAGE_DOFS, antiresonant=_zero_dofs(y6, x0, FUSELAGE_DOFS, dps), ax=_paper_axes(),
+    ax = response_vs_dof(x0, y6, dofs=FUSELAGE_DOFS, antiresonant=_zero_dofs(y6, x0, FUSELAGE_DOFS, dps),
+                         ax=_paper_axes(),
                          labels=("original", f"EI of elements 12, 19 × (1 + α), α = {_fmt(b6.value)}"),
                          title=f"Fig. 6 — elements 12 and 19 modified to make DOF 31 antiresonant\n"
                                f"computed: α = {_fmt(b6.value, 6)}, stiffness reduced by "
@@ -929,7 +930,8 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
         coupled = assemble_coupled(s, [(base, mpmath.nstr(b.value, 15))])
         figs[f"{key}_frf"] = _fit(frequency_response(
             [("original", s), (f"with the beam, β = {_fmt(b.value)}", coupled)], dof, lo=10, hi=150, w=w,
-            ax=_paper_axes(), pencils=pencils, title=f"Fig. {key[-1]} design: frequency response of DOF {dof}, before and after"))
+            ax=_paper_axes(), pencils=pencils,
+            title=f"Fig. {key[-1]} design: frequency response of DOF {dof}, before and after"))
     return figs
 
 

@@ -140,7 +140,7 @@ def _parse(value, name):
         value = repr(value)
     if isinstance(value, Rational):
         return QQ(int(value.numerator), int(value.denominator))
-    if isinstance(getattr(value, "text", None), str) and hasattr(value, "_mpf_"):  # a Real: its exact value, or its text
+    if isinstance(getattr(value, "text", None), str) and hasattr(value, "_mpf_"):  # a Real: exact value, or text
         value = value.exact if value.exact is not None else value.text
         if not isinstance(value, str):
             return QQ(int(value.numerator), int(value.denominator))

@@ -74,9 +74,9 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from . import executor, work
+from ._numbers import decimal_text
 from .appendant import _node_pairs, absorber, beam, beam_length, combine, point_mass, spring
 from .design import Design
-from ._numbers import decimal_text
 from .display import Result
 from .errors import (
     InputError,

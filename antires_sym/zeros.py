@@ -674,7 +674,8 @@ def frequency(root, kind, dps):
         if lam_r is not None and w_r is not None and hz_r is not None:
             wb, hb = _round_up(w_r[1], 2), _round_up(hz_r[1], 2)
             return Frequency(root, kind, Real(_text(w_r[0], dps), exact=ex),
-                             Real(_text(hz_r[0], dps), exact=Fraction(0) if ex == 0 else None), _mpf_up(wb), _mpf_up(hb),
+                             Real(_text(hz_r[0], dps), exact=Fraction(0) if ex == 0 else None),
+                             _mpf_up(wb), _mpf_up(hb),
                              _text(wb, 2) if wb else "0", _text(lam_r[0], dps), w_ball, hz_ball, dps)
         digits *= 2
     raise PrecisionError(f"cannot round w = sqrt({root.text}) to {dps} digits")  # pragma: no cover

@@ -21,6 +21,10 @@ import pytest
 
 import antires_sym as ar
 from antires_sym.display import Result
+from antires_sym.impedance import Receptance
+from antires_sym.multi import solve
+from antires_sym.multi.response import multi_response
+from antires_sym.zeros import response
 
 PUBLIC_RESULTS = {"Antiresonance", "Appendant", "ClassifiedRoot", "CoupledResponse", "Derivative", "Design",
                   "DofResponse", "Element", "FloatResponse", "Modification", "RationalResponse", "Reduction", "Root",
@@ -53,10 +57,6 @@ def test_reachable_result_types_have_the_protocol(where):
     cls = getattr(importlib.import_module(f"antires_sym.{module}"), name)
     assert all(callable(getattr(cls, m, None)) for m in PROTOCOL), where
     assert "__repr__" in vars(cls) or issubclass(cls, Result) or any("__repr__" in vars(b) for b in cls.__mro__[1:-1])
-from antires_sym.impedance import Receptance
-from antires_sym.multi import solve
-from antires_sym.multi.response import multi_response
-from antires_sym.zeros import response
 
 
 @pytest.fixture(scope="module")

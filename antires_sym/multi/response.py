@@ -135,13 +135,15 @@ class DofMultiResponse(Result):
         return self.g.is_zero()
 
     def _summary(self):
-        return (f"x_{self.dof}({', '.join(self.params)}): numerator degrees {tuple(map(int, self.numerator.degrees()))}, "
+        return (f"x_{self.dof}({', '.join(self.params)}): "
+                f"numerator degrees {tuple(map(int, self.numerator.degrees()))}, "
                 f"cancelled degrees {tuple(map(int, self.cancelled.degrees()))}")
 
     def _row(self):
         return {"dof": self.dof, "numerator degrees": tuple(map(int, self.numerator.degrees())),
                 "denominator degrees": tuple(map(int, self.denominator.degrees())),
-                "cancelled degrees": tuple(map(int, self.cancelled.degrees())), "terms": len(list(self.numerator.terms()))}
+                "cancelled degrees": tuple(map(int, self.cancelled.degrees())),
+                "terms": len(list(self.numerator.terms()))}
 
     def to_dict(self):
         """JSON-ready: the exact polynomials as text (SymPy-parsable), degrees per parameter."""

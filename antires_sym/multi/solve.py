@@ -665,7 +665,8 @@ def _solution(cls, root, S, info, vanish, cost):
         margins = _margins(info, vals)
         designed = tuple(tuple(g.designed_values(info.structure, _mpf(v, dps), dps)) for g, v in
                          zip(info.groups, vals))
-    return Solution(tuple(Real(t) for t in texts), tuple(vals), radius, cls_name, reason, box is not None, box, cls.degree,
+    return Solution(tuple(Real(t) for t in texts), tuple(vals), radius, cls_name, reason, box is not None, box,
+                    cls.degree,
                     cost_ball, margins, designed)
 
 
