@@ -684,8 +684,12 @@ def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, pro
                    max_megabytes, pencil, view)
     name = first.name if first is not None else ""
 
+    # the model's name carries the first Omega ("helicopter (Omega=28 rad/s)"): name the swept range instead
+    span = f"Omega = {min(Omegas)}..{max(Omegas)} rad/s" if len(Omegas) else ""
+    name = _without_omega(name)
+
     def describe(d):
-        return f"{d.describe()} on {name} (w = {harmonic} Omega)"
+        return f"{d.describe()} on {name} (w = {harmonic} Omega, {span})"
     return _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note)
 
 
@@ -707,6 +711,13 @@ def _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note):
     return _loci(pts, ctx.designs, ctx.dofs, ctx.variable, describe, ctx.harmonic, ctx.dps)
 
 
+def _without_omega(name):
+    """A model name without its ``Omega=...`` part (a rotor sweep's models differ only there)."""
+    import re
+
+    return re.sub(r"\s*\(\s*Omega\s*=\s*[^()]*\)", "", name).strip() or name
+
+
 def plot_locus(locus, *, ax=None, show_other=True, title=None, ylim="auto"):
     """The locus p*(x) as points: realizable antiresonances, and the other real roots of g_k.
 
@@ -721,7 +732,6 @@ def plot_locus(locus, *, ax=None, show_other=True, title=None, ylim="auto"):
     roots far away are then outside the frame); ``None`` leaves matplotlib's
     limits; a pair sets them.  Returns the Axes.
     """
-    import re
     import textwrap
 
     from .display import new_axes
@@ -770,12 +780,7 @@ def plot_locus(locus, *, ax=None, show_other=True, title=None, ylim="auto"):
     ax.set_xlabel("excitation frequency ω (rad/s)" if locus.variable == "w"
                   else f"rotor speed Ω (rad/s), ω = {locus.harmonic}Ω")
     if title is None:
-        desc = locus.description
-        if locus.variable == "Omega" and locus.points:  # the model's name carries its first Omega: say the range
-            desc = re.sub(r"\s*\(?Omega\s*=\s*[^,)]*\)?", "", desc)
-            xs_all = [p.x for p in locus.points]
-            desc += f", Ω = {min(xs_all)}–{max(xs_all)} rad/s"
-        title = f"{sym}* for DOF {locus.dof}: {desc}"
+        title = f"{sym}* for DOF {locus.dof}: {locus.description}"
     ax.set_title("\n".join(textwrap.wrap(title, 90)), fontsize=9)  # titles fit the figure
     if frame is not None:
         ax.set_ylim(*frame)

@@ -45,7 +45,7 @@ import mpmath
 
 from .. import work
 from .._numbers import Real
-from ..display import Result, jsonable
+from ..display import Result, jsonable, property_unit
 from ..errors import (
     InputError,
     NoSolutionError,
@@ -199,6 +199,13 @@ class SolveResult(Result):
     elimination: object = field(default=None, repr=False, compare=False)
     timings: dict = field(default_factory=dict, repr=False, compare=False)
     """CPU seconds per stage: response, elimination, certification, spillover."""
+    units: object = field(default=None, compare=False)
+    """The model's :class:`~antires_sym.units.Units`: the designed values' units."""
+
+    def _units(self):
+        from ..units import Units
+
+        return self.units if self.units is not None else Units("none")
 
     @property
     def params(self):
@@ -218,7 +225,7 @@ class SolveResult(Result):
                    "margins": s.margins.to_dict() if s.margins is not None else None,
                    "rejected": s.rejected,
                    "designed": [{"parameter": g.name, "what": str(what), "name": n, "base": str(base),
-                                 "value": _num(v, self.dps)}
+                                 "value": _num(v, self.dps), "unit": property_unit(self._units(), n)}
                                 for g, rows in zip(self.groups, s.designed) for what, n, base, v in rows]}
             if s.reason:
                 out["reason"] = s.reason
@@ -235,7 +242,8 @@ class SolveResult(Result):
                "dps": self.dps, "band": None if self.band is None else str(self.band),
                "cost": None if self.cost is None else {"kind": self.cost.kind,
                                                        "coefficients": [str(c) for c in self.cost.coefficients]},
-               "solutions": [sol(s) for s in self.solutions], "notes": list(self.notes)}
+               "solutions": [sol(s) for s in self.solutions], "notes": list(self.notes),
+               "units": self._units().to_dict()}
         if self.system == "under":
             out["least_cost"] = None if self.least_cost is None else self.solutions.index(self.least_cost)
         if self.system == "over":
@@ -264,8 +272,14 @@ class SolveResult(Result):
 
     def _rows(self):
         rows = []
+        units = self._units()
         for s in self.ranked():
             row = {g.name: v for g, v in zip(self.groups, s.values)}
+            for g, values in zip(self.groups, s.designed):
+                for what, n, _base, v in values:
+                    unit = property_unit(units, n)
+                    where = f"element {what}" if str(what).isdigit() else str(what)
+                    row[f"{n} of {where}" + (f" ({unit})" if unit else "")] = v
             row.update({"class": s.cls, "cost": None if s.cost is None else _arb_mid(s.cost),
                         "change": self._change(s), "certified": s.certified,
                         "margin %": None if s.margins is None else s.margins.worst.percent_float,
@@ -387,7 +401,8 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
         bad = [str(t) for t, e in zip(active, eqs) if e.is_constant()]
         notes.append(f"{'; '.join(bad)}: the numerator is a nonzero constant, never zero")
         return SolveResult(groups, targets, kind, responses, tuple(eqs), 0, 0, 0, (), None,
-                           False if kind == "over" else None, tuple(notes), None, band, dps, structure.name)
+                           False if kind == "over" else None, tuple(notes), None, band, dps, structure.name,
+                           units=getattr(structure, "units", None))
     if kind == "square":
         system = eqs
         _check_limit(system, limit)
@@ -496,7 +511,8 @@ def _result(groups, targets, kind, responses, eqs, count, system, sols, notes, b
             el, cost=None, times=None):
     total, perm = elim.bezout_bounds(system)
     return SolveResult(groups, targets, kind, responses, tuple(eqs), count, perm, total, tuple(sols), best, common,
-                       tuple(notes), cost, band, dps, structure.name, el, dict(times or {}))
+                       tuple(notes), cost, band, dps, structure.name, el, dict(times or {}),
+                       units=getattr(structure, "units", None))
 
 
 def _over(groups, targets, responses, eqs, info, notes, band, dps, structure, limit):
