@@ -335,3 +335,62 @@ def test_design_and_coupled_figures(heli):
     left, right = plots.coupled_figure(c).axes
     assert [round(b.get_x() + b.get_width() / 2) for b in right.patches if b.get_height() < 0] == [33]
     assert list(left.lines[1].get_ydata()) == pytest.approx([abs(float(c.x[k - 1])) for k in range(23, 45)])
+
+
+def test_figures_show_themselves_without_pyplot():
+    """A Figure (and Axes) made here has _repr_png_, so Jupyter shows it with no magic; pyplot is not imported."""
+    import os
+    from pathlib import Path
+
+    code = ("import sys\nfrom structures import chain\nfrom antires_sym import plots\n"
+            "ax = plots.frequency_response(chain(['1000', '400'], ['2', '1']), 1, lo=1, hi=100)\n"
+            "assert ax._repr_png_()[:8] == b'\\x89PNG\\r\\n\\x1a\\n'\n"
+            "assert ax.figure._repr_png_()[:4] == b'\\x89PNG'\n"
+            "assert 'matplotlib.pyplot' not in sys.modules\n")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parent), *sys.path])}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env)
+    assert isinstance(plots.Figure(), Figure)
+
+
+def test_frequency_response_has_no_built_in_defaults():
+    """No w = 60 line unless asked, a range from the model's own frequencies, legends only list what is drawn."""
+    s = chain(["1000", "400"], ["2", "1"])
+    ax = plots.frequency_response(s, 1)
+    assert not [ln for ln in ax.lines if ln.get_label().startswith("ω =")]
+    lam = np.sort(np.roots([2, -2200, 400000]))
+    lo, hi = ax.get_xlim()
+    assert lo < np.sqrt(lam[0]) and np.sqrt(lam[-1]) < hi and hi < 1000
+    ax = plots.frequency_response(s, 1, w=30)
+    assert [ln.get_label() for ln in ax.lines if ln.get_label().startswith("ω =")] == ["ω = 30 rad/s"]
+    # DOF 2 of the two masses has no antiresonance: the legend does not list one
+    ax = plots.frequency_response(s, 2, lo=1, hi=100)
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "antiresonance (x_k = 0)" not in labels and "resonance (peak of x_k)" in labels
+    assert not any("damped" in t for t in labels)
+
+
+def test_undamped_zeros_off_the_axis_are_not_damped_zeros():
+    """Notebook 03's cantilever with its absorber: x_11 has a complex pair of zeros (lambda = 9107 +- 4602j,
+    Re w = 98.3 rad/s) that are no dip of an undamped structure; they were drawn as "damped zero"."""
+    from antires_sym.appendant import absorber, assemble_coupled
+    from antires_sym.models.chain import beam_chain
+
+    s = assemble_coupled(beam_chain(6, EI1="1.5e6", L=4, m0=1, load="uniform"), [absorber(5, k="2e4", m="10")])
+    ax = plots.frequency_response(s, 11, lo=2, hi=300)
+    assert not gid_xs(ax, "damped zero")
+    assert not any("damped" in t.get_text() for t in ax.get_legend().get_texts())
+
+
+def test_search_ranking_and_spectrum_plots():
+    from antires_sym.models.chain import beam_chain
+    from antires_sym.search import candidates, search
+    from antires_sym.zeros import response
+
+    s = beam_chain(3)
+    found = search(s, candidates(s, max_size=1), [5], [30], dps=10)
+    ax = found.plot(top=4)
+    assert len(ax.patches) == min(4, len(found.ranked()))
+    sp = response(s, 5).spectrum(dps=10, hi=500)
+    ax = sp.plot()
+    assert sorted(x for ln in ax.lines for x in ln.get_xdata()) == pytest.approx(
+        sorted(float(f.w) for f in sp.antiresonances + sp.poles + sp.cancelled), rel=1e-12)

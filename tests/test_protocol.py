@@ -237,3 +237,38 @@ def test_uff_units_from_dataset_164_and_measured_data_protocol(tmp_path):
         data = from_uff(path)
         assert data.units.system == system
     test_every_result_has_the_protocol([data, data.functions[0]])
+
+
+def test_to_control_is_the_cancelled_response_in_s():
+    pytest.importorskip("control")
+    from structures import chain
+
+    x = response(chain(["1000", "400"], ["2", "1"]), 1)     # x_1 = (200 - lambda/2) / (lambda^2 - 1100 lambda + 2e5)
+    tf = x.to_control()
+    for w in (3, 10, 37):
+        assert complex(tf(1j * w)) == pytest.approx(float(x.at(w)), rel=1e-12)
+    assert tf.notes == "nothing cancelled"
+    assert [float(c) for c in tf.den[0][0]] == pytest.approx([1.0, 0.0, 1100.0, 0.0, 200000.0])  # descending in s
+    assert x.coeffs("denominator") == x.coeffs("denominator", order="descending")[::-1]
+    assert x.coeffs("denominator", order="descending")[0] == 1
+
+
+def test_coefficient_order_is_named():
+    from antires_sym.errors import InvalidValueError
+
+    x = response(ar.helicopter(), 31)
+    with pytest.raises(InvalidValueError, match="order 'up'"):
+        x.coeffs(order="up")
+    num = x.coeffs()
+    assert num[0] == x.numerator.eval(0)  # ascending: the constant first
+
+
+def test_units_key_with_matrix_market_files(tmp_path):
+    import numpy as np
+    import scipy.io
+
+    scipy.io.mmwrite(tmp_path / "M.mtx", np.eye(2))
+    scipy.io.mmwrite(tmp_path / "K.mtx", np.array([[2.0, -1.0], [-1.0, 1.0]]))
+    (tmp_path / "m.toml").write_text('units = "si"\n[matrices]\nM = "M.mtx"\nK = "K.mtx"\n[[load]]\ndof = 2\nvalue = 1\n')
+    s = ar.load_structure(tmp_path / "m.toml")
+    assert s.units.system == "SI" and "units SI" in repr(s)
