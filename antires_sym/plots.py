@@ -740,7 +740,11 @@ def _zero_dofs(y, x0, dofs, dps):
 
 
 def _default_dofs(full):
-    return FUSELAGE_DOFS if full.N >= FUSELAGE_DOFS[-1] else tuple(range(1, full.N + 1))
+    """The helicopter's fuselage DOF 23-44 for the helicopter (its labels say so), else every DOF."""
+    labels = tuple(getattr(full, "labels", ()) or ())
+    if len(labels) >= FUSELAGE_DOFS[-1] and labels[FUSELAGE_DOFS[0] - 1] == "fuselage node 1 w":
+        return FUSELAGE_DOFS
+    return tuple(range(1, full.N + 1))
 
 
 def design_figure(result, *, dofs=None, dps=15, title=None):
@@ -793,7 +797,8 @@ def coupled_figure(coupled, *, dofs=None, labels=None, dps=15, title=None):
     fig = Figure(figsize=(12.0, 4.2), layout="constrained")
     left, right = fig.subplots(1, 2)
     if dofs is None:
-        dofs = FUSELAGE_DOFS if len(coupled.x) == 44 else tuple(range(1, len(coupled.x) + 1))
+        host = getattr(getattr(coupled, "_host", None), "structure", None)
+        dofs = _default_dofs(host) if host is not None else tuple(range(1, len(coupled.x) + 1))
     response_vs_dof(coupled.x0, coupled.x, dofs=dofs, labels=("original", "with appendants"), ax=left,
                     antiresonant=_zero_dofs(coupled.x, coupled.x0, dofs, dps))
     percent_reduction(reduction(coupled.x0, coupled.x, dofs, labels, dps=dps), ax=right)
