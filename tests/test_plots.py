@@ -394,3 +394,20 @@ def test_search_ranking_and_spectrum_plots():
     ax = sp.plot()
     assert sorted(x for ln in ax.lines for x in ln.get_xdata()) == pytest.approx(
         sorted(float(f.w) for f in sp.antiresonances + sp.poles + sp.cancelled), rel=1e-12)
+
+
+def test_rotor_sweep_title_names_the_range_and_fits():
+    from dataclasses import replace
+
+    from antires_sym.models.chain import beam_chain
+    from antires_sym.sweep import sweep_rotor_speed
+
+    base = beam_chain(3)
+
+    def factory(Omega):
+        return replace(base, name=f"a long descriptive name of the rotor model of this test (Omega={Omega} rad/s)")
+
+    (L,) = sweep_rotor_speed(factory, Modification((2,)), 5, [14, 15, 16], dps=10, route="solve")
+    title = L.plot().get_title()
+    assert "Omega=14" not in title and "Omega = 14..16 rad/s" in title.replace("\n", " ")
+    assert max(len(t) for t in title.split("\n")) <= 90
