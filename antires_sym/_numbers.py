@@ -13,6 +13,8 @@ when the value is an exact rational.
 >>> import mpmath
 >>> number(mpmath.mpf(10) ** 400, dps=3)
 {'value': None, 'text': '1e+400'}
+>>> number(mpmath.mpf("-0.75"), dps=3)
+{'value': -0.75, 'text': '-0.75'}
 >>> decimal_text(mpmath.mpf(2) / 3, 5), decimal_text(123456789, 3), decimal_text(2.5e-7, 15)
 ('0.66667', '1.23e+08', '2.5e-07')
 >>> decimal_text(Fraction(1, 3), 3), decimal_text(0, 3), decimal_text(Fraction(-25, 10), 1)
@@ -46,8 +48,9 @@ def to_fraction(value):
     if man_exp is not None:
         if not value.ae(value) or value in (value.context.inf, value.context.ninf):
             return None
-        man, exp = man_exp
-        return Fraction(int(man)) * (Fraction(2) ** int(exp))
+        man, exp = man_exp  # mpmath's man_exp is (abs(mantissa), exponent): the sign is _mpf_[0]
+        sign = -1 if getattr(value, "_mpf_", (0,))[0] else 1
+        return sign * Fraction(int(man)) * (Fraction(2) ** int(exp))
     raise TypeError(f"not a real number: {value!r}")
 
 

@@ -272,3 +272,14 @@ def test_units_key_with_matrix_market_files(tmp_path):
     (tmp_path / "m.toml").write_text('units = "si"\n[matrices]\nM = "M.mtx"\nK = "K.mtx"\n[[load]]\ndof = 2\nvalue = 1\n')
     s = ar.load_structure(tmp_path / "m.toml")
     assert s.units.system == "SI" and "units SI" in repr(s)
+
+
+def test_negative_mpmath_values_keep_their_sign(results):
+    """mpmath's man_exp is (abs(mantissa), exponent): the table showed alpha = 0.760253 for -0.760253."""
+    from antires_sym._numbers import number, to_fraction
+    from antires_sym.display import cell
+
+    assert to_fraction(mpmath.mpf("-0.75")) == -mpmath.mpf("0.75") and number(mpmath.mpf(-2))["value"] == -2.0
+    a = results[10]
+    assert cell(a.best().root.value) == "-0.760253"  # six significant digits
+    assert "<td>-0.760253</td>" in a._repr_html_() and float(a.to_frame()["alpha"].iloc[-1]) < 0
