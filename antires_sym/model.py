@@ -227,7 +227,13 @@ class Structure(Result):
                 f"{'damped' if self.damped else 'undamped'}, load on DOF {shown or 'none'}, units {self.units.system}")
 
     def _rows(self):
-        return [e._row() for e in self.elements]
+        from .display import property_unit
+
+        def head(k):
+            unit = property_unit(self.units, k)
+            return f"{k} ({unit})" if unit else k
+
+        return [{head(k): v for k, v in e._row().items()} for e in self.elements]
 
     def _repr_html_(self):
         from .display import html_table
