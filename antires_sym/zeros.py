@@ -717,6 +717,17 @@ class ComplexFrequency(Result):
     def multiplicity(self):
         return self.root.multiplicity
 
+    @property
+    def value(self):
+        """w as an mpmath complex number (the midpoint of ``w_enclosure``; ``w`` is its text)."""
+        z = self.w_enclosure
+        with mpmath.workdps(self.dps + 5):
+            return mpmath.mpc(mpmath.mpf(z.real.mid().str(self.dps + 5, radius=False)),
+                              mpmath.mpf(z.imag.mid().str(self.dps + 5, radius=False)))
+
+    def __complex__(self):
+        return complex(self.value)
+
     def to_dict(self):
         return {"w": self.w, "hz": self.hz, "radius": self.radius_text,
                 "multiplicity": self.multiplicity, "lambda": self.lam_text}

@@ -283,3 +283,12 @@ def test_negative_mpmath_values_keep_their_sign(results):
     a = results[10]
     assert cell(a.best().root.value) == "-0.760253"  # six significant digits
     assert "<td>-0.760253</td>" in a._repr_html_() and float(a.to_frame()["alpha"].iloc[-1]) < 0
+
+
+def test_complex_frequencies_are_numbers_too(chain_results):
+    from antires_sym.zeros import ComplexFrequency
+
+    zs = [o for o in chain_results if isinstance(o, ComplexFrequency)]
+    assert zs
+    for z in zs:
+        assert complex(z) == pytest.approx(complex(z.w.replace(" ", "")), rel=1e-8)
