@@ -26,14 +26,15 @@ from dataclasses import dataclass
 import flint
 import mpmath
 
+from .display import Result
 from .errors import NoSolutionError
 from .roots import compare, isolate, to_flint
 
 __all__ = ["DampedDesign", "minimize_amplitude"]
 
 
-@dataclass(frozen=True)
-class DampedDesign:
+@dataclass(frozen=True, repr=False)
+class DampedDesign(Result):
     """The realizable parameter that minimizes abs(x_k) for a damped structure.
 
     Attributes
@@ -73,6 +74,20 @@ class DampedDesign:
     candidates: tuple
     boundary: tuple
     global_minimum: bool = True
+
+    def _summary(self):
+        kind = "exact zero" if self.exact_zero else "least amplitude"
+        return f"DOF {self.dof}: {kind} at {self.root.text}, {mpmath.nstr(self.reduction, 4)} % reduction"
+
+    def _row(self):
+        return {"dof": self.dof, "parameter": self.root.value, "amplitude": self.amplitude,
+                "original": self.original, "reduction %": self.reduction, "exact zero": self.exact_zero,
+                "global minimum": self.global_minimum}
+
+    def to_dict(self):
+        from .display import jsonable
+
+        return {**jsonable(self._row()), "root": self.root.to_dict()}
     tied: tuple = ()
 
     @property

@@ -31,7 +31,9 @@ PUBLIC_RESULTS = {"Antiresonance", "Appendant", "ClassifiedRoot", "CoupledRespon
                   "RootSensitivity", "Structure"}
 NOT_RESULTS = {"Receptance",  # a host: the receptance columns of a structure at one w, computed on demand
                "Units"}       # a model's unit system (short repr and to_dict of its own)
-REACHABLE = ["response:RootTable", "response:ComplexRationalResponse", "zeros:FrequencyResponse",
+REACHABLE = ["damped:DampedDesign", "multi.elimination:Elimination", "multi.elimination:SolutionClass",
+             "measured:FRF", "measured:FRFData", "measured:Receptances", "measured:DataSensitivity",
+             "response:RootTable", "response:ComplexRationalResponse", "zeros:FrequencyResponse",
              "zeros:DampedFrequencyResponse", "zeros:Spectrum", "zeros:Frequency", "zeros:ComplexFrequency",
              "appendant:NaturalFrequency", "multi.solve:SolveResult", "multi.solve:Solution",
              "multi.response:MultiResponse", "multi.response:DofMultiResponse", "multi.locus:Locus",
@@ -100,7 +102,11 @@ def chain_results():
     red = reduction(x.evaluate(0, 10), x.evaluate(mpmath.mpf("-0.5"), 10), (1, 2, 3))
     rows = paper.PaperReport([paper.PaperRow("Fig. 6", "alpha", "-0.76", "-0.76025257", "0.03 %")])
     sens = ar.sensitivity(s, mod, 30, 5, dps=10)
-    return [x, sw, sw.points[0], fr, sp, dfr, dsp, *(dsp.other_zeros[:1] + dsp.poles[:1]), found, found.rows[0],
+    from antires_sym.damped import minimize_amplitude
+
+    least = minimize_amplitude(ar.Modification((1,)).response(damped, 30), 5, dps=10)
+    return [least, solved.elimination, solved.elimination.classes[0], x, sw, sw.points[0], fr, sp, dfr, dsp,
+            *(dsp.other_zeros[:1] + dsp.poles[:1]), found, found.rows[0],
             solved, margins, red[0], rows, rows[0], locus(s, mod, 5, 10, 400), ar.natural_frequencies(s)[0],
             sens[0], *sens[0].derivatives[:1], mod.response(damped, 30), mod.response_float(s, 30)]
 
@@ -269,7 +275,8 @@ def test_units_key_with_matrix_market_files(tmp_path):
 
     scipy.io.mmwrite(tmp_path / "M.mtx", np.eye(2))
     scipy.io.mmwrite(tmp_path / "K.mtx", np.array([[2.0, -1.0], [-1.0, 1.0]]))
-    (tmp_path / "m.toml").write_text('units = "si"\n[matrices]\nM = "M.mtx"\nK = "K.mtx"\n[[load]]\ndof = 2\nvalue = 1\n')
+    (tmp_path / "m.toml").write_text('units = "si"\n[matrices]\nM = "M.mtx"\nK = "K.mtx"\n'
+                                     '[[load]]\ndof = 2\nvalue = 1\n')
     s = ar.load_structure(tmp_path / "m.toml")
     assert s.units.system == "SI" and "units SI" in repr(s)
 

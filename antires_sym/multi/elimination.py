@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import flint
 
 from .. import work
+from ..display import Result
 from ..errors import InputError, PrecisionError
 from . import numberfield as nf
 
@@ -58,8 +59,8 @@ class NotSeparatedError(PrecisionError):
     """A fibre holds more than one solution: another linear form is needed (caught inside :func:`eliminate`)."""
 
 
-@dataclass(frozen=True)
-class SolutionClass:
+@dataclass(frozen=True, repr=False)
+class SolutionClass(Result):
     """deg q conjugate solutions: p_i = n_i(theta) / d_i(theta) for each root theta of q.
 
     Attributes
@@ -84,13 +85,19 @@ class SolutionClass:
     def degree(self):
         return self.q.degree()
 
+    def _summary(self):
+        return f"{self.degree} conjugate solutions" + ("" if self.verified else " (candidate)")
+
+    def _row(self):
+        return {"degree": self.degree, "verified": self.verified, "q": str(self.q)}
+
     def vanishes(self, f):
         """True when f (an fmpq_mpoly in the parameters) is zero at every solution of the class, exactly."""
         return nf.homogenized(f, list(self.coords), self.q).is_zero()
 
 
-@dataclass(frozen=True)
-class Elimination:
+@dataclass(frozen=True, repr=False)
+class Elimination(Result):
     """Every complex solution of the system, as exact :class:`SolutionClass` objects.
 
     Attributes
@@ -113,6 +120,12 @@ class Elimination:
     def count(self):
         """The number of distinct complex solutions."""
         return sum(c.degree for c in self.classes)
+
+    def _summary(self):
+        return f"{self.count} complex solutions in {len(self.classes)} classes, form {tuple(self.form)}"
+
+    def _rows(self):
+        return [c._row() for c in self.classes]
 
 
 def univariate(f):

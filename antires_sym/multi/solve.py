@@ -275,7 +275,7 @@ class SolveResult(Result):
         units = self._units()
         for s in self.ranked():
             row = {g.name: v for g, v in zip(self.groups, s.values)}
-            for g, values in zip(self.groups, s.designed):
+            for values in s.designed:
                 for what, n, _base, v in values:
                     unit = property_unit(units, n)
                     where = f"element {what}" if str(what).isdigit() else str(what)
