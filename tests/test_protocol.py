@@ -299,3 +299,13 @@ def test_complex_frequencies_are_numbers_too(chain_results):
     assert zs
     for z in zs:
         assert complex(z) == pytest.approx(complex(z.w.replace(" ", "")), rel=1e-8)
+
+
+def test_to_frame_without_pandas_names_the_extra(results, monkeypatch):
+    import sys
+
+    from antires_sym.errors import MissingDependencyError
+
+    monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas raises ImportError
+    with pytest.raises(MissingDependencyError, match=r"antires_sym\[frames\]"):
+        results[0].to_frame()
