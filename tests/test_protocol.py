@@ -309,3 +309,22 @@ def test_to_frame_without_pandas_names_the_extra(results, monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas raises ImportError
     with pytest.raises(MissingDependencyError, match=r"antires_sym\[frames\]"):
         results[0].to_frame()
+
+
+def test_units_comment_in_a_matrix_market_directory(tmp_path):
+    import numpy as np
+    import scipy.io
+
+    from antires_sym.errors import InvalidValueError
+
+    model = tmp_path / "model"
+    model.mkdir()
+    scipy.io.mmwrite(model / "M.mtx", np.eye(2), comment=" units: SI")
+    scipy.io.mmwrite(model / "K.mtx", np.array([[2.0, -1.0], [-1.0, 1.0]]))
+    scipy.io.mmwrite(model / "f.mtx", np.array([[0.0], [1.0]]))
+    assert ar.load_structure(model).units.system == "SI"
+    scipy.io.mmwrite(model / "M.mtx", np.eye(2))
+    assert ar.load_structure(model).units.system == "none"
+    scipy.io.mmwrite(model / "M.mtx", np.eye(2), comment=" units: imperial")
+    with pytest.raises(InvalidValueError, match="M.mtx: units 'imperial'"):
+        ar.load_structure(model)

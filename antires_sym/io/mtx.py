@@ -1,4 +1,7 @@
-"""Matrix Market models: a directory of ``M.mtx``, ``K.mtx``, optional ``C.mtx``, ``f.mtx``, ``D_<n>.mtx``."""
+"""Matrix Market models: a directory of ``M.mtx``, ``K.mtx``, optional ``C.mtx``, ``f.mtx``, ``D_<n>.mtx``.
+
+A comment line ``% units: SI`` (or ``US``, ``none``) in ``M.mtx``'s header names the model's unit system.
+"""
 
 import os
 
@@ -51,5 +54,31 @@ def from_matrix_market(directory, digits=None, *, load=None):
     if unknown:
         raise InputError(f"{directory}: unknown matrix file(s) {', '.join(u + '.mtx' for u in unknown)} "
                          "(expected M, K, C, f, D_<element number>)")
-    return from_matrices(arrays["M"], arrays["K"], arrays.get("f"), arrays.get("C"), D=D, digits=digits,
-                         where=directory, name=os.path.basename(os.path.normpath(directory)), load=load)
+    s = from_matrices(arrays["M"], arrays["K"], arrays.get("f"), arrays.get("C"), D=D, digits=digits,
+                      where=directory, name=os.path.basename(os.path.normpath(directory)), load=load)
+    units = _units_comment(found["M"])
+    if units is not None:
+        from dataclasses import replace
+
+        s = replace(s, units=units)
+    return s
+
+
+def _units_comment(path):
+    """The unit system of a ``% units: SI`` (or ``US``, ``none``) comment line in a Matrix Market header."""
+    import re
+
+    from ..errors import InvalidValueError
+    from ..units import Units
+
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for line in fh:
+            if not line.startswith("%"):
+                break  # the comments end where the size line begins
+            m = re.match(r"%+\s*units\s*[:=]\s*\"?([^\"\s]+)\"?\s*$", line.strip(), re.IGNORECASE)
+            if m:
+                try:
+                    return Units.of(m.group(1))
+                except InvalidValueError as exc:
+                    raise InvalidValueError(f"{path}: {exc}") from None
+    return None
