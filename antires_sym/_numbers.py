@@ -13,7 +13,7 @@ when the value is an exact rational.
 >>> import mpmath
 >>> number(mpmath.mpf(10) ** 400, dps=3)
 {'value': None, 'text': '1e+400'}
->>> number(mpmath.mpf(-0.75), dps=3)
+>>> number(mpmath.mpf("-0.75"), dps=3)
 {'value': -0.75, 'text': '-0.75'}
 >>> decimal_text(mpmath.mpf(2) / 3, 5), decimal_text(123456789, 3), decimal_text(2.5e-7, 15)
 ('0.66667', '1.23e+08', '2.5e-07')
@@ -33,7 +33,9 @@ import decimal
 import math
 from fractions import Fraction
 
-__all__ = ["number", "complex_number", "value", "decimal_text", "to_fraction"]
+import mpmath as _mpmath
+
+__all__ = ["number", "complex_number", "value", "decimal_text", "to_fraction", "Real"]
 
 
 def to_fraction(value):
@@ -54,9 +56,9 @@ def to_fraction(value):
     if man_exp is not None:
         if not value.ae(value) or value in (value.context.inf, value.context.ninf):
             return None
-        man, exp = man_exp
-        man = -abs(int(man)) if value < 0 else abs(int(man))  # mpmath's man_exp drops the sign
-        return Fraction(man) * (Fraction(2) ** int(exp))
+        man, exp = man_exp  # mpmath's man_exp is (abs(mantissa), exponent): the sign is _mpf_[0]
+        sign = -1 if getattr(value, "_mpf_", (0,))[0] else 1
+        return sign * Fraction(int(man)) * (Fraction(2) ** int(exp))
     raise TypeError(f"not a real number: {value!r}")
 
 
@@ -149,3 +151,65 @@ def value(v, *, dps=15, exact=None):
             and getattr(v, "man_exp", None) is None:
         v = v.real  # an mpc (or complex) with a zero imaginary part
     return number(v, dps=dps, exact=exact)
+
+
+def _real(mpf_value, text, exact):
+    return Real(text, exact=exact, _mpf=mpf_value)
+
+
+class Real(_mpmath.mpf):
+    """A real number that is an mpmath ``mpf`` and keeps its decimal ``text`` and, when known, its
+    ``exact`` rational value (a :class:`~fractions.Fraction`).
+
+    Results give their decimal values as ``Real``: arithmetic, comparisons and ``float()`` are
+    mpmath's (the value of ``text`` at its own precision), ``str()`` and ``format()`` give
+    ``text`` (so printed tables are unchanged), ``.exact`` is the exact value or ``None``.
+
+    >>> x = Real("-0.760252574311495")
+    >>> x < 0, str(x), x.exact, float(x)
+    (True, '-0.760252574311495', None, -0.760252574311495)
+    >>> y = Real("-0.6", exact=Fraction(-3, 5))
+    >>> y.exact, f"{y:>6}", y + 1 == _mpmath.mpf("0.4")
+    (Fraction(-3, 5), '  -0.6', True)
+    """
+
+    def __new__(cls, text, exact=None, _mpf=None):
+        text = str(text)
+        if _mpf is None:
+            digits = sum(ch.isdigit() for ch in text.partition("e")[0].partition("E")[0])
+            with _mpmath.workdps(max(digits, 15) + 5):
+                _mpf = _mpmath.mpf(text)._mpf_
+        self = _mpmath.mpf.__new__(cls)
+        self._mpf_ = _mpf
+        self.text = text
+        self.exact = None if exact is None else to_fraction(exact)
+        return self
+
+    def __str__(self):
+        return self.text
+
+    def __repr__(self):
+        return self.text
+
+    def __format__(self, spec):
+        return format(self.text, spec)
+
+    def __reduce__(self):
+        return _real, (self._mpf_, self.text, self.exact)
+
+    def __eq__(self, other):
+        if isinstance(other, str):  # backward compatible: the value used to be its text
+            return self.text == other
+        return _mpmath.mpf.__eq__(self, other)
+
+    def __ne__(self, other):
+        return not self == other
+
+    def __hash__(self):
+        return _mpmath.mpf.__hash__(self)
+
+    def to_dict(self, dps=None):
+        """:func:`number` of the value: ``text`` as printed, ``exact`` when known."""
+        out = number(self.exact if self.exact is not None else _mpmath.mpf(self), dps=dps or 15)
+        out["text"] = self.text
+        return out

@@ -75,8 +75,10 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from . import executor, work
+from ._numbers import decimal_text
 from .appendant import _node_pairs, absorber, beam, beam_length, combine, point_mass, spring
 from .design import Design
+from .display import Result
 from .errors import (
     InputError,
     NotSupportedError,
@@ -440,8 +442,8 @@ def points(ws=None, Omegas=None, harmonic=2):
 
 # -- rows -----------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class Row:
+@dataclass(frozen=True, repr=False)
+class Row(Result):
     """One (candidate, target, root) of a search.
 
     ``value`` is the root (decimal text of ``dps`` digits; ``a + bj`` when
@@ -480,6 +482,13 @@ class Row:
     @builtins.property  # the field `property` shadows the builtin here
     def param(self):
         return "alpha" if self.kind == "modification" else "beta"
+
+    def _summary(self):
+        what = f"{self.param} = {self.value} {self.cls}" if self.value is not None else self.note
+        return f"{self.name}, DOF {self.dof} at w = {self.w}: {what}"
+
+    def _row(self):
+        return self.to_dict()
 
     def to_dict(self):
         """JSON-ready; the keys of ``antires search --json``'s ``results``."""
@@ -935,8 +944,8 @@ def _fmpq_mat(A):
 
 # -- the search -----------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class SearchResult:
+@dataclass(frozen=True, repr=False)
+class SearchResult(Result):
     """Every row of a search (canonical order), what was searched and how it ran.
 
     ``report`` is the executor's :class:`~antires_sym.executor.RunReport`
@@ -951,6 +960,8 @@ class SearchResult:
     report: object = None
     dps: int = 15
     parameters: dict = field(default=None, compare=False)
+    units: object = field(default=None, compare=False)
+    """The searched structure's :class:`~antires_sym.units.Units` (the designed values' units)."""
 
     def ranked(self, by="change"):
         """The realizable antiresonances, best first.
@@ -975,6 +986,46 @@ class SearchResult:
                 return (v is None, v if v is not None else 0, r.order)
             return sorted(good, key=key)
 
+    def _summary(self):
+        good = sum(r.cls == "antiresonance" for r in self.rows)
+        return (f"{len(self.candidates)} candidates x {len(self.dofs)} DOF x {len(self.points)} points: "
+                f"{len(self.rows)} rows, {good} realizable antiresonances")
+
+    def _rows(self, by="change", top=20):
+        """The ranking (best first, ``top`` rows): name, DOF, w, value, margin, sensitivity, designed values."""
+        from .display import cell, property_unit
+        from .units import Units
+
+        units = self.units if self.units is not None else Units("none")
+        out = []
+        for i, r in enumerate(self.ranked(by)[:top], 1):
+            designed = []
+            for n, v in r.designed:
+                unit = property_unit(units, str(n).split(" ")[0])
+                designed.append(f"{n} = {cell(_number(v))}" + (f" {unit}" if unit else ""))
+            out.append({"rank": i, "candidate": r.name, "dof": r.dof, "w (rad/s)": _number(r.w),
+                        "parameter": r.param, "value": _number(r.value), "margin %": _number(r.margin),
+                        "resonance (rad/s)": _number(r.resonance), "dp/dw": _number(r.sensitivity),
+                        "designed": "; ".join(designed)})
+        return out
+
+    def to_frame(self, by="change"):
+        """Every realizable antiresonance, ranked ``by`` (pandas DataFrame)."""
+        from .display import frame
+
+        return frame(self._rows(by, top=None))
+
+    def to_dict(self):
+        """JSON-ready: what was searched, every row (as :meth:`Row.to_dict`)."""
+        return {"candidates": len(self.candidates), "dofs": list(self.dofs), "points": len(self.points),
+                "dps": self.dps, "rows": [r.to_dict() for r in self.rows]}
+
+    def plot(self, ax=None, by="change", top=15, **kwargs):
+        """The ranking as horizontal bars (:func:`antires_sym.plots.search_ranking`)."""
+        from .plots import search_ranking
+
+        return search_ranking(self, ax=ax, by=by, top=top, **kwargs)
+
     def to_jsonl(self):
         """Every row as JSON Lines, canonical order."""
         return "".join(json.dumps(r.to_dict()) + "\n" for r in self.rows)
@@ -987,6 +1038,23 @@ class SearchResult:
         for r in self.rows:
             wr.writerow(_csv_row(r))
         return buf.getvalue()
+
+
+def _number(text):
+    """A row's decimal or "p/q" text as a number (:class:`~antires_sym._numbers.Real`, exact for p/q)."""
+    from fractions import Fraction
+
+    from ._numbers import Real
+
+    if text is None or text == "":
+        return None
+    try:
+        if "/" in str(text):
+            q = Fraction(str(text))
+            return Real(decimal_text(q, 15), exact=q)
+        return Real(str(text))
+    except (ValueError, ZeroDivisionError, TypeError):
+        return str(text)
 
 
 def model_digest(structure):
@@ -1122,7 +1190,7 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
 
     def result(report):
         rows = tuple(sorted((r for rows in results.values() for r in rows), key=lambda r: r.order))
-        return SearchResult(rows, candidates, dofs, pts, report, dps, params)
+        return SearchResult(rows, candidates, dofs, pts, report, dps, params, units=getattr(structure, "units", None))
 
     started = time.monotonic()
     try:
