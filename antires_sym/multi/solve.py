@@ -818,8 +818,8 @@ def _solution(cls, root, S, info, vanish, cost):
         designed = tuple(tuple(g.designed_values(info.structure, _mpf(v, dps), dps)) for g, v in
                          zip(info.groups, vals))
         modes, bands = _counts(info, cls, root, vals, dps + 10)
-    return Solution(tuple(Real(t) for t in texts), tuple(vals), radius, cls_name, reason, box is not None, box, cls.degree,
-                    cost_ball, margins, designed, modes, bands)
+    return Solution(tuple(Real(t) for t in texts), tuple(vals), radius, cls_name, reason, box is not None, box,
+                    cls.degree, cost_ball, margins, designed, modes, bands)
 
 
 def _counts(info, cls, root, vals, vals_dps):
