@@ -29,7 +29,7 @@ import mpmath
 from .errors import NoSolutionError
 from .roots import compare, isolate, to_flint
 
-__all__ = ["DampedDesign", "minimize_amplitude"]
+__all__ = ["DampedDesign", "identically_zero", "minimize_amplitude"]
 
 
 @dataclass(frozen=True)
@@ -45,8 +45,10 @@ class DampedDesign:
         abs(x_k) there.
     original : mpmath.mpf
         abs(x_k) at p0 (alpha = 0 or beta = 1... for Method 1, the unmodified structure).
-    reduction : mpmath.mpf
-        100 (1 - amplitude / original), percent.
+    reduction : mpmath.mpf or None
+        100 (1 - amplitude / original), percent; None when the unmodified
+        response is exactly zero (``original_zero``): the percent reduction is
+        then undefined.
     exact_zero : bool
         True when Re(g_k) and Im(g_k) share the root: an exact antiresonance.
     candidates : tuple of (Root, mpmath.mpf)
@@ -62,6 +64,11 @@ class DampedDesign:
         or balls that still overlap at 8 times the working precision, as for
         mirror-image minima); ``root`` is the one nearest to p0.  Empty when the
         minimum is unique.
+    original_zero : bool
+        True when x_k of the unmodified structure (p = p0) is exactly zero, decided
+        exactly (P(p0) = 0): then ``reduction`` is None, and :meth:`note` says so.
+    w : rational or None
+        The excitation frequency, when the response carries it (for :meth:`note`).
     """
 
     dof: int
@@ -74,10 +81,19 @@ class DampedDesign:
     boundary: tuple
     global_minimum: bool = True
     tied: tuple = ()
+    original_zero: bool = False
+    w: object = None
 
     @property
     def value(self):
         return self.root.value
+
+    def note(self):
+        """The sentence for an unmodified response that is exactly zero, or None."""
+        if not self.original_zero:
+            return None
+        at = "" if self.w is None else f" at w = {self.w}"
+        return f"DOF {self.dof}: the unmodified response is exactly zero{at}; percent reduction undefined"
 
 
 def _arb_poly(fp):
@@ -102,7 +118,7 @@ def _sqrt_mpf(ball, dps):
         return mpmath.sqrt(mpmath.mpf((int(man), int(exp)))) if not ball.is_zero() else mpmath.mpf(0)
 
 
-def minimize_amplitude(response, dof, *, p0=0, dps=30):
+def minimize_amplitude(response, dof, *, p0=0, dps=30, w=None):
     """The realizable real parameter of least abs(x_dof), exactly decided.
 
     Parameters
@@ -115,6 +131,9 @@ def minimize_amplitude(response, dof, *, p0=0, dps=30):
     p0 : rational-like
         The parameter of the unmodified structure (0 for alpha), for the reduction.
     dps : int
+    w : rational-like, optional
+        The excitation frequency of ``response``, only for the words of
+        :meth:`DampedDesign.note`.
 
     Raises
     ------
@@ -189,15 +208,33 @@ def minimize_amplitude(response, dof, *, p0=0, dps=30):
             break
         bits *= 2
     tied = tuple(t[0] for t in sorted(tied, key=lambda t: float(t[0].enclosure.real.mid())) if t is not best)
-    orig = _sqrt_mpf(_arb_poly(fP)(flint.arb(r0)) / _arb_poly(fQ)(flint.arb(r0)), dps)
+    # P(p0) == 0 exactly: the unmodified x_k is exactly zero, and no percentage of it is defined
+    original_zero = fP(r0) == 0
+    orig = mpmath.mpf(0) if original_zero else _sqrt_mpf(_arb_poly(fP)(flint.arb(r0)) / _arb_poly(fQ)(flint.arb(r0)),
+                                                          dps)
     amp = _sqrt_mpf(best[2], dps)
-    with mpmath.workdps(dps):
-        reduction = 100 * (1 - amp / orig)
+    if original_zero:
+        reduction = None
+    else:
+        with mpmath.workdps(dps):
+            reduction = 100 * (1 - amp / orig)
     boundary = (("lower", _limit_at(fP, fQ, lower, dps)), ("infinity", _limit_inf(fP, fQ, dps)))
     ordered = sorted(balls, key=lambda t: float(t[0].enclosure.real.mid()))
     cand_out = tuple((r, _sqrt_mpf(b, dps)) for r, _, b in ordered)
     glob = best[1] or all(v is None or v >= amp for _, v in boundary)
-    return DampedDesign(dof, best[0], amp, orig, reduction, best[1], cand_out, boundary, glob, tied)
+    return DampedDesign(dof, best[0], amp, orig, reduction, best[1], cand_out, boundary, glob, tied,
+                        original_zero, w)
+
+
+def identically_zero(response, dof):
+    """True when x_dof(p) is zero for every parameter p (its numerator g_dof is the zero polynomial).
+
+    Then every p is an exact antiresonance of DOF ``dof``, damped or not, and
+    :func:`minimize_amplitude` has nothing to choose (it raises NoSolutionError).
+    """
+    g = response.g[dof - 1]
+    parts = g if isinstance(g, tuple) else (g,)
+    return all(to_flint(q).is_zero() for q in parts)
 
 
 def _is_local_min(S, root, bits):

@@ -395,6 +395,9 @@ def reduction(original, modified, dofs=FUSELAGE_DOFS, labels=None, *, dps=30):
                                  "both zero" if m == 0 else "from zero"))
             continue
         with mpmath.workdps(dps):
+            if isinstance(m, mpmath.mpf) != isinstance(o, mpmath.mpf):
+                # one modulus exact (a real or an exactly zero value), the other an mpf: compare as mpf
+                m, o = (v if isinstance(v, mpmath.mpf) else _mpf(v) for v in (m, o))
             pct = 100 * (1 - m / o)
         status = "reduced" if pct > 0 else "increased" if pct < 0 else "unchanged"
         out.append(Reduction(k, lab, original[k - 1], modified[k - 1], pct, status))

@@ -107,7 +107,7 @@ def run(args):
 
 def _run_alpha_damped(args, s, mod, w, Omega, engine):
     """Method 1 with damping: the alpha of least abs(x_k), beside the undamped design."""
-    from ..damped import minimize_amplitude
+    from ..damped import identically_zero, minimize_amplitude
 
     if engine == "multimodular":
         raise InputError("--engine multimodular works on undamped models (Z over QQ); this one is damped: "
@@ -115,8 +115,10 @@ def _run_alpha_damped(args, s, mod, w, Omega, engine):
     undamped = antiresonance(s.with_damping(None), mod, args.dof, w, dps=args.dps,
                              engine=args.engine if engine == "dense" and args.engine == "dense" else "auto")
     resp = mod.response(s, w, engine=engine)
+    if identically_zero(resp, args.dof):
+        return _identically_zero(args, s, w, args.dof, "alpha")
     try:
-        d = minimize_amplitude(resp, args.dof, dps=args.dps)
+        d = minimize_amplitude(resp, args.dof, dps=args.dps, w=w)
     except NoSolutionError as exc:
         d, why = None, str(exc)
     dig = min(args.dps, 12)
@@ -130,7 +132,8 @@ def _run_alpha_damped(args, s, mod, w, Omega, engine):
                "damped": None if d is None else {
                    "value": d.root.text, "radius": mpmath.nstr(d.root.radius, 3),
                    "amplitude": num(d.amplitude), "original_amplitude": num(d.original),
-                   "reduction_percent": num(d.reduction), "exact_zero": d.exact_zero,
+                   "reduction_percent": num(d.reduction), "original_zero": d.original_zero,
+                   "note": d.note(), "exact_zero": d.exact_zero,
                    "global_minimum": d.global_minimum, "tied_with": [r.text for r in d.tied],
                    "boundary": {k: num(v) for k, v in d.boundary},
                    "local_minima": [{"value": r.text, "amplitude": num(v)} for r, v in d.candidates]},
@@ -146,7 +149,9 @@ def _run_alpha_damped(args, s, mod, w, Omega, engine):
             kind = "exact zero (survives the damping)" if d.exact_zero else "least amplitude"
             print(f"    alpha = {d.root.text}  {kind}")
             print(f"    abs(x_{args.dof}) = {num(d.amplitude)} (unmodified {num(d.original)}): "
-                  f"reduction {mpmath.nstr(d.reduction, 6)} %")
+                  + ("reduction undefined" if d.reduction is None else f"reduction {mpmath.nstr(d.reduction, 6)} %"))
+            if d.original_zero:
+                print(f"    {d.note()}")
             if d.tied:
                 others = ", ".join(r.text for r in d.tied)
                 print(f"    (a tie: alpha = {others} {'has' if len(d.tied) == 1 else 'have'} the same least "
@@ -158,4 +163,15 @@ def _run_alpha_damped(args, s, mod, w, Omega, engine):
             print(f"    alpha = {cr.text:<{args.dps + 8}} {cr.cls}")
     if d is None:
         raise NoSolutionError(why)
+    return 0
+
+
+def _identically_zero(args, s, w, dof, param):
+    """A damped x_dof that is zero for every alpha: every value is an exact antiresonance (exit 0, as undamped)."""
+    text = f"x_{dof} is identically zero: DOF {dof} is antiresonant for every {param} (damped or not)"
+    if args.json:
+        print(json.dumps({"parameter": param, "dof": dof, "model": s.name, "omega": str(w),
+                          "dps": args.dps, "identically_zero": True, "damped": None, "note": text}, indent=2))
+    else:
+        print(text)
     return 0

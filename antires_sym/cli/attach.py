@@ -90,6 +90,7 @@ def run(args):
                       "percent_reduction": None if x.percent is None else
                       dec(x.percent, 6) if isinstance(x.percent, type(r.w)) else mpmath.nstr(x.percent, 6),
                       "status": x.status, "increased": x.increased,
+                      **({"note": _zero_note(x, w)} if x.percent is None else {}),
                       **({"data_sensitivity": data_sens[x.dof].to_dict()} if x.dof in data_sens else {})}
                      for x in rep],
         }
@@ -123,6 +124,9 @@ def run(args):
         cond = "" if ds is None else f"  {mpmath.nstr(ds.relative, 3) if ds.relative is not None else 'x = 0':>8}"
         n = dof_json(s, host, x.dof)["dof"]
         print(f"  {n:>4}  {x.label:<22} {_show(x.original):>14} {_show(x.modified):>14} {pct:>10}{cond}{flag}")
+    for x in rep:
+        if x.percent is None:
+            print(f"  {_zero_note(x, w)}")
     if data_sens:
         print("  data sensitivity: a relative error eps in the measured entries moves x by up to (this) x eps, "
               "to first order")
@@ -138,11 +142,20 @@ def run(args):
     return 0
 
 
+def _zero_note(x, w):
+    """The words for an exactly zero unmodified response (no percentage of it is defined)."""
+    after = "stays exactly zero" if x.status == "both zero" else "is not"
+    return (f"DOF {x.dof}: the unmodified response is exactly zero at w = {w}; percent reduction undefined "
+            f"(the modified response {after})")
+
+
 def _show(v):
     """A response value for the table: real, or complex as its modulus with the phase in degrees."""
     try:
         return f"{float(v):.6g}"
     except TypeError:
+        if v.x == 0 and v.y == 0:
+            return "0"  # exactly zero: no phase
         z = complex(float(v.x), float(v.y))
         return f"{abs(z):.4g}<{float(mpmath.degrees(mpmath.arg(z))):.0f}d"
 

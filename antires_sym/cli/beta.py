@@ -217,13 +217,15 @@ def run(args):
 
 def _run_beta_damped(args, s, host, b, dof, w, Omega):
     """Method 3 on a damped host (complex receptances): the beta of least abs(x_k), decided exactly."""
-    from ..damped import minimize_amplitude
+    from ..damped import identically_zero, minimize_amplitude
     from ..design import Design
 
     design = Design(b)
     resp = design.response(s, w, receptance=host)
+    if identically_zero(resp, dof):
+        return _identically_zero(args, s, w, dof, "beta")
     try:
-        d = minimize_amplitude(resp, dof, p0=0, dps=args.dps)
+        d = minimize_amplitude(resp, dof, p0=0, dps=args.dps, w=w)
     except NoSolutionError as exc:
         d, why = None, str(exc)
     dig = min(args.dps, 12)
@@ -240,7 +242,8 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
                "damped": None if d is None else {
                    "value": d.root.text, "radius": mpmath.nstr(d.root.radius, 3),
                    "amplitude": num(d.amplitude), "original_amplitude": num(d.original),
-                   "reduction_percent": num(d.reduction), "exact_zero": d.exact_zero,
+                   "reduction_percent": num(d.reduction), "original_zero": d.original_zero,
+                   "note": d.note(), "exact_zero": d.exact_zero,
                    "global_minimum": d.global_minimum, "boundary": {k: num(v) for k, v in d.boundary},
                    "designed": [{"name": n, "base": str(base), "value": number_text(v, args.dps)}
                                 for n, base, v in values],
@@ -260,9 +263,22 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
             print(f"    beta = {d.root.text}  {kind}")
             print("        " + ", ".join(f"{n} = {number_text(v, dig)} {UNITS[n]}" for n, _, v in values))
             print(f"    abs(x_{args.dof}) = {num(d.amplitude)} (without the appendant {num(d.original)}): "
-                  f"reduction {mpmath.nstr(d.reduction, 6)} %")
+                  + ("reduction undefined" if d.reduction is None else f"reduction {mpmath.nstr(d.reduction, 6)} %"))
+            if d.original_zero:
+                print(f"    {d.note()}")
             if not d.global_minimum:
                 print("    (an end of the range has a smaller limit: this is the best local minimum)")
     if d is None:
         raise NoSolutionError(why)
+    return 0
+
+
+def _identically_zero(args, s, w, dof, param):
+    """A damped x_dof that is zero for every beta: every value is an exact antiresonance (exit 0, as undamped)."""
+    text = f"x_{dof} is identically zero: DOF {dof} is antiresonant for every {param} (damped or not)"
+    if args.json:
+        print(json.dumps({"parameter": param, "dof": dof, "model": s.name, "omega": str(w),
+                          "dps": args.dps, "identically_zero": True, "damped": None, "note": text}, indent=2))
+    else:
+        print(text)
     return 0

@@ -42,7 +42,7 @@ import flint
 import numpy as np
 from sympy import QQ
 
-from ..errors import InputError, ResonanceError, UnknownDOFError
+from ..errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError
 from ..impedance import Receptance
 from ..rational import as_rational
 from ..roots import poly_from_coeffs
@@ -474,6 +474,22 @@ def scaled_values(f, P):
     return _eval_float(f, np.asarray(P, dtype=float))[0]
 
 
+DAMPED_SOLVE = (
+    "with damping x_k = g_k(p)/Delta(p) has complex (Gaussian-rational) coefficients, so each target is two real "
+    "equations, Re g_k = 0 and Im g_k = 0, and p real parameters generically cannot meet 2 x (targets) real "
+    "conditions; the exact elimination here is written for one real equation per target")
+
+
+def _refuse_damped(s, x):
+    """NotSupportedError for a complex host response (a damped model or complex measured FRFs), with what to do."""
+    name = getattr(s, "name", "the host")
+    raise NotSupportedError(
+        f"solve (antires_sym.multi) on a damped host ({name}: its response at w is over {x.domain}) is not supported: "
+        f"{DAMPED_SOLVE}. Instead: for one group, `antires alpha`/`beta` on the damped model give the realizable "
+        "parameter of least abs(x_k), exact zeros included (antires_sym.damped.minimize_amplitude); or solve the "
+        "undamped model (Structure.with_damping(None))")
+
+
 def multi_response(host, w=None, groups=()):
     """The exact :class:`MultiResponse` of ``groups`` on ``host`` at w.
 
@@ -495,6 +511,8 @@ def multi_response(host, w=None, groups=()):
         The host resonates at w (Z(w) singular), or an appendant's interior does.
     InputError
         A group that changes nothing, groups that are not independent.
+    NotSupportedError
+        A damped host (its response at w is complex): see :data:`DAMPED_SOLVE`.
     """
     if not hasattr(host, "columns"):
         if w is None:
@@ -508,7 +526,10 @@ def multi_response(host, w=None, groups=()):
     m = sorted({d for mi, _, _, _ in changes for d in mi})
     pos = {d: i for i, d in enumerate(m)}
     n = len(m)
-    x0 = [to_fmpq(r[0]) for r in host.response().to_list()]
+    x = host.response()
+    if x.domain != QQ:
+        _refuse_damped(s, x)
+    x0 = [to_fmpq(r[0]) for r in x.to_list()]
     Rm = host.columns(m)
     Rml = Rm.to_list()
     cols, rows, blocks = [], [], []
