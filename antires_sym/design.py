@@ -33,7 +33,7 @@ from sympy import QQ, Poly, Symbol
 from sympy.polys.matrices import DomainMatrix
 
 from .appendant import Appendant, _designs, combine, union_boundary
-from .errors import InputError, NotSupportedError, UnknownDOFError
+from .errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError
 from .impedance import Receptance, receptance_columns_float, solve
 from .leverrier import EXACT, FLOAT, resolvent
 from .models.helicopter import FUSELAGE_DOFS
@@ -42,9 +42,57 @@ from .rational import as_rational
 from .response import ComplexRationalResponse, RationalResponse
 from .roots import poly_from_coeffs
 
-__all__ = ["beta", "Design", "design_appendant", "Reduction", "reduction"]
+__all__ = ["beta", "Design", "TunedAppendant", "design_appendant", "Reduction", "reduction"]
 
 beta = Symbol("beta")
+
+
+@dataclass(frozen=True)
+class TunedAppendant:
+    """An appendant whose interior, clamped at the boundary, resonates at w: a tuned absorber.
+
+    Y = beta Y0 and Y_II = beta Y0_II, so Y0_II v = 0 (v its null vector) for
+    every beta: scaling cannot retune it.  The interior equation
+    Y0_IB x_B + Y0_II u = 0 then forces (Y0_BI v)^T x_B = 0, for one boundary
+    DOF B: x_B = 0 whatever beta is.  The coupled host is the host with DOF B
+    held, x = x0 - R[:, B] x0_B / R_BB, independent of beta (the force through
+    the appendant, beta t Y0_BI v, takes whatever value holds B).
+
+    Attributes
+    ----------
+    name : str
+        The appendant.
+    boundary : int
+        Its boundary DOF B.
+    w : rational
+    dof : int
+        The target DOF k.
+    value : QQ element
+        x_k of the coupled structure, the same for every beta > 0 (exact).
+    """
+
+    name: str
+    boundary: int
+    w: object
+    dof: int
+    value: object
+
+    @property
+    def every_beta(self):
+        """True: DOF k is antiresonant for every beta > 0; False: for none."""
+        return self.value == 0
+
+    def text(self):
+        """The finding in words."""
+        head = (f"{self.name} is tuned to w = {self.w} rad/s (its interior, clamped at DOF {self.boundary}, "
+                "resonates there: Y_II is singular for every beta, and scaling by beta cannot retune it)")
+        if self.every_beta:
+            why = "it holds its boundary DOF at rest" if self.dof == self.boundary else \
+                "it holds DOF {self.boundary} at rest, and so DOF {self.dof} too"
+            return f"{head}: DOF {self.dof} is antiresonant for every beta > 0 ({why.format(self=self)})"
+        return (f"{head}: it holds DOF {self.boundary} at rest, and x_{self.dof} = {float(self.value):.6g} whatever beta "
+                f"is, "
+                f"so no beta makes DOF {self.dof} antiresonant")
 
 
 @dataclass(frozen=True)
@@ -151,7 +199,13 @@ class Design:
         Rc = self._host(structure, w, receptance)
         w = Rc.w
         Bd, x0, RBd, fixed = self._effective(Rc)
-        _, H = combine([self.appendant], w)                   # over sorted Bd
+        try:
+            _, H = combine([self.appendant], w)                   # over sorted Bd
+        except ResonanceError:
+            tuned = self._tuned(w)
+            if tuned is None:
+                raise
+            return self._tuned_response(structure, w, Bd, x0, RBd, fixed, tuned)
         n = len(Bd)
         F, pivots = _rank_factor(H)
         r = len(pivots)
@@ -200,6 +254,65 @@ class Design:
         g = Numerators(len(labels), lambda k: poly_from_coeffs(row(k), beta))
         return RationalResponse(param=beta, Delta=poly_from_coeffs(Delta, beta), g=g,
                                 engine=getattr(Rc, "engine", ""), **fields)
+
+    def _tuned(self, w):
+        """(v, c) when Y0_II(w) is singular (v its null vector, c = Y0_BI v), else None; decided exactly."""
+        a = self.appendant
+        YII, _, YBI, _ = a.partition(w)
+        if YII.shape[0] == 0 or YII.det() != 0:
+            return None
+        V = YII.nullspace()  # rows: a basis of the null space
+        name = a.name
+        if V.shape[0] > 1 or len(a.host_dofs) > 1:
+            raise NotSupportedError(
+                f"{name}: its interior, clamped at the boundary, resonates at w = {w} rad/s (Y_II singular for "
+                f"every beta, {V.shape[0]} interior mode(s), {len(a.host_dofs)} boundary DOF): the tuned case is "
+                "decided for one interior mode on one boundary DOF (an absorber); shift w or the base design")
+        v = V.transpose()
+        c = (YBI * v).to_list()[0][0]
+        if c == 0:
+            raise ResonanceError(
+                f"{name}: its interior has a mode at w = {w} rad/s that does not move its boundary: the coupled "
+                "structure resonates there for every beta")
+        return v, c
+
+    def _tuned_response(self, structure, w, Bd, x0, RBd, fixed, tuned):
+        """x(beta) of a tuned appendant (see :class:`TunedAppendant`): the host with DOF B held.
+
+        With x_B = 0 the host sees the force lambda at B: x = x0 - R[:, B] lambda, lambda = x0_B / R_BB;
+        the interior is u = t v with beta c t = lambda, so u = (lambda / c) v / beta.  As g / Delta with
+        Delta = beta: host numerators beta x_k (the common factor beta cancels), interior lambda v_i / c.
+        """
+        v, c = tuned
+        K = x0.domain
+        (B,) = Bd
+        RB = [row[0] for row in RBd.to_list()]
+        RBB = RB[B - 1]
+        if RBB == 0:
+            raise ResonanceError(
+                f"{self.appendant.name} is tuned to w = {w} rad/s and holds DOF {B} at rest, but R[{B}, {B}] = 0: "
+                "the host with DOF {B} held resonates there")
+        x0l = [row[0] for row in x0.to_list()]
+        lam = x0l[B - 1] / RBB
+        if fixed:
+            raise NotSupportedError("a tuned appendant beside fixed appendants is not supported")
+        if K != QQ:
+            raise NotSupportedError(
+                f"{self.appendant.name} is tuned to w = {w} rad/s on a damped host: not supported (it holds DOF "
+                f"{B} at rest for every beta)")
+        x = [x0l[k] - RB[k] * lam for k in range(structure.N)]
+        vl = [row[0] for row in v.to_list()]
+        labels = list(structure.labels) + [f"{self.appendant.name}: {self.appendant.labels[k - 1]}"
+                                           for k in self.appendant.interior]
+        coeffs = [[QQ(0), xk] for xk in x] + [[lam * vi / c, QQ(0)] for vi in vl]
+        g = Numerators(len(labels), lambda k: poly_from_coeffs(coeffs[k], beta))
+        resp = RationalResponse(param=beta, Delta=poly_from_coeffs([QQ(0), QQ(1)], beta), g=g,
+                                lower=QQ(0), rank=1, formal_degree=len(Bd), labels=tuple(labels),
+                                description=f"{self.describe()} on {structure.name}, w = {w} rad/s (tuned: "
+                                            f"DOF {B} held at rest for every beta)",
+                                engine=getattr(x0, "engine", ""))
+        object.__setattr__(resp, "_tuned", (self.appendant.name, B, w, x))
+        return resp
 
     def response_float(self, structure, w):
         """Method 3 in float64: float receptance, float Schur complement, float Leverrier.
@@ -318,7 +431,11 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
     roots = dr.roots(dps)
     designs = tuple((r, d.designed_values(design_value(r.root, resp.lower, dps), dps)) for r in roots
                     if r.cls == "antiresonance")
-    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs)
+    tuned = getattr(resp, "_tuned", None)
+    if tuned is not None:
+        name, B, w_, x = tuned
+        tuned = TunedAppendant(name, B, w_, dof, x[dof - 1] if dof <= len(x) else None)
+    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs, tuned)
 
 
 # -- Fig. 5: percent reduction -------------------------------------------------------------

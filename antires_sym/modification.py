@@ -404,6 +404,11 @@ class Antiresonance:
     poles : tuple of ClassifiedRoot
     designs : tuple
         For each realizable root, ``(root, designed_values)``.
+    tuned : TunedAppendant or None
+        Method 3 only: the appendant's interior resonates at w (a tuned
+        absorber), so beta cannot retune it and x_k does not depend on beta
+        (:class:`antires_sym.design.TunedAppendant` says whether DOF k is then
+        antiresonant for every beta or for none).
     """
 
     dof: int
@@ -412,6 +417,7 @@ class Antiresonance:
     roots: tuple
     poles: tuple
     designs: tuple
+    tuned: object = None
 
     @property
     def realizable(self):

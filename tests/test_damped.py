@@ -108,3 +108,89 @@ def test_cli_damping(capsys):
     assert main(["alpha", "--elements", "12", "19", "--dof", "31", "--damping"]) == 0
     out = capsys.readouterr().out
     assert "exact zero (survives the damping)" in out and "undamped design" in out
+
+
+# -- issue 19 item 3: damped models wherever undamped ones work -----------------------------------------
+
+def tuned_damped():
+    """chain k1 = 4, k2 = 1, m = 1, 1 with a damper c = 1/2 on DOF 1: x_1 = 0 exactly at w = 1 (k2 = w^2 m2)."""
+    return chain([4, 1], [1, 1]).with_damping(DomainMatrix([[QQ(1, 2), QQ(0)], [QQ(0), QQ(0)]], (2, 2), QQ))
+
+
+def test_damped_alpha_with_an_exactly_zero_unmodified_response():
+    """Was ZeroDivisionError: the percent reduction of an exactly zero response is undefined, and said."""
+    r = Modification((2,), "stiffness").response(tuned_damped(), 1)
+    d = minimize_amplitude(r, 1, w=1)
+    assert d.original_zero and d.reduction is None and d.original == 0
+    assert d.note() == "DOF 1: the unmodified response is exactly zero at w = 1; percent reduction undefined"
+    assert d.exact_zero and d.root.exact == 0  # alpha = 0 keeps the exact zero
+
+
+def test_damped_cli_alpha_exact_zero_and_identically_zero(tmp_path, capsys):
+    import json
+
+    from antires_sym.cli import main
+
+    p = tmp_path / "tuned.toml"
+    p.write_text("""
+[[spring]]
+element = 1
+dofs = [1]
+k = 4
+[[spring]]
+element = 2
+dofs = [1, 2]
+k = 1
+[[mass]]
+element = 3
+dof = 1
+m = 1
+[[mass]]
+element = 4
+dof = 2
+m = 1
+[[damper]]
+dofs = [1]
+c = 0.5
+[[load]]
+dof = 1
+value = 1
+""")
+    assert main(["alpha", "--model", str(p), "--elements", "2", "--dof", "1", "--omega", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "DOF 1: the unmodified response is exactly zero at w = 1; percent reduction undefined" in out
+    assert main(["alpha", "--model", str(p), "--elements", "2", "--dof", "1", "--omega", "1", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)["damped"]
+    assert d["reduction_percent"] is None and d["original_zero"] is True and "undefined" in d["note"]
+    # element 1 does not reach x_1 = (k2 - w^2 m2) / det: zero for every alpha, exit 0 as undamped
+    assert main(["alpha", "--model", str(p), "--elements", "1", "--dof", "1", "--omega", "1"]) == 0
+    assert "antiresonant for every alpha" in capsys.readouterr().out
+    # attach: was a TypeError for a complex original beside an exact modified value; zeros in words
+    assert main(["attach", "--model", str(p), "--dof", "1", "--omega", "1", "--absorber", "2:1:1"]) == 0
+    out = capsys.readouterr().out
+    assert "DOF 1: the unmodified response is exactly zero at w = 1; percent reduction undefined" in out
+    assert "0<0d" not in out
+    # solve: a named NotSupportedError saying why (was AttributeError on GaussianRational)
+    assert main(["solve", "--model", str(p), "--group", "2", "--target", "1", "--omega", "1", "--json"]) == 2
+    e = json.loads(capsys.readouterr().out)["error"]
+    assert e["type"] == "NotSupportedError" and "Re g_k = 0 and Im g_k = 0" in e["message"]
+
+
+def test_reduction_of_a_complex_original_to_an_exact_zero():
+    """Was TypeError (fmpq / mpf): a complex original and an exactly zero modified response."""
+    from sympy import QQ_I
+
+    from antires_sym.design import reduction
+
+    (r,) = reduction([QQ_I(1, 1)], [QQ_I(0, 0)], (1,))
+    assert r.status == "reduced" and r.percent == 100
+    (r,) = reduction([QQ(3)], [QQ_I(0, 4)], (1,))
+    assert r.status == "increased" and mpmath.almosteq(r.percent, mpmath.mpf(-100) / 3)
+
+
+def test_multi_solve_refuses_a_damped_host():
+    from antires_sym.errors import NotSupportedError
+    from antires_sym.multi import solve
+
+    with pytest.raises(NotSupportedError, match="two real equations"):
+        solve(tuned_damped(), [Modification((2,))], [(1, 1)])

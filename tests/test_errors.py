@@ -241,3 +241,30 @@ def test_paper_plots_checked_before_the_work(tmp_path, capsys, monkeypatch):
     f.write_text("")
     status, _, err = run(capsys, "paper", "--plots", str(f))
     assert status == 2 and "not a directory" in err
+
+
+def test_tuned_absorber_is_antiresonant_for_every_beta(capsys):
+    """Issue 21: K/M = w^2 at the response DOF was "Y_II singular"; beta cannot retune it (exact)."""
+    from sympy import QQ
+
+    from antires_sym.appendant import absorber, assemble_coupled
+    from antires_sym.design import Design, design_appendant
+    from antires_sym.impedance import Receptance
+    from antires_sym.models import helicopter
+
+    s = helicopter()
+    a = design_appendant(s, absorber(33, 3600, 1), 33, 60, dps=10)
+    assert a.tuned is not None and a.tuned.every_beta and a.response.identically_zero
+    assert "DOF 33 is antiresonant for every beta > 0" in a.tuned.text()
+    b = design_appendant(s, absorber(33, 3600, 1), 21, 60, dps=10)
+    assert not b.tuned.every_beta and b.realizable == ()
+    r = Design(absorber(33, 3600, 1)).response(s, 60)
+    for beta in (QQ(1), QQ(7, 3)):  # the direct solve of the assembled structure, host and interior DOF
+        x = Receptance(assemble_coupled(s, [absorber(33, 3600, 1).scaled(beta)]), 60).response().to_list()
+        assert [v[0] for v in x] == list(r.at(beta))
+    assert run(capsys, "beta", "--absorber", "33:3600:1", "--dof", "33")[0] == 0
+    status, out, _ = run(capsys, "beta", "--absorber", "33:3600:1", "--dof", "33", "--json")
+    d = json.loads(out)
+    assert status == 0 and d["tuned"]["every_beta"] is True and d["identically_zero"] is True
+    status, out, _ = run(capsys, "beta", "--absorber", "33:3600:1", "--dof", "21")
+    assert status == 1 and "no beta makes DOF 21 antiresonant" in out

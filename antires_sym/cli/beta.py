@@ -143,6 +143,8 @@ def run(args):
     with work.start(est or work.Estimate("Method 3", 0.0, 0.0)) as progress:
         a = design_appendant(s, b, dof, w, dps=args.dps, receptance=host)
         progress.update(DESIGN_SHARE if dof <= s.N else 1.0)
+        if a.tuned is not None:  # beta cannot retune: x_k does not depend on beta
+            return _tuned(args, s, host, b, dof, w, Omega, a.tuned)
         dr, full = a.response, a.full
         sens, data_sens = {}, {}
         if not dr.identically_zero and measured(host):
@@ -281,4 +283,25 @@ def _identically_zero(args, s, w, dof, param):
                           "dps": args.dps, "identically_zero": True, "damped": None, "note": text}, indent=2))
     else:
         print(text)
+    return 0
+
+
+def _tuned(args, s, host, b, dof, w, Omega, t):
+    """A tuned appendant (interior resonant at w): antiresonant for every beta (exit 0) or for none (exit 1)."""
+    from .._numbers import number
+
+    text = t.text()
+    if args.json:
+        print(json.dumps({"parameter": "beta", "dof": dof_json(s, host, dof)["dof"], "model": s.name,
+                          "appendant": appendant_json(s, b, args), "omega": str(w),
+                          "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
+                          "identically_zero": t.every_beta, "roots": [],
+                          "tuned": {"boundary": t.boundary, "every_beta": t.every_beta, "value": number(t.value),
+                                    "note": text}}, indent=2))
+    else:
+        print(f"Method 3 on {s.name}, w = {w} rad/s")
+        print(f"  {text}")
+    if not t.every_beta:
+        raise NoSolutionError(f"no beta makes DOF {args.dof} antiresonant: {b.name} is tuned to w = {w} rad/s and "
+                              f"fixes x_{args.dof} = {float(t.value):.6g} whatever beta is")
     return 0
