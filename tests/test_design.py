@@ -185,10 +185,8 @@ def test_method3_errors(heli, host):
         Design("beam")
     with pytest.raises(UnknownDOFError):
         design_appendant(heli, point_mass(33, 1), 51, W, receptance=host)
-    from antires_sym.errors import ResonanceError
-
-    with pytest.raises(ResonanceError, match="Y_II of absorber"):
-        Design(absorber(33, 3600, 1)).response(heli, W, receptance=host)
+    # a tuned absorber (Y_II singular at W for every beta) is no error: it holds DOF 33 at rest (issue 21)
+    assert Design(absorber(33, 3600, 1)).response(heli, W, receptance=host)[33].identically_zero
 
 
 def test_scaled_boundary_impedance_is_linear(heli):
