@@ -235,6 +235,7 @@ class Pencil:
         self.N, self.terms, self._extra0 = N, tuple(terms), (K0, M0)
         self._float = self._float_errors = self._stacks = None
         self._arb = {}
+        self._rigid = None
 
     def _appendant_rows(self, a, N):
         """Global rows of the appendant's local DOF: boundary -> host DOF, interior -> new DOF."""
@@ -364,6 +365,34 @@ class Pencil:
                     M = M + dM * b
         return K, M
 
+    def rigid_count(self):
+        """The number of exactly zero eigenvalues (rigid-body modes) of K(p) - lambda M(p) for every p, exact.
+
+        ker K(p) contains ker K0 and every ker dK_i together, whatever the parameter values: its
+        dimension is at least N - rank([K0; dK_1; ...; dK_p]), decided over QQ (flint).  Computed
+        once per pencil, on the first call (only when a mode's enclosure contains 0).
+        """
+        if self._rigid is None:
+            N, n = self.N, self.guard.structure.N
+            rows = [[QQ(0)] * N for _ in range(N)]
+            hK = self.guard.exact_lists()[0]
+            for i in range(n):
+                rows[i][:n] = list(hK[i])
+            for (i, j), v in self._extra0[0].items():
+                rows[i][j] += v
+            stack = [r for r in rows if any(r)]
+            for dK, _ in self.terms:
+                extra = {}
+                for (i, j), v in dK.items():
+                    extra.setdefault(i, [QQ(0)] * N)[j] = v
+                stack.extend(r for r in extra.values() if any(r))
+            if not stack:
+                self._rigid = N
+            else:
+                A = flint.fmpq_mat([[flint.fmpq(int(v.numerator), int(v.denominator)) for v in r] for r in stack])
+                self._rigid = N - A.rank()
+        return self._rigid
+
     def values(self, values):
         """The parameter values as Arb balls, checked: one per group, realizable (decided on the balls)."""
         values = tuple(values)
@@ -412,7 +441,9 @@ class Resonance:
 
     @property
     def text(self):
-        """w_n, rad/s, six significant digits."""
+        """w_n, rad/s, six significant digits; "0" for a proven rigid-body mode (exactly 0)."""
+        if self.certified and self.omega.is_exact() and self.omega.is_zero():
+            return "0"
         return _arb_text(self.omega) if self.certified else f"{self.omega:.6g}"
 
     @property
@@ -712,6 +743,7 @@ def _float(pencil, values, targets, band):
     # ascending lambda <-> descending theta (theta > 0); theta <= 0: no mass, lambda unbounded
     lam = sorted(1 / t - tau for t in theta if t > 0)
     modes = tuple(Resonance(k + 1, float(l), float(np.sqrt(max(l, 0.0))), None) for k, l in enumerate(lam))
+    modes = _exact_rigid(pencil, modes)
     return Spillover(tuple(values), _margins_of(modes, ws), band, certified=False, modes=modes)
 
 
@@ -734,11 +766,43 @@ def _certified(pencil, values, targets, band, fast=False):
         better = _modes(pencil, balls, tau, theta_mp, X_mp, int(dps * 3.33) + 64)
         if better is not None:
             modes, result = better, _margins_of(better, ws)
+    if result is not None:
+        exact = _exact_rigid(pencil, modes)
+        if exact is not modes:
+            modes, result = exact, _margins_of(exact, ws)
     if result is None:
         raise PrecisionError("the spill-over check could not certify the eigenbasis of the modified structure "
                              f"(||X^T A X - I|| >= 1 even at {_MP_DPS[-1]} digits)")
     undecided = band is not None and any(m.within(band) is None for m in result)
     return Spillover(tuple(values), result, band, certified=True, undecided=undecided, modes=modes)
+
+
+def _exact_rigid(pencil, modes):
+    """Modes whose enclosure of lambda contains 0, shown as the exact 0 where that is proven.
+
+    K(p) has at least m = :meth:`Pencil.rigid_count` exact zero eigenvalues for every p.  The
+    k-th enclosure contains the k-th eigenvalue (ascending), so the m zero eigenvalues lie in m
+    enclosures that contain 0; when exactly m enclosures contain 0, these are they, and their
+    lambda and w_n are exactly 0 (not a ball's midpoint such as 2.2e-6).  A float mode (the fast
+    path) is set to 0.0 for the m values nearest 0.
+    """
+    if not modes:
+        return modes
+    certified = modes[0].certified
+    if certified:
+        at_zero = [i for i, r in enumerate(modes) if r.lam.contains(0)]
+    else:
+        at_zero = sorted(range(len(modes)), key=lambda i: abs(modes[i].lam))
+    if certified and not at_zero:
+        return modes
+    m = pencil.rigid_count()
+    if m == 0 or (certified and len(at_zero) != m):
+        return modes
+    zero = (flint.arb(0), flint.arb(0)) if certified else (0.0, 0.0)
+    out = list(modes)
+    for i in at_zero[:m]:
+        out[i] = Resonance(modes[i].mode, zero[0], zero[1], modes[i].margin)
+    return tuple(out)
 
 
 def _margins_of(modes, ws):

@@ -268,3 +268,19 @@ def test_tuned_absorber_is_antiresonant_for_every_beta(capsys):
     assert status == 0 and d["tuned"]["every_beta"] is True and d["identically_zero"] is True
     status, out, _ = run(capsys, "beta", "--absorber", "33:3600:1", "--dof", "21")
     assert status == 1 and "no beta makes DOF 21 antiresonant" in out
+
+
+def test_rigid_body_modes_are_exactly_zero():
+    """Issue 19: w_n of a rigid-body mode was a ball's midpoint (1e-7 .. 2.2e-6); K has 2 exact zero modes."""
+    from antires_sym.modification import Modification
+    from antires_sym.models import helicopter
+    from antires_sym.spillover import float_margins, margins
+
+    s = helicopter()
+    for sp in (margins(s, [Modification((12, 19), "mass")], [10**8], ["1/20"]),
+               float_margins(s, [Modification((12, 19), "mass")], [10**8], ["1/20"])):
+        lowest = sp.modes[:3]
+        assert [float(r.omega) for r in lowest[:2]] == [0.0, 0.0] and float(lowest[2].omega) > 0
+        assert lowest[0].text in ("0", "0.0")
+    sp = margins(s, [Modification((12, 19), "mass")], [10**8], ["1/20"])
+    assert sp.modes[1].text == "0" and sp.modes[0].lam.is_exact() and sp.modes[0].lam.is_zero()
