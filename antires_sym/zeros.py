@@ -50,7 +50,9 @@ the ball of w is narrowed until both of its ends round to the same decimal,
 so the printed digits are those of the true value, and ``radius`` bounds
 |printed - true|.  lambda = 0 (a rigid-body mode) is exact.  Zeros with
 lambda < 0 or complex lambda are zeros at no real frequency and are listed
-apart.
+apart; each part (real, imaginary) of their w, Hz and lambda is correctly
+rounded the same way (a part whose ball keeps containing 0 is printed as 0,
+the radius bounding it).
 
 **Damped** (C != 0): with s = i w, det(K + s C + s^2 M) and the numerators
 are polynomials in s over QQ (degree <= N + rank M, by the same routes); in w
@@ -722,17 +724,66 @@ def _complex_text(z, dps):
     return f"{re} {sign} {im.lstrip('-')}j", b1 + b2
 
 
-def _complex_frequency(w_ball, root, kind, dps):
-    """The :class:`ComplexFrequency` of the ball ``w_ball`` of w (computed from ``root``)."""
-    with flint.ctx.workprec(int((dps + _GUARD) * 3.33) + 64):
-        hz = w_ball / (2 * flint.arb.pi())
-        lam_ball = w_ball * w_ball
-    wt, wb = _complex_text(w_ball, dps)
-    ht, _ = _complex_text(hz, dps)
-    lt, _ = _complex_text(lam_ball, dps)
-    bound = _round_up(wb, 2)
-    return ComplexFrequency(root, kind, wt, ht, _mpf_up(bound), _text(bound, 2) if bound else "0", lt,
-                            w_ball, dps)
+def _complex_frequency(w_ball, root, kind, dps, w_of=None):
+    """The :class:`ComplexFrequency` of the ball ``w_ball`` of w (computed from ``root``).
+
+    Each part (real, imaginary) of w, Hz and lambda is *correctly rounded* to ``dps``
+    significant digits, as for real frequencies: ``w_of`` maps an enclosure of the root to the
+    ball of w, and the root is refined (``roots.refine``, digits doubled) until both ends of
+    every part's ball round to the same decimal.  A part whose ball keeps containing 0 (its
+    true value may be 0) is printed as 0, with the radius bounding it.  ``radius`` bounds
+    |printed w - true w| (both parts).
+    """
+    r, digits = root, max(getattr(root, "dps", dps), dps + _GUARD)
+    for attempt in range(12):
+        with flint.ctx.workprec(int(digits * 3.33) + 64):
+            if w_of is not None and attempt:
+                r = refine(r, digits) if r.exact is None else r
+                w_ball = w_of(r.enclosure)
+            hz = w_ball / (2 * flint.arb.pi())
+            lam_ball = w_ball * w_ball
+            # the ends of the balls at this precision (at the ambient 53 bits x.lower() and x.upper()
+            # are rounded outwards by ~1e-16 relative: the bound was 1e-14, not 1e-30)
+            parts = [_rounded_part(x, dps, settle=w_of is None or attempt >= 4)
+                     for z in (w_ball, hz, lam_ball) for x in (z.real, z.imag)]
+        if all(p is not None for p in parts):
+            wt, ht, lt = (_join(parts[i], parts[i + 1], dps) for i in (0, 2, 4))
+            bound = _round_up(parts[0][1] + parts[1][1], 2)
+            return ComplexFrequency(root, kind, wt, ht, _mpf_up(bound), _text(bound, 2) if bound else "0", lt,
+                                    w_ball, dps)
+        digits *= 2
+    raise PrecisionError(f"cannot round w of the root {root.text} to {dps} digits")  # pragma: no cover
+
+
+def _rounded_part(x, dps, settle):
+    """(decimal, bound) of one real part: exact 0, correctly rounded (:func:`_rounded`), or, once
+    ``settle``, 0 for a ball that contains 0 and the midpoint's rounding otherwise (the bound
+    covers the ball); None: refine."""
+    if x.is_zero():
+        return Fraction(0), Fraction(0)
+    done = _rounded(x, dps)
+    if done is not None or not settle:
+        return done
+    lo, hi = _frac(_fmpq_of_arb(x.lower())), _frac(_fmpq_of_arb(x.upper()))
+    if lo <= 0 <= hi:
+        return Fraction(0), max(-lo, hi)
+    d = _round_sig(_frac(_fmpq_of_arb(x.mid())), dps)
+    return d, max(abs(d - lo), abs(hi - d))
+
+
+def _sqrt_of(root):
+    """w = sqrt(lambda), principal branch, as a map of enclosures (lambda < 0 real: i sqrt(-lambda), Re w = 0)."""
+    if root.is_real:
+        return lambda e: flint.acb(0, (-e.real).sqrt())
+    return lambda e: e.sqrt()
+
+
+def _join(re, im, dps):
+    rt, it = _text(re[0], dps) if re[0] else "0", _text(im[0], dps) if im[0] else "0"
+    if it == "0":
+        return rt
+    sign = "-" if it.startswith("-") else "+"
+    return f"{rt} {sign} {it.lstrip('-')}j"
 
 
 # -- the spectrum of one response --------------------------------------------------------------------
@@ -889,9 +940,10 @@ class FrequencyResponse:
                     if _in_range(r, lo, hi):
                         real.append(frequency(r, kind, dps))
                 else:  # lambda < 0 or complex: w = sqrt(lambda), principal branch
+                    w_of = _sqrt_of(r)
                     with flint.ctx.workprec(int((dps + _GUARD) * 3.33) + 64):
-                        wz = r.enclosure.sqrt()
-                    other.append(_complex_frequency(wz, r, "zero" if kind == "antiresonance" else kind, dps))
+                        wz = w_of(r.enclosure)
+                    other.append(_complex_frequency(wz, r, "zero" if kind == "antiresonance" else kind, dps, w_of))
             sets[kind] = (real, other)
         return Spectrum(_Table(sets["antiresonance"][0]), _Table(sets["cancelled"][0] + sets["cancelled"][1]),
                         _Table(sets["pole"][0] + sets["pole"][1]), _Table(sets["antiresonance"][1]), lo, hi)
@@ -1019,19 +1071,18 @@ class DampedFrequencyResponse(FrequencyResponse):
                     if _in_range(r, lo, hi):
                         real.append(frequency(r, kind, dps))
                     continue
-                with flint.ctx.workprec(prec):
-                    if how == "lambda":  # s^2 = -lambda: both roots s, w = -i s
-                        s0 = (-r.enclosure).sqrt()
-                        balls = [s0, -s0]
-                    else:
-                        balls = [r.enclosure]
-                    ws = [b * flint.acb(0, -1) for b in balls]
-                for wz in ws:
+                if how == "lambda":  # s^2 = -lambda: both roots s, w = -i s
+                    maps = [lambda e: (-e).sqrt() * flint.acb(0, -1), lambda e: -(-e).sqrt() * flint.acb(0, -1)]
+                else:
+                    maps = [lambda e: e * flint.acb(0, -1)]
+                for w_of in maps:
+                    with flint.ctx.workprec(prec):
+                        wz = w_of(r.enclosure)
                     if wz.real < 0:  # Re w < 0: the mirror image -conj(w) is listed instead
                         continue
                     re = float(wz.real.mid())
                     if (lo is None or re >= float(lo)) and (hi is None or re <= float(hi)):
-                        other.append(_complex_frequency(wz, r, label, dps))
+                        other.append(_complex_frequency(wz, r, label, dps, w_of))
         real.sort(key=lambda f: float(f.w_enclosure.mid()))
         other.sort(key=lambda f: (float(f.w_enclosure.real.mid()), float(f.w_enclosure.imag.mid())))
         return real, other

@@ -194,3 +194,34 @@ def test_multi_solve_refuses_a_damped_host():
 
     with pytest.raises(NotSupportedError, match="two real equations"):
         solve(tuned_damped(), [Modification((2,))], [(1, 1)])
+
+
+def test_damped_zeros_complex_digits_are_certified():
+    """Issue 19: complex frequencies printed at 30 digits carried radii of 1e-14 (the ends of their balls were
+    read at 53 bits): each part is now correctly rounded, checked against the same spectrum at 60 digits."""
+    import decimal
+
+    from antires_sym.zeros import response
+
+    r = response(helicopter(damping=True), 21)
+    sp30, sp60 = r.spectrum(30, 0, 100), r.spectrum(60, 0, 100)
+    for a, b in zip(sp30.other_zeros + sp30.poles, sp60.other_zeros + sp60.poles):
+        if not hasattr(a, "lam_text"):
+            continue
+        assert float(a.radius) < 1e-27
+        for pa, pb in zip(_parts(a.w), _parts(b.w)):
+            if pb == 0:
+                assert pa == 0
+                continue
+            with decimal.localcontext() as ctx:  # the 60-digit value correctly rounded to 30 digits
+                ctx.prec, ctx.rounding = 30, decimal.ROUND_HALF_EVEN
+                assert pa == +pb
+    assert any(hasattr(a, "lam_text") for a in sp30.other_zeros)
+
+
+def _parts(text):
+    """The (real, imaginary) parts of "re + im j" as Decimals."""
+    import decimal
+
+    re, _, im = text.rstrip("j").replace(" - ", " + -").partition(" + ")
+    return decimal.Decimal(re), decimal.Decimal(im or "0")
