@@ -28,7 +28,7 @@ from .impedance import Receptance, receptance_columns_float
 from .leverrier import EXACT, FLOAT, resolvent
 from .model import PROPERTIES
 from .rational import as_rational
-from .response import ComplexRationalResponse, RationalResponse, _dof_index, as_points, ratio_rows
+from .response import ComplexRationalResponse, RationalResponse, _dof_index, _exact_near_poles, as_points, ratio_rows
 from .roots import nearest, offset, poly_from_coeffs
 
 __all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES"]
@@ -388,6 +388,9 @@ class FloatResponse:
         A[:-1, :self.g.shape[1]] = self.g[rows]
         A[-1, :len(self.Delta)] = self.Delta
         y, rel = ratio_rows(A, len(rows), np.full(len(rows), len(rows)), x, bound)
+        # next to a root of Delta (a pole, or one that g_k shares: no cancellation in float) the quotient
+        # of these coefficients is evaluated exactly: finite wherever it is, correctly rounded
+        _exact_near_poles(list(A[:-1]), [A[-1]] * len(rows), [0] * len(rows), [A[-1]], x, y, rel)
         return (y, rel) if bound else y
 
 

@@ -345,7 +345,112 @@ def _quotients(nums, dens, x, bound):
     y, rel = ratio_rows(A, k, k + np.array(dpos, dtype=np.int64), x, bound)
     if not inside.all():
         y[~inside] = y[~inside] * np.ldexp(1.0, shift[~inside, None])
+    _exact_near_poles(nums, dens, dpos, dcoef, x, y, rel)
     return y, rel
+
+
+_NEAR_POLE = 1e-8
+"""A denominator whose float value has a relative error bound above this is evaluated exactly."""
+
+
+def _exact_near_poles(nums, dens, dpos, dcoef, x, y, rel):
+    """Where float64 cannot tell a denominator from 0, evaluate the quotient exactly (in place).
+
+    Horner's d^(p) is within gamma_(2 deg + 1) sum_i |d_i| |p|^i of d(p); where
+    that bound is not below :data:`_NEAR_POLE` |d^(p)|, the float quotient may
+    be +-inf (d^ = 0) or have few correct digits although the exact value is
+    finite: a point within ~1e-8 (relative) of a pole.  There x_k = n(p)/d(p) is evaluated exactly (p
+    is a binary float, an exact rational) and rounded once: the value is
+    correctly rounded (rel = u), or +-inf only at an exact pole (d(p) = 0),
+    or where the exact value is beyond the float range.
+    """
+    import numpy as np
+
+    m = x.shape[0]
+    if m == 0:
+        return
+    u = _U * (4 if np.iscomplexobj(x) or any(np.iscomplexobj(c) for c in dcoef) else 1)
+    ax = np.abs(x)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for j, c in enumerate(dcoef):
+            C = np.asarray(c).reshape(1, -1)
+            deg = C.shape[1] - 1
+            gam = (2 * deg + 2) * u / (1 - (2 * deg + 2) * u)
+            v = _horner(C, x, np.empty((1, m), dtype=np.result_type(C, x)))[0]
+            a = _horner(np.abs(C), ax, np.empty((1, m)))[0]
+            rows = [i for i, dp in enumerate(dpos) if dp == j]
+            bad = ~(np.abs(v) * _NEAR_POLE > gam * a) | ~np.isfinite(v)
+            bad |= ~np.all(np.isfinite(y[rows]), axis=0)
+            for t in np.nonzero(bad)[0]:
+                p = _exact_point(x[t])
+                d = _eval_exact(_exact_coeffs(dens[rows[0]]), p)
+                for i in rows:
+                    y[i, t] = _quotient_float(_eval_exact(_exact_coeffs(nums[i]), p), d, y.dtype)
+                    if rel is not None:
+                        rel[i, t] = u if np.isfinite(y[i, t]) else np.inf
+
+
+def _exact_point(v):
+    """A float or complex float as an exact (re, im) pair of fmpq."""
+    from fractions import Fraction
+
+    z = complex(v)
+    return tuple(flint.fmpq(f.numerator, f.denominator) for f in (Fraction(z.real), Fraction(z.imag)))
+
+
+def _exact_coeffs(q):
+    """(real, imaginary) ascending fmpq coefficients of q: a Poly over QQ, a (re, im) pair of Polys, or a
+    float/complex coefficient vector (read exactly: each binary float is a rational)."""
+    from fractions import Fraction
+
+    import numpy as np
+
+    if isinstance(q, np.ndarray):
+        fr = [Fraction(float(complex(c).real)) for c in q]
+        fi = [Fraction(float(complex(c).imag)) for c in q]
+        return ([flint.fmpq(f.numerator, f.denominator) for f in fr],
+                [flint.fmpq(f.numerator, f.denominator) for f in fi])
+    parts = q if isinstance(q, tuple) else (q, None)
+    return (to_flint(parts[0]).coeffs() if parts[0] is not None else [],
+            to_flint(parts[1]).coeffs() if parts[1] is not None else [])
+
+
+def _eval_exact(coeffs, p):
+    """q(p) exactly as an (re, im) pair of fmpq, from :func:`_exact_coeffs` and an exact point."""
+    cr, ci = coeffs
+    n = max(len(cr), len(ci))
+    zero = flint.fmpq(0)
+    re, im = zero, zero
+    xr, xi = p
+    for i in range(n - 1, -1, -1):  # Horner over the Gaussian rationals
+        re, im = re * xr - im * xi, re * xi + im * xr
+        re += cr[i] if i < len(cr) else zero
+        im += ci[i] if i < len(ci) else zero
+    return re, im
+
+
+def _quotient_float(n, d, dtype):
+    """The exact (re, im) quotient n / d rounded once to float (inf at d = 0)."""
+    from fractions import Fraction
+
+    import numpy as np
+
+    nr, ni = n
+    dr, di = d
+    den = dr * dr + di * di
+    if den == 0:
+        return complex(np.inf, 0) if np.dtype(dtype).kind == "c" else np.inf
+    qr, qi = (nr * dr + ni * di) / den, (ni * dr - nr * di) / den
+
+    def f(q):
+        try:
+            return float(Fraction(int(q.p), int(q.q)))
+        except OverflowError:
+            return float("inf") if q > 0 else float("-inf")
+
+    if np.dtype(dtype).kind == "c":
+        return complex(f(qr), f(qi))
+    return f(qr)
 
 
 @dataclass(frozen=True)

@@ -284,3 +284,33 @@ def test_rigid_body_modes_are_exactly_zero():
         assert lowest[0].text in ("0", "0.0")
     sp = margins(s, [Modification((12, 19), "mass")], [10**8], ["1/20"])
     assert sp.modes[1].text == "0" and sp.modes[0].lam.is_exact() and sp.modes[0].lam.is_zero()
+
+
+def test_at_float_is_finite_next_to_a_pole():
+    """Issue 19: at_float gave +-inf within ~1e-13 of a pole where the exact value is finite; now the
+    quotient is evaluated exactly where float64 cannot tell the denominator from 0 (correctly rounded)."""
+    from fractions import Fraction
+
+    import numpy as np
+    from sympy import Rational
+
+    from antires_sym.models import helicopter
+    from antires_sym.modification import Modification
+    from antires_sym.roots import isolate
+
+    s = helicopter()
+    r = Modification((12, 19)).response(s, 60)
+    fr = Modification((12, 19)).response_float(s, 60)
+    x = r[31]
+    p = min((float(q.value) for q in isolate(x.denominator, 20) if q.is_real), key=lambda v: abs(v + 0.996))
+    pts = [p]
+    for _ in range(12):
+        pts.append(np.nextafter(pts[-1], np.inf))
+    pts = np.array(pts + [p + k * 1e-14 for k in range(-20, 21, 3)])
+    y, rel = x.at_float(pts, bound=True)
+    exact = [x.numerator.eval(Rational(Fraction(t))) / x.denominator.eval(Rational(Fraction(t))) for t in pts]
+    assert np.isfinite(y).all()
+    for v, e, b in zip(y, exact, rel):  # within the documented bound, here correctly rounded
+        assert abs(Fraction(v) - Fraction(int(e.p), int(e.q))) <= b * abs(Fraction(int(e.p), int(e.q)))
+    assert np.isfinite(fr.at_float(pts, dofs=[31])).all()
+    assert np.isinf(x.at_float(np.array([0.0]))).sum() == 0
