@@ -314,3 +314,16 @@ def test_at_float_is_finite_next_to_a_pole():
         assert abs(Fraction(v) - Fraction(int(e.p), int(e.q))) <= b * abs(Fraction(int(e.p), int(e.q)))
     assert np.isfinite(fr.at_float(pts, dofs=[31])).all()
     assert np.isinf(x.at_float(np.array([0.0]))).sum() == 0
+
+
+def test_verify_poly_beyond_python_int_digit_limit(capsys):
+    """Issue 19: verify --poly=-1e-20000,1 was an internal error (Python's 4300-digit int-to-str limit)."""
+    status, out, _ = run(capsys, "verify", "--poly=-1e-20000,1", "--root", "0")
+    assert status == 0 and "|root - claimed| <= 1.01e-20000" in out
+    status, out, _ = run(capsys, "verify", "--poly=-1e-20000,1", "--root", "0", "--json")
+    assert status == 0 and json.loads(out)["distance"] == ["1.0e-20000", "1.01e-20000"]
+    from sympy import QQ
+
+    from antires_sym.cli.verify import _bound_text
+
+    assert (_bound_text(QQ(1, 3), True), _bound_text(QQ(1, 3), False)) == ("0.334", "0.333")

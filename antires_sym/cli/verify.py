@@ -125,7 +125,8 @@ def _bound_text(q, up):
     x = Fraction(int(q.p), int(q.q))
     if x == 0:
         return "0"
-    e = len(str(x.numerator)) - len(str(x.denominator)) - 3
+    # the decimal exponent from bit lengths (str() of a >4300-digit int is refused by Python, and slow)
+    e = int((x.numerator.bit_length() - x.denominator.bit_length()) * 0.30103) - 3
     while x / Fraction(10) ** e >= 1000:
         e += 1
     while x / Fraction(10) ** e < 100:
