@@ -39,6 +39,7 @@ polynomial det(I + R H) det(Z) det(Y_II) in lambda = w^2.  Units: lb, ft, s.
 """
 
 from dataclasses import dataclass, replace
+from numbers import Integral
 
 import flint
 import mpmath
@@ -134,7 +135,7 @@ class Appendant:
             if A is not None:
                 _check_square(f"{name} of {self.name}", A, n)
         pairs = tuple(sorted(dict(self.boundary).items())) if isinstance(self.boundary, dict) \
-            else tuple((int(a), int(b)) for a, b in self.boundary)
+            else _pairs(self.boundary, self.name)
         if not pairs:
             raise InputError(f"{self.name} has no boundary DOF: it is not attached to the host")
         locs, hosts = [a for a, _ in pairs], [b for _, b in pairs]
@@ -249,17 +250,41 @@ def _node_pairs(host):
     return edges
 
 
+def _pairs(boundary, name):
+    """The (local, host) pairs of a boundary as ints (NumPy integers too), each checked."""
+    from . import _args
+
+    out = []
+    for item in _args.sequence(boundary, f"{name}: boundary", "a sequence of (local, host) DOF pairs"):
+        pair = _args.sequence(item, f"{name}: boundary entry", "a (local, host) DOF pair")
+        if len(pair) != 2:
+            raise InputError(f"{name}: boundary entry {item!r} is not a (local, host) DOF pair")
+        a, b = (_args.integer(v, f"{name}: boundary DOF") for v in pair)
+        if b < 1:
+            raise UnknownDOFError(f"{name}: host DOF {b} is not a DOF (DOF are numbered from 1)")
+        out.append((a, b))
+    return tuple(out)
+
+
 def _end(host, end):
     """A beam end as a (w, theta) pair of host DOF, checked."""
+    from . import _args
+
+    if not hasattr(host, "dof_index"):
+        _args.structure(host, "host")
     try:
-        pair = tuple(int(d) for d in end)
-    except (TypeError, ValueError):
+        pair = tuple(_args.integer(d, "beam end DOF") for d in _args.sequence(end, "beam end"))
+    except InputError:
         raise InputError(f"a beam end must be a (w, theta) pair of host DOF, got {end!r}") from None
     if len(pair) != 2:
         raise InputError(f"a beam end must be a (w, theta) pair of host DOF, got {end!r}")
     for d in pair:
         host.dof_index(d)
     return pair
+
+
+MAX_BEAM_ELEMENTS = 2000
+"""The most elements of one beam appendant (2 (n + 1) local DOF, dense exact matrices): the CLI's bound too."""
 
 
 def beam_length(host, end1, end2):
@@ -334,8 +359,16 @@ def beam(host, end1, end2, n_elements, EI, mass, mass_model="consistent", *, nam
     >>> beam(helicopter(), (29, 30), (37, 38), 4, "3e7", "0.5", length=16) == b
     True
     """
-    if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 1:
-        raise InvalidValueError(f"the number of beam elements must be an integer >= 1, got {n_elements!r}")
+    from . import _args
+
+    if isinstance(n_elements, bool) or not isinstance(n_elements, Integral) or not 1 <= n_elements <= MAX_BEAM_ELEMENTS:
+        raise InvalidValueError(f"the number of beam elements must be an integer >= 1 (at most "
+                                f"{MAX_BEAM_ELEMENTS}), got {n_elements!r}")
+    n_elements = int(n_elements)
+    if not isinstance(mass_model, str):
+        raise InputError(f"mass_model must be one of {', '.join(fe.MASS_MODELS)}, got {mass_model!r}")
+    if not hasattr(host, "dof_index"):
+        _args.structure(host, "host")
     EI = as_rational(EI, "beam EI", positive=True, bounded=True)
     mass = as_rational(mass, "beam mass per length", positive=True, bounded=True)
     if mass_model not in fe.MASS_MODELS:
@@ -435,6 +468,9 @@ def boundary_impedance(appendant, w):
     >>> boundary_impedance(absorber(1, k=2, m=1), 1).to_Matrix()
     Matrix([[-2]])
     """
+    if not isinstance(appendant, Appendant):
+        raise InputError(f"boundary_impedance takes an Appendant (beam, absorber, spring, point_mass), got "
+                         f"{appendant!r} (a {type(appendant).__name__})")
     YII, YIB, YBI, YBB = appendant.partition(w)
     if YII.shape[0] == 0:
         return YBB
@@ -443,8 +479,12 @@ def boundary_impedance(appendant, w):
 
 def _entries(appendants):
     """Normalize ``appendants`` to ((Appendant, scale or None), ...)."""
+    from . import _args
+
     out = []
-    for item in appendants:
+    if isinstance(appendants, Appendant):
+        appendants = (appendants,)
+    for item in _args.sequence(appendants, "appendants", "a sequence of appendants or (appendant, scale) pairs"):
         if isinstance(item, Appendant):
             out.append((item, None))
             continue
@@ -702,6 +742,9 @@ def assemble_coupled(structure, appendants):
     >>> S.N, S.labels[-1]
     (45, 'absorber on DOF 33: absorber mass w')
     """
+    from . import _args
+
+    _args.structure(structure)
     designs = _designs(appendants)
     N = structure.N
     for a in designs:
@@ -763,6 +806,9 @@ def characteristic_polynomial(structure, appendants=()):
     >>> characteristic_polynomial(host, [absorber(1, 2, "0.5")]).as_expr()
     lambda**2 - 11*lambda + 20
     """
+    from . import _args
+
+    _args.structure(structure)
     s = assemble_coupled(structure, appendants) if appendants else structure
     if s.damped:
         raise NotSupportedError("coupled natural frequencies of a damped structure (a quadratic eigenproblem)")
@@ -812,6 +858,9 @@ def natural_frequencies(structure, appendants=(), dps=30):
     >>> [mpmath.nstr(nf.omega, 6) for nf in natural_frequencies(helicopter(), dps=10)[:3]]
     ['0.0', '25.3195', '30.0']
     """
+    from . import _args
+
+    dps = _args.dps(dps)
     P = characteristic_polynomial(structure, appendants)
     out = []
     for r in isolate(P, dps):

@@ -27,6 +27,7 @@ realizable means real, beta > 0 and Delta(beta) != 0.
 """
 
 from dataclasses import dataclass
+from numbers import Integral
 
 import mpmath
 from sympy import QQ, Poly, Symbol
@@ -90,9 +91,8 @@ class TunedAppendant:
             why = "it holds its boundary DOF at rest" if self.dof == self.boundary else \
                 "it holds DOF {self.boundary} at rest, and so DOF {self.dof} too"
             return f"{head}: DOF {self.dof} is antiresonant for every beta > 0 ({why.format(self=self)})"
-        return (f"{head}: it holds DOF {self.boundary} at rest, and x_{self.dof} = {float(self.value):.6g} whatever beta "
-                f"is, "
-                f"so no beta makes DOF {self.dof} antiresonant")
+        return (f"{head}: it holds DOF {self.boundary} at rest, and x_{self.dof} = {float(self.value):.6g} "
+                f"whatever beta is, so no beta makes DOF {self.dof} antiresonant")
 
 
 @dataclass(frozen=True)
@@ -132,6 +132,10 @@ class Design:
         return f"{self.appendant.name} scaled by beta (beta M_A, beta K_A){extra}"
 
     def _host(self, structure, w, receptance):
+        from . import _args
+
+        if receptance is None:
+            _args.structure(structure)
         fixed = _designs(self.fixed) if self.fixed else ()
         if self.appendant.damped or any(a.damped for a in fixed) or (structure.damped and fixed):
             raise NotSupportedError(
@@ -420,6 +424,10 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
     >>> a.best().text
     '0.89391405'
     """
+    from . import _args
+
+    dps = _args.dps(dps)
+    dof = _args.integer(dof, "dof")
     d = Design(appendant, fixed)
     resp = d.response(structure, w, receptance=receptance)
     if isinstance(resp, ComplexRationalResponse):
@@ -500,9 +508,15 @@ def reduction(original, modified, dofs=FUSELAGE_DOFS, labels=None, *, dps=30):
     >>> [(r.dof, r.percent, r.status) for r in reduction([QQ(2), QQ(0), QQ(1)], [QQ(1), QQ(0), QQ(3, 2)], (1, 2, 3))]
     [(1, 50, 'reduced'), (2, None, 'both zero'), (3, -50, 'increased')]
     """
+    from . import _args
+
+    original = _args.sequence(original, "original", "a sequence of responses (index k - 1 is DOF k)")
+    modified = _args.sequence(modified, "modified", "a sequence of responses (index k - 1 is DOF k)")
+    dps = _args.dps(dps)
     out = []
     n = min(len(original), len(modified))
-    for k in dofs:
+    for k in _args.sequence(dofs, "dofs", "a sequence of DOF numbers"):
+        k = int(k) if isinstance(k, Integral) and not isinstance(k, bool) else k
         if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= n:
             raise UnknownDOFError(f"DOF {k!r} is not in the response (DOF are 1..{n})")
         o, m = _abs(original[k - 1], dps), _abs(modified[k - 1], dps)

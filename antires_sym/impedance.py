@@ -45,6 +45,10 @@ def impedance(structure, w):
     >>> Z.shape, Z.domain
     ((44, 44), QQ)
     """
+    if not all(hasattr(structure, a) for a in ("K", "M", "damped")):
+        from . import _args
+
+        _args.structure(structure)  # a named error that names the argument (a Structure is expected)
     w = as_rational(w, "excitation frequency w", positive=True)
     Z = structure.K - structure.M * (w * w)
     if structure.damped:

@@ -65,8 +65,13 @@ class Modification:
     property: str = "stiffness"
 
     def __post_init__(self):
-        object.__setattr__(self, "elements", tuple(self.elements))
-        if self.property not in PROPERTIES:
+        from . import _args
+
+        els = _args.sequence(self.elements, "Modification elements", "a sequence of element numbers")
+        object.__setattr__(self, "elements", tuple(_args.integer(e, "Modification element") for e in els))
+        if not els:
+            raise InputError("Modification elements: give at least one element number")
+        if not isinstance(self.property, str) or self.property not in PROPERTIES:
             raise InputError(f"unknown property {self.property!r}; choose one of {', '.join(PROPERTIES)}")
 
     def matrix(self, structure, w):
@@ -109,8 +114,9 @@ class Modification:
         computes at once (default all; the others on first access, one run
         each); the receptance engines build any numerator on first access.
         """
-        from . import multimodular
+        from . import _args, multimodular
 
+        _args.structure(structure)
         if receptance is None:
             engine = choose_engine(structure, w, engine)
         elif engine not in ENGINES:
@@ -174,6 +180,10 @@ class Modification:
         largest, default n * eps).
         """
         import numpy as np
+
+        from . import _args
+
+        _args.structure(structure)
         m, D = self.matrix(structure, w)
         Df = np.array(D.to_Matrix(), dtype=float)
         x0, Rm = receptance_columns_float(structure, w, m)
@@ -459,6 +469,12 @@ def antiresonance(structure, modification, dof, w, *, dps=30, engine="auto"):
     >>> a.best().text
     '-0.760253'
     """
+    from . import _args
+
+    _args.structure(structure)
+    _args.instance(modification, Modification, "modification", "a Modification (elements, property)")
+    dof = _args.dof(structure, dof)
+    dps = _args.dps(dps)
     if structure.damped:
         raise NotSupportedError(
             f"{structure.name} is damped: x_{dof} has complex coefficients and a real alpha cannot in general "

@@ -21,7 +21,8 @@ minutes.
 """
 
 import re
-from numbers import Integral, Rational
+from decimal import Decimal
+from numbers import Complex, Integral, Rational, Real
 
 from sympy import QQ
 
@@ -45,9 +46,11 @@ def as_rational(value, name="value", *, positive=False, nonzero=False, bounded=F
 
     Parameters
     ----------
-    value : int, str, fractions.Fraction, float, sympy Rational or QQ element
+    value : int, str, fractions.Fraction, decimal.Decimal, float, NumPy scalar, sympy Rational or QQ element
         A decimal or fraction text (``"0.296"``, ``"3e7"``, ``"1/3"``) is read
-        exactly; a float is read through ``repr``.
+        exactly; a float (also ``numpy.float64``) is read through its shortest
+        round-trip text, a ``numpy.float32`` through NumPy's (``0.1``), NumPy
+        integers exactly.
     name : str
         What the number is, for the error message.
     positive, nonzero : bool
@@ -70,6 +73,9 @@ def as_rational(value, name="value", *, positive=False, nonzero=False, bounded=F
     30000000
     >>> as_rational("-1/3")
     -1/3
+    >>> import numpy as np
+    >>> as_rational(np.float64(0.5)), as_rational(np.int64(31))
+    (1/2, 31)
     >>> as_rational("1e400", "EI1", bounded=True)
     Traceback (most recent call last):
     ...
@@ -128,6 +134,8 @@ def _parse_text(value, name):
 
 
 def _parse(value, name):
+    if type(value).__module__ == "numpy":
+        value = _from_numpy(value, name)
     if isinstance(value, bool):
         raise InvalidValueError(f"{name} must be a number, got {value!r}")
     if type(value) is type(QQ(1)):
@@ -137,13 +145,43 @@ def _parse(value, name):
     if isinstance(value, float):
         if value != value or value in (float("inf"), float("-inf")):
             raise InvalidValueError(f"{name} must be finite, got {value!r}")
-        value = repr(value)
+        value = float.__repr__(value)  # the shortest round-trip text (a NumPy float64's repr is "np.float64(...)")
     if isinstance(value, Rational):
         return QQ(int(value.numerator), int(value.denominator))
     if isinstance(value, str):
         return _parse_text(value, name)
+    if isinstance(value, Decimal):
+        if not value.is_finite():
+            raise InvalidValueError(f"{name} must be finite, got {value!r}")
+        return _parse_text(str(value), name)
+    if isinstance(value, complex) or (isinstance(value, Complex) and not isinstance(value, Real)):
+        raise InvalidValueError(f"{name} must be a real number, got {value!r}")
     try:  # sympy.Rational, sympy.Integer, and other exact number types
         p, q = int(value.p), int(value.q)
     except (AttributeError, TypeError, ValueError):
-        raise InvalidValueError(f"{name} must be an exact number, got {value!r}") from None
+        what = type(value).__name__
+        raise InvalidValueError(f"{name} must be a number (int, decimal text, fraction, float), got {_short(value)} "
+                                f"of type {what}") from None
     return QQ(p, q)
+
+
+def _from_numpy(value, name):
+    """A NumPy scalar (or 0-d array) as the Python number it holds: float64 and float32 through their
+    shortest text (``str``: float32(0.1) is 0.1, as typed), integers exactly, booleans refused."""
+    import numpy as np
+
+    if isinstance(value, np.ndarray):
+        if value.ndim != 0:
+            raise InvalidValueError(f"{name} must be one number, got an array of shape {value.shape}")
+        value = value[()]
+    if isinstance(value, np.bool_):
+        raise InvalidValueError(f"{name} must be a number, got {value!r}")
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        if not np.isfinite(value):
+            raise InvalidValueError(f"{name} must be finite, got {float(value)!r}")
+        return str(value) if not isinstance(value, np.float64) else float(value)
+    if isinstance(value, np.complexfloating):
+        raise InvalidValueError(f"{name} must be a real number, got {complex(value)!r}")
+    return value

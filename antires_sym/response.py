@@ -33,6 +33,7 @@ the poles and zeros of x_k.
 """
 
 from dataclasses import dataclass, field
+from numbers import Integral
 
 import flint
 import mpmath
@@ -127,6 +128,8 @@ class RootTable(tuple):
 
 def _dof_index(dof, N):
     """0-based index of a 1-based DOF of an N-DOF response, checked."""
+    if isinstance(dof, Integral) and not isinstance(dof, bool):
+        dof = int(dof)  # a NumPy integer too
     if isinstance(dof, bool) or not isinstance(dof, int) or not 1 <= dof <= N:
         raise UnknownDOFError(f"DOF {dof!r} is not a DOF of this response (DOF are 1..{N})")
     return dof - 1

@@ -25,6 +25,7 @@ one place that adapts to mpmath's changing ``polyroots`` order (descending in
 import functools
 import inspect
 from dataclasses import dataclass, replace
+from numbers import Integral
 
 import flint
 import mpmath
@@ -34,7 +35,7 @@ from sympy.external.gmpy import GROUND_TYPES
 from sympy.polys.polyclasses import DMP, DUP_Flint
 
 from . import work
-from .errors import InvalidValueError, PrecisionError, WorkLimitError
+from .errors import InputError, InvalidValueError, PrecisionError, WorkLimitError
 from .rational import as_rational
 
 _FLINT_QQ = GROUND_TYPES == "flint"
@@ -93,7 +94,10 @@ def to_flint(p):
             return flint.fmpq_poly(rep)
         coeffs = p.rep.to_list()[::-1]
     else:
-        coeffs = [as_rational(c, "coefficient") for c in p]
+        if isinstance(p, (str, bytes, dict)) or not hasattr(p, "__iter__"):
+            raise InputError(f"a polynomial must be a SymPy Poly, a flint.fmpq_poly or a list of ascending "
+                             f"coefficients, got {p!r} (a {type(p).__name__})")
+        coeffs = [as_rational(c, f"coefficient {i}") for i, c in enumerate(p)]
     return flint.fmpq_poly([flint.fmpq(int(c.numerator), int(c.denominator)) for c in coeffs])
 
 
@@ -504,6 +508,8 @@ def _exact_ball(q, dps):
 
 def _check_dps(dps, cap=MAX_DPS):
     """dps asked for by a caller: 1..MAX_DPS (internal refinements go further: ``cap=None``)."""
+    if isinstance(dps, Integral) and not isinstance(dps, bool):
+        dps = int(dps)  # a NumPy integer too
     if isinstance(dps, bool) or not isinstance(dps, int) or dps < 1 or (cap is not None and dps > cap):
         raise InvalidValueError(f"dps must be an integer 1..{cap or 'any'}, got {dps!r}")
 
@@ -557,7 +563,9 @@ def refine(root, dps):
     >>> refine(r, 40).text
     '1.414213562373095048801688724209698078570'
     """
+    root = _check_root(root, "refine")
     _check_dps(dps, cap=None)
+    dps = int(dps)
     if root.exact is not None:
         return _make_root(_exact_ball(flint.fmpq(int(root.exact.numerator), int(root.exact.denominator)), dps),
                           root.multiplicity, root.factor, dps, exact=root.exact)
@@ -632,6 +640,8 @@ def near(p, center, tol, dps=30):
     False
     """
     if isinstance(center, tuple):
+        if len(center) != 2:
+            raise InputError(f"the claimed root must be a number or a (re, im) pair, got {center!r}")
         c_re, c_im = (as_rational(c, "claimed root") for c in center)
     else:
         c_re, c_im = as_rational(center, "claimed root"), QQ(0)
@@ -665,6 +675,15 @@ def _within(r, c_re, c_im, tol):
     raise PrecisionError(f"cannot decide whether the root {r.text} lies within {tol} of {c_re} + {c_im}j")
 
 
+def _check_root(root, what):
+    """The Root itself (a ClassifiedRoot gives its ``root``), or InputError."""
+    root = getattr(root, "root", root) if not isinstance(root, Root) else root
+    if isinstance(root, Root):
+        return root
+    raise InputError(f"{what} takes a Root (from isolate, or a ClassifiedRoot), got {root!r} "
+                     f"(a {type(root).__name__})")
+
+
 def compare(root, bound):
     """Sign of (root - bound) for a real root and a rational bound, decided exactly.
 
@@ -683,6 +702,7 @@ def compare(root, bound):
     >>> compare(isolate([1, 1], dps=3)[0], -1)
     0
     """
+    root = _check_root(root, "compare")
     if not root.is_real:
         raise InvalidValueError(f"compare takes a real root, got {root.text}")
     bound = as_rational(bound, "bound")

@@ -322,9 +322,17 @@ def sensitivity(structure, modification, w, dof, *, dps=15, rotor=None, response
     >>> s[-1]["w"].text
     '0.019261916'
     """
+    from . import _args
+    from .design import Design
+    from .modification import Modification
+
+    _args.structure(structure)
+    _args.instance(modification, (Modification, Design), "modification",
+                   "a Modification (Method 1) or a Design (Method 3)")
+    dof = _args.dof(structure, dof)
+    dps = _args.dps(dps)
     w = as_rational(w, "excitation frequency w", positive=True)
     resp = response if response is not None else modification.response(structure, w)
-    structure.dof_index(dof)
     N = structure.N
     e_k = [0] * N
     e_k[dof - 1] = 1

@@ -402,8 +402,9 @@ def determinant(structure):
     >>> determinant(s).as_expr()
     2*lambda**2 - 2200*lambda + 400000
     """
-    from . import work
+    from . import _args, work
 
+    _args.structure(structure)
     p = _Pencil(structure)
     with work.start(p.estimate((0,) * structure.N)) as progress:
         Delta = p.delta(progress)
@@ -452,11 +453,12 @@ def response(structure, dof, *, input=None, pencil=None, method=None):
     >>> x.at(10)            # exact, at w = 10 rad/s
     3/2000
     """
-    if not isinstance(structure, Structure):
-        raise InputError(f"a Structure is expected, got {type(structure).__name__}")
-    k = structure.dof_index(dof)
+    from . import _args
+
+    _args.structure(structure)
+    k = _args.dof(structure, dof) - 1
     if input is not None:
-        structure.dof_index(input)
+        input = _args.dof(structure, input, "input")
     p = pencil if pencil is not None else _Pencil(structure, method=method)
     if p.structure is not structure:
         raise InputError("the pencil given belongs to another structure")
@@ -1125,8 +1127,11 @@ def natural_frequencies(structure, dps=30, lo=None, hi=None):
     >>> [str(f) for f in natural_frequencies(helicopter(), dps=6, hi=30)]
     ['0 rad/s  0 Hz (x2)  rigid-body mode', '25.3195 rad/s  4.02973 Hz', '30.0000 rad/s  4.77465 Hz']
     """
+    from . import _args
     from .appendant import natural_frequencies as certified
 
+    _args.structure(structure)
+    dps = _args.dps(dps)
     lo, hi = _range(lo, hi)
     return _Table(frequency(nf.lam, "pole", dps) for nf in certified(structure, dps=dps + _GUARD)
                   if _in_range(nf.lam, lo, hi))
@@ -1149,7 +1154,10 @@ def grounded(structure, dof):
     >>> grounded(helicopter(), 31).N
     43
     """
-    k = structure.dof_index(dof)
+    from . import _args
+
+    _args.structure(structure)
+    k = _args.dof(structure, dof) - 1
     keep = [i for i in range(structure.N) if i != k]
 
     def cut(A):

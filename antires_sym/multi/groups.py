@@ -105,8 +105,12 @@ def as_groups(changes):
         Not a change; a Design with fixed appendants (couple them into the
         host instead); no group at all.
     """
+    from .. import _args
+
     out = []
-    for i, c in enumerate(changes, start=1):
+    if isinstance(changes, (Group, Design, Appendant, Modification)):
+        changes = (changes,)
+    for i, c in enumerate(_args.sequence(changes, "groups", "a sequence of parameter groups"), start=1):
         if isinstance(c, Group):
             c = c.change
         if isinstance(c, Design):

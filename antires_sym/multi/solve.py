@@ -275,10 +275,13 @@ def solve(model, groups, targets, *, cost=None, dps=30, band=None, omega=None, m
     >>> r.system, r.complex_solutions, r.bound
     ('square', 8, 8)
     """
+    from .. import _args
     from ..model import Structure
 
-    if isinstance(dps, bool) or not isinstance(dps, int) or dps < 1:
-        raise InputError(f"dps must be a positive integer, got {dps!r}")
+    dps = _args.dps(dps)
+    if not (isinstance(model, Structure) or callable(model) or (hasattr(model, "columns") and hasattr(model, "w"))):
+        raise InputError(f"model must be a Structure, a receptance host (w, response(), columns(dofs), structure) "
+                         f"or a callable w -> host, got {model!r} (a {type(model).__name__})")
     groups = as_groups(groups)
     targets = as_targets(targets, omega)
     p = len(groups)

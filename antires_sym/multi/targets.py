@@ -43,12 +43,21 @@ def parse_target(text, default_w):
 
 def as_targets(targets, default_w=None):
     """Targets from Target objects, (dof, w) pairs or ``"K@W"`` / ``"K"`` texts; duplicates refused."""
+    from numbers import Integral
+
+    from .. import _args
+
     out = []
-    for t in targets:
+    if isinstance(targets, (str, Target)) or (isinstance(targets, Integral) and not isinstance(targets, bool)):
+        targets = (targets,)
+    for t in _args.sequence(targets, "targets", "a sequence of targets (K@W texts, (dof, w) pairs, Target)"):
+        if isinstance(t, Integral) and not isinstance(t, bool):
+            t = str(int(t))  # a DOF number (NumPy integers too): at ``default_w``
         if isinstance(t, Target):
             out.append(Target(t.dof, as_rational(t.w, f"frequency of {t}", positive=True)))
         elif isinstance(t, (tuple, list)) and len(t) == 2:
-            out.append(Target(t[0], as_rational(t[1], f"frequency of target {t!r}", positive=True)))
+            d = int(t[0]) if isinstance(t[0], Integral) and not isinstance(t[0], bool) else t[0]
+            out.append(Target(d, as_rational(t[1], f"frequency of target {t!r}", positive=True)))
         else:
             if default_w is None and "@" not in str(t):
                 raise InputError(f"target {t!r} has no frequency (write K@W)")
