@@ -59,21 +59,27 @@ def dof(s, value, name="dof"):
 
 
 def dps(value, name="dps", cap=None):
-    """Significant digits: a whole number >= 1 (NumPy integers too), at most ``cap``."""
-    from .roots import MAX_DPS
+    """Significant digits: a whole number >= 1 (NumPy integers too), at most ``cap`` (default the
+    bound of :func:`~antires_sym.roots.isolate`, MAX_DPS + GUARD_DPS: callers add guard digits)."""
+    from .roots import GUARD_DPS, MAX_DPS
 
-    cap = MAX_DPS if cap is None else cap
+    cap = MAX_DPS + GUARD_DPS if cap is None else cap
     v = integer(value, name) if not isinstance(value, bool) else value
     if isinstance(v, bool) or not 1 <= v <= cap:
         raise InvalidValueError(f"{name} must be an integer 1..{cap}, got {value!r}")
     return v
 
 
+_STRUCTURE = ("N", "dof_index", "labels", "name", "damped")
+"""What the engines read of a structure besides its matrices: a Structure, or a view of one (the sweep's
+restriction to some DOF, the sparse model) with the same attributes."""
+
+
 def structure(value, name="structure"):
-    """``value`` checked to be a :class:`~antires_sym.model.Structure`."""
+    """``value`` checked to be a :class:`~antires_sym.model.Structure` (or an object with its protocol)."""
     from .model import Structure
 
-    if not isinstance(value, Structure):
+    if not isinstance(value, Structure) and not all(hasattr(value, a) for a in _STRUCTURE):
         raise InputError(f"{name} must be a Structure (antires_sym.Structure, e.g. antires_sym.helicopter() or "
                          f"antires_sym.load_structure(path)), got {_given(value)}")
     return value

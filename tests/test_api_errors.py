@@ -1,4 +1,4 @@
-"""The public API raises named errors (issue 19 item 4).
+"""The public API raises named errors.
 
 Every public function is called with a working set of arguments, then with each argument replaced in
 turn by a hostile value (wrong type, None, NaN, inf, a negative or huge size, text where a number is

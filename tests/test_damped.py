@@ -110,7 +110,7 @@ def test_cli_damping(capsys):
     assert "exact zero (survives the damping)" in out and "undamped design" in out
 
 
-# -- issue 19 item 3: damped models wherever undamped ones work -----------------------------------------
+# -- damped models wherever undamped ones work -----------------------------------------
 
 def tuned_damped():
     """chain k1 = 4, k2 = 1, m = 1, 1 with a damper c = 1/2 on DOF 1: x_1 = 0 exactly at w = 1 (k2 = w^2 m2)."""
@@ -197,7 +197,7 @@ def test_multi_solve_refuses_a_damped_host():
 
 
 def test_damped_zeros_complex_digits_are_certified():
-    """Issue 19: complex frequencies printed at 30 digits carried radii of 1e-14 (the ends of their balls were
+    """Complex frequencies printed at 30 digits carried radii of 1e-14 (the ends of their balls were
     read at 53 bits): each part is now correctly rounded, checked against the same spectrum at 60 digits."""
     import decimal
 

@@ -185,7 +185,7 @@ def test_method3_errors(heli, host):
         Design("beam")
     with pytest.raises(UnknownDOFError):
         design_appendant(heli, point_mass(33, 1), 51, W, receptance=host)
-    # a tuned absorber (Y_II singular at W for every beta) is no error: it holds DOF 33 at rest (issue 21)
+    # a tuned absorber (Y_II singular at W for every beta) is no error: it holds DOF 33 at rest
     assert Design(absorber(33, 3600, 1)).response(heli, W, receptance=host)[33].identically_zero
 
 

@@ -244,7 +244,7 @@ def test_paper_plots_checked_before_the_work(tmp_path, capsys, monkeypatch):
 
 
 def test_tuned_absorber_is_antiresonant_for_every_beta(capsys):
-    """Issue 21: K/M = w^2 at the response DOF was "Y_II singular"; beta cannot retune it (exact)."""
+    """A tuned absorber, K/M = w^2 at the response DOF was "Y_II singular"; beta cannot retune it (exact)."""
     from sympy import QQ
 
     from antires_sym.appendant import absorber, assemble_coupled
@@ -271,9 +271,9 @@ def test_tuned_absorber_is_antiresonant_for_every_beta(capsys):
 
 
 def test_rigid_body_modes_are_exactly_zero():
-    """Issue 19: w_n of a rigid-body mode was a ball's midpoint (1e-7 .. 2.2e-6); K has 2 exact zero modes."""
-    from antires_sym.modification import Modification
+    """w_n of a rigid-body mode was a ball's midpoint (1e-7 .. 2.2e-6); K has 2 exact zero modes."""
     from antires_sym.models import helicopter
+    from antires_sym.modification import Modification
     from antires_sym.spillover import float_margins, margins
 
     s = helicopter()
@@ -287,7 +287,7 @@ def test_rigid_body_modes_are_exactly_zero():
 
 
 def test_at_float_is_finite_next_to_a_pole():
-    """Issue 19: at_float gave +-inf within ~1e-13 of a pole where the exact value is finite; now the
+    """at_float gave +-inf within ~1e-13 of a pole where the exact value is finite; now the
     quotient is evaluated exactly where float64 cannot tell the denominator from 0 (correctly rounded)."""
     from fractions import Fraction
 
@@ -317,7 +317,7 @@ def test_at_float_is_finite_next_to_a_pole():
 
 
 def test_verify_poly_beyond_python_int_digit_limit(capsys):
-    """Issue 19: verify --poly=-1e-20000,1 was an internal error (Python's 4300-digit int-to-str limit)."""
+    """verify --poly=-1e-20000,1 was an internal error (Python's 4300-digit int-to-str limit)."""
     status, out, _ = run(capsys, "verify", "--poly=-1e-20000,1", "--root", "0")
     assert status == 0 and "|root - claimed| <= 1.01e-20000" in out
     status, out, _ = run(capsys, "verify", "--poly=-1e-20000,1", "--root", "0", "--json")

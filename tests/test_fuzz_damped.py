@@ -1,4 +1,4 @@
-"""Fuzz of damped models (issue 19 item 5): random rational C, and responses that are exactly zero.
+"""Fuzz of damped models: random rational C, and responses that are exactly zero.
 
 The generator takes a random exact structure (``strategies.structures``), adds a random rational
 damping matrix C (positive semidefinite, random rank, on the host DOF) and, half of the time, a
@@ -166,5 +166,5 @@ def test_generator_makes_exact_zeros():
 
     s = chain([2, 2], [1, 2]).with_damping(DomainMatrix([[QQ(1), QQ(0)], [QQ(0), QQ(0)]], (2, 2), QQ))
     x = Receptance(s, 1).response().to_list()
-    assert _is_zero(x[0][0]) and not _is_zero(x[1][0])  # k2 = 2 = w^2 m2 at w = 1: DOF 1 held (the chain's own absorber)
+    assert _is_zero(x[0][0]) and not _is_zero(x[1][0])  # k2 = 2 = w^2 m2 at w = 1: DOF 1 held
     assert np.isfinite(float(abs(complex(float(x[1][0].x), float(x[1][0].y)))))
