@@ -27,6 +27,7 @@ realizable means real, beta > 0 and Delta(beta) != 0.
 """
 
 from dataclasses import dataclass
+from numbers import Integral
 
 import mpmath
 from sympy import QQ, Poly, Symbol
@@ -34,7 +35,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from .appendant import Appendant, _designs, combine, union_boundary
 from .display import Result, cell, jsonable
-from .errors import InputError, NotSupportedError, UnknownDOFError
+from .errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError
 from .impedance import Receptance, receptance_columns_float, solve
 from .leverrier import EXACT, FLOAT, resolvent
 from .models.helicopter import FUSELAGE_DOFS
@@ -43,9 +44,68 @@ from .rational import as_rational
 from .response import ComplexRationalResponse, RationalResponse
 from .roots import poly_from_coeffs
 
-__all__ = ["beta", "Design", "design_appendant", "Reduction", "reduction"]
+__all__ = ["beta", "Design", "TunedAppendant", "design_appendant", "Reduction", "reduction"]
 
 beta = Symbol("beta")
+
+
+@dataclass(frozen=True, repr=False)
+class TunedAppendant(Result):
+    """An appendant whose interior, clamped at the boundary, resonates at w: a tuned absorber.
+
+    Y = beta Y0 and Y_II = beta Y0_II, so Y0_II v = 0 (v its null vector) for
+    every beta: scaling cannot retune it.  The interior equation
+    Y0_IB x_B + Y0_II u = 0 then forces (Y0_BI v)^T x_B = 0, for one boundary
+    DOF B: x_B = 0 whatever beta is.  The coupled host is the host with DOF B
+    held, x = x0 - R[:, B] x0_B / R_BB, independent of beta (the force through
+    the appendant, beta t Y0_BI v, takes whatever value holds B).
+
+    Attributes
+    ----------
+    name : str
+        The appendant.
+    boundary : int
+        Its boundary DOF B.
+    w : rational
+    dof : int
+        The target DOF k.
+    value : QQ element
+        x_k of the coupled structure, the same for every beta > 0 (exact).
+    """
+
+    name: str
+    boundary: int
+    w: object
+    dof: int
+    value: object
+
+    @property
+    def every_beta(self):
+        """True: DOF k is antiresonant for every beta > 0; False: for none."""
+        return self.value == 0
+
+    def text(self):
+        """The finding in words."""
+        head = (f"{self.name} is tuned to w = {self.w} rad/s (its interior, clamped at DOF {self.boundary}, "
+                "resonates there: Y_II is singular for every beta, and scaling by beta cannot retune it)")
+        if self.every_beta:
+            why = "it holds its boundary DOF at rest" if self.dof == self.boundary else \
+                "it holds DOF {self.boundary} at rest, and so DOF {self.dof} too"
+            return f"{head}: DOF {self.dof} is antiresonant for every beta > 0 ({why.format(self=self)})"
+        return (f"{head}: it holds DOF {self.boundary} at rest, and x_{self.dof} = {float(self.value):.6g} "
+                f"whatever beta is, so no beta makes DOF {self.dof} antiresonant")
+
+    def _summary(self):
+        return (f"{self.name} tuned to w = {self.w} rad/s: DOF {self.dof} "
+                + ("antiresonant for every beta > 0" if self.every_beta else "antiresonant for no beta"))
+
+    def _row(self):
+        return {"appendant": self.name, "boundary DOF": self.boundary, "w (rad/s)": cell(self.w),
+                "DOF": self.dof, "x_k (every beta)": cell(self.value), "antiresonant": self.every_beta}
+
+    def to_dict(self):
+        return jsonable({"name": self.name, "boundary": self.boundary, "w": self.w, "dof": self.dof,
+                         "value": self.value, "every_beta": self.every_beta, "text": self.text()})
 
 
 @dataclass(frozen=True, repr=False)
@@ -96,6 +156,10 @@ class Design(Result):
                 "fixed": [a.to_dict() for a in _designs(self.fixed)] if self.fixed else []}
 
     def _host(self, structure, w, receptance):
+        from . import _args
+
+        if receptance is None:
+            _args.structure(structure)
         fixed = _designs(self.fixed) if self.fixed else ()
         if self.appendant.damped or any(a.damped for a in fixed) or (structure.damped and fixed):
             raise NotSupportedError(
@@ -163,7 +227,13 @@ class Design(Result):
         Rc = self._host(structure, w, receptance)
         w = Rc.w
         Bd, x0, RBd, fixed = self._effective(Rc)
-        _, H = combine([self.appendant], w)                   # over sorted Bd
+        try:
+            _, H = combine([self.appendant], w)                   # over sorted Bd
+        except ResonanceError:
+            tuned = self._tuned(w)
+            if tuned is None:
+                raise
+            return self._tuned_response(structure, w, Bd, x0, RBd, fixed, tuned)
         n = len(Bd)
         F, pivots = _rank_factor(H)
         r = len(pivots)
@@ -212,6 +282,65 @@ class Design(Result):
         g = Numerators(len(labels), lambda k: poly_from_coeffs(row(k), beta))
         return RationalResponse(param=beta, Delta=poly_from_coeffs(Delta, beta), g=g,
                                 engine=getattr(Rc, "engine", ""), **fields)
+
+    def _tuned(self, w):
+        """(v, c) when Y0_II(w) is singular (v its null vector, c = Y0_BI v), else None; decided exactly."""
+        a = self.appendant
+        YII, _, YBI, _ = a.partition(w)
+        if YII.shape[0] == 0 or YII.det() != 0:
+            return None
+        V = YII.nullspace()  # rows: a basis of the null space
+        name = a.name
+        if V.shape[0] > 1 or len(a.host_dofs) > 1:
+            raise NotSupportedError(
+                f"{name}: its interior, clamped at the boundary, resonates at w = {w} rad/s (Y_II singular for "
+                f"every beta, {V.shape[0]} interior mode(s), {len(a.host_dofs)} boundary DOF): the tuned case is "
+                "decided for one interior mode on one boundary DOF (an absorber); shift w or the base design")
+        v = V.transpose()
+        c = (YBI * v).to_list()[0][0]
+        if c == 0:
+            raise ResonanceError(
+                f"{name}: its interior has a mode at w = {w} rad/s that does not move its boundary: the coupled "
+                "structure resonates there for every beta")
+        return v, c
+
+    def _tuned_response(self, structure, w, Bd, x0, RBd, fixed, tuned):
+        """x(beta) of a tuned appendant (see :class:`TunedAppendant`): the host with DOF B held.
+
+        With x_B = 0 the host sees the force lambda at B: x = x0 - R[:, B] lambda, lambda = x0_B / R_BB;
+        the interior is u = t v with beta c t = lambda, so u = (lambda / c) v / beta.  As g / Delta with
+        Delta = beta: host numerators beta x_k (the common factor beta cancels), interior lambda v_i / c.
+        """
+        v, c = tuned
+        K = x0.domain
+        (B,) = Bd
+        RB = [row[0] for row in RBd.to_list()]
+        RBB = RB[B - 1]
+        if RBB == 0:
+            raise ResonanceError(
+                f"{self.appendant.name} is tuned to w = {w} rad/s and holds DOF {B} at rest, but R[{B}, {B}] = 0: "
+                "the host with DOF {B} held resonates there")
+        x0l = [row[0] for row in x0.to_list()]
+        lam = x0l[B - 1] / RBB
+        if fixed:
+            raise NotSupportedError("a tuned appendant beside fixed appendants is not supported")
+        if K != QQ:
+            raise NotSupportedError(
+                f"{self.appendant.name} is tuned to w = {w} rad/s on a damped host: not supported (it holds DOF "
+                f"{B} at rest for every beta)")
+        x = [x0l[k] - RB[k] * lam for k in range(structure.N)]
+        vl = [row[0] for row in v.to_list()]
+        labels = list(structure.labels) + [f"{self.appendant.name}: {self.appendant.labels[k - 1]}"
+                                           for k in self.appendant.interior]
+        coeffs = [[QQ(0), xk] for xk in x] + [[lam * vi / c, QQ(0)] for vi in vl]
+        g = Numerators(len(labels), lambda k: poly_from_coeffs(coeffs[k], beta))
+        resp = RationalResponse(param=beta, Delta=poly_from_coeffs([QQ(0), QQ(1)], beta), g=g,
+                                lower=QQ(0), rank=1, formal_degree=len(Bd), labels=tuple(labels),
+                                description=f"{self.describe()} on {structure.name}, w = {w} rad/s (tuned: "
+                                            f"DOF {B} held at rest for every beta)",
+                                engine=getattr(x0, "engine", ""))
+        object.__setattr__(resp, "_tuned", (self.appendant.name, B, w, x))
+        return resp
 
     def response_float(self, structure, w):
         """Method 3 in float64: float receptance, float Schur complement, float Leverrier.
@@ -319,6 +448,10 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
     >>> a.best().text
     '0.89391405'
     """
+    from . import _args
+
+    dps = _args.dps(dps)
+    dof = _args.integer(dof, "dof")
     d = Design(appendant, fixed)
     resp = d.response(structure, w, receptance=receptance)
     if isinstance(resp, ComplexRationalResponse):
@@ -330,7 +463,12 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
     roots = dr.roots(dps)
     designs = tuple((r, d.designed_values(design_value(r.root, resp.lower, dps), dps)) for r in roots
                     if r.cls == "antiresonance")
-    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs, units=getattr(structure, "units", None), w=w)
+    tuned = getattr(resp, "_tuned", None)
+    if tuned is not None:
+        name, B, w_, x = tuned
+        tuned = TunedAppendant(name, B, w_, dof, x[dof - 1] if dof <= len(x) else None)
+    return Antiresonance(dof, dr, resp, roots, resp.poles(dps), designs, tuned,
+                         units=getattr(structure, "units", None), w=w)
 
 
 # -- Fig. 5: percent reduction -------------------------------------------------------------
@@ -406,9 +544,15 @@ def reduction(original, modified, dofs=FUSELAGE_DOFS, labels=None, *, dps=30):
     >>> [(r.dof, r.percent, r.status) for r in reduction([QQ(2), QQ(0), QQ(1)], [QQ(1), QQ(0), QQ(3, 2)], (1, 2, 3))]
     [(1, 50, 'reduced'), (2, None, 'both zero'), (3, -50, 'increased')]
     """
+    from . import _args
+
+    original = _args.sequence(original, "original", "a sequence of responses (index k - 1 is DOF k)")
+    modified = _args.sequence(modified, "modified", "a sequence of responses (index k - 1 is DOF k)")
+    dps = _args.dps(dps)
     out = []
     n = min(len(original), len(modified))
-    for k in dofs:
+    for k in _args.sequence(dofs, "dofs", "a sequence of DOF numbers"):
+        k = int(k) if isinstance(k, Integral) and not isinstance(k, bool) else k
         if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= n:
             raise UnknownDOFError(f"DOF {k!r} is not in the response (DOF are 1..{n})")
         o, m = _abs(original[k - 1], dps), _abs(modified[k - 1], dps)
@@ -418,6 +562,9 @@ def reduction(original, modified, dofs=FUSELAGE_DOFS, labels=None, *, dps=30):
                                  "both zero" if m == 0 else "from zero"))
             continue
         with mpmath.workdps(dps):
+            if isinstance(m, mpmath.mpf) != isinstance(o, mpmath.mpf):
+                # one modulus exact (a real or an exactly zero value), the other an mpf: compare as mpf
+                m, o = (v if isinstance(v, mpmath.mpf) else _mpf(v) for v in (m, o))
             pct = 100 * (1 - m / o)
         status = "reduced" if pct > 0 else "increased" if pct < 0 else "unchanged"
         out.append(Reduction(k, lab, original[k - 1], modified[k - 1], pct, status))

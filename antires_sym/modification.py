@@ -29,7 +29,7 @@ from .impedance import Receptance, receptance_columns_float
 from .leverrier import EXACT, FLOAT, resolvent
 from .model import PROPERTIES
 from .rational import as_rational
-from .response import ComplexRationalResponse, RationalResponse, _dof_index, as_points, ratio_rows
+from .response import ComplexRationalResponse, RationalResponse, _dof_index, _exact_near_poles, as_points, ratio_rows
 from .roots import nearest, offset, poly_from_coeffs
 from .units import Units
 
@@ -67,8 +67,13 @@ class Modification(Result):
     property: str = "stiffness"
 
     def __post_init__(self):
-        object.__setattr__(self, "elements", tuple(self.elements))
-        if self.property not in PROPERTIES:
+        from . import _args
+
+        els = _args.sequence(self.elements, "Modification elements", "a sequence of element numbers")
+        object.__setattr__(self, "elements", tuple(_args.integer(e, "Modification element") for e in els))
+        if not els:
+            raise InputError("Modification elements: give at least one element number")
+        if not isinstance(self.property, str) or self.property not in PROPERTIES:
             raise InputError(f"unknown property {self.property!r}; choose one of {', '.join(PROPERTIES)}")
 
     def matrix(self, structure, w):
@@ -120,8 +125,9 @@ class Modification(Result):
         computes at once (default all; the others on first access, one run
         each); the receptance engines build any numerator on first access.
         """
-        from . import multimodular
+        from . import _args, multimodular
 
+        _args.structure(structure)
         if receptance is None:
             engine = choose_engine(structure, w, engine)
         elif engine not in ENGINES:
@@ -185,6 +191,10 @@ class Modification(Result):
         largest, default n * eps).
         """
         import numpy as np
+
+        from . import _args
+
+        _args.structure(structure)
         m, D = self.matrix(structure, w)
         Df = np.array(D.to_Matrix(), dtype=float)
         x0, Rm = receptance_columns_float(structure, w, m)
@@ -411,6 +421,9 @@ class FloatResponse(Result):
         A[:-1, :self.g.shape[1]] = self.g[rows]
         A[-1, :len(self.Delta)] = self.Delta
         y, rel = ratio_rows(A, len(rows), np.full(len(rows), len(rows)), x, bound)
+        # next to a root of Delta (a pole, or one that g_k shares: no cancellation in float) the quotient
+        # of these coefficients is evaluated exactly: finite wherever it is, correctly rounded
+        _exact_near_poles(list(A[:-1]), [A[-1]] * len(rows), [0] * len(rows), [A[-1]], x, y, rel)
         return (y, rel) if bound else y
 
 
@@ -427,6 +440,11 @@ class Antiresonance(Result):
     poles : tuple of ClassifiedRoot
     designs : tuple
         For each realizable root, ``(root, designed_values)``.
+    tuned : TunedAppendant or None
+        Method 3 only: the appendant's interior resonates at w (a tuned
+        absorber), so beta cannot retune it and x_k does not depend on beta
+        (:class:`antires_sym.design.TunedAppendant` says whether DOF k is then
+        antiresonant for every beta or for none).
     """
 
     dof: int
@@ -435,6 +453,7 @@ class Antiresonance(Result):
     roots: tuple
     poles: tuple
     designs: tuple
+    tuned: object = None
     units: object = field(default=None, compare=False)
     """The structure's :class:`~antires_sym.units.Units` (designed values carry their unit)."""
     w: object = field(default=None, compare=False)
@@ -527,6 +546,12 @@ def antiresonance(structure, modification, dof, w, *, dps=30, engine="auto"):
     >>> a.best().text
     '-0.760253'
     """
+    from . import _args
+
+    _args.structure(structure)
+    _args.instance(modification, Modification, "modification", "a Modification (elements, property)")
+    dof = _args.dof(structure, dof)
+    dps = _args.dps(dps)
     if structure.damped:
         raise NotSupportedError(
             f"{structure.name} is damped: x_{dof} has complex coefficients and a real alpha cannot in general "

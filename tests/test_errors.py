@@ -241,3 +241,89 @@ def test_paper_plots_checked_before_the_work(tmp_path, capsys, monkeypatch):
     f.write_text("")
     status, _, err = run(capsys, "paper", "--plots", str(f))
     assert status == 2 and "not a directory" in err
+
+
+def test_tuned_absorber_is_antiresonant_for_every_beta(capsys):
+    """A tuned absorber, K/M = w^2 at the response DOF was "Y_II singular"; beta cannot retune it (exact)."""
+    from sympy import QQ
+
+    from antires_sym.appendant import absorber, assemble_coupled
+    from antires_sym.design import Design, design_appendant
+    from antires_sym.impedance import Receptance
+    from antires_sym.models import helicopter
+
+    s = helicopter()
+    a = design_appendant(s, absorber(33, 3600, 1), 33, 60, dps=10)
+    assert a.tuned is not None and a.tuned.every_beta and a.response.identically_zero
+    assert "DOF 33 is antiresonant for every beta > 0" in a.tuned.text()
+    b = design_appendant(s, absorber(33, 3600, 1), 21, 60, dps=10)
+    assert not b.tuned.every_beta and b.realizable == ()
+    r = Design(absorber(33, 3600, 1)).response(s, 60)
+    for beta in (QQ(1), QQ(7, 3)):  # the direct solve of the assembled structure, host and interior DOF
+        x = Receptance(assemble_coupled(s, [absorber(33, 3600, 1).scaled(beta)]), 60).response().to_list()
+        assert [v[0] for v in x] == list(r.at(beta))
+    assert run(capsys, "beta", "--absorber", "33:3600:1", "--dof", "33")[0] == 0
+    status, out, _ = run(capsys, "beta", "--absorber", "33:3600:1", "--dof", "33", "--json")
+    d = json.loads(out)
+    assert status == 0 and d["tuned"]["every_beta"] is True and d["identically_zero"] is True
+    status, out, _ = run(capsys, "beta", "--absorber", "33:3600:1", "--dof", "21")
+    assert status == 1 and "no beta makes DOF 21 antiresonant" in out
+
+
+def test_rigid_body_modes_are_exactly_zero():
+    """w_n of a rigid-body mode was a ball's midpoint (1e-7 .. 2.2e-6); K has 2 exact zero modes."""
+    from antires_sym.models import helicopter
+    from antires_sym.modification import Modification
+    from antires_sym.spillover import float_margins, margins
+
+    s = helicopter()
+    for sp in (margins(s, [Modification((12, 19), "mass")], [10**8], ["1/20"]),
+               float_margins(s, [Modification((12, 19), "mass")], [10**8], ["1/20"])):
+        lowest = sp.modes[:3]
+        assert [float(r.omega) for r in lowest[:2]] == [0.0, 0.0] and float(lowest[2].omega) > 0
+        assert lowest[0].text in ("0", "0.0")
+    sp = margins(s, [Modification((12, 19), "mass")], [10**8], ["1/20"])
+    assert sp.modes[1].text == "0" and sp.modes[0].lam.is_exact() and sp.modes[0].lam.is_zero()
+
+
+def test_at_float_is_finite_next_to_a_pole():
+    """at_float gave +-inf within ~1e-13 of a pole where the exact value is finite; now the
+    quotient is evaluated exactly where float64 cannot tell the denominator from 0 (correctly rounded)."""
+    from fractions import Fraction
+
+    import numpy as np
+    from sympy import Rational
+
+    from antires_sym.models import helicopter
+    from antires_sym.modification import Modification
+    from antires_sym.roots import isolate
+
+    s = helicopter()
+    r = Modification((12, 19)).response(s, 60)
+    fr = Modification((12, 19)).response_float(s, 60)
+    x = r[31]
+    p = min((float(q.value) for q in isolate(x.denominator, 20) if q.is_real), key=lambda v: abs(v + 0.996))
+    pts = [p]
+    for _ in range(12):
+        pts.append(np.nextafter(pts[-1], np.inf))
+    pts = np.array(pts + [p + k * 1e-14 for k in range(-20, 21, 3)])
+    y, rel = x.at_float(pts, bound=True)
+    exact = [x.numerator.eval(Rational(Fraction(t))) / x.denominator.eval(Rational(Fraction(t))) for t in pts]
+    assert np.isfinite(y).all()
+    for v, e, b in zip(y, exact, rel):  # within the documented bound, here correctly rounded
+        assert abs(Fraction(v) - Fraction(int(e.p), int(e.q))) <= b * abs(Fraction(int(e.p), int(e.q)))
+    assert np.isfinite(fr.at_float(pts, dofs=[31])).all()
+    assert np.isinf(x.at_float(np.array([0.0]))).sum() == 0
+
+
+def test_verify_poly_beyond_python_int_digit_limit(capsys):
+    """verify --poly=-1e-20000,1 was an internal error (Python's 4300-digit int-to-str limit)."""
+    status, out, _ = run(capsys, "verify", "--poly=-1e-20000,1", "--root", "0")
+    assert status == 0 and "|root - claimed| <= 1.01e-20000" in out
+    status, out, _ = run(capsys, "verify", "--poly=-1e-20000,1", "--root", "0", "--json")
+    assert status == 0 and json.loads(out)["distance"] == ["1.0e-20000", "1.01e-20000"]
+    from sympy import QQ
+
+    from antires_sym.cli.verify import _bound_text
+
+    assert (_bound_text(QQ(1, 3), True), _bound_text(QQ(1, 3), False)) == ("0.334", "0.333")

@@ -157,6 +157,8 @@ def run(args):
     with work.start(est or work.Estimate("Method 3", 0.0, 0.0)) as progress:
         a = design_appendant(s, b, dof, w, dps=args.dps, receptance=host)
         progress.update(DESIGN_SHARE if dof <= s.N else 1.0)
+        if a.tuned is not None:  # beta cannot retune: x_k does not depend on beta
+            return _tuned(args, s, host, b, dof, w, Omega, a.tuned)
         dr, full = a.response, a.full
         sens, data_sens = {}, {}
         if not dr.identically_zero and measured(host):
@@ -226,13 +228,15 @@ def run(args):
 
 def _run_beta_damped(args, s, host, b, dof, w, Omega):
     """Method 3 on a damped host (complex receptances): the beta of least abs(x_k), decided exactly."""
-    from ..damped import minimize_amplitude
+    from ..damped import identically_zero, minimize_amplitude
     from ..design import Design
 
     design = Design(b)
     resp = design.response(s, w, receptance=host)
+    if identically_zero(resp, dof):
+        return _identically_zero(args, s, w, dof, "beta")
     try:
-        d = minimize_amplitude(resp, dof, p0=0, dps=args.dps)
+        d = minimize_amplitude(resp, dof, p0=0, dps=args.dps, w=w)
     except NoSolutionError as exc:
         d, why = None, str(exc)
     dig = min(args.dps, 12)
@@ -250,7 +254,8 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
                "damped": None if d is None else {
                    "value": root_value(d.root, args.dps), "radius": jnum(d.root.radius, 3),
                    "amplitude": jnum(d.amplitude, dig), "original_amplitude": jnum(d.original, dig),
-                   "reduction_percent": jnum(d.reduction, dig), "exact_zero": d.exact_zero,
+                   "reduction_percent": jnum(d.reduction, dig), "original_zero": d.original_zero,
+                   "note": d.note(), "exact_zero": d.exact_zero,
                    "global_minimum": d.global_minimum, "boundary": {k: jnum(v, dig) for k, v in d.boundary},
                    "designed": [{"name": n, "base": jnum(base, args.dps), "value": jnum(v, args.dps),
                                  "unit": designed_unit(s, n)} for n, base, v in values],
@@ -271,9 +276,41 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
             print(f"    beta = {d.root.text}  {kind}")
             print("        " + ", ".join(f"{n} = {with_unit(s, n, number_text(v, dig))}" for n, _, v in values))
             print(f"    abs(x_{args.dof}) = {num(d.amplitude)} (without the appendant {num(d.original)}): "
-                  f"reduction {mpmath.nstr(d.reduction, 6)} %")
+                  + ("reduction undefined" if d.reduction is None else f"reduction {mpmath.nstr(d.reduction, 6)} %"))
+            if d.original_zero:
+                print(f"    {d.note()}")
             if not d.global_minimum:
                 print("    (an end of the range has a smaller limit: this is the best local minimum)")
     if d is None:
         raise NoSolutionError(why)
+    return 0
+
+
+def _identically_zero(args, s, w, dof, param):
+    """A damped x_dof that is zero for every beta: every value is an exact antiresonance (exit 0, as undamped)."""
+    text = f"x_{dof} is identically zero: DOF {dof} is antiresonant for every {param} (damped or not)"
+    if args.json:
+        emit({"parameter": param, "dof": dof, "model": s.name, "omega": num(w), "dps": args.dps,
+              "identically_zero": True, "note": text}, s)
+    else:
+        print(text)
+    return 0
+
+
+def _tuned(args, s, host, b, dof, w, Omega, t):
+    """A tuned appendant (interior resonant at w): antiresonant for every beta (exit 0) or for none (exit 1)."""
+    text = t.text()
+    if args.json:
+        emit({"parameter": "beta", "dof": dof_json(s, host, dof)["dof"], "model": s.name,
+              "appendant": appendant_json(s, b, args), "omega": num(w),
+              "rotor_speed": json_rotor_speed(Omega), "dps": args.dps,
+              "identically_zero": t.every_beta, "roots": [],
+              "tuned": {"boundary": t.boundary, "every_beta": t.every_beta, "value": num(t.value),
+                        "note": text}}, s)
+    else:
+        print(f"Method 3 on {s.name}, w = {w} rad/s")
+        print(f"  {text}")
+    if not t.every_beta:
+        raise NoSolutionError(f"no beta makes DOF {args.dof} antiresonant: {b.name} is tuned to w = {w} rad/s and "
+                              f"fixes x_{args.dof} = {float(t.value):.6g} whatever beta is")
     return 0
