@@ -22,7 +22,8 @@ from .appendant import (
     point_mass,
     spring,
 )
-from .design import Design, Reduction, beta, design_appendant, reduction
+from .design import Design, Reduction, design_appendant, reduction
+from .design import beta as BETA
 from .errors import (
     AntiresError,
     InputError,
@@ -39,18 +40,20 @@ from .impedance import Receptance, impedance, receptance_matrix
 from .leverrier import faddeev_leverrier, resolvent
 from .model import Element, Structure
 from .models import helicopter
-from .modification import Antiresonance, FloatResponse, Modification, alpha, antiresonance
+from .modification import Antiresonance, FloatResponse, Modification, antiresonance
+from .modification import alpha as ALPHA
 from .rational import as_rational
 from .response import ClassifiedRoot, DofResponse, RationalResponse
 from .roots import Root, compare, isolate, near, refine
 from .sensitivity import Derivative, RootSensitivity, sensitivity
 from .units import Units
 
-ALPHA = alpha
-"""The SymPy Symbol of Method 1's parameter (also ``alpha``: a Symbol, as in ``sympy.abc``; the Method 1
-design is the function :func:`antiresonance`, the CLI's ``antires alpha``)."""
-BETA = beta
-"""The SymPy Symbol of Method 3's parameter (also ``beta``; the Method 3 design is :func:`design_appendant`)."""
+# The paper's parameters are SymPy Symbols under capital names; the lower-case public names are the design
+# functions, as the commands ``antires alpha`` and ``antires beta`` are (a public callable never is a Symbol).
+alpha = antiresonance
+"""Method 1's design, :func:`antiresonance` (the Python side of ``antires alpha``); the Symbol is :data:`ALPHA`."""
+beta = design_appendant
+"""Method 3's design, :func:`design_appendant` (the Python side of ``antires beta``); the Symbol is :data:`BETA`."""
 
 __version__ = "0.1.0"
 

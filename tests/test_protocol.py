@@ -159,7 +159,18 @@ def test_coefficient_orders(results):
 
 
 def test_spring_and_symbols_exported():
-    assert callable(ar.spring) and str(ar.ALPHA) == "alpha" and ar.BETA == ar.beta
+    """The public callables do not collide with symbols: alpha/beta are the designs, ALPHA/BETA the Symbols."""
+    from sympy import Symbol
+
+    from antires_sym.design import beta as beta_symbol
+    from antires_sym.modification import alpha as alpha_symbol
+
+    assert callable(ar.spring) and callable(ar.alpha) and callable(ar.beta)
+    assert ar.alpha is ar.antiresonance and ar.beta is ar.design_appendant
+    assert isinstance(ar.ALPHA, Symbol) and ar.ALPHA == alpha_symbol and ar.BETA == beta_symbol
+    s = ar.helicopter()
+    a = ar.alpha(s, ar.Modification((12, 19), "stiffness"), 31, 60, dps=15)
+    assert [r.cls for r in a.roots if r.cls == "antiresonance"]
 
 
 def test_reachable_frames(chain_results):
