@@ -23,7 +23,7 @@ from .appendant import (
     spring,
 )
 from .design import Design, Reduction, design_appendant, reduction
-from .design import beta as BETA
+from .design import beta as BETA  # noqa: N812 - the Symbol under its capital name (see below)
 from .errors import (
     AntiresError,
     InputError,
@@ -41,7 +41,7 @@ from .leverrier import faddeev_leverrier, resolvent
 from .model import Element, Structure
 from .models import helicopter
 from .modification import Antiresonance, FloatResponse, Modification, antiresonance
-from .modification import alpha as ALPHA
+from .modification import alpha as ALPHA  # noqa: N812 - the Symbol (see below)
 from .rational import as_rational
 from .response import ClassifiedRoot, DofResponse, RationalResponse
 from .roots import Root, compare, isolate, near, refine
