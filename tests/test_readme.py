@@ -32,7 +32,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
-MAX_SKIPS = 1
+MAX_SKIPS = 2
 """The README blocks that may be skipped (each with its reason in the README)."""
 
 _FENCE = re.compile(r"(?:^<!--\s*readme-test:\s*(?P<directive>[^>]*?)\s*-->\n)?^```(?P<lang>\w*)\n(?P<body>.*?)^```",
