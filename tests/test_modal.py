@@ -428,7 +428,7 @@ def test_cli_beta_on_modes_equals_the_python_design(modes_file):
     m = load_modes(modes_file)
     host = m.host(25, {"3:3": 1})
     a = design_appendant(host.structure, spring(1, 100), 2, 25, dps=20, receptance=host)
-    assert [x["value"] for x in out["roots"]] == [cr.text for cr in a.roots]
+    assert [x["value"]["text"] for x in out["roots"]] == [cr.text for cr in a.roots]
     assert out["frf"]["modes"]["modes"] == 4 and "exact for the modal model" in out["frf"]["exactness"]
     assert "data_sensitivity" in out["roots"][0] and out["roots"][0]["data_sensitivity"]["eigenvalues"] == 4
     t = _cli("beta", "--modes", str(modes_file), "--load", "3:3", "--spring", "1:3:100", "--dof", "2", "--omega", "25")
@@ -436,8 +436,9 @@ def test_cli_beta_on_modes_equals_the_python_design(modes_file):
 
 
 def test_cli_refusals_name_what_to_do(modes_file):
-    r = _cli("solve", "--modes", str(modes_file), "--load", "3:3", "--group", "1:stiffness", "--target", "2:3")
-    assert r.returncode == 2 and "no element table" in r.stderr and "--point-mass" in r.stderr
+    r = _cli("solve", "--modes", str(modes_file), "--load", "3:3", "--elements", "1", "--property", "stiffness",
+             "--dof", "2:3")
+    assert r.returncode == 2 and "no element table" in r.stderr and "point mass" in r.stderr
     r = _cli("verify", "--modes", str(modes_file), "--load", "3:3", "--elements", "1", "--dof", "2", "--root", "1")
     assert r.returncode == 2 and "no element table" in r.stderr
     r = _cli("beta", "--modes", str(modes_file), "--spring", "1:3:100", "--dof", "2")
@@ -480,14 +481,14 @@ def test_large_modal_host_holds_only_the_dofs_the_design_touches(tmp_path):
     np.savez(p, eigenvalues=(np.arange(1, 11) * 10.0) ** 2, shapes=rng.standard_normal((400, 10)),
              labels=[f"{k}:3" for k in range(1, 401)])
     r = _cli("beta", "--modes", str(p), "--load", "300:3", "--spring", "7:3:1e3", "--dof", "250", "--omega", "25",
-             "--json")
+             "--json")  # the default --dps 15
     assert r.returncode in (0, 1), r.stderr
     out = json.loads(r.stdout)
-    assert out["frf"]["dofs"] == ["7:3", "250:3", "300:3"] and out["dof_label"] == "250:3"
+    assert out["frf"]["dofs"] == ["7:3", "250:3", "300:3"] and out["label"] == "250:3"
     m = load_modes(p)
     host = m.host(25, {"300:3": 1}, rows=["7:3", "250:3", "300:3"], columns=["7:3"])
-    a = design_appendant(host.structure, spring(1, 1000), 2, 25, dps=30, receptance=host)
-    assert [x["value"] for x in out["roots"]] == [cr.text for cr in a.roots]
+    a = design_appendant(host.structure, spring(1, 1000), 2, 25, dps=15, receptance=host)
+    assert [x["value"]["text"] for x in out["roots"]] == [cr.text for cr in a.roots]
 
 
 # -- frequency as the unknown (zeros) -----------------------------------------------------------

@@ -22,7 +22,7 @@ from antires_sym.errors import InputError
 from antires_sym.progress import Bar
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SEARCH = ["search", "--dof", "31", "--elements-from", "11-15", "--pairs-symmetric", "--property", "stiffness",
+SEARCH = ["search", "--dof", "31", "--elements", "11-15", "--pairs-symmetric", "--property", "stiffness",
           "--workers", "0", "--batch-size", "1", "--margins", "none", "--dps", "10", "--top", "3"]
 LINE = re.compile(r"^antires search: (\d+)/5 batches, (\d+) %, \d+ s elapsed, about \d+ s left$")
 
@@ -206,7 +206,7 @@ def test_quiet_is_an_option_of_every_command(capsys):
     sub = next(a for a in parser._actions if a.dest == "command")
     for name, p in sub.choices.items():
         assert "--quiet" in p._option_string_actions, name
-    assert main(["zeros", "--dof", "31", "--range", "0", "30", "--dps", "8", "--quiet"]) == 0
+    assert main(["zeros", "--dof", "31", "--range", "0:30", "--dps", "8", "--quiet"]) == 0
     assert capsys.readouterr().err == ""
 
 
