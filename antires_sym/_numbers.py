@@ -35,7 +35,7 @@ from fractions import Fraction
 
 import mpmath as _mpmath
 
-__all__ = ["number", "complex_number", "value", "decimal_text", "to_fraction", "Real"]
+__all__ = ["number", "complex_number", "value", "decimal_text", "exact_text", "to_fraction", "Real"]
 
 
 def to_fraction(value):
@@ -86,6 +86,21 @@ def _strip(text):
     return text.rstrip("0").rstrip(".") if "." in text else text
 
 
+def _int_text(n):
+    # Python refuses str() of an int beyond 4300 digits (sys.int_info.default_max_str_digits); Decimal does not
+    return str(n) if n.bit_length() < 14000 else format(decimal.Decimal(n), "f")
+
+
+def exact_text(value):
+    """The exact rational ``"p/q"`` (``"p"`` when q = 1) of a real value, at any size.
+
+    >>> exact_text(Fraction(-3, 5)), exact_text(7), len(exact_text(Fraction(1, 10 ** 20000)))
+    ('-3/5', '7', 20003)
+    """
+    q = to_fraction(value)
+    return _int_text(q.numerator) if q.denominator == 1 else f"{_int_text(q.numerator)}/{_int_text(q.denominator)}"
+
+
 def number(value, *, dps=15, exact=None):
     """A real value for JSON: ``{"value": float or None, "text": str[, "exact": "p/q"]}``.
 
@@ -110,7 +125,7 @@ def number(value, *, dps=15, exact=None):
             f = None
         out = {"value": f, "text": decimal_text(q, dps)}
         if exact:
-            out["exact"] = str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
+            out["exact"] = exact_text(q)
     return out
 
 

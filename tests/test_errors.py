@@ -111,8 +111,8 @@ def test_sigint_in_a_real_process_exits_130():
     p = subprocess.Popen([sys.executable, "-m", "antires_sym", "sweep", "--elements", "12", "19", "--dof", "31",
                           "--omega-range", "50:70", "--points", "100000", "--progress"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    first = p.stderr.readline()  # the progress bar's first line: the sweep is running
-    assert first.startswith("sweep ["), first
+    first = p.stderr.readline()  # the progress's first line: the sweep is running
+    assert first.startswith("antires sweep: "), first
     time.sleep(0.5)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
@@ -321,7 +321,7 @@ def test_verify_poly_beyond_python_int_digit_limit(capsys):
     status, out, _ = run(capsys, "verify", "--poly=-1e-20000,1", "--root", "0")
     assert status == 0 and "|root - claimed| <= 1.01e-20000" in out
     status, out, _ = run(capsys, "verify", "--poly=-1e-20000,1", "--root", "0", "--json")
-    assert status == 0 and json.loads(out)["distance"] == ["1.0e-20000", "1.01e-20000"]
+    assert status == 0 and [d["text"] for d in json.loads(out)["distance"]] == ["1.0e-20000", "1.01e-20000"]
     from sympy import QQ
 
     from antires_sym.cli.verify import _bound_text

@@ -124,7 +124,7 @@ def test_resume_refuses_a_batch_it_cannot_replace(cantilever, tmp_path):
         _run(cantilever, out, resume=True)
     os.rmdir(path)
     os.mkfifo(path)
-    args = ["search", "--model", EXAMPLE, "--dof", "7", "--workers", "0", "--margins", "none", "--batch-size", "3",
+    args = ["search", "--model", EXAMPLE, "--dof", "7", "--workers", "0", "--margins", "none", "--property", "both", "--batch-size", "3",
             "--dps", "8", "--max-size", "1", "--resume", out]
     proc = subprocess.run([sys.executable, "-m", "antires_sym", *args], capture_output=True, text=True,
                           timeout=120, env=ENV)  # a FIFO would block a reader: refused before it is opened
@@ -284,7 +284,7 @@ def slow(fig, tmp, path, dpi):  # each figure written, then a pause: the signal 
     time.sleep(0.2)
 out._write_figure = slow
 plots.paper_figures = lambda **kw: {{name: plt.figure() for name in plots.PAPER_FIGURES}}
-paper.reproduce = lambda dps: []
+paper.reproduce = lambda dps, progress=None: paper.PaperReport([])
 from antires_sym.cli import main
 sys.exit(main(["paper", "--plots", {out!r}]))
 """
@@ -308,7 +308,7 @@ def test_sigterm_during_paper_plots_leaves_nothing(tmp_path):
 def test_sigterm_during_a_search_then_resume_is_identical(cantilever, fresh, tmp_path):
     out = str(tmp_path / "run")
     args = [sys.executable, "-m", "antires_sym", "search", "--model", EXAMPLE, "--dof", "7", "--workers", "0",
-            "--margins", "none", "--batch-size", "1", "--dps", "8", "--out", out]
+            "--margins", "none", "--property", "both", "--batch-size", "1", "--dps", "8", "--out", out]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
     folder = os.path.join(out, "batches")
     deadline = time.monotonic() + 120
@@ -466,7 +466,7 @@ def test_a_signal_waits_for_the_end_of_a_critical_section(tmp_path):
 
 def test_cli_resume_names_the_damaged_batch_on_stderr(tmp_path, capsys):
     out = str(tmp_path / "run")
-    args = ["search", "--model", EXAMPLE, "--dof", "7", "--workers", "0", "--margins", "none", "--batch-size", "3",
+    args = ["search", "--model", EXAMPLE, "--dof", "7", "--workers", "0", "--margins", "none", "--property", "both", "--batch-size", "3",
             "--dps", "8", "--max-size", "1", "--json"]
     assert main(args + ["--out", out]) == 0
     fresh = capsys.readouterr().out

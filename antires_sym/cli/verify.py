@@ -147,7 +147,9 @@ def _bound_text(q, up):
 def _bound_json(q, up):
     """A rigorous bound on a distance in JSON: 3 digits rounded outward (the text), and its exact value."""
     text = _bound_text(q, up)
-    return {"value": float(text), "text": text, "exact": str(q)}
+    from .._numbers import exact_text
+
+    return {"value": float(text), "text": text, "exact": exact_text(q)}
 
 
 def run(args):
