@@ -28,9 +28,17 @@ stated condition number, printed in the report:
   an absolute error in p is an error relative to the base property).
 
 The default C (100 n, n the size of the float problem) is a generous
-multiple of the backward error of LU, QZ and Faddeev-LeVerrier; the
-package's own tests run with it (observed worst ratios are printed by
-:func:`cross_check`).  Violations are raised as ``AssertionError`` by
+multiple of the backward error of LU and QZ, which are backward stable: for
+the bordered pencil and the direct solves the tolerance is a bound (to first
+order).  Faddeev-LeVerrier in floating point is *not* backward stable: its
+coefficients are sums of traces of A^k whose terms can be far larger than the
+result, so their error is not bounded by C eps cond and can exceed it by
+orders of magnitude (a random Method 3 case of issue 19 was 5.4e3 times over;
+``tests/test_cross_check.py`` keeps such cases as explicit examples).  For
+that route the same formula is a yardstick, not a bound: :class:`CrossCheck`
+reports its disagreement (:attr:`CrossCheck.ok`, the printout) and
+``assert_ok(stable_only=True)`` asserts only the backward-stable routes
+(:data:`BACKWARD_STABLE`).  Violations are raised as ``AssertionError`` by
 :meth:`Report.assert_ok` -- a test failure, not a package error, so pytest
 shows the report.
 
@@ -50,9 +58,15 @@ from .rational import as_rational
 from .roots import isolate, to_flint
 
 __all__ = ["Row", "Report", "CrossCheck", "check_coefficients", "check_response", "check_roots", "check_frequencies",
-           "cross_check", "root_tolerance", "float_roots_leverrier", "polynomial_roots", "data_condition"]
+           "cross_check", "root_tolerance", "float_roots_leverrier", "polynomial_roots", "data_condition",
+           "BACKWARD_STABLE"]
 
 EPS = np.finfo(float).eps
+
+#: The routes of :func:`cross_check` whose tolerance is a bound: backward-stable computations (QZ on the
+#: bordered pencil; LU solves of Z + p D, and brentq on their signs).  The float Leverrier route is not
+#: backward stable (module docstring): its disagreement is reported, never hidden, but it is no bug.
+BACKWARD_STABLE = ("pencil", "brute-force roots", "brute-force response")
 
 
 @dataclass(frozen=True)
@@ -474,7 +488,10 @@ class CrossCheck:
     ``reports`` maps a route ("leverrier", "pencil", "brute-force roots",
     "brute-force response") to its :class:`Report`; ``worst`` is the largest
     error / tolerance ratio over all of them, ``worst_error`` the largest
-    absolute root error (parameter units) seen by any route.
+    absolute root error (parameter units) seen by any route.  ``ok``: every
+    route within its tolerance; ``stable_ok``: every backward-stable route
+    (:data:`BACKWARD_STABLE`) within its tolerance, which is a bound for them
+    (the float Leverrier route's is not).
     """
 
     reports: dict
@@ -482,6 +499,10 @@ class CrossCheck:
     @property
     def ok(self):
         return all(r.ok for r in self.reports.values())
+
+    @property
+    def stable_ok(self):
+        return all(r.ok for k, r in self.reports.items() if k in BACKWARD_STABLE)
 
     @property
     def worst(self):
@@ -493,11 +514,20 @@ class CrossCheck:
                           if np.isfinite(row.error) and "response" not in r.title), default=0.0))
 
     def __str__(self):
-        return "\n".join([f"cross-check: {'OK' if self.ok else 'FAILED'}, worst error/tolerance = {self.worst:.3g}"]
-                         + [f"[{k}] {v}" for k, v in self.reports.items()])
+        head = f"cross-check: {'OK' if self.ok else 'FAILED'}, worst error/tolerance = {self.worst:.3g}"
+        if not self.ok and self.stable_ok:
+            head += " (only routes that are not backward stable disagree: " + ", ".join(
+                k for k, r in self.reports.items() if not r.ok) + ")"
+        return "\n".join([head] + [f"[{k}]{'' if k in BACKWARD_STABLE else ' (not backward stable)'} {v}"
+                                   for k, v in self.reports.items()])
 
-    def assert_ok(self):
-        if not self.ok:
+    def assert_ok(self, stable_only=False):
+        """Raise AssertionError with the printout when a route disagrees beyond its tolerance.
+
+        ``stable_only=True``: only the backward-stable routes (:data:`BACKWARD_STABLE`) count; the
+        others' disagreement stays in the printout and in :attr:`ok`.
+        """
+        if not (self.stable_ok if stable_only else self.ok):
             raise AssertionError(str(self))
         return self
 

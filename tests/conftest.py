@@ -1,6 +1,7 @@
 """Shared fixtures: the helicopter model, built once per session, and its receptance at w = 60."""
 
 import pytest
+import strategies  # noqa: F401  (loads the hypothesis profile before any test module builds its settings)
 
 from antires_sym.impedance import Receptance
 from antires_sym.models import helicopter

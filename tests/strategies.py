@@ -10,15 +10,34 @@ of the elements and scales their stiffness or mass; its rank is the rank of
 the sum of their matrices.  A Method 3 appendant has its own random SPD M_A,
 K_A and a random boundary map onto distinct host DOF.
 
-Profiles (``ANTIRES_HYPOTHESIS_PROFILE``): ``ci`` (the default; derandomized,
-so CI runs are reproducible, and sized to run in well under a minute on two
-cores) and ``thorough`` (more examples, random).
+Profiles (``ANTIRES_HYPOTHESIS_PROFILE``): ``ci`` (the default) and
+``thorough``.  The chosen one is loaded as the default of every hypothesis test
+(``tests/conftest.py`` imports this module first), so tests with their own
+``@settings`` inherit it too.
+
+* ``ci``: derandomized (the examples are a function of the test's source, the
+  same on every machine and in every run), bounded (``examples(n)`` caps each
+  test), a deadline per example, and no shrink phase: a failure is reported as
+  the example that failed, with the blob to reproduce it, so a slow shrink (more
+  than 5 minutes was seen) never decides a CI run.
+* ``thorough``: about 8 times the examples, random, with shrinking (for a
+  developer hunting a case; not for CI).
+
+Hypothesis (since 6.131 or so) also draws constants it finds in the source of
+the *local* modules imported so far.  That set depends on which tests ran
+earlier in the same process (the test order, the pytest-xdist worker) and on
+whether ``antires_sym`` is imported from the checkout or from site-packages, so
+a derandomized test got different examples from run to run.
+:func:`_no_local_constants` switches that pool off (hypothesis' own global
+constants stay), so the ``ci`` examples depend on the test alone
+(``tests/test_hypothesis_profile.py``).
 """
 
 import os
+from datetime import timedelta
 from fractions import Fraction
 
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, Phase, settings
 from hypothesis import strategies as st
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
@@ -26,13 +45,39 @@ from sympy.polys.matrices import DomainMatrix
 from antires_sym.appendant import Appendant
 from antires_sym.model import Element, Structure
 
+
+def _no_local_constants():
+    """Stop hypothesis from drawing constants mined from the local modules in ``sys.modules``.
+
+    Returns True when the pool was switched off, False on a hypothesis without
+    it (older releases) or with a different internal layout (then its own
+    behaviour stands; the pinned version in ``constraints/ci.txt`` has it).
+    """
+    try:
+        from hypothesis.internal.conjecture import providers
+    except ImportError:
+        return False
+    if not (hasattr(providers, "_get_local_constants") and hasattr(providers, "Constants")):
+        return False
+    empty = providers.Constants()
+    providers._get_local_constants = lambda: empty
+    return True
+
+
+LOCAL_CONSTANTS_OFF = _no_local_constants()
+
+_HEALTH = [HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large]
+# The slowest ci example measured on 2 busy cores took about 1.3 s (tests/README.md): the deadline is
+# a guard against a runaway example, 15 times that, not a timing test.
+DEADLINE = timedelta(seconds=20)
 settings.register_profile(
-    "ci", max_examples=120, deadline=None, derandomize=True, print_blob=True,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large])
+    "ci", max_examples=120, deadline=DEADLINE, derandomize=True, print_blob=True, suppress_health_check=_HEALTH,
+    phases=(Phase.explicit, Phase.reuse, Phase.generate, Phase.target))
 settings.register_profile(
-    "thorough", max_examples=1000, deadline=None, print_blob=True,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large])
-PROFILE = settings.get_profile(os.environ.get("ANTIRES_HYPOTHESIS_PROFILE", "ci"))
+    "thorough", max_examples=1000, deadline=None, print_blob=True, suppress_health_check=_HEALTH)
+PROFILE_NAME = os.environ.get("ANTIRES_HYPOTHESIS_PROFILE", "ci")
+settings.load_profile(PROFILE_NAME)
+PROFILE = settings.get_profile(PROFILE_NAME)
 
 
 def examples(n_ci):

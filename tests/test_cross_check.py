@@ -2,9 +2,15 @@
 
 * the exact engine equals SymPy's direct solve over QQ(alpha) / QQ(beta):
   equality of rational functions, compared with ==;
-* the certified roots agree with the float Leverrier route, the bordered
-  pencil and brute-force direct solves within condition-scaled tolerances
-  (:func:`antires_sym.testing.cross_check`);
+* the certified roots agree with the backward-stable float routes -- the
+  bordered pencil (QZ) and brute-force direct solves (LU, brentq) -- within
+  condition-scaled tolerances that bound their error
+  (:func:`antires_sym.testing.cross_check`, ``assert_ok(stable_only=True)``);
+  the float Leverrier route is not backward stable, so its disagreement is
+  reported by the kit (and recorded in the stats), not asserted: issue 19's
+  derandomized run found a Method 3 case where its root was 5.4e3 times the
+  tolerance off while the pencil agreed; the case found again here is kept
+  as an explicit ``@example`` and as a test that the kit reports it;
 * enclosures contain the roots recomputed at twice the precision;
 * the classes are consistent with exact evaluation.
 
@@ -18,15 +24,17 @@ import json
 import os
 
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, example, given
 from hypothesis import strategies as st
 from strategies import appendants, examples, frequencies, modifications, structures
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
+from antires_sym.appendant import Appendant
 from antires_sym.design import Design, beta
 from antires_sym.errors import InputError, ResonanceError
 from antires_sym.impedance import impedance
+from antires_sym.model import Element, Structure
 from antires_sym.modification import alpha
 from antires_sym.roots import compare, isolate, to_flint
 from antires_sym.testing import check_coefficients, cross_check
@@ -151,8 +159,38 @@ def _cross(s, mod, w, test):
             "route": route, "row": str(rep.worst) if rep else None, "structure": repr(s), "w": str(w),
             "modification": repr(mod)}
     _record(test, ratio, c.worst_error)
-    c.assert_ok()
+    if not c.reports["leverrier"].ok:
+        _record(test + ": leverrier beyond the yardstick")
+    c.assert_ok(stable_only=True)  # pencil and brute force: backward stable, their tolerance is a bound
     return c
+
+
+def _q(text):
+    p, _, q = str(text).partition("/")
+    return QQ(int(p), int(q or 1))
+
+
+def _m(rows):
+    return DomainMatrix([[_q(v) for v in row] for row in rows], (len(rows), len(rows[0])), QQ)
+
+
+def _leverrier_unstable_case():
+    """A Method 3 case (found by hypothesis, seed 1 of the thorough profile) where float Leverrier is
+    7.7 times the kit's yardstick off at a cancelled root of g_4 (33.5922619 vs 33.592261904761904,
+    error 2.6e-9), while the pencil agrees to 7e-15 (issue 19's case, 5.4e3 times off, came from a
+    module set that no longer exists: hypothesis then mixed constants mined from the imported modules
+    into its draws, see tests/strategies.py)."""
+    z1, z3 = DomainMatrix.zeros((1, 1), QQ), DomainMatrix.zeros((3, 3), QQ)
+    s = Structure(M=_m([["7/8", 0, 0, 0], [0, "11/8", 0, 0], [0, 0, "1/4", 0], [0, 0, 0, "5/8"]]),
+                  K=_m([["55/4", 0, 0, 0], [0, "7/2", 0, 0], [0, 0, "27/8", 0], [0, 0, 0, "7/2"]]),
+                  f=_m([[0], [0], [0], [1]]),
+                  elements=(Element(1, (1,), _m([["27/2"]]), z1, (("k", QQ(1)),), "random"),
+                            Element(2, (1, 2, 3), _m([[0, 0, 0], [0, "13/4", 0], [0, 0, 0]]), z3,
+                                    (("k", QQ(1)),), "random")),
+                  name="random 4-DOF structure")
+    a = Appendant(_m([["1/4", 0, 0], [0, "3/4", 0], [0, 0, "213/7"]]), _m([["1/4", 0, 0], [0, "5/4", 1], [0, 1, 5]]),
+                  ((1, 1), (2, 3), (3, 2)), name="random appendant", properties=(("k", QQ(1)), ("m", QQ(1))))
+    return s, Design(a), QQ(17, 11)
 
 
 @given(method1_cases())
@@ -161,17 +199,31 @@ def test_method1_float_routes_agree_with_exact(case):
     s, mod, w = case
     _response(mod, s, w)
     _cross(s, mod, w, "method1 cross-check (leverrier, pencil, brute force)")
+    # the float Leverrier coefficients: not backward stable, so C eps cond(Z) is a yardstick, not a bound:
+    # recorded in the stats, not asserted
     rep = check_coefficients(s, mod, w, mod.response_float(s, w, reduce_rank=True))
     _record("method1 float coefficients", rep.worst.ratio if rep.worst else 0.0, rep.worst_error)
-    rep.assert_ok()
 
 
 @given(method3_cases())
+@example(case=_leverrier_unstable_case())
 @examples(80)
 def test_method3_float_routes_agree_with_exact(case):
     s, d, w = case
     _response(d, s, w)
     _cross(s, d, w, "method3 cross-check (leverrier, pencil, brute force)")
+
+
+def test_the_kit_reports_the_disagreement_of_float_leverrier():
+    s, d, w = _leverrier_unstable_case()
+    c = cross_check(s, d, w)
+    lev, pen = c.reports["leverrier"], c.reports["pencil"]
+    assert not lev.ok and not c.ok and c.stable_ok  # reported, not hidden; the stable routes agree
+    assert lev.worst.where == "DOF 4: 33.592261904761904 (cancelled)" and lev.worst.ratio > 5
+    assert max(r.error for r in pen.rows) < 1e-13 and len(pen.rows) == len(lev.rows) == 3
+    assert c.assert_ok(stable_only=True) is c
+    with pytest.raises(AssertionError, match=r"only routes that are not backward stable disagree: leverrier"):
+        c.assert_ok()
 
 
 @given(method1_cases(), st.integers(3, 40))
