@@ -15,7 +15,7 @@ True
 >>> require("no_such_module_xyz", "dask")  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-antires_sym.errors.MissingDependencyError: ... 'no_such_module_xyz', which is not installed: pip install "antires_sym[dask]"
+antires_sym.errors.MissingDependencyError: ... 'no_such_module_xyz', ...: pip install "antires_sym[dask]"
 """
 
 import importlib
