@@ -33,7 +33,7 @@ the bordered pencil and the direct solves the tolerance is a bound (to first
 order).  Faddeev-LeVerrier in floating point is *not* backward stable: its
 coefficients are sums of traces of A^k whose terms can be far larger than the
 result, so their error is not bounded by C eps cond and can exceed it by
-orders of magnitude (a random Method 3 case of issue 19 was 5.4e3 times over;
+orders of magnitude (a random Method 3 case was seen 5.4e3 times over;
 ``tests/test_cross_check.py`` keeps such cases as explicit examples).  For
 that route the same formula is a yardstick, not a bound: :class:`CrossCheck`
 reports its disagreement (:attr:`CrossCheck.ok`, the printout) and

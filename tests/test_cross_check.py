@@ -7,9 +7,9 @@
   condition-scaled tolerances that bound their error
   (:func:`antires_sym.testing.cross_check`, ``assert_ok(stable_only=True)``);
   the float Leverrier route is not backward stable, so its disagreement is
-  reported by the kit (and recorded in the stats), not asserted: issue 19's
-  derandomized run found a Method 3 case where its root was 5.4e3 times the
-  tolerance off while the pencil agreed; the case found again here is kept
+  reported by the kit (and recorded in the stats), not asserted: a
+  derandomized run of the full suite found a Method 3 case where its root was 5.4e3 times the
+  tolerance off while the pencil agreed; a case of the same kind found here is kept
   as an explicit ``@example`` and as a test that the kit reports it;
 * enclosures contain the roots recomputed at twice the precision;
 * the classes are consistent with exact evaluation.
@@ -177,7 +177,7 @@ def _m(rows):
 def _leverrier_unstable_case():
     """A Method 3 case (found by hypothesis, seed 1 of the thorough profile) where float Leverrier is
     7.7 times the kit's yardstick off at a cancelled root of g_4 (33.5922619 vs 33.592261904761904,
-    error 2.6e-9), while the pencil agrees to 7e-15 (issue 19's case, 5.4e3 times off, came from a
+    error 2.6e-9), while the pencil agrees to 7e-15 (the first such case seen, 5.4e3 times off, came from a
     module set that no longer exists: hypothesis then mixed constants mined from the imported modules
     into its draws, see tests/strategies.py)."""
     z1, z3 = DomainMatrix.zeros((1, 1), QQ), DomainMatrix.zeros((3, 3), QQ)

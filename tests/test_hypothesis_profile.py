@@ -3,7 +3,7 @@
 Hypothesis mines integer, float and string constants from the source of the
 local modules already imported and draws them now and then; without
 ``strategies._no_local_constants`` a derandomized test's examples changed with
-the set of modules other tests had imported first (issue 19: a failure found
+the set of modules other tests had imported first (a failure found
 by the full suite under one worker order, not by the same test alone).
 """
 
