@@ -124,7 +124,8 @@ def test_resume_refuses_a_batch_it_cannot_replace(cantilever, tmp_path):
         _run(cantilever, out, resume=True)
     os.rmdir(path)
     os.mkfifo(path)
-    args = ["search", "--model", EXAMPLE, "--dof", "7", "--workers", "0", "--margins", "none", "--property", "both", "--batch-size", "3",
+    args = ["search", "--model", EXAMPLE, "--dof", "7", "--workers", "0", "--margins", "none", "--property", "both",
+            "--batch-size", "3",
             "--dps", "8", "--max-size", "1", "--resume", out]
     proc = subprocess.run([sys.executable, "-m", "antires_sym", *args], capture_output=True, text=True,
                           timeout=120, env=ENV)  # a FIFO would block a reader: refused before it is opened
@@ -466,7 +467,8 @@ def test_a_signal_waits_for_the_end_of_a_critical_section(tmp_path):
 
 def test_cli_resume_names_the_damaged_batch_on_stderr(tmp_path, capsys):
     out = str(tmp_path / "run")
-    args = ["search", "--model", EXAMPLE, "--dof", "7", "--workers", "0", "--margins", "none", "--property", "both", "--batch-size", "3",
+    args = ["search", "--model", EXAMPLE, "--dof", "7", "--workers", "0", "--margins", "none", "--property", "both",
+            "--batch-size", "3",
             "--dps", "8", "--max-size", "1", "--json"]
     assert main(args + ["--out", out]) == 0
     fresh = capsys.readouterr().out
