@@ -222,6 +222,32 @@ def atomic_write(path, mode="w", *, encoding="utf-8"):
         raise
 
 
+@contextlib.contextmanager
+def atomic_path(path, *, keep=False):
+    """A temporary file name beside ``path`` for a writer that takes a path (pyuff, pyNastran), renamed
+    to ``path`` when the block ends normally; on an exception (an interrupt, SIGTERM) it is removed and
+    ``path`` is left as it was.  ``keep``: the temporary starts as a copy of an existing ``path`` (a
+    writer that appends).  A non-regular ``path`` is never replaced (:func:`_replace`).
+    """
+    import shutil
+
+    tmp = None
+    try:
+        with critical():
+            fd, tmp = _temporary(path)
+        os.close(fd)
+        if keep and os.path.isfile(_target(path)):
+            shutil.copyfile(_target(path), tmp)
+        yield tmp
+        with critical():
+            _replace(tmp, path)
+            tmp = None
+    except BaseException:
+        if tmp is not None:
+            _remove(tmp)
+        raise
+
+
 def _write_figure(fig, tmp, path, dpi):
     fmt = os.path.splitext(path)[1].lstrip(".").lower() or "png"
     try:

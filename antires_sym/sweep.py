@@ -170,11 +170,15 @@ class Locus(Result):
     def table(self, realizable_only=False):
         """Plain-text table, one line per sweep point."""
         xname = "w (rad/s)" if self.variable == "w" else f"Omega (rad/s), w = {self.harmonic} Omega"
-        lines = [f"locus of {self.param}* for DOF {self.dof}: {self.description}",
-                 f"  {xname:<24} {self.param}* (realizable antiresonances)" +
-                 ("" if realizable_only else "   other roots of g_k")]
+        import textwrap
+
+        # the title wrapped to the 100 columns of every text table (a long description continues indented)
+        title = textwrap.wrap(f"locus of {self.param}* for DOF {self.dof}: {self.description}", width=100,
+                              subsequent_indent="    ", break_on_hyphens=False)
+        lines = title + [f"  {xname:<24} {self.param}* (realizable antiresonances)" +
+                         ("" if realizable_only else "   other roots of g_k")]
         if self.bands:
-            lines.insert(1, "  [n]: natural frequencies of that design in " +
+            lines.insert(len(title), "  [n]: natural frequencies of that design in " +
                          ", ".join(f"{lo}..{hi}" for lo, hi in self.bands) + " rad/s (exact count)")
         for i, p in enumerate(self.points):
             x = mpmath.nstr(mpmath.mpf(int(p.x.numerator)) / int(p.x.denominator), 8)

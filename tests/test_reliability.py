@@ -508,6 +508,20 @@ def test_omega_with_hundreds_of_decimals_is_refused_at_parse_with_the_maximum(ca
     assert err.count("\n") <= 12  # usage and one line
 
 
+@pytest.mark.parametrize("argv", [["search", "--dof", "31", "--elements", "12", "--omega", "30." + "7" * 300],
+                                  ["sweep", "--elements", "12", "19", "--dof", "31", "--omega-range",
+                                   "50:70." + "1" * 300],
+                                  ["zeros", "--dof", "31", "--range", "0:1." + "3" * 300]])
+def test_every_frequency_option_is_bounded_at_parse(capsys, argv):
+    """search's --omega and the LO:HI ranges had no digit bound (only alpha/beta/attach/solve's --omega)."""
+    from antires_sym.cli._common import MAX_OMEGA_DIGITS
+
+    t = time.process_time()
+    status, _, err = run(capsys, *argv)
+    assert status == 2 and f"at most {MAX_OMEGA_DIGITS} digits each" in err, err
+    assert time.process_time() - t < 2
+
+
 def test_omega_at_its_documented_lower_bound_works_end_to_end(capsys):
     """--omega 1e-30 failed with a 2.7 kB PrecisionError: Arb's ball, rounded to the working precision, held
     two roots that agree to ~50 digits; the isolating interval is now the ball's exact mid -/+ rad."""

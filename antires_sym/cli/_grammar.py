@@ -230,10 +230,13 @@ def resolve_dofs(s, items, option):
 
 def frequency_range(text, option):
     """``LO:HI`` -> ``(lo, hi)`` texts (read exactly later; rad/s)."""
+    from ._common import omega_arg
+
     lo, sep, hi = str(text).partition(":")
     if not sep or not lo.strip() or not hi.strip() or ":" in hi:
         raise argparse.ArgumentTypeError(f"{option} {text!r}: expected LO:HI (rad/s), e.g. 0:100")
-    return lo.strip(), hi.strip()
+    # each end bounded as --omega is (its digits), at parse time; a 0 end (from 0) is kept as it is
+    return tuple(x if x == "0" else omega_arg(x) for x in (lo.strip(), hi.strip()))
 
 
 def range_type(option):

@@ -7,7 +7,19 @@ import sys
 from ..errors import InputError, NoSolutionError, NotSupportedError, WorkLimitError
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..rational import as_rational
-from ._common import emit, model_options, num, numbers_in, positive_arg, rotor_speed, split_fields, structure, with_unit
+from ._common import (
+    MAX_OMEGA_DIGITS,
+    emit,
+    model_options,
+    num,
+    numbers_in,
+    omega_arg,
+    positive_arg,
+    rotor_speed,
+    split_fields,
+    structure,
+    with_unit,
+)
 from ._grammar import (
     PROPERTY,
     RENAMED,
@@ -56,8 +68,9 @@ def add_parser(subparsers):
     add_dofs(ps, "--dof", required=True,
              help="target DOF: numbers or labels, 31,33 or 31 33, ranges 23-44; repeatable")
     tg = ps.add_mutually_exclusive_group()
-    tg.add_argument("--omega", nargs="+", default=None, metavar="W",
-                    help="target frequencies w, rad/s (default 60); decimal text is read exactly")
+    tg.add_argument("--omega", nargs="+", default=None, metavar="W", type=omega_arg,
+                    help="target frequencies w, rad/s (default 60); decimal text is read exactly "
+                         f"(at most {MAX_OMEGA_DIGITS} digits above and below its fraction p/q)")
     add_range(ps, "--rotor-speed-range", group=tg,
               help="target rotor speeds Omega from LO to HI rad/s with w = n Omega (built-in model)")
     ps.add_argument("--points", type=positive_arg("--points", integer=True, maximum=MAX_POINTS), default=5,

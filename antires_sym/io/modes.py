@@ -301,8 +301,10 @@ def write_uff55(path, nodes, freqs_hz, shapes, *, damping=None, modal_mass=None,
                                      modal_m=0.0 if modal_mass is None else float(modal_mass[r]),
                                      modal_damp_vis=0.0 if damping is None else float(damping[r]),
                                      modal_damp_his=0.0, node_nums=np.asarray(nodes), **comps))
-    open(path, "w").close()
-    pyuff.UFF(os.fspath(path)).write_sets(sets, mode="add")
+    from .._output import atomic_path
+
+    with atomic_path(path) as tmp:  # a temporary file renamed into place: never half written
+        pyuff.UFF(tmp).write_sets(sets, mode="add")
     return path
 
 

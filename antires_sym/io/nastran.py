@@ -461,7 +461,9 @@ def write_op4_binary(path, matrices):
     def record(payload):
         return struct.pack("<i", len(payload)) + payload + struct.pack("<i", len(payload))
 
-    with open(path, "wb") as fh:
+    from .._output import atomic_write
+
+    with atomic_write(path, "wb") as fh:  # a temporary file renamed into place: never half written
         for name, (form, A) in matrices.items():
             A = np.asarray(A, dtype=float)
             nrows, ncols = A.shape

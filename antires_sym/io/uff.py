@@ -362,9 +362,11 @@ def write_uff(path, functions, *, binary=False, mode="overwrite"):
             ref_dir=int(fd), x=np.asarray(x, dtype=float), data=y, abscissa_spacing=0,
             abscissa_spec_data_type=18, ordinate_spec_data_type=num[kind], orddenom_spec_data_type=13,
             abscissa_axis_units_lab="Hz"))
-    if mode == "overwrite":  # pyuff 2.5 truncates a binary set's header in "overwrite": start empty, "add"
-        open(path, "w").close()
-    uff = pyuff.UFF(os.fspath(path))
-    uff.write_sets(sets, mode="add")
+    from .._output import atomic_path
+
+    # written to a temporary file renamed into place: never half written.  pyuff 2.5 truncates a binary
+    # set's header in its "overwrite" mode, so a new file starts empty and the sets are added
+    with atomic_path(path, keep=mode != "overwrite") as tmp:
+        pyuff.UFF(tmp).write_sets(sets, mode="add")
     return path
 
