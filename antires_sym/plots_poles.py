@@ -2,7 +2,8 @@
 
 Matplotlib's object-oriented API only, as :mod:`antires_sym.plots` (which
 re-exports :func:`root_locus`): the function draws on the Axes given, or on a
-new :class:`matplotlib.figure.Figure`, and returns the Axes.
+new self-showing Figure (:func:`antires_sym.display.new_axes`: it displays in Jupyter with no magic),
+and returns the Axes.
 
 - poles (natural frequencies w_n(p)) and zeros (antiresonances of the DOF) as
   sampled curves, every point a certified root of an exact polynomial;
@@ -11,7 +12,6 @@ new :class:`matplotlib.figure.Figure`, and returns the Axes.
   intervals that keep each band free of natural frequencies (exact ends).
 """
 
-from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
@@ -35,8 +35,9 @@ def root_locus(pz, *, title=None, ax=None):
     >>> ax.get_xlabel()[:6], len(ax.lines) >= 2
     ('alpha1', True)
     """
-    if ax is None:
-        ax = Figure(figsize=(8.0, 4.5), layout="constrained").add_subplot()
+    from .display import new_axes
+
+    ax = new_axes(ax, figsize=(8.0, 4.5))
     pp, pw, zp, zw = [], [], [], []
     for p, poles, zeros in pz.samples:
         pp += [p] * len(poles)

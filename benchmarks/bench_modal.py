@@ -1,6 +1,6 @@
 """A modal model as the host, end to end: a 10^5-DOF plate, its lowest modes, a modes file, certified designs.
 
-The chain (issue 23), each step timed:
+The chain, each step timed:
 
 1. a float-built structure: a simply supported Kirchhoff plate (steel, 2 m x
    1.25 m x 5 mm) by finite differences on an nx x ny grid of interior nodes

@@ -10,8 +10,8 @@ each resonance target assigns and of the natural frequencies in the avoidance ba
 real / realizable solutions beside the bound, and a vectorized float64 Newton from random starts in
 [-1.5, 4]^p on the same equations (``bench_multi.newton``): its time and how many of the certified
 real solutions it found.  Newton has no count to stop at and says nothing of the solutions it
-missed; the exact count is complete (every complex solution, the number beside the bound).  Goal
-(issue 22): a 2 x 2 mixed system (one antiresonance, one resonance) in < 2 s.
+missed; the exact count is complete (every complex solution, the number beside the bound).  The goal:
+a 2 x 2 mixed system (one antiresonance, one resonance) in < 2 s.
 """
 
 import argparse

@@ -166,7 +166,7 @@ value = 1
     assert main(["alpha", "--model", str(p), "--elements", "1", "--dof", "1", "--omega", "1"]) == 0
     assert "antiresonant for every alpha" in capsys.readouterr().out
     # attach: was a TypeError for a complex original beside an exact modified value; zeros in words
-    assert main(["attach", "--model", str(p), "--dof", "1", "--omega", "1", "--absorber", "2:1:1"]) == 0
+    assert main(["attach", "--model", str(p), "--dofs", "1", "--omega", "1", "--absorber", "2:1:1"]) == 0
     out = capsys.readouterr().out
     assert "DOF 1: the unmodified response is exactly zero at w = 1; percent reduction undefined" in out
     assert "0<0d" not in out
@@ -209,7 +209,7 @@ def test_damped_zeros_complex_digits_are_certified():
         if not hasattr(a, "lam_text"):
             continue
         assert float(a.radius) < 1e-27
-        for pa, pb in zip(_parts(a.w), _parts(b.w)):
+        for pa, pb in zip(_parts(str(a.w)), _parts(str(b.w))):
             if pb == 0:
                 assert pa == 0
                 continue

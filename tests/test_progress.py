@@ -1,5 +1,5 @@
 """Progress reaches the person waiting: a bar on a terminal, a line every few seconds elsewhere, none with --quiet;
-a search stopped early prints what it finished and the exact --resume command (issue 21 item 3).
+a search stopped early prints what it finished and the exact --resume command.
 
 No test asserts a duration: the plain lines are tested with a fake clock, the heartbeat by polling with a
 generous bound, the subprocesses with ``$ANTIRES_PROGRESS_INTERVAL=0`` (a line at every step), on content only.

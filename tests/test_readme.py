@@ -1,5 +1,5 @@
 """The README's Quick start is what CI runs, its commands name real entry points, and every shell example
-prints what the README says it prints (issue 21 item 6).
+prints what the README says it prints.
 
 The examples
 ------------

@@ -1,4 +1,4 @@
-"""Natural frequencies as targets: resonance assignment, avoidance bands, Sturm counts (issue 22).
+"""Natural frequencies as targets: resonance assignment, avoidance bands, Sturm counts.
 
 Textbook checks by hand (2-DOF and 3-DOF spring-mass chains, unit springs and masses, compared with
 ``==``), the helicopter's mixed antiresonance + resonance system, and a float cross-check of every
@@ -303,9 +303,13 @@ def test_cli_solve_resonance_and_avoid(capsys):
     assert "the 12th natural frequency at w = 50 rad/s" in out and "rejected: 1 natural frequency in 54..66" in out
     status, out, _ = _cli(capsys, *argv, "--json")
     d = json.loads(out)
-    assert status == 0 and d["resonances"] == ["50"] and d["avoid"] == [["54", "66"]]
+    def texts(xs):  # --json numbers are {"value", "text", "exact"?} objects
+        return [x["text"] if isinstance(x, dict) else texts(x) for x in xs]
+
+    assert status == 0 and texts(d["resonances"]) == ["50"] and texts(d["avoid"]) == [["54", "66"]]
     real = [x for x in d["solutions"] if x["realizable"]]
-    assert len(real) == 11 and all(len(x["modes"]) == 1 and x["in_bands"][0]["band"] == ["54", "66"] for x in real)
+    assert len(real) == 11 and all(len(x["modes"]) == 1 and texts(x["in_bands"][0]["band"]) == ["54", "66"]
+                                   for x in real)
     assert any(x["rejected"] and x["in_bands"][0]["count"] == 1 for x in real)
 
 
@@ -379,4 +383,4 @@ def test_cli_solve_locus_with_avoid(capsys, tmp_path):
     status, out, _ = _cli(capsys, "solve", "--group", "12,19", "--target", "31", "--locus", "40:80", "--avoid", "54:66",
                           "--json")
     (band,) = json.loads(out)["locus"]["avoid"]
-    assert band["band"] == ["54", "66"] and band["free"][-1]["from"] == "-0.740417830665"
+    assert [b["text"] for b in band["band"]] == ["54", "66"] and band["free"][-1]["from"]["text"] == "-0.740417830665"

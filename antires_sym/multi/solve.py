@@ -404,7 +404,8 @@ def solve(model, groups, targets=(), *, cost=None, dps=30, band=None, omega=None
     groups = as_groups(groups)
     resonances = as_resonances(resonances)
     avoid = as_bands(avoid)
-    targets = as_targets(targets, omega) if (targets or not resonances) else ()
+    none_given = targets is None or (hasattr(targets, "__len__") and len(targets) == 0)  # not bool(): arrays
+    targets = () if (resonances and none_given) else as_targets(targets, omega)
     for r in resonances:
         if any(t.w == r.w for t in targets):
             raise InputError(f"resonance target w = {r.w} rad/s is also an antiresonance target's frequency: a "
@@ -555,7 +556,7 @@ def _band_edge(eqs, active, ctx, dens, f, best, info, notes, limit):
         return None
     x, E = found
     notes.append(f"the least cost over the designs free of the bands is not attained: it is approached at a band "
-                 f"edge, ({', '.join(x.values)}) with a natural frequency at exactly w = {E} rad/s, cost "
+                 f"edge, ({', '.join(map(str, x.values))}) with a natural frequency at exactly w = {E} rad/s, cost "
                  f"{x.cost.str(10, radius=False)} (SolveResult.infimum)")
     return x
 
