@@ -349,3 +349,12 @@ def test_attach_frequencies_have_headers(capsys):
     assert status == 0
     assert re.search(r"#\s+coupled \(rad/s\)\s+coupled \(Hz\)\s+host \(rad/s\)\s+host \(Hz\)", out)
     assert max(len(line) for line in out.splitlines()) <= 100
+
+
+@pytest.mark.parametrize("argv", [["verify", "--poly=-2,0,1", "--root", "1.4142"],
+                                  ["sweep", "--elements", "12,19", "--dof", "31", "--omega-range", "50:70",
+                                   "--points", "3", "--dps", "8"]])
+def test_text_output_fits_100_columns(capsys, argv):
+    """verify's exact isolating interval (186 columns) and the sweep's title (116) were wider than 100."""
+    status, out, _ = run(capsys, *argv)
+    assert status in (0, 1) and max(len(line) for line in out.splitlines()) <= 100, out

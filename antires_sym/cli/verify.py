@@ -152,6 +152,19 @@ def _bound_json(q, up):
     return {"value": float(text), "text": text, "exact": exact_text(q)}
 
 
+def _print_interval(interval, width=100):
+    """The exact isolating interval: on one line when it fits ``width`` columns, else one end a line (the
+    ends are exact rationals, printed whole; --json has them too)."""
+    from .._numbers import exact_text
+
+    lo, hi = (exact_text(x) for x in interval)
+    line = f"    exact isolating interval [{lo}, {hi}]"
+    if len(line) <= width:
+        print(line)
+    else:
+        print(f"    exact isolating interval [lo, hi]:\n      lo = {lo}\n      hi = {hi}")
+
+
 def run(args):
     from ..roots import near
 
@@ -254,5 +267,5 @@ def run(args):
                   f"{' ' + cls if cls else ''}, |root - claimed| {evidence}")
             print(f"    Arb enclosure {ball(r)}")
             if r.interval is not None and r.exact is None:
-                print(f"    exact isolating interval [{r.interval[0]}, {r.interval[1]}]")
+                _print_interval(r.interval)
     return 0 if ok else 1
