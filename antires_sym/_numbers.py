@@ -31,11 +31,12 @@ A complex value (an ``mpc``, a Python ``complex`` or a pair ``(re, im)``) is
 
 import decimal
 import math
+import re
 from fractions import Fraction
 
 import mpmath as _mpmath
 
-__all__ = ["number", "complex_number", "value", "decimal_text", "exact_text", "to_fraction", "Real"]
+__all__ = ["number", "complex_number", "value", "decimal_text", "exact_text", "numbers_in", "to_fraction", "Real"]
 
 
 def to_fraction(value):
@@ -99,6 +100,53 @@ def exact_text(value):
     """
     q = to_fraction(value)
     return _int_text(q.numerator) if q.denominator == 1 else f"{_int_text(q.numerator)}/{_int_text(q.denominator)}"
+
+
+#: Keys of the library's ``to_dict()`` objects whose string values are text, never numbers.
+TEXT_KEYS = frozenset({"name", "label", "labels", "what", "scales", "description", "note", "notes", "reason", "box",
+                       "enclosure", "kind", "class", "property", "model", "parameter", "engine", "system", "status",
+                       "executor", "out", "variable", "schema", "figure", "quantity", "printed", "computed",
+                       "difference", "conversion", "exactness", "file", "mass_model", "dofs", "load"})
+#: Keys whose decimal text is an exact input (a target frequency, a base value): they carry ``exact`` too.
+EXACT_KEYS = frozenset({"w", "Omega", "base", "w_range"})
+_DECIMAL = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+_COMPLEX = re.compile(r"^([+-]?[\d.]+(?:[eE][+-]?\d+)?)\s*([+-])\s*([\d.]+(?:[eE][+-]?\d+)?)j$")
+
+
+def numbers_in(obj, key=None):
+    """A ``to_dict()`` of decimal text made JSON numbers (the library's results and ``--json``): every
+    numeric text a JSON number with that text (the library's correctly rounded digits), ``exact`` for the
+    exact inputs (:data:`EXACT_KEYS`); the
+    text fields (:data:`TEXT_KEYS`) are left as they are, and so is a number object already made
+    (``{"value"|"re", "text", ...}``): the conversion is idempotent.
+
+    >>> numbers_in({"w": "60", "radius": "3.2e-15", "note": "60", "x": {"value": 0.5, "text": "0.5"}})
+    {'w': {'value': 60.0, 'text': '60', 'exact': '60'}, 'radius': {'value': 3.2e-15, 'text': '3.2e-15'}, \
+'note': '60', 'x': {'value': 0.5, 'text': '0.5'}}
+    """
+    if isinstance(obj, dict):
+        if "text" in obj and ("value" in obj or "re" in obj):  # already a number object
+            return obj
+        return {k: v if k in TEXT_KEYS else numbers_in(v, k) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [numbers_in(v, key) for v in obj]
+    if not isinstance(obj, str):
+        return obj
+    text = obj.strip()
+    if _DECIMAL.match(text):
+        try:
+            v = float(text)
+        except OverflowError:
+            v = None
+        out = {"value": v if v is None or abs(v) != float("inf") else None, "text": text}
+        if key in EXACT_KEYS:
+            out["exact"] = exact_text(Fraction(text))
+        return out
+    m = _COMPLEX.match(text)
+    if m:
+        im = float(m.group(3)) * (-1 if m.group(2) == "-" else 1)
+        return {"re": float(m.group(1)), "im": im, "text": text}
+    return obj
 
 
 def number(value, *, dps=15, exact=None):

@@ -488,10 +488,18 @@ class Row(Result):
         return f"{self.name}, DOF {self.dof} at w = {self.w}: {what}"
 
     def _row(self):
-        return self.to_dict()
+        return self.to_record()
 
     def to_dict(self):
-        """JSON-ready; the keys of ``antires search --json``'s ``results``."""
+        """JSON-ready, every number a JSON number (:func:`~antires_sym._numbers.numbers_in`: ``value``,
+        ``text``, ``exact``); the keys of ``antires search --json``'s ``results``."""
+        from ._numbers import numbers_in
+
+        return numbers_in(self.to_record())
+
+    def to_record(self):
+        """The row as written to the checkpoints and ``results.*`` files: numbers as their decimal text
+        (read back exactly by :meth:`from_dict`)."""
         out = {"point": self.point, "candidate": self.candidate, "kind": self.kind}
         if self.kind == "modification":
             out.update(elements=list(self.elements), property=self.property)
@@ -507,7 +515,7 @@ class Row(Result):
 
     @classmethod
     def from_dict(cls, d):
-        """The inverse of :meth:`to_dict` (rows read back from a checkpoint)."""
+        """The inverse of :meth:`to_record` (rows read back from a checkpoint)."""
         modification = d["kind"] == "modification"
         els = tuple(d.get("elements") or ())
         name = _method1_name(els, d["property"]) if modification else d["appendant"]
@@ -517,7 +525,7 @@ class Row(Result):
                   d["note"], d.get("in_band"))
         # a row is trusted only if it reads back exactly as written: an unknown, missing or renamed key
         # (even one whose value would default to the same null) marks the batch as damaged
-        if row.to_dict() != d:
+        if row.to_record() != d:
             raise ValueError(f"the row does not read back as written (keys {sorted(d)})")
         return row
 
@@ -542,7 +550,7 @@ RESULTS = ("results.jsonl", "results.csv")
 
 
 def _csv_row(row):
-    d = row.to_dict()
+    d = row.to_record()
     d["elements"] = " ".join(str(e) for e in row.elements)
     d["designed"] = ";".join(f"{k}={v}" for k, v in row.designed)
     return {k: ("" if d.get(k) is None else d.get(k)) for k in CSV_FIELDS}
@@ -1028,7 +1036,7 @@ class SearchResult(Result):
 
     def to_jsonl(self):
         """Every row as JSON Lines, canonical order."""
-        return "".join(json.dumps(r.to_dict()) + "\n" for r in self.rows)
+        return "".join(json.dumps(r.to_record()) + "\n" for r in self.rows)
 
     def to_csv(self):
         """Every row as CSV (:data:`CSV_FIELDS`), canonical order."""
@@ -1183,7 +1191,7 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
 
     def on_result(batch, rows):
         if checkpoint is not None:
-            checkpoint.save(batch.key, [r.to_dict() for r in rows])
+            checkpoint.save(batch.key, [r.to_record() for r in rows])
         results[batch.key] = rows
         if on_batch is not None:
             on_batch(rows)

@@ -572,13 +572,15 @@ class Spillover(Result):
                 out["omega_radius"] = f"{float(r.omega.rad()):.3g}"
             return out
 
-        return {"certified": self.certified, "band": None if self.band is None else str(self.band),
+        from ._numbers import numbers_in
+
+        return numbers_in({"certified": self.certified, "band": None if self.band is None else str(self.band),
                 "rejected": self.rejected, "reason": self.reason,
                 "targets": [{"w": str(m.w), "below": res(m.below), "above": res(m.above),
                              "margin_percent": f"{m.percent_float:.{digits}g}",
                              **({"margin_radius": f"{float(m.percent.rad()):.3g}"}
                                 if isinstance(m.percent, flint.arb) else {})}
-                            for m in self.margins]}
+                            for m in self.margins]})
 
 
 # -- the guard -----------------------------------------------------------------------------

@@ -197,13 +197,16 @@ class Locus(Result):
         return "\n".join(lines)
 
     def to_dict(self):
-        """JSON-ready: the swept values as exact text, roots as decimal text with class and radius."""
+        """JSON-ready: the swept values (exact), roots with class and radius, every number a JSON number
+        with its text (:func:`~antires_sym._numbers.numbers_in`)."""
+        from ._numbers import numbers_in
+
         def root(r):
             v = r.root
             return {"value": v.text.replace(" ", "") if not v.is_real else v.text, "class": r.cls,
                     "realizable": r.realizable, "real": v.is_real, "multiplicity": v.multiplicity,
                     "radius": mpmath.nstr(v.radius, 3)}
-        return {
+        return numbers_in({
             "variable": self.variable, "harmonic": self.harmonic, "parameter": self.param, "dof": self.dof,
             "description": self.description, "dps": self.dps,
             "points": [{self.variable: str(p.x), "w": str(p.w), "note": p.note,
@@ -211,7 +214,7 @@ class Locus(Result):
                         **({"in_band": list(self.in_band[i])} if self.bands else {})}
                        for i, p in enumerate(self.points)],
             **({"avoid": [[str(lo), str(hi)] for lo, hi in self.bands]} if self.bands else {}),
-        }
+        })
 
     def plot(self, ax=None, **kw):
         """:func:`plot_locus` of this locus."""

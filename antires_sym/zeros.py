@@ -621,12 +621,15 @@ class Frequency(Result):
         return "rigid-body mode" if self.kind in ("pole", "cancelled") else "static (w = 0)"
 
     def to_dict(self):
-        """The JSON form: ``w``, ``hz`` (decimal strings), ``radius``, ``multiplicity``, ..."""
+        """The JSON form: ``w``, ``hz``, ``radius``, ``lambda`` as JSON numbers with their correctly
+        rounded text (:func:`~antires_sym._numbers.numbers_in`), ``multiplicity``, ..."""
+        from ._numbers import numbers_in
+
         out = {"w": str(self.w), "hz": str(self.hz), "radius": self.radius_text,
                "multiplicity": self.multiplicity, "lambda": self.lam_text}
         if self.rigid:
             out["rigid"] = True
-        return out
+        return numbers_in(out)
 
     def __str__(self):
         m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""
@@ -733,8 +736,11 @@ class ComplexFrequency(Result):
         return complex(self.value)
 
     def to_dict(self):
-        return {"w": self.w, "hz": self.hz, "radius": self.radius_text,
-                "multiplicity": self.multiplicity, "lambda": self.lam_text}
+        """As :meth:`Frequency.to_dict`; ``w``, ``hz`` and ``lambda`` complex (``re``, ``im``, ``text``)."""
+        from ._numbers import numbers_in
+
+        return numbers_in({"w": str(self.w), "hz": str(self.hz), "radius": self.radius_text,
+                           "multiplicity": self.multiplicity, "lambda": self.lam_text})
 
     def __str__(self):
         m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""

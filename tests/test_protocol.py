@@ -339,3 +339,36 @@ def test_units_comment_in_a_matrix_market_directory(tmp_path):
     scipy.io.mmwrite(model / "M.mtx", np.eye(2), comment=" units: imperial")
     with pytest.raises(InvalidValueError, match="M.mtx: units 'imperial'"):
         ar.load_structure(model)
+
+
+def _numeric_strings(obj, path="$"):
+    """Every string in a to_dict() that reads as a number (a decimal or "a + bj"), with its path."""
+    import re
+
+    number = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$"
+                        r"|^[+-]?[\d.]+(e[+-]?\d+)?\s*[+-]\s*[\d.]+(e[+-]?\d+)?j$")
+    if isinstance(obj, dict):
+        if "text" in obj and ("value" in obj or "re" in obj):  # a number object: its text is the point
+            return []
+        return [p for k, v in obj.items() if k not in ar._numbers.TEXT_KEYS
+                for p in _numeric_strings(v, f"{path}.{k}")]
+    if isinstance(obj, (list, tuple)):
+        return [p for i, v in enumerate(obj) for p in _numeric_strings(v, f"{path}[{i}]")]
+    return [f"{path} = {obj!r}"] if isinstance(obj, str) and number.match(obj.strip()) else []
+
+
+def test_to_dict_numbers_are_json_numbers(chain_results):
+    """Frequency, SolveResult, Spillover, sweep.Locus and search.Row gave their numbers as strings in
+    to_dict() (only the CLI converted them): every number is now {"value", "text"[, "exact"]}."""
+    import antires_sym._numbers  # noqa: F401 - ar._numbers below
+
+    checked = {"Frequency", "ComplexFrequency", "Spectrum", "DampedSpectrum", "SolveResult", "Spillover",
+               "Locus", "Row", "SearchResult"}
+    seen = set()
+    for obj in chain_results:
+        name = type(obj).__name__
+        if name in checked:
+            seen.add(name)
+            assert _numeric_strings(obj.to_dict()) == [], name
+    assert {"SolveResult", "Spillover", "Locus", "Row", "SearchResult", "ComplexFrequency"} <= seen
+    assert _numeric_strings(chain_results[7].antiresonances[0].to_dict()) == []  # a Frequency

@@ -192,7 +192,7 @@ def test_helicopter_mixed_antiresonance_and_resonance():
     assert sorted(j for x in real for _, j in x.modes) == [8, 8, 9, 9, 10, 10, 10, 11, 11, 12, 12]
     assert _check_float(r, s) == 11
     d = r.to_dict()
-    assert d["resonances"] == ["50"] and d["solutions"][0]["modes"][0]["w"] == "50"
+    assert d["resonances"][0]["text"] == "50" and d["solutions"][0]["modes"][0]["w"]["text"] == "50"
 
 
 def test_helicopter_least_mass_away_from_the_blade_passage_band():
@@ -256,7 +256,7 @@ def test_sweep_avoidance_counts_match_the_eigensolver():
             assert n == int(np.sum((lam >= 54.0 ** 2) & (lam <= 66.0 ** 2)))
             seen.add(n)
     assert seen == {0, 1}  # both sides of the band's edge are met along the sweep
-    assert "[1]" in L.table() and L.to_dict()["avoid"] == [["54", "66"]]
+    assert "[1]" in L.table() and [[x["text"] for x in b] for b in L.to_dict()["avoid"]] == [["54", "66"]]
 
 
 def test_least_cost_with_a_band_is_approached_on_the_band_edge():
@@ -279,7 +279,8 @@ def test_least_cost_with_a_band_is_approached_on_the_band_edge():
         assert x.balls[0].contains(flint.arb(flint.fmpq(139, 36))) and x.balls[1].contains(3)
     assert x.radius < 1e-14
     assert x.in_bands == ((QQ(3, 10), QQ(2, 5), 1),)  # the one on the edge
-    assert "approached at a band edge" in r.notes[-1] and r.to_dict()["infimum"]["values"][1] == "3.00000000000000"
+    assert "approached at a band edge" in r.notes[-1]
+    assert r.to_dict()["infimum"]["values"][1]["text"] == "3.00000000000000"
 
 
 # -- the command line ---------------------------------------------------------------------------------------

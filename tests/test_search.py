@@ -124,7 +124,8 @@ def _designed(values, dps):
 
 def test_rows_round_trip_and_files(small):
     cands, res = small
-    assert all(Row.from_dict(json.loads(json.dumps(r.to_dict()))) == r for r in res.rows)
+    assert all(Row.from_dict(json.loads(json.dumps(r.to_record()))) == r for r in res.rows)
+    assert all(r.to_dict()["value"] is None or isinstance(r.to_dict()["value"]["value"], float) for r in res.rows)
     assert [r.order for r in res.rows] == sorted(r.order for r in res.rows)
     lines = res.to_jsonl().splitlines()
     csv_lines = res.to_csv().splitlines()

@@ -155,10 +155,10 @@ def test_float_fast_path_agrees_and_is_labelled(heli, guard):
 
 def test_to_dict(guard):
     d = guard.margins([Modification((12, 19))], ["-0.76"], [60], band=1).to_dict()
-    assert d["certified"] and not d["rejected"] and d["band"] == "1"
+    assert d["certified"] and not d["rejected"] and d["band"]["text"] == "1"  # numbers are JSON numbers
     t = d["targets"][0]
-    assert t["w"] == "60" and t["above"]["mode"] == 7 and t["above"]["omega"] == "65.0971"
-    assert t["margin_percent"] == "8.49521"  # 6 digits of the certified 8.4952146...
+    assert t["w"]["text"] == "60" and t["above"]["mode"] == 7 and t["above"]["omega"]["text"] == "65.0971"
+    assert t["margin_percent"] == {"value": 8.49521, "text": "8.49521"}  # 6 digits of the certified 8.4952146...
 
 
 @pytest.mark.parametrize("value, match", [

@@ -80,7 +80,7 @@ def test_table_json_plot(heli):
     t = locus.table()
     assert "-0.76025257" in t and "2 cancelled" in t
     d = json.loads(json.dumps(locus.to_dict()))
-    assert d["points"][1]["w"] == "60" and d["points"][1]["realizable"][-1] == "-0.76025257"
+    assert d["points"][1]["w"]["text"] == "60" and d["points"][1]["realizable"][-1]["text"] == "-0.76025257"
     ax = plot_locus(locus)
     labels = [ln.get_label() for ln in ax.get_lines()]
     assert "realizable antiresonance" in labels

@@ -7,6 +7,7 @@ import sys
 import mpmath
 
 from .. import appendant, work
+from .._numbers import EXACT_KEYS, TEXT_KEYS, numbers_in  # noqa: F401 - the one encoding, used by every command
 from ..errors import InputError
 from ..models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from ..rational import as_rational
@@ -317,47 +318,6 @@ def num(v, dps=15):
     from .._numbers import value
 
     return None if v is None else value(v, dps=dps)
-
-
-#: Keys of the library's ``to_dict()`` objects whose string values are text, never numbers.
-TEXT_KEYS = frozenset({"name", "label", "labels", "what", "scales", "description", "note", "notes", "reason", "box",
-                       "enclosure", "kind", "class", "property", "model", "parameter", "engine", "system", "status",
-                       "executor", "out", "variable", "schema", "figure", "quantity", "printed", "computed",
-                       "difference", "conversion", "exactness", "file", "mass_model", "dofs", "load"})
-#: Keys whose decimal text is an exact input (a target frequency, a base value): they carry ``exact`` too.
-EXACT_KEYS = frozenset({"w", "Omega", "base", "w_range"})
-_DECIMAL = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
-_COMPLEX = re.compile(r"^([+-]?[\d.]+(?:[eE][+-]?\d+)?)\s*([+-])\s*([\d.]+(?:[eE][+-]?\d+)?)j$")
-
-
-def numbers_in(obj, key=None):
-    """A library ``to_dict()`` (decimal text) for ``--json``: every numeric text a JSON number with that text
-    (the library's correctly rounded digits), ``exact`` for the exact inputs (:data:`EXACT_KEYS`); the
-    text fields (:data:`TEXT_KEYS`) are left as they are."""
-    from fractions import Fraction
-
-    if isinstance(obj, dict):
-        return {k: v if k in TEXT_KEYS else numbers_in(v, k) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [numbers_in(v, key) for v in obj]
-    if not isinstance(obj, str):
-        return obj
-    text = obj.strip()
-    if _DECIMAL.match(text):
-        try:
-            v = float(text)
-        except OverflowError:
-            v = None
-        out = {"value": v if v is None or abs(v) != float("inf") else None, "text": text}
-        if key in EXACT_KEYS:
-            q = Fraction(text)
-            out["exact"] = str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
-        return out
-    m = _COMPLEX.match(text)
-    if m:
-        im = float(m.group(3)) * (-1 if m.group(2) == "-" else 1)
-        return {"re": float(m.group(1)), "im": im, "text": text}
-    return obj
 
 
 def coeffs_json(poly, dps=15):

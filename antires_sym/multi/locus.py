@@ -122,12 +122,15 @@ class Locus(Result):
         return _realizable_roots(self.curve, self.denominator, to_fmpq(lam), self.group.lower, dps)
 
     def to_dict(self):
-        return {"parameter": self.group.name, "dof": self.dof,
+        """JSON-ready, every number a JSON number with its text (:func:`~antires_sym._numbers.numbers_in`)."""
+        from .._numbers import numbers_in
+
+        return numbers_in({"parameter": self.group.name, "dof": self.dof,
                 "w_range": [str(self.w_range[0]), str(self.w_range[1])],
                 "turning_points": [{"w": mpmath.nstr(t.w, 12), "value": mpmath.nstr(t.p, 12),
                                     "realizable": t.realizable} for t in self.turning],
                 "bands": [{"from": mpmath.nstr(b.lo, 12), "to": mpmath.nstr(b.hi, 12), "count": b.count}
-                          for b in self.bands]}
+                          for b in self.bands]})
 
 
 def locus(structure, group, dof, w_lo, w_hi, *, dps=15):

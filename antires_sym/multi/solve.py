@@ -240,7 +240,10 @@ class SolveResult(Result):
         return tuple(s for s in self.solutions if s.realizable and not s.rejected)
 
     def to_dict(self):
-        """JSON-ready (the keys of ``antires solve --json``)."""
+        """JSON-ready, every number a JSON number with its text (:func:`~antires_sym._numbers.numbers_in`):
+        the keys of ``antires solve --json``."""
+        from .._numbers import numbers_in
+
         def sol(s):
             out = {"values": list(s.texts), "radius": mpmath.nstr(s.radius, 3), "class": s.cls,
                    "realizable": s.realizable, "certified": s.certified, "degree": s.degree,
@@ -281,7 +284,7 @@ class SolveResult(Result):
                 out["infimum"] = sol(self.infimum)
         if self.system == "over":
             out["common_solution"] = self.common
-        return out
+        return numbers_in(out)
 
     # -- the result protocol (antires_sym.display): the CLI's solve table in Python --
 
