@@ -89,6 +89,7 @@ from .measured import (
     _mpc,
 )
 from .rational import as_rational
+from .search import _BatchHost
 
 __all__ = ["ModalModel", "ModalReceptance", "ModalDOFs", "ModalSensitivity", "Truncation", "modal_candidates",
            "search", "coupled_structure", "coupled_natural_frequencies", "SQRT_DIGITS", "ALL_ROWS"]
@@ -1094,7 +1095,7 @@ def _float_margins(res, view, ws):
 
 # -- search on a modal host ------------------------------------------------------------------
 
-class _ModalBatchHost:
+class _ModalBatchHost(_BatchHost):
     """The search's host of one batch on a modal model: R f, R[:, need] and the Gram matrix W.
 
     W plays the part of X^T M X in :class:`antires_sym.search._BatchHost`:
@@ -1112,38 +1113,10 @@ class _ModalBatchHost:
         self.need = list(need)
         self.pos = {d: i + 1 for i, d in enumerate(self.need)}
         X = self.host.response().hstack(self.host.columns(self.need))
+        self._X = X
         self.X = X.to_list()
         self._W = None
         self._balls = {}
-
-    def response(self):
-        return self.block(range(1, self.structure.N + 1), [0])
-
-    def columns(self, dofs):
-        return self.block(range(1, self.structure.N + 1), dofs)
-
-    def block(self, rows, cols):
-        c = self.index(cols)
-        rows = list(rows)
-        return DomainMatrix([[self.X[i - 1][j] for j in c] for i in rows], (len(rows), len(c)), QQ)
-
-    def index(self, dofs):
-        return [0 if d == 0 else self.pos[d] for d in dofs]
-
-    def W(self, prec):
-        import flint
-
-        from .search import _fq
-
-        if prec not in self._balls:
-            if self._W is None:
-                self._W = self._gram()
-            if prec is None:
-                self._balls[prec] = [[_fq(v) for v in row] for row in self._W]
-            else:
-                with flint.ctx.workprec(prec):
-                    self._balls[prec] = [[flint.arb(_fq(v)) for v in row] for row in self._W]
-        return self._balls[prec]
 
     def _gram(self):
         m, v = self.structure.model, self.structure

@@ -770,13 +770,17 @@ class _BatchHost:
         """The Gram matrix X^T M X as lists of arb at ``prec`` bits (exact flint.fmpq for prec None)."""
         if prec not in self._balls:
             if self._W is None:
-                self._W = (self._X.transpose() * (self.structure.M * self._X)).to_list()
+                self._W = self._gram()
             if prec is None:
                 self._balls[prec] = [[_fq(v) for v in row] for row in self._W]
             else:
                 with flint.ctx.workprec(prec):
                     self._balls[prec] = [[flint.arb(_fq(v)) for v in row] for row in self._W]
         return self._balls[prec]
+
+    def _gram(self):
+        """X^T M X, exact (a list of rows): a host without M (a modal model) computes it otherwise."""
+        return (self._X.transpose() * (self.structure.M * self._X)).to_list()
 
 
 def _fq(c):
