@@ -312,6 +312,18 @@ def emit(out, s=None, units=None):
     print(json.dumps({"schema": SCHEMA, "units": u.to_dict(), **out}, indent=2))
 
 
+def print_identically_zero(args, s, w, dof, param):
+    """A damped x_dof that is zero for every value of ``param`` (alpha or beta): every value is an exact
+    antiresonance, said in words (exit 0, as for an undamped structure)."""
+    text = f"x_{dof} is identically zero: DOF {dof} is antiresonant for every {param} (damped or not)"
+    if args.json:
+        emit({"parameter": param, "dof": dof, "model": s.name, "omega": num(w), "dps": args.dps,
+              "identically_zero": True, "note": text}, s)
+    else:
+        print(text)
+    return 0
+
+
 def num(v, dps=15):
     """A value in JSON (:func:`antires_sym._numbers.value`): a number with its text, exact where it is;
     None stays None."""

@@ -22,6 +22,7 @@ from ._common import (
     numbers_in,
     plot_option,
     polynomial_json,
+    print_identically_zero,
     print_roots,
     root_json,
     root_value,
@@ -125,7 +126,7 @@ def _run_alpha_damped(args, s, mod, w, Omega, engine):
                              engine=args.engine if engine == "dense" and args.engine == "dense" else "auto")
     resp = mod.response(s, w, engine=engine)
     if identically_zero(resp, args.dof):
-        return _identically_zero(args, s, w, args.dof, "alpha")
+        return print_identically_zero(args, s, w, args.dof, "alpha")
     try:
         d = minimize_amplitude(resp, args.dof, dps=args.dps, w=w)
     except NoSolutionError as exc:
@@ -175,13 +176,3 @@ def _run_alpha_damped(args, s, mod, w, Omega, engine):
         raise NoSolutionError(why)
     return 0
 
-
-def _identically_zero(args, s, w, dof, param):
-    """A damped x_dof that is zero for every alpha: every value is an exact antiresonance (exit 0, as undamped)."""
-    text = f"x_{dof} is identically zero: DOF {dof} is antiresonant for every {param} (damped or not)"
-    if args.json:
-        emit({"parameter": param, "dof": dof, "model": s.name, "omega": num(w), "dps": args.dps,
-              "identically_zero": True, "note": text}, s)
-    else:
-        print(text)
-    return 0

@@ -24,6 +24,7 @@ from ._common import (
     numbers_in,
     plot_option,
     polynomial_json,
+    print_identically_zero,
     print_roots,
     root_json,
     root_value,
@@ -234,7 +235,7 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
     design = Design(b)
     resp = design.response(s, w, receptance=host)
     if identically_zero(resp, dof):
-        return _identically_zero(args, s, w, dof, "beta")
+        return print_identically_zero(args, s, w, dof, "beta")
     try:
         d = minimize_amplitude(resp, dof, p0=0, dps=args.dps, w=w)
     except NoSolutionError as exc:
@@ -285,16 +286,6 @@ def _run_beta_damped(args, s, host, b, dof, w, Omega):
         raise NoSolutionError(why)
     return 0
 
-
-def _identically_zero(args, s, w, dof, param):
-    """A damped x_dof that is zero for every beta: every value is an exact antiresonance (exit 0, as undamped)."""
-    text = f"x_{dof} is identically zero: DOF {dof} is antiresonant for every {param} (damped or not)"
-    if args.json:
-        emit({"parameter": param, "dof": dof, "model": s.name, "omega": num(w), "dps": args.dps,
-              "identically_zero": True, "note": text}, s)
-    else:
-        print(text)
-    return 0
 
 
 def _tuned(args, s, host, b, dof, w, Omega, t):
