@@ -205,21 +205,10 @@ def atomic_write(path, mode="w", *, encoding="utf-8"):
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"atomic_write mode must be 'w' or 'wb', got {mode!r}")  # a programming error
-    tmp = None
-    try:
-        with critical():  # created and known to the cleanup below, or not created
-            fd, tmp = _temporary(path)
-        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": encoding})) as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        with critical():
-            _replace(tmp, path)
-            tmp = None
-    except BaseException:
-        if tmp is not None:
-            _remove(tmp)
-        raise
+    with atomic_path(path) as tmp, open(tmp, mode, **({} if "b" in mode else {"encoding": encoding})) as fh:
+        yield fh
+        fh.flush()
+        os.fsync(fh.fileno())
 
 
 @contextlib.contextmanager
