@@ -591,9 +591,14 @@ def _run(ctx, progress, workers, scheduler, batch_size, note):
         idx = sorted(done)
         return [[[done[i][a][b] for i in idx] for b in range(len(ctx.dofs))] for a in range(len(ctx.designs))]
 
+    from . import work
+    from .errors import WorkLimitError
+
     try:
-        executor.run(_batch, ctx, batches, workers=workers, scheduler=scheduler, on_result=on_result, note=note)
-    except executor.Interrupted as exc:
+        # --max-seconds: checked between batches (executor.run ticks), the points finished kept
+        with work.deadline(f"sweep of {n} points", progress=False):
+            executor.run(_batch, ctx, batches, workers=workers, scheduler=scheduler, on_result=on_result, note=note)
+    except (executor.Interrupted, WorkLimitError) as exc:
         exc.points = loci()
         raise
     finally:
@@ -763,9 +768,11 @@ def _pencil_and_view(structure, A0, A1, f, designs, dofs, w0):
 
 def _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note):
     """Run the sweep's points and group them into loci (also those finished before a Ctrl-C)."""
+    from .errors import WorkLimitError
+
     try:
         pts = _run(ctx, progress, workers, scheduler, batch_size, note)
-    except executor.Interrupted as exc:
+    except (executor.Interrupted, WorkLimitError) as exc:  # Ctrl-C, --max-seconds: the points finished
         exc.loci = _loci(exc.points, ctx.designs, ctx.dofs, ctx.variable, describe, ctx.harmonic, ctx.dps)
         raise
     return _loci(pts, ctx.designs, ctx.dofs, ctx.variable, describe, ctx.harmonic, ctx.dps)

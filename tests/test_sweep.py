@@ -277,3 +277,14 @@ def test_pencil_point_host_gives_the_same_polynomials(heli):
         assert by_pencil.Delta == by_solve.Delta
         for k in (31, 33):
             assert by_pencil[view.number(k)].g == by_solve[k].g, (d, k)
+
+
+def test_cli_sweep_honours_max_seconds(capsys):
+    """--max-seconds was ignored by sweep (2000 points ran 21 s with a limit of 3 s): it stops between
+    points, shows the points finished and exits 2 naming the limit."""
+    status = main(["sweep", "--elements", "12,19", "--dof", "31", "--omega-range", "50:70", "--points", "5000",
+                   "--max-seconds", "0.5", "--quiet"])
+    out, err = capsys.readouterr()
+    assert status == 2 and "stopped at --max-seconds" in err and "beyond the limit of 0.5 s" in err
+    shown = [ln for ln in out.splitlines() if ln.startswith("  5")]
+    assert 0 < len(shown) < 5000 and "[INTERRUPTED: the points finished so far]" in out

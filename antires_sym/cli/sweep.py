@@ -3,7 +3,7 @@
 import argparse
 import sys
 
-from ..errors import InputError, NoSolutionError
+from ..errors import InputError, NoSolutionError, WorkLimitError
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..modification import Modification
 from ._common import (
@@ -118,6 +118,14 @@ def run(args):
         (locus,) = exc.loci
         _show(args, s, locus, complete=False)
         print(f"antires: interrupted: {len(locus.points)} of {args.points} points finished (shown)", file=sys.stderr)
+        raise
+    except WorkLimitError as exc:  # --max-seconds reached between points: show them, then exit 2
+        if getattr(exc, "loci", None):
+            (locus,) = exc.loci
+            _show(args, s, locus, complete=False)
+            print(f"antires: stopped at --max-seconds: {len(locus.points)} of {args.points} points finished "
+                  "(shown; a sweep keeps no checkpoint: run again with fewer --points or a larger limit)",
+                  file=sys.stderr)
         raise
     _show(args, s, locus)
     write_plot(args, lambda plots: locus.plot().figure)
