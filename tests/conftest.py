@@ -17,3 +17,24 @@ def host(heli):
     """The helicopter's exact receptance at the paper's w = 60 (one per test module: its solve
     counter and column cache start fresh in each)."""
     return Receptance(heli, 60)
+
+
+@pytest.fixture
+def interrupt_search(monkeypatch):
+    """``arm(n)``: Ctrl-C (KeyboardInterrupt) when a search evaluates its n-th batch, a fault injected into
+    ``antires_sym.search.evaluate_batch``; ``arm`` returns ``disarm()``, which puts the real one back."""
+    import antires_sym.search as search_mod
+
+    def arm(n=3):
+        real, calls = search_mod.evaluate_batch, []
+
+        def interrupted(ctx, payload):
+            calls.append(payload)
+            if len(calls) == n:
+                raise KeyboardInterrupt
+            return real(ctx, payload)
+
+        monkeypatch.setattr(search_mod, "evaluate_batch", interrupted)
+        return lambda: monkeypatch.setattr(search_mod, "evaluate_batch", real)
+
+    return arm

@@ -239,18 +239,8 @@ def test_a_search_stopped_without_out_says_how_to_keep_its_batches(capsys):
     assert "nothing is kept to resume from: run with --out DIR" in err
 
 
-def test_an_interrupted_search_prints_the_exact_resume_command(capsys, tmp_path, monkeypatch):
-    import antires_sym.search as search_mod
-
-    real, calls = search_mod.evaluate_batch, []
-
-    def interrupted(ctx, payload):
-        calls.append(payload)
-        if len(calls) == 3:
-            raise KeyboardInterrupt
-        return real(ctx, payload)
-
-    monkeypatch.setattr(search_mod, "evaluate_batch", interrupted)
+def test_an_interrupted_search_prints_the_exact_resume_command(capsys, tmp_path, interrupt_search):
+    interrupt_search(3)
     out = str(tmp_path / "run")
     assert main(SEARCH + ["--out=" + out]) == 130
     _, err = capsys.readouterr()

@@ -390,19 +390,9 @@ def test_progress_has_an_eta(cantilever):
     assert all(text.startswith("ETA ") for _, _, text in seen[:-1]) and seen[-1][2] == "ETA 0 s"
 
 
-def test_cli_interrupted_search_keeps_finished_batches(capsys, tmp_path, monkeypatch):
+def test_cli_interrupted_search_keeps_finished_batches(capsys, tmp_path, interrupt_search):
     """Ctrl-C: the finished batches are printed, written to --out and resumable; exit status 130."""
-    import antires_sym.search as search_mod
-
-    real, calls = search_mod.evaluate_batch, []
-
-    def interrupted(ctx, payload):
-        calls.append(payload)
-        if len(calls) == 3:
-            raise KeyboardInterrupt
-        return real(ctx, payload)
-
-    monkeypatch.setattr(search_mod, "evaluate_batch", interrupted)
+    disarm = interrupt_search(3)
     out = str(tmp_path / "run")
     args = ["search", "--model", EXAMPLE, "--dof", "7", "--max-size", "2", "--workers", "0", "--batch-size", "4",
             "--margins", "none", "--dps", "8"]
@@ -416,7 +406,7 @@ def test_cli_interrupted_search_keeps_finished_batches(capsys, tmp_path, monkeyp
     part = [json.loads(line) for name in sorted(os.listdir(os.path.join(out, "batches")))
             for line in list(open(os.path.join(out, "batches", name)))[1:]]  # after each file's header line
     assert {r["candidate"] for r in part} == set(range(8))
-    monkeypatch.setattr(search_mod, "evaluate_batch", real)
+    disarm()
     assert main(args + ["--resume", out, "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["batches"]["resumed"] == 2 and d["complete"]
