@@ -8,22 +8,7 @@ roots are certified with Arb (python-flint).
 """
 
 from . import fe
-from .appendant import (
-    Appendant,
-    CoupledResponse,
-    absorber,
-    assemble_coupled,
-    beam,
-    boundary_impedance,
-    characteristic_polynomial,
-    combine,
-    couple,
-    natural_frequencies,
-    point_mass,
-    spring,
-)
-from .design import Design, Reduction, design_appendant, reduction
-from .design import beta as BETA  # noqa: N812 - the Symbol under its capital name (see below)
+from .engines.leverrier import faddeev_leverrier, resolvent
 from .errors import (
     AntiresError,
     InputError,
@@ -37,11 +22,26 @@ from .errors import (
     WorkLimitError,
 )
 from .impedance import Receptance, impedance, receptance_matrix
-from .leverrier import faddeev_leverrier, resolvent
+from .methods.appendant import (
+    Appendant,
+    CoupledResponse,
+    absorber,
+    assemble_coupled,
+    beam,
+    boundary_impedance,
+    characteristic_polynomial,
+    combine,
+    couple,
+    natural_frequencies,
+    point_mass,
+    spring,
+)
+from .methods.design import Design, Reduction, design_appendant, reduction
+from .methods.design import beta as BETA  # noqa: N812 - the Symbol under its capital name (see below)
+from .methods.modification import Antiresonance, FloatResponse, Modification, antiresonance
+from .methods.modification import alpha as ALPHA  # noqa: N812 - the Symbol (see below)
 from .model import Element, Structure
 from .models import helicopter
-from .modification import Antiresonance, FloatResponse, Modification, antiresonance
-from .modification import alpha as ALPHA  # noqa: N812 - the Symbol (see below)
 from .rational import as_rational
 from .response import ClassifiedRoot, DofResponse, RationalResponse
 from .roots import Root, compare, isolate, near, refine
@@ -58,14 +58,23 @@ beta = design_appendant
 __version__ = "0.1.0"
 
 
+# Where the modules of the flat layout of rounds 1 and 2 now live: ``from antires_sym import numeric`` still
+# works (``import antires_sym.numeric`` does not; the new path is the one to write).
+_MOVED = {"leverrier": "engines", "banded": "engines", "multimodular": "engines", "pencil": "engines",
+          "numeric": "engines", "sparse": "engines", "modification": "methods", "appendant": "methods",
+          "design": "methods", "damped": "methods", "measured": "hosts", "modal": "hosts"}
+
+
 def __getattr__(name):
+    import importlib
+
     # the file readers (TOML, .npz, Matrix Market, Nastran, Abaqus, UFF) load on first use: most commands and
     # sessions never read a file, and they are a tenth of the package's import time
     if name in ("io", "load_structure"):
-        import importlib
-
         io = importlib.import_module(".io", __name__)  # sets the attribute: no second call
         return io if name == "io" else io.load_structure
+    if name in _MOVED:
+        return importlib.import_module(f".{_MOVED[name]}.{name}", __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [

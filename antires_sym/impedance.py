@@ -17,7 +17,8 @@ from sympy.polys.matrices import DomainMatrix
 from sympy.polys.matrices._dfm import DFM
 from sympy.polys.matrices.exceptions import DMNonInvertibleMatrixError
 
-from . import banded, work
+from . import work
+from .engines import banded
 from .errors import InputError, ResonanceError
 from .rational import as_rational
 
@@ -63,8 +64,8 @@ SOLVERS = ("auto", "dense", "banded")
 def solve(Z, B, *, what="Z(w)", method="auto", max_megabytes=None, report=None):
     """Solve Z X = B exactly (DomainMatrix in, DomainMatrix out).
 
-    A large Z (N >= :data:`~antires_sym.banded.BANDED_MIN_N`) is estimated
-    first (:func:`antires_sym.banded.check`: refused above the limits in
+    A large Z (N >= :data:`~antires_sym.engines.banded.BANDED_MIN_N`) is estimated
+    first (:func:`antires_sym.engines.banded.check`: refused above the limits in
     force, reported when long, see :mod:`antires_sym.work`), and the banded
     solver reports its progress.
 
@@ -77,7 +78,7 @@ def solve(Z, B, *, what="Z(w)", method="auto", max_megabytes=None, report=None):
     max_megabytes : float, optional
         A size limit for this solve instead of the one in force.
     report : callable, optional
-        Called with the :class:`~antires_sym.banded.WorkEstimate` before a
+        Called with the :class:`~antires_sym.engines.banded.WorkEstimate` before a
         large solve starts.
 
     Raises
@@ -167,10 +168,10 @@ class Receptance(ColumnCache):
         Excitation frequency, rad/s.
     max_megabytes : float, optional
         Refuse (:class:`~antires_sym.errors.WorkLimitError`) an exact solve of a
-        large Z (N >= :data:`~antires_sym.banded.BANDED_MIN_N`) whose result is
-        estimated above this size; default :data:`~antires_sym.banded.DEFAULT_MAX_MEGABYTES`.
+        large Z (N >= :data:`~antires_sym.engines.banded.BANDED_MIN_N`) whose result is
+        estimated above this size; default :data:`~antires_sym.engines.banded.DEFAULT_MAX_MEGABYTES`.
     report : callable, optional
-        Called with a one-line :class:`~antires_sym.banded.WorkEstimate`
+        Called with a one-line :class:`~antires_sym.engines.banded.WorkEstimate`
         description before each large exact solve starts.
     method : {"auto", "dense", "banded"}
         The exact solver (:func:`solve`).

@@ -12,8 +12,8 @@ import mpmath
 
 from .display import Result, html_table
 from .fe import MASS_MODELS
+from .methods.modification import Modification, antiresonance
 from .models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
-from .modification import Modification, antiresonance
 from .rational import as_rational
 
 __all__ = ["PaperRow", "fig5", "fig6", "fig6_sensitivity", "fig7", "fig8", "paper_beam", "reproduce",
@@ -137,7 +137,7 @@ SENSITIVITY_STEP = "1/1000"
 
 def paper_beam(structure, mass, mass_model="consistent", EI=BEAM_EI):
     """The paper's attached beam (Fig. 4): 4 elements between fuselage nodes 29,30 and 37,38."""
-    from .appendant import beam
+    from .methods.appendant import beam
 
     return beam(structure, *BEAM_ENDS, BEAM_ELEMENTS, EI, mass, mass_model)
 
@@ -164,9 +164,9 @@ def fig5(dps=30, structure=None, w=PAPER_W, host=None):
 
     Printed: reductions from 6 % to 56 %, one DOF increases by 5 %.
     """
-    from .appendant import couple
-    from .design import reduction
     from .impedance import Receptance
+    from .methods.appendant import couple
+    from .methods.design import reduction
     from .models.helicopter import FUSELAGE_DOFS
 
     s, host = _setup(structure, w, host)
@@ -210,14 +210,14 @@ def fig5(dps=30, structure=None, w=PAPER_W, host=None):
 
 
 def _beta_design(s, host, dof, model, w, dps):
-    from .design import design_appendant
+    from .methods.design import design_appendant
 
     return design_appendant(s, paper_beam(s, FIG78_MASS, model), dof, w, dps=dps, receptance=host)
 
 
 def _sensitivity(s, dof, model, w, dps):
     """d beta / d w at w by the central difference of two exact designs at w -/+ delta."""
-    from .design import design_appendant
+    from .methods.design import design_appendant
 
     delta = as_rational(SENSITIVITY_STEP)
     b = paper_beam(s, FIG78_MASS, model)

@@ -182,7 +182,7 @@ def percent_reduction(reductions, *, title=None, ax=None):
     Parameters
     ----------
     reductions : sequence of design.Reduction
-        From :func:`antires_sym.design.reduction`.  A DOF whose original
+        From :func:`antires_sym.methods.design.reduction`.  A DOF whose original
         response is zero (percent None) is written "0/0" (or "from 0") on the
         axis instead of a bar.
 
@@ -194,7 +194,7 @@ def percent_reduction(reductions, *, title=None, ax=None):
     Examples
     --------
     >>> from sympy import QQ
-    >>> from antires_sym.design import reduction
+    >>> from antires_sym.methods.design import reduction
     >>> red = reduction([QQ(2), QQ(1), QQ(0)], [QQ(1), QQ(3, 2), QQ(0)], (1, 2, 3))
     >>> ax = percent_reduction(red)
     >>> [(float(b.get_x() + b.get_width() / 2), float(b.get_height())) for b in ax.patches]
@@ -255,13 +255,13 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
     For a damped structure (a
     :class:`~antires_sym.response.ComplexRationalResponse`) the curve is
     abs(x_k) = sqrt(P / Q) and the marker is the realizable parameter of
-    least amplitude (:func:`antires_sym.damped.minimize_amplitude`), gid
+    least amplitude (:func:`antires_sym.methods.damped.minimize_amplitude`), gid
     ``"minimum"``.
 
     Parameters
     ----------
     response : RationalResponse, ComplexRationalResponse or Antiresonance
-        An :class:`~antires_sym.modification.Antiresonance` uses its ``full``.
+        An :class:`~antires_sym.methods.modification.Antiresonance` uses its ``full``.
     dof : int
     lo, hi : float, optional
         The parameter range; default: the realizable bound, the unmodified
@@ -283,7 +283,7 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> x = Modification((12, 19)).response(helicopter(), 60)
     >>> ax = parameter_response(x, 31)
     >>> [l.get_label() for l in ax.lines if l.get_label().startswith(("antires", "cancelled"))]
@@ -364,8 +364,8 @@ def _finish_parameter_axes(ax, lo, hi, name, dof, title):
 
 def _damped_parameter_response(full, dof, *, lo, hi, samples, dps, title, ax):
     """abs(x_k) = sqrt(P / Q) of a damped design, its least-amplitude parameter marked."""
-    from .damped import minimize_amplitude
     from .errors import NoSolutionError
+    from .methods.damped import minimize_amplitude
 
     ax = _axes(ax)
     name = _param_name(full.param)
@@ -412,7 +412,7 @@ def resonances(structure, lo=0.0, hi=np.inf, *, dof=None, rtol=1e-6, exact=True)
     """Undamped natural frequencies (rad/s) in [lo, hi]: det(K - w^2 M) = 0, as floats for plotting.
 
     Exact by default: the certified roots of det(K - lambda M)
-    (:func:`antires_sym.appendant.natural_frequencies`), or with ``dof`` the
+    (:func:`antires_sym.methods.appendant.natural_frequencies`), or with ``dof`` the
     poles that x_dof shows after the exact cancellation
     (:func:`antires_sym.zeros.response`): a mode that the load does not
     excite, or that does not move DOF k (an antisymmetric mode under a
@@ -505,9 +505,9 @@ def _exact_markers(structure, dof, lo, hi, pencils=None):
 
 
 def _float_markers(structure, dof, lo, hi, rtol=1e-6):
-    """The same from float64 alone: the bordered pencil's real zeros (:func:`antires_sym.pencil.frequencies`)
+    """The same from float64 alone: the bordered pencil's real zeros (:func:`antires_sym.engines.pencil.frequencies`)
     and the eigenvalues of (K, M); a zero within 1e-6 (relative) of a mode x_k does not show is called cancelled."""
-    from .pencil import frequencies
+    from .engines.pencil import frequencies
 
     res = resonances(structure, lo, hi, dof=dof, rtol=rtol, exact=False)
     modes = resonances(structure, lo, hi, exact=False)
@@ -525,7 +525,7 @@ def frequency_response(structures, dof, *, lo=None, hi=None, samples=1500, w=Non
     """abs(x_k(w)) against the excitation frequency, log scale, for several structures.
 
     The curve of each structure is solved directly in float64 at every
-    frequency (Z(w) x = f, as :mod:`antires_sym.numeric`): a picture.  The
+    frequency (Z(w) x = f, as :mod:`antires_sym.engines.numeric`): a picture.  The
     markers are the exact engine's (:mod:`antires_sym.zeros`): its resonances
     (the natural frequencies x_k shows) with ``^`` on the top edge, its
     antiresonances (exact zeros of x_k, also those closer to a resonance than
@@ -539,7 +539,7 @@ def frequency_response(structures, dof, *, lo=None, hi=None, samples=1500, w=Non
     ----------
     structures : Structure, or sequence of (label, Structure), or dict
         E.g. ``[("original", s), ("modified", s.with_scaled(...))]``; a
-        coupled structure from :func:`~antires_sym.appendant.assemble_coupled`.
+        coupled structure from :func:`~antires_sym.methods.appendant.assemble_coupled`.
     dof : int
     lo, hi : float, optional
         Frequency range, rad/s (lo > 0: a free-free structure has rigid-body
@@ -753,8 +753,8 @@ def design_figure(result, *, dofs=None, dps=15, title=None):
     Parameters
     ----------
     result : Antiresonance
-        From :func:`~antires_sym.modification.antiresonance` (alpha) or
-        :func:`~antires_sym.design.design_appendant` (beta).
+        From :func:`~antires_sym.methods.modification.antiresonance` (alpha) or
+        :func:`~antires_sym.methods.design.design_appendant` (beta).
     dofs : sequence of int, optional
         DOF of the right panel (default the fuselage DOF 23-44 for the
         helicopter, else every DOF of the response).
@@ -789,10 +789,10 @@ def design_figure(result, *, dofs=None, dps=15, title=None):
 def coupled_figure(coupled, *, dofs=None, labels=None, dps=15, title=None):
     """Method 2 at a glance: original and modified response per DOF, and the percent reduction.
 
-    ``coupled`` is a :class:`~antires_sym.appendant.CoupledResponse`;
+    ``coupled`` is a :class:`~antires_sym.methods.appendant.CoupledResponse`;
     returns a :class:`matplotlib.figure.Figure` with two Axes.
     """
-    from .design import reduction
+    from .methods.design import reduction
 
     fig = Figure(figsize=(12.0, 4.2), layout="constrained")
     left, right = fig.subplots(1, 2)
@@ -873,11 +873,11 @@ def paper_figures(structure=None, *, dps=15, mass_model="consistent"):
     share one shape, so their margins are fixed (:func:`_fit`) instead of a
     layout engine measuring every text before drawing.
     """
-    from .appendant import assemble_coupled, couple
-    from .design import design_appendant, reduction
     from .impedance import Receptance
+    from .methods.appendant import assemble_coupled, couple
+    from .methods.design import design_appendant, reduction
+    from .methods.modification import Modification, antiresonance
     from .models.helicopter import PAPER_OMEGA, helicopter
-    from .modification import Modification, antiresonance
     from .paper import FIG5_MASS, FIG78_MASS, paper_beam
 
     s = structure if structure is not None else helicopter(PAPER_OMEGA)

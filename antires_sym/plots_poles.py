@@ -28,7 +28,7 @@ def root_locus(pz, *, title=None, ax=None):
     Examples
     --------
     >>> from antires_sym.models.chain import beam_chain
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> from antires_sym.multi.poles import pole_zero_map
     >>> m = pole_zero_map(beam_chain(3), Modification((2,)), 5, (-0.5, 2), w_max=400, points=5)
     >>> ax = root_locus(m)

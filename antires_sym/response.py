@@ -101,7 +101,7 @@ class RootTable(tuple):
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> t = Modification((12, 19)).response(helicopter(), 60)[31].roots(dps=8)
     >>> for line in str(t).splitlines():
     ...     print(line[:40].rstrip())
@@ -607,7 +607,7 @@ class DofResponse(Result):
         Examples
         --------
         >>> from antires_sym.models import helicopter
-        >>> from antires_sym.modification import Modification
+        >>> from antires_sym.methods.modification import Modification
         >>> x31 = Modification((12, 19)).response(helicopter(), 60)[31]
         >>> y = x31.at_float([-0.5, 0.0, 0.5])
         >>> x0 = float(x31.g.eval(0))                 # x_31 of the unmodified structure (Delta(0) = 1)
@@ -702,7 +702,7 @@ class RationalResponse(Result):
     engine : str
         The exact engine that computed it: ``"dense"`` or ``"banded"`` (the
         receptance solve of :class:`~antires_sym.impedance.Receptance`) or
-        ``"multimodular"`` (:mod:`~antires_sym.multimodular`); ``""`` for a
+        ``"multimodular"`` (:mod:`~antires_sym.engines.multimodular`); ``""`` for a
         host that is not solved here (measured receptances).  Not compared by
         ``==`` (every engine gives the same response).
     """
@@ -824,7 +824,7 @@ class RationalResponse(Result):
         Examples
         --------
         >>> from antires_sym.models import helicopter
-        >>> from antires_sym.modification import Modification
+        >>> from antires_sym.methods.modification import Modification
         >>> x = Modification((12, 19)).response(helicopter(), 60)
         >>> x.at_float([-0.5, 0.5]).shape, x.at_float([-0.5, 0.5], dofs=[31, 35]).shape
         ((44, 2), (2, 2))

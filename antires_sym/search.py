@@ -76,8 +76,6 @@ from sympy.polys.matrices import DomainMatrix
 
 from . import executor, work
 from ._numbers import decimal_text
-from .appendant import _node_pairs, absorber, beam, beam_length, combine, point_mass, spring
-from .design import Design
 from .display import Result
 from .errors import (
     InputError,
@@ -88,8 +86,10 @@ from .errors import (
     WorkLimitError,
 )
 from .impedance import Receptance
+from .methods.appendant import _node_pairs, absorber, beam, beam_length, combine, point_mass, spring
+from .methods.design import Design
+from .methods.modification import Modification, _rank_factor, design_value
 from .model import PROPERTIES
-from .modification import Modification, _rank_factor, design_value
 from .rational import as_rational
 from .roots import _MAX_BITS
 from .sensitivity import _dH
@@ -180,7 +180,7 @@ class Candidate:
             f" on DOF {self.where[0]}"
 
     def design(self, structure):
-        """The :class:`~antires_sym.modification.Modification` or :class:`~antires_sym.design.Design`."""
+        """The :class:`~.methods.modification.Modification` or :class:`~.methods.design.Design`."""
         if self.kind == "modification":
             return Modification(self.elements, self.property)
         bases = self.bases if self.bases is not None else Bases()

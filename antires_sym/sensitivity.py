@@ -331,7 +331,7 @@ def sensitivity(structure, modification, w, dof, *, dps=15, rotor=None, response
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> s = sensitivity(helicopter(), Modification((12, 19)), 60, 31, dps=8, rotor=(helicopter, 30))
     >>> [d.name for d in s[-1].derivatives]
     ['w', 'Omega', 'EI1 of element 12', 'EI1 of element 19']
@@ -339,8 +339,8 @@ def sensitivity(structure, modification, w, dof, *, dps=15, rotor=None, response
     '0.019261916'
     """
     from . import _args
-    from .design import Design
-    from .modification import Modification
+    from .methods.design import Design
+    from .methods.modification import Modification
 
     _args.structure(structure)
     _args.instance(modification, (Modification, Design), "modification",

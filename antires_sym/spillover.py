@@ -65,7 +65,7 @@ only by measured receptances has no M and K, and the guard says so
 Examples
 --------
 >>> from antires_sym.models import helicopter
->>> from antires_sym.modification import Modification, antiresonance
+>>> from antires_sym.methods.modification import Modification, antiresonance
 >>> s, mod = helicopter(), Modification((12, 19))
 >>> design = antiresonance(s, mod, 31, w=60, dps=20).best()
 >>> sp = margins(s, [mod], [design], [60])
@@ -161,9 +161,9 @@ def _arb_text(x, digits=6):
 
 def _group_kind(g):
     """("alpha", lower bound) for a Method 1 group, ("beta", 0) for an appendant."""
-    from .appendant import Appendant
-    from .design import Design
-    from .modification import Modification
+    from .methods.appendant import Appendant
+    from .methods.design import Design
+    from .methods.modification import Modification
 
     if isinstance(g, Modification):
         return "alpha", QQ(-1)
@@ -202,8 +202,8 @@ class Pencil:
     """
 
     def __init__(self, guard, groups):
-        from .appendant import Appendant, _designs
-        from .design import Design
+        from .methods.appendant import Appendant, _designs
+        from .methods.design import Design
 
         self.guard, self.groups = guard, tuple(groups)
         if not self.groups:
@@ -597,7 +597,7 @@ class Guard:
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> guard = Guard(helicopter())
     >>> sp = guard.margins([Modification((12, 19))], ["-0.76"], [60, 120])
     >>> [m.nearest.text for m in sp.margins]
@@ -655,9 +655,9 @@ class Guard:
         Parameters
         ----------
         groups : sequence
-            The parameter groups: :class:`~antires_sym.modification.Modification`
-            (alpha), :class:`~antires_sym.design.Design` or
-            :class:`~antires_sym.appendant.Appendant` (beta).
+            The parameter groups: :class:`~antires_sym.methods.modification.Modification`
+            (alpha), :class:`~antires_sym.methods.design.Design` or
+            :class:`~antires_sym.methods.appendant.Appendant` (beta).
         values : sequence
             One value per group: a certified root (ClassifiedRoot/Root: its
             ball is used), an arb ball, a rational-like, an mpmath number or a

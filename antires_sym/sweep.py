@@ -1,11 +1,11 @@
 """Sweeps: the antiresonant parameter alpha*(w) or beta*(w) over a range of frequencies.
 
 At each point of a sweep every design -- Method 1 modifications
-(:class:`~antires_sym.modification.Modification`) and Method 3 appendants
-(:class:`~antires_sym.design.Design`) -- gets its exact response from the
+(:class:`~antires_sym.methods.modification.Modification`) and Method 3 appendants
+(:class:`~antires_sym.methods.design.Design`) -- gets its exact response from the
 host's receptance at that frequency, and only the requested DOF's numerators
 g_k are built, cancelled against Delta and their roots certified and
-classified, as by :func:`~antires_sym.modification.antiresonance` at that w.
+classified, as by :func:`~antires_sym.methods.modification.antiresonance` at that w.
 The host's receptance comes by one of two exact routes:
 
 ``solve``
@@ -41,7 +41,7 @@ roots.
 Examples
 --------
 >>> from antires_sym.models import helicopter
->>> from antires_sym.modification import Modification
+>>> from antires_sym.methods.modification import Modification
 >>> (locus,) = sweep(helicopter(), [Modification((12, 19))], 31, ["59", "60"], dps=6)
 >>> [[r.text for r in p.realizable] for p in locus.points]
 [['-0.993996', '-0.778979'], ['-0.993563', '-0.760253']]
@@ -58,12 +58,12 @@ from sympy.polys.matrices import DomainMatrix
 from sympy.polys.matrices._dfm import DFM
 
 from . import executor
-from .design import Design
 from .display import Result
 from .errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError
 from .executor import ProgressBar
 from .impedance import Receptance, solve
-from .modification import Modification
+from .methods.design import Design
+from .methods.modification import Modification
 from .rational import as_rational
 
 __all__ = ["LocusPoint", "Locus", "sweep", "sweep_rotor_speed", "frequencies", "ProgressBar", "plot_locus"]
@@ -282,7 +282,7 @@ def _points(designs, dofs, x, w, responses, dps):
         if not hasattr(resp, "__getitem__"):  # a damped structure: complex g_k, no real root to follow
             raise NotSupportedError("the structure is damped: x_k has complex coefficients and a real "
                                     "parameter cannot in general make it zero; sweep an undamped model, or use "
-                                    "antires_sym.damped.minimize_amplitude at each frequency")
+                                    "antires_sym.methods.damped.minimize_amplitude at each frequency")
         row = []
         for k in dofs:
             dr = resp[pos(k)]

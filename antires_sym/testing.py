@@ -42,8 +42,8 @@ reports its disagreement (:attr:`CrossCheck.ok`, the printout) and
 :meth:`Report.assert_ok` -- a test failure, not a package error, so pytest
 shows the report.
 
-Method 1 (:class:`~antires_sym.modification.Modification`) and Method 3
-(:class:`~antires_sym.design.Design`) are both accepted as ``modification``.
+Method 1 (:class:`~antires_sym.methods.modification.Modification`) and Method 3
+(:class:`~antires_sym.methods.design.Design`) are both accepted as ``modification``.
 """
 
 from dataclasses import dataclass
@@ -52,7 +52,7 @@ import flint
 import mpmath
 import numpy as np
 
-from . import numeric, pencil
+from .engines import numeric, pencil
 from .errors import ResonanceError
 from .rational import as_rational
 from .roots import isolate, to_flint
@@ -320,7 +320,7 @@ def check_roots(structure, modification, w, dof, float_roots, *, rtol=None, cond
         Default 1e6 max(1, largest exact root).
     estimates : sequence of float, optional
         The float route's own first-order error estimate for each float root
-        (e.g. :attr:`antires_sym.pencil.PencilRoots.errors`, eps times the
+        (e.g. :attr:`antires_sym.engines.pencil.PencilRoots.errors`, eps times the
         eigenvalue condition number).  The tolerance of the exact root it is
         matched to becomes max(tolerance, 10 n estimate): a route is held to
         its own conditioning where that is worse than the polynomial's (a QZ
@@ -398,7 +398,7 @@ def check_frequencies(structure, dof, float_zeros, estimates, *, input=None, var
     estimates : sequence of float
         The route's first-order error bound for each float zero (in its own
         variable): eps times the eigenvalue condition number times the scale
-        of its pencil (:attr:`antires_sym.pencil.PencilRoots.errors` for the
+        of its pencil (:attr:`antires_sym.engines.pencil.PencilRoots.errors` for the
         bordered pencil).  The tolerance of a match is 10 n times it (n the
         size of the structure), in lambda: 2 |s| times it for s.
     huge : float, optional
@@ -537,11 +537,11 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
 
     For each DOF in ``dofs`` (default: all host DOF): the certified roots of
     g_k against the roots of the float Leverrier polynomials and against the
-    finite eigenvalues of the bordered pencil (:mod:`~antires_sym.pencil`)
+    finite eigenvalues of the bordered pencil (:mod:`~antires_sym.engines.pencil`)
     (Leverrier roots by :func:`polynomial_roots`, which drops leading
     coefficients below the stated accuracy);
     the real roots of x_k found by brentq on direct float solves
-    (:mod:`~antires_sym.numeric`'s matrices for Method 1; a coupled dense
+    (:mod:`~antires_sym.engines.numeric`'s matrices for Method 1; a coupled dense
     solve for Method 3), each bracketed between the midpoints to its
     neighbouring exact roots and poles, against the exact non-cancelled real
     roots of odd multiplicity; and the brute-force response at ``params``
@@ -554,7 +554,7 @@ def cross_check(structure, modification, w, dofs=None, *, dps=30, params=None):
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> c = cross_check(helicopter(), Modification((12, 19)), 60, dofs=(31,))
     >>> c.ok, c.worst < 1, c.worst_error < 1e-9
     (True, True, True)

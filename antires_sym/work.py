@@ -7,7 +7,7 @@ long task of the package goes through this module, in three steps:
 1. **Estimate** before any work: an object with ``seconds`` (expected CPU
    time on the reference machine, :data:`REFERENCE`), ``megabytes`` (the size
    of the result and working set) and ``describe()`` (one line for a user).
-   :class:`Estimate` is the generic one; :class:`~antires_sym.banded.WorkEstimate`
+   :class:`Estimate` is the generic one; :class:`~antires_sym.engines.banded.WorkEstimate`
    carries the numbers of an exact solve (bandwidth, digit growth) and has
    the same three members.
 2. **Check** it: :func:`check` raises :class:`~antires_sym.errors.WorkLimitError`

@@ -24,7 +24,7 @@ over QQ gives the polynomials -- exactly, with no conditioning question: the
 hub spring of the helicopter (10^10 lb/ft, which costs a float solve about
 ten digits) costs nothing here.  A long model with a narrow band (after
 reverse Cuthill-McKee) is instead eliminated once over ZZ[lambda], fraction
-free inside the band (:func:`antires_sym.banded.eliminate` with polynomial
+free inside the band (:func:`antires_sym.engines.banded.eliminate` with polynomial
 entries): det(L Z) and adj(L Z) f for every DOF at once, in O(N b^2)
 polynomial operations.  Any other undamped model with an invertible M (the
 helicopter, a structure with an appendant) takes one characteristic
@@ -69,7 +69,7 @@ certified.
 determinant of K - lambda M with row and column k removed, the characteristic
 polynomial of the structure with DOF k grounded (the constrained-eigenvalue
 theorem): :func:`grounded` builds that structure, and the tests compare
-:func:`antires_sym.appendant.characteristic_polynomial` of it with N_kk,
+:func:`antires_sym.methods.appendant.characteristic_polynomial` of it with N_kk,
 exactly.
 
 Examples
@@ -92,9 +92,9 @@ import mpmath
 from sympy import QQ, Symbol
 
 from ._numbers import Real
-from .appendant import lam
 from .display import Result, jsonable, latex_symbol, shown
 from .errors import InputError, InvalidValueError, PrecisionError
+from .methods.appendant import lam
 from .model import Structure
 from .rational import as_rational
 from .roots import _fmpq_of_arb, _fmt_rational, compare, from_flint, isolate, refine, to_flint
@@ -149,7 +149,7 @@ class _Pencil:
 
     *Banded* (the band of K, M, C, after reverse Cuthill-McKee, is narrow):
     one fraction-free elimination of [L Z(lambda) | f] over ZZ[lambda]
-    (:func:`antires_sym.banded.eliminate` with polynomial entries) gives
+    (:func:`antires_sym.engines.banded.eliminate` with polynomial entries) gives
     det(L Z) and y = adj(L Z) f, every DOF's numerator at once, in
     O(N b^2) polynomial operations.  *Dense*: determinants at ``degree`` + 1
     integer points and interpolation (module docstring).  *Charpoly*
@@ -160,7 +160,7 @@ class _Pencil:
     """
 
     def __init__(self, structure, *, method=None):
-        from . import banded
+        from .engines import banded
 
         self.structure = structure
         self.damped = structure.damped
@@ -316,7 +316,7 @@ class _Pencil:
 
     def _eliminate(self, column, progress=None):
         """y = adj(A) column for every DOF (and det A) by one elimination over ZZ[lambda] (or ZZ[s])."""
-        from . import banded
+        from .engines import banded
         from .errors import ResonanceError
 
         if column in self._solved:
@@ -1274,7 +1274,7 @@ def natural_frequencies(structure, dps=30, lo=None, hi=None):
     """The natural frequencies of an undamped structure as :class:`Frequency` objects, in [lo, hi] rad/s.
 
     The certified roots lambda >= 0 of det(K - lambda M) from
-    :func:`antires_sym.appendant.natural_frequencies` (massless DOF condensed
+    :func:`antires_sym.methods.appendant.natural_frequencies` (massless DOF condensed
     exactly), with w and Hz correctly rounded to ``dps`` digits; rigid-body
     modes (lambda = 0) have ``rigid`` True.
 
@@ -1285,7 +1285,7 @@ def natural_frequencies(structure, dps=30, lo=None, hi=None):
     ['0 rad/s  0 Hz (x2)  rigid-body mode', '25.3195 rad/s  4.02973 Hz', '30.0000 rad/s  4.77465 Hz']
     """
     from . import _args
-    from .appendant import natural_frequencies as certified
+    from .methods.appendant import natural_frequencies as certified
 
     _args.structure(structure)
     dps = _args.dps(dps)

@@ -21,7 +21,7 @@ against a dense LAPACK solve (``scipy.linalg.lu_factor``) of the same columns.
 
 **Exact (item 3).**  ``Receptance`` on the same chain: f and the 6 columns of
 the DOF two elements touch in one banded fraction-free elimination
-(``antires_sym.banded``), then Method 1 (``Modification.response``: Delta and
+(``antires_sym.engines.banded``), then Method 1 (``Modification.response``: Delta and
 the g_k built on demand) and the certified roots of the tip DOF; the banded solve is
 compared (==) with flint's dense ``fmpq_mat.solve`` where that is run.
 Speed is measured here, never asserted in a test.
@@ -55,8 +55,8 @@ def case_float(n_el, dense):
     import scipy.sparse.linalg
 
     from antires_sym import Modification
-    from antires_sym.appendant import beam
-    from antires_sym.sparse import SparseModel, SparseReceptance, couple, design_response, modification_response
+    from antires_sym.engines.sparse import SparseModel, SparseReceptance, couple, design_response, modification_response
+    from antires_sym.methods.appendant import beam
 
     out = {"case": "float", "N": 2 * n_el}
     t = time.perf_counter()

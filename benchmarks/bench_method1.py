@@ -19,7 +19,7 @@ k = 1..44) and of Delta (``resp.poles(30)``).  It is compared with
 (b) SymPy ``DomainMatrix`` over QQ[alpha] and Cramer's rule:
     Delta = det(Z + alpha D), g_k = det of it with column k replaced by f,
     for all 44 k (45 determinants);
-(c) the float brute force of :mod:`antires_sym.numeric`: dense solves at 1000
+(c) the float brute force of :mod:`antires_sym.engines.numeric`: dense solves at 1000
     alpha values, and the real roots of DOF 31 by ``numeric.real_roots``;
 
 and with the engine's own n + 1 exact solves (``Receptance(s, 60)``:
@@ -52,10 +52,10 @@ import numpy as np  # noqa: E402
 from sympy import QQ, Matrix, Symbol  # noqa: E402
 from sympy.polys.matrices import DomainMatrix  # noqa: E402
 
-from antires_sym import numeric  # noqa: E402
+from antires_sym.engines import numeric  # noqa: E402
 from antires_sym.impedance import Receptance  # noqa: E402
+from antires_sym.methods.modification import Modification  # noqa: E402
 from antires_sym.models import helicopter  # noqa: E402
-from antires_sym.modification import Modification  # noqa: E402
 
 ELEMENTS = (12, 19)
 PROPERTY = "stiffness"

@@ -18,7 +18,7 @@ The chain, each step timed:
    absorber), certified roots and the sensitivity to the modal data; a
    2-parameter ``solve``; a ``search`` of every candidate at a few DOF --
    all exact for the modal model as given;
-6. the float sparse path on the full model (:mod:`antires_sym.sparse`:
+6. the float sparse path on the full model (:mod:`antires_sym.engines.sparse`:
    one sparse LU of Z(w)) for the same designs, side by side: the difference
    is the truncation (with and without the residual).
 
@@ -97,15 +97,15 @@ class _Dofs:
 
 
 def float_host(K, M, f, w):
-    """The float sparse host of the full model at w: one sparse LU of Z(w) (:mod:`antires_sym.sparse`)."""
-    from antires_sym.sparse import SparseModel, SparseReceptance
+    """The float sparse host of the full model at w: one sparse LU of Z(w) (:mod:`antires_sym.engines.sparse`)."""
+    from antires_sym.engines.sparse import SparseModel, SparseReceptance
 
     return SparseReceptance(SparseModel(_Dofs(K.shape[0]), M, K, None, f), w)
 
 
 def float_beta(rc, appendant, k):
     """The real roots of g_k(beta) on the float sparse path (full model)."""
-    from antires_sym.sparse import design_response
+    from antires_sym.engines.sparse import design_response
 
     r = design_response(rc, appendant)
     roots = r.roots(k)
@@ -116,10 +116,10 @@ def run(nx=400, ny=250, n_modes=200, w=2000, out=None, search_places=6, log=prin
     """The whole chain; returns a dict of the results and timings (seconds)."""
     import mpmath
 
-    from antires_sym.appendant import absorber, point_mass, spring
-    from antires_sym.design import design_appendant
+    from antires_sym.hosts.modal import search as modal_search
     from antires_sym.io import load_modes
-    from antires_sym.modal import search as modal_search
+    from antires_sym.methods.appendant import absorber, point_mass, spring
+    from antires_sym.methods.design import design_appendant
     from antires_sym.multi import solve
 
     t = {}

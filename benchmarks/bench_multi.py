@@ -24,9 +24,9 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
-from antires_sym.appendant import point_mass  # noqa: E402
+from antires_sym.methods.appendant import point_mass  # noqa: E402
+from antires_sym.methods.modification import Modification  # noqa: E402
 from antires_sym.models import helicopter  # noqa: E402
-from antires_sym.modification import Modification  # noqa: E402
 from antires_sym.multi import solve  # noqa: E402
 
 CASES = [

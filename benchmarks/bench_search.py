@@ -40,8 +40,8 @@ for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from antires_sym import executor  # noqa: E402
+from antires_sym.methods.modification import Modification  # noqa: E402
 from antires_sym.models.helicopter import FUSELAGE_DOFS, helicopter  # noqa: E402
-from antires_sym.modification import Modification  # noqa: E402
 from antires_sym.search import candidates, search  # noqa: E402
 from antires_sym.sweep import frequencies, sweep  # noqa: E402
 

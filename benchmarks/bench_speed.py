@@ -74,7 +74,8 @@ def _quiet():
 
 def w_exact(engine, n_el):
     sys.set_int_max_str_digits(0)  # the coefficients are compared as text: ~10^4-digit numbers
-    from antires_sym import Modification, multimodular, work
+    from antires_sym import Modification, work
+    from antires_sym.engines import multimodular
     from antires_sym.models.chain import beam_chain
 
     s = beam_chain(n_el)
@@ -100,8 +101,8 @@ def w_float_chain(n_el):
     import numpy as np
 
     from antires_sym import Modification
+    from antires_sym.engines.sparse import SparseReceptance, modification_response
     from antires_sym.models.chain import beam_chain_float
-    from antires_sym.sparse import SparseReceptance, modification_response
 
     c0 = time.process_time()
     m = beam_chain_float(n_el)
@@ -115,7 +116,8 @@ def w_at_float(points):
     import numpy as np
     from sympy import QQ
 
-    from antires_sym import Modification, helicopter, numeric
+    from antires_sym import Modification, helicopter
+    from antires_sym.engines import numeric
     from antires_sym.models.helicopter import PAPER_W
 
     s = helicopter()
@@ -166,8 +168,8 @@ def w_float_1e6(n_el, previous):
     import numpy as np
 
     from antires_sym import Modification
-    from antires_sym.appendant import beam
-    from antires_sym.sparse import SparseModel, SparseReceptance, couple, design_response, modification_response
+    from antires_sym.engines.sparse import SparseModel, SparseReceptance, couple, design_response, modification_response
+    from antires_sym.methods.appendant import beam
 
     t0, c0 = time.perf_counter(), time.process_time()
     if previous:  # the route before: exact assembly, then the float conversion

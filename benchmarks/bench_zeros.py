@@ -42,7 +42,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from antires_sym import pencil, work, zeros  # noqa: E402
+from antires_sym import work, zeros
+from antires_sym.engines import pencil  # noqa: E402
 from antires_sym.models import helicopter  # noqa: E402
 
 

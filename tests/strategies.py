@@ -42,7 +42,7 @@ from hypothesis import strategies as st
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym.appendant import Appendant
+from antires_sym.methods.appendant import Appendant
 from antires_sym.model import Element, Structure
 
 
@@ -143,7 +143,7 @@ frequencies = st.fractions(min_value=Fraction(1, 4), max_value=3, max_denominato
 @st.composite
 def modifications(draw, structure):
     """(elements, property): a random nonempty subset of elements, stiffness or mass."""
-    from antires_sym.modification import Modification
+    from antires_sym.methods.modification import Modification
 
     nums = [e.number for e in structure.elements]
     chosen = tuple(sorted(draw(st.lists(st.sampled_from(nums), min_size=1, max_size=min(2, len(nums)),

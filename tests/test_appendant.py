@@ -11,7 +11,14 @@ from sympy import QQ, QQ_I, Matrix
 from sympy.polys.matrices import DomainMatrix
 
 from antires_sym import fe
-from antires_sym.appendant import (
+from antires_sym.errors import (
+    InputError,
+    InvalidValueError,
+    ResonanceError,
+    UnknownDOFError,
+)
+from antires_sym.impedance import Receptance, impedance, solve
+from antires_sym.methods.appendant import (
     Appendant,
     absorber,
     assemble_coupled,
@@ -25,16 +32,9 @@ from antires_sym.appendant import (
     point_mass,
     spring,
 )
-from antires_sym.errors import (
-    InputError,
-    InvalidValueError,
-    ResonanceError,
-    UnknownDOFError,
-)
-from antires_sym.impedance import Receptance, impedance, solve
+from antires_sym.methods.modification import Modification
 from antires_sym.model import Element, Structure
 from antires_sym.models import helicopter
-from antires_sym.modification import Modification
 
 W = 60
 
@@ -344,7 +344,7 @@ def test_natural_frequencies_carry_enclosures():
     import flint
     import mpmath
 
-    from antires_sym.appendant import natural_frequencies
+    from antires_sym.methods.appendant import natural_frequencies
     from antires_sym.models import helicopter
 
     nfs = natural_frequencies(helicopter(), dps=20)

@@ -16,12 +16,12 @@ from hypothesis import strategies as st
 from strategies import examples, frequencies, modifications, structures
 from sympy import QQ, QQ_I
 
-from antires_sym.appendant import beam
-from antires_sym.design import Design
 from antires_sym.errors import InputError, UnknownDOFError
 from antires_sym.impedance import impedance
+from antires_sym.methods.appendant import beam
+from antires_sym.methods.design import Design
+from antires_sym.methods.modification import Modification
 from antires_sym.models import helicopter
-from antires_sym.modification import Modification
 
 
 def _exact(resp, p, dofs):

@@ -10,8 +10,8 @@ import mpmath
 import pytest
 
 from antires_sym.cli import main
+from antires_sym.methods.modification import Modification
 from antires_sym.models import helicopter
-from antires_sym.modification import Modification
 
 
 def run(capsys, *argv):
@@ -131,9 +131,9 @@ def test_beta_every_appendant_kind_on_the_helicopter(capsys, heli, host, opt, do
     # route) makes the DOF antiresonant exactly
     from sympy import QQ
 
-    from antires_sym.appendant import couple
     from antires_sym.cli._common import Parser, appendants_arg
     from antires_sym.cli.beta import add_parser
+    from antires_sym.methods.appendant import couple
 
     status, out, _ = run(capsys, "beta", *opt, "--dof", str(dof), "--dps", "20", "--json")
     assert status == 0

@@ -7,8 +7,8 @@ import mpmath
 import pytest
 
 from antires_sym import zeros
-from antires_sym.appendant import assemble_coupled, beam
 from antires_sym.cli import main
+from antires_sym.methods.appendant import assemble_coupled, beam
 from antires_sym.models import helicopter
 from antires_sym.roots import to_flint
 

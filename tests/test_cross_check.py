@@ -30,12 +30,12 @@ from strategies import appendants, examples, frequencies, modifications, structu
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym.appendant import Appendant
-from antires_sym.design import Design, beta
 from antires_sym.errors import InputError, ResonanceError
 from antires_sym.impedance import impedance
+from antires_sym.methods.appendant import Appendant
+from antires_sym.methods.design import Design, beta
+from antires_sym.methods.modification import alpha
 from antires_sym.model import Element, Structure
-from antires_sym.modification import alpha
 from antires_sym.roots import compare, isolate, to_flint
 from antires_sym.testing import check_coefficients, cross_check
 

@@ -8,12 +8,12 @@ from structures import chain
 from sympy import QQ, QQ_I
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym import numeric
-from antires_sym.damped import minimize_amplitude
+from antires_sym.engines import numeric
 from antires_sym.errors import NoSolutionError, NotSupportedError
 from antires_sym.impedance import Receptance
+from antires_sym.methods.damped import minimize_amplitude
+from antires_sym.methods.modification import Modification, antiresonance
 from antires_sym.models import helicopter
-from antires_sym.modification import Modification, antiresonance
 from antires_sym.response import ComplexRationalResponse
 
 
@@ -180,7 +180,7 @@ def test_reduction_of_a_complex_original_to_an_exact_zero():
     """Was TypeError (fmpq / mpf): a complex original and an exactly zero modified response."""
     from sympy import QQ_I
 
-    from antires_sym.design import reduction
+    from antires_sym.methods.design import reduction
 
     (r,) = reduction([QQ_I(1, 1)], [QQ_I(0, 0)], (1,))
     assert r.status == "reduced" and r.percent == 100

@@ -13,10 +13,10 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from antires_sym import fe
-from antires_sym.appendant import absorber, assemble_coupled, beam, boundary_impedance, point_mass, spring
-from antires_sym.design import Design, beta, design_appendant, reduction
 from antires_sym.errors import InputError, NoSolutionError, NotSupportedError, UnknownDOFError
 from antires_sym.impedance import Receptance, impedance, solve
+from antires_sym.methods.appendant import absorber, assemble_coupled, beam, boundary_impedance, point_mass, spring
+from antires_sym.methods.design import Design, beta, design_appendant, reduction
 from antires_sym.models import helicopter
 from antires_sym.rational import as_rational
 from antires_sym.response import RationalResponse
@@ -149,7 +149,7 @@ def test_absorber_beta_has_rank_one(heli, host):
 
 
 def test_reduction_report_exact(heli, host):
-    from antires_sym.appendant import couple
+    from antires_sym.methods.appendant import couple
 
     r = couple(host, [beam(heli, (29, 30), (37, 38), 4, "3e7", "0.5")])
     rep = reduction(r.x0, r.x, labels=heli.labels)

@@ -247,9 +247,9 @@ def test_tuned_absorber_is_antiresonant_for_every_beta(capsys):
     """A tuned absorber, K/M = w^2 at the response DOF was "Y_II singular"; beta cannot retune it (exact)."""
     from sympy import QQ
 
-    from antires_sym.appendant import absorber, assemble_coupled
-    from antires_sym.design import Design, design_appendant
     from antires_sym.impedance import Receptance
+    from antires_sym.methods.appendant import absorber, assemble_coupled
+    from antires_sym.methods.design import Design, design_appendant
     from antires_sym.models import helicopter
 
     s = helicopter()
@@ -272,8 +272,8 @@ def test_tuned_absorber_is_antiresonant_for_every_beta(capsys):
 
 def test_rigid_body_modes_are_exactly_zero():
     """w_n of a rigid-body mode was a ball's midpoint (1e-7 .. 2.2e-6); K has 2 exact zero modes."""
+    from antires_sym.methods.modification import Modification
     from antires_sym.models import helicopter
-    from antires_sym.modification import Modification
     from antires_sym.spillover import float_margins, margins
 
     s = helicopter()
@@ -294,8 +294,8 @@ def test_at_float_is_finite_next_to_a_pole():
     import numpy as np
     from sympy import Rational
 
+    from antires_sym.methods.modification import Modification
     from antires_sym.models import helicopter
-    from antires_sym.modification import Modification
     from antires_sym.roots import isolate
 
     s = helicopter()

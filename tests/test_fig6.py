@@ -10,7 +10,7 @@ reduction), which the paper does not mention.
 import mpmath
 import pytest
 
-from antires_sym.modification import Modification, antiresonance
+from antires_sym.methods.modification import Modification, antiresonance
 from antires_sym.paper import fig6
 
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from antires_sym import Modification
-from antires_sym.appendant import beam
+from antires_sym.engines.sparse import SparseModel, SparseReceptance, design_response, modification_response
 from antires_sym.errors import InputError, InvalidValueError, UnknownDOFError, UnknownElementError
+from antires_sym.methods.appendant import beam
 from antires_sym.models.chain import ChainTable, beam_chain, beam_chain_float
-from antires_sym.sparse import SparseModel, SparseReceptance, design_response, modification_response
 
 
 @pytest.mark.parametrize("clamped", [True, False])

@@ -15,14 +15,14 @@ import pytest
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym.appendant import absorber, beam, couple, point_mass, spring
 from antires_sym.cli import main
 from antires_sym.cli._common import num, numbers_in
-from antires_sym.design import Design, design_appendant
 from antires_sym.errors import FileFormatError, FrequencyLineError, InputError, MissingDataError, UnitError
+from antires_sym.hosts.measured import FRFData, data_sensitivity
 from antires_sym.impedance import Receptance
 from antires_sym.io import load_frf
-from antires_sym.measured import FRFData, data_sensitivity
+from antires_sym.methods.appendant import absorber, beam, couple, point_mass, spring
+from antires_sym.methods.design import Design, design_appendant
 from antires_sym.model import Structure
 from antires_sym.models.chain import beam_chain
 from antires_sym.rational import as_rational
@@ -336,7 +336,7 @@ def test_complex_measured_data_method2_exact_method3_refused(tmp_path, capsys):
     status, out, _ = run(capsys, "beta", "--frf", str(path), "--omega", "20", "--load", "3:3", "--absorber",
                          "1:3:1000:1", "--dof", "3:3", "--dps", "10", "--json")
     assert status == 0
-    from antires_sym.damped import minimize_amplitude
+    from antires_sym.methods.damped import minimize_amplitude
 
     exact = minimize_amplitude(Design(a).response(sd, w), 3, dps=10)
     got = json.loads(out)["damped"]
@@ -349,7 +349,7 @@ def test_method3_on_a_damped_host_is_exact():
     # solve at a rational beta, exactly, at host and interior DOF (the complex branch of Method 3)
     from sympy import I
 
-    from antires_sym.appendant import assemble_coupled
+    from antires_sym.methods.appendant import assemble_coupled
 
     s = beam_chain(2).with_damping(DomainMatrix({0: {0: QQ(3)}, 2: {2: QQ(1, 2)}}, (4, 4), QQ))
     a = absorber(1, 1000, 1)
@@ -456,7 +456,7 @@ def test_host_at_another_frequency_keeps_its_dofs(tmp_path, model):
 def test_binary_doubles_exact_or_rounded_with_digits(tmp_path, capsys):
     # 58b holds doubles: converted exactly by default (0.1 is the double nearest 1/10), or rounded to
     # --digits significant digits first, which recovers the decimals a measurement system printed
-    from antires_sym.measured import FRF
+    from antires_sym.hosts.measured import FRF
 
     decimals = {(1, 1): "0.1", (2, 1): "-0.3", (1, 2): "-0.3", (2, 2): "0.7"}
     lines = [1.5, 2.0]
@@ -557,7 +557,7 @@ def test_several_parameter_data_sensitivity_is_the_derivative():
     # d beta / d R = -J^-1 G at a solution of two targets in two appendants: checked by Euler's identity
     # (every receptance times c is every appendant impedance times c: each beta_i becomes beta_i / c, so
     # sum_e (d beta_i / d R_e) R_e = -beta_i) and by exact designs on data with one entry perturbed
-    from antires_sym.measured import several_data_sensitivity
+    from antires_sym.hosts.measured import several_data_sensitivity
     from antires_sym.multi import solve
 
     s = dense_model()

@@ -26,14 +26,14 @@ from strategies import examples, psd, structures
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym import numeric
-from antires_sym.appendant import absorber, couple, point_mass
-from antires_sym.damped import identically_zero, minimize_amplitude
-from antires_sym.design import reduction
+from antires_sym.engines import numeric
 from antires_sym.errors import AntiresError, NoSolutionError, NotSupportedError
 from antires_sym.impedance import Receptance
+from antires_sym.methods.appendant import absorber, couple, point_mass
+from antires_sym.methods.damped import identically_zero, minimize_amplitude
+from antires_sym.methods.design import reduction
+from antires_sym.methods.modification import Modification
 from antires_sym.model import Element, Structure
-from antires_sym.modification import Modification
 
 W = st.fractions(min_value=Fraction(1, 2), max_value=3, max_denominator=4)
 

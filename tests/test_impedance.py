@@ -5,7 +5,7 @@ import pytest
 from structures import chain
 from sympy import QQ, QQ_I, Matrix
 
-from antires_sym import numeric
+from antires_sym.engines import numeric
 from antires_sym.errors import InvalidValueError, ResonanceError
 from antires_sym.impedance import Receptance, impedance, impedance_float, receptance_columns_float, receptance_matrix
 from antires_sym.models import helicopter

@@ -41,7 +41,7 @@ def test_import_loads_no_heavy_library(code):
 
 def test_probe_sees_a_heavy_import():
     # the check itself can fail: a module that does import NumPy is reported
-    assert _loaded("import antires_sym.sparse") == ["numpy", "scipy"]
+    assert _loaded("import antires_sym.engines.sparse") == ["numpy", "scipy"]
 
 
 def test_file_readers_load_on_first_use():

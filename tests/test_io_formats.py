@@ -10,14 +10,14 @@ import pytest
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym.appendant import absorber, couple, point_mass, spring
 from antires_sym.cli import main
-from antires_sym.design import design_appendant
 from antires_sym.errors import FileFormatError, InputError, MissingDataError, NotSupportedError
 from antires_sym.impedance import Receptance
 from antires_sym.io import load_structure, model_format
 from antires_sym.io.abaqus import from_abaqus
 from antires_sym.io.nastran import from_dmig, from_op4, nastran_number, read_op4_text, write_op4_binary
+from antires_sym.methods.appendant import absorber, couple, point_mass, spring
+from antires_sym.methods.design import design_appendant
 from antires_sym.model import Structure
 from antires_sym.models.chain import beam_chain
 

@@ -242,7 +242,7 @@ def test_a_file_above_the_size_limit_is_refused_before_it_is_read(tmp_path, monk
 
 def test_two_appendants_of_one_name_give_distinct_labels_to_the_coupled_structure():
     """With labels checked, two equal absorbers on one DOF (`attach --frequencies`) must still couple."""
-    from antires_sym.appendant import absorber, assemble_coupled
+    from antires_sym.methods.appendant import absorber, assemble_coupled
     from antires_sym.models.chain import beam_chain
 
     s = beam_chain(2)

@@ -7,7 +7,8 @@ import pytest
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym import Modification, Receptance, banded
+from antires_sym import Modification, Receptance
+from antires_sym.engines import banded
 from antires_sym.errors import ResonanceError, WorkLimitError
 from antires_sym.impedance import impedance
 from antires_sym.models.chain import beam_chain

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from sympy import QQ, Matrix, Poly, Rational, Symbol, eye
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym.leverrier import EXACT, FLOAT, faddeev_leverrier, resolvent
+from antires_sym.engines.leverrier import EXACT, FLOAT, faddeev_leverrier, resolvent
 
 a = Symbol("alpha")
 

@@ -6,11 +6,11 @@ import pytest
 from structures import chain
 from sympy import QQ, Matrix, Poly, Rational, cancel
 
-from antires_sym import numeric
+from antires_sym.engines import numeric
 from antires_sym.errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError, UnknownElementError
 from antires_sym.impedance import Receptance
+from antires_sym.methods.modification import Modification, alpha, antiresonance
 from antires_sym.models import helicopter
-from antires_sym.modification import Modification, alpha, antiresonance
 from antires_sym.roots import mpmath_polyroots
 
 W = 60

@@ -1,4 +1,4 @@
-"""Modal models as hosts (antires_sym.modal, antires_sym.io.modes, --modes).
+"""Modal models as hosts (antires_sym.hosts.modal, antires_sym.io.modes, --modes).
 
 Exactness: the test models have rational mode shapes Phi and eigenvalues
 Lambda, and their full matrices are built here, independently of the module,
@@ -21,8 +21,6 @@ from sympy import QQ, QQ_I, Rational
 from sympy import Matrix as SMatrix
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym.appendant import absorber, couple, point_mass, spring
-from antires_sym.design import design_appendant
 from antires_sym.errors import (
     FileFormatError,
     InputError,
@@ -32,12 +30,14 @@ from antires_sym.errors import (
     ResonanceError,
     UnitError,
 )
+from antires_sym.hosts.measured import data_sensitivity
+from antires_sym.hosts.modal import ModalModel, ModalSensitivity
+from antires_sym.hosts.modal import search as modal_search
 from antires_sym.impedance import Receptance
 from antires_sym.io import load_modes
 from antires_sym.io.modes import from_op2, write_uff55
-from antires_sym.measured import data_sensitivity
-from antires_sym.modal import ModalModel, ModalSensitivity
-from antires_sym.modal import search as modal_search
+from antires_sym.methods.appendant import absorber, couple, point_mass, spring
+from antires_sym.methods.design import design_appendant
 from antires_sym.model import Structure
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -48,7 +48,7 @@ ZETA = ["1/50", "1/40", "1/100", "1/20"]
 
 
 def full_structure(phi=PHI, lam=LAM, load=3, zeta=None):
-    """M, K (and C) from Phi and Lambda with SymPy matrices, independently of antires_sym.modal."""
+    """M, K (and C) from Phi and Lambda with SymPy matrices, independently of antires_sym.hosts.modal."""
     P = SMatrix([[Rational(x) for x in row] for row in phi])
     Pi = P.inv()
     L = SMatrix.diag(*[Rational(x) for x in lam])
@@ -538,8 +538,8 @@ def test_uff55_geometry_trace_lines_of_dataset_82(tmp_path):
 # -- the coupled modal model's natural frequencies (spill-over) ------------------------------------
 
 def test_coupled_modal_structure_has_the_full_coupled_models_natural_frequencies():
-    from antires_sym.appendant import assemble_coupled
-    from antires_sym.modal import coupled_natural_frequencies, coupled_structure
+    from antires_sym.hosts.modal import coupled_natural_frequencies, coupled_structure
+    from antires_sym.methods.appendant import assemble_coupled
     from antires_sym.zeros import natural_frequencies
 
     s, view = full_structure(), modal().view()

@@ -15,10 +15,10 @@ from strategies import examples, structures
 from structures import chain
 from sympy import QQ, Matrix, Rational, symbols
 
-from antires_sym.appendant import absorber, beam, point_mass
-from antires_sym.design import Design
 from antires_sym.errors import InputError, UnknownDOFError
-from antires_sym.modification import Modification
+from antires_sym.methods.appendant import absorber, beam, point_mass
+from antires_sym.methods.design import Design
+from antires_sym.methods.modification import Modification
 from antires_sym.multi import multi_response
 from antires_sym.multi.elimination import bezout_bounds, eliminate
 from antires_sym.multi.groups import as_groups
@@ -81,8 +81,8 @@ def test_one_appendant_is_method_3_exactly(heli, host, make):
 
 def test_mixed_groups_against_direct_exact_solves(heli, host):
     x = multi_response(host, None, [Modification((12, 19)), point_mass(27, 1)])
-    from antires_sym.appendant import assemble_coupled
     from antires_sym.impedance import Receptance
+    from antires_sym.methods.appendant import assemble_coupled
 
     for a1, b2 in (("-1/2", "1/3"), ("1/4", "2")):
         s = assemble_coupled(heli.with_scaled((12, 19), "stiffness", a1), [point_mass(27, 1).scaled(b2)])

@@ -15,7 +15,6 @@ from strategies import examples, frequencies, structures
 from structures import chain
 from sympy import QQ
 
-from antires_sym.appendant import assemble_coupled, point_mass
 from antires_sym.cli import main
 from antires_sym.errors import (
     InputError,
@@ -25,7 +24,8 @@ from antires_sym.errors import (
     WorkLimitError,
 )
 from antires_sym.impedance import Receptance
-from antires_sym.modification import Modification
+from antires_sym.methods.appendant import assemble_coupled, point_mass
+from antires_sym.methods.modification import Modification
 from antires_sym.multi import Cost, solve
 from antires_sym.multi.locus import locus
 from antires_sym.multi.solve import require_design

@@ -18,13 +18,14 @@ from strategies import examples, frequencies, modifications, structures
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym import multimodular, work
+from antires_sym import work
+from antires_sym.engines import multimodular
 from antires_sym.errors import InputError, NotSupportedError, ResonanceError, WorkLimitError
 from antires_sym.impedance import impedance
+from antires_sym.methods.modification import Modification, antiresonance, choose_engine
 from antires_sym.model import Element, Structure
 from antires_sym.models import helicopter
 from antires_sym.models.chain import beam_chain
-from antires_sym.modification import Modification, antiresonance, choose_engine
 
 
 def _same(a, b, dofs):

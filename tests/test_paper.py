@@ -14,9 +14,9 @@ import pytest
 from sympy import QQ
 
 from antires_sym import fe
-from antires_sym.appendant import couple
 from antires_sym.cli import main
-from antires_sym.design import design_appendant, reduction
+from antires_sym.methods.appendant import couple
+from antires_sym.methods.design import design_appendant, reduction
 from antires_sym.paper import fig5, fig7, fig8, format_table, paper_beam, reproduce
 
 W = 60
@@ -220,7 +220,7 @@ def test_cli_coupled_impedance_singular_exit_2(capsys, host):
 def test_finite_difference_matches_implicit_differentiation(heli, host):
     """The paper table's d beta / d w (central difference of exact designs) agrees with
     sensitivity.py's exact implicit differentiation to the O(delta^2) of the difference."""
-    from antires_sym.design import Design
+    from antires_sym.methods.design import Design
     from antires_sym.paper import _sensitivity
     from antires_sym.sensitivity import sensitivity
 

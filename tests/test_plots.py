@@ -13,11 +13,12 @@ from matplotlib.figure import Figure
 from structures import chain
 from sympy import QQ
 
-from antires_sym import numeric, plots
-from antires_sym.design import reduction
+from antires_sym import plots
+from antires_sym.engines import numeric
 from antires_sym.errors import InputError, UnknownDOFError
+from antires_sym.methods.design import reduction
+from antires_sym.methods.modification import Modification, antiresonance
 from antires_sym.models import helicopter
-from antires_sym.modification import Modification, antiresonance
 
 
 @pytest.fixture(autouse=True)
@@ -43,7 +44,7 @@ def gid_xs(ax, gid):
 
 
 def test_engine_does_not_import_matplotlib():
-    code = ("import sys, antires_sym, antires_sym.cli, antires_sym.design, antires_sym.paper; "
+    code = ("import sys, antires_sym, antires_sym.cli, antires_sym.methods.design, antires_sym.paper; "
             "sys.exit('matplotlib' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
@@ -306,7 +307,7 @@ def test_readme_shows_the_figure_and_links_every_notebook():
 
 
 def test_parameter_response_damped_marks_the_least_amplitude():
-    from antires_sym.damped import minimize_amplitude
+    from antires_sym.methods.damped import minimize_amplitude
     from antires_sym.models import helicopter
 
     r = Modification((12, 19)).response(helicopter(damping=True), 60)
@@ -323,8 +324,8 @@ def gid_xs_float(ax, gid):
 
 
 def test_design_and_coupled_figures(heli):
-    from antires_sym.appendant import beam, couple
     from antires_sym.impedance import Receptance
+    from antires_sym.methods.appendant import beam, couple
 
     a = antiresonance(heli, Modification((12, 19)), 31, 60, dps=15)
     fig = plots.design_figure(a)
@@ -372,7 +373,7 @@ def test_frequency_response_has_no_built_in_defaults():
 def test_undamped_zeros_off_the_axis_are_not_damped_zeros():
     """Notebook 03's cantilever with its absorber: x_11 has a complex pair of zeros (lambda = 9107 +- 4602j,
     Re w = 98.3 rad/s) that are no dip of an undamped structure; they were drawn as "damped zero"."""
-    from antires_sym.appendant import absorber, assemble_coupled
+    from antires_sym.methods.appendant import absorber, assemble_coupled
     from antires_sym.models.chain import beam_chain
 
     s = assemble_coupled(beam_chain(6, EI1="1.5e6", L=4, m0=1, load="uniform"), [absorber(5, k="2e4", m="10")])

@@ -249,7 +249,7 @@ def test_an_interrupted_search_prints_the_exact_resume_command(capsys, tmp_path,
 
 
 def test_python_progress_true_and_the_heartbeat_stops_with_an_error(heli, monkeypatch):
-    from antires_sym.modification import Modification
+    from antires_sym.methods.modification import Modification
     from antires_sym.sweep import sweep
 
     monkeypatch.setenv("ANTIRES_PROGRESS_INTERVAL", "0")

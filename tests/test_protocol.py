@@ -31,11 +31,12 @@ PUBLIC_RESULTS = {"Antiresonance", "Appendant", "ClassifiedRoot", "CoupledRespon
                   "RootSensitivity", "Structure"}
 NOT_RESULTS = {"Receptance",  # a host: the receptance columns of a structure at one w, computed on demand
                "Units"}       # a model's unit system (short repr and to_dict of its own)
-REACHABLE = ["damped:DampedDesign", "multi.elimination:Elimination", "multi.elimination:SolutionClass",
-             "measured:FRF", "measured:FRFData", "measured:Receptances", "measured:DataSensitivity",
+REACHABLE = ["methods.damped:DampedDesign", "multi.elimination:Elimination", "multi.elimination:SolutionClass",
+             "hosts.measured:FRF", "hosts.measured:FRFData", "hosts.measured:Receptances",
+             "hosts.measured:DataSensitivity",
              "response:RootTable", "response:ComplexRationalResponse", "zeros:FrequencyResponse",
              "zeros:DampedFrequencyResponse", "zeros:Spectrum", "zeros:Frequency", "zeros:ComplexFrequency",
-             "appendant:NaturalFrequency", "multi.solve:SolveResult", "multi.solve:Solution",
+             "methods.appendant:NaturalFrequency", "multi.solve:SolveResult", "multi.solve:Solution",
              "multi.response:MultiResponse", "multi.response:DofMultiResponse", "multi.locus:Locus",
              "sweep:Locus", "sweep:LocusPoint", "search:SearchResult", "search:Row", "spillover:Spillover",
              "paper:PaperRow", "paper:PaperReport"]
@@ -81,7 +82,7 @@ def results():
 def chain_results():
     """The other reachable result types, on a 3-element cantilever (fast)."""
     from antires_sym import paper
-    from antires_sym.design import reduction
+    from antires_sym.methods.design import reduction
     from antires_sym.models.chain import beam_chain
     from antires_sym.multi.locus import locus
     from antires_sym.search import candidates, search
@@ -102,7 +103,7 @@ def chain_results():
     red = reduction(x.evaluate(0, 10), x.evaluate(mpmath.mpf("-0.5"), 10), (1, 2, 3))
     rows = paper.PaperReport([paper.PaperRow("Fig. 6", "alpha", "-0.76", "-0.76025257", "0.03 %")])
     sens = ar.sensitivity(s, mod, 30, 5, dps=10)
-    from antires_sym.damped import minimize_amplitude
+    from antires_sym.methods.damped import minimize_amplitude
 
     least = minimize_amplitude(ar.Modification((1,)).response(damped, 30), 5, dps=10)
     return [least, solved.elimination, solved.elimination.classes[0], x, sw, sw.points[0], fr, sp, dfr, dsp,
@@ -162,8 +163,8 @@ def test_spring_and_symbols_exported():
     """The public callables do not collide with symbols: alpha/beta are the designs, ALPHA/BETA the Symbols."""
     from sympy import Symbol
 
-    from antires_sym.design import beta as beta_symbol
-    from antires_sym.modification import alpha as alpha_symbol
+    from antires_sym.methods.design import beta as beta_symbol
+    from antires_sym.methods.modification import alpha as alpha_symbol
 
     assert callable(ar.spring) and callable(ar.alpha) and callable(ar.beta)
     assert ar.alpha is ar.antiresonance and ar.beta is ar.design_appendant

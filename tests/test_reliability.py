@@ -296,7 +296,7 @@ def test_allow_outside_from_the_cli(tmp_path, capsys):
 # -- the small ones ------------------------------------------------------------------------------
 
 def test_natural_frequencies_are_correctly_rounded():
-    from antires_sym.appendant import characteristic_polynomial, natural_frequencies
+    from antires_sym.methods.appendant import characteristic_polynomial, natural_frequencies
     from antires_sym.models import helicopter
     from antires_sym.roots import isolate
 
@@ -311,7 +311,7 @@ def test_natural_frequencies_are_correctly_rounded():
 
 
 def test_attach_frequencies_json_strings_are_correctly_rounded(capsys):
-    from antires_sym.appendant import absorber, characteristic_polynomial
+    from antires_sym.methods.appendant import absorber, characteristic_polynomial
     from antires_sym.models import helicopter
     from antires_sym.roots import isolate
 

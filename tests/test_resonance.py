@@ -13,8 +13,8 @@ import pytest
 from structures import chain
 from sympy import QQ
 
-from antires_sym.appendant import point_mass
 from antires_sym.errors import InputError, ResonanceError
+from antires_sym.methods.appendant import point_mass
 from antires_sym.multi import solve
 from antires_sym.sturm import count_below, count_in, inertia, inertia_arb
 
@@ -82,7 +82,7 @@ def test_inertia_arb_undecided_and_singular():
 
 
 def test_counts_against_the_helicopters_natural_frequencies():
-    from antires_sym.appendant import natural_frequencies
+    from antires_sym.methods.appendant import natural_frequencies
     from antires_sym.models import helicopter
 
     s = helicopter()
@@ -181,8 +181,8 @@ def test_resonance_targets_refused_where_they_mean_nothing():
 
 def test_helicopter_mixed_antiresonance_and_resonance():
     """Stiffness of 12, 19 and mass of 14, 17: DOF 31 antiresonant at 60 rad/s and a natural frequency at 50."""
+    from antires_sym.methods.modification import Modification
     from antires_sym.models import helicopter
-    from antires_sym.modification import Modification
 
     s = helicopter()
     r = solve(s, [Modification((12, 19)), Modification((14, 17), "mass")], ["31@60"], resonances=[50], dps=12)
@@ -197,8 +197,8 @@ def test_helicopter_mixed_antiresonance_and_resonance():
 
 def test_helicopter_least_mass_away_from_the_blade_passage_band():
     """DOF 31 antiresonant at 60 rad/s, least added mass, no natural frequency in 54-66 rad/s (+-10 %)."""
+    from antires_sym.methods.modification import Modification
     from antires_sym.models import helicopter
-    from antires_sym.modification import Modification
 
     s = helicopter()
     r = solve(s, [Modification((14, 17), "mass"), point_mass(27, 1)], ["31@60"], cost="mass", avoid=["54:66"],
@@ -237,8 +237,8 @@ def test_search_avoidance_column_and_filter():
 
 
 def test_sweep_avoidance_counts_match_the_eigensolver():
+    from antires_sym.methods.modification import Modification
     from antires_sym.models import helicopter
-    from antires_sym.modification import Modification
     from antires_sym.spillover import Guard
     from antires_sym.sweep import sweep
 
@@ -264,7 +264,7 @@ def test_least_cost_with_a_band_is_approached_on_the_band_edge():
     least-cost critical point alpha1 = 0 has w_1 = 0.342 rad/s, inside the band [0.3, 0.4]; for every
     m1 > 0 below 175/36 the first mode stays in (0.3, 0.354), and m1 = (2 - 1/(1 - 4 l)) / l at l = 0.09
     puts it on the edge w = 0.3: alpha1 = 175/36 - 1 = 139/36, the infimum (not attained)."""
-    from antires_sym.modification import Modification
+    from antires_sym.methods.modification import Modification
 
     s = chain([1, 1], [1, 1], load=[1, 0])
     r = solve(s, [Modification((100,), "mass"), point_mass(2, 1)], ["1@1/2"], avoid=["0.3:0.4"], dps=15)
@@ -337,8 +337,8 @@ def test_cli_search_and_sweep_avoid(capsys):
 def test_pole_zero_map_crossings_and_free_intervals_on_the_helicopter():
     import mpmath
 
+    from antires_sym.methods.modification import Modification
     from antires_sym.models import helicopter
-    from antires_sym.modification import Modification
     from antires_sym.multi.poles import pole_zero_map
     from antires_sym.spillover import Guard
 

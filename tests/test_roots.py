@@ -281,7 +281,7 @@ def test_structure_whose_g_has_a_root_exactly_at_alpha_minus_1():
     """Scaling the only spring to DOF 2 by (1 + alpha): at alpha = -1 DOF 2 is disconnected from the load."""
     from structures import chain
 
-    from antires_sym.modification import Modification
+    from antires_sym.methods.modification import Modification
 
     s = chain([2, 3], [1, 1], load=[1, 0])  # spring 2 joins DOF 1 and DOF 2; load on DOF 1
     r = Modification((2,)).response(s, QQ(1, 2))
@@ -294,8 +294,8 @@ def test_design_whose_g_has_a_root_exactly_at_beta_0():
     """A tuned absorber (k2 = w^2 m2) already makes DOF 1 antiresonant: beta = 0 is a root, not a design."""
     from structures import chain
 
-    from antires_sym.appendant import point_mass
-    from antires_sym.design import Design
+    from antires_sym.methods.appendant import point_mass
+    from antires_sym.methods.design import Design
 
     s = chain([2, 1], [1, 4], load=[1, 0])  # k2 / m2 = 1/4 = w^2 at w = 1/2
     r = Design(point_mass(2, 1)).response(s, QQ(1, 2))

@@ -11,11 +11,11 @@ import pytest
 
 from antires_sym import executor
 from antires_sym.cli import main
-from antires_sym.design import design_appendant
 from antires_sym.errors import InputError, NotSupportedError, UnknownDOFError, UnknownElementError
 from antires_sym.io import load_structure
+from antires_sym.methods.design import design_appendant
+from antires_sym.methods.modification import antiresonance
 from antires_sym.models.chain import beam_chain
-from antires_sym.modification import antiresonance
 from antires_sym.search import (
     Bases,
     Row,

@@ -12,10 +12,10 @@ import pytest
 from structures import chain
 from sympy import QQ
 
-from antires_sym.appendant import beam
-from antires_sym.design import Design
+from antires_sym.methods.appendant import beam
+from antires_sym.methods.design import Design
+from antires_sym.methods.modification import Modification
 from antires_sym.models import helicopter
-from antires_sym.modification import Modification
 from antires_sym.roots import isolate
 from antires_sym.sensitivity import sensitivity
 

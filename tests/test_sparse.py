@@ -6,13 +6,20 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from antires_sym import Modification, Receptance
-from antires_sym.appendant import absorber, beam
-from antires_sym.appendant import couple as couple_exact
-from antires_sym.design import Design
+from antires_sym.engines.sparse import (
+    SparseModel,
+    SparseReceptance,
+    couple,
+    design_response,
+    modification_response,
+    to_scipy,
+)
 from antires_sym.errors import ResonanceError, UnknownDOFError
+from antires_sym.methods.appendant import absorber, beam
+from antires_sym.methods.appendant import couple as couple_exact
+from antires_sym.methods.design import Design
 from antires_sym.model import Structure
 from antires_sym.models.chain import beam_chain
-from antires_sym.sparse import SparseModel, SparseReceptance, couple, design_response, modification_response, to_scipy
 
 EPS = np.finfo(float).eps
 

@@ -1,6 +1,6 @@
 """The spill-over guard: certified natural frequencies of modified structures and the margins to targets.
 
-The independent route is the exact one of :mod:`antires_sym.appendant`: the
+The independent route is the exact one of :mod:`antires_sym.methods.appendant`: the
 characteristic polynomial of the assembled modified structure (exact over QQ,
 massless DOF condensed exactly), its real roots certified by Arb.  At a
 rational design the exact natural frequencies must lie in the guard's balls,
@@ -15,12 +15,12 @@ from hypothesis import given
 from strategies import appendants, examples, modifications, structures
 from sympy import QQ
 
-from antires_sym.appendant import absorber, assemble_coupled, beam, natural_frequencies, point_mass
-from antires_sym.design import Design, design_appendant
 from antires_sym.errors import InputError, InvalidValueError, NotSupportedError
+from antires_sym.methods.appendant import absorber, assemble_coupled, beam, natural_frequencies, point_mass
+from antires_sym.methods.design import Design, design_appendant
+from antires_sym.methods.modification import Modification, antiresonance
 from antires_sym.models import helicopter
 from antires_sym.models.chain import beam_chain
-from antires_sym.modification import Modification, antiresonance
 from antires_sym.roots import isolate
 from antires_sym.spillover import REJECTED, Guard, Margin, Spillover, float_margins, margins
 

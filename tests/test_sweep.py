@@ -8,12 +8,12 @@ import pytest
 from sympy import QQ
 
 from antires_sym import sweep as sweep_mod
-from antires_sym.appendant import beam
 from antires_sym.cli import main
-from antires_sym.design import Design, design_appendant
 from antires_sym.errors import InputError, UnknownDOFError
+from antires_sym.methods.appendant import beam
+from antires_sym.methods.design import Design, design_appendant
+from antires_sym.methods.modification import Modification, antiresonance
 from antires_sym.models import helicopter
-from antires_sym.modification import Modification, antiresonance
 from antires_sym.sweep import ProgressBar, frequencies, plot_locus, sweep, sweep_rotor_speed
 
 EXAMPLE = os.path.join(os.path.dirname(__file__), "..", "examples", "cantilever.toml")

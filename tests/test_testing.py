@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from structures import chain
 
-from antires_sym import numeric, pencil
-from antires_sym.appendant import beam
-from antires_sym.design import Design
+from antires_sym.engines import numeric, pencil
+from antires_sym.methods.appendant import beam
+from antires_sym.methods.design import Design
+from antires_sym.methods.modification import Modification
 from antires_sym.models import helicopter
-from antires_sym.modification import Modification
 from antires_sym.testing import (
     Report,
     Row,

@@ -12,8 +12,9 @@ import time
 
 import pytest
 
-from antires_sym import banded, work
+from antires_sym import work
 from antires_sym.cli import main
+from antires_sym.engines import banded
 from antires_sym.errors import InputError, WorkLimitError
 from antires_sym.impedance import Receptance
 from antires_sym.models.chain import beam_chain
@@ -106,8 +107,8 @@ def test_cli_max_seconds(tmp_path, capsys):
 def test_beta_long_appendant_estimated_and_refused(capsys):
     # Method 3 with a 130-element beam (interior N = 258): one estimate of the whole command (the interior's
     # exact solve and the sensitivities), checked before any solve; a short beam needs none
-    from antires_sym.appendant import beam
     from antires_sym.cli.beta import method3_estimate
+    from antires_sym.methods.appendant import beam
     from antires_sym.models import helicopter
 
     s = helicopter()

@@ -21,10 +21,11 @@ from structures import chain
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from antires_sym import pencil, zeros
-from antires_sym.appendant import absorber, assemble_coupled, characteristic_polynomial
+from antires_sym import zeros
+from antires_sym.engines import pencil
 from antires_sym.errors import InputError, InvalidValueError, ResonanceError, UnknownDOFError
 from antires_sym.impedance import Receptance
+from antires_sym.methods.appendant import absorber, assemble_coupled, characteristic_polynomial
 from antires_sym.model import Structure
 from antires_sym.models import helicopter
 from antires_sym.models.chain import beam_chain

@@ -6,9 +6,10 @@ import sys
 
 import mpmath
 
-from .. import appendant, work
+from .. import work
 from .._numbers import EXACT_KEYS, TEXT_KEYS, numbers_in  # noqa: F401 - the one encoding, used by every command
 from ..errors import InputError
+from ..methods import appendant
 from ..models.helicopter import PAPER_OMEGA, PAPER_W, helicopter
 from ..rational import as_rational
 from ..roots import to_flint
@@ -200,7 +201,7 @@ def structure(args, Omega, *, announce=True):
 
 def announce_solve(args, s, w, method=None):
     """Estimate (stderr) and check the exact receptance solve of a large model before it starts."""
-    from .. import banded
+    from ..engines import banded
     from ..impedance import impedance
 
     if s.N < banded.BANDED_MIN_N:
@@ -615,7 +616,7 @@ def frf_options(p):
                         "shapes (.npz; UFF 55 .uff/.unv; Nastran OP2 .op2), optional modal damping and residual; "
                         "R(w) = sum phi_r phi_r^T / (w_r^2 - w^2 + 2 i zeta_r w_r w) + R_res at the DOF the "
                         "design touches, exact for the modes as given; --load the excited DOF (see "
-                        "antires_sym.modal)")
+                        "antires_sym.hosts.modal)")
 
 
 def setup_host(args, columns=None, *, announce=True):
@@ -647,8 +648,8 @@ def setup_host(args, columns=None, *, announce=True):
         raise InputError("--rotor-speed applies to the built-in helicopter; --frf data have no rotor")
     model_only(args, "--allow-outside")
     w, Omega = omega(args), None
+    from ..hosts.measured import MeasuredDOFs
     from ..io import load_frf
-    from ..measured import MeasuredDOFs
 
     rec = load_frf(frf, digits=args.digits).at(w, interpolate=args.interpolate)
     load = load_arg(args)
@@ -662,17 +663,17 @@ def setup_host(args, columns=None, *, announce=True):
 
 
 def modes_host(args, columns=None):
-    """(w, None, s, host) of --modes: the modal host (:class:`antires_sym.modal.ModalReceptance`).
+    """(w, None, s, host) of --modes: the modal host (:class:`antires_sym.hosts.modal.ModalReceptance`).
 
     Its DOF are every DOF of a small model (at most
-    :data:`antires_sym.modal.ALL_ROWS`), else the DOF the design touches:
+    :data:`antires_sym.hosts.modal.ALL_ROWS`), else the DOF the design touches:
     the boundary (``columns(view)``, as for --frf), the load, and the DOF the
     command names (--dof, --target, --dofs).  Method 1 (--elements,
     --group), --locus and --band are refused by name.
     """
     from ..errors import UnknownDOFError
+    from ..hosts.modal import _METHOD1, ALL_ROWS
     from ..io import load_modes
-    from ..modal import _METHOD1, ALL_ROWS
 
     for opt in ("frf", "model"):
         if getattr(args, opt, None) is not None:

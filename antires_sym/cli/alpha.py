@@ -4,8 +4,8 @@
 import mpmath
 
 from ..errors import InputError, NoSolutionError
+from ..methods.modification import ENGINES, Modification, antiresonance, choose_engine
 from ..models.helicopter import helicopter
-from ..modification import ENGINES, Modification, antiresonance, choose_engine
 from ._common import (
     announce_engine,
     announce_solve,
@@ -117,7 +117,7 @@ def run(args):
 
 def _run_alpha_damped(args, s, mod, w, Omega, engine):
     """Method 1 with damping: the alpha of least abs(x_k), beside the undamped design."""
-    from ..damped import identically_zero, minimize_amplitude
+    from ..methods.damped import identically_zero, minimize_amplitude
 
     if engine == "multimodular":
         raise InputError("--engine multimodular works on undamped models (Z over QQ); this one is damped: "

@@ -3,9 +3,9 @@
 
 import mpmath
 
-from .. import appendant
 from ..errors import InputError, NotSupportedError
 from ..impedance import SOLVERS
+from ..methods import appendant
 from ._common import (
     announce_engine,
     appendant_options,
@@ -54,7 +54,7 @@ def add_parser(subparsers):
 
 
 def run(args):
-    from ..design import reduction
+    from ..methods.design import reduction
 
     w, Omega, s, host = setup_host(args)
     if not measured(host):
@@ -75,7 +75,7 @@ def run(args):
         freqs = (appendant.natural_frequencies(s, apps, dps=args.dps), appendant.natural_frequencies(s, dps=args.dps))
     data_sens = {}
     if measured(host):
-        from ..measured import data_sensitivity
+        from ..hosts.measured import data_sensitivity
 
         data_sens = {x.dof: data_sensitivity(host, apps, x.dof, dps=min(args.dps, 15)) for x in rep}
 

@@ -121,7 +121,7 @@ def method3_estimate(appendant, w, *, sensitivities=True):
     """The :class:`~antires_sym.work.Estimate` of Method 3 with ``appendant`` at w (and its sensitivities).
 
     None for a short appendant (interior below
-    :data:`~antires_sym.banded.BANDED_MIN_N` DOF: a fraction of a second).
+    :data:`~antires_sym.engines.banded.BANDED_MIN_N` DOF: a fraction of a second).
     Above, the exact solve of the interior, Y_II^-1 Y_IB, sets the cost:
     measured on the helicopter with beams of 100..300 elements, the design
     takes 1.3x the solve's estimate and the sensitivities 1.6x more (both
@@ -129,7 +129,8 @@ def method3_estimate(appendant, w, *, sensitivities=True):
     300-element beam (about 7 s) says so before it starts, and
     ``--max-seconds`` refuses it before any solve.
     """
-    from .. import banded, work
+    from .. import work
+    from ..engines import banded
 
     if len(appendant.interior) < banded.BANDED_MIN_N:
         return None
@@ -143,7 +144,7 @@ def method3_estimate(appendant, w, *, sensitivities=True):
 
 
 def run(args):
-    from ..design import Design, design_appendant
+    from ..methods.design import Design, design_appendant
 
     w, Omega, s, host = setup_host(args)
     b = designed_appendant(s, args)
@@ -163,7 +164,7 @@ def run(args):
         dr, full = a.response, a.full
         sens, data_sens = {}, {}
         if not dr.identically_zero and measured(host):
-            from ..measured import data_sensitivity
+            from ..hosts.measured import data_sensitivity
 
             if dof <= s.N:
                 data_sens = {id(cr): data_sensitivity(host, [b], dof, beta=cr.root.value, dps=min(args.dps, 15))
@@ -229,8 +230,8 @@ def run(args):
 
 def _run_beta_damped(args, s, host, b, dof, w, Omega):
     """Method 3 on a damped host (complex receptances): the beta of least abs(x_k), decided exactly."""
-    from ..damped import identically_zero, minimize_amplitude
-    from ..design import Design
+    from ..methods.damped import identically_zero, minimize_amplitude
+    from ..methods.design import Design
 
     design = Design(b)
     resp = design.response(s, w, receptance=host)

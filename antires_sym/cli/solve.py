@@ -104,7 +104,7 @@ def add_parser(subparsers):
 
 def groups_arg(s, args):
     """The parameter groups of the command line, in order: Modification or Appendant objects."""
-    from ..modification import Modification
+    from ..methods.modification import Modification
 
     out = []
     for opt, text in args.groups or ():
@@ -249,9 +249,9 @@ def _resonance_arg(text):
 
 def _data_sensitivities(r, hosts, dps):
     """{solution index: [DataSensitivity per parameter]} of the realizable designs of a square system on
-    measured data (:func:`antires_sym.measured.several_data_sensitivity`)."""
+    measured data (:func:`antires_sym.hosts.measured.several_data_sensitivity`)."""
     from ..errors import NotSupportedError
-    from ..measured import several_data_sensitivity
+    from ..hosts.measured import several_data_sensitivity
 
     if r.system != "square" or len(r.equations) != len(r.groups) or r.resonances:
         return {}

@@ -4,8 +4,8 @@ import argparse
 import sys
 
 from ..errors import InputError, NoSolutionError, WorkLimitError
+from ..methods.modification import Modification
 from ..models.helicopter import PAPER_OMEGA, helicopter
-from ..modification import Modification
 from ._common import (
     beam_arg,
     beam_options,
@@ -79,8 +79,8 @@ def add_parser(subparsers):
 
 def run(args):
     from .. import executor
-    from ..design import Design
     from ..errors import NotSupportedError
+    from ..methods.design import Design
     from ..sweep import ProgressBar, frequencies, sweep, sweep_rotor_speed
 
     if bool(args.elements) == bool(args.beam):

@@ -5,7 +5,7 @@ import textwrap
 import mpmath
 
 from ..errors import InputError, NotSupportedError
-from ..modification import ENGINES, Modification, choose_engine
+from ..methods.modification import ENGINES, Modification, choose_engine
 from ..rational import as_rational
 from ._common import (
     announce_engine,
@@ -207,7 +207,7 @@ def run(args):
             resp = mod.response(s, w, engine=engine, dofs=[dof]) if engine == "multimodular" else \
                 mod.response(s, w, receptance=host)
         else:
-            from ..design import Design
+            from ..methods.design import Design
             from .beta import design_dof, designed_appendant
 
             if not measured(host):
@@ -219,7 +219,7 @@ def run(args):
             resp = Design(a).response(s, w, receptance=host)
         if not hasattr(resp, "__getitem__"):
             raise NotSupportedError(f"{s.name} is damped: g_{args.dof} has complex coefficients; verify takes the real "
-                                    "polynomials of an undamped design (damped designs: antires_sym.damped)")
+                                    "polynomials of an undamped design (damped designs: antires_sym.methods.damped)")
         dr = resp[dof]
         if dr.identically_zero:
             raise InputError(f"x_{args.dof} is identically zero: every {resp.param} is a root")

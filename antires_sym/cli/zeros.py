@@ -63,7 +63,7 @@ def add_parser(subparsers):
 
 def build(args):
     """(structure, original or None, description of the design): the structure the command looks at."""
-    from ..appendant import assemble_coupled
+    from ..methods.appendant import assemble_coupled
     from ..models.helicopter import helicopter
 
     if args.model is not None:

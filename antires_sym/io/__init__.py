@@ -217,7 +217,7 @@ def load_frf(path, digits=None, *, format=None):
     Returns
     -------
     FRFData
-        :meth:`~antires_sym.measured.FRFData.at` takes it at an excitation
+        :meth:`~antires_sym.hosts.measured.FRFData.at` takes it at an excitation
         frequency; the result's ``host(load)`` is the host of Methods 2 and 3.
     """
     path = os.fspath(path)

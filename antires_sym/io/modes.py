@@ -1,7 +1,7 @@
 """Modal models from files: NumPy ``.npz``, UFF dataset 55 (with 15/82 geometry), Nastran OP2 eigenvectors.
 
 :func:`load_modes` reads (format from the extension, or ``format=``) the
-modes of a structure into a :class:`~antires_sym.modal.ModalModel`, the data
+modes of a structure into a :class:`~antires_sym.hosts.modal.ModalModel`, the data
 of the modal host (``--modes FILE``):
 
 - a **NumPy archive** (``.npz``): ``eigenvalues`` (lambda_r = w_r^2, rad^2/s^2),
@@ -129,10 +129,10 @@ def load_modes(path, digits=None, *, format=None, max_megabytes=None):
 # -- .npz ------------------------------------------------------------------------------------
 
 def from_modes_npz(path, digits=None, *, max_megabytes=None):
-    """A :class:`~antires_sym.modal.ModalModel` from an ``.npz`` archive (module docstring)."""
+    """A :class:`~antires_sym.hosts.modal.ModalModel` from an ``.npz`` archive (module docstring)."""
     import numpy as np
 
-    from ..modal import ModalModel
+    from ..hosts.modal import ModalModel
     from ..units import Units
     from .npz import read_npz
 
@@ -194,7 +194,7 @@ def _text_value(v):
 
 
 def from_uff55(path):
-    """A :class:`~antires_sym.modal.ModalModel` from the datasets 55 (normal modes) of a universal file.
+    """A :class:`~antires_sym.hosts.modal.ModalModel` from the datasets 55 (normal modes) of a universal file.
 
     Raises
     ------
@@ -207,7 +207,7 @@ def from_uff55(path):
     import numpy as np
 
     from .._optional import require
-    from ..modal import ModalModel
+    from ..hosts.modal import ModalModel
     from ..rational import as_rational
 
     pyuff = require("pyuff", "formats")
@@ -323,7 +323,7 @@ def _op2():
 
 
 def from_op2(path, digits=None, *, subcase=None):
-    """A :class:`~antires_sym.modal.ModalModel` from the real eigenvectors of a Nastran OP2 file.
+    """A :class:`~antires_sym.hosts.modal.ModalModel` from the real eigenvectors of a Nastran OP2 file.
 
     The shapes are the eigenvectors (OUGV1) of one subcase (the only one, or
     ``subcase``), eigenvalues from their table headers; modal masses from the
@@ -332,7 +332,7 @@ def from_op2(path, digits=None, *, subcase=None):
     """
     import numpy as np
 
-    from ..modal import ModalModel
+    from ..hosts.modal import ModalModel
 
     name = os.path.basename(path)
     OP2 = _op2()

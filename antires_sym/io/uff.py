@@ -55,7 +55,7 @@ from sympy import QQ_I
 
 from .._optional import require
 from ..errors import FileFormatError, MissingDataError, UnitError
-from ..measured import FRF, FRFData
+from ..hosts.measured import FRF, FRFData
 from ._files import input_file
 from .matrices import check_digits, check_magnitude, float_to_rational
 from .nastran import nastran_number
@@ -180,7 +180,7 @@ def _blank(text):
 
 
 def from_uff(path, digits=None):
-    """The FRFs of a UFF file (datasets 58 and 58b) as :class:`~antires_sym.measured.FRFData`.
+    """The FRFs of a UFF file (datasets 58 and 58b) as :class:`~antires_sym.hosts.measured.FRFData`.
 
     Raises
     ------

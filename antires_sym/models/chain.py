@@ -5,8 +5,8 @@ builds any structure from an element table: beam elements along a chain of
 nodes, springs, dampers, point masses.  Matrices are assembled as *sparse*
 DomainMatrix (SymPy's SDM, a dict of dicts over QQ), so a chain of thousands
 of DOF costs memory in proportion to its nonzeros, and the banded exact solve
-(:mod:`antires_sym.banded`) and the sparse float path
-(:mod:`antires_sym.sparse`) can use the structure directly.
+(:mod:`antires_sym.engines.banded`) and the sparse float path
+(:mod:`antires_sym.engines.sparse`) can use the structure directly.
 
 A node is a pair ``(w, theta)`` of 1-based DOF numbers; DOF number ``0``
 means *fixed* (clamped, grounded): the element matrices lose those rows and
@@ -244,7 +244,7 @@ class _Lazy(Sequence):
 class ChainTable:
     """A uniform beam chain's DOF numbering and element table, without its assembled matrices.
 
-    What the float path (:mod:`antires_sym.sparse`) and Methods 1-3 ask of a
+    What the float path (:mod:`antires_sym.engines.sparse`) and Methods 1-3 ask of a
     structure besides M, K and f -- ``N``, ``dof_index``, ``labels``,
     ``element(n)``, ``modification_matrix`` (exact, element-sized) -- for a
     chain too large to assemble exactly (N = 10^6: the exact assembly alone
@@ -292,7 +292,7 @@ def beam_chain_float(n_elements, EI1="1500000", EI2=0, L=4, m0=1, *, clamped=Tru
                      mass_model="consistent", name=None):
     """The chain of :func:`beam_chain` assembled in float64, directly as SciPy sparse matrices.
 
-    For the float path only (:mod:`antires_sym.sparse`): the exact element
+    For the float path only (:mod:`antires_sym.engines.sparse`): the exact element
     matrices are rounded once to float64 and scattered with NumPy straight
     into the seven diagonals of the band (16 strided additions), so N = 10^6
     takes a fraction of a second instead of the exact assembly's half minute.  Exact work
@@ -302,7 +302,7 @@ def beam_chain_float(n_elements, EI1="1500000", EI2=0, L=4, m0=1, *, clamped=Tru
 
     Returns
     -------
-    antires_sym.sparse.SparseModel
+    antires_sym.engines.sparse.SparseModel
         ``structure`` is a :class:`ChainTable` (numbering, labels, element
         table), M and K are CSC float64, f an array.
 
@@ -315,7 +315,7 @@ def beam_chain_float(n_elements, EI1="1500000", EI2=0, L=4, m0=1, *, clamped=Tru
     import numpy as np
     import scipy.sparse
 
-    from ..sparse import SparseModel
+    from ..engines.sparse import SparseModel
 
     if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 1:
         raise InvalidValueError(f"n_elements must be an integer >= 1, got {n_elements!r}")

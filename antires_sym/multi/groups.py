@@ -1,12 +1,12 @@
 """Parameter groups: one design parameter each, Method 1 (alpha) or Method 3 (beta).
 
 A *group* is what one parameter changes.  A Method 1 group is a
-:class:`~antires_sym.modification.Modification` -- the stiffness (EI) or the
+:class:`~antires_sym.methods.modification.Modification` -- the stiffness (EI) or the
 mass density of some elements scaled by (1 + alpha_i), an impedance change
 alpha_i D_i on the DOF the elements touch (paper Eq. 8; D_i = -w^2 M_e for mass,
 so it depends on w).  A Method 3 group is a
-:class:`~antires_sym.design.Design` or an
-:class:`~antires_sym.appendant.Appendant` -- an attached structure scaled by
+:class:`~antires_sym.methods.design.Design` or an
+:class:`~antires_sym.methods.appendant.Appendant` -- an attached structure scaled by
 beta_i, an impedance change beta_i H_BB,i(w) on its boundary DOF (Eqs. 33, 37).
 Mixed groups are allowed; parameter i is named ``alpha<i>`` or ``beta<i>`` by
 its position (1-based).
@@ -22,10 +22,10 @@ from dataclasses import dataclass
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from ..appendant import Appendant, boundary_impedance
-from ..design import Design
 from ..errors import InputError, NotSupportedError, UnknownDOFError
-from ..modification import Modification, _rank_factor
+from ..methods.appendant import Appendant, boundary_impedance
+from ..methods.design import Design
+from ..methods.modification import Modification, _rank_factor
 
 __all__ = ["Group", "as_groups", "impedance_changes"]
 
@@ -48,8 +48,8 @@ class Group:
 
     Examples
     --------
-    >>> from antires_sym.modification import Modification
-    >>> from antires_sym.appendant import point_mass
+    >>> from antires_sym.methods.modification import Modification
+    >>> from antires_sym.methods.appendant import point_mass
     >>> [(g.name, g.lower) for g in as_groups([Modification((12, 19)), point_mass(33, 1)])]
     [('alpha1', -1), ('beta2', 0)]
     """

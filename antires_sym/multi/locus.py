@@ -139,7 +139,7 @@ def locus(structure, group, dof, w_lo, w_hi, *, dps=15):
     Examples
     --------
     >>> from antires_sym.models.chain import beam_chain
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> s = beam_chain(3)
     >>> L = locus(s, Modification((2,)), 5, 10, 400)
     >>> len(L.bands) >= 1, all(b.count >= 1 for b in L.bands)

@@ -155,7 +155,7 @@ def pole_zero_map(structure, group, dof, p_range, *, w_max, points=61, avoid=(),
     Examples
     --------
     >>> from antires_sym.models.chain import beam_chain
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> m = pole_zero_map(beam_chain(3), Modification((2,)), 5, (-0.5, 2), w_max=400, points=5, avoid=["100:150"])
     >>> len(m.samples), all(len(poles) >= 1 for _, poles, _ in m.samples)
     (5, True)
@@ -200,7 +200,7 @@ def band_free_intervals(structure, group, band, p_range, *, dps=15, _D=None, _pe
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> (f,) = band_free_intervals(helicopter(), Modification((12, 19)), (54, 66), (-0.9, 0))
     >>> [mpmath.nstr(v, 6) for v in f.bounds]
     ['-0.740418', '0.0']

@@ -3,7 +3,7 @@
 With p parameter groups (:mod:`.groups`), group i changing the impedance by
 p_i D_i on the DOF m_i it touches, the modified structure at w is
 Z + sum_i p_i E_i D_i E_i^T.  Each D_i = C_i F_i is factored exactly by its
-rank r_i (as :mod:`~antires_sym.modification` does for one group), and the
+rank r_i (as :mod:`~antires_sym.methods.modification` does for one group), and the
 factors are stacked on the union m of the touched DOF:
 
     C = [C_1 .. C_p]  (n x r),   F = [F_1; ..; F_p]  (r x n),   P = diag(p_1 I_r1, .., p_p I_rp),
@@ -165,7 +165,7 @@ class DofMultiResponse(Result):
         Examples
         --------
         >>> from antires_sym.models import helicopter
-        >>> from antires_sym.modification import Modification
+        >>> from antires_sym.methods.modification import Modification
         >>> x = multi_response(helicopter(), 60, [Modification((12, 19)), Modification((14, 17), "mass")])
         >>> y = x[31].at_float([[0.0, 0.0], [-0.5, 0.25]])
         >>> y.shape, bool((y == x.at_float([[0.0, 0.0], [-0.5, 0.25]], dofs=[31])[0]).all())
@@ -199,7 +199,7 @@ class MultiResponse(Result):
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> x = multi_response(helicopter(), 60, [Modification((12, 19)), Modification((14, 17), "mass")])
     >>> x.params, x.ranks, x.Delta.degrees()
     (('alpha1', 'alpha2'), (4, 8), (4, 8))
@@ -356,7 +356,7 @@ class MultiResponse(Result):
         Examples
         --------
         >>> from antires_sym.models import helicopter
-        >>> from antires_sym.modification import Modification
+        >>> from antires_sym.methods.modification import Modification
         >>> x = multi_response(helicopter(), 60, [Modification((12, 19)), Modification((14, 17), "mass")])
         >>> y, rel = x.at_float([[0.0, 0.0], [-0.5, 0.25], [1.0, 2.0]], dofs=[31, 35], bound=True)
         >>> y.shape, bool((rel < 1e-12).all())
@@ -385,9 +385,9 @@ class MultiResponse(Result):
         Equal (``==``) to Method 1's / Method 3's response of the same group
         (Delta and every host numerator).
         """
-        from ..design import beta as beta_symbol
-        from ..modification import Numerators
-        from ..modification import alpha as alpha_symbol
+        from ..methods.design import beta as beta_symbol
+        from ..methods.modification import Numerators
+        from ..methods.modification import alpha as alpha_symbol
         from ..response import RationalResponse
 
         if self.p != 1:
@@ -529,8 +529,8 @@ def _refuse_damped(s, x):
     raise NotSupportedError(
         f"solve (antires_sym.multi) on a damped host ({name}: its response at w is over {x.domain}) is not supported: "
         f"{DAMPED_SOLVE}. Instead: for one group, `antires alpha`/`beta` on the damped model give the realizable "
-        "parameter of least abs(x_k), exact zeros included (antires_sym.damped.minimize_amplitude); or solve the "
-        "undamped model (Structure.with_damping(None))")
+        "parameter of least abs(x_k), exact zeros included (antires_sym.methods.damped.minimize_amplitude); or solve "
+        "the undamped model (Structure.with_damping(None))")
 
 
 def multi_response(host, w=None, groups=()):

@@ -392,7 +392,7 @@ def solve(model, groups, targets=(), *, cost=None, dps=30, band=None, omega=None
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> r = solve(helicopter(), [Modification((12, 19)), Modification((13, 18))], ["31", "27"], omega=60, dps=12)
     >>> r.system, r.complex_solutions, r.bound
     ('square', 8, 8)

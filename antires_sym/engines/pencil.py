@@ -25,7 +25,7 @@ so the finite eigenvalues are the zeros of N_k(lambda) = e_k^T adj(K -
 lambda M) f, the antiresonance frequencies of DOF k squared, with the
 cancelled pairs among them (:mod:`antires_sym.zeros` tells them apart exactly).
 
-Like :mod:`~antires_sym.numeric`, this module imports no engine module (only
+Like :mod:`~antires_sym.engines.numeric`, this module imports no engine module (only
 :mod:`~antires_sym.errors`; the structure's exact data are read and converted
 to float), so it shares no
 code, and no bug, with what it checks.
@@ -51,7 +51,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .errors import NotSupportedError, UnknownElementError
+from ..errors import NotSupportedError, UnknownElementError
 
 __all__ = ["PencilRoots", "eigenvalues", "method1", "method3", "frequencies", "bordered_pencil"]
 
@@ -218,7 +218,7 @@ def method1(structure, elements, prop, w, dof, **kwargs):
     """Method 1's antiresonant alpha at DOF ``dof`` from the bordered pencil.
 
     ``elements``, ``prop`` ("stiffness" or "mass") as in
-    :class:`~antires_sym.modification.Modification`; ``w`` in rad/s (any
+    :class:`~antires_sym.methods.modification.Modification`; ``w`` in rad/s (any
     number; exact inputs are converted to float).  Keyword arguments go to
     :func:`eigenvalues`.
 
@@ -261,7 +261,7 @@ def method3(structure, appendant, w, dof, **kwargs):
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.appendant import beam
+    >>> from antires_sym.methods.appendant import beam
     >>> s = helicopter()
     >>> b = method3(s, beam(s, (29, 30), (37, 38), 4, "3e7", 1), 60, 33).real()
     >>> bool(np.any(np.abs(b - 0.89391405) < 1e-7))

@@ -23,15 +23,15 @@ from dataclasses import dataclass, field
 import mpmath
 from sympy import QQ, Symbol
 
-from .display import Result, html_table, jsonable, property_unit
-from .errors import InputError, NoSolutionError, NotSupportedError
-from .impedance import Receptance, receptance_columns_float
-from .leverrier import EXACT, FLOAT, resolvent
-from .model import PROPERTIES
-from .rational import as_rational
-from .response import ComplexRationalResponse, RationalResponse, _dof_index, _exact_near_poles, as_points, ratio_rows
-from .roots import nearest, offset, poly_from_coeffs
-from .units import Units
+from ..display import Result, html_table, jsonable, property_unit
+from ..engines.leverrier import EXACT, FLOAT, resolvent
+from ..errors import InputError, NoSolutionError, NotSupportedError
+from ..impedance import Receptance, receptance_columns_float
+from ..model import PROPERTIES
+from ..rational import as_rational
+from ..response import ComplexRationalResponse, RationalResponse, _dof_index, _exact_near_poles, as_points, ratio_rows
+from ..roots import nearest, offset, poly_from_coeffs
+from ..units import Units
 
 __all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES"]
 
@@ -67,7 +67,7 @@ class Modification(Result):
     property: str = "stiffness"
 
     def __post_init__(self):
-        from . import _args
+        from .. import _args
 
         els = _args.sequence(self.elements, "Modification elements", "a sequence of element numbers")
         object.__setattr__(self, "elements", tuple(_args.integer(e, "Modification element") for e in els))
@@ -103,7 +103,7 @@ class Modification(Result):
         For a damped structure (Z over QQ_I) the result is a
         :class:`~antires_sym.response.ComplexRationalResponse`: g_k and Delta
         have Gaussian-rational coefficients, kept as (real, imaginary) pairs of
-        QQ polynomials; see :func:`antires_sym.damped.minimize_amplitude`.
+        QQ polynomials; see :func:`antires_sym.methods.damped.minimize_amplitude`.
 
         ``receptance`` (a :class:`~antires_sym.impedance.Receptance` of the same
         structure and w) lets several modifications share the host's solves.
@@ -115,9 +115,9 @@ class Modification(Result):
         host's receptance columns exactly with that solver
         (:func:`~antires_sym.impedance.solve`); ``"multimodular"`` finds Delta
         and the numerators of ``dofs`` modulo word-size primes without them
-        (:mod:`~antires_sym.multimodular`: large banded models, undamped);
+        (:mod:`~antires_sym.engines.multimodular`: large banded models, undamped);
         ``"auto"`` takes multimodular for an undamped narrow-band model of at
-        least :data:`~antires_sym.multimodular.MULTIMODULAR_MIN_N` DOF when no
+        least :data:`~antires_sym.engines.multimodular.MULTIMODULAR_MIN_N` DOF when no
         ``receptance`` is given, else the receptance with the solver
         :func:`~antires_sym.impedance.solve` picks.  Every engine gives the
         same response (==); ``response.engine`` says which one ran.
@@ -125,7 +125,8 @@ class Modification(Result):
         computes at once (default all; the others on first access, one run
         each); the receptance engines build any numerator on first access.
         """
-        from . import _args, multimodular
+        from .. import _args
+        from ..engines import multimodular
 
         _args.structure(structure)
         if receptance is None:
@@ -192,7 +193,7 @@ class Modification(Result):
         """
         import numpy as np
 
-        from . import _args
+        from .. import _args
 
         _args.structure(structure)
         m, D = self.matrix(structure, w)
@@ -239,8 +240,8 @@ def choose_engine(structure, w, engine="auto"):
     """The engine :meth:`Modification.response` runs for ``engine`` (one of :data:`ENGINES`).
 
     ``"auto"`` is ``"multimodular"`` for an undamped structure of at least
-    :data:`~antires_sym.multimodular.MULTIMODULAR_MIN_N` DOF whose impedance
-    has a narrow band (:func:`~antires_sym.banded.use_banded`), else
+    :data:`~antires_sym.engines.multimodular.MULTIMODULAR_MIN_N` DOF whose impedance
+    has a narrow band (:func:`~antires_sym.engines.banded.use_banded`), else
     ``"dense"`` (a damped structure: Z over QQ_I, which only the dense
     solver takes); any other name is returned as it is (checked).
 
@@ -255,11 +256,11 @@ def choose_engine(structure, w, engine="auto"):
         raise InputError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
     if engine != "auto":
         return engine
-    from . import banded, multimodular
+    from ..engines import banded, multimodular
 
     if structure.damped or structure.N < min(multimodular.MULTIMODULAR_MIN_N, banded.BANDED_MIN_N):
         return "dense"
-    from .impedance import impedance
+    from ..impedance import impedance
 
     Z = impedance(structure, w)
     if multimodular.use_multimodular(Z):
@@ -443,7 +444,7 @@ class Antiresonance(Result):
     tuned : TunedAppendant or None
         Method 3 only: the appendant's interior resonates at w (a tuned
         absorber), so beta cannot retune it and x_k does not depend on beta
-        (:class:`antires_sym.design.TunedAppendant` says whether DOF k is then
+        (:class:`antires_sym.methods.design.TunedAppendant` says whether DOF k is then
         antiresonant for every beta or for none).
     """
 
@@ -508,7 +509,7 @@ class Antiresonance(Result):
 
     def plot(self, ax=None, **kwargs):
         """|x_k| against the parameter, roots and poles marked (:func:`antires_sym.plots.parameter_response`)."""
-        from .plots import parameter_response
+        from ..plots import parameter_response
 
         return parameter_response(self, self.dof, ax=ax, **kwargs)
 
@@ -546,7 +547,7 @@ def antiresonance(structure, modification, dof, w, *, dps=30, engine="auto"):
     >>> a.best().text
     '-0.760253'
     """
-    from . import _args
+    from .. import _args
 
     _args.structure(structure)
     _args.instance(modification, Modification, "modification", "a Modification (elements, property)")
@@ -555,7 +556,7 @@ def antiresonance(structure, modification, dof, w, *, dps=30, engine="auto"):
     if structure.damped:
         raise NotSupportedError(
             f"{structure.name} is damped: x_{dof} has complex coefficients and a real alpha cannot in general "
-            "make it exactly zero; use antires_sym.damped.minimize_amplitude for the alpha of least amplitude")
+            "make it exactly zero; use antires_sym.methods.damped.minimize_amplitude for the alpha of least amplitude")
     resp = modification.response(structure, w, engine=engine, dofs=[dof])
     dr = resp[dof]
     roots = dr.roots(dps)

@@ -1,6 +1,6 @@
 """Multimodular exact engine for Method 1 on large banded models (paper Eqs. 12-17, modulo primes).
 
-The exact engine (:mod:`~antires_sym.modification`) solves Z X = [f, E_m] over
+The exact engine (:mod:`~antires_sym.methods.modification`) solves Z X = [f, E_m] over
 QQ, where every entry of the solution is a ratio of numbers of ~N x digits
 (N = 1000: ~4350 digits); the cost is in those big rationals (the
 elimination, the back substitution and, mostly, reducing N x (1 + n) results
@@ -26,7 +26,7 @@ ever forming a big rational:
    back substitution (the pivots inverted together, Montgomery's trick) for
    the rows of the DOF asked for and of m only downwards from the first of
    them.  Then Method 1 itself in F_p: G = F R[m, m] C, w = F (R f)[m],
-   Faddeev-LeVerrier (:mod:`~antires_sym.leverrier`'s recursion, division by
+   Faddeev-LeVerrier (:mod:`~antires_sym.engines.leverrier`'s recursion, division by
    k in F_p), g_k = x0_k Delta - alpha R[k, m] C U(alpha), and P = det(A0)
    Delta, Q_k = det(A0) g_k mod p.  A prime that divides det(A0) (Z is
    singular mod p) or a denominator of C, F is replaced by another; when
@@ -62,8 +62,9 @@ from dataclasses import dataclass
 import flint
 from sympy import QQ
 
-from . import banded, work
-from .errors import InputError, NotSupportedError, ResonanceError
+from .. import work
+from ..errors import InputError, NotSupportedError, ResonanceError
+from . import banded
 
 __all__ = ["PRIME_BITS", "primes", "MultimodularEstimate", "estimate", "delta_and_numerators", "response",
            "use_multimodular", "MULTIMODULAR_MIN_N"]
@@ -574,8 +575,8 @@ def use_multimodular(Z):
 
 
 def _prepare(structure, modification, w, dofs):
-    from .impedance import impedance
-    from .modification import _rank_factor
+    from ..impedance import impedance
+    from ..methods.modification import _rank_factor
 
     if structure.damped:
         raise NotSupportedError(f"{structure.name} is damped (Z over QQ_I): the multimodular engine works over QQ; "
@@ -680,21 +681,21 @@ def response(structure, modification, w, *, dofs=None, max_seconds=None, max_meg
     ``dofs`` (1-based; default every DOF) are computed now; any other DOF's
     numerator is computed on first access by a run of its own (a slice or an
     iteration of ``g``: one run for all those missing).  Equal (==)
-    to :meth:`Modification.response <antires_sym.modification.Modification.response>`
+    to :meth:`Modification.response <antires_sym.methods.modification.Modification.response>`
     with any other engine.
 
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> s, mod = helicopter(), Modification((12, 19))
     >>> x = response(s, mod, 60, dofs=[31])
     >>> x.Delta == mod.response(s, 60, engine="dense").Delta, x.engine
     (True, 'multimodular')
     """
-    from .modification import Numerators, _poly, alpha
-    from .rational import as_rational
-    from .response import RationalResponse
+    from ..methods.modification import Numerators, _poly, alpha
+    from ..rational import as_rational
+    from ..response import RationalResponse
 
     dofs = list(range(1, structure.N + 1)) if dofs is None else [structure.dof_index(d) + 1 for d in dofs]
     Delta, g, r, n, est = delta_and_numerators(structure, modification, w, dofs, max_seconds=max_seconds,

@@ -26,9 +26,9 @@ from dataclasses import dataclass
 import flint
 import mpmath
 
-from .display import Result
-from .errors import NoSolutionError
-from .roots import compare, isolate, to_flint
+from ..display import Result
+from ..errors import NoSolutionError
+from ..roots import compare, isolate, to_flint
 
 __all__ = ["DampedDesign", "identically_zero", "minimize_amplitude"]
 
@@ -92,7 +92,7 @@ class DampedDesign(Result):
                 "global minimum": self.global_minimum}
 
     def to_dict(self):
-        from .display import jsonable
+        from ..display import jsonable
 
         return {**jsonable(self._row()), "root": self.root.to_dict()}
     tied: tuple = ()
@@ -159,7 +159,7 @@ def minimize_amplitude(response, dof, *, p0=0, dps=30, w=None):
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.modification import Modification
+    >>> from antires_sym.methods.modification import Modification
     >>> r = Modification((12, 19)).response(helicopter(damping=True), 60)
     >>> d = minimize_amplitude(r, 31, dps=8)
     >>> d.root.text, d.exact_zero  # the rotor damping does not reach this fuselage zero
@@ -278,7 +278,7 @@ def _is_local_min(S, root, bits):
 
 
 def as_q(p):
-    from .rational import as_rational
+    from ..rational import as_rational
 
     q = as_rational(p, "p0")
     return flint.fmpq(int(q.numerator), int(q.denominator))

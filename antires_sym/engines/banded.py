@@ -45,8 +45,8 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 from sympy.polys.matrices._dfm import DFM
 
-from . import work
-from .errors import InputError, ResonanceError, WorkLimitError
+from .. import work
+from ..errors import InputError, ResonanceError, WorkLimitError
 
 __all__ = [
     "DEFAULT_MAX_MEGABYTES",
@@ -272,7 +272,7 @@ def check(Z, columns, max_megabytes=None, *, what="Z(w)", method=None, max_secon
     try:
         return work.check(e, max_seconds=max_seconds, max_megabytes=max_megabytes)
     except WorkLimitError as exc:
-        raise WorkLimitError(f"{what}: {exc}; use the float path (antires_sym.sparse) or raise the "
+        raise WorkLimitError(f"{what}: {exc}; use the float path (antires_sym.engines.sparse) or raise the "
                              "limit") from None
 
 

@@ -11,7 +11,7 @@ exactly as in their exact modules, in float64:
 
 - Method 1 (:func:`modification_response`): D = C F by the numerical rank of
   D (SVD), G = F R[m, m] C, float Faddeev-LeVerrier, x(alpha) = g(alpha) /
-  Delta(alpha) (paper Eqs. 12-17) -> :class:`~antires_sym.modification.FloatResponse`.
+  Delta(alpha) (paper Eqs. 12-17) -> :class:`~antires_sym.methods.modification.FloatResponse`.
 - Method 2 (:func:`couple`): H = sum of the appendants' Schur complements
   Y_BB - Y_BI Y_II^-1 Y_IB (Eq. 33), (I + R_BB H) x_B = (R f)_B (Eq. 25),
   x = R f - R[:, B] H x_B (Eq. 24).
@@ -30,11 +30,11 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
-from .errors import InputError, ResonanceError, UnknownDOFError
-from .impedance import ColumnCache
+from ..errors import InputError, ResonanceError, UnknownDOFError
+from ..impedance import ColumnCache
+from ..methods.modification import FloatResponse
+from ..rational import as_rational
 from .leverrier import FLOAT, resolvent
-from .modification import FloatResponse
-from .rational import as_rational
 
 __all__ = ["to_scipy", "SparseModel", "SparseReceptance", "modification_response", "couple",
            "CoupledFloat", "design_response"]
@@ -275,7 +275,7 @@ class CoupledFloat:
 
 def couple(rc, appendants):
     """Couple ``appendants`` (Appendant objects, or (appendant, scale) pairs) to the host, in float."""
-    from .appendant import _designs
+    from ..methods.appendant import _designs
 
     designs = _designs(appendants)
     w = float(rc.w)
@@ -297,7 +297,7 @@ def design_response(rc, appendant, *, rtol=None):
     Examples
     --------
     >>> from antires_sym.models.chain import beam_chain
-    >>> from antires_sym.appendant import beam
+    >>> from antires_sym.methods.appendant import beam
     >>> s = beam_chain(200)
     >>> r = design_response(SparseReceptance(s, 60), beam(s, (99, 100), (107, 108), 4, "3e6", 1))
     >>> r.degree, r.g.shape

@@ -46,13 +46,13 @@ import mpmath
 from sympy import QQ, QQ_I, Poly, Symbol
 from sympy.polys.matrices import DomainMatrix
 
-from . import fe
-from .display import Result, cell, jsonable
-from .errors import InputError, InvalidValueError, NotSupportedError, UnknownDOFError
-from .impedance import solve
-from .model import Structure
-from .rational import as_rational
-from .roots import compare, isolate, refine, rounded
+from .. import fe
+from ..display import Result, cell, jsonable
+from ..errors import InputError, InvalidValueError, NotSupportedError, UnknownDOFError
+from ..impedance import solve
+from ..model import Structure
+from ..rational import as_rational
+from ..roots import compare, isolate, refine, rounded
 
 __all__ = [
     "Appendant",
@@ -267,7 +267,7 @@ def _node_pairs(host):
 
 def _pairs(boundary, name):
     """The (local, host) pairs of a boundary as ints (NumPy integers too), each checked."""
-    from . import _args
+    from .. import _args
 
     out = []
     for item in _args.sequence(boundary, f"{name}: boundary", "a sequence of (local, host) DOF pairs"):
@@ -283,7 +283,7 @@ def _pairs(boundary, name):
 
 def _end(host, end):
     """A beam end as a (w, theta) pair of host DOF, checked."""
-    from . import _args
+    from .. import _args
 
     if not hasattr(host, "dof_index"):
         _args.structure(host, "host")
@@ -374,7 +374,7 @@ def beam(host, end1, end2, n_elements, EI, mass, mass_model="consistent", *, nam
     >>> beam(helicopter(), (29, 30), (37, 38), 4, "3e7", "0.5", length=16) == b
     True
     """
-    from . import _args
+    from .. import _args
 
     if isinstance(n_elements, bool) or not isinstance(n_elements, Integral) or not 1 <= n_elements <= MAX_BEAM_ELEMENTS:
         raise InvalidValueError(f"the number of beam elements must be an integer >= 1 (at most "
@@ -503,7 +503,7 @@ def _real_or_text(v):
 
 def _entries(appendants):
     """Normalize ``appendants`` to ((Appendant, scale or None), ...)."""
-    from . import _args
+    from .. import _args
 
     out = []
     if isinstance(appendants, Appendant):
@@ -611,7 +611,7 @@ class CoupledResponse(Result):
 
     def plot(self, **kwargs):
         """The original and modified response per DOF and the percent reduction (a Figure)."""
-        from .plots import coupled_figure
+        from ..plots import coupled_figure
 
         return coupled_figure(self, **kwargs)
 
@@ -659,7 +659,7 @@ def couple(host, appendants):
         The host solved once at w (``Receptance(structure, w)``): its R f and
         receptance columns are cached and reused by every later coupling.  Any
         object of the host protocol (:func:`is_host`) will do, e.g. measured
-        receptances (:class:`~antires_sym.measured.MeasuredReceptance`).
+        receptances (:class:`~antires_sym.hosts.measured.MeasuredReceptance`).
     appendants : sequence
         :class:`Appendant` objects or ``(appendant, scale)`` pairs.
 
@@ -784,7 +784,7 @@ def assemble_coupled(structure, appendants):
     >>> S.N, S.labels[-1]
     (45, 'absorber on DOF 33: absorber mass w')
     """
-    from . import _args
+    from .. import _args
 
     _args.structure(structure)
     designs = _designs(appendants)
@@ -850,7 +850,7 @@ def characteristic_polynomial(structure, appendants=()):
     >>> characteristic_polynomial(host, [absorber(1, 2, "0.5")]).as_expr()
     lambda**2 - 11*lambda + 20
     """
-    from . import _args
+    from .. import _args
 
     _args.structure(structure)
     s = assemble_coupled(structure, appendants) if appendants else structure
@@ -912,7 +912,7 @@ def natural_frequencies(structure, appendants=(), dps=30):
     >>> [mpmath.nstr(nf.omega, 6) for nf in natural_frequencies(helicopter(), dps=10)[:3]]
     ['0.0', '25.3195', '30.0']
     """
-    from . import _args
+    from .. import _args
 
     dps = _args.dps(dps)
     P = characteristic_polynomial(structure, appendants)

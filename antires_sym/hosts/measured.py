@@ -3,11 +3,11 @@
 Methods 2 and 3 need of the host only receptances: R f (the response to the
 load) and the columns R[:, B] of the boundary DOF B (paper Eqs. 24-25, 38),
 which is exactly what a vibration test measures.  :class:`MeasuredReceptance`
-is the engine's host protocol (:func:`antires_sym.appendant.is_host`) over
+is the engine's host protocol (:func:`antires_sym.methods.appendant.is_host`) over
 measured data: ``host.w``, ``host.response()`` = R f, ``host.columns(dofs)`` =
 R[:, dofs] and ``host.structure`` (N, DOF labels, ``dof_index``), so that
-:func:`~antires_sym.appendant.couple` (Method 2) and
-:class:`~antires_sym.design.Design` (Method 3) run on it unchanged, exactly.
+:func:`~antires_sym.methods.appendant.couple` (Method 2) and
+:class:`~antires_sym.methods.design.Design` (Method 3) run on it unchanged, exactly.
 
 The data
 --------
@@ -43,7 +43,7 @@ reciprocal structure) fills a missing entry only when asked
 Examples
 --------
 >>> from antires_sym.models.chain import beam_chain
->>> from antires_sym.appendant import absorber, couple
+>>> from antires_sym.methods.appendant import absorber, couple
 >>> from antires_sym.impedance import Receptance
 >>> s = beam_chain(2)
 >>> data = FRFData.from_structure(s, [60], dofs=(1, 3))     # "measured": exact, at 60 rad/s
@@ -65,9 +65,9 @@ import mpmath
 from sympy import QQ, QQ_I
 from sympy.polys.matrices import DomainMatrix
 
-from .display import Result
-from .errors import FrequencyLineError, InputError, MissingDataError, NotSupportedError, UnknownDOFError
-from .rational import as_rational
+from ..display import Result
+from ..errors import FrequencyLineError, InputError, MissingDataError, NotSupportedError, UnknownDOFError
+from ..rational import as_rational
 
 __all__ = ["FRF", "FRFData", "Receptances", "MeasuredDOFs", "MeasuredReceptance", "data_sensitivity",
            "several_data_sensitivity", "DataSensitivity", "LINE_TOLERANCE", "KINDS"]
@@ -143,7 +143,7 @@ class FRF(Result):
 
     def to_dict(self):
         """JSON-ready: the DOF, kind and the lines (exact); values as re/im numbers."""
-        from .display import jsonable
+        from ..display import jsonable
 
         def val(v):
             return {"re": jsonable(v.x), "im": jsonable(v.y)} if hasattr(v, "y") else jsonable(v)
@@ -195,7 +195,7 @@ class FRFData(Result):
                 "functions": [f.to_dict() for f in self.functions]}
 
     def __post_init__(self):
-        from .units import Units
+        from ..units import Units
 
         object.__setattr__(self, "units", Units.of(self.units))
         by = {}
@@ -236,7 +236,7 @@ class FRFData(Result):
         ``references`` (default ``dofs``) the references; labels are the DOF
         numbers as text.
         """
-        from .impedance import Receptance
+        from ..impedance import Receptance
 
         dofs = tuple(dofs or range(1, structure.N + 1))
         references = tuple(references or dofs)
@@ -372,7 +372,7 @@ class Receptances(Result):
         return rows
 
     def to_dict(self):
-        from .display import jsonable
+        from ..display import jsonable
 
         def val(v):
             return {"re": jsonable(v.x), "im": jsonable(v.y)} if hasattr(v, "y") else jsonable(v)
@@ -687,7 +687,7 @@ def data_sensitivity(host, appendants, dof, *, beta=None, designed=0, dps=30):
     x_dof zero, appendant ``appendants[designed]`` scaled by beta.
 
     Derivation: the coupled solve is the bordered system A X = b of
-    :func:`~antires_sym.appendant.couple`, X = [x_B, u_I], with
+    :func:`~antires_sym.methods.appendant.couple`, X = [x_B, u_I], with
     A = [[I + R_BB L_B, R_BB L_I], [Y_IB E, Y_II]], b = [R_B f, 0], the
     appendants' boundary force phi = L X and x_k = R_k f - R_kB phi.  With
     y = A^-T c, c = -L^T R_kB^T, first-order perturbation gives
@@ -705,7 +705,7 @@ def data_sensitivity(host, appendants, dof, *, beta=None, designed=0, dps=30):
     -------
     DataSensitivity
     """
-    from .appendant import _designs
+    from ..methods.appendant import _designs
 
     if hasattr(host, "data_sensitivity"):  # a host whose data are not the entries themselves (a modal model)
         return host.data_sensitivity(appendants, dof, beta=beta, designed=designed, dps=dps)
@@ -753,7 +753,7 @@ def several_data_sensitivity(hosts, appendants, targets, values, *, names=None, 
     NotSupportedError
         J is singular at the solution (a multiple solution: no derivative).
     """
-    from .appendant import _designs
+    from ..methods.appendant import _designs
 
     apps = list(_designs(appendants))
     targets = list(targets)
@@ -803,7 +803,7 @@ def _coupled_derivatives(host, apps, scales, dof):
 
     The derivation is in :func:`data_sensitivity`; mpmath at the working precision.
     """
-    from .appendant import union_boundary
+    from ..methods.appendant import union_boundary
 
     s = host.structure
     labels = s.labels

@@ -19,11 +19,11 @@ Phi^T exactly), plus an optional residual for the modes left out:
 
 Methods 2 and 3 need of the host only R f and the receptance columns of the
 boundary DOF (paper Eqs. 24-25, 38), so :class:`ModalReceptance` is the host
-protocol of :func:`antires_sym.appendant.is_host` over the modes: it computes
+protocol of :func:`antires_sym.methods.appendant.is_host` over the modes: it computes
 (M1) *only at the DOF the design touches* (its boundary, its target DOF and
 the load), exactly, and ``couple`` (Method 2), ``Design``/``design_appendant``
 (Method 3), :func:`antires_sym.multi.solve` and :func:`antires_sym.search.search`
-run on it unchanged.  It is a :class:`~antires_sym.measured.MeasuredReceptance`
+run on it unchanged.  It is a :class:`~antires_sym.hosts.measured.MeasuredReceptance`
 whose entries are synthesised from the modes on demand instead of read from a
 file, so every command that takes ``--frf`` takes ``--modes`` as well.
 
@@ -60,7 +60,7 @@ Examples
 A two-DOF model with rational modes: every mode kept, the modal host gives
 the same exact receptances as the model's M and K.
 
->>> from antires_sym.appendant import absorber, couple
+>>> from antires_sym.methods.appendant import absorber, couple
 >>> from antires_sym.impedance import Receptance
 >>> model = ModalModel([100, 400], [["1/2", "1/3"], ["1/2", "-1/3"]])
 >>> s = model.to_structure({"2": 1})                    # M = Phi^-T Phi^-1, K = Phi^-T Lambda Phi^-1
@@ -79,7 +79,9 @@ import mpmath
 from sympy import QQ, QQ_I
 from sympy.polys.matrices import DomainMatrix
 
-from .errors import InputError, InvalidValueError, NotSupportedError, ResonanceError, UnknownDOFError
+from ..errors import InputError, InvalidValueError, NotSupportedError, ResonanceError, UnknownDOFError
+from ..rational import as_rational
+from ..search import _BatchHost
 from .measured import (
     DataSensitivity,
     MeasuredDOFs,
@@ -88,8 +90,6 @@ from .measured import (
     _coupled_derivatives,
     _mpc,
 )
-from .rational import as_rational
-from .search import _BatchHost
 
 __all__ = ["ModalModel", "ModalReceptance", "ModalDOFs", "ModalSensitivity", "Truncation", "modal_candidates",
            "search", "coupled_structure", "coupled_natural_frequencies", "SQRT_DIGITS", "ALL_ROWS"]
@@ -108,7 +108,7 @@ def _exact(v, digits, where):
     """An input number as an exact rational: floats by their binary value (or rounded to ``digits``)."""
     import numpy as np
 
-    from .io.matrices import float_to_rational
+    from ..io.matrices import float_to_rational
 
     if isinstance(v, (float, np.floating)):
         return float_to_rational(float(v), digits, where)
@@ -295,7 +295,7 @@ class ModalModel:
                  conversion=None, mass=None, geometry=None, modal_mass=None, residual_dofs=None):
         import numpy as np
 
-        from .io.matrices import check_digits
+        from ..io.matrices import check_digits
 
         check_digits(digits)
         self.name, self.digits, self.units = name, digits, units
@@ -427,7 +427,7 @@ class ModalModel:
             if self._exact_rows is not None:
                 row = tuple(self._exact_rows[i])
             else:
-                from .io.matrices import float_to_rational
+                from ..io.matrices import float_to_rational
 
                 row = tuple(float_to_rational(float(v), self.digits, f"{self.name}: shape[{i}, {r}]")
                             for r, v in enumerate(self.shapes[i]))
@@ -516,7 +516,7 @@ class ModalModel:
     # -- the host ---------------------------------------------------------------------------
 
     def at(self, w, *, interpolate=None, residual=True):
-        """The receptances at w, computed on demand: a :class:`~antires_sym.measured.Receptances`."""
+        """The receptances at w, computed on demand: a :class:`~antires_sym.hosts.measured.Receptances`."""
         if interpolate is not None:
             raise InputError(f"{self.name}: a modal model is known at every w; --interpolate is for measured FRFs")
         w = as_rational(w, "excitation frequency w", positive=True)
@@ -573,8 +573,8 @@ class ModalModel:
         """
         import flint
 
-        from .appendant import lam as lam_
-        from .zeros import FrequencyResponse, _cancel
+        from ..methods.appendant import lam as lam_
+        from ..zeros import FrequencyResponse, _cancel
 
         if self.damped:
             raise NotSupportedError(f"{self.name}: the frequency response of damped modes is complex; "
@@ -633,7 +633,7 @@ class ModalModel:
 
     def to_structure(self, load, name=None):
         """The exact :class:`~antires_sym.model.Structure` (M, K) of these modes, every mode kept (square Phi)."""
-        from .model import Structure
+        from ..model import Structure
 
         M = DomainMatrix(self.mass_matrix(), (self.n_dof, self.n_dof), QQ)
         K = DomainMatrix(self.stiffness_matrix(), (self.n_dof, self.n_dof), QQ)
@@ -759,7 +759,7 @@ class ModalDOFs(MeasuredDOFs):
     def __init__(self, data, rows, reciprocity, needed, load=None):
         super().__init__(data, rows, reciprocity, needed)
         self.model = data.origin
-        from .units import Units
+        from ..units import Units
 
         self.units = Units.of(getattr(self.model, "units", "none") or "none")
         self._load = dict(load or {})
@@ -779,7 +779,7 @@ class ModalDOFs(MeasuredDOFs):
         return self._pos[lab]
 
     def element(self, n):
-        from .errors import UnknownElementError
+        from ..errors import UnknownElementError
 
         raise UnknownElementError(f"{self.name} is a modal model: it has no element table, so element {n} (a "
                                   "Method 1 change) does not exist; change the structure with a point mass, a "
@@ -850,7 +850,7 @@ class ModalReceptance(MeasuredReceptance):
         """First-order effect of a relative error in the modal data on a design (a :class:`ModalSensitivity`).
 
         The derivatives with respect to the receptance entries R_ij used
-        (:func:`antires_sym.measured.data_sensitivity`, derived there) are
+        (:func:`antires_sym.hosts.measured.data_sensitivity`, derived there) are
         carried to the modal data by the chain rule through (M1), with
         d_r = lambda_r - w^2 + 2 i zeta_r w_r w:
 
@@ -866,7 +866,7 @@ class ModalReceptance(MeasuredReceptance):
         change the residual makes), when a residual is given; for a coupled
         response (Method 2), x_k without the residual.
         """
-        from .appendant import _designs
+        from ..methods.appendant import _designs
 
         apps = list(_designs(appendants))
         with mpmath.workdps(dps + 10):
@@ -888,7 +888,7 @@ class ModalReceptance(MeasuredReceptance):
                 if beta is not None:
                     without = self._beta_without_residual(apps, designed, dof, q, dps)
                 else:  # Method 2: the coupled x_k of the same appendants without the residual
-                    from .appendant import couple
+                    from ..methods.appendant import couple
 
                     without = _mpc(couple(self.without_residual(), apps).x[self.structure.dof_index(dof)])
             return ModalSensitivity(name, q, absolute, rel, counts["entries"],
@@ -936,7 +936,7 @@ class ModalReceptance(MeasuredReceptance):
         return total, counts
 
     def _beta_without_residual(self, apps, designed, dof, beta, dps):
-        from .design import design_appendant
+        from ..methods.design import design_appendant
 
         if len(apps) != 1:
             return None
@@ -950,7 +950,7 @@ class ModalReceptance(MeasuredReceptance):
 
 @dataclass(frozen=True)
 class ModalSensitivity(DataSensitivity):
-    """:class:`~antires_sym.measured.DataSensitivity` over modal data, with the truncation and the residual's effect.
+    """:class:`~antires_sym.hosts.measured.DataSensitivity` over modal data, with the truncation and its effect.
 
     ``counts``: the receptance entries, eigenvalues and shape entries the
     quantity depends on; ``without_residual``: beta of the same design with
@@ -1013,8 +1013,8 @@ def coupled_structure(view, appendants, name=None):
     ``view`` numbers the appendants' host DOF (a host's ``structure``);
     ``appendants``: Appendant objects or (appendant, scale) pairs.
     """
-    from .appendant import _designs
-    from .model import Structure
+    from ..methods.appendant import _designs
+    from ..model import Structure
 
     m = view.model
     apps = []
@@ -1155,7 +1155,7 @@ def modal_candidates(view, kinds=("mass", "spring", "absorber"), dofs=None, base
     base designs ``bases`` (:class:`antires_sym.search.Bases`).  A beam needs
     an element table (its length between host nodes) and is refused.
     """
-    from .search import APPENDANTS, Bases, Candidate
+    from ..search import APPENDANTS, Bases, Candidate
 
     bases = bases if bases is not None else Bases()
     for k in kinds:
@@ -1202,7 +1202,7 @@ def search(model, dofs, ws, load, *, at=None, kinds=("mass", "spring", "absorber
     (SearchResult, ModalDOFs)
         The rows name the host's DOF numbers; the view maps them to labels.
     """
-    from .search import search as _search
+    from ..search import search as _search
 
     if margins not in ("none", "float"):
         raise NotSupportedError("the search's certified margins to resonance are computed from the model's M and "

@@ -4,7 +4,7 @@ The appendant's impedance is a multiple of a base design,
 Y = beta (-w^2 M_A + K_A), beta > 0 (Eq. 37), so its boundary impedance is
 beta H_BB (Eq. 33 is homogeneous in Y) and the boundary system becomes
 x_B + beta G x_B = w (Eq. 39), G = R[B, B] H_BB: the form of Method 1's Eq. 12
-with beta for alpha.  As in :mod:`~antires_sym.modification`, H_BB = C F is
+with beta for alpha.  As in :mod:`~antires_sym.methods.modification`, H_BB = C F is
 factored exactly by its rank r, so that
 
     (I + beta F R_BB C) v = F w,   v = F x_B,
@@ -33,16 +33,16 @@ import mpmath
 from sympy import QQ, Poly, Symbol
 from sympy.polys.matrices import DomainMatrix
 
+from ..display import Result, cell, jsonable
+from ..engines.leverrier import EXACT, FLOAT, resolvent
+from ..errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError
+from ..impedance import Receptance, receptance_columns_float, solve
+from ..models.helicopter import FUSELAGE_DOFS
+from ..rational import as_rational
+from ..response import ComplexRationalResponse, RationalResponse
+from ..roots import poly_from_coeffs
 from .appendant import Appendant, _designs, combine, union_boundary
-from .display import Result, cell, jsonable
-from .errors import InputError, NotSupportedError, ResonanceError, UnknownDOFError
-from .impedance import Receptance, receptance_columns_float, solve
-from .leverrier import EXACT, FLOAT, resolvent
-from .models.helicopter import FUSELAGE_DOFS
 from .modification import Antiresonance, FloatResponse, Numerators, _rank_factor, design_value
-from .rational import as_rational
-from .response import ComplexRationalResponse, RationalResponse
-from .roots import poly_from_coeffs
 
 __all__ = ["beta", "Design", "TunedAppendant", "design_appendant", "Reduction", "reduction"]
 
@@ -123,7 +123,7 @@ class Design(Result):
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.appendant import beam
+    >>> from antires_sym.methods.appendant import beam
     >>> s = helicopter()
     >>> r = Design(beam(s, (29, 30), (37, 38), 4, "3e7", 1)).response(s, 60)
     >>> r.param, r.rank, r.formal_degree, r.N
@@ -156,7 +156,7 @@ class Design(Result):
                 "fixed": [a.to_dict() for a in _designs(self.fixed)] if self.fixed else []}
 
     def _host(self, structure, w, receptance):
-        from . import _args
+        from .. import _args
 
         if receptance is None:
             _args.structure(structure)
@@ -210,11 +210,11 @@ class Design(Result):
         For a damped host (complex receptances: a model with C, or measured
         FRFs) the result is a
         :class:`~antires_sym.response.ComplexRationalResponse`, for
-        :func:`antires_sym.damped.minimize_amplitude`.
+        :func:`antires_sym.methods.damped.minimize_amplitude`.
 
         DOF 1..N are the host's; then the designed appendant's interior DOF,
         then each fixed appendant's interior (the order of
-        :func:`~antires_sym.appendant.assemble_coupled` with the designed
+        :func:`~antires_sym.methods.appendant.assemble_coupled` with the designed
         appendant first).  ``receptance``: a Receptance of ``structure`` at w
         to reuse (the host is solved once for any number of designs).
 
@@ -347,7 +347,7 @@ class Design(Result):
 
         The fast path, host DOF only, without fixed appendants; G is factored
         by the numerical rank of H_BB (singular values above |B| eps times the
-        largest).  Returns a :class:`~antires_sym.modification.FloatResponse`.
+        largest).  Returns a :class:`~antires_sym.methods.modification.FloatResponse`.
         """
         import numpy as np
         if self.fixed:
@@ -434,7 +434,7 @@ class _Interior:
 def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptance=None):
     """Make DOF ``dof`` antiresonant by Method 3: every root of g_dof(beta), classified.
 
-    Returns a :class:`~antires_sym.modification.Antiresonance` whose
+    Returns a :class:`~antires_sym.methods.modification.Antiresonance` whose
     ``designs`` list, for each realizable root, the designed values
     ``(name, base, beta * base)`` (EI and m0 of a beam); ``best()`` is the
     realizable root nearest to the base design, beta = 1.
@@ -442,13 +442,13 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
     Examples
     --------
     >>> from antires_sym.models import helicopter
-    >>> from antires_sym.appendant import beam
+    >>> from antires_sym.methods.appendant import beam
     >>> s = helicopter()
     >>> a = design_appendant(s, beam(s, (29, 30), (37, 38), 4, "3e7", 1), 33, 60, dps=8)
     >>> a.best().text
     '0.89391405'
     """
-    from . import _args
+    from .. import _args
 
     dps = _args.dps(dps)
     dof = _args.integer(dof, "dof")
@@ -457,8 +457,8 @@ def design_appendant(structure, appendant, dof, w, *, fixed=(), dps=30, receptan
     if isinstance(resp, ComplexRationalResponse):
         raise NotSupportedError(
             f"{structure.name} is damped: x_{dof} has complex coefficients and a real beta cannot in general make "
-            "it exactly zero; use antires_sym.damped.minimize_amplitude(Design(...).response(...), dof) for the "
-            "beta of least amplitude")
+            "it exactly zero; use antires_sym.methods.damped.minimize_amplitude(Design(...).response(...), dof) "
+            "for the beta of least amplitude")
     dr = resp[dof]
     roots = dr.roots(dps)
     designs = tuple((r, d.designed_values(design_value(r.root, resp.lower, dps), dps)) for r in roots
@@ -544,7 +544,7 @@ def reduction(original, modified, dofs=FUSELAGE_DOFS, labels=None, *, dps=30):
     >>> [(r.dof, r.percent, r.status) for r in reduction([QQ(2), QQ(0), QQ(1)], [QQ(1), QQ(0), QQ(3, 2)], (1, 2, 3))]
     [(1, 50, 'reduced'), (2, None, 'both zero'), (3, -50, 'increased')]
     """
-    from . import _args
+    from .. import _args
 
     original = _args.sequence(original, "original", "a sequence of responses (index k - 1 is DOF k)")
     modified = _args.sequence(modified, "modified", "a sequence of responses (index k - 1 is DOF k)")
