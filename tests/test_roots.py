@@ -188,9 +188,9 @@ def test_bad_inputs_name_the_culprit():
 
 
 def test_precision_cap_raises_precision_error(monkeypatch):
-    import antires_sym.roots as roots
+    import antires_sym.roots.isolation as isolation
 
-    monkeypatch.setattr(roots, "_MAX_BITS", 128)
+    monkeypatch.setattr(isolation, "_MAX_BITS", 128)
     with pytest.raises(PrecisionError, match="could not isolate"):
         isolate([-2, 0, 1], 200)
 

@@ -41,6 +41,6 @@ from .rational import ComplexRationalResponse, DofResponse, RationalResponse
 from .rational import _dof_index as _dof_index
 from .rational import horner as horner
 
-# the names imported as themselves are not public: the methods, display and zeros modules import them from here
+# the names imported as themselves are outside __all__: the methods, display and zeros modules import them from here
 __all__ = ["ClassifiedRoot", "RootTable", "DofResponse", "RationalResponse", "ComplexRationalResponse", "CLASSES",
            "ratio_rows"]

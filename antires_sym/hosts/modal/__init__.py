@@ -73,13 +73,10 @@ True
 
 from .candidates import coupled_natural_frequencies, coupled_structure, modal_candidates, search
 from .data import SQRT_DIGITS, Truncation
-from .host import (
-    _METHOD1,  # noqa: F401 - the CLI's --modes refusal of Method 1 (antires_sym.cli._common)
-    ModalDOFs,
-    ModalReceptance,
-    ModalSensitivity,
-)
+from .host import _METHOD1 as _METHOD1
+from .host import ModalDOFs, ModalReceptance, ModalSensitivity
 from .model import ALL_ROWS, ModalModel
 
+# the names imported as themselves are outside __all__: the CLI's --modes refusal of Method 1 imports it from here
 __all__ = ["ModalModel", "ModalReceptance", "ModalDOFs", "ModalSensitivity", "Truncation", "modal_candidates",
            "search", "coupled_structure", "coupled_natural_frequencies", "SQRT_DIGITS", "ALL_ROWS"]

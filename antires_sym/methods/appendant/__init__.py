@@ -47,7 +47,7 @@ from .coupling import _designs as _designs
 from .coupling import union_boundary as union_boundary
 from .system import Appendant
 
-# the names imported as themselves are not public: the engines, hosts, search and design modules import them from here
+# the names imported as themselves are outside __all__: the engines, hosts, search and design import them from here
 __all__ = [
     "Appendant",
     "beam",
