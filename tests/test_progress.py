@@ -272,8 +272,8 @@ def test_python_progress_true_and_the_heartbeat_stops_with_an_error(heli, monkey
             raise RuntimeError("a failing point")
         return real_batch(ctx, payload)
 
-    real_batch = sweep_mod._batch
-    monkeypatch.setattr(sweep_mod, "_batch", fail)
+    real_batch = sweep_mod.driver._batch
+    monkeypatch.setattr(sweep_mod.driver, "_batch", fail)
     with work.reporting([].append), pytest.raises(RuntimeError, match="a failing point"):
         sweep(heli, Modification((12, 19)), 31, ["59", "60", "61"], dps=6, progress=True)
     assert bars and all(b.closed and b._stop.is_set() for b in bars)

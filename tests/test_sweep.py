@@ -44,14 +44,14 @@ def test_method3_sweep_equals_per_frequency_roots(heli):
 
 def test_host_solved_once_per_frequency(heli, monkeypatch):
     made = []
-    real = sweep_mod.Receptance
+    real = sweep_mod.routes.Receptance
 
     class Counting(real):
         def __init__(self, *a, **k):
             super().__init__(*a, **k)
             made.append(self)
 
-    monkeypatch.setattr(sweep_mod, "Receptance", Counting)
+    monkeypatch.setattr(sweep_mod.routes, "Receptance", Counting)
     designs = [Modification((12, 19)), Modification((12,), "mass"), Design(beam(heli, (29, 30), (37, 38), 4, "3e7", 1))]
     loci = sweep(heli, designs, [31, 35], ["58", "60", "62"], dps=8)
     assert len(loci) == 6 and len(made) == 3  # one host per frequency, shared by 3 designs x 2 DOF
@@ -164,14 +164,14 @@ def test_route_choice_and_bad_dofs(heli, monkeypatch):
     from antires_sym.io import load_structure
 
     made = []
-    real = sweep_mod._Pencil
+    real = sweep_mod.routes._Pencil
 
     class Counting(real):
         def __init__(self, *a, **k):
             super().__init__(*a, **k)
             made.append(self)
 
-    monkeypatch.setattr(sweep_mod, "_Pencil", Counting)
+    monkeypatch.setattr(sweep_mod.routes, "_Pencil", Counting)
     s = load_structure(EXAMPLE)  # 8 DOF
     sweep(s, Modification((2,)), 7, frequencies("40", "60", 2 * 9), dps=6)
     assert made == []                                 # 18 points of an 8-DOF model: a solve per point
@@ -212,7 +212,7 @@ def test_interrupted_sweep_keeps_the_points_finished(heli):
 
 
 def test_cli_sweep_interrupted_prints_the_points_finished(capsys, monkeypatch):
-    real, calls = sweep_mod._batch, []
+    real, calls = sweep_mod.driver._batch, []
 
     def interrupted(ctx, indices):
         calls.append(indices)
@@ -220,7 +220,7 @@ def test_cli_sweep_interrupted_prints_the_points_finished(capsys, monkeypatch):
             raise KeyboardInterrupt
         return real(ctx, indices)
 
-    monkeypatch.setattr(sweep_mod, "_batch", interrupted)
+    monkeypatch.setattr(sweep_mod.driver, "_batch", interrupted)
     assert main(["sweep", "--elements", "12", "19", "--dof", "31", "--omega-range", "55", "60", "--points", "6",
                  "--dps", "8", "--json"]) == 130
     out, err = capsys.readouterr()
