@@ -1,4 +1,4 @@
-"""The house: the package's module-level imports run one way (STYLE B1, B8), and a split module's names stay put.
+"""The house: the package's module-level imports run one way, and a split module's names stay put.
 
 A module-level import cycle makes the import order matter (the second module of the loop sees the first
 half-built); a lazy import inside a function is the tool for a call that must go back up.  The check reads the

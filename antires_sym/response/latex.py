@@ -1,7 +1,6 @@
 """LaTeX text of the exact polynomials of a response: decimal coefficients, factored forms.
 """
 
-
 import mpmath
 from sympy import latex
 

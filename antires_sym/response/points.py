@@ -5,7 +5,6 @@ scaling, blocked Horner evaluation of the cancelled form n_k / d_k with its firs
 exact fallback near a pole.
 """
 
-
 import flint
 
 from ..errors import InputError

@@ -5,7 +5,6 @@ candidates of :func:`modal_candidates`; its float margins to resonance are the n
 :func:`coupled_structure`, the modes with the appendants coupled.
 """
 
-
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 

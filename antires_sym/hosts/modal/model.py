@@ -1,7 +1,6 @@
 """The modes of a structure, :class:`ModalModel`: the data of a modal host and the hosts it makes (Eq. M1).
 """
 
-
 import mpmath
 from sympy import QQ, QQ_I
 from sympy.polys.matrices import DomainMatrix
