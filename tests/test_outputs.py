@@ -275,7 +275,7 @@ def test_a_link_to_a_regular_file_is_followed(tmp_path):
 _SLOW_PLOTS = """
 import sys, time
 sys.path.insert(0, {root!r})
-import antires_sym._output as out, antires_sym.plots as plots, antires_sym.paper as paper
+import antires_sym._output as out, antires_sym.plots.paper as plots, antires_sym.paper as paper
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt

@@ -49,6 +49,26 @@ def test_engine_does_not_import_matplotlib():
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
 
+def test_importing_the_plots_does_not_import_matplotlib():
+    # was: plots.py imported matplotlib.lines and matplotlib.patches at import time (~0.4 s); now the first
+    # figure drawn does
+    code = ("import sys, antires_sym.plots, antires_sym.plots.paper, antires_sym.plots.poles, "
+            "antires_sym.plots.plane, antires_sym.plots.ranking; from antires_sym.plots import root_locus; "
+            "sys.exit('matplotlib' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+def test_every_name_of_the_package_and_its_families():
+    # the split into one module per figure family keeps every public name at antires_sym.plots
+    from antires_sym.plots import dofs, frequency, paper, parameter, plane, poles, ranking
+
+    assert plots.paper_figures is paper.paper_figures and plots.root_locus is poles.root_locus
+    assert plots.frequency_response is frequency.frequency_response and plots.locus is plane.locus
+    assert plots.parameter_response is parameter.parameter_response and plots.search_ranking is ranking.search_ranking
+    assert plots.response_vs_dof is dofs.response_vs_dof
+    assert all(hasattr(plots, n) for n in plots.__all__)
+
+
 def test_response_vs_dof_amplitudes_and_marks():
     orig = [QQ(1), QQ(-2), QQ(3), QQ(-1, 2)]
     mod = [QQ(2), QQ(0), QQ(-1), QQ(1, 4)]

@@ -364,7 +364,7 @@ def _run_locus(args, s, groups, targets):
     def figure(plots):
         ax = plots.locus(L)
         if free:
-            from ..plots_poles import mark_free_intervals
+            from ..plots.poles import mark_free_intervals
 
             for (lo, hi), f in zip(_bands(args), free):
                 mark_free_intervals(ax, f, (L.group.lower, _LOCUS_P_MAX), axis="y",

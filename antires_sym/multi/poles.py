@@ -120,8 +120,8 @@ class PoleZeroMap:
     free: tuple = ()
 
     def plot(self, ax=None, **kw):
-        """:func:`antires_sym.plots_poles.root_locus` of this map."""
-        from ..plots_poles import root_locus
+        """:func:`antires_sym.plots.poles.root_locus` of this map."""
+        from ..plots.poles import root_locus
 
         return root_locus(self, ax=ax, **kw)
 

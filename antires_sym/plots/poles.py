@@ -12,8 +12,7 @@ and returns the Axes.
   intervals that keep each band free of natural frequencies (exact ends).
 """
 
-from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
+from ._base import _line, _patch
 
 __all__ = ["root_locus", "mark_free_intervals"]
 
@@ -35,7 +34,7 @@ def root_locus(pz, *, title=None, ax=None):
     >>> ax.get_xlabel()[:6], len(ax.lines) >= 2
     ('alpha1', True)
     """
-    from .display import new_axes
+    from ..display import new_axes
 
     ax = new_axes(ax, figsize=(8.0, 4.5))
     pp, pw, zp, zw = [], [], [], []
@@ -56,12 +55,12 @@ def root_locus(pz, *, title=None, ax=None):
     ax.set_ylim(0, float(pz.w_max))
     ax.set_xlabel(f"{g.name}: {g.describe()}", fontsize=8)
     ax.set_ylabel("ω (rad/s)")
-    handles = [Line2D([], [], marker="x", color=_POLE, ls="none", label="natural frequencies (poles)"),
-               Line2D([], [], marker="o", color=_ZERO, ls="none", label=f"antiresonances of DOF {pz.dof} (zeros)"),
-               Line2D([], [], marker="o", color="k", mfc="none", ls="none", label="pole-zero cancellation")]
+    handles = [_line([], [], marker="x", color=_POLE, ls="none", label="natural frequencies (poles)"),
+               _line([], [], marker="o", color=_ZERO, ls="none", label=f"antiresonances of DOF {pz.dof} (zeros)"),
+               _line([], [], marker="o", color="k", mfc="none", ls="none", label="pole-zero cancellation")]
     if pz.bands:
-        handles += [Patch(color=_BAND, alpha=0.3, label="avoidance band"),
-                    Patch(color=_FREE, alpha=0.3, label="parameter keeps the band free")]
+        handles += [_patch(color=_BAND, alpha=0.3, label="avoidance band"),
+                    _patch(color=_FREE, alpha=0.3, label="parameter keeps the band free")]
     ax.legend(handles=handles, fontsize=7, loc="upper right")
     ax.set_title(title or f"pole-zero map of DOF {pz.dof}", fontsize=9)
     return ax

@@ -1,0 +1,84 @@
+"""What every figure family shares: the colours, the self-showing Figure, markers on the axes' edges.
+
+Nothing here imports matplotlib at import time: a Figure is made (and matplotlib
+loaded) by the first function that draws.
+"""
+
+import numpy as np
+
+from ..display import new_figure as _new_figure
+
+
+def Figure(**kwargs):
+    """A new Figure that shows itself in Jupyter (:func:`antires_sym.display.figure_class`)."""
+    return _new_figure(**kwargs)
+
+
+COLORS = {
+    "original": "#1f77b4",
+    "modified": "#d95f02",
+    "reduced": "#1f77b4",
+    "increased": "#d62728",
+    "antiresonance": "#1b9e77",
+    "non-realizable": "#7f7f7f",
+    "cancelled": "#7570b3",
+    "pole": "#d62728",
+    "realizable": "#1b9e77",
+}
+"""The colours of the plots (explicit, so no style state is read or changed)."""
+
+_MORE = ("#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d")
+
+
+def _axes(ax, figsize=(8.0, 4.5)):
+    if ax is not None:
+        return ax
+    fig = Figure(figsize=figsize, layout="constrained")
+    return fig.add_subplot()
+
+
+def _amplitude(v):
+    """abs(v) as a float for QQ, QQ_I, mpmath, Python and NumPy numbers."""
+    if hasattr(v, "x") and hasattr(v, "y") and not isinstance(v, (complex, np.generic)):
+        return float(np.hypot(float(v.x), float(v.y)))  # a QQ_I element
+    return float(abs(v))
+
+
+def _param_name(param):
+    s = str(param)
+    return {"alpha": "α", "beta": "β"}.get(s, s)
+
+
+def _mark_top(ax, x, **kw):
+    """Markers at data x, on the top edge of the axes."""
+    return ax.plot(x, [1.0] * len(x), transform=ax.get_xaxis_transform(), clip_on=False,
+                   linestyle="none", **kw)
+
+
+def _mark_bottom(ax, x, **kw):
+    return ax.plot(x, [0.0] * len(x), transform=ax.get_xaxis_transform(), clip_on=False,
+                   linestyle="none", **kw)
+
+
+def _line(*args, **kwargs):
+    """A legend handle (:class:`matplotlib.lines.Line2D`, imported here: on first use)."""
+    from matplotlib.lines import Line2D
+
+    return Line2D(*args, **kwargs)
+
+
+def _patch(**kwargs):
+    """A legend handle (:class:`matplotlib.patches.Patch`, imported on first use)."""
+    from matplotlib.patches import Patch
+
+    return Patch(**kwargs)
+
+
+def save(fig, path, *, dpi=110):
+    """Write ``fig`` to ``path`` atomically (a temporary file renamed); an unwritable path is an
+    :class:`~antires_sym.errors.OutputError`.  Returns ``path``."""
+    from .._output import FIGURE_SUFFIXES, check_output, save_figure
+
+    save_figure(fig, check_output(path, what="plot", suffixes=FIGURE_SUFFIXES), dpi=dpi)
+    return path
+
