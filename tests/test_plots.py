@@ -432,3 +432,34 @@ def test_rotor_sweep_title_names_the_range_and_fits():
     title = L.plot().get_title()
     assert "Omega=14" not in title and "Omega = 14..16 rad/s" in title.replace("\n", " ")
     assert max(len(t) for t in title.split("\n")) <= 90
+
+
+def test_float_matrices_are_those_of_sympy_to_the_bit():
+    # the fast conversion (p / q of Python ints) gives the correctly rounded float of every entry, as
+    # np.array(A.to_Matrix(), dtype=float) does: big rationals, negative ones, ZZ and QQ domains
+    from sympy import ZZ
+    from sympy.polys.matrices import DomainMatrix
+
+    from antires_sym.plots.frequency import _float_array
+
+    big = QQ(10**40 + 7, 3 * 10**39 + 1)
+    for A in (DomainMatrix([[big, QQ(-1, 3)], [QQ(2, 7), QQ(-(10**30 + 1), 10**29)]], (2, 2), QQ),
+              DomainMatrix([[ZZ(3), ZZ(-(10**20 + 1))]], (1, 2), ZZ),
+              helicopter().K):
+        old = np.array(A.to_Matrix(), dtype=float)
+        assert np.array_equal(_float_array(A), old) and _float_array(A).dtype == old.dtype
+
+
+def test_shared_renderer_writes_the_same_bytes(tmp_path):
+    # the paper's figures share one Agg renderer (text sizes measured once); the files are unchanged
+    def two():
+        a = plots.response_vs_dof([1, -2, 3], [1, 0, 1], dofs=(1, 2, 3), antiresonant=(2,), title="a")
+        b = plots.percent_reduction(reduction([QQ(2), QQ(1)], [QQ(1), QQ(3, 2)], (1, 2)), title="b")
+        return [a.figure, b.figure]
+
+    separate, shared = two(), plots._base.share_renderer(two())
+    for i, (f, g) in enumerate(zip(separate, shared)):
+        f.savefig(tmp_path / f"a{i}.png", dpi=60)
+        g.savefig(tmp_path / f"b{i}.png", dpi=60)
+        assert (tmp_path / f"a{i}.png").read_bytes() == (tmp_path / f"b{i}.png").read_bytes()
+    assert shared[0].canvas.get_renderer() is shared[1].canvas.get_renderer()

@@ -8,11 +8,24 @@ from ._base import _MORE, COLORS, _axes, _line, _mark_bottom, _mark_top
 
 # -- frequency response ---------------------------------------------------------------------
 
+def _float_array(A):
+    """A DomainMatrix over QQ or ZZ as float64, each entry correctly rounded (p / q of Python ints is).
+
+    The same numbers as ``np.array(A.to_Matrix(), dtype=float)`` without the SymPy Rationals in between
+    (a tenth of the time); another domain goes through ``to_Matrix``.
+    """
+    if A.domain.is_QQ or A.domain.is_ZZ:
+        rows = [[int(v.numerator) / int(v.denominator) if A.domain.is_QQ else float(int(v)) for v in row]
+                for row in A.to_list()]
+        return np.array(rows, dtype=float).reshape(A.shape)
+    return np.array(A.to_Matrix(), dtype=float)
+
+
 def _float_matrices(structure):
-    K = np.array(structure.K.to_Matrix(), dtype=float)
-    M = np.array(structure.M.to_Matrix(), dtype=float)
-    C = np.array(structure.C.to_Matrix(), dtype=float) if structure.damped else None
-    f = np.array(structure.f.to_Matrix(), dtype=float)[:, 0]
+    K = _float_array(structure.K)
+    M = _float_array(structure.M)
+    C = _float_array(structure.C) if structure.damped else None
+    f = _float_array(structure.f)[:, 0]
     return K, M, C, f
 
 
