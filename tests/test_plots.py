@@ -463,3 +463,35 @@ def test_shared_renderer_writes_the_same_bytes(tmp_path):
         g.savefig(tmp_path / f"b{i}.png", dpi=60)
         assert (tmp_path / f"a{i}.png").read_bytes() == (tmp_path / f"b{i}.png").read_bytes()
     assert shared[0].canvas.get_renderer() is shared[1].canvas.get_renderer()
+
+
+def test_log_tick_labels_are_plain_text_with_matplotlibs_numbers():
+    # was: mathtext labels ($\mathdefault{10^{-5}}$), parsed and set box by box (a fifth of the paper's drawing
+    # time); now the same labels of the same ticks as plain text with superscript digits
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    from antires_sym.plots._base import _plain_text, log_formatter
+
+    assert [_plain_text(t) for t in (r"$\mathdefault{10^{-5}}$", r"$\mathdefault{10^{12}}$", r"$\mathdefault{0}$",
+                                     r"$\mathdefault{2\times10^{-3}}$", r"$\mathdefault{-10^{0}}$", "", "20")] == \
+        ["10⁻⁵", "10¹²", "0", "2×10⁻³", "−10⁰", "", "20"]
+    plain, tex = log_formatter(labelOnlyBase=False), LogFormatterSciNotation(labelOnlyBase=False)
+    ax = Figure().add_subplot()
+    ax.set_yscale("log")
+    ax.set_ylim(1e-3, 1e-1)
+    for f in (plain, tex):
+        f.set_axis(ax.yaxis)
+        f.set_locs([1e-3, 2e-3, 1e-2, 5e-2, 1e-1])
+    xs = [1e-3, 2e-3, 3e-3, 1e-2, 5e-2, 1e-1]
+    assert [plain(x) for x in xs] == [_plain_text(tex(x)) for x in xs] and plain(1e-2) == "10⁻²"
+
+
+def test_plots_on_log_axes_use_no_mathtext():
+    x = Modification((12, 19)).response(helicopter(), 60)
+    ax = plots.parameter_response(x, 31)
+    fig = ax.figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig).draw()
+    labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+    assert labels and not any("$" in t for t in labels) and "10⁻⁵" in labels

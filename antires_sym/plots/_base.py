@@ -74,6 +74,56 @@ def _patch(**kwargs):
     return Patch(**kwargs)
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_LOG_FORMATTER = []
+
+
+def _plain_text(label):
+    r"""matplotlib's mathtext tick label as plain text: ``$\mathdefault{2\times10^{-5}}$`` -> ``2×10⁻⁵``."""
+    import re
+
+    if not label.startswith("$"):
+        return label
+    body = label.removeprefix("$").removesuffix("$")
+    body = body.removeprefix(r"\mathdefault{").removesuffix("}")
+    body = re.sub(r"\^\{(-?\d+)\}", lambda m: m.group(1).translate(_SUPERSCRIPT), body)
+    body = body.replace(r"\times", "×")
+    return "−" + body[1:] if body.startswith("-") else body
+
+
+def log_formatter(**kwargs):
+    """matplotlib's log-axis formatter (:class:`~matplotlib.ticker.LogFormatterSciNotation`: the same ticks
+    labelled, the same numbers) writing plain text, ``10⁻⁵``, instead of mathtext, ``$10^{-5}$``.
+
+    The labels are the same numbers in the same place; a plain text is laid out and drawn as one
+    string, where a formula is parsed and set box by box, which was about a fifth of the time taken
+    to draw the paper's figures.
+    """
+    if not _LOG_FORMATTER:
+        from matplotlib.ticker import LogFormatterSciNotation
+
+        class PlainLogFormatter(LogFormatterSciNotation):
+            """:class:`~matplotlib.ticker.LogFormatterSciNotation` in plain text (superscript digits)."""
+
+            def __call__(self, x, pos=None):
+                return _plain_text(super().__call__(x, pos))
+
+            def format_data(self, value):
+                return _plain_text(super().format_data(value))
+
+        _LOG_FORMATTER.append(PlainLogFormatter)
+    return _LOG_FORMATTER[0](**kwargs)
+
+
+def log_scale(ax, axis="y"):
+    """Put ``axis`` ("x" or "y") of ``ax`` on a log scale whose tick labels are plain text (:func:`log_formatter`)."""
+    getattr(ax, f"set_{axis}scale")("log")
+    a = getattr(ax, f"{axis}axis")
+    a.set_major_formatter(log_formatter())
+    a.set_minor_formatter(log_formatter(labelOnlyBase=False))  # as matplotlib's default minor formatter
+    return ax
+
+
 def share_renderer(figures):
     """Give ``figures`` Agg canvases that share one renderer per (width, height, dpi); returns ``figures``.
 

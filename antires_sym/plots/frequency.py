@@ -4,7 +4,7 @@ cancelled pairs marked (:mod:`antires_sym.zeros`), the natural frequencies, and 
 import numpy as np
 
 from ..errors import InputError
-from ._base import _MORE, COLORS, _axes, _line, _mark_bottom, _mark_top
+from ._base import _MORE, COLORS, _axes, _line, _mark_bottom, _mark_top, log_scale
 
 # -- frequency response ---------------------------------------------------------------------
 
@@ -258,8 +258,8 @@ def frequency_response(structures, dof, *, lo=None, hi=None, samples=1500, w=Non
                                 ("damped zero", "v", "damped zero (Re ω)", {"markerfacecolor": "none"})):
         if gid in drawn:  # a legend lists only what is drawn
             handles.append(_line([], [], marker=m, linestyle="none", color="0.4", label=text, **extra))
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    log_scale(ax, "x")
+    log_scale(ax, "y")
     ax.set_xlim(lo, hi)
     if hi / lo < 100:  # two decades or less: plain numbers on the minor ticks too (20, 30, ...; not 5.9 x 10^1)
         from matplotlib.ticker import LogFormatter

@@ -4,7 +4,7 @@ import mpmath
 import numpy as np
 
 from ..errors import InputError
-from ._base import COLORS, _axes, _mark_bottom, _param_name
+from ._base import COLORS, _axes, _mark_bottom, _param_name, log_scale
 
 # -- amplitude against the design parameter -------------------------------------------------
 
@@ -105,7 +105,7 @@ def parameter_response(response, dof, *, lo=None, hi=None, samples=1500, dps=15,
             i = np.searchsorted(p, c)
             p, y = np.insert(p, i, c), np.insert(y, i, np.nan)
         ax.plot(p, y, color=COLORS["original"], linewidth=1.3, label=label)
-        ax.set_yscale("log")
+        log_scale(ax, "y")
     ax.axvspan(max(float(full.lower), lo), hi, color=COLORS["realizable"], alpha=0.08, linewidth=0,
                label=f"realizable ({name} > {full.lower})")
     if lo <= p0 <= hi:
@@ -164,7 +164,7 @@ def _damped_parameter_response(full, dof, *, lo, hi, samples, dps, title, ax):
         p = np.unique(np.clip(np.concatenate([p, float(best.value) - offs, float(best.value) + offs]), lo, hi))
     y = np.abs(full.at_float(p, dofs=[dof])[0])
     ax.plot(p, y, color=COLORS["original"], linewidth=1.3, label=f"|x_{dof}| (damped)")
-    ax.set_yscale("log")
+    log_scale(ax, "y")
     ax.axvspan(max(float(full.lower), lo), hi, color=COLORS["realizable"], alpha=0.08, linewidth=0,
                label=f"realizable ({name} > {full.lower})")
     if lo <= 0 <= hi:

@@ -3,7 +3,7 @@
 import mpmath
 import numpy as np
 
-from ._base import COLORS, _axes, _param_name, _patch
+from ._base import COLORS, _axes, _param_name, _patch, log_scale
 
 
 def search_ranking(result, *, by="change", top=15, ax=None, title=None):
@@ -27,7 +27,7 @@ def search_ranking(result, *, by="change", top=15, ax=None, title=None):
     ax.barh(y, vals, color=colors)
     positive = [v for v in vals if v > 0]
     if positive and max(positive) / min(positive) > 100:  # several decades: a log axis shows them all
-        ax.set_xscale("log")
+        log_scale(ax, "x")
     for yi, v, r in zip(y, vals, rows, strict=True):
         ax.annotate(f"{_param_name(r.param)} = {mpmath.nstr(mpmath.mpf(r.value), 4)}", (v, yi), xytext=(3, 0),
                     textcoords="offset points", va="center", fontsize=6)
