@@ -82,13 +82,29 @@ def _qq_or_none(x):
     return None if x is None or not np.isfinite(x) else repr(float(x))
 
 
+_FRF_BLOCK = 1 << 19
+"""Entries of Z(w) built at once by :func:`_frf` (4 MB of float64): the stack of N x N matrices is solved
+in blocks of frequencies that fit in cache, not as one array of 1500 N^2 entries (26 MB for N = 44),
+whose first touch of every page cost more than the solves."""
+
+
 def _frf(K, M, C, f, k, w):
-    """x_k at each w by direct solves (batched LAPACK)."""
-    Z = K[None, :, :] - (w ** 2)[:, None, None] * M[None, :, :]
-    if C is not None:
-        Z = Z + 1j * w[:, None, None] * C[None, :, :]
-    F = np.broadcast_to(f, (len(w), len(f)))[..., None]
-    return np.linalg.solve(Z, F)[:, k, 0]
+    """x_k at each w by direct solves (batched LAPACK, a block of frequencies at a time).
+
+    Each frequency's Z(w) and solve are the same operations whatever the block, so the values are
+    those of one batched solve of every frequency, to the bit.
+    """
+    n = len(f)
+    out = np.empty(len(w), dtype=complex if C is not None else float)
+    step = max(1, _FRF_BLOCK // max(n * n, 1))
+    for a in range(0, len(w), step):
+        wb = w[a:a + step]
+        Z = K[None, :, :] - (wb ** 2)[:, None, None] * M[None, :, :]
+        if C is not None:
+            Z = Z + 1j * wb[:, None, None] * C[None, :, :]
+        F = np.broadcast_to(f, (len(wb), n))[..., None]
+        out[a:a + step] = np.linalg.solve(Z, F)[:, k, 0]
+    return out
 
 
 def _exact_markers(structure, dof, lo, hi, pencils=None):
