@@ -31,7 +31,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
-PREVIOUS = "a3350cde54fb0ff03a3ee17e23ae4d3eb5e2bd48"
+PREVIOUS = "a3350cdd8a2638b39a28405c4f14812e39f939a6"
 """main before this work (the commit "house: engines/, methods/, hosts/")."""
 
 
