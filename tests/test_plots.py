@@ -49,6 +49,26 @@ def test_engine_does_not_import_matplotlib():
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
 
+def test_importing_the_plots_does_not_import_matplotlib():
+    # was: plots.py imported matplotlib.lines and matplotlib.patches at import time (~0.4 s); now the first
+    # figure drawn does
+    code = ("import sys, antires_sym.plots, antires_sym.plots.paper, antires_sym.plots.poles, "
+            "antires_sym.plots.plane, antires_sym.plots.ranking; from antires_sym.plots import root_locus; "
+            "sys.exit('matplotlib' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+def test_every_name_of_the_package_and_its_families():
+    # the split into one module per figure family keeps every public name at antires_sym.plots
+    from antires_sym.plots import dofs, frequency, paper, parameter, plane, poles, ranking
+
+    assert plots.paper_figures is paper.paper_figures and plots.root_locus is poles.root_locus
+    assert plots.frequency_response is frequency.frequency_response and plots.locus is plane.locus
+    assert plots.parameter_response is parameter.parameter_response and plots.search_ranking is ranking.search_ranking
+    assert plots.response_vs_dof is dofs.response_vs_dof
+    assert all(hasattr(plots, n) for n in plots.__all__)
+
+
 def test_response_vs_dof_amplitudes_and_marks():
     orig = [QQ(1), QQ(-2), QQ(3), QQ(-1, 2)]
     mod = [QQ(2), QQ(0), QQ(-1), QQ(1, 4)]
@@ -412,3 +432,66 @@ def test_rotor_sweep_title_names_the_range_and_fits():
     title = L.plot().get_title()
     assert "Omega=14" not in title and "Omega = 14..16 rad/s" in title.replace("\n", " ")
     assert max(len(t) for t in title.split("\n")) <= 90
+
+
+def test_float_matrices_are_those_of_sympy_to_the_bit():
+    # the fast conversion (p / q of Python ints) gives the correctly rounded float of every entry, as
+    # np.array(A.to_Matrix(), dtype=float) does: big rationals, negative ones, ZZ and QQ domains
+    from sympy import ZZ
+    from sympy.polys.matrices import DomainMatrix
+
+    from antires_sym.plots.frequency import _float_array
+
+    big = QQ(10**40 + 7, 3 * 10**39 + 1)
+    for A in (DomainMatrix([[big, QQ(-1, 3)], [QQ(2, 7), QQ(-(10**30 + 1), 10**29)]], (2, 2), QQ),
+              DomainMatrix([[ZZ(3), ZZ(-(10**20 + 1))]], (1, 2), ZZ),
+              helicopter().K):
+        old = np.array(A.to_Matrix(), dtype=float)
+        assert np.array_equal(_float_array(A), old) and _float_array(A).dtype == old.dtype
+
+
+def test_shared_renderer_writes_the_same_bytes(tmp_path):
+    # the paper's figures share one Agg renderer (text sizes measured once); the files are unchanged
+    def two():
+        a = plots.response_vs_dof([1, -2, 3], [1, 0, 1], dofs=(1, 2, 3), antiresonant=(2,), title="a")
+        b = plots.percent_reduction(reduction([QQ(2), QQ(1)], [QQ(1), QQ(3, 2)], (1, 2)), title="b")
+        return [a.figure, b.figure]
+
+    separate, shared = two(), plots._base.share_renderer(two())
+    for i, (f, g) in enumerate(zip(separate, shared)):
+        f.savefig(tmp_path / f"a{i}.png", dpi=60)
+        g.savefig(tmp_path / f"b{i}.png", dpi=60)
+        assert (tmp_path / f"a{i}.png").read_bytes() == (tmp_path / f"b{i}.png").read_bytes()
+    assert shared[0].canvas.get_renderer() is shared[1].canvas.get_renderer()
+
+
+def test_log_tick_labels_are_plain_text_with_matplotlibs_numbers():
+    # was: mathtext labels ($\mathdefault{10^{-5}}$), parsed and set box by box (a fifth of the paper's drawing
+    # time); now the same labels of the same ticks as plain text with superscript digits
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    from antires_sym.plots._base import _plain_text, log_formatter
+
+    assert [_plain_text(t) for t in (r"$\mathdefault{10^{-5}}$", r"$\mathdefault{10^{12}}$", r"$\mathdefault{0}$",
+                                     r"$\mathdefault{2\times10^{-3}}$", r"$\mathdefault{-10^{0}}$", "", "20")] == \
+        ["10⁻⁵", "10¹²", "0", "2×10⁻³", "−10⁰", "", "20"]
+    plain, tex = log_formatter(labelOnlyBase=False), LogFormatterSciNotation(labelOnlyBase=False)
+    ax = Figure().add_subplot()
+    ax.set_yscale("log")
+    ax.set_ylim(1e-3, 1e-1)
+    for f in (plain, tex):
+        f.set_axis(ax.yaxis)
+        f.set_locs([1e-3, 2e-3, 1e-2, 5e-2, 1e-1])
+    xs = [1e-3, 2e-3, 3e-3, 1e-2, 5e-2, 1e-1]
+    assert [plain(x) for x in xs] == [_plain_text(tex(x)) for x in xs] and plain(1e-2) == "10⁻²"
+
+
+def test_plots_on_log_axes_use_no_mathtext():
+    x = Modification((12, 19)).response(helicopter(), 60)
+    ax = plots.parameter_response(x, 31)
+    fig = ax.figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig).draw()
+    labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+    assert labels and not any("$" in t for t in labels) and "10⁻⁵" in labels

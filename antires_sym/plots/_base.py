@@ -1,0 +1,161 @@
+"""What every figure family shares: the colours, the self-showing Figure, markers on the axes' edges.
+
+Nothing here imports matplotlib at import time: a Figure is made (and matplotlib
+loaded) by the first function that draws.
+"""
+
+import numpy as np
+
+from ..display import new_figure as _new_figure
+
+
+def Figure(**kwargs):
+    """A new Figure that shows itself in Jupyter (:func:`antires_sym.display.figure_class`)."""
+    return _new_figure(**kwargs)
+
+
+COLORS = {
+    "original": "#1f77b4",
+    "modified": "#d95f02",
+    "reduced": "#1f77b4",
+    "increased": "#d62728",
+    "antiresonance": "#1b9e77",
+    "non-realizable": "#7f7f7f",
+    "cancelled": "#7570b3",
+    "pole": "#d62728",
+    "realizable": "#1b9e77",
+}
+"""The colours of the plots (explicit, so no style state is read or changed)."""
+
+_MORE = ("#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d")
+
+
+def _axes(ax, figsize=(8.0, 4.5)):
+    if ax is not None:
+        return ax
+    fig = Figure(figsize=figsize, layout="constrained")
+    return fig.add_subplot()
+
+
+def _amplitude(v):
+    """abs(v) as a float for QQ, QQ_I, mpmath, Python and NumPy numbers."""
+    if hasattr(v, "x") and hasattr(v, "y") and not isinstance(v, (complex, np.generic)):
+        return float(np.hypot(float(v.x), float(v.y)))  # a QQ_I element
+    return float(abs(v))
+
+
+def _param_name(param):
+    s = str(param)
+    return {"alpha": "α", "beta": "β"}.get(s, s)
+
+
+def _mark_top(ax, x, **kw):
+    """Markers at data x, on the top edge of the axes."""
+    return ax.plot(x, [1.0] * len(x), transform=ax.get_xaxis_transform(), clip_on=False,
+                   linestyle="none", **kw)
+
+
+def _mark_bottom(ax, x, **kw):
+    return ax.plot(x, [0.0] * len(x), transform=ax.get_xaxis_transform(), clip_on=False,
+                   linestyle="none", **kw)
+
+
+def _line(*args, **kwargs):
+    """A legend handle (:class:`matplotlib.lines.Line2D`, imported here: on first use)."""
+    from matplotlib.lines import Line2D
+
+    return Line2D(*args, **kwargs)
+
+
+def _patch(**kwargs):
+    """A legend handle (:class:`matplotlib.patches.Patch`, imported on first use)."""
+    from matplotlib.patches import Patch
+
+    return Patch(**kwargs)
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_LOG_FORMATTER = []
+
+
+def _plain_text(label):
+    r"""matplotlib's mathtext tick label as plain text: ``$\mathdefault{2\times10^{-5}}$`` -> ``2×10⁻⁵``."""
+    import re
+
+    if not label.startswith("$"):
+        return label
+    body = label.removeprefix("$").removesuffix("$")
+    body = body.removeprefix(r"\mathdefault{").removesuffix("}")
+    body = re.sub(r"\^\{(-?\d+)\}", lambda m: m.group(1).translate(_SUPERSCRIPT), body)
+    body = body.replace(r"\times", "×")
+    return "−" + body[1:] if body.startswith("-") else body
+
+
+def log_formatter(**kwargs):
+    """matplotlib's log-axis formatter (:class:`~matplotlib.ticker.LogFormatterSciNotation`: the same ticks
+    labelled, the same numbers) writing plain text, ``10⁻⁵``, instead of mathtext, ``$10^{-5}$``.
+
+    The labels are the same numbers in the same place; a plain text is laid out and drawn as one
+    string, where a formula is parsed and set box by box, which was about a fifth of the time taken
+    to draw the paper's figures.
+    """
+    if not _LOG_FORMATTER:
+        from matplotlib.ticker import LogFormatterSciNotation
+
+        class PlainLogFormatter(LogFormatterSciNotation):
+            """:class:`~matplotlib.ticker.LogFormatterSciNotation` in plain text (superscript digits)."""
+
+            def __call__(self, x, pos=None):
+                return _plain_text(super().__call__(x, pos))
+
+            def format_data(self, value):
+                return _plain_text(super().format_data(value))
+
+        _LOG_FORMATTER.append(PlainLogFormatter)
+    return _LOG_FORMATTER[0](**kwargs)
+
+
+def log_scale(ax, axis="y"):
+    """Put ``axis`` ("x" or "y") of ``ax`` on a log scale whose tick labels are plain text (:func:`log_formatter`)."""
+    getattr(ax, f"set_{axis}scale")("log")
+    a = getattr(ax, f"{axis}axis")
+    a.set_major_formatter(log_formatter())
+    a.set_minor_formatter(log_formatter(labelOnlyBase=False))  # as matplotlib's default minor formatter
+    return ax
+
+
+def share_renderer(figures):
+    """Give ``figures`` Agg canvases that share one renderer per (width, height, dpi); returns ``figures``.
+
+    A renderer keeps the size of every text it has laid out and every mathtext formula it has
+    parsed.  A set of figures of one shape and one style (the paper's ten) has most of its tick
+    labels, legend entries and fonts in common, so with one renderer each is measured once rather
+    than once per figure.  Drawing clears the renderer first: the files written are byte for byte
+    those of separate renderers.  Draw (save) the figures one after the other, not concurrently.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
+
+    renderers = {}
+
+    class SharedCanvas(FigureCanvasAgg):
+        def get_renderer(self):
+            w, h = self.get_width_height(physical=True)
+            key = (w, h, self.figure.dpi)
+            if key not in renderers:
+                renderers[key] = RendererAgg(w, h, self.figure.dpi)
+            self.renderer, self._lastKey = renderers[key], key
+            return self.renderer
+
+    for fig in figures:
+        SharedCanvas(fig)
+    return figures
+
+
+def save(fig, path, *, dpi=110):
+    """Write ``fig`` to ``path`` atomically (a temporary file renamed); an unwritable path is an
+    :class:`~antires_sym.errors.OutputError`.  Returns ``path``."""
+    from .._output import FIGURE_SUFFIXES, check_output, save_figure
+
+    save_figure(fig, check_output(path, what="plot", suffixes=FIGURE_SUFFIXES), dpi=dpi)
+    return path
+
