@@ -53,3 +53,43 @@ def test_file_readers_load_on_first_use():
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
     assert out.stdout.split() == ["False", "antires_sym.io", "True", "load_frf"]
+
+
+def _imported_modules(path, package):
+    """Every module the file at ``path`` (in ``package``) imports, at any depth of its AST, resolved to a full name."""
+    import ast
+
+    tree = ast.parse(open(path, encoding="utf-8").read(), path)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[:len(package.split(".")) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            yield mod
+            yield from (f"{mod}.{a.name}" for a in node.names)  # `from .. import methods`
+
+
+def test_engines_do_not_import_the_methods():
+    # imports go one way: the methods (antires_sym.methods: Method 1, 2, 3) use the engines, never the reverse;
+    # lazy imports inside functions count too (ast.walk sees them)
+    folder = os.path.join(ROOT, "antires_sym", "engines")
+    found = {}
+    for name in sorted(os.listdir(folder)):
+        if name.endswith(".py"):
+            bad = sorted({m for m in _imported_modules(os.path.join(folder, name), "antires_sym.engines")
+                          if m == "antires_sym.methods" or m.startswith("antires_sym.methods.")})
+            if bad:
+                found[name] = bad
+    assert found == {}, f"engines import methods: {found}"
+
+
+def test_import_walk_sees_a_relative_import(tmp_path):
+    # the check can fail: a lazy relative import of the methods, two levels up, is resolved and reported
+    f = tmp_path / "x.py"
+    f.write_text("def g():\n    from ..methods.modification import alpha\n    from .. import methods\n")
+    mods = set(_imported_modules(str(f), "antires_sym.engines"))
+    assert {"antires_sym.methods.modification", "antires_sym.methods"} <= mods

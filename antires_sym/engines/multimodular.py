@@ -576,13 +576,13 @@ def use_multimodular(Z):
 
 def _prepare(structure, modification, w, dofs):
     from ..impedance import impedance
-    from ..methods.modification import _rank_factor
+    from .rank import rank_factor
 
     if structure.damped:
         raise NotSupportedError(f"{structure.name} is damped (Z over QQ_I): the multimodular engine works over QQ; "
                                 "use engine='dense' or 'banded'")
     m, D = modification.matrix(structure, w)
-    F, pivots = _rank_factor(D)
+    F, pivots = rank_factor(D)
     r = len(pivots)
     if r == 0:
         raise InputError(f"the modification ({modification.describe()}) changes nothing: D = 0")
@@ -693,9 +693,12 @@ def response(structure, modification, w, *, dofs=None, max_seconds=None, max_meg
     >>> x.Delta == mod.response(s, 60, engine="dense").Delta, x.engine
     (True, 'multimodular')
     """
-    from ..methods.modification import Numerators, _poly, alpha
     from ..rational import as_rational
-    from ..response import RationalResponse
+    from ..response import Numerators, RationalResponse, alpha
+    from ..roots import poly_from_coeffs
+
+    def _poly(coeffs):
+        return poly_from_coeffs(coeffs, alpha)
 
     dofs = list(range(1, structure.N + 1)) if dofs is None else [structure.dof_index(d) + 1 for d in dofs]
     Delta, g, r, n, est = delta_and_numerators(structure, modification, w, dofs, max_seconds=max_seconds,

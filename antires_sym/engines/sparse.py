@@ -11,7 +11,7 @@ exactly as in their exact modules, in float64:
 
 - Method 1 (:func:`modification_response`): D = C F by the numerical rank of
   D (SVD), G = F R[m, m] C, float Faddeev-LeVerrier, x(alpha) = g(alpha) /
-  Delta(alpha) (paper Eqs. 12-17) -> :class:`~antires_sym.methods.modification.FloatResponse`.
+  Delta(alpha) (paper Eqs. 12-17) -> :class:`~antires_sym.response.FloatResponse`.
 - Method 2 (:func:`couple`): H = sum of the appendants' Schur complements
   Y_BB - Y_BI Y_II^-1 Y_IB (Eq. 33), (I + R_BB H) x_B = (R f)_B (Eq. 25),
   x = R f - R[:, B] H x_B (Eq. 24).
@@ -32,8 +32,8 @@ import scipy.sparse.linalg
 
 from ..errors import InputError, ResonanceError, UnknownDOFError
 from ..impedance import ColumnCache
-from ..methods.modification import FloatResponse
 from ..rational import as_rational
+from ..response import FloatResponse
 from .leverrier import FLOAT, resolvent
 
 __all__ = ["to_scipy", "SparseModel", "SparseReceptance", "modification_response", "couple",
@@ -273,10 +273,40 @@ class CoupledFloat:
     x0: np.ndarray
 
 
+def _designs(appendants):
+    """Appendants (objects with ``host_dofs`` and ``scaled``) or (appendant, scale) pairs, scaled.
+
+    Duck-typed on purpose: the engines sit below Method 2 (:mod:`antires_sym.methods.appendant`
+    defines :class:`~antires_sym.methods.appendant.Appendant`) and do not import it.
+    """
+    def is_appendant(a):
+        return hasattr(a, "host_dofs") and hasattr(a, "scaled")
+
+    items = (appendants,) if is_appendant(appendants) else appendants
+    try:
+        items = tuple(items)
+    except TypeError:
+        raise InputError(f"appendants: a sequence of appendants or (appendant, scale) pairs is expected, "
+                         f"got {appendants!r}") from None
+    out = []
+    for item in items:
+        if is_appendant(item):
+            out.append(item)
+            continue
+        try:
+            a, s = item
+        except (TypeError, ValueError):
+            raise InputError(f"an appendant or an (appendant, scale) pair is expected, got {item!r}") from None
+        if not is_appendant(a):
+            raise InputError(f"an appendant or an (appendant, scale) pair is expected, got {item!r}")
+        out.append(a if s is None else a.scaled(as_rational(s, f"scale of {a.name}", positive=True)))
+    if not out:
+        raise InputError("no appendant given")
+    return tuple(out)
+
+
 def couple(rc, appendants):
     """Couple ``appendants`` (Appendant objects, or (appendant, scale) pairs) to the host, in float."""
-    from ..methods.appendant import _designs
-
     designs = _designs(appendants)
     w = float(rc.w)
     B, H = _combined(designs, w, rc.structure.N)
