@@ -730,7 +730,8 @@ class RationalResponse(Result):
 
     def __post_init__(self):  # display only: Delta and g show factored, 6-digit LaTeX (antires_sym.display.Poly)
         object.__setattr__(self, "Delta", shown(self.Delta))
-        object.__setattr__(self, "g", tuple(shown(g) for g in self.g))
+        g = self.g  # Numerators stay lazy: a large model's N numerators are built only when asked for
+        object.__setattr__(self, "g", g.mapped(shown) if isinstance(g, Numerators) else tuple(shown(p) for p in g))
 
     @property
     def N(self):
@@ -1007,6 +1008,14 @@ class Numerators(Sequence):
 
     def __len__(self):
         return self._N
+
+    def mapped(self, f):
+        """The same numerators with ``f`` applied to each as it is built (the lazy ``map``)."""
+        build_many = None if self._build_many is None else \
+            (lambda ks: {k: f(v) for k, v in self._build_many(ks).items()})
+        out = Numerators(self._N, lambda k: f(self._build(k)), build_many)
+        out._cache.update({k: f(v) for k, v in self._cache.items()})
+        return out
 
     def _fill(self, indices):
         missing = [i for i in indices if i not in self._cache]

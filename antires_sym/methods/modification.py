@@ -140,6 +140,8 @@ class Modification(Result):
         # A host that keeps its entries over one denominator (the sweep's pencil route) gives c R f and
         # c R[:, m] (``scaled_columns``): with G' = c G the resolvent has Delta'_j = c^j Delta_j and the
         # numerators g'_kj = c^(j+1) g_kj, so the same response comes from numbers without denominators.
+        if not hasattr(Rc, "scaled_columns") and hasattr(Rc, "prepare"):
+            Rc.prepare(m)  # R f and R[:, m] in one elimination (response() then columns(m) would be two)
         c, x0, Rm = Rc.scaled_columns(m) if hasattr(Rc, "scaled_columns") else (None, Rc.response(), Rc.columns(m))
         N, n = structure.N, len(m)
         idx = [d - 1 for d in m]
@@ -162,17 +164,23 @@ class Modification(Result):
         P = (Rm * CU).to_list() if N <= _EAGER_ROWS else None
         Rrows, CUl = (None, None) if P is not None else (Rm.to_list(), CU.to_list())
 
-        def coeffs(k):  # numerator of DOF k+1: x0_k Delta(alpha) - alpha (R[k, m] C U)(alpha)
-            Pk = P[k] if P is not None else [sum((Rrows[k][i] * CUl[i][j] for i in range(n)), K.zero)
-                                             for j in range(r)]
+        def coeffs(k, Pk=None):  # numerator of DOF k+1: x0_k Delta(alpha) - alpha (R[k, m] C U)(alpha)
+            if Pk is None:
+                Pk = P[k] if P is not None else [sum((Rrows[k][i] * CUl[i][j] for i in range(n)), K.zero)
+                                                 for j in range(r)]
             out = [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - Pk[j - 1] for j in range(1, r + 1)]
             return out if cpow is None else [v / cpow[j + 1] for j, v in enumerate(out)]
+
+        def build_many(ks):  # a slice or an iteration: their rows of R[:, m] C U in one product (flint)
+            ks = list(ks)
+            rows = P if P is not None else (Rm.extract(ks, list(range(n))) * CU).to_list()
+            return {k: _poly(coeffs(k, rows[k] if P is not None else rows[t])) for t, k in enumerate(ks)}
 
         fields = dict(lower=QQ(-1), rank=r, formal_degree=n, labels=structure.labels,
                       description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s")
         Dl = Delta if cpow is None else [v / cpow[j] for j, v in enumerate(Delta)]  # (coeffs keeps Delta')
         if K == QQ:
-            return RationalResponse(param=alpha, Delta=_poly(Dl), g=Numerators(N, lambda k: _poly(coeffs(k))),
+            return RationalResponse(param=alpha, Delta=_poly(Dl), g=Numerators(N, lambda k: _poly(coeffs(k)), build_many),
                                     engine=getattr(Rc, "engine", ""), **fields)
         def pair(k):
             ck = coeffs(k)
