@@ -97,6 +97,37 @@ def w_exact(engine, n_el):
     return out
 
 
+def w_engine(engine, n_el, which):
+    """One exact Method 1 run on a beam chain: CPU time, and a digest of Delta and the numerators asked for."""
+    import hashlib
+
+    sys.set_int_max_str_digits(0)
+    from antires_sym import Modification, work
+    from antires_sym.models.chain import beam_chain
+
+    s = beam_chain(n_el)
+    mod = Modification((n_el // 2, n_el // 2 + 1))
+    dofs = [s.N - 1] if which == "tip" else None
+    c0 = time.process_time()
+    with work.reporting(None), work.limits(max_seconds=math.inf, max_megabytes=math.inf):
+        x = mod.response(s, 60, engine=engine, dofs=dofs)
+        g = [x.g[s.N - 2]] if dofs else list(x.g)
+    cpu = time.process_time() - c0
+    h = hashlib.sha256(str([x.Delta.all_coeffs()] + [p.all_coeffs() for p in g]).encode()).hexdigest()[:16]
+    return {"cpu": cpu, "rss": _rss_mb(), "digest": h, "engine": x.engine}
+
+
+def w_choice(n_el, which):
+    """The auto choice and every engine's estimate (no engine runs)."""
+    from antires_sym import Modification
+    from antires_sym.methods.modification import engine_estimates
+    from antires_sym.models.chain import beam_chain
+
+    s = beam_chain(n_el)
+    est = engine_estimates(s, Modification((n_el // 2, n_el // 2 + 1)), 60, dofs=[s.N - 1] if which == "tip" else None)
+    return {"choice": min(est, key=est.get), "estimates": est}
+
+
 def w_float_chain(n_el):
     import numpy as np
 
@@ -405,12 +436,70 @@ def section_paper(a, goals, prev):
         goals.append(("antires paper --plots < 4 s (CPU min)", cpus[0], 4.0))
 
 
+ENGINE_SIZES = (250, 500, 1000, 2000, 4000, 8000)
+
+
+def section_engines(a, goals):
+    """7. The engine choice: every engine's CPU time on the grid, the auto choice and its ratio to the best."""
+    print(f"\n7. Engine choice, beam chain (two middle elements), tip DOF and all DOF; load {_load()}")
+    sizes = (250, 500, 1000) if a.quick else ENGINE_SIZES
+    engines = ("dense", "banded", "multimodular")
+    rows, worst = [], 0.0
+    for which in ("tip", "all"):
+        stopped = set()  # an engine stopped at the cap is not run at larger N (its time only grows)
+        for N in sizes:
+            n_el = N // 2
+            ch = _worker("choice", n_el, which)
+            t = {}
+            est = ch.get("estimates", {})
+            for e in engines:
+                if e in stopped:
+                    t[e] = "skipped"
+                    continue
+                if est.get(e, 0) > a.engine_cap:
+                    t[e] = f"not run (est. {_secs(est[e])})"
+                    continue
+                r = _worker("engine", e, n_el, which, cap=a.engine_cap)
+                if r is None:
+                    stopped.add(e)
+                    t[e] = f"> {a.engine_cap:.0f} s"
+                elif "error" in r:
+                    t[e] = r["error"][:40]
+                else:
+                    t[e] = r
+            done = {e: v["cpu"] for e, v in t.items() if isinstance(v, dict)}
+            digests = {v["digest"] for v in t.values() if isinstance(v, dict)}
+            best = min(done, key=done.get) if done else None
+            auto = ch.get("choice")
+            if auto in done:
+                ratio = done[auto] / done[best]
+                shown = f"{ratio:.2f}"
+            elif auto is not None and str(t.get(auto, "")).startswith(">"):
+                ratio, shown = math.inf, f"> {a.engine_cap / done[best]:.1f}" if done else "-"
+            else:
+                ratio, shown = None, "-"
+            if ratio is not None:
+                worst = max(worst, ratio)
+            cell = [(_secs(t[e]["cpu"]) if isinstance(t[e], dict) else t[e]) for e in engines]
+            rows.append((which, N, *cell, best or "-", auto, shown, " / ".join(_secs(est.get(e)) for e in engines),
+                         "==" if len(digests) == 1 and len(done) > 1 else ("DIFFER" if len(digests) > 1 else "-")))
+            print(f"    {which} N = {N}: " + ", ".join(f"{e} {c}" for e, c in zip(engines, cell, strict=True)) +
+                  f"; auto {auto} ({shown} x best)  (load {_load()})", flush=True)
+    _table(rows, ("DOF", "N", "dense CPU", "banded CPU", "multimodular CPU", "best", "auto", "auto / best",
+                  "estimates dense / banded / multimodular", "exact agree"))
+    print(f"  an engine estimated above the cap ({a.engine_cap:.0f} s) is not run; one stopped at the cap (wall) "
+          "is not run at larger N ('skipped'); the ratio is to the best engine that ran")
+    goals.append(("auto engine <= 1.1 x the best on the grid", worst, 1.1))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--quick", action="store_true", help="small sizes, no previous-code runs")
     ap.add_argument("--cap", type=float, default=150.0, help="seconds after which a baseline is stopped")
     ap.add_argument("--banded-max", type=int, default=2000, help="largest N of the banded (previous) engine")
+    ap.add_argument("--engine-cap", type=float, default=150.0,
+                    help="wall seconds after which an engine of section 7 is stopped")
     ap.add_argument("--previous", default=PREVIOUS, help="git revision of the previous code")
     ap.add_argument("--only", default=None, help="comma-separated section numbers to run (default all)")
     a = ap.parse_args(argv)
@@ -426,7 +515,8 @@ def main(argv=None):
     only = set(a.only.split(",")) if a.only else None
     for k, f in (("1", lambda: section_exact(a, goals)), ("2", lambda: section_startup(a, goals, prev)),
                  ("3", lambda: section_at_float(a, goals)), ("4", lambda: section_float_1e6(a, goals)),
-                 ("5", lambda: section_long(a, goals, prev)), ("6", lambda: section_paper(a, goals, prev))):
+                 ("5", lambda: section_long(a, goals, prev)), ("6", lambda: section_paper(a, goals, prev)),
+                 ("7", lambda: section_engines(a, goals))):
         if only is None or k in only:
             f()
     print(f"\nGoals (load average at the end {_load()})")

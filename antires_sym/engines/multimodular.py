@@ -84,6 +84,21 @@ _MEGABYTES_PER_BATCH = 192
 _SECONDS_PER_ENTRY = 5.3e-9
 _SECONDS_PER_CALL = 1.2e-6
 _CALLS_PER_STEP = 40
+# What follows the elimination grows with the number of DOF asked for, k: Method 1 modulo p per DOF
+# and prime (_method1_mod), the CRT of V = (r + 1)(1 + k) coefficients over `count` primes (_crt:
+# V x count residues into fmpz_mat blocks, then the tree) and the reduction of each c / P(0) to
+# lowest terms (a gcd of count x 26-bit integers, a little worse than linear).  Fitted on beam
+# chains N = 1000 and 2000 with every DOF asked for (each stage timed alone, CPU, 2026-12-20,
+# load average 6-10 on the 2 shared cores): _method1_mod 2.7e-7 / 2.3e-7 s per DOF and prime,
+# _crt 5.8e-7 / 6.0e-7 s per value and prime, the reduction 4.6e-7 / 4.7e-7 s per value and
+# prime x (count / 1000)^0.2.
+# A fixed part, from the tip-DOF runs at N = 250..1000 (measured minus the model above: 0.11, 0.07,
+# 0.06 s): NumPy's first import, the integer system and its value ids.
+_SECONDS_FIXED = 0.08
+_SECONDS_PER_DOF_PRIME = 2.5e-7
+_SECONDS_PER_VALUE_PRIME = 5.9e-7
+_SECONDS_PER_REDUCTION = 4.7e-7
+_REDUCTION_POWER = 0.2
 
 
 _PRIME_CACHE = []
@@ -577,13 +592,17 @@ def _plan(sy, nb, kmin):
     return count, lanes, per_lane
 
 
-def _seconds(sy, nb, kmin, count, lanes):
+def _seconds(sy, nb, kmin, count, lanes, r, k):
+    """The time model above, for ``k`` DOF asked for and a modification of rank ``r``."""
     Wc = sy.lo + sy.up + 1
     keep = sy.N - kmin
     entries = count * (sy.N * max(sy.lo, 1) * (Wc - 1 + nb) * 1.0 + keep * (Wc - 1) * nb * 0.7)
     batches = math.ceil(count / lanes)
     calls = batches * (sy.N + keep) * _CALLS_PER_STEP
-    return _SECONDS_PER_ENTRY * entries + _SECONDS_PER_CALL * calls
+    values = (r + 1) * (1 + k)
+    after = count * (_SECONDS_PER_DOF_PRIME * k + _SECONDS_PER_VALUE_PRIME * values +
+                     _SECONDS_PER_REDUCTION * values * (count / 1000) ** _REDUCTION_POWER)
+    return _SECONDS_FIXED + _SECONDS_PER_ENTRY * entries + _SECONDS_PER_CALL * calls + after
 
 
 def use_multimodular(Z):
@@ -616,14 +635,14 @@ def _prepare(structure, modification, w, dofs):
 def estimate(structure, modification, w, dofs=None):
     """The :class:`MultimodularEstimate` of :func:`response` (costs O(nnz(Z)))."""
     dofs = list(range(1, structure.N + 1)) if dofs is None else list(dofs)
-    _, _, _, _, r, n, sy, _, kmin = _prepare(structure, modification, w, dofs)
-    return _estimate(sy, 1 + n, kmin)
+    _, _, _, _, r, n, sy, rows_k, kmin = _prepare(structure, modification, w, dofs)
+    return _estimate(sy, 1 + n, kmin, r, len(rows_k))
 
 
-def _estimate(sy, nb, kmin):
+def _estimate(sy, nb, kmin, r, k):
     count, lanes, per_lane = _plan(sy, nb, kmin)
     return MultimodularEstimate(sy.N, sy.lo, sy.up, nb, sy.N - kmin, math.ceil(sy.bound_bits), count,
-                                math.ceil(count / lanes), _seconds(sy, nb, kmin, count, lanes),
+                                math.ceil(count / lanes), _seconds(sy, nb, kmin, count, lanes, r, k),
                                 per_lane * min(lanes, count) + 20)
 
 
@@ -652,7 +671,7 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
     dofs = list(dict.fromkeys(dofs))
     m, D, Cq, Fq, r, n, sy, rows_k, kmin = _prepare(structure, modification, w, dofs)
     nb = 1 + n
-    est = _estimate(sy, nb, kmin)
+    est = _estimate(sy, nb, kmin, r, len(rows_k))
     count, lanes, _ = _plan(sy, nb, kmin)
     vals, vid, bid, live, perm = _value_ids(sy, nb)
     back = [perm.index(c) for c in range(nb)]      # column c of the solution is column back[c] of X

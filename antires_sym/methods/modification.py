@@ -33,7 +33,8 @@ from ..response import ComplexRationalResponse, FloatResponse, Numerators, Ratio
 from ..roots import nearest, offset, poly_from_coeffs
 from ..units import Units
 
-__all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES"]
+__all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES", "choose_engine",
+           "engine_estimates"]
 
 ENGINES = ("auto", "dense", "banded", "multimodular")
 """The exact engines of Method 1 (:meth:`Modification.response`)."""
@@ -129,7 +130,7 @@ class Modification(Result):
 
         _args.structure(structure)
         if receptance is None:
-            engine = choose_engine(structure, w, engine)
+            engine = choose_engine(structure, w, engine, modification=self, dofs=dofs)
         elif engine not in ENGINES:
             raise InputError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
         if engine == "multimodular":
@@ -180,7 +181,8 @@ class Modification(Result):
                       description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s")
         Dl = Delta if cpow is None else [v / cpow[j] for j, v in enumerate(Delta)]  # (coeffs keeps Delta')
         if K == QQ:
-            return RationalResponse(param=alpha, Delta=_poly(Dl), g=Numerators(N, lambda k: _poly(coeffs(k)), build_many),
+            return RationalResponse(param=alpha, Delta=_poly(Dl),
+                                    g=Numerators(N, lambda k: _poly(coeffs(k)), build_many),
                                     engine=getattr(Rc, "engine", ""), **fields)
         def pair(k):
             ck = coeffs(k)
@@ -243,21 +245,85 @@ class Modification(Result):
         return out
 
 
-def choose_engine(structure, w, engine="auto"):
+# The receptance engines' numerators (dense and banded): row k of R[:, m] C U (one flint product for the
+# rows asked for), x0_k Delta - alpha (...) and the Poly, per DOF: ~ (digits / 1000)^_ROW_POWER, digits
+# the Hadamard bound on det Z (every entry of R is a ratio of numbers of about that many digits).
+# Fitted on beam chains N = 250..2000, every DOF asked for, as (all DOF - tip DOF) / (N - 1) CPU
+# seconds per row (benchmarks/bench_speed.py section 7, 2026-12-20, load average 6-10).
+_ROW_SECONDS = 3.3e-4
+_ROW_POWER = 1.4
+
+
+def engine_estimates(structure, modification, w, dofs=None):
+    """Every exact engine's expected CPU seconds for Method 1 on this work (the cost model of ``"auto"``).
+
+    The work is N, the band of Z(w) (in the solver's order), the modification's
+    n DOF and rank r, the digits of the exact entries (Hadamard's bound on det Z)
+    and the DOF whose numerators are wanted: ``dofs`` (1-based), ``None`` for
+    all N.  Each engine's model is its own estimate
+    (:func:`antires_sym.engines.banded.estimate` for the n + 1 receptance
+    columns, dense or banded, plus the numerators' rows;
+    :func:`antires_sym.engines.multimodular.estimate`: primes x the band's
+    elimination, the CRT and the reconstruction of (r + 1)(1 + k)
+    coefficients), with constants measured on the reference machine
+    (:data:`antires_sym.work.REFERENCE`; the figures are in
+    benchmarks/README.md, ``bench_speed.py`` section 7).  Only the engines that
+    can run are estimated: a damped structure (Z over QQ_I) has only
+    ``"dense"``; below :data:`~antires_sym.engines.banded.BANDED_MIN_N` DOF the
+    dense solve is a few milliseconds and is the only candidate.  Costs O(nnz(Z)).
+
+    Returns
+    -------
+    dict
+        ``{engine: seconds}``, in the order of :data:`ENGINES`.
+
+    Examples
+    --------
+    >>> from antires_sym.models.chain import beam_chain
+    >>> s, mod = beam_chain(500), Modification((250, 251))
+    >>> tip, every = engine_estimates(s, mod, 60, dofs=[999]), engine_estimates(s, mod, 60)
+    >>> sorted(tip), min(tip, key=tip.get)
+    (['banded', 'dense', 'multimodular'], 'multimodular')
+    >>> every["banded"] > tip["banded"] and every["multimodular"] > tip["multimodular"]
+    True
+    """
+    from ..engines import banded, multimodular
+    from ..impedance import impedance
+
+    m, D = modification.matrix(structure, w)
+    N = structure.N
+    rows = N if dofs is None or N <= _EAGER_ROWS else len({structure.dof_index(d) for d in dofs})
+    Z = impedance(structure, w)
+    solve = banded.estimate(Z, 1 + len(m))
+    numerators = _ROW_SECONDS * rows * (solve.det_digits / 1000) ** _ROW_POWER
+    if structure.damped or N < banded.BANDED_MIN_N:
+        return {"dense": solve.with_method("dense").seconds + numerators}
+    return {"dense": solve.with_method("dense").seconds + numerators,
+            "banded": solve.with_method("banded").seconds + numerators,
+            "multimodular": multimodular.estimate(structure, modification, w, dofs).seconds}
+
+
+def choose_engine(structure, w, engine="auto", modification=None, dofs=None):
     """The engine :meth:`Modification.response` runs for ``engine`` (one of :data:`ENGINES`).
 
-    ``"auto"`` is ``"multimodular"`` for an undamped structure of at least
-    :data:`~antires_sym.engines.multimodular.MULTIMODULAR_MIN_N` DOF whose impedance
-    has a narrow band (:func:`~antires_sym.engines.banded.use_banded`), else
-    ``"dense"`` (a damped structure: Z over QQ_I, which only the dense
-    solver takes); any other name is returned as it is (checked).
+    ``"auto"`` with a ``modification`` is the engine of least estimated time
+    for that work (:func:`engine_estimates`: N, the band, the digits, and the
+    DOF asked for, ``dofs``, ``None`` meaning all N).  Without a
+    ``modification`` it is the size rule: ``"multimodular"`` for an undamped
+    structure of at least :data:`~antires_sym.engines.multimodular.MULTIMODULAR_MIN_N`
+    DOF whose impedance has a narrow band
+    (:func:`~antires_sym.engines.banded.use_banded`), else ``"dense"``.  A
+    damped structure (Z over QQ_I, which only the dense solver takes) gets
+    ``"dense"``; any other name is returned as it is (checked).
 
     Examples
     --------
     >>> from antires_sym.models import helicopter
     >>> from antires_sym.models.chain import beam_chain
-    >>> choose_engine(helicopter(), 60), choose_engine(beam_chain(200), 60)
-    ('dense', 'multimodular')
+    >>> choose_engine(helicopter(), 60, modification=Modification((12, 19)), dofs=[31])
+    'dense'
+    >>> choose_engine(beam_chain(500), 60, modification=Modification((250, 251)), dofs=[999])
+    'multimodular'
     """
     if engine not in ENGINES:
         raise InputError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
@@ -267,6 +333,9 @@ def choose_engine(structure, w, engine="auto"):
 
     if structure.damped or structure.N < min(multimodular.MULTIMODULAR_MIN_N, banded.BANDED_MIN_N):
         return "dense"
+    if modification is not None:
+        est = engine_estimates(structure, modification, w, dofs)
+        return min(est, key=est.get)
     from ..impedance import impedance
 
     Z = impedance(structure, w)
