@@ -128,6 +128,33 @@ def w_choice(n_el, which):
     return {"choice": min(est, key=est.get), "estimates": est}
 
 
+def w_kernel(kern, n_el):
+    """The multimodular engine with one elimination kernel, in a fresh process (numba's import counted)."""
+    sys.set_int_max_str_digits(0)
+    from antires_sym import Modification, work
+    from antires_sym.engines import multimodular
+    from antires_sym.models.chain import beam_chain
+
+    s = beam_chain(n_el)
+    mod = Modification((n_el // 2, n_el // 2 + 1))
+    spent = [0.0]
+    inner = multimodular._eliminate
+
+    def timed(*args, **kw):
+        t = time.process_time()
+        try:
+            return inner(*args, **kw)
+        finally:
+            spent[0] += time.process_time() - t
+
+    multimodular._eliminate = timed
+    c0 = time.process_time()
+    with work.reporting(None), work.limits(max_seconds=math.inf, max_megabytes=math.inf):
+        Delta, g, *_ = multimodular.delta_and_numerators(s, mod, 60, [s.N - 1], kernel=kern)
+    cpu = time.process_time() - c0
+    return {"cpu": cpu, "eliminate": spent[0], "coefficients": [str(c) for c in Delta] + [str(c) for c in g[s.N - 1]]}
+
+
 def w_float_chain(n_el):
     import numpy as np
 
@@ -492,6 +519,30 @@ def section_engines(a, goals):
     goals.append(("auto engine <= 1.1 x the best on the grid", worst, 1.1))
 
 
+def section_kernels(a, goals):
+    """8. The per-prime elimination: the NumPy reference against the numba kernel, whole engine, tip DOF."""
+    print(f"\n8. Multimodular elimination kernels, beam chain, tip DOF (fresh processes: numba's import and "
+          f"cache load counted); load {_load()}")
+    sizes = (500, 1000) if a.quick else (1000, 2000, 4000, 8000)
+    rows = []
+    for N in sizes:
+        r = {k: _worker("kernel", k, N // 2) for k in ("numpy", "numba")}
+        ok = all(v and "error" not in v for v in r.values())
+        same = ("==" if r["numpy"]["coefficients"] == r["numba"]["coefficients"] else "DIFFER") if ok else "-"
+        if ok:
+            ratio, eratio = r["numpy"]["cpu"] / r["numba"]["cpu"], r["numpy"]["eliminate"] / r["numba"]["eliminate"]
+            rows.append((N, _secs(r["numpy"]["cpu"]), _secs(r["numba"]["cpu"]), f"{ratio:.2f}",
+                         _secs(r["numpy"]["eliminate"]), _secs(r["numba"]["eliminate"]), f"{eratio:.2f}", same))
+            if N == 4000:
+                goals.append(("numba kernel >= 2.5 x the NumPy engine at N = 4000 (whole engine)", 2.5 / ratio, 1.0))
+        else:
+            why = [v.get("error") if v else "stopped" for v in r.values()]
+            rows.append((N, "-", "-", "-", "-", "-", "-", str(why)))
+        print(f"    N = {N} done (load {_load()})", flush=True)
+    _table(rows, ("N", "engine numpy CPU", "engine numba CPU", "ratio", "_eliminate numpy", "_eliminate numba",
+                  "ratio", "Delta, g_tip"))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
@@ -516,7 +567,7 @@ def main(argv=None):
     for k, f in (("1", lambda: section_exact(a, goals)), ("2", lambda: section_startup(a, goals, prev)),
                  ("3", lambda: section_at_float(a, goals)), ("4", lambda: section_float_1e6(a, goals)),
                  ("5", lambda: section_long(a, goals, prev)), ("6", lambda: section_paper(a, goals, prev)),
-                 ("7", lambda: section_engines(a, goals))):
+                 ("7", lambda: section_engines(a, goals)), ("8", lambda: section_kernels(a, goals))):
         if only is None or k in only:
             f()
     print(f"\nGoals (load average at the end {_load()})")

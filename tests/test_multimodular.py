@@ -50,17 +50,17 @@ def test_helicopter_other_frequency_and_rotor_speed():
 
 
 def test_chain_against_banded():
-    s = beam_chain(110)  # N = 220: the banded exact solver and auto's multimodular
+    s = beam_chain(110)  # N = 220: the banded exact solver and the multimodular engine (auto's size rule)
     mod = Modification((55, 56))
     tip, mid = s.N - 1, 110
     assert choose_engine(s, 60) == "multimodular"
-    x = mod.response(s, 60, dofs=[tip, mid])
+    x = mod.response(s, 60, engine="multimodular", dofs=[tip, mid])
     ref = mod.response(s, 60, engine="banded")
     assert x.engine == "multimodular" and ref.engine == "banded"
     _same(x, ref, [tip, mid])
     # a DOF not asked for is built on first access, by a run of its own
     assert x.g[0] == ref.g[0]
-    mm, bd = (antiresonance(s, mod, tip, 60, dps=12, engine=e) for e in ("auto", "banded"))
+    mm, bd = (antiresonance(s, mod, tip, 60, dps=12, engine=e) for e in ("multimodular", "banded"))
     assert [(r.text, r.cls) for r in mm.roots] == [(r.text, r.cls) for r in bd.roots]
 
 
@@ -166,3 +166,87 @@ def test_example_user_model(elements, prop):
     mod = Modification(elements, prop)
     for w in (7, 60):
         assert mod.response(s, w, engine="multimodular") == mod.response(s, w, engine="dense")
+
+
+# -- the compiled kernel (numba, the `fast` extra): == the NumPy reference, coefficient by coefficient ----------
+
+def _both_kernels(s, mod, w, dofs):
+    pytest.importorskip("numba")
+    with work.reporting(None):
+        a = multimodular.delta_and_numerators(s, mod, w, dofs, kernel="numpy")
+        b = multimodular.delta_and_numerators(s, mod, w, dofs, kernel="numba")
+    assert a[0] == b[0]  # every coefficient of Delta, exactly
+    assert a[1] == b[1]  # every coefficient of every g_k asked for
+    assert (a[4].kernel, b[4].kernel) == ("numpy", "numba")
+
+
+@pytest.mark.parametrize("mod", [Modification((12, 19)), Modification((3, 4, 5), "mass")])
+def test_numba_kernel_equals_numpy_helicopter(heli, mod):
+    _both_kernels(heli, mod, 60, list(range(1, 45)))  # reordered by RCM, band wider than a chain's
+
+
+def test_numba_kernel_equals_numpy_chain_and_rare_paths():
+    s = beam_chain(120)
+    _both_kernels(s, Modification((60, 61)), 60, [1, 120, s.N - 1, s.N])
+    p1 = multimodular.primes(1)[0]
+    mod = Modification((1,))
+    _both_kernels(_structure([[p1 + 1, 1], [1, 2]], [[1, 0], [0, 1]], [1, 2], (1, 2)), mod, 1, [1, 2])  # one lane
+    _both_kernels(_structure([[1, 1], [1, 2]], [[1, 0], [0, 1]], [1, 2], (1, 2)), mod, 1, [1, 2])  # every lane
+    _both_kernels(_structure([[p1 + 1, 0, 0], [0, 4, 1], [0, 1, 6]], [[1, 0, 0], [0, 1, 0], [0, 0, 1]], [1, 1, 1],
+                             (1, 2)), mod, 1, [1, 2, 3])  # a prime dividing det Z
+
+
+def test_kernel_names(monkeypatch):
+    import sys
+
+    from antires_sym.errors import MissingDependencyError
+
+    assert multimodular.kernel("numpy") == "numpy"
+    with pytest.raises(InputError, match="unknown kernel 'C'"):
+        multimodular.kernel("C")
+    monkeypatch.setitem(sys.modules, "numba", None)  # numba absent: asking for it names the extra
+    with pytest.raises(MissingDependencyError, match=r"antires_sym\[fast\]"):
+        multimodular.kernel("numba")
+
+
+# -- the engine choice: a cost model (the estimates only; nothing is timed) ------------------------------------
+
+def test_engine_estimates_grow_with_the_work():
+    from antires_sym.methods.modification import engine_estimates
+
+    tip, every = [], []
+    for n_el in (150, 200, 400, 800):  # N > 200 (up to 200 DOF the receptance engines build every row at once)
+        s, mod = beam_chain(n_el), Modification((n_el // 2, n_el // 2 + 1))
+        tip.append(engine_estimates(s, mod, 60, dofs=[s.N - 1]))
+        every.append(engine_estimates(s, mod, 60))
+    for e in ("dense", "banded", "multimodular"):
+        assert all(a[e] < b[e] for a, b in zip(tip, tip[1:])), e          # monotone in N
+        assert all(a[e] < b[e] for a, b in zip(every, every[1:])), e
+        assert all(t[e] < a[e] for t, a in zip(tip, every)), e            # all N rows cost more than one
+    # more DOF asked for costs more, one at a time
+    s, mod = beam_chain(400), Modification((200, 201))
+    est = [engine_estimates(s, mod, 60, dofs=list(range(1, k + 1)))["multimodular"] for k in (1, 10, 100, 800)]
+    assert est == sorted(est) and len(set(est)) == 4
+    assert engine_estimates(s, mod, 60, dofs=list(range(1, 801))) == engine_estimates(s, mod, 60)  # None: all N
+
+
+def test_choose_engine_takes_the_cheapest(monkeypatch):
+    import antires_sym.methods.modification as modification
+
+    s, mod = beam_chain(400), Modification((200, 201))
+    for dofs in ([799], None):
+        est = modification.engine_estimates(s, mod, 60, dofs)
+        assert choose_engine(s, 60, modification=mod, dofs=dofs) == min(est, key=est.get)
+    # the choice follows the estimates, whatever they are: make each engine the cheapest in turn
+    for cheapest in ("dense", "banded", "multimodular"):
+        fake = {"dense": 3.0, "banded": 2.0, "multimodular": 1.0}
+        fake[cheapest] = 0.5
+        monkeypatch.setattr(modification, "engine_estimates", lambda *a, fake=fake, **k: fake)
+        assert choose_engine(s, 60, modification=mod, dofs=None) == cheapest
+        small = beam_chain(65)  # N = 130 >= BANDED_MIN_N: every engine is a candidate, and each runs in a moment
+        assert Modification((32, 33)).response(small, 60, dofs=[129]).engine == cheapest
+    monkeypatch.undo()
+    # damped, or below BANDED_MIN_N: dense only (the others cannot run, or cost more than a few ms)
+    assert modification.engine_estimates(helicopter(damping=True), Modification((12, 19)), 60).keys() == {"dense"}
+    assert modification.engine_estimates(helicopter(), Modification((12, 19)), 60).keys() == {"dense"}
+    assert choose_engine(helicopter(), 60, modification=Modification((12, 19)), dofs=[31]) == "dense"

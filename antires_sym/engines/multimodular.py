@@ -257,7 +257,38 @@ def _canonical(x, pint):
 
 # -- one batch of primes --------------------------------------------------------------------
 
-def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, frac=(0.0, 1.0)):
+KERNELS = ("auto", "numpy", "numba")
+"""The per-prime elimination: the NumPy reference, or the same arithmetic compiled by numba (optional)."""
+
+
+def kernel(name="auto"):
+    """``name`` checked (one of :data:`KERNELS`); ``"numba"`` needs numba, the ``fast`` extra.
+
+    ``"auto"`` is decided per run by the time model (:func:`estimate`): numba
+    when it is installed and its elimination, with its fixed cost of import
+    and cached code, is estimated faster than NumPy's; otherwise NumPy, the
+    reference.  Both give the same Delta and g_k (==).
+
+    Raises
+    ------
+    MissingDependencyError
+        ``"numba"`` without numba installed (the message names the extra).
+
+    Examples
+    --------
+    >>> kernel("numpy")
+    'numpy'
+    """
+    from .. import _optional
+
+    if name not in KERNELS:
+        raise InputError(f"unknown kernel {name!r}; choose one of {', '.join(KERNELS)}")
+    if name == "numba":
+        _optional.require("numba", "fast")
+    return name
+
+
+def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, frac=(0.0, 1.0), kernel="numpy"):
     """Forward elimination and back substitution for the lanes (primes) P.
 
     ``live[k]`` is the number of right-hand-side columns (sorted by their
@@ -276,6 +307,13 @@ def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, f
     p, ip = P, 1.0 / P
     pint = P.astype(np.int64)
     res = _residues(vals, P)                       # (n_values, L); row 0 is the value 0
+    if kernel == "numba":
+        from . import _modp_numba
+
+        out = _modp_numba.eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P)
+        if progress is not None:
+            progress.update(frac[1])
+        return out
     # window: rows k..k+lo; matrix columns k..k+Wc-1 (relative), then the nb right-hand sides
     W = np.zeros((lo + 1, T, L))
     Wn = np.zeros_like(W)
@@ -550,6 +588,8 @@ class MultimodularEstimate:
     batches : int
         Batches of primes (the memory of one batch is bounded).
     seconds, megabytes : float
+    kernel : str
+        The elimination kernel that runs (:func:`kernel`: ``"numpy"`` or ``"numba"``).
     """
 
     N: int
@@ -562,6 +602,7 @@ class MultimodularEstimate:
     batches: int
     seconds: float
     megabytes: float
+    kernel: str = "numpy"
 
     @property
     def task(self):
@@ -570,7 +611,8 @@ class MultimodularEstimate:
     def describe(self):
         return (f"multimodular exact Method 1: N = {self.N} (half-bandwidths {self.lower}/{self.upper}), "
                 f"{self.rhs} right-hand sides, Hadamard bound {self.bound_bits} bits -> {self.primes} primes of "
-                f"{PRIME_BITS} bits in {self.batches} batch(es); about {work._duration(self.seconds)} and "
+                f"{PRIME_BITS} bits in {self.batches} batch(es), {self.kernel} kernel; about "
+                f"{work._duration(self.seconds)} and "
                 f"{self.megabytes:.0f} MB (estimate)")
 
 
@@ -592,17 +634,44 @@ def _plan(sy, nb, kmin):
     return count, lanes, per_lane
 
 
-def _seconds(sy, nb, kmin, count, lanes, r, k):
-    """The time model above, for ``k`` DOF asked for and a modification of rank ``r``."""
+# The numba kernel (_modp_numba): the elimination and back substitution _NUMBA_SPEEDUP times faster
+# than the NumPy reference, after a fixed _NUMBA_FIXED per process (import numba and load the cached
+# machine code).  benchmarks/bench_speed.py section 8, fresh processes, tip DOF, 2026-12-20, load
+# 7-11: whole engine 0.27 s numpy / 1.12 s numba at N = 1000 (the fixed part), _eliminate 5.19 /
+# 2.42 s at N = 4000 and 23.7 / 7.45 s at N = 8000 (2.7x and 3.4x once the ~0.5 s of the first
+# call is taken off).
+_NUMBA_SPEEDUP = 3.0
+_NUMBA_FIXED = 0.85
+
+
+def _elimination_seconds(sy, nb, kmin, count, lanes, kern):
     Wc = sy.lo + sy.up + 1
     keep = sy.N - kmin
     entries = count * (sy.N * max(sy.lo, 1) * (Wc - 1 + nb) * 1.0 + keep * (Wc - 1) * nb * 0.7)
     batches = math.ceil(count / lanes)
     calls = batches * (sy.N + keep) * _CALLS_PER_STEP
+    numpy = _SECONDS_PER_ENTRY * entries + _SECONDS_PER_CALL * calls
+    return numpy / _NUMBA_SPEEDUP + _NUMBA_FIXED if kern == "numba" else numpy
+
+
+def _kernel_for(name, sy, nb, kmin, count, lanes):
+    """The kernel that runs for ``name``: ``"auto"`` takes numba (when installed) where it is estimated faster."""
+    from .. import _optional
+
+    if name != "auto":
+        return kernel(name)
+    if not _optional.available("numba"):
+        return "numpy"
+    fast = _elimination_seconds(sy, nb, kmin, count, lanes, "numba")
+    return "numba" if fast < _elimination_seconds(sy, nb, kmin, count, lanes, "numpy") else "numpy"
+
+
+def _seconds(sy, nb, kmin, count, lanes, r, k, kern="numpy"):
+    """The time model above, for ``k`` DOF asked for and a modification of rank ``r``."""
     values = (r + 1) * (1 + k)
     after = count * (_SECONDS_PER_DOF_PRIME * k + _SECONDS_PER_VALUE_PRIME * values +
                      _SECONDS_PER_REDUCTION * values * (count / 1000) ** _REDUCTION_POWER)
-    return _SECONDS_FIXED + _SECONDS_PER_ENTRY * entries + _SECONDS_PER_CALL * calls + after
+    return _SECONDS_FIXED + _elimination_seconds(sy, nb, kmin, count, lanes, kern) + after
 
 
 def use_multimodular(Z):
@@ -632,18 +701,19 @@ def _prepare(structure, modification, w, dofs):
     return m, D, C.to_list(), F.to_list(), r, n, sy, rows_k, kmin
 
 
-def estimate(structure, modification, w, dofs=None):
+def estimate(structure, modification, w, dofs=None, *, kernel="auto"):
     """The :class:`MultimodularEstimate` of :func:`response` (costs O(nnz(Z)))."""
     dofs = list(range(1, structure.N + 1)) if dofs is None else list(dofs)
     _, _, _, _, r, n, sy, rows_k, kmin = _prepare(structure, modification, w, dofs)
-    return _estimate(sy, 1 + n, kmin, r, len(rows_k))
+    return _estimate(sy, 1 + n, kmin, r, len(rows_k), kernel)
 
 
-def _estimate(sy, nb, kmin, r, k):
+def _estimate(sy, nb, kmin, r, k, kernel="auto"):
     count, lanes, per_lane = _plan(sy, nb, kmin)
+    kern = _kernel_for(kernel, sy, nb, kmin, count, lanes)
     return MultimodularEstimate(sy.N, sy.lo, sy.up, nb, sy.N - kmin, math.ceil(sy.bound_bits), count,
-                                math.ceil(count / lanes), _seconds(sy, nb, kmin, count, lanes, r, k),
-                                per_lane * min(lanes, count) + 20)
+                                math.ceil(count / lanes), _seconds(sy, nb, kmin, count, lanes, r, k, kern),
+                                per_lane * min(lanes, count) + 20, kern)
 
 
 def _to_qq(p0):
@@ -654,7 +724,8 @@ def _to_qq(p0):
     return lambda c: QQ(0) if not c else QQ(int(fq(c, p0).p), int(fq(c, p0).q))
 
 
-def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, max_megabytes=None):
+def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, max_megabytes=None,
+                         kernel="auto"):
     """Delta and g_k (k in ``dofs``) exactly, as ascending lists of QQ, by the module's algorithm.
 
     Returns ``(Delta, {dof: g}, rank, n, estimate)``.
@@ -671,7 +742,8 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
     dofs = list(dict.fromkeys(dofs))
     m, D, Cq, Fq, r, n, sy, rows_k, kmin = _prepare(structure, modification, w, dofs)
     nb = 1 + n
-    est = _estimate(sy, nb, kmin, r, len(rows_k))
+    est = _estimate(sy, nb, kmin, r, len(rows_k), kernel)
+    kern = est.kernel
     count, lanes, _ = _plan(sy, nb, kmin)
     vals, vid, bid, live, perm = _value_ids(sy, nb)
     back = [perm.index(c) for c in range(nb)]      # column c of the solution is column back[c] of X
@@ -690,7 +762,7 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
             P = np.array(batch, dtype=np.float64)
             done = min(1.0, bits / target)
             ok, det, X = _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress,
-                                    (done, min(1.0, done + len(batch) * (PRIME_BITS - 0.01) / target)))
+                                    (done, min(1.0, done + len(batch) * (PRIME_BITS - 0.01) / target)), kern)
             X = X[:, back]
             singular_bits += sum(math.log2(batch[i]) for i in np.nonzero(~ok)[0])
             Delta, G, bad = _method1_mod(X[:n], X[n:], Cq, Fq, r, P)
