@@ -250,3 +250,26 @@ def test_choose_engine_takes_the_cheapest(monkeypatch):
     assert modification.engine_estimates(helicopter(damping=True), Modification((12, 19)), 60).keys() == {"dense"}
     assert modification.engine_estimates(helicopter(), Modification((12, 19)), 60).keys() == {"dense"}
     assert choose_engine(helicopter(), 60, modification=Modification((12, 19)), dofs=[31]) == "dense"
+
+
+def test_cli_verbose_prints_every_estimate_and_the_choice(tmp_path):
+    import json
+    import os
+    import re
+    import subprocess
+    import sys
+
+    n = 70  # N = 140 >= BANDED_MIN_N: every engine is a candidate
+    nodes = ", ".join(f"[{2 * i - 1}, {2 * i}]" for i in range(1, n + 1))
+    f = tmp_path / "chain.toml"
+    f.write_text(f'name = "chain"\n[[chain]]\nnodes = [[0, 0], {nodes}]\nfirst_element = 1\n'
+                 f'EI1 = {[1.5e6] * n}\nEI2 = 0\nL = 4\nm0 = 1\n[[load]]\ndof = {2 * n - 1}\nvalue = 1\n')
+    cmd = [sys.executable, "-m", "antires_sym", "alpha", "--model", str(f), "--elements", "35", "36",
+           "--dof", str(2 * n - 1), "--verbose", "--json"]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ), check=False)
+    assert p.returncode in (0, 1), p.stderr
+    line = next(x for x in p.stderr.splitlines() if "engine estimates" in x)
+    shown = dict(re.findall(r"(dense|banded|multimodular) ([0-9.e+-]+ \w+)", line))
+    assert set(shown) == {"dense", "banded", "multimodular"}, line
+    running = re.search(r"running (\w+) \(the least estimate\)", line).group(1)
+    assert running == json.loads(p.stdout)["engine"]

@@ -131,8 +131,9 @@ def model_options(p):
 
 ENGINE_HELP = ("exact engine: dense or banded (exact receptance columns, flint's dense solve or the fraction-free "
                "banded elimination), multimodular (Method 1 only: Delta and g_k modulo word-size primes, "
-               "undamped narrow-band models), auto (default: multimodular for an undamped narrow-band model "
-               "of >= 120 DOF, else dense); the engine used is printed on stderr and under 'engine' in --json")
+               "undamped narrow-band models), auto (default: the engine of least estimated time for the model's size, "
+               "band and digits and the DOF asked for; dense below 120 DOF or when damped; --verbose prints every "
+               "estimate); the engine used is printed on stderr and under 'engine' in --json")
 
 RECEPTANCE_ENGINE_HELP = ("exact solver of the host's receptance columns: dense (flint's fmpq_mat.solve), banded "
                           "(fraction-free elimination in the band, undamped models) or auto (default: banded for a "
@@ -143,6 +144,22 @@ def engine_option(p, choices):
     """--engine: every engine of Method 1, or (Methods 2 and 3) the receptance solvers only."""
     p.add_argument("--engine", choices=choices, default="auto",
                    help=ENGINE_HELP if "multimodular" in choices else RECEPTANCE_ENGINE_HELP)
+    if "multimodular" in choices:
+        p.add_argument("--verbose", action="store_true",
+                       help="print Method 1's engine choice and every engine's estimated CPU time on stderr")
+
+
+def announce_estimates(args, s, mod, w, dofs, engine):
+    """--verbose: every exact engine's estimate for Method 1 (the cost model of auto) and the one that runs."""
+    if not getattr(args, "verbose", False):
+        return
+    from ..methods.modification import engine_estimates
+
+    est = engine_estimates(s, mod, w, dofs)
+    shown = ", ".join(f"{e} {work._duration(t)}" for e, t in est.items())
+    why = "the least estimate" if getattr(args, "engine", "auto") == "auto" else "--engine"
+    print(f"antires: engine estimates (CPU, this machine's model; {len(dofs)} DOF): {shown}; running {engine} "
+          f"({why})", file=sys.stderr)
 
 
 def announce_engine(args, s, engine):

@@ -8,6 +8,7 @@ from ..methods.modification import ENGINES, Modification, antiresonance, choose_
 from ..models.helicopter import helicopter
 from ._common import (
     announce_engine,
+    announce_estimates,
     announce_solve,
     common_options,
     designed_unit,
@@ -63,10 +64,11 @@ def run(args):
     mod = Modification(tuple(args.elements), args.property)
     if args.damping and getattr(args, "model", None) is None:
         s = helicopter(Omega, damping=True)
-    engine = choose_engine(s, w, args.engine)
+    engine = choose_engine(s, w, args.engine, modification=mod, dofs=[args.dof])
     if engine != "multimodular" and getattr(args, "model", None) is not None:
         announce_solve(args, s, w, engine)
     announce_engine(args, s, engine)
+    announce_estimates(args, s, mod, w, [args.dof], engine)
     if s.damped:
         return _run_alpha_damped(args, s, mod, w, Omega, engine)
     a = antiresonance(s, mod, args.dof, w, dps=args.dps, engine=engine)

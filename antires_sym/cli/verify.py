@@ -9,6 +9,7 @@ from ..methods.modification import ENGINES, Modification, choose_engine
 from ..rational import as_rational
 from ._common import (
     announce_engine,
+    announce_estimates,
     announce_solve,
     appendant_options,
     ball,
@@ -199,11 +200,12 @@ def run(args):
         if args.elements:
             dof = s.dof_number(args.dof)
             mod = Modification(tuple(args.elements), args.property)
-            engine = "measured" if measured(host) else choose_engine(s, w, args.engine)
+            engine = "measured" if measured(host) else choose_engine(s, w, args.engine, modification=mod, dofs=[dof])
             if engine in ("dense", "banded") and getattr(args, "model", None) is not None:
                 announce_solve(args, s, w, engine)
             if engine != "measured":
                 announce_engine(args, s, engine)
+                announce_estimates(args, s, mod, w, [dof], engine)
             resp = mod.response(s, w, engine=engine, dofs=[dof]) if engine == "multimodular" else \
                 mod.response(s, w, receptance=host)
         else:
