@@ -64,6 +64,19 @@ from ._printers import (  # noqa: F401 - the commands import these from _common
 )
 
 
+def announce_estimates(args, s, mod, w, dofs, engine):
+    """--verbose: every exact engine's estimate for Method 1 (the cost model of auto) and the one that runs."""
+    if not getattr(args, "verbose", False):
+        return
+    from ..methods.modification import engine_estimates
+
+    est = engine_estimates(s, mod, w, dofs)
+    shown = ", ".join(f"{e} {work._duration(t)}" for e, t in est.items())
+    why = "the least estimate" if getattr(args, "engine", "auto") == "auto" else "--engine"
+    print(f"antires: engine estimates (CPU, this machine's model; {len(dofs)} DOF): {shown}; running {engine} "
+          f"({why})", file=sys.stderr)
+
+
 def announce_engine(args, s, engine):
     """The engine a command runs, on stderr (for a --model file, or an --engine given explicitly)."""
     if getattr(args, "model", None) is not None or getattr(args, "engine", "auto") != "auto":

@@ -84,6 +84,21 @@ _MEGABYTES_PER_BATCH = 192
 _SECONDS_PER_ENTRY = 5.3e-9
 _SECONDS_PER_CALL = 1.2e-6
 _CALLS_PER_STEP = 40
+# What follows the elimination grows with the number of DOF asked for, k: Method 1 modulo p per DOF
+# and prime (_method1_mod), the CRT of V = (r + 1)(1 + k) coefficients over `count` primes (_crt:
+# V x count residues into fmpz_mat blocks, then the tree) and the reduction of each c / P(0) to
+# lowest terms (a gcd of count x 26-bit integers, a little worse than linear).  Fitted on beam
+# chains N = 1000 and 2000 with every DOF asked for (each stage timed alone, CPU, 2026-12-20,
+# load average 6-10 on the 2 shared cores): _method1_mod 2.7e-7 / 2.3e-7 s per DOF and prime,
+# _crt 5.8e-7 / 6.0e-7 s per value and prime, the reduction 4.6e-7 / 4.7e-7 s per value and
+# prime x (count / 1000)^0.2.
+# A fixed part, from the tip-DOF runs at N = 250..1000 (measured minus the model above: 0.11, 0.07,
+# 0.06 s): NumPy's first import, the integer system and its value ids.
+_SECONDS_FIXED = 0.08
+_SECONDS_PER_DOF_PRIME = 2.5e-7
+_SECONDS_PER_VALUE_PRIME = 5.9e-7
+_SECONDS_PER_REDUCTION = 4.7e-7
+_REDUCTION_POWER = 0.2
 
 
 _PRIME_CACHE = []
@@ -242,7 +257,38 @@ def _canonical(x, pint):
 
 # -- one batch of primes --------------------------------------------------------------------
 
-def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, frac=(0.0, 1.0)):
+KERNELS = ("auto", "numpy", "numba")
+"""The per-prime elimination: the NumPy reference, or the same arithmetic compiled by numba (optional)."""
+
+
+def kernel(name="auto"):
+    """``name`` checked (one of :data:`KERNELS`); ``"numba"`` needs numba, the ``fast`` extra.
+
+    ``"auto"`` is decided per run by the time model (:func:`estimate`): numba
+    when it is installed and its elimination, with its fixed cost of import
+    and cached code, is estimated faster than NumPy's; otherwise NumPy, the
+    reference.  Both give the same Delta and g_k (==).
+
+    Raises
+    ------
+    MissingDependencyError
+        ``"numba"`` without numba installed (the message names the extra).
+
+    Examples
+    --------
+    >>> kernel("numpy")
+    'numpy'
+    """
+    from .. import _optional
+
+    if name not in KERNELS:
+        raise InputError(f"unknown kernel {name!r}; choose one of {', '.join(KERNELS)}")
+    if name == "numba":
+        _optional.require("numba", "fast")
+    return name
+
+
+def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, frac=(0.0, 1.0), kernel="numpy"):
     """Forward elimination and back substitution for the lanes (primes) P.
 
     ``live[k]`` is the number of right-hand-side columns (sorted by their
@@ -261,6 +307,13 @@ def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, f
     p, ip = P, 1.0 / P
     pint = P.astype(np.int64)
     res = _residues(vals, P)                       # (n_values, L); row 0 is the value 0
+    if kernel == "numba":
+        from . import _modp_numba
+
+        out = _modp_numba.eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P)
+        if progress is not None:
+            progress.update(frac[1])
+        return out
     # window: rows k..k+lo; matrix columns k..k+Wc-1 (relative), then the nb right-hand sides
     W = np.zeros((lo + 1, T, L))
     Wn = np.zeros_like(W)
@@ -473,14 +526,31 @@ def _method1_mod(Xm, Xk, Cq, Fq, r, P):
     return Delta, out, bad
 
 
+_CRT_BLOCK = 32
+"""Primes combined at once by a matrix product before the product tree (see :func:`_crt`)."""
+
+
 def _crt(residues, moduli):
     """Symmetric CRT of each column of ``residues`` (rows: one per modulus): list of fmpz.
 
-    A product tree: pairs of (modulus, values) are merged level by level,
-    x = x1 + M1 ((x2 - x1) M1^-1 mod M2).
+    Blocks of :data:`_CRT_BLOCK` primes first, each by one ``fmpz_mat``
+    product (in C): x = sum_i r_i (M_b / p_i) ((M_b / p_i)^-1 mod p_i) mod M_b;
+    then a product tree over the blocks, pairs merged level by level,
+    x = x1 + M1 ((x2 - x1) M1^-1 mod M2).  Measured at N = 1000 (all DOF, 5005
+    values, 910 primes): 1.45 s against 4.2 s for the product tree from single
+    primes (Python-level operations on every value at every level).
     """
     fz = flint.fmpz
-    level = [(fz(q), [fz(int(v)) for v in row]) for q, row in zip(moduli, residues.tolist(), strict=True)]
+    rows = residues.tolist()
+    level = []
+    for b in range(0, len(moduli), _CRT_BLOCK):
+        ps = [int(q) for q in moduli[b:b + _CRT_BLOCK]]
+        Mb = fz(1)
+        for q in ps:
+            Mb *= q
+        W = flint.fmpz_mat([[(Mb // q) * pow(int((Mb // q) % q), -1, q)] for q in ps])
+        X = flint.fmpz_mat([list(col) for col in zip(*rows[b:b + _CRT_BLOCK], strict=True)]) * W
+        level.append((Mb, [X[v, 0] % Mb for v in range(X.nrows())]))
     while len(level) > 1:
         nxt = []
         for a in range(0, len(level) - 1, 2):
@@ -518,6 +588,8 @@ class MultimodularEstimate:
     batches : int
         Batches of primes (the memory of one batch is bounded).
     seconds, megabytes : float
+    kernel : str
+        The elimination kernel that runs (:func:`kernel`: ``"numpy"`` or ``"numba"``).
     """
 
     N: int
@@ -530,6 +602,7 @@ class MultimodularEstimate:
     batches: int
     seconds: float
     megabytes: float
+    kernel: str = "numpy"
 
     @property
     def task(self):
@@ -538,7 +611,8 @@ class MultimodularEstimate:
     def describe(self):
         return (f"multimodular exact Method 1: N = {self.N} (half-bandwidths {self.lower}/{self.upper}), "
                 f"{self.rhs} right-hand sides, Hadamard bound {self.bound_bits} bits -> {self.primes} primes of "
-                f"{PRIME_BITS} bits in {self.batches} batch(es); about {work._duration(self.seconds)} and "
+                f"{PRIME_BITS} bits in {self.batches} batch(es), {self.kernel} kernel; about "
+                f"{work._duration(self.seconds)} and "
                 f"{self.megabytes:.0f} MB (estimate)")
 
 
@@ -560,13 +634,44 @@ def _plan(sy, nb, kmin):
     return count, lanes, per_lane
 
 
-def _seconds(sy, nb, kmin, count, lanes):
+# The numba kernel (_modp_numba): the elimination and back substitution _NUMBA_SPEEDUP times faster
+# than the NumPy reference, after a fixed _NUMBA_FIXED per process (import numba and load the cached
+# machine code).  benchmarks/bench_speed.py section 8, fresh processes, tip DOF, 2026-12-20, load
+# 7-11: whole engine 0.27 s numpy / 1.12 s numba at N = 1000 (the fixed part), _eliminate 5.19 /
+# 2.42 s at N = 4000 and 23.7 / 7.45 s at N = 8000 (2.7x and 3.4x once the ~0.5 s of the first
+# call is taken off).
+_NUMBA_SPEEDUP = 3.0
+_NUMBA_FIXED = 0.85
+
+
+def _elimination_seconds(sy, nb, kmin, count, lanes, kern):
     Wc = sy.lo + sy.up + 1
     keep = sy.N - kmin
     entries = count * (sy.N * max(sy.lo, 1) * (Wc - 1 + nb) * 1.0 + keep * (Wc - 1) * nb * 0.7)
     batches = math.ceil(count / lanes)
     calls = batches * (sy.N + keep) * _CALLS_PER_STEP
-    return _SECONDS_PER_ENTRY * entries + _SECONDS_PER_CALL * calls
+    numpy = _SECONDS_PER_ENTRY * entries + _SECONDS_PER_CALL * calls
+    return numpy / _NUMBA_SPEEDUP + _NUMBA_FIXED if kern == "numba" else numpy
+
+
+def _kernel_for(name, sy, nb, kmin, count, lanes):
+    """The kernel that runs for ``name``: ``"auto"`` takes numba (when installed) where it is estimated faster."""
+    from .. import _optional
+
+    if name != "auto":
+        return kernel(name)
+    if not _optional.available("numba"):
+        return "numpy"
+    fast = _elimination_seconds(sy, nb, kmin, count, lanes, "numba")
+    return "numba" if fast < _elimination_seconds(sy, nb, kmin, count, lanes, "numpy") else "numpy"
+
+
+def _seconds(sy, nb, kmin, count, lanes, r, k, kern="numpy"):
+    """The time model above, for ``k`` DOF asked for and a modification of rank ``r``."""
+    values = (r + 1) * (1 + k)
+    after = count * (_SECONDS_PER_DOF_PRIME * k + _SECONDS_PER_VALUE_PRIME * values +
+                     _SECONDS_PER_REDUCTION * values * (count / 1000) ** _REDUCTION_POWER)
+    return _SECONDS_FIXED + _elimination_seconds(sy, nb, kmin, count, lanes, kern) + after
 
 
 def use_multimodular(Z):
@@ -576,13 +681,13 @@ def use_multimodular(Z):
 
 def _prepare(structure, modification, w, dofs):
     from ..impedance import impedance
-    from ..methods.modification import _rank_factor
+    from .rank import rank_factor
 
     if structure.damped:
         raise NotSupportedError(f"{structure.name} is damped (Z over QQ_I): the multimodular engine works over QQ; "
                                 "use engine='dense' or 'banded'")
     m, D = modification.matrix(structure, w)
-    F, pivots = _rank_factor(D)
+    F, pivots = rank_factor(D)
     r = len(pivots)
     if r == 0:
         raise InputError(f"the modification ({modification.describe()}) changes nothing: D = 0")
@@ -596,21 +701,31 @@ def _prepare(structure, modification, w, dofs):
     return m, D, C.to_list(), F.to_list(), r, n, sy, rows_k, kmin
 
 
-def estimate(structure, modification, w, dofs=None):
+def estimate(structure, modification, w, dofs=None, *, kernel="auto"):
     """The :class:`MultimodularEstimate` of :func:`response` (costs O(nnz(Z)))."""
     dofs = list(range(1, structure.N + 1)) if dofs is None else list(dofs)
-    _, _, _, _, r, n, sy, _, kmin = _prepare(structure, modification, w, dofs)
-    return _estimate(sy, 1 + n, kmin)
+    _, _, _, _, r, n, sy, rows_k, kmin = _prepare(structure, modification, w, dofs)
+    return _estimate(sy, 1 + n, kmin, r, len(rows_k), kernel)
 
 
-def _estimate(sy, nb, kmin):
+def _estimate(sy, nb, kmin, r, k, kernel="auto"):
     count, lanes, per_lane = _plan(sy, nb, kmin)
+    kern = _kernel_for(kernel, sy, nb, kmin, count, lanes)
     return MultimodularEstimate(sy.N, sy.lo, sy.up, nb, sy.N - kmin, math.ceil(sy.bound_bits), count,
-                                math.ceil(count / lanes), _seconds(sy, nb, kmin, count, lanes),
-                                per_lane * min(lanes, count) + 20)
+                                math.ceil(count / lanes), _seconds(sy, nb, kmin, count, lanes, r, k, kern),
+                                per_lane * min(lanes, count) + 20, kern)
 
 
-def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, max_megabytes=None):
+def _to_qq(p0):
+    """c -> QQ(c / p0), one gcd each (flint's fmpq is QQ's element type under SymPy's flint ground types)."""
+    fq = flint.fmpq
+    if QQ.dtype is fq:
+        return lambda c: fq(c, p0)
+    return lambda c: QQ(0) if not c else QQ(int(fq(c, p0).p), int(fq(c, p0).q))
+
+
+def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, max_megabytes=None,
+                         kernel="auto"):
     """Delta and g_k (k in ``dofs``) exactly, as ascending lists of QQ, by the module's algorithm.
 
     Returns ``(Delta, {dof: g}, rank, n, estimate)``.
@@ -627,7 +742,8 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
     dofs = list(dict.fromkeys(dofs))
     m, D, Cq, Fq, r, n, sy, rows_k, kmin = _prepare(structure, modification, w, dofs)
     nb = 1 + n
-    est = _estimate(sy, nb, kmin)
+    est = _estimate(sy, nb, kmin, r, len(rows_k), kernel)
+    kern = est.kernel
     count, lanes, _ = _plan(sy, nb, kmin)
     vals, vid, bid, live, perm = _value_ids(sy, nb)
     back = [perm.index(c) for c in range(nb)]      # column c of the solution is column back[c] of X
@@ -646,7 +762,7 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
             P = np.array(batch, dtype=np.float64)
             done = min(1.0, bits / target)
             ok, det, X = _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress,
-                                    (done, min(1.0, done + len(batch) * (PRIME_BITS - 0.01) / target)))
+                                    (done, min(1.0, done + len(batch) * (PRIME_BITS - 0.01) / target)), kern)
             X = X[:, back]
             singular_bits += sum(math.log2(batch[i]) for i in np.nonzero(~ok)[0])
             Delta, G, bad = _method1_mod(X[:n], X[n:], Cq, Fq, r, P)
@@ -666,12 +782,11 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
     if Pc[0] == 0:
         raise ResonanceError(f"Z(w) of {structure.name} is singular at w={w} rad/s: the structure resonates there")
     p0 = Pc[0]
-    fq = flint.fmpq
-    Delta = [QQ(int(fq(c, p0).p), int(fq(c, p0).q)) if c else QQ(0) for c in Pc]
+    q = _to_qq(p0)
+    Delta = [q(c) for c in Pc]
     g = {}
     for t, d in enumerate(dofs):
-        Qc = ints[r + 1 + t * (r + 1): r + 1 + (t + 1) * (r + 1)]
-        g[d] = [QQ(0) if not c else QQ(int(fq(c, p0).p), int(fq(c, p0).q)) for c in Qc]
+        g[d] = [q(c) for c in ints[r + 1 + t * (r + 1): r + 1 + (t + 1) * (r + 1)]]
     return Delta, g, r, n, est
 
 
@@ -693,9 +808,12 @@ def response(structure, modification, w, *, dofs=None, max_seconds=None, max_meg
     >>> x.Delta == mod.response(s, 60, engine="dense").Delta, x.engine
     (True, 'multimodular')
     """
-    from ..methods.modification import Numerators, _poly, alpha
     from ..rational import as_rational
-    from ..response import RationalResponse
+    from ..response import Numerators, RationalResponse, alpha
+    from ..roots import poly_from_coeffs
+
+    def _poly(coeffs):
+        return poly_from_coeffs(coeffs, alpha)
 
     dofs = list(range(1, structure.N + 1)) if dofs is None else [structure.dof_index(d) + 1 for d in dofs]
     Delta, g, r, n, est = delta_and_numerators(structure, modification, w, dofs, max_seconds=max_seconds,

@@ -17,28 +17,28 @@ with v from Faddeev-LeVerrier on the r x r matrix.  Every coordinate is then
 g_k(alpha) / Delta(alpha), Delta(alpha) = det(I + alpha G), for all k at once.
 """
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import mpmath
-from sympy import QQ, Symbol
+from sympy import QQ
 
 from ..display import Result, html_table, jsonable, property_unit
 from ..engines.leverrier import EXACT, FLOAT, resolvent
+from ..engines.rank import rank_factor as _rank_factor
 from ..errors import InputError, NoSolutionError, NotSupportedError
 from ..impedance import Receptance, receptance_columns_float
 from ..model import PROPERTIES
 from ..rational import as_rational
-from ..response import ComplexRationalResponse, RationalResponse, _dof_index, _exact_near_poles, as_points, ratio_rows
+from ..response import ComplexRationalResponse, FloatResponse, Numerators, RationalResponse, alpha
 from ..roots import nearest, offset, poly_from_coeffs
 from ..units import Units
 
-__all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES"]
+__all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES", "choose_engine",
+           "engine_estimates"]
 
 ENGINES = ("auto", "dense", "banded", "multimodular")
 """The exact engines of Method 1 (:meth:`Modification.response`)."""
 
-alpha = Symbol("alpha")
 
 _EAGER_ROWS = 200
 """Models with at most this many DOF get all numerators' rows in one matrix product."""
@@ -130,7 +130,7 @@ class Modification(Result):
 
         _args.structure(structure)
         if receptance is None:
-            engine = choose_engine(structure, w, engine)
+            engine = choose_engine(structure, w, engine, modification=self, dofs=dofs)
         elif engine not in ENGINES:
             raise InputError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
         if engine == "multimodular":
@@ -141,6 +141,8 @@ class Modification(Result):
         # A host that keeps its entries over one denominator (the sweep's pencil route) gives c R f and
         # c R[:, m] (``scaled_columns``): with G' = c G the resolvent has Delta'_j = c^j Delta_j and the
         # numerators g'_kj = c^(j+1) g_kj, so the same response comes from numbers without denominators.
+        if not hasattr(Rc, "scaled_columns") and hasattr(Rc, "prepare"):
+            Rc.prepare(m)  # R f and R[:, m] in one elimination (response() then columns(m) would be two)
         c, x0, Rm = Rc.scaled_columns(m) if hasattr(Rc, "scaled_columns") else (None, Rc.response(), Rc.columns(m))
         N, n = structure.N, len(m)
         idx = [d - 1 for d in m]
@@ -163,17 +165,24 @@ class Modification(Result):
         P = (Rm * CU).to_list() if N <= _EAGER_ROWS else None
         Rrows, CUl = (None, None) if P is not None else (Rm.to_list(), CU.to_list())
 
-        def coeffs(k):  # numerator of DOF k+1: x0_k Delta(alpha) - alpha (R[k, m] C U)(alpha)
-            Pk = P[k] if P is not None else [sum((Rrows[k][i] * CUl[i][j] for i in range(n)), K.zero)
-                                             for j in range(r)]
+        def coeffs(k, Pk=None):  # numerator of DOF k+1: x0_k Delta(alpha) - alpha (R[k, m] C U)(alpha)
+            if Pk is None:
+                Pk = P[k] if P is not None else [sum((Rrows[k][i] * CUl[i][j] for i in range(n)), K.zero)
+                                                 for j in range(r)]
             out = [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - Pk[j - 1] for j in range(1, r + 1)]
             return out if cpow is None else [v / cpow[j + 1] for j, v in enumerate(out)]
+
+        def build_many(ks):  # a slice or an iteration: their rows of R[:, m] C U in one product (flint)
+            ks = list(ks)
+            rows = P if P is not None else (Rm.extract(ks, list(range(n))) * CU).to_list()
+            return {k: _poly(coeffs(k, rows[k] if P is not None else rows[t])) for t, k in enumerate(ks)}
 
         fields = dict(lower=QQ(-1), rank=r, formal_degree=n, labels=structure.labels,
                       description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s")
         Dl = Delta if cpow is None else [v / cpow[j] for j, v in enumerate(Delta)]  # (coeffs keeps Delta')
         if K == QQ:
-            return RationalResponse(param=alpha, Delta=_poly(Dl), g=Numerators(N, lambda k: _poly(coeffs(k))),
+            return RationalResponse(param=alpha, Delta=_poly(Dl),
+                                    g=Numerators(N, lambda k: _poly(coeffs(k)), build_many),
                                     engine=getattr(Rc, "engine", ""), **fields)
         def pair(k):
             ck = coeffs(k)
@@ -236,21 +245,85 @@ class Modification(Result):
         return out
 
 
-def choose_engine(structure, w, engine="auto"):
+# The receptance engines' numerators (dense and banded): row k of R[:, m] C U (one flint product for the
+# rows asked for), x0_k Delta - alpha (...) and the Poly, per DOF: ~ (digits / 1000)^_ROW_POWER, digits
+# the Hadamard bound on det Z (every entry of R is a ratio of numbers of about that many digits).
+# Fitted on beam chains N = 250..2000, every DOF asked for, as (all DOF - tip DOF) / (N - 1) CPU
+# seconds per row (benchmarks/bench_speed.py section 7, 2026-12-20, load average 6-10).
+_ROW_SECONDS = 3.3e-4
+_ROW_POWER = 1.4
+
+
+def engine_estimates(structure, modification, w, dofs=None):
+    """Every exact engine's expected CPU seconds for Method 1 on this work (the cost model of ``"auto"``).
+
+    The work is N, the band of Z(w) (in the solver's order), the modification's
+    n DOF and rank r, the digits of the exact entries (Hadamard's bound on det Z)
+    and the DOF whose numerators are wanted: ``dofs`` (1-based), ``None`` for
+    all N.  Each engine's model is its own estimate
+    (:func:`antires_sym.engines.banded.estimate` for the n + 1 receptance
+    columns, dense or banded, plus the numerators' rows;
+    :func:`antires_sym.engines.multimodular.estimate`: primes x the band's
+    elimination, the CRT and the reconstruction of (r + 1)(1 + k)
+    coefficients), with constants measured on the reference machine
+    (:data:`antires_sym.work.REFERENCE`; the figures are in
+    benchmarks/README.md, ``bench_speed.py`` section 7).  Only the engines that
+    can run are estimated: a damped structure (Z over QQ_I) has only
+    ``"dense"``; below :data:`~antires_sym.engines.banded.BANDED_MIN_N` DOF the
+    dense solve is a few milliseconds and is the only candidate.  Costs O(nnz(Z)).
+
+    Returns
+    -------
+    dict
+        ``{engine: seconds}``, in the order of :data:`ENGINES`.
+
+    Examples
+    --------
+    >>> from antires_sym.models.chain import beam_chain
+    >>> s, mod = beam_chain(500), Modification((250, 251))
+    >>> tip, every = engine_estimates(s, mod, 60, dofs=[999]), engine_estimates(s, mod, 60)
+    >>> sorted(tip), min(tip, key=tip.get)
+    (['banded', 'dense', 'multimodular'], 'multimodular')
+    >>> every["banded"] > tip["banded"] and every["multimodular"] > tip["multimodular"]
+    True
+    """
+    from ..engines import banded, multimodular
+    from ..impedance import impedance
+
+    m, D = modification.matrix(structure, w)
+    N = structure.N
+    rows = N if dofs is None or N <= _EAGER_ROWS else len({structure.dof_index(d) for d in dofs})
+    Z = impedance(structure, w)
+    solve = banded.estimate(Z, 1 + len(m))
+    numerators = _ROW_SECONDS * rows * (solve.det_digits / 1000) ** _ROW_POWER
+    if structure.damped or N < banded.BANDED_MIN_N:
+        return {"dense": solve.with_method("dense").seconds + numerators}
+    return {"dense": solve.with_method("dense").seconds + numerators,
+            "banded": solve.with_method("banded").seconds + numerators,
+            "multimodular": multimodular.estimate(structure, modification, w, dofs).seconds}
+
+
+def choose_engine(structure, w, engine="auto", modification=None, dofs=None):
     """The engine :meth:`Modification.response` runs for ``engine`` (one of :data:`ENGINES`).
 
-    ``"auto"`` is ``"multimodular"`` for an undamped structure of at least
-    :data:`~antires_sym.engines.multimodular.MULTIMODULAR_MIN_N` DOF whose impedance
-    has a narrow band (:func:`~antires_sym.engines.banded.use_banded`), else
-    ``"dense"`` (a damped structure: Z over QQ_I, which only the dense
-    solver takes); any other name is returned as it is (checked).
+    ``"auto"`` with a ``modification`` is the engine of least estimated time
+    for that work (:func:`engine_estimates`: N, the band, the digits, and the
+    DOF asked for, ``dofs``, ``None`` meaning all N).  Without a
+    ``modification`` it is the size rule: ``"multimodular"`` for an undamped
+    structure of at least :data:`~antires_sym.engines.multimodular.MULTIMODULAR_MIN_N`
+    DOF whose impedance has a narrow band
+    (:func:`~antires_sym.engines.banded.use_banded`), else ``"dense"``.  A
+    damped structure (Z over QQ_I, which only the dense solver takes) gets
+    ``"dense"``; any other name is returned as it is (checked).
 
     Examples
     --------
     >>> from antires_sym.models import helicopter
     >>> from antires_sym.models.chain import beam_chain
-    >>> choose_engine(helicopter(), 60), choose_engine(beam_chain(200), 60)
-    ('dense', 'multimodular')
+    >>> choose_engine(helicopter(), 60, modification=Modification((12, 19)), dofs=[31])
+    'dense'
+    >>> choose_engine(beam_chain(500), 60, modification=Modification((250, 251)), dofs=[999])
+    'multimodular'
     """
     if engine not in ENGINES:
         raise InputError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
@@ -260,6 +333,9 @@ def choose_engine(structure, w, engine="auto"):
 
     if structure.damped or structure.N < min(multimodular.MULTIMODULAR_MIN_N, banded.BANDED_MIN_N):
         return "dense"
+    if modification is not None:
+        est = engine_estimates(structure, modification, w, dofs)
+        return min(est, key=est.get)
     from ..impedance import impedance
 
     Z = impedance(structure, w)
@@ -268,164 +344,9 @@ def choose_engine(structure, w, engine="auto"):
     return "banded" if banded.use_banded(Z) else "dense"
 
 
-class Numerators(Sequence):
-    """The numerators g_1..g_N, each built on first access and then kept.
-
-    A large model asks for a few DOF; building all N numerators (each a row of
-    R[:, m] C U with big rationals) would cost N times as much.  Behaves as a
-    tuple: indexing (0-based, like ``g[k - 1]`` for DOF k), iteration, ``==``.
-    ``build_many(indices) -> {index: numerator}``, when given, builds the
-    missing ones of a slice or an iteration together (the multimodular engine
-    does all of them in one run).
-    """
-
-    def __init__(self, N, build, build_many=None):
-        self._N, self._build, self._build_many, self._cache = N, build, build_many, {}
-
-    def __len__(self):
-        return self._N
-
-    def _fill(self, indices):
-        missing = [i for i in indices if i not in self._cache]
-        if self._build_many is not None and len(missing) > 1:
-            self._cache.update(self._build_many(missing))
-
-    def __iter__(self):
-        self._fill(range(self._N))
-        return (self[i] for i in range(self._N))
-
-    def __getitem__(self, k):
-        if isinstance(k, slice):
-            idx = range(*k.indices(self._N))
-            self._fill(idx)
-            return tuple(self[i] for i in idx)
-        if k < 0:
-            k += self._N
-        if not 0 <= k < self._N:
-            raise IndexError(k)
-        if k not in self._cache:
-            self._cache[k] = self._build(k)
-        return self._cache[k]
-
-    def __eq__(self, other):
-        if not isinstance(other, Sequence) or len(other) != self._N:
-            return False
-        return all(a == b for a, b in zip(self, other, strict=True))
-
-    def __hash__(self):
-        return hash(tuple(self))
-
-    def __repr__(self):
-        return f"Numerators({self._N} DOF, {len(self._cache)} built)"
-
-
 def _poly(coeffs):
     """Ascending QQ coefficients as a Poly in alpha."""
     return poly_from_coeffs(coeffs, alpha)
-
-
-_RANK_FACTORS = {}
-"""rref rows and pivots by the entries of D scaled to a leading 1 (a sweep or a search meets the same D,
-or a multiple of it -- a mass change is -w^2 M_e -- at every point); cleared when it holds 256."""
-
-
-def _rank_factor(D):
-    """Exact rank factorization D = C F: F the nonzero rows of rref(D), pivots.
-
-    rref(c D) = rref(D) for c != 0, so the result is kept by the entries of D
-    divided by its first nonzero one (a few microseconds for the small D of a
-    modification, against a millisecond for the rref).  Callers must not
-    modify the F returned (it is shared).
-    """
-    Df = D.to_field()
-    rows = Df.to_list()
-    lead = next((x for row in rows for x in row if x), None)
-    key = (D.shape, str(Df.domain),
-           None if lead is None else tuple(tuple(x / lead for x in row) for row in rows))
-    hit = _RANK_FACTORS.get(key)
-    if hit is None:
-        R, pivots = Df.rref()
-        r = len(pivots)
-        hit = (R.extract(list(range(r)), list(range(D.shape[1]))), tuple(pivots))
-        if len(_RANK_FACTORS) >= 256:
-            _RANK_FACTORS.clear()
-        _RANK_FACTORS[key] = hit
-    return hit
-
-
-@dataclass(frozen=True, repr=False)
-class FloatResponse(Result):
-    """Float counterpart of :class:`~antires_sym.response.RationalResponse`.
-
-    ``Delta`` (ascending) and ``g`` (N x (deg + 1), ascending) as NumPy arrays.
-    """
-
-    Delta: object  # numpy.ndarray (NumPy is imported lazily)
-    g: object
-    lower: float = -1.0
-
-    def _summary(self):
-        return f"float x(alpha): {len(self.g)} DOF, degree {self.degree}"
-
-    def _row(self):
-        return {"N": len(self.g), "degree": self.degree, "lower": self.lower}
-
-    def to_dict(self):
-        """JSON-ready: ascending float coefficients of Delta and g."""
-        return {"order": "ascending", "lower": jsonable(float(self.lower)),
-                "Delta": jsonable([float(c) for c in self.Delta]),
-                "g": [jsonable([float(c) for c in row]) for row in self.g]}
-
-    @property
-    def degree(self):
-        return len(self.Delta) - 1
-
-    def roots(self, dof):
-        """numpy roots of g_dof (all of them, uncertified, unclassified)."""
-        import numpy as np
-        c = np.trim_zeros(self.g[dof - 1], "b")
-        return np.polynomial.polynomial.polyroots(c) if len(c) > 1 else np.array([])
-
-    def poles(self):
-        import numpy as np
-        return np.polynomial.polynomial.polyroots(self.Delta)
-
-    def at(self, p):
-        """The float response vector at one parameter value p (see :meth:`at_float` for many)."""
-        import numpy as np
-        powers = p ** np.arange(len(self.Delta))
-        return (self.g @ powers) / (self.Delta @ powers)
-
-    def at_float(self, points, dofs=None, *, bound=False):
-        """g_k(p) / Delta(p) at many p: shape (len(dofs), len(points)), the package's convention.
-
-        ``dofs`` are 1-based (default all).  The coefficients are already
-        float, so this is Horner's rule on them (no cancellation is possible
-        in float); ``bound=True`` adds the relative bound of
-        :func:`~antires_sym.response.ratio_rows` for *these* coefficients (it
-        does not include their own error).
-
-        Examples
-        --------
-        >>> from antires_sym.models import helicopter
-        >>> fr = Modification((12, 19)).response_float(helicopter(), 60, reduce_rank=True)
-        >>> fr.at_float([-0.5, 0.0, 0.5], dofs=[31]).shape
-        (1, 3)
-        """
-        import numpy as np
-
-        x = as_points(points)
-        rows = np.arange(self.g.shape[0]) if dofs is None else \
-            np.array([_dof_index(d, self.g.shape[0]) for d in dofs], dtype=np.int64)
-        width = max(self.g.shape[1], len(self.Delta))
-        A = np.zeros((len(rows) + 1, width), dtype=np.result_type(self.g, self.Delta))
-        A[:-1, :self.g.shape[1]] = self.g[rows]
-        A[-1, :len(self.Delta)] = self.Delta
-        y, rel = ratio_rows(A, len(rows), np.full(len(rows), len(rows)), x, bound)
-        # next to a root of Delta (a pole, or one that g_k shares: no cancellation in float) the quotient
-        # of these coefficients is evaluated exactly: finite wherever it is, correctly rounded
-        _exact_near_poles(list(A[:-1]), [A[-1]] * len(rows), [0] * len(rows), [A[-1]], x, y, rel)
-        return (y, rel) if bound else y
 
 
 @dataclass(frozen=True, repr=False)

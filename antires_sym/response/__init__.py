@@ -34,6 +34,7 @@ the poles and zeros of x_k.
 
 from .classify import CLASSES, ClassifiedRoot, RootTable
 from .latex import _poly_latex as _poly_latex
+from .numerators import FloatResponse, Numerators, alpha
 from .points import _exact_near_poles as _exact_near_poles
 from .points import as_points as as_points
 from .points import ratio_rows
@@ -43,4 +44,4 @@ from .rational import horner as horner
 
 # the names imported as themselves are outside __all__: the methods, display and zeros modules import them from here
 __all__ = ["ClassifiedRoot", "RootTable", "DofResponse", "RationalResponse", "ComplexRationalResponse", "CLASSES",
-           "ratio_rows"]
+           "ratio_rows", "Numerators", "FloatResponse", "alpha"]

@@ -18,6 +18,7 @@ from ..rational import as_rational
 from ..roots import compare, from_flint, isolate, isolate_factors, to_flint
 from .classify import ClassifiedRoot, RootTable
 from .latex import _factors_latex, _poly_latex
+from .numerators import Numerators
 from .points import _quotients, as_points
 
 
@@ -269,7 +270,8 @@ class RationalResponse(Result):
 
     def __post_init__(self):  # display only: Delta and g show factored, 6-digit LaTeX (antires_sym.display.Poly)
         object.__setattr__(self, "Delta", shown(self.Delta))
-        object.__setattr__(self, "g", tuple(shown(g) for g in self.g))
+        g = self.g  # Numerators stay lazy: a large model's N numerators are built only when asked for
+        object.__setattr__(self, "g", g.mapped(shown) if isinstance(g, Numerators) else tuple(shown(p) for p in g))
 
     @property
     def N(self):
