@@ -1,0 +1,211 @@
+"""The integer pencil of a structure, and the choice of the exact route that expands its determinants.
+
+Delta = det(Z) and N_k = e_k^T adj(Z) f (paper Eqs. 2-4 with the frequency as
+the unknown, :mod:`antires_sym.zeros` Eq. Z1) are determinants of the pencil
+Z = K - lambda M (undamped) or K + s C + s^2 M (damped, s = i w).  Scaled by
+L, the lcm of the denominators of K, M, C, the pencil has integer entries;
+:class:`_Pencil` holds it and hands the work to one of three routes, one
+module each:
+
+- :mod:`.dense`: integer determinants at rank M + 1 points, Newton interpolation;
+- :mod:`.banded`: one fraction-free elimination over ZZ[lambda] inside the band;
+- :mod:`.charpoly`: the characteristic polynomial of M^-1 K (undamped, M invertible).
+
+Results are memoized per load column, so Delta is computed once for every DOF
+of one pencil.
+"""
+
+from math import lcm
+
+import flint
+
+from ..errors import InputError
+
+_BYTES_PER_DIGIT = 0.4152
+"""log2(10) / 8: bytes per decimal digit of an integer."""
+
+_BANDED_MIN_N = 24
+"""From this size a narrow-band pencil is eliminated over ZZ[lambda] instead of interpolated."""
+
+METHODS = ("banded", "dense", "charpoly")
+"""The exact routes, by name (``response(..., method=...)``)."""
+
+
+def _integer_rows(A, scale):
+    return [[int(v * scale) for v in row] for row in A.to_list()]
+
+
+def _denominators(A):
+    out = 1
+    for row in A.to_list():
+        for v in row:
+            out = lcm(out, int(v.denominator))
+    return out
+
+
+class _Pencil:
+    """The integer pencil L K, L M (L C) of a structure, and its three exact routes.
+
+    *Banded* (the band of K, M, C, after reverse Cuthill-McKee, is narrow):
+    one fraction-free elimination of [L Z(lambda) | f] over ZZ[lambda]
+    (:func:`antires_sym.engines.banded.eliminate` with polynomial entries) gives
+    det(L Z) and y = adj(L Z) f, every DOF's numerator at once, in
+    O(N b^2) polynomial operations.  *Dense*: determinants at ``degree`` + 1
+    integer points and interpolation (module docstring).  *Charpoly*
+    (undamped, M invertible): det(M) (-1)^N charpoly(M^-1 (K + f e_k^T)),
+    :func:`.charpoly.charpoly`.  Default: banded when the band is narrow (N >= 24),
+    else charpoly when it applies, else dense.  Results are memoized per
+    load column, so Delta is computed once for every DOF of one pencil.
+    """
+
+    def __init__(self, structure, *, method=None):
+        from ..engines import banded
+
+        self.structure = structure
+        self.damped = structure.damped
+        mats = [structure.K, structure.M] + ([structure.C] if self.damped else [])
+        L = 1
+        for A in mats:
+            L = lcm(L, _denominators(A))
+        self.L = L
+        self.rows = [_integer_rows(A, L) for A in mats]
+        N = structure.N
+        pattern = [{j for A in self.rows for j, v in enumerate(A[i]) if v} for i in range(N)]
+        self.order, bands = banded._ordering([dict.fromkeys(r, 1) for r in pattern])
+        self.lower = bands[0]
+        if method not in (None,) + METHODS:
+            raise InputError(f"unknown method {method!r}: 'banded', 'dense' or 'charpoly'")
+        ints = [flint.fmpz_mat(A) if N else flint.fmpz_mat(0, 0) for A in self.rows]
+        self.K, self.M = ints[0], ints[1]
+        self.C = ints[2] if self.damped else None
+        rank_M = self.M.rank()
+        invertible = not self.damped and N > 0 and rank_M == N
+        if method is None:
+            method = "banded" if N >= _BANDED_MIN_N and sum(bands) + 1 <= N // 4 else \
+                "charpoly" if invertible else "dense"
+        if method == "charpoly" and not invertible:
+            raise InputError(f"method 'charpoly' needs an undamped structure with an invertible M; {structure.name} "
+                             f"is {'damped' if self.damped else f'of rank M = {rank_M} < N = {N}'} "
+                             "(use 'dense' or 'banded')")
+        self.method = method
+        self._X = None  # M^-1 K, the charpoly route's matrix
+        # deg det(K + s C + s^2 M) <= 2 m + c over the m columns taken from M (m <= rank M) and the
+        # c from C (m + c <= N): at most N + rank M.  Undamped (in lambda): rank M.
+        self.degree = N + rank_M if self.damped else rank_M
+        d = self.degree
+        self.points = [flint.fmpz(t) for t in range(-(d // 2), d - d // 2 + 1)]
+        self._Delta = None
+        self._solved = {}
+
+    def at(self, t):
+        """The integer matrix of the pencil at the point t (lambda, or s when damped)."""
+        if self.damped:
+            return self.K + self.C * t + self.M * (t * t)
+        return self.K - self.M * t
+
+    def estimate(self, column):
+        """The :class:`~antires_sym.work.Estimate` of Delta and the numerator for ``column`` (what is not memoized).
+
+        Time models fitted on the reference machine (beam chains N = 40..160 and
+        the helicopter; within about 2x): dense, 9e-9 N^1.6 (d + 1) H s per
+        determinant sweep (d + 1 points, H the digits of Hadamard's bound on the
+        integer pencil's coefficients); banded, 1.4e-8 N^2.5 H (b + 1) / 4 (d + 1) / (N + 1)
+        s (b the lower half-bandwidth); charpoly, 1.7e-9 N^3 H s per characteristic
+        polynomial (beam chains N = 40..160; the helicopter's pencils take a third
+        of that).  Memory: the banded route keeps every DOF's numerator,
+        N (d + 1) H digits; the dense one two polynomials; the charpoly one also
+        M^-1 K, at most N^2 H digits.
+        """
+        from .. import work
+
+        N, d = self.structure.N, self.degree
+        H = max(1.0, self._hadamard_digits())
+        if self.method == "banded":
+            todo = tuple(column) not in self._solved
+            seconds = 1.4e-8 * N**2.5 * H * (self.lower + 1) / 4 * (d + 1) / (N + 1) if todo else 0.0
+            mb = N * (d + 1) * H * _BYTES_PER_DIGIT / 1e6 if todo else 0.0
+        elif self.method == "charpoly":
+            seconds = ((self._Delta is None) + 1) * 1.7e-9 * N**3 * H
+            mb = (2 * (d + 1) + N * N) * H * _BYTES_PER_DIGIT / 1e6
+        else:
+            sweeps = (self._Delta is None) + 1
+            seconds = sweeps * 9e-9 * N**1.6 * (d + 1) * H
+            mb = 2 * (d + 1) * H * _BYTES_PER_DIGIT / 1e6
+        what = "s = i w" if self.damped else "lambda = w^2"
+        return work.Estimate(f"exact zeros of {self.structure.name} ({self.method}, N = {N}, in {what})",
+                             seconds, mb, f"degree <= {d}, coefficients of up to about {H:.0f} digits")
+
+    def _hadamard_digits(self):
+        """log10 of prod_i (||K_i|| + ||C_i|| + ||M_i||) over the integer rows, plus the points' powers (d/2)^d."""
+        import math
+
+        total = 0.0
+        for i in range(self.structure.N):
+            norm = sum(math.sqrt(sum(float(v) ** 2 for v in A[i] if v)) for A in self.rows)
+            if norm:
+                total += math.log10(norm)
+        return total + self.degree * math.log10(max(2, self.degree))
+
+    def delta(self, progress=None):
+        """det of the integer pencil as an exact polynomial (L^N Delta; its sign is the route's)."""
+        if self._Delta is None:
+            if self.method == "charpoly":
+                from .charpoly import charpoly
+
+                self._Delta = charpoly(self)
+            elif self.method == "banded":
+                from .banded import eliminate
+
+                eliminate(self, (0,) * self.structure.N, progress)
+            else:
+                from .dense import determinant
+
+                self._Delta = determinant(self, progress)
+        return self._Delta
+
+    def numerator(self, column, k, progress=None):
+        """e_k^T adj(A) column as an exact polynomial (A the integer pencil; column: N integers, k 0-based).
+
+        The sign is that of :meth:`delta`: their ratio is (A^-1 column)_k.
+        """
+        if self.method == "banded":
+            from .banded import eliminate
+
+            return eliminate(self, tuple(column), progress)[k]
+        if self.method == "charpoly":  # two characteristic polynomials (one when Delta is known)
+            from .charpoly import charpoly
+
+            bordered = charpoly(self, column, k)
+            if progress is not None:
+                progress.update(0.5 if self._Delta is None else 1.0)
+            out = bordered - self.delta()
+            if progress is not None:
+                progress.update(1.0)
+            return out
+        from .dense import numerator
+
+        return numerator(self, column, k, progress)
+
+
+class _Scaled:
+    """A progress that reports ``start + factor * fraction`` (banded.eliminate reports 0 .. 0.55)."""
+
+    def __init__(self, progress, factor, start=0.0):
+        self.progress, self.factor, self.start = progress, factor, start
+
+    def update(self, fraction):
+        if self.progress is not None:
+            self.progress.update(min(1.0, self.start + fraction * self.factor))
+
+
+def _load_column(structure, input):
+    """(integer column, its scale Lf): f (or e_input) times the lcm of its denominators."""
+    N = structure.N
+    if input is not None:
+        j = structure.dof_index(input)
+        return [1 if i == j else 0 for i in range(N)], 1
+    f = [row[0] for row in structure.f.to_list()]
+    Lf = 1
+    for v in f:
+        Lf = lcm(Lf, int(v.denominator))
+    return [int(v * Lf) for v in f], Lf
