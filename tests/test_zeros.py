@@ -154,6 +154,22 @@ def test_helicopter_driving_point_31(heli):
     driving_point_checks(heli, 31)
 
 
+def test_grounded_model_numbered_by_its_dof():
+    # a user model whose labels are its DOF numbers ("1" .. "4"): grounding DOF 2 shifts DOF 3, 4 down to 2, 3,
+    # where "3" would name DOF 2 and number 3 another DOF -- Structure refused that ("ambiguous") before the fix
+    from dataclasses import replace
+
+    s = replace(chain(["5", "3", "2", "7"], ["1", "2", "1", "3"], load=[1, 0, 1, 0]), labels=("1", "2", "3", "4"))
+    g = zeros.grounded(s, 2)
+    assert g.labels == ("DOF 1", "DOF 3", "DOF 4")
+    assert [g.dof_number(lab) for lab in ("DOF 1", "DOF 3", "DOF 4")] == [1, 2, 3]
+    assert g.K.to_Matrix() == s.K.extract([0, 2, 3], [0, 2, 3]).to_Matrix()
+    driving_point_checks(s, 2)
+    # labels that are names, not numbers, travel unchanged; a renamed label never takes a name already used
+    named = replace(s, labels=("hub", "DOF 3", "3", "tip"))
+    assert zeros.grounded(named, 1).labels == ("DOF 3", "DOF 3'", "tip")
+
+
 # -- the helicopter ----------------------------------------------------------------------------------
 
 def test_helicopter_dof_31(heli):

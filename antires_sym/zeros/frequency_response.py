@@ -492,11 +492,22 @@ def grounded(structure, dof):
     that cancel).  The DOF after k move down by one; the load keeps its other
     entries and the element table is dropped.
 
+    The labels travel with their DOF.  A label that is its own DOF's number
+    (``"5"`` on DOF 5, as a model numbered by its DOF has) would read as another
+    DOF's number once the numbers shift, so every such label becomes
+    ``"DOF 5"``, the default label's form, naming the same DOF of the original
+    structure.
+
     Examples
     --------
     >>> from antires_sym.models import helicopter
     >>> grounded(helicopter(), 31).N
     43
+    >>> from sympy import eye
+    >>> from sympy.polys.matrices import DomainMatrix
+    >>> I = DomainMatrix.from_Matrix(eye(3)).convert_to(QQ)
+    >>> grounded(Structure(M=I, K=I, f=I.extract([0, 1, 2], [0]), labels=("1", "2", "3")), 1).labels
+    ('DOF 2', 'DOF 3')
     """
     from .. import _args
 
@@ -508,6 +519,29 @@ def grounded(structure, dof):
         return None if A is None else A.extract(keep, keep)
 
     f = structure.f.extract(keep, [0])
-    labels = tuple(structure.labels[i] for i in keep)
+    labels = _carried_labels(structure.labels, keep)
     return Structure(M=cut(structure.M), K=cut(structure.K), f=f, C=cut(structure.C), labels=labels,
                      name=f"{structure.name} with DOF {dof} grounded", units=structure.units)
+
+
+def _carried_labels(labels, keep):
+    """The labels of the DOF ``keep`` (0-based, ascending), a label that is its own DOF number renamed ``"DOF n"``.
+
+    A digit label equal to its DOF number is no ambiguity in the structure it names
+    (:func:`antires_sym.model.check_labels`), but the DOF after a removed one move down:
+    ``"5"`` on what is now DOF 4 would make ``--dof 5`` another DOF.  Renamed, it keeps
+    naming the original DOF 5 (a name already taken gets a ``'`` until it is free).
+    """
+    from ..model import _label_number
+
+    old = [labels[i] for i in keep]
+    taken = {lab.strip() for lab in old}
+    out = []
+    for i, lab in zip(keep, old):
+        if _label_number(lab) == i + 1:
+            lab = f"DOF {i + 1}"
+            while lab in taken:
+                lab += "'"
+            taken.add(lab)
+        out.append(lab)
+    return tuple(out)
