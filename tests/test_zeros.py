@@ -234,6 +234,45 @@ def test_correctly_rounded_text(heli):
                     <= f.hz_radius
 
 
+def _reference_round_sig(q, dps):
+    """The rounding as it was written before it moved to python-flint integers (Fractions, round half to even)."""
+    if q == 0:
+        return Fraction(0)
+    a = abs(q)
+    e = len(str(a.numerator)) - len(str(a.denominator))
+    while Fraction(10) ** e > a:
+        e -= 1
+    while Fraction(10) ** (e + 1) <= a:
+        e += 1
+    unit = Fraction(10) ** (e + 1 - dps)
+    n = round(a / unit)
+    return (n * unit) if q > 0 else -(n * unit)
+
+
+_rationals = st.builds(lambda m, e, d: Fraction(m) * Fraction(10) ** e / d,
+                       st.integers(-10**40, 10**40), st.integers(-30, 30), st.integers(1, 10**6))
+
+
+@given(q=_rationals, dps=st.integers(1, 40))
+@examples(300)
+def test_integer_rounding_and_text_equal_the_fraction_and_mpmath_ones(q, dps):
+    # _round_sig (fmpq, integer arithmetic) == the Fraction version; _text == roots._fmt_rational (mpmath's nstr)
+    import flint
+
+    from antires_sym.roots import _fmt_rational
+    from antires_sym.zeros import frequencies as fq
+
+    fm = flint.fmpq(q.numerator, q.denominator)
+    r = _reference_round_sig(q, dps)
+    assert fq._round_sig(fm, dps) == flint.fmpq(r.numerator, r.denominator)
+    assert fq._text(fq._round_sig(fm, dps), dps) == _fmt_rational(QQ(r.numerator, r.denominator), dps)
+    up = fq._round_up(abs(fm), 2)
+    assert up >= abs(fm) and fq._round_sig(up, 2) == up
+    ties = Fraction(25, 10) * Fraction(10) ** (q.numerator % 7)  # exact halves round to even
+    assert fq._round_sig(flint.fmpq(ties.numerator, ties.denominator), 1) == \
+        flint.fmpq(_reference_round_sig(ties, 1).numerator, _reference_round_sig(ties, 1).denominator)
+
+
 def test_multiplicities_and_static_zero():
     # two identical, uncoupled masses, load on both: the double natural frequency appears once in x_1
     # (the other mode is cancelled), and a transfer from a DOF with no path gives x identically zero
@@ -461,6 +500,97 @@ def test_charpoly_route_is_the_default_for_a_compact_model(heli):
         zeros.response(helicopter(damping=True), 31, method="charpoly")
     with pytest.raises(InputError, match="unknown method"):
         zeros.response(heli, 31, method="qr")
+
+
+def _lemma_and_expansion(s, column, ks=None):
+    """The numerators for ``column`` (of DOF ks, 0-based; default all) by the determinant lemma and by the
+    adjugate's expansion."""
+    from antires_sym.zeros import charpoly as route
+
+    ks = range(s.N) if ks is None else ks
+    p = zeros._Pencil(s, method="charpoly")
+    Delta = route.charpoly(p)
+    lemma = [route.charpoly(p, column, k) - Delta for k in ks]
+    expansion = route.adjugate_column(p, tuple(column))
+    return lemma, [expansion[k] for k in ks]
+
+
+def test_adjugate_expansion_equals_the_determinant_lemma(heli):
+    # (C2): N_k for every k from one characteristic polynomial and N - 1 products X u, == the lemma's N + 1
+    # characteristic polynomials, on the helicopter's load, a unit force at DOF 33, and the helicopter with an absorber
+    lemma, expansion = _lemma_and_expansion(heli, zeros._load_column(heli, None)[0])
+    assert expansion == lemma and [k + 1 for k, p in enumerate(lemma) if p.is_zero()] == [12, 34]  # plane of symmetry
+    for s, column in ((heli, zeros._load_column(heli, 33)[0]),
+                      (assemble_coupled(heli, [(absorber(33, 3600, 1), 1)]), [1] + [0] * 44)):
+        lemma, expansion = _lemma_and_expansion(s, column, (0, 30, 32, s.N - 1))
+        assert expansion == lemma
+
+
+@given(s=structures(max_n=5), data=st.data())
+@examples(20)
+def test_adjugate_expansion_on_random_structures(s, data):
+    # against the dense route (determinants at points, interpolation), another algorithm altogether
+    if s.M.rank() < s.N:
+        return
+    j = data.draw(st.one_of(st.none(), st.integers(1, s.N)))
+    column = zeros._load_column(s, j)[0]
+    lemma, expansion = _lemma_and_expansion(s, column)
+    assert expansion == lemma
+    p = zeros._Pencil(s, method="dense")
+    assert expansion == [p.numerator(column, k) for k in range(s.N)]
+
+
+def test_responses_share_one_pencil(heli):
+    xs = zeros.responses(heli)
+    assert [x.dof for x in xs] == list(range(1, 45)) and len({id(x.pencil) for x in xs}) == 1
+    assert xs[0].pencil.estimate(zeros._load_column(heli, None)[0]).seconds == 0.0  # every numerator known
+    for k in (1, 31, 34, 44):  # the same responses and the same certified spectra as one DOF at a time
+        one = zeros.response(heli, k)
+        assert (xs[k - 1].numerator, xs[k - 1].denominator, xs[k - 1].cancelled) == \
+            (one.numerator, one.denominator, one.cancelled)
+        for dps, lo, hi in ((15, None, None), (30, 20, 100), (6, None, 60)):
+            assert xs[k - 1].spectrum(dps, lo, hi).to_dict() == one.spectrum(dps, lo, hi).to_dict()
+    some = zeros.responses(heli, [33, "1001:3"] if "1001:3" in heli.labels else [33, 31], input=31)
+    assert [x.input for x in some] == [31, 31]
+    with pytest.raises(InputError, match="no DOF"):
+        zeros.responses(heli, [])
+    with pytest.raises(UnknownDOFError):
+        zeros.responses(heli, [1, 45])
+    with pytest.raises(InputError, match="dofs must be"):
+        zeros.responses(heli, 31)
+
+
+def test_charpoly_route_chooses_the_numerators_by_cost(heli):
+    # one DOF of the helicopter: the determinant lemma (today's route: the expansion's model costs about two
+    # characteristic polynomials at N = 44); DOF asked one call at a time switch to the expansion once the lemma
+    # has spent as much; DOF announced (responses) take it at once
+    from antires_sym.zeros import charpoly as route
+
+    column = tuple(zeros._load_column(heli, None)[0])
+    one, expansion = route.costs(heli.N, zeros._Pencil(heli)._digits())
+    assert one < expansion < 3 * one
+    p = zeros.response(heli, 31).pencil
+    assert "determinant lemma" in p.estimate(column).task and column not in p._solved
+    zeros.response(heli, 33, pencil=p)
+    assert "expansion" in p.estimate(column).task
+    zeros.response(heli, 35, pencil=p)
+    assert column in p._solved and p.estimate(column).seconds == 0.0
+    p = zeros._Pencil(heli)
+    p.expect(column, 3)
+    assert "expansion" in p.estimate(column).task
+
+
+def test_delta_factors(heli):
+    p = zeros.response(heli, 31).pencil
+    D = p.delta()
+    c = to_flint(zeros.response(heli, 31, pencil=p).cancelled)
+    factors = p.delta_factors(c)
+    prod = to_flint([1])
+    for q, e in factors:
+        prod *= q ** e
+    assert prod == c / c.leading_coefficient()
+    assert p.delta_factors(D * 7) is not None and p.delta_factors(to_flint([1, 1])) is None
+    assert p.delta_factors(c * c) is None  # every factor of c is simple in Delta
 
 
 # -- the FRF markers come from the exact roots ---------------------------------------------------------

@@ -74,7 +74,7 @@ exactly.
 
 **Layout** (one module per concept, as :mod:`antires_sym.engines` is for solves):
 :mod:`.pencil` (the integer pencil and the choice of route), one module per
-route (:mod:`.dense`, :mod:`.banded`, :mod:`.charpoly`), :mod:`.frequency`
+route (:mod:`.dense`, :mod:`.banded`, :mod:`.charpoly`), :mod:`.frequencies`
 (certified, correctly rounded frequencies), :mod:`.spectrum` (the zeros and
 poles of one response) and :mod:`.frequency_response` (:func:`response`, its
 result types, :func:`grounded`); every public name is re-exported here.
@@ -90,7 +90,7 @@ Examples
 ([52.03028691, 77.88566097, 96.59491227], [40.80964097, 73.96305787])
 """
 
-from .frequency import ComplexFrequency, Frequency, frequency
+from .frequencies import ComplexFrequency, Frequency, frequency
 from .frequency_response import (
     DampedFrequencyResponse,
     FrequencyResponse,
@@ -99,6 +99,7 @@ from .frequency_response import (
     lam,
     natural_frequencies,
     response,
+    responses,
     w,
 )
 from .frequency_response import _cancel as _cancel  # used by hosts.modal
@@ -116,6 +117,7 @@ __all__ = [
     "FrequencyResponse",
     "DampedFrequencyResponse",
     "response",
+    "responses",
     "determinant",
     "grounded",
     "frequency",

@@ -5,7 +5,7 @@ Undamped, x_k(lambda) = N_k(lambda) / Delta(lambda) in lambda = w^2 over QQ
 (:class:`DampedFrequencyResponse`).  The polynomials come from the integer
 pencil (:mod:`.pencil`, by the route it chooses), the common factor
 c = gcd(N_k, Delta) is cancelled exactly and every root is certified
-(:mod:`.frequency`, :mod:`.spectrum`).
+(:mod:`.frequencies`, :mod:`.spectrum`).
 """
 
 from dataclasses import dataclass, field, replace
@@ -18,8 +18,8 @@ from ..errors import InputError, InvalidValueError
 from ..methods.appendant import lam
 from ..model import Structure
 from ..rational import as_rational
-from ..roots import from_flint, isolate, to_flint
-from .frequency import _GUARD, _complex_frequency, _sqrt_of, frequency
+from ..roots import from_flint, isolate, isolate_factors, to_flint
+from .frequencies import _GUARD, _complex_frequency, _sqrt_of, frequency
 from .pencil import _load_column, _Pencil, _Scaled
 from .spectrum import Spectrum, _in_range, _range, _real_frequency, _Table
 
@@ -74,10 +74,12 @@ def response(structure, dof, *, input=None, pencil=None, method=None):
     method : {None, "banded", "dense", "charpoly"}
         The exact route (see ``_Pencil``): one elimination over ZZ[lambda] in
         the band, determinants at rank M + 1 points and interpolation, or
-        characteristic polynomials of M^-1 K and its rank-one changes (undamped,
-        M invertible); default: banded for N >= 24 with a narrow band, else
-        charpoly where it applies, else dense.  All give the same polynomials
-        (the tests compare them with ==).
+        the characteristic polynomial of M^-1 K (undamped, M invertible), the
+        numerators by the determinant lemma or all at once by the adjugate's
+        expansion, whichever costs less (:mod:`antires_sym.zeros.charpoly`);
+        default: banded for N >= 24 with a narrow band, else charpoly where it
+        applies, else dense.  All give the same polynomials (the tests compare
+        them with ==).  For several DOF of one structure, :func:`responses`.
 
     Examples
     --------
@@ -121,6 +123,49 @@ def response(structure, dof, *, input=None, pencil=None, method=None):
     Nk, Delta = Nk / lc, Delta / lc
     cls, gen = (DampedFrequencyResponse, s_) if p.damped else (FrequencyResponse, lam)
     return cls(dof, input, *_cancel(Nk, Delta, gen), structure, p)
+
+
+def responses(structure, dofs=None, *, input=None, method=None):
+    """x_k for several DOF of one structure (default: every DOF), one pencil for all (Eq. Z1).
+
+    The same :class:`FrequencyResponse` objects as :func:`response` for each DOF, ``==`` them;
+    Delta is computed once, the numerators together where the route can (the banded
+    elimination gives every DOF's at once, the characteristic-polynomial route expands
+    adj(K - lambda M) f once, :mod:`antires_sym.zeros.charpoly`), and every irreducible
+    factor of Delta, shared by the responses' poles and cancelled pairs, is isolated and
+    rounded once for all of them.
+
+    Parameters
+    ----------
+    structure : Structure
+    dofs : iterable of int or str, optional
+        The response DOF (1-based numbers or labels); default every DOF, 1 .. N.
+    input, method
+        As for :func:`response`.
+
+    Returns
+    -------
+    tuple of FrequencyResponse (DampedFrequencyResponse when damped), in the order of ``dofs``.
+
+    Examples
+    --------
+    >>> from antires_sym.models import helicopter
+    >>> xs = responses(helicopter())
+    >>> len(xs), xs[30] == response(helicopter(), 31), [x.dof for x in xs[:3]]
+    (44, True, [1, 2, 3])
+    """
+    from .. import _args
+
+    _args.structure(structure)
+    ks = list(range(1, structure.N + 1)) if dofs is None else \
+        [_args.dof(structure, d, "dofs") for d in _args.sequence(dofs, "dofs", "DOF numbers or labels")]
+    if not ks:
+        raise InputError("responses: no DOF given (dofs is empty); give at least one, or None for every DOF")
+    if input is not None:
+        input = _args.dof(structure, input, "input")
+    p = _Pencil(structure, method=method)
+    p.expect(_load_column(structure, input)[0], len(set(ks)))
+    return tuple(response(structure, k, input=input, pencil=p) for k in ks)
 
 
 def _cancel(Nk, Delta, gen):
@@ -182,11 +227,37 @@ class FrequencyResponse(Result):
         return f"DOF {self.dof} ({s.labels[self.dof - 1]}) of {s.name}: {what}"
 
     def _roots(self, name, dps):
+        """The certified roots of ``name`` (numerator, cancelled, denominator), memoized.
+
+        With the pencil at hand, the roots of each irreducible factor are isolated once for every
+        response of that pencil (``pencil.root_cache``), and the cancelled factor and the
+        denominator, both divisors of Delta, are factored from Delta's factorization.
+        """
         key = (name, dps)
         if key not in self._cache:
             poly = getattr(self, name)
-            self._cache[key] = isolate(poly, dps + _GUARD) if not poly.is_zero and poly.degree() > 0 else []
+            if poly.is_zero or poly.degree() <= 0:
+                roots = []
+            elif self.pencil is None:
+                roots = isolate(poly, dps + _GUARD)
+            else:
+                fp = to_flint(poly)
+                factors = self.pencil.delta_factors(fp) if name != "numerator" else None
+                roots = isolate_factors(factors if factors is not None else fp.factor()[1], dps + _GUARD,
+                                        cache=self.pencil.root_cache)
+            self._cache[key] = roots
         return self._cache[key]
+
+    def _frequency(self, root, kind, dps):
+        """:func:`frequency` of ``root``, computed once per root for every response of the pencil."""
+        if self.pencil is None:
+            return frequency(root, kind, dps)
+        cache, key = self.pencil.frequency_cache, (id(root.enclosure), dps)
+        hit = cache.get(key)
+        if hit is None or hit[0] is not root.enclosure:  # (the ball itself is kept: its id is not reused)
+            hit = cache[key] = (root.enclosure, frequency(root, kind, dps))
+        f = hit[1]
+        return f if f.root is root and f.kind == kind else replace(f, root=root, kind=kind)
 
     def spectrum(self, dps=30, lo=None, hi=None):
         """The certified :class:`Spectrum` (antiresonances, cancelled pairs, poles) in [lo, hi] rad/s.
@@ -202,7 +273,7 @@ class FrequencyResponse(Result):
             for r in self._roots(name, dps):
                 if _real_frequency(r):
                     if _in_range(r, lo, hi):
-                        real.append(frequency(r, kind, dps))
+                        real.append(self._frequency(r, kind, dps))
                 else:  # lambda < 0 or complex: w = sqrt(lambda), principal branch
                     w_of = _sqrt_of(r)
                     with flint.ctx.workprec(int((dps + _GUARD) * 3.33) + 64):

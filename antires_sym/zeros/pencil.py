@@ -96,6 +96,12 @@ class _Pencil:
         self.points = [flint.fmpz(t) for t in range(-(d // 2), d - d // 2 + 1)]
         self._Delta = None
         self._solved = {}
+        self._delta_factors = None
+        self._H = None
+        self._expected = {}  # load column -> how many DOF a caller will ask (responses)
+        self._lemma = {}  # load column -> numerators computed one DOF at a time so far (charpoly route)
+        self.root_cache = {}  # the roots of each irreducible factor at each dps (roots.isolate_factors' cache)
+        self.frequency_cache = {}  # the certified frequency of each root at each dps (frequency_response)
 
     def at(self, t):
         """The integer matrix of the pencil at the point t (lambda, or s when damped)."""
@@ -119,21 +125,56 @@ class _Pencil:
         from .. import work
 
         N, d = self.structure.N, self.degree
-        H = max(1.0, self._hadamard_digits())
+        H = self._digits()
+        route = self.method
         if self.method == "banded":
             todo = tuple(column) not in self._solved
             seconds = 1.4e-8 * N**2.5 * H * (self.lower + 1) / 4 * (d + 1) / (N + 1) if todo else 0.0
             mb = N * (d + 1) * H * _BYTES_PER_DIGIT / 1e6 if todo else 0.0
         elif self.method == "charpoly":
-            seconds = ((self._Delta is None) + 1) * 1.7e-9 * N**3 * H
-            mb = (2 * (d + 1) + N * N) * H * _BYTES_PER_DIGIT / 1e6
+            from .charpoly import costs
+
+            one, expansion = costs(N, H)
+            plan = self._charpoly_plan(tuple(column))
+            route = {"solved": "charpoly", "expansion": "charpoly, every DOF's numerator by the adjugate's "
+                     "expansion", "lemma": "charpoly, the numerator by the determinant lemma"}[plan]
+            seconds = (self._Delta is None) * one + {"solved": 0.0, "expansion": expansion, "lemma": one}[plan]
+            mb = (2 * (d + 1) + N * N * (1 + (plan == "expansion"))) * H * _BYTES_PER_DIGIT / 1e6
         else:
             sweeps = (self._Delta is None) + 1
             seconds = sweeps * 9e-9 * N**1.6 * (d + 1) * H
             mb = 2 * (d + 1) * H * _BYTES_PER_DIGIT / 1e6
         what = "s = i w" if self.damped else "lambda = w^2"
-        return work.Estimate(f"exact zeros of {self.structure.name} ({self.method}, N = {N}, in {what})",
+        return work.Estimate(f"exact zeros of {self.structure.name} ({route}, N = {N}, in {what})",
                              seconds, mb, f"degree <= {d}, coefficients of up to about {H:.0f} digits")
+
+    def _digits(self):
+        """H of the time models: the digits of Hadamard's bound (at least 1), computed once."""
+        if self._H is None:
+            self._H = max(1.0, self._hadamard_digits())
+        return self._H
+
+    def expect(self, column, count):
+        """Say that ``count`` DOF's numerators for the load ``column`` will be asked (a route may do them at once)."""
+        self._expected[tuple(column)] = max(count, self._expected.get(tuple(column), 0))
+
+    def _charpoly_plan(self, column):
+        """How the charpoly route gets the next numerator for ``column``: ``"solved"`` (every DOF's is
+        known), ``"expansion"`` (every DOF's at once, :func:`.charpoly.adjugate_column`) or ``"lemma"``
+        (this DOF's, :func:`.charpoly.charpoly`).
+
+        The expansion costs about what one characteristic polynomial does (:func:`.charpoly.costs`):
+        it is taken when the DOF announced (:meth:`expect`) would cost more one at a time, and, when
+        DOF come one call at a time, once the lemma has spent as much as the expansion would cost
+        (never more than twice the better choice).
+        """
+        if column in self._solved:
+            return "solved"
+        from .charpoly import costs
+
+        one, expansion = costs(self.structure.N, self._digits())
+        count = max(self._expected.get(column, 1), self._lemma.get(column, 0) + 1)
+        return "expansion" if expansion <= count * one else "lemma"
 
     def _hadamard_digits(self):
         """log10 of prod_i (||K_i|| + ||C_i|| + ||M_i||) over the integer rows, plus the points' powers (d/2)^d."""
@@ -163,6 +204,27 @@ class _Pencil:
                 self._Delta = determinant(self, progress)
         return self._Delta
 
+    def delta_factors(self, divisor):
+        """The factorization [(q, e), ...] of ``divisor`` (an fmpq_poly dividing Delta) from Delta's, or None.
+
+        Delta is factored once over QQ (monic irreducible q); a divisor of it, such as the cancelled
+        factor c = gcd(N_k, Delta) or Delta / c of every response of this pencil, is a product of
+        those q, found by exact division.  None when ``divisor`` does not divide Delta.
+        """
+        if self._delta_factors is None:
+            self._delta_factors = [(q / q.leading_coefficient(), e) for q, e in self.delta().factor()[1]]
+        rest, out = divisor / divisor.leading_coefficient(), []
+        for q, e in self._delta_factors:
+            j = 0
+            while j < e and rest.degree() >= q.degree():
+                quotient, remainder = divmod(rest, q)
+                if remainder != 0:
+                    break
+                rest, j = quotient, j + 1
+            if j:
+                out.append((q, j))
+        return out if rest.degree() == 0 else None
+
     def numerator(self, column, k, progress=None):
         """e_k^T adj(A) column as an exact polynomial (A the integer pencil; column: N integers, k 0-based).
 
@@ -172,9 +234,18 @@ class _Pencil:
             from .banded import eliminate
 
             return eliminate(self, tuple(column), progress)[k]
-        if self.method == "charpoly":  # two characteristic polynomials (one when Delta is known)
-            from .charpoly import charpoly
+        if self.method == "charpoly":
+            from .charpoly import adjugate_column, charpoly
 
+            column = tuple(column)
+            plan = self._charpoly_plan(column)
+            if plan == "expansion":
+                self._solved[column] = adjugate_column(self, column)
+                if progress is not None:
+                    progress.update(1.0)
+            if plan != "lemma":
+                return self._solved[column][k]
+            self._lemma[column] = self._lemma.get(column, 0) + 1  # two characteristic polynomials (one with Delta)
             bordered = charpoly(self, column, k)
             if progress is not None:
                 progress.update(0.5 if self._Delta is None else 1.0)

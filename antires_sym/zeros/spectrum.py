@@ -6,7 +6,7 @@ from ..display import Result, jsonable
 from ..errors import InvalidValueError
 from ..rational import as_rational
 from ..roots import compare
-from .frequency import Frequency
+from .frequencies import Frequency
 
 
 class _Table(tuple):

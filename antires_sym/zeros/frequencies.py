@@ -27,45 +27,60 @@ _GUARD = 8
 """Extra digits of the root enclosures, so that w and Hz usually round at the first try."""
 
 
-def _round_sig(q, dps):
-    """q (a Fraction) rounded to dps significant digits, to nearest (ties to even), exactly."""
-    if q == 0:
-        return Fraction(0)
-    a = abs(q)
-    e = len(str(a.numerator)) - len(str(a.denominator))
-    while Fraction(10) ** e > a:
+_HALF = flint.fmpq(1, 2)
+_LOG10_2 = 0.30102999566398120
+
+
+def _pow10(e):
+    """10^e as an exact fmpq (e of either sign)."""
+    return flint.fmpq(flint.fmpz(10) ** e) if e >= 0 else flint.fmpq(1, flint.fmpz(10) ** -e)
+
+
+def _exponent(a):
+    """e with 10^e <= a < 10^(e+1), for the rational a > 0 (exactly; the bit lengths give the first guess)."""
+    e = int((a.p.bit_length() - a.q.bit_length()) * _LOG10_2)
+    while _pow10(e) > a:
         e -= 1
-    while Fraction(10) ** (e + 1) <= a:
+    while _pow10(e + 1) <= a:
         e += 1
-    unit = Fraction(10) ** (e + 1 - dps)
-    n = round(a / unit)
-    return (n * unit) if q > 0 else -(n * unit)
+    return e
+
+
+def _round_sig(q, dps):
+    """The rational q (an fmpq) rounded to dps significant digits, to nearest (ties to even), exactly.
+
+    In integers (python-flint): q / 10^(e + 1 - dps) rounded to an integer, e the exponent of q.
+    """
+    if q == 0:
+        return flint.fmpq(0)
+    a = abs(q)
+    unit = _pow10(_exponent(a) + 1 - dps)
+    t = a / unit
+    n = t.floor()
+    rest = t - n
+    if rest > _HALF or (rest == _HALF and n % 2 == 1):
+        n += 1
+    r = n * unit
+    return r if q > 0 else -r
 
 
 def _round_up(q, digits=2):
     """A decimal >= q >= 0 with ``digits`` significant digits (for radii: never below the bound)."""
     if q == 0:
-        return Fraction(0)
+        return flint.fmpq(0)
     r = _round_sig(q, digits)
     if r < q:
-        e = len(str(r.numerator)) - len(str(r.denominator))
-        while Fraction(10) ** e > r:
-            e -= 1
-        r += Fraction(10) ** (e + 1 - digits)
+        r += _pow10(_exponent(r) + 1 - digits)
     return r
-
-
-def _frac(x):
-    return Fraction(int(x.p), int(x.q))
 
 
 def _rounded(ball, dps):
     """(decimal, bound) when every point of the real ball rounds to one decimal, else None.
 
-    ``decimal`` (a Fraction of dps significant digits) is then the correctly
+    ``decimal`` (an fmpq of dps significant digits) is then the correctly
     rounded value of every number in the ball, and ``bound`` >= |decimal - x|.
     """
-    lo, hi = _frac(_fmpq_of_arb(ball.lower())), _frac(_fmpq_of_arb(ball.upper()))
+    lo, hi = _fmpq_of_arb(ball.lower()), _fmpq_of_arb(ball.upper())
     r = _round_sig(lo, dps)
     if _round_sig(hi, dps) != r:
         return None
@@ -73,20 +88,46 @@ def _rounded(ball, dps):
 
 
 def _text(q, dps):
-    return _fmt_rational(QQ(q.numerator, q.denominator), dps)
+    """The decimal text of q (an fmpq of at most ``dps`` significant digits) as ``dps`` digits.
+
+    The text :func:`antires_sym.roots._fmt_rational` gives (mpmath's ``nstr`` with ``min_fixed=-4``,
+    ``max_fixed=dps``, zeros kept), written from the digits directly: fixed-point when the leading
+    digit's exponent e is -4 < e < dps, else ``d.ddde+X``; ``1.`` is ``1``.  A rational with more digits
+    goes through ``_fmt_rational`` itself.
+    """
+    if q == 0:
+        return "0"
+    a = abs(q)
+    e = _exponent(a)
+    m = a * _pow10(dps - 1 - e)
+    if m.q != 1:  # pragma: no cover - every caller passes a rounded decimal
+        return _fmt_rational(QQ(int(q.p), int(q.q)), dps)
+    digits = str(m.p)
+    if -4 < e < dps:
+        body = "0." + "0" * (-e - 1) + digits if e < 0 else digits[:e + 1] + "." + digits[e + 1:]
+    else:
+        body = digits[0] + "." + digits[1:] + (f"e+{e}" if e >= 0 else f"e{e}")
+    if ".e" in body:
+        body = body.replace(".e", "e")
+    elif body.endswith("."):
+        body = body[:-1]
+    return "-" + body if q < 0 else body
 
 
 def _mpf_up(q):
-    """The Fraction q >= 0 as an mpmath number >= q (rounded up: a bound stays a bound)."""
-    return mpmath.mpf(mpmath.libmp.from_rational(q.numerator, q.denominator, 64, "u"))
+    """The rational q >= 0 (an fmpq) as an mpmath number >= q (rounded up: a bound stays a bound)."""
+    return mpmath.mpf(mpmath.libmp.from_rational(int(q.p), int(q.q), 64, "u"))
 
 
 def _exact_sqrt(q):
-    """sqrt(q) as a Fraction when q >= 0 is the square of a rational, else None."""
-    n, d = flint.fmpz(q.numerator), flint.fmpz(q.denominator)
-    if n.is_square() and d.is_square():
-        return Fraction(int(n.isqrt()), int(d.isqrt()))
+    """sqrt(q) as an fmpq when the fmpq q >= 0 is the square of a rational, else None."""
+    if q.p.is_square() and q.q.is_square():
+        return flint.fmpq(q.p.isqrt(), q.q.isqrt())
     return None
+
+
+def _fraction(q):
+    return Fraction(int(q.p), int(q.q))
 
 
 @dataclass(frozen=True, repr=False)
@@ -192,7 +233,7 @@ def frequency(root, kind, dps):
     if not root.is_real or compare(root, 0) < 0:
         raise InvalidValueError(f"lambda = {root.text} is not a real frequency (lambda < 0 or complex)")
     if root.exact is not None:
-        q = Fraction(int(root.exact.numerator), int(root.exact.denominator))
+        q = flint.fmpq(int(root.exact.numerator), int(root.exact.denominator))
         ex = _exact_sqrt(q)
     else:
         q, ex = None, None
@@ -201,20 +242,20 @@ def frequency(root, kind, dps):
         prec = int(digits * 3.33) + 64
         with flint.ctx.workprec(prec):
             if q is not None:
-                lam_ball = flint.arb(flint.fmpq(q.numerator, q.denominator))
+                lam_ball = flint.arb(q)
             else:
                 if r.dps < digits:
                     r = refine(r, digits)
                 lam_ball = r.enclosure.real
-            w_ball = flint.arb(flint.fmpq(ex.numerator, ex.denominator)) if ex is not None \
-                else lam_ball.nonnegative_part().sqrt()
+            w_ball = flint.arb(ex) if ex is not None else lam_ball.nonnegative_part().sqrt()
             hz_ball = w_ball / (2 * flint.arb.pi())
             lam_r = (_round_sig(q, dps), abs(_round_sig(q, dps) - q)) if q is not None else _rounded(lam_ball, dps)
             w_r = (_round_sig(ex, dps), abs(_round_sig(ex, dps) - ex)) if ex is not None else _rounded(w_ball, dps)
-            hz_r = (Fraction(0), Fraction(0)) if (ex is not None and ex == 0) else _rounded(hz_ball, dps)
+            hz_r = (flint.fmpq(0), flint.fmpq(0)) if (ex is not None and ex == 0) else _rounded(hz_ball, dps)
         if lam_r is not None and w_r is not None and hz_r is not None:
             wb, hb = _round_up(w_r[1], 2), _round_up(hz_r[1], 2)
-            return Frequency(root, kind, Real(_text(w_r[0], dps), exact=ex),
+            exact = _fraction(ex) if ex is not None else None
+            return Frequency(root, kind, Real(_text(w_r[0], dps), exact=exact),
                              Real(_text(hz_r[0], dps), exact=Fraction(0) if ex == 0 else None),
                              _mpf_up(wb), _mpf_up(hb),
                              _text(wb, 2) if wb else "0", _text(lam_r[0], dps), w_ball, hz_ball, dps)
@@ -291,9 +332,9 @@ class ComplexFrequency(Result):
 def _part_text(x, dps):
     """(text, bound): the real ball x to dps digits (its midpoint rounded) and a bound on the error."""
     if x.is_zero():
-        return "0", Fraction(0)
-    d = _round_sig(_frac(_fmpq_of_arb(x.mid())), dps)
-    lo, hi = _frac(_fmpq_of_arb(x.lower())), _frac(_fmpq_of_arb(x.upper()))
+        return "0", flint.fmpq(0)
+    d = _round_sig(_fmpq_of_arb(x.mid()), dps)
+    lo, hi = _fmpq_of_arb(x.lower()), _fmpq_of_arb(x.upper())
     return _text(d, dps), max(abs(d - lo), abs(hi - d))
 
 
@@ -342,14 +383,14 @@ def _rounded_part(x, dps, settle):
     ``settle``, 0 for a ball that contains 0 and the midpoint's rounding otherwise (the bound
     covers the ball); None: refine."""
     if x.is_zero():
-        return Fraction(0), Fraction(0)
+        return flint.fmpq(0), flint.fmpq(0)
     done = _rounded(x, dps)
     if done is not None or not settle:
         return done
-    lo, hi = _frac(_fmpq_of_arb(x.lower())), _frac(_fmpq_of_arb(x.upper()))
+    lo, hi = _fmpq_of_arb(x.lower()), _fmpq_of_arb(x.upper())
     if lo <= 0 <= hi:
-        return Fraction(0), max(-lo, hi)
-    d = _round_sig(_frac(_fmpq_of_arb(x.mid())), dps)
+        return flint.fmpq(0), max(-lo, hi)
+    d = _round_sig(_fmpq_of_arb(x.mid()), dps)
     return d, max(abs(d - lo), abs(hi - d))
 
 
