@@ -303,16 +303,17 @@ def test_serial_without_dask_says_so(monkeypatch, cantilever):
 
 def test_batch_task_is_one_host_solve(cantilever, monkeypatch):
     import antires_sym.search as search_mod
+    import antires_sym.search.evaluate as evaluate_mod
 
     made = []
-    real = search_mod.Receptance
+    real = evaluate_mod.Receptance
 
     class Counting(real):
         def __init__(self, *a, **k):
             super().__init__(*a, **k)
             made.append(self)
 
-    monkeypatch.setattr(search_mod, "Receptance", Counting)
+    monkeypatch.setattr(evaluate_mod, "Receptance", Counting)
     cands = candidates(cantilever, max_size=2)
     ctx = search_mod._Context(cantilever, None, cands, (3, 7), search_mod.points(["60"]), 8, None, "none")
     rows = evaluate_batch(ctx, (0, tuple(c.index for c in cands[:6])))

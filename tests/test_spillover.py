@@ -218,7 +218,7 @@ def _fast_cases(heli):
 
 
 def test_fast_check_encloses_the_exact_spectrum_without_arb_products(heli, guard, monkeypatch):
-    import antires_sym.spillover as spill
+    import antires_sym.spillover.certified as spill  # the Arb check, _modes
 
     floats = 0
     for groups, values, targets, s, apps in _fast_cases(heli):
@@ -250,11 +250,12 @@ def test_fast_check_encloses_the_exact_spectrum_without_arb_products(heli, guard
 
 
 def test_fast_check_falls_back_to_arb_when_its_bounds_are_loose(heli, guard, monkeypatch):
-    import antires_sym.spillover as spill
+    import antires_sym.spillover.certified as spill
+    import antires_sym.spillover.fast as fast
 
     calls = []
     real = spill._modes
-    monkeypatch.setattr(spill, "_FLOAT_TIGHT", 0.0)  # no float bound is tight enough
+    monkeypatch.setattr(fast, "_FLOAT_TIGHT", 0.0)  # no float bound is tight enough
     monkeypatch.setattr(spill, "_modes", lambda *a: calls.append(1) or real(*a))
     fast = guard.margins([Modification((12, 19))], ["-0.76"], [60], fast=True)
     slow = guard.margins([Modification((12, 19))], ["-0.76"], [60])
@@ -268,7 +269,8 @@ def test_float_residual_bounds_hold_exactly(st_data):
     """f and g bound the exact residual norms, computed in rationals from the same X, theta."""
     import numpy as np
 
-    import antires_sym.spillover as spill
+    import antires_sym.spillover.certified as spill
+    from antires_sym.spillover.fast import _float_residuals
 
     s, mod, app = st_data
     g = Guard(s)
@@ -278,7 +280,7 @@ def test_float_residual_bounds_hold_exactly(st_data):
     tau = spill._tau([QQ(1), QQ(2)])
     K, M = pencil.float_matrices([float(b.mid()) for b in balls])
     theta, X = spill._eigh(M, K + float(tau) * M, "test")
-    bounds = spill._float_residuals(pencil, balls, tau, theta, X)
+    bounds = _float_residuals(pencil, balls, tau, theta, X)
     assert bounds is not None
     f, gb = bounds
     # the exact pencil at the rational values, and X, theta as the exact rationals they are

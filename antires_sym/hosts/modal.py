@@ -81,7 +81,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from ..errors import InputError, InvalidValueError, NotSupportedError, ResonanceError, UnknownDOFError
 from ..rational import as_rational
-from ..search import _BatchHost
+from ..search.evaluate import _BatchHost
 from .measured import (
     DataSensitivity,
     MeasuredDOFs,

@@ -1,0 +1,187 @@
+"""dp/dw of a search's designs, in Arb, from the batch's Gram matrix (no second solve per DOF).
+
+:class:`_WDerivative` evaluates the implicit derivative of x_k(p, w) = 0 at
+each realizable root of a candidate (:mod:`antires_sym.sensitivity` derives the
+same ratio as N_w / (Delta g_k')).
+"""
+
+import flint
+import mpmath
+
+from ..errors import PrecisionError
+from ..methods.appendant import combine
+from ..methods.modification import Modification, _rank_factor
+from ..roots import _MAX_BITS
+from ..sensitivity import _dH
+
+
+def _fq(c):
+    """A QQ element as flint.fmpq (itself under SymPy's flint ground types)."""
+    return c if type(c) is flint.fmpq else flint.fmpq(int(c.numerator), int(c.denominator))
+
+
+def _arb_mat(A):
+    """An exact DomainMatrix (or list of lists) over QQ as flint.arb_mat at the current precision."""
+    rows = A.to_list() if hasattr(A, "to_list") else A
+    return flint.arb_mat([[v if isinstance(v, flint.arb) else flint.arb(_fq(v)) for v in row] for row in rows])
+
+
+class _WDerivative:
+    """dp/dw at the realizable roots of every target DOF of one candidate, in Arb.
+
+    Z(p) = Z + p E D E^T with D = D[m, m] (Method 1) or H_BB (Method 3), and
+    dZ/dw = -2 w M + p E A1 E^T, A1 = dD/dw: 0 (stiffness), 2 D / w (mass,
+    D = -w^2 M_D), dH_BB/dw (an appendant).  At a simple root p* of g_k, with
+    x = Z(p*)^-1 f and h = Z(p*)^-1 e_k (Z symmetric),
+
+        dp/dw = -(h^T (dZ/dw) x) / (h_m^T D x_m),
+
+    the implicit derivative of x_k(p, w) = 0 (:mod:`~antires_sym.sensitivity`
+    derives the same ratio as N_w / (Delta g_k')).  Through the host
+    receptance, with D = C F and G = F R_mm C,
+
+        x = R f - p R[:, m] C (I + p G)^-1 F x0_m,
+        h = R e_k - p R[:, m] C (I + p G)^-1 F R_mk,
+
+    so h^T M x needs only the batch's Gram matrix W = X^T M X and r x r
+    solves.  Everything is evaluated in ball arithmetic on the root's
+    enclosure, the precision raised until the result's relative radius is
+    below 10^-dps: a certified enclosure, without the exact polynomial N_w.
+    """
+
+    def __init__(self, host, design, s, w, dofs):
+        if isinstance(design, Modification):
+            m, D = design.matrix(s, w)
+            A1 = D * (2 / w) if design.property == "mass" else None
+        else:
+            a = design.appendant
+            m, D = combine([a], w)
+            A1 = _dH(a, w, a.M * (-2 * w))
+        self.m, self.w, self.gram, self.dofs = list(m), w, host, list(dofs)
+        self.design, self.structure = design, s
+        n = len(m)
+        F, piv = _rank_factor(D)
+        self.exact = dict(C=D.extract(list(range(n)), list(piv)), F=F, D=D, A1=A1, Rmm=host.block(m, m),
+                          x0m=host.block(m, [0]), RTm=host.block(m, self.dofs))
+        self._at = {}
+
+    def _numbers(self, prec):
+        """The matrices as flint.arb_mat at ``prec`` bits, or as flint.fmpq_mat (exact) for prec None."""
+        if prec not in self._at:
+            conv = _fmpq_mat if prec is None else _arb_mat
+            with flint.ctx.workprec(prec or 53):
+                b = {name: None if A is None else conv(A) for name, A in self.exact.items()}
+                W, wi = self.gram.W(prec), self.gram.index(self.m)
+                b["G"] = b["F"] * b["Rmm"] * b["C"]
+                b["Wmm"] = conv([[W[i][j] for j in wi] for i in wi])
+                b["W0m"] = conv([[W[0][j] for j in wi]])
+                b["WTm"] = conv([[W[i][j] for j in wi] for i in self.gram.index(self.dofs)])
+                b["WT0"] = [W[i][0] for i in self.gram.index(self.dofs)]
+                b["eye"] = conv([[int(i == j) for j in range(b["G"].nrows())] for i in range(b["G"].nrows())])
+            self._at[prec] = b
+        return self._at[prec]
+
+    def _ratio(self, k, p, prec):
+        """-(h^T Z_w x) / (h_m^T D x_m) at p: a ball (``prec`` bits) or exact (prec None, p rational)."""
+        b = self._numbers(prec)
+        j = self.dofs.index(k)
+        X0 = _hstack(b["x0m"], b["RTm"], j)                        # [x0_m, R_mk]
+        CV = b["C"] * (b["eye"] + b["G"] * p).solve(b["F"] * X0)   # C [v, v_k]
+        WCV = b["Wmm"] * CV
+        Wk = _row(b["WTm"], j)
+        # h^T M x = W_k0 - p W_km C v - p (C v_k)^T W_m0 + p^2 (C v_k)^T W_mm C v
+        hMx = (b["WT0"][j] - p * (Wk * _col(CV, 0))[0, 0] - p * (b["W0m"] * _col(CV, 1))[0, 0]
+               + p * p * (_col(CV, 1).transpose() * _col(WCV, 0))[0, 0])
+        Xm = X0 - b["Rmm"] * CV * p                                # [x_m, h_m]
+        xm, hmT = _col(Xm, 0), _col(Xm, 1).transpose()
+        hZx = hMx * (-2 * _fq(self.w))
+        if b["A1"] is not None:
+            hZx += p * (hmT * b["A1"] * xm)[0, 0]
+        return -hZx / (hmT * b["D"] * xm)[0, 0]
+
+    def at(self, k, cr, resp, dps):
+        """dp/dw at the realizable root ``cr`` of g_k, certified to ``dps`` digits (text)."""
+        r = cr.root
+        if r.multiplicity > 1:
+            return "inf"
+        if r.exact is not None:  # a rational root: the ratio exactly
+            with flint.ctx.workprec(int(dps * 3.33) + 64):
+                return _text(flint.arb(self._ratio(k, _fq(r.exact), None)), dps)
+        work = dps + 10
+        while work * 3.33 < _MAX_BITS:
+            prec = int(work * 3.33) + 64
+            with flint.ctx.workprec(prec):
+                p = _tighten(r, work)
+                val = None
+                if p is not None:
+                    try:
+                        val = self._ratio(k, p, prec)
+                    except ZeroDivisionError:  # the ball too wide for the r x r solve: more precision
+                        pass
+                if val is not None and val.is_finite():
+                    if val.rad() < abs(val).lower() * flint.arb(10) ** (-dps):
+                        return _text(val, dps)
+                    if val.contains(0):  # maybe exactly zero: the exact polynomial route decides
+                        from ..sensitivity import sensitivity
+
+                        (rs,) = sensitivity(self.structure, self.design, self.w, k, dps=dps, response=resp,
+                                            roots=[cr])
+                        return rs["w"].text
+            work *= 2
+        raise PrecisionError(f"could not certify dp/dw at the root {r.text} of DOF {k} to {dps} digits")
+
+
+def _text(ball, dps):
+    """The decimal text of a certified ball's midpoint, as :mod:`~antires_sym.sensitivity` prints it."""
+    man, exp = ball.mid().man_exp()
+    with mpmath.workdps(dps + 10):
+        return mpmath.nstr(mpmath.mpf((int(man), int(exp))), dps)
+
+
+def _tighten(root, digits):
+    """An arb ball around the simple real root ``root`` of its irreducible factor, relative radius
+    < 10^-digits, by interval Newton steps at the current precision (None if they stall).
+
+    The enclosure isolates the root, q' has no zero on it, so every step
+    N(X) = m - q(m) / q'(X) (m the midpoint) contains the root and X n N(X)
+    is again an enclosure (the interval Newton theorem).
+    """
+    if not root.is_real:
+        return None
+    X = root.enclosure.real
+    tol = flint.arb(10) ** (-digits)
+    if X.rad() < abs(X).lower() * tol:  # the usual case: Arb's ball is already that tight
+        return X
+    q = flint.arb_poly([flint.arb(c) for c in root.factor.coeffs()])
+    dq = q.derivative()
+    for _ in range(64):
+        if X.rad() < abs(X).lower() * tol:
+            return X
+        d = dq(X)
+        if d.contains(0):
+            return None
+        m = flint.arb(X.mid())
+        Y = (m - q(m) / d).intersection(X)
+        if not Y.rad() < X.rad():
+            return None
+        X = Y
+    return None
+
+
+def _hstack(A, B, j):
+    """[A | B[:, j]] (one column of A, one of B)."""
+    return type(A)([[A[i, 0], B[i, j]] for i in range(A.nrows())])
+
+
+def _col(A, j):
+    return type(A)([[A[i, j]] for i in range(A.nrows())])
+
+
+def _row(A, i):
+    return type(A)([[A[i, j] for j in range(A.ncols())]])
+
+
+def _fmpq_mat(A):
+    rows = A.to_list() if hasattr(A, "to_list") else A
+    return flint.fmpq_mat([[v if isinstance(v, flint.fmpq) else _fq(v) for v in row] for row in rows])
+

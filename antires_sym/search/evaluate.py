@@ -1,0 +1,252 @@
+"""The evaluation of one batch of a search: the host solved once, every candidate's rows.
+
+:func:`evaluate_batch` is the executor's task (:mod:`antires_sym.executor`):
+one :class:`_BatchHost` (R f and every receptance column the batch needs, one
+elimination), then per candidate one Method 1 or Method 3 response, the
+certified roots of every target DOF, the designed values, dp/dw
+(:mod:`.derivative`) and the margins to resonance (:mod:`antires_sym.spillover`).
+"""
+
+from dataclasses import dataclass
+
+import flint
+import mpmath
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
+
+from ..errors import NotSupportedError, PrecisionError, ResonanceError
+from ..impedance import Receptance
+from ..methods.modification import Modification, design_value
+from ..spillover import Guard
+from .derivative import _fq, _WDerivative
+from .rows import Row
+
+__all__ = ["evaluate_batch"]
+
+
+# -- evaluation of one batch ----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class _Context:
+    """What every batch of a search shares (sent to each Dask worker once)."""
+
+    structure: object
+    factory: object
+    candidates: tuple
+    dofs: tuple
+    points: tuple
+    dps: int
+    max_megabytes: object = None
+    margins: str = "certified"
+    avoid: tuple = ()
+
+
+_BUILT = {}
+
+
+def _structure_at(ctx, point):
+    if point.Omega is None:
+        return ctx.structure
+    key = (ctx.factory, point.Omega)
+    if key not in _BUILT:
+        _BUILT.clear()  # one rotor speed at a time is enough: batches of a point are consecutive
+        _BUILT[key] = ctx.factory(point.Omega)
+    return _BUILT[key]
+
+
+def evaluate_batch(ctx, payload):
+    """The rows of one batch: ``payload = (point index, candidate indices)`` (the executor's task).
+
+    The host is solved once at the point's w for every column the batch's
+    candidates and targets need; a singular Z(w) gives one noted row per
+    (candidate, DOF).
+    """
+    point = ctx.points[payload[0]]
+    by_index = {c.index: c for c in ctx.candidates}
+    cands = [by_index[i] for i in payload[1]]
+    s = _structure_at(ctx, point)
+    w = point.w
+    designs = [c.design(s) for c in cands]
+    need = set(ctx.dofs)
+    for d in designs:
+        need.update(d.matrix(s, w)[0] if isinstance(d, Modification) else d.appendant.host_dofs)
+    try:
+        # a host without matrices (a modal model) builds its own batch host
+        host = getattr(s, "batch_host", lambda *a: _BatchHost(s, *a))(w, sorted(need), ctx.max_megabytes)
+    except ResonanceError as exc:
+        return [_noted(point, c, k, f"host resonance: {exc}") for c in cands for k in ctx.dofs]
+    guard = Guard(s) if ctx.margins != "none" else None
+    rows = []
+    for c, d in zip(cands, designs):
+        rows.extend(_evaluate(ctx, point, s, host, guard, c, d))
+    return rows
+
+
+def _base_row(point, c, k):
+    return dict(point=point.index, candidate=c.index, kind=c.kind, name=c.name, dof=k, w=str(point.w),
+                Omega=None if point.Omega is None else str(point.Omega), elements=c.elements,
+                property=c.property)
+
+
+def _noted(point, c, k, note):
+    return Row(**_base_row(point, c, k), note=note)
+
+
+def _evaluate(ctx, point, s, host, guard, c, d):
+    w, dps = point.w, ctx.dps
+    try:
+        resp = d.response(s, w, receptance=host)
+    except ResonanceError as exc:
+        return [_noted(point, c, k, f"resonance: {exc}") for k in ctx.dofs]
+    deriv = margin = None
+    rows = []
+    for k in ctx.dofs:
+        dr = resp[k]
+        if dr.identically_zero:
+            rows.append(_noted(point, c, k, "identically zero"))
+            continue
+        roots = dr.roots(dps)
+        if not roots:
+            rows.append(_noted(point, c, k, "no root"))
+            continue
+        for i, cr in enumerate(roots):
+            r = cr.root
+            extra = {}
+            if cr.cls == "antiresonance":
+                if deriv is None:
+                    deriv = _WDerivative(host, d, s, w, ctx.dofs)
+                    margin = _Margins(guard, d, w, ctx.margins) if guard is not None else None
+                # from the certified root, not its dps-digit text (as alpha/beta: near alpha = -1 they differ)
+                extra["designed"] = _designed(d, s, design_value(r, resp.lower, dps), dps)
+                extra["sensitivity"] = deriv.at(k, cr, resp, dps)
+                if margin is not None:
+                    extra["margin"], extra["resonance"] = margin.at(cr)
+                if ctx.avoid:
+                    extra["in_band"] = _in_band(guard if guard is not None else Guard(s), d, cr, ctx.avoid)
+            rows.append(Row(**_base_row(point, c, k), root=i, cls=cr.cls, realizable=cr.realizable,
+                            value=r.text.replace(" ", "") if not r.is_real else r.text,
+                            multiplicity=r.multiplicity, radius=mpmath.nstr(r.radius, 3), **extra))
+    return rows
+
+
+def _in_band(guard, design, cr, bands):
+    """Natural frequencies of the design at the root ``cr`` in the avoidance bands, counted exactly (text).
+
+    The Sturm count of :mod:`antires_sym.multi.resonance` on the root's refined
+    enclosures; a band edge the count cannot separate from a natural frequency
+    gives ``"undecided"`` (the row is dropped from a ranking with bands).
+    """
+    from ..multi.resonance import Counter
+    from ..roots import refine
+
+    r = cr.root
+    if not r.is_real:
+        return None
+
+    def enclose(dps):
+        rr = r if r.dps >= dps else refine(r, dps)
+        return [flint.arb(rr.enclosure.real)]
+
+    try:
+        c = Counter(guard.pencil([design]))
+        return str(sum(c.in_band(enclose, lo, hi, lambda w: False) for lo, hi in bands))
+    except PrecisionError:
+        return "undecided"
+    except NotSupportedError:
+        return None
+
+
+class _Margins:
+    """The margin to the nearest natural frequency of the modified structure, per root of one candidate.
+
+    :meth:`antires_sym.spillover.Guard.margins` (``kind="certified"``, with
+    ``fast=True``: the eigenbasis checked by float64 bounds, Arb when they are
+    not tight) or
+    :meth:`~antires_sym.spillover.Guard.float_margins` (``"float"``) on the
+    candidate's pencil, built once; a root shared by several DOF (the same
+    root of the same factor: symmetric DOF, or every fuselage DOF under a
+    rotor change) is checked once.
+    """
+
+    def __init__(self, guard, design, w, kind):
+        self.guard, self.pencil, self.w, self.kind = guard, guard.pencil([design]), w, kind
+        self._done = {}
+
+    def at(self, cr):
+        """(margin %, nearest natural frequency rad/s) as text, 6 digits."""
+        key = (repr(cr.root.factor), cr.root.text)
+        if key not in self._done:
+            if self.kind == "certified":
+                (m,) = self.guard.margins(self.pencil, [cr], [self.w], fast=True).margins
+            else:
+                (m,) = self.guard.float_margins(self.pencil, [cr], [self.w]).margins
+            near = m.nearest
+            if self.kind == "certified":
+                pct = m.percent.str(6, radius=False) if m.percent.is_finite() else "inf"
+            else:
+                pct = f"{m.percent:.6g}"
+            self._done[key] = (pct, None if near is None else near.text)
+        return self._done[key]
+
+
+def _designed(d, s, value, dps):
+    if isinstance(d, Modification):
+        return tuple((f"{name} of element {n}", mpmath.nstr(v, dps)) for n, name, _, v in
+                     d.designed_values(s, value, dps))
+    return tuple((name, mpmath.nstr(v, dps)) for name, _, v in d.designed_values(value, dps))
+
+
+class _BatchHost:
+    """The host of one batch: R f and R[:, need] from one solve, kept as rows of rationals.
+
+    It has the host protocol (``structure``, ``w``, ``Z``, ``response()``,
+    ``columns(dofs)``) for :meth:`Modification.response` and
+    :meth:`Design.response`, and serves every candidate's columns as a new
+    small matrix of the kept rows (instead of stacking column matrices per
+    call), and the Gram matrix W = X^T M X of X = [R f, R[:, need]] for the
+    sensitivities.
+    """
+
+    def __init__(self, structure, w, need, max_megabytes=None):
+        rc = Receptance(structure, w, max_megabytes=max_megabytes)
+        rc.prepare(need)
+        self.structure, self.w, self.Z, self.need = structure, rc.w, rc.Z, list(need)
+        self.pos = {d: i + 1 for i, d in enumerate(self.need)}
+        X = rc.response().hstack(rc.columns(self.need))
+        self._X = X
+        self.X = X.to_list()      # row i: [x0_i, R[i, need...]]
+        self._W = None
+        self._balls = {}
+
+    def response(self):
+        return self.block(range(1, self.structure.N + 1), [0])
+
+    def columns(self, dofs):
+        return self.block(range(1, self.structure.N + 1), dofs)
+
+    def block(self, rows, cols):
+        """R f (col 0) and receptance columns (DOF) restricted to ``rows`` (DOF), exact."""
+        c = self.index(cols)
+        rows = list(rows)
+        return DomainMatrix([[self.X[i - 1][j] for j in c] for i in rows], (len(rows), len(c)), QQ)
+
+    def index(self, dofs):
+        return [0 if d == 0 else self.pos[d] for d in dofs]
+
+    def W(self, prec):
+        """The Gram matrix X^T M X as lists of arb at ``prec`` bits (exact flint.fmpq for prec None)."""
+        if prec not in self._balls:
+            if self._W is None:
+                self._W = self._gram()
+            if prec is None:
+                self._balls[prec] = [[_fq(v) for v in row] for row in self._W]
+            else:
+                with flint.ctx.workprec(prec):
+                    self._balls[prec] = [[flint.arb(_fq(v)) for v in row] for row in self._W]
+        return self._balls[prec]
+
+    def _gram(self):
+        """X^T M X, exact (a list of rows): a host without M (a modal model) computes it otherwise."""
+        return (self._X.transpose() * (self.structure.M * self._X)).to_list()
+
+

@@ -1,0 +1,146 @@
+"""The fast check: the residuals of a float eigenbasis bounded from float64 products (no Arb products).
+
+:func:`_float_residuals` bounds ||X^T A(p) X - I|| and ||X^T M(p) X -
+diag(theta')|| with Higham's a priori rounding bounds; :func:`_float_modes`
+uses them when they are tight enough (else the Arb check of
+:mod:`.certified` runs).  See :mod:`antires_sym.spillover`.
+"""
+
+import math
+
+import flint
+import numpy as np
+
+from .pencil import _PREC, _excess, _qarb
+from .results import _enclosed, _margins_of
+
+_U = 2.0 ** -53
+"""The unit roundoff of float64 (round to nearest)."""
+
+_TINY = 2.0 ** -1000
+"""An absolute term, far above what underflow can lose in one operation (2^-1074)."""
+
+_SAFE = 1 + 2.0 ** -40
+"""The rounding of the bounds' own arithmetic (chains of < 100 operations on nonnegative numbers, each
+within u = 2^-53 relatively, so < 2^-46 in all): every bound is multiplied by this."""
+
+_FLOAT_TIGHT = 2.0 ** -23
+"""The float-bounded check is used when its margins and the modes beside the targets come out with a
+relative radius below this (about 1.2e-7: their 6 printed digits need 1e-6); else the Arb check is run.
+On the helicopter f is about 4e-10, so that margins of 1 % and more are decided by the float check."""
+
+
+def _gamma(k):
+    """gamma_k = k u / (1 - k u) (Higham, *Accuracy and Stability of Numerical Algorithms*, Lemma 3.1)."""
+    return k * _U / (1 - k * _U)
+
+
+def _up(x):
+    """A float64 >= the arb x (its upper end, rounded up)."""
+    hi = x.upper()
+    v = float(hi)
+    return math.nextafter(v, math.inf) if flint.arb(v) < hi else v
+
+
+def _fro(Z, k):
+    """A float64 >= ||Z||_F for the float64 matrix Z, whose entries are bounds or exact values.
+
+    The computed sqrt(sum z^2) of k entries errs by at most gamma_(k+2)
+    relatively, plus what underflowing squares lose (< k 2^-1074 in the sum).
+    """
+    return float(np.sqrt(np.sum(Z * Z))) * (1 + 2 * _gamma(k + 2)) + math.sqrt(k) * 2.0 ** -500
+
+
+def _float_residuals(pencil, balls, tau, theta, X):
+    """Upper bounds (f, g) of ||X^T A(p) X - I||_F and ||X^T M(p) X - diag(theta')||_F from float64 work.
+
+    For every p in ``balls``, A(p) = K(p) + tau M(p), with the exact K(p), M(p)
+    of the pencil.  Write P(p) = P0 + sum_i p_i P_i for K or M, P0f, P_if
+    their float64 parts with exact error bounds E0 >= |P0 - P0f|, E_i >=
+    |P_i - P_if| (:meth:`Pencil.float_errors`), a_i = float(mid p_i),
+    rho_i >= |p_i - a_i|, and Pf = fl(P0f + sum a_i P_if) as the solver had it.
+    Then entrywise
+
+        |P(p) - Pf| <= E0 + sum |a_i| E_i + sum rho_i (|P_if| + E_i)
+                       + gamma_2g (|P0f| + sum |a_i| |P_if|)   =: Delta_P,
+
+    and S = fl(X^T Y), Y = fl(Pf X) (any order of summation, FMA or not;
+    Higham Eq. 3.5 for each of the two products of length N, the second
+    one's bound taken on the computed Y) satisfies
+
+        |X^T P(p) X - S| <= |X|^T (Delta_P + gamma_N |Pf|) |X| + gamma_N |X|^T |Y|,
+
+    whose right side is computed in float64 and inflated by
+    (1 + 2 gamma_N)^2 (a product of nonnegative matrices is computed within
+    gamma_N relatively), plus an absolute 2^-1000 per entry against
+    underflow.  With S_K, S_M so bounded (B_K, B_M), tau_f = float(tau)
+    and C_f = fl(S_K + tau_f S_M - I), G_f = fl(S_M - diag(theta')):
+
+        f <= ||C_f|| + ||B_K|| + tau ||B_M|| + |tau - tau_f| ||S_M||
+             + gamma_3 (||S_K|| + tau_f ||S_M|| + sqrt(N)),
+        g <= (1 + 2u) ||G_f|| + ||B_M||,
+
+    Frobenius norms each rounded up (:func:`_fro`); the rounding of these
+    bounds' own arithmetic is covered by :data:`_SAFE`.  Unlike the Arb
+    products this costs a few float64 matrix products; the bounds are looser (about N u |X|^T |A| |X|: 4e-10 on the
+    helicopter, whose 10^10 lb/ft interface spring cancels in X^T K X), and
+    :func:`_float_modes` falls back to Arb when they are not tight.  None
+    when something is not finite.
+    """
+    P0, absP0, E0, terms = pencil._float_stacks()
+    a = [float(b.mid()) for b in balls]
+    rho = [_up(abs(b - flint.arb(x))) for b, x in zip(balls, a)]
+    N, ng = pencil.N, len(balls)
+    ax = np.abs(X)
+    inflate = (1 + 2 * _gamma(N)) ** 2 * _SAFE
+    with np.errstate(all="ignore"):
+        # K and M side by side: index 0 of each stack is K, 1 is M
+        Pf, Q, D = P0.copy(), absP0.copy(), E0.copy()
+        for ai, ri, (Pi, absPi, Ei) in zip(a, rho, terms):
+            Pf += ai * Pi  # as Pencil.float_matrices forms it
+            Q += abs(ai) * absPi
+            D += abs(ai) * Ei + ri * (absPi + Ei)
+        R = D + _gamma(2 * ng) * Q + _gamma(N) * np.abs(Pf)
+        Y = Pf @ X
+        S = X.T @ Y
+        B = (ax.T @ (R @ ax) + _gamma(N) * (ax.T @ np.abs(Y))) * inflate + _TINY * (1 + float(ax.sum())) ** 2
+        SK, SM = S
+        BK, BM = B
+        tf = float(tau)
+        dtau = _excess(tau, tf)
+        I = np.eye(N)
+        Cf = SK + tf * SM - I
+        Gf = SM - np.diag(np.asarray(theta, dtype=float))
+        k = N * N
+        nSK, nSM = _fro(SK, k), _fro(SM, k)
+        f = (_fro(Cf, k) + _fro(BK, k) + (tf + dtau) * _fro(BM, k) + dtau * nSM
+             + _gamma(3) * (nSK + tf * nSM + math.sqrt(N))) * _SAFE
+        g = ((1 + 2 * _U) * _fro(Gf, k) + _fro(BM, k)) * _SAFE
+    if not (math.isfinite(f) and math.isfinite(g)):
+        return None
+    return f, g
+
+
+def _float_modes(pencil, balls, tau, theta, X, ws):
+    """The modes and margins of :func:`_modes` with f and g bounded from float64 products.
+
+    ``(modes, margins)`` by :func:`_float_residuals`; None when the bounds
+    are not finite or not tight enough to report what the Arb check would:
+    every margin (percent) and the modes on either side of each target must
+    come out with a relative radius below :data:`_FLOAT_TIGHT` (their 6
+    printed digits need 1e-6).  The caller then runs the Arb check.
+    """
+    fg = _float_residuals(pencil, balls, tau, theta, X)
+    if fg is None or not fg[0] < _FLOAT_TIGHT:
+        return None
+    with flint.ctx.workprec(_PREC):
+        th = [flint.arb(float(v)) for v in theta]
+        modes = _enclosed(th, flint.arb(fg[0]), flint.arb(fg[1]), _qarb(tau))
+        result = _margins_of(modes, ws) if modes else None
+        if result is None:
+            return None
+        for m in result:
+            balls = [m.percent] + [r.omega for r in (m.below, m.above) if r is not None]
+            if not all(b.is_finite() and b.rad() < abs(b).lower() * _FLOAT_TIGHT for b in balls):
+                return None
+    return modes, result
