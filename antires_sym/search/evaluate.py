@@ -99,34 +99,84 @@ def _evaluate(ctx, point, s, host, guard, c, d):
     except ResonanceError as exc:
         return [_noted(point, c, k, f"resonance: {exc}") for k in ctx.dofs]
     deriv = margin = None
-    rows = []
+    texts = _RootTexts(d, s, resp.lower, dps)
+    rows = []  # (Row or its fields, the root whose margin the row takes)
     for k in ctx.dofs:
         dr = resp[k]
         if dr.identically_zero:
-            rows.append(_noted(point, c, k, "identically zero"))
+            rows.append((_noted(point, c, k, "identically zero"), None))
             continue
         roots = dr.roots(dps)
         if not roots:
-            rows.append(_noted(point, c, k, "no root"))
+            rows.append((_noted(point, c, k, "no root"), None))
             continue
         for i, cr in enumerate(roots):
             r = cr.root
-            extra = {}
+            extra, wants = {}, None
             if cr.cls == "antiresonance":
                 if deriv is None:
                     deriv = _WDerivative(host, d, s, w, ctx.dofs)
                     margin = _Margins(guard, d, w, ctx.margins) if guard is not None else None
-                # from the certified root, not its dps-digit text (as alpha/beta: near alpha = -1 they differ)
-                extra["designed"] = _designed(d, s, design_value(r, resp.lower, dps), dps)
+                extra["designed"] = texts.designed(r)
                 extra["sensitivity"] = deriv.at(k, cr, resp, dps)
                 if margin is not None:
-                    extra["margin"], extra["resonance"] = margin.at(cr)
+                    margin.want(cr)
+                    wants = cr
                 if ctx.avoid:
                     extra["in_band"] = _in_band(guard if guard is not None else Guard(s), d, cr, ctx.avoid)
-            rows.append(Row(**_base_row(point, c, k), root=i, cls=cr.cls, realizable=cr.realizable,
-                            value=r.text.replace(" ", "") if not r.is_real else r.text,
-                            multiplicity=r.multiplicity, radius=mpmath.nstr(r.radius, 3), **extra))
-    return rows
+            rows.append((dict(_base_row(point, c, k), root=i, cls=cr.cls, realizable=cr.realizable,
+                              value=texts.value(r), multiplicity=r.multiplicity, radius=texts.radius(r), **extra),
+                         wants))
+    if margin is not None:
+        margin.compute()  # every design of the candidate at once (one stacked eigensolve)
+    out = []
+    for row, cr in rows:
+        if isinstance(row, dict):
+            if cr is not None:
+                row["margin"], row["resonance"] = margin.at(cr)
+            row = Row(**row)
+        out.append(row)
+    return out
+
+
+class _RootTexts:
+    """The texts of each distinct root of one candidate's response, formatted once.
+
+    A root shared by several DOF (the same root object of the same factor:
+    symmetric DOF, or the factor g_k shares with Delta) gets its value and
+    radius texts and its designed values once; the designed values come from
+    the certified root, not its dps-digit text (as alpha or beta: near
+    alpha = -1 they differ).
+    """
+
+    def __init__(self, design, structure, lower, dps):
+        self.design, self.structure, self.lower, self.dps = design, structure, lower, dps
+        self._done = {}  # id(root) -> (root, {what: text}); the root kept, so that its id is not reused
+
+    def _texts(self, r):
+        entry = self._done.get(id(r))
+        if entry is None or entry[0] is not r:
+            entry = self._done[id(r)] = (r, {})
+        return entry[1]
+
+    def value(self, r):
+        t = self._texts(r)
+        if "value" not in t:
+            t["value"] = r.text.replace(" ", "") if not r.is_real else r.text
+        return t["value"]
+
+    def radius(self, r):
+        t = self._texts(r)
+        if "radius" not in t:
+            t["radius"] = mpmath.nstr(r.radius, 3)
+        return t["radius"]
+
+    def designed(self, r):
+        t = self._texts(r)
+        if "designed" not in t:
+            d, dps = self.design, self.dps
+            t["designed"] = _designed(d, self.structure, design_value(r, self.lower, dps), dps)
+        return t["designed"]
 
 
 def _in_band(guard, design, cr, bands):
@@ -159,33 +209,59 @@ def _in_band(guard, design, cr, bands):
 class _Margins:
     """The margin to the nearest natural frequency of the modified structure, per root of one candidate.
 
-    :meth:`antires_sym.spillover.Guard.margins` (``kind="certified"``, with
-    ``fast=True``: the eigenbasis checked by float64 bounds, Arb when they are
-    not tight) or
-    :meth:`~antires_sym.spillover.Guard.float_margins` (``"float"``) on the
-    candidate's pencil, built once; a root shared by several DOF (the same
-    root of the same factor: symmetric DOF, or every fuselage DOF under a
+    :meth:`antires_sym.spillover.Guard.margins_many` (``kind="certified"``,
+    with ``fast=True``: the eigenbases checked by float64 bounds, Arb when
+    they are not tight) or
+    :meth:`~antires_sym.spillover.Guard.float_margins_many` (``"float"``) on the
+    candidate's pencil, built once: every root asked for (:meth:`want`) is
+    checked in one call (:meth:`compute`: one stacked eigensolve and residual
+    product over the candidate's designs); a root shared by several DOF (the
+    same root of the same factor: symmetric DOF, or every fuselage DOF under a
     rotor change) is checked once.
     """
 
     def __init__(self, guard, design, w, kind):
         self.guard, self.pencil, self.w, self.kind = guard, guard.pencil([design]), w, kind
-        self._done = {}
+        self._done, self._wanted, self._reprs = {}, {}, {}
 
-    def at(self, cr):
-        """(margin %, nearest natural frequency rad/s) as text, 6 digits."""
-        key = (repr(cr.root.factor), cr.root.text)
+    def _key(self, cr):
+        f = cr.root.factor
+        entry = self._reprs.get(id(f))
+        if entry is None or entry[0] is not f:  # the factor kept, so that its id is not reused
+            entry = self._reprs[id(f)] = (f, repr(f))
+        return (entry[1], cr.root.text)
+
+    def want(self, cr):
+        """Ask for the margin at the root ``cr`` (computed by the next :meth:`compute`)."""
+        key = self._key(cr)
         if key not in self._done:
-            if self.kind == "certified":
-                (m,) = self.guard.margins(self.pencil, [cr], [self.w], fast=True).margins
-            else:
-                (m,) = self.guard.float_margins(self.pencil, [cr], [self.w]).margins
+            self._wanted.setdefault(key, cr)
+
+    def compute(self):
+        """The margins of every root asked for, in one stacked check."""
+        if not self._wanted:
+            return
+        keys, crs = list(self._wanted), [[cr] for cr in self._wanted.values()]
+        self._wanted = {}
+        if self.kind == "certified":
+            sps = self.guard.margins_many(self.pencil, crs, [self.w], fast=True)
+        else:
+            sps = self.guard.float_margins_many(self.pencil, crs, [self.w])
+        for key, sp in zip(keys, sps):
+            (m,) = sp.margins
             near = m.nearest
             if self.kind == "certified":
                 pct = m.percent.str(6, radius=False) if m.percent.is_finite() else "inf"
             else:
                 pct = f"{m.percent:.6g}"
             self._done[key] = (pct, None if near is None else near.text)
+
+    def at(self, cr):
+        """(margin %, nearest natural frequency rad/s) as text, 6 digits."""
+        key = self._key(cr)
+        if key not in self._done:
+            self.want(cr)
+            self.compute()
         return self._done[key]
 
 

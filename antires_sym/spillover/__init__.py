@@ -81,7 +81,7 @@ True
 import numpy as np
 
 from ..errors import NotSupportedError
-from .certified import _certified, _float
+from .certified import _certified, _certified_many, _float, _float_many
 from .pencil import Pencil, _excess
 from .results import REJECTED, Margin, Resonance, Spillover
 
@@ -200,6 +200,31 @@ class Guard:
         """The same check in float64 only: uncertified (``certified=False``), faster."""
         pencil = groups if isinstance(groups, Pencil) else self.pencil(groups)
         return _float(pencil, values, targets, band)
+
+    def margins_many(self, groups, designs, targets, *, band=None, fast=False):
+        """:meth:`margins` of many designs of the same groups (one value per group each), in one go.
+
+        The float eigenbases of all the designs come from one stacked
+        eigensolve and, with ``fast``, their residual bounds from one stacked
+        product; each design is then checked as :meth:`margins` checks it.
+        A tuple of :class:`Spillover`, one per design, in order.
+
+        Examples
+        --------
+        >>> from antires_sym.models import helicopter
+        >>> from antires_sym.methods.modification import Modification
+        >>> guard = Guard(helicopter())
+        >>> [sp.margins[0].nearest.text for sp in
+        ...  guard.margins_many([Modification((12, 19))], [["-0.76"], ["-1/2"]], [60], fast=True)]
+        ['65.0971', '73.9937']
+        """
+        pencil = groups if isinstance(groups, Pencil) else self.pencil(groups)
+        return tuple(_certified_many(pencil, designs, targets, band, fast))
+
+    def float_margins_many(self, groups, designs, targets, *, band=None):
+        """:meth:`float_margins` of many designs (one stacked eigensolve); a tuple of :class:`Spillover`."""
+        pencil = groups if isinstance(groups, Pencil) else self.pencil(groups)
+        return tuple(_float_many(pencil, designs, targets, band))
 
 
 def margins(structure, groups, values, targets, *, band=None):

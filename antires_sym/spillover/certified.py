@@ -12,7 +12,7 @@ from sympy import QQ
 
 from ..errors import InputError, InvalidValueError, NotSupportedError, PrecisionError
 from ..rational import as_rational
-from .fast import _float_modes
+from .fast import _COMPUTE, _float_modes, _float_residuals_many
 from .pencil import _MP_DPS, _PREC, _mpf_arb, _qarb
 from .results import Resonance, Spillover, _enclosed, _margins_of
 
@@ -53,12 +53,28 @@ def _eigh(M, A, what):
     return theta, X
 
 
-def _float(pencil, values, targets, band):
+def _float_many(pencil, values_list, targets, band):
+    """:func:`_float` of many designs of one pencil: one stacked eigensolve (:func:`_eigh_many`)."""
+    values_list = [tuple(v) for v in values_list]
+    if not values_list:
+        return []
+    ws = _targets(targets)
+    mids = np.array([[float(b.mid()) for b in pencil.values(v)] for v in values_list], dtype=float)
+    Ks, Ms = pencil.float_matrices_many(mids)
+    tau = float(_tau(ws))
+    basis = _eigh_many(Ms, Ks + tau * Ms)
+    if basis is None:
+        return [_float(pencil, v, targets, band) for v in values_list]
+    return [_float(pencil, v, targets, band, theta=th) for v, th in zip(values_list, basis[0])]
+
+
+def _float(pencil, values, targets, band, theta=None):
     ws, band = _targets(targets), _band(band)
     balls = pencil.values(values)  # the checks of the certified route
-    K, M = pencil.float_matrices([float(b.mid()) for b in balls])
     tau = float(_tau(ws))
-    theta, _ = _eigh(M, K + tau * M, pencil.guard.structure.name)
+    if theta is None:
+        K, M = pencil.float_matrices([float(b.mid()) for b in balls])
+        theta, _ = _eigh(M, K + tau * M, pencil.guard.structure.name)
     # ascending lambda <-> descending theta (theta > 0); theta <= 0: no mass, lambda unbounded
     lam = sorted(1 / t - tau for t in theta if t > 0)
     modes = tuple(Resonance(k + 1, float(l), float(np.sqrt(max(l, 0.0))), None) for k, l in enumerate(lam))
@@ -66,13 +82,62 @@ def _float(pencil, values, targets, band):
     return Spillover(tuple(values), _margins_of(modes, ws), band, certified=False, modes=modes)
 
 
-def _certified(pencil, values, targets, band, fast=False):
-    ws, band = _targets(targets), _band(band)
-    balls = pencil.values(values)
+def _eigh_many(Ms, As):
+    """theta (ascending) and X of M_d x = theta A_d x for a stack of pencils (shape (D, N, N)), or None.
+
+    The steps LAPACK's dsygvd takes for one pencil (Cholesky A = L L^T, the
+    standard form L^-1 M L^-T, its symmetric eigensolver, X = L^-T Q), each
+    done by NumPy on the whole stack at once.  None when a matrix is not
+    finite or an A is not positive definite: the caller then solves design by
+    design (:func:`_eigh`), which names the failure.
+    """
+    if not (np.isfinite(Ms).all() and np.isfinite(As).all()):
+        return None
+    try:
+        L = np.linalg.cholesky(As)
+    except np.linalg.LinAlgError:
+        return None
+    Li = np.linalg.inv(L)
+    LiT = np.swapaxes(Li, -1, -2)
+    theta, Q = np.linalg.eigh(Li @ Ms @ LiT)  # the lower triangle, as dsyevd reads it
+    return theta, LiT @ Q
+
+
+def _certified_many(pencil, values_list, targets, band, fast=False):
+    """:func:`_certified` of many designs of one pencil: one stacked eigensolve and residual product for all.
+
+    The float eigenbases come from :func:`_eigh_many` and, with ``fast``, the
+    float bounds of their residuals from :func:`~.fast._float_residuals_many`;
+    each design is then checked as :func:`_certified` checks it (Arb where the
+    float bounds are not tight, mpmath where the float basis does not do).
+    """
+    values_list = [tuple(v) for v in values_list]
+    if not values_list:
+        return []
+    ws = _targets(targets)
+    balls_list = [pencil.values(v) for v in values_list]
     tau = _tau(ws)
-    K, M = pencil.float_matrices([float(b.mid()) for b in balls])
-    theta, X = _eigh(M, K + float(tau) * M, pencil.guard.structure.name)
-    quick = _float_modes(pencil, balls, tau, theta, X, ws) if fast else None
+    mids = np.array([[float(b.mid()) for b in balls] for balls in balls_list], dtype=float)
+    Ks, Ms = pencil.float_matrices_many(mids)
+    basis = _eigh_many(Ms, Ks + float(tau) * Ms)
+    if basis is None:
+        return [_certified(pencil, v, targets, band, fast) for v in values_list]
+    thetas, Xs = basis
+    fgs = _float_residuals_many(pencil, balls_list, tau, thetas, Xs) if fast else [None] * len(values_list)
+    return [_certified(pencil, v, targets, band, fast, basis=(thetas[d], Xs[d]), fg=fgs[d], balls=balls_list[d])
+            for d, v in enumerate(values_list)]
+
+
+def _certified(pencil, values, targets, band, fast=False, basis=None, fg=_COMPUTE, balls=None):
+    ws, band = _targets(targets), _band(band)
+    balls = pencil.values(values) if balls is None else balls
+    tau = _tau(ws)
+    if basis is None:
+        K, M = pencil.float_matrices([float(b.mid()) for b in balls])
+        theta, X = _eigh(M, K + float(tau) * M, pencil.guard.structure.name)
+    else:
+        theta, X = basis
+    quick = _float_modes(pencil, balls, tau, theta, X, ws, fg) if fast else None
     if quick is not None:
         modes, result = quick
     else:

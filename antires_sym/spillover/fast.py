@@ -121,16 +121,79 @@ def _float_residuals(pencil, balls, tau, theta, X):
     return f, g
 
 
-def _float_modes(pencil, balls, tau, theta, X, ws):
+def _float_residuals_many(pencil, balls_list, tau, thetas, Xs):
+    """:func:`_float_residuals` of a stack of designs of one pencil: one stacked product for all of them.
+
+    ``balls_list[d]`` are design d's parameter balls, ``thetas[d]``, ``Xs[d]``
+    its float eigenbasis (arrays of shape (D, N) and (D, N, N)).  The same
+    bounds, term by term, with a leading design axis: every elementwise step
+    is the one :func:`_float_residuals` takes, and the products' bounds hold
+    for any order of summation, so each (f, g) is as rigorous as one design's.
+    A list of (f, g), None where something is not finite.
+    """
+    P0, absP0, E0, terms = pencil._float_stacks()
+    D, N, ng = len(balls_list), pencil.N, len(terms)
+    if D == 0:
+        return []
+    a = np.array([[float(b.mid()) for b in balls] for balls in balls_list], dtype=float).reshape(D, ng)
+    rho = np.array([[_up(abs(b - flint.arb(x))) for b, x in zip(balls, row)]
+                    for balls, row in zip(balls_list, a.tolist())], dtype=float).reshape(D, ng)
+    Xs = np.asarray(Xs, dtype=float)
+    ax = np.abs(Xs)
+    inflate = (1 + 2 * _gamma(N)) ** 2 * _SAFE
+    with np.errstate(all="ignore"):
+        # axes: design, K or M (0 or 1), N, N
+        Pf = np.repeat(P0[None], D, axis=0)
+        Q = np.repeat(absP0[None], D, axis=0)
+        Dl = np.repeat(E0[None], D, axis=0)
+        for i, (Pi, absPi, Ei) in enumerate(terms):
+            ai, ri = a[:, i, None, None, None], rho[:, i, None, None, None]
+            Pf += ai * Pi  # as Pencil.float_matrices forms it
+            Q += np.abs(ai) * absPi
+            Dl += np.abs(ai) * Ei + ri * (absPi + Ei)
+        R = Dl + _gamma(2 * ng) * Q + _gamma(N) * np.abs(Pf)
+        X4, ax4 = Xs[:, None], ax[:, None]
+        XT4, axT4 = np.swapaxes(X4, -1, -2), np.swapaxes(ax4, -1, -2)
+        Y = Pf @ X4
+        S = XT4 @ Y
+        tiny = _TINY * (1 + ax.sum(axis=(1, 2))) ** 2
+        B = (axT4 @ (R @ ax4) + _gamma(N) * (axT4 @ np.abs(Y))) * inflate + tiny[:, None, None, None]
+        SK, SM = S[:, 0], S[:, 1]
+        BK, BM = B[:, 0], B[:, 1]
+        tf = float(tau)
+        dtau = _excess(tau, tf)
+        Cf = SK + tf * SM - np.eye(N)
+        Gf = SM.copy()
+        idx = np.arange(N)
+        Gf[:, idx, idx] -= np.asarray(thetas, dtype=float)
+        k = N * N
+
+        def fro(Z):  # _fro over the last two axes
+            return np.sqrt(np.sum(Z * Z, axis=(-2, -1))) * (1 + 2 * _gamma(k + 2)) + math.sqrt(k) * 2.0 ** -500
+
+        nSK, nSM = fro(SK), fro(SM)
+        f = (fro(Cf) + fro(BK) + (tf + dtau) * fro(BM) + dtau * nSM
+             + _gamma(3) * (nSK + tf * nSM + math.sqrt(N))) * _SAFE
+        g = ((1 + 2 * _U) * fro(Gf) + fro(BM)) * _SAFE
+    return [(float(fi), float(gi)) if math.isfinite(fi) and math.isfinite(gi) else None
+            for fi, gi in zip(f.tolist(), g.tolist())]
+
+
+_COMPUTE = object()
+
+
+def _float_modes(pencil, balls, tau, theta, X, ws, fg=_COMPUTE):
     """The modes and margins of :func:`_modes` with f and g bounded from float64 products.
 
-    ``(modes, margins)`` by :func:`_float_residuals`; None when the bounds
+    ``(modes, margins)`` by :func:`_float_residuals` (or the bounds ``fg``
+    given, from :func:`_float_residuals_many`); None when the bounds
     are not finite or not tight enough to report what the Arb check would:
     every margin (percent) and the modes on either side of each target must
     come out with a relative radius below :data:`_FLOAT_TIGHT` (their 6
     printed digits need 1e-6).  The caller then runs the Arb check.
     """
-    fg = _float_residuals(pencil, balls, tau, theta, X)
+    if fg is _COMPUTE:
+        fg = _float_residuals(pencil, balls, tau, theta, X)
     if fg is None or not fg[0] < _FLOAT_TIGHT:
         return None
     with flint.ctx.workprec(_PREC):

@@ -257,6 +257,19 @@ class Pencil:
             M += v * dM
         return K, M
 
+    def float_matrices_many(self, values):
+        """(K(p), M(p)) in float64 for each row of the float array ``values`` (shape (D, groups)): stacks
+        (D, N, N), each entry formed as :meth:`float_matrices` forms it."""
+        K0, M0, terms = self._float_parts()
+        values = np.asarray(values, dtype=float).reshape(-1, len(terms))
+        D = values.shape[0]
+        K, M = np.repeat(K0[None], D, axis=0), np.repeat(M0[None], D, axis=0)
+        for i, (dK, dM) in enumerate(terms):
+            v = values[:, i, None, None]
+            K += v * dK
+            M += v * dM
+        return K, M
+
     def _arb_parts(self, prec):
         if prec not in self._arb:
             N, n = self.N, self.guard.structure.N
