@@ -78,26 +78,37 @@ class _WDerivative:
                 b["WTm"] = conv([[W[i][j] for j in wi] for i in self.gram.index(self.dofs)])
                 b["WT0"] = [W[i][0] for i in self.gram.index(self.dofs)]
                 b["eye"] = conv([[int(i == j) for j in range(b["G"].nrows())] for i in range(b["G"].nrows())])
+                b["-2w"] = -2 * _fq(self.w)
             self._at[prec] = b
         return self._at[prec]
 
-    def _ratio(self, k, p, prec):
-        """-(h^T Z_w x) / (h_m^T D x_m) at p: a ball (``prec`` bits) or exact (prec None, p rational)."""
+    def _columns(self, prec, j):
+        """What the ratio at DOF ``self.dofs[j]`` needs that does not depend on p (kept per precision)."""
         b = self._numbers(prec)
-        j = self.dofs.index(k)
-        X0 = _hstack(b["x0m"], b["RTm"], j)                        # [x0_m, R_mk]
-        CV = b["C"] * (b["eye"] + b["G"] * p).solve(b["F"] * X0)   # C [v, v_k]
-        WCV = b["Wmm"] * CV
-        Wk = _row(b["WTm"], j)
+        cols = b.setdefault("columns", {})
+        if j not in cols:
+            X0 = _hstack(b["x0m"], b["RTm"], j)                    # [x0_m, R_mk]
+            cols[j] = (X0, b["F"] * X0, _row(b["WTm"], j), b["WT0"][j])
+        return b, cols[j]
+
+    def _ratio(self, k, p, prec):
+        """-(h^T Z_w x) / (h_m^T D x_m) at p: a ball (``prec`` bits) or exact (prec None, p rational).
+
+        All in python-flint (arb_mat, or fmpq_mat exactly): one r x r solve with
+        two right-hand sides, then the 2 x 2 products whose entries are the
+        quadratic forms.
+        """
+        b, (X0, FX0, Wk, W0k) = self._columns(prec, self.dofs.index(k))
+        CV = b["C"] * (b["eye"] + b["G"] * p).solve(FX0)         # C [v, v_k]
         # h^T M x = W_k0 - p W_km C v - p (C v_k)^T W_m0 + p^2 (C v_k)^T W_mm C v
-        hMx = (b["WT0"][j] - p * (Wk * _col(CV, 0))[0, 0] - p * (b["W0m"] * _col(CV, 1))[0, 0]
-               + p * p * (_col(CV, 1).transpose() * _col(WCV, 0))[0, 0])
+        hMx = (W0k - p * (Wk * CV)[0, 0] - p * (b["W0m"] * CV)[0, 1]
+               + p * p * (CV.transpose() * (b["Wmm"] * CV))[1, 0])
         Xm = X0 - b["Rmm"] * CV * p                                # [x_m, h_m]
-        xm, hmT = _col(Xm, 0), _col(Xm, 1).transpose()
-        hZx = hMx * (-2 * _fq(self.w))
+        XmT = Xm.transpose()
+        hZx = hMx * b["-2w"]
         if b["A1"] is not None:
-            hZx += p * (hmT * b["A1"] * xm)[0, 0]
-        return -hZx / (hmT * b["D"] * xm)[0, 0]
+            hZx += p * (XmT * b["A1"] * Xm)[1, 0]                  # h_m^T A1 x_m
+        return -hZx / (XmT * b["D"] * Xm)[1, 0]                    # h_m^T D x_m
 
     def at(self, k, cr, resp, dps):
         """dp/dw at the realizable root ``cr`` of g_k, certified to ``dps`` digits (text)."""
@@ -171,10 +182,6 @@ def _tighten(root, digits):
 def _hstack(A, B, j):
     """[A | B[:, j]] (one column of A, one of B)."""
     return type(A)([[A[i, 0], B[i, j]] for i in range(A.nrows())])
-
-
-def _col(A, j):
-    return type(A)([[A[i, j]] for i in range(A.nrows())])
 
 
 def _row(A, i):

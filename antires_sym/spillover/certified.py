@@ -14,7 +14,7 @@ from ..errors import InputError, InvalidValueError, NotSupportedError, Precision
 from ..rational import as_rational
 from .fast import _COMPUTE, _float_modes, _float_residuals_many
 from .pencil import _MP_DPS, _PREC, _mpf_arb, _qarb
-from .results import Resonance, Spillover, _enclosed, _margins_of
+from .results import Resonance, Spillover, _enclosed, _exact_rigid, _margins_of
 
 
 def _targets(targets):
@@ -159,34 +159,6 @@ def _certified(pencil, values, targets, band, fast=False, basis=None, fg=_COMPUT
                              f"(||X^T A X - I|| >= 1 even at {_MP_DPS[-1]} digits)")
     undecided = band is not None and any(m.within(band) is None for m in result)
     return Spillover(tuple(values), result, band, certified=True, undecided=undecided, modes=modes)
-
-
-def _exact_rigid(pencil, modes):
-    """Modes whose enclosure of lambda contains 0, shown as the exact 0 where that is proven.
-
-    K(p) has at least m = :meth:`Pencil.rigid_count` exact zero eigenvalues for every p.  The
-    k-th enclosure contains the k-th eigenvalue (ascending), so the m zero eigenvalues lie in m
-    enclosures that contain 0; when exactly m enclosures contain 0, these are they, and their
-    lambda and w_n are exactly 0 (not a ball's midpoint such as 2.2e-6).  A float mode (the fast
-    path) is set to 0.0 for the m values nearest 0.
-    """
-    if not modes:
-        return modes
-    certified = modes[0].certified
-    if certified:
-        at_zero = [i for i, r in enumerate(modes) if r.lam.contains(0)]
-    else:
-        at_zero = sorted(range(len(modes)), key=lambda i: abs(modes[i].lam))
-    if certified and not at_zero:
-        return modes
-    m = pencil.rigid_count()
-    if m == 0 or (certified and len(at_zero) != m):
-        return modes
-    zero = (flint.arb(0), flint.arb(0)) if certified else (0.0, 0.0)
-    out = list(modes)
-    for i in at_zero[:m]:
-        out[i] = Resonance(modes[i].mode, zero[0], zero[1], modes[i].margin)
-    return tuple(out)
 
 
 def _to_arb_mat(X):

@@ -12,7 +12,7 @@ import flint
 import numpy as np
 
 from .pencil import _PREC, _excess, _qarb
-from .results import _enclosed, _margins_of
+from .results import _enclosed, _exact_rigid, _margins_of
 
 _U = 2.0 ** -53
 """The unit roundoff of float64 (round to nearest)."""
@@ -198,7 +198,8 @@ def _float_modes(pencil, balls, tau, theta, X, ws, fg=_COMPUTE):
         return None
     with flint.ctx.workprec(_PREC):
         th = [flint.arb(float(v)) for v in theta]
-        modes = _enclosed(th, flint.arb(fg[0]), flint.arb(fg[1]), _qarb(tau))
+        # the rigid-body modes shown as the exact 0 before the margins (which the caller would redo after)
+        modes = _exact_rigid(pencil, _enclosed(th, flint.arb(fg[0]), flint.arb(fg[1]), _qarb(tau)))
         result = _margins_of(modes, ws) if modes else None
         if result is None:
             return None

@@ -201,9 +201,14 @@ def _margins_of(modes, ws):
             wf = float(w)
             rs = [Resonance(r.mode, r.lam, r.omega, 100 * (r.omega - wf) / wf) for r in modes]
             pct = min((abs(r.margin) for r in rs), default=float("inf"))
-        below = [r for r in rs if r.margin_float < 0]
-        above = [r for r in rs if r.margin_float >= 0]
-        out.append(Margin(w, below[-1] if below else None, above[0] if above else None, pct))
+        below = above = None  # the last mode below w and the first at or above it (by the margins' midpoints)
+        for r in rs:
+            m = r.margin_float
+            if m < 0:
+                below = r
+            elif m >= 0 and above is None:  # (a NaN is neither)
+                above = r
+        out.append(Margin(w, below, above, pct))
     return tuple(out)
 
 
@@ -218,3 +223,33 @@ def _enclosed(th, f, g, t):
         lam.append(1 / e - t)
     return tuple(Resonance(k + 1, l, l.nonnegative_part().sqrt() if not l < 0 else flint.arb.nan(), None)
                  for k, l in enumerate(lam))
+
+
+def _exact_rigid(pencil, modes):
+    """Modes whose enclosure of lambda contains 0, shown as the exact 0 where that is proven.
+
+    K(p) has at least m = :meth:`Pencil.rigid_count` exact zero eigenvalues for every p.  The
+    k-th enclosure contains the k-th eigenvalue (ascending), so the m zero eigenvalues lie in m
+    enclosures that contain 0; when exactly m enclosures contain 0, these are they, and their
+    lambda and w_n are exactly 0 (not a ball's midpoint such as 2.2e-6).  A float mode (the fast
+    path) is set to 0.0 for the m values nearest 0.
+    """
+    if not modes:
+        return modes
+    certified = modes[0].certified
+    if certified:
+        at_zero = [i for i, r in enumerate(modes) if r.lam.contains(0)]
+    else:
+        at_zero = sorted(range(len(modes)), key=lambda i: abs(modes[i].lam))
+    if certified and not at_zero:
+        return modes
+    m = pencil.rigid_count()
+    if m == 0 or (certified and len(at_zero) != m):
+        return modes
+    zero = (flint.arb(0), flint.arb(0)) if certified else (0.0, 0.0)
+    if all(modes[i].lam == 0 and modes[i].omega == 0 for i in at_zero[:m]):  # (arb == 0: exactly 0)
+        return modes  # already shown so (the fast check applies it before its margins)
+    out = list(modes)
+    for i in at_zero[:m]:
+        out[i] = Resonance(modes[i].mode, zero[0], zero[1], modes[i].margin)
+    return tuple(out)
