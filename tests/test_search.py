@@ -322,6 +322,23 @@ def test_batch_task_is_one_host_solve(cantilever, monkeypatch):
     assert {r.candidate for r in rows} == set(range(6))
 
 
+def test_margins_of_a_candidate_are_one_stacked_check(cantilever, monkeypatch):
+    """Every design of a candidate goes to the spill-over guard in one call (one stacked eigensolve), none
+    alone; the rows are those of the per-root check (test_search_equals_independent_runs)."""
+    import antires_sym.spillover.certified as cert
+
+    many, alone = [], []
+    real_many, real_eigh = Guard.margins_many, cert._eigh
+    monkeypatch.setattr(Guard, "margins_many", lambda self, g, designs, *a, **k:
+                        many.append(len(designs)) or real_many(self, g, designs, *a, **k))
+    monkeypatch.setattr(cert, "_eigh", lambda *a: alone.append(1) or real_eigh(*a))
+    cands = candidates(cantilever, max_size=1, properties=("stiffness",))[:4]
+    res = search(cantilever, cands, [3, 5, 7], ws=["60"], dps=10)
+    with_roots = {r.candidate for r in res.rows if r.cls == "antiresonance"}
+    distinct = {(r.candidate, r.value) for r in res.rows if r.cls == "antiresonance"}
+    assert len(many) == len(with_roots) >= 2 and sum(many) <= len(distinct) and not alone
+
+
 def test_cli_choices_are_the_modules():
     import antires_sym.cli.search as cli
     import antires_sym.search as mod

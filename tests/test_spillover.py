@@ -262,6 +262,46 @@ def test_fast_check_falls_back_to_arb_when_its_bounds_are_loose(heli, guard, mon
     assert calls and [repr(r) for r in fast.modes] == [repr(r) for r in slow.modes]
 
 
+def test_many_designs_at_once_are_each_checked_as_alone(heli, guard):
+    """margins_many (one stacked eigensolve, one stacked residual product) gives each design what margins
+    gives it: the same printed margins and neighbours, certified, each mode's ball overlapping; and
+    float_margins_many the float margins within the eigensolver's accuracy."""
+    groups = [Modification((12, 19))]
+    root = antiresonance(heli, groups[0], 31, w=60, dps=20).best()
+    designs = [["-0.76"], ["-1/2"], ["3"], [root]]
+    for fast in (False, True):
+        many = guard.margins_many(groups, designs, [60, 120], fast=fast)
+        assert len(many) == len(designs)
+        for sp, v in zip(many, designs):
+            one = guard.margins(groups, v, [60, 120], fast=fast)
+            assert sp.certified and len(sp.modes) == len(one.modes)
+            for a, b in zip(sp.margins, one.margins):
+                assert a.percent.str(6, radius=False) == b.percent.str(6, radius=False)
+                assert (a.below.text, a.above.text) == (b.below.text, b.above.text)
+            assert all(x.omega.overlaps(y.omega) for x, y in zip(sp.modes, one.modes))
+    for sp, v in zip(guard.float_margins_many(groups, [[-0.76], [-0.5]], [60]), (-0.76, -0.5)):
+        (a,), (b,) = sp.margins, guard.float_margins(groups, [v], [60]).margins
+        assert not sp.certified and abs(a.percent - b.percent) < 1e-9 * abs(b.percent)
+    assert guard.margins_many(groups, [], [60]) == () == guard.float_margins_many(groups, [], [60])
+
+
+def test_a_stack_not_solvable_at_once_is_checked_design_by_design(guard, monkeypatch):
+    import numpy as np
+
+    import antires_sym.spillover.certified as cert
+
+    assert cert._eigh_many(np.eye(3)[None], -np.eye(3)[None]) is None          # not positive definite
+    assert cert._eigh_many(np.full((1, 2, 2), np.nan), np.eye(2)[None]) is None  # not finite
+    groups, designs = [Modification((12, 19))], [["-0.76"], ["-1/2"]]
+    stacked = guard.margins_many(groups, designs, [60], fast=True)
+    monkeypatch.setattr(cert, "_eigh_many", lambda *a: None)
+    alone = guard.margins_many(groups, designs, [60], fast=True)
+    assert [repr(sp.modes) for sp in alone] == [repr(guard.margins(groups, v, [60], fast=True).modes)
+                                                for v in designs]
+    assert [sp.margins[0].percent.str(6, radius=False) for sp in stacked] == \
+        [sp.margins[0].percent.str(6, radius=False) for sp in alone]
+
+
 @given(st_data=structures(min_n=2, max_n=5).flatmap(
     lambda s: modifications(s).flatmap(lambda m: appendants(s).map(lambda a: (s, m, a)))))
 @examples(15)
@@ -270,7 +310,7 @@ def test_float_residual_bounds_hold_exactly(st_data):
     import numpy as np
 
     import antires_sym.spillover.certified as spill
-    from antires_sym.spillover.fast import _float_residuals
+    from antires_sym.spillover.fast import _float_residuals, _float_residuals_many
 
     s, mod, app = st_data
     g = Guard(s)
@@ -310,3 +350,8 @@ def test_float_residual_bounds_hold_exactly(st_data):
     fro_B = sum((B[i, j] - (th[i] if i == j else 0)) ** 2 for i in range(N) for j in range(N))
     assert flint.fmpq(*f.as_integer_ratio()) ** 2 >= fro_C
     assert flint.fmpq(*gb.as_integer_ratio()) ** 2 >= fro_B
+    # the stacked bounds (a search's designs at once) hold as well, for the same X and theta
+    (fg_many,) = _float_residuals_many(pencil, [balls], tau, np.asarray(theta)[None], X[None])
+    assert fg_many is not None
+    assert flint.fmpq(*fg_many[0].as_integer_ratio()) ** 2 >= fro_C
+    assert flint.fmpq(*fg_many[1].as_integer_ratio()) ** 2 >= fro_B
