@@ -23,6 +23,14 @@ entries built once as rational functions of w^2) against a solve per point
 (timed on 500 points: its cost is linear in the points), serially and on 2
 workers.
 
+Against the previous code (``--previous DIR``: a copy of it, e.g. ``git archive main | tar -x -C DIR``):
+the same certified serial search run by that copy in a child process in the same run (its CPU seconds
+from the child's rusage), and its JSON Lines compared byte for byte with this code's.  Against a float
+brute force: per candidate the float Method 1 response (``response_float``) and the float roots of each
+target DOF, with the share of the certified realizable antiresonances it gets wrong (missed, or off by
+more than 1e-6 relatively) or invents.  ``--goal`` runs only the search goal's rows (certified: serial,
+previous code, 2 workers; the brute force).
+
 Load: the machine is shared (``uptime`` is printed beside every figure); CPU
 time is the measure that load disturbs least, but on two shared cores even it
 varies by up to ~1.5x, and wall times of Dask runs vary more.  Speed is
@@ -111,29 +119,121 @@ def overhead(n=200):
     return out
 
 
-def bench_search(quick):
+_PREVIOUS = """
+import os, sys, time
+for n in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(n, "1")
+from antires_sym.models.helicopter import FUSELAGE_DOFS, helicopter
+from antires_sym.search import candidates, search
+s = helicopter()
+cands = candidates(s, max_size=2)[::int(sys.argv[1])]
+t = time.perf_counter()
+res = search(s, cands, FUSELAGE_DOFS, ws=[60], dps=15, margins="certified", workers=0)
+wall = time.perf_counter() - t
+open(sys.argv[2], "w").write(res.to_jsonl())
+print(wall, len(res.rows), sum(r.cls == "antiresonance" for r in res.rows))
+"""
+
+
+def previous_search(path, step):
+    """The certified serial search by the previous code at ``path`` (a child process): (CPU s, wall s, rows,
+    realizable, JSON Lines).  The child's CPU is its rusage (imports included, about 1-2 s)."""
+    import resource
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "rows.jsonl")
+        env = dict(os.environ, PYTHONPATH=str(Path(path).resolve()))
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        done = subprocess.run([sys.executable, "-c", _PREVIOUS, str(step), out], env=env, check=True,
+                              capture_output=True, text=True)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        wall, rows, good = done.stdout.split()
+        with open(out) as fh:
+            text = fh.read()
+    return r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime, float(wall), int(rows), int(good), text
+
+
+def brute_force(s, cands, dofs, w, rows):
+    """The float brute force: float Method 1 response and float roots per candidate and DOF.
+
+    (seconds of CPU, realizable antiresonances it gets wrong, certified realizable antiresonances): a
+    certified one is got right when a float root lies within 1e-6 relatively; a float root > -1 that is
+    real (imaginary part < 1e-9 of it) and matches no certified realizable root is wrong too.
+    """
+    import numpy as np
+
+    truth = {}
+    for r in rows:
+        if r.cls == "antiresonance":
+            truth.setdefault((r.candidate, r.dof), []).append(float(r.value))
+    c0 = time.process_time()
+    found = {}
+    for c in cands:
+        fr = c.design(s).response_float(s, w, reduce_rank=True)
+        for k in dofs:
+            z = np.asarray(fr.roots(k), dtype=complex)
+            found[(c.index, k)] = [x.real for x in z if abs(x.imag) <= 1e-9 * max(1, abs(x)) and x.real > -1]
+    cpu = time.process_time() - c0
+    wrong = total = 0
+    for key in set(truth) | set(found):
+        t, f = truth.get(key, []), list(found.get(key, []))
+        total += len(t)
+        for v in t:
+            hit = [x for x in f if abs(x - v) <= 1e-6 * max(1, abs(v))]
+            if hit:
+                f.remove(hit[0])
+            else:
+                wrong += 1
+        wrong += len(f)
+    return cpu, wrong, total
+
+
+def bench_search(quick, previous=None, goal=False):
     s = helicopter()
     cands = candidates(s, max_size=2)
-    if quick:
-        cands = cands[::8]
+    step = 8 if quick else 1
+    cands = cands[::step]
     dofs = FUSELAGE_DOFS
     print(f"search: {len(cands)} candidates x {len(dofs)} fuselage DOF at w = 60 "
           f"({len(cands) * len(dofs)} designs), dps 15")
     print(f"  {'margins':<10} {'executor':<18} {'CPU s':>7} {'wall s':>7} {'cand/s':>7} {'designs/s':>9} "
           f"{'speed-up':>8} {'load':>5}  rows / realizable")
     runs = [("certified", 0), ("certified", 1), ("certified", 2), ("float", 0), ("float", 2), ("none", 0)]
-    base = {}
+    if goal:
+        runs = [("certified", 0), ("certified", 2)]
+    base, serial_rows = {}, None
     for margins, workers in runs:
         res, cpu, wall, ld = timed(lambda m=margins, w=workers: search(s, cands, dofs, ws=[60], dps=15, margins=m,
                                                                        workers=w))
         key = margins
         if workers == 0:
             base[key] = wall
+        if (margins, workers) == ("certified", 0):
+            serial_rows = res.rows
+            serial_jsonl = res.to_jsonl()
         speed = f"{base[key] / wall:.2f}x" if key in base and workers else ""
         good = sum(r.cls == "antiresonance" for r in res.rows)
         where = "serial" if workers == 0 else f"LocalCluster {workers}"
         print(f"  {margins:<10} {where:<18} {cpu:>7.1f} {wall:>7.1f} {len(cands) / wall:>7.1f} "
               f"{len(cands) * len(dofs) / wall:>9.0f} {speed:>8} {ld:>5.1f}  {len(res.rows)} / {good}", flush=True)
+        if (margins, workers) == ("certified", 0) and previous is not None:
+            l0 = load()
+            cpu_p, wall_p, rows_p, good_p, text = previous_search(previous, step)
+            same = "identical" if text == serial_jsonl else "DIFFERENT"
+            print(f"  {'certified':<10} {'serial, previous':<18} {cpu_p:>7.1f} {wall_p:>7.1f} "
+                  f"{len(cands) / wall_p:>7.1f} {len(cands) * len(dofs) / wall_p:>9.0f} {'':>8} "
+                  f"{(l0 + load()) / 2:>5.1f}  {rows_p} / {good_p}  JSON Lines {same} (cmp); "
+                  f"CPU {cpu / cpu_p:.2f}x of the previous", flush=True)
+    if serial_rows is not None:
+        l0 = load()
+        cpu_b, wrong, total = brute_force(s, cands, dofs, 60, serial_rows)
+        print(f"  float brute force (response_float + float roots, no margins): CPU {cpu_b:.1f} s "
+              f"({cpu_b / len(cands) * 1e3:.1f} ms a candidate), wrong on {wrong} of {total} realizable "
+              f"antiresonances ({100 * wrong / max(total, 1):.0f} %), load {(l0 + load()) / 2:.1f}", flush=True)
+    if goal:
+        return
     ov = overhead(60 if quick else 200)
     print("task overhead per batch (empty batches): " +
           ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in ov.items()))
@@ -166,10 +266,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a subset of every figure")
     ap.add_argument("--only", choices=("search", "sweep"), default=None)
+    ap.add_argument("--previous", metavar="DIR", default=None,
+                    help="a copy of the previous code (git archive main | tar -x -C DIR): its search beside this one")
+    ap.add_argument("--goal", action="store_true",
+                    help="only the search goal's rows: certified serial (and --previous), 2 workers, brute force")
     args = ap.parse_args()
     print(f"load average at start: {os.getloadavg()}")
     if args.only in (None, "search"):
-        bench_search(args.quick)
+        bench_search(args.quick, args.previous, args.goal)
     if args.only in (None, "sweep"):
         bench_sweep(args.quick)
 
