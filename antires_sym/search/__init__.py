@@ -37,7 +37,15 @@ What one candidate costs
 
     (:mod:`~antires_sym.sensitivity`), and g^(k)T M g needs only the Gram
     matrix X^T M X of the host columns X = [R f, R e_j ...] (once per batch)
-    and r-sized products per candidate: no second response per DOF.
+    and r-sized products per candidate: no second response per DOF.  The
+    margins of all the candidate's realizable roots are checked at once (one
+    stacked eigensolve and one stacked residual bound,
+    :meth:`~antires_sym.spillover.Guard.margins_many`), and a root shared by
+    several DOF gets its texts, designed values and margin once.
+Modules
+    :mod:`.candidates` (candidates and targets), :mod:`.evaluate` (one
+    batch), :mod:`.derivative` (dp/dw in Arb), :mod:`.rows` (rows, their
+    written forms and the ranking); :func:`search` here.
 
 Rows (:class:`Row`)
     One per (candidate, target, root), in the canonical order (target point,
@@ -156,8 +164,9 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
 
     Notes
     -----
-    The margins' float work is one small generalized eigensolver per design
-    (LAPACK through SciPy).  A threaded BLAS makes it up to ~10 x slower on a
+    The margins' float work is one stacked eigensolve per candidate over all
+    its designs (:meth:`~antires_sym.spillover.Guard.margins_many`: NumPy's
+    LAPACK on the stack of small pencils).  A threaded BLAS makes it up to ~10 x slower on a
     busy machine, so for serial searches from Python set
     ``OMP_NUM_THREADS=1`` and ``OPENBLAS_NUM_THREADS=1`` before NumPy is
     imported (``antires search`` does; Dask's workers have one thread each).
