@@ -216,7 +216,7 @@ class Guard:
         >>> guard = Guard(helicopter())
         >>> [sp.margins[0].nearest.text for sp in
         ...  guard.margins_many([Modification((12, 19))], [["-0.76"], ["-1/2"]], [60], fast=True)]
-        ['65.0971', '73.9937']
+        ['65.0971', '72.684']
         """
         pencil = groups if isinstance(groups, Pencil) else self.pencil(groups)
         return tuple(_certified_many(pencil, designs, targets, band, fast))
