@@ -27,9 +27,9 @@ Against the previous code (``--previous DIR``: a copy of it, e.g. ``git archive 
 the same certified serial search run by that copy in a child process in the same run (its CPU seconds
 from the child's rusage), and its JSON Lines compared byte for byte with this code's.  Against a float
 brute force: per candidate the float Method 1 response (``response_float``) and the float roots of each
-target DOF, with the share of the certified realizable antiresonances it gets wrong (missed, or off by
-more than 1e-6 relatively) or invents.  ``--goal`` runs only the search goal's rows (certified: serial,
-previous code, 2 workers; the brute force).
+target DOF, with the certified realizable antiresonances it misses (no float root within 1e-3, or 1e-6,
+relatively) and the ones it invents.  ``--goal`` runs only the search goal's rows (certified: serial,
+previous code, 2 workers; the brute force; ``--goal serial`` without the 2 workers).
 
 Load: the machine is shared (``uptime`` is printed beside every figure); CPU
 time is the measure that load disturbs least, but on two shared cores even it
@@ -127,40 +127,39 @@ from antires_sym.models.helicopter import FUSELAGE_DOFS, helicopter
 from antires_sym.search import candidates, search
 s = helicopter()
 cands = candidates(s, max_size=2)[::int(sys.argv[1])]
-t = time.perf_counter()
+c, t = time.process_time(), time.perf_counter()
 res = search(s, cands, FUSELAGE_DOFS, ws=[60], dps=15, margins="certified", workers=0)
-wall = time.perf_counter() - t
+cpu, wall = time.process_time() - c, time.perf_counter() - t
 open(sys.argv[2], "w").write(res.to_jsonl())
-print(wall, len(res.rows), sum(r.cls == "antiresonance" for r in res.rows))
+print(cpu, wall, len(res.rows), sum(r.cls == "antiresonance" for r in res.rows))
 """
 
 
 def previous_search(path, step):
     """The certified serial search by the previous code at ``path`` (a child process): (CPU s, wall s, rows,
-    realizable, JSON Lines).  The child's CPU is its rusage (imports included, about 1-2 s)."""
-    import resource
+    realizable, JSON Lines).  The CPU is the child's process time around the search (as this process's
+    rows: imports and the model's build left out)."""
     import subprocess
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "rows.jsonl")
         env = dict(os.environ, PYTHONPATH=str(Path(path).resolve()))
-        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         done = subprocess.run([sys.executable, "-c", _PREVIOUS, str(step), out], env=env, check=True,
                               capture_output=True, text=True)
-        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        wall, rows, good = done.stdout.split()
+        cpu, wall, rows, good = done.stdout.split()
         with open(out) as fh:
             text = fh.read()
-    return r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime, float(wall), int(rows), int(good), text
+    return float(cpu), float(wall), int(rows), int(good), text
 
 
-def brute_force(s, cands, dofs, w, rows):
+def brute_force(s, cands, dofs, w, rows, tol=1e-6):
     """The float brute force: float Method 1 response and float roots per candidate and DOF.
 
-    (seconds of CPU, realizable antiresonances it gets wrong, certified realizable antiresonances): a
-    certified one is got right when a float root lies within 1e-6 relatively; a float root > -1 that is
-    real (imaginary part < 1e-9 of it) and matches no certified realizable root is wrong too.
+    (seconds of CPU, certified realizable antiresonances it misses, float "antiresonances" it invents,
+    certified realizable antiresonances): a certified one is found when a float root lies within ``tol``
+    relatively (each float root matched once); a float root that is real (imaginary part below 1e-9 of it)
+    and > -1 and matches none is invented.
     """
     import numpy as np
 
@@ -176,18 +175,18 @@ def brute_force(s, cands, dofs, w, rows):
             z = np.asarray(fr.roots(k), dtype=complex)
             found[(c.index, k)] = [x.real for x in z if abs(x.imag) <= 1e-9 * max(1, abs(x)) and x.real > -1]
     cpu = time.process_time() - c0
-    wrong = total = 0
+    missed = invented = total = 0
     for key in set(truth) | set(found):
         t, f = truth.get(key, []), list(found.get(key, []))
         total += len(t)
         for v in t:
-            hit = [x for x in f if abs(x - v) <= 1e-6 * max(1, abs(v))]
+            hit = [x for x in f if abs(x - v) <= tol * max(1, abs(v))]
             if hit:
                 f.remove(hit[0])
             else:
-                wrong += 1
-        wrong += len(f)
-    return cpu, wrong, total
+                missed += 1
+        invented += len(f)
+    return cpu, missed, invented, total
 
 
 def bench_search(quick, previous=None, goal=False):
@@ -202,7 +201,7 @@ def bench_search(quick, previous=None, goal=False):
           f"{'speed-up':>8} {'load':>5}  rows / realizable")
     runs = [("certified", 0), ("certified", 1), ("certified", 2), ("float", 0), ("float", 2), ("none", 0)]
     if goal:
-        runs = [("certified", 0), ("certified", 2)]
+        runs = [("certified", 0)] + ([("certified", 2)] if goal != "serial" else [])
     base, serial_rows = {}, None
     for margins, workers in runs:
         res, cpu, wall, ld = timed(lambda m=margins, w=workers: search(s, cands, dofs, ws=[60], dps=15, margins=m,
@@ -228,10 +227,15 @@ def bench_search(quick, previous=None, goal=False):
                   f"CPU {cpu / cpu_p:.2f}x of the previous", flush=True)
     if serial_rows is not None:
         l0 = load()
-        cpu_b, wrong, total = brute_force(s, cands, dofs, 60, serial_rows)
-        print(f"  float brute force (response_float + float roots, no margins): CPU {cpu_b:.1f} s "
-              f"({cpu_b / len(cands) * 1e3:.1f} ms a candidate), wrong on {wrong} of {total} realizable "
-              f"antiresonances ({100 * wrong / max(total, 1):.0f} %), load {(l0 + load()) / 2:.1f}", flush=True)
+        cpu_b = None
+        for tol in (1e-3, 1e-6):
+            cpu, missed, invented, total = brute_force(s, cands, dofs, 60, serial_rows, tol)
+            cpu_b = cpu if cpu_b is None else min(cpu_b, cpu)
+            print(f"  float brute force (response_float + float roots, no margins), within {tol:g}: misses "
+                  f"{missed} of {total} certified realizable antiresonances ({100 * missed / max(total, 1):.0f} %), "
+                  f"invents {invented}", flush=True)
+        print(f"  float brute force: CPU {cpu_b:.1f} s ({cpu_b / len(cands) * 1e3:.1f} ms a candidate), "
+              f"load {(l0 + load()) / 2:.1f}", flush=True)
     if goal:
         return
     ov = overhead(60 if quick else 200)
@@ -268,8 +272,9 @@ def main():
     ap.add_argument("--only", choices=("search", "sweep"), default=None)
     ap.add_argument("--previous", metavar="DIR", default=None,
                     help="a copy of the previous code (git archive main | tar -x -C DIR): its search beside this one")
-    ap.add_argument("--goal", action="store_true",
-                    help="only the search goal's rows: certified serial (and --previous), 2 workers, brute force")
+    ap.add_argument("--goal", nargs="?", const="all", choices=("all", "serial"), default=None,
+                    help="only the search goal's rows: certified serial (and --previous), 2 workers (not with "
+                         "--goal serial), brute force")
     args = ap.parse_args()
     print(f"load average at start: {os.getloadavg()}")
     if args.only in (None, "search"):
