@@ -218,7 +218,7 @@ def _fast_cases(heli):
 
 
 def test_fast_check_encloses_the_exact_spectrum_without_arb_products(heli, guard, monkeypatch):
-    import antires_sym.spillover as spill
+    import antires_sym.spillover.certified as spill  # the Arb check, _modes
 
     floats = 0
     for groups, values, targets, s, apps in _fast_cases(heli):
@@ -250,15 +250,56 @@ def test_fast_check_encloses_the_exact_spectrum_without_arb_products(heli, guard
 
 
 def test_fast_check_falls_back_to_arb_when_its_bounds_are_loose(heli, guard, monkeypatch):
-    import antires_sym.spillover as spill
+    import antires_sym.spillover.certified as spill
+    import antires_sym.spillover.fast as fast
 
     calls = []
     real = spill._modes
-    monkeypatch.setattr(spill, "_FLOAT_TIGHT", 0.0)  # no float bound is tight enough
+    monkeypatch.setattr(fast, "_FLOAT_TIGHT", 0.0)  # no float bound is tight enough
     monkeypatch.setattr(spill, "_modes", lambda *a: calls.append(1) or real(*a))
     fast = guard.margins([Modification((12, 19))], ["-0.76"], [60], fast=True)
     slow = guard.margins([Modification((12, 19))], ["-0.76"], [60])
     assert calls and [repr(r) for r in fast.modes] == [repr(r) for r in slow.modes]
+
+
+def test_many_designs_at_once_are_each_checked_as_alone(heli, guard):
+    """margins_many (one stacked eigensolve, one stacked residual product) gives each design what margins
+    gives it: the same printed margins and neighbours, certified, each mode's ball overlapping; and
+    float_margins_many the float margins within the eigensolver's accuracy."""
+    groups = [Modification((12, 19))]
+    root = antiresonance(heli, groups[0], 31, w=60, dps=20).best()
+    designs = [["-0.76"], ["-1/2"], ["3"], [root]]
+    for fast in (False, True):
+        many = guard.margins_many(groups, designs, [60, 120], fast=fast)
+        assert len(many) == len(designs)
+        for sp, v in zip(many, designs):
+            one = guard.margins(groups, v, [60, 120], fast=fast)
+            assert sp.certified and len(sp.modes) == len(one.modes)
+            for a, b in zip(sp.margins, one.margins):
+                assert a.percent.str(6, radius=False) == b.percent.str(6, radius=False)
+                assert (a.below.text, a.above.text) == (b.below.text, b.above.text)
+            assert all(x.omega.overlaps(y.omega) for x, y in zip(sp.modes, one.modes))
+    for sp, v in zip(guard.float_margins_many(groups, [[-0.76], [-0.5]], [60]), (-0.76, -0.5)):
+        (a,), (b,) = sp.margins, guard.float_margins(groups, [v], [60]).margins
+        assert not sp.certified and abs(a.percent - b.percent) < 1e-9 * abs(b.percent)
+    assert guard.margins_many(groups, [], [60]) == () == guard.float_margins_many(groups, [], [60])
+
+
+def test_a_stack_not_solvable_at_once_is_checked_design_by_design(guard, monkeypatch):
+    import numpy as np
+
+    import antires_sym.spillover.certified as cert
+
+    assert cert._eigh_many(np.eye(3)[None], -np.eye(3)[None]) is None          # not positive definite
+    assert cert._eigh_many(np.full((1, 2, 2), np.nan), np.eye(2)[None]) is None  # not finite
+    groups, designs = [Modification((12, 19))], [["-0.76"], ["-1/2"]]
+    stacked = guard.margins_many(groups, designs, [60], fast=True)
+    monkeypatch.setattr(cert, "_eigh_many", lambda *a: None)
+    alone = guard.margins_many(groups, designs, [60], fast=True)
+    assert [repr(sp.modes) for sp in alone] == [repr(guard.margins(groups, v, [60], fast=True).modes)
+                                                for v in designs]
+    assert [sp.margins[0].percent.str(6, radius=False) for sp in stacked] == \
+        [sp.margins[0].percent.str(6, radius=False) for sp in alone]
 
 
 @given(st_data=structures(min_n=2, max_n=5).flatmap(
@@ -268,7 +309,8 @@ def test_float_residual_bounds_hold_exactly(st_data):
     """f and g bound the exact residual norms, computed in rationals from the same X, theta."""
     import numpy as np
 
-    import antires_sym.spillover as spill
+    import antires_sym.spillover.certified as spill
+    from antires_sym.spillover.fast import _float_residuals, _float_residuals_many
 
     s, mod, app = st_data
     g = Guard(s)
@@ -278,7 +320,7 @@ def test_float_residual_bounds_hold_exactly(st_data):
     tau = spill._tau([QQ(1), QQ(2)])
     K, M = pencil.float_matrices([float(b.mid()) for b in balls])
     theta, X = spill._eigh(M, K + float(tau) * M, "test")
-    bounds = spill._float_residuals(pencil, balls, tau, theta, X)
+    bounds = _float_residuals(pencil, balls, tau, theta, X)
     assert bounds is not None
     f, gb = bounds
     # the exact pencil at the rational values, and X, theta as the exact rationals they are
@@ -308,3 +350,8 @@ def test_float_residual_bounds_hold_exactly(st_data):
     fro_B = sum((B[i, j] - (th[i] if i == j else 0)) ** 2 for i in range(N) for j in range(N))
     assert flint.fmpq(*f.as_integer_ratio()) ** 2 >= fro_C
     assert flint.fmpq(*gb.as_integer_ratio()) ** 2 >= fro_B
+    # the stacked bounds (a search's designs at once) hold as well, for the same X and theta
+    (fg_many,) = _float_residuals_many(pencil, [balls], tau, np.asarray(theta)[None], X[None])
+    assert fg_many is not None
+    assert flint.fmpq(*fg_many[0].as_integer_ratio()) ** 2 >= fro_C
+    assert flint.fmpq(*fg_many[1].as_integer_ratio()) ** 2 >= fro_B

@@ -15,7 +15,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from ...errors import NotSupportedError, UnknownDOFError
 from ...rational import as_rational
-from ...search import _BatchHost
+from ...search.evaluate import _BatchHost
 from ..measured import (
     DataSensitivity,
     MeasuredDOFs,
@@ -345,7 +345,7 @@ class ModalSensitivity(DataSensitivity):
 class _ModalBatchHost(_BatchHost):
     """The search's host of one batch on a modal model: R f, R[:, need] and the Gram matrix W.
 
-    W plays the part of X^T M X in :class:`antires_sym.search._BatchHost`:
+    W plays the part of X^T M X in :class:`antires_sym.search.evaluate._BatchHost`:
     the search's dp/dw needs h^T M x = (1 / 2w) d/dw (e_k^T R f), and from
     (M1) (undamped) d R_ij / dw = 2 w sum_r phi_ir phi_jr / d_r^2 + 2 M_R^-1_ij / w^3,
     so W_ij = sum_r phi_ir phi_jr / d_r^2 + M_R^-1_ij / w^4 over X = [f, e_need...].
