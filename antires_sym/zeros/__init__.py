@@ -31,9 +31,12 @@ helicopter, a structure with an appendant) takes one characteristic
 polynomial instead of d + 1 determinants: det(K - lambda M) =
 det(M) (-1)^N det(lambda I - M^-1 K), and N_k is the difference of two such
 determinants by the matrix determinant lemma, det(A + f e_k^T) =
-det A + e_k^T adj(A) f (about 4x faster on the paper's designs).  The three
-routes give equal polynomials (tests).  The work is estimated, reported and
-limited through :mod:`antires_sym.work`.
+det A + e_k^T adj(A) f (about 4x faster on the paper's designs), or, for
+several DOF, every N_k at once from the expansion of adj(lambda I - M^-1 K)
+in powers of lambda (:mod:`.charpoly`: N - 1 matrix-vector products over QQ),
+whichever a cost model finds cheaper; :func:`responses` gives several DOF from
+one pencil.  The three routes give equal polynomials (tests).  The work is
+estimated, reported and limited through :mod:`antires_sym.work`.
 
 **Cancellation.**  c = gcd(N_k, Delta) is taken exactly (monic).  A root of c
 is a natural frequency whose mode the load does not excite or DOF k does not

@@ -53,7 +53,9 @@ class _Pencil:
     O(N b^2) polynomial operations.  *Dense*: determinants at ``degree`` + 1
     integer points and interpolation (module docstring).  *Charpoly*
     (undamped, M invertible): det(M) (-1)^N charpoly(M^-1 (K + f e_k^T)),
-    :func:`.charpoly.charpoly`.  Default: banded when the band is narrow (N >= 24),
+    :func:`.charpoly.charpoly`, one DOF at a time, or every DOF's numerator at once
+    (:func:`.charpoly.adjugate_column`), as :meth:`_charpoly_plan` finds cheaper.
+    Default: banded when the band is narrow (N >= 24),
     else charpoly when it applies, else dense.  Results are memoized per
     load column, so Delta is computed once for every DOF of one pencil.
     """
