@@ -14,7 +14,7 @@ import control  # the `control` extra is part of `test`: CI installs it, so this
 import mpmath
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from strategies import examples, frequencies, structures
 from structures import chain
@@ -530,8 +530,7 @@ def test_adjugate_expansion_equals_the_determinant_lemma(heli):
 @examples(20)
 def test_adjugate_expansion_on_random_structures(s, data):
     # against the dense route (determinants at points, interpolation), another algorithm altogether
-    if s.M.rank() < s.N:
-        return
+    assume(s.M.rank() == s.N)  # (the strategy puts a point mass on every DOF: always)
     j = data.draw(st.one_of(st.none(), st.integers(1, s.N)))
     column = zeros._load_column(s, j)[0]
     lemma, expansion = _lemma_and_expansion(s, column)
