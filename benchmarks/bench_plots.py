@@ -55,7 +55,9 @@ def _child(args, path):
     env = dict(os.environ, PYTHONPATH=path)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
-    p = subprocess.run([sys.executable, *args], capture_output=True, text=True, env=env)
+    # run outside the repository: with ``-m`` the working directory comes first on sys.path, and from the
+    # repository's root it would shadow ``path`` (the previous code would be this one)
+    p = subprocess.run([sys.executable, *args], capture_output=True, text=True, env=env, cwd=tempfile.gettempdir())
     wall = time.perf_counter() - t
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if p.returncode != 0:
