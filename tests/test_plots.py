@@ -495,3 +495,18 @@ def test_plots_on_log_axes_use_no_mathtext():
     FigureCanvasAgg(fig).draw()
     labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
     assert labels and not any("$" in t for t in labels) and "10⁻⁵" in labels
+
+
+def test_frf_in_blocks_is_one_batched_solve_to_the_bit(monkeypatch):
+    # the curve is solved a block of frequencies at a time (was: one array of samples x N x N, 12 GB for
+    # N = 1000 and 1500 samples); each frequency's solve is the same, whatever the block
+    from antires_sym.plots import frequency
+
+    s = helicopter(damping=True)
+    w = np.geomspace(10, 150, 97)
+    K, M, C, f = frequency._float_matrices(s)
+    for CC in (None, C):
+        monkeypatch.setattr(frequency, "_FRF_BLOCK", 1 << 40)
+        whole = frequency._frf(K, M, CC, f, 30, w)
+        monkeypatch.setattr(frequency, "_FRF_BLOCK", 7 * 44 * 44)  # blocks of 7 frequencies, the last one short
+        assert np.array_equal(frequency._frf(K, M, CC, f, 30, w), whole) and len(whole) == 97
