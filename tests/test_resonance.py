@@ -361,7 +361,7 @@ def test_pole_zero_map_crossings_and_free_intervals_on_the_helicopter():
         assert not np.any((w >= 54) & (w <= 66))
     ax = pz.plot()
     assert ax.figure is not None and "DOF 31" in ax.get_title()
-    from antires_sym.plots import root_locus  # re-exported from plots_poles
+    from antires_sym.plots import root_locus  # re-exported from plots.poles
 
     assert root_locus(pz, title="t").get_title() == "t"
 
