@@ -216,3 +216,29 @@ def test_antiresonance_shows_itself_in_jupyter(heli):
     a = antiresonance(heli, MOD, 31, W, dps=8)
     html = a._repr_html_()
     assert "DOF 31" in html and "-0.76025257" in html and "cancelled" in html and "<table" in html
+
+
+def test_receptance_engines_build_numerators_on_demand(monkeypatch):
+    # a large model's N numerators are built only when asked for: the response's display wrapper once
+    # built all of them at construction (N = 1000: 24 s instead of 3 s for the tip DOF alone)
+    from antires_sym import work
+    from antires_sym.engines import banded
+    from antires_sym.models.chain import beam_chain
+
+    s, mod = beam_chain(110), Modification((55, 56))  # N = 220 > 200: rows on demand
+    with work.reporting(None):
+        x = mod.response(s, 60, engine="banded", dofs=[219])
+        assert len(x.g._cache) == 0
+        tip = x.g[218]
+        assert len(x.g._cache) == 1 and x.g[218] is tip
+        sl = x.g[10:13]  # a slice: its rows in one product, == one at a time
+    assert len(x.g._cache) == 4
+    ref = mod.response(s, 60, engine="dense")
+    assert sl == tuple(ref.g[k] for k in range(10, 13)) and tip == ref.g[218]
+    # R f and R[:, m] come from one elimination (they were two: response() then columns(m))
+    calls = []
+    inner = banded.solve_banded
+    monkeypatch.setattr(banded, "solve_banded", lambda *a, **k: calls.append(a[1].shape) or inner(*a, **k))
+    with work.reporting(None):
+        mod.response(s, 60, engine="banded")
+    assert calls == [(220, 1 + 6)]
