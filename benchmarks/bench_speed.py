@@ -28,6 +28,15 @@ and a slow baseline can be stopped at ``--cap`` seconds):
    previous code; the estimates printed before the work beside the times.
 6. **``antires paper --plots``** beside the previous code (its frequency
    responses now mark the exact frequencies; the previous code's marked float ones).
+7. **The engine choice** (``--only 7``): dense, banded and multimodular on beam
+   chains N = 250..8000, tip DOF and all DOF, each engine's CPU time, the auto
+   choice (``modification.engine_estimates``, the cost model) and its ratio to
+   the best; an engine estimated above ``--engine-cap`` is not run, one stopped
+   at the cap is not run at larger N; the engines' results are compared (a
+   digest of Delta and the numerators, ==).
+8. **The elimination kernels** (``--only 8``): the multimodular engine with the
+   NumPy reference and with the numba kernel, N = 1000..8000, tip DOF, fresh
+   processes (numba's import counted), whole engine and ``_eliminate`` alone.
 
 "The previous code" is the package as it was before these changes
 (``--previous``, default the commit before its first change), extracted with
@@ -534,7 +543,8 @@ def section_kernels(a, goals):
             rows.append((N, _secs(r["numpy"]["cpu"]), _secs(r["numba"]["cpu"]), f"{ratio:.2f}",
                          _secs(r["numpy"]["eliminate"]), _secs(r["numba"]["eliminate"]), f"{eratio:.2f}", same))
             if N == 4000:
-                goals.append(("numba kernel >= 2.5 x the NumPy engine at N = 4000 (whole engine)", 2.5 / ratio, 1.0))
+                goals.append((f"numba kernel >= 2.5 x the NumPy engine at N = 4000 (whole engine; {ratio:.2f} x, "
+                              "shown as 2.5 / ratio)", 2.5 / ratio, 1.0))
         else:
             why = [v.get("error") if v else "stopped" for v in r.values()]
             rows.append((N, "-", "-", "-", "-", "-", "-", str(why)))
