@@ -50,6 +50,12 @@ work); the reconstruction is the same.  The cost is O(N) primes x N steps x
 b (b + n) operations, O(N^2): N = 1000 in about half a second, N = 4000 in
 a few seconds (``benchmarks/bench_large.py``).
 
+The elimination has two kernels with the same arithmetic and results (==):
+the NumPy reference, and the same loops compiled by numba when it is installed
+(:mod:`~antires_sym.engines._modp_numba`, the ``fast`` extra), which
+``kernel="auto"`` takes where its estimate, numba's import included, is the
+lower (:func:`kernel`).
+
 Only the numerators of the DOF named in ``dofs`` are computed; the others
 are built on first access, each by a new run for that DOF (name every DOF
 you need).  Undamped structures only (Z over QQ); a damped one uses the
