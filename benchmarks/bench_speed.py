@@ -510,8 +510,8 @@ def section_engines(a, goals):
             if auto in done:
                 ratio = done[auto] / done[best]
                 shown = f"{ratio:.2f}"
-            elif auto is not None and str(t.get(auto, "")).startswith(">"):
-                ratio, shown = math.inf, f"> {a.engine_cap / done[best]:.1f}" if done else "-"
+            elif auto is not None and str(t.get(auto, "")).startswith(">") and done:
+                ratio, shown = math.inf, f"> {a.engine_cap / done[best]:.1f}"  # another engine finished
             else:
                 ratio, shown = None, "-"
             if ratio is not None:
