@@ -24,12 +24,15 @@ entries built once as rational functions of w^2) against a solve per point
 workers.
 
 Against the previous code (``--previous DIR``: a copy of it, e.g. ``git archive main | tar -x -C DIR``):
-the same certified serial search run by that copy in a child process in the same run (its CPU seconds
-from the child's rusage), and its JSON Lines compared byte for byte with this code's.  Against a float
-brute force: per candidate the float Method 1 response (``response_float``) and the float roots of each
-target DOF, with the certified realizable antiresonances it misses (no float root within 1e-3, or 1e-6,
-relatively) and the ones it invents.  ``--goal`` runs only the search goal's rows (certified: serial,
-previous code, 2 workers; the brute force; ``--goal serial`` without the 2 workers).
+the same certified serial search run by that copy in a child process in the same run (its CPU
+seconds: the child's process time around the search), and its JSON Lines compared byte for byte
+with this code's.  Against a float brute force: per candidate the float Method 1 response
+(``response_float``) and the float roots of each target DOF, with the certified realizable
+antiresonances it misses (no float root within 1e-3, or 1e-6, relatively) and the ones it invents.
+``--goal`` runs only the search goal's rows (certified: serial, previous code, 2 workers; the brute
+force; ``--goal serial`` without the 2 workers).  ``--ab PAIRS --previous DIR``: only the previous
+code and this one alternately (A B B A ...) in child processes on 111 candidates, the fair
+comparison on a loaded machine.
 
 Load: the machine is shared (``uptime`` is printed beside every figure); CPU
 time is the measure that load disturbs least, but on two shared cores even it
@@ -151,6 +154,29 @@ def previous_search(path, step):
         with open(out) as fh:
             text = fh.read()
     return float(cpu), float(wall), int(rows), int(good), text
+
+
+def ab(previous, pairs, step=4):
+    """The previous code and this one alternately (A B B A ...), each in its own child process, on every
+    ``step``-th candidate: the same conditions for both, whatever the load does meanwhile."""
+    import statistics
+
+    here = Path(__file__).resolve().parents[1]
+    n = len(candidates(helicopter(), max_size=2)[::step])
+    print(f"A/B: {n} candidates (every {step}th) x 22 DOF, certified serial, previous (A) and this code (B) "
+          f"alternately, {pairs} pairs, CPU s of each child's search")
+    order = [v for i in range(pairs) for v in (("A", "B") if i % 2 == 0 else ("B", "A"))]
+    cpu, texts = {"A": [], "B": []}, {}
+    for v in order:
+        l0 = load()
+        c, wall, rows, good, text = previous_search(previous if v == "A" else here, step)
+        cpu[v].append(c)
+        texts.setdefault(v, text)
+        print(f"  {v}  CPU {c:6.1f} s  wall {wall:6.1f} s  load {(l0 + load()) / 2:4.1f}  {rows} / {good}", flush=True)
+    same = "identical" if texts["A"] == texts["B"] else "DIFFERENT"
+    ma, mb = statistics.median(cpu["A"]), statistics.median(cpu["B"])
+    print(f"  median CPU: previous {ma:.1f} s, this {mb:.1f} s: {mb / ma:.2f}x (the previous is {ma / mb:.2f}x "
+          f"slower); JSON Lines {same} (cmp)")
 
 
 def brute_force(s, cands, dofs, w, rows, tol=1e-6):
@@ -275,8 +301,15 @@ def main():
     ap.add_argument("--goal", nargs="?", const="all", choices=("all", "serial"), default=None,
                     help="only the search goal's rows: certified serial (and --previous), 2 workers (not with "
                          "--goal serial), brute force")
+    ap.add_argument("--ab", type=int, metavar="PAIRS", default=0,
+                    help="with --previous: only the A/B of the previous code and this one (111 candidates)")
     args = ap.parse_args()
     print(f"load average at start: {os.getloadavg()}")
+    if args.ab:
+        if args.previous is None:
+            ap.error("--ab needs --previous DIR")
+        ab(args.previous, args.ab)
+        return
     if args.only in (None, "search"):
         bench_search(args.quick, args.previous, args.goal)
     if args.only in (None, "sweep"):
