@@ -31,8 +31,8 @@ with this code's.  Against a float brute force: per candidate the float Method 1
 antiresonances it misses (no float root within 1e-3, or 1e-6, relatively) and the ones it invents.
 ``--goal`` runs only the search goal's rows (certified: serial, previous code, 2 workers; the brute
 force; ``--goal serial`` without the 2 workers).  ``--ab PAIRS --previous DIR``: only the previous
-code and this one alternately (A B B A ...) in child processes on 111 candidates, the fair
-comparison on a loaded machine.
+code and this one side by side (each pair's two searches at the same time, in child processes) on
+111 candidates, the fair comparison on a loaded machine.
 
 Load: the machine is shared (``uptime`` is printed beside every figure); CPU
 time is the measure that load disturbs least, but on two shared cores even it
@@ -156,27 +156,46 @@ def previous_search(path, step):
     return float(cpu), float(wall), int(rows), int(good), text
 
 
+def _child(path, step, out):
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=str(Path(path).resolve()))
+    return subprocess.Popen([sys.executable, "-c", _PREVIOUS, str(step), out], env=env, stdout=subprocess.PIPE,
+                            text=True)
+
+
 def ab(previous, pairs, step=4):
-    """The previous code and this one alternately (A B B A ...), each in its own child process, on every
-    ``step``-th candidate: the same conditions for both, whatever the load does meanwhile."""
+    """The previous code (A) and this one (B) side by side: each pair's two searches run at the same time,
+    each in its own child process, on every ``step``-th candidate, so that both see the same load (runs one
+    after the other see different loads on a shared machine: up to 1.5x apart in CPU time here)."""
     import statistics
+    import tempfile
 
     here = Path(__file__).resolve().parents[1]
     n = len(candidates(helicopter(), max_size=2)[::step])
     print(f"A/B: {n} candidates (every {step}th) x 22 DOF, certified serial, previous (A) and this code (B) "
-          f"alternately, {pairs} pairs, CPU s of each child's search")
-    order = [v for i in range(pairs) for v in (("A", "B") if i % 2 == 0 else ("B", "A"))]
-    cpu, texts = {"A": [], "B": []}, {}
-    for v in order:
-        l0 = load()
-        c, wall, rows, good, text = previous_search(previous if v == "A" else here, step)
-        cpu[v].append(c)
-        texts.setdefault(v, text)
-        print(f"  {v}  CPU {c:6.1f} s  wall {wall:6.1f} s  load {(l0 + load()) / 2:4.1f}  {rows} / {good}", flush=True)
-    same = "identical" if texts["A"] == texts["B"] else "DIFFERENT"
-    ma, mb = statistics.median(cpu["A"]), statistics.median(cpu["B"])
-    print(f"  median CPU: previous {ma:.1f} s, this {mb:.1f} s: {mb / ma:.2f}x (the previous is {ma / mb:.2f}x "
-          f"slower); JSON Lines {same} (cmp)")
+          f"at the same time, {pairs} pairs, CPU s of each child's search")
+    ratios, same = [], True
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(pairs):
+            l0 = load()
+            outs = {v: os.path.join(tmp, f"{v}{i}.jsonl") for v in "AB"}
+            procs = {v: _child(previous if v == "A" else here, step, outs[v]) for v in "AB"}
+            got = {}
+            for v, p in procs.items():
+                text, _ = p.communicate()
+                if p.returncode:
+                    raise SystemExit(f"the {v} search failed (exit {p.returncode})")
+                cpu, wall, rows, good = text.split()
+                got[v] = (float(cpu), float(wall), rows, good)
+            with open(outs["A"]) as fa, open(outs["B"]) as fb:
+                same = same and fa.read() == fb.read()
+            ratios.append(got["B"][0] / got["A"][0])
+            print(f"  pair {i + 1}: A CPU {got['A'][0]:6.1f} s (wall {got['A'][1]:6.1f}), "
+                  f"B CPU {got['B'][0]:6.1f} s (wall {got['B'][1]:6.1f}), B/A {ratios[-1]:.2f}, "
+                  f"load {(l0 + load()) / 2:4.1f}, rows {got['B'][2]} / {got['B'][3]}", flush=True)
+    print(f"  median B/A CPU {statistics.median(ratios):.2f} (range {min(ratios):.2f}-{max(ratios):.2f}); "
+          f"JSON Lines {'identical' if same else 'DIFFERENT'} (cmp)")
 
 
 def brute_force(s, cands, dofs, w, rows, tol=1e-6):
@@ -302,7 +321,7 @@ def main():
                     help="only the search goal's rows: certified serial (and --previous), 2 workers (not with "
                          "--goal serial), brute force")
     ap.add_argument("--ab", type=int, metavar="PAIRS", default=0,
-                    help="with --previous: only the A/B of the previous code and this one (111 candidates)")
+                    help="with --previous: only PAIRS of the previous code and this one side by side (111 candidates)")
     args = ap.parse_args()
     print(f"load average at start: {os.getloadavg()}")
     if args.ab:
