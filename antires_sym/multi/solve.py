@@ -55,11 +55,12 @@ from ..errors import (
 )
 from ..impedance import Receptance
 from ..rational import as_rational
-from ..roots import isolate, refine
+from ..roots import MAX_DPS, isolate, refine
 from . import elimination as elim
 from .certify import System
 from .cost import Cost, lagrange
 from .groups import as_groups
+from .reduce import reduced
 from .resonance import Counter
 from .response import multi_response
 from .targets import ResonanceTarget, Target, as_bands, as_resonances, as_targets
@@ -548,7 +549,7 @@ def _band_edge(eqs, active, ctx, dens, f, best, info, notes, limit):
                 continue  # the targets and Delta_E share a component: no isolated edge point
             sub = _Context(info.groups, list(active) + [ResonanceTarget(E)], info.dens, info.dps, info.structure,
                            info.band, ctx, info.times, info.ar_ws, info.resonances, info.avoid, info.model)
-            sub._guard, sub._counter, sub._edges = info._guard, info._counter, info._edges
+            sub._guard, sub._counter, sub._pencil, sub._edges = info._guard, info._counter, info._pencil, info._edges
             sols, _ = _solutions(el, system, sub, [], cost=f)
             for x in sols:
                 if (x.realizable and not (x.margins is not None and x.margins.rejected)
@@ -573,14 +574,21 @@ class _Context:
         self.structure, self.band, self.ctx, self.times = structure, band, ctx, times
         self.ar_ws = sorted({t.w for t in targets}) if ar_ws is None else ar_ws
         self.resonances, self.avoid, self.model = resonances, avoid, model
-        self._guard = self._counter = None
+        self._guard = self._counter = self._pencil = None
         self._edges = {}
 
     def counter(self):
         """The Sturm counter of the modified structure (:mod:`.resonance`)."""
         if self._counter is None:
-            self._counter = Counter(self.guard().pencil([g.change for g in self.groups]))
+            self._counter = Counter(self.pencil())
         return self._counter
+
+    def pencil(self):
+        """The pencil of the host with the groups, built once: its float, Arb and rigid-body parts are
+        computed once for every design's spill-over check and Sturm count."""
+        if self._pencil is None:
+            self._pencil = self.guard().pencil([g.change for g in self.groups])
+        return self._pencil
 
     def edge_delta(self, w):
         """Delta(p) at w (an avoidance band's edge), or None when the host resonates at w."""
@@ -636,7 +644,13 @@ def _eliminate(system, ctx, dens, active, lagrange_system=False):
     what = "the critical-point equations" if lagrange_system else f"{len(system)} equations"
     try:
         with work.deadline(f"exact elimination of {what} in {', '.join(ctx.names())}"):
-            return elim.eliminate(system, ctx, denominators=dens)
+            el = elim.eliminate(system, ctx, denominators=dens)
+            # a coordinate n/d whose coefficients dwarf q's (fraction-free Euclid over K) cannot be evaluated
+            # at any practical precision: its canonical form c(theta) can (:mod:`.reduce`)
+            classes = tuple(reduced(c) for c in el.classes)
+            if any(a is not b for a, b in zip(classes, el.classes)):
+                el = elim.Elimination(classes, el.form, el.eliminant, el.removed)
+            return el
     except elim.DependentEquationsError as d:
         i, j = d.pair
         if lagrange_system or max(i, j) >= len(active):
@@ -700,22 +714,61 @@ def _enclose(cls, root, dps):
 
     Relative radius below 10^-dps: the root is refined (and the precision
     raised) until the evaluation of the fractions n(theta)/d(theta), which can
-    cancel many digits, delivers them.
+    cancel many digits, delivers them.  The digits an evaluation falls short
+    by are measured on its balls, and the next precision covers them (one
+    refinement, not a doubling per missing factor of two).
     """
+    return _enclose_root(cls, root, dps)[0]
+
+
+def _enclose_root(cls, root, dps):
+    """(the balls of :func:`_enclose`, the root refined as far as they needed)."""
     rd = max(dps, root.dps)
-    for _ in range(7):
+    while True:
         if root.dps < rd:
             root = refine(root, rd)
-        with flint.ctx.workprec(_prec(rd)):
-            if root.is_real:
-                th, P = flint.arb(root.enclosure.real), flint.arb_poly
-            else:
-                th, P = flint.acb(root.enclosure), flint.acb_poly
-            vals = [P(n)(th) / P(d)(th) for n, d in cls.coords]
-            if all(_rel_small(v, dps) for v in vals):
-                return vals
-        rd *= 2
-    raise PrecisionError(f"could not enclose the solution above the root {root.text[:30]}... to {dps} digits")
+        vals, need = _evaluate(cls, root, rd, dps)
+        if need is None:
+            return vals, root
+        if rd >= _ENCLOSE_MAX_DPS:
+            heights = max(int(max(n.numer().height_bits(), d.numer().height_bits())) for n, d in cls.coords)
+            raise PrecisionError(f"could not enclose the solution above the root {root.text[:30]}... to {dps} digits: "
+                                 f"its coordinates (fractions over QQ(theta) with {heights}-bit coefficients) lose "
+                                 f"more than {_ENCLOSE_MAX_DPS} digits when evaluated")
+        rd = min(_ENCLOSE_MAX_DPS, max(need, rd + rd // 4))
+
+
+def _evaluate(cls, root, rd, dps):
+    """(coordinate balls at the root's ball, working at ``rd`` digits; None when they have ``dps`` digits, else
+    the digits of the root that would give them: those of its ball plus what the balls miss)."""
+    with flint.ctx.workprec(_prec(rd)):
+        if root.is_real:
+            th, P = flint.arb(root.enclosure.real), flint.arb_poly
+        else:
+            th, P = flint.acb(root.enclosure), flint.acb_poly
+        vals = [P(n)(th) / P(d)(th) for n, d in cls.coords]
+        if all(_rel_small(v, dps) for v in vals):
+            return vals, None
+        shorts = [_shortfall(v, dps) for v in vals]
+        if None in shorts:
+            return vals, 2 * rd
+        have = _shortfall(th, 0)  # minus the digits of theta's own ball
+        return vals, max(rd, -have if have else rd) + max(shorts) + 10
+
+
+_ENCLOSE_MAX_DPS = 19000
+"""Digits beyond which a coordinate is not evaluated (the roots' refinement stops near 2^16 bits)."""
+
+
+def _shortfall(v, dps):
+    """Digits by which the ball v misses the radius :func:`_rel_small` asks for (None: not finite)."""
+    if not v.is_finite():
+        return None
+    rad = v.real.rad() + v.imag.rad() if isinstance(v, flint.acb) else v.rad()
+    if rad.is_zero():
+        return 0
+    mag = max(flint.arb(1), flint.arb(v.abs_upper() if isinstance(v, flint.acb) else abs(v).upper()))
+    return int(float((rad / mag).log() / flint.arb(10).log()) + dps) + 1
 
 
 def _rel_small(v, dps):
@@ -783,9 +836,7 @@ def _certified_solutions(el, system, info, notes, cost):
         vanish = [i for i, d in enumerate(info.dens) if _vanishes(cls, d, info)]
         if vanish:
             spurious += cls.degree
-        for r in isolate(cls.q, info.dps + 10):
-            if not r.is_real:
-                continue
+        for r in _real_roots(cls, info.dps + 10):
             out.append(_solution(cls, r, S, info, vanish, cost))
     if spurious:
         notes.append(f"{spurious} of the {count} complex solutions lie on Delta = 0 (spurious: the structure "
@@ -793,6 +844,21 @@ def _certified_solutions(el, system, info, notes, cost):
     out.sort(key=lambda s: (("realizable", "non-realizable", "spurious").index(s.cls),
                             [float(b.mid()) for b in s.balls]))
     return out, count
+
+
+def _real_roots(cls, dps):
+    """The real roots of cls.q, isolated once at the digits the class's coordinates need at ``dps``.
+
+    The digits lost in evaluating the coordinates are about the same at every root of the class: they are
+    measured at the first, and every root isolated at once at that precision (one isolation of q, not one
+    refinement per root).
+    """
+    real = [r for r in isolate(cls.q, dps) if r.is_real]
+    if len(real) > 1:
+        need = max((_evaluate(cls, r, dps, dps)[1] or 0) for r in real)
+        if dps < need <= MAX_DPS:
+            real = [r for r in isolate(cls.q, need) if r.is_real]
+    return real
 
 
 def _solution(cls, root, S, info, vanish, cost):
@@ -911,7 +977,7 @@ def _margins(info, vals):
         if not info.ar_ws:
             return None  # resonance targets only: no antiresonance to keep resonances away from
         with _stage(info.times, "spillover"):
-            return info.guard().margins([g.change for g in info.groups], list(vals), info.ar_ws, band=info.band)
+            return info.guard().margins(info.pencil(), list(vals), info.ar_ws, band=info.band)
     except NotSupportedError:
         return None  # a host without M and K (measured receptances): no spill-over check
 
