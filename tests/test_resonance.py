@@ -177,6 +177,63 @@ def test_resonance_targets_refused_where_they_mean_nothing():
         solve(chain([1], [1], load=[1]), [point_mass(1, 1)], resonances=[1])
 
 
+def _powmod(b, k, q):
+    out = flint.fmpq_poly([1])
+    while k:
+        if k & 1:
+            out = (out * b) % q
+        b, k = (b * b) % q, k >> 1
+    return out
+
+
+def test_a_coordinate_known_up_to_a_huge_factor_is_enclosed_through_its_canonical_form(monkeypatch):
+    """Two resonance targets on the helicopter (50 and 100 rad/s; stiffness of 12, 19 + mass of 14, 17: 64
+    solutions in four classes of degree 16) ended in PrecisionError after minutes: the fraction-free gcd over
+    K = QQ(theta) gives the second coordinate as n/d known up to a factor u in K, and there n and d had
+    1.5-4 Mbit coefficients against q's 1-2.6 kbit.  u's conjugates differ enormously in size, so n(theta_i)
+    cancels about a million digits at some roots.  The same, small: the 3-DOF chain's class of degree 2 with
+    n, d multiplied by u = (3 - t)^25000 mod q (u(theta_1) ~ 1e-16000, u(theta_2) ~ 1e+20000).  Without
+    :mod:`antires_sym.multi.reduce` the solve fails; with it the class is put in its canonical form
+    c(theta) = n d^-1 mod q (found by primes, proven exactly) and every solution comes out as before."""
+    import importlib
+
+    from antires_sym.errors import PrecisionError
+    from antires_sym.multi import elimination as elim
+    from antires_sym.multi.reduce import canonical, is_large, reduced
+
+    S = importlib.import_module("antires_sym.multi.solve")
+    s = chain([1, 1, 1], [1, 1, 1], load=[0, 0, 1])
+    g = [point_mass(1, 1), point_mass(3, 1)]
+    plain = solve(s, g, resonances=["1/4", "3/2"], dps=20)
+    eliminate = elim.eliminate
+
+    def blown_up(*args, **kwargs):
+        el = eliminate(*args, **kwargs)
+        out = []
+        for c in el.classes:
+            u = _powmod(flint.fmpq_poly([3, -1]), 25000, c.q)
+            (n, d) = c.coords[1]
+            out.append(elim.SolutionClass(c.q, (c.coords[0], ((n * u) % c.q, (d * u) % c.q)), c.verified))
+        return elim.Elimination(tuple(out), el.form, el.eliminant, el.removed)
+
+    (c,) = blown_up(list(plain.equations), plain.equations[0].context()).classes
+    n, d = c.coords[1]
+    assert is_large(n, d, c.q) and n.numer().height_bits() > 200000
+    n0, d0 = plain.elimination.classes[0].coords[1]
+    assert canonical(n, d, c.q) == canonical(n0, d0, c.q) == reduced(c).coords[1][0]  # exact, ==
+    assert reduced(plain.elimination.classes[0]) is plain.elimination.classes[0]  # small coordinates: kept
+
+    monkeypatch.setattr(S.elim, "eliminate", blown_up)
+    r = solve(s, g, resonances=["1/4", "3/2"], dps=20)
+    assert [x.texts for x in r.solutions] == [x.texts for x in plain.solutions] and len(r.solutions) == 2
+    assert all(x.certified for x in r.solutions)
+    assert [x.modes for x in r.designs] == [x.modes for x in plain.designs]
+    assert _check_float(r, s) == _check_float(plain, s) >= 1
+    monkeypatch.setattr(S, "reduced", lambda cls: cls)  # the fault: the fraction evaluated as it is
+    with pytest.raises(PrecisionError, match="lose more than 4000 digits"):
+        solve(s, g, resonances=["1/4", "3/2"], dps=20)
+
+
 # -- the helicopter ---------------------------------------------------------------------------------------
 
 def test_helicopter_mixed_antiresonance_and_resonance():

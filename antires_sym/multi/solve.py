@@ -756,8 +756,9 @@ def _evaluate(cls, root, rd, dps):
         return vals, max(rd, -have if have else rd) + max(shorts) + 10
 
 
-_ENCLOSE_MAX_DPS = 19000
-"""Digits beyond which a coordinate is not evaluated (the roots' refinement stops near 2^16 bits)."""
+_ENCLOSE_MAX_DPS = 4000
+"""Digits beyond which a coordinate is not evaluated (a root's decimal text above Python's 4300-digit
+int-to-str limit is not formed; a coordinate that needs more is put in canonical form by :mod:`.reduce`)."""
 
 
 def _shortfall(v, dps):
