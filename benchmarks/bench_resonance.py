@@ -47,6 +47,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--starts", type=int, default=2000)
     ap.add_argument("--dps", type=int, default=30)
+    ap.add_argument("--repeat", type=int, default=3, help="repeated calls of the first case, same process")
     args = ap.parse_args()
     s = helicopter()
     rng = np.random.default_rng(1)
@@ -70,6 +71,16 @@ def main():
               f"{t['spillover']:6.3f} {t.get('sturm', 0.0):6.3f} {total:6.3f} {wall:6.2f}  "
               f"{r.complex_solutions:>4}/{r.bound:<5} {len(r.solutions):>4} {ok:>3}  {tn:7.3f} "
               f"{matched:>3} of {len(exact):<3}")
+    name, groups, targets, resonances, avoid = CASES[0]
+    totals = []
+    for _ in range(args.repeat):
+        t0 = time.process_time()
+        solve(s, groups(), targets, resonances=resonances, avoid=avoid, dps=args.dps)
+        totals.append(time.process_time() - t0)
+    if totals:
+        print(f"{name}: repeated {args.repeat} times, CPU s {' '.join(f'{t:.3f}' for t in totals)}")
+    print(f"BLAS threads: OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')} (process_time counts "
+          "every thread: a multithreaded BLAS spinning on 44 x 44 eigenproblems adds CPU time under load)")
     print(f"load average at the end {' '.join(f'{v:.1f}' for v in os.getloadavg())}")
 
 

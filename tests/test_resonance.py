@@ -39,15 +39,25 @@ def _eigs(K, M):
 
 
 def _check_float(r, structure):
-    """Every realizable resonance design: W^2 an eigenvalue (relative 1e-9), mode j = 1 + count below."""
+    """Every real solution: each resonance target W^2 an eigenvalue of the modified pencil (QZ); every realizable
+    design: W^2 an eigenvalue (relative 1e-9), its mode j = 1 + the eigenvalues below, the band counts equal."""
+    from scipy.linalg import eig
+
     from antires_sym.spillover import Guard
 
     pencil = Guard(structure).pencil([g.change for g in r.groups])
     checked = 0
     for sol in r.solutions:
+        K, M = pencil.float_matrices([float(b.mid()) for b in sol.balls])
+        for res in r.resonances:  # every real solution, whatever its class: det(K - W^2 M) = 0 there
+            L = float(res.w) ** 2
+            lam = eig(K, M, right=False)  # QZ: complex eigenvalues where the pencil is not definite
+            lam = lam[np.isfinite(lam)]
+            # relative 1e-7: a non-realizable design (alpha < -1, a negative mass or stiffness) can make the
+            # pencil indefinite and the eigenvalue ill-conditioned, far above the 1e-9 of a definite pencil
+            assert np.min(np.abs(lam - L)) <= 1e-7 * L, (sol.cls, sol.values, res.w)
         if not sol.realizable:
             continue
-        K, M = pencil.float_matrices([float(b.mid()) for b in sol.balls])
         lam = _eigs(K, M)
         for w, j in sol.modes:
             L = float(w) ** 2
