@@ -16,15 +16,23 @@ exact inverse (whose coefficients are as large as d's, and slow to get):
 
 1. for primes P (62 bits) with q, n, d reduced mod P, c_P = n_P d_P^-1 mod q_P
    (python-flint ``nmod_poly``; a prime that divides a denominator, or where
-   d_P and q_P are not coprime, is skipped);
-2. the images are combined by the Chinese remainder theorem; when the
-   modulus doubles, each coefficient is recovered by rational reconstruction
-   (Wang's half-extended Euclid), sharing the denominator found so far;
-3. a reconstruction that repeats at the next stage is proven: Q divides
-   c d - n exactly, Q the primitive integer form of q (pseudo-division over
-   the integers, no fractions), and only then returned.
+   d_P and q_P are not coprime, is skipped); the primes come in blocks that
+   double, and n and d are first reduced modulo the product of a block (one
+   large division per coefficient, not one per prime);
+2. the images are combined by the Chinese remainder theorem; after each
+   block, each coefficient is recovered by rational reconstruction (Wang's
+   half-extended Euclid), sharing the denominator found so far;
+3. a reconstruction is proven before it is returned: Q divides c d - n
+   exactly, Q the integer form of q (pseudo-division over the integers, no
+   fractions); a wrong one (the modulus still too small) is not returned,
+   and more primes are taken.
 
-Everything is exact; the primes only find the candidate.
+On the helicopter case the canonical forms have 10-26 kbit coefficients
+(against 1.5-4 Mbit for n, d) and evaluate at a few dozen digits.  When c is
+not found below :data:`_MAX_MODULUS_BITS` (or below twice the bits of n / d:
+it would be no smaller) the fraction is kept, and its evaluation says how
+many digits it needs.  Everything is exact; the primes only find the
+candidate.
 
 Examples
 --------
@@ -47,8 +55,10 @@ _LARGE_RATIO = 64
 """Coordinates whose coefficients exceed _LARGE_BITS bits and q's height _LARGE_RATIO times are put in
 canonical form (the failing helicopter case: 1.5-4 Mbit against 1-2.6 kbit, a ratio of 1500; a fraction
 only ten times q's height evaluates at a few thousand digits, as it is)."""
-_MAX_MODULUS_BITS = 1 << 24
-"""The primes' product is not grown beyond this many bits (16 Mbit, far above any solution seen)."""
+_MAX_MODULUS_BITS = 1 << 18
+"""The primes' product is not grown beyond this many bits (256 kbit: canonical forms of up to ~60 kbit of
+numerator and denominator; the helicopter's largest needs 105 kbit; the pure-Python rational reconstruction
+grows quadratically beyond)."""
 
 
 def _height(p):
