@@ -40,6 +40,7 @@ EXTRAS = {
     "IPython": "notebooks",
     "ipywidgets": "notebooks",
     "jupyterlab": "notebooks",
+    "numba": "fast",
 }
 
 # pyNastran 1.4.1 (its newest release) declares numpy<2, so the nastran extra holds its requirements
