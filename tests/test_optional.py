@@ -52,10 +52,10 @@ def test_every_extra_named_exists_and_is_the_smallest():
         assert extra in OPTIONAL, f"{top}: extra {extra!r} is not in pyproject.toml"
         # the smallest: no other extra that is a proper subset of this one also brings the library
         assert all(not r.startswith("antires_sym[") for r in OPTIONAL[extra]), extra
-    for extra in ("uff", "nastran", "dask", "control", "notebooks", "frames", "all", "test"):
+    for extra in ("uff", "nastran", "dask", "control", "notebooks", "frames", "fast", "all", "test"):
         assert extra in OPTIONAL
     named = {re.split(r"[<>=\[; ]", r)[0].lower() for r in OPTIONAL["uff"] + OPTIONAL["dask"]
-             + OPTIONAL["control"] + OPTIONAL["frames"] + OPTIONAL["notebooks"]}
+             + OPTIONAL["control"] + OPTIONAL["frames"] + OPTIONAL["notebooks"] + OPTIONAL["fast"]}
     for top, extra in EXTRAS.items():
         if extra != "nastran":
             assert top.lower() in named, f"{top} is in no extra"
@@ -64,7 +64,7 @@ def test_every_extra_named_exists_and_is_the_smallest():
 def test_the_test_extra_holds_every_optional_library_but_jupyterlab():
     test = OPTIONAL["test"]
     nested = set(re.match(r"antires_sym\[(.*)\]", test[0]).group(1).split(","))
-    assert nested == {"uff", "nastran", "dask", "control", "frames"}
+    assert nested == {"uff", "nastran", "dask", "control", "frames", "fast"}
     tools = {re.split(r"[<>=\[; ]", r)[0].lower() for r in test[1:]}
     assert {"pytest", "pytest-xdist", "hypothesis", "nbmake", "nbclient", "ipykernel", "jsonschema",
             "pandas"} <= tools
