@@ -27,7 +27,7 @@ error against the certified values is printed.  (c) finds only the real zeros in
 its band that are sign changes on its grid; its errors near 52 and 96 rad/s come
 from the 1e10 hub spring (the float solve loses about ten digits there).
 
-**All 44 DOF** (issue 24, item 4): x_k and its certified spectrum (15 digits, what
+**All 44 DOF**: x_k and its certified spectrum (15 digits, what
 ``antires zeros --dof k`` prints, its JSON included) for every DOF k of the helicopter, by
 
 (1) today's code before issue 24 (``antires_sym/zeros.py`` at commit a3350cd, read from git
