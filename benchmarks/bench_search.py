@@ -134,7 +134,8 @@ c, t = time.process_time(), time.perf_counter()
 res = search(s, cands, FUSELAGE_DOFS, ws=[60], dps=15, margins="certified", workers=0)
 cpu, wall = time.process_time() - c, time.perf_counter() - t
 open(sys.argv[2], "w").write(res.to_jsonl())
-print(cpu, wall, len(res.rows), sum(r.cls == "antiresonance" for r in res.rows))
+import antires_sym
+print(cpu, wall, len(res.rows), sum(r.cls == "antiresonance" for r in res.rows), os.path.dirname(antires_sym.__file__))
 """
 
 
@@ -148,20 +149,29 @@ def previous_search(path, step):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "rows.jsonl")
         env = dict(os.environ, PYTHONPATH=str(Path(path).resolve()))
+        # cwd a scratch directory: ``python -c`` puts the cwd first on sys.path, before PYTHONPATH
         done = subprocess.run([sys.executable, "-c", _PREVIOUS, str(step), out], env=env, check=True,
-                              capture_output=True, text=True)
-        cpu, wall, rows, good = done.stdout.split()
+                              capture_output=True, text=True, cwd=tmp)
+        cpu, wall, rows, good, where = done.stdout.split()
+        _check_code(where, path)
         with open(out) as fh:
             text = fh.read()
     return float(cpu), float(wall), int(rows), int(good), text
+
+
+def _check_code(where, path):
+    """The child imported antires_sym from ``path`` (not from its cwd or an installed copy)."""
+    if Path(where).resolve() != (Path(path).resolve() / "antires_sym"):
+        raise SystemExit(f"the child ran the code in {where}, not in {path}")
 
 
 def _child(path, step, out):
     import subprocess
 
     env = dict(os.environ, PYTHONPATH=str(Path(path).resolve()))
+    # cwd the output's directory: ``python -c`` puts the cwd first on sys.path, before PYTHONPATH
     return subprocess.Popen([sys.executable, "-c", _PREVIOUS, str(step), out], env=env, stdout=subprocess.PIPE,
-                            text=True)
+                            text=True, cwd=os.path.dirname(out))
 
 
 def ab(previous, pairs, step=4):
@@ -186,7 +196,8 @@ def ab(previous, pairs, step=4):
                 text, _ = p.communicate()
                 if p.returncode:
                     raise SystemExit(f"the {v} search failed (exit {p.returncode})")
-                cpu, wall, rows, good = text.split()
+                cpu, wall, rows, good, where = text.split()
+                _check_code(where, previous if v == "A" else here)
                 got[v] = (float(cpu), float(wall), rows, good)
             with open(outs["A"]) as fa, open(outs["B"]) as fb:
                 same = same and fa.read() == fb.read()
