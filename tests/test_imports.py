@@ -13,6 +13,7 @@ by name, ``from antires_sym.multi import ...``).
 
 import json
 import os
+import pathlib
 import subprocess
 import sys
 
@@ -93,3 +94,18 @@ def test_import_walk_sees_a_relative_import(tmp_path):
     f.write_text("def g():\n    from ..methods.modification import alpha\n    from .. import methods\n")
     mods = set(_imported_modules(str(f), "antires_sym.engines"))
     assert {"antires_sym.methods.modification", "antires_sym.methods"} <= mods
+
+
+def test_the_flat_layouts_module_names_still_resolve():
+    # rounds 1 and 2 had these modules at the top level; the re-layout moved them into engines/, methods/ and
+    # hosts/, and ``from antires_sym import <old name>`` gives the moved module itself (no copy, no shim module)
+    import importlib
+
+    import antires_sym
+
+    for old, package in antires_sym._MOVED.items():
+        moved = importlib.import_module(f"antires_sym.{package}.{old}")
+        assert getattr(antires_sym, old) is moved
+        assert not (pathlib.Path(antires_sym.__file__).parent / f"{old}.py").exists()
+    with pytest.raises(AttributeError, match="no_such_module"):
+        antires_sym.no_such_module  # noqa: B018
