@@ -6,11 +6,14 @@ and Method 3 for one parameter (==); SymPy's solve_poly_system for the
 solution counts; direct exact solves of the modified structure at each design.
 """
 
+import functools
+
 import flint
 import numpy as np
 import pytest
 import sympy
 from hypothesis import given
+from hypothesis import strategies as st
 from strategies import examples, structures
 from structures import chain
 from sympy import QQ, Matrix, Rational, symbols
@@ -205,3 +208,104 @@ def test_one_dof_at_float_is_its_row_and_within_its_bound(heli, host):
     assert x[31].params == ("alpha1", "alpha2")
     with pytest.raises(InputError, match="2 coordinates"):
         x[31].at_float([[0.0, 0.0, 0.0]])
+
+
+# -- the modular gcd over a number field (multi/numberfield.py) --------------------------------------
+
+_FIELDS = [sympy.sqrt(2), sympy.sqrt(-3), sympy.root(2, 3), sympy.sqrt(2) + sympy.sqrt(3)]
+
+
+@functools.lru_cache(maxsize=None)
+def _field(i):
+    """(SymPy's QQ(theta), theta's minimal polynomial q as flint.fmpq_poly); built once (SymPy is slow at it)."""
+    K = QQ.algebraic_field(_FIELDS[i])
+    q = flint.fmpq_poly([flint.fmpq(int(c.numerator), int(c.denominator)) for c in reversed(K.mod.to_list())])
+    return K, q
+
+
+@st.composite
+def _gcd_cases(draw):
+    """A field and polynomials A = G U, B = G V over it, with small integer coordinates."""
+    i = draw(st.integers(0, len(_FIELDS) - 1))
+    n = _field(i)[1].degree()
+    elem = st.lists(st.integers(-3, 3), min_size=n, max_size=n)
+    poly = st.lists(elem, min_size=1, max_size=3)
+    return i, draw(poly), draw(poly), draw(poly)
+
+
+@given(case=_gcd_cases())
+@examples(25)
+def test_modular_gcd_equals_sympys_gcd_over_an_algebraic_field(case):
+    """gcd_modular (primes, CRT, rational reconstruction, exact check) == SymPy's gcd over QQ(theta)."""
+    from hypothesis import assume
+
+    from antires_sym.multi import numberfield as nf
+
+    i, G, U, V = case
+    K, q = _field(i)
+    y = sympy.Symbol("y")
+
+    theta = K.from_sympy(K.ext.as_expr())  # the primitive element, a root of K.mod = q
+
+    def to_k(c):  # coordinates in the power basis of theta (ascending)
+        return sum((K(v) * theta**j for j, v in enumerate(c)), K.zero)
+
+    def sym(P):
+        return sympy.Poly([to_k(c) for c in reversed(P)], y, domain=K)
+
+    A, B = sym(G) * sym(U), sym(G) * sym(V)
+    assume(not A.is_zero and not B.is_zero)
+
+    def to_nf(P):  # SymPy's K element (its rep in terms of K.ext, descending) -> fmpq_poly mod q
+        out = []
+        for c in reversed(P.all_coeffs()):
+            rep = K.convert(c).to_list() if hasattr(K.convert(c), "to_list") else K.convert(c).rep
+            out.append(flint.fmpq_poly([flint.fmpq(int(r.numerator), int(r.denominator)) for r in reversed(rep)]))
+        return out
+
+    ref = sympy.gcd(A, B).monic()
+    H = nf.gcd_modular([to_nf(A), to_nf(B)], q)
+    assert len(H) - 1 == ref.degree()
+    if ref.degree() == 0:
+        assert H == [flint.fmpq_poly([1])]
+        return
+    dq = q.derivative()
+    assert H[-1] == dq % q  # q' times the monic gcd
+    assert H == [(c * dq) % q for c in to_nf(ref)]
+    assert all(nf.divides(H, P, q) for P in (to_nf(A), to_nf(B)))
+
+
+def test_modular_gcd_drops_bad_primes_and_checks_exactly():
+    from antires_sym.multi import numberfield as nf
+
+    t, one = flint.fmpq_poly([0, 1]), flint.fmpq_poly([1])
+    # q = (t - 1)^2 + 7 is irreducible over QQ, and (t - 1)^2 mod 7: not squarefree, the prime is dropped
+    with pytest.raises(nf._BadPrime):
+        nf._Field(flint.fmpq_poly([8, -2, 1]), 7)
+    # t^2 - 2 mod 7 = (t - 3)(t + 3): F_7[t]/(q) has zero divisors; t - 3 has no inverse
+    F = nf._Field(flint.fmpq_poly([-2, 0, 1]), 7)
+    with pytest.raises(nf._BadPrime):
+        F.inverse(F.element(t - 3))
+    assert F.inverse(F.element(t)) * F.element(t) % F.q == F.one
+    # divides and is_zero decide exactly: y - sqrt 2 divides y^2 - 2, y - 2 does not
+    q = flint.fmpq_poly([-2, 0, 1])
+    A = [-2 * one, 0 * one, one]
+    assert nf.divides([-t, one], A, q) and not nf.divides([-2 * one, one], A, q)
+    assert nf.is_zero(t * t - 2, q) and not nf.is_zero(t * t - 3, q)
+    # a denominator p divides: that prime is skipped, the gcd still comes out
+    assert nf.gcd_modular([[-t / nf._prime(0), one / nf._prime(0)], A], q) == [-4 * one, 2 * t]
+
+
+def test_third_coordinate_from_the_equations_when_a_projection_vanishes_on_a_fibre():
+    """E_2 does not involve z: Res_y(E_1, E_2) vanishes identically above x = 1 (every z), so that projection
+    cannot give z there; z comes from the equations at (1, Y) instead, with the first form (no restart)."""
+    ctx = flint.fmpq_mpoly_ctx.get(("x", "y", "z"), "lex")
+    x, y, z = ctx.gens()
+    E = [(x - 1) * z + (x**2 - 1) + (y - x**2) * z**2, y - x**2, z - x - y]
+    Q12 = E[0].resultant(E[1], "y")
+    assert Q12.subs({"x": 1}).is_zero()  # the degenerate projection
+    el = eliminate(E, ctx)
+    assert el.form == (1, 0, 0) and el.count == 2
+    assert all(c.verified for c in el.classes)  # proven by the gcd over K of the E_j at (theta, Y)
+    pts = sorted(tuple(n(-c.q(0)) / d(-c.q(0)) for n, d in c.coords) for c in el.classes)
+    assert pts == [(-1, 1, 0), (1, 1, 2)]

@@ -303,7 +303,7 @@ def _triangular(E, Dens, ctx, rng):
         out = []
         for q in _factors(S):
             work.tick()
-            G = nf.gcd(nf.from_mpoly(E[0], 0, 1, q), nf.from_mpoly(E[1], 0, 1, q), q)
+            G = nf.gcd_modular([nf.from_mpoly(E[0], 0, 1), nf.from_mpoly(E[1], 0, 1)], q)
             if not G:
                 raise InputError("both equations vanish on a whole line of the second parameter: the solutions "
                                  "are not isolated")
@@ -314,28 +314,37 @@ def _triangular(E, Dens, ctx, rng):
             out.append(SolutionClass(q, ((_t(q), _ONE), ((-G[0]) % q, G[1]))))
         return out, S, ()
     R12, R13, removed = _eliminated(E, Dens, ctx, rng, 2, 1)  # in (t, p2): p3 eliminated
-    Q12, Q13, removed_z = _eliminated(E, Dens, ctx, rng, 1, 2)  # in (t, p3): p2 eliminated
     S = univariate(R12.resultant(R13, names[1]))
     if S.is_zero():  # pragma: no cover - the common factors were removed
         raise InputError("the equations share a curve of solutions")
-    out = []
+    out, other = [], []  # other: the (t, p3) projection, built only when a (t, p2) fibre holds several points
     for q in _factors(S):
         work.tick()
-        gcds = []
-        for A, B, var in ((R12, R13, 1), (Q12, Q13, 2)):
-            G = nf.gcd(nf.from_mpoly(A, 0, var, q), nf.from_mpoly(B, 0, var, q), q)
-            gcds.append(G)
-            if len(G) == 1:
-                break  # no common root: no solution above q
-        if any(len(G) == 1 for G in gcds):
-            continue
-        if any(len(G) != 2 for G in gcds):
-            raise NotSeparatedError  # a whole fibre, or several candidates above theta: another projection
-        # y and z are the only candidates above theta; whether (theta, y, z) solves E is decided by
-        # the caller (SolutionClass.verified is False)
-        coords = [(_t(q), _ONE)] + [((-G[0]) % q, G[1]) for G in gcds]
-        out.append(SolutionClass(q, tuple(coords), verified=False))
-    return out, S, removed + removed_z
+        G = nf.gcd_modular([nf.from_mpoly(R12, 0, 1), nf.from_mpoly(R13, 0, 1)], q)
+        if len(G) == 1:
+            continue  # no common root of the projections above theta: no solution above q
+        if len(G) != 2:
+            # a whole fibre, or several candidates above theta: none of them solves when the (t, p3)
+            # projection has no common root there; else another linear form
+            if not other:
+                other.extend(_eliminated(E, Dens, ctx, rng, 1, 2))
+                removed = removed + other[2]
+            Gz = nf.gcd_modular([nf.from_mpoly(other[0], 0, 2), nf.from_mpoly(other[1], 0, 2)], q)
+            if len(Gz) == 1:
+                continue
+            raise NotSeparatedError
+        # y = Y(theta), the one candidate; z from the equations themselves at (theta, Y): their gcd over K.
+        # (Not from a second projection Res_p2(E_1, E_j): it can vanish on the whole fibre above theta,
+        # e.g. when E_2 does not involve p3 and its leading coefficients vanish there.)
+        F = [nf.substitute(e, 0, 1, 2, G) for e in E]
+        H = nf.gcd_modular(F, q)
+        if len(H) == 1:
+            continue  # (theta, Y) is no solution: its z-polynomials share no root
+        if len(H) != 2:
+            raise NotSeparatedError  # every z above (theta, Y) solves (a vertical line), or several do
+        coords = [(_t(q), _ONE), ((-G[0]) % q, G[1]), ((-H[0]) % q, H[1])]
+        out.append(SolutionClass(q, tuple(coords)))  # proven: H divides every E_j(theta, Y, z) over K
+    return out, S, removed
 
 
 def _eliminated(E, Dens, ctx, rng, var, keep):

@@ -33,8 +33,12 @@ Examples
 import flint
 
 from .. import work
+from ..errors import PrecisionError
 
-__all__ = ["trim", "gcd", "from_mpoly", "homogenized", "degree"]
+__all__ = ["trim", "gcd", "gcd_modular", "divides", "linear_value", "is_zero", "substitute", "from_mpoly", "homogenized", "degree"]
+
+
+_ONE = flint.fmpq_poly([1])
 
 
 def trim(P, q):
@@ -97,8 +101,12 @@ def gcd(A, B, q):
     return A
 
 
-def from_mpoly(f, t_index, y_index, q):
-    """The fmpq_mpoly f (only variables t and y present) as a polynomial in y over K = QQ[t]/(q)."""
+def from_mpoly(f, t_index, y_index, q=None):
+    """The fmpq_mpoly f (only variables t and y present) as a polynomial in y over K = QQ[t]/(q).
+
+    With ``q`` None the coefficients are the polynomials in t as they are (not
+    reduced; what :func:`gcd_modular` takes), trailing zero ones dropped.
+    """
     coeffs = {}
     for e, c in zip(f.monoms(), f.coeffs()):
         if any(v for i, v in enumerate(e) if i not in (t_index, y_index)):
@@ -113,8 +121,41 @@ def from_mpoly(f, t_index, y_index, q):
             out.append(flint.fmpq_poly([]))
             continue
         d = max(terms)
-        out.append(flint.fmpq_poly([terms.get(i, 0) for i in range(d + 1)]) % q)
+        c = flint.fmpq_poly([terms.get(i, 0) for i in range(d + 1)])
+        out.append(c % q if q is not None else c)
+    if q is None:
+        while out and out[-1].is_zero():
+            out.pop()
+        return out
     return trim(out, q)
+
+
+def substitute(f, t_index, y_index, z_index, G):
+    """f(t, Y, z) d^deg_y f as a polynomial in z over QQ[t] (not reduced), Y = n / d the root of G (:func:`linear_value`).
+
+    f is an fmpq_mpoly in t, y and z only; G = g_0 + g_1 y over K
+    (:func:`gcd_modular`).  Zero in K exactly where f(theta, Y(theta), z) is.
+    """
+    by_z = {}
+    Dy = f.degrees()[y_index]
+    for e, c in zip(f.monoms(), f.coeffs()):
+        if any(v for i, v in enumerate(e) if i not in (t_index, y_index, z_index)):
+            raise ValueError("substitute: f has other variables than t, y and z")
+        by_z.setdefault(e[z_index], {}).setdefault(e[y_index], {})[e[t_index]] = c
+    if not by_z:
+        return []
+    out = []
+    for k in range(max(by_z) + 1):
+        rows = by_z.get(k, {})
+        P = []
+        for j in range(Dy + 1):
+            terms = rows.get(j, {})
+            P.append(flint.fmpq_poly([terms.get(i, 0) for i in range(max(terms) + 1)]) if terms
+                     else flint.fmpq_poly([]))
+        out.append(linear_value(P, G) if rows else flint.fmpq_poly([]))
+    while out and out[-1].is_zero():
+        out.pop()
+    return out
 
 
 def homogenized(f, values, q):
@@ -140,3 +181,289 @@ def homogenized(f, values, q):
                 term = (term * pw(i, 0, ei) * pw(i, 1, degs[i] - ei)) % q
         total += term
     return total % q
+
+
+# -- the modular gcd over K (Langemyr-McCallum; Encarnacion) -------------------------------
+
+_PRIME_TOP = (1 << 62) - 1
+_primes = []
+
+
+def _prime(i):
+    """The i-th prime below 2^62, descending (generated on demand, kept)."""
+    n = _PRIME_TOP if not _primes else _primes[-1] - 2
+    while len(_primes) <= i:
+        if flint.fmpz(n).is_prime():
+            _primes.append(n)
+        n -= 2
+    return _primes[i]
+
+
+class _BadPrime(Exception):
+    """The prime divides a denominator or a leading coefficient, q mod p is not squarefree, or a zero divisor
+    of F_p[t]/(q) turned up: the prime is dropped (internal)."""
+
+
+class _Field:
+    """K_p = F_p[t]/(q mod p) for one prime p; q mod p squarefree (a product of fields)."""
+
+    def __init__(self, q, p):
+        Q = q.numer()  # q times the lcm of its denominators, in Z[t]; same roots
+        if Q.leading_coefficient() % p == 0:
+            raise _BadPrime
+        self.p = p
+        self.q = flint.nmod_poly(Q, p)
+        if self.q.gcd(self.q.derivative()).degree() != 0:
+            raise _BadPrime
+        self.one = flint.nmod_poly([1], p)
+
+    def element(self, c):
+        """The image of c (fmpq_poly) in K_p."""
+        d = c.denom() % self.p
+        if d == 0:
+            raise _BadPrime
+        return (flint.nmod_poly(c.numer(), self.p) * pow(int(d), -1, self.p)) % self.q
+
+    def inverse(self, a):
+        """a^-1 in K_p; a zero divisor (not a unit in every factor field) drops the prime."""
+        g, s, _ = a.xgcd(self.q)
+        if g.degree() != 0:
+            raise _BadPrime
+        return s * pow(int(g.coeffs()[0]), -1, self.p) % self.q
+
+    def monic(self, P):
+        inv = self.inverse(P[-1])
+        return [(c * inv) % self.q for c in P[:-1]] + [self.one]
+
+    def rem(self, A, B):
+        """A mod B for B monic over K_p, trimmed."""
+        A = list(A)
+        nb = len(B) - 1
+        while len(A) - 1 >= nb:
+            la, shift = A[-1], len(A) - 1 - nb
+            if not la.is_zero():
+                for i in range(nb):
+                    A[shift + i] = (A[shift + i] - la * B[i]) % self.q
+            A.pop()
+        while A and A[-1].is_zero():
+            A.pop()
+        return A
+
+    def gcd(self, polys):
+        """Monic gcd in K_p[y] of nonzero polynomials whose leading coefficients are units (Euclid)."""
+        G = None
+        for P in polys:
+            P = self.monic(P)
+            if G is None:
+                G = P
+                continue
+            A, B = (G, P) if len(G) >= len(P) else (P, G)
+            while len(B) > 1:
+                R = self.rem(A, B)
+                if not R:
+                    break
+                A, B = B, self.monic(R)
+            else:
+                B = [self.one]
+            G = B
+            if len(G) == 1:
+                break
+        return G
+
+
+def _rational(a, m, bound):
+    """n/d = a mod m with |n| <= bound, 0 < d <= bound (Wang's reconstruction), or None."""
+    a %= m
+    r0, r1, s0, s1 = m, a, 0, 1
+    while r1 > bound:
+        qt = r0 // r1
+        r0, r1, s0, s1 = r1, r0 - qt * r1, s1, s0 - qt * s1
+    if s1 == 0 or abs(s1) > bound:
+        return None
+    n, d = (r1, s1) if s1 > 0 else (-r1, -s1)
+    if flint.fmpz(n).gcd(d) != 1:
+        return None
+    return flint.fmpq(n, d)
+
+
+def _reconstruct(X, M, shape):
+    """The list of fmpq coefficients congruent to the residues X mod M, or None (not enough primes yet).
+
+    A common denominator is carried: most coefficients of a number-field gcd share
+    one, so after the first reconstruction the others are mostly small residues.
+    """
+    bound = flint.fmpz(M // 2).isqrt()
+    out, den = [], flint.fmpz(1)
+    for x in X:
+        y = (x * den) % M
+        if y > M // 2:
+            y -= M
+        if abs(y) <= bound:
+            out.append(flint.fmpq(y, 1) / den)
+            continue
+        r = _rational(int(x * den % M), M, int(bound) // int(den) if den > 1 else int(bound))
+        if r is None:
+            return None
+        out.append(r / den)
+        den = den * r.denom()
+    n, d = shape
+    return [flint.fmpq_poly(out[i * n:(i + 1) * n]) for i in range(d)]
+
+
+def divides(G, P, q):
+    """True when G (leading coefficient a unit of K) divides P over K = QQ[t]/(q), exactly.
+
+    The pseudo-remainder lc(G)^k P mod G is zero, decided over QQ.
+    """
+    G = trim(G, q)
+    if len(G) == 2:
+        return not P or is_zero(linear_value(P, G), q)
+    P = trim(P, q)
+    if not P:
+        return True
+    return not _prem(P, G, q)
+
+
+def linear_value(P, G):
+    """P(y) d^deg P at the root y = n / d of G = g_0 + g_1 y, over QQ[t], not reduced mod q.
+
+    n / d = -g_0 / g_1 with n, d in Z[t] (the numerators, cross-multiplied by
+    the denominators); P is a list of fmpq_poly (len(P) - 1 the degree used).
+    A homogeneous Horner scheme in Z[t]: no reduction modulo q on the way
+    (reducing by a q with large coefficients at each step costs far more than
+    one exact division at the end, :func:`is_zero`).
+    """
+    if not P:
+        return flint.fmpq_poly([])
+    n0, e0 = -G[0].numer(), G[0].denom()
+    n1, e1 = G[1].numer(), G[1].denom()
+    num, den = n0 * e1, n1 * e0  # the root is num / den
+    L = flint.fmpz(1)
+    for c in P:
+        L = L * c.denom() // L.gcd(c.denom())
+    C = [(c * L).numer() for c in P]
+    acc, power = C[-1], flint.fmpz_poly([1])
+    for c in reversed(C[:-1]):
+        power = power * den
+        acc = acc * num + c * power
+    return flint.fmpq_poly(acc) / L
+
+
+def is_zero(E, q):
+    """E (fmpz_poly or fmpq_poly, any degree) is 0 in K = QQ[t]/(q): the primitive q.numer() divides it in Z[t]."""
+    if isinstance(E, flint.fmpq_poly):
+        E = E.numer()
+    return E.is_zero() or divmod(E, q.numer())[1].is_zero()
+
+
+def gcd_modular(polys, q, *, max_primes=100000):
+    """The gcd over K = QQ[t]/(q) of polynomials over K, by primes, with leading coefficient q'(theta); proven.
+
+    Parameters
+    ----------
+    polys : sequence of lists of fmpq_poly
+        Polynomials in y over K, ascending; the coefficients are polynomials in
+        t of any degree (reduced mod q inside, modulo each prime).
+    q : fmpq_poly
+        Irreducible over QQ.
+
+    Returns
+    -------
+    list of fmpq_poly
+        H = h_0 + .. + h_{d-1} y^{d-1} + q'(t) y^d, the h_i reduced mod q
+        (q' times the monic gcd); [1] when the gcd is 1, [] when every
+        polynomial is 0.  The factor q' (a unit of K: q is squarefree) is
+        Rouillier's and Dahan-Schost's: q' g_i has coefficients of about the
+        size of q's, while the monic g_i are deg q times larger (measured on
+        the helicopter's degree-46 field: 83,000 bits monic).
+
+    Notes
+    -----
+    Modulo a prime p that divides no denominator nor lc(q), with q mod p
+    squarefree, K_p = F_p[t]/(q) is a product of finite fields; the leading
+    coefficients must be units there (a nonzero element of K is a unit
+    modulo all but finitely many p), and Euclid's algorithm in K_p[y], made
+    monic at each step, either meets a zero divisor (the prime is dropped) or
+    gives the monic gcd G_p, of one degree d_p in every factor field.  The
+    images of the gcd G_K over K divide G_p: Z_(p)[theta] is integrally
+    closed (the discriminant of q is a unit at p), so the monic divisor
+    G_K of a polynomial whose leading coefficient is a unit at p has
+    p-integral coefficients; hence deg G_K <= d_p.  The G_p of least degree
+    are combined (times q') by the Chinese remainder theorem and rational
+    reconstruction (Wang) gives a candidate G; one more prime must agree,
+    then G is checked to divide every polynomial exactly over K.  Then G divides G_K and
+    deg G = d_p >= deg G_K: G = G_K.  No randomness decides the result
+    (Langemyr and McCallum 1989; Encarnacion 1995).  A gcd of degree 0 needs
+    one prime.
+
+    Examples
+    --------
+    >>> q = flint.fmpq_poly([-2, 0, 1])                  # K = QQ(sqrt 2)
+    >>> t, one = flint.fmpq_poly([0, 1]), flint.fmpq_poly([1])
+    >>> A = [-2 * one, 0 * one, one]                     # y^2 - 2
+    >>> B = [-3 * t, 3 * one]                            # 3 y - 3 sqrt 2
+    >>> gcd_modular([A, B], q) == [-4 * one, 2 * t]      # q' (y - sqrt 2) = 2 sqrt 2 y - 4
+    True
+    >>> gcd_modular([A, [t, one, one]], q) == [one]      # y^2 + y + sqrt 2 shares no root
+    True
+    """
+    P = []
+    for A in polys:
+        A = list(A)
+        while A and is_zero(A[-1], q):
+            A.pop()
+        if A:
+            P.append(A)
+    if not P:
+        return []
+    n = q.degree()
+    dq = q.derivative()
+    d_best, X, M, cand, cand_checked, used = None, None, None, None, False, 0
+    attempt = 1
+    for i in range(max_primes):
+        work.tick()
+        try:
+            F = _Field(q, _prime(i))
+            G = F.gcd([[F.element(c) for c in A] for A in P])
+        except _BadPrime:
+            continue
+        d = len(G) - 1
+        if d == 0:
+            return [flint.fmpq_poly([1])]
+        try:
+            s = F.element(dq)
+        except _BadPrime:
+            continue
+        G = [(g * s) % F.q for g in G[:-1]]
+        if d_best is not None and d > d_best:
+            continue  # an unlucky prime (its images share more)
+        if d_best is None or d < d_best:
+            d_best, X, M, cand, used, attempt = d, None, None, None, 0, 1
+        if cand is not None:
+            try:
+                agrees = [F.element(c) for c in cand[:-1]] == G
+            except _BadPrime:
+                agrees = False
+            if agrees and all(divides(cand, A, q) for A in P):
+                return cand
+            cand = None
+        r = flint.fmpz_poly([int(c) for g in G for c in _padded(g, n)])
+        if X is None:
+            X, M = r, flint.fmpz(F.p)
+        else:
+            diff = (flint.nmod_poly(r, F.p) - flint.nmod_poly(X, F.p)) * pow(int(M % F.p), -1, F.p)
+            X = X + flint.fmpz_poly([int(c) for c in diff.coeffs()]) * M
+            M = M * F.p
+        used += 1
+        if used >= attempt:
+            attempt = max(attempt + 1, int(attempt * 1.5))
+            cand = _reconstruct(_padded(X, n * d), M, (n, d))
+            if cand is not None:
+                cand = [c % q for c in cand] + [dq % q]
+    raise PrecisionError(f"the modular gcd over QQ[t]/(q), deg q = {n}, did not settle in {max_primes} primes")
+
+
+def _padded(a, n):
+    """The n coefficients of a (nmod_poly or fmpz_poly of degree < n), zeros appended."""
+    c = [int(v) for v in a.coeffs()]
+    return c + [0] * (n - len(c))
