@@ -215,7 +215,7 @@ def test_one_dof_at_float_is_its_row_and_within_its_bound(heli, host):
 _FIELDS = [sympy.sqrt(2), sympy.sqrt(-3), sympy.root(2, 3), sympy.sqrt(2) + sympy.sqrt(3)]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _field(i):
     """(SymPy's QQ(theta), theta's minimal polynomial q as flint.fmpq_poly); built once (SymPy is slow at it)."""
     K = QQ.algebraic_field(_FIELDS[i])
@@ -256,12 +256,9 @@ def test_modular_gcd_equals_sympys_gcd_over_an_algebraic_field(case):
     A, B = sym(G) * sym(U), sym(G) * sym(V)
     assume(not A.is_zero and not B.is_zero)
 
-    def to_nf(P):  # SymPy's K element (its rep in terms of K.ext, descending) -> fmpq_poly mod q
-        out = []
-        for c in reversed(P.all_coeffs()):
-            rep = K.convert(c).to_list() if hasattr(K.convert(c), "to_list") else K.convert(c).rep
-            out.append(flint.fmpq_poly([flint.fmpq(int(r.numerator), int(r.denominator)) for r in reversed(rep)]))
-        return out
+    def to_nf(P):  # SymPy's K elements (each in terms of K.ext, descending) -> fmpq_poly in theta, ascending
+        return [flint.fmpq_poly([flint.fmpq(int(r.numerator), int(r.denominator)) for r in reversed(c.to_list())])
+                for c in reversed(P.rep.to_list())]
 
     ref = sympy.gcd(A, B).monic()
     H = nf.gcd_modular([to_nf(A), to_nf(B)], q)
@@ -280,11 +277,11 @@ def test_modular_gcd_drops_bad_primes_and_checks_exactly():
 
     t, one = flint.fmpq_poly([0, 1]), flint.fmpq_poly([1])
     # q = (t - 1)^2 + 7 is irreducible over QQ, and (t - 1)^2 mod 7: not squarefree, the prime is dropped
-    with pytest.raises(nf._BadPrime):
+    with pytest.raises(nf._BadPrimeError):
         nf._Field(flint.fmpq_poly([8, -2, 1]), 7)
     # t^2 - 2 mod 7 = (t - 3)(t + 3): F_7[t]/(q) has zero divisors; t - 3 has no inverse
     F = nf._Field(flint.fmpq_poly([-2, 0, 1]), 7)
-    with pytest.raises(nf._BadPrime):
+    with pytest.raises(nf._BadPrimeError):
         F.inverse(F.element(t - 3))
     assert F.inverse(F.element(t)) * F.element(t) % F.q == F.one
     # divides and is_zero decide exactly: y - sqrt 2 divides y^2 - 2, y - 2 does not

@@ -35,7 +35,8 @@ import flint
 from .. import work
 from ..errors import PrecisionError
 
-__all__ = ["trim", "gcd", "gcd_modular", "divides", "linear_value", "is_zero", "substitute", "from_mpoly", "homogenized", "degree"]
+__all__ = ["trim", "gcd", "gcd_modular", "divides", "linear_value", "is_zero", "substitute", "from_mpoly",
+           "homogenized", "degree"]
 
 
 _ONE = flint.fmpq_poly([1])
@@ -131,7 +132,9 @@ def from_mpoly(f, t_index, y_index, q=None):
 
 
 def substitute(f, t_index, y_index, z_index, G):
-    """f(t, Y, z) d^deg_y f as a polynomial in z over QQ[t] (not reduced), Y = n / d the root of G (:func:`linear_value`).
+    """f(t, Y, z) d^deg_y f as a polynomial in z over QQ[t] (not reduced), Y = n / d the root of G.
+
+    (n, d as in :func:`linear_value`.)
 
     f is an fmpq_mpoly in t, y and z only; G = g_0 + g_1 y over K
     (:func:`gcd_modular`).  Zero in K exactly where f(theta, Y(theta), z) is.
@@ -199,7 +202,7 @@ def _prime(i):
     return _primes[i]
 
 
-class _BadPrime(Exception):
+class _BadPrimeError(Exception):
     """The prime divides a denominator or a leading coefficient, q mod p is not squarefree, or a zero divisor
     of F_p[t]/(q) turned up: the prime is dropped (internal)."""
 
@@ -210,25 +213,25 @@ class _Field:
     def __init__(self, q, p):
         Q = q.numer()  # q times the lcm of its denominators, in Z[t]; same roots
         if Q.leading_coefficient() % p == 0:
-            raise _BadPrime
+            raise _BadPrimeError
         self.p = p
         self.q = flint.nmod_poly(Q, p)
         if self.q.gcd(self.q.derivative()).degree() != 0:
-            raise _BadPrime
+            raise _BadPrimeError
         self.one = flint.nmod_poly([1], p)
 
     def element(self, c):
         """The image of c (fmpq_poly) in K_p."""
         d = c.denom() % self.p
         if d == 0:
-            raise _BadPrime
+            raise _BadPrimeError
         return (flint.nmod_poly(c.numer(), self.p) * pow(int(d), -1, self.p)) % self.q
 
     def inverse(self, a):
         """a^-1 in K_p; a zero divisor (not a unit in every factor field) drops the prime."""
         g, s, _ = a.xgcd(self.q)
         if g.degree() != 0:
-            raise _BadPrime
+            raise _BadPrimeError
         return s * pow(int(g.coeffs()[0]), -1, self.p) % self.q
 
     def monic(self, P):
@@ -418,21 +421,21 @@ def gcd_modular(polys, q, *, max_primes=100000):
         return []
     n = q.degree()
     dq = q.derivative()
-    d_best, X, M, cand, cand_checked, used = None, None, None, None, False, 0
+    d_best, X, M, cand, used = None, None, None, None, 0
     attempt = 1
     for i in range(max_primes):
         work.tick()
         try:
             F = _Field(q, _prime(i))
             G = F.gcd([[F.element(c) for c in A] for A in P])
-        except _BadPrime:
+        except _BadPrimeError:
             continue
         d = len(G) - 1
         if d == 0:
             return [flint.fmpq_poly([1])]
         try:
             s = F.element(dq)
-        except _BadPrime:
+        except _BadPrimeError:
             continue
         G = [(g * s) % F.q for g in G[:-1]]
         if d_best is not None and d > d_best:
@@ -442,7 +445,7 @@ def gcd_modular(polys, q, *, max_primes=100000):
         if cand is not None:
             try:
                 agrees = [F.element(c) for c in cand[:-1]] == G
-            except _BadPrime:
+            except _BadPrimeError:
                 agrees = False
             if agrees and all(divides(cand, A, q) for A in P):
                 return cand
