@@ -18,12 +18,21 @@ For p = 1, 2, 3 equations E_j(p_1..p_p) = 0 (python-flint ``fmpq_mpoly``):
    curve of designs: :class:`~antires_sym.errors.InputError`).
 3. S is factored over QQ; for each irreducible factor q and theta a root of q
    (all conjugates behave alike), the fibre is found exactly over the number
-   field K = QQ(theta): p = 2: gcd over K of E_1(theta, y), E_2(theta, y);
+   field K = QQ(theta) with the modular gcd of :func:`.numberfield.gcd_modular`
+   (primes, CRT, rational reconstruction, proven by an exact check):
+   p = 2: gcd over K of E_1(theta, y), E_2(theta, y);
    p = 3: the gcd of R_12'(theta, y), R_13'(theta, y) gives y = Y(theta), then
-   the gcd of E_j(theta, Y(theta), z) gives z = Z(theta).  A gcd of degree 0
-   means q is extraneous (no solution above it); degree 1 gives the solution
-   as polynomials in theta; degree >= 2 means t does not separate, and the
-   form changes.
+   z = Z(theta) is the gcd over K of the equations themselves at (theta, Y),
+   E_j(theta, Y(theta), z) -- not a second projection Res_p2(E_1, E_j), which
+   can vanish on the whole fibre above theta (when E_2 does not involve p_3
+   and its leading coefficients vanish there: the helicopter's x_27 = 0 at
+   60 rad/s makes x_31 at 60 independent of a point mass on DOF 27).  The
+   (t, p_3) projection is built only when the (t, p_2) fibre holds several
+   points: no common root of it there means no solution above q.  A gcd of
+   degree 0 means q is extraneous (no solution above it); degree 1 gives the
+   solution as polynomials in theta (each coordinate n(theta) / q'(theta):
+   Rouillier's form, whose coefficients are about the size of q's); degree
+   >= 2 means t does not separate, and the form changes.
 
 The result: classes (q, coordinates as polynomials mod q), each standing for
 deg q conjugate solutions -- a rational univariate representation, exact.
@@ -70,10 +79,11 @@ class SolutionClass(Result):
     coords : tuple of (flint.fmpq_poly, flint.fmpq_poly)
         (n_i, d_i) per parameter, reduced mod q, d_i != 0 mod q.
     verified : bool
-        True when every root of q is proven to give a solution (p = 1, 2: the
-        coordinates are common roots of the equations themselves); False for a
-        p = 3 candidate (the unique common roots of two pairs of eliminated
-        equations), which :mod:`.solve` proves or refutes.
+        True when every root of q is proven to give a solution (the
+        coordinates are common roots of the equations themselves, checked
+        exactly over K); False for a candidate still to be proven or refuted
+        by :mod:`.solve` (not made by :func:`eliminate` since the third
+        coordinate comes from the equations).
     """
 
     q: object

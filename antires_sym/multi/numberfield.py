@@ -3,17 +3,24 @@
 The back-substitution of :mod:`.elimination` asks, at a root theta of an
 irreducible factor q of an eliminant, for the common roots of polynomials in
 the next variable whose coefficients are polynomials in theta: their gcd over
-K = QQ(theta) = QQ[t]/(q).  An element of K is a python-flint ``fmpq_poly`` of
-degree < deg q (reduced mod q); a polynomial over K is a list of them,
-ascending.  K is a field (q irreducible), so Euclid's algorithm applies.  It
-runs fraction-free -- pseudo-remainders lc(B)^k A mod B, each made primitive
-by its rational content -- because an inverse in K of an element with the
-helicopter's coefficients has tens of thousands of digits (measured: 37 s for
-one inverse against 0.8 s for a whole fraction-free gcd).  So the gcd is known
-up to a factor in K, and a root of a linear gcd g_0 + g_1 y is kept as the
-fraction y = -g_0 / g_1; values of polynomials at fractions are homogenized
-(multiplied by the denominators' powers), which decides vanishing exactly.
-Everything is exact.
+K = QQ(theta) = QQ[t]/(q).  An element of K is a python-flint ``fmpq_poly``
+(reduced mod q, or not: a polynomial in t stands for its residue); a
+polynomial over K is a list of them, ascending.
+
+:func:`gcd_modular` is the gcd the elimination uses: Euclid's algorithm
+modulo primes p in F_p[t]/(q mod p)[y] (python-flint ``nmod_poly``), the
+images combined by the Chinese remainder theorem and rational
+reconstruction, and the result proven by an exact division over K
+(Langemyr and McCallum; Encarnacion).  Exact arithmetic over K with the
+helicopter's fields (degree 6 to 46, coefficients of q of 400 to 3,200 bits)
+grows the coefficients: the fraction-free Euclid :func:`gcd` (pseudo-
+remainders made primitive; an inverse in K has tens of thousands of digits)
+took 3.5 s for one gcd at degree 6 where the modular gcd takes 0.04 s, and
+did not finish at degree 46 (4 s modular).  :func:`gcd` is kept as an
+independent route for the tests.  A root of a linear gcd g_0 + g_1 y is
+kept as the fraction y = -g_0 / g_1; values of polynomials at fractions are
+homogenized (multiplied by the denominators' powers), which decides
+vanishing exactly.  Everything is exact.
 
 Examples
 --------
