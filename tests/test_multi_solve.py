@@ -7,6 +7,7 @@ precision, relative to the response's size.
 """
 
 import json
+import os
 
 import flint
 import pytest
@@ -269,3 +270,22 @@ def test_random_structures_every_design_checked_directly(s, w):
         assert sol.certified
         if sol.realizable:
             assert_zero_at(s, groups, sol, targets, 20)
+
+
+@pytest.mark.skipif(not os.environ.get("ANTIRES_SLOW"), reason="heavy (about a minute of CPU): ANTIRES_SLOW=1 runs it")
+def test_mixed_three_by_three_across_two_frequencies(heli):
+    """Issue 22 item 5: stiffness 12,19 + mass 14,17 + a point mass at DOF 27; 31 @ 60, 27 @ 60, 31 @ 120.
+
+    x_27 = 0 at 60 rad/s makes x_31 at 60 independent of the point mass, so the projection
+    Res_p2(E_1, E_2) vanishes on whole fibres: the third coordinate comes from the equations.
+    Every real solution certified; every realizable design checked by a direct exact solve.
+    """
+    groups = [Modification((12, 19)), Modification((14, 17), "mass"), point_mass(27, 1)]
+    r = solve(heli, groups, ["31@60", "27@60", "31@120"], dps=15)
+    assert r.system == "square" and r.bound == 112
+    assert r.complex_solutions == sum(c.degree for c in r.elimination.classes)
+    assert r.elimination.form == (1, 0, 0)  # no restart with a sheared form
+    assert r.solutions and all(s.certified for s in r.solutions)
+    for s in r.solutions:
+        if s.realizable:
+            assert_zero_at(heli, groups, s, [(31, 60), (27, 60), (31, 120)], 15)

@@ -103,7 +103,7 @@ class SolutionClass(Result):
 
     def vanishes(self, f):
         """True when f (an fmpq_mpoly in the parameters) is zero at every solution of the class, exactly."""
-        return nf.homogenized(f, list(self.coords), self.q).is_zero()
+        return nf.vanishes_at(f, list(self.coords), self.q)
 
 
 @dataclass(frozen=True, repr=False)

@@ -43,7 +43,8 @@ from .. import work
 from ..errors import PrecisionError
 
 __all__ = ["trim", "gcd", "gcd_modular", "divides", "linear_value", "is_zero", "substitute", "from_mpoly",
-           "homogenized", "degree"]
+           "homogenized", "vanishes_at",
+           "degree"]
 
 
 _ONE = flint.fmpq_poly([1])
@@ -166,6 +167,42 @@ def substitute(f, t_index, y_index, z_index, G):
     while out and out[-1].is_zero():
         out.pop()
     return out
+
+
+def vanishes_at(f, values, q):
+    """f = 0 at the fractions ``values`` = [(n_i, d_i)] of K, decided exactly.
+
+    :func:`homogenized`, computed in Z[t] without reducing mod q on the way (a
+    q of large coefficients makes each reduction costly) by a homogeneous
+    Horner scheme nested over the variables (the last one outermost), and
+    tested once by an exact division (:func:`is_zero`).
+    """
+    degs = [int(d) for d in f.degrees()]
+    ints = [(n.numer() * d.denom(), d.numer() * n.denom()) for n, d in values]  # n_i/d_i = N_i/D_i in Z[t]
+    L = flint.fmpz(1)
+    for c in f.coeffs():
+        L = L * c.q // L.gcd(c.q)
+    terms = {tuple(int(v) for v in e): flint.fmpz_poly([c.p * (L // c.q)]) for e, c in zip(f.monoms(), f.coeffs())}
+
+    def value(terms, k):
+        # sum over the monomials of c * prod_{i < k} N_i^e_i D_i^(deg_i - e_i), Horner in variable k - 1
+        if k == 0:
+            return terms.get((), flint.fmpz_poly([]))
+        groups = {}
+        for e, c in terms.items():
+            groups.setdefault(e[k - 1], {})[e[:k - 1]] = c
+        N, D = ints[k - 1]
+        acc, power = None, flint.fmpz_poly([1])
+        for j in range(degs[k - 1], -1, -1):
+            v = value(groups[j], k - 1) if j in groups else None
+            if acc is None:
+                acc = v if v is not None else flint.fmpz_poly([])
+                continue
+            power = power * D
+            acc = acc * N + (v * power if v is not None else 0)
+        return acc
+
+    return is_zero(value(terms, len(degs)), q)
 
 
 def homogenized(f, values, q):

@@ -575,6 +575,15 @@ class _Context:
         self.resonances, self.avoid, self.model = resonances, avoid, model
         self._guard = self._counter = None
         self._edges = {}
+        self._roots = {}
+
+    def isolated(self, q):
+        """The roots of q isolated at dps + 10 digits, once per q (a degree-46 q with 3,000-bit coefficients
+        takes seconds, and each class asks several times: its Deltas, its real roots)."""
+        key = str(q)
+        if key not in self._roots:
+            self._roots[key] = isolate(q, self.dps + 10)
+        return self._roots[key]
 
     def counter(self):
         """The Sturm counter of the modified structure (:mod:`.resonance`)."""
@@ -729,7 +738,7 @@ def _rel_small(v, dps):
 
 def _vanishes(cls, f, info):
     """f = 0 at the solutions of cls, decided: a ball that excludes 0 at one root, else exactly."""
-    roots = isolate(cls.q, 15)
+    roots = info.isolated(cls.q)
     try:
         vals = _enclose(cls, roots[0], 20)
     except PrecisionError:
@@ -743,7 +752,7 @@ def _vanishes(cls, f, info):
 
 def _verify(cls, system, info):
     """Does the candidate class (p = 3) solve the system?  Krawczyk existence or ball exclusion, else exactly."""
-    roots = isolate(cls.q, 15)
+    roots = info.isolated(cls.q)
     S = System(system)
     r = roots[0]
     for dps in (20, 40, 80):
@@ -783,7 +792,7 @@ def _certified_solutions(el, system, info, notes, cost):
         vanish = [i for i, d in enumerate(info.dens) if _vanishes(cls, d, info)]
         if vanish:
             spurious += cls.degree
-        for r in isolate(cls.q, info.dps + 10):
+        for r in info.isolated(cls.q):
             if not r.is_real:
                 continue
             out.append(_solution(cls, r, S, info, vanish, cost))
