@@ -346,8 +346,9 @@ def _triangular(E, Dens, ctx, rng):
         # y = Y(theta), the one candidate; z from the equations themselves at (theta, Y): their gcd over K.
         # (Not from a second projection Res_p2(E_1, E_j): it can vanish on the whole fibre above theta,
         # e.g. when E_2 does not involve p3 and its leading coefficients vanish there.)
-        F = [nf.substitute(e, 0, 1, 2, G) for e in E]
-        H = nf.gcd_modular(F, q)
+        rows = [nf.rows_in_z(e, 0, 1, 2) for e in E]
+        F = [[nf.linear_value(P, G) for P in R] for R in rows]  # E_j(theta, Y, z) times d^deg_y E_j, exact
+        H = nf.gcd_modular(F, q, images=nf.substitute_images(rows, G))
         if len(H) == 1:
             continue  # (theta, Y) is no solution: its z-polynomials share no root
         if len(H) != 2:

@@ -42,9 +42,8 @@ import flint
 from .. import work
 from ..errors import PrecisionError
 
-__all__ = ["trim", "gcd", "gcd_modular", "divides", "linear_value", "is_zero", "substitute", "from_mpoly",
-           "homogenized", "vanishes_at",
-           "degree"]
+__all__ = ["trim", "gcd", "gcd_modular", "divides", "linear_value", "is_zero", "substitute", "rows_in_z",
+           "substitute_images", "from_mpoly", "homogenized", "vanishes_at", "degree"]
 
 
 _ONE = flint.fmpq_poly([1])
@@ -139,6 +138,39 @@ def from_mpoly(f, t_index, y_index, q=None):
     return trim(out, q)
 
 
+def rows_in_z(f, t_index, y_index, z_index):
+    """f (t, y, z only) as a list over the powers of z of lists over y (deg_y f + 1 of them) of fmpq_poly in t."""
+    by_z = {}
+    Dy = f.degrees()[y_index]
+    for e, c in zip(f.monoms(), f.coeffs()):
+        if any(v for i, v in enumerate(e) if i not in (t_index, y_index, z_index)):
+            raise ValueError("rows_in_z: f has other variables than t, y and z")
+        by_z.setdefault(e[z_index], {}).setdefault(e[y_index], {})[e[t_index]] = c
+    out = []
+    for k in range(max(by_z) + 1 if by_z else 0):
+        rows = by_z.get(k, {})
+        out.append([flint.fmpq_poly([rows[j].get(i, 0) for i in range(max(rows[j]) + 1)]) if j in rows
+                    else flint.fmpq_poly([]) for j in range(Dy + 1)])
+    return out
+
+
+def substitute_images(rows, G):
+    """The images in K_p of :func:`substitute` (up to a unit), from ``rows`` (:func:`rows_in_z`): for gcd_modular."""
+    def images(F):
+        y = (-F.element(G[0]) * F.inverse(F.element(G[1]))) % F.q
+        out = []
+        for R in rows:
+            P = []
+            for row in R:
+                acc = F.element(row[-1])
+                for c in reversed(row[:-1]):
+                    acc = (acc * y + F.element(c)) % F.q
+                P.append(acc)
+            out.append(P)
+        return out
+    return images
+
+
 def substitute(f, t_index, y_index, z_index, G):
     """f(t, Y, z) d^deg_y f as a polynomial in z over QQ[t] (not reduced), Y = n / d the root of G.
 
@@ -147,23 +179,7 @@ def substitute(f, t_index, y_index, z_index, G):
     f is an fmpq_mpoly in t, y and z only; G = g_0 + g_1 y over K
     (:func:`gcd_modular`).  Zero in K exactly where f(theta, Y(theta), z) is.
     """
-    by_z = {}
-    Dy = f.degrees()[y_index]
-    for e, c in zip(f.monoms(), f.coeffs()):
-        if any(v for i, v in enumerate(e) if i not in (t_index, y_index, z_index)):
-            raise ValueError("substitute: f has other variables than t, y and z")
-        by_z.setdefault(e[z_index], {}).setdefault(e[y_index], {})[e[t_index]] = c
-    if not by_z:
-        return []
-    out = []
-    for k in range(max(by_z) + 1):
-        rows = by_z.get(k, {})
-        P = []
-        for j in range(Dy + 1):
-            terms = rows.get(j, {})
-            P.append(flint.fmpq_poly([terms.get(i, 0) for i in range(max(terms) + 1)]) if terms
-                     else flint.fmpq_poly([]))
-        out.append(linear_value(P, G) if rows else flint.fmpq_poly([]))
+    out = [linear_value(P, G) for P in rows_in_z(f, t_index, y_index, z_index)]
     while out and out[-1].is_zero():
         out.pop()
     return out
@@ -403,7 +419,7 @@ def is_zero(E, q):
     return E.is_zero() or divmod(E, q.numer())[1].is_zero()
 
 
-def gcd_modular(polys, q, *, max_primes=100000):
+def gcd_modular(polys, q, *, images=None, max_primes=100000):
     """The gcd over K = QQ[t]/(q) of polynomials over K, by primes, with leading coefficient q'(theta); proven.
 
     Parameters
@@ -413,6 +429,11 @@ def gcd_modular(polys, q, *, max_primes=100000):
         t of any degree (reduced mod q inside, modulo each prime).
     q : fmpq_poly
         Irreducible over QQ.
+    images : callable, optional
+        F -> the images of ``polys`` in K_p (``F.p``, ``F.element``, ``F.inverse``,
+        each image a list of ``nmod_poly`` mod ``F.q``, up to a unit factor per
+        polynomial): cheaper than reducing large ``polys`` at every prime
+        (:func:`substitute_images`).  ``polys`` are still what is proven.
 
     Returns
     -------
@@ -454,13 +475,14 @@ def gcd_modular(polys, q, *, max_primes=100000):
     >>> gcd_modular([A, [t, one, one]], q) == [one]      # y^2 + y + sqrt 2 shares no root
     True
     """
-    P = []
-    for A in polys:
+    P, keep = [], []
+    for i, A in enumerate(polys):
         A = list(A)
         while A and is_zero(A[-1], q):
             A.pop()
         if A:
             P.append(A)
+            keep.append(i)
     if not P:
         return []
     n = q.degree()
@@ -471,7 +493,12 @@ def gcd_modular(polys, q, *, max_primes=100000):
         work.tick()
         try:
             F = _Field(q, _prime(i))
-            G = F.gcd([[F.element(c) for c in A] for A in P])
+            if images is None:
+                Ps = [[F.element(c) for c in A] for A in P]
+            else:  # the coefficients above the exact degree are 0 in K, so in K_p too
+                im = images(F)
+                Ps = [im[i][:len(A)] for i, A in zip(keep, P)]
+            G = F.gcd(Ps)
         except _BadPrimeError:
             continue
         d = len(G) - 1
