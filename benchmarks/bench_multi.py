@@ -12,7 +12,8 @@ beside the bound, and a vectorized float64 Newton iteration from random starts i
 exact real solutions it found (a float solution matches when it is within 1e-6 relative of a
 certified one), and how many other points it converged to -- with three targets at one w, the
 spurious curve Delta = 0 on which every numerator vanishes attracts many starts: each such point
-"solves" the float system and is no design.  Goals (issue): 2 x 2 in < 2 s, 3 x 3 in < 30 s.
+"solves" the float system and is no design.  Goals (issue): 2 x 2 in < 2 s, 3 x 3 in < 30 s; the mixed
+3 x 3 across 60 and 120 rad/s (``--slow``, bound 112) in < 60 s.
 """
 
 import argparse
@@ -40,7 +41,7 @@ CASES = [
      lambda: [Modification((12,)), Modification((14,), "mass"), Modification((19,))], ["31@60", "27@60", "37@60"]),
 ]
 
-SLOW = [  # --slow: not finished after 20 min (the number-field back-substitution, see benchmarks/README.md)
+SLOW = [  # --slow: about 45 s CPU (it did not finish in 20 min before the modular gcd over the number fields)
     ("3x3 stiffness 12,19 + mass 14,17 + point mass @27; DOF 31 @ 60, 27 @ 60, 31 @ 120",
      lambda: [Modification((12, 19)), Modification((14, 17), "mass"), point_mass(27, 1)],
      ["31@60", "27@60", "31@120"]),
@@ -97,7 +98,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--starts", type=int, default=2000)
     ap.add_argument("--dps", type=int, default=30)
-    ap.add_argument("--slow", action="store_true", help="also the case that does not finish in 20 min")
+    ap.add_argument("--slow", action="store_true", help="also the mixed 3 x 3 across two frequencies (about 45 s CPU)")
     args = ap.parse_args()
     s = helicopter()
     rng = np.random.default_rng(1)
