@@ -50,13 +50,16 @@ def modified(structure, groups, values):
     return assemble_coupled(structure, apps) if apps else structure
 
 
-def assert_zero_at(structure, groups, sol, targets, dps):
-    """x_k of the directly solved modified structure at the design's text is ~ 10^-dps of the response."""
+def assert_zero_at(structure, groups, sol, targets, dps, lost=6):
+    """x_k of the directly solved modified structure at the design's text is ~ 10^-dps of the response.
+
+    ``lost``: the digits the rounding of the values to dps digits may lose in x_k (the condition of x_k
+    in the parameters; 6 for the designs of moderate size)."""
     s = modified(structure, groups, sol.values)
     for k, w in targets:
         x = [r[0] for r in Receptance(s, w).response().to_list()]
         scale = max(abs(v) for v in x)
-        assert abs(x[k - 1]) <= QQ(10) ** (-(dps - 6)) * scale, (k, w, float(x[k - 1] / scale))
+        assert abs(x[k - 1]) <= QQ(10) ** (-(dps - lost)) * scale, (k, w, float(x[k - 1] / scale))
 
 
 def test_textbook_chain_by_hand():
@@ -281,11 +284,14 @@ def test_mixed_three_by_three_across_two_frequencies(heli):
     Every real solution certified; every realizable design checked by a direct exact solve.
     """
     groups = [Modification((12, 19)), Modification((14, 17), "mass"), point_mass(27, 1)]
-    r = solve(heli, groups, ["31@60", "27@60", "31@120"], dps=15)
-    assert r.system == "square" and r.bound == 112
+    r = solve(heli, groups, ["31@60", "27@60", "31@120"], dps=30)  # at dps 15 a Krawczyk box can fail
+    assert r.system == "square" and r.bound == 112 and r.complex_solutions == 108
     assert r.complex_solutions == sum(c.degree for c in r.elimination.classes)
     assert r.elimination.form == (1, 0, 0)  # no restart with a sheared form
-    assert r.solutions and all(s.certified for s in r.solutions)
+    assert len(r.solutions) == 86 and all(s.certified for s in r.solutions)
+    assert [s.cls for s in r.solutions].count("realizable") == 10
     for s in r.solutions:
         if s.realizable:
-            assert_zero_at(heli, groups, s, [(31, 60), (27, 60), (31, 120)], 15)
+            # alpha2 up to 7392 (mass of elements 14, 17 times 7393): the 30-digit rounding of such a design
+            # moves x_31 by about 10^-24 of the response (a condition of ~10^6), so 8 digits may be lost
+            assert_zero_at(heli, groups, s, [(31, 60), (27, 60), (31, 120)], 30, lost=8)
