@@ -49,7 +49,7 @@ SLOW = [  # --slow: about 45 s CPU (it did not finish in 20 min before the modul
 
 
 def _compiled(f):
-    E = np.array(f.monoms(), dtype=float)
+    E = np.array(f.monoms(), dtype=float).reshape(-1, f.context().nvars())  # a zero derivative has no terms
     c = np.array([float(v) for v in f.coeffs()])
     return E, c
 
