@@ -18,12 +18,21 @@ For p = 1, 2, 3 equations E_j(p_1..p_p) = 0 (python-flint ``fmpq_mpoly``):
    curve of designs: :class:`~antires_sym.errors.InputError`).
 3. S is factored over QQ; for each irreducible factor q and theta a root of q
    (all conjugates behave alike), the fibre is found exactly over the number
-   field K = QQ(theta): p = 2: gcd over K of E_1(theta, y), E_2(theta, y);
+   field K = QQ(theta) with the modular gcd of :func:`.numberfield.gcd_modular`
+   (primes, CRT, rational reconstruction, proven by an exact check):
+   p = 2: gcd over K of E_1(theta, y), E_2(theta, y);
    p = 3: the gcd of R_12'(theta, y), R_13'(theta, y) gives y = Y(theta), then
-   the gcd of E_j(theta, Y(theta), z) gives z = Z(theta).  A gcd of degree 0
-   means q is extraneous (no solution above it); degree 1 gives the solution
-   as polynomials in theta; degree >= 2 means t does not separate, and the
-   form changes.
+   z = Z(theta) is the gcd over K of the equations themselves at (theta, Y),
+   E_j(theta, Y(theta), z) -- not a second projection Res_p2(E_1, E_j), which
+   can vanish on the whole fibre above theta (when E_2 does not involve p_3
+   and its leading coefficients vanish there: the helicopter's x_27 = 0 at
+   60 rad/s makes x_31 at 60 independent of a point mass on DOF 27).  The
+   (t, p_3) projection is built only when the (t, p_2) fibre holds several
+   points: no common root of it there means no solution above q.  A gcd of
+   degree 0 means q is extraneous (no solution above it); degree 1 gives the
+   solution as polynomials in theta (each coordinate n(theta) / q'(theta):
+   Rouillier's form, whose coefficients are about the size of q's); degree
+   >= 2 means t does not separate, and the form changes.
 
 The result: classes (q, coordinates as polynomials mod q), each standing for
 deg q conjugate solutions -- a rational univariate representation, exact.
@@ -70,10 +79,11 @@ class SolutionClass(Result):
     coords : tuple of (flint.fmpq_poly, flint.fmpq_poly)
         (n_i, d_i) per parameter, reduced mod q, d_i != 0 mod q.
     verified : bool
-        True when every root of q is proven to give a solution (p = 1, 2: the
-        coordinates are common roots of the equations themselves); False for a
-        p = 3 candidate (the unique common roots of two pairs of eliminated
-        equations), which :mod:`.solve` proves or refutes.
+        True when every root of q is proven to give a solution (the
+        coordinates are common roots of the equations themselves, checked
+        exactly over K); False for a candidate still to be proven or refuted
+        by :mod:`.solve` (not made by :func:`eliminate` since the third
+        coordinate comes from the equations).
     """
 
     q: object
@@ -93,7 +103,7 @@ class SolutionClass(Result):
 
     def vanishes(self, f):
         """True when f (an fmpq_mpoly in the parameters) is zero at every solution of the class, exactly."""
-        return nf.homogenized(f, list(self.coords), self.q).is_zero()
+        return nf.vanishes_at(f, list(self.coords), self.q)
 
 
 @dataclass(frozen=True, repr=False)
@@ -303,7 +313,7 @@ def _triangular(E, Dens, ctx, rng):
         out = []
         for q in _factors(S):
             work.tick()
-            G = nf.gcd(nf.from_mpoly(E[0], 0, 1, q), nf.from_mpoly(E[1], 0, 1, q), q)
+            G = nf.gcd_modular([nf.from_mpoly(E[0], 0, 1), nf.from_mpoly(E[1], 0, 1)], q)
             if not G:
                 raise InputError("both equations vanish on a whole line of the second parameter: the solutions "
                                  "are not isolated")
@@ -314,28 +324,38 @@ def _triangular(E, Dens, ctx, rng):
             out.append(SolutionClass(q, ((_t(q), _ONE), ((-G[0]) % q, G[1]))))
         return out, S, ()
     R12, R13, removed = _eliminated(E, Dens, ctx, rng, 2, 1)  # in (t, p2): p3 eliminated
-    Q12, Q13, removed_z = _eliminated(E, Dens, ctx, rng, 1, 2)  # in (t, p3): p2 eliminated
     S = univariate(R12.resultant(R13, names[1]))
     if S.is_zero():  # pragma: no cover - the common factors were removed
         raise InputError("the equations share a curve of solutions")
-    out = []
+    out, other = [], []  # other: the (t, p3) projection, built only when a (t, p2) fibre holds several points
     for q in _factors(S):
         work.tick()
-        gcds = []
-        for A, B, var in ((R12, R13, 1), (Q12, Q13, 2)):
-            G = nf.gcd(nf.from_mpoly(A, 0, var, q), nf.from_mpoly(B, 0, var, q), q)
-            gcds.append(G)
-            if len(G) == 1:
-                break  # no common root: no solution above q
-        if any(len(G) == 1 for G in gcds):
-            continue
-        if any(len(G) != 2 for G in gcds):
-            raise NotSeparatedError  # a whole fibre, or several candidates above theta: another projection
-        # y and z are the only candidates above theta; whether (theta, y, z) solves E is decided by
-        # the caller (SolutionClass.verified is False)
-        coords = [(_t(q), _ONE)] + [((-G[0]) % q, G[1]) for G in gcds]
-        out.append(SolutionClass(q, tuple(coords), verified=False))
-    return out, S, removed + removed_z
+        G = nf.gcd_modular([nf.from_mpoly(R12, 0, 1), nf.from_mpoly(R13, 0, 1)], q)
+        if len(G) == 1:
+            continue  # no common root of the projections above theta: no solution above q
+        if len(G) != 2:
+            # a whole fibre, or several candidates above theta: none of them solves when the (t, p3)
+            # projection has no common root there; else another linear form
+            if not other:
+                other.extend(_eliminated(E, Dens, ctx, rng, 1, 2))
+                removed = removed + other[2]
+            Gz = nf.gcd_modular([nf.from_mpoly(other[0], 0, 2), nf.from_mpoly(other[1], 0, 2)], q)
+            if len(Gz) == 1:
+                continue
+            raise NotSeparatedError
+        # y = Y(theta), the one candidate; z from the equations themselves at (theta, Y): their gcd over K.
+        # (Not from a second projection Res_p2(E_1, E_j): it can vanish on the whole fibre above theta,
+        # e.g. when E_2 does not involve p3 and its leading coefficients vanish there.)
+        rows = [nf.rows_in_z(e, 0, 1, 2) for e in E]
+        F = [[nf.linear_value(P, G) for P in R] for R in rows]  # E_j(theta, Y, z) times d^deg_y E_j, exact
+        H = nf.gcd_modular(F, q, images=nf.substitute_images(rows, G))
+        if len(H) == 1:
+            continue  # (theta, Y) is no solution: its z-polynomials share no root
+        if len(H) != 2:
+            raise NotSeparatedError  # every z above (theta, Y) solves (a vertical line), or several do
+        coords = [(_t(q), _ONE), ((-G[0]) % q, G[1]), ((-H[0]) % q, H[1])]
+        out.append(SolutionClass(q, tuple(coords)))  # proven: H divides every E_j(theta, Y, z) over K
+    return out, S, removed
 
 
 def _eliminated(E, Dens, ctx, rng, var, keep):

@@ -576,6 +576,16 @@ class _Context:
         self.resonances, self.avoid, self.model = resonances, avoid, model
         self._guard = self._counter = self._pencil = None
         self._edges = {}
+        self._roots = {}
+
+    def isolated(self, q, dps=None):
+        """The roots of q isolated at ``dps`` digits (default dps + 10), once per q and digits (a degree-46 q
+        with 3,000-bit coefficients takes seconds, and each class asks several times: its Deltas, its real
+        roots)."""
+        key = (str(q), self.dps + 10 if dps is None else dps)
+        if key not in self._roots:
+            self._roots[key] = isolate(q, key[1])
+        return self._roots[key]
 
     def counter(self):
         """The Sturm counter of the modified structure (:mod:`.resonance`)."""
@@ -783,7 +793,7 @@ def _rel_small(v, dps):
 
 def _vanishes(cls, f, info):
     """f = 0 at the solutions of cls, decided: a ball that excludes 0 at one root, else exactly."""
-    roots = isolate(cls.q, 15)
+    roots = info.isolated(cls.q)
     try:
         vals = _enclose(cls, roots[0], 20)
     except PrecisionError:
@@ -797,7 +807,7 @@ def _vanishes(cls, f, info):
 
 def _verify(cls, system, info):
     """Does the candidate class (p = 3) solve the system?  Krawczyk existence or ball exclusion, else exactly."""
-    roots = isolate(cls.q, 15)
+    roots = info.isolated(cls.q)
     S = System(system)
     r = roots[0]
     for dps in (20, 40, 80):
@@ -837,7 +847,7 @@ def _certified_solutions(el, system, info, notes, cost):
         vanish = [i for i, d in enumerate(info.dens) if _vanishes(cls, d, info)]
         if vanish:
             spurious += cls.degree
-        for r in _real_roots(cls, info.dps + 10):
+        for r in _real_roots(cls, info):
             out.append(_solution(cls, r, S, info, vanish, cost))
     if spurious:
         notes.append(f"{spurious} of the {count} complex solutions lie on Delta = 0 (spurious: the structure "
@@ -847,18 +857,19 @@ def _certified_solutions(el, system, info, notes, cost):
     return out, count
 
 
-def _real_roots(cls, dps):
-    """The real roots of cls.q, isolated once at the digits the class's coordinates need at ``dps``.
+def _real_roots(cls, info):
+    """The real roots of cls.q, isolated once at the digits the class's coordinates need at info.dps + 10.
 
     The digits lost in evaluating the coordinates are about the same at every root of the class: they are
-    measured at the first, and every root isolated at once at that precision (one isolation of q, not one
-    refinement per root).
+    measured at every real root of the first isolation, and the roots isolated at once at the most any of
+    them needs (one isolation of q, not one refinement per root; :meth:`_Context.isolated` keeps each).
     """
-    real = [r for r in isolate(cls.q, dps) if r.is_real]
+    dps = info.dps + 10
+    real = [r for r in info.isolated(cls.q, dps) if r.is_real]
     if len(real) > 1:
         need = max((_evaluate(cls, r, dps, dps)[1] or 0) for r in real)
         if dps < need <= MAX_DPS:
-            real = [r for r in isolate(cls.q, need) if r.is_real]
+            real = [r for r in info.isolated(cls.q, need) if r.is_real]
     return real
 
 
