@@ -320,3 +320,39 @@ def test_nearest_is_decided_by_balls_and_ties_go_to_the_smaller_root():
     assert len(pos) == 2
     assert nearest(pos, "1.41421358").exact is None  # sqrt 2
     assert Fraction(str(nearest(pos, "1.41421361").exact)) == c
+
+
+def _nstr_reference(x, dps, guard=10, **kwargs):
+    """The formatting ``mid_text`` replaces: nstr of the midpoint as an mpf at dps + guard digits."""
+    man, exp = x.mid().man_exp()
+    with mpmath.workdps(dps + guard):
+        v = +mpmath.mpf((int(man), int(exp))) if int(man) else mpmath.mpf(0)
+    return mpmath.nstr(v, dps, **kwargs)
+
+
+def test_mid_text_is_the_bytes_of_nstr_on_many_values():
+    """mid_text (no mpf, no workdps) prints what nstr of the rounded midpoint printed, byte for byte."""
+    import random
+
+    from antires_sym.roots.root import mid_text
+
+    rng = random.Random(20261220)
+    kwargs = [{}, {"min_fixed": -4, "max_fixed": 15, "strip_zeros": False}]
+    n = 0
+    with flint.ctx.workprec(300):
+        values = [flint.arb(0), flint.arb(1), flint.arb(-1), flint.arb(10) ** 15, flint.arb("0.99999999999999995")]
+        for _ in range(1500):
+            man = rng.getrandbits(rng.choice((1, 8, 53, 120, 260))) * rng.choice((1, -1))
+            values.append(flint.arb(man) * flint.arb(2) ** rng.randint(-300, 200))
+        # decimal ties and near-ties after the first rounding: 9...95, 0.5 ulp of the dps-th digit
+        for d in (3, 6, 15, 20):
+            for k in range(1, 60):
+                values.append(flint.arb(10 ** d - 1) + flint.arb(k) / 10 + flint.arb(2) ** -200)
+                values.append(flint.arb(5 * 10 ** d + 5) / 10 ** (d + 1) * flint.arb(10) ** rng.randint(-8, 8))
+    for x in values:
+        for dps in (3, 6, 15, 20, 30):
+            for kw in kwargs:
+                kw = dict(kw, max_fixed=dps) if "max_fixed" in kw else kw
+                assert mid_text(x, dps, **kw) == _nstr_reference(x, dps, **kw), (x, dps, kw)
+                n += 1
+    assert n > 15000

@@ -16,6 +16,7 @@ from ..display import Result, coefficients, jsonable, shown
 from ..errors import InputError, ResonanceError, UnknownDOFError
 from ..rational import as_rational
 from ..roots import compare, from_flint, isolate, isolate_factors, to_flint
+from ..roots.root import poly_key
 from .classify import ClassifiedRoot, RootTable
 from .latex import _factors_latex, _poly_latex
 from .numerators import Numerators
@@ -94,7 +95,7 @@ class DofResponse(Result):
         fD = to_flint(self.Delta)
         can_factors = None
         if self._cache is not None:  # c is shared by most DOF: factored once
-            key = ("factors", repr(can))
+            key = ("factors", poly_key(can))
             can_factors = self._cache.get(key)
         if can_factors is None:
             can_factors = can.factor()[1]
@@ -103,7 +104,7 @@ class DofResponse(Result):
         out, divides = [], {}
         for r in isolate_factors(num.factor()[1] + can_factors, dps, cache=self._cache):
             if id(r.factor) not in divides:  # the roots of one factor share it (and the answer)
-                divides[id(r.factor)] = (r.factor, fD % r.factor == 0)
+                divides[id(r.factor)] = (r.factor, self._divides_Delta(fD, r.factor))
             if divides[id(r.factor)][1]:
                 out.append(ClassifiedRoot(r, "cancelled", False))
             elif r.is_real and compare(r, self.lower) > 0:
@@ -111,6 +112,15 @@ class DofResponse(Result):
             else:
                 out.append(ClassifiedRoot(r, "non-realizable", False))
         return RootTable(out, self.param)
+
+    def _divides_Delta(self, fD, q):
+        """q | Delta, for an irreducible factor q of g_k; kept per response (its DOF share Delta and most factors)."""
+        if self._cache is None:
+            return fD % q == 0
+        key = ("divides", poly_key(q))
+        if key not in self._cache:
+            self._cache[key] = fD % q == 0
+        return self._cache[key]
 
     def at_float(self, points, *, bound=False):
         """x_k at many parameter values in float64: numerator / denominator after cancellation.
@@ -297,7 +307,7 @@ class RationalResponse(Result):
                 fg, fD = to_flint(g), to_flint(self.Delta)
                 c = fg.gcd(fD)
                 c = c / c.leading_coefficient()
-                key = ("gcd", repr(c))  # most DOF share one c (the factor the load does not excite)
+                key = ("gcd", poly_key(c))  # most DOF share one c (the factor the load does not excite)
                 if key not in self._root_cache:
                     self._root_cache[key] = (from_flint(fD / c, self.param), from_flint(c, self.param))
                 den, can = self._root_cache[key]

@@ -14,7 +14,7 @@ from sympy import QQ
 from .. import work
 from ..errors import InputError, InvalidValueError, PrecisionError, WorkLimitError
 from ..rational import as_rational
-from .root import Root, _fmpq_of_arb, _make_root, _sign, to_flint
+from .root import Root, _fmpq_of_arb, _make_root, _sign, poly_key, to_flint
 
 _MAX_BITS = 1 << 16
 
@@ -209,7 +209,7 @@ def isolate_factors(factors, dps=30, *, cache=None):
         if q.degree() < 1:
             continue
         q = q / q.leading_coefficient()
-        key = repr(q)
+        key = poly_key(q)
         merged[key] = (q, merged.get(key, (q, 0))[1] + e)
     out = []
     for key, (q, e) in merged.items():

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import flint
 import mpmath
-from mpmath.libmp import from_man_exp
+from mpmath.libmp import dps_to_prec, from_man_exp, to_str
 from sympy import QQ, Poly
 from sympy.external.gmpy import GROUND_TYPES
 from sympy.polys.polyclasses import DMP, DUP_Flint
@@ -162,7 +162,23 @@ def _decimal(x, dps):
     """Decimal text of an arb midpoint to dps significant digits."""
     if x.is_zero():
         return "0"
-    return _tidy(mpmath.nstr(_arb_mid_mpf(x, dps + 10), dps, min_fixed=-4, max_fixed=dps, strip_zeros=False))
+    return _tidy(mid_text(x, dps, min_fixed=-4, max_fixed=dps, strip_zeros=False))
+
+
+def mid_text(x, dps, guard=10, **kwargs):
+    """``mpmath.nstr`` of an arb's midpoint rounded to ``dps + guard`` digits, to ``dps`` digits.
+
+    The same bytes as ``nstr(+mpf((man, exp)), dps, **kwargs)`` under ``workdps(dps + guard)``
+    (round to nearest at ``dps_to_prec(dps + guard)`` bits, then mpmath's decimal conversion),
+    without building the mpf or entering a precision context: this runs once per root and per
+    printed number of a search.  ``tests/test_roots.py`` checks the two agree on many values.
+
+    >>> import flint
+    >>> mid_text(flint.arb(2).sqrt(), 6)
+    '1.41421'
+    """
+    man, exp = x.mid().man_exp()
+    return to_str(from_man_exp(int(man), int(exp), dps_to_prec(dps + guard), "n"), dps, **kwargs)
 
 
 def _tidy(text):
@@ -219,6 +235,23 @@ def _arb_of(x):
     man, exp = x.man_exp  # not mpmath.mpf(x): that would round x to the ambient precision
     man = -int(man) if x < 0 else int(man)  # mpmath's man_exp gives |mantissa|
     return flint.arb(flint.fmpz(int(man))) * flint.arb(2) ** int(exp) if man else flint.arb(0)
+
+
+def poly_key(q):
+    """A hashable key of an exact ``flint.fmpq_poly``, equal exactly when the polynomials are equal.
+
+    Its canonical form as integers, ``(denominator, *numerator coefficients)`` (``fmpz``, whose hash
+    is cheap; ``fmpq_poly`` is not hashable, and a tuple of ``fmpq`` hashes slowly): the key of the
+    caches of factors and roots shared by the DOF of one response, about 3x cheaper than ``repr``
+    on the helicopter's large coefficients.
+
+    >>> import flint
+    >>> poly_key(flint.fmpq_poly([1, 2], 3)) == poly_key(flint.fmpq_poly([flint.fmpq(1, 3), flint.fmpq(2, 3)]))
+    True
+    >>> poly_key(flint.fmpq_poly([1, 2], 3)) == poly_key(flint.fmpq_poly([1, 2], 5))
+    False
+    """
+    return (q.denom(), *q.numer().coeffs())
 
 
 def _fmpq_of_arb(x):

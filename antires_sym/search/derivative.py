@@ -6,12 +6,12 @@ same ratio as N_w / (Delta g_k')).
 """
 
 import flint
-import mpmath
 
 from ..errors import PrecisionError
 from ..methods.appendant import combine
 from ..methods.modification import Modification, _rank_factor
 from ..roots import _MAX_BITS
+from ..roots.root import mid_text
 from ..sensitivity import _dH
 
 
@@ -144,9 +144,7 @@ class _WDerivative:
 
 def _text(ball, dps):
     """The decimal text of a certified ball's midpoint, as :mod:`~antires_sym.sensitivity` prints it."""
-    man, exp = ball.mid().man_exp()
-    with mpmath.workdps(dps + 10):
-        return mpmath.nstr(mpmath.mpf((int(man), int(exp))), dps)
+    return mid_text(ball, dps)  # nstr(mpf(mid)) at dps + 10 digits, without the mpf
 
 
 def _tighten(root, digits):

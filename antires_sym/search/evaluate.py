@@ -17,6 +17,7 @@ from sympy.polys.matrices import DomainMatrix
 from ..errors import NotSupportedError, PrecisionError, ResonanceError
 from ..impedance import Receptance
 from ..methods.modification import Modification, design_value
+from ..roots.root import poly_key
 from ..spillover import Guard
 from .derivative import _fq, _WDerivative
 from .rows import Row
@@ -228,7 +229,7 @@ class _Margins:
         f = cr.root.factor
         entry = self._reprs.get(id(f))
         if entry is None or entry[0] is not f:  # the factor kept, so that its id is not reused
-            entry = self._reprs[id(f)] = (f, repr(f))
+            entry = self._reprs[id(f)] = (f, poly_key(f))
         return (entry[1], cr.root.text)
 
     def want(self, cr):

@@ -15,6 +15,7 @@ from sympy import QQ
 
 from ..errors import InputError, InvalidValueError, NotSupportedError
 from ..rational import as_rational
+from ..roots.root import mid_text
 
 _PREC = 128
 """Bits of the Arb checks of a float eigenbasis (its entries are exact binary numbers)."""
@@ -72,10 +73,7 @@ def _arb_text(x, digits=6):
     """Decimal text of an arb's midpoint, ``digits`` significant digits."""
     if not x.is_finite():
         return "inf"
-    man, exp = x.mid().man_exp()
-    with mpmath.workdps(digits + 10):
-        v = mpmath.mpf((int(man), int(exp))) if int(man) else mpmath.mpf(0)
-    return mpmath.nstr(v, digits)
+    return mid_text(x, digits)  # nstr(mpf(mid)) at digits + 10, without the mpf
 
 
 def _excess(q, f):
