@@ -189,25 +189,28 @@ def _margins_of(modes, ws):
     """A :class:`Margin` per target from the modes (ascending): neighbours and the least margin."""
     out = []
     for w in ws:
+        # (mode, margin) pairs; a Resonance is built only for the two neighbours kept in the Margin
         if modes and modes[0].certified:
             with flint.ctx.workprec(_PREC):
                 wq = _qarb(w)
-                rs = [Resonance(r.mode, r.lam, r.omega, (r.omega - wq) * 100 / wq)
-                      for r in modes if r.omega.is_finite()]
+                rs = [(r, (r.omega - wq) * 100 / wq) for r in modes if r.omega.is_finite()]
                 pct = flint.arb.pos_inf()
-                for r in rs:  # the least abs(margin) over every mode, enclosed
-                    pct = pct.min(abs(r.margin))
+                for _, m in rs:  # the least abs(margin) over every mode, enclosed
+                    pct = pct.min(abs(m))
+            mids = [float(m.mid()) for _, m in rs]
         else:
             wf = float(w)
-            rs = [Resonance(r.mode, r.lam, r.omega, 100 * (r.omega - wf) / wf) for r in modes]
-            pct = min((abs(r.margin) for r in rs), default=float("inf"))
+            rs = [(r, 100 * (r.omega - wf) / wf) for r in modes]
+            pct = min((abs(m) for _, m in rs), default=float("inf"))
+            mids = [float(m) for _, m in rs]
         below = above = None  # the last mode below w and the first at or above it (by the margins' midpoints)
-        for r in rs:
-            m = r.margin_float
+        for i, m in enumerate(mids):
             if m < 0:
-                below = r
+                below = i
             elif m >= 0 and above is None:  # (a NaN is neither)
-                above = r
+                above = i
+        below, above = (None if i is None else Resonance(rs[i][0].mode, rs[i][0].lam, rs[i][0].omega, rs[i][1])
+                        for i in (below, above))
         out.append(Margin(w, below, above, pct))
     return tuple(out)
 
