@@ -218,9 +218,9 @@ def _margins_of(modes, ws):
 def _enclosed(th, f, g, t):
     """Weyl-Ostrowski: theta_i in [1/(1+f), 1/(1-f)] [theta'_i - g, theta'_i + g], as modes (lambda, w)."""
     c = flint.arb(1 / (1 + f)).union(1 / (1 - f))  # Ostrowski's factor, [1/(1+f), 1/(1-f)]
-    lam = []
+    lam, gball = [], flint.arb(0, g.upper())  # [-g, g], the same ball for every mode
     for v in reversed(th):  # descending theta = ascending lambda
-        e = c * (v + flint.arb(0, g.upper()))  # theta_i, enclosed
+        e = c * (v + gball)  # theta_i, enclosed
         if not e > 0:  # theta may be 0 (a mode without mass: lambda unbounded) or < 0 (unstable)
             break
         lam.append(1 / e - t)
