@@ -1,5 +1,6 @@
 """`antires zeros` and `antires model`: the JSON contract, the text, designs, exit statuses 0 / 2."""
 
+import dataclasses
 import json
 from fractions import Fraction
 
@@ -135,6 +136,67 @@ def test_zeros_plot(capsys, tmp_path):
     status, _, err = run(capsys, "zeros", "--dof", "31", "--elements", "12", "19", "--alpha", "-0.76",
                          "--plot", str(path), "--dps", "6")
     assert status == 0 and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and "wrote" in err
+
+
+def test_zeros_several_dofs_equal_one_at_a_time(capsys, heli):
+    """--dofs: one pencil and one Delta for all; every response the same JSON object, and the same text, as
+    --dof gives it alone; the envelope once; the schema's --dofs branch."""
+    from antires_sym import schemas
+
+    common = ["--range", "40:70", "--dps", "11"]
+    status, out, _ = run(capsys, "zeros", "--dofs", "33", "31", "fuselage node 6 theta", *common, "--json")
+    assert status == 0
+    d = json.loads(out)
+    schemas.validate("zeros", d)
+    assert d["dofs"] == [33, 31, heli.dof_number("fuselage node 6 theta")]
+    assert [r["dof"] for r in d["responses"]] == d["dofs"]
+    assert all("schema" not in r and "units" not in r for r in d["responses"])
+    for k, r in zip(d["dofs"], d["responses"]):
+        status, one, _ = run(capsys, "zeros", "--dof", str(k), *common, "--json")
+        alone = json.loads(one)
+        assert status == 0 and {key: v for key, v in alone.items() if key not in ("schema", "units")} == r
+    status, text, _ = run(capsys, "zeros", "--dofs", "31-33", *common)
+    blocks = []
+    for k in (31, 32, 33):
+        blocks.append(run(capsys, "zeros", "--dof", str(k), *common)[1])
+    assert status == 0 and text == "\n".join(blocks)
+
+
+def test_zeros_all_dofs(capsys, heli):
+    status, out, _ = run(capsys, "zeros", "--dofs", "all", "--range", "59:61", "--dps", "8", "--json")
+    assert status == 0
+    d = json.loads(out)
+    assert d["dofs"] == list(range(1, heli.N + 1)) and len(d["responses"]) == heli.N
+    x = zeros.response(heli, 44)
+    assert [Fraction(c["exact"]) for c in d["responses"][43]["numerator"]] == exact(x.numerator)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--dofs", "all", "31"], "--dofs all means every DOF: give it alone"),
+    (["--dofs", "31", "--plot", "x.png"], "--plot draws one response: give --dof K"),
+    (["--dofs", "45"], "--dofs: DOF 45 is not a DOF"),
+])
+def test_zeros_several_dofs_refused(capsys, argv, message):
+    status, out, err = run(capsys, "zeros", *argv)
+    assert status == 2 and message in err and out == ""
+
+
+def test_zeros_dof_and_dofs_exclusive(capsys):
+    assert main(["zeros", "--dof", "31", "--dofs", "33"]) == 2
+    assert "not allowed with argument --dof" in capsys.readouterr().err
+    assert main(["zeros"]) == 2
+    assert "one of the arguments --dof --dofs is required" in capsys.readouterr().err
+
+
+def test_dofs_all_is_ambiguous_on_a_model_with_a_dof_labelled_all():
+    from antires_sym.cli._grammar import resolve_dofs
+    from antires_sym.errors import InputError
+
+    s = helicopter()
+    assert resolve_dofs(s, ["all"], "--dofs") == tuple(range(1, s.N + 1))
+    labelled = dataclasses.replace(s, labels=("all",) + tuple(s.labels[1:]))
+    with pytest.raises(InputError, match="ambiguous"):
+        resolve_dofs(labelled, ["all"], "--dofs")
 
 
 def test_zeros_identically_zero(capsys):

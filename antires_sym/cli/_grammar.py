@@ -204,7 +204,7 @@ class Elements(argparse.Action):
 
 
 class Dofs(argparse.Action):
-    """``--dofs 23-44`` / ``31,33`` / ``31 33`` / labels; repeated options add up."""
+    """``--dofs 23-44`` / ``31,33`` / ``31 33`` / labels / ``all``; repeated options add up."""
 
     def __init__(self, *args, **kwargs):
         kwargs.setdefault("nargs", "+")
@@ -220,9 +220,21 @@ class Dofs(argparse.Action):
 
 
 def resolve_dofs(s, items, option):
-    """The 1-based DOF numbers of a DOF list on structure ``s`` (each checked, named in the error)."""
+    """The 1-based DOF numbers of a DOF list on structure ``s`` (each checked, named in the error).
+
+    ``all`` (alone) is every DOF, 1 .. N; on a model with a DOF labelled ``all`` it is refused as
+    ambiguous, naming both readings."""
+    from ..errors import InputError
     from ._common import dof_arg
 
+    items = tuple(items)
+    if any(str(t).strip().lower() == "all" for t in items):
+        if len(items) > 1:
+            raise InputError(f"{option} all means every DOF: give it alone, not with {', '.join(map(str, items))}")
+        if any(str(lab).strip().lower() == "all" for lab in s.labels):
+            raise InputError(f"{option} all is ambiguous on {s.name}: every DOF, or the DOF labelled 'all'; "
+                             f"give numbers (1-{s.N}) instead")
+        return tuple(range(1, s.N + 1))
     return tuple(dict.fromkeys(dof_arg(s, t, option) for t in items))
 
 

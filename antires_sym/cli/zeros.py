@@ -1,4 +1,4 @@
-"""``antires zeros``: the exact antiresonance frequencies of one response (:mod:`antires_sym.zeros`)."""
+"""``antires zeros``: the exact antiresonance frequencies of one response, or of several (:mod:`antires_sym.zeros`)."""
 
 
 from ..errors import InputError, InvalidValueError
@@ -19,7 +19,18 @@ from ._common import (
     rotor_speed,
     write_plot,
 )
-from ._grammar import PROPERTY, add_dof, add_dps, add_elements, add_json, add_property, add_range, examples
+from ._grammar import (
+    PROPERTY,
+    add_dof,
+    add_dofs,
+    add_dps,
+    add_elements,
+    add_json,
+    add_property,
+    add_range,
+    examples,
+    resolve_dofs,
+)
 
 
 def add_parser(subparsers):
@@ -33,9 +44,13 @@ def add_parser(subparsers):
                     "--beam, --absorber, --spring, --point-mass, repeatable) or one appendant scaled by beta "
                     "(Method 3: --beta B).",
         epilog=examples("antires zeros --dof 31 --range 0:100 --dps 12",
-                        "antires zeros --dof 33 --absorber 33:3600:1 --range 50:70",
+                        "antires zeros --dofs 23-44 --absorber 33:3600:1 --range 50:70",
                         "antires zeros --dof 31 --elements 12,19 --alpha -0.76 --json"))
-    add_dof(pz, help="the response DOF k: its 1-based number (as in the paper) or its label (such as 1001:3)")
+    which = pz.add_mutually_exclusive_group(required=True)
+    add_dof(which, required=False,
+            help="the response DOF k: its 1-based number (as in the paper) or its label (such as 1001:3)")
+    add_dofs(which, help="several response DOF at once, one pencil and one Delta for all (zeros.responses): "
+                         "23-44, 31,33, labels, or all")
     pz.add_argument("--input", default=None, metavar="J",
                     help="the transfer receptance R[k, J]: a unit force at DOF J instead of the load f")
     add_range(pz, help="only the frequencies in [LO, HI] rad/s (decided exactly; decimal text read exactly)")
@@ -138,8 +153,24 @@ def run(args):
 
     lo, hi = args.range if args.range is not None else (None, None)
     s, original, design = build(args)
-    given, args.dof = args.dof, dof_arg(s, args.dof, "--dof")
     args.input = None if args.input is None else dof_arg(s, args.input, "--input")
+    if args.dofs is not None:
+        if args.plot:
+            raise InputError("--plot draws one response: give --dof K, not --dofs")
+        ks = resolve_dofs(s, args.dofs, "--dofs")
+        xs = zeros.responses(s, ks, input=args.input)
+        spectra = [x.spectrum(dps=args.dps, lo=lo, hi=hi) for x in xs]
+        if args.json:
+            emit({"dofs": list(ks), "input": args.input, "model": s.name, "design": design or None,
+                  "dps": args.dps, "range": _range_json(spectra[0], args),
+                  "responses": [_response_json(x, sp, s, args, design) for x, sp in zip(xs, spectra)]}, s)
+            return 0
+        for i, (k, x, sp) in enumerate(zip(ks, xs, spectra)):
+            if i:
+                print()
+            _print_response(x, sp, s, k, str(k), args, design)
+        return 0
+    given, args.dof = args.dof, dof_arg(s, args.dof, "--dof")
     x = zeros.response(s, args.dof, input=args.input)
     sp = x.spectrum(dps=args.dps, lo=lo, hi=hi)
     if args.plot:
@@ -154,27 +185,40 @@ def run(args):
         write_plot(args, lambda plots: plots.frequency_response(curves, args.dof, input=args.input, lo=plot_lo,
                                                                 hi=plot_hi, w=None, title=title).figure)
     if args.json:
-        numer, den, can = _coefficients(x, args.dps)
-        out = {"dof": args.dof, "label": s.labels[args.dof - 1], "input": args.input, "model": s.name,
-               "design": design or None,
-               "variable": "w" if x.damped else "lambda", "damped": x.damped, "dps": args.dps,
-               "range": [num(v) for v in (sp.lo, sp.hi)] if args.range else None,
-               "identically_zero": x.identically_zero,
-               "numerator": numer, "denominator": den, "cancelled_factor": can,
-               "antiresonances": [numbers_in(f.to_dict()) for f in sp.antiresonances],
-               "cancelled": [numbers_in(f.to_dict()) for f in sp.cancelled],
-               "poles": [numbers_in(f.to_dict()) for f in sp.poles],
-               "other_zeros": [numbers_in(f.to_dict()) for f in sp.other_zeros]}
-        emit(out, s)
+        emit(_response_json(x, sp, s, args, design), s)
         return 0
-    k = args.dof
+    _print_response(x, sp, s, args.dof, given, args, design)
+    return 0
+
+
+def _range_json(sp, args):
+    return [num(v) for v in (sp.lo, sp.hi)] if args.range else None
+
+
+def _response_json(x, sp, s, args, design):
+    """One response's JSON object (without the envelope: ``schema`` and ``units`` are the command's)."""
+    numer, den, can = _coefficients(x, args.dps)
+    return {"dof": x.dof, "label": s.labels[x.dof - 1], "input": args.input, "model": s.name,
+            "design": design or None,
+            "variable": "w" if x.damped else "lambda", "damped": x.damped, "dps": args.dps,
+            "range": _range_json(sp, args),
+            "identically_zero": x.identically_zero,
+            "numerator": numer, "denominator": den, "cancelled_factor": can,
+            "antiresonances": [numbers_in(f.to_dict()) for f in sp.antiresonances],
+            "cancelled": [numbers_in(f.to_dict()) for f in sp.cancelled],
+            "poles": [numbers_in(f.to_dict()) for f in sp.poles],
+            "other_zeros": [numbers_in(f.to_dict()) for f in sp.other_zeros]}
+
+
+def _print_response(x, sp, s, k, given, args, design):
+    """One response's text: its exact degrees, then its antiresonances, cancelled pairs and poles."""
     what = f"R[{k}, {args.input}] (unit force at DOF {args.input})" if args.input is not None else "load f"
     print(f"x_{k}(w) of {s.name}: {dof_text(s, k, given)}, {what}")
     if design:
         print(f"  design: {design}")
     if x.identically_zero:
         print(f"  x_{k} is identically zero: DOF {k} does not move at any frequency")
-        return 0
+        return
     var = "w (exact over QQ_I)" if x.damped else "lambda = w^2 (exact over QQ)"
     dn, dd, dc = (p.degree() for p in (x.numerator, x.denominator, x.cancelled))
     print(f"  x_{k} = numerator / denominator in {var}: degrees {dn} / {dd}")
@@ -204,7 +248,6 @@ def run(args):
         print("  zeros at no real frequency (" + ("complex w" if x.damped else "lambda < 0 or complex") + "):")
         for line in _frequency_lines(sp.other_zeros, args.dps, width, not args.range):
             print(line)
-    return 0
 
 
 def _plot_range(sp, lo, hi):
