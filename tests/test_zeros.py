@@ -592,6 +592,111 @@ def test_delta_factors(heli):
     assert p.delta_factors(c * c) is None  # every factor of c is simple in Delta
 
 
+
+def _fmpq_charpoly(K, M, column=None, k=None):
+    """det(K + column e_k^T - lambda M) over QQ by python-flint's ``fmpq_mat.charpoly`` of M^-1 (K + column e_k^T):
+    the route before the modular one (another algorithm for the same polynomial)."""
+    import flint
+
+    K = flint.fmpz_mat(K)
+    if column is not None:
+        for i, v in enumerate(column):
+            K[i, k] += v
+    return M.solve(K).charpoly() * flint.fmpq(M.det() * (-1) ** K.nrows())
+
+
+def test_modular_pencil_determinant_equals_the_rational_charpoly(heli):
+    # pencil_det (charpoly of M^-1 K modulo primes below 2^62, CRT to Hadamard's bound) == fmpq_mat.charpoly over
+    # QQ, for Delta and a bordered numerator: the helicopter, and the helicopter with the paper's Fig. 7 beam at a
+    # 15-digit beta (N = 50, coefficients of ~1200 digits: many primes)
+    from antires_sym.paper import FIG78_MASS, paper_beam
+    from antires_sym.zeros.charpoly import pencil_det
+
+    coupled = assemble_coupled(heli, [(paper_beam(heli, FIG78_MASS), "0.893853305467151")])
+    for s in (heli, coupled):
+        p = zeros._Pencil(s, method="charpoly")
+        column = zeros._load_column(s, None)[0]
+        assert pencil_det(p.K, p.M) == _fmpq_charpoly(p.K, p.M)
+        K = flint_bordered(p.K, column, 32)
+        assert pencil_det(K, p.M) == _fmpq_charpoly(p.K, p.M, column, 32)
+
+
+def flint_bordered(K, column, k):
+    import flint
+
+    K = flint.fmpz_mat(K)
+    for i, v in enumerate(column):
+        K[i, k] += v
+    return K
+
+
+@given(s=structures(max_n=5), data=st.data())
+@examples(30)
+def test_modular_pencil_determinant_with_small_primes(s, data):
+    # small primes: many are needed (the CRT over a long run), those dividing det M are skipped, and a list too
+    # short is a named error, never a wrong polynomial
+    from sympy import sieve
+
+    from antires_sym.zeros.charpoly import pencil_det
+
+    p = zeros._Pencil(s, method="charpoly")
+    primes = list(sieve.primerange(data.draw(st.integers(2, 60)), 10 ** 6))
+    assert pencil_det(p.K, p.M, primes) == _fmpq_charpoly(p.K, p.M)
+    with pytest.raises(InputError, match="ran out"):
+        pencil_det(p.K, p.M, [2])
+
+
+def test_modular_pencil_determinant_skips_primes_dividing_det_M():
+    # m1 = 2, m2 = 1 (det M = 2): the prime 2 is skipped, 3, 5, 7, ... give det(K - lambda M) exactly
+    import flint
+
+    from antires_sym.zeros.charpoly import pencil_det
+
+    K, M = flint.fmpz_mat([[1400, -400], [-400, 400]]), flint.fmpz_mat([[2, 0], [0, 1]])
+    assert pencil_det(K, M, [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47]) == \
+        flint.fmpq_poly([400000, -2200, 2])
+    with pytest.raises(InputError, match="ran out"):
+        pencil_det(K, M, [2] * 40)  # nothing but a prime dividing det M
+
+
+def _scipy_ordering(rows):
+    from antires_sym.engines import banded
+
+    return banded._ordering(rows)
+
+
+@given(data=st.data())
+@examples(60)
+def test_pencil_ordering_is_scipys_reverse_cuthill_mckee(data):
+    # the pencil's SciPy-free reordering gives SciPy's permutation (reverse_cuthill_mckee on the pattern of
+    # Z + Z^T) and the same bandwidths: random patterns, disconnected ones and ties in degree included
+    from antires_sym.zeros.pencil import _ordering, _reverse_cuthill_mckee
+
+    N = data.draw(st.integers(1, 40))
+    rows = [dict.fromkeys(data.draw(st.sets(st.integers(0, N - 1), max_size=6)), 1) for _ in range(N)]
+    if data.draw(st.booleans()):
+        for i in range(N):
+            rows[i][i] = 1
+    import scipy.sparse
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    r = [i for i, row in enumerate(rows) for _ in row]
+    c = [j for row in rows for j in row]
+    P = scipy.sparse.coo_matrix(([1.0] * len(r), (r, c)), shape=(N, N)).tocsr()
+    assert _reverse_cuthill_mckee(rows) == [int(x) for x in reverse_cuthill_mckee(P + P.T, symmetric_mode=True)]
+    assert _ordering(rows) == _scipy_ordering(rows)
+
+
+def test_pencil_ordering_of_the_models(heli):
+    # the helicopter (wide natural band: reordered), a beam chain (band 3: kept) and the coupled helicopter
+    from antires_sym.zeros.pencil import _ordering
+
+    for s in (heli, beam_chain(30), assemble_coupled(heli, [(absorber(33, 3600, 1), 1)])):
+        p = zeros._Pencil(s)
+        rows = [dict.fromkeys({j for A in p.rows for j, v in enumerate(A[i]) if v}, 1) for i in range(s.N)]
+        assert _ordering(rows) == _scipy_ordering(rows) and p.order == _scipy_ordering(rows)[0]
+
+
 # -- the FRF markers come from the exact roots ---------------------------------------------------------
 
 def marker_xs(ax, label):

@@ -4,8 +4,12 @@ With X = M^-1 K (``fmpz_mat.solve``, exact over QQ),
 
     Delta(lambda) = det(K - lambda M) = det(M) (-1)^N p(lambda),   p = det(lambda I - X),      (C1)
 
-one characteristic polynomial over QQ (python-flint, multimodular in C) instead of
-rank M + 1 determinants.  The numerators N_k = e_k^T adj(K - lambda M) f come one of
+one characteristic polynomial instead of rank M + 1 determinants, computed modulo word-size
+primes (:func:`pencil_det`: X mod p by an ``nmod_mat`` solve, its characteristic polynomial in C,
+the residues combined by the Chinese remainder theorem up to Hadamard's bound on the coefficients of
+det(K - lambda M)).  Over QQ, ``fmpq_mat.charpoly`` of X bounds the coefficients from X's entries,
+whose common denominator det M makes that bound N times too large (the helicopter with a beam:
+twice the time).  The numerators N_k = e_k^T adj(K - lambda M) f come one of
 two ways, whichever costs less for the DOF asked (:func:`costs`):
 
 - *the determinant lemma*, one DOF at a time: det(A + c e_k^T) = det A + e_k^T adj(A) c
@@ -24,7 +28,82 @@ two ways, whichever costs less for the DOF asked (:func:`costs`):
 Both give the same polynomials exactly (tests compare them with ==).
 """
 
+import math
+
 import flint
+
+from ..errors import InputError
+
+_PRIMES = []
+"""The primes below 2^62 used by :func:`pencil_det`, largest first, found once (as many as were needed)."""
+
+
+def _primes():
+    """The primes below 2^62, largest first (each found once for the session, then reused)."""
+    i = 0
+    while True:
+        if i == len(_PRIMES):
+            p = _PRIMES[-1] - 2 if _PRIMES else (1 << 62) - 1
+            while not flint.fmpz(p).is_prime():
+                p -= 2
+            _PRIMES.append(p)
+        yield _PRIMES[i]
+        i += 1
+
+
+def _bound_bits(K, M):
+    """Bits of B = prod_i (||K_i|| + ||M_i||) (rows, integers rounded up): every coefficient of
+    det(K - lambda M) is at most B in absolute value.
+
+    By multilinearity in the rows, the coefficient of lambda^j is a sum over the row sets S of size j
+    of +- det(rows M_i, i in S, and K_i elsewhere), each at most prod ||row|| (Hadamard); the sum over
+    every S of those products is B.
+    """
+    N = K.nrows()
+    bits = 0.0
+    for i in range(N):
+        k = math.isqrt(sum(int(K[i, j]) ** 2 for j in range(N))) + 1
+        m = math.isqrt(sum(int(M[i, j]) ** 2 for j in range(N))) + 1
+        bits += math.log2(k + m)
+    return math.ceil(bits) + 1
+
+
+def pencil_det(K, M, primes=None):
+    """det(K - lambda M) of integer matrices (``fmpz_mat``, M invertible) as an ``fmpq_poly``, exactly.
+
+    Modulo each prime p not dividing det M: det(K - lambda M) = det(M) (-1)^N charpoly(M^-1 K) (C1),
+    with M^-1 K an ``nmod_mat`` solve and its characteristic polynomial (python-flint, C); the residues
+    are combined by the Chinese remainder theorem until the primes' product exceeds twice the bound of
+    :func:`_bound_bits` on every coefficient (symmetric residues).  The result is the polynomial, not
+    an approximation: no coefficient can differ below that bound.  ``primes``: an iterable of distinct
+    primes to use instead of those below 2^62 (the tests use small ones, so that some divide det M).
+
+    >>> K = flint.fmpz_mat([[1400, -400], [-400, 400]]); M = flint.fmpz_mat([[2, 0], [0, 1]])
+    >>> pencil_det(K, M)
+    2*x^2 + (-2200)*x + 400000
+    """
+    N = K.nrows()
+    need = _bound_bits(K, M) + 1
+    coeffs, modulus = None, 1
+    for p in (primes if primes is not None else _primes()):
+        Mp = flint.nmod_mat(M, p)
+        d = Mp.det()
+        if d == 0:  # p divides det M: M is not invertible modulo p
+            continue
+        r = Mp.solve(flint.nmod_mat(K, p)).charpoly() * (d if N % 2 == 0 else -d)
+        r = [int(c) for c in r.coeffs()]  # degree N exactly: the leading coefficient is det M, nonzero mod p
+        if coeffs is None:
+            coeffs, modulus = r, p
+        else:
+            inverse = pow(modulus, -1, p)
+            coeffs = [c + modulus * ((ri - c) * inverse % p) for c, ri in zip(coeffs, r)]
+            modulus *= p
+        if modulus.bit_length() > need:
+            break
+    else:
+        raise InputError("pencil_det: the primes given ran out before Hadamard's bound was reached")
+    half = modulus >> 1
+    return flint.fmpq_poly([c - modulus if c > half else c for c in coeffs])
 
 
 def _prepare(pencil):
@@ -40,19 +119,17 @@ def charpoly(pencil, column=None, k=None):
     """det(K + column e_k^T - lambda M) of the integer pencil (det(K - lambda M) without a column).
 
     M is invertible here, so det(A - lambda M) = det(M) (-1)^N charpoly(M^-1 A)(lambda), one
-    characteristic polynomial over QQ (python-flint, multimodular in C) instead of rank M + 1
-    determinants; M^-1 (K + column e_k^T) = M^-1 K + (M^-1 column) e_k^T is a rank-one change of
-    M^-1 K, kept.  The matrix determinant lemma, det(A + c e_k^T) = det A + e_k^T adj(A) c, then
-    gives the numerator as the difference of two such determinants.
+    characteristic polynomial (:func:`pencil_det`, modulo word-size primes) instead of rank M + 1
+    determinants, with A = K + column e_k^T for a numerator.  The matrix determinant lemma,
+    det(A + c e_k^T) = det A + e_k^T adj(A) c, then gives the numerator as the difference of two
+    such determinants.
     """
-    X = _prepare(pencil)
+    K = pencil.K
     if column is not None:
-        N = pencil.structure.N
-        X = flint.fmpq_mat(X)
-        c = pencil.M.solve(flint.fmpz_mat([[v] for v in column]))
-        for i in range(N):
-            X[i, k] += c[i, 0]
-    return X.charpoly() * pencil._scale
+        K = flint.fmpz_mat(K)
+        for i, v in enumerate(column):
+            K[i, k] += v
+    return pencil_det(K, pencil.M)
 
 
 def adjugate_column(pencil, column):
