@@ -510,3 +510,34 @@ def test_frf_in_blocks_is_one_batched_solve_to_the_bit(monkeypatch):
         whole = frequency._frf(K, M, CC, f, 30, w)
         monkeypatch.setattr(frequency, "_FRF_BLOCK", 7 * 44 * 44)  # blocks of 7 frequencies, the last one short
         assert np.array_equal(frequency._frf(K, M, CC, f, 30, w), whole) and len(whole) == 97
+
+
+def test_frf_shared_between_dof_is_the_same_to_the_bit():
+    # the paper's original helicopter is drawn for DOF 31, 33 and 35: x(w) solved for one DOF is kept (by w) and
+    # reused for the next; the values are those of solving every curve alone, to the bit, damped or not
+    from antires_sym.plots import frequency
+
+    s = helicopter(damping=True)
+    K, M, C, f = frequency._float_matrices(s)
+    w1, w2 = np.geomspace(10, 150, 97), np.concatenate([np.geomspace(10, 150, 97)[::3], [31.5, 60.25]])
+    for CC in (None, C):
+        solved = {}
+        for k, w in ((30, w1), (32, w2), (34, w1)):
+            alone = frequency._frf(K, M, CC, f, k, w)
+            assert np.array_equal(frequency._frf(K, M, CC, f, k, w, solved), alone) and alone.dtype == \
+                (complex if CC is not None else float)
+        assert len(solved) == 97 + 2  # only the two new frequencies were solved for the second DOF
+
+
+def test_frequency_response_shares_its_work_without_changing_the_figure(tmp_path):
+    # pencils={}: the exact pencil, the float matrices and the solved x(w) of each structure are kept for the next
+    # figure; the second figure drawn with them is the same file, byte for byte, as one drawn alone
+    heli = helicopter()
+    shared = {}
+    plots.frequency_response(heli, 31, lo=10, hi=150, pencils=shared)
+    assert {k[0] for k in shared if isinstance(k, tuple)} == {"float matrices", "x(w)"}
+    a = plots.frequency_response(heli, 33, lo=10, hi=150, pencils=shared).figure
+    b = plots.frequency_response(heli, 33, lo=10, hi=150).figure
+    for fig, name in ((a, "a.png"), (b, "b.png")):
+        fig.savefig(tmp_path / name, dpi=50)
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()

@@ -88,23 +88,47 @@ in blocks of frequencies that fit in cache, not as one array of 1500 N^2 entries
 whose first touch of every page cost more than the solves."""
 
 
-def _frf(K, M, C, f, k, w):
+def _solve_block(K, M, C, f, wb):
+    """x(w) for each w of ``wb``, one row each: Z(w) x = f by one batched LAPACK solve."""
+    Z = K[None, :, :] - (wb ** 2)[:, None, None] * M[None, :, :]
+    if C is not None:
+        Z = Z + 1j * wb[:, None, None] * C[None, :, :]
+    F = np.broadcast_to(f, (len(wb), len(f)))[..., None]
+    return np.linalg.solve(Z, F)[:, :, 0]
+
+
+def _frf(K, M, C, f, k, w, solved=None):
     """x_k at each w by direct solves (batched LAPACK, a block of frequencies at a time).
 
     Each frequency's Z(w) and solve are the same operations whatever the block, so the values are
-    those of one batched solve of every frequency, to the bit.
+    those of one batched solve of every frequency, to the bit.  ``solved`` (a dict, optional): x(w)
+    of earlier calls for this structure, by w; the frequencies found there are not solved again
+    (another DOF of one structure, drawn on the same grid: the same values to the bit), the others
+    are solved and added.
     """
     n = len(f)
-    out = np.empty(len(w), dtype=complex if C is not None else float)
     step = max(1, _FRF_BLOCK // max(n * n, 1))
-    for a in range(0, len(w), step):
-        wb = w[a:a + step]
-        Z = K[None, :, :] - (wb ** 2)[:, None, None] * M[None, :, :]
-        if C is not None:
-            Z = Z + 1j * wb[:, None, None] * C[None, :, :]
-        F = np.broadcast_to(f, (len(wb), n))[..., None]
-        out[a:a + step] = np.linalg.solve(Z, F)[:, k, 0]
-    return out
+    if solved is None:
+        out = np.empty(len(w), dtype=complex if C is not None else float)
+        for a in range(0, len(w), step):
+            out[a:a + step] = _solve_block(K, M, C, f, w[a:a + step])[:, k]
+        return out
+    todo = np.array([x for x in dict.fromkeys(w.tolist()) if x not in solved], dtype=float)
+    for a in range(0, len(todo), step):
+        wb = todo[a:a + step]
+        solved.update(zip(wb.tolist(), _solve_block(K, M, C, f, wb)))
+    return np.array([solved[x][k] for x in w.tolist()], dtype=complex if C is not None else float)
+
+
+def _shared(pencils, kind, structure, make):
+    """``make(structure)``, kept in ``pencils`` (the dict shared by the figures of a set, or None: not
+    kept) under ``kind``; the structure is held beside it, so its id is not reused."""
+    if pencils is None:
+        return make(structure)
+    kept = pencils.get((kind, id(structure)))
+    if kept is None or kept[0] is not structure:
+        kept = pencils[(kind, id(structure))] = (structure, make(structure))
+    return kept[1]
 
 
 def _exact_markers(structure, dof, lo, hi, pencils=None):
@@ -196,8 +220,10 @@ def frequency_response(structures, dof, *, lo=None, hi=None, samples=1500, w=Non
     pencils : dict, optional
         Shared between calls (e.g. ``{}`` for a set of figures): the exact
         pencil of each structure drawn is kept there and reused, so that
-        several DOF or figures of one structure build det(K - w^2 M) once
-        (the markers are the same as without it).
+        several DOF or figures of one structure build det(K - w^2 M) once,
+        and so are its float matrices and its solved x(w), so that a
+        frequency solved for one DOF is not solved again for another (the
+        markers and curves are the same as without it, to the bit).
 
     Returns
     -------
@@ -241,7 +267,7 @@ def frequency_response(structures, dof, *, lo=None, hi=None, samples=1500, w=Non
             j = s.dof_index(input)
             s = s.with_load([1 if r == j else 0 for r in range(s.N)])
         color = palette[i % len(palette)]
-        K, M, C, f = _float_matrices(s)
+        K, M, C, f = _shared(pencils, "float matrices", s, _float_matrices)
         res, zeros, cancelled, damped_zeros = _exact_markers(s, dof, lo, hi, pencils) if exact else \
             _float_markers(s, dof, lo, hi)
         # refine next to each marked frequency so that peaks and dips are drawn deep
@@ -249,7 +275,7 @@ def frequency_response(structures, dof, *, lo=None, hi=None, samples=1500, w=Non
         near = [r * (1 + sgn * np.logspace(-8, -2, 16)) for r in special for sgn in (-1, 1)]
         ws = np.unique(np.concatenate([base] + near)) if near else base
         ws = ws[(ws >= lo) & (ws <= hi) & ~np.isin(ws, np.concatenate([res, cancelled]))]
-        amp = np.abs(_frf(K, M, C, f, k, ws))
+        amp = np.abs(_frf(K, M, C, f, k, ws, _shared(pencils, "x(w)", s, lambda _: {})))
         for r in res:
             j = np.searchsorted(ws, r)
             ws, amp = np.insert(ws, j, r), np.insert(amp, j, np.nan)
