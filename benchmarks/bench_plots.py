@@ -2,7 +2,7 @@
 
 Run from anywhere::
 
-    python benchmarks/bench_plots.py                  # about 2 minutes on 2 quiet cores
+    python benchmarks/bench_plots.py                  # about 1 minute on 2 quiet cores
     python benchmarks/bench_plots.py --reps 5         # more runs of each (the minimum is reported)
     python benchmarks/bench_plots.py --previous REV   # another previous revision
 
@@ -10,7 +10,9 @@ Run from anywhere::
    a fresh interpreter, the previous code and this one interleaved, CPU time of the child process
    (user + system, ``RUSAGE_CHILDREN``) and wall time; the minimum and the median of ``--reps`` runs.
 2. **Where the time goes** (one fresh interpreter each): imports, the paper's tables
-   (``paper.reproduce``), the ten figures built (``plots.paper_figures``) and written (PNG).
+   (``paper.reproduce``), the ten figures built (``plots.paper_figures``; of which the exact FRF
+   markers, ``plots.frequency._exact_markers``, and the float curves, ``_frf``) and written (PNG);
+   whether SciPy was imported.
 3. **The files**: the ten PNG files of the previous code and of this one compared byte for byte and
    pixel for pixel; for a figure that differs, the number of pixels and the box they lie in.
 
@@ -31,8 +33,8 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
-PREVIOUS = "a3350cdd8a2638b39a28405c4f14812e39f939a6"
-"""main before this work (the commit "house: engines/, methods/, hosts/")."""
+PREVIOUS = "f14ef3726b7e8e0f4696f61d34fba9c18dadf856"
+"""main before this work (round 3, session 3: "benchmarks/README: dense's estimate is high, not low")."""
 
 
 def _load():
@@ -94,10 +96,25 @@ def phases(out):
         return figs
 
     module.paper_figures = timed
+    frequency = sys.modules.get("antires_sym.plots.frequency")
+    parts = {"markers": 0.0, "curves": 0.0}
+    for name, part in (("_exact_markers", "markers"), ("_frf", "curves")):
+        if frequency is not None and hasattr(frequency, name):
+            setattr(frequency, name, _timed(getattr(frequency, name), parts, part))
     plots.save_paper_figures(out, dps=30)
     t3 = time.process_time()
     return {"imports": t1 - t0, "tables": t2 - t1, "figures built": built[0], "figures written": t3 - t2 - built[0],
-            "total": t3}
+            "total": t3, **parts, "scipy": "scipy" in sys.modules}
+
+
+def _timed(f, parts, part):
+    def g(*args, **kwargs):
+        t = time.process_time()
+        try:
+            return f(*args, **kwargs)
+        finally:
+            parts[part] += time.process_time() - t
+    return g
 
 
 def compare(old_dir, new_dir):
@@ -162,9 +179,10 @@ def main(argv=None):
         with tempfile.TemporaryDirectory() as d:
             _, _, out = _child([os.path.abspath(__file__), "--worker", d], path)
         p = json.loads(out.strip().splitlines()[-1])
-        rows.append((label, *(_secs(p[k]) for k in ("imports", "tables", "figures built", "figures written",
-                                                     "total"))))
-    _table(rows, ("code", "imports", "tables", "figures built", "figures written", "total"))
+        rows.append((label, *(_secs(p[k]) for k in ("imports", "tables", "figures built", "markers", "curves",
+                                                     "figures written", "total")), "yes" if p["scipy"] else "no"))
+    _table(rows, ("code", "imports", "tables", "figures built", "of which markers", "curves", "figures written",
+                  "total", "SciPy imported"))
 
     print(f"\n3. The files, previous against now; load {_load()}")
     with tempfile.TemporaryDirectory() as d_old, tempfile.TemporaryDirectory() as d_new:

@@ -697,6 +697,20 @@ def test_pencil_ordering_of_the_models(heli):
         assert _ordering(rows) == _scipy_ordering(rows) and p.order == _scipy_ordering(rows)[0]
 
 
+
+def test_exact_zeros_of_the_helicopter_import_no_scipy():
+    # the pencil's ordering was SciPy's reverse_cuthill_mckee: its import was a quarter of the exact FRF markers of
+    # `paper --plots`; now a response of the helicopter (charpoly route) loads no SciPy
+    import subprocess
+    import sys
+
+    code = ("import sys; from antires_sym import zeros; from antires_sym.models import helicopter; "
+            "x = zeros.response(helicopter(), 31); x.spectrum(dps=15); "
+            "print(x.pencil.method, 'scipy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["charpoly", "False"]
+
+
 # -- the FRF markers come from the exact roots ---------------------------------------------------------
 
 def marker_xs(ax, label):
