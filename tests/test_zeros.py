@@ -560,23 +560,26 @@ def test_responses_share_one_pencil(heli):
 
 
 def test_charpoly_route_chooses_the_numerators_by_cost(heli):
-    # one DOF of the helicopter: the determinant lemma (today's route: the expansion's model costs about two
-    # characteristic polynomials at N = 44); DOF asked one call at a time switch to the expansion once the lemma
-    # has spent as much; DOF announced (responses) take it at once
+    # one DOF of the helicopter: the determinant lemma (the expansion's model costs 3.4 determinants by
+    # pencil_det at N = 44); DOF asked one call at a time switch to the expansion once the lemma has spent as
+    # much (the fourth DOF); DOF announced (responses) take it at once from four
     from antires_sym.zeros import charpoly as route
 
     column = tuple(zeros._load_column(heli, None)[0])
     one, expansion = route.costs(heli.N, zeros._Pencil(heli)._digits())
-    assert one < expansion < 3 * one
+    assert 3 * one < expansion < 4 * one
     p = zeros.response(heli, 31).pencil
     assert "determinant lemma" in p.estimate(column).task and column not in p._solved
-    zeros.response(heli, 33, pencil=p)
+    for dof in (33, 35):
+        zeros.response(heli, dof, pencil=p)
+        assert column not in p._solved
     assert "expansion" in p.estimate(column).task
-    zeros.response(heli, 35, pencil=p)
+    zeros.response(heli, 37, pencil=p)
     assert column in p._solved and p.estimate(column).seconds == 0.0
-    p = zeros._Pencil(heli)
-    p.expect(column, 3)
-    assert "expansion" in p.estimate(column).task
+    for count, plan in ((3, "determinant lemma"), (4, "expansion")):
+        p = zeros._Pencil(heli)
+        p.expect(column, count)
+        assert plan in p.estimate(column).task
 
 
 def test_delta_factors(heli):

@@ -157,10 +157,12 @@ def adjugate_column(pencil, column):
 def costs(N, H):
     """(seconds of one characteristic polynomial, seconds of the expansion (C2)) for size N, H digits.
 
-    Fitted on cantilever beam chains, N = 20 .. 160, python-flint 0.9 (the reference machine of
-    :mod:`antires_sym.work`, under load; ``benchmarks/bench_zeros.py`` prints both beside the measured
-    times): 4.5e-11 N^3.7 H and 4e-9 N^2.7 H, within about 1.5x there (the helicopter's pencil takes
-    about half of either).  Their ratio, 89 / N, decides the route: the expansion is worth its price
-    for one DOF from N ~ 90, and for a few DOF of any model.
+    Fitted on cantilever beam chains, python-flint 0.9 (the reference machine of :mod:`antires_sym.work`,
+    under load; ``benchmarks/bench_zeros.py`` prints both beside the measured times): one determinant
+    by :func:`pencil_det` 8.9e-9 N^2.16 H (N = 40 .. 160; within 15 % there and on the helicopter), the
+    expansion 4e-9 N^2.7 H (N = 20 .. 160, within about 1.5x; the helicopter's takes 0.6x).  Their
+    ratio, 0.45 N^0.54 (3.4 for the helicopter, 5 at N = 80), is how many DOF one at a time the
+    expansion is worth.  (Before :func:`pencil_det`, ``fmpq_mat.charpoly`` of M^-1 K took
+    4.5e-11 N^3.7 H: the expansion was worth it for one DOF from N ~ 90.)
     """
-    return 4.5e-11 * N**3.7 * H, 4e-9 * N**2.7 * H
+    return 8.9e-9 * N**2.16 * H, 4e-9 * N**2.7 * H

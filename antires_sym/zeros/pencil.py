@@ -174,9 +174,9 @@ class _Pencil:
         the helicopter; within about 2x): dense, 9e-9 N^1.6 (d + 1) H s per
         determinant sweep (d + 1 points, H the digits of Hadamard's bound on the
         integer pencil's coefficients); banded, 1.4e-8 N^2.5 H (b + 1) / 4 (d + 1) / (N + 1)
-        s (b the lower half-bandwidth); charpoly, 1.7e-9 N^3 H s per characteristic
-        polynomial (beam chains N = 40..160; the helicopter's pencils take a third
-        of that).  Memory: the banded route keeps every DOF's numerator,
+        s (b the lower half-bandwidth); charpoly, :func:`.charpoly.costs` per
+        characteristic polynomial and for the adjugate's expansion.  Memory: the
+        banded route keeps every DOF's numerator,
         N (d + 1) H digits; the dense one two polynomials; the charpoly one also
         M^-1 K, at most N^2 H digits.
         """
@@ -221,7 +221,7 @@ class _Pencil:
         known), ``"expansion"`` (every DOF's at once, :func:`.charpoly.adjugate_column`) or ``"lemma"``
         (this DOF's, :func:`.charpoly.charpoly`).
 
-        The expansion costs about what one characteristic polynomial does (:func:`.charpoly.costs`):
+        The expansion costs a few characteristic polynomials (:func:`.charpoly.costs`; 3.4 at N = 44):
         it is taken when the DOF announced (:meth:`expect`) would cost more one at a time, and, when
         DOF come one call at a time, once the lemma has spent as much as the expansion would cost
         (never more than twice the better choice).
