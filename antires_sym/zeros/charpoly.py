@@ -141,7 +141,7 @@ def adjugate_column(pencil, column):
     N = pencil.structure.N
     X = _prepare(pencil)
     if pencil._Delta is None:
-        pencil._Delta = X.charpoly() * pencil._scale
+        pencil._Delta = pencil_det(pencil.K, pencil.M)
     a = (pencil._Delta / pencil._scale).coeffs()  # p = det(lambda I - X), monic, ascending
     c = pencil.M.solve(flint.fmpz_mat([[v] for v in column]))
     u = c * a[N]
