@@ -8,8 +8,8 @@ one characteristic polynomial instead of rank M + 1 determinants, computed modul
 primes (:func:`pencil_det`: X mod p by an ``nmod_mat`` solve, its characteristic polynomial in C,
 the residues combined by the Chinese remainder theorem up to Hadamard's bound on the coefficients of
 det(K - lambda M)).  Over QQ, ``fmpq_mat.charpoly`` of X bounds the coefficients from X's entries,
-whose common denominator det M makes that bound N times too large (the helicopter with a beam:
-twice the time).  The numerators N_k = e_k^T adj(K - lambda M) f come one of
+whose common denominator det M makes that bound about N times too large (the helicopter with a beam:
+four times the time).  The numerators N_k = e_k^T adj(K - lambda M) f come one of
 two ways, whichever costs less for the DOF asked (:func:`costs`):
 
 - *the determinant lemma*, one DOF at a time: det(A + c e_k^T) = det A + e_k^T adj(A) c
