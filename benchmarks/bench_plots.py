@@ -9,6 +9,10 @@ Run from anywhere::
 1. **The command**: ``antires paper --plots DIR`` and ``antires paper`` (the tables alone), each in
    a fresh interpreter, the previous code and this one interleaved, CPU time of the child process
    (user + system, ``RUSAGE_CHILDREN``) and wall time; the minimum and the median of ``--reps`` runs.
+   Also ``paper --plots`` with the checkout's bytecode cached between runs (a temporary
+   ``PYTHONPYCACHEPREFIX``): with ``PYTHONDONTWRITEBYTECODE=1`` (this project's sessions) every run
+   compiles the ~90 modules of ``antires_sym`` it imports again, about 0.3 s of either code's CPU
+   that an installed package does not spend.
 2. **Where the time goes** (one fresh interpreter each): imports, the paper's tables
    (``paper.reproduce``), the ten figures built (``plots.paper_figures``; of which the exact FRF
    markers, ``plots.frequency._exact_markers``, and the float curves, ``_frf``) and written (PNG);
@@ -52,9 +56,17 @@ def _previous_tree(rev):
     return d
 
 
-def _child(args, path):
-    """(CPU seconds, wall seconds, stdout) of ``python args`` with ``path`` first on PYTHONPATH."""
+def _child(args, path, pycache=None):
+    """(CPU seconds, wall seconds, stdout) of ``python args`` with ``path`` first on PYTHONPATH.
+
+    ``pycache``: a folder for the bytecode caches (``PYTHONPYCACHEPREFIX``, ``PYTHONDONTWRITEBYTECODE``
+    unset), as an installed package has them; by default the environment's setting stands (with
+    ``PYTHONDONTWRITEBYTECODE=1`` every module of the checkout is compiled again at each run).
+    """
     env = dict(os.environ, PYTHONPATH=path)
+    if pycache is not None:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = pycache
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
     # run outside the repository: with ``-m`` the working directory comes first on sys.path, and from the
@@ -154,13 +166,19 @@ def main(argv=None):
     print(f"previous code: {a.previous[:10]} in {prev}")
 
     print(f"\n1. The command, {a.reps} runs each, interleaved; load {_load()}")
+    print(f"   (PYTHONDONTWRITEBYTECODE={os.environ.get('PYTHONDONTWRITEBYTECODE', '')!r}; the rows 'bytecode cached' "
+          "keep the checkout's compiled modules between runs, as an installed package has them)")
     runs = {}
+    caches = {label: tempfile.mkdtemp(prefix=f"antires_plots_pyc_{label}_") for label in ("previous", "now")}
+    for label, path in (("previous", prev), ("now", ROOT)):  # warm the bytecode caches once
+        with tempfile.TemporaryDirectory() as d:
+            _child(["-m", "antires_sym", "paper", "--plots", d], path, caches[label])
     for _ in range(a.reps):
         for label, path in (("previous", prev), ("now", ROOT)):
-            for cmd in ("paper --plots", "paper"):
+            for cmd in ("paper --plots", "paper", "paper --plots, bytecode cached"):
                 with tempfile.TemporaryDirectory() as d:
-                    args = ["-m", "antires_sym", "paper"] + (["--plots", d] if cmd.endswith("plots") else [])
-                    cpu, wall, _ = _child(args, path)
+                    args = ["-m", "antires_sym", "paper"] + (["--plots", d] if "plots" in cmd else [])
+                    cpu, wall, _ = _child(args, path, caches[label] if "cached" in cmd else None)
                 runs.setdefault((cmd, label), []).append((cpu, wall))
     rows = []
     for (cmd, label), r in runs.items():
@@ -172,6 +190,9 @@ def main(argv=None):
     old = min(c for c, _ in runs[("paper --plots", "previous")])
     print(f"  paper --plots CPU min: {old:.2f} s -> {now:.2f} s ({old / now:.2f}x); goal < 4 s: "
           f"{'MET' if now < 4 else 'MISSED'}")
+    now_c = min(c for c, _ in runs[("paper --plots, bytecode cached", "now")])
+    old_c = min(c for c, _ in runs[("paper --plots, bytecode cached", "previous")])
+    print(f"  with the bytecode cached (as installed): {old_c:.2f} s -> {now_c:.2f} s ({old_c / now_c:.2f}x)")
 
     print(f"\n2. Where the time goes (CPU, one interpreter each, --dps 30); load {_load()}")
     rows = []
