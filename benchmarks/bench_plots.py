@@ -28,6 +28,7 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -210,6 +211,8 @@ def main(argv=None):
         _child(["-m", "antires_sym", "paper", "--plots", d_old], prev)
         _child(["-m", "antires_sym", "paper", "--plots", d_new], ROOT)
         _table(compare(d_old, d_new), ("file", "same bytes", "pixels differing", "where"))
+    for d in caches.values():
+        shutil.rmtree(d, ignore_errors=True)
     print(f"\nload at the end {_load()}")
     return 0
 
