@@ -2,15 +2,21 @@
 
 Run from anywhere::
 
-    python benchmarks/bench_plots.py                  # about 2 minutes on 2 quiet cores
+    python benchmarks/bench_plots.py                  # about 1 minute on 2 quiet cores
     python benchmarks/bench_plots.py --reps 5         # more runs of each (the minimum is reported)
     python benchmarks/bench_plots.py --previous REV   # another previous revision
 
 1. **The command**: ``antires paper --plots DIR`` and ``antires paper`` (the tables alone), each in
    a fresh interpreter, the previous code and this one interleaved, CPU time of the child process
    (user + system, ``RUSAGE_CHILDREN``) and wall time; the minimum and the median of ``--reps`` runs.
+   Also ``paper --plots`` with the checkout's bytecode cached between runs (a temporary
+   ``PYTHONPYCACHEPREFIX``): with ``PYTHONDONTWRITEBYTECODE=1`` (this project's sessions) every run
+   compiles the ~90 modules of ``antires_sym`` it imports again, about 0.3 s of either code's CPU
+   that an installed package does not spend.
 2. **Where the time goes** (one fresh interpreter each): imports, the paper's tables
-   (``paper.reproduce``), the ten figures built (``plots.paper_figures``) and written (PNG).
+   (``paper.reproduce``), the ten figures built (``plots.paper_figures``; of which the exact FRF
+   markers, ``plots.frequency._exact_markers``, and the float curves, ``_frf``) and written (PNG);
+   whether SciPy was imported.
 3. **The files**: the ten PNG files of the previous code and of this one compared byte for byte and
    pixel for pixel; for a figure that differs, the number of pixels and the box they lie in.
 
@@ -22,6 +28,7 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -31,8 +38,8 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
-PREVIOUS = "a3350cdd8a2638b39a28405c4f14812e39f939a6"
-"""main before this work (the commit "house: engines/, methods/, hosts/")."""
+PREVIOUS = "f14ef3726b7e8e0f4696f61d34fba9c18dadf856"
+"""main before this work (round 3, session 3: "benchmarks/README: dense's estimate is high, not low")."""
 
 
 def _load():
@@ -50,9 +57,17 @@ def _previous_tree(rev):
     return d
 
 
-def _child(args, path):
-    """(CPU seconds, wall seconds, stdout) of ``python args`` with ``path`` first on PYTHONPATH."""
+def _child(args, path, pycache=None):
+    """(CPU seconds, wall seconds, stdout) of ``python args`` with ``path`` first on PYTHONPATH.
+
+    ``pycache``: a folder for the bytecode caches (``PYTHONPYCACHEPREFIX``, ``PYTHONDONTWRITEBYTECODE``
+    unset), as an installed package has them; by default the environment's setting stands (with
+    ``PYTHONDONTWRITEBYTECODE=1`` every module of the checkout is compiled again at each run).
+    """
     env = dict(os.environ, PYTHONPATH=path)
+    if pycache is not None:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = pycache
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
     # run outside the repository: with ``-m`` the working directory comes first on sys.path, and from the
@@ -94,10 +109,25 @@ def phases(out):
         return figs
 
     module.paper_figures = timed
+    frequency = sys.modules.get("antires_sym.plots.frequency")
+    parts = {"markers": 0.0, "curves": 0.0}
+    for name, part in (("_exact_markers", "markers"), ("_frf", "curves")):
+        if frequency is not None and hasattr(frequency, name):
+            setattr(frequency, name, _timed(getattr(frequency, name), parts, part))
     plots.save_paper_figures(out, dps=30)
     t3 = time.process_time()
     return {"imports": t1 - t0, "tables": t2 - t1, "figures built": built[0], "figures written": t3 - t2 - built[0],
-            "total": t3}
+            "total": t3, **parts, "scipy": "scipy" in sys.modules}
+
+
+def _timed(f, parts, part):
+    def g(*args, **kwargs):
+        t = time.process_time()
+        try:
+            return f(*args, **kwargs)
+        finally:
+            parts[part] += time.process_time() - t
+    return g
 
 
 def compare(old_dir, new_dir):
@@ -137,13 +167,19 @@ def main(argv=None):
     print(f"previous code: {a.previous[:10]} in {prev}")
 
     print(f"\n1. The command, {a.reps} runs each, interleaved; load {_load()}")
+    print(f"   (PYTHONDONTWRITEBYTECODE={os.environ.get('PYTHONDONTWRITEBYTECODE', '')!r}; the rows 'bytecode cached' "
+          "keep the checkout's compiled modules between runs, as an installed package has them)")
     runs = {}
+    caches = {label: tempfile.mkdtemp(prefix=f"antires_plots_pyc_{label}_") for label in ("previous", "now")}
+    for label, path in (("previous", prev), ("now", ROOT)):  # warm the bytecode caches once
+        with tempfile.TemporaryDirectory() as d:
+            _child(["-m", "antires_sym", "paper", "--plots", d], path, caches[label])
     for _ in range(a.reps):
         for label, path in (("previous", prev), ("now", ROOT)):
-            for cmd in ("paper --plots", "paper"):
+            for cmd in ("paper --plots", "paper", "paper --plots, bytecode cached"):
                 with tempfile.TemporaryDirectory() as d:
-                    args = ["-m", "antires_sym", "paper"] + (["--plots", d] if cmd.endswith("plots") else [])
-                    cpu, wall, _ = _child(args, path)
+                    args = ["-m", "antires_sym", "paper"] + (["--plots", d] if "plots" in cmd else [])
+                    cpu, wall, _ = _child(args, path, caches[label] if "cached" in cmd else None)
                 runs.setdefault((cmd, label), []).append((cpu, wall))
     rows = []
     for (cmd, label), r in runs.items():
@@ -155,6 +191,9 @@ def main(argv=None):
     old = min(c for c, _ in runs[("paper --plots", "previous")])
     print(f"  paper --plots CPU min: {old:.2f} s -> {now:.2f} s ({old / now:.2f}x); goal < 4 s: "
           f"{'MET' if now < 4 else 'MISSED'}")
+    now_c = min(c for c, _ in runs[("paper --plots, bytecode cached", "now")])
+    old_c = min(c for c, _ in runs[("paper --plots, bytecode cached", "previous")])
+    print(f"  with the bytecode cached (as installed): {old_c:.2f} s -> {now_c:.2f} s ({old_c / now_c:.2f}x)")
 
     print(f"\n2. Where the time goes (CPU, one interpreter each, --dps 30); load {_load()}")
     rows = []
@@ -162,15 +201,18 @@ def main(argv=None):
         with tempfile.TemporaryDirectory() as d:
             _, _, out = _child([os.path.abspath(__file__), "--worker", d], path)
         p = json.loads(out.strip().splitlines()[-1])
-        rows.append((label, *(_secs(p[k]) for k in ("imports", "tables", "figures built", "figures written",
-                                                     "total"))))
-    _table(rows, ("code", "imports", "tables", "figures built", "figures written", "total"))
+        rows.append((label, *(_secs(p[k]) for k in ("imports", "tables", "figures built", "markers", "curves",
+                                                     "figures written", "total")), "yes" if p["scipy"] else "no"))
+    _table(rows, ("code", "imports", "tables", "figures built", "of which markers", "curves", "figures written",
+                  "total", "SciPy imported"))
 
     print(f"\n3. The files, previous against now; load {_load()}")
     with tempfile.TemporaryDirectory() as d_old, tempfile.TemporaryDirectory() as d_new:
         _child(["-m", "antires_sym", "paper", "--plots", d_old], prev)
         _child(["-m", "antires_sym", "paper", "--plots", d_new], ROOT)
         _table(compare(d_old, d_new), ("file", "same bytes", "pixels differing", "where"))
+    for d in caches.values():
+        shutil.rmtree(d, ignore_errors=True)
     print(f"\nload at the end {_load()}")
     return 0
 
