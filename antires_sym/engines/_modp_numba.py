@@ -1,41 +1,65 @@
 """The multimodular engine's per-prime elimination compiled with numba (an optional accelerator).
 
 The same arithmetic as :func:`antires_sym.engines.multimodular._eliminate`, the NumPy
-reference, one prime at a time: a division-free elimination in the band of A0
-with the right-hand sides (row_i <- p_k row_i - a_ik row_k, the pivot found by
-the same row exchange inside the band), det(A0) = +/- prod_k u_kk^(1 - n_k), and
-the back substitution of the stored rows, all primes of a batch at once (one
-prime per lane, the lanes innermost, as the reference lays them out).  The
-arithmetic is the reference's too: symmetric residues in float64 (p < 2^26, so
-a sum of two products is exact), reduced by x - rint(x / p) p; a first version
-in int64 with ``%`` (an integer division per update) was no faster than NumPy.
-With the same pivots the triangle is the same modulo p, and the solution and
-det(A0) modulo p are unique: the results are equal (==) to the NumPy path's,
-which the tests check coefficient by coefficient.
+reference: a division-free elimination in the band of A0 with the right-hand
+sides (row_i <- p_k row_i - a_ik row_k, the pivot found by the same row
+exchange inside the band), det(A0) = +/- prod_k u_kk^(1 - n_k), and the back
+substitution of the stored rows.  Residues are symmetric, in float64 (p < 2^26,
+so a sum of two products is exact), reduced by x - rint(x / p) p.  With the
+same pivots the triangle is the same modulo p, and the solution and det(A0)
+modulo p are unique: the results are equal (==) to the NumPy path's, which the
+tests check coefficient by coefficient.
 
-NumPy makes six to eight passes over memory for every modular update of a
-window (a product, a product, a difference, a quotient, a rounding, a product,
-a difference); here each entry is read and written once.  The functions are
-compiled on first use and cached on disk (``cache=True``), so a process pays
-numba's compilation once per installation, not once per run.
+**Blocked lanes.**  One prime per lane, as the reference lays them out, but the
+whole elimination (all N steps, then the back substitution) runs for a chunk
+of :data:`LANES` primes at a time: the window of lo + 1 rows (lo + 1) x T x
+LANES float64 (3 x 14 x 32 x 8 = 14 KB for a beam chain) stays in the L1
+cache, the stored triangle of one chunk (int32, a few MB) is written once and
+read once, and the back substitution keeps only a ring of the last Wc
+solution rows.  The batch's lanes are padded to a multiple of LANES with
+copies of its last prime (their results are dropped).  The lane loops have the
+constant trip count LANES, so LLVM vectorizes them without a remainder loop.
+A first version ran each step over the whole batch of primes (lanes
+innermost, ~1200 of them): every update streamed the window and the triangle
+from memory, at about 4 ns an update (``benchmarks/README.md``, section 8).
 
-Imported only by :func:`antires_sym.engines.multimodular.kernel` when numba is
-installed (``pip install "antires_sym[fast]"``).
+**Rounding.**  rint(y) is computed as (y + 1.5 * 2^52) - 1.5 * 2^52 (ties to
+even, as ``np.rint``, for |y| < 2^51): two additions that vectorize.  The code
+is compiled without ``fastmath``: reassociation would fold that to y.  A
+contraction of x * (1 / p) + 1.5 * 2^52 into a fused multiply-add could pick
+another quotient q where x / p is within 2^-26 of a half-integer; the residue
+x - q p would still be exact and congruent (|x - q p| <= p/2 + 1, products
+still below 2^50), so the results would not change, but the code does not
+rely on it: LLVM does not contract without the flag.
+
+The functions are compiled on first use and cached on disk (``cache=True``),
+so a process pays numba's compilation once per installation, not once per run;
+it still pays ``import numba`` and the load of the cached code (measured in
+``benchmarks/bench_speed.py``, section 8).
+
+Imported only by :func:`antires_sym.engines.multimodular._eliminate` when the
+numba kernel is chosen (``pip install "antires_sym[fast]"``).
 """
 
 import numba
 import numpy as np
 
-__all__ = ["eliminate"]
+__all__ = ["eliminate", "LANES"]
+
+LANES = 64
+"""Primes eliminated together (one chunk): the window then fits in the L1 cache (see the module's text)."""
 
 _ROUND = 6755399441055744.0
 """1.5 * 2^52: (y + _ROUND) - _ROUND is y rounded to the nearest integer (ties to even, as np.rint) for
 |y| < 2^51, in two additions that vectorize (np.rint is a call per element here)."""
 
+_SUMMANDS = 7
+"""Products of two residues summed before a reduction: |acc| <= p/2 + 1 plus 7 (p/2 + 1)^2 < 2^53 stays exact."""
 
-@numba.njit(cache=True, fastmath=False)
+
+@numba.njit(cache=True)
 def _red(x, p, ip):
-    return x - np.rint(x * ip) * p
+    return x - ((x * ip + _ROUND) - _ROUND) * p
 
 
 @numba.njit(cache=True)
@@ -62,117 +86,222 @@ def _pow(a, e, p, ip):
 
 
 @numba.njit(cache=True)
-def _update(W0, Wi, out, j0, j1, shift, P, ip):
-    """out[j + shift] = W0[0] Wi[j] - Wi[0] W0[j] mod p for j0 <= j < j1, every lane (the hot loop)."""
-    L = P.shape[0]
-    for j in range(j0, j1):
-        for l in range(L):
-            x = W0[0, l] * Wi[j, l] - Wi[0, l] * W0[j, l]
-            q = (x * ip[l] + _ROUND) - _ROUND  # rint(x / p): |x / p| < 2^28, so adding 1.5 * 2^52 rounds it
-            out[j + shift, l] = x - q * P[l]
+def _load(W, s, rc, vid, bid, row, Wc, nb):
+    """Slot s of the window <- the residues of the matrix row ``row`` and of its right-hand sides."""
+    for c in range(Wc):
+        v = vid[row, c]
+        for l in range(LANES):
+            W[s, c, l] = rc[v, l]
+    for c in range(nb):
+        v = bid[row, c]
+        for l in range(LANES):
+            W[s, Wc + c, l] = rc[v, l]
 
 
 @numba.njit(cache=True)
-def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, rows_rel, P, X, ok, det):
-    L = P.shape[0]
+def _update(W, s0, si, Wc, c_end, piv, a, p, ip):
+    """Row in slot si <- piv row_i - a_i row_k mod p (row k in slot s0), the matrix columns shifted left by one."""
+    for l in range(LANES):
+        a[l] = W[si, 0, l]
+    for j in range(1, Wc):
+        for l in range(LANES):
+            x = piv[l] * W[si, j, l] - a[l] * W[s0, j, l]
+            q = (x * ip[l] + _ROUND) - _ROUND      # rint(x / p): |x / p| < 2^28
+            W[si, j - 1, l] = x - q * p[l]
+    for l in range(LANES):
+        W[si, Wc - 1, l] = 0.0
+    for j in range(Wc, c_end):                     # the right-hand sides, in place
+        for l in range(LANES):
+            x = piv[l] * W[si, j, l] - a[l] * W[s0, j, l]
+            q = (x * ip[l] + _ROUND) - _ROUND
+            W[si, j, l] = x - q * p[l]
+
+
+@numba.njit(cache=True)
+def _update_fresh(W, s0, si, rc, vid, bid, row, Wc, c_end, T, piv, a, p, ip):
+    """:func:`_update` of the bottom row read from the residues (it was not copied into slot si)."""
+    v = vid[row, 0]
+    for l in range(LANES):
+        a[l] = rc[v, l]
+    for j in range(1, Wc):
+        v = vid[row, j]
+        for l in range(LANES):
+            x = piv[l] * rc[v, l] - a[l] * W[s0, j, l]
+            q = (x * ip[l] + _ROUND) - _ROUND
+            W[si, j - 1, l] = x - q * p[l]
+    for l in range(LANES):
+        W[si, Wc - 1, l] = 0.0
+    for j in range(Wc, c_end):
+        v = bid[row, j - Wc]
+        for l in range(LANES):
+            x = piv[l] * rc[v, l] - a[l] * W[s0, j, l]
+            q = (x * ip[l] + _ROUND) - _ROUND
+            W[si, j, l] = x - q * p[l]
+    for j in range(c_end, T):                      # still zero (the slot held another row)
+        for l in range(LANES):
+            W[si, j, l] = 0.0
+
+
+@numba.njit(cache=True)
+def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det):
+    """The elimination and back substitution, :data:`LANES` primes at a time (see the module's text).
+
+    The window is a ring of lo + 1 row slots (row i of step k in slot (k + i) mod (lo + 1)), updated
+    in place: row_i <- p_k row_i - a_ik row_k, its columns shifted left by one; the slot of the
+    pivot row then takes the next row of the matrix.  Every buffer is allocated here, so that LLVM
+    knows they do not alias (the lane loops are then vectorized without run-time checks).
+    """
     Wc = lo + up + 1
     T = Wc + nb
-    ip = 1.0 / P
-    pint = P.astype(np.int64)
-    W = np.zeros((lo + 1, T, L))
-    Wn = np.zeros((lo + 1, T, L))
-    for i in range(min(lo + 1, N)):
-        shift = lo - i
-        for c in range(Wc - shift):
-            W[i, c, :] = res[vid[i, shift + c]]
-        for c in range(nb):
-            W[i, Wc + c, :] = res[bid[i, c]]
-    sign = np.ones(L)
-    dprod = np.ones(L)
-    full = np.ones(L)
-    tail = np.ones(L)
-    last = N - 1 - lo
+    R = lo + 1
     keep = N - kmin
-    U = np.zeros((keep, T, L), dtype=np.int32)
-    for k in range(N):
-        rows = min(lo, N - 1 - k)
-        for l in range(L):
-            if W[0, 0, l] == 0:
-                found = False
-                for i in range(1, rows + 1):
-                    if W[i, 0, l] != 0:
-                        for c in range(T):
-                            t = W[0, c, l]
-                            W[0, c, l] = W[i, c, l]
-                            W[i, c, l] = t
-                        sign[l] = -sign[l]
-                        found = True
-                        break
-                if not found:
-                    ok[l] = False
-                    W[0, 0, l] = 1.0
-        for l in range(L):
-            dprod[l] = _red(dprod[l] * W[0, 0, l], P[l], ip[l])
-        if k == last:
-            for l in range(L):
-                full[l] = dprod[l]
-        elif k > last and rows:
-            for l in range(L):
-                tail[l] = _red(tail[l] * _pow(W[0, 0, l], rows, P[l], ip[l]), P[l], ip[l])
-        if k >= kmin:
+    last = N - 1 - lo
+    nv = res.shape[0]
+    W = np.zeros((R, T, LANES))
+    U = np.empty((keep, T, LANES), dtype=np.int32)
+    inv = np.empty((keep, LANES))
+    ring = np.zeros((Wc, nb, LANES))
+    rc = np.empty((nv, LANES))
+    p = np.empty(LANES)
+    ip = np.empty(LANES)
+    sign = np.empty(LANES)
+    dprod = np.empty(LANES)
+    full = np.empty(LANES)
+    tail = np.empty(LANES)
+    piv = np.empty(LANES)
+    a = np.empty(LANES)
+    run = np.empty(LANES)
+    acc = np.empty(LANES)
+    uf = np.empty((Wc, LANES))
+    for l0 in range(0, P.shape[0], LANES):
+        for v in range(nv):
+            for l in range(LANES):
+                rc[v, l] = res[v, l0 + l]
+        for l in range(LANES):
+            p[l] = P[l0 + l]
+            ip[l] = 1.0 / p[l]
+            sign[l] = 1.0
+            dprod[l] = 1.0
+            full[l] = 1.0
+            tail[l] = 1.0
+        for i in range(R):
             for c in range(T):
-                for l in range(L):
-                    U[k - kmin, c, l] = np.int32(W[0, c, l])
-        if rows:
-            c_end = Wc + live[k]
-            W0 = W[0]
-            for i in range(1, rows + 1):
-                _update(W0, W[i], Wn[i - 1], 1, Wc, -1, P, ip)
-                _update(W0, W[i], Wn[i - 1], Wc, c_end, 0, P, ip)
-                Wn[i - 1, Wc - 1, :] = 0.0
-                Wn[i - 1, c_end:, :] = 0.0
-        nxt = k + lo + 1
-        if nxt < N:
-            for c in range(Wc):
-                Wn[lo, c, :] = res[vid[nxt, c]]
+                for l in range(LANES):
+                    W[i, c, l] = 0.0
+        for i in range(min(R, N)):
+            shift = lo - i
+            for c in range(Wc - shift):
+                v = vid[i, shift + c]
+                for l in range(LANES):
+                    W[i, c, l] = rc[v, l]
             for c in range(nb):
-                Wn[lo, Wc + c, :] = res[bid[nxt, c]]
-        W, Wn = Wn, W
-    for l in range(L):
-        scale = _pow(full[l], lo, P[l], ip[l]) if last >= 0 else 1.0
-        scale = _red(scale * tail[l], P[l], ip[l])
-        det[l] = _red(_red(dprod[l] * _inv(scale, pint[l]), P[l], ip[l]) * sign[l], P[l], ip[l])
-    # back substitution on the stored rows; xs[i] is the solution at stored row i
-    # the diagonal inverted at once (Montgomery's trick): one inversion per prime, three products per row
-    inv = np.empty((keep, L))
-    run = np.ones(L)
-    for i in range(keep):
-        for l in range(L):
-            inv[i, l] = run[l]  # the product of the diagonal above row i
-            run[l] = _red(run[l] * U[i, 0, l], P[l], ip[l])
-    for l in range(L):
-        run[l] = _inv(run[l], pint[l])
-    for i in range(keep - 1, -1, -1):
-        for l in range(L):
-            u = U[i, 0, l]
-            inv[i, l] = _red(run[l] * inv[i, l], P[l], ip[l])
-            run[l] = _red(run[l] * u, P[l], ip[l])
-    xs = np.zeros((keep, nb, L))
-    acc = np.empty(L)
-    for i in range(keep - 1, -1, -1):
-        span = min(Wc, keep - i)
-        for c in range(nb):
-            for l in range(L):
-                acc[l] = U[i, Wc + c, l]
-            for j in range(1, span):
-                for l in range(L):
-                    x = acc[l] - U[i, j, l] * xs[i + j, c, l]
-                    acc[l] = x - np.rint(x * ip[l]) * P[l]
-            for l in range(L):
-                x = acc[l] * inv[i, l]
-                xs[i, c, l] = x - np.rint(x * ip[l]) * P[l]
-    for t in range(rows_rel.shape[0]):
-        X[t] = xs[rows_rel[t]]
+                v = bid[i, c]
+                for l in range(LANES):
+                    W[i, Wc + c, l] = rc[v, l]
+        s0 = 0                                     # the slot of row 0 (the pivot row)
+        fresh = False                              # row k + lo not yet copied into its slot (see _update)
+        for k in range(N):
+            rows = min(lo, N - 1 - k)
+            zeros = 0
+            for l in range(LANES):
+                zeros += W[s0, 0, l] == 0
+            if zeros:                              # rare: a row exchange in some lanes
+                if fresh:
+                    _load(W, (s0 + lo) % R, rc, vid, bid, k + lo, Wc, nb)
+                    fresh = False
+                for l in range(LANES):
+                    if W[s0, 0, l] == 0:
+                        found = False
+                        for i in range(1, rows + 1):
+                            si = (s0 + i) % R
+                            if W[si, 0, l] != 0:
+                                for c in range(T):
+                                    t = W[s0, c, l]
+                                    W[s0, c, l] = W[si, c, l]
+                                    W[si, c, l] = t
+                                sign[l] = -sign[l]
+                                found = True
+                                break
+                        if not found:
+                            ok[l0 + l] = False
+                            W[s0, 0, l] = 1.0
+            for l in range(LANES):
+                piv[l] = W[s0, 0, l]
+                dprod[l] = _red(dprod[l] * piv[l], p[l], ip[l])
+            if k == last:
+                for l in range(LANES):
+                    full[l] = dprod[l]
+            elif k > last and rows:
+                for l in range(LANES):
+                    tail[l] = _red(tail[l] * _pow(piv[l], rows, p[l], ip[l]), p[l], ip[l])
+            if k >= kmin:
+                for c in range(T):
+                    for l in range(LANES):
+                        U[k - kmin, c, l] = np.int32(W[s0, c, l])
+            if rows:
+                c_end = Wc + live[k]               # right-hand sides beyond are still zero in the window
+                for i in range(1, rows + 1):
+                    si = s0 + i
+                    if si >= R:
+                        si -= R
+                    if fresh and i == lo:
+                        _update_fresh(W, s0, si, rc, vid, bid, k + lo, Wc, c_end, T, piv, a, p, ip)
+                    else:
+                        _update(W, s0, si, Wc, c_end, piv, a, p, ip)
+            nxt = k + R
+            if nxt < N:                            # the pivot row's slot takes the next row
+                if lo:
+                    fresh = True
+                else:
+                    _load(W, s0, rc, vid, bid, nxt, Wc, nb)
+            s0 = s0 + 1 if s0 + 1 < R else 0
+        for l in range(LANES):
+            scale = _pow(full[l], lo, p[l], ip[l]) if last >= 0 else 1.0
+            scale = _red(scale * tail[l], p[l], ip[l])
+            det[l0 + l] = _red(_red(dprod[l] * _inv(scale, np.int64(p[l])), p[l], ip[l]) * sign[l], p[l], ip[l])
+        # the diagonal inverted at once (Montgomery's trick): one inversion per prime, three products per row
+        for l in range(LANES):
+            run[l] = 1.0
+        for i in range(keep):
+            for l in range(LANES):
+                inv[i, l] = run[l]                 # the product of the diagonal above row i
+                run[l] = _red(run[l] * U[i, 0, l], p[l], ip[l])
+        for l in range(LANES):
+            run[l] = _inv(run[l], np.int64(p[l]))
+        for i in range(keep - 1, -1, -1):
+            for l in range(LANES):
+                u = U[i, 0, l]
+                inv[i, l] = _red(run[l] * inv[i, l], p[l], ip[l])
+                run[l] = _red(run[l] * u, p[l], ip[l])
+        # back substitution; ring[s] is the solution at stored row i, ring[(s + j) mod Wc] at row i + j
+        s = (keep - 1) % Wc
+        for i in range(keep - 1, -1, -1):
+            span = min(Wc, keep - i)
+            for j in range(span):
+                for l in range(LANES):
+                    uf[j, l] = U[i, j, l]
+            for c in range(nb):
+                for l in range(LANES):
+                    acc[l] = U[i, Wc + c, l]
+                r = s
+                n = 0
+                for j in range(1, span):
+                    r = r + 1 if r + 1 < Wc else 0
+                    for l in range(LANES):
+                        acc[l] -= uf[j, l] * ring[r, c, l]
+                    n += 1
+                    if n == _SUMMANDS:
+                        for l in range(LANES):
+                            acc[l] = _red(acc[l], p[l], ip[l])
+                        n = 0
+                for l in range(LANES):
+                    ring[s, c, l] = _red(_red(acc[l], p[l], ip[l]) * inv[i, l], p[l], ip[l])
+            for w in range(wptr[i], wptr[i + 1]):
+                t = widx[w]
+                for c in range(nb):
+                    for l in range(LANES):
+                        X[t, c, l0 + l] = ring[s, c, l]
+            s = s - 1 if s > 0 else Wc - 1
 
 
 def eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P):
@@ -182,10 +311,21 @@ def eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P):
     :func:`antires_sym.engines.multimodular._residues` gives them.
     """
     L = P.shape[0]
-    X = np.zeros((len(rows_out), nb, L))
-    ok = np.ones(L, dtype=np.bool_)
-    det = np.zeros(L)
+    Lp = -(-L // LANES) * LANES                   # padded with copies of the last prime
+    if Lp != L:
+        P = np.concatenate([P, np.full(Lp - L, P[-1])])
+        res = np.concatenate([res, np.repeat(res[:, -1:], Lp - L, axis=1)], axis=1)
+    keep = N - kmin
     rows_rel = np.asarray([q - kmin for q in rows_out], dtype=np.int64)
-    _kernel(np.ascontiguousarray(res, dtype=np.float64), np.ascontiguousarray(vid), np.ascontiguousarray(bid),
-            np.asarray(live, dtype=np.int64), N, lo, up, nb, kmin, rows_rel, np.ascontiguousarray(P), X, ok, det)
+    widx = np.argsort(rows_rel, kind="stable").astype(np.int64)  # the outputs of stored row i:
+    wptr = np.zeros(keep + 1, dtype=np.int64)                    # widx[wptr[i]:wptr[i + 1]]
+    np.cumsum(np.bincount(rows_rel, minlength=keep), out=wptr[1:])
+    X = np.zeros((len(rows_out), nb, Lp))
+    ok = np.ones(Lp, dtype=np.bool_)
+    det = np.zeros(Lp)
+    _kernel(np.ascontiguousarray(res, dtype=np.float64), np.ascontiguousarray(vid, dtype=np.int64),
+            np.ascontiguousarray(bid, dtype=np.int64), np.asarray(live, dtype=np.int64), N, lo, up, nb, kmin,
+            wptr, widx, np.ascontiguousarray(P, dtype=np.float64), X, ok, det)
+    if Lp != L:
+        return ok[:L].copy(), det[:L].copy(), np.ascontiguousarray(X[:, :, :L])
     return ok, det, X
