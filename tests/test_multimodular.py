@@ -196,6 +196,70 @@ def test_numba_kernel_equals_numpy_chain_and_rare_paths():
                              (1, 2)), mod, 1, [1, 2, 3])  # a prime dividing det Z
 
 
+def _elimination(s, mod, w, dofs, P, kern):
+    """_eliminate's (ok, det, X) for a structure, as delta_and_numerators calls it, canonical residues."""
+    import numpy as np
+
+    _, _, _, _, _, n, sy, rows_k, kmin = multimodular._prepare(s, mod, w, dofs)
+    vals, vid, bid, live, _ = multimodular._value_ids(sy, 1 + n)
+    ok, det, X = multimodular._eliminate(sy, vals, vid, bid, live, 1 + n, kmin, list(sy.m_pos) + rows_k, P,
+                                         kernel=kern)
+    pint = P.astype(np.int64)
+    return ok, np.mod(np.rint(det).astype(np.int64), pint), np.mod(np.rint(X).astype(np.int64), pint), sy
+
+
+def _kernels_agree(s, mod, w, dofs, counts, offset=0):
+    """The numba kernel's (ok, det(A0), X) == the NumPy reference's, lane by lane, for batches of ``counts`` primes."""
+    import numpy as np
+
+    pytest.importorskip("numba")
+    for count in counts:
+        P = np.array(multimodular.primes(offset + count)[offset:], dtype=np.float64)
+        a, b = _elimination(s, mod, w, dofs, P, "numpy"), _elimination(s, mod, w, dofs, P, "numba")
+        assert (a[0] == b[0]).all() and (a[1] == b[1]).all() and (a[2] == b[2]).all(), f"{count} primes"
+    return a
+
+
+def test_numba_kernel_chunks_equal_numpy():
+    from antires_sym.engines._modp_numba import LANES
+
+    # a batch of one prime, one short of a chunk, one chunk, one over, and several chunks with a remainder
+    counts = (1, LANES - 1, LANES, LANES + 1, 2 * LANES + 3)
+    _kernels_agree(beam_chain(30), Modification((15, 16)), 60, [1, 31, 60], counts)
+    # stored rows from the first (kmin = 0) and a DOF asked for twice (modified and asked for)
+    _kernels_agree(beam_chain(12), Modification((1, 2)), 60, [1, 2, 3, 24], (LANES + 1,))
+
+
+def test_numba_kernel_small_and_wide_bands():
+    # N smaller than the band's width (a dense 3 x 3: lo = up = 2, Wc = 5 > N); and N = 1
+    K = [[5, 1, 2], [1, 6, 1], [2, 1, 7]]
+    s = _structure(K, [[1, 0, 0], [0, 1, 0], [0, 0, 1]], [1, 0, 1], (1, 2))
+    sy = _kernels_agree(s, Modification((1,)), 1, [1, 2, 3], (1, 5, 70))[3]
+    assert sy.N < sy.lo + sy.up + 1
+    one = _structure([[3]], [[1]], [1], (1,))
+    _kernels_agree(one, Modification((1,)), 1, [1], (1, 65))
+    # the helicopter: lo = up = 8, so the back substitution sums 16 products (two reductions a row)
+    _kernels_agree(helicopter(), Modification((12, 19)), 60, list(range(1, 45)), (67,))
+
+
+def test_numba_kernel_row_exchanges():
+    # Z = tridiag(0, 1): a zero pivot at every other step in every lane (row exchanges throughout)
+    N = 8
+    K = [[1 if i == j else (1 if abs(i - j) == 1 else 0) for j in range(N)] for i in range(N)]
+    Mi = [[1 if i == j else 0 for j in range(N)] for i in range(N)]
+    s = _structure(K, Mi, [0] * (N - 1) + [1], (3, 4))
+    a = _kernels_agree(s, Modification((1,)), 1, [1, 5, N], (3, 66))
+    assert a[0].all()
+    # a pivot zero modulo one prime only (the first), exchanged in that lane alone; and a prime dividing
+    # det Z (ok is False in that lane)
+    p1 = multimodular.primes(1)[0]
+    s = _structure([[p1 + 1, 1], [1, 2]], [[1, 0], [0, 1]], [1, 2], (1, 2))
+    _kernels_agree(s, Modification((1,)), 1, [1, 2], (1, 65))
+    s = _structure([[p1 + 1, 0, 0], [0, 4, 1], [0, 1, 6]], [[1, 0, 0], [0, 1, 0], [0, 0, 1]], [1, 1, 1], (1, 2))
+    a = _kernels_agree(s, Modification((1,)), 1, [1, 2, 3], (1, 65))
+    assert not a[0][0] and a[0][1:].all()
+
+
 def test_kernel_names(monkeypatch):
     import sys
 

@@ -44,6 +44,8 @@ numba kernel is chosen (``pip install "antires_sym[fast]"``).
 import numba
 import numpy as np
 
+from .modp import _SUMMANDS
+
 __all__ = ["eliminate", "LANES"]
 
 LANES = 64
@@ -52,10 +54,6 @@ LANES = 64
 _ROUND = 6755399441055744.0
 """1.5 * 2^52: (y + _ROUND) - _ROUND is y rounded to the nearest integer (ties to even, as np.rint) for
 |y| < 2^51, in two additions that vectorize (np.rint is a call per element here)."""
-
-_SUMMANDS = 7
-"""Products of two residues summed before a reduction: |acc| <= p/2 + 1 plus 7 (p/2 + 1)^2 < 2^53 stays exact."""
-
 
 @numba.njit(cache=True)
 def _red(x, p, ip):
@@ -148,8 +146,9 @@ def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det)
 
     The window is a ring of lo + 1 row slots (row i of step k in slot (k + i) mod (lo + 1)), updated
     in place: row_i <- p_k row_i - a_ik row_k, its columns shifted left by one; the slot of the
-    pivot row then takes the next row of the matrix.  Every buffer is allocated here, so that LLVM
-    knows they do not alias (the lane loops are then vectorized without run-time checks).
+    pivot row then takes the next row of the matrix (not copied: :func:`_update_fresh` reads it from
+    the residues, unless a row exchange needs it first).  The lane loops are vectorized (AVX-512
+    here: eight lanes an instruction), with the overlap checks hoisted out of them.
     """
     Wc = lo + up + 1
     T = Wc + nb

@@ -61,6 +61,12 @@ def _residues(values, P):
 # float64, and one reduction x - rint(x / p) p (the quotient is off by at most one only when x / p is
 # within 2^-26 of a half-integer, which leaves the result within p/2 + 1) brings it back.
 
+_SUMMANDS = 7
+"""Products of two symmetric residues summed before a reduction: |acc| <= p/2 + 1 plus 7 (p/2 + 1)^2 stays
+below 2^53, exact in float64 (the back substitution of a band with lo + up > 7, e.g. the helicopter's
+8 + 8, would otherwise sum up to 16 products, up to 2^54, and could be rounded)."""
+
+
 def _reduce(x, p, ip):
     """x (exact integers, |x| < 2^53) reduced in place to its symmetric residue."""
     import numpy as np

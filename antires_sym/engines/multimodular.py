@@ -210,6 +210,8 @@ def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, f
     """
     import numpy as np
 
+    from .modp import _SUMMANDS
+
     N, lo, up = sy.N, sy.lo, sy.up
     Wc = lo + up + 1
     T = Wc + nb                                    # matrix columns, then the right-hand sides
@@ -310,8 +312,11 @@ def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, f
         Ui = U[i].astype(np.float64)
         span = min(Wc, keep - i)
         acc = Ui[Wc:]                              # (nb, L), a fresh array
-        if span > 1:  # the sum of up to Wc - 1 products of symmetric residues stays below 2^53
-            acc -= np.einsum("jl,jcl->cl", Ui[1:span], buf[top:top + span - 1])
+        for j0 in range(1, span, _SUMMANDS):  # at most _SUMMANDS products between two reductions
+            j1 = min(span, j0 + _SUMMANDS)
+            acc -= np.einsum("jl,jcl->cl", Ui[j0:j1], buf[top + j0 - 1:top + j1 - 1])
+            if j1 < span:
+                _reduce(acc, p, ip)
         x = _mul(_reduce(acc, p, ip), inv[i][None], p, ip)
         if top == 0:
             buf[R - Wc + 1:] = buf[:Wc - 1]
