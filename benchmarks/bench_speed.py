@@ -35,8 +35,10 @@ and a slow baseline can be stopped at ``--cap`` seconds):
    at the cap is not run at larger N; the engines' results are compared (a
    digest of Delta and the numerators, ==).
 8. **The elimination kernels** (``--only 8``): the multimodular engine with the
-   NumPy reference and with the numba kernel, N = 1000..8000, tip DOF, fresh
-   processes (numba's import counted), whole engine and ``_eliminate`` alone.
+   NumPy reference, with the numba kernel and with the numba kernel before the
+   chunked one (``--kernel-previous``), N = 1000..8000, tip DOF, fresh processes
+   (numba's import counted) and warm (the second call), whole engine and
+   ``_eliminate`` alone.
 
 "The previous code" is the package as it was before these changes
 (``--previous``, default the commit before its first change), extracted with
@@ -63,6 +65,10 @@ sys.path.insert(0, ROOT)
 
 PREVIOUS = "33b78d61d983e069ec9d3b89857b6baa1cef6ab3"
 """main before the speed changes (the parent of 'Lazy imports', the first of them)."""
+
+
+KERNEL_PREVIOUS = "f14ef3726b7e8e0f4696f61d34fba9c18dadf856"
+"""main before the chunked numba kernel (section 8's 'numba before')."""
 
 
 def _load():
@@ -137,8 +143,13 @@ def w_choice(n_el, which):
     return {"choice": min(est, key=est.get), "estimates": est}
 
 
-def w_kernel(kern, n_el):
-    """The multimodular engine with one elimination kernel, in a fresh process (numba's import counted)."""
+def w_kernel(kern, n_el, tree=None):
+    """The multimodular engine with one elimination kernel, fresh process (numba's import counted), then warm.
+
+    ``tree``: run that copy of the package (the code before this work) instead of this one.
+    """
+    if tree:
+        sys.path.insert(0, tree)
     sys.set_int_max_str_digits(0)
     from antires_sym import Modification, work
     from antires_sym.engines import multimodular
@@ -157,11 +168,16 @@ def w_kernel(kern, n_el):
             spent[0] += time.process_time() - t
 
     multimodular._eliminate = timed
-    c0 = time.process_time()
-    with work.reporting(None), work.limits(max_seconds=math.inf, max_megabytes=math.inf):
-        Delta, g, *_ = multimodular.delta_and_numerators(s, mod, 60, [s.N - 1], kernel=kern)
-    cpu = time.process_time() - c0
-    return {"cpu": cpu, "eliminate": spent[0], "coefficients": [str(c) for c in Delta] + [str(c) for c in g[s.N - 1]]}
+    out = {"file": multimodular.__file__}
+    for run in ("fresh", "warm"):  # the second call in the same process: numba imported and its code loaded
+        spent[0] = 0.0
+        c0 = time.process_time()
+        with work.reporting(None), work.limits(max_seconds=math.inf, max_megabytes=math.inf):
+            Delta, g, *_ = multimodular.delta_and_numerators(s, mod, 60, [s.N - 1], kernel=kern)
+        out[run] = {"cpu": time.process_time() - c0, "eliminate": spent[0]}
+    out["cpu"], out["eliminate"] = out["fresh"]["cpu"], out["fresh"]["eliminate"]
+    out["coefficients"] = [str(c) for c in Delta] + [str(c) for c in g[s.N - 1]]
+    return out
 
 
 def w_float_chain(n_el):
@@ -530,27 +546,50 @@ def section_engines(a, goals):
 
 def section_kernels(a, goals):
     """8. The per-prime elimination: the NumPy reference against the numba kernel, whole engine, tip DOF."""
-    print(f"\n8. Multimodular elimination kernels, beam chain, tip DOF (fresh processes: numba's import and "
-          f"cache load counted); load {_load()}")
+    print(f"\n8. Multimodular elimination kernels, beam chain, tip DOF; load {_load()}")
+    prev = None if a.quick else _previous_tree(a.kernel_previous)
     sizes = (500, 1000) if a.quick else (1000, 2000, 4000, 8000)
-    rows = []
+    # numba compiles on first use and caches the machine code beside the module: compile both trees first
+    _worker("kernel", "numba", 50)
+    if prev:
+        _worker("kernel", "numba", 50, prev)
+    rows, warm_rows = [], []
     for N in sizes:
-        r = {k: _worker("kernel", k, N // 2) for k in ("numpy", "numba")}
+        r = {}
+        for k in ("numpy", "numba"):  # interleaved: numpy, numba, previous numba at each N
+            r[k] = _worker("kernel", k, N // 2)
+        if prev:
+            r["before"] = _worker("kernel", "numba", N // 2, prev)
         ok = all(v and "error" not in v for v in r.values())
-        same = ("==" if r["numpy"]["coefficients"] == r["numba"]["coefficients"] else "DIFFER") if ok else "-"
+        same = "-"
         if ok:
-            ratio, eratio = r["numpy"]["cpu"] / r["numba"]["cpu"], r["numpy"]["eliminate"] / r["numba"]["eliminate"]
-            rows.append((N, _secs(r["numpy"]["cpu"]), _secs(r["numba"]["cpu"]), f"{ratio:.2f}",
-                         _secs(r["numpy"]["eliminate"]), _secs(r["numba"]["eliminate"]), f"{eratio:.2f}", same))
+            same = "==" if len({tuple(v["coefficients"]) for v in r.values()}) == 1 else "DIFFER"
+            f, w = {k: v["fresh"] for k, v in r.items()}, {k: v["warm"] for k, v in r.items()}
+            ratio, eratio = f["numpy"]["cpu"] / f["numba"]["cpu"], f["numpy"]["eliminate"] / f["numba"]["eliminate"]
+            before = _secs(f["before"]["cpu"]) if "before" in f else "-"
+            rows.append((N, _secs(f["numpy"]["cpu"]), _secs(f["numba"]["cpu"]), before, f"{ratio:.2f}",
+                         _secs(f["numpy"]["eliminate"]), _secs(f["numba"]["eliminate"]), f"{eratio:.2f}", same))
+            wr = w["numpy"]["cpu"] / w["numba"]["cpu"]
+            warm_rows.append((N, _secs(w["numpy"]["cpu"]), _secs(w["numba"]["cpu"]),
+                              _secs(w["before"]["cpu"]) if "before" in w else "-", f"{wr:.2f}",
+                              _secs(w["numpy"]["eliminate"]), _secs(w["numba"]["eliminate"]),
+                              f"{w['numpy']['eliminate'] / w['numba']['eliminate']:.2f}",
+                              _secs(f["numba"]["cpu"] - w["numba"]["cpu"])))
             if N == 4000:
-                goals.append((f"numba kernel >= 2.5 x the NumPy engine at N = 4000 (whole engine; {ratio:.2f} x, "
-                              "shown as 2.5 / ratio)", 2.5 / ratio, 1.0))
+                goals.append((f"numba kernel >= 2.5 x the NumPy engine at N = 4000 (whole engine, fresh process; "
+                              f"{ratio:.2f} x, shown as 2.5 / ratio)", 2.5 / ratio, 1.0))
         else:
-            why = [v.get("error") if v else "stopped" for v in r.values()]
-            rows.append((N, "-", "-", "-", "-", "-", "-", str(why)))
+            why = {k: v.get("error") if v else "stopped" for k, v in r.items()}
+            rows.append((N, "-", "-", "-", "-", "-", "-", "-", str(why)))
         print(f"    N = {N} done (load {_load()})", flush=True)
-    _table(rows, ("N", "engine numpy CPU", "engine numba CPU", "ratio", "_eliminate numpy", "_eliminate numba",
-                  "ratio", "Delta, g_tip"))
+    print("  fresh processes (numba's import and the load of its cached code counted); 'numba before': the "
+          f"kernel at {a.kernel_previous[:10]}" + ("" if prev else " (not run)"))
+    _table(rows, ("N", "engine numpy CPU", "engine numba CPU", "numba before", "ratio", "_eliminate numpy",
+                  "_eliminate numba", "ratio", "Delta, g_tip"))
+    print("  warm: the second call in the same process; 'numba fixed' = fresh - warm numba engine (import numba, "
+          "load the cached code, first-call costs)")
+    _table(warm_rows, ("N", "engine numpy CPU", "engine numba CPU", "numba before", "ratio", "_eliminate numpy",
+                       "_eliminate numba", "ratio", "numba fixed"))
 
 
 def main(argv=None):
@@ -562,6 +601,8 @@ def main(argv=None):
     ap.add_argument("--engine-cap", type=float, default=150.0,
                     help="wall seconds after which an engine of section 7 is stopped")
     ap.add_argument("--previous", default=PREVIOUS, help="git revision of the previous code")
+    ap.add_argument("--kernel-previous", default=KERNEL_PREVIOUS,
+                    help="git revision whose numba kernel section 8 shows beside this one")
     ap.add_argument("--only", default=None, help="comma-separated section numbers to run (default all)")
     a = ap.parse_args(argv)
     if a.worker:

@@ -170,8 +170,8 @@ def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det)
     piv = np.empty(LANES)
     a = np.empty(LANES)
     run = np.empty(LANES)
-    acc = np.empty(LANES)
-    uf = np.empty((Wc, LANES))
+    acc = np.empty((nb, LANES))
+    uf = np.empty(LANES)
     for l0 in range(0, P.shape[0], LANES):
         for v in range(nv):
             for l in range(LANES):
@@ -276,25 +276,27 @@ def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det)
         s = (keep - 1) % Wc
         for i in range(keep - 1, -1, -1):
             span = min(Wc, keep - i)
-            for j in range(span):
+            for c in range(nb):                    # every right-hand side at once: no dependency chain
                 for l in range(LANES):
-                    uf[j, l] = U[i, j, l]
+                    acc[c, l] = U[i, Wc + c, l]
+            r = s
+            n = 0
+            for j in range(1, span):
+                r = r + 1 if r + 1 < Wc else 0
+                for l in range(LANES):
+                    uf[l] = U[i, j, l]
+                for c in range(nb):
+                    for l in range(LANES):
+                        acc[c, l] -= uf[l] * ring[r, c, l]
+                n += 1
+                if n == _SUMMANDS:
+                    for c in range(nb):
+                        for l in range(LANES):
+                            acc[c, l] = _red(acc[c, l], p[l], ip[l])
+                    n = 0
             for c in range(nb):
                 for l in range(LANES):
-                    acc[l] = U[i, Wc + c, l]
-                r = s
-                n = 0
-                for j in range(1, span):
-                    r = r + 1 if r + 1 < Wc else 0
-                    for l in range(LANES):
-                        acc[l] -= uf[j, l] * ring[r, c, l]
-                    n += 1
-                    if n == _SUMMANDS:
-                        for l in range(LANES):
-                            acc[l] = _red(acc[l], p[l], ip[l])
-                        n = 0
-                for l in range(LANES):
-                    ring[s, c, l] = _red(_red(acc[l], p[l], ip[l]) * inv[i, l], p[l], ip[l])
+                    ring[s, c, l] = _red(_red(acc[c, l], p[l], ip[l]) * inv[i, l], p[l], ip[l])
             for w in range(wptr[i], wptr[i + 1]):
                 t = widx[w]
                 for c in range(nb):
