@@ -12,16 +12,22 @@ tests check coefficient by coefficient.
 
 **Blocked lanes.**  One prime per lane, as the reference lays them out, but the
 whole elimination (all N steps, then the back substitution) runs for a chunk
-of :data:`LANES` primes at a time: the window of lo + 1 rows (lo + 1) x T x
-LANES float64 (3 x 14 x 32 x 8 = 14 KB for a beam chain) stays in the L1
-cache, the stored triangle of one chunk (int32, a few MB) is written once and
-read once, and the back substitution keeps only a ring of the last Wc
-solution rows.  The batch's lanes are padded to a multiple of LANES with
-copies of its last prime (their results are dropped).  The lane loops have the
-constant trip count LANES, so LLVM vectorizes them without a remainder loop.
-A first version ran each step over the whole batch of primes (lanes
-innermost, ~1200 of them): every update streamed the window and the triangle
-from memory, at about 4 ns an update (``benchmarks/README.md``, section 8).
+of :data:`LANES` primes at a time.  The window, a ring of lo + 1 row slots
+updated in place ((lo + 1) x T x LANES float64: 4 x 14 x 64 x 8 = 28 KB for a
+beam chain, T = Wc + nb columns), stays in the L1 cache; the row that enters
+the window is read from the residues where it is first updated, not copied;
+the stored triangle of one chunk (int32, keep x T x LANES: 7 MB at N = 4000)
+is written once and read once; the back substitution keeps a ring of the last
+Wc solution rows, not the whole solution.  The batch's lanes are padded to a
+multiple of LANES with copies of its last prime (their results are dropped).
+The lane loops have the constant trip count LANES, so LLVM vectorizes them
+(AVX-512 here) without a remainder loop.  The first version ran each step
+over the whole batch of primes (lanes innermost, ~1200 of them): the window
+and every row of the triangle streamed through memory at each update, and its
+back substitution kept the solution of every stored row of the batch (150 MB
+at N = 4000); this one is 4-6 times faster (``benchmarks/README.md``, section 8).
+LANES = 64 measured best (32: 1.3-1.45x slower, 16: 1.9x, 128: 1.0-1.1x): the
+triangle's traffic (2 x 408 MB at N = 4000) is what remains.
 
 **Rounding.**  rint(y) is computed as (y + 1.5 * 2^52) - 1.5 * 2^52 (ties to
 even, as ``np.rint``, for |y| < 2^51): two additions that vectorize.  The code
@@ -30,7 +36,10 @@ contraction of x * (1 / p) + 1.5 * 2^52 into a fused multiply-add could pick
 another quotient q where x / p is within 2^-26 of a half-integer; the residue
 x - q p would still be exact and congruent (|x - q p| <= p/2 + 1, products
 still below 2^50), so the results would not change, but the code does not
-rely on it: LLVM does not contract without the flag.
+rely on it: LLVM does not contract without the flag (``fastmath={"contract"}``
+was measured: within the noise, 2 %, not taken).  The back substitution sums at
+most ``_SUMMANDS`` = 7 products between two reductions, so that every partial
+sum stays below 2^53 for any band.
 
 The functions are compiled on first use and cached on disk (``cache=True``),
 so a process pays numba's compilation once per installation, not once per run;

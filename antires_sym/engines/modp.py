@@ -116,9 +116,11 @@ def _qq_mod(q, P):
     """A rational modulo each prime of P: (float64 (L,), bad (L,) where p divides its denominator)."""
     import numpy as np
 
+    ip = 1.0 / P
+    if int(q.denominator) == 1:                    # an integer: no inversion (26 squarings a lane)
+        return _reduce(_residues([int(q.numerator)], P)[0], P, ip), np.zeros(P.shape[0], dtype=bool)
     num, den = _residues([int(q.numerator), int(q.denominator)], P)
     bad = den == 0
-    ip = 1.0 / P
     inv = _inv(np.where(bad, 1.0, den), P, ip, P.astype(np.int64))
     return _mul(num, inv, P, ip), bad
 

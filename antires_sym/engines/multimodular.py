@@ -488,13 +488,18 @@ def _plan(sy, nb, kmin):
 
 
 # The numba kernel (_modp_numba): the elimination and back substitution _NUMBA_SPEEDUP times faster
-# than the NumPy reference, after a fixed _NUMBA_FIXED per process (import numba and load the cached
-# machine code).  benchmarks/bench_speed.py section 8, fresh processes, tip DOF, 2026-12-20, load
-# 7-11: whole engine 0.27 s numpy / 1.12 s numba at N = 1000 (the fixed part), _eliminate 5.19 /
-# 2.42 s at N = 4000 and 23.7 / 7.45 s at N = 8000 (2.7x and 3.4x once the ~0.5 s of the first
-# call is taken off).
-_NUMBA_SPEEDUP = 3.0
-_NUMBA_FIXED = 0.85
+# than the NumPy reference, after a fixed _NUMBA_FIXED per process (import numba, its registries on the
+# first call, which import scipy.linalg, and the load of the cached machine code).
+# benchmarks/bench_speed.py section 8, beam chains, tip DOF, 2026-12-20 22:05-22:20, load 4-6: _eliminate
+# warm (second call) 149 / 21.5 ms at N = 1000, 517 / 64.7 ms at 2000, 1.94 / 0.299 s at 4000,
+# 10.3 / 1.35 s at 8000 (6.5-8.0x); the fixed part, import numba plus the first call less the
+# second, 0.55-0.58 s (0.85 for the first kernel, measured at load 7-11).  _NUMBA_FIXED is in the
+# units of the NumPy constants above, which are about 2x these measurements (fitted at load 7-11:
+# 5.3 s estimated for 1.94-2.24 s measured at N = 4000): with 1.0 the choice changes where the
+# measured fresh processes break even, N ~ 2000 for a chain, tip DOF (numpy 0.91-1.16 s against
+# numba 1.03 s at N = 2000, 1.47-2.41 s against 1.32-1.44 s at 3000); earlier with more DOF asked for.
+_NUMBA_SPEEDUP = 6.5
+_NUMBA_FIXED = 1.0
 
 
 def _elimination_seconds(sy, nb, kmin, count, lanes, kern):
