@@ -64,6 +64,7 @@ _ROUND = 6755399441055744.0
 """1.5 * 2^52: (y + _ROUND) - _ROUND is y rounded to the nearest integer (ties to even, as np.rint) for
 |y| < 2^51, in two additions that vectorize (np.rint is a call per element here)."""
 
+
 @numba.njit(cache=True)
 def _red(x, p, ip):
     return x - ((x * ip + _ROUND) - _ROUND) * p
