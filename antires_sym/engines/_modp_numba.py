@@ -24,10 +24,11 @@ The lane loops have the constant trip count LANES, so LLVM vectorizes them
 (AVX-512 here) without a remainder loop.  The first version ran each step
 over the whole batch of primes (lanes innermost, ~1200 of them): the window
 and every row of the triangle streamed through memory at each update, and its
-back substitution kept the solution of every stored row of the batch (150 MB
-at N = 4000); this one is 4-6 times faster (``benchmarks/README.md``, section 8).
-LANES = 64 measured best (32: 1.3-1.45x slower, 16: 1.9x, 128: 1.0-1.1x): the
-triangle's traffic (2 x 408 MB at N = 4000) is what remains.
+back substitution kept the solution of every stored row of the batch (130 MB
+at N = 4000); this one makes the whole engine 2.4-2.8 times faster warm at
+N = 2000-8000 (``benchmarks/README.md``, section 8).  LANES = 64 measured
+best (32: 1.3-1.45x slower, 16: 1.9x, 128: 1.0-1.1x); the triangle's traffic
+(2 x 408 MB at N = 4000) is what remains.
 
 **Rounding.**  rint(y) is computed as (y + 1.5 * 2^52) - 1.5 * 2^52 (ties to
 even, as ``np.rint``, for |y| < 2^51): two additions that vectorize.  The code
