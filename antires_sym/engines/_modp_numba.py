@@ -169,6 +169,7 @@ def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det)
     nv = res.shape[0]
     W = np.zeros((R, T, LANES))
     U = np.empty((keep, T, LANES), dtype=np.int32)
+    wide = np.zeros(keep, dtype=np.bool_)       # stored row i has nonzeros beyond column up
     inv = np.empty((keep, LANES))
     ring = np.zeros((Wc, nb, LANES))
     rc = np.empty((nv, LANES))
@@ -245,7 +246,17 @@ def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det)
                 for l in range(LANES):
                     tail[l] = _red(tail[l] * _pow(piv[l], rows, p[l], ip[l]), p[l], ip[l])
             if k >= kmin:
-                for c in range(T):
+                # without a row exchange the pivot row is zero beyond column up (its own band): those
+                # columns are neither stored nor read back (a fifth less traffic, half the products)
+                nz = 0
+                for c in range(up + 1, Wc):
+                    for l in range(LANES):
+                        nz += W[s0, c, l] != 0
+                wide[k - kmin] = nz > 0
+                for c in range(Wc if nz else up + 1):
+                    for l in range(LANES):
+                        U[k - kmin, c, l] = np.int32(W[s0, c, l])
+                for c in range(Wc, T):
                     for l in range(LANES):
                         U[k - kmin, c, l] = np.int32(W[s0, c, l])
             if rows:
@@ -286,7 +297,7 @@ def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det)
         # back substitution; ring[s] is the solution at stored row i, ring[(s + j) mod Wc] at row i + j
         s = (keep - 1) % Wc
         for i in range(keep - 1, -1, -1):
-            span = min(Wc, keep - i)
+            span = min(Wc if wide[i] else up + 1, keep - i)
             for c in range(nb):                    # every right-hand side at once: no dependency chain
                 for l in range(LANES):
                     acc[c, l] = U[i, Wc + c, l]
