@@ -17,7 +17,9 @@ updated in place ((lo + 1) x T x LANES float64: 4 x 14 x 64 x 8 = 28 KB for a
 beam chain, T = Wc + nb columns), stays in the L1 cache; the row that enters
 the window is read from the residues where it is first updated, not copied;
 the stored triangle of one chunk (int32, keep x T x LANES: 7 MB at N = 4000)
-is written once and read once; the back substitution keeps a ring of the last
+is written once and read once, and a row that no row exchange reached (zero
+beyond its own band, checked over the chunk's lanes) only in its columns
+0..up; the back substitution keeps a ring of the last
 Wc solution rows, not the whole solution.  The batch's lanes are padded to a
 multiple of LANES with copies of its last prime (their results are dropped).
 The lane loops have the constant trip count LANES, so LLVM vectorizes them
@@ -25,10 +27,10 @@ The lane loops have the constant trip count LANES, so LLVM vectorizes them
 over the whole batch of primes (lanes innermost, ~1200 of them): the window
 and every row of the triangle streamed through memory at each update, and its
 back substitution kept the solution of every stored row of the batch (130 MB
-at N = 4000); this one makes the whole engine 2.4-2.8 times faster warm at
+at N = 4000); this one makes the whole engine 2.5-3.2 times faster warm at
 N = 2000-8000 (``benchmarks/README.md``, section 8).  LANES = 64 measured
 best (32: 1.3-1.45x slower, 16: 1.9x, 128: 1.0-1.1x); the triangle's traffic
-(2 x 408 MB at N = 4000) is what remains.
+(2 x 320 MB at N = 4000) is what remains.
 
 **Rounding.**  rint(y) is computed as (y + 1.5 * 2^52) - 1.5 * 2^52 (ties to
 even, as ``np.rint``, for |y| < 2^51): two additions that vectorize.  The code
