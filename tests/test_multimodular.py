@@ -260,6 +260,21 @@ def test_numba_kernel_row_exchanges():
     assert not a[0][0] and a[0][1:].all()
 
 
+@examples(30)
+@given(cases())
+def test_numba_kernel_random_structures(case):
+    # random structures (tests/strategies.py: indefinite Z with exact zero pivots, various bands), every DOF,
+    # a batch of one chunk and three lanes more
+    pytest.importorskip("numba")
+    from antires_sym.engines._modp_numba import LANES
+
+    s, mod, w = case
+    try:
+        _kernels_agree(s, mod, w, list(range(1, s.N + 1)), (LANES + 3,))
+    except InputError:  # D = 0: nothing to design
+        assume(False)
+
+
 def test_kernel_names(monkeypatch):
     import sys
 
