@@ -275,6 +275,23 @@ def test_numba_kernel_random_structures(case):
         assume(False)
 
 
+def test_auto_kernel_counts_numba_fixed_cost_once(monkeypatch):
+    # a fresh process pays numba's import and code load (auto keeps NumPy for a 1000-DOF chain); once the
+    # kernel is loaded in the process, that cost is paid and auto takes numba
+    pytest.importorskip("numba")
+    s = beam_chain(500)
+    mod = Modification((250, 251))
+    monkeypatch.setattr(multimodular, "_numba_fixed", lambda: multimodular._NUMBA_FIXED)
+    assert multimodular.estimate(s, mod, 60, dofs=[s.N - 1]).kernel == "numpy"
+    monkeypatch.undo()
+    with work.reporting(None):
+        multimodular.delta_and_numerators(beam_chain(3), Modification((1,)), 60, [1], kernel="numba")
+    assert multimodular._numba_fixed() == 0.0
+    est = multimodular.estimate(s, mod, 60, dofs=[s.N - 1])
+    assert est.kernel == "numba"
+    assert est.seconds < multimodular.estimate(s, mod, 60, dofs=[s.N - 1], kernel="numpy").seconds
+
+
 def test_kernel_names(monkeypatch):
     import sys
 

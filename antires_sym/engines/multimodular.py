@@ -176,7 +176,8 @@ def kernel(name="auto"):
 
     ``"auto"`` is decided per run by the time model (:func:`estimate`): numba
     when it is installed and its elimination, with its fixed cost of import
-    and cached code, is estimated faster than NumPy's; otherwise NumPy, the
+    and cached code (counted until the kernel has been loaded in this
+    process), is estimated faster than NumPy's; otherwise NumPy, the
     reference.  Both give the same Delta and g_k (==).
 
     Raises
@@ -502,6 +503,14 @@ _NUMBA_SPEEDUP = 6.5
 _NUMBA_FIXED = 1.0
 
 
+def _numba_fixed():
+    """_NUMBA_FIXED, or 0 once this process has loaded the numba kernel (its import and code are paid)."""
+    import sys
+
+    loaded = sys.modules.get("antires_sym.engines._modp_numba")
+    return 0.0 if loaded is not None and loaded._kernel.signatures else _NUMBA_FIXED
+
+
 def _elimination_seconds(sy, nb, kmin, count, lanes, kern):
     Wc = sy.lo + sy.up + 1
     keep = sy.N - kmin
@@ -509,7 +518,7 @@ def _elimination_seconds(sy, nb, kmin, count, lanes, kern):
     batches = math.ceil(count / lanes)
     calls = batches * (sy.N + keep) * _CALLS_PER_STEP
     numpy = _SECONDS_PER_ENTRY * entries + _SECONDS_PER_CALL * calls
-    return numpy / _NUMBA_SPEEDUP + _NUMBA_FIXED if kern == "numba" else numpy
+    return numpy / _NUMBA_SPEEDUP + _numba_fixed() if kern == "numba" else numpy
 
 
 def _kernel_for(name, sy, nb, kmin, count, lanes):
