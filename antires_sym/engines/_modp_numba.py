@@ -212,7 +212,7 @@ def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det)
                 for l in range(LANES):
                     W[i, Wc + c, l] = rc[v, l]
         s0 = 0                                     # the slot of row 0 (the pivot row)
-        fresh = False                              # row k + lo not yet copied into its slot (see _update)
+        fresh = False                              # row k + lo not yet copied into its slot (_update_fresh)
         for k in range(N):
             rows = min(lo, N - 1 - k)
             zeros = 0
