@@ -176,7 +176,8 @@ def kernel(name="auto"):
 
     ``"auto"`` is decided per run by the time model (:func:`estimate`): numba
     when it is installed and its elimination, with its fixed cost of import
-    and cached code, is estimated faster than NumPy's; otherwise NumPy, the
+    and cached code (counted until the kernel has been loaded in this
+    process), is estimated faster than NumPy's; otherwise NumPy, the
     reference.  Both give the same Delta and g_k (==).
 
     Raises
@@ -209,6 +210,8 @@ def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, f
     >= kmin), symmetric residues.
     """
     import numpy as np
+
+    from .modp import _SUMMANDS
 
     N, lo, up = sy.N, sy.lo, sy.up
     Wc = lo + up + 1
@@ -310,8 +313,11 @@ def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, f
         Ui = U[i].astype(np.float64)
         span = min(Wc, keep - i)
         acc = Ui[Wc:]                              # (nb, L), a fresh array
-        if span > 1:  # the sum of up to Wc - 1 products of symmetric residues stays below 2^53
-            acc -= np.einsum("jl,jcl->cl", Ui[1:span], buf[top:top + span - 1])
+        for j0 in range(1, span, _SUMMANDS):  # at most _SUMMANDS products between two reductions
+            j1 = min(span, j0 + _SUMMANDS)
+            acc -= np.einsum("jl,jcl->cl", Ui[j0:j1], buf[top + j0 - 1:top + j1 - 1])
+            if j1 < span:
+                _reduce(acc, p, ip)
         x = _mul(_reduce(acc, p, ip), inv[i][None], p, ip)
         if top == 0:
             buf[R - Wc + 1:] = buf[:Wc - 1]
@@ -483,13 +489,26 @@ def _plan(sy, nb, kmin):
 
 
 # The numba kernel (_modp_numba): the elimination and back substitution _NUMBA_SPEEDUP times faster
-# than the NumPy reference, after a fixed _NUMBA_FIXED per process (import numba and load the cached
-# machine code).  benchmarks/bench_speed.py section 8, fresh processes, tip DOF, 2026-12-20, load
-# 7-11: whole engine 0.27 s numpy / 1.12 s numba at N = 1000 (the fixed part), _eliminate 5.19 /
-# 2.42 s at N = 4000 and 23.7 / 7.45 s at N = 8000 (2.7x and 3.4x once the ~0.5 s of the first
-# call is taken off).
-_NUMBA_SPEEDUP = 3.0
-_NUMBA_FIXED = 0.85
+# than the NumPy reference, after a fixed _NUMBA_FIXED per process (import numba, its registries on the
+# first call, which import scipy.linalg, and the load of the cached machine code).
+# benchmarks/bench_speed.py section 8, beam chains, tip DOF, 2026-12-20 22:05-22:20, load 4-6: _eliminate
+# warm (second call) 149 / 21.5 ms at N = 1000, 517 / 64.7 ms at 2000, 1.94 / 0.299 s at 4000,
+# 10.3 / 1.35 s at 8000 (6.5-8.0x); the fixed part, import numba plus the first call less the
+# second, 0.55-0.58 s (0.85 for the first kernel, measured at load 7-11).  _NUMBA_FIXED is in the
+# units of the NumPy constants above, which are about 2x these measurements (fitted at load 7-11:
+# 5.3 s estimated for 1.94-2.24 s measured at N = 4000): with 1.0 the choice changes where the
+# measured fresh processes break even, N ~ 2000 for a chain, tip DOF (numpy 0.91-1.16 s against
+# numba 1.03 s at N = 2000, 1.47-2.41 s against 1.32-1.44 s at 3000); earlier with more DOF asked for.
+_NUMBA_SPEEDUP = 6.5
+_NUMBA_FIXED = 1.0
+
+
+def _numba_fixed():
+    """_NUMBA_FIXED, or 0 once this process has loaded the numba kernel (its import and code are paid)."""
+    import sys
+
+    loaded = sys.modules.get("antires_sym.engines._modp_numba")
+    return 0.0 if loaded is not None and loaded._kernel.signatures else _NUMBA_FIXED
 
 
 def _elimination_seconds(sy, nb, kmin, count, lanes, kern):
@@ -499,7 +518,7 @@ def _elimination_seconds(sy, nb, kmin, count, lanes, kern):
     batches = math.ceil(count / lanes)
     calls = batches * (sy.N + keep) * _CALLS_PER_STEP
     numpy = _SECONDS_PER_ENTRY * entries + _SECONDS_PER_CALL * calls
-    return numpy / _NUMBA_SPEEDUP + _NUMBA_FIXED if kern == "numba" else numpy
+    return numpy / _NUMBA_SPEEDUP + _numba_fixed() if kern == "numba" else numpy
 
 
 def _kernel_for(name, sy, nb, kmin, count, lanes):
