@@ -355,3 +355,65 @@ def test_float_residual_bounds_hold_exactly(st_data):
     assert fg_many is not None
     assert flint.fmpq(*fg_many[0].as_integer_ratio()) ** 2 >= fro_C
     assert flint.fmpq(*fg_many[1].as_integer_ratio()) ** 2 >= fro_B
+
+
+def _same_ball(a, b):
+    """Two arb balls (or None) equal to the bit: midpoint and radius."""
+    if a is None or b is None:
+        return a is b
+    return (a.is_finite() == b.is_finite() and (not a.is_finite() or (a.mid() == b.mid() and a.rad() == b.rad())))
+
+
+def _same_margin(a, b):
+    if not _same_ball(a.percent, b.percent) or a.w != b.w:
+        return False
+    for x, y in ((a.below, b.below), (a.above, b.above)):
+        if (x is None) != (y is None):
+            return False
+        if x is not None and not (x.mode == y.mode and all(_same_ball(getattr(x, n), getattr(y, n))
+                                                           for n in ("lam", "omega", "margin"))):
+            return False
+    return True
+
+
+def test_margins_from_the_modes_near_the_targets_are_the_same_balls(heli, guard, monkeypatch):
+    """margins_many(fast=True, modes=False) encloses only the modes that decide the margins (the rest
+    proven farther in float64), and gives the same Margin balls, to the bit, as with every mode enclosed:
+    targets below, among and above the modes, beside the rigid-body modes, several at once."""
+    import antires_sym.spillover.fast as fast
+    import antires_sym.spillover.near as near
+
+    used = []
+    monkeypatch.setattr(fast, "_near_margins", lambda *a: used.append(r := near._near_margins(*a)) or r)
+    cases = [(g, [vals], t) for g, vals, t, _, _ in _fast_cases(heli)]
+    mod = Modification((12, 19))
+    cases += [([mod], [["-0.76"]], [w]) for w in ("1/100", 5, 30, "65.097", 200, 2000, 10**5)]
+    cases += [([mod], [["-0.76"], ["-1/2"], ["3"]], [1, 60, 61, 900])]
+    for groups, designs, targets in cases:
+        few = guard.margins_many(groups, designs, targets, fast=True, modes=False)
+        full = guard.margins_many(groups, designs, targets, fast=True)
+        for a, b in zip(few, full):
+            assert a.modes is None or all(x.mode == y.mode and _same_ball(x.omega, y.omega)
+                                          for x, y in zip(a.modes, b.modes))
+            assert len(a.margins) == len(b.margins)
+            assert all(_same_margin(x, y) for x, y in zip(a.margins, b.margins)), (groups, targets)
+    assert sum(r is not None for r in used) >= len(cases) - 2
+
+
+@given(st_data=structures(min_n=2, max_n=5).flatmap(lambda s: modifications(s).map(lambda m: (s, m))))
+@examples(20)
+def test_margins_from_the_modes_near_the_targets_random(st_data):
+    """The same on random structures, at targets spread over their spectra (or the check says why not)."""
+    from antires_sym.errors import AntiresError
+
+    s, mod = st_data
+    g = Guard(s)
+    groups = [mod]
+    for targets in ([1], ["1/3", 2, 7]):
+        try:
+            full = g.margins_many(groups, [["1/2"], ["-1/3"]], targets, fast=True)
+        except AntiresError:
+            continue
+        few = g.margins_many(groups, [["1/2"], ["-1/3"]], targets, fast=True, modes=False)
+        for a, b in zip(few, full):
+            assert all(_same_margin(x, y) for x, y in zip(a.margins, b.margins))

@@ -245,7 +245,7 @@ class _Margins:
         keys, crs = list(self._wanted), [[cr] for cr in self._wanted.values()]
         self._wanted = {}
         if self.kind == "certified":
-            sps = self.guard.margins_many(self.pencil, crs, [self.w], fast=True)
+            sps = self.guard.margins_many(self.pencil, crs, [self.w], fast=True, modes=False)
         else:
             sps = self.guard.float_margins_many(self.pencil, crs, [self.w])
         for key, sp in zip(keys, sps):

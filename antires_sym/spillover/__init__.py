@@ -201,13 +201,17 @@ class Guard:
         pencil = groups if isinstance(groups, Pencil) else self.pencil(groups)
         return _float(pencil, values, targets, band)
 
-    def margins_many(self, groups, designs, targets, *, band=None, fast=False):
+    def margins_many(self, groups, designs, targets, *, band=None, fast=False, modes=True):
         """:meth:`margins` of many designs of the same groups (one value per group each), in one go.
 
         The float eigenbases of all the designs come from one stacked
         eigensolve and, with ``fast``, their residual bounds from one stacked
         product; each design is then checked as :meth:`margins` checks it.
-        A tuple of :class:`Spillover`, one per design, in order.
+        A tuple of :class:`Spillover`, one per design, in order.  With
+        ``fast`` and ``modes=False`` (``antires search``) the float-bounded
+        check encloses in Arb only the modes that decide the margins (the
+        others are proven farther from every target in float64; the same
+        margins, to the bit), and a Spillover so checked has ``modes`` None.
 
         Examples
         --------
@@ -219,7 +223,7 @@ class Guard:
         ['65.0971', '72.684']
         """
         pencil = groups if isinstance(groups, Pencil) else self.pencil(groups)
-        return tuple(_certified_many(pencil, designs, targets, band, fast))
+        return tuple(_certified_many(pencil, designs, targets, band, fast, all_modes=modes))
 
     def float_margins_many(self, groups, designs, targets, *, band=None):
         """:meth:`float_margins` of many designs (one stacked eigensolve); a tuple of :class:`Spillover`."""

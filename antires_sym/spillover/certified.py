@@ -103,7 +103,7 @@ def _eigh_many(Ms, As):
     return theta, LiT @ Q
 
 
-def _certified_many(pencil, values_list, targets, band, fast=False):
+def _certified_many(pencil, values_list, targets, band, fast=False, all_modes=True):
     """:func:`_certified` of many designs of one pencil: one stacked eigensolve and residual product for all.
 
     The float eigenbases come from :func:`_eigh_many` and, with ``fast``, the
@@ -121,14 +121,15 @@ def _certified_many(pencil, values_list, targets, band, fast=False):
     Ks, Ms = pencil.float_matrices_many(mids)
     basis = _eigh_many(Ms, Ks + float(tau) * Ms)
     if basis is None:
-        return [_certified(pencil, v, targets, band, fast) for v in values_list]
+        return [_certified(pencil, v, targets, band, fast, all_modes=all_modes) for v in values_list]
     thetas, Xs = basis
     fgs = _float_residuals_many(pencil, balls_list, tau, thetas, Xs) if fast else [None] * len(values_list)
-    return [_certified(pencil, v, targets, band, fast, basis=(thetas[d], Xs[d]), fg=fgs[d], balls=balls_list[d])
+    return [_certified(pencil, v, targets, band, fast, basis=(thetas[d], Xs[d]), fg=fgs[d], balls=balls_list[d],
+                       all_modes=all_modes)
             for d, v in enumerate(values_list)]
 
 
-def _certified(pencil, values, targets, band, fast=False, basis=None, fg=_COMPUTE, balls=None):
+def _certified(pencil, values, targets, band, fast=False, basis=None, fg=_COMPUTE, balls=None, all_modes=True):
     ws, band = _targets(targets), _band(band)
     balls = pencil.values(values) if balls is None else balls
     tau = _tau(ws)
@@ -137,7 +138,7 @@ def _certified(pencil, values, targets, band, fast=False, basis=None, fg=_COMPUT
         theta, X = _eigh(M, K + float(tau) * M, pencil.guard.structure.name)
     else:
         theta, X = basis
-    quick = _float_modes(pencil, balls, tau, theta, X, ws, fg) if fast else None
+    quick = _float_modes(pencil, balls, tau, theta, X, ws, fg, all_modes) if fast else None
     if quick is not None:
         modes, result = quick
     else:
@@ -150,7 +151,7 @@ def _certified(pencil, values, targets, band, fast=False, basis=None, fg=_COMPUT
         better = _modes(pencil, balls, tau, theta_mp, X_mp, int(dps * 3.33) + 64)
         if better is not None:
             modes, result = better, _margins_of(better, ws)
-    if result is not None:
+    if result is not None and modes is not None:
         exact = _exact_rigid(pencil, modes)
         if exact is not modes:
             modes, result = exact, _margins_of(exact, ws)

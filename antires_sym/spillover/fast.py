@@ -11,6 +11,7 @@ import math
 import flint
 import numpy as np
 
+from .near import _near_margins
 from .pencil import _PREC, _excess, _qarb
 from .results import _enclosed, _exact_rigid, _margins_of
 
@@ -182,7 +183,7 @@ def _float_residuals_many(pencil, balls_list, tau, thetas, Xs):
 _COMPUTE = object()
 
 
-def _float_modes(pencil, balls, tau, theta, X, ws, fg=_COMPUTE):
+def _float_modes(pencil, balls, tau, theta, X, ws, fg=_COMPUTE, all_modes=True):
     """The modes and margins of :func:`_modes` with f and g bounded from float64 products.
 
     ``(modes, margins)`` by :func:`_float_residuals` (or the bounds ``fg``
@@ -190,17 +191,23 @@ def _float_modes(pencil, balls, tau, theta, X, ws, fg=_COMPUTE):
     are not finite or not tight enough to report what the Arb check would:
     every margin (percent) and the modes on either side of each target must
     come out with a relative radius below :data:`_FLOAT_TIGHT` (their 6
-    printed digits need 1e-6).  The caller then runs the Arb check.
+    printed digits need 1e-6).  The caller then runs the Arb check.  With ``all_modes`` False the
+    margins come from the modes near the targets only (:func:`~.near._near_margins`, the same
+    balls) and ``modes`` is None.
     """
     if fg is _COMPUTE:
         fg = _float_residuals(pencil, balls, tau, theta, X)
     if fg is None or not fg[0] < _FLOAT_TIGHT:
         return None
     with flint.ctx.workprec(_PREC):
-        th = [flint.arb(float(v)) for v in theta]
-        # the rigid-body modes shown as the exact 0 before the margins (which the caller would redo after)
-        modes = _exact_rigid(pencil, _enclosed(th, flint.arb(fg[0]), flint.arb(fg[1]), _qarb(tau)))
-        result = _margins_of(modes, ws) if modes else None
+        result = None if all_modes else _near_margins(pencil, theta, fg[0], fg[1], tau, _qarb(tau), ws)
+        if result is not None:
+            modes = None
+        else:
+            th = [flint.arb(float(v)) for v in theta]
+            # the rigid-body modes shown as the exact 0 before the margins (which the caller would redo after)
+            modes = _exact_rigid(pencil, _enclosed(th, flint.arb(fg[0]), flint.arb(fg[1]), _qarb(tau)))
+            result = _margins_of(modes, ws) if modes else None
         if result is None:
             return None
         for m in result:

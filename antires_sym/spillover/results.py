@@ -119,9 +119,11 @@ class Spillover(Result):
     undecided : bool
         A margin could not be separated from the band edge by the enclosures
         (rejected conservatively).
-    modes : tuple of Resonance
+    modes : tuple of Resonance or None
         Every natural frequency of the modified structure with positive
-        theta (all but the modes without mass), ascending, ``margin`` None.
+        theta (all but the modes without mass), ascending, ``margin`` None;
+        None when only the margins were asked for
+        (:meth:`Guard.margins_many` with ``modes=False``).
     """
 
     values: tuple
