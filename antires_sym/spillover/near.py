@@ -73,10 +73,10 @@ def _near_margins(pencil, theta, f, g, tau, t, ws):
         window = clear & (a_lo <= 2 * least + 1)
         want.update(int(k) for k in np.flatnonzero(window))
         side = np.where(m_lo > 0, 1, np.where(m_hi < 0, -1, 0))  # of a clear mode outside the window
-        change = [k for k in range(1, n) if side[k - 1] != side[k] or side[k] == 0]
-        for k in change:  # the neighbours of the target, two on each side
+        change = np.flatnonzero((side[1:] != side[:-1]) | (side[1:] == 0)) + 1
+        for k in change.tolist():  # the neighbours of the target, two on each side
             want.update(j for j in range(k - 2, k + 2) if 0 <= j < n)
-        bounds.append((a_lo, side))
+        bounds.append((a_lo.tolist(), side.tolist()))
     # the modes wanted, enclosed as _enclosed encloses them (the same operations), up to its break
     c = flint.arb(1 / (1 + flint.arb(f))).union(1 / (1 - flint.arb(f)))
     gball = flint.arb(0, flint.arb(g).upper())
@@ -91,6 +91,7 @@ def _near_margins(pencil, theta, f, g, tau, t, ws):
     keys = [k for k in sorted(modes) if k < exist]
     exact = _exact_rigid(pencil, tuple(modes[k] for k in keys))
     modes = dict(zip(keys, exact))
+    clear = clear.tolist()
     out = []
     for w, (a_lo, side) in zip(ws, bounds):
         m = _margin(w, modes, exist, clear, a_lo, side)
