@@ -356,3 +356,34 @@ def test_mid_text_is_the_bytes_of_nstr_on_many_values():
                 assert mid_text(x, dps, **kw) == _nstr_reference(x, dps, **kw), (x, dps, kw)
                 n += 1
     assert n > 15000
+
+
+def test_isolating_interval_is_built_when_read_and_compare_decides_on_the_ball_first():
+    """A root's interval is built from its enclosure when first read (the same interval), and compare
+    decides a bound outside the enclosure without it, inside it by the interval: both give the exact sign."""
+    from antires_sym.roots.root import _LAZY, _isolating_interval
+
+    rs = isolate([-5, -3, 0, 0, 1], 12)  # two irrational real roots and a complex pair
+    real = [r for r in rs if r.is_real]
+    assert real and all(r._interval is _LAZY for r in real)
+    for r in real:
+        assert compare(r, r.enclosure.real.mid().str(3, radius=False)) in (-1, 1)  # far: the ball decides
+    assert all(r._interval is _LAZY for r in real)
+    for r in real:
+        mid = Fraction(str(r.enclosure.real.mid().str(40, radius=False)))
+        # a bound inside the ball: the interval decides (the sign from the root refined to 60 digits)
+        with flint.ctx.workprec(300):
+            fine = refine(r, 60).enclosure.real
+            m = flint.arb(flint.fmpq(mid.numerator, mid.denominator))
+            above, below = fine > m, fine < m
+        assert (above or below) and compare(r, mid) == (1 if above else -1)
+        assert r.interval == _isolating_interval(r.enclosure.real, r.factor) and r._interval is not _LAZY
+        lo, hi = r.interval
+        assert compare(r, lo) == 1 and compare(r, hi) == -1
+    assert all(r.interval is None for r in rs if not r.is_real)
+    assert isolate([1, 1], 5)[0].interval == (QQ(-1), QQ(-1))
+    # a pickled root (Dask) carries its interval, read or not
+    import pickle
+
+    a, b = isolate([-2, 0, 1], 8), isolate([-2, 0, 1], 8)
+    assert pickle.loads(pickle.dumps(b[1])).interval == a[1].interval is not None

@@ -322,12 +322,17 @@ def compare(root, bound):
     bound = as_rational(bound, "bound")
     if root.exact is not None:
         return (root.exact > bound) - (root.exact < bound)
+    b = flint.fmpq(int(bound.numerator), int(bound.denominator))
+    x, bb = root.enclosure.real, flint.arb(b)  # bb: a ball around the bound (Arb's comparisons are rigorous)
+    if x > bb:
+        return 1
+    if x < bb:
+        return -1
     lo, hi = root.interval
     if bound <= lo:
         return 1
     if bound >= hi:
         return -1
     q = root.factor
-    b = flint.fmpq(int(bound.numerator), int(bound.denominator))
     s_lo = _sign(q, flint.fmpq(int(lo.numerator), int(lo.denominator)))
     return 1 if _sign(q, b) == s_lo else -1

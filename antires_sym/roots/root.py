@@ -6,7 +6,7 @@ SymPy, python-flint (ascending) and mpmath (:func:`mpmath_polyroots`, the one pl
 """
 
 import inspect
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import flint
 import mpmath
@@ -21,6 +21,9 @@ from ..errors import InputError, PrecisionError
 from ..rational import as_rational
 
 _FLINT_QQ = GROUND_TYPES == "flint"
+
+_LAZY = object()
+"""The isolating interval of a real irrational :class:`Root` not built yet."""
 
 
 def to_flint(p):
@@ -86,7 +89,8 @@ class Root(Result):
         <= hi, in which ``factor`` has no other root; for an irrational root
         ``factor(lo)`` and ``factor(hi)`` have opposite signs (checked
         exactly).  ``(exact, exact)`` for a rational root, ``None`` for a
-        non-real root.
+        non-real root.  Built from ``enclosure`` when first read (a search
+        writes thousands of roots and reads none of their intervals).
     """
 
     value: object
@@ -98,7 +102,13 @@ class Root(Result):
     exact: object
     factor: object
     dps: int
-    interval: tuple = None
+    _interval: tuple = field(default=None, repr=False, compare=False)  # _LAZY: from the enclosure when read
+
+    @property
+    def interval(self):
+        if self._interval is _LAZY:  # (a function of enclosure and factor: not compared, not shown)
+            object.__setattr__(self, "_interval", _isolating_interval(self.enclosure.real, self.factor))
+        return self._interval
 
     def __str__(self):
         m = f" (x{self.multiplicity})" if self.multiplicity > 1 else ""
@@ -216,7 +226,7 @@ def _make_root_prec(ball, mult, factor, dps, exact):
         with mpmath.workdps(dps + 10):
             value = mpmath.mpf(text)
         approx = [flint.acb(flint.arb(text)), flint.acb(_arb_of(value))]
-        interval = _isolating_interval(ball.real, factor)
+        interval = _LAZY  # Root.interval: _isolating_interval(ball.real, factor) when first read
     else:
         im_text = _decimal(ball.imag, dps)
         sign = "-" if im_text.startswith("-") else "+"
