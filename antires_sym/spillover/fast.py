@@ -144,14 +144,14 @@ def _float_residuals_many(pencil, balls_list, tau, thetas, Xs):
     inflate = (1 + 2 * _gamma(N)) ** 2 * _SAFE
     with np.errstate(all="ignore"):
         # axes: design, K or M (0 or 1), N, N
-        Pf = np.repeat(P0[None], D, axis=0)
-        Q = np.repeat(absP0[None], D, axis=0)
-        Dl = np.repeat(E0[None], D, axis=0)
+        Pf, Q, Dl = P0[None], absP0[None], E0[None]  # broadcast over the designs by the first term
         for i, (Pi, absPi, Ei) in enumerate(terms):
             ai, ri = a[:, i, None, None, None], rho[:, i, None, None, None]
-            Pf += ai * Pi  # as Pencil.float_matrices forms it
-            Q += np.abs(ai) * absPi
-            Dl += np.abs(ai) * Ei + ri * (absPi + Ei)
+            Pf = Pf + ai * Pi  # as Pencil.float_matrices forms it
+            Q = Q + np.abs(ai) * absPi
+            Dl = Dl + (np.abs(ai) * Ei + ri * (absPi + Ei))
+        if not terms:
+            Pf, Q, Dl = (np.repeat(x[None], D, axis=0) for x in (P0, absP0, E0))
         R = Dl + _gamma(2 * ng) * Q + _gamma(N) * np.abs(Pf)
         X4, ax4 = Xs[:, None], ax[:, None]
         XT4, axT4 = np.swapaxes(X4, -1, -2), np.swapaxes(ax4, -1, -2)

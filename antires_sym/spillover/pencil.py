@@ -5,6 +5,7 @@
 :mod:`antires_sym.spillover`.
 """
 
+import functools
 import math
 from fractions import Fraction
 
@@ -80,7 +81,13 @@ def _excess(q, f):
     """A float64 >= |q - f| for a rational q and a float f: the exact difference, rounded up."""
     if not math.isfinite(f):
         return math.inf
-    d = abs(Fraction(int(q.numerator), int(q.denominator)) - Fraction(f))
+    return _excess_of(int(q.numerator), int(q.denominator), f)
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _excess_of(p, q, f):
+    """:func:`_excess` of p/q (kept: a search's pencils share their element matrices' entries)."""
+    d = abs(Fraction(p, q) - Fraction(f))
     x = float(d)
     return math.nextafter(x, math.inf) if Fraction(x) < d else x
 
@@ -261,11 +268,13 @@ class Pencil:
         K0, M0, terms = self._float_parts()
         values = np.asarray(values, dtype=float).reshape(-1, len(terms))
         D = values.shape[0]
-        K, M = np.repeat(K0[None], D, axis=0), np.repeat(M0[None], D, axis=0)
+        K, M = K0[None], M0[None]  # broadcast: the first term's sums are new (D, N, N) arrays
         for i, (dK, dM) in enumerate(terms):
             v = values[:, i, None, None]
-            K += v * dK
-            M += v * dM
+            K = K + v * dK
+            M = M + v * dM
+        if not terms:
+            K, M = np.repeat(K0[None], D, axis=0), np.repeat(M0[None], D, axis=0)
         return K, M
 
     def _arb_parts(self, prec):
