@@ -417,3 +417,39 @@ def test_margins_from_the_modes_near_the_targets_random(st_data):
         few = g.margins_many(groups, [["1/2"], ["-1/3"]], targets, fast=True, modes=False)
         for a, b in zip(few, full):
             assert all(_same_margin(x, y) for x, y in zip(a.margins, b.margins))
+
+
+def _rigid_by_rank(pencil):
+    """rigid_count by the rank of the whole stack [K0; dK_1; ...] (the route for fixed appendants)."""
+    pencil._rigid, extra = None, pencil._extra0
+    pencil._extra0 = ({(0, 0): QQ(0)}, extra[1])  # a zero fixed entry: the stack's route, the same K0
+    try:
+        return pencil.rigid_count()
+    finally:
+        pencil._extra0, pencil._rigid = extra, None
+
+
+def test_rigid_count_from_the_hosts_kernel_is_the_stacks_rank(heli, guard):
+    """The rigid-body count from ker K of the host (once per guard) and the dK on it is N - rank of the
+    stack: Method 1 groups, a free appendant (new DOF), two groups, a structure without rigid modes."""
+    b = beam(heli, (29, 30), (37, 38), 4, "3e7", 1)
+    cases = [[Modification((12, 19))], [Modification((14,), "mass")], [Design(b)], [absorber(31, 3600, 1)],
+             [Modification((12, 19)), point_mass(33, 2)], [Modification((1,))]]
+    counts = []
+    for groups in cases:
+        p = guard.pencil(groups)
+        counts.append(p.rigid_count())
+        assert counts[-1] == _rigid_by_rank(p), groups
+    assert 2 in counts and len(guard.kernel()) == 2
+    chain = beam_chain(4)
+    g = Guard(chain)
+    p = g.pencil([Modification((1,))])
+    assert p.rigid_count() == _rigid_by_rank(p)
+
+
+@given(st_data=structures(min_n=2, max_n=5).flatmap(lambda s: modifications(s).map(lambda m: (s, m))))
+@examples(20)
+def test_rigid_count_from_the_kernel_random(st_data):
+    s, mod = st_data
+    p = Guard(s).pencil([mod])
+    assert p.rigid_count() == _rigid_by_rank(p)

@@ -78,6 +78,7 @@ Examples
 True
 """
 
+import flint
 import numpy as np
 
 from ..errors import NotSupportedError
@@ -118,7 +119,7 @@ class Guard:
             raise NotSupportedError(f"{structure.name} is damped: natural frequencies of a damped structure "
                                     "(a quadratic eigenproblem) are not computed; the guard uses K and M")
         self.structure = structure
-        self._lists = None
+        self._lists = self._kernel = None
         self._float = self._float_errors = None
 
     def exact_lists(self):
@@ -126,6 +127,34 @@ class Guard:
         if self._lists is None:
             self._lists = (self.structure.K.to_list(), self.structure.M.to_list())
         return self._lists
+
+    def kernel(self):
+        """A basis of ker K of the host, exact (lists of ``flint.fmpq``, one per vector; from the rref of K).
+
+        >>> from antires_sym.models import helicopter
+        >>> len(Guard(helicopter()).kernel())  # its rigid-body modes
+        2
+        """
+        if self._kernel is None:
+            K = self.exact_lists()[0]
+            n = len(K)
+            R, rank = flint.fmpq_mat([[flint.fmpq(int(v.numerator), int(v.denominator)) for v in row]
+                                      for row in K]).rref() if n else (None, 0)
+            pivots, r = [], 0
+            for j in range(n):
+                if r < rank and R[r, j] != 0:
+                    pivots.append(j)
+                    r += 1
+            free = [j for j in range(n) if j not in set(pivots)]
+            basis = []
+            for f in free:  # x_f = 1, the other free variables 0, each pivot variable from its row of R
+                x = [flint.fmpq(0)] * n
+                x[f] = flint.fmpq(1)
+                for i, pj in enumerate(pivots):
+                    x[pj] = -R[i, f]
+                basis.append(x)
+            self._kernel = basis
+        return self._kernel
 
     def float_matrices(self):
         """(K, M) of the host in float64 (copies are made by the pencils)."""

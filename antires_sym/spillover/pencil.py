@@ -321,6 +321,21 @@ class Pencil:
         dimension is at least N - rank([K0; dK_1; ...; dK_p]), decided over QQ (flint).  Computed
         once per pencil, on the first call (only when a mode's enclosure contains 0).
         """
+        if self._rigid is None and not self._extra0[0]:
+            # ker K(p) for all p = ker K0 n ker dK_1 n ...; with K0 the host's K padded by zeros, ker K0 is
+            # ker K (the guard's, once per host) + the new DOF: its dimension less the rank of the dK_i on it
+            N, n = self.N, self.guard.structure.N
+            basis = [z + [flint.fmpq(0)] * (N - n) for z in self.guard.kernel()]
+            basis += [[flint.fmpq(int(i == j)) for i in range(N)] for j in range(n, N)]
+            rows = []
+            for dK, _ in self.terms:
+                by_row = {}
+                for (i, j), v in dK.items():
+                    by_row.setdefault(i, []).append((j, flint.fmpq(int(v.numerator), int(v.denominator))))
+                for entries in by_row.values():
+                    rows.append([sum((v * b[j] for j, v in entries), flint.fmpq(0)) for b in basis])
+            rows = [r for r in rows if any(r)]
+            self._rigid = len(basis) - (flint.fmpq_mat(rows).rank() if rows and basis else 0)
         if self._rigid is None:
             N, n = self.N, self.guard.structure.N
             rows = [[QQ(0)] * N for _ in range(N)]
