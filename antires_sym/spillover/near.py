@@ -57,52 +57,66 @@ def _near_margins(pencil, theta, f, g, tau, t, ws):
     ``theta`` ascending (float), f and g the float bounds, ``tau`` the shift (QQ) and ``t`` its
     arb, ``ws`` the targets (QQ); at the caller's precision (:data:`~.pencil._PREC`).
     """
-    th = [float(x) for x in theta][::-1]
+    th = np.asarray(theta, dtype=float)[::-1].tolist()
     n = len(th)
+    if not n:
+        return None
     lo, hi, clear = _screen(theta, f, g, tau)
     with np.errstate(all="ignore"):
         om_lo, om_hi = np.sqrt(np.where(clear, lo, 1.0)), np.sqrt(np.where(clear, hi, 1.0))
-    bounds, want = [], set(int(k) for k in np.flatnonzero(~clear))
+    bounds, want = [], ~clear
     for w in ws:
         wf = float(w)
-        m_lo = 100 * (om_lo - wf) / wf - _PAD * 100
-        m_hi = 100 * (om_hi - wf) / wf + _PAD * 100
-        a_lo = np.where(m_lo > 0, m_lo, np.where(m_hi < 0, -m_hi, 0.0))  # |margin| >= a_lo
-        a_hi = np.maximum(np.abs(m_lo), np.abs(m_hi))
-        least = float(np.min(np.where(clear, a_hi, np.inf))) if n else np.inf
-        window = clear & (a_lo <= 2 * least + 1)
-        want.update(int(k) for k in np.flatnonzero(window))
+        m_lo = (om_lo - wf) * (100 / wf) - _PAD * 100
+        m_hi = (om_hi - wf) * (100 / wf) + _PAD * 100
         side = np.where(m_lo > 0, 1, np.where(m_hi < 0, -1, 0))  # of a clear mode outside the window
-        change = np.flatnonzero((side[1:] != side[:-1]) | (side[1:] == 0)) + 1
-        for k in change.tolist():  # the neighbours of the target, two on each side
-            want.update(j for j in range(k - 2, k + 2) if 0 <= j < n)
-        bounds.append((a_lo.tolist(), side.tolist()))
+        a_lo = np.where(side > 0, m_lo, np.where(side < 0, -m_hi, 0.0))  # |margin| >= a_lo
+        least = np.where(clear, np.maximum(np.abs(m_lo), np.abs(m_hi)), np.inf).min()
+        want = want | (clear & (a_lo <= 2 * least + 1))
+        for k in (np.flatnonzero((side[1:] != side[:-1]) | (side[1:] == 0)) + 1).tolist():
+            want[max(k - 2, 0):k + 2] = True  # the neighbours of the target, two on each side
+        bounds.append((a_lo, side))
     # the modes wanted, enclosed as _enclosed encloses them (the same operations), up to its break
     c = flint.arb(1 / (1 + flint.arb(f))).union(1 / (1 - flint.arb(f)))
     gball = flint.arb(0, flint.arb(g).upper())
-    exist, modes = n, {}
-    for k in sorted(want):
+    exist, keys, found = n, [], []
+    for k in np.flatnonzero(want).tolist():
         e = c * (flint.arb(th[k]) + gball)
         if not e > 0:
             exist = k
             break
         lam = 1 / e - t
-        modes[k] = Resonance(k + 1, lam, lam.nonnegative_part().sqrt() if not lam < 0 else flint.arb.nan(), None)
-    keys = [k for k in sorted(modes) if k < exist]
-    exact = _exact_rigid(pencil, tuple(modes[k] for k in keys))
-    modes = dict(zip(keys, exact))
-    clear = clear.tolist()
+        keys.append(k)
+        found.append(Resonance(k + 1, lam, lam.nonnegative_part().sqrt() if not lam < 0 else flint.arb.nan(), None))
+    modes = dict(zip(keys, _exact_rigid(pencil, tuple(found))))
+    far = np.ones(exist, dtype=bool)
+    far[keys] = False
     out = []
     for w, (a_lo, side) in zip(ws, bounds):
-        m = _margin(w, modes, exist, clear, a_lo, side)
+        m = _margin(w, modes, keys, exist, far, clear[:exist], a_lo[:exist], side[:exist])
         if m is None:
             return None
         out.append(m)
     return tuple(out)
 
 
-def _margin(w, modes, exist, clear, a_lo, side):
-    """The :class:`Margin` of target w, or None when the far modes are not proven above the least margin."""
+def _repeat_min_inf(pct, count):
+    """``count`` times pct = min(pct, +inf) (arb_min's outward rounding), stopping at a fixed point."""
+    inf = flint.arb.pos_inf()
+    for _ in range(count):
+        new = pct.min(inf)
+        if new.mid() == pct.mid() and new.rad() == pct.rad():
+            break
+        pct = new
+    return pct
+
+
+def _margin(w, modes, keys, exist, far, clear, a_lo, side):
+    """The :class:`Margin` of target w, or None when the far modes are not proven above the least margin.
+
+    ``modes`` the enclosed modes by index (``keys``, ascending), ``far`` the others below ``exist``;
+    ``clear``, ``a_lo``, ``side`` their float screens (:func:`_near_margins`).
+    """
     from .pencil import _qarb
 
     wq = _qarb(w)
@@ -119,37 +133,31 @@ def _margin(w, modes, exist, clear, a_lo, side):
             break
         top = new
     topf = float(top)
-    for k in range(exist):
-        if k not in modes and not (clear[k] and a_lo[k] > topf * (1 + _PAD) + _PAD and side[k] != 0):
-            return None
+    if not (clear & (a_lo > topf * (1 + _PAD) + _PAD) & (side != 0))[far].all():
+        return None
     # the fold of _margins_of: skipped before the first deciding mode (it replaces every earlier
-    # minimum), a minimum with +inf for each far mode after it (what a ball above the least one does)
-    inf = flint.arb.pos_inf()
-    pct, started = inf, False
-    signs = []  # (mode index, sign of the margin's midpoint) of every finite mode, ascending
-    for k in range(exist):
+    # minimum), then a minimum with +inf for each far mode (what a ball above the least one does)
+    pct, started, prev = flint.arb.pos_inf(), False, -1
+    for k in keys:
+        if started:
+            pct = _repeat_min_inf(pct, k - prev - 1)  # the far modes between
         if k in pm:
-            signs.append((k, float(pm[k].mid())))
-            if k in dec:
-                started = True
+            started = started or k in dec
             if started:
                 pct = pct.min(ab[k])
-        elif k not in modes:
-            signs.append((k, float(side[k])))
-            if started:
-                pct = pct.min(inf)
-    below = above = None
-    for i, (_, s) in enumerate(signs):
-        if s < 0:
-            below = i
-        elif s >= 0 and above is None:
-            above = i
+        prev = k
+    if started:
+        pct = _repeat_min_inf(pct, exist - 1 - prev)
+    # the last finite mode below w and the first at or above it, by the margins' midpoints
+    mids = side.astype(float)
+    for k in keys:
+        mids[k] = float(pm[k].mid()) if k in pm else np.nan
+    neg, pos = np.flatnonzero(mids < 0), np.flatnonzero(mids >= 0)
     sides = []
-    for i in (below, above):
-        if i is None:
+    for k in (int(neg[-1]) if len(neg) else None, int(pos[0]) if len(pos) else None):
+        if k is None:
             sides.append(None)
             continue
-        k = signs[i][0]
         if k not in pm:
             return None
         r = modes[k]
