@@ -30,7 +30,8 @@ with this code's.  Against a float brute force: per candidate the float Method 1
 (``response_float``) and the float roots of each target DOF, with the certified realizable
 antiresonances it misses (no float root within 1e-3, or 1e-6, relatively) and the ones it invents.
 ``--goal`` runs only the search goal's rows (certified: serial, previous code, 2 workers; the brute
-force; ``--goal serial`` without the 2 workers).  ``--ab PAIRS --previous DIR``: only the previous
+force; ``--goal serial`` without the 2 workers; with ``--only search`` no sweep), each goal on a
+line of its own: ``GOAL serial: ... MET`` (or ``MISSED``) and ``GOAL 2 workers: ... MET``.  ``--ab PAIRS --previous DIR``: only the previous
 code and this one side by side (each pair's two searches at the same time, in child processes) on
 111 candidates, the fair comparison on a loaded machine.
 
@@ -273,6 +274,14 @@ def bench_search(quick, previous=None, goal=False):
         where = "serial" if workers == 0 else f"LocalCluster {workers}"
         print(f"  {margins:<10} {where:<18} {cpu:>7.1f} {wall:>7.1f} {len(cands) / wall:>7.1f} "
               f"{len(cands) * len(dofs) / wall:>9.0f} {speed:>8} {ld:>5.1f}  {len(res.rows)} / {good}", flush=True)
+        if goal and margins == "certified" and step == 1:
+            if workers == 0:
+                print(f"  GOAL serial: certified search of the 441 candidates < 30 s CPU: {cpu:.1f} s "
+                      f"{'MET' if cpu < 30 else 'MISSED'} (load {ld:.1f})", flush=True)
+            else:
+                print(f"  GOAL {workers} workers: >= 1.6x the serial wall on an idle machine: "
+                      f"{base[key] / wall:.2f}x {'MET' if base[key] / wall >= 1.6 else 'MISSED'} "
+                      f"(load {ld:.1f}{'' if ld < 1.5 else ': not idle, not a measure of the goal'})", flush=True)
         if (margins, workers) == ("certified", 0) and previous is not None:
             l0 = load()
             cpu_p, wall_p, rows_p, good_p, text = previous_search(previous, step)
