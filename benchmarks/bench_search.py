@@ -31,9 +31,9 @@ with this code's.  Against a float brute force: per candidate the float Method 1
 antiresonances it misses (no float root within 1e-3, or 1e-6, relatively) and the ones it invents.
 ``--goal`` runs only the search goal's rows (certified: serial, previous code, 2 workers; the brute
 force; ``--goal serial`` without the 2 workers; with ``--only search`` no sweep), each goal on a
-line of its own: ``GOAL serial: ... MET`` (or ``MISSED``) and ``GOAL 2 workers: ... MET``.  ``--ab PAIRS --previous DIR``: only the previous
-code and this one side by side (each pair's two searches at the same time, in child processes) on
-111 candidates, the fair comparison on a loaded machine.
+line of its own: ``GOAL serial: ... MET`` (or ``MISSED``) and ``GOAL 2 workers: ... MET``.
+``--ab PAIRS --previous DIR``: only the previous code and this one side by side (each pair's two
+searches at the same time, in child processes) on 111 candidates, the fair comparison on a loaded machine.
 
 Load: the machine is shared (``uptime`` is printed beside every figure); CPU
 time is the measure that load disturbs least, but on two shared cores even it
