@@ -5,6 +5,7 @@
 :mod:`antires_sym.spillover`.
 """
 
+import functools
 import math
 from fractions import Fraction
 
@@ -80,7 +81,13 @@ def _excess(q, f):
     """A float64 >= |q - f| for a rational q and a float f: the exact difference, rounded up."""
     if not math.isfinite(f):
         return math.inf
-    d = abs(Fraction(int(q.numerator), int(q.denominator)) - Fraction(f))
+    return _excess_of(int(q.numerator), int(q.denominator), f)
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _excess_of(p, q, f):
+    """:func:`_excess` of p/q (kept: a search's pencils share their element matrices' entries)."""
+    d = abs(Fraction(p, q) - Fraction(f))
     x = float(d)
     return math.nextafter(x, math.inf) if Fraction(x) < d else x
 
@@ -261,11 +268,13 @@ class Pencil:
         K0, M0, terms = self._float_parts()
         values = np.asarray(values, dtype=float).reshape(-1, len(terms))
         D = values.shape[0]
-        K, M = np.repeat(K0[None], D, axis=0), np.repeat(M0[None], D, axis=0)
+        K, M = K0[None], M0[None]  # broadcast: the first term's sums are new (D, N, N) arrays
         for i, (dK, dM) in enumerate(terms):
             v = values[:, i, None, None]
-            K += v * dK
-            M += v * dM
+            K = K + v * dK
+            M = M + v * dM
+        if not terms:
+            K, M = np.repeat(K0[None], D, axis=0), np.repeat(M0[None], D, axis=0)
         return K, M
 
     def _arb_parts(self, prec):
@@ -312,6 +321,21 @@ class Pencil:
         dimension is at least N - rank([K0; dK_1; ...; dK_p]), decided over QQ (flint).  Computed
         once per pencil, on the first call (only when a mode's enclosure contains 0).
         """
+        if self._rigid is None and not self._extra0[0]:
+            # ker K(p) for all p = ker K0 n ker dK_1 n ...; with K0 the host's K padded by zeros, ker K0 is
+            # ker K (the guard's, once per host) + the new DOF: its dimension less the rank of the dK_i on it
+            N, n = self.N, self.guard.structure.N
+            basis = [z + [flint.fmpq(0)] * (N - n) for z in self.guard.kernel()]
+            basis += [[flint.fmpq(int(i == j)) for i in range(N)] for j in range(n, N)]
+            rows = []
+            for dK, _ in self.terms:
+                by_row = {}
+                for (i, j), v in dK.items():
+                    by_row.setdefault(i, []).append((j, flint.fmpq(int(v.numerator), int(v.denominator))))
+                for entries in by_row.values():
+                    rows.append([sum((v * b[j] for j, v in entries), flint.fmpq(0)) for b in basis])
+            rows = [r for r in rows if any(r)]
+            self._rigid = len(basis) - (flint.fmpq_mat(rows).rank() if rows and basis else 0)
         if self._rigid is None:
             N, n = self.N, self.guard.structure.N
             rows = [[QQ(0)] * N for _ in range(N)]
