@@ -122,8 +122,14 @@ def w_engine(engine, n_el, which):
         x = mod.response(s, 60, engine=engine, dofs=dofs)
         g = [x.g[s.N - 2]] if dofs else list(x.g)
     cpu = time.process_time() - c0
-    h = hashlib.sha256(str([x.Delta.all_coeffs()] + [p.all_coeffs() for p in g]).encode()).hexdigest()[:16]
-    return {"cpu": cpu, "rss": _rss_mb(), "digest": h, "engine": x.engine}
+    rss = _rss_mb()  # the engine's peak, before the digest
+    # sha256 of str([Delta's coefficients, g's coefficients...]), streamed one polynomial at a time: the text of
+    # every numerator at once would be ~2 N (r + 1) numbers of ~det digits (N = 8000: ~9 GB)
+    h = hashlib.sha256(b"[")
+    for i, p in enumerate([x.Delta] + g):
+        h.update(((", " if i else "") + str(p.all_coeffs())).encode())
+    h.update(b"]")
+    return {"cpu": cpu, "rss": rss, "digest": h.hexdigest()[:16], "engine": x.engine}
 
 
 def w_choice(n_el, which):

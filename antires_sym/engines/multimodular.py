@@ -464,8 +464,8 @@ class MultimodularEstimate:
                 f"{self.megabytes:.0f} MB (estimate)")
 
 
-def _plan(sy, nb, kmin):
-    """(primes needed, lanes per batch, estimate numbers) for a system."""
+def _plan(sy, nb, kmin, k=1, r=1):
+    """(primes needed, lanes per batch, megabytes per lane) for a system, ``k`` DOF asked, rank ``r``."""
     bits = math.ceil(sy.bound_bits * (1 + 1e-9)) + 2   # M > 2 H, with room for the float log2
     count = 1
     while True:  # primes just below 2^26 have log2 p > 25.99
@@ -475,8 +475,13 @@ def _plan(sy, nb, kmin):
     Wc = sy.lo + sy.up + 1
     keep = sy.N - kmin
     # per prime: the stored triangle (int32, keep x (Wc + nb)), the diagonal, its prefix products and
-    # inverses (float64, 3 x keep), the windows and the back-substitution buffer (float64)
-    per_lane = (4 * keep * (Wc + nb) + 24 * keep + 8 * (3 * (sy.lo + 1) * (Wc + nb) + (64 + Wc) * nb)) / 1e6
+    # inverses (float64, 3 x keep), the windows and the back-substitution buffer (float64), and what the
+    # batch hands on for the n + k rows kept: the solution X and X[:, back] (float64, 2 (n + k) nb) and
+    # Method 1's numerators, P and Q, their concatenation and canonical residues (4 k (r + 1) x 8 bytes).
+    # The last two grow with the DOF asked: with every DOF they are most of a batch, so that they are
+    # counted in its budget (N = 2000, all DOF: 1163 lanes and a peak RSS of 968 MB without them).
+    per_lane = (4 * keep * (Wc + nb) + 24 * keep + 8 * (3 * (sy.lo + 1) * (Wc + nb) + (64 + Wc) * nb) +
+                8 * (2 * (nb - 1 + k) * nb + 4 * k * (r + 1))) / 1e6
     lanes = max(16, int(_MEGABYTES_PER_BATCH / max(per_lane, 1e-9)))
     lanes = min(lanes, count + 8)
     return count, lanes, per_lane
@@ -557,11 +562,49 @@ def estimate(structure, modification, w, dofs=None, *, kernel="auto"):
 
 
 def _estimate(sy, nb, kmin, r, k, kernel="auto"):
-    count, lanes, per_lane = _plan(sy, nb, kmin)
+    count, lanes, per_lane = _plan(sy, nb, kmin, k, r)
     kern = _kernel_for(kernel, sy, nb, kmin, count, lanes)
     return MultimodularEstimate(sy.N, sy.lo, sy.up, nb, sy.N - kmin, math.ceil(sy.bound_bits), count,
                                 math.ceil(count / lanes), _seconds(sy, nb, kmin, count, lanes, r, k, kern),
                                 per_lane * min(lanes, count) + 20, kern)
+
+
+_CRT_VALUES = 4096
+"""Values per call of :func:`~antires_sym.engines.modp._crt` (its Python lists: ~40 bytes x primes x values)."""
+
+
+def _crt_batch(res, ps):
+    """One batch's residues (primes x values, int64) combined: ``(M_b, [x mod M_b, symmetric])``."""
+    xs = []
+    for a in range(0, res.shape[1], _CRT_VALUES):
+        xs += _crt(res[:, a:a + _CRT_VALUES], ps)
+    Mb = flint.fmpz(1)
+    for q in ps:
+        Mb *= q
+    return Mb, xs
+
+
+def _merge(parts):
+    """The batches' ``(M_b, x_b)`` merged by a product tree: each value modulo prod M_b, symmetric.
+
+    x = x1 + M1 ((x2 - x1) M1^-1 mod M2) is x1 mod M1 and x2 mod M2 for any
+    residues x1, x2 (symmetric or not); the moduli are products of distinct primes.
+    """
+    while len(parts) > 1:
+        nxt = []
+        for a in range(0, len(parts) - 1, 2):
+            (M1, x1), (M2, x2) = parts[a], parts[a + 1]
+            parts[a] = parts[a + 1] = None         # each level is freed as the next is built
+            inv = pow(M1 % M2, -1, M2)
+            nxt.append((M1 * M2, [u + M1 * (((v - u) * inv) % M2) for u, v in zip(x1, x2, strict=True)]))
+            del x1, x2
+        if len(parts) % 2:
+            nxt.append(parts[-1])
+        parts = nxt
+    M, xs = parts[0]
+    half = M // 2
+    xs = [x % M for x in xs]
+    return [x - M if x > half else x for x in xs]
 
 
 def _to_qq(p0):
@@ -592,12 +635,12 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
     nb = 1 + n
     est = _estimate(sy, nb, kmin, r, len(rows_k), kernel)
     kern = est.kernel
-    count, lanes, _ = _plan(sy, nb, kmin)
+    count, lanes, _ = _plan(sy, nb, kmin, len(rows_k), r)
     vals, vid, bid, live, perm = _value_ids(sy, nb)
     back = [perm.index(c) for c in range(nb)]      # column c of the solution is column back[c] of X
     rows_out = list(sy.m_pos) + rows_k             # the n modified rows, then the DOF asked for
     with work.start(est, max_seconds=max_seconds, max_megabytes=max_megabytes) as progress:
-        good_p, good_res = [], []
+        good_p, parts = [], []
         bits, singular_bits, target = 0.0, 0.0, math.ceil(sy.bound_bits * (1 + 1e-9)) + 2
         offset = 0
         while bits < target:
@@ -622,10 +665,14 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
             Pm = _mul(Delta[:, sel], det[sel][None], P[sel], 1.0 / P[sel])
             Qm = _mul(G[:, :, sel], det[sel][None, None], P[sel], 1.0 / P[sel])
             good_p += [batch[i] for i in sel]
-            good_res.append(_canonical(np.concatenate([Pm, Qm.reshape(-1, len(sel))], axis=0).T,
-                                       P[sel].astype(np.int64)[:, None]))
+            # this batch's residues combined now (its primes' product M_b, one integer per value): the
+            # residues of every batch kept to the end were ~80 bytes per value and prime (N = 8000, all DOF:
+            # over 16 GB); the integers mod M_b are about the size of the result
+            parts.append(_crt_batch(_canonical(np.concatenate([Pm, Qm.reshape(-1, len(sel))], axis=0).T,
+                                               P[sel].astype(np.int64)[:, None]), [batch[i] for i in sel]))
+            del Pm, Qm, X, G
             bits += sum(math.log2(batch[i]) for i in sel)
-        ints = _crt(np.concatenate(good_res, axis=0), good_p)
+        ints = _merge(parts)
     Pc = ints[:r + 1]
     if Pc[0] == 0:
         raise ResonanceError(f"Z(w) of {structure.name} is singular at w={w} rad/s: the structure resonates there")
