@@ -134,7 +134,7 @@ def test_damped_large_model_uses_the_dense_path_with_an_estimate():
     Z = impedance(s2, 60)
     e, e0 = banded.estimate(Z, 3), banded.estimate(impedance(s, 60), 3)
     assert Z.domain.is_QQ_I and e.method == "dense" and e0.method == "banded"
-    assert e.megabytes == pytest.approx(2 * e0.megabytes, rel=0.05)
+    assert e.megabytes == pytest.approx(2 * e0.with_method("dense").megabytes, rel=0.05)  # re and im, same solver
     rc = Receptance(s2, 60)
     x = rc.response()
     assert x.domain.is_QQ_I and rc.estimate.method == "dense"

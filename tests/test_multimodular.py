@@ -230,6 +230,65 @@ def test_engine_estimates_grow_with_the_work():
     assert engine_estimates(s, mod, 60, dofs=list(range(1, 801))) == engine_estimates(s, mod, 60)  # None: all N
 
 
+def test_memory_estimates_grow_with_the_work():
+    from antires_sym.methods.modification import engine_megabytes
+
+    tip, every = [], []
+    for n_el in (150, 200, 400, 800):
+        s, mod = beam_chain(n_el), Modification((n_el // 2, n_el // 2 + 1))
+        tip.append(engine_megabytes(s, mod, 60, dofs=[s.N - 1]))
+        every.append(engine_megabytes(s, mod, 60))
+    for e in ("dense", "banded", "multimodular"):
+        assert all(a[e] < b[e] for a, b in zip(tip, tip[1:])), e          # monotone in N
+        assert all(a[e] < b[e] for a, b in zip(every, every[1:])), e
+        assert all(t[e] < a[e] for t, a in zip(tip, every)), e            # the numerators of every DOF are held
+    # the memory grows with the DOF asked for, one engine and one count at a time
+    s, mod = beam_chain(400), Modification((200, 201))
+    for e in ("dense", "banded", "multimodular"):
+        mb = [engine_megabytes(s, mod, 60, dofs=list(range(1, k + 1)))[e] for k in (1, 10, 100, 800)]
+        assert mb == sorted(mb) and len(set(mb)) == 4, (e, mb)
+    # every DOF of the multimodular engine: the coefficients' copies dominate, (r + 1) N values of H bits
+    est = multimodular.estimate(s, mod, 60)
+    assert est.dofs == 800 and est.megabytes > multimodular._RESULT_COPIES * 5 * 801 * est.bound_bits / 8e6
+
+
+def test_auto_never_takes_an_engine_over_the_memory_limit():
+    from antires_sym.methods.modification import engine_estimates, engine_megabytes
+
+    s, mod = beam_chain(400), Modification((200, 201))
+    sec, mb = engine_estimates(s, mod, 60), engine_megabytes(s, mod, 60)
+    fastest = min(sec, key=sec.get)
+    assert choose_engine(s, 60, modification=mod) == fastest
+    for limit in sorted(mb.values()):  # each limit leaves out the engines above it
+        with work.limits(max_megabytes=limit * 1.0001):
+            fits = {e: t for e, t in sec.items() if mb[e] <= limit * 1.0001}
+            assert choose_engine(s, 60, modification=mod) == min(fits, key=fits.get)
+    low = min(mb.values()) * 0.5
+    with work.limits(max_megabytes=low):  # none fits: every engine, its estimate and the limit named
+        with pytest.raises(WorkLimitError) as e:
+            choose_engine(s, 60, modification=mod)
+    text = str(e.value)
+    assert f"memory limit of {low:g} MB" in text and "800 (every DOF)" in text
+    for engine, m in mb.items():
+        assert f"{engine} about {m:.0f} MB" in text
+    # an engine asked for by name and over the limit refuses before any work, naming itself and the limit
+    need = multimodular.estimate(s, mod, 60).megabytes
+    with work.limits(max_megabytes=need / 2), pytest.raises(WorkLimitError, match=r"multimodular .* MB .*limit of"):
+        mod.response(s, 60, engine="multimodular")
+
+
+def test_batches_combined_one_at_a_time_equal_one_batch(monkeypatch):
+    # the residues of each batch of primes are combined when it is done and the batches merged at the end
+    # (bounded memory); forcing the smallest batches (16 primes: an odd number of batches) changes nothing
+    s, mod = beam_chain(110), Modification((55, 56))
+    one = multimodular.delta_and_numerators(s, mod, 60, list(range(1, s.N + 1)))
+    assert one[4].batches == 1
+    monkeypatch.setattr(multimodular, "_MEGABYTES_PER_BATCH", 1e-6)
+    many = multimodular.delta_and_numerators(s, mod, 60, list(range(1, s.N + 1)))
+    assert many[4].batches > 2 and many[4].batches % 2 == 1, many[4].batches
+    assert many[:4] == one[:4]
+
+
 def test_choose_engine_takes_the_cheapest(monkeypatch):
     import antires_sym.methods.modification as modification
 
@@ -241,7 +300,8 @@ def test_choose_engine_takes_the_cheapest(monkeypatch):
     for cheapest in ("dense", "banded", "multimodular"):
         fake = {"dense": 3.0, "banded": 2.0, "multimodular": 1.0}
         fake[cheapest] = 0.5
-        monkeypatch.setattr(modification, "engine_estimates", lambda *a, fake=fake, **k: fake)
+        costs = {e: (t, 1.0) for e, t in fake.items()}  # (seconds, megabytes): every engine within the limit
+        monkeypatch.setattr(modification, "_engine_costs", lambda *a, costs=costs, **k: costs)
         assert choose_engine(s, 60, modification=mod, dofs=None) == cheapest
         small = beam_chain(65)  # N = 130 >= BANDED_MIN_N: every engine is a candidate, and each runs in a moment
         assert Modification((32, 33)).response(small, 60, dofs=[129]).engine == cheapest
@@ -273,3 +333,21 @@ def test_cli_verbose_prints_every_estimate_and_the_choice(tmp_path):
     assert set(shown) == {"dense", "banded", "multimodular"}, line
     running = re.search(r"running (\w+) \(the least estimate\)", line).group(1)
     assert running == json.loads(p.stdout)["engine"]
+    # the memory estimates are printed too; an engine over --max-megabytes is named and not chosen
+    mb = {e: float(v) for e, v in re.findall(r"(dense|banded|multimodular) [0-9.e+-]+ \w+ ([0-9.]+) MB", line)}
+    assert set(mb) == {"dense", "banded", "multimodular"} and "over the memory limit" not in line, line
+    small = sorted(mb, key=mb.get)
+    assert mb[small[0]] < mb[small[1]], mb
+    limit = f"{(mb[small[0]] + mb[small[1]]) / 2:g}"  # only the engine of least memory fits
+    q = subprocess.run(cmd + ["--max-megabytes", limit], capture_output=True, text=True, env=dict(os.environ),
+                       check=False)
+    line2 = next(x for x in q.stderr.splitlines() if "engine estimates" in x)
+    assert line2.endswith(f"over the memory limit of {limit} MB, not chosen: {', '.join(e for e in mb if e != small[0])}")
+    assert json.loads(q.stdout)["engine"] == small[0], line2
+    # none fits: one line naming every engine's estimate and the limit, exit 2 (a JSON error object)
+    low = f"{min(mb.values()) / 2:g}"  # the model file itself is far smaller
+    q = subprocess.run(cmd + ["--max-megabytes", low], capture_output=True, text=True, env=dict(os.environ),
+                       check=False)
+    assert q.returncode == 2, q.stderr
+    err = json.loads(q.stdout)["error"]["message"]
+    assert f"memory limit of {low} MB" in err and all(f"{e} about" in err for e in mb), err

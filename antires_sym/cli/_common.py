@@ -68,13 +68,17 @@ def announce_estimates(args, s, mod, w, dofs, engine):
     """--verbose: every exact engine's estimate for Method 1 (the cost model of auto) and the one that runs."""
     if not getattr(args, "verbose", False):
         return
-    from ..methods.modification import engine_estimates
+    from ..methods.modification import _engine_costs
 
-    est = engine_estimates(s, mod, w, dofs)
-    shown = ", ".join(f"{e} {work._duration(t)}" for e, t in est.items())
+    est = _engine_costs(s, mod, w, dofs)
+    limit = work.current_limits()[1]
+    shown = ", ".join(f"{e} {work._duration(t)} {mb:.0f} MB" for e, (t, mb) in est.items())
+    over = [e for e, (_, mb) in est.items() if mb > limit]
     why = "the least estimate" if getattr(args, "engine", "auto") == "auto" else "--engine"
-    print(f"antires: engine estimates (CPU, this machine's model; {len(dofs)} DOF): {shown}; running {engine} "
-          f"({why})", file=sys.stderr)
+    print(f"antires: engine estimates (CPU and peak memory, this machine's model; {len(dofs)} DOF): {shown}; "
+          f"running {engine} ({why})" +
+          (f"; over the memory limit of {limit:g} MB, not chosen: {', '.join(over)}" if over else ""),
+          file=sys.stderr)
 
 
 def announce_engine(args, s, engine):

@@ -66,16 +66,27 @@ and denominators).  N = 1000 beam chain, 9 columns: about 35 MB."""
 # Time models of the two exact solvers, fitted on the reference machine (work.REFERENCE) to
 # beam chains of N = 200..800 with 7 right-hand sides (benchmarks/bench_large.py prints them
 # beside the measured times).  Banded Bareiss: N lo (lo + up + 1 + m) updates of entries whose
-# size grows to det_digits, each costing about (digits / 1000)^1.4 (GMP multiplication and exact
-# division at these sizes).  Dense flint (Dixon lifting): N^2 m det_digits word operations.
-_BANDED_SECONDS = 5.2e-6
-_BANDED_POWER = 1.4
+# size grows to det_digits, each costing about (digits / 1000)^1.75 (GMP multiplication and exact
+# division at these sizes, and the reduction of the solution to lowest terms).  Dense flint (Dixon
+# lifting): N^2 m det_digits word operations.  The banded constants were refitted on the solve
+# alone, beam chains N = 1000 and 2000, 7 columns (benchmarks/bench_memory.py, CPU, 2026-12-20,
+# load 3-5: 4.4-4.8 s and 31.1 s, a ratio of 6.75 for N and the digits doubled, so the power 1.75
+# and not 1.4; the constant from N = 2000 scaled to the idle machine, x 0.91, the ratio of the
+# README's idle all-DOF figure to this run's): the power 1.4 made N = 2000 1.7x and N = 4000 1.8x low.
+_BANDED_SECONDS = 3.2e-6
+_BANDED_POWER = 1.75
 _DENSE_SECONDS = 2.7e-10
 
 BANDED_MIN_N = 120
 """Below this size the dense flint solve is as fast and is used instead."""
 
 _BYTES_PER_DIGIT = math.log2(10) / 8
+# Peak memory of a solve over the size of its exact result (2 N columns det_digits digits): the
+# elimination's rows of growing integers and the back substitution's fractions before their
+# reduction.  Peak RSS of the solve above the process's start / that size, beam chains, 7
+# columns (benchmarks/bench_memory.py, 2026-12-20): banded 2.2 (N = 1000) and 2.17 (N = 2000),
+# dense (flint) 2.85 (N = 1000).
+_PEAK_OVER_RESULT = {"banded": 2.2, "dense": 2.9}
 
 
 def _rows(Z):
@@ -147,8 +158,10 @@ class WorkEstimate:
         many digits, which is the digit growth (about N x entry_digits / 2
         for a beam chain, against entry_digits at the input).
     megabytes : float
-        Estimated size of the exact solution: columns x N entries, each a
-        numerator and a denominator of det_digits digits.
+        Estimated peak memory of the solve (MB above the process's own): the
+        exact solution, columns x N entries each a numerator and a
+        denominator of det_digits digits, times the working set measured for
+        ``method`` (:data:`_PEAK_OVER_RESULT`).
     method : str
         ``"banded"`` or ``"dense"`` (see :func:`use_banded`).
     seconds : float
@@ -174,7 +187,7 @@ class WorkEstimate:
         """One line for a user, printed before a long solve."""
         return (f"exact solve: N = {self.N}, {self.columns} right-hand side(s), {self.method} "
                 f"(half-bandwidths {self.lower}/{self.upper}); entries of up to {self.entry_digits} digits "
-                f"grow to up to {self.det_digits} digits (Hadamard bound); result about "
+                f"grow to up to {self.det_digits} digits (Hadamard bound); peak memory about "
                 f"{self.megabytes:.1f} MB, about {work._duration(self.seconds)} (estimate)")
 
     def with_method(self, method):
@@ -182,7 +195,8 @@ class WorkEstimate:
         from dataclasses import replace
 
         return replace(self, method=method, seconds=_seconds(method, self.N, self.lower, self.upper,
-                                                             self.columns, self.det_digits))
+                                                             self.columns, self.det_digits),
+                       megabytes=self.megabytes / _PEAK_OVER_RESULT[self.method] * _PEAK_OVER_RESULT[method])
 
 
 def _seconds(method, N, lower, upper, columns, det_digits):
@@ -251,6 +265,7 @@ def estimate(Z, columns):
     N = Z.shape[0]
     mb = 2 * N * columns * det_digits * _BYTES_PER_DIGIT / 1e6 * (1 if Z.domain == QQ else 2)  # QQ_I: re, im
     method = "banded" if (Z.domain == QQ and use_banded(Z, bands)) else "dense"
+    mb *= _PEAK_OVER_RESULT[method]
     return WorkEstimate(N, columns, bands[0], bands[1], entry, det_digits, mb, method,
                         _seconds(method, N, bands[0], bands[1], columns, det_digits))
 

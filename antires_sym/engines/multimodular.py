@@ -99,6 +99,15 @@ _CALLS_PER_STEP = 40
 # A fixed part, from the tip-DOF runs at N = 250..1000 (measured minus the model above: 0.11, 0.07,
 # 0.06 s): NumPy's first import, the integer system and its value ids.
 _SECONDS_FIXED = 0.08
+# Memory model (MB of peak RSS above the process's own, benchmarks/bench_memory.py): a batch of
+# primes is at most _MEGABYTES_PER_BATCH (_plan: the stored triangle, the windows, the solution
+# rows and Method 1's residues of the DOF asked for, per lane); then the V coefficients, each of up
+# to H bits, are held _RESULT_COPIES times at once (the batches' integers mod M_b, two levels of
+# the product tree, the integers, the rationals c / P(0) and their polynomials).  Measured
+# (2026-12-20, load 3-5): beam chains N = 1000 / 2000 / 4000 with every DOF, peak RSS above the
+# start 245 / 475 / ... MB for a model of 266 / 487 / ... MB; tip DOF 54 / 169 MB for 62 / 177.
+_MEGABYTES_FIXED = 20
+_RESULT_COPIES = 5.0
 _SECONDS_PER_DOF_PRIME = 2.5e-7
 _SECONDS_PER_VALUE_PRIME = 5.9e-7
 _SECONDS_PER_REDUCTION = 4.7e-7
@@ -435,9 +444,20 @@ class MultimodularEstimate:
         exceeds twice the bound.
     batches : int
         Batches of primes (the memory of one batch is bounded).
-    seconds, megabytes : float
+    seconds : float
+        Expected CPU seconds (the time model of the module's source, on :data:`~antires_sym.work.REFERENCE`).
+    megabytes : float
+        Expected peak memory above the process's own (RSS, MB): one batch of
+        primes (its triangle, windows, solution rows and residues, bounded by
+        the batch size) and the coefficients asked for, each of up to
+        ``bound_bits`` bits, in the copies that the reconstruction holds at
+        once (the batches' integers, the product tree's two levels, the
+        rationals and their polynomials).  With every DOF asked for this is
+        most of it: N = 8000, about 5 GB.
     kernel : str
         The elimination kernel that runs (:func:`kernel`: ``"numpy"`` or ``"numba"``).
+    dofs : int
+        DOF whose numerators are computed.
     """
 
     N: int
@@ -451,6 +471,7 @@ class MultimodularEstimate:
     seconds: float
     megabytes: float
     kernel: str = "numpy"
+    dofs: int = 1
 
     @property
     def task(self):
@@ -458,7 +479,7 @@ class MultimodularEstimate:
 
     def describe(self):
         return (f"multimodular exact Method 1: N = {self.N} (half-bandwidths {self.lower}/{self.upper}), "
-                f"{self.rhs} right-hand sides, Hadamard bound {self.bound_bits} bits -> {self.primes} primes of "
+                f"{self.dofs} DOF asked for, {self.rhs} right-hand sides, Hadamard bound {self.bound_bits} bits -> {self.primes} primes of "
                 f"{PRIME_BITS} bits in {self.batches} batch(es), {self.kernel} kernel; about "
                 f"{work._duration(self.seconds)} and "
                 f"{self.megabytes:.0f} MB (estimate)")
@@ -566,7 +587,13 @@ def _estimate(sy, nb, kmin, r, k, kernel="auto"):
     kern = _kernel_for(kernel, sy, nb, kmin, count, lanes)
     return MultimodularEstimate(sy.N, sy.lo, sy.up, nb, sy.N - kmin, math.ceil(sy.bound_bits), count,
                                 math.ceil(count / lanes), _seconds(sy, nb, kmin, count, lanes, r, k, kern),
-                                per_lane * min(lanes, count) + 20, kern)
+                                _megabytes(sy, count, lanes, per_lane, r, k), kern, k)
+
+
+def _megabytes(sy, count, lanes, per_lane, r, k):
+    """The memory model above: one batch, and the copies of the V = (r + 1)(1 + k) coefficients of H bits."""
+    values = (r + 1) * (1 + k)
+    return _MEGABYTES_FIXED + per_lane * min(lanes, count) + _RESULT_COPIES * values * sy.bound_bits / 8e6
 
 
 _CRT_VALUES = 4096

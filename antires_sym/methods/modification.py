@@ -25,7 +25,7 @@ from sympy import QQ
 from ..display import Result, html_table, jsonable, property_unit
 from ..engines.leverrier import EXACT, FLOAT, resolvent
 from ..engines.rank import rank_factor as _rank_factor
-from ..errors import InputError, NoSolutionError, NotSupportedError
+from ..errors import InputError, NoSolutionError, NotSupportedError, WorkLimitError
 from ..impedance import Receptance, receptance_columns_float
 from ..model import PROPERTIES
 from ..rational import as_rational
@@ -34,7 +34,7 @@ from ..roots import nearest, offset, poly_from_coeffs
 from ..units import Units
 
 __all__ = ["Modification", "FloatResponse", "alpha", "Antiresonance", "antiresonance", "ENGINES", "choose_engine",
-           "engine_estimates"]
+           "engine_estimates", "engine_megabytes"]
 
 ENGINES = ("auto", "dense", "banded", "multimodular")
 """The exact engines of Method 1 (:meth:`Modification.response`)."""
@@ -248,10 +248,43 @@ class Modification(Result):
 # The receptance engines' numerators (dense and banded): row k of R[:, m] C U (one flint product for the
 # rows asked for), x0_k Delta - alpha (...) and the Poly, per DOF: ~ (digits / 1000)^_ROW_POWER, digits
 # the Hadamard bound on det Z (every entry of R is a ratio of numbers of about that many digits).
-# Fitted on beam chains N = 250..2000, every DOF asked for, as (all DOF - tip DOF) / (N - 1) CPU
-# seconds per row (benchmarks/bench_speed.py section 7, 2026-12-20, load average 6-10).
-_ROW_SECONDS = 3.3e-4
-_ROW_POWER = 1.4
+# Fitted on beam chains, every DOF asked for, the numerators' stage alone (benchmarks/bench_memory.py,
+# banded, CPU, 2026-12-20, load 3-5): 7.3 s at N = 1000 and 35.9 s at N = 2000 (a power of 1.3 per
+# row), and the README's idle N = 4000 run (418 s in all, 191 s of it the solve's model: a power of
+# 1.8 from N = 2000): 1.5 between the two, the constant through N = 2000 scaled to the idle machine
+# (x 0.91).  The earlier 3.3e-4 / 1.4 (fitted at N = 250..1000) was low by 1.3x at N = 2000.
+_ROW_SECONDS = 3.05e-4
+_ROW_POWER = 1.5
+# Their memory: each coefficient of a numerator held is a rational whose numerator and denominator
+# together take about _ROW_COPIES times the bytes of a det_digits-digit integer (the product's terms,
+# the coefficient, its Poly).  Measured as (all DOF - tip DOF) peak RSS / (N (r + 1)) with
+# benchmarks/bench_memory.py (banded, N = 1000 / 2000, 2026-12-20): 4.1 / 4.5.
+_ROW_COPIES = 4.5
+
+
+def _engine_costs(structure, modification, w, dofs):
+    """``{engine: (seconds, megabytes)}``: the models of :func:`engine_estimates` and :func:`engine_megabytes`."""
+    from ..engines import banded, multimodular
+    from ..impedance import impedance
+
+    m, D = modification.matrix(structure, w)
+    N = structure.N
+    rows = N if dofs is None or N <= _EAGER_ROWS else len({structure.dof_index(d) for d in dofs})
+    Z = impedance(structure, w)
+    solve = banded.estimate(Z, 1 + len(m))
+    numerators = _ROW_SECONDS * rows * (solve.det_digits / 1000) ** _ROW_POWER
+    r = D.rank()
+    held = _ROW_COPIES * rows * (r + 1) * solve.det_digits * banded._BYTES_PER_DIGIT / 1e6
+    held *= 1 if Z.domain == QQ else 2  # QQ_I: real and imaginary parts
+    dense = solve.with_method("dense")
+    out = {"dense": (dense.seconds + numerators, dense.megabytes + held)}
+    if structure.damped or N < banded.BANDED_MIN_N:
+        return out
+    b = solve.with_method("banded")
+    mm = multimodular.estimate(structure, modification, w, dofs)
+    out["banded"] = (b.seconds + numerators, b.megabytes + held)
+    out["multimodular"] = (mm.seconds, mm.megabytes)
+    return out
 
 
 def engine_estimates(structure, modification, w, dofs=None):
@@ -287,20 +320,38 @@ def engine_estimates(structure, modification, w, dofs=None):
     >>> every["banded"] > tip["banded"] and every["multimodular"] > tip["multimodular"]
     True
     """
-    from ..engines import banded, multimodular
-    from ..impedance import impedance
+    return {e: c[0] for e, c in _engine_costs(structure, modification, w, dofs).items()}
 
-    m, D = modification.matrix(structure, w)
-    N = structure.N
-    rows = N if dofs is None or N <= _EAGER_ROWS else len({structure.dof_index(d) for d in dofs})
-    Z = impedance(structure, w)
-    solve = banded.estimate(Z, 1 + len(m))
-    numerators = _ROW_SECONDS * rows * (solve.det_digits / 1000) ** _ROW_POWER
-    if structure.damped or N < banded.BANDED_MIN_N:
-        return {"dense": solve.with_method("dense").seconds + numerators}
-    return {"dense": solve.with_method("dense").seconds + numerators,
-            "banded": solve.with_method("banded").seconds + numerators,
-            "multimodular": multimodular.estimate(structure, modification, w, dofs).seconds}
+
+def engine_megabytes(structure, modification, w, dofs=None):
+    """Every exact engine's expected peak memory (MB) for Method 1 on this work; auto skips those over the limit.
+
+    The same work as :func:`engine_estimates` (``dofs`` 1-based, ``None`` for
+    all N).  Dense and banded: the solve's peak
+    (:attr:`~antires_sym.engines.banded.WorkEstimate.megabytes`, the n + 1
+    exact columns and the elimination's working set) plus the numerators of
+    the DOF asked for, (r + 1) rationals each of about det_digits-digit
+    parts; multimodular: its estimate
+    (:attr:`~antires_sym.engines.multimodular.MultimodularEstimate.megabytes`:
+    one batch of primes plus the coefficients asked for, in the copies the
+    reconstruction holds).  Constants measured with
+    ``benchmarks/bench_memory.py`` (peak RSS by stage; figures in
+    benchmarks/README.md).  Costs O(nnz(Z)).
+
+    Returns
+    -------
+    dict
+        ``{engine: megabytes}``, the engines of :func:`engine_estimates`.
+
+    Examples
+    --------
+    >>> from antires_sym.models.chain import beam_chain
+    >>> s, mod = beam_chain(500), Modification((250, 251))
+    >>> tip, every = engine_megabytes(s, mod, 60, dofs=[999]), engine_megabytes(s, mod, 60)
+    >>> all(every[e] > tip[e] for e in tip)
+    True
+    """
+    return {e: c[1] for e, c in _engine_costs(structure, modification, w, dofs).items()}
 
 
 def choose_engine(structure, w, engine="auto", modification=None, dofs=None):
@@ -308,7 +359,11 @@ def choose_engine(structure, w, engine="auto", modification=None, dofs=None):
 
     ``"auto"`` with a ``modification`` is the engine of least estimated time
     for that work (:func:`engine_estimates`: N, the band, the digits, and the
-    DOF asked for, ``dofs``, ``None`` meaning all N).  Without a
+    DOF asked for, ``dofs``, ``None`` meaning all N) among those whose
+    estimated memory (:func:`engine_megabytes`) is within the limit in force
+    (:func:`antires_sym.work.current_limits`); when none is,
+    :class:`~antires_sym.errors.WorkLimitError` names each engine's estimate
+    and the limit.  Without a
     ``modification`` it is the size rule: ``"multimodular"`` for an undamped
     structure of at least :data:`~antires_sym.engines.multimodular.MULTIMODULAR_MIN_N`
     DOF whose impedance has a narrow band
@@ -334,14 +389,28 @@ def choose_engine(structure, w, engine="auto", modification=None, dofs=None):
     if structure.damped or structure.N < min(multimodular.MULTIMODULAR_MIN_N, banded.BANDED_MIN_N):
         return "dense"
     if modification is not None:
-        est = engine_estimates(structure, modification, w, dofs)
-        return min(est, key=est.get)
+        return _least(structure, _engine_costs(structure, modification, w, dofs), dofs)
     from ..impedance import impedance
 
     Z = impedance(structure, w)
     if multimodular.use_multimodular(Z):
         return "multimodular"
     return "banded" if banded.use_banded(Z) else "dense"
+
+
+def _least(structure, costs, dofs):
+    """The engine of least estimated time among those within the memory limit in force, else WorkLimitError."""
+    from .. import work
+
+    limit = work.current_limits()[1]
+    fits = {e: s for e, (s, mb) in costs.items() if mb <= limit}
+    if not fits:
+        shown = ", ".join(f"{e} about {mb:.0f} MB" for e, (s, mb) in costs.items())
+        asked = f"{structure.N} (every DOF)" if dofs is None else str(len(set(dofs)))
+        raise WorkLimitError(f"exact Method 1 on {structure.name} (N = {structure.N}, {asked} DOF asked for): no "
+                             f"engine fits the memory limit of {limit:g} MB: {shown} (estimates); ask for fewer DOF "
+                             "or raise the limit (--max-megabytes / work.limits(max_megabytes=...))")
+    return min(fits, key=fits.get)
 
 
 def _poly(coeffs):
