@@ -92,10 +92,10 @@ def w_stages(engine, n_el, which):
         from antires_sym.methods.modification import engine_megabytes
     except ImportError:  # the code before the memory model: the engines' own estimates
         from antires_sym.engines import banded, multimodular
-        from antires_sym.impedance import impedance as _Z
+        from antires_sym.impedance import impedance as z_of
 
         def engine_megabytes(s, mod, w, dofs):
-            b = banded.estimate(_Z(s, w), 7).megabytes
+            b = banded.estimate(z_of(s, w), 7).megabytes
             return {"dense": b, "banded": b, "multimodular": multimodular.estimate(s, mod, w, dofs).megabytes}
     est_mb = engine_megabytes(s, mod, 60, dofs)
     st = _Stages()

@@ -132,15 +132,22 @@ def w_engine(engine, n_el, which):
     return {"cpu": cpu, "rss": rss, "digest": h.hexdigest()[:16], "engine": x.engine}
 
 
-def w_choice(n_el, which):
-    """The auto choice and every engine's estimate (no engine runs)."""
-    from antires_sym import Modification
-    from antires_sym.methods.modification import engine_estimates
+def w_choice(n_el, which, megabytes=math.inf):
+    """The auto choice under a memory limit, and every engine's time and memory estimates (no engine runs)."""
+    from antires_sym import Modification, work
+    from antires_sym.errors import WorkLimitError
+    from antires_sym.methods.modification import choose_engine, engine_estimates, engine_megabytes
     from antires_sym.models.chain import beam_chain
 
     s = beam_chain(n_el)
-    est = engine_estimates(s, Modification((n_el // 2, n_el // 2 + 1)), 60, dofs=[s.N - 1] if which == "tip" else None)
-    return {"choice": min(est, key=est.get), "estimates": est}
+    mod, dofs = Modification((n_el // 2, n_el // 2 + 1)), [s.N - 1] if which == "tip" else None
+    est, mb = engine_estimates(s, mod, 60, dofs), engine_megabytes(s, mod, 60, dofs)
+    try:
+        with work.limits(max_megabytes=megabytes):
+            choice = choose_engine(s, 60, modification=mod, dofs=dofs)
+    except WorkLimitError:
+        choice = None  # no engine within the limit
+    return {"choice": choice, "estimates": est, "megabytes": mb}
 
 
 def w_kernel(kern, n_el):
@@ -272,13 +279,22 @@ def w_float_1e6(n_el, previous):
 
 # -- the driver ------------------------------------------------------------------------------
 
-def _worker(name, *args, cap=None, env=None, python_path=None):
-    """Run a worker in a subprocess: its JSON result, or {"error": ...}; None when stopped at the cap."""
+def _worker(name, *args, cap=None, env=None, python_path=None, address_mb=None):
+    """Run a worker in a subprocess: its JSON result, or {"error": ...}; None when stopped at the cap.
+
+    ``address_mb`` bounds the child's address space (RLIMIT_AS): past it the child fails with a
+    MemoryError instead of exhausting the machine.
+    """
     e = dict(os.environ, **(env or {}))
     e["PYTHONPATH"] = python_path or ROOT
+
+    def bound():
+        if address_mb is not None:
+            b = int(address_mb * 2 ** 20)
+            resource.setrlimit(resource.RLIMIT_AS, (b, b))
     try:
         p = subprocess.run([sys.executable, os.path.abspath(__file__), "--worker", json.dumps([name, *args])],
-                           capture_output=True, text=True, timeout=cap, env=e)
+                           capture_output=True, text=True, timeout=cap, env=e, preexec_fn=bound)
     except subprocess.TimeoutExpired:
         return None
     if p.returncode:
@@ -487,21 +503,25 @@ def section_engines(a, goals):
     sizes = (250, 500, 1000) if a.quick else ENGINE_SIZES
     engines = ("dense", "banded", "multimodular")
     rows, worst = [], 0.0
+    limit = a.engine_megabytes
     for which in ("tip", "all"):
         stopped = set()  # an engine stopped at the cap is not run at larger N (its time only grows)
         for N in sizes:
             n_el = N // 2
-            ch = _worker("choice", n_el, which)
+            ch = _worker("choice", n_el, which, limit)
             t = {}
-            est = ch.get("estimates", {})
+            est, mbs = ch.get("estimates", {}), ch.get("megabytes", {})
             for e in engines:
                 if e in stopped:
                     t[e] = "skipped"
                     continue
+                if mbs.get(e, 0) > limit:  # refused by its memory estimate: a result, as auto does
+                    t[e] = "refused (est. " + (f"{mbs[e]:.0f} MB)" if mbs[e] < 1e3 else f"{mbs[e] / 1e3:.1f} GB)")
+                    continue
                 if est.get(e, 0) > a.engine_cap:
                     t[e] = f"not run (est. {_secs(est[e])})"
                     continue
-                r = _worker("engine", e, n_el, which, cap=a.engine_cap)
+                r = _worker("engine", e, n_el, which, cap=a.engine_cap, address_mb=limit + 4096)
                 if r is None:
                     stopped.add(e)
                     t[e] = f"> {a.engine_cap:.0f} s"
@@ -523,14 +543,19 @@ def section_engines(a, goals):
             if ratio is not None:
                 worst = max(worst, ratio)
             cell = [(_secs(t[e]["cpu"]) if isinstance(t[e], dict) else t[e]) for e in engines]
-            rows.append((which, N, *cell, best or "-", auto, shown, " / ".join(_secs(est.get(e)) for e in engines),
+            rss = " / ".join(f"{t[e]['rss']:.0f}" if isinstance(t[e], dict) else "-" for e in engines)
+            rows.append((which, N, *cell, best or "-", auto or "none fits", shown,
+                         " / ".join(_secs(est.get(e)) for e in engines), rss,
+                         " / ".join(f"{mbs[e]:.0f}" if e in mbs else "-" for e in engines),
                          "==" if len(digests) == 1 and len(done) > 1 else ("DIFFER" if len(digests) > 1 else "-")))
             print(f"    {which} N = {N}: " + ", ".join(f"{e} {c}" for e, c in zip(engines, cell, strict=True)) +
                   f"; auto {auto} ({shown} x best)  (load {_load()})", flush=True)
     _table(rows, ("DOF", "N", "dense CPU", "banded CPU", "multimodular CPU", "best", "auto", "auto / best",
-                  "estimates dense / banded / multimodular", "exact agree"))
+                  "estimates dense / banded / multimodular", "peak RSS MB", "estimated MB", "exact agree"))
     print(f"  an engine estimated above the cap ({a.engine_cap:.0f} s) is not run; one stopped at the cap (wall) "
-          "is not run at larger N ('skipped'); the ratio is to the best engine that ran")
+          "is not run at larger N ('skipped'); one whose memory estimate is above --engine-megabytes "
+          f"({limit:.0f} MB) is refused, and auto does not choose it; the ratio is to the best engine that ran; "
+          "peak RSS is the worker process's (interpreter and imports included, about 70 MB)")
     goals.append(("auto engine <= 1.1 x the best on the grid", worst, 1.1))
 
 
@@ -567,6 +592,8 @@ def main(argv=None):
     ap.add_argument("--banded-max", type=int, default=2000, help="largest N of the banded (previous) engine")
     ap.add_argument("--engine-cap", type=float, default=150.0,
                     help="wall seconds after which an engine of section 7 is stopped")
+    ap.add_argument("--engine-megabytes", type=float, default=12000.0,
+                    help="section 7's memory limit (MB): an engine estimated above it is refused, as auto does")
     ap.add_argument("--previous", default=PREVIOUS, help="git revision of the previous code")
     ap.add_argument("--only", default=None, help="comma-separated section numbers to run (default all)")
     a = ap.parse_args(argv)

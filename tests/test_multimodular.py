@@ -342,7 +342,8 @@ def test_cli_verbose_prints_every_estimate_and_the_choice(tmp_path):
     q = subprocess.run(cmd + ["--max-megabytes", limit], capture_output=True, text=True, env=dict(os.environ),
                        check=False)
     line2 = next(x for x in q.stderr.splitlines() if "engine estimates" in x)
-    assert line2.endswith(f"over the memory limit of {limit} MB, not chosen: {', '.join(e for e in mb if e != small[0])}")
+    over = ", ".join(e for e in mb if e != small[0])
+    assert line2.endswith(f"over the memory limit of {limit} MB, not chosen: {over}"), line2
     assert json.loads(q.stdout)["engine"] == small[0], line2
     # none fits: one line naming every engine's estimate and the limit, exit 2 (a JSON error object)
     low = f"{min(mb.values()) / 2:g}"  # the model file itself is far smaller

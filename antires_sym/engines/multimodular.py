@@ -88,30 +88,41 @@ _MEGABYTES_PER_BATCH = 192
 _SECONDS_PER_ENTRY = 5.3e-9
 _SECONDS_PER_CALL = 1.2e-6
 _CALLS_PER_STEP = 40
-# What follows the elimination grows with the number of DOF asked for, k: Method 1 modulo p per DOF
-# and prime (_method1_mod), the CRT of V = (r + 1)(1 + k) coefficients over `count` primes (_crt:
-# V x count residues into fmpz_mat blocks, then the tree) and the reduction of each c / P(0) to
-# lowest terms (a gcd of count x 26-bit integers, a little worse than linear).  Fitted on beam
-# chains N = 1000 and 2000 with every DOF asked for (each stage timed alone, CPU, 2026-12-20,
-# load average 6-10 on the 2 shared cores): _method1_mod 2.7e-7 / 2.3e-7 s per DOF and prime,
-# _crt 5.8e-7 / 6.0e-7 s per value and prime, the reduction 4.6e-7 / 4.7e-7 s per value and
-# prime x (count / 1000)^0.2.
+# What follows the elimination grows with the number of DOF asked for, k: per batch, Method 1 modulo p
+# per DOF and prime (_method1_mod, then P and Q, their canonical residues and X's copy), the CRT of
+# each batch's V = (r + 1)(1 + k) values (_crt_batch) and of the batches (_merge, a product tree),
+# and the reduction of each c / P(0) to lowest terms and its Poly.  The last two cost more per value
+# and prime as the integers grow (GMP's multiplication and gcd at 24k-190k bits): a power of
+# count / 1000.  Fitted on the stages timed alone (benchmarks/bench_memory.py, beam chains with every
+# DOF, CPU, 2026-12-20, load 3-6 on the 2 shared cores): N = 1000 / 2000 / 4000 (910 / 1819 / 3638
+# primes), per DOF and prime 6.7e-7 / 6.1e-7 / 8.2e-7 s; the CRT 4.0e-7 / 4.6e-7 / 5.65e-7 s per value
+# and prime (power 0.25); the reduction and the Poly 2.8e-7 / 5.0e-7 / 7.4e-7 (power 0.65).  The
+# earlier model (no power on the CRT, 0.2 on the reduction, fitted at N = 1000-2000) was 1.7x low
+# at N = 2000-4000 with every DOF.
 # A fixed part, from the tip-DOF runs at N = 250..1000 (measured minus the model above: 0.11, 0.07,
 # 0.06 s): NumPy's first import, the integer system and its value ids.
 _SECONDS_FIXED = 0.08
-# Memory model (MB of peak RSS above the process's own, benchmarks/bench_memory.py): a batch of
-# primes is at most _MEGABYTES_PER_BATCH (_plan: the stored triangle, the windows, the solution
-# rows and Method 1's residues of the DOF asked for, per lane); then the V coefficients, each of up
-# to H bits, are held _RESULT_COPIES times at once (the batches' integers mod M_b, two levels of
-# the product tree, the integers, the rationals c / P(0) and their polynomials).  Measured
-# (2026-12-20, load 3-5): beam chains N = 1000 / 2000 / 4000 with every DOF, peak RSS above the
-# start 245 / 475 / ... MB for a model of 266 / 487 / ... MB; tip DOF 54 / 169 MB for 62 / 177.
+_SECONDS_PER_DOF_PRIME = 7.0e-7
+_SECONDS_PER_VALUE_PRIME = 4.0e-7
+_CRT_POWER = 0.25
+_SECONDS_PER_REDUCTION = 3.0e-7
+_REDUCTION_POWER = 0.65
+# Memory model (MB of peak RSS above the process's own, benchmarks/bench_memory.py): the larger of
+# the elimination and the reconstruction.  The elimination: a batch of primes is at most
+# _MEGABYTES_PER_BATCH (_plan: the stored triangle, the windows, the solution rows and Method 1's
+# residues of the DOF asked for, per lane); with several batches the heap holds about two of them
+# (_BATCHES_HELD: the next is allocated before the last is given back), plus the batches' integers
+# so far, one copy of the V coefficients of up to H bits.  The reconstruction: _RESULT_COPIES copies
+# of them at once (the batches' integers, two levels of the product tree, the symmetric residues,
+# the rationals c / P(0) and their Polys).  Measured (2026-12-20, load 3-6): beam chains with every
+# DOF, N = 1000 / 2000 / 4000, peak RSS above the start 245 / 475 / 1649 MB (the model: 419 / 463 /
+# 1672 MB; the elimination's at N <= 2000, the reconstruction's at 4000); tip DOF (one batch)
+# N = 1000 / 2000, 54 / 169 MB (62 / 177).  Before each batch was combined as it was done the
+# residues of every batch were kept to the end, ~80 bytes per value and prime: 1846 MB at N = 2000,
+# and over 16.8 GB at N = 8000 (stopped there), where the model now says about 6.6 GB.
 _MEGABYTES_FIXED = 20
-_RESULT_COPIES = 5.0
-_SECONDS_PER_DOF_PRIME = 2.5e-7
-_SECONDS_PER_VALUE_PRIME = 5.9e-7
-_SECONDS_PER_REDUCTION = 4.7e-7
-_REDUCTION_POWER = 0.2
+_BATCHES_HELD = 2
+_RESULT_COPIES = 7.0
 
 
 # -- the integer system ---------------------------------------------------------------------
@@ -479,8 +490,8 @@ class MultimodularEstimate:
 
     def describe(self):
         return (f"multimodular exact Method 1: N = {self.N} (half-bandwidths {self.lower}/{self.upper}), "
-                f"{self.dofs} DOF asked for, {self.rhs} right-hand sides, Hadamard bound {self.bound_bits} bits -> {self.primes} primes of "
-                f"{PRIME_BITS} bits in {self.batches} batch(es), {self.kernel} kernel; about "
+                f"{self.dofs} DOF asked for, {self.rhs} right-hand sides, Hadamard bound {self.bound_bits} bits -> "
+                f"{self.primes} primes of {PRIME_BITS} bits in {self.batches} batch(es), {self.kernel} kernel; about "
                 f"{work._duration(self.seconds)} and "
                 f"{self.megabytes:.0f} MB (estimate)")
 
@@ -543,7 +554,7 @@ def _kernel_for(name, sy, nb, kmin, count, lanes):
 def _seconds(sy, nb, kmin, count, lanes, r, k, kern="numpy"):
     """The time model above, for ``k`` DOF asked for and a modification of rank ``r``."""
     values = (r + 1) * (1 + k)
-    after = count * (_SECONDS_PER_DOF_PRIME * k + _SECONDS_PER_VALUE_PRIME * values +
+    after = count * (_SECONDS_PER_DOF_PRIME * k + _SECONDS_PER_VALUE_PRIME * values * (count / 1000) ** _CRT_POWER +
                      _SECONDS_PER_REDUCTION * values * (count / 1000) ** _REDUCTION_POWER)
     return _SECONDS_FIXED + _elimination_seconds(sy, nb, kmin, count, lanes, kern) + after
 
@@ -591,9 +602,10 @@ def _estimate(sy, nb, kmin, r, k, kernel="auto"):
 
 
 def _megabytes(sy, count, lanes, per_lane, r, k):
-    """The memory model above: one batch, and the copies of the V = (r + 1)(1 + k) coefficients of H bits."""
-    values = (r + 1) * (1 + k)
-    return _MEGABYTES_FIXED + per_lane * min(lanes, count) + _RESULT_COPIES * values * sy.bound_bits / 8e6
+    """The memory model above: the batches, or the copies of the V = (r + 1)(1 + k) coefficients of H bits."""
+    result = (r + 1) * (1 + k) * sy.bound_bits / 8e6
+    batch = per_lane * min(lanes, count) * (1 if count <= lanes else _BATCHES_HELD)
+    return _MEGABYTES_FIXED + max(batch + result, _RESULT_COPIES * result)
 
 
 _CRT_VALUES = 4096
