@@ -29,11 +29,11 @@ import os
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-sys.path.insert(0, ROOT)
+ROOT = os.path.dirname(HERE)  # the workers import antires_sym from PYTHONPATH (this tree, or --previous)
 
 
 def _rss_now():
@@ -128,10 +128,10 @@ def w_stages(engine, n_el, which):
     return {"cpu": cpu, "base": base, "peak": _rss_peak(), "stages": st.rows, "estimate": est_mb}
 
 
-def _run(engine, n_el, which):
+def _run(engine, n_el, which, tree=ROOT):
     p = subprocess.run([sys.executable, os.path.abspath(__file__), "--worker",
                         json.dumps(["stages", engine, n_el, which])],
-                       capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=ROOT))
+                       capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=tree), cwd=tempfile.gettempdir())
     if p.returncode:
         return {"error": (p.stderr.strip().splitlines() or ["?"])[-1]}
     return json.loads(p.stdout.strip().splitlines()[-1])
@@ -143,26 +143,37 @@ def main(argv=None):
     ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 2000], help="N (DOF) of the beam chains")
     ap.add_argument("--engines", nargs="+", default=["multimodular", "banded"])
     ap.add_argument("--dofs", nargs="+", default=["tip", "all"], choices=["tip", "all"])
+    ap.add_argument("--previous", default=None,
+                    help="a folder holding another antires_sym (e.g. git archive of the branch's start): each "
+                         "case runs there first (A), then here (B), interleaved")
     a = ap.parse_args(argv)
     if a.worker:
         name, *args = json.loads(a.worker)
         print(json.dumps(globals()[f"w_{name}"](*args)))
         return 0
-    print(f"Exact Method 1 by stage; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    load = lambda: " ".join(f"{x:.2f}" for x in os.getloadavg())  # noqa: E731
+    print(f"Exact Method 1 by stage; load average {load()}")
+    trees = ([("A (previous)", a.previous)] if a.previous else []) + [("B (this tree)" if a.previous else "", ROOT)]
+    worst = 1.0
     for N in a.sizes:
         for which in a.dofs:
             for e in a.engines:
-                r = _run(e, N // 2, which)
-                if "error" in r:
-                    print(f"\n{e}, N = {N}, {which} DOF: {r['error']}")
-                    continue
-                est = r["estimate"].get(e)
-                print(f"\n{e}, N = {N}, {which} DOF: {r['cpu']:.2f} s CPU, peak RSS {r['peak']:.0f} MB "
-                      f"(at the start {r['base']:.0f} MB); estimated {est:.0f} MB "
-                      f"(peak / estimate {r['peak'] / est:.2f}); load "
-                      f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-                for name, cpu, now, peak in r["stages"]:
-                    print(f"    {name:<11} {cpu:8.2f} s   RSS at its end {now:7.0f} MB   peak so far {peak:7.0f} MB")
+                for label, tree in trees:
+                    r = _run(e, N // 2, which, tree)
+                    if "error" in r:
+                        print(f"\n{label} {e}, N = {N}, {which} DOF: {r['error']}")
+                        continue
+                    est, used = r["estimate"].get(e), r["peak"] - r["base"]
+                    if tree == ROOT:
+                        worst = max(worst, est / used, used / est)
+                    print(f"\n{label} {e}, N = {N}, {which} DOF: {r['cpu']:.2f} s CPU, peak RSS {r['peak']:.0f} MB "
+                          f"({used:.0f} MB above the start); estimated {est:.0f} MB (estimate / used "
+                          f"{est / used:.2f}); load {load()}")
+                    for name, cpu, now, peak in r["stages"]:
+                        print(f"    {name:<11} {cpu:8.2f} s   RSS at its end {now:7.0f} MB   "
+                              f"peak so far {peak:7.0f} MB")
+    print(f"\nGoal: the memory estimates within 2x of the peak RSS above the start, either way, on every case "
+          f"here: worst {worst:.2f}x -> {'MET' if worst <= 2 else 'MISSED'}  (load {load()})")
     return 0
 
 
