@@ -30,10 +30,13 @@ and a slow baseline can be stopped at ``--cap`` seconds):
    responses now mark the exact frequencies; the previous code's marked float ones).
 7. **The engine choice** (``--only 7``): dense, banded and multimodular on beam
    chains N = 250..8000, tip DOF and all DOF, each engine's CPU time, the auto
-   choice (``modification.engine_estimates``, the cost model) and its ratio to
-   the best; an engine estimated above ``--engine-cap`` is not run, one stopped
-   at the cap is not run at larger N; the engines' results are compared (a
-   digest of Delta and the numerators, ==).
+   choice (``modification.engine_estimates``, the cost model, under the memory
+   limit ``--engine-megabytes``) and its ratio to the best; each engine's peak
+   RSS beside its memory estimate (``modification.engine_megabytes``); an
+   engine estimated above ``--engine-cap`` is not run, one whose memory
+   estimate is above ``--engine-megabytes`` is refused (as auto refuses it),
+   one stopped at the cap is not run at larger N; the engines' results are
+   compared (a digest of Delta and the numerators, streamed, ==).
 8. **The elimination kernels** (``--only 8``): the multimodular engine with the
    NumPy reference and with the numba kernel, N = 1000..8000, tip DOF, fresh
    processes (numba's import counted), whole engine and ``_eliminate`` alone.

@@ -109,6 +109,11 @@ def test_estimate_and_limit():
     with pytest.raises(WorkLimitError):
         banded.check(Z, 9, 0.01)
     assert banded.check(Z, 9, float("inf")).megabytes == e.megabytes
+    # the memory estimate is the solve's peak: the exact result times the working set measured per method
+    result = 2 * e.N * e.columns * e.det_digits * banded._BYTES_PER_DIGIT / 1e6
+    assert e.megabytes == pytest.approx(banded._PEAK_OVER_RESULT["banded"] * result)
+    assert e.with_method("dense").megabytes == pytest.approx(banded._PEAK_OVER_RESULT["dense"] * result)
+    assert e.with_method("dense").with_method("banded").megabytes == pytest.approx(e.megabytes)
 
 
 def test_zero_pivots_exchange_rows():

@@ -587,8 +587,18 @@ def _prepare(structure, modification, w, dofs):
 
 
 def estimate(structure, modification, w, dofs=None, *, kernel="auto"):
-    """The :class:`MultimodularEstimate` of :func:`response` (costs O(nnz(Z)))."""
-    dofs = list(range(1, structure.N + 1)) if dofs is None else list(dofs)
+    """The :class:`MultimodularEstimate` of :func:`response` (costs O(nnz(Z))); ``dofs`` 1-based, None for all.
+
+    Examples
+    --------
+    >>> from antires_sym.models.chain import beam_chain
+    >>> from antires_sym.methods.modification import Modification
+    >>> s, mod = beam_chain(500), Modification((250, 251))
+    >>> tip, every = estimate(s, mod, 60, dofs=[999]), estimate(s, mod, 60)
+    >>> (tip.dofs, every.dofs), every.megabytes > tip.megabytes and every.seconds > tip.seconds
+    ((1, 1000), True)
+    """
+    dofs = list(range(1, structure.N + 1)) if dofs is None else list(dict.fromkeys(dofs))
     _, _, _, _, r, n, sy, rows_k, kmin = _prepare(structure, modification, w, dofs)
     return _estimate(sy, 1 + n, kmin, r, len(rows_k), kernel)
 
