@@ -126,11 +126,19 @@ def w_engine(engine, n_el, which):
         g = [x.g[s.N - 2]] if dofs else list(x.g)
     cpu = time.process_time() - c0
     rss = _rss_mb()  # the engine's peak, before the digest
-    # sha256 of str([Delta's coefficients, g's coefficients...]), streamed one polynomial at a time: the text of
-    # every numerator at once would be ~2 N (r + 1) numbers of ~det digits (N = 8000: ~9 GB)
+    # sha256 of str([Delta's coefficients, g's coefficients...]), streamed one polynomial at a time (the text of
+    # every numerator at once would be ~2 N (r + 1) numbers of ~det digits: N = 8000, ~9 GB), each integer
+    # written by GMP (fmpz): CPython's int -> str is quadratic (57,000 digits: 39 ms against 1.8 ms), which made
+    # the digest of every DOF at N = 8000 about 50 min.  The same text as str(p.all_coeffs()), so the same digest.
+    import flint
+
+    def text(c):
+        p, q = int(c.p), int(c.q)
+        return str(flint.fmpz(p)) if q == 1 else f"{flint.fmpz(p)}/{flint.fmpz(q)}"
+
     h = hashlib.sha256(b"[")
     for i, p in enumerate([x.Delta] + g):
-        h.update(((", " if i else "") + str(p.all_coeffs())).encode())
+        h.update(((", " if i else "") + "[" + ", ".join(text(c) for c in p.all_coeffs()) + "]").encode())
     h.update(b"]")
     return {"cpu": cpu, "rss": rss, "digest": h.hexdigest()[:16], "engine": x.engine}
 
