@@ -130,15 +130,23 @@ def w_engine(engine, n_el, which):
     # every numerator at once would be ~2 N (r + 1) numbers of ~det digits: N = 8000, ~9 GB), each integer
     # written by GMP (fmpz): CPython's int -> str is quadratic (57,000 digits: 39 ms against 1.8 ms), which made
     # the digest of every DOF at N = 8000 about 50 min.  The same text as str(p.all_coeffs()), so the same digest.
+    # The flint-backed coefficients are written as they are (str(fmpq) is "p/q" or "p", as SymPy's Rational):
+    # all_coeffs() would build a SymPy Rational of each, a gcd of two ~190,000-bit integers in Python.
     import flint
 
     def text(c):
         p, q = int(c.p), int(c.q)
         return str(flint.fmpz(p)) if q == 1 else f"{flint.fmpz(p)}/{flint.fmpz(q)}"
 
+    def coeffs(p):
+        rep = p.rep.to_list()
+        if rep and all(isinstance(c, flint.fmpq) for c in rep):
+            return [str(c) for c in rep]
+        return [text(c) for c in p.all_coeffs()]
+
     h = hashlib.sha256(b"[")
     for i, p in enumerate([x.Delta] + g):
-        h.update(((", " if i else "") + "[" + ", ".join(text(c) for c in p.all_coeffs()) + "]").encode())
+        h.update(((", " if i else "") + "[" + ", ".join(coeffs(p)) + "]").encode())
     h.update(b"]")
     return {"cpu": cpu, "rss": rss, "digest": h.hexdigest()[:16], "engine": x.engine}
 
