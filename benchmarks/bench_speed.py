@@ -30,10 +30,13 @@ and a slow baseline can be stopped at ``--cap`` seconds):
    responses now mark the exact frequencies; the previous code's marked float ones).
 7. **The engine choice** (``--only 7``): dense, banded and multimodular on beam
    chains N = 250..8000, tip DOF and all DOF, each engine's CPU time, the auto
-   choice (``modification.engine_estimates``, the cost model) and its ratio to
-   the best; an engine estimated above ``--engine-cap`` is not run, one stopped
-   at the cap is not run at larger N; the engines' results are compared (a
-   digest of Delta and the numerators, ==).
+   choice (``modification.engine_estimates``, the cost model, under the memory
+   limit ``--engine-megabytes``) and its ratio to the best; each engine's peak
+   RSS beside its memory estimate (``modification.engine_megabytes``); an
+   engine estimated above ``--engine-cap`` is not run, one whose memory
+   estimate is above ``--engine-megabytes`` is refused (as auto refuses it),
+   one stopped at the cap is not run at larger N; the engines' results are
+   compared (a digest of Delta and the numerators, streamed, ==).
 8. **The elimination kernels** (``--only 8``): the multimodular engine with the
    NumPy reference, with the numba kernel and with the numba kernel before the
    chunked one (``--kernel-previous``), N = 1000..8000, tip DOF, fresh processes
@@ -128,19 +131,48 @@ def w_engine(engine, n_el, which):
         x = mod.response(s, 60, engine=engine, dofs=dofs)
         g = [x.g[s.N - 2]] if dofs else list(x.g)
     cpu = time.process_time() - c0
-    h = hashlib.sha256(str([x.Delta.all_coeffs()] + [p.all_coeffs() for p in g]).encode()).hexdigest()[:16]
-    return {"cpu": cpu, "rss": _rss_mb(), "digest": h, "engine": x.engine}
+    rss = _rss_mb()  # the engine's peak, before the digest
+    # sha256 of str([Delta's coefficients, g's coefficients...]), streamed one polynomial at a time (the text of
+    # every numerator at once would be ~2 N (r + 1) numbers of ~det digits: N = 8000, ~9 GB), each integer
+    # written by GMP (fmpz): CPython's int -> str is quadratic (57,000 digits: 39 ms against 1.8 ms), which made
+    # the digest of every DOF at N = 8000 about 50 min.  The same text as str(p.all_coeffs()), so the same digest.
+    # The flint-backed coefficients are written as they are (str(fmpq) is "p/q" or "p", as SymPy's Rational):
+    # all_coeffs() would build a SymPy Rational of each, a gcd of two ~190,000-bit integers in Python.
+    import flint
+
+    def text(c):
+        p, q = int(c.p), int(c.q)
+        return str(flint.fmpz(p)) if q == 1 else f"{flint.fmpz(p)}/{flint.fmpz(q)}"
+
+    def coeffs(p):
+        rep = p.rep.to_list()
+        if rep and all(isinstance(c, flint.fmpq) for c in rep):
+            return [str(c) for c in rep]
+        return [text(c) for c in p.all_coeffs()]
+
+    h = hashlib.sha256(b"[")
+    for i, p in enumerate([x.Delta] + g):
+        h.update(((", " if i else "") + "[" + ", ".join(coeffs(p)) + "]").encode())
+    h.update(b"]")
+    return {"cpu": cpu, "rss": rss, "digest": h.hexdigest()[:16], "engine": x.engine}
 
 
-def w_choice(n_el, which):
-    """The auto choice and every engine's estimate (no engine runs)."""
-    from antires_sym import Modification
-    from antires_sym.methods.modification import engine_estimates
+def w_choice(n_el, which, megabytes=math.inf):
+    """The auto choice under a memory limit, and every engine's time and memory estimates (no engine runs)."""
+    from antires_sym import Modification, work
+    from antires_sym.errors import WorkLimitError
+    from antires_sym.methods.modification import choose_engine, engine_estimates, engine_megabytes
     from antires_sym.models.chain import beam_chain
 
     s = beam_chain(n_el)
-    est = engine_estimates(s, Modification((n_el // 2, n_el // 2 + 1)), 60, dofs=[s.N - 1] if which == "tip" else None)
-    return {"choice": min(est, key=est.get), "estimates": est}
+    mod, dofs = Modification((n_el // 2, n_el // 2 + 1)), [s.N - 1] if which == "tip" else None
+    est, mb = engine_estimates(s, mod, 60, dofs), engine_megabytes(s, mod, 60, dofs)
+    try:
+        with work.limits(max_megabytes=megabytes):
+            choice = choose_engine(s, 60, modification=mod, dofs=dofs)
+    except WorkLimitError:
+        choice = None  # no engine within the limit
+    return {"choice": choice, "estimates": est, "megabytes": mb}
 
 
 def w_kernel(kern, n_el, tree=None):
@@ -282,13 +314,22 @@ def w_float_1e6(n_el, previous):
 
 # -- the driver ------------------------------------------------------------------------------
 
-def _worker(name, *args, cap=None, env=None, python_path=None):
-    """Run a worker in a subprocess: its JSON result, or {"error": ...}; None when stopped at the cap."""
+def _worker(name, *args, cap=None, env=None, python_path=None, address_mb=None):
+    """Run a worker in a subprocess: its JSON result, or {"error": ...}; None when stopped at the cap.
+
+    ``address_mb`` bounds the child's address space (RLIMIT_AS): past it the child fails with a
+    MemoryError instead of exhausting the machine.
+    """
     e = dict(os.environ, **(env or {}))
     e["PYTHONPATH"] = python_path or ROOT
+
+    def bound():
+        if address_mb is not None:
+            b = int(address_mb * 2 ** 20)
+            resource.setrlimit(resource.RLIMIT_AS, (b, b))
     try:
         p = subprocess.run([sys.executable, os.path.abspath(__file__), "--worker", json.dumps([name, *args])],
-                           capture_output=True, text=True, timeout=cap, env=e)
+                           capture_output=True, text=True, timeout=cap, env=e, preexec_fn=bound)
     except subprocess.TimeoutExpired:
         return None
     if p.returncode:
@@ -497,21 +538,25 @@ def section_engines(a, goals):
     sizes = (250, 500, 1000) if a.quick else ENGINE_SIZES
     engines = ("dense", "banded", "multimodular")
     rows, worst = [], 0.0
+    limit = a.engine_megabytes
     for which in ("tip", "all"):
         stopped = set()  # an engine stopped at the cap is not run at larger N (its time only grows)
         for N in sizes:
             n_el = N // 2
-            ch = _worker("choice", n_el, which)
+            ch = _worker("choice", n_el, which, limit)
             t = {}
-            est = ch.get("estimates", {})
+            est, mbs = ch.get("estimates", {}), ch.get("megabytes", {})
             for e in engines:
                 if e in stopped:
                     t[e] = "skipped"
                     continue
+                if mbs.get(e, 0) > limit:  # refused by its memory estimate: a result, as auto does
+                    t[e] = "refused (est. " + (f"{mbs[e]:.0f} MB)" if mbs[e] < 1e3 else f"{mbs[e] / 1e3:.1f} GB)")
+                    continue
                 if est.get(e, 0) > a.engine_cap:
                     t[e] = f"not run (est. {_secs(est[e])})"
                     continue
-                r = _worker("engine", e, n_el, which, cap=a.engine_cap)
+                r = _worker("engine", e, n_el, which, cap=a.engine_cap, address_mb=limit + 4096)
                 if r is None:
                     stopped.add(e)
                     t[e] = f"> {a.engine_cap:.0f} s"
@@ -533,14 +578,19 @@ def section_engines(a, goals):
             if ratio is not None:
                 worst = max(worst, ratio)
             cell = [(_secs(t[e]["cpu"]) if isinstance(t[e], dict) else t[e]) for e in engines]
-            rows.append((which, N, *cell, best or "-", auto, shown, " / ".join(_secs(est.get(e)) for e in engines),
+            rss = " / ".join(f"{t[e]['rss']:.0f}" if isinstance(t[e], dict) else "-" for e in engines)
+            rows.append((which, N, *cell, best or "-", auto or "none fits", shown,
+                         " / ".join(_secs(est.get(e)) for e in engines), rss,
+                         " / ".join(f"{mbs[e]:.0f}" if e in mbs else "-" for e in engines),
                          "==" if len(digests) == 1 and len(done) > 1 else ("DIFFER" if len(digests) > 1 else "-")))
             print(f"    {which} N = {N}: " + ", ".join(f"{e} {c}" for e, c in zip(engines, cell, strict=True)) +
                   f"; auto {auto} ({shown} x best)  (load {_load()})", flush=True)
     _table(rows, ("DOF", "N", "dense CPU", "banded CPU", "multimodular CPU", "best", "auto", "auto / best",
-                  "estimates dense / banded / multimodular", "exact agree"))
+                  "estimates dense / banded / multimodular", "peak RSS MB", "estimated MB", "exact agree"))
     print(f"  an engine estimated above the cap ({a.engine_cap:.0f} s) is not run; one stopped at the cap (wall) "
-          "is not run at larger N ('skipped'); the ratio is to the best engine that ran")
+          "is not run at larger N ('skipped'); one whose memory estimate is above --engine-megabytes "
+          f"({limit:.0f} MB) is refused, and auto does not choose it; the ratio is to the best engine that ran; "
+          "peak RSS is the worker process's (interpreter and imports included, about 70 MB)")
     goals.append(("auto engine <= 1.1 x the best on the grid", worst, 1.1))
 
 
@@ -600,6 +650,8 @@ def main(argv=None):
     ap.add_argument("--banded-max", type=int, default=2000, help="largest N of the banded (previous) engine")
     ap.add_argument("--engine-cap", type=float, default=150.0,
                     help="wall seconds after which an engine of section 7 is stopped")
+    ap.add_argument("--engine-megabytes", type=float, default=12000.0,
+                    help="section 7's memory limit (MB): an engine estimated above it is refused, as auto does")
     ap.add_argument("--previous", default=PREVIOUS, help="git revision of the previous code")
     ap.add_argument("--kernel-previous", default=KERNEL_PREVIOUS,
                     help="git revision whose numba kernel section 8 shows beside this one")

@@ -109,6 +109,11 @@ def test_estimate_and_limit():
     with pytest.raises(WorkLimitError):
         banded.check(Z, 9, 0.01)
     assert banded.check(Z, 9, float("inf")).megabytes == e.megabytes
+    # the memory estimate is the solve's peak: the exact result times the working set measured per method
+    result = 2 * e.N * e.columns * e.det_digits * banded._BYTES_PER_DIGIT / 1e6
+    assert e.megabytes == pytest.approx(banded._PEAK_OVER_RESULT["banded"] * result)
+    assert e.with_method("dense").megabytes == pytest.approx(banded._PEAK_OVER_RESULT["dense"] * result)
+    assert e.with_method("dense").with_method("banded").megabytes == pytest.approx(e.megabytes)
 
 
 def test_zero_pivots_exchange_rows():
@@ -134,7 +139,7 @@ def test_damped_large_model_uses_the_dense_path_with_an_estimate():
     Z = impedance(s2, 60)
     e, e0 = banded.estimate(Z, 3), banded.estimate(impedance(s, 60), 3)
     assert Z.domain.is_QQ_I and e.method == "dense" and e0.method == "banded"
-    assert e.megabytes == pytest.approx(2 * e0.megabytes, rel=0.05)
+    assert e.megabytes == pytest.approx(2 * e0.with_method("dense").megabytes, rel=0.05)  # re and im, same solver
     rc = Receptance(s2, 60)
     x = rc.response()
     assert x.domain.is_QQ_I and rc.estimate.method == "dense"

@@ -88,21 +88,41 @@ _MEGABYTES_PER_BATCH = 192
 _SECONDS_PER_ENTRY = 5.3e-9
 _SECONDS_PER_CALL = 1.2e-6
 _CALLS_PER_STEP = 40
-# What follows the elimination grows with the number of DOF asked for, k: Method 1 modulo p per DOF
-# and prime (_method1_mod), the CRT of V = (r + 1)(1 + k) coefficients over `count` primes (_crt:
-# V x count residues into fmpz_mat blocks, then the tree) and the reduction of each c / P(0) to
-# lowest terms (a gcd of count x 26-bit integers, a little worse than linear).  Fitted on beam
-# chains N = 1000 and 2000 with every DOF asked for (each stage timed alone, CPU, 2026-12-20,
-# load average 6-10 on the 2 shared cores): _method1_mod 2.7e-7 / 2.3e-7 s per DOF and prime,
-# _crt 5.8e-7 / 6.0e-7 s per value and prime, the reduction 4.6e-7 / 4.7e-7 s per value and
-# prime x (count / 1000)^0.2.
+# What follows the elimination grows with the number of DOF asked for, k: per batch, Method 1 modulo p
+# per DOF and prime (_method1_mod, then P and Q, their canonical residues and X's copy), the CRT of
+# each batch's V = (r + 1)(1 + k) values (_crt_batch) and of the batches (_merge, a product tree),
+# and the reduction of each c / P(0) to lowest terms and its Poly.  The last two cost more per value
+# and prime as the integers grow (GMP's multiplication and gcd at 24k-190k bits): a power of
+# count / 1000.  Fitted on the stages timed alone (benchmarks/bench_memory.py, beam chains with every
+# DOF, CPU, 2026-12-20, load 3-6 on the 2 shared cores): N = 1000 / 2000 / 4000 (910 / 1819 / 3638
+# primes), per DOF and prime 6.7e-7 / 6.1e-7 / 8.2e-7 s; the CRT 4.0e-7 / 4.6e-7 / 5.65e-7 s per value
+# and prime (power 0.25); the reduction and the Poly 2.8e-7 / 5.0e-7 / 7.4e-7 (power 0.65).  The
+# earlier model (no power on the CRT, 0.2 on the reduction, fitted at N = 1000-2000) was 1.7x low
+# at N = 2000-4000 with every DOF.
 # A fixed part, from the tip-DOF runs at N = 250..1000 (measured minus the model above: 0.11, 0.07,
 # 0.06 s): NumPy's first import, the integer system and its value ids.
 _SECONDS_FIXED = 0.08
-_SECONDS_PER_DOF_PRIME = 2.5e-7
-_SECONDS_PER_VALUE_PRIME = 5.9e-7
-_SECONDS_PER_REDUCTION = 4.7e-7
-_REDUCTION_POWER = 0.2
+_SECONDS_PER_DOF_PRIME = 7.0e-7
+_SECONDS_PER_VALUE_PRIME = 4.0e-7
+_CRT_POWER = 0.25
+_SECONDS_PER_REDUCTION = 3.0e-7
+_REDUCTION_POWER = 0.65
+# Memory model (MB of peak RSS above the process's own, benchmarks/bench_memory.py): the larger of
+# the elimination and the reconstruction.  The elimination: a batch of primes is at most
+# _MEGABYTES_PER_BATCH (_plan: the stored triangle, the windows, the solution rows and Method 1's
+# residues of the DOF asked for, per lane); with several batches the heap holds about two of them
+# (_BATCHES_HELD: the next is allocated before the last is given back), plus the batches' integers
+# so far, one copy of the V coefficients of up to H bits.  The reconstruction: _RESULT_COPIES copies
+# of them at once (the batches' integers, two levels of the product tree, the symmetric residues,
+# the rationals c / P(0) and their Polys).  Measured (2026-12-20, load 3-6): beam chains with every
+# DOF, N = 1000 / 2000 / 4000, peak RSS above the start 245 / 475 / 1649 MB (the model: 419 / 463 /
+# 1672 MB; the elimination's at N <= 2000, the reconstruction's at 4000); tip DOF (one batch)
+# N = 1000 / 2000, 54 / 169 MB (62 / 177).  Before each batch was combined as it was done the
+# residues of every batch were kept to the end, ~80 bytes per value and prime: 1846 MB at N = 2000,
+# and over 16.8 GB at N = 8000 (stopped there), where the model now says about 6.6 GB.
+_MEGABYTES_FIXED = 20
+_BATCHES_HELD = 2
+_RESULT_COPIES = 7.0
 
 
 # -- the integer system ---------------------------------------------------------------------
@@ -441,9 +461,20 @@ class MultimodularEstimate:
         exceeds twice the bound.
     batches : int
         Batches of primes (the memory of one batch is bounded).
-    seconds, megabytes : float
+    seconds : float
+        Expected CPU seconds (the time model of the module's source, on :data:`~antires_sym.work.REFERENCE`).
+    megabytes : float
+        Expected peak memory above the process's own (RSS, MB): one batch of
+        primes (its triangle, windows, solution rows and residues, bounded by
+        the batch size) and the coefficients asked for, each of up to
+        ``bound_bits`` bits, in the copies that the reconstruction holds at
+        once (the batches' integers, the product tree's two levels, the
+        rationals and their polynomials).  With every DOF asked for this is
+        most of it: N = 8000, about 5 GB.
     kernel : str
         The elimination kernel that runs (:func:`kernel`: ``"numpy"`` or ``"numba"``).
+    dofs : int
+        DOF whose numerators are computed.
     """
 
     N: int
@@ -457,6 +488,7 @@ class MultimodularEstimate:
     seconds: float
     megabytes: float
     kernel: str = "numpy"
+    dofs: int = 1
 
     @property
     def task(self):
@@ -464,14 +496,14 @@ class MultimodularEstimate:
 
     def describe(self):
         return (f"multimodular exact Method 1: N = {self.N} (half-bandwidths {self.lower}/{self.upper}), "
-                f"{self.rhs} right-hand sides, Hadamard bound {self.bound_bits} bits -> {self.primes} primes of "
-                f"{PRIME_BITS} bits in {self.batches} batch(es), {self.kernel} kernel; about "
+                f"{self.dofs} DOF asked for, {self.rhs} right-hand sides, Hadamard bound {self.bound_bits} bits -> "
+                f"{self.primes} primes of {PRIME_BITS} bits in {self.batches} batch(es), {self.kernel} kernel; about "
                 f"{work._duration(self.seconds)} and "
                 f"{self.megabytes:.0f} MB (estimate)")
 
 
-def _plan(sy, nb, kmin):
-    """(primes needed, lanes per batch, estimate numbers) for a system."""
+def _plan(sy, nb, kmin, k=1, r=1):
+    """(primes needed, lanes per batch, megabytes per lane) for a system, ``k`` DOF asked, rank ``r``."""
     bits = math.ceil(sy.bound_bits * (1 + 1e-9)) + 2   # M > 2 H, with room for the float log2
     count = 1
     while True:  # primes just below 2^26 have log2 p > 25.99
@@ -481,8 +513,13 @@ def _plan(sy, nb, kmin):
     Wc = sy.lo + sy.up + 1
     keep = sy.N - kmin
     # per prime: the stored triangle (int32, keep x (Wc + nb)), the diagonal, its prefix products and
-    # inverses (float64, 3 x keep), the windows and the back-substitution buffer (float64)
-    per_lane = (4 * keep * (Wc + nb) + 24 * keep + 8 * (3 * (sy.lo + 1) * (Wc + nb) + (64 + Wc) * nb)) / 1e6
+    # inverses (float64, 3 x keep), the windows and the back-substitution buffer (float64), and what the
+    # batch hands on for the n + k rows kept: the solution X and X[:, back] (float64, 2 (n + k) nb) and
+    # Method 1's numerators, P and Q, their concatenation and canonical residues (4 k (r + 1) x 8 bytes).
+    # The last two grow with the DOF asked: with every DOF they are most of a batch, so that they are
+    # counted in its budget (N = 2000, all DOF: 1163 lanes and a peak RSS of 968 MB without them).
+    per_lane = (4 * keep * (Wc + nb) + 24 * keep + 8 * (3 * (sy.lo + 1) * (Wc + nb) + (64 + Wc) * nb) +
+                8 * (2 * (nb - 1 + k) * nb + 4 * k * (r + 1))) / 1e6
     lanes = max(16, int(_MEGABYTES_PER_BATCH / max(per_lane, 1e-9)))
     lanes = min(lanes, count + 8)
     return count, lanes, per_lane
@@ -536,7 +573,7 @@ def _kernel_for(name, sy, nb, kmin, count, lanes):
 def _seconds(sy, nb, kmin, count, lanes, r, k, kern="numpy"):
     """The time model above, for ``k`` DOF asked for and a modification of rank ``r``."""
     values = (r + 1) * (1 + k)
-    after = count * (_SECONDS_PER_DOF_PRIME * k + _SECONDS_PER_VALUE_PRIME * values +
+    after = count * (_SECONDS_PER_DOF_PRIME * k + _SECONDS_PER_VALUE_PRIME * values * (count / 1000) ** _CRT_POWER +
                      _SECONDS_PER_REDUCTION * values * (count / 1000) ** _REDUCTION_POWER)
     return _SECONDS_FIXED + _elimination_seconds(sy, nb, kmin, count, lanes, kern) + after
 
@@ -569,18 +606,73 @@ def _prepare(structure, modification, w, dofs):
 
 
 def estimate(structure, modification, w, dofs=None, *, kernel="auto"):
-    """The :class:`MultimodularEstimate` of :func:`response` (costs O(nnz(Z)))."""
-    dofs = list(range(1, structure.N + 1)) if dofs is None else list(dofs)
+    """The :class:`MultimodularEstimate` of :func:`response` (costs O(nnz(Z))); ``dofs`` 1-based, None for all.
+
+    Examples
+    --------
+    >>> from antires_sym.models.chain import beam_chain
+    >>> from antires_sym.methods.modification import Modification
+    >>> s, mod = beam_chain(500), Modification((250, 251))
+    >>> tip, every = estimate(s, mod, 60, dofs=[999]), estimate(s, mod, 60)
+    >>> (tip.dofs, every.dofs), every.megabytes > tip.megabytes and every.seconds > tip.seconds
+    ((1, 1000), True)
+    """
+    dofs = list(range(1, structure.N + 1)) if dofs is None else list(dict.fromkeys(dofs))
     _, _, _, _, r, n, sy, rows_k, kmin = _prepare(structure, modification, w, dofs)
     return _estimate(sy, 1 + n, kmin, r, len(rows_k), kernel)
 
 
 def _estimate(sy, nb, kmin, r, k, kernel="auto"):
-    count, lanes, per_lane = _plan(sy, nb, kmin)
+    count, lanes, per_lane = _plan(sy, nb, kmin, k, r)
     kern = _kernel_for(kernel, sy, nb, kmin, count, lanes)
     return MultimodularEstimate(sy.N, sy.lo, sy.up, nb, sy.N - kmin, math.ceil(sy.bound_bits), count,
                                 math.ceil(count / lanes), _seconds(sy, nb, kmin, count, lanes, r, k, kern),
-                                per_lane * min(lanes, count) + 20, kern)
+                                _megabytes(sy, count, lanes, per_lane, r, k), kern, k)
+
+
+def _megabytes(sy, count, lanes, per_lane, r, k):
+    """The memory model above: the batches, or the copies of the V = (r + 1)(1 + k) coefficients of H bits."""
+    result = (r + 1) * (1 + k) * sy.bound_bits / 8e6
+    batch = per_lane * min(lanes, count) * (1 if count <= lanes else _BATCHES_HELD)
+    return _MEGABYTES_FIXED + max(batch + result, _RESULT_COPIES * result)
+
+
+_CRT_VALUES = 4096
+"""Values per call of :func:`~antires_sym.engines.modp._crt` (its Python lists: ~40 bytes x primes x values)."""
+
+
+def _crt_batch(res, ps):
+    """One batch's residues (primes x values, int64) combined: ``(M_b, [x mod M_b, symmetric])``."""
+    xs = []
+    for a in range(0, res.shape[1], _CRT_VALUES):
+        xs += _crt(res[:, a:a + _CRT_VALUES], ps)
+    Mb = flint.fmpz(1)
+    for q in ps:
+        Mb *= q
+    return Mb, xs
+
+
+def _merge(parts):
+    """The batches' ``(M_b, x_b)`` merged by a product tree: each value modulo prod M_b, symmetric.
+
+    x = x1 + M1 ((x2 - x1) M1^-1 mod M2) is x1 mod M1 and x2 mod M2 for any
+    residues x1, x2 (symmetric or not); the moduli are products of distinct primes.
+    """
+    while len(parts) > 1:
+        nxt = []
+        for a in range(0, len(parts) - 1, 2):
+            (M1, x1), (M2, x2) = parts[a], parts[a + 1]
+            parts[a] = parts[a + 1] = None         # each level is freed as the next is built
+            inv = pow(M1 % M2, -1, M2)
+            nxt.append((M1 * M2, [u + M1 * (((v - u) * inv) % M2) for u, v in zip(x1, x2, strict=True)]))
+            del x1, x2
+        if len(parts) % 2:
+            nxt.append(parts[-1])
+        parts = nxt
+    M, xs = parts[0]
+    half = M // 2
+    xs = [x % M for x in xs]
+    return [x - M if x > half else x for x in xs]
 
 
 def _to_qq(p0):
@@ -611,12 +703,12 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
     nb = 1 + n
     est = _estimate(sy, nb, kmin, r, len(rows_k), kernel)
     kern = est.kernel
-    count, lanes, _ = _plan(sy, nb, kmin)
+    count, lanes, _ = _plan(sy, nb, kmin, len(rows_k), r)
     vals, vid, bid, live, perm = _value_ids(sy, nb)
     back = [perm.index(c) for c in range(nb)]      # column c of the solution is column back[c] of X
     rows_out = list(sy.m_pos) + rows_k             # the n modified rows, then the DOF asked for
     with work.start(est, max_seconds=max_seconds, max_megabytes=max_megabytes) as progress:
-        good_p, good_res = [], []
+        good_p, parts = [], []
         bits, singular_bits, target = 0.0, 0.0, math.ceil(sy.bound_bits * (1 + 1e-9)) + 2
         offset = 0
         while bits < target:
@@ -641,10 +733,14 @@ def delta_and_numerators(structure, modification, w, dofs, *, max_seconds=None, 
             Pm = _mul(Delta[:, sel], det[sel][None], P[sel], 1.0 / P[sel])
             Qm = _mul(G[:, :, sel], det[sel][None, None], P[sel], 1.0 / P[sel])
             good_p += [batch[i] for i in sel]
-            good_res.append(_canonical(np.concatenate([Pm, Qm.reshape(-1, len(sel))], axis=0).T,
-                                       P[sel].astype(np.int64)[:, None]))
+            # this batch's residues combined now (its primes' product M_b, one integer per value): the
+            # residues of every batch kept to the end were ~80 bytes per value and prime (N = 8000, all DOF:
+            # over 16 GB); the integers mod M_b are about the size of the result
+            parts.append(_crt_batch(_canonical(np.concatenate([Pm, Qm.reshape(-1, len(sel))], axis=0).T,
+                                               P[sel].astype(np.int64)[:, None]), [batch[i] for i in sel]))
+            del Pm, Qm, X, G
             bits += sum(math.log2(batch[i]) for i in sel)
-        ints = _crt(np.concatenate(good_res, axis=0), good_p)
+        ints = _merge(parts)
     Pc = ints[:r + 1]
     if Pc[0] == 0:
         raise ResonanceError(f"Z(w) of {structure.name} is singular at w={w} rad/s: the structure resonates there")
