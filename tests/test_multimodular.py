@@ -19,7 +19,7 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from antires_sym import work
-from antires_sym.engines import multimodular
+from antires_sym.engines import multimodular, multimodular_cost
 from antires_sym.errors import InputError, NotSupportedError, ResonanceError, WorkLimitError
 from antires_sym.impedance import impedance
 from antires_sym.methods.modification import Modification, antiresonance, choose_engine
@@ -281,12 +281,12 @@ def test_auto_kernel_counts_numba_fixed_cost_once(monkeypatch):
     pytest.importorskip("numba")
     s = beam_chain(500)
     mod = Modification((250, 251))
-    monkeypatch.setattr(multimodular, "_numba_fixed", lambda: multimodular._NUMBA_FIXED)
+    monkeypatch.setattr(multimodular_cost, "_numba_fixed", lambda: multimodular_cost._NUMBA_FIXED)
     assert multimodular.estimate(s, mod, 60, dofs=[s.N - 1]).kernel == "numpy"
     monkeypatch.undo()
     with work.reporting(None):
         multimodular.delta_and_numerators(beam_chain(3), Modification((1,)), 60, [1], kernel="numba")
-    assert multimodular._numba_fixed() == 0.0
+    assert multimodular_cost._numba_fixed() == 0.0
     est = multimodular.estimate(s, mod, 60, dofs=[s.N - 1])
     assert est.kernel == "numba"
     assert est.seconds < multimodular.estimate(s, mod, 60, dofs=[s.N - 1], kernel="numpy").seconds
@@ -345,7 +345,7 @@ def test_memory_estimates_grow_with_the_work():
         assert mb == sorted(mb) and len(set(mb)) == 4, (e, mb)
     # every DOF of the multimodular engine: the coefficients' copies dominate, (r + 1) N values of H bits
     est = multimodular.estimate(s, mod, 60)
-    assert est.dofs == 800 and est.megabytes > multimodular._RESULT_COPIES * 5 * 801 * est.bound_bits / 8e6
+    assert est.dofs == 800 and est.megabytes > multimodular_cost._RESULT_COPIES * 5 * 801 * est.bound_bits / 8e6
 
 
 def test_auto_never_takes_an_engine_over_the_memory_limit():
@@ -379,7 +379,7 @@ def test_batches_combined_one_at_a_time_equal_one_batch(monkeypatch):
     s, mod = beam_chain(110), Modification((55, 56))
     one = multimodular.delta_and_numerators(s, mod, 60, list(range(1, s.N + 1)))
     assert one[4].batches == 1
-    monkeypatch.setattr(multimodular, "_MEGABYTES_PER_BATCH", 1e-6)
+    monkeypatch.setattr(multimodular_cost, "_MEGABYTES_PER_BATCH", 1e-6)
     many = multimodular.delta_and_numerators(s, mod, 60, list(range(1, s.N + 1)))
     assert many[4].batches > 2 and many[4].batches % 2 == 1, many[4].batches
     assert many[:4] == one[:4]
