@@ -72,6 +72,21 @@ def test_banded_after_reordering():
     assert as_fmpq(banded.solve_banded(Zp, B)) == dense_solve(Zp, B)
 
 
+def test_exact_engines_reorder_without_scipy():
+    # the band ordering was SciPy's reverse_cuthill_mckee (its import ~0.25 s a process); the banded and
+    # multimodular engines on the helicopter (wide natural band: reordered) now load no SciPy
+    import subprocess
+    import sys
+
+    code = ("import sys; from antires_sym import Modification; from antires_sym.models import helicopter; "
+            "s = helicopter(); m = Modification((12, 19)); "
+            "a = m.response(s, 60, engine='banded', dofs=[31]); "
+            "b = m.response(s, 60, engine='multimodular', dofs=[31]); "
+            "print(a.g[30] == b.g[30], 'scipy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["True", "False"]
+
+
 def test_singular_is_resonance():
     Z = DomainMatrix({0: {0: QQ(1), 1: QQ(1)}, 1: {0: QQ(1), 1: QQ(1)}, 2: {2: QQ(1)}}, (3, 3), QQ)
     with pytest.raises(ResonanceError, match="my Z is singular"):

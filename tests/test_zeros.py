@@ -663,9 +663,22 @@ def test_modular_pencil_determinant_skips_primes_dividing_det_M():
 
 
 def _scipy_ordering(rows):
+    """The ordering as the exact engines took it before, with SciPy's reverse_cuthill_mckee."""
+    import scipy.sparse
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
     from antires_sym.engines import banded
 
-    return banded._ordering(rows)
+    N = len(rows)
+    natural = banded._bands(rows)
+    if N < 3 or max(natural) <= 3:
+        return None, natural
+    r = [i for i, row in enumerate(rows) for _ in row]
+    c = [j for row in rows for j in row]
+    P = scipy.sparse.coo_matrix(([1.0] * len(r), (r, c)), shape=(N, N)).tocsr()
+    perm = reverse_cuthill_mckee(P + P.T, symmetric_mode=True)
+    bands = banded._bands(rows, perm)
+    return ([int(p) for p in perm], bands) if max(bands) < max(natural) else (None, natural)
 
 
 @given(data=st.data())
@@ -673,7 +686,7 @@ def _scipy_ordering(rows):
 def test_pencil_ordering_is_scipys_reverse_cuthill_mckee(data):
     # the pencil's SciPy-free reordering gives SciPy's permutation (reverse_cuthill_mckee on the pattern of
     # Z + Z^T) and the same bandwidths: random patterns, disconnected ones and ties in degree included
-    from antires_sym.zeros.pencil import _ordering, _reverse_cuthill_mckee
+    from antires_sym.engines.banded import _ordering, _reverse_cuthill_mckee
 
     N = data.draw(st.integers(1, 40))
     rows = [dict.fromkeys(data.draw(st.sets(st.integers(0, N - 1), max_size=6)), 1) for _ in range(N)]
@@ -692,7 +705,7 @@ def test_pencil_ordering_is_scipys_reverse_cuthill_mckee(data):
 
 def test_pencil_ordering_of_the_models(heli):
     # the helicopter (wide natural band: reordered), a beam chain (band 3: kept) and the coupled helicopter
-    from antires_sym.zeros.pencil import _ordering
+    from antires_sym.engines.banded import _ordering
 
     for s in (heli, beam_chain(30), assemble_coupled(heli, [(absorber(33, 3600, 1), 1)])):
         p = zeros._Pencil(s)

@@ -114,26 +114,64 @@ def _bands(rows, order=None):
     return lo, up
 
 
+def _reverse_cuthill_mckee(rows):
+    """The reverse Cuthill-McKee order of the pattern of Z + Z^T (``rows``: the column indices of each row).
+
+    The permutation of :func:`scipy.sparse.csgraph.reverse_cuthill_mckee` (``symmetric_mode=True`` on the
+    pattern of Z + Z^T), step for step: each connected component from the lowest-degree node left (NumPy's
+    ``argsort`` of the degrees, as SciPy sorts them; the diagonal counts twice, as there), each node's
+    unvisited neighbours in increasing index, sorted stably by degree.  Without SciPy, whose import costs
+    more than the reordering of a model this size (``tests/test_zeros.py`` compares the two); the exact
+    engines and the pencil of :mod:`antires_sym.zeros` share it.
+    """
+    import numpy as np
+
+    N = len(rows)
+    sym = [set() for _ in range(N)]
+    for i, r in enumerate(rows):
+        for j in r:
+            sym[i].add(j)
+            sym[j].add(i)
+    adjacent = [sorted(n) for n in sym]
+    degree = [len(n) + (i in n) for i, n in enumerate(sym)]
+    inds = np.argsort(np.array(degree, dtype=np.int32)).astype(np.int32)
+    rev = np.argsort(inds).astype(np.int32).tolist()
+    inds = inds.tolist()
+    order = []
+    for seed in list(inds):
+        if inds[rev[seed]] == -1:
+            continue
+        order.append(seed)
+        inds[rev[seed]] = -1
+        start, end = len(order) - 1, len(order)
+        while start < end:
+            for i in order[start:end]:
+                first = len(order)
+                for j in adjacent[i]:
+                    if inds[rev[j]] != -1:
+                        inds[rev[j]] = -1
+                        order.append(j)
+                order[first:] = sorted(order[first:], key=degree.__getitem__)
+            start, end = end, len(order)
+        if len(order) == N:
+            break
+    return order[::-1]
+
+
 def _ordering(rows):
     """A symmetric permutation (new position -> old index) and its bandwidths.
 
-    Reverse Cuthill-McKee on the pattern of Z + Z^T, kept only when it narrows
-    the band; otherwise the identity.
+    Reverse Cuthill-McKee on the pattern of Z + Z^T (:func:`_reverse_cuthill_mckee`), kept only when
+    it narrows the band; otherwise the identity.
     """
     N = len(rows)
     natural = _bands(rows)
     if N < 3 or max(natural) <= 3:  # a beam chain's band (3) is as narrow as reordering makes it
         return None, natural
-    import scipy.sparse  # lazily, as everywhere: `import antires_sym` does not load SciPy
-    from scipy.sparse.csgraph import reverse_cuthill_mckee
-
-    r = [i for i, row in enumerate(rows) for _ in row]
-    c = [j for row in rows for j in row]
-    P = scipy.sparse.coo_matrix(([1.0] * len(r), (r, c)), shape=(N, N)).tocsr()
-    perm = reverse_cuthill_mckee(P + P.T, symmetric_mode=True)
+    perm = _reverse_cuthill_mckee(rows)
     bands = _bands(rows, perm)
     if max(bands) < max(natural):
-        return [int(p) for p in perm], bands
+        return perm, bands
     return None, natural
 
 

@@ -19,6 +19,7 @@ from math import lcm
 
 import flint
 
+from ..engines.banded import _ordering
 from ..errors import InputError
 
 _BYTES_PER_DIGIT = 0.4152
@@ -41,64 +42,6 @@ def _denominators(A):
         for v in row:
             out = lcm(out, int(v.denominator))
     return out
-
-
-def _reverse_cuthill_mckee(rows):
-    """The reverse Cuthill-McKee order of the pattern of Z + Z^T (``rows``: the column indices of each row).
-
-    The permutation of :func:`scipy.sparse.csgraph.reverse_cuthill_mckee` (``symmetric_mode=True`` on the
-    pattern of Z + Z^T), step for step: each connected component from the lowest-degree node left (NumPy's
-    ``argsort`` of the degrees, as SciPy sorts them; the diagonal counts twice, as there), each node's
-    unvisited neighbours in increasing index, sorted stably by degree.  Without SciPy, whose import costs
-    more than the reordering of a model this size (``tests/test_zeros.py`` compares the two).
-    """
-    import numpy as np
-
-    N = len(rows)
-    sym = [set() for _ in range(N)]
-    for i, r in enumerate(rows):
-        for j in r:
-            sym[i].add(j)
-            sym[j].add(i)
-    adjacent = [sorted(n) for n in sym]
-    degree = [len(n) + (i in n) for i, n in enumerate(sym)]
-    inds = np.argsort(np.array(degree, dtype=np.int32)).astype(np.int32)
-    rev = np.argsort(inds).astype(np.int32).tolist()
-    inds = inds.tolist()
-    order = []
-    for seed in list(inds):
-        if inds[rev[seed]] == -1:
-            continue
-        order.append(seed)
-        inds[rev[seed]] = -1
-        start, end = len(order) - 1, len(order)
-        while start < end:
-            for i in order[start:end]:
-                first = len(order)
-                for j in adjacent[i]:
-                    if inds[rev[j]] != -1:
-                        inds[rev[j]] = -1
-                        order.append(j)
-                order[first:] = sorted(order[first:], key=degree.__getitem__)
-            start, end = end, len(order)
-        if len(order) == N:
-            break
-    return order[::-1]
-
-
-def _ordering(rows):
-    """:func:`antires_sym.engines.banded._ordering` (the same permutation and bandwidths) without SciPy."""
-    from ..engines.banded import _bands
-
-    N = len(rows)
-    natural = _bands(rows)
-    if N < 3 or max(natural) <= 3:  # a beam chain's band (3) is as narrow as reordering makes it
-        return None, natural
-    perm = _reverse_cuthill_mckee(rows)
-    bands = _bands(rows, perm)
-    if max(bands) < max(natural):
-        return perm, bands
-    return None, natural
 
 
 class _Pencil:
