@@ -139,10 +139,11 @@ def test_deadline_ticks_refuse_after_the_limit_only_inside_the_block():
 
 
 def test_solve_elimination_stopped_by_max_seconds(capsys):
-    # a 3 x 3 system on the helicopter: about 2 s of exact elimination (the gcds over the eliminant's number
-    # fields), which has no estimate in advance: --max-seconds stops it while it runs, exit 2
+    # a 3 x 3 system on the helicopter: 0.3-0.4 s of CPU of exact elimination since the modular gcds over the
+    # eliminant's number fields (it was about 2 s; a limit of 0.3 s then let it finish under some loads), which
+    # has no estimate in advance: --max-seconds stops it while it runs, exit 2
     argv = ["solve", "--group", "12", "--group", "14:mass", "--group", "19", "--target", "31", "--target", "27",
-            "--target", "37", "--omega", "60", "--dps", "15", "--max-seconds", "0.3"]
+            "--target", "37", "--omega", "60", "--dps", "15", "--max-seconds", "0.05"]
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "exact elimination of 3 equations in alpha1, alpha2, alpha3: stopped after" in err
