@@ -479,3 +479,39 @@ def test_max_seconds_stops_a_search_between_batches_and_resume_finishes_it(capsy
     assert main(args) == 0
     fresh = json.loads(capsys.readouterr().out)
     assert resumed["results"] == fresh["results"] and resumed["complete"]
+
+
+def test_candidates_share_the_roots_of_their_common_factors(heli, monkeypatch):
+    """The roots of an irreducible factor are isolated once per process, whichever candidate's numerator
+    has it (element 10 alone and with 11 or 13 share factors on the helicopter); the rows are those of
+    each candidate evaluated on its own with nothing kept."""
+    import antires_sym.roots.isolation as iso
+    import antires_sym.search as search_mod
+    import antires_sym.search.evaluate as evaluate_mod
+    from antires_sym.models.helicopter import FUSELAGE_DOFS
+    from antires_sym.roots.root import poly_key
+
+    cands = [c for c in candidates(heli, max_size=2, properties=("stiffness",))
+             if c.elements in ((10,), (10, 11), (10, 13))]
+    ctx = search_mod._Context(heli, None, tuple(cands), tuple(FUSELAGE_DOFS), search_mod.points(["60"]), 15,
+                              None, "none")
+    alone = []
+    for c in cands:
+        evaluate_mod._FACTOR_ROOTS.clear()
+        alone.extend(evaluate_batch(ctx, (0, (c.index,))))
+    isolated, real = [], iso._factor_roots
+    monkeypatch.setattr(iso, "_factor_roots", lambda q, dps: isolated.append(poly_key(q)) or real(q, dps))
+    evaluate_mod._FACTOR_ROOTS.clear()
+    together = evaluate_batch(ctx, (0, tuple(c.index for c in cands)))
+    assert together == alone
+    assert len(isolated) == len(set(isolated))  # no factor isolated twice
+    per_candidate = 0
+    for c in cands:  # what each candidate alone isolates (its responses' own caches)
+        evaluate_mod._FACTOR_ROOTS.clear()
+        isolated.clear()
+        evaluate_batch(ctx, (0, (c.index,)))
+        per_candidate += len(isolated)
+    evaluate_mod._FACTOR_ROOTS.clear()
+    isolated.clear()
+    evaluate_batch(ctx, (0, tuple(c.index for c in cands)))
+    assert len(isolated) < per_candidate

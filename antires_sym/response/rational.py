@@ -82,11 +82,17 @@ class DofResponse(Result):
     def param(self):
         return self.g.gen
 
-    def roots(self, dps=30):
+    def roots(self, dps=30, *, cache=None):
         """Every distinct root of g_k, certified to ``dps`` digits and classified.
 
         The roots of the cancelled factor come first in the list order of the
         real line like all others; each has class ``"cancelled"``.
+
+        ``cache`` (a dict) keeps the roots of each irreducible factor beyond this
+        response (they depend on the factor and ``dps`` only): a search passes
+        one to all its candidates, whose numerators share many factors (on the
+        helicopter, 578 distinct factors among the 1907 of 111 candidates' 22 DOF).
+        By default the roots are kept per response (its DOF share the cancelled factor).
         """
         if self.identically_zero:
             return RootTable((), self.param)
@@ -102,7 +108,8 @@ class DofResponse(Result):
             if self._cache is not None:
                 self._cache[key] = can_factors
         out, divides = [], {}
-        for r in isolate_factors(num.factor()[1] + can_factors, dps, cache=self._cache):
+        shared = self._cache if cache is None else cache
+        for r in isolate_factors(num.factor()[1] + can_factors, dps, cache=shared):
             if id(r.factor) not in divides:  # the roots of one factor share it (and the answer)
                 divides[id(r.factor)] = (r.factor, self._divides_Delta(fD, r.factor))
             if divides[id(r.factor)][1]:

@@ -44,6 +44,22 @@ class _Context:
 
 _BUILT = {}
 
+_FACTOR_ROOTS = {}
+"""The certified roots of each irreducible factor at each dps (:func:`~antires_sym.roots.isolate_factors`'s
+cache, keyed by the factor's exact form): shared by every candidate a process evaluates, because the
+numerators of different candidates share factors (those of a subset that the other elements' change
+leaves alone: on the helicopter 1907 factors of 111 candidates are 578 distinct ones).  The roots are
+a function of the factor and dps only, so the rows do not depend on what came before."""
+
+_FACTOR_ROOTS_MAX = 20_000
+"""Entries kept at most (cleared when full): a few MB."""
+
+
+def _factor_roots():
+    if len(_FACTOR_ROOTS) > _FACTOR_ROOTS_MAX:
+        _FACTOR_ROOTS.clear()
+    return _FACTOR_ROOTS
+
 
 def _structure_at(ctx, point):
     if point.Omega is None:
@@ -101,13 +117,14 @@ def _evaluate(ctx, point, s, host, guard, c, d):
         return [_noted(point, c, k, f"resonance: {exc}") for k in ctx.dofs]
     deriv = margin = None
     texts = _RootTexts(d, s, resp.lower, dps)
+    shared = _factor_roots()
     rows = []  # (Row or its fields, the root whose margin the row takes)
     for k in ctx.dofs:
         dr = resp[k]
         if dr.identically_zero:
             rows.append((_noted(point, c, k, "identically zero"), None))
             continue
-        roots = dr.roots(dps)
+        roots = dr.roots(dps, cache=shared)
         if not roots:
             rows.append((_noted(point, c, k, "no root"), None))
             continue
