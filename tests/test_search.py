@@ -515,3 +515,20 @@ def test_candidates_share_the_roots_of_their_common_factors(heli, monkeypatch):
     isolated.clear()
     evaluate_batch(ctx, (0, tuple(c.index for c in cands)))
     assert len(isolated) < per_candidate
+
+
+def test_response_of_the_target_dofs_only_equals_the_full_response(heli):
+    """A search asks Method 1 for its target DOF (``dofs``): their numerators come from one product of
+    their rows only, every other DOF's on first access; all of them == the full response's."""
+    from antires_sym.methods.modification import Modification
+    from antires_sym.models.helicopter import FUSELAGE_DOFS
+
+    mod = Modification((10, 11))
+    full = mod.response(heli, 60, engine="dense")
+    part = mod.response(heli, 60, engine="dense", dofs=FUSELAGE_DOFS)
+    assert part.Delta == full.Delta
+    assert [part.g[k - 1] for k in FUSELAGE_DOFS] == [full.g[k - 1] for k in FUSELAGE_DOFS]
+    assert part.g[0] == full.g[0]  # a DOF not asked for, alone: its row on access
+    assert tuple(part.g) == tuple(full.g)  # the others, together
+    with pytest.raises(UnknownDOFError):
+        mod.response(heli, 60, engine="dense", dofs=[45])

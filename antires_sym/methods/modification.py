@@ -123,7 +123,8 @@ class Modification(Result):
         same response (==); ``response.engine`` says which one ran.
         ``dofs`` (1-based) are the DOF whose numerators the multimodular engine
         computes at once (default all; the others on first access, one run
-        each); the receptance engines build any numerator on first access.
+        each); the receptance engines build any numerator on first access, those
+        of ``dofs`` from one product of their rows (a search asks for its target DOF).
         """
         from .. import _args
         from ..engines import multimodular
@@ -159,23 +160,28 @@ class Modification(Result):
         cpow = None if c is None else [c ** j for j in range(r + 2)]
         CU = C * U  # n x r; row k of R[:, m] C U gives -coefficients of alpha^(j+1)
         x0l = [row[0] for row in x0.to_list()]
-        # A small model takes all rows in one product (in C with flint); a large one
-        # builds a row when its DOF is asked for (the full product of big rationals
+        # A small model takes all rows (or the rows of ``dofs``, when given) in one product (in C with
+        # flint); a large one builds a row when its DOF is asked for (the full product of big rationals
         # would cost N rows for the few DOF a user wants).
-        P = (Rm * CU).to_list() if N <= _EAGER_ROWS else None
-        Rrows, CUl = (None, None) if P is not None else (Rm.to_list(), CU.to_list())
+        P = None
+        if N <= _EAGER_ROWS:
+            ks = range(N) if dofs is None else sorted({structure.dof_index(d) for d in dofs})
+            P = dict(zip(ks, (Rm * CU if len(ks) == N else Rm.extract(list(ks), list(range(n))) * CU).to_list()))
+        Rrows, CUl = (None, None) if P is not None and len(P) == N else (Rm.to_list(), CU.to_list())
 
         def coeffs(k, Pk=None):  # numerator of DOF k+1: x0_k Delta(alpha) - alpha (R[k, m] C U)(alpha)
             if Pk is None:
-                Pk = P[k] if P is not None else [sum((Rrows[k][i] * CUl[i][j] for i in range(n)), K.zero)
-                                                 for j in range(r)]
+                Pk = P[k] if P is not None and k in P else \
+                    [sum((Rrows[k][i] * CUl[i][j] for i in range(n)), K.zero) for j in range(r)]
             out = [x0l[k] * Delta[0]] + [x0l[k] * Delta[j] - Pk[j - 1] for j in range(1, r + 1)]
             return out if cpow is None else [v / cpow[j + 1] for j, v in enumerate(out)]
 
         def build_many(ks):  # a slice or an iteration: their rows of R[:, m] C U in one product (flint)
             ks = list(ks)
-            rows = P if P is not None else (Rm.extract(ks, list(range(n))) * CU).to_list()
-            return {k: _poly(coeffs(k, rows[k] if P is not None else rows[t])) for t, k in enumerate(ks)}
+            if P is not None and all(k in P for k in ks):
+                return {k: _poly(coeffs(k, P[k])) for k in ks}
+            rows = (Rm.extract(ks, list(range(n))) * CU).to_list()
+            return {k: _poly(coeffs(k, rows[t])) for t, k in enumerate(ks)}
 
         fields = dict(lower=QQ(-1), rank=r, formal_degree=n, labels=structure.labels,
                       description=f"{self.describe()} on {structure.name}, w = {Rc.w} rad/s")

@@ -112,7 +112,7 @@ def _noted(point, c, k, note):
 def _evaluate(ctx, point, s, host, guard, c, d):
     w, dps = point.w, ctx.dps
     try:
-        resp = d.response(s, w, receptance=host)
+        resp = d.response(s, w, receptance=host, **({"dofs": ctx.dofs} if isinstance(d, Modification) else {}))
     except ResonanceError as exc:
         return [_noted(point, c, k, f"resonance: {exc}") for k in ctx.dofs]
     deriv = margin = None
