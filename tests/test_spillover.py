@@ -453,3 +453,39 @@ def test_rigid_count_from_the_kernel_random(st_data):
     s, mod = st_data
     p = Guard(s).pencil([mod])
     assert p.rigid_count() == _rigid_by_rank(p)
+
+
+@pytest.mark.parametrize("prop", ["stiffness", "mass"])
+def test_stacked_residual_sums_on_the_support_are_the_full_sums_bitwise(heli, guard, prop):
+    """The stacked residual bounds form their sums only where the modified elements' terms are nonzero;
+    the pencils, bound matrices and (f, g) are the floats of the sums over every entry, to the bit."""
+    import numpy as np
+
+    import antires_sym.spillover.certified as spill
+    from antires_sym.spillover.fast import _float_residuals_many, _gamma, _sums_on_support, _up
+
+    pencil = guard.pencil([Modification((12, 19), prop)])
+    values = [["-0.76"], ["-1/2"], ["3/7"], ["12"]]
+    balls_list = [pencil.values(v) for v in values]
+    tau = spill._tau([QQ(60)])
+    mids = np.array([[float(b.mid()) for b in balls] for balls in balls_list])
+    Ks, Ms = pencil.float_matrices_many(mids)
+    thetas, Xs = spill._eigh_many(Ms, Ks + float(tau) * Ms)
+    support = pencil._float_support()
+    assert support and len(support[0][0]) < 2 * pencil.N ** 2 // 20
+    on_support = _float_residuals_many(pencil, balls_list, tau, thetas, Xs)
+    pencil._support = False  # every entry summed
+    assert _float_residuals_many(pencil, balls_list, tau, thetas, Xs) == on_support
+    pencil._support = None
+    # the arrays themselves
+    P0, absP0, E0, terms = pencil._float_stacks()
+    a = mids
+    rho = np.array([[_up(abs(b - flint.arb(x))) for b, x in zip(balls, row)]
+                    for balls, row in zip(balls_list, a.tolist())])
+    Pf, R = _sums_on_support(pencil._float_support(), P0, absP0, E0, a, rho, len(values), pencil.N, 1)
+    (Pi, absPi, Ei), = terms
+    ai, ri = a[:, 0, None, None, None], rho[:, 0, None, None, None]
+    Pf_full = P0[None] + ai * Pi
+    Dl, Q = E0[None] + (np.abs(ai) * Ei + ri * (absPi + Ei)), absP0[None] + np.abs(ai) * absPi
+    R_full = Dl + _gamma(2) * Q + _gamma(pencil.N) * np.abs(Pf_full)
+    assert Pf.tobytes() == Pf_full.tobytes() and R.tobytes() == R_full.tobytes()

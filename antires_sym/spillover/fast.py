@@ -142,17 +142,21 @@ def _float_residuals_many(pencil, balls_list, tau, thetas, Xs):
     Xs = np.asarray(Xs, dtype=float)
     ax = np.abs(Xs)
     inflate = (1 + 2 * _gamma(N)) ** 2 * _SAFE
+    support = pencil._float_support() if np.isfinite(a).all() and np.isfinite(rho).all() else False
     with np.errstate(all="ignore"):
         # axes: design, K or M (0 or 1), N, N
-        Pf, Q, Dl = P0[None], absP0[None], E0[None]  # broadcast over the designs by the first term
-        for i, (Pi, absPi, Ei) in enumerate(terms):
-            ai, ri = a[:, i, None, None, None], rho[:, i, None, None, None]
-            Pf = Pf + ai * Pi  # as Pencil.float_matrices forms it
-            Q = Q + np.abs(ai) * absPi
-            Dl = Dl + (np.abs(ai) * Ei + ri * (absPi + Ei))
-        if not terms:
-            Pf, Q, Dl = (np.repeat(x[None], D, axis=0) for x in (P0, absP0, E0))
-        R = Dl + _gamma(2 * ng) * Q + _gamma(N) * np.abs(Pf)
+        if support:  # the same sums on the entries the terms touch; elsewhere they are P0, |P0|, E0 exactly
+            Pf, R = _sums_on_support(support, P0, absP0, E0, a, rho, D, N, ng)
+        else:
+            Pf, Q, Dl = P0[None], absP0[None], E0[None]  # broadcast over the designs by the first term
+            for i, (Pi, absPi, Ei) in enumerate(terms):
+                ai, ri = a[:, i, None, None, None], rho[:, i, None, None, None]
+                Pf = Pf + ai * Pi  # as Pencil.float_matrices forms it
+                Q = Q + np.abs(ai) * absPi
+                Dl = Dl + (np.abs(ai) * Ei + ri * (absPi + Ei))
+            if not terms:
+                Pf, Q, Dl = (np.repeat(x[None], D, axis=0) for x in (P0, absP0, E0))
+            R = Dl + _gamma(2 * ng) * Q + _gamma(N) * np.abs(Pf)
         X4, ax4 = Xs[:, None], ax[:, None]
         XT4, axT4 = np.swapaxes(X4, -1, -2), np.swapaxes(ax4, -1, -2)
         Y = Pf @ X4
@@ -178,6 +182,28 @@ def _float_residuals_many(pencil, balls_list, tau, thetas, Xs):
         g = ((1 + 2 * _U) * fro(Gf) + fro(BM)) * _SAFE
     return [(float(fi), float(gi)) if math.isfinite(fi) and math.isfinite(gi) else None
             for fi, gi in zip(f.tolist(), g.tolist())]
+
+
+def _sums_on_support(support, P0, absP0, E0, a, rho, D, N, ng):
+    """Pf and R of :func:`_float_residuals_many` (shape (D, 2, N, N)), their sums formed on the support only.
+
+    ``support`` from :meth:`Pencil._float_support`: off it every term is +-0, so that each sum is its
+    first term exactly and R is (E0 + gamma |P0|) + gamma |P0| there, the same floats as the sums over
+    every entry (``tests/test_spillover.py`` compares them bitwise).
+    """
+    index, (P0s, absP0s, E0s), terms = support
+    Pfs, Qs, Dls = P0s[None], absP0s[None], E0s[None]
+    for i, (Pi, absPi, Ei) in enumerate(terms):
+        ai, ri = a[:, i, None], rho[:, i, None]
+        Pfs = Pfs + ai * Pi
+        Qs = Qs + np.abs(ai) * absPi
+        Dls = Dls + (np.abs(ai) * Ei + ri * (absPi + Ei))
+    g2, gN = _gamma(2 * ng), _gamma(N)
+    Pf = np.repeat(P0[None], D, axis=0)
+    Pf[(slice(None),) + index] = Pfs
+    R = np.repeat((E0 + g2 * absP0 + gN * np.abs(P0))[None], D, axis=0)
+    R[(slice(None),) + index] = Dls + g2 * Qs + gN * np.abs(Pfs)
+    return Pf, R
 
 
 _COMPUTE = object()

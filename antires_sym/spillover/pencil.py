@@ -167,7 +167,7 @@ class Pencil:
                 for key, v in _sparse(src, rows).items():
                     dst[key] = dst.get(key, QQ(0)) + v
         self.N, self.terms, self._extra0 = N, tuple(terms), (K0, M0)
-        self._float = self._float_errors = self._stacks = None
+        self._float = self._float_errors = self._stacks = self._support = None
         self._arb = {}
         self._rigid = None
 
@@ -252,6 +252,28 @@ class Pencil:
                           ((np.stack(t), e) for t, e in zip(terms, eterms)))
             self._stacks = (P0, np.abs(P0), np.stack([EK0, EM0]), parts)
         return self._stacks
+
+    def _float_support(self):
+        """Where the terms of :meth:`_float_stacks` are not zero, for :func:`~.fast._float_residuals_many`.
+
+        ``(index, (P0, |P0|, E0) there, ((P_i, |P_i|, E_i) there, ...))`` with ``index`` the
+        (K or M, row, column) arrays of every entry at which some P_i, |P_i| or E_i is nonzero (the
+        modified elements' DOF: 16 of the 2 x 44 x 44 on a helicopter element).  Elsewhere every sum
+        of the residual bounds is its P0, |P0| or E0 term exactly (x + a 0 = x for a finite x that is
+        not -0).  False when that does not hold: a term or P0 not finite, or a -0 in P0.
+        """
+        if self._support is None:
+            P0, absP0, E0, terms = self._float_stacks()
+            arrays = [P0, absP0, E0] + [x for t in terms for x in t]
+            ok = bool(terms) and all(np.isfinite(x).all() for x in arrays) and \
+                not (np.signbit(P0) & (P0 == 0)).any()
+            if not ok:
+                self._support = False
+            else:
+                index = np.nonzero(np.logical_or.reduce([x != 0 for t in terms for x in t]))
+                self._support = (index, tuple(x[index] for x in (P0, absP0, E0)),
+                                 tuple(tuple(x[index] for x in t) for t in terms))
+        return self._support
 
     def float_matrices(self, values):
         """(K(p), M(p)) in float64 at float ``values``."""
