@@ -483,8 +483,9 @@ def test_max_seconds_stops_a_search_between_batches_and_resume_finishes_it(capsy
 
 def test_candidates_share_the_roots_of_their_common_factors(heli, monkeypatch):
     """The roots of an irreducible factor are isolated once per process, whichever candidate's numerator
-    has it (element 10 alone and with 11 or 13 share factors on the helicopter); the rows are those of
-    each candidate evaluated on its own with nothing kept."""
+    has it (element 11 alone and with 10 or 8 share factors and realizable roots on the helicopter), and a
+    root's design value is computed once; the rows are those of each candidate evaluated on its own with
+    nothing kept."""
     import antires_sym.roots.isolation as iso
     import antires_sym.search as search_mod
     import antires_sym.search.evaluate as evaluate_mod
@@ -492,7 +493,7 @@ def test_candidates_share_the_roots_of_their_common_factors(heli, monkeypatch):
     from antires_sym.roots.root import poly_key
 
     cands = [c for c in candidates(heli, max_size=2, properties=("stiffness",))
-             if c.elements in ((10,), (10, 11), (10, 13))]
+             if c.elements in ((11,), (10, 11), (8, 11))]
     ctx = search_mod._Context(heli, None, tuple(cands), tuple(FUSELAGE_DOFS), search_mod.points(["60"]), 15,
                               None, "none")
     alone = []
@@ -501,10 +502,15 @@ def test_candidates_share_the_roots_of_their_common_factors(heli, monkeypatch):
         alone.extend(evaluate_batch(ctx, (0, (c.index,))))
     isolated, real = [], iso._factor_roots
     monkeypatch.setattr(iso, "_factor_roots", lambda q, dps: isolated.append(poly_key(q)) or real(q, dps))
+    valued, real_value = [], evaluate_mod.design_value
+    monkeypatch.setattr(evaluate_mod, "design_value", lambda r, *a: valued.append(r) or real_value(r, *a))
     evaluate_mod._FACTOR_ROOTS.clear()
     together = evaluate_batch(ctx, (0, tuple(c.index for c in cands)))
     assert together == alone
     assert len(isolated) == len(set(isolated))  # no factor isolated twice
+    assert len(valued) == len({id(r) for r in valued})  # nor a root's design value computed twice
+    designs = {(r.candidate, r.value) for r in together if r.cls == "antiresonance"}
+    assert len(valued) < len(designs)
     per_candidate = 0
     for c in cands:  # what each candidate alone isolates (its responses' own caches)
         evaluate_mod._FACTOR_ROOTS.clear()

@@ -91,8 +91,10 @@ class DofResponse(Result):
         ``cache`` (a dict) keeps the roots of each irreducible factor beyond this
         response (they depend on the factor and ``dps`` only): a search passes
         one to all its candidates, whose numerators share many factors (on the
-        helicopter, 578 distinct factors among the 1907 of 111 candidates' 22 DOF).
-        By default the roots are kept per response (its DOF share the cancelled factor).
+        helicopter, 578 distinct factors among the 1907 of 111 candidates' 22 DOF),
+        and the roots of each g_k / c and c met (1677 distinct numerators up to a
+        constant among those 2409).  By default the roots are kept per response
+        (its DOF share the cancelled factor).
         """
         if self.identically_zero:
             return RootTable((), self.param)
@@ -108,8 +110,14 @@ class DofResponse(Result):
             if self._cache is not None:
                 self._cache[key] = can_factors
         out, divides = [], {}
-        shared = self._cache if cache is None else cache
-        for r in isolate_factors(num.factor()[1] + can_factors, dps, cache=shared):
+        if cache is None:
+            found = isolate_factors(num.factor()[1] + can_factors, dps, cache=self._cache)
+        else:  # g / c and c met before (the DOF of one candidate, or of another, often share g up to a constant)
+            key = ("isolated", poly_key(num / num.leading_coefficient()), poly_key(can), dps)
+            found = cache.get(key)
+            if found is None:
+                found = cache[key] = isolate_factors(num.factor()[1] + can_factors, dps, cache=cache)
+        for r in found:
             if id(r.factor) not in divides:  # the roots of one factor share it (and the answer)
                 divides[id(r.factor)] = (r.factor, self._divides_Delta(fD, r.factor))
             if divides[id(r.factor)][1]:

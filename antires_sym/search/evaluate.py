@@ -46,13 +46,15 @@ _BUILT = {}
 
 _FACTOR_ROOTS = {}
 """The certified roots of each irreducible factor at each dps (:func:`~antires_sym.roots.isolate_factors`'s
-cache, keyed by the factor's exact form): shared by every candidate a process evaluates, because the
-numerators of different candidates share factors (those of a subset that the other elements' change
-leaves alone: on the helicopter 1907 factors of 111 candidates are 578 distinct ones).  The roots are
-a function of the factor and dps only, so the rows do not depend on what came before."""
+cache, keyed by the factor's exact form), of each numerator met (:meth:`DofResponse.roots
+<antires_sym.response.DofResponse.roots>`), and each root's texts and design value (:class:`_RootTexts`):
+shared by every candidate a process evaluates, because the numerators of different candidates share
+factors (those of a subset that the other elements' change leaves alone: on the helicopter 1907
+factors of 111 candidates are 578 distinct ones, their 3282 realizable roots 1510 distinct ones).
+Each entry is a function of its key only, so the rows do not depend on what came before."""
 
-_FACTOR_ROOTS_MAX = 20_000
-"""Entries kept at most (cleared when full): a few MB."""
+_FACTOR_ROOTS_MAX = 50_000
+"""Entries kept at most (all cleared when full): some tens of MB at most."""
 
 
 def _factor_roots():
@@ -116,8 +118,8 @@ def _evaluate(ctx, point, s, host, guard, c, d):
     except ResonanceError as exc:
         return [_noted(point, c, k, f"resonance: {exc}") for k in ctx.dofs]
     deriv = margin = None
-    texts = _RootTexts(d, s, resp.lower, dps)
     shared = _factor_roots()
+    texts = _RootTexts(d, s, resp.lower, dps, shared)
     rows = []  # (Row or its fields, the root whose margin the row takes)
     for k in ctx.dofs:
         dr = resp[k]
@@ -161,20 +163,24 @@ class _RootTexts:
     """The texts of each distinct root of one candidate's response, formatted once.
 
     A root shared by several DOF (the same root object of the same factor:
-    symmetric DOF, or the factor g_k shares with Delta) gets its value and
-    radius texts and its designed values once; the designed values come from
-    the certified root, not its dps-digit text (as alpha or beta: near
+    symmetric DOF, or the factor g_k shares with Delta), or by several
+    candidates (``shared``: the roots of a factor are isolated once per
+    process), gets its value and radius texts and the value its designed
+    values come from once; the designed values once per candidate.  They come
+    from the certified root, not its dps-digit text (as alpha or beta: near
     alpha = -1 they differ).
     """
 
-    def __init__(self, design, structure, lower, dps):
+    def __init__(self, design, structure, lower, dps, shared=None):
         self.design, self.structure, self.lower, self.dps = design, structure, lower, dps
-        self._done = {}  # id(root) -> (root, {what: text}); the root kept, so that its id is not reused
+        self._shared = {} if shared is None else shared  # ("texts", id(root)) -> (root, {what: text})
+        self._done = {}  # id(root) -> (root, designed values); the root kept, so that its id is not reused
 
     def _texts(self, r):
-        entry = self._done.get(id(r))
+        key = ("texts", id(r))
+        entry = self._shared.get(key)
         if entry is None or entry[0] is not r:
-            entry = self._done[id(r)] = (r, {})
+            entry = self._shared[key] = (r, {})
         return entry[1]
 
     def value(self, r):
@@ -190,11 +196,14 @@ class _RootTexts:
         return t["radius"]
 
     def designed(self, r):
-        t = self._texts(r)
-        if "designed" not in t:
-            d, dps = self.design, self.dps
-            t["designed"] = _designed(d, self.structure, design_value(r, self.lower, dps), dps)
-        return t["designed"]
+        entry = self._done.get(id(r))
+        if entry is None or entry[0] is not r:
+            t = self._texts(r)
+            key = ("design value", self.lower, self.dps)
+            if key not in t:
+                t[key] = design_value(r, self.lower, self.dps)
+            entry = self._done[id(r)] = (r, _designed(self.design, self.structure, t[key], self.dps))
+        return entry[1]
 
 
 def _in_band(guard, design, cr, bands):
