@@ -521,6 +521,8 @@ def test_candidates_share_the_roots_of_their_common_factors(heli, monkeypatch):
     isolated.clear()
     evaluate_batch(ctx, (0, tuple(c.index for c in cands)))
     assert len(isolated) < per_candidate
+    search(heli, cands, FUSELAGE_DOFS, ws=["60"], margins="none")
+    assert not evaluate_mod._FACTOR_ROOTS  # nothing kept after a search
 
 
 def test_response_of_the_target_dofs_only_equals_the_full_response(heli):
