@@ -43,11 +43,12 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
+from .display import Result, jsonable
 from .errors import InputError, WorkLimitError
 
-__all__ = ["Estimate", "Progress", "limits", "current_limits", "check", "start", "reporting", "deadline", "tick",
+__all__ = ["Estimate", "EstimateDisplay", "Progress", "limits", "current_limits", "check", "start", "reporting", "deadline", "tick",
            "REPORT_SECONDS", "INTERVAL", "REFERENCE", "DEFAULT_MAX_MEGABYTES", "check_environment", "ENVIRONMENT"]
 
 REPORT_SECONDS = 3.0
@@ -64,8 +65,27 @@ DEFAULT_MAX_MEGABYTES = 1024
 """Default limit on the estimated size of exact work (MB); no default time limit."""
 
 
-@dataclass(frozen=True)
-class Estimate:
+class EstimateDisplay(Result):
+    """The result protocol of an estimate (:mod:`antires_sym.display`): a short ``repr``, a one-row HTML table
+    in Jupyter, ``to_dict`` and ``to_frame``.  An estimate class is a frozen dataclass (``repr=False``)
+    with ``task``, ``seconds`` and ``megabytes`` and a :meth:`describe` line."""
+
+    __slots__ = ()
+
+    def _summary(self):
+        return f"{self.task}: about {_duration(self.seconds)}, {self.megabytes:.0f} MB"
+
+    def _row(self):
+        row = {"task": self.task, "seconds": self.seconds, "megabytes": self.megabytes}
+        row.update((f.name, getattr(self, f.name)) for f in fields(self) if f.name not in row)
+        return row
+
+    def to_dict(self):
+        return jsonable({"type": type(self).__name__, **self._row(), "describe": self.describe()})
+
+
+@dataclass(frozen=True, repr=False)
+class Estimate(EstimateDisplay):
     """The expected cost of a task, known before it starts.
 
     Attributes
@@ -83,6 +103,8 @@ class Estimate:
     --------
     >>> Estimate("a long task", 12.5, 300).describe()
     'a long task: about 12 s and 300 MB (estimate)'
+    >>> Estimate("a long task", 12.5, 300)
+    <Estimate a long task: about 12 s, 300 MB>
     """
 
     task: str

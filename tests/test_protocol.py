@@ -39,7 +39,8 @@ REACHABLE = ["methods.damped:DampedDesign", "multi.elimination:Elimination", "mu
              "methods.appendant:NaturalFrequency", "multi.solve:SolveResult", "multi.solve:Solution",
              "multi.response:MultiResponse", "multi.response:DofMultiResponse", "multi.locus:Locus",
              "sweep:Locus", "sweep:LocusPoint", "search:SearchResult", "search:Row", "spillover:Spillover",
-             "paper:PaperRow", "paper:PaperReport"]
+             "paper:PaperRow", "paper:PaperReport", "work:Estimate", "engines.banded:WorkEstimate",
+             "engines.multimodular_cost:MultimodularEstimate"]
 PROTOCOL = ("__repr__", "_repr_html_", "to_dict", "to_frame")
 
 
@@ -106,17 +107,24 @@ def chain_results():
     from antires_sym.methods.damped import minimize_amplitude
 
     least = minimize_amplitude(ar.Modification((1,)).response(damped, 30), 5, dps=10)
+    from antires_sym.engines import banded, multimodular
+    from antires_sym.impedance import impedance
+    from antires_sym.zeros.pencil import _Pencil
+
+    estimates = [multimodular.estimate(s, mod, 30, [5]), banded.estimate(impedance(s, 30), 2),
+                 _Pencil(s).estimate((0, 0, 0, 1, 0, 0))]
     return [least, solved.elimination, solved.elimination.classes[0], x, sw, sw.points[0], fr, sp, dfr, dsp,
             *(dsp.other_zeros[:1] + dsp.poles[:1]), found, found.rows[0],
             solved, margins, red[0], rows, rows[0], locus(s, mod, 5, 10, 400), ar.natural_frequencies(s)[0],
-            sens[0], *sens[0].derivatives[:1], mod.response(damped, 30), mod.response_float(s, 30)]
+            sens[0], *sens[0].derivatives[:1], mod.response(damped, 30), mod.response_float(s, 30), *estimates]
 
 
 def test_every_reachable_result_has_the_protocol(chain_results):
     test_every_result_has_the_protocol(chain_results)
     names = {type(o).__name__ for o in chain_results}
     assert {"Locus", "LocusPoint", "SearchResult", "Row", "Spillover", "PaperReport", "NaturalFrequency",
-            "DampedFrequencyResponse", "ComplexFrequency", "ComplexRationalResponse", "FloatResponse"} <= names
+            "DampedFrequencyResponse", "ComplexFrequency", "ComplexRationalResponse", "FloatResponse",
+            "MultimodularEstimate", "WorkEstimate", "Estimate"} <= names
 
 
 def test_every_result_has_the_protocol(results):

@@ -175,8 +175,8 @@ def _ordering(rows):
     return None, natural
 
 
-@dataclass(frozen=True)
-class WorkEstimate:
+@dataclass(frozen=True, repr=False)
+class WorkEstimate(work.EstimateDisplay):
     """What an exact solve Z X = B will cost, known before it starts.
 
     Attributes

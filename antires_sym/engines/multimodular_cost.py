@@ -66,8 +66,8 @@ _RESULT_COPIES = 7.0
 
 # -- the estimate and the engine ------------------------------------------------------------
 
-@dataclass(frozen=True)
-class MultimodularEstimate:
+@dataclass(frozen=True, repr=False)
+class MultimodularEstimate(work.EstimateDisplay):
     """The cost of a multimodular run, known before it starts (the :mod:`~antires_sym.work` protocol).
 
     Attributes
