@@ -48,7 +48,8 @@ from dataclasses import dataclass, fields
 from .display import Result, jsonable
 from .errors import InputError, WorkLimitError
 
-__all__ = ["Estimate", "EstimateDisplay", "Progress", "limits", "current_limits", "check", "start", "reporting", "deadline", "tick",
+__all__ = ["Estimate", "EstimateDisplay", "Progress", "limits", "current_limits", "check", "start", "reporting",
+           "deadline", "tick",
            "REPORT_SECONDS", "INTERVAL", "REFERENCE", "DEFAULT_MAX_MEGABYTES", "check_environment", "ENVIRONMENT"]
 
 REPORT_SECONDS = 3.0

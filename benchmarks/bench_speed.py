@@ -662,11 +662,12 @@ def main(argv=None):
         print(json.dumps(globals()[f"w_{name}"](*args)))
         return 0
     print(f"Speed benchmark; Python {sys.version.split()[0]}, {os.cpu_count()} cores, load average {_load()}")
-    prev = None if a.quick else _previous_tree(a.previous)
-    if not a.quick:
-        print(f"previous code: {a.previous[:10]} " + (f"in {prev}" if prev else "(git archive failed: not run)"))
     goals = []
     only = set(a.only.split(",")) if a.only else None
+    prev = None  # the previous code, for sections 2, 5 and 6 only (extracting it takes a few seconds)
+    if not a.quick and (only is None or only & {"2", "5", "6"}):
+        prev = _previous_tree(a.previous)
+        print(f"previous code: {a.previous[:10]} " + (f"in {prev}" if prev else "(git archive failed: not run)"))
     for k, f in (("1", lambda: section_exact(a, goals)), ("2", lambda: section_startup(a, goals, prev)),
                  ("3", lambda: section_at_float(a, goals)), ("4", lambda: section_float_1e6(a, goals)),
                  ("5", lambda: section_long(a, goals, prev)), ("6", lambda: section_paper(a, goals, prev)),
