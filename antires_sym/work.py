@@ -74,7 +74,7 @@ class EstimateDisplay(Result):
     __slots__ = ()
 
     def _summary(self):
-        return f"{self.task}: about {_duration(self.seconds)}, {self.megabytes:.0f} MB"
+        return f"{self.task}: about {_duration(self.seconds)}, {self.megabytes:.3g} MB"
 
     def _row(self):
         row = {"task": self.task, "seconds": self.seconds, "megabytes": self.megabytes}
