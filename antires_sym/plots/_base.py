@@ -124,6 +124,57 @@ def log_scale(ax, axis="y"):
     return ax
 
 
+def _in_view(interval_t, loc_t, rtol=1e-10):
+    """matplotlib's test of a tick to draw (``transforms._interval_contains_close``, which is private):
+    ``loc_t`` in the transformed view interval, widened by ``rtol`` of its length."""
+    a, b = sorted(interval_t)
+    tol = (b - a) * rtol
+    return a - tol <= loc_t <= b + tol
+
+
+def fix_ticks(fig):
+    """Give every axis of ``fig`` fixed tick locators and formatters: the ticks it would draw now, labelled
+    as now; returns ``fig``.
+
+    For a figure that is complete and about to be written once (the paper's ten: :func:`save_paper_figures
+    <antires_sym.plots.paper.save_paper_figures>`).  matplotlib asks each axis's locator and formatter again
+    every time it measures or draws the axis (about nine times a figure: the title's place, the axis label's,
+    the tick labels' boxes, the drawing), and makes a :class:`~matplotlib.axis.Tick` (five artists) for every
+    location the locator returns, also those outside the view that are never drawn (a log axis's minor
+    locator returns whole decades: 28 ticks for the 10 drawn on the frequency axes).  Here the locations and
+    labels are computed once, with the view limits final (the autoscaling done), as matplotlib's
+    ``Axis._update_ticks`` computes them: the major labels with every major location (a formatter chooses
+    its format from all of them), the minor locations without those of major ticks, then only the ticks
+    inside the view are kept (``_interval_contains_close``'s test, :func:`_in_view`), and the major
+    formatter's offset text (``1e-5`` above a linear axis) is kept too.  The same ticks, the same strings
+    and the same offset: the same pixels (``tests/test_plots.py`` compares the files byte for byte).
+    An interactive figure would not retick when zoomed: do not use this on a figure handed to a user.
+    """
+    from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
+
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())  # the autoscaling done, as the first draw does it
+            t = axis.get_transform()
+            interval_t = t.transform([lo, hi])
+            fixed = {}
+            for which, locs_of in (("major", axis.get_majorticklocs), ("minor", axis.get_minorticklocs)):
+                ticker = getattr(axis, which)
+                if isinstance(ticker.locator, (NullLocator, FixedLocator)):
+                    continue
+                locs = np.asarray(locs_of())  # the minor ones without the major ones (remove_overlapping_locs)
+                labels = ticker.formatter.format_ticks(locs)
+                offset = ticker.formatter.get_offset()
+                keep = [i for i, x in enumerate(locs) if _in_view(interval_t, t.transform(x))]
+                fixed[which] = ([locs[i] for i in keep], [labels[i] for i in keep], offset)
+            for which, (locs, labels, offset) in fixed.items():  # set after both are read: minor reads major
+                formatter = FixedFormatter(labels)
+                formatter.set_offset_string(offset)
+                getattr(axis, f"set_{which}_locator")(FixedLocator(locs))
+                getattr(axis, f"set_{which}_formatter")(formatter)
+    return fig
+
+
 def share_renderer(figures):
     """Give ``figures`` Agg canvases that share one renderer per (width, height, dpi); returns ``figures``.
 

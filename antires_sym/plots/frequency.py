@@ -82,10 +82,12 @@ def _qq_or_none(x):
     return None if x is None or not np.isfinite(x) else repr(float(x))
 
 
-_FRF_BLOCK = 1 << 19
-"""Entries of Z(w) built at once by :func:`_frf` (4 MB of float64): the stack of N x N matrices is solved
-in blocks of frequencies that fit in cache, not as one array of 1500 N^2 entries (26 MB for N = 44),
-whose first touch of every page cost more than the solves."""
+_FRF_BLOCK = 1 << 16
+"""Entries of Z(w) built at once by :func:`_frf` (512 KB of float64, 33 frequencies for N = 44): the stack
+of N x N matrices is solved in blocks of frequencies that fit in a core's L2 cache (1 MB here) beside
+LAPACK's copy of each matrix, not as one array of 1500 N^2 entries (26 MB for N = 44), whose first
+touch of every page cost more than the solves.  4 MB blocks (270 frequencies) took 1.6-2x the time of
+these (benchmarks/README.md, bench_plots.py); the values are the same to the bit whatever the block."""
 
 
 def _solve_block(K, M, C, f, wb):

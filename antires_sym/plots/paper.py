@@ -3,7 +3,7 @@
 import mpmath
 
 from ..models.helicopter import FUSELAGE_DOFS, PAPER_W
-from ._base import Figure, share_renderer
+from ._base import Figure, fix_ticks, share_renderer
 from .dofs import _zero_dofs, percent_reduction, response_vs_dof
 from .frequency import frequency_response
 from .parameter import parameter_response
@@ -173,6 +173,8 @@ def save_paper_figures(directory, *, dps=15, dpi=110, mass_model="consistent"):
 
     paths = paper_figure_paths(directory)
     figs = paper_figures(dps=dps, mass_model=mass_model)
+    for name in PAPER_FIGURES:  # complete, written once: the ticks computed once, not at every measure
+        fix_ticks(figs[name])
     share_renderer([figs[name] for name in PAPER_FIGURES])  # one shape: texts measured once for all ten
     with FileSet() as files:
         for name, path in zip(PAPER_FIGURES, paths, strict=True):
