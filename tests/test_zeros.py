@@ -624,6 +624,25 @@ def test_modular_pencil_determinant_equals_the_rational_charpoly(heli):
         assert pencil_det(K, p.M) == _fmpq_charpoly(p.K, p.M, column, 32)
 
 
+def test_pencil_charpoly_reuses_each_primes_solve_and_equals_pencil_det(heli):
+    # charpoly(pencil, column, k) keeps +-det M and X = M^-1 K modulo each prime on the pencil and borders X by
+    # (M^-1 column) e_k^T: the same polynomial as pencil_det of K + column e_k^T (== fmpq_mat.charpoly), for
+    # several DOF of one pencil (the kept residues reused), Delta first or a numerator first
+    from antires_sym.paper import FIG78_MASS, paper_beam
+    from antires_sym.zeros.charpoly import charpoly, pencil_det
+
+    coupled = assemble_coupled(heli, [(paper_beam(heli, FIG78_MASS), "0.893853305467151")])
+    for s, delta_first in ((heli, True), (coupled, False)):
+        p = zeros._Pencil(s, method="charpoly")
+        column = zeros._load_column(s, None)[0]
+        if delta_first:
+            assert charpoly(p) == pencil_det(p.K, p.M)
+        for k in (30, 32, 34):
+            assert charpoly(p, column, k) == pencil_det(flint_bordered(p.K, column, k), p.M)
+        assert p._modular and charpoly(p) == _fmpq_charpoly(p.K, p.M)
+        assert charpoly(p, column, 32) == _fmpq_charpoly(p.K, p.M, column, 32)
+
+
 def flint_bordered(K, column, k):
     import flint
 

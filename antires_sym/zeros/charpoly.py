@@ -83,27 +83,55 @@ def pencil_det(K, M, primes=None):
     2*x^2 + (-2200)*x + 400000
     """
     N = K.nrows()
-    need = _bound_bits(K, M) + 1
-    coeffs, modulus = None, 1
-    for p in (primes if primes is not None else _primes()):
+
+    def residue(p):
         Mp = flint.nmod_mat(M, p)
         d = Mp.det()
         if d == 0:  # p divides det M: M is not invertible modulo p
+            return None
+        return Mp.solve(flint.nmod_mat(K, p)).charpoly() * (d if N % 2 == 0 else -d)
+
+    return _by_primes(residue, _bound_bits(K, M) + 1, primes)
+
+
+def _by_primes(residue, need, primes=None):
+    """The polynomial whose residue modulo each prime p is ``residue(p)`` (an ``nmod_poly``, or None: skip p),
+    by the Chinese remainder theorem once the primes' product has more than ``need`` bits (symmetric residues)."""
+    residues, used, modulus = [], [], 1
+    for p in (primes if primes is not None else _primes()):
+        r = residue(p)
+        if r is None:
             continue
-        r = Mp.solve(flint.nmod_mat(K, p)).charpoly() * (d if N % 2 == 0 else -d)
-        r = [int(c) for c in r.coeffs()]  # degree N exactly: the leading coefficient is det M, nonzero mod p
-        if coeffs is None:
-            coeffs, modulus = r, p
-        else:
-            inverse = pow(modulus, -1, p)
-            coeffs = [c + modulus * ((ri - c) * inverse % p) for c, ri in zip(coeffs, r)]
-            modulus *= p
+        residues.append([int(c) for c in r.coeffs()])  # degree N exactly: the leading coefficient is det M mod p
+        used.append(p)
+        modulus *= p
         if modulus.bit_length() > need:
             break
     else:
         raise InputError("pencil_det: the primes given ran out before Hadamard's bound was reached")
     half = modulus >> 1
-    return flint.fmpq_poly([c - modulus if c > half else c for c in coeffs])
+    return flint.fmpq_poly([c - modulus if c > half else c for c in _crt(residues, used, modulus)])
+
+
+def _crt(residues, primes, modulus):
+    """The integers 0 <= c_j < ``modulus`` = prod ``primes`` with c_j = residues[i][j] mod primes[i].
+
+    c = sum_i r_i w_i mod ``modulus``, w_i = (modulus / p_i) ((modulus / p_i)^-1 mod p_i) (the Chinese
+    remainder theorem), for every coefficient j at once: one ``fmpz_mat`` product in C (the residues,
+    one row a coefficient, times the column of weights), where combining the primes one at a time in
+    Python cost a quarter of :func:`pencil_det` (N = 50, 59 primes).
+
+    >>> _crt([[2, 1], [3, 0]], [5, 7], 35)
+    [17, 21]
+    """
+    weights = []
+    for p in primes:
+        q = modulus // p
+        weights.append(q * pow(q % p, -1, p))
+    n, k = len(residues[0]), len(primes)
+    R = flint.fmpz_mat(n, k, [r[j] for j in range(n) for r in residues])
+    c = R * flint.fmpz_mat(k, 1, weights)
+    return [int(c[j, 0]) % modulus for j in range(n)]
 
 
 def _prepare(pencil):
@@ -123,13 +151,37 @@ def charpoly(pencil, column=None, k=None):
     determinants, with A = K + column e_k^T for a numerator.  The matrix determinant lemma,
     det(A + c e_k^T) = det A + e_k^T adj(A) c, then gives the numerator as the difference of two
     such determinants.
+
+    Modulo each prime, +-det M, M and X = M^-1 K are kept on the pencil (``pencil._modular``: two
+    N x N word matrices a prime, about as much memory as the rational X of the expansion), so every
+    bordered determinant of the pencil takes X + (M^-1 column) e_k^T, a solve for one column, instead
+    of a solve for N: the helicopter's numerators (N = 44-50) in about 0.6 of the time.  The residues, hence
+    the polynomials, are those of :func:`pencil_det` of K + column e_k^T and M (tests/test_zeros.py).
     """
-    K = pencil.K
+    K, M, N = pencil.K, pencil.M, pencil.structure.N
     if column is not None:
         K = flint.fmpz_mat(K)
         for i, v in enumerate(column):
             K[i, k] += v
-    return pencil_det(K, pencil.M)
+    kept = pencil._modular
+
+    def residue(p):
+        # +-det M and X = M^-1 K mod p are kept on the pencil for each prime: Delta's are reused by every
+        # numerator, whose matrix M^-1 (K + column e_k^T) is X + (M^-1 column) e_k^T (a solve for one column
+        # instead of N); the residues are those of pencil_det(K + column e_k^T, M), so the result is ==
+        if p not in kept:
+            Mp = flint.nmod_mat(M, p)
+            d = Mp.det()  # 0: p divides det M (skipped)
+            kept[p] = None if d == 0 else (d if N % 2 == 0 else -d, Mp, Mp.solve(flint.nmod_mat(pencil.K, p)))
+        if kept[p] is None:
+            return None
+        sign_det, Mp, X = kept[p]
+        if column is not None:
+            v = Mp.solve(flint.nmod_mat(N, 1, list(column), p))
+            X = X + v * flint.nmod_mat(1, N, [int(j == k) for j in range(N)], p)
+        return X.charpoly() * sign_det
+
+    return _by_primes(residue, _bound_bits(K, M) + 1)
 
 
 def adjugate_column(pencil, column):

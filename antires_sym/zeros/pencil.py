@@ -90,6 +90,7 @@ class _Pencil:
                              "(use 'dense' or 'banded')")
         self.method = method
         self._X = None  # M^-1 K, the charpoly route's matrix
+        self._modular = {}  # prime -> (+-det M, M, M^-1 K) modulo it, or None (charpoly.charpoly)
         # deg det(K + s C + s^2 M) <= 2 m + c over the m columns taken from M (m <= rank M) and the
         # c from C (m + c <= N): at most N + rank M.  Undamped (in lambda): rank M.
         self.degree = N + rank_M if self.damped else rank_M
