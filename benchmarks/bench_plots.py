@@ -2,13 +2,15 @@
 
 Run from anywhere::
 
-    python benchmarks/bench_plots.py                  # about 1 minute on 2 quiet cores
+    python benchmarks/bench_plots.py                  # about 2 minutes on 2 quiet cores
     python benchmarks/bench_plots.py --reps 5         # more runs of each (the minimum is reported)
     python benchmarks/bench_plots.py --previous REV   # another previous revision
 
 1. **The command**: ``antires paper --plots DIR`` and ``antires paper`` (the tables alone), each in
-   a fresh interpreter, the previous code and this one interleaved, CPU time of the child process
-   (user + system, ``RUSAGE_CHILDREN``) and wall time; the minimum and the median of ``--reps`` runs.
+   a fresh interpreter, the previous code and this one interleaved (each run of one beside a run of the
+   other, in turn first), CPU time of the child process (user + system, ``RUSAGE_CHILDREN``) and wall
+   time; the minimum and the median of ``--reps`` runs, and the per-pair differences of ``paper --plots``
+   with the goal lines ``goal < 4 s: MET|MISSED`` and ``goal >= 0.8 s less: MET|MISSED``.
    Also ``paper --plots`` with the checkout's bytecode cached between runs (a temporary
    ``PYTHONPYCACHEPREFIX``): with ``PYTHONDONTWRITEBYTECODE=1`` (this project's sessions) every run
    compiles the ~90 modules of ``antires_sym`` it imports again, about 0.3 s of either code's CPU
@@ -38,8 +40,12 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
-PREVIOUS = "f14ef3726b7e8e0f4696f61d34fba9c18dadf856"
-"""main before this work (round 3, session 3: "benchmarks/README: dense's estimate is high, not low")."""
+PREVIOUS = "b7bfebd9b731e44a65675f2a3da75b62eadfb8ec"
+"""main before this work (round 3, session 4: "test_work: the 3 x 3 elimination is stopped at 0.05 s")."""
+
+CUT = 0.8
+"""The goal of round 3, session 4: ``paper --plots`` at least this many CPU seconds below the previous code,
+in paired runs (the median of the per-pair differences), beside the absolute goal (< 4 s CPU)."""
 
 
 def _load():
@@ -174,15 +180,16 @@ def main(argv=None):
     for label, path in (("previous", prev), ("now", ROOT)):  # warm the bytecode caches once
         with tempfile.TemporaryDirectory() as d:
             _child(["-m", "antires_sym", "paper", "--plots", d], path, caches[label])
-    for _ in range(a.reps):
-        for label, path in (("previous", prev), ("now", ROOT)):
-            for cmd in ("paper --plots", "paper", "paper --plots, bytecode cached"):
+    codes = (("previous", prev), ("now", ROOT))
+    for rep in range(a.reps):
+        for cmd in ("paper --plots", "paper", "paper --plots, bytecode cached"):
+            for label, path in codes if rep % 2 == 0 else codes[::-1]:  # back to back, in turn first
                 with tempfile.TemporaryDirectory() as d:
                     args = ["-m", "antires_sym", "paper"] + (["--plots", d] if "plots" in cmd else [])
                     cpu, wall, _ = _child(args, path, caches[label] if "cached" in cmd else None)
                 runs.setdefault((cmd, label), []).append((cpu, wall))
     rows = []
-    for (cmd, label), r in runs.items():
+    for (cmd, label), r in sorted(runs.items(), key=lambda kv: kv[0][1] == "now"):
         cpus, walls = [c for c, _ in r], [w for _, w in r]
         rows.append((f"antires {cmd}", label, _secs(min(cpus)), _secs(statistics.median(cpus)),
                      _secs(min(walls)), _secs(statistics.median(walls))))
@@ -191,6 +198,12 @@ def main(argv=None):
     old = min(c for c, _ in runs[("paper --plots", "previous")])
     print(f"  paper --plots CPU min: {old:.2f} s -> {now:.2f} s ({old / now:.2f}x); goal < 4 s: "
           f"{'MET' if now < 4 else 'MISSED'}")
+    # each run of the previous code and the next of this one ran back to back: their difference is little moved
+    # by the VM's speed, which drifts by ~1.5x over hours (the minima above move with it)
+    pairs = [p - n for (p, _), (n, _) in zip(runs[("paper --plots", "previous")], runs[("paper --plots", "now")])]
+    cut = statistics.median(pairs)
+    print(f"  paper --plots CPU, previous - now in each pair: {', '.join(f'{d:.2f}' for d in pairs)} s; "
+          f"median {cut:.2f} s; goal >= {CUT} s less: {'MET' if cut >= CUT else 'MISSED'}")
     now_c = min(c for c, _ in runs[("paper --plots, bytecode cached", "now")])
     old_c = min(c for c, _ in runs[("paper --plots, bytecode cached", "previous")])
     print(f"  with the bytecode cached (as installed): {old_c:.2f} s -> {now_c:.2f} s ({old_c / now_c:.2f}x)")

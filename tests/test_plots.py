@@ -541,3 +541,37 @@ def test_frequency_response_shares_its_work_without_changing_the_figure(tmp_path
     for fig, name in ((a, "a.png"), (b, "b.png")):
         fig.savefig(tmp_path / name, dpi=50)
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+
+
+def test_fixed_ticks_draw_the_same_bytes_and_make_no_tick_outside_the_view(tmp_path):
+    # the paper's figures are written with fixed tick locators and formatters (plots._base.fix_ticks: the ticks
+    # matplotlib would draw, labelled as it would, computed once instead of at each of ~9 measures a figure); the
+    # files are byte for byte those of the automatic tickers: log axes with minor labels (a frequency response
+    # over 1.2 decades), a log design curve, a linear axis whose formatter writes an offset (1e-5), bars
+    from matplotlib.ticker import FixedLocator
+
+    from antires_sym.plots._base import fix_ticks
+
+    heli = helicopter()
+    x = Modification((12, 19)).response(heli, 60)
+
+    def build():
+        a = plots.frequency_response(heli, 31, lo=10, hi=150, samples=200)
+        b = plots.parameter_response(x, 31)
+        c = plots.response_vs_dof([1e-5, 3e-5, 2e-5], [1.5e-5, 0, 2.5e-5], dofs=(1, 2, 3), antiresonant=(2,),
+                                  title="c")
+        d = plots.percent_reduction(reduction([QQ(2), QQ(1)], [QQ(1), QQ(3, 2)], (1, 2)), title="d")
+        return [ax.figure for ax in (a, b, c, d)]
+
+    auto, fixed = build(), [fix_ticks(f) for f in build()]
+    for i, (f, g) in enumerate(zip(auto, fixed)):
+        f.savefig(tmp_path / f"a{i}.png", dpi=60)
+        g.savefig(tmp_path / f"b{i}.png", dpi=60)
+        assert (tmp_path / f"a{i}.png").read_bytes() == (tmp_path / f"b{i}.png").read_bytes(), i
+    frf, frf_auto = fixed[0].axes[0].xaxis, auto[0].axes[0].xaxis
+    assert isinstance(frf.get_minor_locator(), FixedLocator) and isinstance(frf.get_major_locator(), FixedLocator)
+    assert [t.get_text() for t in frf.get_minorticklabels()][:3] == ["20", "30", "40"]
+    assert all(10 <= t <= 150 for t in frf.get_minorticklocs())
+    assert len(frf.minorTicks) == 8 < len(frf_auto.minorTicks)  # 20 ... 90 made; the whole decades' 24 not
+    offset = fixed[2].axes[0].yaxis.offsetText.get_text()
+    assert offset and offset == auto[2].axes[0].yaxis.offsetText.get_text()

@@ -149,6 +149,16 @@ def fix_ticks(fig):
     formatter's offset text (``1e-5`` above a linear axis) is kept too.  The same ticks, the same strings
     and the same offset: the same pixels (``tests/test_plots.py`` compares the files byte for byte).
     An interactive figure would not retick when zoomed: do not use this on a figure handed to a user.
+
+    Examples
+    --------
+    >>> from antires_sym.plots import response_vs_dof
+    >>> ax = response_vs_dof([1, -2, 3], [1, 0, 1], dofs=(1, 2, 3))
+    >>> [float(t) for t in ax.yaxis.get_majorticklocs()][-2:]  # the automatic locator: 3.5 is above the view
+    [3.0, 3.5]
+    >>> ax = fix_ticks(ax.figure).axes[0]
+    >>> type(ax.yaxis.get_major_locator()).__name__, [t.get_text() for t in ax.get_yticklabels()][-2:]
+    ('FixedLocator', ['2.5', '3.0'])
     """
     from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
 
