@@ -170,8 +170,8 @@ def fix_ticks(fig):
             fixed = {}
             for which, locs_of in (("major", axis.get_majorticklocs), ("minor", axis.get_minorticklocs)):
                 ticker = getattr(axis, which)
-                if isinstance(ticker.locator, (NullLocator, FixedLocator)):
-                    continue
+                if isinstance(ticker.locator, NullLocator) or isinstance(ticker.formatter, FixedFormatter):
+                    continue  # nothing drawn, or fixed already (set_xticks' FixedLocator keeps its formatter)
                 locs = np.asarray(locs_of())  # the minor ones without the major ones (remove_overlapping_locs)
                 labels = ticker.formatter.format_ticks(locs)
                 offset = ticker.formatter.get_offset()
