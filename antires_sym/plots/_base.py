@@ -146,8 +146,10 @@ def fix_ticks(fig):
     ``Axis._update_ticks`` computes them: the major labels with every major location (a formatter chooses
     its format from all of them), the minor locations without those of major ticks, then only the ticks
     inside the view are kept (``_interval_contains_close``'s test, :func:`_in_view`), and the major
-    formatter's offset text (``1e-5`` above a linear axis) is kept too.  The same ticks, the same strings
-    and the same offset: the same pixels (``tests/test_plots.py`` compares the files byte for byte).
+    formatter's offset text (``1e-5`` above a linear axis) is kept too (an axis whose ticks were set by
+    ``set_xticks``, a ``FixedLocator`` beside an automatic formatter, gets its labels fixed).  The same
+    ticks, the same strings and the same offset: the same pixels (``tests/test_plots.py`` compares the
+    files byte for byte).
     An interactive figure would not retick when zoomed: do not use this on a figure handed to a user.
 
     Examples
