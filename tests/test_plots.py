@@ -312,6 +312,36 @@ def test_cli_paper_plots(tmp_path, capsys):
                                                   "fig8_beta", "fig6_frf", "fig7_frf", "fig8_frf"))
     assert all((d / n).read_bytes()[:8] == PNG for n in names)
     assert "wrote 10 figures" in err
+    assert __import__("gc").get_freeze_count() == 0  # the objects frozen for the work were handed back
+
+
+def test_paper_command_freezes_the_imports_and_hands_them_back():
+    # `antires paper` keeps the imported modules' objects out of the cyclic collector while it works (gc.freeze:
+    # three full collections went through them again, 0.15-0.2 s of CPU) and unfreezes them at the end, also after
+    # an error; a process that froze objects itself is left as it is
+    import gc
+
+    from antires_sym.cli.paper import _frozen
+
+    assert gc.get_freeze_count() == 0
+    with _frozen() as freeze:
+        frozen = gc.get_freeze_count()
+        assert frozen > 1000
+        freeze()
+        assert gc.get_freeze_count() >= frozen
+    assert gc.get_freeze_count() == 0
+    with pytest.raises(InputError), _frozen():
+        raise InputError("the work failed")
+    assert gc.get_freeze_count() == 0
+    gc.freeze()
+    try:
+        mine = gc.get_freeze_count()
+        with _frozen() as freeze:
+            freeze()
+            assert gc.get_freeze_count() == mine
+        assert gc.get_freeze_count() == mine
+    finally:
+        gc.unfreeze()
 
 
 def test_readme_shows_the_figure_and_links_every_notebook():

@@ -1,5 +1,7 @@
 """``antires paper``."""
 
+import contextlib
+import gc
 import os
 import sys
 
@@ -37,12 +39,15 @@ def run(args):
     from ..progress import Bar
 
     n = len(STEPS) + (1 if args.plots else 0)  # progress: a bar on a terminal, a line every 5 s elsewhere
-    with Bar("paper", unit="steps", eta=False) as bar:  # the steps differ too much for an ETA
+    with Bar("paper", unit="steps", eta=False) as bar, _frozen() as freeze:  # the steps differ too much for an ETA
         rows = reproduce(args.dps, progress=lambda i, _, text: bar(i, n, text))
         if args.plots:
+            from ..display import figure_class
             from ..plots import save_paper_figures
 
             bar(len(STEPS), n, "figures")
+            figure_class()  # matplotlib imported now, and its modules' objects frozen too
+            freeze()
             paths = save_paper_figures(args.plots, dps=min(args.dps, 30))
             bar(n, n)
     if args.plots:
@@ -58,6 +63,29 @@ def run(args):
         print("The paper's examples: printed value beside the value of the literal model (docs/model.md §2)")
         print(text_table(rows))
     return 0
+
+
+@contextlib.contextmanager
+def _frozen():
+    """Keep the objects alive now out of the cyclic garbage collector while the work runs, then hand them back.
+
+    ``gc.freeze`` moves every object the collector tracks (the modules imported: SymPy's, NumPy's, mpmath's,
+    about 150,000 objects) to a permanent generation that its collections do not traverse; the work's own
+    objects are collected as before.  ``paper --plots`` spent 0.15-0.2 s of CPU in three full collections
+    that went through the imported modules again and again (0.02-0.03 s in one now: benchmarks/README.md,
+    bench_plots.py).  Yields a function that freezes what is alive then too (after matplotlib's import).
+    ``gc.unfreeze`` at the end puts them all back in the oldest generation, so that a caller's process
+    (``main([...])`` in a test or a notebook) keeps its usual collections; a process that froze objects
+    itself (a preforking server) is left as it is.
+    """
+    if gc.get_freeze_count():  # the caller's own frozen objects: not ours to unfreeze
+        yield lambda: None
+        return
+    gc.freeze()
+    try:
+        yield gc.freeze
+    finally:
+        gc.unfreeze()
 
 
 def text_table(rows, width=100):
