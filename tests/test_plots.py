@@ -312,6 +312,36 @@ def test_cli_paper_plots(tmp_path, capsys):
                                                   "fig8_beta", "fig6_frf", "fig7_frf", "fig8_frf"))
     assert all((d / n).read_bytes()[:8] == PNG for n in names)
     assert "wrote 10 figures" in err
+    assert __import__("gc").get_freeze_count() == 0  # the objects frozen for the work were handed back
+
+
+def test_paper_command_freezes_the_imports_and_hands_them_back():
+    # `antires paper` keeps the imported modules' objects out of the cyclic collector while it works (gc.freeze:
+    # three full collections went through them again, 0.15-0.2 s of CPU) and unfreezes them at the end, also after
+    # an error; a process that froze objects itself is left as it is
+    import gc
+
+    from antires_sym.cli.paper import _frozen
+
+    assert gc.get_freeze_count() == 0
+    with _frozen() as freeze:
+        frozen = gc.get_freeze_count()
+        assert frozen > 1000
+        freeze()
+        assert gc.get_freeze_count() >= frozen
+    assert gc.get_freeze_count() == 0
+    with pytest.raises(InputError), _frozen():
+        raise InputError("the work failed")
+    assert gc.get_freeze_count() == 0
+    gc.freeze()
+    try:
+        mine = gc.get_freeze_count()
+        with _frozen() as freeze:
+            freeze()
+            assert gc.get_freeze_count() == mine
+        assert gc.get_freeze_count() == mine
+    finally:
+        gc.unfreeze()
 
 
 def test_readme_shows_the_figure_and_links_every_notebook():
@@ -541,3 +571,37 @@ def test_frequency_response_shares_its_work_without_changing_the_figure(tmp_path
     for fig, name in ((a, "a.png"), (b, "b.png")):
         fig.savefig(tmp_path / name, dpi=50)
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+
+
+def test_fixed_ticks_draw_the_same_bytes_and_make_no_tick_outside_the_view(tmp_path):
+    # the paper's figures are written with fixed tick locators and formatters (plots._base.fix_ticks: the ticks
+    # matplotlib would draw, labelled as it would, computed once instead of at each of ~9 measures a figure); the
+    # files are byte for byte those of the automatic tickers: log axes with minor labels (a frequency response
+    # over 1.2 decades), a log design curve, a linear axis whose formatter writes an offset (1e-5), bars
+    from matplotlib.ticker import FixedLocator
+
+    from antires_sym.plots._base import fix_ticks
+
+    heli = helicopter()
+    x = Modification((12, 19)).response(heli, 60)
+
+    def build():
+        a = plots.frequency_response(heli, 31, lo=10, hi=150, samples=200)
+        b = plots.parameter_response(x, 31)
+        c = plots.response_vs_dof([1e-5, 3e-5, 2e-5], [1.5e-5, 0, 2.5e-5], dofs=(1, 2, 3), antiresonant=(2,),
+                                  title="c")
+        d = plots.percent_reduction(reduction([QQ(2), QQ(1)], [QQ(1), QQ(3, 2)], (1, 2)), title="d")
+        return [ax.figure for ax in (a, b, c, d)]
+
+    auto, fixed = build(), [fix_ticks(f) for f in build()]
+    for i, (f, g) in enumerate(zip(auto, fixed)):
+        f.savefig(tmp_path / f"a{i}.png", dpi=60)
+        g.savefig(tmp_path / f"b{i}.png", dpi=60)
+        assert (tmp_path / f"a{i}.png").read_bytes() == (tmp_path / f"b{i}.png").read_bytes(), i
+    frf, frf_auto = fixed[0].axes[0].xaxis, auto[0].axes[0].xaxis
+    assert isinstance(frf.get_minor_locator(), FixedLocator) and isinstance(frf.get_major_locator(), FixedLocator)
+    assert [t.get_text() for t in frf.get_minorticklabels()][:3] == ["20", "30", "40"]
+    assert all(10 <= t <= 150 for t in frf.get_minorticklocs())
+    assert len(frf.minorTicks) == 8 < len(frf_auto.minorTicks)  # 20 ... 90 made; the whole decades' 24 not
+    offset = fixed[2].axes[0].yaxis.offsetText.get_text()
+    assert offset and offset == auto[2].axes[0].yaxis.offsetText.get_text()
