@@ -295,3 +295,11 @@ def test_mixed_three_by_three_across_two_frequencies(heli):
             # alpha2 up to 7392 (mass of elements 14, 17 times 7393): the 30-digit rounding of such a design
             # moves x_31 by about 10^-24 of the response (a condition of ~10^6), so 8 digits may be lost
             assert_zero_at(heli, groups, s, [(31, 60), (27, 60), (31, 120)], 30, lost=8)
+
+
+def test_cli_target_with_an_empty_frequency_is_refused(capsys):
+    """``--target 31@`` (also ``31@ ``) names the missing frequency; it was read as 31 at --omega, silently."""
+    for t in ("31@", "31@ "):
+        code, out, err = run_cli(["solve", "--elements", "12", "--target", t, "--json"], capsys)
+        assert code == 2 and "no frequency after '@'" in err and repr(t) in err
+        assert json.loads(out)["error"]["exit"] == 2

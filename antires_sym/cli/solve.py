@@ -143,9 +143,13 @@ def targets_arg(s, args, w):
                          "equation")
     out = []
     for text in args.target:
-        dof, _, wt = text.partition("@")
+        dof, at, wt = text.partition("@")
+        if at and not wt.strip():
+            # "31@" is not "31": a frequency was meant and is missing (never --omega silently)
+            raise InputError(f"--target {text!r}: no frequency after '@'; write K@W (rad/s), or K alone for "
+                             "--omega")
         k = dof_arg(s, dof.strip(), f"--target {text!r}")
-        out.append(Target(k, as_rational(wt, f"--target {text!r}", positive=True, bounded=True) if wt else w))
+        out.append(Target(k, as_rational(wt, f"--target {text!r}", positive=True, bounded=True) if at else w))
     return out
 
 
