@@ -563,3 +563,45 @@ def test_search_float_margins_equal_the_full_models():
     assert [(a, b) for a, b, _, _ in ours] == [(a, b) for a, b, _, _ in theirs]
     for (_, _, m1, w1), (_, _, m2, w2) in zip(ours, theirs):  # float eigensolvers of two pencils: 6 digits
         assert abs(float(m1) - float(m2)) <= 1e-4 * max(1.0, abs(float(m2))) and abs(float(w1) / float(w2) - 1) < 1e-5
+
+
+# -- hostile arguments (the campaign of round 3, session 4) ------------------------------------------
+
+def test_modal_model_refuses_texts_numbers_and_wrong_shapes_by_name():
+    """A text is not a vector ("14" was the eigenvalues 1 and 4, "01" the damping ratios 0 and 1, silently),
+    a number or None is not a sequence (TypeError), a mass matrix of the wrong shape (ValueError from
+    NumPy's matmul in the summary) and a load that is not a dict (AttributeError) are named."""
+    P = [[1, 0], [0, 1]]
+    with pytest.raises(InputError, match="the eigenvalues must be a sequence"):
+        ModalModel("14", P)
+    for bad in (4.0, None):
+        with pytest.raises(InputError, match="the eigenvalues must be a sequence"):
+            ModalModel(bad, P)
+    with pytest.raises(InputError, match="must be a vector"):
+        ModalModel(np.array([[100.0, 400.0]]), P)
+    with pytest.raises(InputError, match="the damping ratios must be a sequence"):
+        ModalModel([100, 400], P, damping="01")
+    with pytest.raises(InputError, match="the modal masses must be a sequence"):
+        ModalModel([100, 400], P, modal_mass=2)
+    with pytest.raises(InputError, match="row 1 of the shapes"):
+        ModalModel([100, 400], [1, 2])
+    with pytest.raises(InputError, match=r"mass matrix M has shape \(3, 3\), expected \(2, 2\)"):
+        ModalModel([100, 400], P, mass=np.eye(3))
+    m = ModalModel([100, 400], P)
+    with pytest.raises(InputError, match=r"mass matrix M has shape \(3, 3\)"):
+        m.orthogonality(np.eye(3))
+    with pytest.raises(InputError, match="must be a dict"):
+        m.host(15, ["1"])
+    with pytest.raises(InvalidValueError, match="0..1, got 2"):
+        m.natural_frequency(2)
+    assert m.natural_frequency(1) == 20 and ModalModel(np.array([100.0, 400.0]), np.eye(2)).n_modes == 2
+
+
+def test_cli_modes_file_with_a_mass_matrix_of_the_wrong_shape(tmp_path):
+    """`antires model --modes F.npz` with M of 3 x 3 for 4 DOF was an internal error (exit 3)."""
+    p = tmp_path / "m.npz"
+    P = np.array([[float(Rational(x)) for x in row] for row in PHI])
+    np.savez(p, eigenvalues=[100.0, 400.0, 900.0, 1600.0], shapes=P, M=np.eye(3))
+    r = _cli("model", "--modes", str(p), "--json")
+    assert r.returncode == 2 and "the mass matrix M has shape (3, 3), expected (4, 4)" in r.stderr
+    assert json.loads(r.stdout)["error"]["exit"] == 2

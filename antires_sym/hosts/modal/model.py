@@ -15,6 +15,21 @@ ALL_ROWS = 200
 is a host over the DOF the design touches only (boundary, targets, load)."""
 
 
+def _per_mode(value, name, what):
+    """A vector of numbers, one per mode, as a list: a 1-D array or a sequence (not a text, a number or a
+    matrix: ``"14"`` is not the eigenvalues 1 and 4)."""
+    import numpy as np
+
+    from ... import _args
+
+    if isinstance(value, np.ndarray):
+        if value.ndim != 1:
+            raise InputError(f"{name}: {what} must be a vector (one number per mode), got an array of shape "
+                             f"{value.shape}")
+        return list(value)
+    return list(_args.sequence(value, f"{name}: {what}", "a sequence of numbers, one per mode"))
+
+
 class ModalModel:
     """Modes of a structure: the data of a modal host (module docstring, Eq. M1).
 
@@ -64,7 +79,8 @@ class ModalModel:
 
         check_digits(digits)
         self.name, self.digits, self.units = name, digits, units
-        lam = [_exact(v, digits, f"{name}: eigenvalue {r + 1}") for r, v in enumerate(eigenvalues)]
+        lam = [_exact(v, digits, f"{name}: eigenvalue {r + 1}")
+               for r, v in enumerate(_per_mode(eigenvalues, name, "the eigenvalues"))]
         if not lam:
             raise InputError(f"{name}: no modes")
         for r, v in enumerate(lam):
@@ -75,7 +91,10 @@ class ModalModel:
         m = len(lam)
         exact_input = isinstance(shapes, (list, tuple))
         if exact_input:
-            rows = [list(r) for r in shapes]
+            from ... import _args
+
+            rows = [list(_args.sequence(r, f"{name}: row {i + 1} of the shapes", "a sequence of numbers, one per mode"))
+                    for i, r in enumerate(shapes)]
             if any(len(r) != m for r in rows):
                 raise InputError(f"{name}: the shapes need one column per mode ({m}); a row has "
                                  f"{next(len(r) for r in rows if len(r) != m)}")
@@ -109,7 +128,8 @@ class ModalModel:
             index[lab] = k
         self.labels, self._index = labels, index
         if damping is not None:
-            z = [_exact(v, digits, f"{name}: damping ratio {r + 1}") for r, v in enumerate(damping)]
+            z = [_exact(v, digits, f"{name}: damping ratio {r + 1}")
+                 for r, v in enumerate(_per_mode(damping, name, "the damping ratios"))]
             if len(z) != m:
                 raise InputError(f"{name}: {len(z)} damping ratios for {m} modes")
             for r, v in enumerate(z):
@@ -140,10 +160,14 @@ class ModalModel:
         self.conversion = conversion or ("exact input" if exact_input else
                                          "binary doubles, exact" if digits is None else
                                          f"binary doubles rounded to {digits} digits")
+        if mass is not None and tuple(np.shape(mass)) != (n, n):
+            raise InputError(f"{name}: the mass matrix M has shape {tuple(np.shape(mass))}, expected ({n}, {n}) "
+                             "(the shapes' DOF)")
         self.mass = mass
         self.geometry = geometry
         if modal_mass is not None:
-            mm = [_exact(v, digits, f"{name}: modal mass {r + 1}") for r, v in enumerate(modal_mass)]
+            mm = [_exact(v, digits, f"{name}: modal mass {r + 1}")
+                  for r, v in enumerate(_per_mode(modal_mass, name, "the modal masses"))]
             if len(mm) != m:
                 raise InputError(f"{name}: {len(mm)} modal masses for {m} modes")
             for r, v in enumerate(mm):
@@ -200,7 +224,11 @@ class ModalModel:
         return row
 
     def natural_frequency(self, r):
-        """w_r = sqrt(lambda_r) as an mpmath number (rad/s)."""
+        """w_r = sqrt(lambda_r) as an mpmath number (rad/s); ``r`` counts from 0 (mode r + 1)."""
+        if not (isinstance(r, int) and 0 <= r < self.n_modes):
+            from ... import _args
+
+            _args.integer(r, "mode index r (0-based)", lo=0, hi=self.n_modes - 1)
         with mpmath.workdps(30):
             q = self.eigenvalues[r]
             return mpmath.sqrt(mpmath.mpf(int(q.numerator)) / int(q.denominator))
@@ -308,6 +336,8 @@ class ModalModel:
         rec = self.at(w, residual=residual)
         if not load:
             raise InputError(f"{self.name}: give the load (the excited DOF and its force)")
+        if not hasattr(load, "items"):
+            raise InputError(f"{self.name}: the load must be a dict {{dof: force}}, got {load!r}")
         f = {}
         for dof, value in load.items():
             lab = self.labels[self.index(dof)]
@@ -423,6 +453,9 @@ class ModalModel:
         M = self.mass if M is None else M
         if M is None:
             return None
+        if tuple(np.shape(M)) != (self.n_dof, self.n_dof):
+            raise InputError(f"{self.name}: the mass matrix M has shape {tuple(np.shape(M))}, expected "
+                             f"({self.n_dof}, {self.n_dof}) (the shapes' DOF)")
         P = self.shapes if self.shapes is not None else \
             np.array([[float(v) for v in self.phi(i)] for i in range(self.n_dof)])
         G = P.T @ (M @ P)
