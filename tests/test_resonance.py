@@ -452,3 +452,23 @@ def test_cli_solve_locus_with_avoid(capsys, tmp_path):
                           "--json")
     (band,) = json.loads(out)["locus"]["avoid"]
     assert [b["text"] for b in band["band"]] == ["54", "66"] and band["free"][-1]["from"]["text"] == "-0.740417830665"
+
+
+def test_one_frequency_alone_is_one_resonance_target_and_one_band_text_one_band():
+    """``resonances="75"`` was the targets 7 and 5, silently; ``resonances=75`` a TypeError; ``avoid="54:66"``
+    the bands '5', '4', ... ("write LO:HI" about '5'); ``"31@"`` the target 31 at the default frequency."""
+    from antires_sym.multi.targets import ResonanceTarget, as_bands, as_resonances, as_targets, parse_target
+
+    assert as_resonances("75") == as_resonances(75) == as_resonances(["75"]) == (ResonanceTarget(75),)
+    assert as_resonances(ResonanceTarget(75)) == (ResonanceTarget(75),)
+    with pytest.raises(InputError, match="resonances must be a sequence"):
+        as_resonances(None)
+    assert as_bands("54:66") == as_bands(["54:66"]) == ((54, 66),)
+    with pytest.raises(InputError, match="avoid must be a sequence"):
+        as_bands(54)
+    for bad in ("31@", "31@ "):
+        with pytest.raises(InputError, match="no frequency after '@'"):
+            parse_target(bad, 60)
+        with pytest.raises(InputError, match="no frequency after '@'"):
+            as_targets([bad], 60)
+    assert parse_target("31", 60).w == 60

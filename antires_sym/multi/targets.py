@@ -33,12 +33,15 @@ class Target:
 
 def parse_target(text, default_w):
     """``"31"`` (at ``default_w``) or ``"31@120"`` (DOF 31 at w = 120 rad/s)."""
-    dof, _, w = str(text).partition("@")
+    dof, at, w = str(text).partition("@")
+    if at and not w.strip():
+        raise InputError(f"target {text!r}: no frequency after '@' (expected K@W, e.g. 31@120, or K at the "
+                         "default frequency)")
     try:
         k = int(dof)
     except ValueError:
         raise InputError(f"target {text!r}: {dof!r} is not a DOF number (expected K or K@W, e.g. 31@120)") from None
-    return Target(k, as_rational(w if w else default_w, f"frequency of target {text!r}", positive=True))
+    return Target(k, as_rational(w if at else default_w, f"frequency of target {text!r}", positive=True))
 
 
 def as_targets(targets, default_w=None):
@@ -99,9 +102,18 @@ class ResonanceTarget:
 
 
 def as_resonances(values):
-    """ResonanceTargets from frequencies (rad/s, positive, exact) or ResonanceTargets; duplicates refused."""
+    """ResonanceTargets from frequencies (rad/s, positive, exact) or ResonanceTargets; duplicates refused.
+
+    One frequency alone (a number, a text, a ResonanceTarget) is one target: ``"75"`` is w = 75, not 7 and 5.
+    """
+    from numbers import Number
+
+    from .. import _args
+
+    if isinstance(values, (str, Number, ResonanceTarget)) and not isinstance(values, bool):
+        values = (values,)
     out = []
-    for v in values:
+    for v in _args.sequence(values, "resonances", "a sequence of frequencies (rad/s)"):
         w = v.w if isinstance(v, ResonanceTarget) else v
         r = ResonanceTarget(as_rational(w, f"resonance target {v!r} (rad/s)", positive=True))
         if r in out:
@@ -118,8 +130,12 @@ def as_bands(bands):
     >>> as_bands(["54:66", (100, "110.5")])
     ((54, 66), (100, 221/2))
     """
+    from .. import _args
+
+    if isinstance(bands, str):
+        bands = (bands,)  # one "LO:HI" text is one band, not its characters
     out = []
-    for b in bands:
+    for b in _args.sequence(bands, "avoid", "a sequence of bands ((LO, HI) pairs or 'LO:HI' texts)"):
         if isinstance(b, str):
             lo, sep, hi = b.partition(":")
             if not sep:
