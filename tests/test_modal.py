@@ -605,3 +605,15 @@ def test_cli_modes_file_with_a_mass_matrix_of_the_wrong_shape(tmp_path):
     r = _cli("model", "--modes", str(p), "--json")
     assert r.returncode == 2 and "the mass matrix M has shape (3, 3), expected (4, 4)" in r.stderr
     assert json.loads(r.stdout)["error"]["exit"] == 2
+
+
+def test_modal_digit_labels_that_read_as_another_dofs_number_are_refused(tmp_path):
+    """Labels 2, 1, 3, 4 made `--dof 1` DOF 2 (the label won), silently; a Structure refuses them, and so
+    does a modal model now.  Labels equal to their own numbers are fine."""
+    with pytest.raises(InputError, match="label '2' is ambiguous: label '2' is DOF 1, and DOF number 2"):
+        ModalModel([100, 400], [[1, 0], [0, 1]], labels=["2", "1"])
+    assert ModalModel([100, 400], [[1, 0], [0, 1]], labels=["1", "2"]).index("2") == 1
+    p = tmp_path / "m.npz"
+    np.savez(p, eigenvalues=[100.0, 400.0], shapes=np.eye(2), labels=["2", "1"])
+    r = _cli("model", "--modes", str(p))
+    assert r.returncode == 2 and "is ambiguous" in r.stderr

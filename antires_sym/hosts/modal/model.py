@@ -126,6 +126,9 @@ class ModalModel:
             if lab in index:
                 raise InputError(f"{name}: DOF label {lab!r} is given twice (DOF {index[lab] + 1} and {k + 1})")
             index[lab] = k
+        from ...model import check_labels
+
+        check_labels(labels, name)  # a digit label that reads as another DOF's number ("1" on DOF 2) is refused
         self.labels, self._index = labels, index
         if damping is not None:
             z = [_exact(v, digits, f"{name}: damping ratio {r + 1}")
