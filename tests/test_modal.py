@@ -617,3 +617,20 @@ def test_modal_digit_labels_that_read_as_another_dofs_number_are_refused(tmp_pat
     np.savez(p, eigenvalues=[100.0, 400.0], shapes=np.eye(2), labels=["2", "1"])
     r = _cli("model", "--modes", str(p))
     assert r.returncode == 2 and "is ambiguous" in r.stderr
+
+
+@pytest.mark.parametrize("loads, message", [
+    (["3:3=0"], "the load is zero: the structure is not excited"),
+    (["3:3=0", "2:3=0"], "the load is zero"),
+    (["3:3="], "no force after '='"),
+    (["3:3=1e400"], "outside the supported range"),
+])
+def test_cli_modes_load_zero_empty_or_out_of_range_is_refused(modes_file, loads, message):
+    """`--load 3:3=0` on a modal host was exit 0 (a response identically zero), `3:3=` was F = 1 and
+    `3:3=1e400` was accepted, silently."""
+    argv = ["beta", "--modes", str(modes_file), "--spring", "1:3:100", "--dof", "2:3", "--omega", "25", "--json"]
+    for ld in loads:
+        argv += ["--load", ld]
+    r = _cli(*argv)
+    assert r.returncode == 2 and message in r.stderr
+    assert json.loads(r.stdout)["error"]["exit"] == 2

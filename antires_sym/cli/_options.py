@@ -8,7 +8,7 @@ lists, ranges and DOF of the grammar are in :mod:`._grammar`.
 import argparse
 import re
 
-from ..errors import InputError
+from ..errors import InputError, InvalidValueError
 from ..methods import appendant
 from ..models.helicopter import PAPER_OMEGA, PAPER_W
 from ..rational import as_rational
@@ -176,12 +176,16 @@ def load_arg(args):
     """--load DOF[=F] ...: {DOF token: F text}, the DOF still to be resolved on the model."""
     out = {}
     for text in getattr(args, "load", None) or ():
-        dof, _, value = text.partition("=")
+        dof, eq, value = text.partition("=")
         if not dof.strip():
             raise InputError(f"--load {text!r}: expected DOF or DOF=F")
+        if eq and not value.strip():
+            raise InputError(f"--load {text!r}: no force after '='; write DOF=F, or DOF alone for F = 1")
         if dof.strip() in out:
             raise InputError(f"--load: two loads on DOF {dof.strip()}")
-        out[dof.strip()] = as_rational(value, f"--load {text!r}") if value.strip() else 1
+        out[dof.strip()] = as_rational(value, f"--load {text!r}", bounded=True) if eq else 1
+    if out and not any(out.values()):
+        raise InvalidValueError(f"--load {' '.join(args.load)}: the load is zero: the structure is not excited")
     return out
 
 
