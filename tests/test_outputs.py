@@ -510,3 +510,13 @@ def test_a_scheduler_without_workers_is_one_line(tmp_path):
     finally:
         server.kill()
         server.wait()
+
+
+@pytest.mark.parametrize("option", ["--out", "--resume"])
+def test_search_with_an_empty_folder_name_is_refused(option, tmp_path, monkeypatch, capsys):
+    # was: `search --out ''` (or `--resume ''`) exit 0 with nothing written and nothing said
+    monkeypatch.chdir(tmp_path)
+    assert main(["search", "--dof", "31", "--elements", "11", "--margins", "none", option, "", "--json"]) == 2
+    cap = capsys.readouterr()
+    assert f"{option} '': the folder name is empty" in cap.err
+    assert json.loads(cap.out)["error"]["type"] == "OutputError" and not os.listdir(tmp_path)

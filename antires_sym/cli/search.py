@@ -4,7 +4,7 @@ import argparse
 import os
 import sys
 
-from ..errors import InputError, NoSolutionError, NotSupportedError, WorkLimitError
+from ..errors import InputError, NoSolutionError, NotSupportedError, OutputError, WorkLimitError
 from ..models.helicopter import PAPER_OMEGA, helicopter
 from ..rational import as_rational
 from ._common import (
@@ -146,6 +146,9 @@ def _setup(args):
 
 def _directory(args):
     """(out directory or None, resume?), checked before any work."""
+    for option, value in (("--out", args.out), ("--resume", args.resume)):
+        if value is not None and not value.strip():  # '' was no output at all, silently
+            raise OutputError(f"{option} {value!r}: the folder name is empty; give a folder (DIR)")
     if args.resume and args.out and args.out != args.resume:
         raise InputError(f"--out {args.out!r} and --resume {args.resume!r}: a resumed search is written where it "
                          "was (give one of them)")
