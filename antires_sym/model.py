@@ -4,6 +4,7 @@ DOF numbers in this module's public API are the paper's, 1-based.  A
 :class:`Structure` is frozen; modified copies come from its ``with_*`` methods.
 """
 
+import re
 from dataclasses import dataclass, field, replace
 
 from sympy import QQ
@@ -167,11 +168,10 @@ class Structure(Result):
             text = dof.strip()
             if text in self._label_numbers():
                 return self._label_numbers()[text]
-            try:
-                dof = int(text)
-            except ValueError:
+            dof = _label_number(text)
+            if dof is None:
                 raise UnknownDOFError(f"DOF {text!r} is not a DOF of {self.name}: neither a DOF number "
-                                      f"(1..{self.N}) nor a DOF label ({_some(self.labels)})") from None
+                                      f"(1..{self.N}) nor a DOF label ({_some(self.labels)})")
         return self.dof_index(dof) + 1
 
     def _label_numbers(self):
@@ -291,11 +291,21 @@ class Structure(Result):
 
 
 def _label_number(label):
-    """The DOF number a label also reads as (``dof_number`` takes ``int(text)``), or None."""
-    try:
-        return int(label.strip())
-    except ValueError:  # not an integer's text (or one beyond Python's digit limit)
+    """The DOF number a label also reads as (``dof_number``'s reading of a text), or None.
+
+    Only ASCII digits with an optional sign are a number: Python's ``int`` also reads ``"1_0"`` as 10
+    and ``"\u0663\u0661"`` (Arabic-Indic digits) as 31, which a DOF number is not (``--dof 1_0`` is not DOF 10).
+    """
+    text = label.strip()
+    if not _INTEGER.fullmatch(text):
         return None
+    try:
+        return int(text)
+    except ValueError:  # beyond Python's digit limit
+        return None
+
+
+_INTEGER = re.compile(r"[+-]?[0-9]+")
 
 
 def check_labels(labels, where=None):

@@ -327,3 +327,30 @@ def test_verify_poly_beyond_python_int_digit_limit(capsys):
     from antires_sym.cli.verify import _bound_text
 
     assert (_bound_text(QQ(1, 3), True), _bound_text(QQ(1, 3), False)) == ("0.334", "0.333")
+
+
+@pytest.mark.parametrize("argv, culprit", [
+    (["zeros", "--dof", "1_0", "--range", "0:50"], "DOF '1_0' is not a DOF"),
+    (["zeros", "--dof", "\u0663\u0661", "--range", "0:50"], "is not a DOF"),
+    (["zeros", "--dofs", "\u0663\u0661-\u0663\u0663", "--range", "0:50"], "is not a DOF"),
+    (["alpha", "--elements", "1_2", "--dof", "31"], "--elements '1_2': expected element numbers"),
+    (["alpha", "--elements", "\u0661\u0662", "--dof", "31"], "expected element numbers"),
+    (["zeros", "--dof", "31", "--dps", "1_0"], "--dps: must be an integer"),
+    (["zeros", "--dof", "31", "--dps", "\uff11\uff10"], "--dps: must be an integer"),
+])
+def test_dof_element_and_digit_numbers_are_ascii_digits(capsys, argv, culprit):
+    # was: Python's int() read `1_0` as 10 and Arabic-Indic or full-width digits as numbers, so `--dof 1_0`
+    # was DOF 10 (echoed "DOF 1_0"), `--elements 1_2` element 12, while --omega refused the same texts
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and culprit in err
+
+
+def test_dof_number_of_a_text_reads_ascii_digits_only():
+    from antires_sym.errors import UnknownDOFError
+    from antires_sym.models import helicopter
+
+    s = helicopter()
+    assert s.dof_number("31") == s.dof_number(" 31 ") == s.dof_number("+31") == 31
+    for text in ("1_0", "\u0663\u0661", "\uff13\uff11"):
+        with pytest.raises(UnknownDOFError, match="neither a DOF number"):
+            s.dof_number(text)

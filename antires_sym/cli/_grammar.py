@@ -55,7 +55,7 @@ RENAMED = {
 #: Options whose value is a range ``LO:HI`` (the old form was two values ``LO HI``).
 RANGES = ("--range", "--omega-range", "--rotor-speed-range")
 
-_SPAN = re.compile(r"^(\d+)\s*-\s*(\d+)$")
+_SPAN = re.compile(r"^([0-9]+)\s*-\s*([0-9]+)$")  # ASCII digits (\d is any Unicode digit)
 
 
 def note(old, new):
@@ -171,6 +171,8 @@ def int_list(values, option):
             out.extend(span)
             continue
         try:
+            if not re.fullmatch(r"[+-]?[0-9]+", item):  # ASCII digits: int() also reads "1_0" as 10
+                raise ValueError(item)
             out.append(int(item))
         except ValueError:
             raise argparse.ArgumentTypeError(f"{option} {item!r}: expected element numbers, as in 12,19 or 12 19 "

@@ -25,10 +25,7 @@ def dps_arg(text):
     """argparse ``type`` of --dps: an integer 1..MAX_DPS (the message says the maximum)."""
     from ..roots import MAX_DPS
 
-    try:
-        d = int(text)
-    except ValueError:
-        d = None
+    d = int(text) if re.fullmatch(r"\s*\+?[0-9]{1,5}\s*", text) else None  # ASCII digits ("1_0" is not 10)
     if d is None or not 1 <= d <= MAX_DPS:
         raise argparse.ArgumentTypeError(f"must be an integer 1..{MAX_DPS} (significant digits), got {text!r}")
     return d

@@ -203,10 +203,9 @@ class ModalModel:
         text = str(dof).strip()
         if text in self._index:
             return self._index[text]
-        try:
-            k = int(text)
-        except ValueError:
-            k = None
+        from ...model import _label_number
+
+        k = _label_number(text)  # ASCII digits only: "1_0" is not DOF 10
         if k is None or not 1 <= k <= self.n_dof:
             raise UnknownDOFError(f"DOF {text!r} is not a DOF of {self.name} (DOF 1..{self.n_dof}, or labels "
                                   f"{', '.join(self.labels[:4])}{', ...' if self.n_dof > 4 else ''})")
