@@ -303,3 +303,12 @@ def test_cli_target_with_an_empty_frequency_is_refused(capsys):
         code, out, err = run_cli(["solve", "--elements", "12", "--target", t, "--json"], capsys)
         assert code == 2 and "no frequency after '@'" in err and repr(t) in err
         assert json.loads(out)["error"]["exit"] == 2
+
+
+def test_cli_cost_weights_beyond_the_supported_range_are_refused_at_once(capsys):
+    """``--cost 1e400,1`` was read exactly and solved: a degree-12 factor with roots 1199 digits apart,
+    refused only after the elimination; now refused by its range, as every number is."""
+    for w in ("1e400", "9" * 40, "1e-400"):
+        code, out, err = run_cli(["solve", "--elements", "12", "--elements", "19", "--target", "31@55",
+                                  "--cost", f"{w},1"], capsys)
+        assert code == 2 and "cost weight" in err and "outside the supported range" in err

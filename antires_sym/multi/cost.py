@@ -48,7 +48,7 @@ class Cost:
     @classmethod
     def weighted(cls, weights):
         """sum c_i p_i^2 with weights c_i > 0."""
-        return cls("weights", tuple(as_rational(c, "cost weight", positive=True) for c in weights))
+        return cls("weights", tuple(as_rational(c, "cost weight", positive=True, bounded=True) for c in weights))
 
     @classmethod
     def mass(cls, groups, structure=None):
