@@ -634,3 +634,13 @@ def test_cli_modes_load_zero_empty_or_out_of_range_is_refused(modes_file, loads,
     r = _cli(*argv)
     assert r.returncode == 2 and message in r.stderr
     assert json.loads(r.stdout)["error"]["exit"] == 2
+
+
+def test_cli_solve_modes_with_avoid_is_refused(modes_file):
+    """`solve --modes F --resonance 15 --avoid 14:16` was exit 0: the band was ignored (a modal model has no M
+    and K to count natural frequencies with), and the output said "avoid: 14..16 rad/s (no natural frequency
+    there; counted exactly)" of a design that puts one at 15.  Refused as --band is, and as --frf refuses it."""
+    r = _cli("solve", "--modes", str(modes_file), "--load", "3:3", "--spring", "1:3:100", "--resonance", "15",
+             "--avoid", "14:16", "--json")
+    assert r.returncode == 2 and "--avoid with --modes" in r.stderr and "M and K" in r.stderr
+    assert json.loads(r.stdout)["error"]["exit"] == 2

@@ -257,6 +257,9 @@ def modes_host(args, columns=None):
                               "modal model does not have")):
         if getattr(args, opt, None) is not None:
             raise InputError(f"--{opt} with --modes: it {why}")
+    if getattr(args, "avoid", None):  # was ignored: "no natural frequency there" said of designs with one there
+        raise InputError("--avoid with --modes: it counts the natural frequencies of the modified structure, from "
+                         "M and K, which a modal model does not have")
     if getattr(args, "rotor_speed", None) is not None:
         raise InputError("--rotor-speed applies to the built-in helicopter; a modal model has no rotor")
     for opt in ("interpolate", "reciprocity"):
