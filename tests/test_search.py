@@ -540,3 +540,29 @@ def test_response_of_the_target_dofs_only_equals_the_full_response(heli):
     assert tuple(part.g) == tuple(full.g)  # the others, together
     with pytest.raises(UnknownDOFError):
         mod.response(heli, 60, engine="dense", dofs=[45])
+
+
+def test_search_and_sweep_take_one_dof_or_frequency_alone_and_name_a_missing_sequence():
+    """`search(s, c, "31", ...)` searched the DOF '3' and '1' ("DOF '3' is not a DOF"), `search(..., ws=60)`,
+    `search(s, None, ...)` and `sweep(..., ws=55)` were TypeErrors, `sweep(..., ws=[])` an empty result."""
+    from antires_sym.errors import InputError
+    from antires_sym.methods.modification import Modification
+    from antires_sym.models import helicopter
+    from antires_sym.search import candidates, search
+    from antires_sym.sweep.driver import sweep
+
+    s = helicopter()
+    c = list(candidates(s, elements=(11,), properties=("stiffness",)))
+    one = search(s, c, [31], [60], margins="none")
+    assert search(s, c, 31, 60, margins="none").rows == search(s, c, 31, "60", margins="none").rows == one.rows
+    with pytest.raises(InputError, match="DOF '31' is not"):  # named whole, not as its digit '3'
+        search(s, c, "31", [60], margins="none")
+    with pytest.raises(InputError, match="candidates must be a sequence"):
+        search(s, None, [31], [60], margins="none")
+    with pytest.raises(InputError, match="ws must be a sequence"):
+        search(s, c, [31], object(), margins="none")
+    (alone,) = sweep(s, [Modification((12,))], [31], 55)
+    (listed,) = sweep(s, [Modification((12,))], [31], [55])
+    assert len(alone.points) == len(listed.points) == 1
+    with pytest.raises(InputError, match="no frequency given"):
+        sweep(s, [Modification((12,))], [31], [])

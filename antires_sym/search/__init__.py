@@ -171,13 +171,19 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     ``OMP_NUM_THREADS=1`` and ``OPENBLAS_NUM_THREADS=1`` before NumPy is
     imported (``antires search`` does; Dask's workers have one thread each).
     """
-    candidates = tuple(candidates)
+    from numbers import Integral
+
+    from .. import _args
+
+    candidates = _args.sequence(candidates, "candidates", "a sequence of candidates (search.candidates())")
     if not candidates:
         raise InputError("the candidate set is empty")
     if isinstance(progress, bool):  # True: a notebook-aware bar, or plain lines off a terminal (progress.Bar)
         progress = executor.ProgressBar(label="search", unit="batches") if progress else None
     if len({c.index for c in candidates}) != len(candidates):
         raise InputError("two candidates have the same index: make them with search.candidates()")
+    if isinstance(dofs, (str, Integral)) and not isinstance(dofs, bool):
+        dofs = (dofs,)  # one DOF alone ("31" was the DOF '3' and '1')
     dofs = tuple(dict.fromkeys(dofs))
     if not dofs:
         raise InputError("no target DOF")

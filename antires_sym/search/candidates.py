@@ -343,13 +343,24 @@ def points(ws=None, Omegas=None, harmonic=2):
     """The target points: frequencies ``ws``, or rotor speeds ``Omegas`` with w = harmonic x Omega."""
     if (ws is None) == (Omegas is None):
         raise InputError("give the target frequencies or the rotor speeds, not both")
+    from numbers import Number
+
+    from .. import _args
+
+    def listed(v, name):  # one number (or its text) alone is one point, not its digits; None is no sequence
+        if isinstance(v, (str, Number)) and not isinstance(v, bool):
+            return (v,)
+        return _args.sequence(v, name, "a sequence of frequencies (rad/s)")
+
     if Omegas is not None:
+        Omegas = listed(Omegas, "Omegas")
         if isinstance(harmonic, bool) or not isinstance(harmonic, int) or harmonic < 1:
             raise InputError(f"the harmonic n (w = n Omega) must be an integer >= 1, got {harmonic!r}")
         Os = [as_rational(O, "rotor speed Omega", positive=True) for O in Omegas]
         out = [Point(i, harmonic * O, O) for i, O in enumerate(Os)]
     else:
-        out = [Point(i, as_rational(w, "excitation frequency w", positive=True)) for i, w in enumerate(ws)]
+        out = [Point(i, as_rational(w, "excitation frequency w", positive=True))
+               for i, w in enumerate(listed(ws, "ws"))]
     if not out:
         raise InputError("no target frequency")
     return tuple(out)

@@ -206,8 +206,17 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
     antires_sym.executor.Interrupted
         On Ctrl-C; ``exc.loci`` holds the loci of the points finished.
     """
+    from numbers import Number
+
+    from .. import _args
+
     designs, dofs = _designs(designs), _dofs(dofs)
-    ws = [as_rational(w, "excitation frequency w", positive=True) for w in ws]
+    if isinstance(ws, (str, Number)) and not isinstance(ws, bool):
+        ws = (ws,)  # one frequency alone (was a TypeError)
+    ws = [as_rational(w, "excitation frequency w", positive=True)
+          for w in _args.sequence(ws, "ws", "a sequence of frequencies (rad/s)")]
+    if not ws:
+        raise InputError("sweep: no frequency given (ws is empty)")
     _check_dofs(structure, designs, dofs)
     pencil = view = None
     if ws and _route(route, structure, designs, len(ws)):
