@@ -286,3 +286,18 @@ def test_empty_sections_say_why(capsys):
     assert status == 0
     assert "(none: no real frequency in this range makes x_31 zero)" in out
     assert "(none: x_31 has no resonance in this range)" in out and "    (none)\n" not in out
+
+
+@pytest.mark.parametrize("argv", [
+    ["attach", "--absorber", "33:3600:1", "--dofs", ""],
+    ["zeros", "--dofs", ",", "--range", "0:50"],
+    ["zeros", "--dofs", "", "--range", "0:50"],
+    ["search", "--dof", "", "--elements", "11"],
+])
+def test_an_empty_dof_list_is_refused_at_parse(argv, capsys):
+    # was: `attach --dofs ''` printed every DOF (exit 0); `zeros --dofs ''` the API's "responses: no DOF given
+    # ... or None for every DOF", not naming the option
+    from antires_sym.cli import main
+
+    assert main(argv) == 2
+    assert "expected at least one DOF" in capsys.readouterr().err

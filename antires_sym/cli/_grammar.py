@@ -217,6 +217,9 @@ class Dofs(argparse.Action):
             items = dof_items(values, option_string)
         except argparse.ArgumentTypeError as exc:
             raise argparse.ArgumentError(self, str(exc)) from None
+        if not items:  # '' or ',': was every DOF (attach), or an API message (zeros)
+            raise argparse.ArgumentError(self, f"{option_string} {' '.join(map(repr, values))}: expected at least one "
+                                               "DOF (numbers, labels, ranges 23-44, or all)")
         old = getattr(namespace, self.dest, None) or ()
         setattr(namespace, self.dest, tuple(dict.fromkeys((*old, *items))))
 
