@@ -354,3 +354,15 @@ def test_dof_number_of_a_text_reads_ascii_digits_only():
     for text in ("1_0", "\u0663\u0661", "\uff13\uff11"):
         with pytest.raises(UnknownDOFError, match="neither a DOF number"):
             s.dof_number(text)
+
+
+@pytest.mark.parametrize("argv", [
+    ["zeros", "--dof", "31", "--range", "0:50", "--max-megabytes", "\u0663\u0661"],
+    ["zeros", "--dof", "31", "--range", "0:50", "--max-seconds", "1_0"],
+    ["beta", "--absorber", "33:3600:1", "--dof", "31", "--n-elements", "\uff11\uff10"],
+    ["sweep", "--elements", "12", "--dof", "31", "--omega-range", "50:60", "--points", "\u0663"],
+])
+def test_positive_numbers_of_options_are_ascii(capsys, argv):
+    # was: float()/int() read them (31 MB, 10 s, 10 elements, 3 points) while --omega refused the same texts
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and "must be a" in err and repr(argv[-1]) in err

@@ -101,7 +101,7 @@ def test_cli_max_seconds(tmp_path, capsys):
     err = capsys.readouterr().err
     assert status == 2 and "above the limit of 1e-06 s" in err and "N = 300" in err
     status = main(["alpha", "--model", str(model), "--elements", "75", "--dof", "1", "--max-seconds", "-3"])
-    assert status == 2 and "max_seconds must be a positive number" in capsys.readouterr().err
+    assert status == 2 and "argument --max-seconds: must be a number > 0, got '-3'" in capsys.readouterr().err
 
 
 def test_beta_long_appendant_estimated_and_refused(capsys):

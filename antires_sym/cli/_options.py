@@ -62,12 +62,19 @@ def omega_arg(text):
     return text
 
 
+_ASCII_INTEGER = re.compile(r"[+-]?[0-9]+")
+_ASCII_REAL = re.compile(r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)", re.IGNORECASE)
+
+
 def positive_arg(what, *, integer=False, minimum=None, maximum=None, infinite=False):
     """argparse ``type`` of a positive number (--max-megabytes, --points, --n-elements, ...), checked at parse."""
     import math
 
     def convert(text):
         try:
+            # ASCII only: int() and float() also read "1_0" as 10 and Arabic-Indic or full-width digits
+            if not (_ASCII_INTEGER if integer else _ASCII_REAL).fullmatch(text.strip()):
+                raise ValueError(text)
             v = int(text) if integer else float(text)
         except ValueError:
             v = None
@@ -119,7 +126,7 @@ def model_options(p):
     p.add_argument("--max-megabytes", type=positive_arg("--max-megabytes", infinite=True), default=None, metavar="MB",
                    help="refuse an exact solve of a large model whose result is estimated above MB "
                         "(default: $ANTIRES_MAX_MEGABYTES or 1024)")
-    p.add_argument("--max-seconds", type=float, default=None, metavar="S",
+    p.add_argument("--max-seconds", type=positive_arg("--max-seconds", infinite=True), default=None, metavar="S",
                    help="refuse exact work estimated above S seconds of CPU time (default: $ANTIRES_MAX_SECONDS "
                         "or no limit); work estimated above a few seconds prints its estimate and its progress "
                         "on stderr")
