@@ -369,12 +369,18 @@ def deadline(task, *, interrupt=False, progress=True):
         _DEADLINE.reset(token)
 
 
+_TIMER_MAX = 1e9
+"""The longest CPU-time timer armed, s (about 32 years); a larger --max-seconds is checked between steps only."""
+
+
 def _cpu_timer(task, sec):
     """Arm a CPU-time timer that raises WorkLimitError after ``sec`` s; returns its cancel, or None."""
     import signal
     import threading
 
     if not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
+        return None
+    if sec > _TIMER_MAX:  # setitimer's time_t overflows (1e40 s was an internal error); such a limit never trips
         return None
 
     def expired(signum, frame):

@@ -199,3 +199,13 @@ def test_deadline_with_interrupt_stops_work_that_never_ticks():
                         raise
                     swallowed.append(time.process_time() - t)
     assert len(swallowed) == 1 and time.process_time() - t < 8
+
+
+def test_a_huge_max_seconds_arms_no_timer(capsys):
+    """`model --max-seconds 1e40` was an internal error (OverflowError from setitimer: timestamp out of range
+    for time_t); a limit beyond about 32 years never trips, and the work runs."""
+    from antires_sym import work
+
+    with work.limits(max_seconds=1e40), work.deadline("work", interrupt=True):
+        assert sum(range(10)) == 45
+    assert main(["model", "--max-seconds", "1e40"]) == 0 and "N = 44 DOF" in capsys.readouterr().out
