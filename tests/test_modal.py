@@ -563,3 +563,84 @@ def test_search_float_margins_equal_the_full_models():
     assert [(a, b) for a, b, _, _ in ours] == [(a, b) for a, b, _, _ in theirs]
     for (_, _, m1, w1), (_, _, m2, w2) in zip(ours, theirs):  # float eigensolvers of two pencils: 6 digits
         assert abs(float(m1) - float(m2)) <= 1e-4 * max(1.0, abs(float(m2))) and abs(float(w1) / float(w2) - 1) < 1e-5
+
+
+# -- hostile arguments (the campaign of round 3, session 4) ------------------------------------------
+
+def test_modal_model_refuses_texts_numbers_and_wrong_shapes_by_name():
+    """A text is not a vector ("14" was the eigenvalues 1 and 4, "01" the damping ratios 0 and 1, silently),
+    a number or None is not a sequence (TypeError), a mass matrix of the wrong shape (ValueError from
+    NumPy's matmul in the summary) and a load that is not a dict (AttributeError) are named."""
+    P = [[1, 0], [0, 1]]
+    with pytest.raises(InputError, match="the eigenvalues must be a sequence"):
+        ModalModel("14", P)
+    for bad in (4.0, None):
+        with pytest.raises(InputError, match="the eigenvalues must be a sequence"):
+            ModalModel(bad, P)
+    with pytest.raises(InputError, match="must be a vector"):
+        ModalModel(np.array([[100.0, 400.0]]), P)
+    with pytest.raises(InputError, match="the damping ratios must be a sequence"):
+        ModalModel([100, 400], P, damping="01")
+    with pytest.raises(InputError, match="the modal masses must be a sequence"):
+        ModalModel([100, 400], P, modal_mass=2)
+    with pytest.raises(InputError, match="row 1 of the shapes"):
+        ModalModel([100, 400], [1, 2])
+    with pytest.raises(InputError, match=r"mass matrix M has shape \(3, 3\), expected \(2, 2\)"):
+        ModalModel([100, 400], P, mass=np.eye(3))
+    m = ModalModel([100, 400], P)
+    with pytest.raises(InputError, match=r"mass matrix M has shape \(3, 3\)"):
+        m.orthogonality(np.eye(3))
+    with pytest.raises(InputError, match="must be a dict"):
+        m.host(15, ["1"])
+    with pytest.raises(InvalidValueError, match="0..1, got 2"):
+        m.natural_frequency(2)
+    assert m.natural_frequency(1) == 20 and ModalModel(np.array([100.0, 400.0]), np.eye(2)).n_modes == 2
+
+
+def test_cli_modes_file_with_a_mass_matrix_of_the_wrong_shape(tmp_path):
+    """`antires model --modes F.npz` with M of 3 x 3 for 4 DOF was an internal error (exit 3)."""
+    p = tmp_path / "m.npz"
+    P = np.array([[float(Rational(x)) for x in row] for row in PHI])
+    np.savez(p, eigenvalues=[100.0, 400.0, 900.0, 1600.0], shapes=P, M=np.eye(3))
+    r = _cli("model", "--modes", str(p), "--json")
+    assert r.returncode == 2 and "the mass matrix M has shape (3, 3), expected (4, 4)" in r.stderr
+    assert json.loads(r.stdout)["error"]["exit"] == 2
+
+
+def test_modal_digit_labels_that_read_as_another_dofs_number_are_refused(tmp_path):
+    """Labels 2, 1, 3, 4 made `--dof 1` DOF 2 (the label won), silently; a Structure refuses them, and so
+    does a modal model now.  Labels equal to their own numbers are fine."""
+    with pytest.raises(InputError, match="label '2' is ambiguous: label '2' is DOF 1, and DOF number 2"):
+        ModalModel([100, 400], [[1, 0], [0, 1]], labels=["2", "1"])
+    assert ModalModel([100, 400], [[1, 0], [0, 1]], labels=["1", "2"]).index("2") == 1
+    p = tmp_path / "m.npz"
+    np.savez(p, eigenvalues=[100.0, 400.0], shapes=np.eye(2), labels=["2", "1"])
+    r = _cli("model", "--modes", str(p))
+    assert r.returncode == 2 and "is ambiguous" in r.stderr
+
+
+@pytest.mark.parametrize("loads, message", [
+    (["3:3=0"], "the load is zero: the structure is not excited"),
+    (["3:3=0", "2:3=0"], "the load is zero"),
+    (["3:3="], "no force after '='"),
+    (["3:3=1e400"], "outside the supported range"),
+])
+def test_cli_modes_load_zero_empty_or_out_of_range_is_refused(modes_file, loads, message):
+    """`--load 3:3=0` on a modal host was exit 0 (a response identically zero), `3:3=` was F = 1 and
+    `3:3=1e400` was accepted, silently."""
+    argv = ["beta", "--modes", str(modes_file), "--spring", "1:3:100", "--dof", "2:3", "--omega", "25", "--json"]
+    for ld in loads:
+        argv += ["--load", ld]
+    r = _cli(*argv)
+    assert r.returncode == 2 and message in r.stderr
+    assert json.loads(r.stdout)["error"]["exit"] == 2
+
+
+def test_cli_solve_modes_with_avoid_is_refused(modes_file):
+    """`solve --modes F --resonance 15 --avoid 14:16` was exit 0: the band was ignored (a modal model has no M
+    and K to count natural frequencies with), and the output said "avoid: 14..16 rad/s (no natural frequency
+    there; counted exactly)" of a design that puts one at 15.  Refused as --band is, and as --frf refuses it."""
+    r = _cli("solve", "--modes", str(modes_file), "--load", "3:3", "--spring", "1:3:100", "--resonance", "15",
+             "--avoid", "14:16", "--json")
+    assert r.returncode == 2 and "--avoid with --modes" in r.stderr and "M and K" in r.stderr
+    assert json.loads(r.stdout)["error"]["exit"] == 2

@@ -295,3 +295,20 @@ def test_mixed_three_by_three_across_two_frequencies(heli):
             # alpha2 up to 7392 (mass of elements 14, 17 times 7393): the 30-digit rounding of such a design
             # moves x_31 by about 10^-24 of the response (a condition of ~10^6), so 8 digits may be lost
             assert_zero_at(heli, groups, s, [(31, 60), (27, 60), (31, 120)], 30, lost=8)
+
+
+def test_cli_target_with_an_empty_frequency_is_refused(capsys):
+    """``--target 31@`` (also ``31@ ``) names the missing frequency; it was read as 31 at --omega, silently."""
+    for t in ("31@", "31@ "):
+        code, out, err = run_cli(["solve", "--elements", "12", "--target", t, "--json"], capsys)
+        assert code == 2 and "no frequency after '@'" in err and repr(t) in err
+        assert json.loads(out)["error"]["exit"] == 2
+
+
+def test_cli_cost_weights_beyond_the_supported_range_are_refused_at_once(capsys):
+    """``--cost 1e400,1`` was read exactly and solved: a degree-12 factor with roots 1199 digits apart,
+    refused only after the elimination; now refused by its range, as every number is."""
+    for w in ("1e400", "9" * 40, "1e-400"):
+        code, out, err = run_cli(["solve", "--elements", "12", "--elements", "19", "--target", "31@55",
+                                  "--cost", f"{w},1"], capsys)
+        assert code == 2 and "cost weight" in err and "outside the supported range" in err

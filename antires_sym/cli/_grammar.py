@@ -55,7 +55,7 @@ RENAMED = {
 #: Options whose value is a range ``LO:HI`` (the old form was two values ``LO HI``).
 RANGES = ("--range", "--omega-range", "--rotor-speed-range")
 
-_SPAN = re.compile(r"^(\d+)\s*-\s*(\d+)$")
+_SPAN = re.compile(r"^([0-9]+)\s*-\s*([0-9]+)$")  # ASCII digits (\d is any Unicode digit)
 
 
 def note(old, new):
@@ -171,6 +171,8 @@ def int_list(values, option):
             out.extend(span)
             continue
         try:
+            if not re.fullmatch(r"[+-]?[0-9]+", item):  # ASCII digits: int() also reads "1_0" as 10
+                raise ValueError(item)
             out.append(int(item))
         except ValueError:
             raise argparse.ArgumentTypeError(f"{option} {item!r}: expected element numbers, as in 12,19 or 12 19 "
@@ -215,6 +217,9 @@ class Dofs(argparse.Action):
             items = dof_items(values, option_string)
         except argparse.ArgumentTypeError as exc:
             raise argparse.ArgumentError(self, str(exc)) from None
+        if not items:  # '' or ',': was every DOF (attach), or an API message (zeros)
+            raise argparse.ArgumentError(self, f"{option_string} {' '.join(map(repr, values))}: expected at least one "
+                                               "DOF (numbers, labels, ranges 23-44, or all)")
         old = getattr(namespace, self.dest, None) or ()
         setattr(namespace, self.dest, tuple(dict.fromkeys((*old, *items))))
 

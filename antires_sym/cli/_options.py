@@ -8,7 +8,7 @@ lists, ranges and DOF of the grammar are in :mod:`._grammar`.
 import argparse
 import re
 
-from ..errors import InputError
+from ..errors import InputError, InvalidValueError
 from ..methods import appendant
 from ..models.helicopter import PAPER_OMEGA, PAPER_W
 from ..rational import as_rational
@@ -25,10 +25,7 @@ def dps_arg(text):
     """argparse ``type`` of --dps: an integer 1..MAX_DPS (the message says the maximum)."""
     from ..roots import MAX_DPS
 
-    try:
-        d = int(text)
-    except ValueError:
-        d = None
+    d = int(text) if re.fullmatch(r"\s*\+?[0-9]{1,5}\s*", text) else None  # ASCII digits ("1_0" is not 10)
     if d is None or not 1 <= d <= MAX_DPS:
         raise argparse.ArgumentTypeError(f"must be an integer 1..{MAX_DPS} (significant digits), got {text!r}")
     return d
@@ -65,12 +62,19 @@ def omega_arg(text):
     return text
 
 
+_ASCII_INTEGER = re.compile(r"[+-]?[0-9]+")
+_ASCII_REAL = re.compile(r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)", re.IGNORECASE)
+
+
 def positive_arg(what, *, integer=False, minimum=None, maximum=None, infinite=False):
     """argparse ``type`` of a positive number (--max-megabytes, --points, --n-elements, ...), checked at parse."""
     import math
 
     def convert(text):
         try:
+            # ASCII only: int() and float() also read "1_0" as 10 and Arabic-Indic or full-width digits
+            if not (_ASCII_INTEGER if integer else _ASCII_REAL).fullmatch(text.strip()):
+                raise ValueError(text)
             v = int(text) if integer else float(text)
         except ValueError:
             v = None
@@ -122,7 +126,7 @@ def model_options(p):
     p.add_argument("--max-megabytes", type=positive_arg("--max-megabytes", infinite=True), default=None, metavar="MB",
                    help="refuse an exact solve of a large model whose result is estimated above MB "
                         "(default: $ANTIRES_MAX_MEGABYTES or 1024)")
-    p.add_argument("--max-seconds", type=float, default=None, metavar="S",
+    p.add_argument("--max-seconds", type=positive_arg("--max-seconds", infinite=True), default=None, metavar="S",
                    help="refuse exact work estimated above S seconds of CPU time (default: $ANTIRES_MAX_SECONDS "
                         "or no limit); work estimated above a few seconds prints its estimate and its progress "
                         "on stderr")
@@ -176,12 +180,16 @@ def load_arg(args):
     """--load DOF[=F] ...: {DOF token: F text}, the DOF still to be resolved on the model."""
     out = {}
     for text in getattr(args, "load", None) or ():
-        dof, _, value = text.partition("=")
+        dof, eq, value = text.partition("=")
         if not dof.strip():
             raise InputError(f"--load {text!r}: expected DOF or DOF=F")
+        if eq and not value.strip():
+            raise InputError(f"--load {text!r}: no force after '='; write DOF=F, or DOF alone for F = 1")
         if dof.strip() in out:
             raise InputError(f"--load: two loads on DOF {dof.strip()}")
-        out[dof.strip()] = as_rational(value, f"--load {text!r}") if value.strip() else 1
+        out[dof.strip()] = as_rational(value, f"--load {text!r}", bounded=True) if eq else 1
+    if out and not any(out.values()):
+        raise InvalidValueError(f"--load {' '.join(args.load)}: the load is zero: the structure is not excited")
     return out
 
 
