@@ -241,6 +241,8 @@ def test_paper_plots_checked_before_the_work(tmp_path, capsys, monkeypatch):
     f.write_text("")
     status, _, err = run(capsys, "paper", "--plots", str(f))
     assert status == 2 and "not a directory" in err
+    status, out, err = run(capsys, "paper", "--plots", "")  # was exit 0 with the tables and nothing written
+    assert status == 2 and "directory name is empty" in err and out == ""
 
 
 def test_tuned_absorber_is_antiresonant_for_every_beta(capsys):

@@ -31,17 +31,17 @@ def add_parser(subparsers):
 def run(args):
     from ..paper import format_table, reproduce
 
-    if args.plots:  # every target checked before the work
+    if args.plots is not None:  # every target checked before the work (an empty name is refused)
         from ..plots import paper_figure_paths
 
         paper_figure_paths(args.plots)
     from ..paper import STEPS
     from ..progress import Bar
 
-    n = len(STEPS) + (1 if args.plots else 0)  # progress: a bar on a terminal, a line every 5 s elsewhere
+    n = len(STEPS) + (1 if args.plots is not None else 0)  # progress: a bar on a terminal, a line every 5 s elsewhere
     with Bar("paper", unit="steps", eta=False) as bar, _frozen() as freeze:  # the steps differ too much for an ETA
         rows = reproduce(args.dps, progress=lambda i, _, text: bar(i, n, text))
-        if args.plots:
+        if args.plots is not None:
             from ..display import figure_class
             from ..plots import save_paper_figures
 
@@ -50,7 +50,7 @@ def run(args):
             freeze()
             paths = save_paper_figures(args.plots, dps=min(args.dps, 30))
             bar(n, n)
-    if args.plots:
+    if args.plots is not None:
         print(f"antires: wrote {len(paths)} figures to {args.plots}: "
               f"{', '.join(os.path.basename(p) for p in paths)}", file=sys.stderr)
     if args.json:
