@@ -187,7 +187,7 @@ class Receptance(ColumnCache):
         self._cols = {}
         self._x0 = None
         self.solves = 0  # right-hand sides solved so far, for benchmarks and tests
-        self.max_megabytes = max_megabytes
+        self.max_megabytes = work.as_limit(max_megabytes, "max_megabytes")  # refused now, not at a large solve
         self.report = report
         self.estimate = None  # the WorkEstimate of the last large solve
 

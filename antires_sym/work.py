@@ -150,15 +150,33 @@ def limits(*, max_seconds=None, max_megabytes=None):
     """
     check_environment()  # a bad $ANTIRES_MAX_* is refused here, at the start, not when a limit is consulted
     old = _LIMITS.get()
-    for name, v in (("max_seconds", max_seconds), ("max_megabytes", max_megabytes)):
-        if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or math.isnan(v) or v <= 0):
-            raise InputError(f"{name} must be a positive number, got {v!r}")
+    as_limit(max_seconds, "max_seconds")
+    as_limit(max_megabytes, "max_megabytes")
     token = _LIMITS.set((old[0] if max_seconds is None else float(max_seconds),
                          old[1] if max_megabytes is None else float(max_megabytes)))
     try:
         yield
     finally:
         _LIMITS.reset(token)
+
+
+def as_limit(v, name):
+    """A limit given by a caller (``max_seconds``, ``max_megabytes``): ``None`` (the one in force) or a
+    positive number (``float("inf")``: no limit), as a float; anything else is an
+    :class:`~antires_sym.errors.InputError` naming ``name``.
+
+    >>> as_limit(None, "max_megabytes"), as_limit(512, "max_megabytes")
+    (None, 512.0)
+    >>> as_limit(-1, "max_megabytes")
+    Traceback (most recent call last):
+    ...
+    antires_sym.errors.InputError: max_megabytes must be a positive number, got -1
+    """
+    if v is None:
+        return None
+    if not isinstance(v, (int, float)) or isinstance(v, bool) or math.isnan(v) or v <= 0:
+        raise InputError(f"{name} must be a positive number, got {v!r}")
+    return float(v)
 
 
 def _env(name, environ=None):
@@ -255,8 +273,8 @@ def check(estimate, *, max_seconds=None, max_megabytes=None):
     :data:`REPORT_SECONDS` is reported before the work starts.
     """
     sec, mb = current_limits()
-    sec = sec if max_seconds is None else max_seconds
-    mb = mb if max_megabytes is None else max_megabytes
+    sec = sec if max_seconds is None else as_limit(max_seconds, "max_seconds")
+    mb = mb if max_megabytes is None else as_limit(max_megabytes, "max_megabytes")
     if estimate.seconds > sec:
         raise WorkLimitError(f"{estimate.describe()}, above the limit of {sec:g} s "
                              "(--max-seconds / work.limits(max_seconds=...))")

@@ -14,6 +14,7 @@ from structures import chain
 import antires_sym as ar
 from antires_sym import multi, zeros
 from antires_sym.errors import AntiresError, InputError, InvalidValueError, UnknownDOFError
+from antires_sym.impedance import Receptance
 from antires_sym.models import helicopter
 
 S = chain([4, 1], [1, 1])
@@ -134,3 +135,30 @@ def test_numpy_scalars_are_numbers():
 def test_the_error_names_the_argument(call, error, words):
     with pytest.raises(error, match=words):
         call()
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda: _search(max_megabytes=-1), "max_megabytes must be a positive number, got -1"),
+    (lambda: _search(max_megabytes=float("nan")), "max_megabytes must be a positive number, got nan"),
+    (lambda: _sweep(max_megabytes=0), "max_megabytes must be a positive number, got 0"),
+    (lambda: _sweep(batch_size=0), "the batch size must be an integer >= 1, got 0"),
+    (lambda: _sweep(batch_size=2.5), "the batch size must be an integer >= 1, got 2.5"),
+    (lambda: Receptance(S, 1, max_megabytes="lots"), "max_megabytes must be a positive number"),
+])
+def test_run_limits_are_checked_before_the_work(call, words):
+    """search(max_megabytes=-1 or nan) and sweep(batch_size=0) ran (a small model never consults the limit; 0 was
+    taken as the default batch size): each is refused at the call, naming the argument."""
+    with pytest.raises(InputError, match=words):
+        call()
+
+
+def _search(**kw):
+    from antires_sym.search import candidates, search
+
+    return search(S, candidates(S, max_size=1), [1], [1], dps=5, **kw)
+
+
+def _sweep(**kw):
+    from antires_sym.sweep import sweep
+
+    return sweep(S, [MOD], [1], [1, 2], dps=5, **kw)

@@ -159,6 +159,16 @@ def _loci(pts, designs, dofs, variable, param_desc, harmonic, dps):
                  for a, d in enumerate(designs) for b, k in enumerate(dofs))
 
 
+def _check_run(max_megabytes, batch_size):
+    """The run's limits checked before any work: ``max_megabytes`` (None or > 0, as a float) and ``batch_size``
+    (None or an integer >= 1; 0 was taken as the default)."""
+    from .. import work
+
+    if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
+        raise InputError(f"the batch size must be an integer >= 1, got {batch_size!r}")
+    return work.as_limit(max_megabytes, "max_megabytes")
+
+
 def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=None, workers=0, scheduler=None,
           batch_size=None, route="auto", note=None, avoid=()):
     """alpha*(w) / beta*(w) over the frequencies ``ws``: one :class:`Locus` per (design, DOF).
@@ -211,6 +221,7 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
     from .. import _args
 
     designs, dofs = _designs(designs), _dofs(dofs)
+    max_megabytes = _check_run(max_megabytes, batch_size)
     if isinstance(ws, (str, Number)) and not isinstance(ws, bool):
         ws = (ws,)  # one frequency alone (was a TypeError)
     ws = [as_rational(w, "excitation frequency w", positive=True)
@@ -283,6 +294,7 @@ def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, pro
     if isinstance(harmonic, bool) or not isinstance(harmonic, int) or harmonic < 1:
         raise InputError(f"the harmonic n (w = n Omega) must be an integer >= 1, got {harmonic!r}")
     designs, dofs = _designs(designs), _dofs(dofs)
+    max_megabytes = _check_run(max_megabytes, batch_size)
     Omegas = [as_rational(O, "rotor speed Omega", positive=True) for O in Omegas]
     first = factory(Omegas[0]) if Omegas else None
     if first is not None:
