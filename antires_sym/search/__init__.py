@@ -193,8 +193,6 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         raise InputError(f"dps must be a positive integer, got {dps!r}")
     if margins not in MARGINS:
         raise InputError(f"unknown margins {margins!r}; choose from {', '.join(MARGINS)}")
-    from .. import work
-
     max_megabytes = work.as_limit(max_megabytes, "max_megabytes")
     if structure.damped:
         raise NotSupportedError(f"{structure.name} is damped: a real alpha or beta cannot in general make a DOF "
