@@ -520,3 +520,11 @@ def test_search_with_an_empty_folder_name_is_refused(option, tmp_path, monkeypat
     cap = capsys.readouterr()
     assert f"{option} '': the folder name is empty" in cap.err
     assert json.loads(cap.out)["error"]["type"] == "OutputError" and not os.listdir(tmp_path)
+
+
+@pytest.mark.parametrize("option", ["--out", "--resume"])
+def test_search_out_dash_is_not_a_folder(option, tmp_path, monkeypatch, capsys):
+    # was: `search --out -` wrote the rows into a new folder named '-' (a reader expects standard output)
+    monkeypatch.chdir(tmp_path)
+    assert main(["search", "--dof", "31", "--elements", "11", "--margins", "none", option, "-"]) == 2
+    assert "takes a folder (DIR), not standard output" in capsys.readouterr().err and not os.listdir(tmp_path)

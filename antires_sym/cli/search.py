@@ -149,6 +149,9 @@ def _directory(args):
     for option, value in (("--out", args.out), ("--resume", args.resume)):
         if value is not None and not value.strip():  # '' was no output at all, silently
             raise OutputError(f"{option} {value!r}: the folder name is empty; give a folder (DIR)")
+        if value == "-":  # '-' reads as standard output, and was a folder named '-'
+            raise OutputError(f"{option} '-': {option} takes a folder (DIR), not standard output; --json prints "
+                              "the rows on standard output")
     if args.resume and args.out and args.out != args.resume:
         raise InputError(f"--out {args.out!r} and --resume {args.resume!r}: a resumed search is written where it "
                          "was (give one of them)")
