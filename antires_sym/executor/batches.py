@@ -18,6 +18,17 @@ class Batch:
     payload: object
 
 
+def check_batch_size(size):
+    """``size`` if it is a batch size (an integer >= 1), else :class:`~antires_sym.errors.InputError`.
+
+    >>> check_batch_size(16)
+    16
+    """
+    if isinstance(size, bool) or not isinstance(size, int) or size < 1:
+        raise InputError(f"the batch size must be an integer >= 1, got {size!r}")
+    return size
+
+
 def chunks(items, size):
     """``items`` cut into consecutive tuples of ``size`` (the last one shorter).
 
@@ -26,8 +37,7 @@ def chunks(items, size):
     >>> chunks("abcde", 2)
     [('a', 'b'), ('c', 'd'), ('e',)]
     """
-    if isinstance(size, bool) or not isinstance(size, int) or size < 1:
-        raise InputError(f"the batch size must be an integer >= 1, got {size!r}")
+    check_batch_size(size)
     items = tuple(items)
     return [items[i:i + size] for i in range(0, len(items), size)]
 

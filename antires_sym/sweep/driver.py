@@ -163,9 +163,10 @@ def _check_run(max_megabytes, batch_size):
     """The run's limits checked before any work: ``max_megabytes`` (None or > 0, as a float) and ``batch_size``
     (None or an integer >= 1; 0 was taken as the default)."""
     from .. import work
+    from ..executor.batches import check_batch_size
 
-    if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
-        raise InputError(f"the batch size must be an integer >= 1, got {batch_size!r}")
+    if batch_size is not None:
+        check_batch_size(batch_size)
     return work.as_limit(max_megabytes, "max_megabytes")
 
 
