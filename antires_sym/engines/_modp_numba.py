@@ -56,24 +56,22 @@ numba kernel is chosen (``pip install "antires_sym[fast]"``).
 import numba
 import numpy as np
 
+from ._modp_native import LANES
 from .modp import _SUMMANDS
 
-__all__ = ["eliminate", "LANES"]
-
-LANES = 64
-"""Primes eliminated together (one chunk): the window then fits in the L1 cache (see the module's text)."""
+__all__ = ["compiled", "SIGNATURE", "LANES"]
 
 _ROUND = 6755399441055744.0
 """1.5 * 2^52: (y + _ROUND) - _ROUND is y rounded to the nearest integer (ties to even, as np.rint) for
 |y| < 2^51, in two additions that vectorize (np.rint is a call per element here)."""
 
 
-@numba.njit(cache=True)
+@numba.njit(error_model="numpy")
 def _red(x, p, ip):
     return x - ((x * ip + _ROUND) - _ROUND) * p
 
 
-@numba.njit(cache=True)
+@numba.njit(error_model="numpy")
 def _inv(a, p):
     """a^-1 mod p (extended Euclid on integers; a != 0 mod p), as a symmetric residue."""
     r0, r1, s0, s1 = p, int(a) % p, 0, 1
@@ -85,7 +83,7 @@ def _inv(a, p):
     return float(v - p if v > p // 2 else v)
 
 
-@numba.njit(cache=True)
+@numba.njit(error_model="numpy")
 def _pow(a, e, p, ip):
     r, b = 1.0, a
     while e:
@@ -96,7 +94,7 @@ def _pow(a, e, p, ip):
     return r
 
 
-@numba.njit(cache=True)
+@numba.njit(error_model="numpy")
 def _load(W, s, rc, vid, bid, row, Wc, nb):
     """Slot s of the window <- the residues of the matrix row ``row`` and of its right-hand sides."""
     for c in range(Wc):
@@ -109,7 +107,7 @@ def _load(W, s, rc, vid, bid, row, Wc, nb):
             W[s, Wc + c, l] = rc[v, l]
 
 
-@numba.njit(cache=True)
+@numba.njit(error_model="numpy")
 def _update(W, s0, si, Wc, c_end, piv, a, p, ip):
     """Row in slot si <- piv row_i - a_i row_k mod p (row k in slot s0), the matrix columns shifted left by one."""
     for l in range(LANES):
@@ -128,7 +126,7 @@ def _update(W, s0, si, Wc, c_end, piv, a, p, ip):
             W[si, j, l] = x - q * p[l]
 
 
-@numba.njit(cache=True)
+@numba.njit(error_model="numpy")
 def _update_fresh(W, s0, si, rc, vid, bid, row, Wc, c_end, T, piv, a, p, ip):
     """:func:`_update` of the bottom row read from the residues (it was not copied into slot si)."""
     v = vid[row, 0]
@@ -153,8 +151,9 @@ def _update_fresh(W, s0, si, rc, vid, bid, row, Wc, c_end, T, piv, a, p, ip):
             W[si, j, l] = 0.0
 
 
-@numba.njit(cache=True)
-def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det):
+@numba.njit(error_model="numpy")
+def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det, W, U, wide, inv, ring,
+            rc, small, acc):
     """The elimination and back substitution, :data:`LANES` primes at a time (see the module's text).
 
     The window is a ring of lo + 1 row slots (row i of step k in slot (k + i) mod (lo + 1)), updated
@@ -169,23 +168,10 @@ def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det)
     keep = N - kmin
     last = N - 1 - lo
     nv = res.shape[0]
-    W = np.zeros((R, T, LANES))
-    U = np.empty((keep, T, LANES), dtype=np.int32)
-    wide = np.zeros(keep, dtype=np.bool_)       # stored row i has nonzeros beyond column up
-    inv = np.empty((keep, LANES))
-    ring = np.zeros((Wc, nb, LANES))
-    rc = np.empty((nv, LANES))
-    p = np.empty(LANES)
-    ip = np.empty(LANES)
-    sign = np.empty(LANES)
-    dprod = np.empty(LANES)
-    full = np.empty(LANES)
-    tail = np.empty(LANES)
-    piv = np.empty(LANES)
-    a = np.empty(LANES)
-    run = np.empty(LANES)
-    acc = np.empty((nb, LANES))
-    uf = np.empty(LANES)
+    for i in range(keep):
+        wide[i] = 0
+    p, ip, sign, dprod, full = small[0], small[1], small[2], small[3], small[4]
+    tail, piv, a, run, uf = small[5], small[6], small[7], small[8], small[9]
     for l0 in range(0, P.shape[0], LANES):
         for v in range(nv):
             for l in range(LANES):
@@ -329,28 +315,37 @@ def _kernel(res, vid, bid, live, N, lo, up, nb, kmin, wptr, widx, P, X, ok, det)
             s = s - 1 if s > 0 else Wc - 1
 
 
-def eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P):
-    """The compiled counterpart of the NumPy elimination: (ok, det, X) as it returns them.
+_f64, _i64, _i32, _u8 = (numba.types.CPointer(t) for t in (numba.float64, numba.int64, numba.int32, numba.uint8))
+SIGNATURE = numba.void(_f64, _i64, _i64, _i64, _i64, _i64, _f64, _f64, _u8, _f64, _f64, _i32, _u8, _f64, _f64, _f64,
+                       _f64, _f64, numba.int64, numba.int64, numba.int64, numba.int64, numba.int64, numba.int64,
+                       numba.int64, numba.int64)
+"""The C entry point's arguments: the arrays of :func:`_kernel` as pointers (C order), then the sizes
+``nv L N lo up nb kmin nout`` (:data:`ARGUMENTS` names them, in order)."""
 
-    ``res`` are the values' residues (n_values, L), as
-    :func:`antires_sym.engines.multimodular._residues` gives them.
-    """
-    L = P.shape[0]
-    Lp = -(-L // LANES) * LANES                   # padded with copies of the last prime
-    if Lp != L:
-        P = np.concatenate([P, np.full(Lp - L, P[-1])])
-        res = np.concatenate([res, np.repeat(res[:, -1:], Lp - L, axis=1)], axis=1)
+ARGUMENTS = ("res", "vid", "bid", "live", "wptr", "widx", "P", "X", "ok", "det", "W", "U", "wide", "inv", "ring",
+             "rc", "small", "acc", "nv", "L", "N", "lo", "up", "nb", "kmin", "nout")
+
+
+def _entry(res, vid, bid, live, wptr, widx, P, X, ok, det, W, U, wide, inv, ring, rc, small, acc,
+           nv, L, N, lo, up, nb, kmin, nout):
+    Wc = lo + up + 1
+    T = Wc + nb
     keep = N - kmin
-    rows_rel = np.asarray([q - kmin for q in rows_out], dtype=np.int64)
-    widx = np.argsort(rows_rel, kind="stable").astype(np.int64)  # the outputs of stored row i:
-    wptr = np.zeros(keep + 1, dtype=np.int64)                    # widx[wptr[i]:wptr[i + 1]]
-    np.cumsum(np.bincount(rows_rel, minlength=keep), out=wptr[1:])
-    X = np.zeros((len(rows_out), nb, Lp))
-    ok = np.ones(Lp, dtype=np.bool_)
-    det = np.zeros(Lp)
-    _kernel(np.ascontiguousarray(res, dtype=np.float64), np.ascontiguousarray(vid, dtype=np.int64),
-            np.ascontiguousarray(bid, dtype=np.int64), np.asarray(live, dtype=np.int64), N, lo, up, nb, kmin,
-            wptr, widx, np.ascontiguousarray(P, dtype=np.float64), X, ok, det)
-    if Lp != L:
-        return ok[:L].copy(), det[:L].copy(), np.ascontiguousarray(X[:, :, :L])
-    return ok, det, X
+    _kernel(numba.carray(res, (nv, L)), numba.carray(vid, (N, Wc)), numba.carray(bid, (N, nb)),
+            numba.carray(live, (N,)), kmin=kmin, N=N, lo=lo, up=up, nb=nb,
+            wptr=numba.carray(wptr, (keep + 1,)), widx=numba.carray(widx, (max(nout, 1),)),
+            P=numba.carray(P, (L,)), X=numba.carray(X, (max(nout, 1), nb, L)), ok=numba.carray(ok, (L,)),
+            det=numba.carray(det, (L,)), W=numba.carray(W, (lo + 1, T, LANES)),
+            U=numba.carray(U, (max(keep, 1), T, LANES)), wide=numba.carray(wide, (max(keep, 1),)),
+            inv=numba.carray(inv, (max(keep, 1), LANES)), ring=numba.carray(ring, (Wc, nb, LANES)),
+            rc=numba.carray(rc, (nv, LANES)), small=numba.carray(small, (10, LANES)),
+            acc=numba.carray(acc, (nb, LANES)))
+
+
+def compiled(cache=False):
+    """:func:`_kernel` compiled as a C function (:data:`SIGNATURE`): numba's ``CFunc``.
+
+    ``cache=True``: numba's own cache beside this module (loaded in about 0.9 s a process, numba's
+    import and target context included; compiled in about 10 s when absent).
+    """
+    return numba.cfunc(SIGNATURE, cache=cache, error_model="numpy")(_entry)

@@ -197,9 +197,9 @@ def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, f
     pint = P.astype(np.int64)
     res = _residues(vals, P)                       # (n_values, L); row 0 is the value 0
     if kernel == "numba":
-        from . import _modp_numba
+        from . import _modp_native
 
-        out = _modp_numba.eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P)
+        out = _modp_native.eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P)
         if progress is not None:
             progress.update(frac[1])
         return out

@@ -169,8 +169,8 @@ def _numba_fixed():
     """_NUMBA_FIXED, or 0 once this process has loaded the numba kernel (its import and code are paid)."""
     import sys
 
-    loaded = sys.modules.get("antires_sym.engines._modp_numba")
-    return 0.0 if loaded is not None and loaded._kernel.signatures else _NUMBA_FIXED
+    loaded = sys.modules.get("antires_sym.engines._modp_native")
+    return 0.0 if loaded is not None and loaded.loaded() else _NUMBA_FIXED
 
 
 def _elimination_seconds(sy, nb, kmin, count, lanes, kern):

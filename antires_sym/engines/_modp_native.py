@@ -1,0 +1,261 @@
+"""The numba kernel's machine code, kept on disk and run without importing numba (the ``fast`` extra).
+
+:mod:`~antires_sym.engines._modp_numba` is the per-prime elimination written for numba.  numba's own
+cache (``cache=True``) loads its machine code only through a dispatcher, and a dispatcher needs numba's
+whole target context first: measured on this machine, ``import numba`` 0.37 s CPU, the context's
+``refresh()`` 0.5 s more (it imports every implementation module, and ``numba.np.arraymath`` imports
+``scipy.linalg`` to check for BLAS), then 0.03 s to load the code: 0.9 s a process, more than the kernel
+and the rest of the engine together at N = 4000 (``benchmarks/README.md``, section 8).  This module keeps
+the machine code itself instead, built once per installation and machine:
+
+1. **build** (the first run, about 15 s): numba compiles the kernel as a C function
+   (:func:`~antires_sym.engines._modp_numba.compiled`, ``numba.cfunc``); its LLVM IR (``inspect_llvm``,
+   numba's public API) has every function but the C entry point made internal and goes through three
+   LLVM passes (interprocedural constant propagation, CFG simplification, dead globals): the internal
+   functions' status code is then the constant "no error" (the kernel cannot raise: no allocation,
+   numpy's error model, no bounds checks), so the entry point's error path, the only code that calls
+   numba's runtime and the Python C API, is gone.  The module must then declare no function but
+   LLVM intrinsics (:data:`_INTRINSICS`), or nothing is written; llvmlite's target machine for this
+   CPU (the one numba uses for its JIT: host CPU and features, opt 3) emits the object code, which is
+   written with a SHA-256 of itself under a name that is a hash of everything it depends on
+   (:func:`_key`);
+2. **load** (every later process, about 0.07 s): llvmlite alone (``import llvmlite.binding``, an MCJIT
+   engine, the object file, its entry point's address, libc's ``memset`` for the zeroing loops), and the
+   function is called through ``ctypes`` (which releases the GIL during the call).
+
+Only llvmlite's public binding API and numba's public ``cfunc`` API are used; numba is not patched.  The
+arithmetic is the kernel's, unchanged: the same IR, without fast-math flags, so every result is the
+same as numba's own JIT of it and ``==`` the NumPy reference's (the tests check both routes).  Where the
+build cannot make a safe object (another numba or LLVM that leaves a runtime call in), the process runs
+numba's own compilation of the same C function instead (``how()`` says which).
+
+The cache is the folder named by ``NUMBA_CACHE_DIR`` if that is set, else the ``__pycache__`` beside
+this module if it can be written (as numba's own cache), else ``$XDG_CACHE_HOME/antires_sym`` (default
+``~/.cache/antires_sym``).
+"""
+
+import ctypes
+import hashlib
+import os
+import re
+import sys
+
+__all__ = ["eliminate", "loaded", "how", "LANES"]
+
+LANES = 64
+"""Primes eliminated together (one chunk): the window then fits in the L1 cache (see :mod:`._modp_numba`)."""
+
+_MAGIC = b"antires_sym modp kernel object 1\n"
+_INTRINSICS = re.compile(r"llvm\.(masked\.(gather|scatter|load|store)|[su](add|sub|mul)\.with\.overflow|[su](max|min)|"
+                         r"abs|fabs|assume|lifetime|mem(set|cpy|move)|vector\.reduce|expect|ctpop|ctlz|cttz)\.")
+"""The declarations the object may keep: LLVM intrinsics that lower to instructions, or to libc's memset,
+memcpy and memmove (registered by :func:`_engine`)."""
+
+_N_POINTERS, _N_SIZES = 18, 8
+_state = {}
+
+
+def loaded():
+    """True once this process has the kernel's machine code (its fixed cost is paid)."""
+    return "fn" in _state
+
+
+def how():
+    """How this process runs the kernel: ``"cached object"``, ``"built object"``, ``"numba (...)"``, or None."""
+    return _state.get("how")
+
+
+def _source():
+    from . import modp
+
+    h = hashlib.sha256()
+    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "_modp_numba.py"), "rb") as f:
+        h.update(f.read())
+    h.update(f"LANES={LANES} SUMMANDS={modp._SUMMANDS}".encode())
+    return h
+
+
+def _target():
+    """llvmlite, initialised, and this machine's (triple, CPU name, features), as numba's JIT sees them."""
+    import llvmlite.binding as ll
+
+    ll.initialize_native_target()
+    ll.initialize_native_asmprinter()
+    try:
+        features = ll.get_host_cpu_features().flatten()
+    except RuntimeError:
+        features = ""
+    return ll, (ll.get_process_triple(), ll.get_host_cpu_name(), features)
+
+
+def _key(ll, machine):
+    """A hash of what the object depends on: the kernel's source and constants, llvmlite, numba, the CPU."""
+    import importlib.util
+
+    import llvmlite
+
+    h = _source()
+    spec = importlib.util.find_spec("numba")
+    stamp = os.stat(spec.origin).st_mtime_ns if spec is not None and spec.origin else 0
+    h.update(repr((llvmlite.__version__, stamp, *machine)).encode())
+    return h.hexdigest()[:32]
+
+
+def _folders():
+    """Where the object may be: $NUMBA_CACHE_DIR/antires_sym, else __pycache__ beside this module, else the user's."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return [os.path.join(os.environ["NUMBA_CACHE_DIR"], "antires_sym")]
+    user = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return [os.path.join(os.path.dirname(os.path.abspath(__file__)), "__pycache__"), os.path.join(user, "antires_sym")]
+
+
+def _file(key):
+    return f"_modp_numba.{key}.kernel"
+
+
+def _read(key):
+    """(entry point's name, object code) from the first folder that has a sound file for ``key``, or None."""
+    for d in _folders():
+        try:
+            with open(os.path.join(d, _file(key)), "rb") as f:
+                data = f.read()
+        except OSError:
+            continue
+        head = len(_MAGIC)
+        if not data.startswith(_MAGIC) or hashlib.sha256(data[head + 32:]).digest() != data[head:head + 32]:
+            continue                               # truncated or altered: built again
+        name, _, obj = data[head + 32:].partition(b"\n")
+        return name.decode(), obj
+    return None
+
+
+def _write(key, name, obj):
+    """The object written atomically (a temporary file renamed) to the first folder that can be written."""
+    import tempfile
+
+    body = name.encode() + b"\n" + obj
+    data = _MAGIC + hashlib.sha256(body).digest() + body
+    for d in _folders():
+        try:
+            os.makedirs(d, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=d, prefix=".kernel-")
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+            os.chmod(tmp, 0o644)                   # readable by every user of the installation, as numba's
+            os.replace(tmp, os.path.join(d, _file(key)))
+            return True
+        except OSError:
+            continue
+    return False
+
+
+def _machine_tm(ll, machine):
+    triple, cpu, features = machine
+    arch = ll.Target.from_triple(triple).name
+    reloc = "static" if arch.startswith("x86") else "pic" if arch.startswith("ppc") else "default"
+    return ll.Target.from_triple(triple).create_target_machine(cpu=cpu, features=features, opt=3, reloc=reloc,
+                                                               codemodel="jitdefault", jit=True)
+
+
+def _engine(ll, machine, name, obj):
+    """The entry point of the object code ``obj`` in a new MCJIT engine: (engine, ctypes function)."""
+    for sym, fn in (("memset", ctypes.memset), ("memmove", ctypes.memmove), ("memcpy", ctypes.memmove)):
+        if ll.address_of_symbol(sym) is None:
+            ll.add_symbol(sym, ctypes.cast(fn, ctypes.c_void_p).value)
+    empty = ll.parse_assembly("")
+    empty.triple = machine[0]
+    engine = ll.create_mcjit_compiler(empty, _machine_tm(ll, machine))
+    engine.add_object_file(ll.ObjectFileRef.from_data(obj))
+    engine.finalize_object()
+    address = engine.get_function_address(name)
+    if not address:
+        raise LookupError(f"the kernel's object code has no entry point {name!r}")
+    proto = ctypes.CFUNCTYPE(None, *[ctypes.c_void_p] * _N_POINTERS, *[ctypes.c_int64] * _N_SIZES)
+    return engine, proto(address)
+
+
+def _object(ll, machine, cfunc):
+    """The object code of numba's C function with its error path removed, or (None, why) if it still calls out."""
+    name = cfunc.native_name
+    module = ll.parse_assembly(cfunc.inspect_llvm())
+    for f in module.functions:
+        if not f.is_declaration and f.name != name:
+            f.linkage = "internal"
+    tm = _machine_tm(ll, machine)
+    pb = ll.create_pass_builder(tm, ll.create_pipeline_tuning_options(3))
+    mpm = ll.create_new_module_pass_manager()
+    mpm.add_ipsccp_pass()
+    mpm.add_simplify_cfg_pass()
+    mpm.add_global_dead_code_eliminate_pass()
+    mpm.add_strip_dead_prototype_pass()
+    mpm.run(module, pb)
+    outside = sorted(f.name for f in module.functions if f.is_declaration and not _INTRINSICS.match(f.name))
+    if outside:
+        return None, f"its code still calls {', '.join(outside[:3])}"
+    module.verify()
+    return (name, tm.emit_object(module)), None
+
+
+def _kernel():
+    """The ctypes function of the kernel, loaded (or built) once per process."""
+    if "fn" in _state:
+        return _state["fn"]
+    ll, machine = _target()
+    key = _key(ll, machine)
+    found = _read(key)
+    if found is not None:
+        _state["engine"], _state["fn"] = _engine(ll, machine, *found)
+        _state["how"] = "cached object"
+        return _state["fn"]
+    from . import _modp_numba
+
+    cfunc = _modp_numba.compiled()
+    built, why = _object(ll, machine, cfunc)
+    if built is None:
+        _state["engine"], _state["fn"] = cfunc, cfunc.ctypes
+        _state["how"] = f"numba ({why}: compiled in this process, not cached)"
+        return _state["fn"]
+    _state["engine"], _state["fn"] = _engine(ll, machine, *built)
+    _state["how"] = "built object" if _write(key, *built) else "built object (no cache folder could be written)"
+    return _state["fn"]
+
+
+def eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P):
+    """The compiled counterpart of the NumPy elimination: (ok, det, X) as it returns them.
+
+    ``res`` are the values' residues (n_values, L), as
+    :func:`antires_sym.engines.multimodular._residues` gives them.
+    """
+    import numpy as np
+
+    fn = _kernel()
+    L = P.shape[0]
+    Lp = -(-L // LANES) * LANES                   # padded with copies of the last prime
+    if Lp != L:
+        P = np.concatenate([P, np.full(Lp - L, P[-1])])
+        res = np.concatenate([res, np.repeat(res[:, -1:], Lp - L, axis=1)], axis=1)
+    Wc = lo + up + 1
+    T = Wc + nb
+    keep = N - kmin
+    nout = len(rows_out)
+    rows_rel = np.asarray([q - kmin for q in rows_out], dtype=np.int64)
+    widx = np.zeros(max(nout, 1), dtype=np.int64)  # the outputs of stored row i: widx[wptr[i]:wptr[i + 1]]
+    widx[:nout] = np.argsort(rows_rel, kind="stable")
+    wptr = np.zeros(keep + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows_rel, minlength=keep), out=wptr[1:])
+    X = np.zeros((max(nout, 1), nb, Lp))
+    ok = np.ones(Lp, dtype=np.uint8)
+    det = np.zeros(Lp)
+    res = np.ascontiguousarray(res, dtype=np.float64)
+    arrays = (res, np.ascontiguousarray(vid, dtype=np.int64), np.ascontiguousarray(bid, dtype=np.int64),
+              np.ascontiguousarray(live, dtype=np.int64), wptr, widx, np.ascontiguousarray(P, dtype=np.float64), X,
+              ok, det, np.zeros((lo + 1, T, LANES)), np.empty((max(keep, 1), T, LANES), dtype=np.int32),
+              np.zeros(max(keep, 1), dtype=np.uint8), np.empty((max(keep, 1), LANES)), np.zeros((Wc, nb, LANES)),
+              np.empty((res.shape[0], LANES)), np.empty((10, LANES)), np.empty((nb, LANES)))
+    assert len(arrays) == _N_POINTERS and all(a.flags.c_contiguous for a in arrays)
+    fn(*(a.ctypes.data for a in arrays), res.shape[0], Lp, N, lo, up, nb, kmin, nout)
+    ok = ok.astype(bool)
+    X = X[:nout]
+    if Lp != L:
+        return ok[:L].copy(), det[:L].copy(), np.ascontiguousarray(X[:, :, :L])
+    return ok, det, X
