@@ -38,9 +38,9 @@ import ctypes
 import hashlib
 import os
 import re
-import sys
+import threading
 
-__all__ = ["eliminate", "loaded", "how", "LANES"]
+__all__ = ["eliminate", "loaded", "cached", "how", "LANES"]
 
 LANES = 64
 """Primes eliminated together (one chunk): the window then fits in the L1 cache (see :mod:`._modp_numba`)."""
@@ -53,11 +53,23 @@ memcpy and memmove (registered by :func:`_engine`)."""
 
 _N_POINTERS, _N_SIZES = 18, 8
 _state = {}
+_lock = threading.Lock()                           # one build or load per process, whichever thread asks first
 
 
 def loaded():
     """True once this process has the kernel's machine code (its fixed cost is paid)."""
     return "fn" in _state
+
+
+def cached():
+    """True when this process has the kernel or its object code is on disk for this machine (no build needed).
+
+    It imports llvmlite (about 0.06 s CPU) for the machine's description, which the kernel needs anyway.
+    """
+    if loaded():
+        return True
+    ll, machine = _target()
+    return _read(_key(ll, machine)) is not None
 
 
 def how():
@@ -200,13 +212,20 @@ def _kernel():
     """The ctypes function of the kernel, loaded (or built) once per process."""
     if "fn" in _state:
         return _state["fn"]
+    with _lock:
+        if "fn" not in _state:
+            _load_or_build()
+    return _state["fn"]
+
+
+def _load_or_build():
     ll, machine = _target()
     key = _key(ll, machine)
     found = _read(key)
     if found is not None:
         _state["engine"], _state["fn"] = _engine(ll, machine, *found)
         _state["how"] = "cached object"
-        return _state["fn"]
+        return
     from . import _modp_numba
 
     cfunc = _modp_numba.compiled()
@@ -214,10 +233,9 @@ def _kernel():
     if built is None:
         _state["engine"], _state["fn"] = cfunc, cfunc.ctypes
         _state["how"] = f"numba ({why}: compiled in this process, not cached)"
-        return _state["fn"]
+        return
     _state["engine"], _state["fn"] = _engine(ll, machine, *built)
     _state["how"] = "built object" if _write(key, *built) else "built object (no cache folder could be written)"
-    return _state["fn"]
 
 
 def eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P):

@@ -44,13 +44,17 @@ was measured: within the noise, 2 %, not taken).  The back substitution sums at
 most ``_SUMMANDS`` = 7 products between two reductions, so that every partial
 sum stays below 2^53 for any band.
 
-The functions are compiled on first use and cached on disk (``cache=True``),
-so a process pays numba's compilation once per installation, not once per run;
-it still pays ``import numba`` and the load of the cached code (measured in
-``benchmarks/bench_speed.py``, section 8).
+**Compiled as one C function.**  :func:`compiled` makes :func:`_kernel` (the helpers compiled into it)
+a ``numba.cfunc`` of :data:`SIGNATURE`: pointers to C-ordered arrays, every scratch array included (the
+kernel allocates nothing, so it needs no numba runtime), and sizes.  ``error_model="numpy"`` (no
+division-by-zero checks: no divisor here can be zero) and no bounds checks leave it no way to raise,
+which lets :mod:`~antires_sym.engines._modp_native` strip the entry point's error path from its LLVM
+IR, cache the object code once per installation and machine, and load it in every later process with
+llvmlite alone, without importing numba (0.9 s a process before, numba's import and target context
+included; about 0.05 s now).
 
-Imported only by :func:`antires_sym.engines.multimodular._eliminate` when the
-numba kernel is chosen (``pip install "antires_sym[fast]"``).
+Imported only to build that object code (:mod:`~antires_sym.engines._modp_native`), when the numba
+kernel is chosen (``pip install "antires_sym[fast]"``).
 """
 
 import numba

@@ -52,8 +52,9 @@ a few seconds (``benchmarks/bench_large.py``).
 
 The elimination has two kernels with the same arithmetic and results (==):
 the NumPy reference, and the same loops compiled by numba when it is installed
-(:mod:`~antires_sym.engines._modp_numba`, the ``fast`` extra), which
-``kernel="auto"`` takes where its estimate, numba's import included, is the
+(:mod:`~antires_sym.engines._modp_numba`, the ``fast`` extra; its machine code is
+cached and loaded without numba by :mod:`~antires_sym.engines._modp_native`), which
+``kernel="auto"`` takes where its estimate, its fixed cost included, is the
 lower (:func:`kernel`).
 
 Only the numerators of the DOF named in ``dofs`` are computed; the others
@@ -72,7 +73,7 @@ from .. import work
 from ..errors import InputError, NotSupportedError, ResonanceError
 from . import banded
 from .modp import PRIME_BITS, _canonical, _crt, _inv, _matmul, _mul, _pow, _qq_mod, _reduce, _residues, primes
-from .multimodular_cost import MultimodularEstimate, _elimination_seconds, _megabytes, _plan, _seconds
+from .multimodular_cost import MultimodularEstimate, _megabytes, _numba_wins, _plan, _seconds
 
 __all__ = ["PRIME_BITS", "primes", "MultimodularEstimate", "estimate", "delta_and_numerators", "response",
            "use_multimodular", "MULTIMODULAR_MIN_N"]
@@ -151,10 +152,11 @@ def kernel(name="auto"):
     """``name`` checked (one of :data:`KERNELS`); ``"numba"`` needs numba, the ``fast`` extra.
 
     ``"auto"`` is decided per run by the time model (:func:`estimate`): numba
-    when it is installed and its elimination, with its fixed cost of import
-    and cached code (counted until the kernel has been loaded in this
-    process), is estimated faster than NumPy's; otherwise NumPy, the
-    reference.  Both give the same Delta and g_k (==).
+    when it is installed and its elimination, with its fixed cost (counted
+    until the kernel has been loaded in this process: the load of its cached
+    machine code, or numba's compilation on an installation's first run), is
+    estimated faster than NumPy's; otherwise NumPy, the reference.  Both give
+    the same Delta and g_k (==).  Checking ``"numba"`` does not import numba.
 
     Raises
     ------
@@ -170,8 +172,8 @@ def kernel(name="auto"):
 
     if name not in KERNELS:
         raise InputError(f"unknown kernel {name!r}; choose one of {', '.join(KERNELS)}")
-    if name == "numba":
-        _optional.require("numba", "fast")
+    if name == "numba" and not _optional.available("numba"):  # not imported: the kernel runs without it
+        _optional.require("numba", "fast")                    # (_modp_native): the error naming the extra
     return name
 
 
@@ -403,8 +405,7 @@ def _kernel_for(name, sy, nb, kmin, count, lanes):
         return kernel(name)
     if not _optional.available("numba"):
         return "numpy"
-    fast = _elimination_seconds(sy, nb, kmin, count, lanes, "numba")
-    return "numba" if fast < _elimination_seconds(sy, nb, kmin, count, lanes, "numpy") else "numpy"
+    return "numba" if _numba_wins(sy, nb, kmin, count, lanes) else "numpy"
 
 
 def use_multimodular(Z):

@@ -151,26 +151,44 @@ def _plan(sy, nb, kmin, k=1, r=1):
 
 
 # The numba kernel (_modp_numba): the elimination and back substitution _NUMBA_SPEEDUP times faster
-# than the NumPy reference, after a fixed _NUMBA_FIXED per process (import numba, its registries on the
-# first call, which import scipy.linalg, and the load of the cached machine code).
+# than the NumPy reference, after a fixed _NUMBA_FIXED per process.
 # benchmarks/bench_speed.py section 8, beam chains, tip DOF, 2026-12-20 22:05-22:20, load 4-6: _eliminate
 # warm (second call) 149 / 21.5 ms at N = 1000, 517 / 64.7 ms at 2000, 1.94 / 0.299 s at 4000,
-# 10.3 / 1.35 s at 8000 (6.5-8.0x); the fixed part, import numba plus the first call less the
-# second, 0.55-0.58 s (0.85 for the first kernel, measured at load 7-11).  _NUMBA_FIXED is in the
-# units of the NumPy constants above, which are about 2x these measurements (fitted at load 7-11:
-# 5.3 s estimated for 1.94-2.24 s measured at N = 4000): with 1.0 the choice changes where the
-# measured fresh processes break even, N ~ 2000 for a chain, tip DOF (numpy 0.91-1.16 s against
-# numba 1.03 s at N = 2000, 1.47-2.41 s against 1.32-1.44 s at 3000); earlier with more DOF asked for.
+# 10.3 / 1.35 s at 8000 (6.5-8.0x).  The constants are in the units of the NumPy constants above, which
+# are about 2x the measurements (fitted at load 7-11: 5.3 s estimated for 1.94-2.24 s measured at N = 4000).
+# The fixed part: until round 3, session 5, import numba and its target context on the first call
+# (0.55-0.94 s measured, _NUMBA_FIXED = 1.0); now the kernel's object code cached by _modp_native and
+# loaded with llvmlite alone: import llvmlite.binding and the load, 0.05-0.06 s measured (fresh - warm
+# _eliminate at N = 500-1000, 2026-12-21 03:40, load 3.6), so _NUMBA_FIXED = 0.12: the choice changes where
+# the fresh processes measured break even, N ~ 600 for a chain, tip DOF (numpy 154 / numba 187 ms at
+# N = 500, 358 / 218 ms at 1000).  Before the object is on disk for this machine (the first run of an
+# installation) numba compiles the kernel: 13-14 s CPU measured (_modp_numba.compiled and the object
+# code), _NUMBA_BUILD = 28 in the model's units.
 _NUMBA_SPEEDUP = 6.5
-_NUMBA_FIXED = 1.0
+_NUMBA_FIXED = 0.12
+_NUMBA_BUILD = 28.0
 
 
 def _numba_fixed():
-    """_NUMBA_FIXED, or 0 once this process has loaded the numba kernel (its import and code are paid)."""
-    import sys
+    """0 once this process has the numba kernel; _NUMBA_FIXED when its object code is cached; else _NUMBA_BUILD."""
+    from . import _modp_native
 
-    loaded = sys.modules.get("antires_sym.engines._modp_native")
-    return 0.0 if loaded is not None and loaded.loaded() else _NUMBA_FIXED
+    if _modp_native.loaded():
+        return 0.0
+    return _NUMBA_FIXED if _modp_native.cached() else _NUMBA_BUILD
+
+
+def _numba_wins(sy, nb, kmin, count, lanes):
+    """True when the numba kernel's elimination is estimated faster than NumPy's, its fixed cost included.
+
+    Where it cannot win even with its code cached, llvmlite is not imported to look for the code.
+    """
+    from . import _modp_native
+
+    numpy = _elimination_seconds(sy, nb, kmin, count, lanes, "numpy")
+    if not _modp_native.loaded() and numpy * (1 - 1 / _NUMBA_SPEEDUP) <= _NUMBA_FIXED:
+        return False
+    return _elimination_seconds(sy, nb, kmin, count, lanes, "numba") < numpy
 
 
 def _elimination_seconds(sy, nb, kmin, count, lanes, kern):
