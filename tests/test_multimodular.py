@@ -276,11 +276,12 @@ def test_numba_kernel_random_structures(case):
 
 
 def test_auto_kernel_counts_numba_fixed_cost_once(monkeypatch):
-    # a fresh process pays numba's import and code load (auto keeps NumPy for a 1000-DOF chain); once the
-    # kernel is loaded in the process, that cost is paid and auto takes numba
+    # a fresh process pays the load of the kernel's cached code (auto keeps NumPy for a 300-DOF chain, where
+    # that is more than the kernel saves); once the kernel is loaded in the process, that cost is paid and
+    # auto takes numba
     pytest.importorskip("numba")
-    s = beam_chain(500)
-    mod = Modification((250, 251))
+    s = beam_chain(150)
+    mod = Modification((75, 76))
     monkeypatch.setattr(multimodular_cost, "_numba_fixed", lambda: multimodular_cost._NUMBA_FIXED)
     assert multimodular.estimate(s, mod, 60, dofs=[s.N - 1]).kernel == "numpy"
     monkeypatch.undo()
@@ -290,6 +291,84 @@ def test_auto_kernel_counts_numba_fixed_cost_once(monkeypatch):
     est = multimodular.estimate(s, mod, 60, dofs=[s.N - 1])
     assert est.kernel == "numba"
     assert est.seconds < multimodular.estimate(s, mod, 60, dofs=[s.N - 1], kernel="numpy").seconds
+    # before the code is on disk for this machine, a fresh process would compile it: counted as such
+    from antires_sym.engines import _modp_native
+
+    monkeypatch.setattr(_modp_native, "loaded", lambda: False)
+    monkeypatch.setattr(_modp_native, "cached", lambda: False)
+    assert multimodular_cost._numba_fixed() == multimodular_cost._NUMBA_BUILD
+    assert multimodular.estimate(beam_chain(2000), Modification((1000, 1001)), 60, dofs=[3999]).kernel == "numpy"
+
+
+def test_numba_kernel_cached_code_runs_without_numba():
+    # a later process loads the cached object code with llvmlite alone: numba is never imported, the
+    # results are == the NumPy reference's
+    import json
+    import os
+    import subprocess
+    import sys
+
+    pytest.importorskip("numba")
+    from antires_sym.engines import _modp_native
+
+    _modp_native._kernel()  # built here if this machine has no cached object yet
+    code = """if True:
+        import json, sys
+        from antires_sym import Modification, work
+        from antires_sym.engines import _modp_native, multimodular
+        from antires_sym.models.chain import beam_chain
+        s = beam_chain(40)
+        with work.reporting(None):
+            a, b = (multimodular.delta_and_numerators(s, Modification((20, 21)), 60, [1, s.N - 1], kernel=k)
+                    for k in ("numba", "numpy"))
+        print(json.dumps([a[0] == b[0] and a[1] == b[1], a[4].kernel, _modp_native.how(), "numba" in sys.modules]))
+    """
+    import antires_sym
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(antires_sym.__file__)))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == [True, "numba", "cached object", False]
+
+
+def test_numba_kernel_object_file_is_checked(tmp_path, monkeypatch):
+    # the cache file carries a SHA-256 of its content: a truncated, altered or foreign file is not loaded
+    from antires_sym.engines import _modp_native
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    assert _modp_native._read("k1") is None
+    assert _modp_native._write("k1", "entry", b"\x7fELF object code")
+    assert _modp_native._read("k1") == ("entry", b"\x7fELF object code")
+    path = tmp_path / "antires_sym" / _modp_native._file("k1")
+    data = path.read_bytes()
+    for bad in (data[:-1], data[:-1] + b"?", b"x" + data[1:], data[:len(_modp_native._MAGIC) + 10]):
+        path.write_bytes(bad)
+        assert _modp_native._read("k1") is None
+    assert _modp_native._read("k2") is None  # another key: another file
+
+
+def test_numba_kernel_object_refuses_runtime_calls():
+    # the object code is written only if nothing in it calls numba's runtime or Python: a C function that
+    # can raise (integer division, numba's default error model) keeps its error path and is refused; one
+    # that cannot is stripped of it, and runs from its object code
+    import ctypes
+
+    numba = pytest.importorskip("numba")
+    from antires_sym.engines import _modp_native
+
+    sig = numba.int64(numba.int64, numba.int64)
+
+    def div(a, b):
+        return a // b
+
+    ll, machine = _modp_native._target()
+    built, why = _modp_native._object(ll, machine, numba.cfunc(sig)(div))
+    assert built is None and ("numba_" in why or "Py" in why), why
+    built, why = _modp_native._object(ll, machine, numba.cfunc(sig, error_model="numpy")(div))
+    assert why is None
+    _, fn = _modp_native._engine(ll, machine, *built, ctypes.CFUNCTYPE(ctypes.c_int64, ctypes.c_int64, ctypes.c_int64))
+    assert (fn(-7, 2), fn(7, 2)) == (-4, 3)
 
 
 def test_kernel_names(monkeypatch):

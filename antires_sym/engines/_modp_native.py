@@ -169,8 +169,11 @@ def _machine_tm(ll, machine):
                                                                codemodel="jitdefault", jit=True)
 
 
-def _engine(ll, machine, name, obj):
-    """The entry point of the object code ``obj`` in a new MCJIT engine: (engine, ctypes function)."""
+def _engine(ll, machine, name, obj, proto=None):
+    """The entry point of the object code ``obj`` in a new MCJIT engine: (engine, ctypes function).
+
+    ``proto``: its ctypes prototype (default the kernel's, :data:`~._modp_numba.SIGNATURE`).
+    """
     for sym, fn in (("memset", ctypes.memset), ("memmove", ctypes.memmove), ("memcpy", ctypes.memmove)):
         if ll.address_of_symbol(sym) is None:
             ll.add_symbol(sym, ctypes.cast(fn, ctypes.c_void_p).value)
@@ -182,7 +185,8 @@ def _engine(ll, machine, name, obj):
     address = engine.get_function_address(name)
     if not address:
         raise LookupError(f"the kernel's object code has no entry point {name!r}")
-    proto = ctypes.CFUNCTYPE(None, *[ctypes.c_void_p] * _N_POINTERS, *[ctypes.c_int64] * _N_SIZES)
+    if proto is None:
+        proto = ctypes.CFUNCTYPE(None, *[ctypes.c_void_p] * _N_POINTERS, *[ctypes.c_int64] * _N_SIZES)
     return engine, proto(address)
 
 
