@@ -38,10 +38,11 @@ and a slow baseline can be stopped at ``--cap`` seconds):
    one stopped at the cap is not run at larger N; the engines' results are
    compared (a digest of Delta and the numerators, streamed, ==).
 8. **The elimination kernels** (``--only 8``): the multimodular engine with the
-   NumPy reference, with the numba kernel and with the numba kernel before the
-   chunked one (``--kernel-previous``), N = 1000..8000, tip DOF, fresh processes
-   (numba's import counted) and warm (the second call), whole engine and
-   ``_eliminate`` alone.
+   NumPy reference, with the numba kernel and with the numba kernel at
+   ``--kernel-previous`` (before its object code was cached and loaded without
+   numba), N = 1000..8000, tip DOF, fresh processes (the code's load counted)
+   and warm (the second call), whole engine and ``_eliminate`` alone; and the
+   first run of an installation (the kernel built into an empty cache).
 
 "The previous code" is the package as it was before these changes
 (``--previous``, default the commit before its first change), extracted with
@@ -70,8 +71,9 @@ PREVIOUS = "33b78d61d983e069ec9d3b89857b6baa1cef6ab3"
 """main before the speed changes (the parent of 'Lazy imports', the first of them)."""
 
 
-KERNEL_PREVIOUS = "f14ef3726b7e8e0f4696f61d34fba9c18dadf856"
-"""main before the chunked numba kernel (section 8's 'numba before')."""
+KERNEL_PREVIOUS = "86ff60a660824c0b5f93e3eae22bbd733029681c"
+"""main before the kernel's object code was cached and loaded without numba (section 8's 'numba before':
+numba's own cache, loaded through its dispatcher; f14ef37 was the kernel before the chunked one)."""
 
 
 def _load():
@@ -209,7 +211,20 @@ def w_kernel(kern, n_el, tree=None):
         out[run] = {"cpu": time.process_time() - c0, "eliminate": spent[0]}
     out["cpu"], out["eliminate"] = out["fresh"]["cpu"], out["fresh"]["eliminate"]
     out["coefficients"] = [str(c) for c in Delta] + [str(c) for c in g[s.N - 1]]
+    native = sys.modules.get("antires_sym.engines._modp_native")
+    out["how"] = native.how() if native is not None else None
+    out["numba imported"] = "numba" in sys.modules
     return out
+
+
+def w_kernel_build():
+    """An installation's first run of the numba kernel (an empty cache folder): numba compiles it, writes the object."""
+    from antires_sym.engines import _modp_native
+
+    c0 = time.process_time()
+    _modp_native._kernel()
+    build = time.process_time() - c0
+    return {"build": build, "how": _modp_native.how()}
 
 
 def w_float_chain(n_el):
@@ -599,10 +614,15 @@ def section_kernels(a, goals):
     print(f"\n8. Multimodular elimination kernels, beam chain, tip DOF; load {_load()}")
     prev = None if a.quick else _previous_tree(a.kernel_previous)
     sizes = (500, 1000) if a.quick else (1000, 2000, 4000, 8000)
-    # numba compiles on first use and caches the machine code beside the module: compile both trees first
+    # numba compiles on first use and the machine code is cached beside the module: compile both trees first
     _worker("kernel", "numba", 50)
     if prev:
         _worker("kernel", "numba", 50, prev)
+    if not a.quick:  # an installation's first run: an empty cache folder
+        with tempfile.TemporaryDirectory() as d:
+            b = _worker("kernel_build", env={"NUMBA_CACHE_DIR": d})
+        print(f"  the first run of an installation (empty cache): {_secs(b.get('build'))} CPU to build the kernel "
+              f"({b.get('how') or b.get('error')}); every later process loads the cached object", flush=True)
     rows, warm_rows = [], []
     for N in sizes:
         r = {}
@@ -626,18 +646,20 @@ def section_kernels(a, goals):
                               f"{w['numpy']['eliminate'] / w['numba']['eliminate']:.2f}",
                               _secs(f["numba"]["cpu"] - w["numba"]["cpu"])))
             if N == 4000:
+                how, imported = r["numba"].get("how"), r["numba"].get("numba imported")
+                print(f"    N = 4000, this tree: the kernel's code {how}, numba imported: {imported}")
                 goals.append((f"numba kernel >= 2.5 x the NumPy engine at N = 4000 (whole engine, fresh process; "
                               f"{ratio:.2f} x, shown as 2.5 / ratio)", 2.5 / ratio, 1.0))
         else:
             why = {k: v.get("error") if v else "stopped" for k, v in r.items()}
             rows.append((N, "-", "-", "-", "-", "-", "-", "-", str(why)))
         print(f"    N = {N} done (load {_load()})", flush=True)
-    print("  fresh processes (numba's import and the load of its cached code counted); 'numba before': the "
-          f"kernel at {a.kernel_previous[:10]}" + ("" if prev else " (not run)"))
+    print("  fresh processes (the load of the kernel's cached code counted, and numba's import where it is imported); "
+          f"'numba before': the kernel at {a.kernel_previous[:10]}" + ("" if prev else " (not run)"))
     _table(rows, ("N", "engine numpy CPU", "engine numba CPU", "numba before", "ratio", "_eliminate numpy",
                   "_eliminate numba", "ratio", "Delta, g_tip"))
-    print("  warm: the second call in the same process; 'numba fixed' = fresh - warm numba engine (import numba, "
-          "load the cached code, first-call costs)")
+    print("  warm: the second call in the same process; 'numba fixed' = fresh - warm numba engine (load the cached "
+          "code, first-call costs)")
     _table(warm_rows, ("N", "engine numpy CPU", "engine numba CPU", "numba before", "ratio", "_eliminate numpy",
                        "_eliminate numba", "ratio", "numba fixed"))
 
