@@ -348,6 +348,34 @@ def test_numba_kernel_object_file_is_checked(tmp_path, monkeypatch):
     assert _modp_native._read("k2") is None  # another key: another file
 
 
+def test_numba_kernel_refused_object_falls_back_to_numba(tmp_path, monkeypatch):
+    # where no safe object code can be made, the process runs numba's own compilation of the same C function
+    # (== NumPy), and that is written down, so that later processes load numba's cache at once
+    pytest.importorskip("numba")
+    from antires_sym.engines import _modp_native, _modp_numba
+
+    compiled, calls = _modp_numba.compiled, []
+
+    def cached(cache=False):  # numba's own cache (beside the module) is loaded, never compiled again (~13 s)
+        calls.append(cache)
+        return compiled(cache=True)
+
+    monkeypatch.setattr(_modp_numba, "compiled", cached)
+    monkeypatch.setattr(_modp_native, "_folders", lambda: [str(tmp_path)])  # no object code of ours there
+    monkeypatch.setattr(_modp_native, "_object", lambda ll, machine, cfunc: (None, "its code still calls numba_x"))
+    for run in ("first", "later"):
+        monkeypatch.setattr(_modp_native, "_state", {})  # a new process
+        _kernels_agree(beam_chain(20), Modification((10, 11)), 60, [1, 40], (3, 70))
+        assert _modp_native.how() == "numba's own cache (its code still calls numba_x)", run
+    # the first asked numba's cache, then for the IR (a compilation, since numba's cache keeps none); the
+    # later one read the refusal and went to numba's cache at once
+    assert calls == [True, False, True]
+    ll, machine = _modp_native._target()
+    assert _modp_native._read(_modp_native._key(ll, machine), "refused") == ("", b"its code still calls numba_x")
+    monkeypatch.setattr(_modp_native, "_state", {})
+    assert not _modp_native.cached()  # auto counts a build: the fall-back loads numba (~0.9 s a process)
+
+
 def test_numba_kernel_object_refuses_runtime_calls():
     # the object code is written only if nothing in it calls numba's runtime or Python: a C function that
     # can raise (integer division, numba's default error model) keeps its error path and is refused; one

@@ -15,7 +15,7 @@ the machine code itself instead, built once per installation and machine:
    functions' status code is then the constant "no error" (the kernel cannot raise: no allocation,
    numpy's error model, no bounds checks), so the entry point's error path, the only code that calls
    numba's runtime and the Python C API, is gone.  The module must then declare no function but
-   LLVM intrinsics (:data:`_INTRINSICS`), or nothing is written; llvmlite's target machine for this
+   LLVM intrinsics (:data:`_INTRINSICS`), or no object is written; llvmlite's target machine for this
    CPU (the one numba uses for its JIT: host CPU and features, opt 3) emits the object code, which is
    written with a SHA-256 of itself under a name that is a hash of everything it depends on
    (:func:`_key`);
@@ -26,8 +26,9 @@ the machine code itself instead, built once per installation and machine:
 Only llvmlite's public binding API and numba's public ``cfunc`` API are used; numba is not patched.  The
 arithmetic is the kernel's, unchanged: the same IR, without fast-math flags, so every result is the
 same as numba's own JIT of it and ``==`` the NumPy reference's (the tests check both routes).  Where the
-build cannot make a safe object (another numba or LLVM that leaves a runtime call in), the process runs
-numba's own compilation of the same C function instead (``how()`` says which).
+build cannot make a safe object (another numba or LLVM that leaves a runtime call in, an llvmlite
+without the new pass manager), that is written down for the key, and every process runs numba's own
+compilation of the same C function from numba's cache, as before this module (``how()`` says which).
 
 The cache is the folder named by ``NUMBA_CACHE_DIR`` if that is set, else the ``__pycache__`` beside
 this module if it can be written (as numba's own cache), else ``$XDG_CACHE_HOME/antires_sym`` (default
@@ -47,7 +48,7 @@ LANES = 64
 
 _MAGIC = b"antires_sym modp kernel object 1\n"
 _INTRINSICS = re.compile(r"llvm\.(masked\.(gather|scatter|load|store)|[su](add|sub|mul)\.with\.overflow|[su](max|min)|"
-                         r"abs|fabs|assume|lifetime|mem(set|cpy|move)|vector\.reduce|expect|ctpop|ctlz|cttz)\.")
+                         r"abs|fabs|assume|lifetime|mem(set|cpy|move)|vector\.reduce|expect|ctpop|ctlz|cttz)(\.|$)")
 """The declarations the object may keep: LLVM intrinsics that lower to instructions, or to libc's memset,
 memcpy and memmove (registered by :func:`_engine`)."""
 
@@ -64,6 +65,8 @@ def loaded():
 def cached():
     """True when this process has the kernel or its object code is on disk for this machine (no build needed).
 
+    False where the object code was refused (numba's own cache is then loaded, about 0.9 s a process).
+
     It imports llvmlite (about 0.06 s CPU) for the machine's description, which the kernel needs anyway.
     """
     if loaded():
@@ -73,7 +76,7 @@ def cached():
 
 
 def how():
-    """How this process runs the kernel: ``"cached object"``, ``"built object"``, ``"numba (...)"``, or None."""
+    """How this process runs the kernel: "cached object", "built object", "numba's own cache (why)", or None."""
     return _state.get("how")
 
 
@@ -121,15 +124,18 @@ def _folders():
     return [os.path.join(os.path.dirname(os.path.abspath(__file__)), "__pycache__"), os.path.join(user, "antires_sym")]
 
 
-def _file(key):
-    return f"_modp_numba.{key}.kernel"
+def _file(key, kind="kernel"):
+    return f"_modp_numba.{key}.{kind}"
 
 
-def _read(key):
-    """(entry point's name, object code) from the first folder that has a sound file for ``key``, or None."""
+def _read(key, kind="kernel"):
+    """(entry point's name, object code) from the first folder that has a sound file for ``key``, or None.
+
+    ``kind="refused"``: ("", why) where the object code could not be made for ``key``.
+    """
     for d in _folders():
         try:
-            with open(os.path.join(d, _file(key)), "rb") as f:
+            with open(os.path.join(d, _file(key, kind)), "rb") as f:
                 data = f.read()
         except OSError:
             continue
@@ -141,7 +147,7 @@ def _read(key):
     return None
 
 
-def _write(key, name, obj):
+def _write(key, name, obj, kind="kernel"):
     """The object written atomically (a temporary file renamed) to the first folder that can be written."""
     import tempfile
 
@@ -154,7 +160,7 @@ def _write(key, name, obj):
             with os.fdopen(fd, "wb") as f:
                 f.write(data)
             os.chmod(tmp, 0o644)                   # readable by every user of the installation, as numba's
-            os.replace(tmp, os.path.join(d, _file(key)))
+            os.replace(tmp, os.path.join(d, _file(key, kind)))
             return True
         except OSError:
             continue
@@ -185,31 +191,39 @@ def _engine(ll, machine, name, obj, proto=None):
     address = engine.get_function_address(name)
     if not address:
         raise LookupError(f"the kernel's object code has no entry point {name!r}")
-    if proto is None:
-        proto = ctypes.CFUNCTYPE(None, *[ctypes.c_void_p] * _N_POINTERS, *[ctypes.c_int64] * _N_SIZES)
-    return engine, proto(address)
+    return engine, (proto or _prototype())(address)
+
+
+def _prototype():
+    """The kernel's ctypes prototype: :data:`~._modp_numba.SIGNATURE` with untyped pointers."""
+    return ctypes.CFUNCTYPE(None, *[ctypes.c_void_p] * _N_POINTERS, *[ctypes.c_int64] * _N_SIZES)
 
 
 def _object(ll, machine, cfunc):
-    """The object code of numba's C function with its error path removed, or (None, why) if it still calls out."""
+    """The object code of numba's C function with its error path removed: ((name, object), None), or (None, why)."""
     name = cfunc.native_name
-    module = ll.parse_assembly(cfunc.inspect_llvm())
-    for f in module.functions:
-        if not f.is_declaration and f.name != name:
-            f.linkage = "internal"
-    tm = _machine_tm(ll, machine)
-    pb = ll.create_pass_builder(tm, ll.create_pipeline_tuning_options(3))
-    mpm = ll.create_new_module_pass_manager()
-    mpm.add_ipsccp_pass()
-    mpm.add_simplify_cfg_pass()
-    mpm.add_global_dead_code_eliminate_pass()
-    mpm.add_strip_dead_prototype_pass()
-    mpm.run(module, pb)
-    outside = sorted(f.name for f in module.functions if f.is_declaration and not _INTRINSICS.match(f.name))
-    if outside:
-        return None, f"its code still calls {', '.join(outside[:3])}"
-    module.verify()
-    return (name, tm.emit_object(module)), None
+    try:
+        module = ll.parse_assembly(cfunc.inspect_llvm())
+        if name not in {f.name for f in module.functions if not f.is_declaration}:
+            return None, "numba gave no IR of the entry point"
+        for f in module.functions:
+            if not f.is_declaration and f.name != name:
+                f.linkage = "internal"
+        tm = _machine_tm(ll, machine)
+        pb = ll.create_pass_builder(tm, ll.create_pipeline_tuning_options(3))
+        mpm = ll.create_new_module_pass_manager()
+        mpm.add_ipsccp_pass()
+        mpm.add_simplify_cfg_pass()
+        mpm.add_global_dead_code_eliminate_pass()
+        mpm.add_strip_dead_prototype_pass()
+        mpm.run(module, pb)
+        outside = sorted(f.name for f in module.functions if f.is_declaration and not _INTRINSICS.match(f.name))
+        if outside:
+            return None, f"its code still calls {', '.join(outside[:3])}"
+        module.verify()
+        return (name, tm.emit_object(module)), None
+    except (AttributeError, RuntimeError) as exc:  # an llvmlite without these passes, or LLVM's error
+        return None, f"llvmlite could not make its object code ({type(exc).__name__}: {exc})"
 
 
 def _kernel():
@@ -227,19 +241,34 @@ def _load_or_build():
     key = _key(ll, machine)
     found = _read(key)
     if found is not None:
-        _state["engine"], _state["fn"] = _engine(ll, machine, *found)
-        _state["how"] = "cached object"
-        return
+        try:
+            _state["engine"], _state["fn"] = _engine(ll, machine, *found)
+            _state["how"] = "cached object"
+            return
+        except (RuntimeError, LookupError):        # not loadable here after all: built again
+            pass
     from . import _modp_numba
 
-    cfunc = _modp_numba.compiled()
-    built, why = _object(ll, machine, cfunc)
-    if built is None:
-        _state["engine"], _state["fn"] = cfunc, cfunc.ctypes
-        _state["how"] = f"numba ({why}: compiled in this process, not cached)"
-        return
-    _state["engine"], _state["fn"] = _engine(ll, machine, *built)
-    _state["how"] = "built object" if _write(key, *built) else "built object (no cache folder could be written)"
+    refused = _read(key, "refused")
+    cfunc = _modp_numba.compiled(cache=True)
+    if refused is None:
+        if cfunc.cache_hits:                       # loaded from numba's cache, which keeps no IR to inspect
+            cfunc = _modp_numba.compiled()
+        built, why = _object(ll, machine, cfunc)
+        if built is not None:
+            try:
+                _state["engine"], _state["fn"] = _engine(ll, machine, *built)
+            except (RuntimeError, LookupError) as exc:
+                why = f"its object code did not load ({exc})"
+            else:
+                written = _write(key, *built)
+                _state["how"] = "built object" + ("" if written else " (no cache folder could be written)")
+                return
+        _write(key, "", why.encode(), "refused")   # later processes load numba's own cache at once
+        refused = ("", why.encode())
+    # numba's own compilation of the same C function, from its cache (``cache=True``) after the first time
+    _state["engine"], _state["fn"] = cfunc, _prototype()(cfunc.address)
+    _state["how"] = f"numba's own cache ({refused[1].decode()})"
 
 
 def eliminate(res, vid, bid, live, N, lo, up, nb, kmin, rows_out, P):
