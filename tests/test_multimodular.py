@@ -391,12 +391,31 @@ def test_numba_kernel_object_refuses_runtime_calls():
         return a // b
 
     ll, machine = _modp_native._target()
-    built, why = _modp_native._object(ll, machine, numba.cfunc(sig)(div))
+    raising = numba.cfunc(sig)(div)
+    built, why = _modp_native._object(ll, machine, raising)
     assert built is None and ("numba_" in why or "Py" in why), why
     built, why = _modp_native._object(ll, machine, numba.cfunc(sig, error_model="numpy")(div))
     assert why is None
     _, fn = _modp_native._engine(ll, machine, *built, ctypes.CFUNCTYPE(ctypes.c_int64, ctypes.c_int64, ctypes.c_int64))
     assert (fn(-7, 2), fn(7, 2)) == (-4, 3)
+
+
+def test_numba_kernel_object_tried_without_numba():
+    # before it is written, the object runs a small system in a new process without numba, == NumPy: the
+    # kernel's passes; an entry point that calls a symbol nobody defines (llvmlite leaves it at address 0:
+    # the child crashes) and one that computes nothing (its results differ) fail
+    pytest.importorskip("numba")
+    from antires_sym.engines import _modp_native
+
+    _modp_native._kernel()
+    ll, machine = _modp_native._target()
+    assert _modp_native._tried(*_modp_native._read(_modp_native._key(ll, machine))) is None
+    args = ", ".join([f"ptr %a{i}" for i in range(18)] + [f"i64 %n{i}" for i in range(8)])
+    for body, why in (("call void @no_such_symbol_xyz()\n  ret void", "exit"), ("ret void", "results differ")):
+        ir = f"declare void @no_such_symbol_xyz()\ndefine void @entry({args}) {{\n  {body}\n}}\n"
+        obj = _modp_native._machine_tm(ll, machine).emit_object(ll.parse_assembly(ir))
+        got = _modp_native._tried("entry", obj)
+        assert got is not None and "failed its trial without numba" in got and (why in got or "Error" in got), got
 
 
 def test_kernel_names(monkeypatch):

@@ -17,8 +17,9 @@ the machine code itself instead, built once per installation and machine:
    numba's runtime and the Python C API, is gone.  The module must then declare no function but
    LLVM intrinsics (:data:`_INTRINSICS`), or no object is written; llvmlite's target machine for this
    CPU (the one numba uses for its JIT: host CPU and features, opt 3) emits the object code, which is
-   written with a SHA-256 of itself under a name that is a hash of everything it depends on
-   (:func:`_key`);
+   run once in a new process without numba on a small system, ``==`` NumPy (:func:`_tried`: llvmlite
+   leaves an unresolved symbol at address 0), and written with a SHA-256 of itself under a name that is
+   a hash of everything it depends on (:func:`_key`);
 2. **load** (every later process, about 0.07 s): llvmlite alone (``import llvmlite.binding``, an MCJIT
    engine, the object file, its entry point's address, libc's ``memset`` for the zeroing loops), and the
    function is called through ``ctypes`` (which releases the GIL during the call).
@@ -226,6 +227,55 @@ def _object(ll, machine, cfunc):
         return None, f"llvmlite could not make its object code ({type(exc).__name__}: {exc})"
 
 
+def _tried(name, obj):
+    """None if the object code, in a new process without numba, runs a small system ``==`` NumPy; else why not.
+
+    llvmlite's loader leaves a symbol it cannot resolve at address 0 (a crash when it is called), and the
+    IR's check (:func:`_object`) cannot see the library calls that LLVM makes of intrinsics on some
+    platforms: so the object is run where every later process will run it, once per build (about 1.5 s),
+    before it is written.  Without an interpreter to start (an embedded Python) this is skipped.
+    """
+    import subprocess
+    import sys
+    import tempfile
+
+    if not sys.executable:
+        return None
+    fd, path = tempfile.mkstemp(prefix="antires_kernel-")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(name.encode() + b"\n" + obj)
+        root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])))
+        try:
+            p = subprocess.run([sys.executable, "-c", _TRIAL, path], capture_output=True, text=True, env=env,
+                               timeout=300)
+        except (OSError, subprocess.SubprocessError) as exc:
+            return f"its object code could not be tried in a new process ({exc})"
+        if p.returncode or p.stdout.strip() != "True":
+            tail = (p.stderr.strip().splitlines() or [f"exit {p.returncode}" if p.returncode else "results differ"])
+            return f"its object code failed its trial without numba ({tail[-1][:200]})"
+        return None
+    finally:
+        os.unlink(path)
+
+
+_TRIAL = """if True:
+    import sys
+    from antires_sym import Modification, work
+    from antires_sym.engines import _modp_native as n, multimodular
+    from antires_sym.models.chain import beam_chain
+    name, _, obj = open(sys.argv[1], "rb").read().partition(b"\\n")
+    n._state["engine"], n._state["fn"] = n._engine(*n._target(), name.decode(), obj)
+    s = beam_chain(12)
+    with work.reporting(None):
+        a, b = (multimodular.delta_and_numerators(s, Modification((6, 7)), 60, [1, 23], kernel=k)
+                for k in ("numba", "numpy"))
+    print(a[0] == b[0] and a[1] == b[1] and "numba" not in sys.modules)
+"""
+"""The trial of :func:`_tried` (a child process): the object's kernel against the NumPy reference."""
+
+
 def _kernel():
     """The ctypes function of the kernel, loaded (or built) once per process."""
     if "fn" in _state:
@@ -256,6 +306,8 @@ def _load_or_build():
             cfunc = _modp_numba.compiled()
         built, why = _object(ll, machine, cfunc)
         if built is not None:
+            why = _tried(*built)
+        if why is None:
             try:
                 _state["engine"], _state["fn"] = _engine(ll, machine, *built)
             except (RuntimeError, LookupError) as exc:
