@@ -155,6 +155,7 @@ def _write(key, name, obj, kind="kernel"):
     body = name.encode() + b"\n" + obj
     data = _MAGIC + hashlib.sha256(body).digest() + body
     for d in _folders():
+        tmp = None
         try:
             os.makedirs(d, exist_ok=True)
             fd, tmp = tempfile.mkstemp(dir=d, prefix=".kernel-")
@@ -164,6 +165,8 @@ def _write(key, name, obj, kind="kernel"):
             os.replace(tmp, os.path.join(d, _file(key, kind)))
             return True
         except OSError:
+            if tmp is not None and os.path.exists(tmp):
+                os.unlink(tmp)                     # nothing half-written is left behind
             continue
     return False
 
