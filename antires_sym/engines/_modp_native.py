@@ -82,10 +82,13 @@ def how():
 
 
 def _source():
+    """A hash of the kernel's code (its source, or its bytecode in a sourceless installation) and constants."""
+    import importlib.util
+
     from . import modp
 
     h = hashlib.sha256()
-    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "_modp_numba.py"), "rb") as f:
+    with open(importlib.util.find_spec(f"{__package__}._modp_numba").origin, "rb") as f:
         h.update(f.read())
     h.update(f"LANES={LANES} SUMMANDS={modp._SUMMANDS}".encode())
     return h
