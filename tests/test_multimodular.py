@@ -309,9 +309,8 @@ def test_numba_kernel_cached_code_runs_without_numba():
     import sys
 
     pytest.importorskip("numba")
-    from antires_sym.engines import _modp_native
 
-    _modp_native._kernel()  # built here if this machine has no cached object yet
+    assert multimodular.build_kernel() in ("built object", "cached object")  # built here if not cached yet
     code = """if True:
         import json, sys
         from antires_sym import Modification, work
@@ -429,6 +428,8 @@ def test_kernel_names(monkeypatch):
     monkeypatch.setitem(sys.modules, "numba", None)  # numba absent: asking for it names the extra
     with pytest.raises(MissingDependencyError, match=r"antires_sym\[fast\]"):
         multimodular.kernel("numba")
+    with pytest.raises(MissingDependencyError, match=r"antires_sym\[fast\]"):
+        multimodular.build_kernel()
 
 
 # -- the engine choice: a cost model (the estimates only; nothing is timed) ------------------------------------

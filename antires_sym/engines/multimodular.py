@@ -76,7 +76,7 @@ from .modp import PRIME_BITS, _canonical, _crt, _inv, _matmul, _mul, _pow, _qq_m
 from .multimodular_cost import MultimodularEstimate, _megabytes, _numba_wins, _plan, _seconds
 
 __all__ = ["PRIME_BITS", "primes", "MultimodularEstimate", "estimate", "delta_and_numerators", "response",
-           "use_multimodular", "MULTIMODULAR_MIN_N"]
+           "use_multimodular", "MULTIMODULAR_MIN_N", "build_kernel"]
 
 MULTIMODULAR_MIN_N = 120
 """``engine="auto"`` uses this engine for a narrow-band Z of at least this many DOF."""
@@ -175,6 +175,35 @@ def kernel(name="auto"):
     if name == "numba" and not _optional.available("numba"):  # not imported: the kernel runs without it
         _optional.require("numba", "fast")                    # (_modp_native): the error naming the extra
     return name
+
+
+def build_kernel():
+    """Make the numba kernel ready now: built once per installation and machine (about 12 s), else loaded.
+
+    ``kernel="auto"`` counts the build in the estimate of the run that would
+    pay it, so it takes numba before the build only for a run large enough
+    to repay it at once (a chain, tip DOF: N of about 10^4); calling this
+    once after ``pip install "antires_sym[fast]"`` makes numba the choice
+    from N of about 600 (a chain, tip DOF) in every later process.  Returns
+    how this process runs the kernel: ``"built object"`` or ``"cached
+    object"`` (its machine code, loaded without importing numba), or
+    ``"numba's own cache (why)"`` where no safe object code could be made.
+
+    Raises
+    ------
+    MissingDependencyError
+        numba is not installed (the message names the ``fast`` extra).
+
+    Examples
+    --------
+    >>> build_kernel() in ("built object", "cached object")  # doctest: +SKIP
+    True
+    """
+    from . import _modp_native
+
+    kernel("numba")
+    _modp_native._kernel()
+    return _modp_native.how()
 
 
 def _eliminate(sy, vals, vid, bid, live, nb, kmin, rows_out, P, progress=None, frac=(0.0, 1.0), kernel="numpy"):
