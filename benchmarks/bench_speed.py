@@ -221,9 +221,13 @@ def w_kernel_build():
     """An installation's first run of the numba kernel (an empty cache folder): numba compiles it, writes the object."""
     from antires_sym.engines import _modp_native
 
-    c0 = time.process_time()
+    def children():  # the build's trial runs in a child process (_modp_native._tried)
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+
+    c0, k0 = time.process_time(), children()
     _modp_native._kernel()
-    build = time.process_time() - c0
+    build = time.process_time() - c0 + children() - k0
     return {"build": build, "how": _modp_native.how()}
 
 
@@ -621,7 +625,8 @@ def section_kernels(a, goals):
     if not a.quick:  # an installation's first run: an empty cache folder
         with tempfile.TemporaryDirectory() as d:
             b = _worker("kernel_build", env={"NUMBA_CACHE_DIR": d})
-        print(f"  the first run of an installation (empty cache): {_secs(b.get('build'))} CPU to build the kernel "
+        print(f"  the first run of an installation (empty cache): {_secs(b.get('build'))} CPU (its trial's child "
+              f"included) to build the kernel "
               f"({b.get('how') or b.get('error')}); every later process loads the cached object", flush=True)
     rows, warm_rows = [], []
     for N in sizes:
