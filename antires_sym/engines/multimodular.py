@@ -178,7 +178,7 @@ def kernel(name="auto"):
 
 
 def build_kernel():
-    """Make the numba kernel ready now: built once per installation and machine (about 12 s), else loaded.
+    """Make the numba kernel ready now: built once per installation and machine (9-12 s), else loaded.
 
     ``kernel="auto"`` counts the build in the estimate of the run that would
     pay it, so it takes numba before the build only for a run large enough
