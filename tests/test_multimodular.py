@@ -373,6 +373,46 @@ def test_auto_never_takes_an_engine_over_the_memory_limit():
         mod.response(s, 60, engine="multimodular")
 
 
+def test_an_engine_by_name_is_checked_at_any_size(heli):
+    # below 120 DOF the solver does not estimate its solve, so --engine dense/banded ran under any limit
+    # (the multimodular engine alone refused); the cost model's estimate is now checked before any work
+    from antires_sym.methods.modification import _engine_costs
+
+    mod = Modification((12, 19))
+    costs = _engine_costs(heli, mod, 60, [31], every=True)
+    assert set(costs) == {"dense", "banded", "multimodular"}
+    assert set(_engine_costs(heli, mod, 60, [31])) == {"dense"}  # what auto considers below 120 DOF
+    for engine in ("dense", "banded", "multimodular"):
+        seconds, megabytes = costs[engine]
+        with work.limits(max_megabytes=megabytes / 2), pytest.raises(WorkLimitError, match=rf"{engine} .*limit of"):
+            mod.response(heli, 60, engine=engine, dofs=[31])
+        if engine != "multimodular":
+            with work.limits(max_seconds=seconds / 2), pytest.raises(WorkLimitError, match=r"limit of .* s \(--max-se"):
+                mod.response(heli, 60, engine=engine, dofs=[31])
+            with work.limits(max_megabytes=megabytes * 2):
+                assert mod.response(heli, 60, engine=engine, dofs=[31]).engine == engine
+
+
+def test_verbose_lists_every_engine_below_the_banded_size():
+    # --verbose listed only dense on the helicopter even when --engine banded ran; now every engine that
+    # can run, why the one that runs was taken, and a refusal of the one asked for over the limit
+    import os
+    import re
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "antires_sym", "alpha", "--elements", "12", "19", "--dof", "31", "--verbose"]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ), check=False)
+    line = next(x for x in p.stderr.splitlines() if "engine estimates" in x)
+    mb = {e: float(v) for e, v in re.findall(r"(dense|banded|multimodular) [0-9.e+-]+ \w+ ([0-9.]+) MB", line)}
+    assert set(mb) == {"dense", "banded", "multimodular"}, line
+    assert "running dense (auto takes dense below 120 DOF)" in line, line
+    q = subprocess.run(cmd + ["--engine", "banded", "--max-megabytes", f"{mb['banded'] / 2:g}"], capture_output=True,
+                       text=True, env=dict(os.environ), check=False)
+    assert q.returncode == 2, q.stderr
+    assert "banded is over the memory limit" in q.stderr and "banded exact Method 1" in q.stderr, q.stderr
+
+
 def test_batches_combined_one_at_a_time_equal_one_batch(monkeypatch):
     # the residues of each batch of primes are combined when it is done and the batches merged at the end
     # (bounded memory); forcing the smallest batches (16 primes: an odd number of batches) changes nothing

@@ -70,14 +70,24 @@ def announce_estimates(args, s, mod, w, dofs, engine):
         return
     from ..methods.modification import _engine_costs
 
-    est = _engine_costs(s, mod, w, dofs)
+    from ..engines import banded
+
+    est = _engine_costs(s, mod, w, dofs, every=True)
     limit = work.current_limits()[1]
-    shown = ", ".join(f"{e} {work._duration(t)} {mb:.0f} MB" for e, (t, mb) in est.items())
-    over = [e for e, (_, mb) in est.items() if mb > limit]
-    why = "the least estimate" if getattr(args, "engine", "auto") == "auto" else "--engine"
+    shown = ", ".join(f"{e} {work._duration(t)} {mb:.0f} MB" if mb >= 100 else f"{e} {work._duration(t)} {mb:.3g} MB"
+                      for e, (t, mb) in est.items())
+    over = [e for e, (_, mb) in est.items() if mb > limit and e != engine]
+    if getattr(args, "engine", "auto") != "auto":
+        why = "--engine"
+    elif s.N < banded.BANDED_MIN_N and not s.damped:
+        why = f"auto takes dense below {banded.BANDED_MIN_N} DOF"
+    else:
+        why = "the least estimate"
     print(f"antires: engine estimates (CPU and peak memory, this machine's model; {len(dofs)} DOF): {shown}; "
           f"running {engine} ({why})" +
-          (f"; over the memory limit of {limit:g} MB, not chosen: {', '.join(over)}" if over else ""),
+          (f"; over the memory limit of {limit:g} MB, not chosen: {', '.join(over)}" if over else "") +
+          (f"; {engine} is over the memory limit of {limit:g} MB too: refused" if est.get(engine, (0, 0))[1] > limit
+           else ""),
           file=sys.stderr)
 
 

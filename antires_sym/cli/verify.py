@@ -5,7 +5,7 @@ import textwrap
 import mpmath
 
 from ..errors import InputError, NotSupportedError
-from ..methods.modification import ENGINES, Modification, choose_engine
+from ..methods.modification import ENGINES, Modification, _check_named, choose_engine
 from ..rational import as_rational
 from ._common import (
     announce_engine,
@@ -206,6 +206,8 @@ def run(args):
             if engine != "measured":
                 announce_engine(args, s, engine)
                 announce_estimates(args, s, mod, w, [dof], engine)
+            if engine in ("dense", "banded"):  # the host's solve below: the engine's estimate within the limits
+                _check_named(s, mod, w, [dof], engine)
             resp = mod.response(s, w, engine=engine, dofs=[dof]) if engine == "multimodular" else \
                 mod.response(s, w, receptance=host)
         else:

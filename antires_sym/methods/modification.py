@@ -131,6 +131,8 @@ class Modification(Result):
 
         _args.structure(structure)
         if receptance is None:
+            if engine in ("dense", "banded"):  # by name: checked here (auto's choice is within the memory limit)
+                _check_named(structure, self, w, dofs, engine)
             engine = choose_engine(structure, w, engine, modification=self, dofs=dofs)
         elif engine not in ENGINES:
             raise InputError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
@@ -268,13 +270,20 @@ _ROW_POWER = 1.5
 _ROW_COPIES = 4.5
 
 
-def _engine_costs(structure, modification, w, dofs):
-    """``{engine: (seconds, megabytes)}``: the models of :func:`engine_estimates` and :func:`engine_megabytes`."""
+def _engine_costs(structure, modification, w, dofs, every=False):
+    """``{engine: (seconds, megabytes)}``: the models of :func:`engine_estimates` and :func:`engine_megabytes`.
+
+    ``every``: also the engines that ``"auto"`` does not consider below
+    :data:`~antires_sym.engines.banded.BANDED_MIN_N` DOF (banded and
+    multimodular run there when asked for by name, and are then checked
+    against the limits in force, as ``--verbose`` shows).
+    """
     from ..engines import banded, multimodular
     from ..impedance import impedance
 
     m, D = modification.matrix(structure, w)
     N = structure.N
+    # a small model's response builds any row on access (the CLI's sensitivities read every one): all N counted
     rows = N if dofs is None or N <= _EAGER_ROWS else len({structure.dof_index(d) for d in dofs})
     Z = impedance(structure, w)
     solve = banded.estimate(Z, 1 + len(m))
@@ -284,7 +293,7 @@ def _engine_costs(structure, modification, w, dofs):
     held *= 1 if Z.domain == QQ else 2  # QQ_I: real and imaginary parts
     dense = solve.with_method("dense")
     out = {"dense": (dense.seconds + numerators, dense.megabytes + held)}
-    if structure.damped or N < banded.BANDED_MIN_N:
+    if structure.damped or (N < banded.BANDED_MIN_N and not every):
         return out
     b = solve.with_method("banded")
     mm = multimodular.estimate(structure, modification, w, dofs)
@@ -402,6 +411,33 @@ def choose_engine(structure, w, engine="auto", modification=None, dofs=None):
     if multimodular.use_multimodular(Z):
         return "multimodular"
     return "banded" if banded.use_banded(Z) else "dense"
+
+
+def _check_named(structure, modification, w, dofs, engine):
+    """An engine asked for by name (dense or banded) over the limits in force: WorkLimitError before any work.
+
+    The estimate is the cost model's (:func:`engine_estimates`,
+    :func:`engine_megabytes`: the solve plus the numerators held), at any
+    size (the solver's own check covers only its solve, and only from
+    :data:`~antires_sym.engines.banded.BANDED_MIN_N` DOF); the multimodular
+    engine checks its own estimate, and ``"auto"`` takes an engine within the
+    memory limit (below BANDED_MIN_N DOF dense, a few milliseconds, unchecked).
+    """
+    from .. import work
+
+    if structure.damped and engine == "banded":
+        return  # refused by the solver itself: the banded elimination works over QQ
+    seconds, megabytes = _engine_costs(structure, modification, w, dofs, every=True)[engine]
+    max_seconds, max_megabytes = work.current_limits()
+    over = [f"{megabytes:.3g} MB, above the limit of {max_megabytes:g} MB (--max-megabytes / "
+            "work.limits(max_megabytes=...))"] if megabytes > max_megabytes else []
+    over += [f"{work._duration(seconds)}, above the limit of {max_seconds:g} s (--max-seconds / "
+             "work.limits(max_seconds=...))"] if seconds > max_seconds else []
+    if over:
+        asked = f"{structure.N} (every DOF)" if dofs is None else str(len(set(dofs)))
+        raise WorkLimitError(f"{engine} exact Method 1 on {structure.name} (N = {structure.N}, {asked} DOF asked "
+                             f"for): about {' and '.join(over)} (estimate); choose another engine or raise the "
+                             "limit")
 
 
 def _least(structure, costs, dofs):
