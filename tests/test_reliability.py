@@ -247,6 +247,38 @@ def test_singular_but_semidefinite_matrices_are_accepted(npz):
     load_structure(npz(K=K + 1e-14 * np.eye(3)))  # float rounding of a rigid-body mode: not refused
 
 
+@pytest.mark.parametrize("N", [100, 2100])  # the dense eigenvalue route (<= 2000 DOF) and the sparse one above
+def test_semidefinite_check_large_and_small(N):
+    # above 2000 DOF the sparse elimination skipped a zero pivot as a rigid-body direction, so an indefinite K
+    # with a zero diagonal entry ([[0, 1], [1, 1]]: eigenvalue -0.618) passed; up to 2000 DOF every model paid
+    # two dense eigenvalue problems (5 s at N = 1500), now only one that the shifted Cholesky does not accept
+    from sympy import QQ
+    from sympy.polys.matrices import DomainMatrix
+
+    from antires_sym.io.matrices import check_physical
+
+    def dm(rows):
+        return DomainMatrix({i: {j: QQ(Fraction(v).numerator, Fraction(v).denominator) for j, v in r.items()} for i, r in rows.items()}, (N, N), QQ)
+
+    M = dm({i: {i: 1} for i in range(N)})
+    K = {i: {i: 1} for i in range(N)}
+    K[0], K[1] = {0: 0, 1: 1}, {0: 1, 1: 1}
+    with pytest.raises(InvalidValueError, match="K is not positive semidefinite"):
+        check_physical(M, dm(K), "model")
+    # a free spring chain (one rigid-body mode), exactly and with float rounding of it (-1e-12): accepted
+    free = {i: {i: 2} for i in range(N)}
+    free[0][0] = free[N - 1][N - 1] = 1
+    for i in range(N - 1):
+        free[i][i + 1] = free[i + 1][i] = -1
+    check_physical(M, dm(free), "model")
+    rounded = {i: {j: v - (Fraction(1, 10**12) if i == j else 0) for j, v in r.items()} for i, r in free.items()}
+    check_physical(M, dm(rounded), "model")
+    # an indefinite one without a zero diagonal: the chain minus 1e-3 I (its least eigenvalue -1e-3)
+    shifted = {i: {j: v - (Fraction(1, 1000) if i == j else 0) for j, v in r.items()} for i, r in free.items()}
+    with pytest.raises(InvalidValueError, match="K is not positive semidefinite"):
+        check_physical(M, dm(shifted), "model")
+
+
 def test_toml_physical_checks(tmp_path):
     self_loop = "[[chain]]\nnodes = [[0, 0], [1, 2], [1, 2]]\nEI1 = 1e4\nL = 1\nm0 = 1\n[[load]]\ndof = 1\nvalue = 1\n"
     with pytest.raises(Exception, match="needs two distinct nodes"):

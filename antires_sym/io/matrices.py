@@ -286,10 +286,26 @@ def check_physical(M, K, where):
 
 
 def _check_semidefinite(rows, N, name, where):
-    """Refuse a symmetric matrix (sparse rows) with an eigenvalue below -DEFINITE_RTOL * its norm."""
+    """Refuse a symmetric matrix (sparse rows) with an eigenvalue below -DEFINITE_RTOL * its norm.
+
+    First the LDL^T (Cholesky) of A + tau I in the natural order, sparse, in
+    floats, with a work budget (a banded model passes in O(N b^2)); no pivot
+    is skipped.  It succeeds in floats only if every eigenvalue of A is above
+    -tau - O(N u |A|) (backward stability), and tau = RTOL max |a_ij| <= RTOL
+    max |lambda|, so what it accepts the eigenvalue test accepts too.  Where it
+    fails, or its fill-in exceeds the budget: up to
+    :data:`DENSE_CHECK_MAX_N` DOF the eigenvalues decide (and the least one is
+    named); above, the factorization with tau = RTOL times the largest row sum
+    (>= max |lambda|) decides, and a matrix too dense for the budget is not
+    checked (the diagonal checks still hold).
+    """
     entries = [(i, j, float(v)) for i, r in rows.items() for j, v in r.items() if v]
     scale = max((abs(v) for _, _, v in entries), default=0.0)
     if scale == 0:
+        return
+    budget = 20 * (len(entries) + N)
+    k = _shifted_pivots(entries, N, DEFINITE_RTOL * scale, budget)
+    if k is None:
         return
     if N <= DENSE_CHECK_MAX_N:
         import numpy as np
@@ -303,20 +319,31 @@ def _check_semidefinite(rows, N, name, where):
             raise InvalidValueError(f"{where}: {name} is not positive semidefinite: its least eigenvalue is "
                                     f"{lam:.6g} (a {'mass' if name == 'M' else 'stiffness'} matrix has none < 0)")
         return
-    # large and sparse: LDL^T in the natural order, in floats, with a work budget (banded models pass)
-    work, budget, tol = 0, 20 * (len(entries) + N), DEFINITE_RTOL * scale
-    a = {}
+    if k == "budget":
+        return  # fill-in beyond the budget: not checked (the diagonal checks above still hold)
+    # a zero pivot of A with a nonzero row left (|a_ij|^2 > a_ii a_jj, indefinite) used to be skipped here
+    # as a rigid-body direction, so such a matrix passed
+    tau = DEFINITE_RTOL * max(sum(abs(float(v)) for v in r.values()) for r in rows.values())
+    k = _shifted_pivots(entries, N, tau, budget)
+    if k is None or k == "budget":
+        return
+    raise InvalidValueError(f"{where}: {name} is not positive semidefinite: the Cholesky factorization of "
+                            f"{name} + {tau:.3g} I breaks down at DOF {k + 1} (an eigenvalue below -{tau:.3g}; a "
+                            f"{'mass' if name == 'M' else 'stiffness'} matrix has none < 0)")
+
+
+def _shifted_pivots(entries, N, tau, budget):
+    """None if the LDL^T of A + tau I has only positive pivots; the first DOF (0-based) whose pivot is not
+    positive; or ``"budget"`` when the elimination's fill-in exceeds ``budget`` operations."""
+    work, a = 0, {}
     for i, j, v in entries:
         a.setdefault(i, {})[j] = v
     for k in range(N):
         row = a.pop(k, {})
-        d = row.pop(k, 0.0)
+        d = row.pop(k, 0.0) + tau
+        if not d > 0:
+            return k
         rest = [(j, v) for j, v in row.items() if j > k]
-        if d < -tol:
-            raise InvalidValueError(f"{where}: {name} is not positive semidefinite: the elimination meets a "
-                                    f"negative pivot {d:.6g} at DOF {k + 1}")
-        if d <= tol:
-            continue  # a (numerically) zero pivot: a rigid-body or massless direction
         for i, vi in rest:
             ri = a.setdefault(i, {})
             ri.pop(k, None)
@@ -328,7 +355,8 @@ def _check_semidefinite(rows, N, name, where):
                         a.setdefault(j, {})[i] = ri[j]
             work += len(rest)
         if work > budget:
-            return  # fill-in beyond the budget: not checked (the diagonal checks above still hold)
+            return "budget"
+    return None
 
 
 def check_symmetric(A, name, where):
