@@ -191,6 +191,21 @@ def test_residual_stiffness_and_mass_pair():
         ModalModel(["100"], [["1"]], residual_flexibility=["1"], residual_mass=["1"])
 
 
+@pytest.mark.parametrize("kw, msg", [
+    ({"residual_flexibility": ["1/100", "-1/1000"]}, r"residual_flexibility\[1\] = -0.001 < 0"),
+    ({"residual_flexibility": np.array([[1.0, 2], [2, 1]]) * 1e-3}, "F is not positive semidefinite: its least "
+     "eigenvalue is -0.001"),
+    ({"residual_flexibility": [["1", "2"], ["2", "1"]]}, "F is not positive semidefinite"),
+    ({"residual_stiffness": [["1", "2"], ["2", "1"]]}, "K_R is not positive semidefinite"),
+])
+def test_a_negative_residual_is_refused(kw, msg):
+    # a residual flexibility is the sum of phi phi^T / lambda over the modes left out: >= 0; a negative one
+    # (a sign slip in a file) was taken, and shifted every response
+    with pytest.raises(InvalidValueError, match=msg):
+        ModalModel(["100"], [["1"], ["1/2"]], **kw)
+    ModalModel(["100"], [["1"], ["1/2"]], residual_flexibility=[["2", "1"], ["1", "1/2"]])  # singular, >= 0
+
+
 def test_residual_over_some_dofs_only():
     m = ModalModel(LAM[:3], [row[:3] for row in PHI], residual_flexibility=[["1/100", "1/200"], ["1/200", "1/50"]],
                    residual_dofs=["2", "4"])

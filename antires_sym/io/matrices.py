@@ -285,7 +285,7 @@ def check_physical(M, K, where):
         _check_semidefinite(rows[name], N, name, where)
 
 
-def _check_semidefinite(rows, N, name, where):
+def _check_semidefinite(rows, N, name, where, kind=None):
     """Refuse a symmetric matrix (sparse rows) with an eigenvalue below -DEFINITE_RTOL * its norm.
 
     First the LDL^T (Cholesky) of A + tau I in the natural order, sparse, in
@@ -297,8 +297,11 @@ def _check_semidefinite(rows, N, name, where):
     :data:`DENSE_CHECK_MAX_N` DOF the eigenvalues decide (and the least one is
     named); above, the factorization with tau = RTOL times the largest row sum
     (>= max |lambda|) decides, and a matrix too dense for the budget is not
-    checked (the diagonal checks still hold).
+    checked (the diagonal checks still hold).  ``rows``: ``{i: {j: a_ij}}``
+    (rationals or floats); ``kind`` names the matrix in the message ("mass
+    matrix" for M, "stiffness matrix" otherwise).
     """
+    kind = kind or ("mass matrix" if name == "M" else "stiffness matrix")
     entries = [(i, j, float(v)) for i, r in rows.items() for j, v in r.items() if v]
     scale = max((abs(v) for _, _, v in entries), default=0.0)
     if scale == 0:
@@ -317,7 +320,7 @@ def _check_semidefinite(rows, N, name, where):
         lam = float(eig[0])
         if lam < -DEFINITE_RTOL * float(np.abs(eig).max()):
             raise InvalidValueError(f"{where}: {name} is not positive semidefinite: its least eigenvalue is "
-                                    f"{lam:.6g} (a {'mass' if name == 'M' else 'stiffness'} matrix has none < 0)")
+                                    f"{lam:.6g} (a {kind} has none < 0)")
         return
     if k == "budget":
         return  # fill-in beyond the budget: not checked (the diagonal checks above still hold)
@@ -329,7 +332,7 @@ def _check_semidefinite(rows, N, name, where):
         return
     raise InvalidValueError(f"{where}: {name} is not positive semidefinite: the Cholesky factorization of "
                             f"{name} + {tau:.3g} I breaks down at DOF {k + 1} (an eigenvalue below -{tau:.3g}; a "
-                            f"{'mass' if name == 'M' else 'stiffness'} matrix has none < 0)")
+                            f"{kind} has none < 0)")
 
 
 def _shifted_pivots(entries, N, tau, budget):

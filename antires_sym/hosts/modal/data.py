@@ -90,6 +90,32 @@ class _Matrix:
         if not self.diagonal and self.kind == "dense" and A.dtype != object and not np.array_equal(A, A.T):
             raise InputError(f"{where} is not symmetric")
 
+    def check_semidefinite(self, name, kind):
+        """Refuse the matrix when it has a negative eigenvalue (beyond the rounding of floats, as M and K
+        of a model file: :func:`antires_sym.io.matrices.check_physical`); a vector, a negative entry."""
+        import numpy as np
+
+        from ...io.matrices import _check_semidefinite
+
+        if self.diagonal:
+            for i in range(self.n):
+                v = self._value(i, i)
+                if v < 0:
+                    raise InvalidValueError(f"{self.where}[{i}] = {float(v):.6g} < 0: a {kind} is positive "
+                                            "semidefinite (the upper residual of the modes left out)")
+            return
+        if self.kind == "sparse":
+            A = self.A.tocoo()
+            pairs = zip(A.row.tolist(), A.col.tolist(), A.data.tolist())
+        elif self.A.dtype.kind not in "fiub":  # exact input (texts, fractions): the exact entries
+            pairs = ((i, j, self._value(i, j)) for i in range(self.n) for j in range(self.n))
+        else:
+            pairs = ((int(i), int(j), self.A[i, j]) for i, j in zip(*np.nonzero(self.A)))
+        rows = {}
+        for i, j, v in pairs:
+            rows.setdefault(i, {})[j] = float(v)
+        _check_semidefinite(rows, self.n, name, self.where, kind)
+
     def _value(self, i, j):
         if self.diagonal:
             return _exact(self.A[i], self.digits, f"{self.where}[{i}]") if i == j else QQ(0)

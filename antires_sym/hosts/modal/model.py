@@ -160,6 +160,10 @@ class ModalModel:
             _Matrix(residual_stiffness, nres, digits, f"{name}: residual_stiffness", inverse=True, local=local)
         self._MR = None if residual_mass is None else \
             _Matrix(residual_mass, nres, digits, f"{name}: residual_mass", inverse=True, local=local)
+        for A, short, kind in ((self._F, "F", "residual flexibility"), (self._KR, "K_R", "residual stiffness"),
+                               (self._MR, "M_R", "residual mass")):
+            if A is not None:  # the upper residual sum of phi phi^T / lambda over the modes left out is >= 0
+                A.check_semidefinite(short, kind)
         self.conversion = conversion or ("exact input" if exact_input else
                                          "binary doubles, exact" if digits is None else
                                          f"binary doubles rounded to {digits} digits")
