@@ -358,3 +358,11 @@ def test_text_output_fits_100_columns(capsys, argv):
     """verify's exact isolating interval (186 columns) and the sweep's title (116) were wider than 100."""
     status, out, _ = run(capsys, *argv)
     assert status in (0, 1) and max(len(line) for line in out.splitlines()) <= 100, out
+
+
+def test_a_dof_number_with_leading_zeros_is_shown_as_the_number(capsys):
+    # the header echoed the DOF as typed ("DOF 0031 (fuselage node 5 w)"); a label stays as typed
+    code, out, _ = run(capsys, "zeros", "--dof", "0031")
+    assert code == 0 and "DOF 31 (fuselage node 5 w)" in out.splitlines()[0], out.splitlines()[0]
+    code, out, _ = run(capsys, "alpha", "--elements", "12", "19", "--dof", "fuselage node 5 w")
+    assert "; DOF fuselage node 5 w" in out.splitlines()[1], out.splitlines()[1]

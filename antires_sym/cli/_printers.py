@@ -72,10 +72,13 @@ def designed_unit(s, name):
 
 def dof_text(s, k, given=None):
     """``DOF 31 (fuselage node 5 w)``: a DOF as given (its number, or the label the user typed) and its
-    label when that says more; never ``DOF 1 (DOF 1)``."""
+    label when that says more; never ``DOF 1 (DOF 1)``; a number typed with leading zeros is shown as
+    the number (``DOF 31``, not ``DOF 0031``)."""
     labels = getattr(s, "labels", None) or ()
     lab = labels[k - 1] if 0 < k <= len(labels) else ""
     shown = str(given).strip() if given is not None else str(k)
+    if shown != lab and shown.isdecimal():
+        shown = str(k)  # a number as typed ("0031") is the DOF's number, not its name
     if not lab or lab in (shown, str(k), f"DOF {k}", f"DOF {shown}"):
         return f"DOF {shown}"
     return f"DOF {shown} ({lab})"
