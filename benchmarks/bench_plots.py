@@ -27,6 +27,7 @@ archive`` into a temporary folder.  Speed is never asserted in a test: this prin
 """
 
 import argparse
+import atexit
 import json
 import os
 import resource
@@ -58,6 +59,7 @@ def _secs(x):
 
 def _previous_tree(rev):
     d = tempfile.mkdtemp(prefix="antires_plots_previous_")
+    atexit.register(shutil.rmtree, d, True)  # removed when the script ends (a run used to leave a copy)
     tar = subprocess.run(["git", "-C", ROOT, "archive", rev, "antires_sym"], capture_output=True, check=True)
     subprocess.run(["tar", "-x", "-C", d], input=tar.stdout, check=True)
     return d

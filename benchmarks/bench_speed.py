@@ -52,10 +52,12 @@ shared).  Speed is never asserted in a test.
 """
 
 import argparse
+import atexit
 import json
 import math
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -359,6 +361,7 @@ def _child(cmd, *, cap=None, python_path=ROOT, cwd=None, codes=(0, 1)):
 def _previous_tree(rev):
     """The package at ``rev`` in a temporary folder (git archive), or None without git."""
     d = tempfile.mkdtemp(prefix="antires_previous_")
+    atexit.register(shutil.rmtree, d, True)  # removed when the script ends (a run used to leave a copy)
     try:
         tar = subprocess.run(["git", "-C", ROOT, "archive", rev, "antires_sym"], capture_output=True, check=True)
         subprocess.run(["tar", "-x", "-C", d], input=tar.stdout, check=True)

@@ -258,7 +258,8 @@ def test_semidefinite_check_large_and_small(N):
     from antires_sym.io.matrices import check_physical
 
     def dm(rows):
-        return DomainMatrix({i: {j: QQ(Fraction(v).numerator, Fraction(v).denominator) for j, v in r.items()} for i, r in rows.items()}, (N, N), QQ)
+        return DomainMatrix({i: {j: QQ(Fraction(v).numerator, Fraction(v).denominator) for j, v in r.items()}
+                             for i, r in rows.items()}, (N, N), QQ)
 
     M = dm({i: {i: 1} for i in range(N)})
     K = {i: {i: 1} for i in range(N)}

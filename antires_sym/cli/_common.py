@@ -68,9 +68,8 @@ def announce_estimates(args, s, mod, w, dofs, engine):
     """--verbose: every exact engine's estimate for Method 1 (the cost model of auto) and the one that runs."""
     if not getattr(args, "verbose", False):
         return
-    from ..methods.modification import _engine_costs
-
     from ..engines import banded
+    from ..methods.modification import _engine_costs
 
     est = _engine_costs(s, mod, w, dofs, every=True)
     limit = work.current_limits()[1]
