@@ -728,7 +728,7 @@ def test_pencil_ordering_of_the_models(heli):
 
     for s in (heli, beam_chain(30), assemble_coupled(heli, [(absorber(33, 3600, 1), 1)])):
         p = zeros._Pencil(s)
-        rows = [dict.fromkeys({j for A in p.rows for j, v in enumerate(A[i]) if v}, 1) for i in range(s.N)]
+        rows = [dict.fromkeys({j for A in p.rows for j, v in A[i].items() if v}, 1) for i in range(s.N)]
         assert _ordering(rows) == _scipy_ordering(rows) and p.order == _scipy_ordering(rows)[0]
 
 
@@ -780,3 +780,29 @@ def test_plot_marks_cancelled_pairs(heli):
     assert marker_xs(fl, "helicopter: antiresonance") == pytest.approx(marker_xs(ax, "helicopter: antiresonance"),
                                                                         rel=1e-8)
     assert marker_xs(fl, "helicopter: cancelled") == pytest.approx(marker_xs(ax, "helicopter: cancelled"), rel=1e-8)
+
+
+def test_a_banded_pencil_is_never_made_dense(monkeypatch):
+    # the pencil took K and M as N x N lists, fmpz_mat and the rank of M before its estimate: an 8000-DOF
+    # chain under --max-seconds 5 ran for minutes (3.6 GB at 300 s) instead of being refused at once
+    import flint
+
+    import antires_sym.zeros.pencil as zp
+    from antires_sym import work
+    from antires_sym.errors import WorkLimitError
+
+    def refuse(*a, **k):
+        raise AssertionError("a dense matrix of a banded pencil")
+
+    to_list = DomainMatrix.to_list
+    s = beam_chain(2000)
+    monkeypatch.setattr(DomainMatrix, "to_list", lambda A: to_list(A) if A.shape[1] == 1 else refuse())
+    monkeypatch.setattr(zp, "_dense", refuse)
+    p = zeros._Pencil(s)
+    assert p.method == "banded" and p.degree == s.N and p._ints == {}
+    with work.limits(max_seconds=5), pytest.raises(WorkLimitError, match="above the limit of 5 s"):
+        zeros.response(s, s.N - 1)
+    monkeypatch.undo()
+    small = zeros._Pencil(beam_chain(30))  # the same exact polynomials from the sparse rows as from dense ones
+    assert small.K == flint.fmpz_mat([[small.rows[0][i].get(j, 0) for j in range(60)] for i in range(60)])
+    assert zeros.response(beam_chain(30), 59).numerator == zeros.response(beam_chain(30), 59, method="dense").numerator

@@ -25,13 +25,13 @@ def eliminate(pencil, column, progress=None):
     Kr, Mr = pencil.rows[0], pencil.rows[1]
     Cr = pencil.rows[2] if pencil.damped else None
     A = []
-    for old in order:
+    for old in order:  # the rows are sparse: O(nnz)
         row = {}
-        for j in range(N):
+        for j in sorted(set(Kr[old]) | set(Mr[old]) | (set(Cr[old]) if Cr is not None else set())):
             if pencil.damped:
-                c = [Kr[old][j], Cr[old][j], Mr[old][j]]
+                c = [Kr[old].get(j, 0), Cr[old].get(j, 0), Mr[old].get(j, 0)]
             else:
-                c = [Kr[old][j], -Mr[old][j]]
+                c = [Kr[old].get(j, 0), -Mr[old].get(j, 0)]
             if any(c):
                 row[pos[j]] = P(c)
         A.append(row)

@@ -32,16 +32,35 @@ METHODS = ("banded", "dense", "charpoly")
 """The exact routes, by name (``response(..., method=...)``)."""
 
 
-def _integer_rows(A, scale):
-    return [[int(v * scale) for v in row] for row in A.to_list()]
+def _sparse(A):
+    """The nonzero entries of a DomainMatrix as ``{i: {j: a_ij}}`` (O(nnz) for a sparse one)."""
+    rep = A.rep
+    return rep if isinstance(rep, dict) else A.to_sparse().rep
+
+
+def _integer_rows(A, scale, N):
+    """The rows of ``scale A`` as N dicts ``{j: int}`` of their nonzero entries."""
+    S = _sparse(A)
+    return [{j: int(v * scale) for j, v in S[i].items() if v} if i in S else {} for i in range(N)]
 
 
 def _denominators(A):
     out = 1
-    for row in A.to_list():
-        for v in row:
+    for row in _sparse(A).values():
+        for v in row.values():
             out = lcm(out, int(v.denominator))
     return out
+
+
+def _dense(rows, N):
+    """An fmpz_mat from sparse integer rows."""
+    if not N:
+        return flint.fmpz_mat(0, 0)
+    A = flint.fmpz_mat(N, N)
+    for i, r in enumerate(rows):
+        for j, v in r.items():
+            A[i, j] = v
+    return A
 
 
 class _Pencil:
@@ -69,21 +88,26 @@ class _Pencil:
         for A in mats:
             L = lcm(L, _denominators(A))
         self.L = L
-        self.rows = [_integer_rows(A, L) for A in mats]
         N = structure.N
-        pattern = [{j for A in self.rows for j, v in enumerate(A[i]) if v} for i in range(N)]
-        self.order, bands = _ordering([dict.fromkeys(r, 1) for r in pattern])
+        # sparse integer rows (O(nnz): a large banded model never makes an N x N list); the dense
+        # fmpz_mat of K, M, C only for the routes that need them (dense, charpoly, ``at``)
+        self.rows = [_integer_rows(A, L, N) for A in mats]
+        pattern = [dict.fromkeys(sorted({j for A in self.rows for j in A[i]}), 1) for i in range(N)]
+        self.order, bands = _ordering(pattern)
         self.lower = bands[0]
         if method not in (None,) + METHODS:
             raise InputError(f"unknown method {method!r}: 'banded', 'dense' or 'charpoly'")
-        ints = [flint.fmpz_mat(A) if N else flint.fmpz_mat(0, 0) for A in self.rows]
-        self.K, self.M = ints[0], ints[1]
-        self.C = ints[2] if self.damped else None
-        rank_M = self.M.rank()
-        invertible = not self.damped and N > 0 and rank_M == N
+        self._ints = {}
+        narrow = N >= _BANDED_MIN_N and sum(bands) + 1 <= N // 4
+        if method == "banded" or (method is None and narrow):
+            # rank M <= its nonzero rows: the degree bound of the estimate, without an O(N^3) rank
+            rank_M = sum(1 for r in self.rows[1] if r)
+            invertible = None
+        else:
+            rank_M = self.M.rank()
+            invertible = not self.damped and N > 0 and rank_M == N
         if method is None:
-            method = "banded" if N >= _BANDED_MIN_N and sum(bands) + 1 <= N // 4 else \
-                "charpoly" if invertible else "dense"
+            method = "banded" if narrow else "charpoly" if invertible else "dense"
         if method == "charpoly" and not invertible:
             raise InputError(f"method 'charpoly' needs an undamped structure with an invertible M; {structure.name} "
                              f"is {'damped' if self.damped else f'of rank M = {rank_M} < N = {N}'} "
@@ -104,6 +128,15 @@ class _Pencil:
         self._lemma = {}  # load column -> numerators computed one DOF at a time so far (charpoly route)
         self.root_cache = {}  # the roots of each irreducible factor at each dps (roots.isolate_factors' cache)
         self.frequency_cache = {}  # the certified frequency of each root at each dps (frequency_response)
+
+    def _int(self, k):
+        if k not in self._ints:
+            self._ints[k] = _dense(self.rows[k], self.structure.N)
+        return self._ints[k]
+
+    K = property(lambda self: self._int(0), doc="L K as an fmpz_mat (built on first use).")
+    M = property(lambda self: self._int(1), doc="L M as an fmpz_mat (built on first use).")
+    C = property(lambda self: self._int(2) if self.damped else None, doc="L C as an fmpz_mat, or None.")
 
     def at(self, t):
         """The integer matrix of the pencil at the point t (lambda, or s when damped)."""
@@ -184,7 +217,7 @@ class _Pencil:
 
         total = 0.0
         for i in range(self.structure.N):
-            norm = sum(math.sqrt(sum(float(v) ** 2 for v in A[i] if v)) for A in self.rows)
+            norm = sum(math.sqrt(sum(float(v) ** 2 for v in A[i].values())) for A in self.rows)
             if norm:
                 total += math.log10(norm)
         return total + self.degree * math.log10(max(2, self.degree))
