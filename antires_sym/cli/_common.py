@@ -73,8 +73,8 @@ def announce_estimates(args, s, mod, w, dofs, engine):
 
     est = _engine_costs(s, mod, w, dofs, every=True)
     limit = work.current_limits()[1]
-    shown = ", ".join(f"{e} {work._duration(t)} {mb:.0f} MB" if mb >= 100 else f"{e} {work._duration(t)} {mb:.3g} MB"
-                      for e, (t, mb) in est.items())
+    shown = ", ".join(f"{e} {work._duration(t)} {mb:.0f} MB" if mb >= 10 else f"{e} {work._duration(t)} {mb:.3g} MB"
+                      for e, (t, mb) in est.items())  # a small model's estimate is not "0 MB"
     over = [e for e, (_, mb) in est.items() if mb > limit and e != engine]
     if getattr(args, "engine", "auto") != "auto":
         why = "--engine"
