@@ -68,16 +68,25 @@ def announce_estimates(args, s, mod, w, dofs, engine):
     """--verbose: every exact engine's estimate for Method 1 (the cost model of auto) and the one that runs."""
     if not getattr(args, "verbose", False):
         return
+    from ..engines import banded
     from ..methods.modification import _engine_costs
 
-    est = _engine_costs(s, mod, w, dofs)
+    est = _engine_costs(s, mod, w, dofs, every=True)
     limit = work.current_limits()[1]
-    shown = ", ".join(f"{e} {work._duration(t)} {mb:.0f} MB" for e, (t, mb) in est.items())
-    over = [e for e, (_, mb) in est.items() if mb > limit]
-    why = "the least estimate" if getattr(args, "engine", "auto") == "auto" else "--engine"
+    shown = ", ".join(f"{e} {work._duration(t)} {mb:.0f} MB" if mb >= 10 else f"{e} {work._duration(t)} {mb:.3g} MB"
+                      for e, (t, mb) in est.items())  # a small model's estimate is not "0 MB"
+    over = [e for e, (_, mb) in est.items() if mb > limit and e != engine]
+    if getattr(args, "engine", "auto") != "auto":
+        why = "--engine"
+    elif s.N < banded.BANDED_MIN_N and not s.damped:
+        why = f"auto takes dense below {banded.BANDED_MIN_N} DOF"
+    else:
+        why = "the least estimate"
     print(f"antires: engine estimates (CPU and peak memory, this machine's model; {len(dofs)} DOF): {shown}; "
           f"running {engine} ({why})" +
-          (f"; over the memory limit of {limit:g} MB, not chosen: {', '.join(over)}" if over else ""),
+          (f"; over the memory limit of {limit:g} MB, not chosen: {', '.join(over)}" if over else "") +
+          (f"; {engine} is over the memory limit of {limit:g} MB too: refused" if est.get(engine, (0, 0))[1] > limit
+           else ""),
           file=sys.stderr)
 
 
