@@ -358,3 +358,43 @@ def test_text_output_fits_100_columns(capsys, argv):
     """verify's exact isolating interval (186 columns) and the sweep's title (116) were wider than 100."""
     status, out, _ = run(capsys, *argv)
     assert status in (0, 1) and max(len(line) for line in out.splitlines()) <= 100, out
+
+
+def test_a_command_imports_and_builds_only_its_own_parser():
+    """`antires paper` imports paper's module alone: not the other nine commands', not the file readers or the
+    executor (which their `--format` choices and `--workers` help load); its parse is that of the full parser."""
+    import argparse
+
+    from antires_sym.cli import COMMAND_NAMES, build_parser, command_of
+
+    probe = ("import sys\nfrom antires_sym.cli import main\nmain(['-q', 'paper', '--help'])\n"
+             "print(sorted(m for m in sys.modules if m.startswith(('antires_sym.cli.', 'antires_sym.io', "
+             "'antires_sym.executor'))))")
+    p = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert p.stdout.splitlines()[-1] == str(["antires_sym.cli._common", "antires_sym.cli._grammar",
+                                             "antires_sym.cli._options", "antires_sym.cli._printers",
+                                             "antires_sym.cli.paper"])
+    assert [command_of(a) for a in (["paper"], ["--debug", "-q", "zeros", "--dof", "1"], ["--quiet", "model"])] == \
+        ["paper", "zeros", "model"]
+    # the help, a misspelt or missing command, --, an unknown option first: every command's parser
+    assert {command_of(a) for a in ([], ["--help"], ["-qh", "paper"], ["papers"], ["--", "paper"], ["--deb", "paper"],
+                                    ["--version"], ["-q"])} == {None}
+
+    def choices(parser):
+        (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        return list(sub.choices)
+
+    assert choices(build_parser()) == list(COMMAND_NAMES) and choices(build_parser("paper")) == ["paper"]
+    for argv in (["paper", "--plots", "out", "--dps", "20"], ["zeros", "--dof", "31", "--range", "0", "40"],
+                 ["-q", "search", "--dof", "31", "--workers", "auto"]):
+        one, every = build_parser(command_of(argv)).parse_args(argv), build_parser().parse_args(argv)
+        assert vars(one) == vars(every), argv
+
+
+def test_the_command_modules_load_on_first_use():
+    import antires_sym.cli as cli
+
+    assert cli.search.__name__ == "antires_sym.cli.search" and hasattr(cli.search, "run")
+    assert [m.__name__.rsplit(".", 1)[1] for m in cli.COMMANDS] == list(cli.COMMAND_NAMES)
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        cli.nope  # noqa: B018

@@ -3,7 +3,11 @@
 One module per command (``alpha``, ``beta``, ``attach``, ``solve``, ``verify``, ``sweep``,
 ``search``, ``zeros``, ``model``, ``paper``), each with ``add_parser(subparsers)`` and ``run(args)``; the
 options and printers they share are in ``_common``.  :func:`build_parser` only collects
-them.
+them, and a command's module is imported when the command runs: ``antires paper`` imports
+and builds only ``paper``'s parser (not the file readers, the executor or the other nine
+commands' modules, which ``--format`` choices and ``--workers`` help would load); a command
+line whose command is not plain (``antires --help``, an unknown command, an option before
+it other than ``--debug`` or ``-q``) gets the parser of every command, as before.
 
 Exit status (one error path, :func:`main`, for every command):
 
@@ -38,6 +42,7 @@ error under ``--json`` prints ``{"schema": ..., "error": ...}`` too.
 
 import argparse
 import contextlib
+import importlib
 import io
 import json
 import os
@@ -46,30 +51,65 @@ import traceback
 
 from .. import __version__, _signals, work
 from ..errors import AntiresError, UsageError
-from . import alpha, attach, beta, model, paper, search, solve, sweep, verify, zeros
-from ._common import Parser
-from ._grammar import SCHEMA
+from ._grammar import SCHEMA, Parser
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_NO_SOLUTION", "EXIT_INPUT", "EXIT_INTERNAL",
            "EXIT_INTERRUPTED", "EXIT_PIPE", "EXIT_IO", "EXIT_TERMINATED"]
 
-#: The commands, in the order ``antires --help`` lists them.
-COMMANDS = (alpha, beta, attach, solve, verify, sweep, search, zeros, model, paper)
+#: The commands, in the order ``antires --help`` lists them; each is the module ``antires_sym.cli.<name>``,
+#: imported by :func:`build_parser` when it is needed (``antires_sym.cli.COMMANDS`` gives the modules).
+COMMAND_NAMES = ("alpha", "beta", "attach", "solve", "verify", "sweep", "search", "zeros", "model", "paper")
+
+#: The top-level options that may stand before the command in a line whose command is found without argparse.
+_TOP_FLAGS = ("--debug", "-q", "--quiet")
 
 EXIT_OK, EXIT_NO_SOLUTION, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PIPE = 0, 1, 2, 3, 130, 141
 EXIT_IO, EXIT_TERMINATED = 74, 143  # sysexits.h EX_IOERR; 128 + SIGTERM
 
 
-def build_parser():
-    """The argparse parser of ``antires``."""
+def __getattr__(name):
+    # ``antires_sym.cli.alpha`` and the others without importing them first (they load lazily), and the old
+    # ``COMMANDS``: the command modules in order
+    if name in COMMAND_NAMES:
+        return importlib.import_module(f".{name}", __name__)
+    if name == "COMMANDS":
+        return tuple(importlib.import_module(f".{c}", __name__) for c in COMMAND_NAMES)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def command_of(argv):
+    """The command that ``argv`` runs, when it can be told without argparse; else None.
+
+    Only the plain form: ``[--debug] [-q | --quiet] COMMAND ...`` with COMMAND one of
+    :data:`COMMAND_NAMES`.  Anything else before the command (``--help``, ``--version``, ``--``, an
+    option argparse would refuse) and an unknown or missing command give None: :func:`build_parser`
+    then builds every command's parser, so that the help, the usage and every error are argparse's own.
+
+    >>> command_of(["--debug", "paper", "--plots", "out"]), command_of(["--help"]), command_of(["papers"])
+    ('paper', None, None)
+    """
+    for a in argv:
+        if a in _TOP_FLAGS:
+            continue
+        return a if a in COMMAND_NAMES else None
+    return None
+
+
+def build_parser(command=None):
+    """The argparse parser of ``antires``.
+
+    ``command`` (a name of :data:`COMMAND_NAMES`, or None): only that command's subparser is built, and
+    only its module imported; the parse of a command line that runs it (:func:`command_of`) is the
+    same as with every command's parser.  None: every command (``antires --help`` lists them).
+    """
     parser = Parser(prog="antires", description="Exact design of antiresonances by structural modification.",
                     epilog="Exit status: 0 success, 1 no realizable solution, 2 bad input, 3 internal error "
                            "(please report), 130 interrupted.")
     parser.add_argument("--version", action="version", version=f"antires_sym {__version__}")
     parser.add_argument("--debug", action="store_true", help="print the traceback of an error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for command in COMMANDS:
-        command.add_parser(sub)
+    for name in COMMAND_NAMES if command is None else (command,):
+        importlib.import_module(f".{name}", __name__).add_parser(sub)
     parser.add_argument("-q", "--quiet", action="store_true",
                         help="no progress and no work estimates on stderr (results and errors still print)")
     for p in sub.choices.values():  # `antires CMD ... --debug` too, for every command
@@ -203,7 +243,7 @@ def main(argv=None):
 def _main(argv):
     argv = sys.argv[1:] if argv is None else [os.fspath(a) for a in argv]
     debug = "--debug" in argv
-    parser = build_parser()
+    parser = build_parser(command_of(argv))  # only the command's own module and parser, when it is plain
     try:
         with contextlib.redirect_stdout(_Guarded(sys.stdout)):  # --help > /dev/full: exit 74 (main)
             args, extra = parser.parse_known_args(argv)
