@@ -398,3 +398,19 @@ def test_the_command_modules_load_on_first_use():
     assert [m.__name__.rsplit(".", 1)[1] for m in cli.COMMANDS] == list(cli.COMMAND_NAMES)
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         cli.nope  # noqa: B018
+
+
+def test_the_program_skips_tearing_down_the_libraries_at_exit():
+    """`antires` as the program (main() reading sys.argv) freezes the collector's objects at the exit, so that the
+    interpreter's finalization does not tear SymPy, NumPy and matplotlib down (0.4 s of `paper --plots`); a call
+    main([...]) in a process that goes on does not."""
+    probe = ("import atexit, gc, sys\n"
+             "atexit.register(lambda: print('frozen at exit:', gc.get_freeze_count() > 0))  # runs after main's\n"
+             "from antires_sym.cli import main\n"
+             "sys.argv = ['antires', '--version']\n"
+             "status = main(None if sys.argv[0] == 'antires' and {program} else ['--version'])\n"
+             "print('frozen before exit:', gc.get_freeze_count() > 0)\n")
+    for program in (True, False):
+        p = subprocess.run([sys.executable, "-c", probe.format(program=program)], capture_output=True, text=True,
+                           check=True)
+        assert p.stdout.splitlines()[1:] == ["frozen before exit: False", f"frozen at exit: {program}"], p.stdout

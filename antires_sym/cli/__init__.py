@@ -220,7 +220,13 @@ def main(argv=None):
     ``--version`` print and return 0.  Standard output closed by its reader
     (``antires model --json | head``: also while the JSON object, an error
     object or the last buffered lines are written) returns 141 quietly.
+
+    ``argv`` None (the program itself: the ``antires`` console script, ``python -m antires_sym``)
+    also has the interpreter's exit skip tearing down the objects of the imported libraries
+    (:func:`_exit_quickly`).
     """
+    if argv is None:
+        _exit_quickly()
     with _signals.handling():  # SIGTERM: an orderly stop (exit 143), every cleanup path run
         try:
             if sys.stdout is None:  # `antires ... >&-`: Python found no file descriptor 1
@@ -238,6 +244,26 @@ def main(argv=None):
             with contextlib.suppress(Exception):
                 print(line, file=sys.stderr)
             return status
+
+
+def _exit_quickly():
+    """At the interpreter's exit, before its own clean-up, move every object to the collector's permanent
+    generation (``gc.freeze``): the collections of the interpreter's finalization then skip the world of
+    objects that SymPy, NumPy, mpmath, python-flint and matplotlib made, which the process's end hands back
+    to the system anyway.
+
+    Tearing them down cost 0.4-0.45 s of CPU after ``antires paper --plots`` had finished (0.03 s frozen)
+    and 0.1-0.13 s after ``antires paper`` (benchmarks/README.md, ``bench_plots.py``).  Only what the
+    collector would free is skipped: the ``atexit`` functions registered before this one run after it (its
+    turn is at the exit), the standard streams are flushed, and files are closed by the commands
+    themselves, as always.  Registered by :func:`main` run as the program (``argv`` None), not by a call
+    ``main([...])`` from a process that goes on (a test, a notebook).
+    """
+    import atexit
+    import gc
+
+    atexit.unregister(gc.freeze)  # once, however often main() is called
+    atexit.register(gc.freeze)
 
 
 def _main(argv):
