@@ -43,7 +43,6 @@ antires_sym.errors.OutputError: output file ... is a directory; give a file name
 
 import contextlib
 import os
-import secrets
 import stat
 
 from ._signals import critical
@@ -167,7 +166,7 @@ def _temporary(path):
     """A new hidden file beside ``path``: (fd, name).  Mode 0o666 less the umask, as open() gives."""
     folder, name = os.path.split(os.path.abspath(_target(path)))
     for _ in range(100):
-        tmp = os.path.join(folder, f".{name}.{secrets.token_hex(4)}.tmp")
+        tmp = os.path.join(folder, f".{name}.{os.urandom(4).hex()}.tmp")  # = secrets.token_hex(4), without hashlib
         try:
             return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666), tmp
         except FileExistsError:  # pragma: no cover - 32 random bits

@@ -487,12 +487,33 @@ def test_shared_renderer_writes_the_same_bytes(tmp_path):
         b = plots.percent_reduction(reduction([QQ(2), QQ(1)], [QQ(1), QQ(3, 2)], (1, 2)), title="b")
         return [a.figure, b.figure]
 
-    separate, shared = two(), plots._base.share_renderer(two())
+    def three():  # and titles of several lines, other sizes and fonts, Unicode, rotated text, mathtext
+        ax = plots.response_vs_dof([1, -2, 3], [1, 0, 1], dofs=(1, 2, 3), title="Fig. 6 — α = −0.76\n"
+                                   "computed: β × 3e7 … 10⁻⁵\npaper: $x_{31} = 0$")
+        ax.text(2, 1, "a note", fontsize=13, rotation=30, family="monospace", fontweight="bold")
+        return [*two(), ax.figure]
+
+    separate, shared = three(), plots._renderer.share_renderer(three())
     for i, (f, g) in enumerate(zip(separate, shared)):
-        f.savefig(tmp_path / f"a{i}.png", dpi=60)
-        g.savefig(tmp_path / f"b{i}.png", dpi=60)
-        assert (tmp_path / f"a{i}.png").read_bytes() == (tmp_path / f"b{i}.png").read_bytes()
-    assert shared[0].canvas.get_renderer() is shared[1].canvas.get_renderer()
+        for dpi in (60, 110):
+            f.savefig(tmp_path / f"a{i}.png", dpi=dpi)
+            g.savefig(tmp_path / f"b{i}.png", dpi=dpi)
+            assert (tmp_path / f"a{i}.png").read_bytes() == (tmp_path / f"b{i}.png").read_bytes(), (i, dpi)
+    renderer = shared[0].canvas.renderer  # the one the last files were drawn with, at 110 dpi
+    assert renderer is shared[1].canvas.renderer is shared[2].canvas.renderer and renderer.dpi == 110
+    assert shared[0].canvas.get_renderer() is shared[1].canvas.get_renderer() is not renderer  # 100 dpi: another
+    if plots._renderer._mirrors_matplotlib():  # the texts' layouts and the fonts' metrics were kept, and reused
+        assert len(renderer._heights) >= 3 and len(renderer._layouts) >= 10
+        assert type(renderer).draw_text is not type(renderer).__mro__[1].draw_text
+
+
+def test_shared_renderer_is_matplotlibs_own_outside_the_versions_it_mirrors(monkeypatch):
+    from matplotlib.backends.backend_agg import RendererAgg
+
+    monkeypatch.setattr(plots._renderer, "_MIRRORED", ((0, 0), (0, 1)))
+    monkeypatch.setattr(plots._renderer, "_RENDERER", [])
+    (fig,) = plots._renderer.share_renderer([plots.response_vs_dof([1, 2], [2, 1], dofs=(1, 2)).figure])
+    assert type(fig.canvas.get_renderer()) is RendererAgg
 
 
 def test_log_tick_labels_are_plain_text_with_matplotlibs_numbers():

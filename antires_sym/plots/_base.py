@@ -187,33 +187,6 @@ def fix_ticks(fig):
     return fig
 
 
-def share_renderer(figures):
-    """Give ``figures`` Agg canvases that share one renderer per (width, height, dpi); returns ``figures``.
-
-    A renderer keeps the size of every text it has laid out and every mathtext formula it has
-    parsed.  A set of figures of one shape and one style (the paper's ten) has most of its tick
-    labels, legend entries and fonts in common, so with one renderer each is measured once rather
-    than once per figure.  Drawing clears the renderer first: the files written are byte for byte
-    those of separate renderers.  Draw (save) the figures one after the other, not concurrently.
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
-
-    renderers = {}
-
-    class SharedCanvas(FigureCanvasAgg):
-        def get_renderer(self):
-            w, h = self.get_width_height(physical=True)
-            key = (w, h, self.figure.dpi)
-            if key not in renderers:
-                renderers[key] = RendererAgg(w, h, self.figure.dpi)
-            self.renderer, self._lastKey = renderers[key], key
-            return self.renderer
-
-    for fig in figures:
-        SharedCanvas(fig)
-    return figures
-
-
 def save(fig, path, *, dpi=110):
     """Write ``fig`` to ``path`` atomically (a temporary file renamed); an unwritable path is an
     :class:`~antires_sym.errors.OutputError`.  Returns ``path``."""

@@ -3,7 +3,8 @@
 import mpmath
 
 from ..models.helicopter import FUSELAGE_DOFS, PAPER_W
-from ._base import Figure, fix_ticks, share_renderer
+from ._base import Figure, fix_ticks
+from ._renderer import share_renderer
 from .dofs import _zero_dofs, percent_reduction, response_vs_dof
 from .frequency import frequency_response
 from .parameter import parameter_response
