@@ -10,7 +10,8 @@ Run from anywhere::
    a fresh interpreter, the previous code and this one interleaved (each run of one beside a run of the
    other, in turn first), CPU time of the child process (user + system, ``RUSAGE_CHILDREN``) and wall
    time; the minimum and the median of ``--reps`` runs, and the per-pair differences of ``paper --plots``
-   with the goal lines ``goal < 4 s: MET|MISSED`` and ``goal >= 0.8 s less: MET|MISSED``.
+   with the goal lines ``goal < 4 s: MET|MISSED`` (the minimum), ``goal < 4 s on the median: MET|MISSED``
+   and ``goal >= 0.5 s less: MET|MISSED`` (the median of the per-pair differences, :data:`CUT`).
    Also ``paper --plots`` with the checkout's bytecode cached between runs (a temporary
    ``PYTHONPYCACHEPREFIX``): with ``PYTHONDONTWRITEBYTECODE=1`` (this project's sessions) every run
    compiles the ~90 modules of ``antires_sym`` it imports again, about 0.3 s of either code's CPU
@@ -40,12 +41,13 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
-PREVIOUS = "b7bfebd9b731e44a65675f2a3da75b62eadfb8ec"
-"""main before this work (round 3, session 4: "test_work: the 3 x 3 elimination is stopped at 0.05 s")."""
+PREVIOUS = "86ff60a660824c0b5f93e3eae22bbd733029681c"
+"""main before this work (round 3, session 5: "executor.batches.check_batch_size: the one batch-size check")."""
 
-CUT = 0.8
-"""The goal of round 3, session 4: ``paper --plots`` at least this many CPU seconds below the previous code,
-in paired runs (the median of the per-pair differences), beside the absolute goal (< 4 s CPU)."""
+CUT = 0.5
+"""The goal of round 3, session 5: ``paper --plots`` at least this many CPU seconds below the previous code,
+in paired runs (the median of the per-pair differences), beside the absolute goal (< 4 s CPU, on the median
+of the runs too: this VM's speed moves by about 1.5x over hours).  Session 4's goal was 0.8 s."""
 
 
 def _load():
@@ -198,6 +200,10 @@ def main(argv=None):
     old = min(c for c, _ in runs[("paper --plots", "previous")])
     print(f"  paper --plots CPU min: {old:.2f} s -> {now:.2f} s ({old / now:.2f}x); goal < 4 s: "
           f"{'MET' if now < 4 else 'MISSED'}")
+    now_m = statistics.median(c for c, _ in runs[("paper --plots", "now")])
+    old_m = statistics.median(c for c, _ in runs[("paper --plots", "previous")])
+    print(f"  paper --plots CPU median: {old_m:.2f} s -> {now_m:.2f} s ({old_m / now_m:.2f}x); goal < 4 s on the "
+          f"median: {'MET' if now_m < 4 else 'MISSED'}")
     # each run of the previous code and the next of this one ran back to back: their difference is little moved
     # by the VM's speed, which drifts by ~1.5x over hours (the minima above move with it)
     pairs = [p - n for (p, _), (n, _) in zip(runs[("paper --plots", "previous")], runs[("paper --plots", "now")])]
