@@ -566,3 +566,44 @@ def test_search_and_sweep_take_one_dof_or_frequency_alone_and_name_a_missing_seq
     assert len(alone.points) == len(listed.points) == 1
     with pytest.raises(InputError, match="no frequency given"):
         sweep(s, [Modification((12,))], [31], [])
+
+
+def _same_ball(a, b):
+    return a.mid() == b.mid() and a.rad() == b.rad()
+
+
+@pytest.mark.parametrize("elements, prop", [((12, 19), "stiffness"), ((1, 3), "mass"), ((1, 11), "mass")])
+def test_dp_dw_of_a_shared_root_from_one_solve_is_each_dofs_own_to_the_bit(heli, elements, prop):
+    """dp/dw at a root that several target DOF share (`_WDerivative._ratio_many`: one r x r solve with all
+    their right-hand sides) is, ball for ball (midpoint and radius), what each DOF's own solve gives; and
+    the texts the rows print are the same."""
+    import flint
+
+    from antires_sym.methods.modification import Modification
+    from antires_sym.models.helicopter import FUSELAGE_DOFS
+    from antires_sym.search.derivative import _tighten, _WDerivative
+    from antires_sym.search.evaluate import _BatchHost
+
+    d = Modification(elements, prop)
+    m, _ = d.matrix(heli, 60)
+    host = _BatchHost(heli, 60, sorted(set(FUSELAGE_DOFS) | set(m)))
+    w = host.w  # exact, as a search has it
+    resp = d.response(heli, w, receptance=host, dofs=FUSELAGE_DOFS)
+    sharing, crs = {}, {}
+    for k in FUSELAGE_DOFS:
+        for cr in resp[k].roots(15):
+            if cr.cls == "antiresonance" and cr.root.multiplicity == 1 and cr.root.exact is None:
+                sharing.setdefault(id(cr.root), []).append(k)
+                crs[id(cr.root)] = cr
+    shared = [i for i, ks in sharing.items() if len(ks) > 1]
+    assert shared  # the case the shared solve is for
+    alone, together = (_WDerivative(host, d, heli, w, FUSELAGE_DOFS) for _ in range(2))
+    prec = int(25 * 3.33) + 64
+    for i in shared:
+        with flint.ctx.workprec(prec):
+            p = _tighten(crs[i].root, 25)
+            many = together._ratio_many(sharing[i], p, prec)
+            for k, v in zip(sharing[i], many, strict=True):
+                assert _same_ball(v, alone._ratio(k, p, prec))
+        for k in sharing[i]:
+            assert together.at(k, crs[i], resp, 15, share=sharing[i]) == alone.at(k, crs[i], resp, 15)

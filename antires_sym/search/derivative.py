@@ -64,6 +64,7 @@ class _WDerivative:
         self.exact = dict(C=D.extract(list(range(n)), list(piv)), F=F, D=D, A1=A1, Rmm=host.block(m, m),
                           x0m=host.block(m, [0]), RTm=host.block(m, self.dofs))
         self._at = {}
+        self._shared = {}  # id(root) -> (root, (p, {k: ratio})): the first precision's ratios of a shared root
 
     def _numbers(self, prec):
         """The matrices as flint.arb_mat at ``prec`` bits, or as flint.fmpq_mat (exact) for prec None."""
@@ -110,8 +111,49 @@ class _WDerivative:
             hZx += p * (XmT * b["A1"] * Xm)[1, 0]                  # h_m^T A1 x_m
         return -hZx / (XmT * b["D"] * Xm)[1, 0]                    # h_m^T D x_m
 
-    def at(self, k, cr, resp, dps):
-        """dp/dw at the realizable root ``cr`` of g_k, certified to ``dps`` digits (text)."""
+    def _ratio_many(self, ks, p, prec):
+        """:meth:`_ratio` at one ball p for several DOF ``ks`` (the DOF whose g_k share the root): a list of balls.
+
+        One r x r solve with the right-hand sides [F x0_m, F R_mk, ...] and one
+        product per quadratic form, instead of one of each per DOF.  Every
+        entry is the one :meth:`_ratio` computes, to the bit: Arb's solve and
+        products give each column (each entry) from that column's inputs only
+        (the LU of the same matrix; one dot product per entry), and the
+        scalar steps are the same expressions (``tests/test_search.py``
+        compares the two on every shared root of a search).
+        """
+        b = self._numbers(prec)
+        cols = [self._columns(prec, self.dofs.index(k))[1] for k in ks]
+        X0 = cols[0][0]
+        n = X0.nrows()
+        X0s = flint.arb_mat([[X0[i, 0]] + [c[0][i, 1] for c in cols] for i in range(n)])
+        FX0 = cols[0][1]
+        FX0s = flint.arb_mat([[FX0[i, 0]] + [c[1][i, 1] for c in cols] for i in range(FX0.nrows())])
+        CV = b["C"] * (b["eye"] + b["G"] * p).solve(FX0s)        # C [v, v_k1, v_k2, ...]
+        CV0 = flint.arb_mat([[CV[i, 0]] for i in range(n)])       # C v
+        WkCv = flint.arb_mat([[c[2][0, j] for j in range(n)] for c in cols]) * CV0  # row i: W_ki,m C v
+        W0mCV = b["W0m"] * CV
+        CVWv = CV.transpose() * (b["Wmm"] * CV0)                  # row i + 1: (C v_ki)^T W_mm C v
+        Xm = X0s - b["Rmm"] * CV * p                               # [x_m, h_m1, h_m2, ...]
+        XmT, xm = Xm.transpose(), flint.arb_mat([[Xm[i, 0]] for i in range(n)])
+        A1 = None if b["A1"] is None else XmT * b["A1"] * xm      # row i + 1: h_mi^T A1 x_m
+        Dq = XmT * b["D"] * xm
+        out = []
+        for i, c in enumerate(cols):
+            hMx = c[3] - p * WkCv[i, 0] - p * W0mCV[0, i + 1] + p * p * CVWv[i + 1, 0]
+            hZx = hMx * b["-2w"]
+            if A1 is not None:
+                hZx += p * A1[i + 1, 0]
+            out.append(-hZx / Dq[i + 1, 0])
+        return out
+
+    def at(self, k, cr, resp, dps, share=None):
+        """dp/dw at the realizable root ``cr`` of g_k, certified to ``dps`` digits (text).
+
+        ``share`` (the DOF of this candidate whose g_k have the root ``cr``
+        too, ``k`` among them): the first precision's ratios of all of them
+        from one solve (:meth:`_ratio_many`), kept for their own calls.
+        """
         r = cr.root
         if r.multiplicity > 1:
             return "inf"
@@ -119,16 +161,21 @@ class _WDerivative:
             with flint.ctx.workprec(int(dps * 3.33) + 64):
                 return _text(flint.arb(self._ratio(k, _fq(r.exact), None)), dps)
         work = dps + 10
+        first = self._first(r, share, work) if share is not None and len(share) > 1 else None
         while work * 3.33 < _MAX_BITS:
             prec = int(work * 3.33) + 64
             with flint.ctx.workprec(prec):
-                p = _tighten(r, work)
-                val = None
-                if p is not None:
-                    try:
-                        val = self._ratio(k, p, prec)
-                    except ZeroDivisionError:  # the ball too wide for the r x r solve: more precision
-                        pass
+                if first is not None:  # this precision's ball and ratio, computed with the root's other DOF
+                    p, val = first[0], first[1][k]
+                    first = None
+                else:
+                    p = _tighten(r, work)
+                    val = None
+                    if p is not None:
+                        try:
+                            val = self._ratio(k, p, prec)
+                        except ZeroDivisionError:  # the ball too wide for the r x r solve: more precision
+                            pass
                 if val is not None and val.is_finite():
                     if val.rad() < abs(val).lower() * flint.arb(10) ** (-dps):
                         return _text(val, dps)
@@ -140,6 +187,21 @@ class _WDerivative:
                         return rs["w"].text
             work *= 2
         raise PrecisionError(f"could not certify dp/dw at the root {r.text} of DOF {k} to {dps} digits")
+
+    def _first(self, r, share, work):
+        """(p, {k: ratio or None}) at ``work`` digits for the DOF ``share`` of the root r, computed once."""
+        entry = self._shared.get(id(r))
+        if entry is None or entry[0] is not r:  # the root kept, so that its id is not reused
+            with flint.ctx.workprec(int(work * 3.33) + 64):
+                p = _tighten(r, work)
+                vals = [None] * len(share)
+                if p is not None:
+                    try:
+                        vals = self._ratio_many(share, p, int(work * 3.33) + 64)
+                    except ZeroDivisionError:  # the ball too wide for the r x r solve: more precision
+                        pass
+            entry = self._shared[id(r)] = (r, (p, dict(zip(share, vals))))
+        return entry[1]
 
 
 def _text(ball, dps):

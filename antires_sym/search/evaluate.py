@@ -120,13 +120,17 @@ def _evaluate(ctx, point, s, host, guard, c, d):
     deriv = margin = None
     shared = _factor_roots()
     texts = _RootTexts(d, s, resp.lower, dps, shared)
+    table = [(k, None if resp[k].identically_zero else resp[k].roots(dps, cache=shared)) for k in ctx.dofs]
+    sharing = {}  # id(root) -> the DOF at whose g_k it is a realizable antiresonance (dp/dw shares its solve)
+    for k, roots in table:
+        for cr in roots or ():
+            if cr.cls == "antiresonance":
+                sharing.setdefault(id(cr.root), []).append(k)
     rows = []  # (Row or its fields, the root whose margin the row takes)
-    for k in ctx.dofs:
-        dr = resp[k]
-        if dr.identically_zero:
+    for k, roots in table:
+        if roots is None:
             rows.append((_noted(point, c, k, "identically zero"), None))
             continue
-        roots = dr.roots(dps, cache=shared)
         if not roots:
             rows.append((_noted(point, c, k, "no root"), None))
             continue
@@ -138,7 +142,7 @@ def _evaluate(ctx, point, s, host, guard, c, d):
                     deriv = _WDerivative(host, d, s, w, ctx.dofs)
                     margin = _Margins(guard, d, w, ctx.margins) if guard is not None else None
                 extra["designed"] = texts.designed(r)
-                extra["sensitivity"] = deriv.at(k, cr, resp, dps)
+                extra["sensitivity"] = deriv.at(k, cr, resp, dps, share=sharing[id(r)])
                 if margin is not None:
                     margin.want(cr)
                     wants = cr
