@@ -314,12 +314,51 @@ def test_batch_task_is_one_host_solve(cantilever, monkeypatch):
             made.append(self)
 
     monkeypatch.setattr(evaluate_mod, "Receptance", Counting)
+    evaluate_mod._HOST.clear()  # (a search clears it at its end; these batches are run here directly)
     cands = candidates(cantilever, max_size=2)
     ctx = search_mod._Context(cantilever, None, cands, (3, 7), search_mod.points(["60"]), 8, None, "none")
     rows = evaluate_batch(ctx, (0, tuple(c.index for c in cands[:6])))
     touched = {d for c in cands[:6] for n in c.elements for d in cantilever.element(n).dofs} | {3, 7}
     assert len(made) == 1 and made[0].solves == 1 + len(touched) == 8  # R f and DOF 1-7: one elimination
     assert {r.candidate for r in rows} == set(range(6))
+    evaluate_mod._HOST.clear()
+
+
+def test_batches_of_a_point_share_its_host_solve(heli, monkeypatch):
+    """The next batch at the same w reuses the last batch's host (its columns solved once, its Gram matrix
+    formed once) when it has every column needed, and solves only the missing columns otherwise; the rows
+    are those of a fresh host per batch (what each batch did before), and a search keeps no host."""
+    import antires_sym.search as search_mod
+    import antires_sym.search.evaluate as evaluate_mod
+    from antires_sym.models.helicopter import FUSELAGE_DOFS
+
+    cands = [c for c in candidates(heli, max_size=2) if c.elements in ((10, 11), (12,), (1, 19), (3, 4))]
+    ctx = search_mod._Context(heli, None, tuple(cands), tuple(FUSELAGE_DOFS), search_mod.points(["60"]), 15,
+                              None, "none")
+    batches = [(0, (cands[0].index, cands[1].index)), (0, (cands[1].index,)), (0, tuple(c.index for c in cands[2:]))]
+    fresh = []
+    for b in batches:
+        evaluate_mod._HOST.clear()
+        fresh.append(evaluate_batch(ctx, b))
+    made = []
+    real = evaluate_mod.Receptance
+
+    class Counting(real):
+        def __init__(self, *a, **k):
+            super().__init__(*a, **k)
+            made.append(self)
+
+    monkeypatch.setattr(evaluate_mod, "Receptance", Counting)
+    evaluate_mod._HOST.clear()
+    kept = [evaluate_batch(ctx, b) for b in batches]
+    assert kept == fresh
+    need = [set(FUSELAGE_DOFS) | {d for i in b[1] for n in cands[[c.index for c in cands].index(i)].elements
+                                  for d in heli.element(n).dofs} for b in batches]
+    assert need[1] <= need[0] and not need[2] <= need[0]  # the second batch reuses, the third grows
+    assert len(made) == 1 and made[0].solves == 1 + len(need[0] | need[2])  # each column solved once
+    evaluate_mod._HOST.clear()
+    search(heli, cands[:1], FUSELAGE_DOFS, ws=["60"], margins="none")
+    assert not evaluate_mod._HOST
 
 
 def test_margins_of_a_candidate_are_one_stacked_check(cantilever, monkeypatch):

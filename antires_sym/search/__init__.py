@@ -85,7 +85,7 @@ from .candidates import (  # noqa: F401  (MAX_CANDIDATES: a public constant of t
 )
 
 # _BatchHost (the modal host's base) and _Context (the tests' batches) are used from here
-from .evaluate import _FACTOR_ROOTS, _BatchHost, _Context, evaluate_batch  # noqa: F401
+from .evaluate import _FACTOR_ROOTS, _HOST, _BatchHost, _Context, evaluate_batch  # noqa: F401
 from .rows import CSV_FIELDS, RANKS, RESULTS, Row, SearchResult, model_digest  # noqa: F401
 
 __all__ = ["APPENDANTS", "RANKS", "MARGINS", "Bases", "Candidate", "Point", "Row", "SearchResult", "candidates",
@@ -251,6 +251,7 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         if hasattr(progress, "close"):  # a progress.Bar: its heartbeat stops with the run (also on an error)
             progress.close()
         _FACTOR_ROOTS.clear()  # the roots this process kept for the candidates (serial: all of them)
+        _HOST.clear()  # and the last batch's host solve
     res = result(report)
     if checkpoint is not None:
         checkpoint.finish({RESULTS[0]: res.to_jsonl(), RESULTS[1]: res.to_csv()})

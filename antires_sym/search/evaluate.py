@@ -63,6 +63,30 @@ def _factor_roots():
     return _FACTOR_ROOTS
 
 
+_HOST = {}
+"""The last batch host (structure, w, size limit) -> :class:`_BatchHost`, kept for the next batch: the
+batches of a point are consecutive and share its solve (every entry is exact, so a host with more
+columns gives the same numbers).  Cleared when a search ends, as :data:`_FACTOR_ROOTS`."""
+
+
+def _batch_host(s, w, need, max_megabytes=None):
+    """The :class:`_BatchHost` of ``need`` at w: the last one when it has those columns, else one for the union
+    of its columns and ``need`` from one more solve (of the missing columns only) when the union is at
+    most twice ``need`` (on the helicopter: two hosts for the 28 batches of a point), else one for ``need``."""
+    entry = _HOST.get("last")
+    rc = None
+    if entry is not None and entry[0] is s and entry[1] == (w, max_megabytes):
+        host = entry[2]
+        if all(d in host.pos for d in need):
+            return host
+        union = sorted(set(host.need) | set(need))
+        if len(union) <= 2 * len(need):
+            need, rc = union, host.receptance
+    host = _BatchHost(s, w, need, max_megabytes, receptance=rc)
+    _HOST["last"] = (s, (w, max_megabytes), host)
+    return host
+
+
 def _structure_at(ctx, point):
     if point.Omega is None:
         return ctx.structure
@@ -91,7 +115,7 @@ def evaluate_batch(ctx, payload):
         need.update(d.matrix(s, w)[0] if isinstance(d, Modification) else d.appendant.host_dofs)
     try:
         # a host without matrices (a modal model) builds its own batch host
-        host = getattr(s, "batch_host", lambda *a: _BatchHost(s, *a))(w, sorted(need), ctx.max_megabytes)
+        host = getattr(s, "batch_host", lambda *a: _batch_host(s, *a))(w, sorted(need), ctx.max_megabytes)
     except ResonanceError as exc:
         return [_noted(point, c, k, f"host resonance: {exc}") for c in cands for k in ctx.dofs]
     guard = Guard(s) if ctx.margins != "none" else None
@@ -314,9 +338,10 @@ class _BatchHost:
     sensitivities.
     """
 
-    def __init__(self, structure, w, need, max_megabytes=None):
-        rc = Receptance(structure, w, max_megabytes=max_megabytes)
+    def __init__(self, structure, w, need, max_megabytes=None, receptance=None):
+        rc = Receptance(structure, w, max_megabytes=max_megabytes) if receptance is None else receptance
         rc.prepare(need)
+        self.receptance = rc  # its solved columns, for a host of more columns at the same w (_batch_host)
         self.structure, self.w, self.Z, self.need = structure, rc.w, rc.Z, list(need)
         self.pos = {d: i + 1 for i, d in enumerate(self.need)}
         X = rc.response().hstack(rc.columns(self.need))
