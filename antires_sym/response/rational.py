@@ -132,9 +132,13 @@ class DofResponse(Result):
         """q | Delta, for an irreducible factor q of g_k; kept per response (its DOF share Delta and most factors)."""
         if self._cache is None:
             return fD % q == 0
+        entry = self._cache.get(("divides", id(q)))  # the roots' factors are shared objects: their id first
+        if entry is not None and entry[0] is q:
+            return entry[1]
         key = ("divides", poly_key(q))
         if key not in self._cache:
             self._cache[key] = fD % q == 0
+        self._cache[("divides", id(q))] = (q, self._cache[key])  # q kept, so that its id is not reused
         return self._cache[key]
 
     def at_float(self, points, *, bound=False):

@@ -144,7 +144,8 @@ def _evaluate(ctx, point, s, host, guard, c, d):
     deriv = margin = None
     shared = _factor_roots()
     texts = _RootTexts(d, s, resp.lower, dps, shared)
-    table = [(k, None if resp[k].identically_zero else resp[k].roots(dps, cache=shared)) for k in ctx.dofs]
+    table = [(k, None if dr.identically_zero else dr.roots(dps, cache=shared)) for k, dr in
+             ((k, resp[k]) for k in ctx.dofs)]
     sharing = {}  # id(root) -> the DOF at whose g_k it is a realizable antiresonance (dp/dw shares its solve)
     for k, roots in table:
         for cr in roots or ():
