@@ -100,44 +100,73 @@ class DofResponse(Result):
             return RootTable((), self.param)
         # g = (g / c) c: factor the two parts (c is shared by many DOF, and its roots are cached)
         num, can = to_flint(self.numerator), to_flint(self.cancelled)
-        fD = to_flint(self.Delta)
-        can_factors = None
-        if self._cache is not None:  # c is shared by most DOF: factored once
-            key = ("factors", poly_key(can))
-            can_factors = self._cache.get(key)
-        if can_factors is None:
-            can_factors = can.factor()[1]
-            if self._cache is not None:
-                self._cache[key] = can_factors
-        out, divides = [], {}
+        can_key = None if self._cache is None and cache is None else poly_key(can)
+
+        def factors():  # only when the roots are not known yet
+            can_factors = None
+            if self._cache is not None:  # c is shared by most DOF: factored once
+                can_factors = self._cache.get(("factors", can_key))
+            if can_factors is None:
+                can_factors = can.factor()[1]
+                if self._cache is not None:
+                    self._cache[("factors", can_key)] = can_factors
+            return num.factor()[1] + can_factors
+
+        out, divides, table_key, fD = [], {}, None, []
         if cache is None:
-            found = isolate_factors(num.factor()[1] + can_factors, dps, cache=self._cache)
+            found = isolate_factors(factors(), dps, cache=self._cache)
         else:  # g / c and c met before (the DOF of one candidate, or of another, often share g up to a constant)
-            key = ("isolated", poly_key(num / num.leading_coefficient()), poly_key(can), dps)
+            key = ("isolated", poly_key(num / num.leading_coefficient()), can_key, dps)
+            if self._cache is not None:  # this response's DOF with the same g / c and c: the same table
+                table_key = ("classified",) + key[1:]
+                table = self._cache.get(table_key)
+                if table is not None:
+                    return table
             found = cache.get(key)
             if found is None:
-                found = cache[key] = isolate_factors(num.factor()[1] + can_factors, dps, cache=cache)
+                found = cache[key] = isolate_factors(factors(), dps, cache=cache)
         for r in found:
             if id(r.factor) not in divides:  # the roots of one factor share it (and the answer)
                 divides[id(r.factor)] = (r.factor, self._divides_Delta(fD, r.factor))
             if divides[id(r.factor)][1]:
                 out.append(ClassifiedRoot(r, "cancelled", False))
-            elif r.is_real and compare(r, self.lower) > 0:
+            elif r.is_real and self._above_lower(r, cache):
                 out.append(ClassifiedRoot(r, "antiresonance", True))
             else:
                 out.append(ClassifiedRoot(r, "non-realizable", False))
-        return RootTable(out, self.param)
+        table = RootTable(out, self.param)
+        if table_key is not None:
+            self._cache[table_key] = table
+        return table
+
+    def _above_lower(self, r, cache):
+        """The real root r > lower (exactly), kept in ``cache`` per root object: a root shared by many DOF
+        and candidates is compared once."""
+        if cache is None:
+            return compare(r, self.lower) > 0
+        key = ("above", id(r), self.lower)
+        entry = cache.get(key)
+        if entry is None or entry[0] is not r:  # r kept, so that its id is not reused
+            entry = cache[key] = (r, compare(r, self.lower) > 0)
+        return entry[1]
 
     def _divides_Delta(self, fD, q):
-        """q | Delta, for an irreducible factor q of g_k; kept per response (its DOF share Delta and most factors)."""
+        """q | Delta, for an irreducible factor q of g_k; kept per response (its DOF share Delta and most factors).
+
+        ``fD``: a list holding Delta as flint's polynomial once it is needed (filled here).
+        """
+        if not fD and self._cache is None:
+            fD.append(to_flint(self.Delta))
         if self._cache is None:
-            return fD % q == 0
+            return fD[0] % q == 0
         entry = self._cache.get(("divides", id(q)))  # the roots' factors are shared objects: their id first
         if entry is not None and entry[0] is q:
             return entry[1]
         key = ("divides", poly_key(q))
         if key not in self._cache:
-            self._cache[key] = fD % q == 0
+            if not fD:
+                fD.append(to_flint(self.Delta))
+            self._cache[key] = fD[0] % q == 0
         self._cache[("divides", id(q))] = (q, self._cache[key])  # q kept, so that its id is not reused
         return self._cache[key]
 
