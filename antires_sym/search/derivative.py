@@ -6,6 +6,7 @@ same ratio as N_w / (Delta g_k')).
 """
 
 import flint
+from sympy import QQ
 
 from ..errors import PrecisionError
 from ..methods.appendant import combine
@@ -20,8 +21,24 @@ def _fq(c):
     return c if type(c) is flint.fmpq else flint.fmpq(int(c.numerator), int(c.denominator))
 
 
+def _flint_rep(A):
+    """The flint.fmpq_mat of a DomainMatrix over QQ (SymPy's flint ground types), else None."""
+    if not hasattr(A, "to_dfm_or_ddm") or A.domain != QQ:
+        return None
+    rep = A.to_dfm_or_ddm()
+    rep = getattr(rep, "rep", None)
+    return rep if isinstance(rep, flint.fmpq_mat) else None
+
+
 def _arb_mat(A):
-    """An exact DomainMatrix (or list of lists) over QQ as flint.arb_mat at the current precision."""
+    """An exact DomainMatrix (or list of lists) over QQ as flint.arb_mat at the current precision.
+
+    A DomainMatrix held by flint is converted in C (``arb_mat(fmpq_mat)``: each entry rounded as
+    ``arb(fmpq)`` rounds it, the same balls).
+    """
+    rep = _flint_rep(A)
+    if rep is not None:
+        return flint.arb_mat(rep)
     rows = A.to_list() if hasattr(A, "to_list") else A
     return flint.arb_mat([[v if isinstance(v, flint.arb) else flint.arb(_fq(v)) for v in row] for row in rows])
 
@@ -249,6 +266,9 @@ def _row(A, i):
 
 
 def _fmpq_mat(A):
+    rep = _flint_rep(A)
+    if rep is not None:
+        return flint.fmpq_mat(rep)  # a copy (fmpq_mat is mutable)
     rows = A.to_list() if hasattr(A, "to_list") else A
     return flint.fmpq_mat([[v if isinstance(v, flint.fmpq) else _fq(v) for v in row] for row in rows])
 
