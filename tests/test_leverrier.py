@@ -79,3 +79,25 @@ def test_leverrier_on_gaussian_rationals():
 def test_empty(n):
     Delta, U = resolvent(np.zeros((0, 0)), np.zeros(0), FLOAT)
     assert list(Delta) == [1.0]
+
+
+@settings(max_examples=40, deadline=None)
+@given(square(6), st.data())
+def test_resolvent_from_flint_charpoly_equals_faddeev_leverrier(A, data):
+    """A G and w held by flint (what Method 1 and 3 pass) take the charpoly + matrix-vector route
+    (`_resolvent_flint`); Delta and U are == to the recursion's own, for one and two right-hand sides."""
+    from antires_sym.engines import leverrier
+
+    n = A.shape[0]
+    m = data.draw(st.integers(1, 2))
+    W = Matrix(n, m, [data.draw(st.integers(-5, 5)) for _ in range(n * m)])
+    G, w = (DomainMatrix.from_rep(DomainMatrix.from_Matrix(X).convert_to(QQ).to_dense().rep.to_dfm()) for X in (A, W))
+    fast = leverrier._resolvent_flint(G, w)
+    assert fast is not None
+    c, Bs = faddeev_leverrier(G)
+    Delta = [c[k] if k % 2 == 0 else -c[k] for k in range(n + 1)]
+    cols = [Bk * w if k % 2 == 0 else -(Bk * w) for k, Bk in enumerate(Bs)]
+    U = cols[0].hstack(*cols[1:]) if n > 1 else cols[0]
+    assert fast[0] == Delta and fast[1] == U
+    assert resolvent(G, w) == fast
+    assert leverrier._resolvent_flint(G.to_sparse(), w) is None  # not flint's matrix: the recursion runs

@@ -157,6 +157,10 @@ def resolvent(G, w, backend=EXACT):
         Column k holds the coefficient of alpha^k in adj(I + alpha G) w, so
         u(alpha) = (sum_k U[:, k] alpha^k) / Delta(alpha)  (paper Eqs. 13-15).
     """
+    if backend is EXACT:
+        fast = _resolvent_flint(G, w)
+        if fast is not None:
+            return fast
     c, Bs = faddeev_leverrier(G, backend)
     n = len(Bs)
     Delta = [c[k] if k % 2 == 0 else -c[k] for k in range(n + 1)]
@@ -171,3 +175,40 @@ def resolvent(G, w, backend=EXACT):
 
         U = np.column_stack(cols) if n else np.zeros((0, 0), dtype=G.dtype)
     return Delta, U
+
+
+def _resolvent_flint(G, w):
+    """:func:`resolvent` of an exact G and w held by flint (DomainMatrix over QQ), or None for any other.
+
+    The same Delta and U (exact, so ``==``) with fewer products: c_k from
+    flint's characteristic polynomial det(lambda I - G), then the columns
+    b_k = B_k w by the recursion's own matrix-vector form
+    b_0 = w, b_k = G b_(k-1) + c_k w (multiply B_k = G B_(k-1) + c_k I by w):
+    n - 1 matrix-vector products instead of n matrix products and n
+    matrix-vector products.
+    """
+    import flint
+    from sympy import QQ
+
+    if G.domain != QQ or w.domain != QQ or G.shape[0] == 0:
+        return None
+    Gf, wf = getattr(G.rep, "rep", None), getattr(w.rep, "rep", None)
+    if not (isinstance(Gf, flint.fmpq_mat) and isinstance(wf, flint.fmpq_mat)):
+        return None
+    from sympy.polys.matrices import DomainMatrix
+    from sympy.polys.matrices._dfm import DFM
+
+    n = Gf.nrows()
+    cp = Gf.charpoly().coeffs()  # ascending: lambda^0 .. lambda^n (monic)
+    c = [cp[n - k] for k in range(n + 1)]  # det(lambda I - G) = sum_k c[k] lambda^(n-k)
+    Delta = [c[k] if k % 2 == 0 else -c[k] for k in range(n + 1)]
+    m = wf.ncols()
+    U = flint.fmpq_mat(n, n * m)
+    b = wf
+    for k in range(n):
+        if k:
+            b = Gf * b + wf * c[k]
+        for i in range(n):
+            for j in range(m):
+                U[i, k * m + j] = b[i, j] if k % 2 == 0 else -b[i, j]
+    return Delta, DomainMatrix.from_rep(DFM(U, (n, n * m), QQ))
