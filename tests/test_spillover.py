@@ -489,3 +489,24 @@ def test_stacked_residual_sums_on_the_support_are_the_full_sums_bitwise(heli, gu
     Dl, Q = E0[None] + (np.abs(ai) * Ei + ri * (absPi + Ei)), absP0[None] + np.abs(ai) * absPi
     R_full = Dl + _gamma(2) * Q + _gamma(pencil.N) * np.abs(Pf_full)
     assert Pf.tobytes() == Pf_full.tobytes() and R.tobytes() == R_full.tobytes()
+
+
+@pytest.mark.parametrize("elements, prop", [((12, 19), "stiffness"), ((1, 3), "mass"), ((10,), "stiffness")])
+def test_stacked_residual_bounds_are_each_designs_own_to_the_bit(heli, guard, elements, prop):
+    """The stacked (f, g) of a candidate's designs, formed with in-place steps, are the floats the
+    one-design bound (:func:`_float_residuals`, the expressions as written) gives for each design."""
+    import numpy as np
+
+    import antires_sym.spillover.certified as spill
+    from antires_sym.spillover.fast import _float_residuals, _float_residuals_many
+
+    pencil = guard.pencil([Modification(elements, prop)])
+    values = [["-0.76"], ["-1/2"], ["3/7"], ["12"], ["1/1000"]]
+    balls_list = [pencil.values(v) for v in values]
+    tau = spill._tau([QQ(60)])
+    mids = np.array([[float(b.mid()) for b in balls] for balls in balls_list])
+    Ks, Ms = pencil.float_matrices_many(mids)
+    thetas, Xs = spill._eigh_many(Ms, Ks + float(tau) * Ms)
+    many = _float_residuals_many(pencil, balls_list, tau, thetas, Xs)
+    assert all(fg is not None for fg in many)
+    assert many == [_float_residuals(pencil, balls, tau, thetas[d], Xs[d]) for d, balls in enumerate(balls_list)]

@@ -159,27 +159,42 @@ def _float_residuals_many(pencil, balls_list, tau, thetas, Xs):
             R = Dl + _gamma(2 * ng) * Q + _gamma(N) * np.abs(Pf)
         X4, ax4 = Xs[:, None], ax[:, None]
         XT4, axT4 = np.swapaxes(X4, -1, -2), np.swapaxes(ax4, -1, -2)
+        # The same elementwise steps and products as written in _float_residuals, in place where an
+        # operand is no longer needed (each step's floats are those of the expression: elementwise
+        # IEEE operations, and the products into a C-contiguous output, as they were): the (D, 2, N, N)
+        # temporaries were a third of this function's time.
         Y = Pf @ X4
         S = XT4 @ Y
+        np.abs(Y, out=Y)
         tiny = _TINY * (1 + ax.sum(axis=(1, 2))) ** 2
-        B = (axT4 @ (R @ ax4) + _gamma(N) * (axT4 @ np.abs(Y))) * inflate + tiny[:, None, None, None]
+        RA = R @ ax4
+        B = np.matmul(axT4, RA, out=Pf)             # |X|^T (R |X|), into Pf (no longer needed)
+        AY = np.matmul(axT4, Y, out=RA)             # |X|^T |Y|
+        AY *= _gamma(N)
+        B += AY
+        B *= inflate
+        B += tiny[:, None, None, None]
         SK, SM = S[:, 0], S[:, 1]
         BK, BM = B[:, 0], B[:, 1]
         tf = float(tau)
         dtau = _excess(tau, tf)
-        Cf = SK + tf * SM - np.eye(N)
+        Cf = tf * SM
+        Cf += SK
+        Cf -= np.eye(N)
         Gf = SM.copy()
         idx = np.arange(N)
         Gf[:, idx, idx] -= np.asarray(thetas, dtype=float)
         k = N * N
+        sq = np.empty((D, N, N))
 
-        def fro(Z):  # _fro over the last two axes
-            return np.sqrt(np.sum(Z * Z, axis=(-2, -1))) * (1 + 2 * _gamma(k + 2)) + math.sqrt(k) * 2.0 ** -500
+        def fro(Z):  # _fro over the last two axes (the squares in one C-contiguous buffer, as Z * Z is)
+            np.multiply(Z, Z, out=sq)
+            return np.sqrt(np.sum(sq, axis=(-2, -1))) * (1 + 2 * _gamma(k + 2)) + math.sqrt(k) * 2.0 ** -500
 
-        nSK, nSM = fro(SK), fro(SM)
-        f = (fro(Cf) + fro(BK) + (tf + dtau) * fro(BM) + dtau * nSM
+        nSK, nSM, nBM = fro(SK), fro(SM), fro(BM)
+        f = (fro(Cf) + fro(BK) + (tf + dtau) * nBM + dtau * nSM
              + _gamma(3) * (nSK + tf * nSM + math.sqrt(N))) * _SAFE
-        g = ((1 + 2 * _U) * fro(Gf) + fro(BM)) * _SAFE
+        g = ((1 + 2 * _U) * fro(Gf) + nBM) * _SAFE
     return [(float(fi), float(gi)) if math.isfinite(fi) and math.isfinite(gi) else None
             for fi, gi in zip(f.tolist(), g.tolist())]
 
