@@ -26,7 +26,8 @@ What one candidate costs
     The work is cut into batches (:mod:`~antires_sym.executor`): a batch is
     a run of candidates at one frequency and solves the host there once
     (R f and every receptance column its candidates and targets touch, one
-    elimination); each candidate then costs one Method 1 (or Method 3)
+    elimination; the next batch at the same frequency in the same process
+    reuses that solve, adding only the columns it lacks); each candidate then costs one Method 1 (or Method 3)
     response -- an r x r resolvent, r = rank of D -- whose numerators give
     every target DOF; the roots of each g_k are certified per irreducible
     factor (the factor g_k shares with Delta is shared by most DOF and
@@ -36,8 +37,9 @@ What one candidate costs
         dp/dw = N_w(p*) / (Delta(p*) g_k'(p*)),   N_w = g^(k)T (dZ/dw) g
 
     (:mod:`~antires_sym.sensitivity`), and g^(k)T M g needs only the Gram
-    matrix X^T M X of the host columns X = [R f, R e_j ...] (once per batch)
-    and r-sized products per candidate: no second response per DOF.  The
+    matrix X^T M X of the host columns X = [R f, R e_j ...] (once per host)
+    and r-sized products per candidate: no second response per DOF (a root
+    that several target DOF share takes one r x r solve for all of them).  The
     margins of all the candidate's realizable roots are checked at once (one
     stacked eigensolve and one stacked residual bound,
     :meth:`~antires_sym.spillover.Guard.margins_many`), and a root shared by
