@@ -510,3 +510,42 @@ def test_stacked_residual_bounds_are_each_designs_own_to_the_bit(heli, guard, el
     many = _float_residuals_many(pencil, balls_list, tau, thetas, Xs)
     assert all(fg is not None for fg in many)
     assert many == [_float_residuals(pencil, balls, tau, thetas[d], Xs[d]) for d, balls in enumerate(balls_list)]
+
+
+@pytest.mark.parametrize("elements, prop", [((12, 19), "stiffness"), ((1, 3), "mass")])
+def test_float_screens_of_a_candidates_designs_at_once_are_each_designs_own(heli, guard, elements, prop):
+    """The float screens of the modes near the target formed for all of a candidate's designs at once
+    (`near._screens`, what a search's stacked check uses) are, row by row, the arrays one design's
+    screen forms (bitwise), and give the same margins (midpoints and radii)."""
+    import numpy as np
+
+    import antires_sym.spillover.certified as spill
+    from antires_sym.spillover.fast import _float_residuals_many
+    from antires_sym.spillover.near import _near_margins, _screen, _screens, _target_screens
+    from antires_sym.spillover.pencil import _PREC, _qarb
+
+    pencil = guard.pencil([Modification(elements, prop)])
+    values = [["-0.76"], ["-1/2"], ["3/7"], ["12"], ["1/1000"]]
+    balls_list = [pencil.values(v) for v in values]
+    ws = (QQ(60), QQ(25))
+    tau = spill._tau(ws)
+    mids = np.array([[float(b.mid()) for b in balls] for balls in balls_list])
+    Ks, Ms = pencil.float_matrices_many(mids)
+    thetas, Xs = spill._eigh_many(Ms, Ks + float(tau) * Ms)
+    fgs = _float_residuals_many(pencil, balls_list, tau, thetas, Xs)
+    clear, per_target = _screens(thetas, fgs, tau, ws)
+    for d, (f, g) in enumerate(fgs):
+        lo, hi, c1 = _screen(thetas[d], f, g, tau)
+        with np.errstate(all="ignore"):
+            alone = _target_screens(np.sqrt(np.where(c1, lo, 1.0)), np.sqrt(np.where(c1, hi, 1.0)), c1, ws)
+        assert clear[d].tobytes() == c1.tobytes()
+        for (a, s, n), (a1, s1, n1) in zip(per_target, alone, strict=True):
+            assert a[d].tobytes() == a1.tobytes() and s[d].tobytes() == s1.tobytes() and n[d].tobytes() == n1.tobytes()
+        row = (clear[d], [(a[d], s[d], n[d]) for a, s, n in per_target])
+        with flint.ctx.workprec(_PREC):
+            one = _near_margins(pencil, thetas[d], f, g, tau, _qarb(tau), ws)
+            many = _near_margins(pencil, thetas[d], f, g, tau, _qarb(tau), ws, row)
+        assert one is not None and many is not None
+        for m1, m2 in zip(one, many, strict=True):
+            assert m1.percent.mid() == m2.percent.mid() and m1.percent.rad() == m2.percent.rad()
+            assert (m1.below.mode, m1.above.mode) == (m2.below.mode, m2.above.mode)

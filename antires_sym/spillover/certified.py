@@ -13,6 +13,7 @@ from sympy import QQ
 from ..errors import InputError, InvalidValueError, NotSupportedError, PrecisionError
 from ..rational import as_rational
 from .fast import _COMPUTE, _float_modes, _float_residuals_many
+from .near import _screens
 from .pencil import _MP_DPS, _PREC, _mpf_arb, _qarb
 from .results import Resonance, Spillover, _enclosed, _exact_rigid, _margins_of
 
@@ -124,12 +125,17 @@ def _certified_many(pencil, values_list, targets, band, fast=False, all_modes=Tr
         return [_certified(pencil, v, targets, band, fast, all_modes=all_modes) for v in values_list]
     thetas, Xs = basis
     fgs = _float_residuals_many(pencil, balls_list, tau, thetas, Xs) if fast else [None] * len(values_list)
+    screens = None
+    if fast and not all_modes:  # the float screens of the modes near the targets, every design at once
+        clear, per_target = _screens(thetas, fgs, tau, ws)
+        screens = [(clear[d], [(a[d], s[d], n[d]) for a, s, n in per_target]) for d in range(len(values_list))]
     return [_certified(pencil, v, targets, band, fast, basis=(thetas[d], Xs[d]), fg=fgs[d], balls=balls_list[d],
-                       all_modes=all_modes)
+                       all_modes=all_modes, screen=None if screens is None else screens[d])
             for d, v in enumerate(values_list)]
 
 
-def _certified(pencil, values, targets, band, fast=False, basis=None, fg=_COMPUTE, balls=None, all_modes=True):
+def _certified(pencil, values, targets, band, fast=False, basis=None, fg=_COMPUTE, balls=None, all_modes=True,
+               screen=None):
     ws, band = _targets(targets), _band(band)
     balls = pencil.values(values) if balls is None else balls
     tau = _tau(ws)
@@ -138,7 +144,7 @@ def _certified(pencil, values, targets, band, fast=False, basis=None, fg=_COMPUT
         theta, X = _eigh(M, K + float(tau) * M, pencil.guard.structure.name)
     else:
         theta, X = basis
-    quick = _float_modes(pencil, balls, tau, theta, X, ws, fg, all_modes) if fast else None
+    quick = _float_modes(pencil, balls, tau, theta, X, ws, fg, all_modes, screen) if fast else None
     if quick is not None:
         modes, result = quick
     else:

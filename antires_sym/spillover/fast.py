@@ -224,7 +224,7 @@ def _sums_on_support(support, P0, absP0, E0, a, rho, D, N, ng):
 _COMPUTE = object()
 
 
-def _float_modes(pencil, balls, tau, theta, X, ws, fg=_COMPUTE, all_modes=True):
+def _float_modes(pencil, balls, tau, theta, X, ws, fg=_COMPUTE, all_modes=True, screen=None):
     """The modes and margins of :func:`_modes` with f and g bounded from float64 products.
 
     ``(modes, margins)`` by :func:`_float_residuals` (or the bounds ``fg``
@@ -241,7 +241,7 @@ def _float_modes(pencil, balls, tau, theta, X, ws, fg=_COMPUTE, all_modes=True):
     if fg is None or not fg[0] < _FLOAT_TIGHT:
         return None
     with flint.ctx.workprec(_PREC):
-        result = None if all_modes else _near_margins(pencil, theta, fg[0], fg[1], tau, _qarb(tau), ws)
+        result = None if all_modes else _near_margins(pencil, theta, fg[0], fg[1], tau, _qarb(tau), ws, screen)
         if result is not None:
             modes = None
         else:

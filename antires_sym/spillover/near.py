@@ -51,28 +51,63 @@ def _screen(theta, f, g, tau):
     return lo, hi, clear
 
 
-def _near_margins(pencil, theta, f, g, tau, t, ws):
+def _target_screens(om_lo, om_hi, clear, ws):
+    """Per target: (a_lo, side, near) of the clear modes from their float omega bounds (rows or one row).
+
+    ``side`` of a clear mode outside the window, |margin| >= ``a_lo``, ``near``: a clear mode whose
+    margin may be within 2 least + 1 of the least.
+    """
+    out = []
+    for w in ws:
+        wf = float(w)
+        m_lo = (om_lo - wf) * (100 / wf) - _PAD * 100
+        m_hi = (om_hi - wf) * (100 / wf) + _PAD * 100
+        side = np.where(m_lo > 0, 1, np.where(m_hi < 0, -1, 0))
+        a_lo = np.where(side > 0, m_lo, np.where(side < 0, -m_hi, 0.0))
+        least = np.where(clear, np.maximum(np.abs(m_lo), np.abs(m_hi)), np.inf).min(axis=-1)
+        out.append((a_lo, side, clear & (a_lo <= 2 * np.expand_dims(least, -1) + 1)))
+    return out
+
+
+def _screens(thetas, fgs, tau, ws):
+    """The float screens of :func:`_near_margins` for a stack of designs, row d design d's: (clear, per target
+    [(a_lo, side, near)]), each row the floats :func:`_near_margins` forms for that design alone (the same
+    elementwise IEEE operations, a row's minimum its own).  ``fgs[d]`` None: a row of no use."""
+    v = np.asarray(thetas, dtype=float)[:, ::-1]
+    fg = np.array([(np.nan, np.nan) if x is None else x for x in fgs], dtype=float).reshape(len(v), 2)
+    f, g = fg[:, :1], fg[:, 1:]
+    tf = float(tau)
+    with np.errstate(all="ignore"):
+        ok = (v > 0) & (f + g / v < _TIGHT) & (f < 0.5)
+        lo = (1 - f) / (v + g) - tf
+        hi = (1 + f) / (v - g) - tf
+        pad = _PAD * (1 / v + abs(tf))
+        lo, hi = lo - pad, hi + pad
+        clear = ok & (lo > 0) & np.isfinite(hi)
+        om_lo, om_hi = np.sqrt(np.where(clear, lo, 1.0)), np.sqrt(np.where(clear, hi, 1.0))
+    return clear, _target_screens(om_lo, om_hi, clear, ws)
+
+
+def _near_margins(pencil, theta, f, g, tau, t, ws, screen=None):
     """The margins of every target, the same as those of all the modes enclosed; None when not proven.
 
     ``theta`` ascending (float), f and g the float bounds, ``tau`` the shift (QQ) and ``t`` its
-    arb, ``ws`` the targets (QQ); at the caller's precision (:data:`~.pencil._PREC`).
+    arb, ``ws`` the targets (QQ); at the caller's precision (:data:`~.pencil._PREC`).  ``screen``:
+    this design's row of :func:`_screens` (a candidate's designs screened at once), else formed here.
     """
     th = np.asarray(theta, dtype=float)[::-1].tolist()
     n = len(th)
     if not n:
         return None
-    lo, hi, clear = _screen(theta, f, g, tau)
-    with np.errstate(all="ignore"):
-        om_lo, om_hi = np.sqrt(np.where(clear, lo, 1.0)), np.sqrt(np.where(clear, hi, 1.0))
+    if screen is None:
+        lo, hi, clear = _screen(theta, f, g, tau)
+        with np.errstate(all="ignore"):
+            om_lo, om_hi = np.sqrt(np.where(clear, lo, 1.0)), np.sqrt(np.where(clear, hi, 1.0))
+        screen = clear, _target_screens(om_lo, om_hi, clear, ws)
+    clear, per_target = screen
     bounds, want = [], ~clear
-    for w in ws:
-        wf = float(w)
-        m_lo = (om_lo - wf) * (100 / wf) - _PAD * 100
-        m_hi = (om_hi - wf) * (100 / wf) + _PAD * 100
-        side = np.where(m_lo > 0, 1, np.where(m_hi < 0, -1, 0))  # of a clear mode outside the window
-        a_lo = np.where(side > 0, m_lo, np.where(side < 0, -m_hi, 0.0))  # |margin| >= a_lo
-        least = np.where(clear, np.maximum(np.abs(m_lo), np.abs(m_hi)), np.inf).min()
-        want = want | (clear & (a_lo <= 2 * least + 1))
+    for a_lo, side, near in per_target:
+        want = want | near
         for k in (np.flatnonzero((side[1:] != side[:-1]) | (side[1:] == 0)) + 1).tolist():
             want[max(k - 2, 0):k + 2] = True  # the neighbours of the target, two on each side
         bounds.append((a_lo, side))
