@@ -63,6 +63,30 @@ def _factor_roots():
     return _FACTOR_ROOTS
 
 
+_HOST = {}
+"""The last batch host (structure, w, size limit) -> :class:`_BatchHost`, kept for the next batch: the
+batches of a point are consecutive and share its solve (every entry is exact, so a host with more
+columns gives the same numbers).  Cleared when a search ends, as :data:`_FACTOR_ROOTS`."""
+
+
+def _batch_host(s, w, need, max_megabytes=None):
+    """The :class:`_BatchHost` of ``need`` at w: the last one when it has those columns, else one for the union
+    of its columns and ``need`` from one more solve (of the missing columns only) when the union is at
+    most twice ``need`` (on the helicopter: two hosts for the 28 batches of a point), else one for ``need``."""
+    entry = _HOST.get("last")
+    rc = None
+    if entry is not None and entry[0] is s and entry[1] == (w, max_megabytes):
+        host = entry[2]
+        if all(d in host.pos for d in need):
+            return host
+        union = sorted(set(host.need) | set(need))
+        if len(union) <= 2 * len(need):
+            need, rc = union, host.receptance
+    host = _BatchHost(s, w, need, max_megabytes, receptance=rc)
+    _HOST["last"] = (s, (w, max_megabytes), host)
+    return host
+
+
 def _structure_at(ctx, point):
     if point.Omega is None:
         return ctx.structure
@@ -91,7 +115,7 @@ def evaluate_batch(ctx, payload):
         need.update(d.matrix(s, w)[0] if isinstance(d, Modification) else d.appendant.host_dofs)
     try:
         # a host without matrices (a modal model) builds its own batch host
-        host = getattr(s, "batch_host", lambda *a: _BatchHost(s, *a))(w, sorted(need), ctx.max_megabytes)
+        host = getattr(s, "batch_host", lambda *a: _batch_host(s, *a))(w, sorted(need), ctx.max_megabytes)
     except ResonanceError as exc:
         return [_noted(point, c, k, f"host resonance: {exc}") for c in cands for k in ctx.dofs]
     guard = Guard(s) if ctx.margins != "none" else None
@@ -120,13 +144,18 @@ def _evaluate(ctx, point, s, host, guard, c, d):
     deriv = margin = None
     shared = _factor_roots()
     texts = _RootTexts(d, s, resp.lower, dps, shared)
+    table = [(k, None if dr.identically_zero else dr.roots(dps, cache=shared)) for k, dr in
+             ((k, resp[k]) for k in ctx.dofs)]
+    sharing = {}  # id(root) -> the DOF at whose g_k it is a realizable antiresonance (dp/dw shares its solve)
+    for k, roots in table:
+        for cr in roots or ():
+            if cr.cls == "antiresonance":
+                sharing.setdefault(id(cr.root), []).append(k)
     rows = []  # (Row or its fields, the root whose margin the row takes)
-    for k in ctx.dofs:
-        dr = resp[k]
-        if dr.identically_zero:
+    for k, roots in table:
+        if roots is None:
             rows.append((_noted(point, c, k, "identically zero"), None))
             continue
-        roots = dr.roots(dps, cache=shared)
         if not roots:
             rows.append((_noted(point, c, k, "no root"), None))
             continue
@@ -138,7 +167,7 @@ def _evaluate(ctx, point, s, host, guard, c, d):
                     deriv = _WDerivative(host, d, s, w, ctx.dofs)
                     margin = _Margins(guard, d, w, ctx.margins) if guard is not None else None
                 extra["designed"] = texts.designed(r)
-                extra["sensitivity"] = deriv.at(k, cr, resp, dps)
+                extra["sensitivity"] = deriv.at(k, cr, resp, dps, share=sharing[id(r)])
                 if margin is not None:
                     margin.want(cr)
                     wants = cr
@@ -310,9 +339,10 @@ class _BatchHost:
     sensitivities.
     """
 
-    def __init__(self, structure, w, need, max_megabytes=None):
-        rc = Receptance(structure, w, max_megabytes=max_megabytes)
+    def __init__(self, structure, w, need, max_megabytes=None, receptance=None):
+        rc = Receptance(structure, w, max_megabytes=max_megabytes) if receptance is None else receptance
         rc.prepare(need)
+        self.receptance = rc  # its solved columns, for a host of more columns at the same w (_batch_host)
         self.structure, self.w, self.Z, self.need = structure, rc.w, rc.Z, list(need)
         self.pos = {d: i + 1 for i, d in enumerate(self.need)}
         X = rc.response().hstack(rc.columns(self.need))
