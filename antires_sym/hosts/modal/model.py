@@ -484,4 +484,6 @@ class ModalModel:
                 "labels": list(self.labels[:20]) + (["..."] if self.n_dof > 20 else [])}
 
     def __repr__(self):
-        return f"<ModalModel {self.name}: {self.n_modes} modes at {self.n_dof} DOF, residual {self.residual}>"
+        residual = self.residual if self.residual != "none" else "no residual"
+        modes = f"{self.n_modes} mode{'s' if self.n_modes != 1 else ''}"
+        return f"<ModalModel {self.name}: {modes} at {self.n_dof} DOF, {residual}>"
