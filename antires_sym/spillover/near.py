@@ -39,16 +39,19 @@ def _screen(theta, f, g, tau):
     (lo, hi, clear): ``clear[k]`` when mode k's theta' is so far above g that its Arb
     enclosure of theta is positive and its lambda is positive (no 0 inside, a finite w_n).
     """
-    v = np.asarray(theta, dtype=float)[::-1]
-    tf = float(tau)
+    return _bounds(np.asarray(theta, dtype=float)[::-1], f, g, float(tau))
+
+
+def _bounds(v, f, g, tf):
+    """(lo, hi, clear) of :func:`_screen` for theta' = ``v`` (descending; one design, or a stack of rows with
+    f and g columns): elementwise IEEE operations, so a stacked row is bitwise its design's own."""
     with np.errstate(all="ignore"):
         ok = (v > 0) & (f + g / v < _TIGHT) & (f < 0.5)
         lo = (1 - f) / (v + g) - tf
         hi = (1 + f) / (v - g) - tf
         pad = _PAD * (1 / v + abs(tf))
         lo, hi = lo - pad, hi + pad
-    clear = ok & (lo > 0) & np.isfinite(hi)
-    return lo, hi, clear
+    return lo, hi, ok & (lo > 0) & np.isfinite(hi)
 
 
 def _target_screens(om_lo, om_hi, clear, ws):
@@ -75,16 +78,8 @@ def _screens(thetas, fgs, tau, ws):
     elementwise IEEE operations, a row's minimum its own).  ``fgs[d]`` None: a row of no use."""
     v = np.asarray(thetas, dtype=float)[:, ::-1]
     fg = np.array([(np.nan, np.nan) if x is None else x for x in fgs], dtype=float).reshape(len(v), 2)
-    f, g = fg[:, :1], fg[:, 1:]
-    tf = float(tau)
-    with np.errstate(all="ignore"):
-        ok = (v > 0) & (f + g / v < _TIGHT) & (f < 0.5)
-        lo = (1 - f) / (v + g) - tf
-        hi = (1 + f) / (v - g) - tf
-        pad = _PAD * (1 / v + abs(tf))
-        lo, hi = lo - pad, hi + pad
-        clear = ok & (lo > 0) & np.isfinite(hi)
-        om_lo, om_hi = np.sqrt(np.where(clear, lo, 1.0)), np.sqrt(np.where(clear, hi, 1.0))
+    lo, hi, clear = _bounds(v, fg[:, :1], fg[:, 1:], float(tau))
+    om_lo, om_hi = np.sqrt(np.where(clear, lo, 1.0)), np.sqrt(np.where(clear, hi, 1.0))
     return clear, _target_screens(om_lo, om_hi, clear, ws)
 
 
