@@ -301,10 +301,8 @@ def test_serial_without_dask_says_so(monkeypatch, cantilever):
     assert res.report.mode == "serial" and "dask is not installed" in notes[0]
 
 
-def test_batch_task_is_one_host_solve(cantilever, monkeypatch):
-    import antires_sym.search as search_mod
-    import antires_sym.search.evaluate as evaluate_mod
-
+def _count_receptances(monkeypatch, evaluate_mod):
+    """The list of every Receptance the batch code makes from now on (a subclass that records itself)."""
     made = []
     real = evaluate_mod.Receptance
 
@@ -314,6 +312,14 @@ def test_batch_task_is_one_host_solve(cantilever, monkeypatch):
             made.append(self)
 
     monkeypatch.setattr(evaluate_mod, "Receptance", Counting)
+    return made
+
+
+def test_batch_task_is_one_host_solve(cantilever, monkeypatch):
+    import antires_sym.search as search_mod
+    import antires_sym.search.evaluate as evaluate_mod
+
+    made = _count_receptances(monkeypatch, evaluate_mod)
     evaluate_mod._HOST.clear()  # (a search clears it at its end; these batches are run here directly)
     cands = candidates(cantilever, max_size=2)
     ctx = search_mod._Context(cantilever, None, cands, (3, 7), search_mod.points(["60"]), 8, None, "none")
@@ -340,15 +346,7 @@ def test_batches_of_a_point_share_its_host_solve(heli, monkeypatch):
     for b in batches:
         evaluate_mod._HOST.clear()
         fresh.append(evaluate_batch(ctx, b))
-    made = []
-    real = evaluate_mod.Receptance
-
-    class Counting(real):
-        def __init__(self, *a, **k):
-            super().__init__(*a, **k)
-            made.append(self)
-
-    monkeypatch.setattr(evaluate_mod, "Receptance", Counting)
+    made = _count_receptances(monkeypatch, evaluate_mod)
     evaluate_mod._HOST.clear()
     kept = [evaluate_batch(ctx, b) for b in batches]
     assert kept == fresh
