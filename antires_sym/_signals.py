@@ -6,7 +6,7 @@ being written under a temporary name stays behind, half written.  The
 :func:`handling` for its run: SIGTERM raises :class:`Terminated` (a
 ``KeyboardInterrupt``, so every cleanup path that Ctrl-C takes runs: the
 temporary files of :func:`~antires_sym._output.atomic_write` and
-:class:`~antires_sym._output.FileSet` are removed, a Dask cluster is closed,
+:class:`~antires_sym._output.FileSet` are removed, the local workers are ended,
 the finished batches of a search are kept), and the command exits with status
 143 (128 + 15) and one line ``antires: terminated``.
 

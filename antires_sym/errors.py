@@ -27,6 +27,7 @@ __all__ = [
     "MissingDataError",
     "UnitError",
     "FrequencyLineError",
+    "WorkerLostError",
 ]
 
 
@@ -109,3 +110,11 @@ class UnitError(InputError):
 
 class FrequencyLineError(InputError):
     """The excitation frequency is not one of the measured frequency lines (within the tolerance)."""
+
+
+class WorkerLostError(AntiresError):
+    """A local worker process ended before its batch was finished (killed, or out of memory).
+
+    The batches finished before it were handed back (and kept by ``--out``); the run
+    stops rather than wait for a result that will not come.
+    """

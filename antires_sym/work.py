@@ -419,7 +419,7 @@ def tick(*, wall=False):
 
     The CPU time of this process is compared with the limit, or, with
     ``wall=True``, the elapsed time (for work done by other processes, such
-    as Dask workers, while this one waits).
+    as the local workers, while this one waits).
     """
     d = _DEADLINE.get()
     if d is None:

@@ -8,14 +8,19 @@ Run from anywhere (the package need not be installed)::
 Search (the search's goal): every subset of size <= 2 of the helicopter's 21
 elements x each property it has (441 candidates: the hub spring has no mass)
 x the 22 fuselage DOF at w = 60, every root certified, designed values,
-certified dp/dw, margins; serially (``workers=0``), on a LocalCluster of 1 and
-of 2 workers, with certified margins (the default of ``antires search``),
-then with the float margins and none.
+certified dp/dw, margins; serially (``workers=0``), on the local process pool
+of 1 and of 2 workers (``workers=N``, :mod:`antires_sym.executor.pool`), and on
+a Dask LocalCluster of 2 (the previous local route, now reached by
+``scheduler=``: its start and close counted, as they were), with certified
+margins (the default of ``antires search``), then with the float margins and
+none.  Each pool run starts its own forkserver, as a fresh ``antires search
+--workers N`` does (its imports counted).
 Printed: CPU seconds of this process (serial rows: the whole work), wall
 seconds, candidates and designs (candidate x DOF) per second, the speed-up.
-The task overhead per batch is measured on empty batches: serial, and Dask's
-round trip per task on 1 and 2 workers; and the machine's own ceiling for two
-busy processes (a pure-Python workload alone and two at once, no Dask).
+The task overhead per batch is measured on empty batches: serial, the pool's
+and Dask's round trip per task on 1 and 2 workers (start-up excluded); and the
+machine's own ceiling for two busy processes (a pure-Python workload alone and
+two at once).
 
 Sweep (the sweep's goal): a 10,000-point frequency sweep of Method 1 (elements
 12 and 19, DOF 31, w = 50..70) by the pencil route (the host's receptance
@@ -29,9 +34,11 @@ seconds: the child's process time around the search), and its JSON Lines compare
 with this code's.  Against a float brute force: per candidate the float Method 1 response
 (``response_float``) and the float roots of each target DOF, with the certified realizable
 antiresonances it misses (no float root within 1e-3, or 1e-6, relatively) and the ones it invents.
-``--goal`` runs only the search goal's rows (certified: serial, previous code, 2 workers; the brute
+``--goal`` runs only the search goal's rows (certified: serial, previous code, 2 workers, Dask's 2; the brute
 force; ``--goal serial`` without the 2 workers; with ``--only search`` no sweep), each goal on a
 line of its own: ``GOAL serial: ... MET`` (or ``MISSED``) and ``GOAL 2 workers: ... MET``.
+``--methods fork,spawn`` adds the certified search on 2 workers started by those methods (the package
+uses forkserver; fork inherits this process's warm caches, spawn imports in each worker).
 ``--ab PAIRS --previous DIR``: only the previous code and this one side by side (each pair's two
 searches at the same time, in child processes) on 111 candidates, the fair comparison on a loaded machine.
 
@@ -102,13 +109,38 @@ def ceiling(n=15_000_000, repeat=5):
     return statistics.median(ratios), min(ratios), max(ratios)
 
 
+def fresh_server():
+    """Stop this process's forkserver (if one runs): the next pool starts its own, as a fresh process does."""
+    import multiprocessing.forkserver
+
+    stop = getattr(multiprocessing.forkserver._forkserver, "_stop", None)  # CPython's, for its own tests
+    if stop is not None:
+        stop()
+
+
+def on_dask(fn, workers):
+    """``fn(scheduler=ADDR)`` on a Dask LocalCluster of ``workers`` started and closed here (the previous route)."""
+    import logging
+
+    import distributed
+
+    with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None,
+                                  silence_logs=logging.CRITICAL) as cluster:
+        return fn(scheduler=cluster.scheduler_address)
+
+
 def overhead(n=200):
-    """Seconds per empty batch: serial, and on Dask (1 and 2 workers, cluster start-up excluded)."""
+    """Seconds per empty batch: serial, on the pool and on Dask (1 and 2 workers, start-up excluded)."""
     out = {}
     batches = [executor.Batch(f"b{i}", i) for i in range(n)]
     t = time.perf_counter()
     executor.run(_noop, None, batches, workers=0)
     out["serial"] = (time.perf_counter() - t) / n
+    for w in (1, 2):
+        executor.run(_noop, None, batches[:w], workers=w)  # the server started, the module imported
+        t = time.perf_counter()
+        executor.run(_noop, None, batches, workers=w)
+        out[f"pool {w}"] = (time.perf_counter() - t) / n
     import distributed
 
     for w in (1, 2):
@@ -246,7 +278,26 @@ def brute_force(s, cands, dofs, w, rows, tol=1e-6):
     return cpu, missed, invented, total
 
 
-def bench_search(quick, previous=None, goal=False):
+def start_method(method):
+    """The pool's start method for the runs inside (``pool.start_method`` patched; None: the package's own)."""
+    import contextlib
+
+    from antires_sym.executor import pool
+
+    @contextlib.contextmanager
+    def patched():
+        own = pool.start_method
+        if method is not None:
+            pool.start_method = lambda: method
+        try:
+            yield
+        finally:
+            pool.start_method = own
+
+    return patched()
+
+
+def bench_search(quick, previous=None, goal=False, methods=()):
     s = helicopter()
     cands = candidates(s, max_size=2)
     step = 8 if quick else 1
@@ -256,25 +307,36 @@ def bench_search(quick, previous=None, goal=False):
           f"({len(cands) * len(dofs)} designs), dps 15")
     print(f"  {'margins':<10} {'executor':<18} {'CPU s':>7} {'wall s':>7} {'cand/s':>7} {'designs/s':>9} "
           f"{'speed-up':>8} {'load':>5}  rows / realizable")
-    runs = [("certified", 0), ("certified", 1), ("certified", 2), ("float", 0), ("float", 2), ("none", 0)]
+    runs = [("certified", 0), ("certified", 1), ("certified", 2), ("certified", "dask"), ("float", 0), ("float", 2),
+            ("none", 0)]
     if goal:
-        runs = [("certified", 0)] + ([("certified", 2)] if goal != "serial" else [])
-    base, serial_rows = {}, None
+        runs = [("certified", 0)] + ([("certified", 2), ("certified", "dask")] if goal != "serial" else [])
+    runs += [("certified", f"2 {m}") for m in methods]
+    base, serial_rows, serial_jsonl = {}, None, None
     for margins, workers in runs:
-        res, cpu, wall, ld = timed(lambda m=margins, w=workers: search(s, cands, dofs, ws=[60], dps=15, margins=m,
-                                                                       workers=w))
+        def run(m=margins, w=workers):
+            if w == "dask":
+                return on_dask(lambda **kw: search(s, cands, dofs, ws=[60], dps=15, margins=m, **kw), 2)
+            fresh_server()
+            n, _, method = str(w).partition(" ")
+            with start_method(method or None):
+                return search(s, cands, dofs, ws=[60], dps=15, margins=m, workers=int(n))
+
+        res, cpu, wall, ld = timed(run)
         key = margins
         if workers == 0:
             base[key] = wall
+        elif serial_jsonl is not None and margins == "certified" and res.to_jsonl() != serial_jsonl:
+            raise SystemExit(f"the rows on {workers} differ from the serial rows")
         if (margins, workers) == ("certified", 0):
             serial_rows = res.rows
             serial_jsonl = res.to_jsonl()
         speed = f"{base[key] / wall:.2f}x" if key in base and workers else ""
         good = sum(r.cls == "antiresonance" for r in res.rows)
-        where = "serial" if workers == 0 else f"LocalCluster {workers}"
+        where = {0: "serial", "dask": "Dask LocalCluster 2"}.get(workers, f"pool {workers}")
         print(f"  {margins:<10} {where:<18} {cpu:>7.1f} {wall:>7.1f} {len(cands) / wall:>7.1f} "
               f"{len(cands) * len(dofs) / wall:>9.0f} {speed:>8} {ld:>5.1f}  {len(res.rows)} / {good}", flush=True)
-        if goal and margins == "certified" and step == 1:
+        if goal and margins == "certified" and step == 1 and workers in (0, 2):
             if workers == 0:
                 print(f"  GOAL serial: certified search of the 441 candidates < 30 s CPU: {cpu:.1f} s "
                       f"{'MET' if cpu < 30 else 'MISSED'} (load {ld:.1f})", flush=True)
@@ -308,7 +370,7 @@ def bench_search(quick, previous=None, goal=False):
           ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in ov.items()))
     med, lo, hi = ceiling()
     print(f"machine ceiling: two busy processes do {med:.2f}x the work of one (median of 5, {lo:.2f}-{hi:.2f}; "
-          f"pure Python, no Dask; 2.00x on two whole cores; load {load():.1f})")
+          f"pure Python; 2.00x on two whole cores; load {load():.1f})")
 
 
 def bench_sweep(quick):
@@ -327,8 +389,9 @@ def bench_sweep(quick):
     same = all([(str(r.root.factor), r.cls, r.text) for r in p.roots] ==
                [(str(r.root.factor), r.cls, r.text) for r in q.roots] for p, q in zip(a.points[:m], b.points))
     print(f"  the two routes agree on the first {m} points: {same}")
+    fresh_server()
     (c,), cpu, wall, ld = timed(lambda: sweep(s, d, 31, ws, dps=15, route="pencil", workers=2))
-    print(f"  pencil route, LocalCluster 2: wall {wall:6.1f} s (this process's CPU {cpu:.1f} s, load {ld:.1f})")
+    print(f"  pencil route, pool 2:       wall {wall:6.1f} s (this process's CPU {cpu:.1f} s, load {ld:.1f})")
 
 
 def main():
@@ -340,6 +403,9 @@ def main():
     ap.add_argument("--goal", nargs="?", const="all", choices=("all", "serial"), default=None,
                     help="only the search goal's rows: certified serial (and --previous), 2 workers (not with "
                          "--goal serial), brute force")
+    ap.add_argument("--methods", default="", metavar="M,M",
+                    help="also the certified search on 2 workers started by these multiprocessing methods "
+                         "(fork, spawn, forkserver): the alternatives to the package's own")
     ap.add_argument("--ab", type=int, metavar="PAIRS", default=0,
                     help="with --previous: only PAIRS of the previous code and this one side by side (111 candidates)")
     args = ap.parse_args()
@@ -350,7 +416,7 @@ def main():
         ab(args.previous, args.ab)
         return
     if args.only in (None, "search"):
-        bench_search(args.quick, args.previous, args.goal)
+        bench_search(args.quick, args.previous, args.goal, [m for m in args.methods.split(",") if m])
     if args.only in (None, "sweep"):
         bench_sweep(args.quick)
 

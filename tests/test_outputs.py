@@ -425,9 +425,8 @@ if __name__ == "__main__":
 '''
 
 
-def test_a_task_error_on_a_local_cluster_is_one_line(tmp_path):
-    # was: the workers' "Compute Failed" ERROR records, each with a traceback, around the named error
-    pytest.importorskip("distributed")
+def test_a_task_error_on_the_local_workers_is_one_line(tmp_path):
+    # was (on a Dask LocalCluster): the workers' "Compute Failed" ERROR records, each with a traceback
     (tmp_path / "refuse.py").write_text("from antires_sym.errors import InputError\n\n\ndef refuse(ctx, payload):\n"
                                         "    raise InputError(f'batch {payload} refused')\n")
     env = {**ENV, "PYTHONPATH": os.pathsep.join([os.path.abspath(ROOT), str(tmp_path)])}

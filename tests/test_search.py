@@ -11,7 +11,13 @@ import pytest
 
 from antires_sym import executor
 from antires_sym.cli import main
-from antires_sym.errors import InputError, NotSupportedError, UnknownDOFError, UnknownElementError
+from antires_sym.errors import (
+    InputError,
+    MissingDependencyError,
+    NotSupportedError,
+    UnknownDOFError,
+    UnknownElementError,
+)
 from antires_sym.io import load_structure
 from antires_sym.methods.design import design_appendant
 from antires_sym.methods.modification import antiresonance
@@ -156,57 +162,14 @@ def test_the_paper_choice_is_found(heli):
 
 
 @pytest.mark.parametrize("margins", ["float"])
-def test_serial_equals_local_cluster(cantilever, margins):
-    pytest.importorskip("distributed")
+def test_serial_equals_the_local_workers(cantilever, margins):
     cands = candidates(cantilever, max_size=2, appendants=("mass", "absorber"), bases=Bases(absorber=(900, 1)))
     kw = dict(dofs=[5, 7], ws=["45", "60"], dps=10, margins=margins, batch_size=3)
     serial = search(cantilever, cands, workers=0, **kw)
-    dask = search(cantilever, cands, workers=2, **kw)
-    assert dask.report.mode == "local cluster" and dask.report.workers == 2
-    assert dask.report.done == serial.report.done == len(range(0, len(cands), 3)) * 2
-    assert dask.rows == serial.rows and dask.to_csv() == serial.to_csv()
-
-
-_QUIET_KEYS = ("distributed.worker.profile.enabled", "distributed.admin.tick.interval",
-               "distributed.admin.system-monitor.interval")
-
-
-def _worker_settings(context, payload):
-    """Task: the Dask worker's settings of its background work (profiler, tick, system monitor)."""
-    import dask
-
-    return tuple(dask.config.get(k) for k in _QUIET_KEYS)
-
-
-def test_embedded_cluster_workers_run_quiet():
-    # the workers' statistical profiler (every 10 ms, under the GIL) is off and their tick and system
-    # monitor rarer, for a dashboard the embedded cluster does not serve; this process's settings stay
-    dask = pytest.importorskip("dask")
-    pytest.importorskip("distributed")
-    before = tuple(dask.config.get(k) for k in _QUIET_KEYS)
-    got = {}
-    executor.run(_worker_settings, None, [executor.Batch("b0", 0)], workers=1,
-                 on_result=lambda b, r: got.update({b.key: r}))
-    assert got == {"b0": (False, "1s", "5s")}
-    assert tuple(dask.config.get(k) for k in _QUIET_KEYS) == before
-
-
-def _halve_or_refuse(context, payload):
-    """Task: payload / 2, or an InputError for an odd payload."""
-    if payload % 2:
-        raise InputError(f"batch {payload} is odd")
-    return [payload // 2]
-
-
-def test_a_task_error_on_dask_is_raised_here():
-    # the task's result travels pickled in one piece (executor._pickled): its error must still arrive as raised
-    pytest.importorskip("distributed")
-    got = {}
-    executor.run(_halve_or_refuse, None, [executor.Batch("b4", 4)], workers=1,
-                 on_result=lambda b, r: got.update({b.key: r}))
-    assert got == {"b4": [2]}
-    with pytest.raises(InputError, match="batch 3 is odd"):
-        executor.run(_halve_or_refuse, None, [executor.Batch("b3", 3)], workers=1)
+    pooled = search(cantilever, cands, workers=2, **kw)
+    assert pooled.report.mode == "process pool" and pooled.report.workers == 2
+    assert pooled.report.done == serial.report.done == len(range(0, len(cands), 3)) * 2
+    assert pooled.rows == serial.rows and pooled.to_csv() == serial.to_csv()
 
 
 _KILLED = """
@@ -293,12 +256,15 @@ def test_unreachable_scheduler_fails_fast(cantilever):
     assert time.monotonic() - started < 30  # CONNECT_TIMEOUT (5 s) plus Dask's start-up, not a hang
 
 
-def test_serial_without_dask_says_so(monkeypatch, cantilever):
-    monkeypatch.setattr(executor, "available", lambda name: False)
-    notes = []
-    res = search(cantilever, candidates(cantilever), dofs=[7], ws=["60"], margins="none", workers=2,
-                 note=notes.append)
-    assert res.report.mode == "serial" and "dask is not installed" in notes[0]
+def test_local_workers_need_no_dask(monkeypatch, cantilever):
+    # was: without the dask extra, --workers N ran serially (with a note); the local pool is the standard library's
+    for name in ("dask", "distributed"):
+        monkeypatch.setitem(sys.modules, name, None)  # import dask: ImportError
+    res = search(cantilever, candidates(cantilever), dofs=[7], ws=["60"], margins="none", workers=2, batch_size=4)
+    assert res.report.mode == "process pool" and res.report.workers == 2 and res.report.complete
+    with pytest.raises(MissingDependencyError, match="dask"):
+        search(cantilever, candidates(cantilever), dofs=[7], ws=["60"], margins="none",
+               scheduler="tcp://127.0.0.1:9")
 
 
 def _count_receptances(monkeypatch, evaluate_mod):

@@ -185,13 +185,12 @@ def test_route_choice_and_bad_dofs(heli, monkeypatch):
         sweep(heli, Modification((12, 19)), 31, ["60"], route="fast")
 
 
-def test_sweep_on_a_local_cluster_equals_serial(heli):
-    pytest.importorskip("distributed")
+def test_sweep_on_the_local_workers_equals_serial(heli):
     ds = [Modification((12, 19)), Design(beam(heli, (29, 30), (37, 38), 2, "3e7", 1))]
     ws = frequencies("58", "62", 5)
     serial = sweep(heli, ds, [31, 35], ws, dps=8)
-    dask = sweep(heli, ds, [31, 35], ws, dps=8, workers=2, batch_size=2)
-    assert [roots_of(a) for a in dask] == [roots_of(b) for b in serial]
+    pooled = sweep(heli, ds, [31, 35], ws, dps=8, workers=2, batch_size=2)
+    assert [roots_of(a) for a in pooled] == [roots_of(b) for b in serial]
 
 
 def test_interrupted_sweep_keeps_the_points_finished(heli):

@@ -37,7 +37,7 @@ import sys
 SCHEMA = "antires/1"
 #: Default significant digits of every printed result (``paper``'s ``--dps`` is its working precision).
 DPS = 15
-#: Default Dask workers of ``sweep`` and ``search``: 0, serially in this process (``auto``: one per core).
+#: Default local worker processes of ``sweep`` and ``search``: 0, serially in this process (``auto``: one per core).
 WORKERS = 0
 #: Default property scaled by ``(1 + alpha)``.
 PROPERTY = "stiffness"
@@ -321,7 +321,7 @@ def add_workers(p, group=None):
     from ..executor import workers_help
 
     (group or p).add_argument("--workers", type=workers_arg, default=WORKERS, metavar="N",
-                              help=f"local Dask workers: N, or auto (one per core); default {WORKERS}: serially, "
+                              help=f"local worker processes: N, or auto (one per core); default {WORKERS}: serially, "
                                    f"in this process ({workers_help()})")
 
 

@@ -57,10 +57,10 @@ def add_parser(subparsers):
         description="Try every candidate change -- Method 1: every subset of 1..S elements (--elements, "
                     "--pairs-symmetric), each property; Method 3 (--appendants): beams between node pairs, point "
                     "masses, grounded springs, absorbers at the translation DOF -- at every target DOF x w, and "
-                    "rank the realizable antiresonances.  The work runs in batches (one host solve per batch) on "
-                    "Dask: serially in this process by default (--workers 0), a local cluster of --workers N "
-                    "(auto: one per core), or --scheduler ADDR.  Exit 1 if no candidate has a realizable "
-                    "antiresonance.",
+                    "rank the realizable antiresonances.  The work runs in batches (one host solve per batch): "
+                    "serially in this process by default (--workers 0), on --workers N local processes "
+                    "(auto: one per core), or on a Dask cluster (--scheduler ADDR).  Exit 1 if no candidate has a "
+                    "realizable antiresonance.",
         renamed=RENAMED["search"],
         epilog=examples("antires search --dof 31 --elements 11-15 --pairs-symmetric",
                         "antires search --dof 23-44 --appendants mass,absorber --property none --top 5",
@@ -166,8 +166,9 @@ def _directory(args):
 
 _ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 """The margins' only float work is a small eigensolver per design (LAPACK through SciPy); a threaded BLAS
-costs it ~10x on a loaded machine, and the search's parallelism is its Dask workers (one thread each, as
-Dask sets them), so the command asks for one BLAS thread unless the user set these."""
+costs it ~10x on a loaded machine, and the search's parallelism is its worker processes (the local ones
+are given one BLAS thread each, :mod:`~antires_sym.executor.pool`; Dask's one each too), so the command asks
+for one BLAS thread unless the user set these."""
 
 
 def run(args):

@@ -34,8 +34,9 @@ def add_parser(subparsers):
                     "(--rotor-speed-range, w = n Omega) and report, at each point, the "
                     "certified roots of g_k: Method 1 (--elements) or Method 3 (--beam). "
                     "The host is solved once per point (or, for many points, its receptance entries are "
-                    "built once as exact rational functions of w^2).  --workers / --scheduler run the points "
-                    "on Dask.  Exit 1 if no point has a realizable antiresonance.",
+                    "built once as exact rational functions of w^2).  --workers runs the points "
+                    "on local processes, --scheduler on a Dask cluster.  Exit 1 if no point has a realizable "
+                    "antiresonance.",
         epilog=examples("antires sweep --elements 12,19 --dof 31 --omega-range 50:70 --points 11",
                         "antires sweep --elements 12 19 --dof 31 --rotor-speed-range 28:32 --json",
                         "antires sweep --beam 29,30:37,38 --EI 3e7 --mass 1 --dof 33 --omega-range 55:65"))
@@ -107,8 +108,7 @@ def run(args):
     design = Modification(tuple(args.elements), args.property) if args.elements else Design(beam_arg(s, args))
     if getattr(args, "poles", None) is not None:
         return _run_poles(args, s, design)
-    run_on = dict(dps=args.dps, progress=bar, workers=args.workers, scheduler=args.scheduler,
-                  note=lambda msg: print(f"antires: {msg}", file=sys.stderr))
+    run_on = dict(dps=args.dps, progress=bar, workers=args.workers, scheduler=args.scheduler)
     try:
         if args.rotor_speed_range:
             (locus,) = sweep_rotor_speed(helicopter, design, args.dof, Omegas, harmonic=args.harmonic, **run_on)

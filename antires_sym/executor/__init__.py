@@ -1,4 +1,4 @@
-"""Independent batches of exact work: serial or on Dask, streamed, interruptible, resumable.
+"""Independent batches of exact work: serial, on local processes or on Dask, streamed, interruptible, resumable.
 
 ``antires search`` and ``antires sweep`` cut their work into *batches*: a
 batch is one task, and the work inside it shares what is expensive (the host
@@ -7,20 +7,20 @@ what they compute:
 
 ``run(fn, context, batches, ...)``
     calls ``fn(context, batch.payload)`` for every batch, serially in this
-    process (``workers=0``) or as Dask tasks (``dask.distributed``: an embedded
-    ``LocalCluster`` of ``workers`` single-threaded processes, started and
-    closed here, or an existing cluster at ``scheduler="tcp://HOST:PORT"``).
-    ``context`` (the model, the candidates, the options) is sent to each
-    worker once (``Client.scatter(broadcast=True)``), each task carries only
-    its small payload, and its result comes back pickled in one piece
-    (:func:`_pickled`).  Results come back as they finish
-    (``distributed.as_completed``) and are handed to ``on_result(batch,
-    result)`` in this process, in completion order; a progress callback sees
-    batches done / total with an ETA.  Ctrl-C (or SIGTERM under the CLI,
-    :mod:`antires_sym._signals`) cancels the remaining tasks, closes the
-    cluster and raises :class:`Interrupted` (a KeyboardInterrupt) carrying
-    what was finished; an error in a task cancels the rest and is
-    raised here as it was raised on the worker.
+    process (``workers=0``), on ``workers`` local processes
+    (:mod:`~antires_sym.executor.pool`: the standard library's process pool,
+    no Dask needed), or as Dask tasks on an existing cluster at
+    ``scheduler="tcp://HOST:PORT"`` (:mod:`~antires_sym.executor.cluster`).
+    ``context`` (the model, the candidates, the options) reaches each worker
+    once (the pool's initializer; Dask's ``Client.scatter(broadcast=True)``),
+    each task carries only its small payload.  Results come back as they
+    finish and are handed to ``on_result(batch, result)`` in this process, in
+    completion order; a progress callback sees batches done / total with an
+    ETA.  Ctrl-C (or SIGTERM under the CLI, :mod:`antires_sym._signals`)
+    cancels the remaining tasks, ends the local workers (or the Dask
+    client) and raises :class:`Interrupted` (a KeyboardInterrupt) carrying
+    what was finished; an error in a task cancels the rest and is raised
+    here as it was raised in the worker.
 :class:`Checkpoint`
     the resume bookkeeping: finished batches are written to a directory, one
     file per batch, atomically (a temporary file renamed into place), each
@@ -34,9 +34,8 @@ Batches are made by :func:`chunks` with a fixed size, never from the number
 of workers, so that a run's batches (and a checkpoint's keys) are the same
 whatever runs them, and results do not depend on where they were computed.
 
-Dask is the optional ``dask`` extra; without it a run asked for workers runs
-serially and says so (``note``), a run asked for a scheduler raises
-:class:`~antires_sym.errors.MissingDependencyError`.
+Dask is the optional ``dask`` extra, for a scheduler only: without it a run asked for
+one raises :class:`~antires_sym.errors.MissingDependencyError`.
 
 Examples
 --------
@@ -49,14 +48,14 @@ Examples
 ({'b0': 13, 'b1': 22, 'b2': 16}, 3, 'serial')
 
 The package: :func:`run` here; :mod:`~antires_sym.executor.batches` (batches, worker bounds, the report and the
-interrupt, progress), :mod:`~antires_sym.executor.cluster` (the Dask side) and
+interrupt, progress), :mod:`~antires_sym.executor.pool` (local workers), :mod:`~antires_sym.executor.cluster`
+(a Dask scheduler) and
 :mod:`~antires_sym.executor.checkpoint` (the resume bookkeeping).
 """
 
 import time
 
 from .. import work
-from .._optional import available
 from ..errors import InputError
 from .batches import (
     WORKER_MEGABYTES,
@@ -76,25 +75,27 @@ from .batches import _sum as _sum  # the doctest's task
 from .checkpoint import Checkpoint, fingerprint
 from .cluster import CONNECT_TIMEOUT, _run_dask
 from .cluster import _pickled as _pickled  # tests/test_search.py: one pickled result
+from .pool import run_pool
 
 __all__ = ["Batch", "chunks", "default_workers", "max_workers", "RunReport", "Interrupted", "run", "ProgressBar",
            "Checkpoint", "fingerprint", "eta"]
 
 
 def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, progress=None, skip=(),
-        note=None, connect_timeout=CONNECT_TIMEOUT):
+        connect_timeout=CONNECT_TIMEOUT):
     """Run ``fn(context, batch.payload)`` for every batch not in ``skip``; see the module docstring.
 
     Parameters
     ----------
     fn : callable
-        A module-level function (Dask workers import it by name).
+        A module-level function (the workers import it by name).
     context : object
-        Shared by every batch; sent to each Dask worker once.
+        Shared by every batch; sent to each worker once (picklable).
     batches : sequence of Batch
     workers : int or None
-        0: serial, in this process.  N >= 1: a LocalCluster of N worker
-        processes.  None: one worker per core (:func:`default_workers`).
+        0: serial, in this process.  N >= 1: N local worker processes
+        (:mod:`~antires_sym.executor.pool`; no more than there are batches).
+        None: one worker per core (:func:`default_workers`).
     scheduler : str, optional
         Address of an existing Dask scheduler (``workers`` is then ignored).
     on_result : callable, optional
@@ -104,8 +105,6 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         ``i`` counts skipped batches too, ``text`` holds the ETA.
     skip : collection of str
         Keys of batches already finished (not run again).
-    note : callable, optional
-        ``note(message)`` for what the user should know (no Dask: serial).
     connect_timeout : float
         Seconds to wait for ``scheduler``.
 
@@ -119,6 +118,8 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         On Ctrl-C; the batches handed to ``on_result`` before it are kept.
     InputError
         The scheduler cannot be reached (within ``connect_timeout``) or has no workers.
+    WorkerLostError
+        A local worker process ended before its batch was finished (killed, out of memory).
     """
     batches = list(batches)
     skip = set(skip)
@@ -134,10 +135,6 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         raise InputError(f"the number of workers must be an integer >= 0, got {workers!r}")
     if scheduler is None and workers > max_workers():
         raise InputError(f"{workers} local workers: {workers_help()} (about {WORKER_MEGABYTES} MB each)")
-    if scheduler is None and workers > 0 and not available("distributed"):
-        if note is not None:
-            note('dask is not installed (pip install "antires_sym[dask]"): running serially in this process')
-        workers = 0
 
     def finished(batch, result):
         state["done"] += 1
@@ -159,5 +156,7 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         except KeyboardInterrupt as exc:
             raise Interrupted(report("serial", 0, True), _signum(exc)) from None
         return report("serial", 0)
-    return _run_dask(fn, context, todo, workers, scheduler, finished, report, connect_timeout)
+    if scheduler is None:
+        return run_pool(fn, context, todo, workers, finished, report)
+    return _run_dask(fn, context, todo, scheduler, finished, report, connect_timeout)
 

@@ -12,7 +12,7 @@ from ..progress import Bar
 
 @dataclass(frozen=True)
 class Batch:
-    """One task: a stable ``key`` (checkpoint file name, Dask key) and a small picklable ``payload``."""
+    """One task: a stable ``key`` (checkpoint file name, task key) and a small picklable ``payload``."""
 
     key: str
     payload: object
@@ -43,7 +43,7 @@ def chunks(items, size):
 
 
 def default_workers():
-    """The cores this process may use (the default number of local Dask workers)."""
+    """The cores this process may use (the default number of local workers)."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
@@ -54,7 +54,7 @@ WORKERS_PER_CORE = 2
 """Local workers per core at most: the batches are CPU-bound, more only share the cores and cost memory."""
 
 WORKER_MEGABYTES = 150
-"""Memory of one local Dask worker process with the package loaded (about 130 MB measured), rounded up."""
+"""Memory of one local worker process with the package loaded (about 130 MB measured), rounded up."""
 
 
 def _memory_megabytes():
@@ -71,7 +71,7 @@ def _memory_megabytes():
 
 
 def max_workers():
-    """The most local Dask workers: :data:`WORKERS_PER_CORE` per core and one per :data:`WORKER_MEGABYTES`.
+    """The most local workers: :data:`WORKERS_PER_CORE` per core and one per :data:`WORKER_MEGABYTES`.
 
     At least 1.  ``antires search --workers`` and ``antires sweep --workers``
     are refused above it at parse time, and :func:`run` refuses it too.
@@ -101,7 +101,7 @@ class RunReport:
 
     ``total`` batches, ``done`` of them computed in this run, ``skipped``
     (found finished, e.g. by ``--resume``), ``workers`` that ran them (0 for
-    serial), ``mode`` ("serial", "local cluster", "scheduler tcp://..."),
+    serial), ``mode`` ("serial", "process pool", "scheduler tcp://..."),
     ``elapsed_s`` (wall-clock seconds) and ``interrupted``.
     """
 

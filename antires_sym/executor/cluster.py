@@ -1,11 +1,10 @@
-"""The Dask side of a run: the scheduler probed and connected, the tasks sent and gathered, the cluster closed."""
+"""The Dask side of a run: the scheduler probed and connected, the tasks sent and gathered, the client closed."""
 
 import contextlib
 import pickle
 import sys
 import time
 import uuid
-import warnings
 
 from .. import work
 from .._optional import require
@@ -118,44 +117,15 @@ def _client_class(distributed):
     return Client
 
 
-def _connect(distributed, workers, scheduler, timeout):
-    """(client, cluster or None, mode)."""
-    if scheduler is not None:
-        _probe(scheduler, timeout)
-        try:
-            client = _client_class(distributed)(scheduler, timeout=timeout, set_as_default=False)
-        except (OSError, TimeoutError, ValueError, TypeError, MemoryError) as exc:
-            raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout} s: "
-                             f"{_one_line(exc)}") from None
-        return client, None, f"scheduler {scheduler}"
-    import logging
-
-    import dask
-
-    # The workers share the cores with this process (scheduler, nannies, client): their background
-    # work only slows the batches, and no dashboard is served to show what it measures.  Off: the
-    # statistical profiler (the running task's stack sampled every 10 ms on the worker's event loop,
-    # under the GIL: 4-5 % of a batch's wall time on SymPy's deep stacks).  Rarer: the event-loop
-    # tick (20 ms -> 1 s; it still reports a loop blocked > 3 s) and the system monitor's samples
-    # (0.5 -> 5 s).  An idle 2-worker cluster then costs this process 2 % of a core instead of 4.4 %
-    # and each worker 1 % instead of 2.2 %.  The memory limits are watched as often as before.
-    # Each Nanny keeps the configuration it was made with (for the worker it starts or restarts).
-    quiet = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
-             "distributed.admin.system-monitor.interval": "5s"}
-    # silence_logs CRITICAL: a task's error is raised here as it was raised on the worker (one named line from
-    # the CLI); the workers' own "Compute Failed" ERROR records with its traceback would only repeat it
-    # The scheduler's HTTP server (metrics) binds 8787 even without a dashboard, and warns over another
-    # cluster's port ("Port 8787 is already in use ... Hosting the HTTP server on port N instead"): none is served.
-    with dask.config.set(quiet), warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
-        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                           dashboard_address=None, silence_logs=logging.CRITICAL)
+def _connect(distributed, scheduler, timeout):
+    """(client, mode) of the Dask scheduler at ``scheduler``: probed first, then connected within ``timeout``."""
+    _probe(scheduler, timeout)
     try:
-        client = distributed.Client(cluster, set_as_default=False)
-    except BaseException:
-        cluster.close()
-        raise
-    return client, cluster, "local cluster"
+        client = _client_class(distributed)(scheduler, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError, ValueError, TypeError, MemoryError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout} s: "
+                         f"{_one_line(exc)}") from None
+    return client, f"scheduler {scheduler}"
 
 
 def _one_line(exc):
@@ -179,9 +149,9 @@ def _pickled(fn, context, payload):
     return pickle.dumps(fn(context, payload), protocol=pickle.HIGHEST_PROTOCOL)
 
 
-def _run_dask(fn, context, todo, workers, scheduler, finished, report, timeout):
+def _run_dask(fn, context, todo, scheduler, finished, report, timeout):
     distributed = require("distributed", "dask")
-    client, cluster, mode = _connect(distributed, workers, scheduler, timeout)
+    client, mode = _connect(distributed, scheduler, timeout)
     nworkers = 0
     pending = {}
     try:
@@ -202,12 +172,10 @@ def _run_dask(fn, context, todo, workers, scheduler, finished, report, timeout):
         return report(mode, nworkers)
     except KeyboardInterrupt as exc:
         raise Interrupted(report(mode, nworkers, True), _signum(exc)) from None
-    finally:  # in order: the tasks, the client, the cluster; Dask's shutdown logs silenced after an error
+    finally:  # in order: the tasks, the client; Dask's shutdown logs silenced after an error
         with _quiet_shutdown() if sys.exc_info()[0] is not None else contextlib.nullcontext():
             if pending:
                 with contextlib.suppress(Exception):
                     client.cancel(list(pending), force=True)
             with contextlib.suppress(Exception):
                 client.close()
-            if cluster is not None:
-                cluster.close()

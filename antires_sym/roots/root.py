@@ -133,7 +133,7 @@ class Root(Result):
                 "real": self.is_real}
 
     def __reduce__(self):
-        """Pickling (for Dask workers): flint's Arb ball and factor as exact (mantissa, exponent) pairs
+        """Pickling (for the worker processes): flint's Arb ball and factor as exact (mantissa, exponent) pairs
         and coefficients; rebuilt with the same midpoint and factor, the radius rounded up by at most one
         unit of its 30-bit mantissa (still an enclosure)."""
         return (_unpickle_root, (self.value, self.text, self.radius, _acb_state(self.enclosure), self.multiplicity,

@@ -130,7 +130,7 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         Candidates per batch (one task, one host solve).
     workers, scheduler :
         Where the batches run (:func:`antires_sym.executor.run`): 0 serial,
-        N a LocalCluster of N processes, None one per core, or a scheduler address.
+        N local worker processes, None one per core, or a Dask scheduler address.
     out : str, optional
         A directory: every finished batch is written there (a
         :class:`~antires_sym.executor.Checkpoint`, each file with its
@@ -171,7 +171,7 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
     LAPACK on the stack of small pencils).  A threaded BLAS makes it up to ~10 x slower on a
     busy machine, so for serial searches from Python set
     ``OMP_NUM_THREADS=1`` and ``OPENBLAS_NUM_THREADS=1`` before NumPy is
-    imported (``antires search`` does; Dask's workers have one thread each).
+    imported (``antires search`` does; the worker processes have one thread each).
     """
     from numbers import Integral
 
@@ -239,7 +239,7 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         # --max-seconds is enforced between batches; the batches finished are kept (--out, --resume)
         with work.deadline(f"search of {len(candidates)} candidates in {len(batches)} batches", progress=False):
             report = executor.run(evaluate_batch, ctx, batches, workers=workers, scheduler=scheduler,
-                                  on_result=on_result, progress=progress, skip=done, note=note)
+                                  on_result=on_result, progress=progress, skip=done)
     except executor.Interrupted as exc:
         exc.result = result(exc.report)
         raise

@@ -29,7 +29,7 @@ __all__ = ["evaluate_batch"]
 
 @dataclass(frozen=True)
 class _Context:
-    """What every batch of a search shares (sent to each Dask worker once)."""
+    """What every batch of a search shares (sent to each worker once)."""
 
     structure: object
     factory: object

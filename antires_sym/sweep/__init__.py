@@ -26,8 +26,8 @@ The host's receptance comes by one of two exact routes:
     most 200 DOF when a sweep has more than 2 (N + 1) points.
 
 The points are independent: they run in batches on the executor of
-:mod:`~antires_sym.executor` (serially by default, or on Dask with
-``workers``/``scheduler``), and Ctrl-C keeps the points finished
+:mod:`~antires_sym.executor` (serially by default, on local processes with
+``workers``, on Dask with ``scheduler``), and Ctrl-C keeps the points finished
 (``Interrupted.loci``).  The exact structure (M, K over QQ) is built once for
 a frequency sweep; a rotor-speed sweep without the pencil rebuilds it at each
 Omega (the centrifugal stiffness depends on Omega).

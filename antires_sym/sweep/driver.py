@@ -76,7 +76,7 @@ def _check_dofs(structure, designs, dofs):
 
 @dataclass(frozen=True)
 class _Context:
-    """What every batch of a sweep shares (sent to each Dask worker once)."""
+    """What every batch of a sweep shares (sent to each worker once)."""
 
     variable: str
     structure: object
@@ -107,15 +107,15 @@ def _batch(ctx, indices):
 
 
 BATCH_POINTS = 25
-"""Sweep points per batch (one task) when the sweep runs on Dask (serially: one point a batch)."""
+"""Sweep points per batch (one task) when the sweep runs on workers (serially: one point a batch)."""
 
 
-def _run(ctx, progress, workers, scheduler, batch_size, note):
+def _run(ctx, progress, workers, scheduler, batch_size):
     """Run the points of ``ctx`` on the executor; the points by (design, dof), in the order of xs."""
     n = len(ctx.xs)
     if isinstance(progress, bool):  # True: a notebook-aware bar, or plain lines off a terminal (progress.Bar)
         progress = ProgressBar(label="sweep", unit="points") if progress else None
-    # serially one point a batch (progress and Ctrl-C per point), on Dask BATCH_POINTS (fewer round trips)
+    # serially one point a batch (progress and Ctrl-C per point), on workers BATCH_POINTS (fewer round trips)
     size = batch_size or (BATCH_POINTS if (workers or scheduler) else 1)
     batches = [executor.Batch(f"x{ch[0]:06d}", ch) for ch in executor.chunks(range(n), size)]
     done, state = {}, {"points": 0, "started": time.monotonic()}
@@ -139,7 +139,7 @@ def _run(ctx, progress, workers, scheduler, batch_size, note):
     try:
         # --max-seconds: checked between batches (executor.run ticks), the points finished kept
         with work.deadline(f"sweep of {n} points", progress=False):
-            executor.run(_batch, ctx, batches, workers=workers, scheduler=scheduler, on_result=on_result, note=note)
+            executor.run(_batch, ctx, batches, workers=workers, scheduler=scheduler, on_result=on_result)
     except (executor.Interrupted, WorkLimitError) as exc:
         exc.points = loci()
         raise
@@ -171,7 +171,7 @@ def _check_run(max_megabytes, batch_size):
 
 
 def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=None, workers=0, scheduler=None,
-          batch_size=None, route="auto", note=None, avoid=()):
+          batch_size=None, route="auto", avoid=()):
     """alpha*(w) / beta*(w) over the frequencies ``ws``: one :class:`Locus` per (design, DOF).
 
     Parameters
@@ -193,7 +193,7 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
         Passed to each :class:`Receptance` (large exact models).
     workers, scheduler : optional
         Where the points run (:func:`antires_sym.executor.run`): 0 (default)
-        serially in this process, N a local Dask cluster of N workers, or a
+        serially in this process, N local worker processes, or a Dask
         scheduler address; points go in batches of :data:`BATCH_POINTS`.
     route : {"auto", "pencil", "solve"}
         ``"solve"``: the host solved at each point.  ``"pencil"``: the
@@ -241,7 +241,7 @@ def sweep(structure, designs, dofs, ws, *, dps=15, progress=None, max_megabytes=
     from ..multi.targets import as_bands
 
     avoid = as_bands(avoid)
-    loci = _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note)
+    loci = _run_loci(ctx, describe, progress, workers, scheduler, batch_size)
     if not avoid:
         return loci
     return tuple(_with_bands(L, structure, designs[i // len(dofs)], avoid) for i, L in enumerate(loci))
@@ -273,7 +273,7 @@ def _with_bands(locus, structure, design, bands):
 
 
 def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, progress=None, max_megabytes=None,
-                      workers=0, scheduler=None, batch_size=None, route="auto", note=None):
+                      workers=0, scheduler=None, batch_size=None, route="auto"):
     """alpha*/beta* over rotor speeds Omega with w = harmonic x Omega (the rotor's n/rev forcing).
 
     ``factory(Omega)`` builds the structure at each Omega (e.g.
@@ -319,15 +319,15 @@ def sweep_rotor_speed(factory, designs, dofs, Omegas, *, harmonic=2, dps=15, pro
 
     def describe(d):
         return f"{d.describe()} on {name} (w = {harmonic} Omega, {span})"
-    return _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note)
+    return _run_loci(ctx, describe, progress, workers, scheduler, batch_size)
 
 
-def _run_loci(ctx, describe, progress, workers, scheduler, batch_size, note):
+def _run_loci(ctx, describe, progress, workers, scheduler, batch_size):
     """Run the sweep's points and group them into loci (also those finished before a Ctrl-C)."""
     from ..errors import WorkLimitError
 
     try:
-        pts = _run(ctx, progress, workers, scheduler, batch_size, note)
+        pts = _run(ctx, progress, workers, scheduler, batch_size)
     except (executor.Interrupted, WorkLimitError) as exc:  # Ctrl-C, --max-seconds: the points finished
         exc.loci = _loci(exc.points, ctx.designs, ctx.dofs, ctx.variable, describe, ctx.harmonic, ctx.dps)
         raise

@@ -92,7 +92,7 @@ class _Pencil:
     then costs len(rows) (1 + len(cols)) polynomial evaluations instead of a
     solve of Z, and the entries are the same rationals (exactly), so every
     root is the same as by a solve at that point.  ``coeffs`` holds
-    picklable coefficient lists (the pencil goes to Dask workers).
+    picklable coefficient lists (the pencil goes to the workers).
     """
 
     def __init__(self, A0, A1, f, rows, cols, what):

@@ -1,0 +1,174 @@
+"""Local workers: the batches on a pool of processes of this machine, from the standard library.
+
+``run(..., workers=N)`` runs the batches on N processes of a
+:class:`concurrent.futures.ProcessPoolExecutor`, started by
+``multiprocessing``'s *forkserver* where the platform has one (Linux, macOS)
+and by *spawn* elsewhere:
+
+- a worker is a fresh Python process forked from the server (never from this
+  process, whose threads, a notebook's or a progress bar's, could hold a lock
+  at the fork); the server imports the task's module once (``preload``), and a
+  later pool of the same process starts from it without importing again;
+- ``fn`` and ``context`` are pickled once here and unpickled once in each
+  worker, by its first task; each task carries only its payload and returns
+  its result as the pool pickles it;
+- the task runs in the worker's main thread, with nothing else in that process
+  (a Dask worker runs it in a thread beside its event loop, heartbeats and
+  monitors: about 1.3x the serial CPU time of a search's batches);
+- a worker has one BLAS thread (``OMP_NUM_THREADS``, ``OPENBLAS_NUM_THREADS`` and
+  ``MKL_NUM_THREADS`` are 1 unless this process sets them, as Dask's workers
+  have): the workers are the parallelism, and a threaded BLAS on the small
+  eigenproblems of the margins only contends for the cores;
+- a worker ignores SIGINT (Ctrl-C is this process's, which cancels the rest and
+  ends the workers) and exits when this process ends, even by SIGKILL (a thread
+  waits on the parent's sentinel);
+- a worker that dies (killed, out of memory) ends the run with
+  :class:`~antires_sym.errors.WorkerLostError`, not a hang.
+
+As with every ``multiprocessing`` program that is not forked, a script that
+runs workers keeps its top-level work under ``if __name__ == "__main__":``
+(the workers import the script's module).
+
+Examples
+--------
+>>> from antires_sym.executor.batches import Batch, _sum
+>>> got = {}
+>>> report = run_pool(_sum, 10, [Batch("b0", (1, 2)), Batch("b1", (3,))], 2,
+...                   lambda b, r: got.update({b.key: r}), lambda mode, n, stop=False: (mode, n))
+>>> sorted(got.items()), report
+([('b0', 13), ('b1', 13)], ('process pool', 2))
+"""
+
+import concurrent.futures as cf
+import contextlib
+import multiprocessing
+import multiprocessing.connection
+import os
+import pickle
+import signal
+import threading
+
+from .. import work
+from ..errors import WorkerLostError
+from .batches import Interrupted, _signum
+
+__all__ = ["run_pool", "MODE", "start_method"]
+
+MODE = "process pool"
+"""The :attr:`RunReport.mode <antires_sym.executor.RunReport>` of a run on local workers."""
+
+ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+"""The workers' BLAS threads: 1 for each of these unless this process's environment sets it."""
+
+JOIN_SECONDS = 10
+"""How long an interrupted run waits for each terminated worker to end."""
+
+_JOB = {}
+"""In a worker: the pickled (fn, context) until its first task unpickles them, then both."""
+
+
+def start_method():
+    """How the workers start: "forkserver" where the platform has it, else "spawn".
+
+    >>> start_method() in ("forkserver", "spawn")
+    True
+    """
+    return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+
+
+def _start(blob):
+    """A worker's initializer: Ctrl-C left to the parent, the job kept pickled, exit with the parent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _JOB["blob"] = blob
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+        threading.Thread(target=_exit_with, args=(parent.sentinel,), name="antires-parent-watch",
+                         daemon=True).start()
+
+
+def _exit_with(sentinel):
+    """Wait for the parent's sentinel (ready when the parent ends), then end this worker at once."""
+    multiprocessing.connection.wait([sentinel])
+    os._exit(1)
+
+
+def _call(payload):
+    """A task: ``fn(context, payload)``; the job unpickled by the first task, its error raised as a task's."""
+    if "fn" not in _JOB:
+        _JOB["fn"], _JOB["context"] = pickle.loads(_JOB.pop("blob"))
+    return _JOB["fn"](_JOB["context"], payload)
+
+
+@contextlib.contextmanager
+def _one_thread():
+    """The environment the server and the workers start with: :data:`ONE_THREAD` set to 1 where unset."""
+    added = [name for name in ONE_THREAD if name not in os.environ]
+    os.environ.update(dict.fromkeys(added, "1"))
+    try:
+        yield
+    finally:
+        for name in added:
+            os.environ.pop(name, None)
+
+
+def _pool(fn, context, todo, workers):
+    """The pool, its server and workers started, and a future per batch of ``todo``."""
+    mp = multiprocessing.get_context(start_method())
+    blob = pickle.dumps((fn, context), protocol=pickle.HIGHEST_PROTOCOL)
+    with _one_thread():
+        if mp.get_start_method() == "forkserver":
+            # the server imports the task's module once, for every worker (only at the server's first start; a
+            # module that cannot be imported there is imported by each worker instead)
+            mp.set_forkserver_preload([fn.__module__])
+        pool = cf.ProcessPoolExecutor(workers, mp_context=mp, initializer=_start, initargs=(blob,))
+        try:
+            return pool, {pool.submit(_call, b.payload): b for b in todo}  # the first submit starts the workers
+        except BaseException:
+            _close(pool, {None: None})
+            raise
+
+
+def _close(pool, pending):
+    """Shut the pool down; with batches left (an error, Ctrl-C), cancel them and end the workers now."""
+    if not pending:
+        pool.shutdown(wait=True)
+        return
+    procs = list((getattr(pool, "_processes", None) or {}).values())  # no public handle before Python 3.14
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        p.join(JOIN_SECONDS)
+    pool.shutdown(wait=True)
+
+
+def run_pool(fn, context, todo, workers, finished, report):
+    """Run ``fn(context, b.payload)`` for every batch of ``todo`` on ``workers`` local processes.
+
+    ``finished(batch, result)`` is called here, in completion order;
+    ``report(mode, workers, interrupted=False)`` makes what is returned (and
+    what :class:`~antires_sym.executor.Interrupted` carries on Ctrl-C).  No
+    more processes start than there are batches.
+    """
+    workers = max(1, min(workers, len(todo)))
+    if not todo:
+        return report(MODE, 0)
+    pool, pending = _pool(fn, context, todo, workers)
+    try:
+        for fut in cf.as_completed(pending):
+            b = pending.pop(fut)
+            try:
+                result = fut.result()  # re-raises the task's exception
+            except cf.process.BrokenProcessPool:
+                raise WorkerLostError(
+                    f"a worker process of the local pool of {workers} ended before its batch was finished "
+                    f"({len(pending) + 1} of {len(todo)} batches not finished): it was killed, or ran out of "
+                    "memory; try fewer --workers") from None
+            finished(b, result)
+            work.tick(wall=True)  # the workers spend the CPU time: the elapsed time is the measure here
+        return report(MODE, workers)
+    except KeyboardInterrupt as exc:
+        raise Interrupted(report(MODE, workers, True), _signum(exc)) from None
+    finally:
+        _close(pool, pending)
+
