@@ -178,3 +178,27 @@ def test_the_workers_end_with_a_killed_parent(tmp_path):
 def test_the_start_method_is_not_fork():
     # a fork would copy this process's threads' locks (a notebook's, a progress bar's) into each worker
     assert pool.start_method() in ("forkserver", "spawn")
+
+
+_NO_GUARD = """
+import sys
+sys.path[:0] = [{root!r}, {here!r}]
+from antires_sym import executor
+from antires_sym.errors import WorkerLostError
+import test_pool
+
+try:  # at the top level, not under if __name__ == "__main__": each worker runs this again on start
+    executor.run(test_pool._where, None, [executor.Batch(f"b{{i}}", i) for i in range(2)], workers=2)
+except WorkerLostError as exc:
+    print(exc)
+"""
+
+
+def test_a_script_without_the_main_guard_is_told_why(tmp_path):
+    script = tmp_path / "noguard.py"
+    script.write_text(_NO_GUARD.format(root=ROOT, here=HERE))
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "ended before its batch was finished (2 of 2 batches not finished)" in proc.stdout
+    assert 'could not start (from a script, the code that starts workers must run under if __name__ == ' \
+           '"__main__":' in proc.stdout

@@ -54,7 +54,8 @@ WORKERS_PER_CORE = 2
 """Local workers per core at most: the batches are CPU-bound, more only share the cores and cost memory."""
 
 WORKER_MEGABYTES = 150
-"""Memory of one local worker process with the package loaded (about 130 MB measured), rounded up."""
+"""Memory of one local worker process with the package loaded, rounded up (a Dask worker's 130 MB; a pool
+worker shares the pages its server imported)."""
 
 
 def _memory_megabytes():

@@ -160,10 +160,14 @@ def run_pool(fn, context, todo, workers, finished, report):
             try:
                 result = fut.result()  # re-raises the task's exception
             except cf.process.BrokenProcessPool:
-                raise WorkerLostError(
-                    f"a worker process of the local pool of {workers} ended before its batch was finished "
-                    f"({len(pending) + 1} of {len(todo)} batches not finished): it was killed, or ran out of "
-                    "memory; try fewer --workers") from None
+                left = len(pending) + 1
+                why = "it was killed, or ran out of memory; try fewer --workers"
+                if left == len(todo):  # nothing came back: perhaps no worker could start
+                    why = ("it was killed, ran out of memory, or could not start (from a script, the code that "
+                           'starts workers must run under if __name__ == "__main__":, as for every '
+                           "multiprocessing program)")
+                raise WorkerLostError(f"a worker process of the local pool of {workers} ended before its batch "
+                                      f"was finished ({left} of {len(todo)} batches not finished): {why}") from None
             finished(b, result)
             work.tick(wall=True)  # the workers spend the CPU time: the elapsed time is the measure here
         return report(MODE, workers)
