@@ -39,9 +39,9 @@ def _dies_at_3(context, payload):
     return payload
 
 
-def _first_fast(context, payload):
-    """Task: the first batch returns its worker's pid at once, the others write theirs and sleep."""
-    if payload == 0:
+def _two_fast(context, payload):
+    """Task: batches 0 and 1 return their worker's pid at once, the others write theirs and sleep."""
+    if payload < 2:
         return os.getpid()
     with open(os.path.join(context, f"{os.getpid()}.pid"), "w") as fh:
         fh.write(str(os.getpid()))
@@ -129,21 +129,38 @@ def test_a_lost_worker_is_an_error_not_a_hang():
 
 
 def test_ctrl_c_keeps_the_finished_batches_and_ends_the_workers(tmp_path):
-    finished = []
+    finished, shown = [], []
 
     def on_result(batch, pid):
+        if finished:
+            raise KeyboardInterrupt  # Ctrl-C while the second batch is handed over: that one is not finished
         finished.append((batch.key, pid))
-        raise KeyboardInterrupt  # as Ctrl-C while the others run
 
     started = time.monotonic()
     with pytest.raises(executor.Interrupted) as info:
-        executor.run(_first_fast, str(tmp_path), _batches(4), workers=2, on_result=on_result)
+        executor.run(_two_fast, str(tmp_path), _batches(4), workers=2, on_result=on_result,
+                     progress=lambda i, n, text: shown.append(i))
     assert time.monotonic() - started < 60  # the sleeping batches were not waited for
-    assert info.value.report.done == 1 and info.value.report.interrupted and info.value.report.mode == "process pool"
+    report = info.value.report
+    assert report.done == 1 and report.interrupted and report.mode == "process pool" and shown == [1]
+    assert str(info.value) == "interrupted after 1 of 4 batches"
     ((key, pid),) = finished
-    assert key == "b0" and _gone(pid)
+    assert key in ("b0", "b1") and _gone(pid)
     for name in os.listdir(tmp_path):  # the workers that had started a sleeping batch
         assert _gone(int(name.split(".")[0]))
+
+
+def test_a_batch_interrupted_while_handed_over_is_not_counted_serially():
+    # was: counted before on_result ran, so a run stopped inside it (a checkpoint's save) said one more batch
+    # was finished and kept than its directory held
+    def on_result(batch, result):
+        if batch.key == "b2":
+            raise KeyboardInterrupt
+
+    with pytest.raises(executor.Interrupted) as info:
+        executor.run(_odd_refused, None, [executor.Batch(f"b{i}", 2 * i) for i in range(4)], workers=0,
+                     on_result=on_result)
+    assert info.value.report.done == 2 and str(info.value) == "interrupted after 2 of 4 batches"
 
 
 _PARENT = """
@@ -153,7 +170,7 @@ from antires_sym import executor
 import test_pool
 
 if __name__ == "__main__":
-    executor.run(test_pool._first_fast, {out!r}, [executor.Batch(f"b{{i}}", i + 1) for i in range(2)], workers=2)
+    executor.run(test_pool._two_fast, {out!r}, [executor.Batch(f"b{{i}}", i + 2) for i in range(2)], workers=2)
 """
 
 

@@ -137,9 +137,11 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         raise InputError(f"{workers} local workers: {workers_help()} (about {WORKER_MEGABYTES} MB each)")
 
     def finished(batch, result):
-        state["done"] += 1
+        # counted once handed over (a checkpoint saved it): Ctrl-C or SIGTERM inside on_result leaves it uncounted,
+        # so an interrupted run never says more batches are finished (and kept) than were
         if on_result is not None:
             on_result(batch, result)
+        state["done"] += 1
         if progress is not None:
             i = state["done"] + state["skipped"]
             progress(i, total, eta(state["started"], state["done"], total - i))
