@@ -164,15 +164,14 @@ def _directory(args):
     return None, False
 
 
-_ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-"""The margins' only float work is a small eigensolver per design (LAPACK through SciPy); a threaded BLAS
-costs it ~10x on a loaded machine, and the search's parallelism is its worker processes (the local ones
-are given one BLAS thread each, :mod:`~antires_sym.executor.pool`; Dask's one each too), so the command asks
-for one BLAS thread unless the user set these."""
-
-
 def run(args):
-    for name in _ONE_THREAD:  # before NumPy is first imported (building the parser does not import it)
+    from ..executor.pool import ONE_THREAD
+
+    # The margins' only float work is a small eigensolver per design (LAPACK through SciPy): a threaded BLAS
+    # costs it ~10x on a loaded machine, and a search's parallelism is its worker processes (one BLAS thread
+    # each), so this process too asks for one BLAS thread unless the user set these, before NumPy is first
+    # imported (building the parser and importing the executor do not import it)
+    for name in ONE_THREAD:
         os.environ.setdefault(name, "1")
     from .. import executor
     from ..search import Bases, candidates, search

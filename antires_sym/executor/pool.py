@@ -13,8 +13,8 @@ and by *spawn* elsewhere:
   worker, by its first task; each task carries only its payload and returns
   its result as the pool pickles it;
 - the task runs in the worker's main thread, with nothing else in that process
-  (a Dask worker runs it in a thread beside its event loop, heartbeats and
-  monitors: about 1.3x the serial CPU time of a search's batches);
+  (a Dask worker runs it in a thread beside its event loop, its heartbeats and
+  monitors, which slowed a search's batches);
 - a worker has one BLAS thread (``OMP_NUM_THREADS``, ``OPENBLAS_NUM_THREADS`` and
   ``MKL_NUM_THREADS`` are 1 unless this process sets them, as Dask's workers
   have): the workers are the parallelism, and a threaded BLAS on the small
