@@ -219,3 +219,31 @@ def test_a_script_without_the_main_guard_is_told_why(tmp_path):
     assert "ended before its batch was finished (2 of 2 batches not finished)" in proc.stdout
     assert 'could not start (from a script, the code that starts workers must run under if __name__ == ' \
            '"__main__":' in proc.stdout
+
+
+def test_max_seconds_stops_the_pool_between_batches_and_says_where(tmp_path):
+    from antires_sym import work
+    from antires_sym.errors import WorkLimitError
+
+    with pytest.raises(WorkLimitError, match="beyond the limit") as info:
+        with work.limits(max_seconds=1e-9), work.deadline("the test's run", progress=False):
+            executor.run(_two_fast, str(tmp_path), _batches(4), workers=2)
+    report = info.value.report
+    assert report.mode == "process pool" and report.workers == 2 and report.interrupted and report.done == 1
+    for name in os.listdir(tmp_path):  # the sleeping batches were cancelled, their workers ended
+        assert _gone(int(name.split(".")[0]))
+
+
+def test_a_tasks_own_limit_is_its_error_not_a_stop():
+    # a task's WorkLimitError (a size limit in the worker) is raised as the task's: no report of a stop
+    from antires_sym.errors import WorkLimitError
+
+    with pytest.raises(WorkLimitError, match="too big") as info:
+        executor.run(_refuses_size, None, _batches(2), workers=1)
+    assert not hasattr(info.value, "report")
+
+
+def _refuses_size(context, payload):
+    from antires_sym.errors import WorkLimitError
+
+    raise WorkLimitError(f"batch {payload}: too big")

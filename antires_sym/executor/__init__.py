@@ -55,7 +55,6 @@ interrupt, progress), :mod:`~antires_sym.executor.pool` (local workers), :mod:`~
 
 import time
 
-from .. import work
 from ..errors import InputError
 from .batches import (
     WORKER_MEGABYTES,
@@ -68,6 +67,7 @@ from .batches import (
     default_workers,
     eta,
     max_workers,
+    tick,
     workers_help,
 )
 from .batches import WORKERS_PER_CORE as WORKERS_PER_CORE
@@ -120,6 +120,9 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         The scheduler cannot be reached (within ``connect_timeout``) or has no workers.
     WorkerLostError
         A local worker process ended before its batch was finished (killed, out of memory).
+    WorkLimitError
+        The ``--max-seconds`` limit in force (:func:`antires_sym.work.deadline`) was passed
+        between two batches: ``exc.report`` says what ran, and where.
     """
     batches = list(batches)
     skip = set(skip)
@@ -154,7 +157,7 @@ def run(fn, context, batches, *, workers=0, scheduler=None, on_result=None, prog
         try:
             for b in todo:
                 finished(b, fn(context, b.payload))
-                work.tick()  # --max-seconds under work.deadline: stops between batches, the finished ones kept
+                tick(report, "serial", 0)  # --max-seconds under work.deadline: stops between batches, the finished kept
         except KeyboardInterrupt as exc:
             raise Interrupted(report("serial", 0, True), _signum(exc)) from None
         return report("serial", 0)

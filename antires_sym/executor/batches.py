@@ -6,7 +6,8 @@ import signal
 import time
 from dataclasses import dataclass
 
-from ..errors import InputError
+from .. import work
+from ..errors import InputError, WorkLimitError
 from ..progress import Bar
 
 
@@ -163,6 +164,20 @@ def eta(started, done, left):
         return ""
     secs = (time.monotonic() - started) / done * left
     return f"ETA {secs:.0f} s" if secs < 120 else f"ETA {secs / 60:.1f} min"
+
+
+def tick(report, mode, workers, *, wall=False):
+    """:func:`antires_sym.work.tick` between two batches; past ``--max-seconds`` its error carries what ran.
+
+    The :class:`~antires_sym.errors.WorkLimitError` of the deadline gets
+    ``report = report(mode, workers, True)`` (a task's own error, such as a
+    size limit, does not); ``wall``: elapsed time, for work done by workers.
+    """
+    try:
+        work.tick(wall=wall)
+    except WorkLimitError as exc:
+        exc.report = report(mode, workers, True)
+        raise
 
 
 def _signum(exc):

@@ -6,10 +6,9 @@ import sys
 import time
 import uuid
 
-from .. import work
 from .._optional import require
 from ..errors import InputError
-from .batches import Interrupted, _signum
+from .batches import Interrupted, _signum, tick
 
 CONNECT_TIMEOUT = 5
 """Seconds to wait for a Dask scheduler before giving up with an error."""
@@ -168,7 +167,7 @@ def _run_dask(fn, context, todo, scheduler, finished, report, timeout):
                 result = pickle.loads(fut.result())  # re-raises the task's exception
                 fut.release()
                 finished(b, result)
-                work.tick(wall=True)  # the workers spend the CPU time: the elapsed time is the measure here
+                tick(report, mode, nworkers, wall=True)  # the workers spend the CPU time: the elapsed time here
         return report(mode, nworkers)
     except KeyboardInterrupt as exc:
         raise Interrupted(report(mode, nworkers, True), _signum(exc)) from None

@@ -48,9 +48,8 @@ import pickle
 import signal
 import threading
 
-from .. import work
 from ..errors import WorkerLostError
-from .batches import Interrupted, _signum
+from .batches import Interrupted, _signum, tick
 
 __all__ = ["run_pool", "MODE", "start_method"]
 
@@ -169,7 +168,7 @@ def run_pool(fn, context, todo, workers, finished, report):
                 raise WorkerLostError(f"a worker process of the local pool of {workers} ended before its batch "
                                       f"was finished ({left} of {len(todo)} batches not finished): {why}") from None
             finished(b, result)
-            work.tick(wall=True)  # the workers spend the CPU time: the elapsed time is the measure here
+            tick(report, MODE, workers, wall=True)  # the workers spend the CPU time: the elapsed time here
         return report(MODE, workers)
     except KeyboardInterrupt as exc:
         raise Interrupted(report(MODE, workers, True), _signum(exc)) from None

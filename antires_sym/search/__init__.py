@@ -70,7 +70,6 @@ Examples
 """
 
 import json
-import time
 
 from .. import executor, work
 from ..errors import InputError, NotSupportedError, WorkLimitError
@@ -233,7 +232,6 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         rows = tuple(sorted((r for rows in results.values() for r in rows), key=lambda r: r.order))
         return SearchResult(rows, candidates, dofs, pts, report, dps, params, units=getattr(structure, "units", None))
 
-    started = time.monotonic()
     try:
         # no estimate of a whole search exists (its cost varies with the candidates' ranks and roots):
         # --max-seconds is enforced between batches; the batches finished are kept (--out, --resume)
@@ -244,10 +242,8 @@ def search(structure, candidates, dofs, ws=None, *, Omegas=None, factory=None, h
         exc.result = result(exc.report)
         raise
     except WorkLimitError as exc:  # stopped by --max-seconds between batches: what finished, for the caller
-        exc.result = result(executor.RunReport(len(batches), len(results) - len(done), len(done),
-                                               executor.default_workers() if workers is None else workers,
-                                               "stopped at --max-seconds",
-                                               time.monotonic() - started, True))
+        if getattr(exc, "report", None) is not None:  # (a task's own size limit is an error, not a stop)
+            exc.result = result(exc.report)
         raise
     finally:
         if hasattr(progress, "close"):  # a progress.Bar: its heartbeat stops with the run (also on an error)
