@@ -287,3 +287,17 @@ def test_cli_sweep_honours_max_seconds(capsys):
     assert status == 2 and "stopped at --max-seconds" in err and "beyond the limit of 0.5 s" in err
     shown = [ln for ln in out.splitlines() if ln.startswith("  5")]
     assert 0 < len(shown) < 5000 and "[INTERRUPTED: the points finished so far]" in out
+
+
+def test_a_points_own_size_limit_is_its_error_not_a_stop(heli, monkeypatch):
+    # was: any WorkLimitError in a point was taken for --max-seconds: the points before it shown as a stopped sweep
+    from antires_sym.errors import WorkLimitError
+    from antires_sym.sweep import driver
+
+    def refuse(ctx, payload):
+        raise WorkLimitError("the point's receptance: 9 MB, over the limit")
+
+    monkeypatch.setattr(driver, "_batch", refuse)
+    with pytest.raises(WorkLimitError, match="over the limit") as info:
+        sweep(heli, Modification((12, 19)), 31, frequencies("58", "62", 3), dps=8)
+    assert not hasattr(info.value, "loci") and not hasattr(info.value, "points")

@@ -141,7 +141,8 @@ def _run(ctx, progress, workers, scheduler, batch_size):
         with work.deadline(f"sweep of {n} points", progress=False):
             executor.run(_batch, ctx, batches, workers=workers, scheduler=scheduler, on_result=on_result)
     except (executor.Interrupted, WorkLimitError) as exc:
-        exc.points = loci()
+        if isinstance(exc, executor.Interrupted) or getattr(exc, "report", None) is not None:
+            exc.points = loci()  # a stop (Ctrl-C, --max-seconds), not a point's own size limit
         raise
     finally:
         if hasattr(progress, "close"):  # a progress.Bar: its heartbeat stops with the run (also on an error)
@@ -329,7 +330,8 @@ def _run_loci(ctx, describe, progress, workers, scheduler, batch_size):
     try:
         pts = _run(ctx, progress, workers, scheduler, batch_size)
     except (executor.Interrupted, WorkLimitError) as exc:  # Ctrl-C, --max-seconds: the points finished
-        exc.loci = _loci(exc.points, ctx.designs, ctx.dofs, ctx.variable, describe, ctx.harmonic, ctx.dps)
+        if hasattr(exc, "points"):
+            exc.loci = _loci(exc.points, ctx.designs, ctx.dofs, ctx.variable, describe, ctx.harmonic, ctx.dps)
         raise
     return _loci(pts, ctx.designs, ctx.dofs, ctx.variable, describe, ctx.harmonic, ctx.dps)
 
