@@ -8,7 +8,9 @@ and by *spawn* elsewhere:
 - a worker is a fresh Python process forked from the server (never from this
   process, whose threads, a notebook's or a progress bar's, could hold a lock
   at the fork); the server imports the task's module once (``preload``), and a
-  later pool of the same process starts from it without importing again;
+  later pool of the same process starts from it without importing again (and
+  with the environment of the first: set ``OPENBLAS_NUM_THREADS`` and the like
+  before it);
 - ``fn`` and ``context`` are pickled once here and unpickled once in each
   worker, by its first task; each task carries only its payload and returns
   its result as the pool pickles it;
@@ -123,13 +125,13 @@ def _pool(fn, context, todo, workers):
         try:
             return pool, {pool.submit(_call, b.payload): b for b in todo}  # the first submit starts the workers
         except BaseException:
-            _close(pool, {None: None})
+            _close(pool, now=True)
             raise
 
 
-def _close(pool, pending):
-    """Shut the pool down; with batches left (an error, Ctrl-C), cancel them and end the workers now."""
-    if not pending:
+def _close(pool, now):
+    """Shut the pool down; ``now`` (batches left after an error or Ctrl-C): cancel them, end the workers."""
+    if not now:
         pool.shutdown(wait=True)
         return
     procs = list((getattr(pool, "_processes", None) or {}).values())  # no public handle before Python 3.14
@@ -173,5 +175,5 @@ def run_pool(fn, context, todo, workers, finished, report):
     except KeyboardInterrupt as exc:
         raise Interrupted(report(MODE, workers, True), _signum(exc)) from None
     finally:
-        _close(pool, pending)
+        _close(pool, now=bool(pending))
 
