@@ -247,3 +247,51 @@ def _refuses_size(context, payload):
     from antires_sym.errors import WorkLimitError
 
     raise WorkLimitError(f"batch {payload}: too big")
+
+
+def test_a_lambda_factory_runs_on_the_workers(heli):
+    # was (the pool's first version): PicklingError, where Dask's cloudpickle had sent the lambda by value
+    pytest.importorskip("cloudpickle")
+    from antires_sym.methods.modification import Modification
+    from antires_sym.models.helicopter import helicopter
+    from antires_sym.sweep import sweep_rotor_speed
+
+    def roots(workers):
+        (locus,) = sweep_rotor_speed(lambda Omega: helicopter(Omega=Omega), Modification((12, 19)), 31,
+                                     ["29", "31"], dps=8, workers=workers, batch_size=1, route="solve")
+        return [[(str(r.root.factor), r.text) for r in p.roots] for p in locus.points]
+
+    assert roots(2) == roots(0)
+
+
+def test_without_cloudpickle_a_lambda_is_refused_by_name(monkeypatch):
+    monkeypatch.setitem(sys.modules, "cloudpickle", None)  # import cloudpickle: ImportError
+    with pytest.raises(InputError, match=r"the run cannot be sent to worker processes: .*lambda.*; the functions a "
+                                         r"run takes \(such as a rotor-speed factory\) must be importable"):
+        executor.run(_where, lambda x: x, _batches(2), workers=2)
+
+
+_MAIN_FUNCTION = """
+import sys
+sys.modules["cloudpickle"] = None  # plain pickle: a function of __main__ goes by reference
+sys.path[:0] = [{root!r}]
+from antires_sym import executor
+from antires_sym.errors import InputError
+
+def task(context, payload):
+    return payload
+
+try:
+    executor.run(task, None, [executor.Batch("b", 1)], workers=1)
+except InputError as exc:
+    print(exc)
+"""
+
+
+def test_a_function_the_worker_cannot_import_is_an_input_error():
+    # python -c (as a notebook): the worker has no such __main__.task to load
+    proc = subprocess.run([sys.executable, "-c", _MAIN_FUNCTION.format(root=ROOT)], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.startswith("a worker process cannot load the run: ") and "task" in proc.stdout
+    assert "define them at the top level of a module, or pip install cloudpickle" in proc.stdout

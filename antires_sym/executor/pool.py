@@ -13,7 +13,12 @@ and by *spawn* elsewhere:
   before it);
 - ``fn`` and ``context`` are pickled once here and unpickled once in each
   worker, by its first task; each task carries only its payload and returns
-  its result as the pool pickles it;
+  its result as the pool pickles it.  They are pickled by ``cloudpickle`` where
+  it is installed (it comes with the ``dask`` extra), as Dask does: a lambda or
+  a notebook's function (a rotor-speed ``factory``) travels by value; without
+  it, such a function is refused here by name
+  (:class:`~antires_sym.errors.InputError`), and one the worker cannot import
+  is an InputError of its first task;
 - the task runs in the worker's main thread, with nothing else in that process
   (a Dask worker runs it in a thread beside its event loop, its heartbeats and
   monitors, which slowed a search's batches);
@@ -50,7 +55,7 @@ import pickle
 import signal
 import threading
 
-from ..errors import WorkerLostError
+from ..errors import InputError, WorkerLostError
 from .batches import Interrupted, _signum, tick
 
 __all__ = ["run_pool", "MODE", "start_method"]
@@ -96,8 +101,33 @@ def _exit_with(sentinel):
 def _call(payload):
     """A task: ``fn(context, payload)``; the job unpickled by the first task, its error raised as a task's."""
     if "fn" not in _JOB:
-        _JOB["fn"], _JOB["context"] = pickle.loads(_JOB.pop("blob"))
+        try:
+            _JOB["fn"], _JOB["context"] = pickle.loads(_JOB["blob"])
+        except Exception as exc:  # e.g. a function of __main__ pickled by reference: not in the worker's __main__
+            raise InputError(f"a worker process cannot load the run: {_one_line(exc)}; {_BY_NAME}") from None
+        del _JOB["blob"]
     return _JOB["fn"](_JOB["context"], payload)
+
+
+_BY_NAME = ("the functions a run takes (such as a rotor-speed factory) must be importable by the workers: define "
+            "them at the top level of a module, or pip install cloudpickle (it sends a lambda or a notebook's "
+            "function by value), or run with workers=0")
+
+
+def _one_line(exc):
+    return " ".join(str(exc).split())[:300] or type(exc).__name__
+
+
+def _dumps(job):
+    """``job`` pickled for the workers: by cloudpickle where it is installed, else by pickle (an InputError if not)."""
+    try:
+        import cloudpickle
+    except ImportError:
+        cloudpickle = None
+    try:
+        return (cloudpickle or pickle).dumps(job, protocol=pickle.HIGHEST_PROTOCOL)
+    except (pickle.PicklingError, TypeError, AttributeError) as exc:
+        raise InputError(f"the run cannot be sent to worker processes: {_one_line(exc)}; {_BY_NAME}") from None
 
 
 @contextlib.contextmanager
@@ -115,7 +145,7 @@ def _one_thread():
 def _pool(fn, context, todo, workers):
     """The pool, its server and workers started, and a future per batch of ``todo``."""
     mp = multiprocessing.get_context(start_method())
-    blob = pickle.dumps((fn, context), protocol=pickle.HIGHEST_PROTOCOL)
+    blob = _dumps((fn, context))
     with _one_thread():
         if mp.get_start_method() == "forkserver":
             # the server imports the task's module once, for every worker (only at the server's first start; a
