@@ -295,3 +295,21 @@ def test_a_function_the_worker_cannot_import_is_an_input_error():
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.startswith("a worker process cannot load the run: ") and "task" in proc.stdout
     assert "define them at the top level of a module, or pip install cloudpickle" in proc.stdout
+
+
+def _run_in_a_daemon(_):
+    """In a multiprocessing pool's (daemonic) worker: executor.run on local workers, the error's type and text."""
+    try:
+        executor.run(_where, None, _batches(2), workers=2)
+    except Exception as exc:
+        return type(exc).__name__, str(exc)
+    return None
+
+
+def test_workers_inside_a_daemonic_process_are_refused_by_name():
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(1) as outer:
+        (got,) = outer.map(_run_in_a_daemon, [0])
+    assert got == ("InputError", "2 local workers cannot start here: this process is itself a daemonic worker "
+                                 "process (of a multiprocessing pool), which may not have children; run with workers=0")

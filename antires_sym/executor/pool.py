@@ -184,6 +184,10 @@ def run_pool(fn, context, todo, workers, finished, report):
     workers = max(1, min(workers, len(todo)))
     if not todo:
         return report(MODE, 0)
+    if multiprocessing.current_process().daemon:  # multiprocessing's own assertion otherwise, at the first start
+        raise InputError(f"{workers} local worker{'s' if workers != 1 else ''} cannot start here: this process is "
+                         "itself a daemonic worker process (of a multiprocessing pool), which may not have children; "
+                         "run with workers=0")
     pool, pending = _pool(fn, context, todo, workers)
     try:
         for fut in cf.as_completed(pending):
