@@ -180,6 +180,11 @@ def tick(report, mode, workers, *, wall=False):
         raise
 
 
+def _one_line(exc):
+    """An exception's text on one line, at most 300 characters (its type's name when it has none)."""
+    return " ".join(str(exc).split())[:300] or type(exc).__name__
+
+
 def _signum(exc):
     """The signal behind a KeyboardInterrupt: SIGTERM for the CLI's Terminated, else SIGINT."""
     return getattr(exc, "signum", signal.SIGINT)

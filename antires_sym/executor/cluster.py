@@ -8,7 +8,7 @@ import uuid
 
 from .._optional import require
 from ..errors import InputError
-from .batches import Interrupted, _signum, tick
+from .batches import Interrupted, _one_line, _signum, tick
 
 CONNECT_TIMEOUT = 5
 """Seconds to wait for a Dask scheduler before giving up with an error."""
@@ -125,10 +125,6 @@ def _connect(distributed, scheduler, timeout):
         raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout} s: "
                          f"{_one_line(exc)}") from None
     return client, f"scheduler {scheduler}"
-
-
-def _one_line(exc):
-    return " ".join(str(exc).split())[:300] or type(exc).__name__
 
 
 def _pickled(fn, context, payload):

@@ -56,7 +56,7 @@ import signal
 import threading
 
 from ..errors import InputError, WorkerLostError
-from .batches import Interrupted, _signum, tick
+from .batches import Interrupted, _one_line, _signum, tick
 
 __all__ = ["run_pool", "MODE", "start_method"]
 
@@ -112,10 +112,6 @@ def _call(payload):
 _BY_NAME = ("the functions a run takes (such as a rotor-speed factory) must be importable by the workers: define "
             "them at the top level of a module, or pip install cloudpickle (it sends a lambda or a notebook's "
             "function by value), or run with workers=0")
-
-
-def _one_line(exc):
-    return " ".join(str(exc).split())[:300] or type(exc).__name__
 
 
 def _dumps(job):
